@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.25)
+project(vimu VERSION 0.1.0 LANGUAGES CXX)
+
+# vimu: a virtual IMU. Layering (enforced below by vimu_check_layering):
+#   protocol <- firmware;  protocol <- drivers;  protocol, drivers, Eigen <- host;  all <- tools.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(VIMU_BUILD_TESTS "Build the unit and integration tests" ON)
+option(VIMU_BUILD_TOOLS "Build the vimu program" ON)
+option(VIMU_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+option(VIMU_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
+
+include(GNUInstallDirs)
+include(cmake/VimuWarnings.cmake)
+include(cmake/VimuEmbedded.cmake)
+include(cmake/VimuLayering.cmake)
+
+add_subdirectory(protocol)
+add_subdirectory(firmware)
+add_subdirectory(drivers)
+add_subdirectory(host)
+if(VIMU_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+
+vimu_check_layering()
+
+if(VIMU_BUILD_TESTS OR VIMU_BUILD_FUZZERS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+include(cmake/VimuInstall.cmake)

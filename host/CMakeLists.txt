@@ -1,0 +1,11 @@
+# vimu_host: the receiving side. Depends on vimu_protocol, vimu_drivers and Eigen.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+add_library(vimu_host STATIC
+  src/bus_decoder.cpp
+  src/units.cpp)
+add_library(vimu::host ALIAS vimu_host)
+target_include_directories(vimu_host PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(vimu_host PUBLIC vimu_protocol vimu_drivers Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:vimu_warnings>)
+set_target_properties(vimu_host PROPERTIES EXPORT_NAME host POSITION_INDEPENDENT_CODE ON)

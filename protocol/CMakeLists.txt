@@ -1,0 +1,14 @@
+# vimu_protocol: the wire format. Depends on nothing; integer-only; no heap.
+add_library(vimu_protocol STATIC
+  src/classic.cpp
+  src/classic_reassembler.cpp
+  src/cobs.cpp
+  src/fd.cpp
+  src/serial.cpp)
+add_library(vimu::protocol ALIAS vimu_protocol)
+target_include_directories(vimu_protocol PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(vimu_protocol PRIVATE $<BUILD_INTERFACE:vimu_warnings>)
+vimu_embedded_target(vimu_protocol)
+set_target_properties(vimu_protocol PROPERTIES EXPORT_NAME protocol POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,67 @@
+#pragma once
+// Classic CAN 2.0A encoding: per sample a RATE, an ACCEL and a TIME frame (8 bytes each,
+// same 8-bit sample counter), and an INFO frame in three multiplexed pages. Byte 0 of every
+// frame is CRC-8/SAE-J1850 over (id low byte, id high byte, bytes 1..7), after AUTOSAR E2E
+// profile 1, so a frame is bound to its identifier. Byte tables: protocol/README.md.
+#include <array>
+#include <cstdint>
+
+#include "vimu/protocol/can_frame.hpp"
+#include "vimu/protocol/frame_check.hpp"
+#include "vimu/protocol/ids.hpp"
+#include "vimu/protocol/sample.hpp"
+
+namespace vimu::protocol::classic {
+
+inline constexpr std::uint8_t kFrameLength = 8;
+inline constexpr std::uint8_t kFramesPerSample = 3;  // RATE, ACCEL, TIME
+inline constexpr std::uint8_t kInfoPageCount = 3;
+
+// Byte offsets shared by all classic frames.
+inline constexpr std::uint8_t kCrcByte = 0;
+inline constexpr std::uint8_t kCounterByte = 1;
+// RATE / ACCEL: x, y, z int16 at bytes 2, 4, 6.
+inline constexpr std::uint8_t kAxisByte[3] = {2, 4, 6};
+// TIME: microseconds at bytes 2..5; bytes 6..7 hold temperature (bits 0..11, int12, 1/16 degC)
+// and status (bits 12..15).
+inline constexpr std::uint8_t kTimeByte = 2;
+inline constexpr std::uint8_t kTemperatureStatusByte = 6;
+inline constexpr unsigned kTemperatureBits = 12;
+inline constexpr unsigned kTemperatureShiftFromQ8 = 4;  // Q8 (1/256) -> 1/16 degC
+// INFO: byte 2 is the page number; pages are listed in README.md.
+inline constexpr std::uint8_t kInfoPageByte = 2;
+
+using SampleFrames = std::array<CanFrame, kFramesPerSample>;
+
+std::uint8_t frame_crc(std::uint32_t id, const std::uint8_t* data);
+
+// Encoders: fill complete frames (id, length, data, CRC).
+void encode_sample(const SampleRecord& sample, std::uint16_t bus_base, std::uint8_t node, SampleFrames& out);
+void encode_info_page(const DeviceInfo& info, std::uint8_t page, std::uint8_t info_counter,
+                      std::uint16_t bus_base, std::uint8_t node, CanFrame& out);
+
+// Stateless checks of one frame: identity, length, CRC (with misroute search) and layout.
+// Counter checks need history and live in Reassembler.
+struct FrameCheck {
+  FrameVerdict verdict = FrameVerdict::Foreign;
+  std::uint8_t node = 0;
+  FrameKind kind = FrameKind::Rate;
+  std::uint8_t counter = 0;
+  std::uint16_t intended_id = 0;  // for Misrouted: the id whose CRC the frame carries
+};
+FrameCheck check_frame(const CanFrame& frame, std::uint16_t bus_base);
+
+// Field readers for frames that passed check_frame.
+std::array<std::int16_t, 3> read_axes(const CanFrame& frame);
+std::uint32_t read_time_us(const CanFrame& frame);
+std::int16_t read_temperature_q4(const CanFrame& frame);  // sign-extended int12, 1/16 degC
+std::uint8_t read_status(const CanFrame& frame);
+std::uint8_t read_info_page(const CanFrame& frame);
+// Merge one INFO page into `info`; returns the page's bit (1 << page).
+std::uint8_t merge_info_page(const CanFrame& frame, DeviceInfo& info);
+
+// The classic wire value of a Q31 quantity (top 16 bits, rounded, saturated) and back.
+constexpr std::int16_t q31_to_wire(std::int32_t q31) { return round_shift_saturate16(q31, 16); }
+constexpr std::int32_t wire_to_q31(std::int16_t wire) { return static_cast<std::int32_t>(static_cast<std::uint32_t>(static_cast<std::int32_t>(wire)) << 16U); }
+
+}  // namespace vimu::protocol::classic

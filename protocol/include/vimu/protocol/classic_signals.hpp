@@ -1,0 +1,83 @@
+#pragma once
+// The classic frames as a table of signals (Intel byte order, start bit = LSB): the single
+// description from which `vimu dbc` writes protocol/vimu.dbc. A unit test extracts every
+// signal with a generic bit reader from frames made by classic::encode_* and compares it
+// with the encoder's input, so this table and the encoder cannot drift apart.
+#include <cstdint>
+#include <string_view>
+
+#include "vimu/protocol/ids.hpp"
+
+namespace vimu::protocol::classic {
+
+// How a signal's raw value becomes a physical one (the factor depends on the profile).
+enum class SignalScale : std::uint8_t {
+  Raw,                // factor 1
+  GyroLsb,            // full scale rad/s / 2^15
+  AccelLsb,           // full scale m/s^2 / 2^15
+  TemperatureLsb,     // 1/16 degC
+  Microseconds,       // 1e-6 s
+};
+
+inline constexpr std::int8_t kNotMultiplexed = -1;
+inline constexpr std::int8_t kMultiplexor = -2;
+
+struct SignalSpec {
+  FrameKind kind;
+  std::string_view name;
+  std::uint8_t start_bit;
+  std::uint8_t bit_length;
+  bool is_signed;
+  SignalScale scale;
+  std::int8_t mux_page;  // page for multiplexed INFO signals, or kNotMultiplexed / kMultiplexor
+  std::string_view unit;
+  std::string_view comment;
+  std::string_view value_table;  // DBC VAL_ entries, empty for none
+};
+
+inline constexpr std::string_view kFlagValues = R"(0 "clear" 1 "set")";
+
+inline constexpr SignalSpec kSignals[] = {
+    {FrameKind::Rate, "Crc", 0, 8, false, SignalScale::Raw, kNotMultiplexed, "", "CRC-8/SAE-J1850 over id low, id high, bytes 1-7", ""},
+    {FrameKind::Rate, "Counter", 8, 8, false, SignalScale::Raw, kNotMultiplexed, "", "Sample counter, same in RATE, ACCEL and TIME", ""},
+    {FrameKind::Rate, "GyroX", 16, 16, true, SignalScale::GyroLsb, kNotMultiplexed, "rad/s", "Angular rate about x", ""},
+    {FrameKind::Rate, "GyroY", 32, 16, true, SignalScale::GyroLsb, kNotMultiplexed, "rad/s", "Angular rate about y", ""},
+    {FrameKind::Rate, "GyroZ", 48, 16, true, SignalScale::GyroLsb, kNotMultiplexed, "rad/s", "Angular rate about z", ""},
+    {FrameKind::Accel, "Crc", 0, 8, false, SignalScale::Raw, kNotMultiplexed, "", "CRC-8/SAE-J1850 over id low, id high, bytes 1-7", ""},
+    {FrameKind::Accel, "Counter", 8, 8, false, SignalScale::Raw, kNotMultiplexed, "", "Sample counter, same in RATE, ACCEL and TIME", ""},
+    {FrameKind::Accel, "AccelX", 16, 16, true, SignalScale::AccelLsb, kNotMultiplexed, "m/s^2", "Specific force along x", ""},
+    {FrameKind::Accel, "AccelY", 32, 16, true, SignalScale::AccelLsb, kNotMultiplexed, "m/s^2", "Specific force along y", ""},
+    {FrameKind::Accel, "AccelZ", 48, 16, true, SignalScale::AccelLsb, kNotMultiplexed, "m/s^2", "Specific force along z", ""},
+    {FrameKind::Time, "Crc", 0, 8, false, SignalScale::Raw, kNotMultiplexed, "", "CRC-8/SAE-J1850 over id low, id high, bytes 1-7", ""},
+    {FrameKind::Time, "Counter", 8, 8, false, SignalScale::Raw, kNotMultiplexed, "", "Sample counter, same in RATE, ACCEL and TIME", ""},
+    {FrameKind::Time, "SensorTime", 16, 32, false, SignalScale::Microseconds, kNotMultiplexed, "s", "Sensor clock, microseconds modulo 2^32", ""},
+    {FrameKind::Time, "Temperature", 48, 12, true, SignalScale::TemperatureLsb, kNotMultiplexed, "degC", "Die temperature", ""},
+    {FrameKind::Time, "GyroSaturated", 60, 1, false, SignalScale::Raw, kNotMultiplexed, "", "A gyro axis is at full scale", kFlagValues},
+    {FrameKind::Time, "AccelSaturated", 61, 1, false, SignalScale::Raw, kNotMultiplexed, "", "An accel axis is at full scale", kFlagValues},
+    {FrameKind::Time, "SyncInSeen", 62, 1, false, SignalScale::Raw, kNotMultiplexed, "", "A sync-in edge is nearest to this sample", kFlagValues},
+    {FrameKind::Time, "Fault", 63, 1, false, SignalScale::Raw, kNotMultiplexed, "", "The device reports a fault", kFlagValues},
+    {FrameKind::Info, "Crc", 0, 8, false, SignalScale::Raw, kNotMultiplexed, "", "CRC-8/SAE-J1850 over id low, id high, bytes 1-7", ""},
+    {FrameKind::Info, "Counter", 8, 8, false, SignalScale::Raw, kNotMultiplexed, "", "INFO frame counter", ""},
+    {FrameKind::Info, "Page", 16, 8, false, SignalScale::Raw, kMultiplexor, "", "INFO page", R"(0 "identity" 1 "ranges" 2 "config")"},
+    {FrameKind::Info, "ProtocolVersion", 24, 8, false, SignalScale::Raw, 0, "", "Wire protocol version", ""},
+    {FrameKind::Info, "ProfileId", 32, 8, false, SignalScale::Raw, 0, "", "Device profile (0 = custom)", R"(0 "custom" 1 "course" 2 "euroc-adis16448" 3 "icm-42688-p" 4 "bmi088")"},
+    {FrameKind::Info, "OutputRate", 40, 16, false, SignalScale::Raw, 0, "Hz", "Sample rate", ""},
+    {FrameKind::Info, "GyroRange", 24, 16, false, SignalScale::Raw, 1, "deg/s", "Gyro full scale (+-)", ""},
+    {FrameKind::Info, "AccelRange", 40, 8, false, SignalScale::Raw, 1, "g", "Accelerometer full scale (+-), g = 9.80665 m/s^2", ""},
+    {FrameKind::Info, "FirmwareMajor", 48, 8, false, SignalScale::Raw, 1, "", "Firmware version, major", ""},
+    {FrameKind::Info, "FirmwareMinor", 56, 8, false, SignalScale::Raw, 1, "", "Firmware version, minor", ""},
+    {FrameKind::Info, "ConfigHash", 24, 32, false, SignalScale::Raw, 2, "", "Hash of the emulator configuration", ""},
+};
+
+// Generic Intel-order signal extraction (for tests and tools; the encoder does not use it).
+constexpr std::int64_t extract_signal(const std::uint8_t* data, const SignalSpec& spec) {
+  std::uint64_t word = 0;
+  for (std::size_t i = 0; i < 8; ++i) word |= static_cast<std::uint64_t>(data[i]) << (8U * i);
+  std::uint64_t raw = (word >> spec.start_bit) & ((spec.bit_length == 64 ? 0ULL : (1ULL << spec.bit_length)) - 1ULL);
+  if (spec.is_signed && (raw >> (spec.bit_length - 1U)) != 0) {
+    return static_cast<std::int64_t>(raw) - (std::int64_t{1} << spec.bit_length);
+  }
+  return static_cast<std::int64_t>(raw);
+}
+
+}  // namespace vimu::protocol::classic

@@ -1,0 +1,78 @@
+#pragma once
+// The two CRCs of the wire format, table-driven with tables built at compile time.
+//   CRC-8/SAE-J1850: poly 0x1D, init 0xFF, no reflection, xorout 0xFF, check 0x4B.
+//   CRC-32C (Castagnoli): poly 0x1EDC6F41 (reflected 0x82F63B78), init/xorout 0xFFFFFFFF,
+//   reflected in and out, check 0xE3069283.
+// Incremental form (begin/update/finish) because frame CRCs cover the CAN id and then the
+// payload without copying them into one buffer.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+namespace vimu::protocol {
+
+namespace crc_detail {
+constexpr std::array<std::uint8_t, 256> make_crc8_table(std::uint8_t poly) {
+  std::array<std::uint8_t, 256> table{};
+  for (std::size_t i = 0; i < 256; ++i) {
+    auto crc = static_cast<std::uint8_t>(i);
+    for (int bit = 0; bit < 8; ++bit) {
+      crc = (crc & 0x80U) != 0 ? static_cast<std::uint8_t>((crc << 1U) ^ poly)
+                               : static_cast<std::uint8_t>(crc << 1U);
+    }
+    table[i] = crc;
+  }
+  return table;
+}
+constexpr std::array<std::uint32_t, 256> make_crc32_reflected_table(std::uint32_t reflected_poly) {
+  std::array<std::uint32_t, 256> table{};
+  for (std::uint32_t i = 0; i < 256; ++i) {
+    std::uint32_t crc = i;
+    for (int bit = 0; bit < 8; ++bit) crc = (crc & 1U) != 0 ? (crc >> 1U) ^ reflected_poly : crc >> 1U;
+    table[i] = crc;
+  }
+  return table;
+}
+inline constexpr auto kCrc8SaeJ1850Table = make_crc8_table(0x1D);
+inline constexpr auto kCrc32cTable = make_crc32_reflected_table(0x82F63B78U);
+}  // namespace crc_detail
+
+struct Crc8SaeJ1850 {
+  static constexpr std::uint8_t kInit = 0xFF;
+  static constexpr std::uint8_t kXorOut = 0xFF;
+  static constexpr std::uint8_t update(std::uint8_t crc, const std::uint8_t* data, std::size_t size) {
+    for (std::size_t i = 0; i < size; ++i) crc = crc_detail::kCrc8SaeJ1850Table[crc ^ data[i]];
+    return crc;
+  }
+  static constexpr std::uint8_t update(std::uint8_t crc, std::uint8_t byte) {
+    return crc_detail::kCrc8SaeJ1850Table[crc ^ byte];
+  }
+  static constexpr std::uint8_t finish(std::uint8_t crc) { return static_cast<std::uint8_t>(crc ^ kXorOut); }
+  static constexpr std::uint8_t compute(const std::uint8_t* data, std::size_t size) {
+    return finish(update(kInit, data, size));
+  }
+};
+
+struct Crc32c {
+  static constexpr std::uint32_t kInit = 0xFFFFFFFFU;
+  static constexpr std::uint32_t kXorOut = 0xFFFFFFFFU;
+  static constexpr std::uint32_t update(std::uint32_t crc, const std::uint8_t* data, std::size_t size) {
+    for (std::size_t i = 0; i < size; ++i) crc = crc_detail::kCrc32cTable[(crc ^ data[i]) & 0xFFU] ^ (crc >> 8U);
+    return crc;
+  }
+  static constexpr std::uint32_t update(std::uint32_t crc, std::uint8_t byte) {
+    return crc_detail::kCrc32cTable[(crc ^ byte) & 0xFFU] ^ (crc >> 8U);
+  }
+  static constexpr std::uint32_t finish(std::uint32_t crc) { return crc ^ kXorOut; }
+  static constexpr std::uint32_t compute(const std::uint8_t* data, std::size_t size) {
+    return finish(update(kInit, data, size));
+  }
+};
+
+namespace crc_detail {
+inline constexpr std::uint8_t kCheckInput[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+static_assert(Crc8SaeJ1850::compute(kCheckInput, 9) == 0x4B, "CRC-8/SAE-J1850 check value");
+static_assert(Crc32c::compute(kCheckInput, 9) == 0xE3069283U, "CRC-32C check value");
+}  // namespace crc_detail
+
+}  // namespace vimu::protocol

@@ -1,0 +1,15 @@
+# The vimu program: one binary, one subcommand per job. May use every layer.
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+
+add_executable(vimu
+  main.cpp
+  busload_command.cpp
+  dbc_command.cpp
+  dbc_writer.cpp
+  decode_command.cpp
+  pattern_command.cpp
+  test_pattern.cpp)
+target_compile_definitions(vimu PRIVATE VIMU_VERSION="${PROJECT_VERSION}")
+target_link_libraries(vimu PRIVATE vimu_firmware vimu_host vimu_drivers vimu_protocol CLI11::CLI11 fmt::fmt vimu_warnings)
+install(TARGETS vimu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,25 @@
+#pragma once
+// Each subcommand of `vimu` registers itself on the app; the returned function runs it
+// after parsing and gives the exit status.
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace vimu::tools {
+
+struct Command {
+  CLI::App* subcommand;
+  std::function<int()> run;
+};
+
+Command add_decode_command(CLI::App& app);
+Command add_dbc_command(CLI::App& app);
+Command add_pattern_command(CLI::App& app);
+Command add_busload_command(CLI::App& app);
+
+// Exit statuses shared by all subcommands.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;  // the input or the run was bad (message on stderr)
+inline constexpr int kExitUsage = 2;    // the command line was bad
+
+}  // namespace vimu::tools

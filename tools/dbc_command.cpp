@@ -1,0 +1,46 @@
+// vimu dbc: print the DBC for a profile (protocol/vimu.dbc is the default profile's).
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+#include <fmt/core.h>
+
+#include "commands.hpp"
+#include "dbc_writer.hpp"
+#include "node_options.hpp"
+#include "profile_option.hpp"
+
+namespace vimu::tools {
+
+Command add_dbc_command(CLI::App& app) {
+  struct Settings {
+    std::string profile{firmware::kDefaultProfileName};
+    std::string nodes = "0-15";
+    std::uint16_t bus_base = protocol::kDefaultBusBaseId;
+    std::string output = "-";
+  };
+  auto settings = std::make_shared<Settings>();
+  CLI::App* command = app.add_subcommand(
+      "dbc", "Print the DBC file describing the classic CAN frames (LSB sizes depend on the profile's full scale)");
+  add_profile_option(*command, settings->profile, "device profile")->capture_default_str();
+  add_nodes_option(*command, settings->nodes, "nodes to describe");
+  add_bus_base_option(*command, settings->bus_base);
+  command->add_option("-o,--output", settings->output, "output file, - for stdout")->capture_default_str();
+  return {command, [settings]() {
+            DbcOptions options;
+            options.bus_base = settings->bus_base;
+            options.node_mask = parse_node_list(settings->nodes);
+            const std::string text = write_dbc(*firmware::find_profile(settings->profile), options);
+            if (settings->output == "-") {
+              fmt::print("{}", text);
+              return kExitOk;
+            }
+            std::ofstream file(settings->output, std::ios::binary);
+            file << text;
+            file.close();
+            if (!file) throw std::runtime_error("cannot write " + settings->output);
+            return kExitOk;
+          }};
+}
+
+}  // namespace vimu::tools

@@ -1,0 +1,18 @@
+#pragma once
+// Writes the DBC description of vimu's classic CAN frames for one device profile, from
+// the signal table in protocol/classic_signals.hpp.
+#include <cstdint>
+#include <string>
+
+#include "vimu/firmware/profiles.hpp"
+
+namespace vimu::tools {
+
+struct DbcOptions {
+  std::uint16_t bus_base = 0x100;
+  std::uint16_t node_mask = 0xFFFF;  // bit n: describe node n
+};
+
+std::string write_dbc(const firmware::DeviceProfile& profile, const DbcOptions& options);
+
+}  // namespace vimu::tools

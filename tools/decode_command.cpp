@@ -1,0 +1,199 @@
+// vimu decode: candump -L log lines, bare cansend-style frames, or a serial byte stream in;
+// verified samples in SI units out, with every frame's verdict counted.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include <fmt/core.h>
+#include <fmt/ostream.h>
+
+#include "commands.hpp"
+#include "node_options.hpp"
+#include "profile_option.hpp"
+#include "vimu/drivers/candump_log.hpp"
+#include "vimu/host/bus_decoder.hpp"
+#include "vimu/protocol/serial.hpp"
+
+namespace vimu::tools {
+namespace {
+
+struct Settings {
+  std::string input = "-";
+  bool serial = false;
+  std::string format = "text";
+  std::string profile;
+  std::string nodes = "0-15";
+  std::uint16_t bus_base = protocol::kDefaultBusBaseId;
+  std::string summary_json;
+  bool quiet = false;
+};
+
+void print_sample(std::FILE* out, const std::string& format, const host::DecodedSample& sample) {
+  const host::ImuSampleSi& si = sample.si;
+  const char* link = sample.resolution == host::WireResolution::Classic16 ? "classic" : "fd";
+  if (format == "csv") {
+    fmt::print(out, "{},{},{},{:.9f},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{}\n", sample.node, link,
+               si.counter, si.sensor_time_s, si.gyro_rad_s.x(), si.gyro_rad_s.y(), si.gyro_rad_s.z(),
+               si.accel_m_s2.x(), si.accel_m_s2.y(), si.accel_m_s2.z(), si.temperature_degc, si.status);
+    return;
+  }
+  fmt::print(out,
+             "node {:2} {:7} #{:<10} t={:12.6f} s  gyro [{:+9.5f} {:+9.5f} {:+9.5f}] rad/s  "
+             "accel [{:+9.4f} {:+9.4f} {:+9.4f}] m/s^2  {:6.2f} degC  status 0x{:X}\n",
+             sample.node, link, si.counter, si.sensor_time_s, si.gyro_rad_s.x(), si.gyro_rad_s.y(), si.gyro_rad_s.z(),
+             si.accel_m_s2.x(), si.accel_m_s2.y(), si.accel_m_s2.z(), si.temperature_degc, si.status);
+}
+
+std::string counters_json(const protocol::ReceiverCounters& counters) {
+  std::string frames;
+  for (std::uint8_t verdict = 0; verdict < protocol::kFrameVerdictCount; ++verdict) {
+    if (!frames.empty()) frames += ", ";
+    frames += fmt::format("\"{}\": {}", protocol::frame_verdict_name(static_cast<protocol::FrameVerdict>(verdict)),
+                          counters.frames[verdict]);
+  }
+  return fmt::format(
+      "{{\"frames\": {{{}}}, \"samples_complete\": {}, \"samples_incomplete\": {}, \"samples_lost\": {}, "
+      "\"startup_partial\": {}, \"resyncs\": {}, \"output_overflow\": {}}}",
+      frames, counters.samples_complete, counters.samples_incomplete, counters.samples_lost, counters.startup_partial,
+      counters.resyncs, counters.output_overflow);
+}
+
+void print_counters(const char* link, std::uint8_t node, const protocol::ReceiverCounters& counters) {
+  std::string problems;
+  for (std::uint8_t verdict = 1; verdict < protocol::kFrameVerdictCount; ++verdict) {
+    if (counters.frames[verdict] != 0) {
+      problems += fmt::format(" {} {}", protocol::frame_verdict_name(static_cast<protocol::FrameVerdict>(verdict)),
+                              counters.frames[verdict]);
+    }
+  }
+  fmt::print(stderr, "node {} {}: {} samples, {} incomplete, {} lost; frames accepted {}{}{}\n", node, link,
+             counters.samples_complete, counters.samples_incomplete, counters.samples_lost,
+             counters.frames_with(protocol::FrameVerdict::Accepted), problems.empty() ? "" : ", rejected:", problems);
+}
+
+int run_decode(const Settings& settings) {
+  host::BusDecoder::Options options;
+  options.bus_base = settings.bus_base;
+  options.node_mask = parse_node_list(settings.nodes);
+  if (!settings.profile.empty()) {
+    options.fallback_info = firmware::device_info(*firmware::find_profile(settings.profile), 0);
+  }
+  std::FILE* out = stdout;
+  if (settings.format == "csv") {
+    fmt::print(out,
+               "node,link,counter,sensor_time_s,gyro_x_rad_s,gyro_y_rad_s,gyro_z_rad_s,accel_x_m_s2,accel_y_m_s2,"
+               "accel_z_m_s2,temperature_degc,status\n");
+  }
+  host::BusDecoder decoder(options, [&](const host::DecodedSample& sample) {
+    if (!settings.quiet) print_sample(out, settings.format, sample);
+  });
+
+  std::ifstream file;
+  std::istream* in = &std::cin;
+  if (settings.input != "-") {
+    file.open(settings.input, std::ios::binary);
+    if (!file) throw std::runtime_error("cannot open " + settings.input);
+    in = &file;
+  }
+  const std::string name = settings.input == "-" ? "<stdin>" : settings.input;
+  std::optional<protocol::serial::DecoderCounters> serial_counters;
+  std::uint64_t torn_lines = 0;
+  if (settings.serial) {
+    protocol::serial::Decoder serial;
+    protocol::CanFrame frame;
+    char byte = 0;
+    while (in->get(byte)) {
+      if (serial.push(static_cast<std::uint8_t>(byte), frame)) decoder.push(frame);
+    }
+    serial_counters = serial.counters();
+    serial_counters->cobs.bytes_discarded += serial.pending();  // an unterminated tail
+  } else {
+    std::string line;
+    std::uint64_t line_number = 0;
+    drivers::candump::LogLine parsed;
+    while (std::getline(*in, line)) {
+      ++line_number;
+      const drivers::candump::ParseError error = drivers::candump::parse_line(line, parsed);
+      if (error == drivers::candump::ParseError::Empty) continue;
+      if (error != drivers::candump::ParseError::None) {
+        if (in->eof()) {  // no newline after it: a line torn by an interrupted writer
+          ++torn_lines;
+          fmt::print(stderr, "vimu decode: {}:{}: skipping torn last line ({})\n", name, line_number,
+                     drivers::candump::describe(error));
+          break;
+        }
+        fmt::print(stderr, "vimu decode: {}:{}: {}: '{}'\n", name, line_number, drivers::candump::describe(error),
+                   line.substr(0, 120));
+        return kExitFailure;
+      }
+      if (!parsed.remote) decoder.push(parsed.frame);
+    }
+    if (in->bad()) throw std::runtime_error("read error on " + name);
+  }
+  decoder.finish();
+  std::fflush(out);
+
+  std::string json = "{\"nodes\": {";
+  bool first = true;
+  for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) {
+    if (((decoder.active_nodes() >> node) & 1U) == 0) continue;
+    const auto& classic = decoder.classic_counters(node);
+    const auto& fd = decoder.fd_counters(node);
+    const bool has_classic = classic.total_frames() != 0;
+    const bool has_fd = fd.total_frames() != 0;
+    if (has_classic) print_counters("classic", node, classic);
+    if (has_fd) print_counters("fd", node, fd);
+    if (decoder.samples_without_scale(node) != 0) {
+      fmt::print(stderr, "node {}: {} samples arrived before any INFO frame and were not decoded; pass --profile\n",
+                 node, decoder.samples_without_scale(node));
+    }
+    json += fmt::format("{}\"{}\": {{\"classic\": {}, \"fd\": {}, \"samples_without_scale\": {}}}", first ? "" : ", ",
+                        node, counters_json(classic), counters_json(fd), decoder.samples_without_scale(node));
+    first = false;
+  }
+  json += fmt::format("}}, \"foreign_frames\": {}, \"torn_lines\": {}", decoder.foreign_frames(), torn_lines);
+  if (serial_counters) {
+    json += fmt::format(
+        ", \"serial\": {{\"packets\": {}, \"bytes_discarded\": {}, \"oversize\": {}, \"malformed\": {}, "
+        "\"bad_packet_length\": {}}}",
+        serial_counters->cobs.packets, serial_counters->cobs.bytes_discarded, serial_counters->cobs.oversize,
+        serial_counters->cobs.malformed, serial_counters->bad_packet_length);
+    if (serial_counters->cobs.bytes_discarded != 0) {
+      fmt::print(stderr, "serial: {} bytes discarded while resynchronizing ({} oversize, {} malformed packets)\n",
+                 serial_counters->cobs.bytes_discarded, serial_counters->cobs.oversize, serial_counters->cobs.malformed);
+    }
+  }
+  json += "}\n";
+  if (!settings.summary_json.empty()) {
+    std::ofstream summary(settings.summary_json);
+    summary << json;
+    if (!summary) throw std::runtime_error("cannot write " + settings.summary_json);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_decode_command(CLI::App& app) {
+  auto settings = std::make_shared<Settings>();
+  CLI::App* command = app.add_subcommand(
+      "decode",
+      "Decode vimu frames from a candump -L log, bare ID#DATA lines, or (--serial) a COBS byte stream, and print "
+      "verified samples in SI units; per-node frame verdicts go to stderr");
+  command->add_option("input", settings->input, "input file, - for stdin")->capture_default_str();
+  command->add_flag("--serial", settings->serial, "input is a serial byte stream (COBS packets), not log lines");
+  command->add_option("--format", settings->format, "text | csv")->check(CLI::IsMember({"text", "csv"}))->capture_default_str();
+  add_profile_option(*command, settings->profile,
+                     "scales to use until a node's INFO frame arrives (without it, such samples are counted, not decoded)");
+  add_nodes_option(*command, settings->nodes, "nodes to decode");
+  add_bus_base_option(*command, settings->bus_base);
+  command->add_option("--summary-json", settings->summary_json, "write the per-node counters as JSON to this file");
+  command->add_flag("-q,--quiet", settings->quiet, "print no samples, only the summary");
+  return {command, [settings]() { return run_decode(*settings); }};
+}
+
+}  // namespace vimu::tools

@@ -1,0 +1,36 @@
+// vimu: the virtual IMU's command-line program.
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include <fmt/core.h>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"vimu: a virtual IMU for visual-inertial odometry work (emulator, protocol, host tools)", "vimu"};
+  app.set_version_flag("--version", std::string(VIMU_VERSION));
+  app.require_subcommand(1);
+  const vimu::tools::Command commands[] = {
+      vimu::tools::add_decode_command(app),
+      vimu::tools::add_pattern_command(app),
+      vimu::tools::add_dbc_command(app),
+      vimu::tools::add_busload_command(app),
+  };
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    return app.exit(error) == 0 ? vimu::tools::kExitOk : vimu::tools::kExitUsage;
+  }
+  for (const auto& command : commands) {
+    if (command.subcommand->parsed()) {
+      try {
+        return command.run();
+      } catch (const std::exception& error) {
+        fmt::print(stderr, "vimu {}: {}\n", command.subcommand->get_name(), error.what());
+        return vimu::tools::kExitFailure;
+      }
+    }
+  }
+  return vimu::tools::kExitUsage;
+}
