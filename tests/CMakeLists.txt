@@ -1,1 +1,61 @@
+# Tests. Labels: unit (fast, also run under ASan/UBSan), guard (embedded build rules),
+# integration (programs and third-party tools end to end).
+if(VIMU_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
 
+  add_executable(vimu_unit_tests
+    unit/test_candump.cpp
+    unit/test_crc_cobs.cpp
+    unit/test_golden.cpp
+    unit/test_reassembler.cpp
+    unit/test_signals_units.cpp)
+  target_compile_definitions(vimu_unit_tests PRIVATE
+    VIMU_GOLDEN_FILE="${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_frames.txt")
+  target_link_libraries(vimu_unit_tests PRIVATE vimu_host vimu_drivers vimu_firmware vimu_protocol GTest::gtest_main vimu_warnings)
+  gtest_discover_tests(vimu_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+  # The embedded guard bites: a file using double does not compile with the firmware flags.
+  if(VIMU_HAVE_GENERAL_REGS_ONLY)
+    add_test(NAME guard.float_rejected_by_firmware_flags
+      COMMAND ${CMAKE_CXX_COMPILER} -std=c++20 ${VIMU_EMBEDDED_FLAGS} -c -o ${CMAKE_CURRENT_BINARY_DIR}/uses_double.o
+              ${CMAKE_CURRENT_SOURCE_DIR}/guard/uses_double.cpp)
+    set_tests_properties(guard.float_rejected_by_firmware_flags PROPERTIES WILL_FAIL TRUE LABELS guard)
+    # ... and the same command accepts the file without -mgeneral-regs-only (the test above
+    # fails for the right reason, not for a broken command line).
+    add_test(NAME guard.float_accepted_without_guard
+      COMMAND ${CMAKE_CXX_COMPILER} -std=c++20 -c -o ${CMAKE_CURRENT_BINARY_DIR}/uses_double.o ${CMAKE_CURRENT_SOURCE_DIR}/guard/uses_double.cpp)
+    set_tests_properties(guard.float_accepted_without_guard PROPERTIES LABELS guard)
+  endif()
+  add_test(NAME guard.no_heap_symbols
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
+            "-DLIBRARIES=$<TARGET_FILE:vimu_firmware>;$<TARGET_FILE:vimu_protocol>"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_no_heap_symbols.cmake)
+  set_tests_properties(guard.no_heap_symbols PROPERTIES LABELS guard)
+
+  if(VIMU_BUILD_TOOLS)
+    find_program(VIMU_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+    # protocol/vimu.dbc is exactly what the code generates for the default profile.
+    add_test(NAME integration.dbc_file_matches_code
+      COMMAND ${CMAKE_COMMAND} -DVIMU=$<TARGET_FILE:vimu> -DDBC=${PROJECT_SOURCE_DIR}/protocol/vimu.dbc
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/integration/check_dbc_file.cmake)
+    set_tests_properties(integration.dbc_file_matches_code PROPERTIES LABELS integration)
+    # A third-party decoder (python3-canmatrix) reads our frames through the DBC.
+    add_test(NAME integration.canmatrix_decodes_like_vimu
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_dbc_canmatrix.py $<TARGET_FILE:vimu>)
+    set_tests_properties(integration.canmatrix_decodes_like_vimu PROPERTIES LABELS integration)
+    add_test(NAME integration.decode_cli
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_decode_cli.py $<TARGET_FILE:vimu>)
+    set_tests_properties(integration.decode_cli PROPERTIES LABELS integration)
+    # cmake --install, then a separate project does find_package(vimu) and links vimu::host.
+    add_test(NAME integration.install_and_find_package
+      COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer
+              -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check -DGENERATOR=${CMAKE_GENERATOR}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/integration/check_install.cmake)
+    set_tests_properties(integration.install_and_find_package PROPERTIES LABELS integration)
+  endif()
+endif()
+
+if(VIMU_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()

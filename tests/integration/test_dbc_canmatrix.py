@@ -1,0 +1,106 @@
+#!/usr/bin/env python3
+"""Third-party check of the DBC: python3-canmatrix decodes vimu's classic frames through
+`vimu dbc --profile P` and must agree with the C++ decoder (`vimu decode --format csv`) on
+every signal of every sample, for every profile. Frames come from `vimu pattern`.
+
+Usage: test_dbc_canmatrix.py VIMU_BINARY
+"""
+import csv
+import io
+import logging
+import os
+import subprocess
+import sys
+import tempfile
+
+logging.disable(logging.WARNING)  # canmatrix warns about formats it cannot load (ldf, xls)
+import canmatrix  # noqa: E402
+import canmatrix.formats  # noqa: E402
+
+PROFILES = ["course", "euroc-adis16448", "icm-42688-p", "bmi088"]
+SAMPLES = 1500
+
+
+def run(*args):
+    return subprocess.run(args, check=True, capture_output=True, text=True).stdout
+
+
+def close(a, b, tolerance=1e-12):
+    return abs(a - b) <= tolerance * max(1.0, abs(a), abs(b))
+
+
+def check_profile(vimu, profile, workdir):
+    dbc_path = os.path.join(workdir, f"{profile}.dbc")
+    run(vimu, "dbc", "--profile", profile, "-o", dbc_path)
+    log = run(vimu, "pattern", "--profile", profile, "--count", str(SAMPLES), "--node", "5")
+    log_path = os.path.join(workdir, f"{profile}.log")
+    with open(log_path, "w") as f:
+        f.write(log)
+    cpp_rows = list(csv.DictReader(io.StringIO(run(vimu, "decode", "--format", "csv", log_path))))
+    if len(cpp_rows) != SAMPLES:
+        raise AssertionError(f"{profile}: vimu decoded {len(cpp_rows)} samples, expected {SAMPLES}")
+
+    db = canmatrix.formats.loadp_flat(dbc_path)
+    groups = {}  # counter sequence -> decoded signals of RATE/ACCEL/TIME
+    info = {}
+    sequence = -1
+    last_counter = None
+    for line in log.splitlines():
+        _, _, frame = line.split()
+        can_id, data = frame.split("#")
+        message = db.frame_by_id(canmatrix.ArbitrationId(int(can_id, 16)))
+        if message is None:
+            raise AssertionError(f"{profile}: DBC has no message for id {can_id}")
+        decoded = {name: value.phys_value for name, value in message.decode(bytes.fromhex(data)).items()}
+        if message.name.endswith("_INFO"):
+            info.update(decoded)
+            continue
+        if decoded["Counter"] != last_counter:
+            sequence += 1
+            last_counter = decoded["Counter"]
+        groups.setdefault(sequence, {}).update(decoded)
+
+    expected_info = {"course": (1, 2000, 8), "euroc-adis16448": (2, 1000, 18), "icm-42688-p": (3, 2000, 16),
+                     "bmi088": (4, 2000, 24)}[profile]
+    got_info = (int(info["ProfileId"]), int(info["GyroRange"]), int(info["AccelRange"]))
+    if got_info != expected_info:
+        raise AssertionError(f"{profile}: INFO through DBC gives {got_info}, expected {expected_info}")
+
+    checked = 0
+    for index, row in enumerate(cpp_rows):
+        g = groups[index]
+        pairs = [
+            (float(g["GyroX"]), float(row["gyro_x_rad_s"])), (float(g["GyroY"]), float(row["gyro_y_rad_s"])),
+            (float(g["GyroZ"]), float(row["gyro_z_rad_s"])), (float(g["AccelX"]), float(row["accel_x_m_s2"])),
+            (float(g["AccelY"]), float(row["accel_y_m_s2"])), (float(g["AccelZ"]), float(row["accel_z_m_s2"])),
+            (float(g["Temperature"]), float(row["temperature_degc"])),
+            (float(g["SensorTime"]), float(row["sensor_time_s"])),
+        ]
+        for dbc_value, cpp_value in pairs:
+            if not close(dbc_value, cpp_value):
+                raise AssertionError(f"{profile} sample {index}: canmatrix {dbc_value} vs vimu {cpp_value}")
+            checked += 1
+        status = (int(g["GyroSaturated"]) | int(g["AccelSaturated"]) << 1 | int(g["SyncInSeen"]) << 2 |
+                  int(g["Fault"]) << 3)
+        if status != int(row["status"]) or int(g["Counter"]) != int(row["counter"]):
+            raise AssertionError(f"{profile} sample {index}: status/counter differ")
+        checked += 2
+    # The pattern must have exercised the flags and the extremes, or the comparison is weak.
+    flags = {int(r["status"]) for r in cpp_rows}
+    if not {1, 2, 4, 8} <= {f & bit for f in flags for bit in (1, 2, 4, 8)}:
+        raise AssertionError(f"{profile}: pattern did not exercise every status bit")
+    return checked
+
+
+def main():
+    vimu = sys.argv[1]
+    total = 0
+    with tempfile.TemporaryDirectory() as workdir:
+        for profile in PROFILES:
+            total += check_profile(vimu, profile, workdir)
+            print(f"{profile}: canmatrix and vimu agree")
+    print(f"{total} values compared")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,93 @@
+// candump -L line format: round trip and every parse error.
+#include <gtest/gtest.h>
+
+#include "vimu/drivers/candump_log.hpp"
+
+namespace vimu {
+namespace {
+
+using drivers::candump::LogLine;
+using drivers::candump::ParseError;
+using drivers::candump::parse_line;
+
+TEST(Candump, ParsesClassicFdRemoteAndBare) {
+  LogLine line;
+  ASSERT_EQ(parse_line("(1700000000.123456) vcan0 123#DEADBEEF", line), ParseError::None);
+  EXPECT_TRUE(line.has_timestamp);
+  EXPECT_EQ(line.timestamp_ns, 1700000000123456000LL);
+  EXPECT_EQ(line.interface, "vcan0");
+  EXPECT_EQ(line.frame.id, 0x123U);
+  EXPECT_FALSE(line.frame.extended);
+  EXPECT_EQ(line.frame.length, 4);
+  EXPECT_EQ(line.frame.data[0], 0xDE);
+  EXPECT_EQ(line.frame.data[3], 0xEF);
+
+  ASSERT_EQ(parse_line("(1.5) can0 12345678#01", line), ParseError::None);
+  EXPECT_EQ(line.timestamp_ns, 1500000000LL);
+  EXPECT_TRUE(line.frame.extended);
+  EXPECT_EQ(line.frame.id, 0x12345678U);
+
+  ASSERT_EQ(parse_line("(0.000001) vcan0 140##1" + std::string(96, 'A'), line), ParseError::None);
+  EXPECT_EQ(line.frame.format, protocol::FrameFormat::Fd);
+  EXPECT_EQ(line.frame.fd_flags, 1);
+  EXPECT_EQ(line.frame.length, 48);
+
+  ASSERT_EQ(parse_line("123#R", line), ParseError::None);
+  EXPECT_TRUE(line.remote);
+  EXPECT_FALSE(line.has_timestamp);
+  ASSERT_EQ(parse_line("7FF#", line), ParseError::None);
+  EXPECT_EQ(line.frame.length, 0);
+  EXPECT_EQ(parse_line("(1.000000) vcan0 123#00 R", line), ParseError::None);
+}
+
+TEST(Candump, Errors) {
+  LogLine line;
+  EXPECT_EQ(parse_line("", line), ParseError::Empty);
+  EXPECT_EQ(parse_line("   # a comment", line), ParseError::Empty);
+  EXPECT_EQ(parse_line("(17x.1) vcan0 123#00", line), ParseError::BadTimestamp);
+  EXPECT_EQ(parse_line("(1700000000) vcan0 123#00", line), ParseError::BadTimestamp);
+  EXPECT_EQ(parse_line("(99999999999.1) vcan0 123#00", line), ParseError::BadTimestamp);
+  EXPECT_EQ(parse_line("(1.1) vcan0", line), ParseError::MissingFrame);
+  EXPECT_EQ(parse_line("(1.1)", line), ParseError::MissingFrame);
+  EXPECT_EQ(parse_line("800#00", line), ParseError::BadId);
+  EXPECT_EQ(parse_line("12#00", line), ParseError::BadId);
+  EXPECT_EQ(parse_line("12G#00", line), ParseError::BadId);
+  EXPECT_EQ(parse_line("20000000#00", line), ParseError::BadId);
+  EXPECT_EQ(parse_line("123.00", line), ParseError::MissingSeparator);
+  EXPECT_EQ(parse_line("123##", line), ParseError::BadFdFlags);
+  EXPECT_EQ(parse_line("123##X00", line), ParseError::BadFdFlags);
+  EXPECT_EQ(parse_line("123#0", line), ParseError::BadData);
+  EXPECT_EQ(parse_line("123#0G", line), ParseError::BadData);
+  EXPECT_EQ(parse_line("123#000000000000000000", line), ParseError::TooLong);
+  EXPECT_EQ(parse_line("123##0" + std::string(130, '0'), line), ParseError::TooLong);
+  EXPECT_EQ(parse_line("123##0" + std::string(18, '0'), line), ParseError::BadFdLength);
+  EXPECT_EQ(parse_line("(1.1) vcan0 123#00 extra", line), ParseError::TrailingGarbage);
+  EXPECT_EQ(parse_line("123#RX", line), ParseError::BadData);
+  for (auto error : {ParseError::BadId, ParseError::TooLong, ParseError::TrailingGarbage}) {
+    EXPECT_STRNE(drivers::candump::describe(error), "unknown error");
+  }
+}
+
+TEST(Candump, FormatThenParseIsIdentity) {
+  protocol::CanFrame frame;
+  frame.id = 0x1A2;
+  frame.length = 8;
+  for (std::uint8_t i = 0; i < 8; ++i) frame.data[i] = static_cast<std::uint8_t>(i * 37);
+  const std::string text = drivers::candump::format_line(1700000123456789000LL, "vcan0", frame);
+  EXPECT_EQ(text, "(1700000123.456789) vcan0 1A2#00254A6F94B9DE03");
+  LogLine line;
+  ASSERT_EQ(parse_line(text, line), ParseError::None);
+  EXPECT_EQ(line.frame.id, frame.id);
+  EXPECT_EQ(line.frame.data, frame.data);
+  frame.format = protocol::FrameFormat::Fd;
+  frame.fd_flags = 1;
+  frame.length = 12;
+  const std::string fd_text = drivers::candump::format_line(5000000, "can1", frame);
+  EXPECT_EQ(fd_text.substr(0, 30), "(0.005000) can1 1A2##100254A6F");
+  ASSERT_EQ(parse_line(fd_text, line), ParseError::None);
+  EXPECT_EQ(line.frame.length, 12);
+  EXPECT_EQ(line.frame.format, protocol::FrameFormat::Fd);
+}
+
+}  // namespace
+}  // namespace vimu

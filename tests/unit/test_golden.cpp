@@ -1,0 +1,257 @@
+// Golden vectors both ways, and every single-bit flip of every golden frame rejected.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "golden_vectors.hpp"
+#include "vimu/protocol/classic.hpp"
+#include "vimu/protocol/classic_reassembler.hpp"
+#include "vimu/protocol/fd.hpp"
+#include "vimu/protocol/serial.hpp"
+
+namespace vimu {
+namespace {
+
+using protocol::CanFrame;
+using protocol::FrameFormat;
+using protocol::FrameKind;
+using protocol::FrameVerdict;
+
+const test::GoldenFile& golden() {
+  static const test::GoldenFile file = test::load_golden();
+  return file;
+}
+
+// The classic reduction restated from the spec: top 16 bits rounded half up, saturated;
+// temperature to 1/16 degC in 12 bits; time to microseconds modulo 2^32; 8-bit counter.
+protocol::SampleRecord classic_reduction(const protocol::SampleRecord& in) {
+  auto reduce = [](std::int32_t q31) {
+    const long long wire = std::clamp((static_cast<long long>(q31) + 32768) / 65536 -
+                                          (((static_cast<long long>(q31) + 32768) % 65536) < 0 ? 1 : 0),
+                                      -32768LL, 32767LL);
+    return static_cast<std::int32_t>(wire * 65536);
+  };
+  protocol::SampleRecord out;
+  out.counter = in.counter % 256;
+  out.sensor_time_ns = (in.sensor_time_ns / 1000 % 4294967296ULL) * 1000;
+  for (std::size_t i = 0; i < 3; ++i) {
+    out.gyro_fs_q31[i] = reduce(in.gyro_fs_q31[i]);
+    out.accel_fs_q31[i] = reduce(in.accel_fs_q31[i]);
+  }
+  const int t = in.temperature_degc_q8 + 8;
+  const int t16 = std::clamp(t >= 0 ? t / 16 : -((-t + 15) / 16), -2048, 2047);
+  out.temperature_degc_q8 = static_cast<std::int16_t>(t16 * 16);
+  out.status = in.status & 0x0F;
+  return out;
+}
+
+TEST(GoldenClassic, EncoderProducesGoldenBytes) {
+  for (const auto& g : golden().samples) {
+    protocol::classic::SampleFrames frames;
+    protocol::classic::encode_sample(g.sample, g.bus_base, g.node, frames);
+    EXPECT_EQ(test::frame_bytes(frames[0]), g.rate) << g.name;
+    EXPECT_EQ(test::frame_bytes(frames[1]), g.accel) << g.name;
+    EXPECT_EQ(test::frame_bytes(frames[2]), g.time) << g.name;
+    EXPECT_EQ(frames[0].id, g.bus_base + 16U * g.node + 0U);
+    EXPECT_EQ(frames[1].id, g.bus_base + 16U * g.node + 1U);
+    EXPECT_EQ(frames[2].id, g.bus_base + 16U * g.node + 2U);
+  }
+}
+
+TEST(GoldenClassic, DecoderRecoversSample) {
+  for (const auto& g : golden().samples) {
+    protocol::classic::Reassembler reassembler(g.node, g.bus_base);
+    const std::uint16_t base = static_cast<std::uint16_t>(g.bus_base + 16U * g.node);
+    EXPECT_EQ(reassembler.push(test::make_frame(base + 0U, g.rate, FrameFormat::Classic)), FrameVerdict::Accepted);
+    EXPECT_EQ(reassembler.push(test::make_frame(base + 1U, g.accel, FrameFormat::Classic)), FrameVerdict::Accepted);
+    EXPECT_EQ(reassembler.push(test::make_frame(base + 2U, g.time, FrameFormat::Classic)), FrameVerdict::Accepted);
+    protocol::SampleRecord decoded;
+    ASSERT_TRUE(reassembler.pop(decoded)) << g.name;
+    EXPECT_EQ(decoded, classic_reduction(g.sample)) << g.name;
+    EXPECT_FALSE(reassembler.pop(decoded));
+  }
+}
+
+TEST(GoldenFd, BothWays) {
+  for (const auto& g : golden().samples) {
+    CanFrame frame;
+    protocol::fd::encode_sample(g.sample, g.bus_base, g.node, frame);
+    EXPECT_EQ(test::frame_bytes(frame), g.fd) << g.name;
+    EXPECT_EQ(frame.id, g.bus_base + 16U * g.node + 4U);
+    protocol::fd::Receiver receiver(g.node, g.bus_base);
+    protocol::SampleRecord decoded;
+    ASSERT_EQ(receiver.push(test::make_frame(frame.id, g.fd, FrameFormat::Fd), decoded), FrameVerdict::Accepted);
+    protocol::SampleRecord expected = g.sample;
+    expected.status &= 0x0F;
+    EXPECT_EQ(decoded, expected) << g.name;
+  }
+}
+
+TEST(GoldenSerial, BothWays) {
+  for (const auto& g : golden().samples) {
+    CanFrame frame;
+    protocol::fd::encode_sample(g.sample, g.bus_base, g.node, frame);
+    std::uint8_t wire[protocol::serial::kMaxWireBytes];
+    const std::size_t size = protocol::serial::encode_packet(frame, wire, sizeof wire);
+    EXPECT_EQ(std::vector<std::uint8_t>(wire, wire + size), g.serial) << g.name;
+    protocol::serial::Decoder decoder;
+    CanFrame out;
+    int frames = 0;
+    for (std::uint8_t byte : g.serial) frames += decoder.push(byte, out) ? 1 : 0;
+    ASSERT_EQ(frames, 1) << g.name;
+    EXPECT_EQ(out.id, frame.id);
+    EXPECT_EQ(test::frame_bytes(out), g.fd);
+  }
+}
+
+TEST(GoldenInfo, BothWays) {
+  for (const auto& g : golden().infos) {
+    protocol::classic::Reassembler reassembler(g.node, g.bus_base);
+    for (std::uint8_t page = 0; page < protocol::classic::kInfoPageCount; ++page) {
+      CanFrame frame;
+      protocol::classic::encode_info_page(g.info, page, static_cast<std::uint8_t>(g.info_counter + page), g.bus_base,
+                                          g.node, frame);
+      EXPECT_EQ(test::frame_bytes(frame), g.pages[page]) << g.name << " page " << int{page};
+      EXPECT_EQ(reassembler.push(test::make_frame(frame.id, g.pages[page], FrameFormat::Classic)),
+                FrameVerdict::Accepted);
+    }
+    ASSERT_TRUE(reassembler.has_info());
+    EXPECT_EQ(reassembler.info(), g.info) << g.name;
+
+    CanFrame frame;
+    protocol::fd::encode_info(g.info, g.info_counter, g.bus_base, g.node, frame);
+    EXPECT_EQ(test::frame_bytes(frame), g.fd) << g.name;
+    protocol::fd::Receiver receiver(g.node, g.bus_base);
+    protocol::SampleRecord unused;
+    EXPECT_EQ(receiver.push(test::make_frame(frame.id, g.fd, FrameFormat::Fd), unused), FrameVerdict::Accepted);
+    ASSERT_TRUE(receiver.has_info());
+    EXPECT_EQ(receiver.info(), g.info);
+    std::uint8_t wire[protocol::serial::kMaxWireBytes];
+    const std::size_t size = protocol::serial::encode_packet(frame, wire, sizeof wire);
+    EXPECT_EQ(std::vector<std::uint8_t>(wire, wire + size), g.serial) << g.name;
+  }
+}
+
+struct GoldenClassicFrame {
+  std::string label;
+  std::uint16_t bus_base;
+  std::uint32_t id;
+  std::vector<std::uint8_t> bytes;
+};
+
+std::vector<GoldenClassicFrame> all_classic_frames() {
+  std::vector<GoldenClassicFrame> frames;
+  for (const auto& g : golden().samples) {
+    const std::uint32_t base = g.bus_base + 16U * g.node;
+    frames.push_back({g.name + " RATE", g.bus_base, base, g.rate});
+    frames.push_back({g.name + " ACCEL", g.bus_base, base + 1U, g.accel});
+    frames.push_back({g.name + " TIME", g.bus_base, base + 2U, g.time});
+  }
+  for (const auto& g : golden().infos) {
+    for (std::size_t page = 0; page < g.pages.size(); ++page) {
+      frames.push_back({g.name + " INFO" + std::to_string(page), g.bus_base, g.bus_base + 16U * g.node + 3U, g.pages[page]});
+    }
+  }
+  return frames;
+}
+
+// Does the frame's CRC also fit some other classic vimu id? (Then a flip may be reported
+// as corrupted instead of misrouted: the 8-bit CRC cannot tell them apart.)
+bool crc_fits_other_vimu_id(const CanFrame& frame, std::uint16_t bus_base, std::uint32_t exclude) {
+  for (std::uint32_t node = 0; node < 16; ++node) {
+    for (std::uint32_t kind = 0; kind < 4; ++kind) {
+      const std::uint32_t id = bus_base + 16U * node + kind;
+      if (id != exclude && id != frame.id && protocol::classic::frame_crc(id, frame.data.data()) == frame.data[0]) {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+TEST(BitFlips, EveryClassicPayloadBitFlipIsRejected) {
+  std::size_t flips = 0;
+  for (const auto& g : all_classic_frames()) {
+    for (std::size_t bit = 0; bit < 64; ++bit) {
+      CanFrame frame = test::make_frame(g.id, g.bytes, FrameFormat::Classic);
+      frame.data[bit / 8] = static_cast<std::uint8_t>(frame.data[bit / 8] ^ (1U << (bit % 8)));
+      const auto check = protocol::classic::check_frame(frame, g.bus_base);
+      EXPECT_TRUE(check.verdict == FrameVerdict::Corrupted || check.verdict == FrameVerdict::Misrouted)
+          << g.label << " bit " << bit << " verdict " << protocol::frame_verdict_name(check.verdict);
+      ++flips;
+    }
+  }
+  EXPECT_EQ(flips, all_classic_frames().size() * 64);
+}
+
+TEST(BitFlips, EveryClassicIdBitFlipIsRejectedAndMisroutesNamed) {
+  for (const auto& g : all_classic_frames()) {
+    for (std::size_t bit = 0; bit < 11; ++bit) {
+      CanFrame frame = test::make_frame(g.id ^ (1U << bit), g.bytes, FrameFormat::Classic);
+      const auto check = protocol::classic::check_frame(frame, g.bus_base);
+      const auto seen = protocol::identify_id(g.bus_base, frame.id);
+      const bool lands_on_classic_id = seen.valid && static_cast<std::uint8_t>(seen.kind) < 4;
+      if (!lands_on_classic_id) {
+        EXPECT_EQ(check.verdict, FrameVerdict::Foreign) << g.label << " id bit " << bit;
+        continue;
+      }
+      ASSERT_NE(check.verdict, FrameVerdict::Accepted) << g.label << " id bit " << bit;
+      if (check.verdict == FrameVerdict::Misrouted) {
+        EXPECT_EQ(check.intended_id, g.id) << g.label << " id bit " << bit;
+      } else {
+        EXPECT_EQ(check.verdict, FrameVerdict::Corrupted);
+        EXPECT_TRUE(crc_fits_other_vimu_id(frame, g.bus_base, g.id)) << g.label << " id bit " << bit;
+      }
+    }
+  }
+}
+
+TEST(BitFlips, EveryFdBitFlipIsRejected) {
+  std::vector<std::pair<std::uint32_t, const test::GoldenSample*>> frames;
+  for (const auto& g : golden().samples) {
+    const std::uint32_t id = g.bus_base + 16U * g.node + 4U;
+    for (std::size_t bit = 0; bit < g.fd.size() * 8; ++bit) {
+      CanFrame frame = test::make_frame(id, g.fd, FrameFormat::Fd);
+      frame.data[bit / 8] = static_cast<std::uint8_t>(frame.data[bit / 8] ^ (1U << (bit % 8)));
+      const auto check = protocol::fd::check_frame(frame, g.bus_base);
+      EXPECT_TRUE(check.verdict == FrameVerdict::Corrupted || check.verdict == FrameVerdict::BadLayout)
+          << g.name << " bit " << bit;
+      // A flip is only ever "bad layout" if it leaves the CRC intact, which CRC-32C forbids.
+      EXPECT_EQ(check.verdict, FrameVerdict::Corrupted);
+    }
+    for (std::size_t bit = 0; bit < 11; ++bit) {
+      CanFrame frame = test::make_frame(id ^ (1U << bit), g.fd, FrameFormat::Fd);
+      const auto check = protocol::fd::check_frame(frame, g.bus_base);
+      const auto seen = protocol::identify_id(g.bus_base, frame.id);
+      if (seen.valid && seen.kind == FrameKind::FdSample) {
+        EXPECT_EQ(check.verdict, FrameVerdict::Misrouted) << g.name << " id bit " << bit;
+        EXPECT_EQ(check.intended_id, id);
+      } else if (seen.valid && seen.kind == FrameKind::FdInfo) {
+        EXPECT_EQ(check.verdict, FrameVerdict::BadLength);
+      } else {
+        EXPECT_EQ(check.verdict, FrameVerdict::Foreign) << g.name << " id bit " << bit;
+      }
+    }
+  }
+}
+
+TEST(BitFlips, EverySerialBitFlipYieldsNoAcceptedSample) {
+  for (const auto& g : golden().samples) {
+    for (std::size_t bit = 0; bit < g.serial.size() * 8; ++bit) {
+      std::vector<std::uint8_t> wire = g.serial;
+      wire[bit / 8] = static_cast<std::uint8_t>(wire[bit / 8] ^ (1U << (bit % 8)));
+      protocol::serial::Decoder decoder;
+      protocol::fd::Receiver receiver(g.node, g.bus_base);
+      CanFrame frame;
+      protocol::SampleRecord sample;
+      for (std::uint8_t byte : wire) {
+        if (decoder.push(byte, frame)) {
+          EXPECT_NE(receiver.push(frame, sample), FrameVerdict::Accepted) << g.name << " serial bit " << bit;
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace vimu
