@@ -49,7 +49,7 @@ std::string write_dbc(const firmware::DeviceProfile& profile, const DbcOptions& 
   out += "BS_:\n\n";
   out += "BU_: HOST";
   for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) {
-    if ((options.node_mask >> node) & 1U) out += fmt::format(" VIMU{}", node);
+    if (protocol::node_in_mask(options.node_mask, node)) out += fmt::format(" VIMU{}", node);
   }
   out += "\n\n";
 
@@ -58,7 +58,7 @@ std::string write_dbc(const firmware::DeviceProfile& profile, const DbcOptions& 
   std::string values;
   const long sample_cycle_ms = std::max(1L, std::lround(1000.0 / profile.output_rate_hz));
   for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) {
-    if (((options.node_mask >> node) & 1U) == 0) continue;
+    if (!protocol::node_in_mask(options.node_mask, node)) continue;
     for (std::uint8_t kind_index = 0; kind_index < protocol::kClassicKindCount; ++kind_index) {
       const auto kind = static_cast<FrameKind>(kind_index);
       const std::uint16_t id = protocol::frame_id(options.bus_base, node, kind);

@@ -140,7 +140,7 @@ int run_decode(const Settings& settings) {
   std::string json = "{\"nodes\": {";
   bool first = true;
   for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) {
-    if (((decoder.active_nodes() >> node) & 1U) == 0) continue;
+    if (!protocol::node_in_mask(decoder.active_nodes(), node)) continue;
     const auto& classic = decoder.classic_counters(node);
     const auto& fd = decoder.fd_counters(node);
     const bool has_classic = classic.total_frames() != 0;

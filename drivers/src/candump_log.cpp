@@ -1,5 +1,6 @@
 #include "vimu/drivers/candump_log.hpp"
 
+#include <cstdint>
 #include <cstdio>
 
 namespace vimu::drivers::candump {
@@ -43,6 +44,9 @@ bool parse_timestamp(std::string_view token, std::int64_t& ns) {
     if (c < '0' || c > '9') return false;
     seconds = seconds * 10 + (c - '0');
   }
+  // Nanoseconds since the epoch must fit int64 (until the year 2262).
+  constexpr std::int64_t kMaxSeconds = INT64_MAX / 1000000000 - 1;
+  if (seconds > kMaxSeconds) return false;
   std::int64_t fraction_ns = 0;
   for (char c : fraction) {
     if (c < '0' || c > '9') return false;

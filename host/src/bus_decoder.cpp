@@ -51,7 +51,7 @@ void BusDecoder::drain_classic(std::uint8_t node) {
 
 protocol::FrameVerdict BusDecoder::push(const protocol::CanFrame& frame) {
   const protocol::IdentifiedFrame seen = protocol::identify_id(options_.bus_base, frame.id);
-  if (frame.extended || !seen.valid || ((options_.node_mask >> seen.node) & 1U) == 0) {
+  if (frame.extended || !seen.valid || !protocol::node_in_mask(options_.node_mask, seen.node)) {
     ++foreign_frames_;
     return protocol::FrameVerdict::Foreign;
   }

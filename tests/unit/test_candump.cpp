@@ -47,6 +47,9 @@ TEST(Candump, Errors) {
   EXPECT_EQ(parse_line("(17x.1) vcan0 123#00", line), ParseError::BadTimestamp);
   EXPECT_EQ(parse_line("(1700000000) vcan0 123#00", line), ParseError::BadTimestamp);
   EXPECT_EQ(parse_line("(99999999999.1) vcan0 123#00", line), ParseError::BadTimestamp);
+  // Found by fuzz_candump_line: 9.7e9 s overflows int64 nanoseconds.
+  EXPECT_EQ(parse_line("(9700000000.123456) vcan0 123#00", line), ParseError::BadTimestamp);
+  EXPECT_EQ(parse_line("(9223372035.999999) vcan0 123#00", line), ParseError::None);
   EXPECT_EQ(parse_line("(1.1) vcan0", line), ParseError::MissingFrame);
   EXPECT_EQ(parse_line("(1.1)", line), ParseError::MissingFrame);
   EXPECT_EQ(parse_line("800#00", line), ParseError::BadId);

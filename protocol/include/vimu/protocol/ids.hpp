@@ -46,6 +46,11 @@ constexpr std::uint16_t frame_id(std::uint16_t bus_base, std::uint8_t node, Fram
   return static_cast<std::uint16_t>(bus_base + kIdsPerNode * node + static_cast<std::uint16_t>(kind));
 }
 
+// Node sets are 16-bit masks, bit n for node n.
+constexpr bool node_in_mask(std::uint16_t node_mask, std::uint8_t node) {
+  return ((static_cast<unsigned>(node_mask) >> node) & 1U) != 0;
+}
+
 struct IdentifiedFrame {
   bool valid = false;  // false: not a vimu id on this bus
   std::uint8_t node = 0;

@@ -1,0 +1,8 @@
+# libFuzzer targets, one per decoder. Built by the `fuzz` preset (clang, ASan + UBSan) and
+# run for a bounded time by tools/test.sh with the seed corpus in corpus/<target>/.
+foreach(target fuzz_classic_reassembly fuzz_fd_frame fuzz_cobs_stream fuzz_candump_line)
+  add_executable(${target} ${target}.cpp)
+  target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(${target} PRIVATE vimu_drivers vimu_protocol vimu_warnings)
+endforeach()

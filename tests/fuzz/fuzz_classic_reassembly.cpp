@@ -1,0 +1,32 @@
+// libFuzzer: arbitrary frame sequences into the classic reassembler. Input is a series of
+// records: 2 bytes id, 1 byte flags/length, then up to 8 data bytes.
+#include <cstddef>
+#include <cstdint>
+
+#include "vimu/protocol/classic_reassembler.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  vimu::protocol::classic::Reassembler reassembler(static_cast<std::uint8_t>(size % 16));
+  std::size_t offset = 0;
+  while (offset + 3 <= size) {
+    vimu::protocol::CanFrame frame;
+    frame.id = static_cast<std::uint32_t>(data[offset] | (data[offset + 1] << 8)) & 0x7FFU;
+    const std::uint8_t meta = data[offset + 2];
+    frame.length = static_cast<std::uint8_t>(meta & 0x0F);
+    if (frame.length > 8) frame.length = 8;
+    frame.format = (meta & 0x80) != 0 ? vimu::protocol::FrameFormat::Fd : vimu::protocol::FrameFormat::Classic;
+    frame.extended = (meta & 0x40) != 0;
+    offset += 3;
+    for (std::size_t i = 0; i < frame.length && offset < size; ++i) frame.data[i] = data[offset++];
+    // Fix up the CRC half of the time so that the fuzzer reaches the counter logic.
+    if ((meta & 0x20) != 0) frame.data[0] = vimu::protocol::classic::frame_crc(frame.id, frame.data.data());
+    reassembler.push(frame);
+    vimu::protocol::SampleRecord sample;
+    while (reassembler.pop(sample)) {
+    }
+  }
+  reassembler.finish();
+  const auto& counters = reassembler.counters();
+  if (counters.samples_complete > counters.frames_with(vimu::protocol::FrameVerdict::Accepted)) __builtin_trap();
+  return 0;
+}

@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# The whole test suite: unit, guard and integration tests (release build), the unit tests
+# again under ASan + UBSan, and every libFuzzer target for a bounded time.
+# Usage: tools/test.sh            (VIMU_FUZZ_SECONDS=N sets the time per fuzzer, default 60)
+set -uo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+fuzz_seconds=${VIMU_FUZZ_SECONDS:-60}
+jobs=$(nproc)
+
+tools/install-deps.sh || { echo "test: installing dependencies failed"; exit 1; }
+
+passed=0
+failed=0
+failed_names=()
+log_dir="$root/build/test-logs"
+mkdir -p "$log_dir"
+
+# Runs ctest for a preset and adds its counts to the totals.
+run_ctest() {
+  local preset=$1
+  local log="$log_dir/ctest-$preset.log"
+  ctest --preset "$preset" -j "$jobs" 2>&1 | tee "$log"
+  local line total bad
+  line=$(grep -E "tests passed, [0-9]+ tests? failed out of [0-9]+" "$log" | tail -n1)
+  if [ -z "$line" ]; then
+    failed=$((failed + 1)); failed_names+=("ctest-$preset (no result)"); return
+  fi
+  total=$(sed -E 's/.*out of ([0-9]+).*/\1/' <<<"$line")
+  bad=$(sed -E 's/.* ([0-9]+) tests? failed.*/\1/' <<<"$line")
+  passed=$((passed + total - bad))
+  failed=$((failed + bad))
+  [ "$bad" -eq 0 ] || failed_names+=("ctest-$preset ($bad)")
+}
+
+build_preset() {
+  local preset=$1
+  echo "== configure and build: $preset"
+  if cmake --preset "$preset" >"$log_dir/configure-$preset.log" 2>&1 &&
+     cmake --build --preset "$preset" -j "$jobs" >"$log_dir/build-$preset.log" 2>&1; then
+    return 0
+  fi
+  echo "test: configure or build of preset $preset failed:"
+  tail -n 40 "$log_dir/configure-$preset.log" "$log_dir/build-$preset.log" 2>/dev/null
+  failed=$((failed + 1)); failed_names+=("build-$preset")
+  return 1
+}
+
+# 1. Release: unit, guard and integration tests.
+build_preset release && run_ctest release
+# 2. ASan + UBSan: the unit tests.
+build_preset asan && run_ctest asan
+# 3. Fuzzers, each for a bounded time from the committed seeds.
+if build_preset fuzz; then
+  for fuzzer in fuzz_classic_reassembly fuzz_fd_frame fuzz_cobs_stream fuzz_candump_line; do
+    work="$root/build/fuzz/corpus-work/$fuzzer"
+    artifacts="$root/build/fuzz/artifacts/$fuzzer/"
+    mkdir -p "$work" "$artifacts"
+    echo "== fuzz: $fuzzer for ${fuzz_seconds}s"
+    if "$root/build/fuzz/tests/fuzz/$fuzzer" -max_total_time="$fuzz_seconds" -print_final_stats=1 \
+         -artifact_prefix="$artifacts" "$work" "$root/tests/fuzz/corpus/$fuzzer" >"$log_dir/$fuzzer.log" 2>&1; then
+      grep -E "^Done|stat::number_of_executed_units" "$log_dir/$fuzzer.log" | head -n 2
+      passed=$((passed + 1))
+    else
+      echo "test: $fuzzer found a problem:"; grep -E "ERROR|SUMMARY|Test unit written" "$log_dir/$fuzzer.log" | head
+      failed=$((failed + 1)); failed_names+=("$fuzzer")
+    fi
+  done
+fi
+
+echo
+if [ "$failed" -ne 0 ]; then echo "failed: ${failed_names[*]}"; fi
+echo "vimu: $passed passed, $failed failed"
+[ "$failed" -eq 0 ]
