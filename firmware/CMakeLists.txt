@@ -1,6 +1,10 @@
 # vimu_firmware: the emulated IMU. Depends on vimu_protocol only. Built with the embedded
 # guard (no float registers, no exceptions, no RTTI); tests/ check it has no heap symbols.
 add_library(vimu_firmware STATIC
+  src/errors/error_model.cpp
+  src/imu_emulator.cpp
+  src/motion/course_trajectory.cpp
+  src/motion/static_motion.cpp
   src/profiles.cpp)
 add_library(vimu::firmware ALIAS vimu_firmware)
 target_include_directories(vimu_firmware PUBLIC

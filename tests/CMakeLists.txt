@@ -7,6 +7,8 @@ if(VIMU_BUILD_TESTS)
   add_executable(vimu_unit_tests
     unit/test_candump.cpp
     unit/test_crc_cobs.cpp
+    unit/test_firmware_emulator.cpp
+    unit/test_firmware_math.cpp
     unit/test_golden.cpp
     unit/test_reassembler.cpp
     unit/test_signals_units.cpp)
@@ -14,6 +16,11 @@ if(VIMU_BUILD_TESTS)
     VIMU_GOLDEN_FILE="${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_frames.txt")
   target_link_libraries(vimu_unit_tests PRIVATE vimu_host vimu_drivers vimu_firmware vimu_protocol GTest::gtest_main vimu_warnings)
   gtest_discover_tests(vimu_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+  # Long statistical checks of the firmware (release build only; too slow under ASan).
+  add_executable(vimu_statistics_tests unit/test_gaussian_statistics.cpp)
+  target_link_libraries(vimu_statistics_tests PRIVATE vimu_firmware GTest::gtest_main vimu_warnings)
+  gtest_discover_tests(vimu_statistics_tests PROPERTIES LABELS statistics DISCOVERY_TIMEOUT 60)
 
   # The embedded guard bites: a file using double does not compile with the firmware flags.
   if(VIMU_HAVE_GENERAL_REGS_ONLY)

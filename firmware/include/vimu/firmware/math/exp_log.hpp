@@ -1,0 +1,70 @@
+#pragma once
+// exp(-x) and ln(u) in integer arithmetic (128-bit intermediates), for the Gaussian
+// generator's tables and rare paths and for configuration (Gauss-Markov decay factors).
+// Accuracy about 1e-18 absolute in Q62, checked against long double in the tests.
+#include <cstdint>
+
+#include "vimu/firmware/math/fixed_point.hpp"
+
+namespace vimu::firmware {
+
+inline constexpr std::int64_t kLn2Q62 = 3196577161300663915;  // ln 2 * 2^62
+
+// exp(-x) for x >= 0, x and the result in Q62 (128-bit so x may exceed 2); negative x
+// is treated as 0.
+constexpr Int128 exp_negative_q62(Int128 x_q62) {
+  const Int128 one = Int128{1} << 62;
+  if (x_q62 <= 0) return one;
+  // exp(-x) = 2^-n exp(-r) with r = x - n ln 2 in [0, ln 2).
+  const Int128 n = x_q62 / kLn2Q62;
+  if (n >= 62) return 0;
+  const Int128 r = x_q62 - n * kLn2Q62;
+  Int128 term = one;
+  Int128 sum = term;
+  for (int k = 1; k < 30 && term != 0; ++k) {
+    term = -(term * r >> 62) / k;
+    sum += term;
+  }
+  return round_shift(sum, static_cast<unsigned>(n));
+}
+
+// exp(-dt / tau) for dt = 1 / rate: the per-step factor of a first-order decay, with
+// dt / tau formed in Q62 so that long runs do not accumulate its rounding.
+constexpr Q62 decay_per_step(std::uint32_t rate_hz, Q32 time_constant_s) {
+  if (time_constant_s.raw() <= 0 || rate_hz == 0) return Q62{};
+  const Int128 step_over_tau_q62 = (Int128{1} << 94) / (Int128{rate_hz} * time_constant_s.raw());
+  return Q62::from_raw(static_cast<std::int64_t>(exp_negative_q62(step_over_tau_q62)));
+}
+
+// exp(-x) for x >= 0 (Q32 in, Q62 out).
+constexpr Q62 exp_negative(Q32 x) {
+  return Q62::from_raw(static_cast<std::int64_t>(exp_negative_q62(Int128{x.raw()} << 30)));
+}
+
+// ln(u / 2^64) for 0 < u (a uniform draw as a fraction of 2^64), in Q62 (<= 0).
+constexpr Int128 log_of_fraction_q62(std::uint64_t u) {
+  if (u == 0) return -(Int128{64} * kLn2Q62);
+  // u / 2^64 = m * 2^-e with m in [1, 2).
+  unsigned leading = 0;
+  while (((u << leading) >> 63U) == 0) ++leading;
+  const int e = static_cast<int>(leading) + 1;
+  const UInt128 m_q62 = static_cast<UInt128>(u << leading) >> 1;  // m in Q62, [2^62, 2^63)
+  // ln m = 2 atanh(z), z = (m - 1) / (m + 1) in [0, 1/3).
+  const Int128 one = Int128{1} << 62;
+  const Int128 z = ((static_cast<Int128>(m_q62) - one) << 62) / (static_cast<Int128>(m_q62) + one);
+  const Int128 z2 = (z * z) >> 62;
+  Int128 power = z;
+  Int128 sum = 0;
+  for (int k = 1; k < 80 && power != 0; k += 2) {
+    sum += power / k;
+    power = (power * z2) >> 62;
+  }
+  return 2 * sum - Int128{e} * kLn2Q62;
+}
+
+// The same in Q32.
+constexpr Q32 log_of_fraction(std::uint64_t u) {
+  return Q32::from_raw(static_cast<std::int64_t>(round_shift(log_of_fraction_q62(u), 30)));
+}
+
+}  // namespace vimu::firmware

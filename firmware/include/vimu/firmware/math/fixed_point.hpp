@@ -1,0 +1,117 @@
+#pragma once
+// Q-format fixed point: Fixed<F> holds value * 2^F in an int64, so the fraction bits are
+// part of the type. Rounding policy everywhere: round half up (add half an LSB, then an
+// arithmetic shift right), the same as the wire reductions. Every operation that can
+// overflow saturates to the int64 range instead.
+#include <compare>
+#include <cstdint>
+#include <limits>
+
+namespace vimu::firmware {
+
+__extension__ typedef __int128 Int128;
+__extension__ typedef unsigned __int128 UInt128;
+
+inline constexpr std::int64_t kInt64Max = std::numeric_limits<std::int64_t>::max();
+inline constexpr std::int64_t kInt64Min = std::numeric_limits<std::int64_t>::min();
+
+constexpr std::int64_t saturate64(Int128 value) {
+  if (value > kInt64Max) return kInt64Max;
+  if (value < kInt64Min) return kInt64Min;
+  return static_cast<std::int64_t>(value);
+}
+
+// value / 2^shift, rounded half up. shift may be 0.
+constexpr Int128 round_shift(Int128 value, unsigned shift) {
+  if (shift == 0) return value;
+  return (value + (Int128{1} << (shift - 1U))) >> shift;
+}
+
+template <unsigned F>
+class Fixed {
+  static_assert(F < 63, "fraction bits must leave a sign bit");
+
+ public:
+  static constexpr unsigned kFractionBits = F;
+  static constexpr std::int64_t kOne = std::int64_t{1} << F;
+
+  constexpr Fixed() = default;
+  static constexpr Fixed from_raw(std::int64_t raw) { return Fixed(raw); }
+  static constexpr Fixed from_int(std::int64_t value) { return Fixed(saturate64(Int128{value} << F)); }
+  // numerator / denominator, rounded half up (denominator > 0).
+  static constexpr Fixed from_ratio(std::int64_t numerator, std::int64_t denominator) {
+    // floor((2 n 2^F + d) / (2 d)): round half up, also for negative ratios.
+    const Int128 twice = (Int128{numerator} << (F + 1)) + denominator;
+    const Int128 divisor = Int128{denominator} * 2;
+    Int128 quotient = twice / divisor;
+    if (twice % divisor != 0 && twice < 0) --quotient;
+    return Fixed(saturate64(quotient));
+  }
+  static constexpr Fixed max() { return Fixed(kInt64Max); }
+  static constexpr Fixed min() { return Fixed(kInt64Min); }
+
+  constexpr std::int64_t raw() const { return raw_; }
+
+  // Conversion to another fraction width: rounds when narrowing, saturates when widening.
+  template <unsigned G>
+  constexpr Fixed<G> to() const {
+    if constexpr (G >= F) {
+      return Fixed<G>::from_raw(saturate64(Int128{raw_} << (G - F)));
+    } else {
+      return Fixed<G>::from_raw(saturate64(round_shift(raw_, F - G)));
+    }
+  }
+
+  friend constexpr Fixed operator+(Fixed a, Fixed b) { return Fixed(saturate64(Int128{a.raw_} + b.raw_)); }
+  friend constexpr Fixed operator-(Fixed a, Fixed b) { return Fixed(saturate64(Int128{a.raw_} - b.raw_)); }
+  friend constexpr Fixed operator-(Fixed a) { return Fixed(saturate64(-Int128{a.raw_})); }
+  constexpr Fixed& operator+=(Fixed other) { return *this = *this + other; }
+  constexpr Fixed& operator-=(Fixed other) { return *this = *this - other; }
+  friend constexpr bool operator==(Fixed, Fixed) = default;
+  friend constexpr auto operator<=>(Fixed a, Fixed b) { return a.raw_ <=> b.raw_; }
+
+  // Scaling by an integer (saturating).
+  friend constexpr Fixed operator*(Fixed a, std::int64_t k) { return Fixed(saturate64(Int128{a.raw_} * k)); }
+
+ private:
+  constexpr explicit Fixed(std::int64_t raw) : raw_(raw) {}
+  std::int64_t raw_ = 0;
+};
+
+// a * b with the result in Fixed<R>: exact 128-bit product, one rounding, saturation.
+template <unsigned R, unsigned A, unsigned B>
+constexpr Fixed<R> multiply(Fixed<A> a, Fixed<B> b) {
+  static_assert(A + B >= R, "multiply would need a left shift");
+  const Int128 product = Int128{a.raw()} * b.raw();
+  return Fixed<R>::from_raw(saturate64(round_shift(product, A + B - R)));
+}
+
+// Physical quantities inside the firmware: SI units in Q32.32 (range +-2^31, resolution
+// 2.3e-10); unit-range values (sin, cos, rotation entries) in Q2.62... stored as Q62.
+using Q32 = Fixed<32>;
+using Q62 = Fixed<62>;
+using Q30 = Fixed<30>;
+
+// Integer square root: floor(sqrt(value)).
+constexpr std::uint64_t isqrt(UInt128 value) {
+  if (value == 0) return 0;
+  // Newton iteration from an over-estimate 2^ceil(bits/2).
+  unsigned bits = 0;
+  for (UInt128 v = value; v != 0; v >>= 1) ++bits;
+  UInt128 x = UInt128{1} << ((bits + 1) / 2);
+  for (;;) {
+    const UInt128 y = (x + value / x) / 2;
+    if (y >= x) break;
+    x = y;
+  }
+  return static_cast<std::uint64_t>(x);
+}
+
+// sqrt of a non-negative Fixed<F>, result in Fixed<F> (floor).
+template <unsigned F>
+constexpr Fixed<F> sqrt(Fixed<F> value) {
+  if (value.raw() <= 0) return Fixed<F>{};
+  return Fixed<F>::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(value.raw()) << F)));
+}
+
+}  // namespace vimu::firmware

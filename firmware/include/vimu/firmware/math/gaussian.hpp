@@ -1,0 +1,102 @@
+#pragma once
+// Standard normal draws in integer arithmetic: the ziggurat of Marsaglia & Tsang (2000)
+// with 256 layers. The layer table is built at compile time from that paper's r and v with
+// this folder's integer exp/ln/sqrt; tests rebuild it in long double and check the draws'
+// moments, tails, distribution (Kolmogorov-Smirnov) and autocorrelation.
+// Fast path (about 99% of draws): one 64-bit draw, one table load, one multiply.
+#include <array>
+#include <cstdint>
+
+#include "vimu/firmware/math/exp_log.hpp"
+#include "vimu/firmware/math/fixed_point.hpp"
+#include "vimu/firmware/math/random.hpp"
+
+namespace vimu::firmware {
+
+namespace ziggurat {
+
+inline constexpr int kLayers = 256;
+inline constexpr unsigned kMantissaBits = 55;  // uniform bits per draw (64 - 8 layer bits - 1 sign bit)
+// Start of the tail r and the area of every layer v (for the unnormalized density
+// f(x) = exp(-x^2/2)), from Marsaglia & Tsang, "The Ziggurat Method for Generating Random
+// Variables", Journal of Statistical Software 5(8), 2000: r = 3.6541528853610088,
+// v = 0.00492867323399.
+inline constexpr std::int64_t kTailStartQ60 = 4212951442653865477;  // r * 2^60
+inline constexpr std::int64_t kTailStartQ32 = static_cast<std::int64_t>((kTailStartQ60 + (1LL << 27)) >> 28);
+inline constexpr std::int64_t kLayerAreaQ62 = 22729493442588981;  // v * 2^62
+
+struct Tables {
+  std::array<std::int64_t, kLayers + 1> x_q32{};        // layer edges, x[0] = v / f(r), x[1] = r, x[256] = 0
+  std::array<std::uint64_t, kLayers> inner_ratio{};     // floor(x[i+1] / x[i] * 2^55): the fast-accept bound
+  std::array<std::int64_t, kLayers + 1> density_q62{};  // f(x[i])
+};
+
+
+// Built in 128-bit Q62 throughout (the recursion amplifies rounding), stored rounded.
+consteval Tables make_tables() {
+  Tables t;
+  auto f = [](Int128 x_q62) {  // exp(-x^2 / 2); x < 4 fits a uint64 in Q62, so x^2 fits a uint128
+    const auto x = static_cast<UInt128>(static_cast<std::uint64_t>(x_q62));
+    return exp_negative_q62(static_cast<Int128>((x * x) >> 63));
+  };
+  std::array<Int128, kLayers + 1> x{};
+  const Int128 v = kLayerAreaQ62;
+  x[1] = Int128{kTailStartQ60} << 2;
+  x[0] = (v << 62) / f(x[1]);  // v / f(r)
+  for (std::size_t i = 1; i + 1 < kLayers; ++i) {
+    // x[i+1] = sqrt(-2 ln(v / x[i] + f(x[i])))
+    const Int128 sum = ((v << 62) / x[i]) + f(x[i]);
+    if (sum >= (Int128{1} << 62)) break;  // (cannot happen with the published r and v)
+    const Int128 minus_two_log = -2 * log_of_fraction_q62(static_cast<std::uint64_t>(sum << 2));
+    x[i + 1] = static_cast<Int128>(isqrt(static_cast<UInt128>(minus_two_log) << 62));
+  }
+  x[kLayers] = 0;
+  for (std::size_t i = 0; i <= kLayers; ++i) {
+    t.x_q32[i] = static_cast<std::int64_t>(round_shift(x[i], 30));
+    t.density_q62[i] = static_cast<std::int64_t>(f(x[i]));
+  }
+  for (std::size_t i = 0; i < kLayers; ++i) {
+    t.inner_ratio[i] = static_cast<std::uint64_t>((static_cast<UInt128>(x[i + 1]) << kMantissaBits) / static_cast<UInt128>(x[i]));
+  }
+  return t;
+}
+
+inline constexpr Tables kTables = make_tables();
+
+}  // namespace ziggurat
+
+// One N(0, 1) draw in Q32 from `rng`.
+constexpr Q32 standard_normal(Xoshiro256& rng) {
+  using namespace ziggurat;
+  for (;;) {
+    const std::uint64_t bits = rng.next();
+    const auto layer = static_cast<std::size_t>(bits & 0xFFU);
+    const bool negative = ((bits >> 8U) & 1U) != 0;
+    const std::uint64_t mantissa = bits >> (64U - kMantissaBits);
+    const auto x = static_cast<std::int64_t>((static_cast<UInt128>(mantissa) * static_cast<UInt128>(kTables.x_q32[layer])) >> kMantissaBits);
+    if (mantissa < kTables.inner_ratio[layer]) return Q32::from_raw(negative ? -x : x);
+    if (layer == 0) {
+      // The tail beyond r (Marsaglia 1964): x = -ln(U1) / r, y = -ln(U2), accept if 2y > x^2.
+      for (;;) {
+        const std::int64_t tail_x = static_cast<std::int64_t>(
+            (Int128{-log_of_fraction(rng.next() | 1U).raw()} << 32) / kTailStartQ32);
+        const std::int64_t tail_y = -log_of_fraction(rng.next() | 1U).raw();
+        if (Int128{2} * tail_y > (Int128{tail_x} * tail_x >> 32)) {
+          const std::int64_t value = kTailStartQ32 + tail_x;
+          return Q32::from_raw(negative ? -value : value);
+        }
+      }
+    }
+    // The wedge between layer edges: accept if a uniform height lies under the density.
+    const std::int64_t f_outer = kTables.density_q62[layer];
+    const std::int64_t f_inner = kTables.density_q62[layer + 1];
+    const std::uint64_t height_bits = rng.next() >> 2U;  // uniform in Q62 [0, 1)
+    const Int128 y = Int128{f_outer} + ((Int128{f_inner - f_outer} * static_cast<Int128>(height_bits)) >> 62);
+    const Int128 half_square = (Int128{x} * x) >> 33;
+    if (y < exp_negative(Q32::from_raw(static_cast<std::int64_t>(half_square))).raw()) {
+      return Q32::from_raw(negative ? -x : x);
+    }
+  }
+}
+
+}  // namespace vimu::firmware

@@ -1,0 +1,85 @@
+#pragma once
+// sin/cos in integer arithmetic. Angles are binary angles (a uint32 fraction of a turn,
+// resolution 1.46e-9 rad), so wrapping is free. Method: a 256-entry sine table in Q62
+// (computed at compile time by an integer Taylor series) and angle addition with the
+// remainder delta < 2 pi / 256: sin(a + d) = sin a cos d + cos a sin d, where cos d and
+// sin d use their Taylor series to d^4 and d^5 (truncation error < 3e-13). Documented and
+// tested maximum error against long double: 2e-12 (tests/unit/test_firmware_math.cpp).
+#include <array>
+#include <cstdint>
+
+#include "vimu/firmware/math/fixed_point.hpp"
+
+namespace vimu::firmware {
+
+struct BinaryAngle {
+  std::uint32_t turns_q32 = 0;  // angle / (2 pi) * 2^32, modulo 2^32
+};
+
+// Constants, rounded to nearest (checked against long double in the tests).
+inline constexpr std::int64_t kPiQ60 = 3622009729038561421;               // pi * 2^60
+inline constexpr std::int64_t kTwoPiQ30 = 6746518852;                     // 2 pi * 2^30
+inline constexpr std::uint64_t kInverseTwoPiQ64 = 2935890503282001226ULL; // 2^64 / (2 pi)
+inline constexpr std::int64_t kDegreeQ62 = 80489105089745809;             // pi / 180 * 2^62
+
+namespace trig_detail {
+// sin(x) for 0 <= x <= pi/2 given in Q60, by Taylor series in 128-bit Q60.
+consteval Int128 sin_first_quadrant_q60(Int128 x) {
+  const Int128 x2 = (x * x) >> 60;
+  Int128 term = x;
+  Int128 sum = x;
+  for (int n = 1; n < 20; ++n) {
+    term = -(term * x2 >> 60) / ((2 * n) * (2 * n + 1));
+    sum += term;
+  }
+  return sum;
+}
+consteval std::array<std::int64_t, 256> make_sine_table_q62() {
+  std::array<std::int64_t, 256> table{};
+  std::array<std::int64_t, 65> quarter{};
+  for (int j = 0; j <= 64; ++j) {
+    const Int128 x = (Int128{kPiQ60} * j + 64) / 128;  // j * (pi/2) / 64
+    quarter[static_cast<std::size_t>(j)] = static_cast<std::int64_t>(sin_first_quadrant_q60(x) << 2);
+  }
+  quarter[64] = std::int64_t{1} << 62;
+  for (int i = 0; i < 256; ++i) {
+    const int q = i / 64;
+    const int j = i % 64;
+    const std::int64_t value = quarter[static_cast<std::size_t>(q % 2 == 0 ? j : 64 - j)];
+    table[static_cast<std::size_t>(i)] = q < 2 ? value : -value;
+  }
+  return table;
+}
+inline constexpr std::array<std::int64_t, 256> kSineQ62 = make_sine_table_q62();
+}  // namespace trig_detail
+
+struct SinCos {
+  Q62 sin;
+  Q62 cos;
+};
+
+constexpr SinCos sin_cos(BinaryAngle angle) {
+  const std::uint32_t index = angle.turns_q32 >> 24U;
+  const std::int64_t rest = angle.turns_q32 & 0xFFFFFFU;
+  const std::int64_t d = rest * kTwoPiQ30;  // remainder in rad, Q62 (< 2^57)
+  auto mul62 = [](std::int64_t a, std::int64_t b) { return static_cast<std::int64_t>((Int128{a} * b) >> 62); };
+  const std::int64_t d2 = mul62(d, d);
+  const std::int64_t d3 = mul62(d2, d);
+  const std::int64_t d4 = mul62(d2, d2);
+  const std::int64_t d5 = mul62(d4, d);
+  const std::int64_t cos_d = (std::int64_t{1} << 62) - d2 / 2 + d4 / 24;
+  const std::int64_t sin_d = d - d3 / 6 + d5 / 120;
+  const std::int64_t s = trig_detail::kSineQ62[index];
+  const std::int64_t c = trig_detail::kSineQ62[(index + 64U) & 0xFFU];
+  const Int128 sin_sum = Int128{s} * cos_d + Int128{c} * sin_d;
+  const Int128 cos_sum = Int128{c} * cos_d - Int128{s} * sin_d;
+  return {Q62::from_raw(saturate64(round_shift(sin_sum, 62))), Q62::from_raw(saturate64(round_shift(cos_sum, 62)))};
+}
+
+// Radians (Q32) to a binary angle: multiply by 1 / (2 pi) and keep the fraction of a turn.
+constexpr BinaryAngle angle_from_radians(Q32 radians) {
+  const Int128 turns_q96 = Int128{radians.raw()} * static_cast<Int128>(kInverseTwoPiQ64);
+  return {static_cast<std::uint32_t>(static_cast<std::uint64_t>(round_shift(turns_q96, 64)))};
+}
+
+}  // namespace vimu::firmware

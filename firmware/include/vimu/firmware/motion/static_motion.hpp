@@ -1,0 +1,32 @@
+#pragma once
+// A motionless IMU: gravity only, at a fixed attitude (for Allan-variance runs).
+#include <cstdint>
+
+#include "vimu/firmware/math/fixed_point.hpp"
+#include "vimu/firmware/motion/truth.hpp"
+
+namespace vimu::firmware {
+
+struct StaticAttitude {
+  Q32 roll_rad{};
+  Q32 pitch_rad{};
+  Q32 yaw_rad{};
+};
+
+inline constexpr Q32 kCourseGravity_m_s2 = Q32::from_ratio(981, 100);
+
+class StaticMotion {
+ public:
+  constexpr StaticMotion() = default;
+  explicit StaticMotion(StaticAttitude attitude, Q32 gravity_m_s2 = kCourseGravity_m_s2);
+  TruthSample at(std::int64_t time_ns) const {
+    TruthSample truth = sample_;
+    truth.time_ns = time_ns;
+    return truth;
+  }
+
+ private:
+  TruthSample sample_{};
+};
+
+}  // namespace vimu::firmware

@@ -1,0 +1,116 @@
+// Fixed-point arithmetic, trig, exp/ln and the ziggurat tables against long double.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "vimu/firmware/math/exp_log.hpp"
+#include "vimu/firmware/math/fixed_point.hpp"
+#include "vimu/firmware/math/gaussian.hpp"
+#include "vimu/firmware/math/trig.hpp"
+
+namespace vimu::firmware {
+namespace {
+
+constexpr long double kPi = 3.14159265358979323846264338327950288L;
+long double q(std::int64_t raw, int bits) { return std::ldexp(static_cast<long double>(raw), -bits); }
+
+TEST(FixedPoint, RoundingIsHalfUpAndSaturates) {
+  EXPECT_EQ(Q32::from_ratio(1, 3).raw(), 1431655765);            // 2^32 / 3 = 1431655765.33
+  EXPECT_EQ(Q32::from_ratio(2, 3).raw(), 2863311531);            // .67 rounds up
+  EXPECT_EQ(Q32::from_ratio(-2, 3).raw(), -2863311531);          // symmetric for ratios
+  EXPECT_EQ(round_shift(3, 1), 2);                               // 1.5 -> 2
+  EXPECT_EQ(round_shift(-3, 1), -1);                             // -1.5 -> -1 (half up)
+  EXPECT_EQ(round_shift(-5, 1), -2);                             // -2.5 -> -2
+  EXPECT_EQ((Q32::max() + Q32::from_int(1)).raw(), kInt64Max);
+  EXPECT_EQ((Q32::min() - Q32::from_int(1)).raw(), kInt64Min);
+  EXPECT_EQ((-Q32::min()).raw(), kInt64Max);
+  EXPECT_EQ(Q32::from_int(std::int64_t{1} << 40).raw(), kInt64Max);
+  EXPECT_EQ(multiply<32>(Q32::from_int(3), Q32::from_ratio(1, 2)).raw(), Q32::from_ratio(3, 2).raw());
+  EXPECT_EQ(multiply<32>(Q32::from_int(1 << 30), Q32::from_int(1 << 30)).raw(), kInt64Max);
+  EXPECT_EQ(Q62::from_raw(3).to<61>().raw(), 2);
+  EXPECT_EQ(Q30::from_int(1).to<32>().raw(), Q32::from_int(1).raw());
+  EXPECT_EQ(isqrt(static_cast<UInt128>(99)), 9U);
+  EXPECT_EQ(isqrt(static_cast<UInt128>(100)), 10U);
+  EXPECT_EQ(isqrt(static_cast<UInt128>(1) << 100), std::uint64_t{1} << 50);
+  EXPECT_LT(std::fabs(q(sqrt(Q32::from_int(2)).raw(), 32) - std::sqrt(2.0L)), 3e-10L);
+}
+
+TEST(Trig, ConstantsAreNearest) {
+  EXPECT_LE(std::fabs(q(kPiQ60, 60) - kPi), std::ldexp(1.0L, -61));
+  EXPECT_LE(std::fabs(q(kTwoPiQ30, 30) - 2 * kPi), std::ldexp(1.0L, -31));
+  EXPECT_LE(std::fabs(static_cast<long double>(kInverseTwoPiQ64) - std::ldexp(1.0L, 64) / (2 * kPi)), 1.0L);
+  EXPECT_LE(std::fabs(q(kDegreeQ62, 62) - kPi / 180), std::ldexp(1.0L, -63));
+  EXPECT_LE(std::fabs(q(kLn2Q62, 62) - std::log(2.0L)), std::ldexp(1.0L, -63));
+}
+
+// The documented maximum error of sin_cos: 2e-12 (measured about 1e-12).
+TEST(Trig, MaximumErrorBelowDocumentedBound) {
+  long double worst = 0;
+  for (std::uint64_t a = 0; a < (std::uint64_t{1} << 32); a += 65521) {
+    const SinCos sc = sin_cos({static_cast<std::uint32_t>(a)});
+    const long double angle = static_cast<long double>(a) * 2 * kPi / 4294967296.0L;
+    worst = std::max(worst, std::fabs(q(sc.sin.raw(), 62) - std::sin(angle)));
+    worst = std::max(worst, std::fabs(q(sc.cos.raw(), 62) - std::cos(angle)));
+  }
+  for (std::uint32_t a : {0U, 1U << 30, 1U << 31, 3U << 30, 0xFFFFFFFFU, 0x00FFFFFFU, 0x01000000U}) {
+    const SinCos sc = sin_cos({a});
+    const long double angle = static_cast<long double>(a) * 2 * kPi / 4294967296.0L;
+    worst = std::max(worst, std::fabs(q(sc.sin.raw(), 62) - std::sin(angle)));
+  }
+  EXPECT_LT(worst, 2e-12L);
+  EXPECT_EQ(sin_cos({1U << 30}).sin.raw(), std::int64_t{1} << 62);  // sin(pi/2) = 1 exactly
+}
+
+TEST(Trig, RadiansToBinaryAngle) {
+  for (long double radians : {0.0L, 0.1L, 1.0L, -1.0L, 3.0L, 100.0L, -250.5L, 7200.0L}) {
+    const auto raw = static_cast<std::int64_t>(std::llround(std::ldexp(radians, 32)));
+    const BinaryAngle angle = angle_from_radians(Q32::from_raw(raw));
+    const SinCos sc = sin_cos(angle);
+    EXPECT_NEAR(static_cast<double>(q(sc.sin.raw(), 62)), static_cast<double>(std::sin(radians)), 5e-9) << radians;
+  }
+}
+
+TEST(ExpLog, MatchLongDouble) {
+  for (long double x : {0.0L, 1e-9L, 0.001L, 0.5L, 0.6931471805599453L, 1.0L, 3.3L, 6.7L, 20.0L, 40.0L}) {
+    const auto raw = static_cast<std::int64_t>(std::llround(std::ldexp(x, 32)));
+    const long double exact = std::exp(-q(raw, 32));
+    EXPECT_NEAR(static_cast<double>(q(exp_negative(Q32::from_raw(raw)).raw(), 62)), static_cast<double>(exact), 1e-17) << x;
+  }
+  for (std::uint64_t u : {1ULL, 2ULL, 12345ULL, 1ULL << 32, 0x8000000000000000ULL, 0xFFFFFFFFFFFFFFFFULL, 0x123456789ABCDEFULL}) {
+    const long double exact = std::log(std::ldexp(static_cast<long double>(u), -64));
+    EXPECT_NEAR(static_cast<double>(q(log_of_fraction(u).raw(), 32)), static_cast<double>(exact), 3e-10) << u;
+  }
+}
+
+// The compile-time ziggurat table against a long double construction from r and v.
+TEST(Ziggurat, TablesMatchLongDouble) {
+  const long double r = 3.6541528853610088L;
+  const long double v = 0.00492867323399L;
+  auto f = [](long double x) { return std::exp(-x * x / 2); };
+  long double x[257];
+  x[1] = r;
+  x[0] = v / f(r);
+  for (int i = 1; i < 255; ++i) x[i + 1] = std::sqrt(-2 * std::log(v / x[i] + f(x[i])));
+  x[256] = 0;
+  const auto& tables = ziggurat::kTables;
+  for (int i = 0; i <= 256; ++i) {
+    EXPECT_NEAR(static_cast<double>(q(tables.x_q32[static_cast<std::size_t>(i)], 32)), static_cast<double>(x[i]), 2e-8) << i;
+  }
+  // The top layer must close the ziggurat: its area x[255] (1 - f(x[255])) equals v.
+  EXPECT_NEAR(static_cast<double>(x[255] * (1 - f(x[255]))), static_cast<double>(v), 1e-9);
+}
+
+TEST(Random, StreamsFromJumpsDiffer) {
+  Xoshiro256 a(7);
+  Xoshiro256 b = a;
+  b.jump();
+  EXPECT_NE(a.state(), b.state());
+  int equal = 0;
+  for (int i = 0; i < 1000; ++i) equal += a.next() == b.next() ? 1 : 0;
+  EXPECT_EQ(equal, 0);
+  Xoshiro256 c(7);
+  EXPECT_EQ(Xoshiro256(7).next(), c.next());  // deterministic from the seed
+}
+
+}  // namespace
+}  // namespace vimu::firmware
