@@ -18,7 +18,7 @@ if(VIMU_BUILD_TESTS)
   gtest_discover_tests(vimu_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
   # Long statistical checks of the firmware (release build only; too slow under ASan).
-  add_executable(vimu_statistics_tests unit/test_gaussian_statistics.cpp)
+  add_executable(vimu_statistics_tests unit/test_gaussian_statistics.cpp unit/test_noise_statistics.cpp)
   target_link_libraries(vimu_statistics_tests PRIVATE vimu_firmware GTest::gtest_main vimu_warnings)
   gtest_discover_tests(vimu_statistics_tests PROPERTIES LABELS statistics DISCOVERY_TIMEOUT 60)
 
@@ -62,6 +62,8 @@ if(VIMU_BUILD_TESTS)
     set_tests_properties(integration.install_and_find_package PROPERTIES LABELS integration)
   endif()
 endif()
+
+add_subdirectory(bench)
 
 if(VIMU_BUILD_FUZZERS)
   add_subdirectory(fuzz)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The whole test suite: unit, guard and integration tests (release build), the unit tests
-# again under ASan + UBSan, and every libFuzzer target for a bounded time.
+# The whole test suite: unit, guard, statistics and integration tests (release build), the
+# unit tests again under ASan + UBSan, firmware determinism across compilers and
+# optimization levels, and every libFuzzer target for a bounded time.
 # Usage: tools/test.sh            (VIMU_FUZZ_SECONDS=N sets the time per fuzzer, default 60)
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -33,11 +34,14 @@ run_ctest() {
   [ "$bad" -eq 0 ] || failed_names+=("ctest-$preset ($bad)")
 }
 
-build_preset() {
+build_preset() {  # build_preset PRESET [TARGET...]
   local preset=$1
-  echo "== configure and build: $preset"
+  shift
+  local targets=()
+  for target in "$@"; do targets+=(--target "$target"); done
+  echo "== configure and build: $preset ${*:-}"
   if cmake --preset "$preset" >"$log_dir/configure-$preset.log" 2>&1 &&
-     cmake --build --preset "$preset" -j "$jobs" >"$log_dir/build-$preset.log" 2>&1; then
+     cmake --build --preset "$preset" -j "$jobs" "${targets[@]}" >"$log_dir/build-$preset.log" 2>&1; then
     return 0
   fi
   echo "test: configure or build of preset $preset failed:"
@@ -50,8 +54,28 @@ build_preset() {
 build_preset release && run_ctest release
 # 2. ASan + UBSan: the unit tests.
 build_preset asan && run_ctest asan
-# 3. Fuzzers, each for a bounded time from the committed seeds.
-if build_preset fuzz; then
+# 3. Determinism: the firmware's frames are bit-identical at -O0 (debug), -O2 (asan),
+#    -O3 (release) and with clang (fuzz preset), checked by a digest of every frame byte.
+determinism_builds=(release asan)
+if build_preset debug count_firmware_steps; then determinism_builds+=(debug); fi
+if build_preset fuzz; then determinism_builds+=(fuzz); fi
+for motion in static course; do
+  digests=()
+  for preset in "${determinism_builds[@]}"; do
+    digests+=("$preset=$("$root/build/$preset/tests/bench/count_firmware_steps" 200000 "$motion" 2>&1 | tail -n1)")
+  done
+  printf '  %s\n' "${digests[@]}"
+  if [ "$(printf '%s\n' "${digests[@]}" | sed 's/^[a-z]*=//' | sort -u | wc -l)" -eq 1 ] && [ ${#digests[@]} -ge 4 ]; then
+    echo "== determinism ($motion): identical frames from ${determinism_builds[*]}"
+    passed=$((passed + 1))
+  else
+    echo "test: determinism ($motion) failed: the builds disagree or some are missing"
+    failed=$((failed + 1)); failed_names+=("determinism-$motion")
+  fi
+done
+
+# 4. Fuzzers, each for a bounded time from the committed seeds.
+if [ -x "$root/build/fuzz/tests/fuzz/fuzz_candump_line" ]; then
   for fuzzer in fuzz_classic_reassembly fuzz_fd_frame fuzz_cobs_stream fuzz_candump_line; do
     work="$root/build/fuzz/corpus-work/$fuzzer"
     artifacts="$root/build/fuzz/artifacts/$fuzzer/"

@@ -138,6 +138,8 @@ ConfigError ImuEmulator::configure(const ImuConfig& config) {
   const TemperatureProfile& temperature = config.temperature;
   temperature_deviation_ = temperature.time_constant_s.raw() > 0 ? temperature.start_degc - temperature.final_degc : Q32{};
   temperature_decay_ = decay_per_step(config.rate_hz, temperature.time_constant_s);
+  // ppm (Q32) as a Q62 fraction: ppm * 2^30 / 10^6.
+  clock_drift_fraction_ = Q62::from_raw(saturate64((Int128{config.clock_drift_ppm.raw()} << 30) / 1000000));
   static_motion_ = StaticMotion(config.attitude, config.gravity_m_s2);
   last_truth_ = static_motion_.at(0);
   info_ = protocol::DeviceInfo{};
@@ -156,15 +158,18 @@ ConfigError ImuEmulator::configure(const ImuConfig& config) {
 }
 
 std::int64_t ImuEmulator::true_time_ns(std::uint64_t sample_index) const {
-  const Int128 numerator = Int128{static_cast<std::int64_t>(sample_index)} * kNanosecondsPerSecond + config_.rate_hz / 2;
-  return saturate64(numerator / config_.rate_hz);
+  // Whole periods plus the exact remainder: k / rate s = (k div rate) s + (k mod rate) / rate s,
+  // in 64-bit integers (no 128-bit division on the per-sample path).
+  const std::uint64_t seconds = sample_index / config_.rate_hz;
+  const std::uint64_t remainder = sample_index % config_.rate_hz;
+  const std::uint64_t fraction_ns = (remainder * kNanosecondsPerSecond + config_.rate_hz / 2) / config_.rate_hz;
+  return static_cast<std::int64_t>(seconds * kNanosecondsPerSecond + fraction_ns);
 }
 
 std::int64_t ImuEmulator::sensor_time_ns(std::int64_t true_time) const {
   Int128 sensor = Int128{config_.sensor_time_offset_ns} + true_time;
   if ((config_.enabled_terms & kClockDrift) != 0) {
-    // true_time * ppm / 10^6, with ppm in Q32.
-    sensor += (Int128{true_time} * config_.clock_drift_ppm.raw()) / (Int128{1000000} << 32);
+    sensor += round_shift(Int128{true_time} * clock_drift_fraction_.raw(), 62);  // true_time * ppm / 10^6
   }
   return saturate64(sensor);
 }

@@ -114,6 +114,7 @@ class ImuEmulator {
   Int128 gyro_inverse_full_scale_ = 0;   // 2^95 / full scale (Q32), so value * it >> 64 is Q31
   Int128 accel_inverse_full_scale_ = 0;
   Q62 temperature_decay_{};              // per-sample factor of the warm-up
+  Q62 clock_drift_fraction_{};           // drift as a fraction (ppm * 1e-6)
   Q32 temperature_deviation_{};          // T - final
   TruthSample last_truth_{};
   bool stopped_ = false;

@@ -2,6 +2,7 @@
 // exp(-x) and ln(u) in integer arithmetic (128-bit intermediates), for the Gaussian
 // generator's tables and rare paths and for configuration (Gauss-Markov decay factors).
 // Accuracy about 1e-18 absolute in Q62, checked against long double in the tests.
+#include <array>
 #include <cstdint>
 
 #include "vimu/firmware/math/fixed_point.hpp"
@@ -10,20 +11,44 @@ namespace vimu::firmware {
 
 inline constexpr std::int64_t kLn2Q62 = 3196577161300663915;  // ln 2 * 2^62
 
+namespace exp_detail {
+// 1 / k! in Q62 for k = 0..20, built at compile time (so exp needs no division).
+consteval std::array<std::int64_t, 21> make_inverse_factorials() {
+  std::array<std::int64_t, 21> table{};
+  Int128 value = Int128{1} << 62;
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    if (k > 0) value /= static_cast<Int128>(k);
+    table[k] = static_cast<std::int64_t>(value);
+  }
+  return table;
+}
+inline constexpr std::array<std::int64_t, 21> kInverseFactorialQ62 = make_inverse_factorials();
+// 1 / ln 2 in Q62.
+inline constexpr std::int64_t kInverseLn2Q61 = 3326628274461080623;  // 2^61 / ln 2
+}  // namespace exp_detail
+
 // exp(-x) for x >= 0, x and the result in Q62 (128-bit so x may exceed 2); negative x
-// is treated as 0.
+// is treated as 0. Range reduction exp(-x) = 2^-n exp(-r), r = x - n ln 2 in [0, ln 2),
+// then the Taylor series of exp(-r) to r^20 (truncation below 2^-70) by Horner's rule.
 constexpr Int128 exp_negative_q62(Int128 x_q62) {
   const Int128 one = Int128{1} << 62;
   if (x_q62 <= 0) return one;
-  // exp(-x) = 2^-n exp(-r) with r = x - n ln 2 in [0, ln 2).
-  const Int128 n = x_q62 / kLn2Q62;
-  if (n >= 62) return 0;
-  const Int128 r = x_q62 - n * kLn2Q62;
-  Int128 term = one;
-  Int128 sum = term;
-  for (int k = 1; k < 30 && term != 0; ++k) {
-    term = -(term * r >> 62) / k;
-    sum += term;
+  if (x_q62 >= Int128{44} << 62) return 0;  // exp(-44) < 2^-63
+  // n = floor(x / ln 2), by multiplication (x < 2^68, so the product fits in 128 bits).
+  Int128 n = (x_q62 >> 8) * exp_detail::kInverseLn2Q61 >> (61 + 54);
+  Int128 r = x_q62 - n * kLn2Q62;
+  while (r >= kLn2Q62) {
+    r -= kLn2Q62;
+    ++n;
+  }
+  while (r < 0) {
+    r += kLn2Q62;
+    --n;
+  }
+  Int128 sum = 0;
+  for (std::size_t k = exp_detail::kInverseFactorialQ62.size(); k-- > 0;) {
+    // sum = 1/k! - r * sum   (Horner for sum_k (-r)^k / k!)
+    sum = Int128{exp_detail::kInverseFactorialQ62[k]} - ((sum * r) >> 62);
   }
   return round_shift(sum, static_cast<unsigned>(n));
 }

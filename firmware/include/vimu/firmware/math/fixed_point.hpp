@@ -16,9 +16,20 @@ inline constexpr std::int64_t kInt64Max = std::numeric_limits<std::int64_t>::max
 inline constexpr std::int64_t kInt64Min = std::numeric_limits<std::int64_t>::min();
 
 constexpr std::int64_t saturate64(Int128 value) {
-  if (value > kInt64Max) return kInt64Max;
-  if (value < kInt64Min) return kInt64Min;
-  return static_cast<std::int64_t>(value);
+  const auto low = static_cast<std::int64_t>(value);
+  if (static_cast<Int128>(low) == value) return low;  // the common case: one compare of the high half
+  return value < 0 ? kInt64Min : kInt64Max;
+}
+
+constexpr std::int64_t saturating_add(std::int64_t a, std::int64_t b) {
+  std::int64_t sum = 0;
+  if (__builtin_add_overflow(a, b, &sum)) return a < 0 ? kInt64Min : kInt64Max;
+  return sum;
+}
+constexpr std::int64_t saturating_subtract(std::int64_t a, std::int64_t b) {
+  std::int64_t difference = 0;
+  if (__builtin_sub_overflow(a, b, &difference)) return a < 0 ? kInt64Min : kInt64Max;
+  return difference;
 }
 
 // value / 2^shift, rounded half up. shift may be 0.
@@ -62,8 +73,8 @@ class Fixed {
     }
   }
 
-  friend constexpr Fixed operator+(Fixed a, Fixed b) { return Fixed(saturate64(Int128{a.raw_} + b.raw_)); }
-  friend constexpr Fixed operator-(Fixed a, Fixed b) { return Fixed(saturate64(Int128{a.raw_} - b.raw_)); }
+  friend constexpr Fixed operator+(Fixed a, Fixed b) { return Fixed(saturating_add(a.raw_, b.raw_)); }
+  friend constexpr Fixed operator-(Fixed a, Fixed b) { return Fixed(saturating_subtract(a.raw_, b.raw_)); }
   friend constexpr Fixed operator-(Fixed a) { return Fixed(saturate64(-Int128{a.raw_})); }
   constexpr Fixed& operator+=(Fixed other) { return *this = *this + other; }
   constexpr Fixed& operator-=(Fixed other) { return *this = *this - other; }
