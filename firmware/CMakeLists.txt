@@ -3,6 +3,7 @@
 add_library(vimu_firmware STATIC
   src/errors/error_model.cpp
   src/imu_emulator.cpp
+  src/math/gaussian.cpp
   src/motion/course_trajectory.cpp
   src/motion/static_motion.cpp
   src/profiles.cpp)

@@ -65,38 +65,24 @@ inline constexpr Tables kTables = make_tables();
 
 }  // namespace ziggurat
 
+namespace ziggurat {
+// The rare paths (about 1 % of draws): the tail beyond r and the wedges between layers.
+// Kept out of line so that the fast path stays small enough to inline.
+Q32 draw_slow_path(Xoshiro256& rng, std::uint64_t first_bits);
+}  // namespace ziggurat
+
 // One N(0, 1) draw in Q32 from `rng`.
-constexpr Q32 standard_normal(Xoshiro256& rng) {
+inline Q32 standard_normal(Xoshiro256& rng) {
   using namespace ziggurat;
-  for (;;) {
-    const std::uint64_t bits = rng.next();
-    const auto layer = static_cast<std::size_t>(bits & 0xFFU);
-    const bool negative = ((bits >> 8U) & 1U) != 0;
-    const std::uint64_t mantissa = bits >> (64U - kMantissaBits);
-    const auto x = static_cast<std::int64_t>((static_cast<UInt128>(mantissa) * static_cast<UInt128>(kTables.x_q32[layer])) >> kMantissaBits);
-    if (mantissa < kTables.inner_ratio[layer]) return Q32::from_raw(negative ? -x : x);
-    if (layer == 0) {
-      // The tail beyond r (Marsaglia 1964): x = -ln(U1) / r, y = -ln(U2), accept if 2y > x^2.
-      for (;;) {
-        const std::int64_t tail_x = static_cast<std::int64_t>(
-            (Int128{-log_of_fraction(rng.next() | 1U).raw()} << 32) / kTailStartQ32);
-        const std::int64_t tail_y = -log_of_fraction(rng.next() | 1U).raw();
-        if (Int128{2} * tail_y > (Int128{tail_x} * tail_x >> 32)) {
-          const std::int64_t value = kTailStartQ32 + tail_x;
-          return Q32::from_raw(negative ? -value : value);
-        }
-      }
-    }
-    // The wedge between layer edges: accept if a uniform height lies under the density.
-    const std::int64_t f_outer = kTables.density_q62[layer];
-    const std::int64_t f_inner = kTables.density_q62[layer + 1];
-    const std::uint64_t height_bits = rng.next() >> 2U;  // uniform in Q62 [0, 1)
-    const Int128 y = Int128{f_outer} + ((Int128{f_inner - f_outer} * static_cast<Int128>(height_bits)) >> 62);
-    const Int128 half_square = (Int128{x} * x) >> 33;
-    if (y < exp_negative(Q32::from_raw(static_cast<std::int64_t>(half_square))).raw()) {
-      return Q32::from_raw(negative ? -x : x);
-    }
+  const std::uint64_t bits = rng.next();
+  const auto layer = static_cast<std::size_t>(bits & 0xFFU);
+  const std::uint64_t mantissa = bits >> (64U - kMantissaBits);
+  if (mantissa < kTables.inner_ratio[layer]) [[likely]] {
+    const auto x = static_cast<std::int64_t>(
+        (static_cast<UInt128>(mantissa) * static_cast<UInt128>(kTables.x_q32[layer])) >> kMantissaBits);
+    return Q32::from_raw(((bits >> 8U) & 1U) != 0 ? -x : x);
   }
+  return draw_slow_path(rng, bits);
 }
 
 }  // namespace vimu::firmware
