@@ -1,6 +1,7 @@
 # vimu_host: the receiving side. Depends on vimu_protocol, vimu_drivers and Eigen.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 add_library(vimu_host STATIC
+  src/allan/streaming_allan.cpp
   src/bus_decoder.cpp
   src/units.cpp)
 add_library(vimu::host ALIAS vimu_host)

@@ -5,6 +5,7 @@ if(VIMU_BUILD_TESTS)
   include(GoogleTest)
 
   add_executable(vimu_unit_tests
+    unit/test_allan_estimator.cpp
     unit/test_candump.cpp
     unit/test_crc_cobs.cpp
     unit/test_firmware_emulator.cpp
@@ -18,8 +19,11 @@ if(VIMU_BUILD_TESTS)
   gtest_discover_tests(vimu_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
   # Long statistical checks of the firmware (release build only; too slow under ASan).
-  add_executable(vimu_statistics_tests unit/test_gaussian_statistics.cpp unit/test_noise_statistics.cpp)
-  target_link_libraries(vimu_statistics_tests PRIVATE vimu_firmware GTest::gtest_main vimu_warnings)
+  add_executable(vimu_statistics_tests
+    unit/test_allan_memory.cpp
+    unit/test_gaussian_statistics.cpp
+    unit/test_noise_statistics.cpp)
+  target_link_libraries(vimu_statistics_tests PRIVATE vimu_firmware vimu_host GTest::gtest_main vimu_warnings)
   gtest_discover_tests(vimu_statistics_tests PROPERTIES LABELS statistics DISCOVERY_TIMEOUT 60)
 
   # The embedded guard bites: a file using double does not compile with the firmware flags.
