@@ -4,12 +4,18 @@ find_package(fmt REQUIRED)
 
 add_executable(vimu
   main.cpp
+  allan_command.cpp
+  allan_input.cpp
+  allan_report.cpp
   busload_command.cpp
+  calibrate_command.cpp
   dbc_command.cpp
   dbc_writer.cpp
   decode_command.cpp
   pattern_command.cpp
   test_pattern.cpp)
-target_compile_definitions(vimu PRIVATE VIMU_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(vimu PRIVATE VIMU_VERSION="${PROJECT_VERSION}"
+  VIMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VIMU_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/vimu")
 target_link_libraries(vimu PRIVATE vimu_firmware vimu_host vimu_drivers vimu_protocol CLI11::CLI11 fmt::fmt vimu_warnings)
 install(TARGETS vimu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES allan_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vimu)

@@ -12,6 +12,8 @@ struct Command {
   std::function<int()> run;
 };
 
+Command add_allan_command(CLI::App& app);
+Command add_calibrate_command(CLI::App& app);
 Command add_decode_command(CLI::App& app);
 Command add_dbc_command(CLI::App& app);
 Command add_pattern_command(CLI::App& app);

@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
       vimu::tools::add_pattern_command(app),
       vimu::tools::add_dbc_command(app),
       vimu::tools::add_busload_command(app),
+      vimu::tools::add_allan_command(app),
+      vimu::tools::add_calibrate_command(app),
   };
   try {
     app.parse(argc, argv);

@@ -1,6 +1,10 @@
 # Benchmarks (Google Benchmark) and the step counter used for callgrind and determinism.
 add_executable(count_firmware_steps count_firmware_steps.cpp)
 target_link_libraries(count_firmware_steps PRIVATE vimu_firmware vimu_warnings)
+if(VIMU_BUILD_TESTS)
+  add_executable(allan_monte_carlo allan_monte_carlo.cpp)
+  target_link_libraries(allan_monte_carlo PRIVATE vimu_firmware vimu_host vimu_warnings)
+endif()
 if(VIMU_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(bench_firmware bench_firmware.cpp)

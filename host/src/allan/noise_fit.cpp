@@ -1,0 +1,367 @@
+#include "vimu/host/allan/noise_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Dense>
+
+#include "vimu/host/allan/chi_squared.hpp"
+
+namespace vimu::host::allan {
+namespace {
+
+constexpr double kFlickerFactor = 2.0 * 0.69314718055994530942 / 3.14159265358979323846;  // 2 ln 2 / pi
+constexpr std::size_t kLagSamples = 256;   // lags evaluated per covariance sum (exact below this)
+constexpr double kNeighbourRatio = 1e300;  // levels further apart than this are taken as uncorrelated
+constexpr double kEigenvalueFloor = 1e-6;
+
+// A piecewise-linear function on the integers: value alpha + beta u on [begin, end).
+struct Piece {
+  long double begin, end, alpha, beta;
+};
+struct Kernel {
+  std::array<Piece, 3> pieces{};
+  std::size_t count = 0;
+};
+
+// The second difference d = theta[k+2m] - 2 theta[k+m] + theta[k] as a kernel on:
+// y (white input), the random walk's steps (a tent), and theta itself (quantization).
+Kernel white_kernel(long double m) { return {{{{0, m, -1, 0}, {m, 2 * m, 1, 0}}}, 2}; }
+Kernel tent_kernel(long double m) { return {{{{0, m, 0, 1}, {m, 2 * m, 2 * m, -1}}}, 2}; }
+Kernel angle_kernel(long double m) { return {{{{0, 1, 1, 0}, {m, m + 1, -2, 0}, {2 * m, 2 * m + 1, 1, 0}}}, 3}; }
+
+long double sum_of_squares_to(long double x) { return x * (x + 1) * (2 * x + 1) / 6; }  // sum_{u=1..x} u^2
+
+// sum_u a(u) b(u - h), exactly.
+long double cross(const Kernel& a, const Kernel& b, long double h) {
+  long double total = 0;
+  for (std::size_t i = 0; i < a.count; ++i) {
+    for (std::size_t j = 0; j < b.count; ++j) {
+      const Piece& p = a.pieces[i];
+      const Piece& q = b.pieces[j];
+      const long double lo = std::max(p.begin, q.begin + h);
+      const long double hi = std::min(p.end, q.end + h);
+      if (hi <= lo) continue;
+      const long double n = hi - lo;
+      const long double s1 = (lo + hi - 1) * n / 2;
+      const long double s2 = sum_of_squares_to(hi - 1) - sum_of_squares_to(lo - 1);
+      const long double alpha_q = q.alpha - q.beta * h;  // b(u - h) = alpha_q + beta_q u
+      total += p.alpha * alpha_q * n + (p.alpha * q.beta + p.beta * alpha_q) * s1 + p.beta * q.beta * s2;
+    }
+  }
+  return total;
+}
+
+struct LevelKernels {
+  long double m;
+  Kernel white, tent, angle;
+};
+
+// Covariance of d at two levels at lag h under the model (y units, theta in y * samples).
+struct CovarianceModel {
+  long double white_variance;   // N^2 / tau0: per-sample variance of white y
+  long double walk_step;        // K^2 tau0: variance of one random-walk step
+  long double angle_variance;   // Q^2 / tau0^2
+  long double flicker;          // (2 ln 2 / pi) B^2: its AVAR level
+  long double cov(const LevelKernels& a, const LevelKernels& b, long double h) const {
+    long double c = 0;
+    if (white_variance > 0) c += white_variance * cross(a.white, b.white, h);
+    const long double tent = (walk_step > 0 || flicker > 0) ? cross(a.tent, b.tent, h) : 0;
+    if (walk_step > 0) c += walk_step * tent;
+    // Flicker has no finite-order kernel: use the random-walk shape scaled to its AVAR level
+    // (conservative: fewer degrees of freedom than true flicker).
+    if (flicker > 0) c += 3 * flicker / std::sqrt(a.m * b.m) * tent;
+    if (angle_variance > 0) c += angle_variance * cross(a.angle, b.angle, h);
+    return c;
+  }
+};
+
+CovarianceModel covariance_model(const NoiseModel& model, double tau0) {
+  const auto& v = model.value;
+  return {v[kWhite] * v[kWhite] / tau0, v[kRandomWalk] * v[kRandomWalk] * tau0,
+          v[kQuantization] * v[kQuantization] / (tau0 * tau0), kFlickerFactor * v[kBiasInstability] * v[kBiasInstability]};
+}
+
+// sum over lags h in step Z (|h| within the kernels' support) of weight(h) * c(h)^2, by
+// sampling at most kLagSamples lags (exact when the support has fewer).
+template <typename Weight>
+long double sum_squared_lags(const CovarianceModel& model, const LevelKernels& a, const LevelKernels& b,
+                             long double step, Weight weight) {
+  const long double first = -std::floor((2 * b.m + 1) / step) * step;
+  const long double last = std::floor((2 * a.m + 1) / step) * step;
+  const long double count = (last - first) / step + 1;
+  const long double stride = count > kLagSamples ? std::ceil(count / kLagSamples) : 1;
+  long double total = 0;
+  for (long double h = first; h <= last; h += stride * step) {
+    const long double c = model.cov(a, b, h);
+    total += weight(h) * c * c * stride;
+  }
+  return total;
+}
+
+}  // namespace
+
+const char* noise_term_name(std::size_t term) {
+  static const char* const kNames[] = {"quantization", "white_noise", "bias_instability", "random_walk", "rate_ramp"};
+  return term < kNoiseTerms ? kNames[term] : "?";
+}
+
+std::array<double, kNoiseTerms> noise_basis(double tau) {
+  return {3 / (tau * tau), 1 / tau, kFlickerFactor, tau / 3, tau * tau / 2};
+}
+
+double NoiseModel::avar(double tau_s) const {
+  const auto basis = noise_basis(tau_s);
+  double sum = 0;
+  for (std::size_t j = 0; j < kNoiseTerms; ++j) sum += value[j] * value[j] * basis[j];
+  return sum;
+}
+
+double TauEstimate::adev() const { return std::sqrt(avar); }
+
+namespace {
+
+struct Prepared {
+  std::vector<TauEstimate> taus;
+  std::vector<LevelKernels> kernels;
+};
+
+Prepared prepare(const std::vector<LevelEstimate>& levels, double tau0, double scale) {
+  Prepared p;
+  for (const LevelEstimate& level : levels) {
+    if (level.terms_overlapping < 2) continue;
+    TauEstimate t;
+    t.cluster_size = level.cluster_size;
+    t.stride = level.stride;
+    t.terms = level.terms_overlapping;
+    t.tau_s = static_cast<double>(level.cluster_size) * tau0;
+    t.avar = level.avar_overlapping * scale * scale;
+    p.taus.push_back(t);
+    const auto m = static_cast<long double>(level.cluster_size);
+    p.kernels.push_back({m, white_kernel(m), tent_kernel(m), angle_kernel(m)});
+  }
+  return p;
+}
+
+// Variance of the estimator at one level (exact lag weights M - |t|), and its EDF.
+double level_edf(const CovarianceModel& model, const LevelKernels& k, const TauEstimate& t) {
+  const long double terms = static_cast<long double>(t.terms);
+  const long double step = static_cast<long double>(t.stride);
+  const long double c0 = model.cov(k, k, 0);
+  const long double sum = sum_squared_lags(model, k, k, step, [&](long double h) {
+    return std::max<long double>(0, terms - std::fabs(h) / step);
+  });
+  if (sum <= 0 || c0 <= 0) return static_cast<double>(terms);
+  return static_cast<double>(terms * terms * c0 * c0 / sum);
+}
+
+void attach_intervals(std::vector<TauEstimate>& taus, const std::vector<LevelKernels>& kernels,
+                      const CovarianceModel& model, double confidence) {
+  const double alpha = 1 - confidence;
+  for (std::size_t i = 0; i < taus.size(); ++i) {
+    TauEstimate& t = taus[i];
+    t.edf = level_edf(model, kernels[i], t);
+    t.avar_low = t.avar * t.edf / chi_squared_quantile(1 - alpha / 2, t.edf);
+    t.avar_high = t.avar * t.edf / chi_squared_quantile(alpha / 2, t.edf);
+  }
+}
+
+// Covariance matrix of the AVAR estimates under the model.
+Eigen::MatrixXd estimate_covariance(const std::vector<TauEstimate>& taus, const std::vector<LevelKernels>& kernels,
+                                    const CovarianceModel& model) {
+  const std::size_t n = taus.size();
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i; j < n; ++j) {
+      const long double mi = kernels[i].m, mj = kernels[j].m;
+      if (std::max(mi, mj) / std::min(mi, mj) > kNeighbourRatio) continue;
+      const long double si = static_cast<long double>(taus[i].stride), sj = static_cast<long double>(taus[j].stride);
+      const long double ti = static_cast<long double>(taus[i].terms), tj = static_cast<long double>(taus[j].terms);
+      long double pair_sum = 0;
+      if (i == j) {
+        pair_sum = sum_squared_lags(model, kernels[i], kernels[i], si, [&](long double h) {
+          return std::max<long double>(0, ti - std::fabs(h) / si);
+        });
+      } else {
+        const long double span = std::min(ti * si, tj * sj);  // common index range of the two grids
+        const long double s_max = std::max(si, sj);
+        pair_sum = sum_squared_lags(model, kernels[i], kernels[j], std::min(si, sj),
+                                    [&](long double) { return span / s_max; });
+      }
+      // Cov(sum d_i^2 / (2 m_i^2 M_i), sum d_j^2 / (2 m_j^2 M_j)) = 2 sum_{k,l} c(l-k)^2 / (...)
+      const long double value = 2 * pair_sum / (2 * mi * mi * ti * 2 * mj * mj * tj);
+      cov(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = static_cast<double>(value);
+      cov(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i)) = static_cast<double>(value);
+    }
+  }
+  return cov;
+}
+
+struct SubsetSolution {
+  bool valid = false;
+  std::array<double, kNoiseTerms> theta{};  // squared parameters
+  double residual = std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd covariance;               // of theta over the subset's terms
+  std::vector<std::size_t> terms;
+};
+
+// Least squares over one subset of terms in whitened coordinates (columns rescaled).
+SubsetSolution solve_subset(const Eigen::MatrixXd& design, const Eigen::VectorXd& target,
+                            const std::vector<std::size_t>& terms, bool require_positive) {
+  SubsetSolution s;
+  s.terms = terms;
+  const auto k = static_cast<Eigen::Index>(terms.size());
+  Eigen::MatrixXd a(design.rows(), k);
+  Eigen::VectorXd column_scale(k);
+  for (Eigen::Index c = 0; c < k; ++c) {
+    a.col(c) = design.col(static_cast<Eigen::Index>(terms[static_cast<std::size_t>(c)]));
+    column_scale(c) = a.col(c).norm();
+    if (column_scale(c) <= 0) return s;
+    a.col(c) /= column_scale(c);
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+  if (qr.rank() < k) return s;
+  const Eigen::VectorXd scaled = qr.solve(target);
+  const Eigen::MatrixXd normal_inverse = (a.transpose() * a).inverse();
+  s.covariance = Eigen::MatrixXd(k, k);
+  for (Eigen::Index r = 0; r < k; ++r) {
+    const double value = scaled(r) / column_scale(r);
+    if (require_positive && !(value > 0)) return s;
+    s.theta[terms[static_cast<std::size_t>(r)]] = value;
+    for (Eigen::Index c = 0; c < k; ++c) s.covariance(r, c) = normal_inverse(r, c) / (column_scale(r) * column_scale(c));
+  }
+  s.residual = (a * scaled - target).squaredNorm();
+  s.valid = true;
+  return s;
+}
+
+}  // namespace
+
+std::vector<TauEstimate> tau_estimates(const std::vector<LevelEstimate>& levels, double tau0_s, double scale,
+                                       const NoiseModel& model, double confidence) {
+  Prepared p = prepare(levels, tau0_s, scale);
+  attach_intervals(p.taus, p.kernels, covariance_model(model, tau0_s), confidence);
+  return p.taus;
+}
+
+FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_s, double scale,
+                          const FitOptions& options) {
+  FitResult result;
+  // The fit uses a few cluster sizes per octave: denser levels add little information and
+  // make the covariance matrix nearly singular.
+  std::vector<LevelEstimate> selected;
+  for (const LevelEstimate& level : levels) {
+    const double position = std::log2(static_cast<double>(level.cluster_size)) * options.fit_levels_per_octave;
+    if (std::fabs(position - std::round(position)) < 0.5 / 8 || level.cluster_size == 1) {
+      if (selected.empty() || std::round(std::log2(static_cast<double>(selected.back().cluster_size)) *
+                                         options.fit_levels_per_octave) != std::round(position)) {
+        selected.push_back(level);
+      }
+    }
+  }
+  Prepared p = prepare(selected, tau0_s, scale);
+  const auto n = static_cast<Eigen::Index>(p.taus.size());
+  std::vector<std::size_t> enabled;
+  for (std::size_t j = 0; j < kNoiseTerms; ++j) {
+    if (options.enabled[j]) enabled.push_back(j);
+  }
+  if (n < static_cast<Eigen::Index>(enabled.size()) + 1 || enabled.empty()) {
+    result.taus = p.taus;
+    return result;
+  }
+  Eigen::MatrixXd basis(n, static_cast<Eigen::Index>(kNoiseTerms));
+  Eigen::VectorXd observed(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto f = noise_basis(p.taus[static_cast<std::size_t>(i)].tau_s);
+    for (std::size_t j = 0; j < kNoiseTerms; ++j) basis(i, static_cast<Eigen::Index>(j)) = f[j];
+    observed(i) = p.taus[static_cast<std::size_t>(i)].avar;
+  }
+
+  // Start: relative-error weights (each tau counts alike).
+  Eigen::MatrixXd whitening = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index i = 0; i < n; ++i) whitening(i, i) = 1 / observed(i);
+  SubsetSolution best;
+  for (int iteration = 0; iteration <= options.iterations; ++iteration) {
+    const Eigen::MatrixXd design = whitening * basis;
+    const Eigen::VectorXd target = whitening * observed;
+    best = SubsetSolution{};
+    for (unsigned mask = 1; mask < (1U << enabled.size()); ++mask) {
+      std::vector<std::size_t> terms;
+      for (std::size_t b = 0; b < enabled.size(); ++b) {
+        if ((mask >> b) & 1U) terms.push_back(enabled[b]);
+      }
+      SubsetSolution s = solve_subset(design, target, terms, true);
+      if (s.valid && s.residual < best.residual) best = s;
+    }
+    if (!best.valid) break;
+    result.iterations = iteration;
+    for (std::size_t j = 0; j < kNoiseTerms; ++j) result.model.value[j] = std::sqrt(std::max(0.0, best.theta[j]));
+    result.chi_squared = best.residual;
+    if (iteration == options.iterations) break;
+    // Generalized least squares: whiten with the covariance the current model implies.
+    // The neighbour cut-off and lag sampling can leave it slightly indefinite: clip the
+    // spectrum before whitening (W = Lambda^-1/2 V^T, so W^T W = cov^-1).
+    const Eigen::MatrixXd cov = estimate_covariance(p.taus, p.kernels, covariance_model(result.model, tau0_s));
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(cov);
+    if (eigen.info() != Eigen::Success) break;
+    const double floor = kEigenvalueFloor * eigen.eigenvalues().maxCoeff();
+    const Eigen::VectorXd inverse_root = eigen.eigenvalues().cwiseMax(floor).cwiseSqrt().cwiseInverse();
+    whitening = inverse_root.asDiagonal() * eigen.eigenvectors().transpose();
+  }
+
+  // Intervals: from the covariance of the squared parameters, mapped through sqrt.
+  const double quantile = std::sqrt(chi_squared_quantile(options.confidence, 1.0));  // two-sided normal
+  const Eigen::MatrixXd design = whitening * basis;
+  const Eigen::VectorXd target = whitening * observed;
+  for (std::size_t j : enabled) {
+    ParameterEstimate& out = result.parameters[j];
+    out.estimate = result.model.value[j];
+    const auto in_best = std::find(best.terms.begin(), best.terms.end(), j);
+    double theta = 0, sigma = 0;
+    if (best.valid && in_best != best.terms.end()) {
+      const auto index = static_cast<Eigen::Index>(in_best - best.terms.begin());
+      theta = best.theta[j];
+      sigma = std::sqrt(std::max(0.0, best.covariance(index, index)));
+    } else {
+      // Not in the fit: how large could it be? Refit with it, sign unconstrained.
+      std::vector<std::size_t> terms = best.terms;
+      terms.push_back(j);
+      const SubsetSolution s = solve_subset(design, target, terms, false);
+      if (s.valid) {
+        theta = s.theta[j];
+        sigma = std::sqrt(std::max(0.0, s.covariance(static_cast<Eigen::Index>(terms.size() - 1),
+                                                      static_cast<Eigen::Index>(terms.size() - 1))));
+      }
+    }
+    out.identified = in_best != best.terms.end() && theta - quantile * sigma > 0;
+    out.low = out.identified ? std::sqrt(theta - quantile * sigma) : 0;
+    out.high = std::sqrt(std::max(0.0, theta + quantile * sigma));
+  }
+  result.taus = tau_estimates(levels, tau0_s, scale, result.model, options.confidence);
+  return result;
+}
+
+LineMethodResult fixed_slope_line_method(const std::vector<TauEstimate>& taus) {
+  LineMethodResult r;
+  if (taus.size() < 3) return r;
+  double best_white = std::numeric_limits<double>::infinity();
+  double best_walk = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i + 1 < taus.size(); ++i) {
+    const double slope = (std::log(taus[i + 1].adev()) - std::log(taus[i - 1].adev())) /
+                         (std::log(taus[i + 1].tau_s) - std::log(taus[i - 1].tau_s));
+    if (std::fabs(slope + 0.5) < best_white) {
+      best_white = std::fabs(slope + 0.5);
+      r.white_noise = taus[i].adev() * std::sqrt(taus[i].tau_s);  // line adev = N / sqrt(tau), at 1 s
+      r.white_tau_s = taus[i].tau_s;
+    }
+    if (std::fabs(slope - 0.5) < best_walk) {
+      best_walk = std::fabs(slope - 0.5);
+      r.random_walk = taus[i].adev() * std::sqrt(3 / taus[i].tau_s);  // line adev = K sqrt(tau / 3), at 3 s
+      r.walk_tau_s = taus[i].tau_s;
+    }
+  }
+  return r;
+}
+
+}  // namespace vimu::host::allan

@@ -1,0 +1,168 @@
+// vimu allan: Allan deviation and noise parameters of a recorded IMU (or any series), in
+// one streaming pass with bounded memory.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+
+#include <fmt/core.h>
+#include <fmt/format.h>
+
+#include "allan_input.hpp"
+#include "allan_report.hpp"
+#include "commands.hpp"
+
+namespace vimu::tools {
+namespace {
+
+struct Settings {
+  std::string input;
+  ReadOptions read;
+  std::string gaps = "refuse";
+  std::string columns;
+  unsigned levels_per_octave = 8;
+  std::uint64_t overlap = 64;
+  std::string terms = "all";
+  ReportFiles files;
+};
+
+std::vector<int> parse_columns(const std::string& text) {
+  std::vector<int> columns;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    const std::size_t comma = text.find(',', start);
+    columns.push_back(std::stoi(text.substr(start, comma - start)));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return columns;
+}
+
+host::allan::FitOptions fit_options(const std::string& terms) {
+  host::allan::FitOptions options;
+  if (terms == "all") return options;
+  options.enabled = {false, false, false, false, false};
+  for (char c : terms) {
+    switch (c) {
+      case 'Q': options.enabled[host::allan::kQuantization] = true; break;
+      case 'N': options.enabled[host::allan::kWhite] = true; break;
+      case 'B': options.enabled[host::allan::kBiasInstability] = true; break;
+      case 'K': options.enabled[host::allan::kRandomWalk] = true; break;
+      case 'R': options.enabled[host::allan::kRateRamp] = true; break;
+      case ',': break;
+      default: throw std::invalid_argument(std::string("unknown noise term '") + c + "' (use Q, N, B, K, R or all)");
+    }
+  }
+  return options;
+}
+
+int run_allan(Settings& settings) {
+  settings.read.gaps = settings.gaps == "split" ? GapPolicy::Split : GapPolicy::Refuse;
+  if (!settings.columns.empty()) settings.read.columns = parse_columns(settings.columns);
+  const host::allan::FitOptions fit = fit_options(settings.terms);
+  const host::allan::EstimatorOptions estimator_options{settings.levels_per_octave, settings.overlap};
+
+  // One estimator per channel and segment; finished segments are merged level by level.
+  std::vector<host::allan::StreamingAllan> estimators;
+  std::vector<std::vector<host::allan::LevelEstimate>> merged;
+  std::vector<std::vector<std::int64_t>> buffers;
+  constexpr std::size_t kBuffer = 4096;
+  auto flush = [&] {
+    for (std::size_t c = 0; c < estimators.size(); ++c) {
+      estimators[c].push(buffers[c].data(), buffers[c].size());
+      buffers[c].clear();
+    }
+  };
+  auto close_segment = [&] {
+    flush();
+    for (std::size_t c = 0; c < estimators.size(); ++c) {
+      merge_levels(merged[c], estimators[c].estimates());
+      estimators[c] = host::allan::StreamingAllan(estimator_options);
+    }
+  };
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  double last_shown = -1;
+  const SeriesInfo info = read_series(
+      settings.input, settings.read,
+      [&](const std::vector<std::int64_t>& values) {
+        if (estimators.empty()) {
+          estimators.assign(values.size(), host::allan::StreamingAllan(estimator_options));
+          merged.resize(values.size());
+          buffers.resize(values.size());
+        }
+        for (std::size_t c = 0; c < values.size(); ++c) buffers[c].push_back(values[c]);
+        if (buffers[0].size() == kBuffer) flush();
+      },
+      close_segment,
+      [&](double fraction) {
+        if (!tty || fraction - last_shown < 0.01) return;
+        last_shown = fraction;
+        const int width = 40;
+        const int done = static_cast<int>(fraction * width);
+        fmt::print(stderr, "\r[{}{}] {:3.0f} %", std::string(static_cast<std::size_t>(done), '#'),
+                   std::string(static_cast<std::size_t>(width - done), ' '), 100 * fraction);
+        if (fraction >= 1.0) fmt::print(stderr, "\n");
+      });
+  close_segment();
+  for (const std::string& note : info.notes) fmt::print(stderr, "vimu allan: {}\n", note);
+
+  std::vector<ChannelReport> reports;
+  for (std::size_t c = 0; c < info.channels.size(); ++c) {
+    ChannelReport report;
+    report.channel = info.channels[c];
+    report.fit = host::allan::fit_noise_model(merged[c], 1.0 / info.rate_hz, info.channels[c].scale, fit);
+    report.line = host::allan::fixed_slope_line_method(report.fit.taus);
+    reports.push_back(std::move(report));
+  }
+  write_reports(info, reports, settings.files, stdout);
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_allan_command(CLI::App& app) {
+  auto settings = std::make_shared<Settings>();
+  CLI::App* command = app.add_subcommand(
+      "allan",
+      "Allan deviation and noise parameters (Q, N, B, K, R with 95 % intervals) of an IMU record, streaming in "
+      "bounded memory: EuRoC imu0 CSV, candump -L logs of vimu frames, or plain columns");
+  command->add_option("input", settings->input, "input file")->required()->check(CLI::ExistingFile);
+  command->add_option("--format", settings->read.format, "auto | euroc | candump | columns")
+      ->check(CLI::IsMember({"auto", "euroc", "candump", "columns"}))
+      ->capture_default_str();
+  command->add_option("--rate", settings->read.rate_hz, "sample rate in Hz (required for columns; default: from the timestamps)");
+  command->add_option("--columns", settings->columns, "columns: zero-based indices to analyse, e.g. 1,2,3");
+  command->add_option("--unit", settings->read.unit, "columns: unit of the values (rad/s, deg/s, m/s^2, g, 1)")
+      ->capture_default_str();
+  command->add_option("--gaps", settings->gaps, "refuse: stop at a gap in the timestamps; split: analyse the pieces and merge")
+      ->check(CLI::IsMember({"refuse", "split"}))
+      ->capture_default_str();
+  command->add_option("--node", settings->read.node, "candump: node id")->check(CLI::Range(0, 15))->capture_default_str();
+  command->add_option("--levels-per-octave", settings->levels_per_octave, "cluster sizes per octave")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  command->add_option("--overlap", settings->overlap,
+                      "R: cluster size m is evaluated every max(1, m/R) samples; 0 = fully overlapping (memory grows)")
+      ->capture_default_str();
+  command->add_option("--terms", settings->terms, "noise terms to fit: all, or letters of Q N B K R, e.g. NK")
+      ->capture_default_str();
+  command->add_option("--csv", settings->files.csv_dir, "write allan_<channel>.csv (tau, adev, ci_low, ci_high, terms, edf) here");
+  command->add_option("--json", settings->files.json, "write all results as JSON to this file (- for stdout)");
+  command->add_option("--kalibr", settings->files.kalibr, "write a Kalibr imu.yaml");
+  command->add_option("--vins", settings->files.vins, "write a VINS-Mono/VINS-Fusion snippet (acc_n, acc_w, gyr_n, gyr_w)");
+  command->add_option("--openvins", settings->files.openvins, "write an OpenVINS kalibr_imu_chain snippet");
+  command->add_option("--plot", settings->files.plot, "draw the Allan deviation with intervals and the fit to this PNG");
+  return {command, [settings]() {
+            try {
+              return run_allan(*settings);
+            } catch (const InputError& error) {
+              fmt::print(stderr, "vimu allan: {}\n", error.what());
+              return kExitFailure;
+            }
+          }};
+}
+
+}  // namespace vimu::tools

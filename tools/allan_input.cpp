@@ -1,0 +1,318 @@
+#include "allan_input.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "vimu/drivers/candump_log.hpp"
+#include "vimu/host/bus_decoder.hpp"
+
+namespace vimu::tools {
+namespace {
+
+constexpr double kFloatScale = 1.0 / 16777216.0;  // 2^-24 SI units per integer step for text input
+constexpr double kPi = 3.14159265358979323846;
+
+std::string where(const std::string& path, std::uint64_t line) { return path + ":" + std::to_string(line) + ": "; }
+
+std::vector<std::string> split_fields(const std::string& line) {
+  std::vector<std::string> fields;
+  std::string field;
+  for (char c : line) {
+    if (c == ',' || c == ' ' || c == '\t' || c == '\r') {
+      if (!field.empty()) fields.push_back(field);
+      field.clear();
+    } else {
+      field += c;
+    }
+  }
+  if (!field.empty()) fields.push_back(field);
+  return fields;
+}
+
+double parse_double(const std::string& text, const std::string& context) {
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0') throw InputError(context + "not a number: '" + text + "'");
+  if (!std::isfinite(value)) throw InputError(context + "value is not finite: '" + text + "'");
+  return value;
+}
+
+std::int64_t parse_integer(const std::string& text, const std::string& context) {
+  char* end = nullptr;
+  const long long value = std::strtoll(text.c_str(), &end, 10);
+  if (end == text.c_str() || *end != '\0') throw InputError(context + "not an integer timestamp: '" + text + "'");
+  return value;
+}
+
+// Turns timestamped rows into samples: checks order, finds the rate, handles gaps.
+class TimedRows {
+ public:
+  TimedRows(const std::string& path, const ReadOptions& options, SeriesInfo& info,
+            const std::function<void(const std::vector<std::int64_t>&)>& on_sample,
+            const std::function<void()>& on_segment_start)
+      : path_(path), options_(options), info_(info), on_sample_(on_sample), on_segment_start_(on_segment_start) {}
+
+  void add(std::uint64_t line, std::int64_t time_ns, const std::vector<std::int64_t>& values) {
+    if (have_last_) {
+      if (time_ns == last_time_ns_) throw InputError(where(path_, line) + "duplicate timestamp " + std::to_string(time_ns));
+      if (time_ns < last_time_ns_) {
+        throw InputError(where(path_, line) + "timestamp " + std::to_string(time_ns) + " goes back in time (previous " +
+                         std::to_string(last_time_ns_) + ")");
+      }
+    }
+    if (period_ns_ == 0) {
+      pending_.push_back({line, time_ns, values});
+      last_time_ns_ = time_ns;
+      have_last_ = true;
+      if (pending_.size() < 201) return;
+      settle_rate();
+      return;
+    }
+    check_step(line, time_ns);
+    last_time_ns_ = time_ns;
+    have_last_ = true;
+    emit(values);
+  }
+
+  void finish() {
+    if (period_ns_ == 0 && !pending_.empty()) settle_rate();
+  }
+
+ private:
+  struct Row {
+    std::uint64_t line;
+    std::int64_t time_ns;
+    std::vector<std::int64_t> values;
+  };
+
+  void settle_rate() {
+    if (options_.rate_hz > 0) {
+      period_ns_ = 1e9 / options_.rate_hz;
+    } else {
+      if (pending_.size() < 3) throw InputError(path_ + ": too few samples to find the sample rate (pass --rate)");
+      std::vector<double> steps;
+      for (std::size_t i = 1; i < pending_.size(); ++i) steps.push_back(static_cast<double>(pending_[i].time_ns - pending_[i - 1].time_ns));
+      std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+      period_ns_ = steps[steps.size() / 2];
+    }
+    info_.rate_hz = 1e9 / period_ns_;
+    std::vector<Row> rows = std::move(pending_);
+    pending_.clear();
+    emit(rows.front().values);
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+      last_time_ns_ = rows[i - 1].time_ns;
+      check_step(rows[i].line, rows[i].time_ns);
+      emit(rows[i].values);
+    }
+    last_time_ns_ = rows.back().time_ns;
+  }
+
+  void check_step(std::uint64_t line, std::int64_t time_ns) {
+    const double step = static_cast<double>(time_ns - last_time_ns_);
+    if (step <= options_.gap_factor * period_ns_) return;
+    const double missing = step / period_ns_ - 1;
+    if (options_.gaps == GapPolicy::Refuse) {
+      throw InputError(where(path_, line) + "gap of " + std::to_string(step * 1e-9) + " s (about " +
+                       std::to_string(static_cast<long long>(std::llround(missing))) +
+                       " samples missing); pass --gaps split to analyse the pieces separately");
+    }
+    ++info_.segments;
+    info_.notes.push_back(where(path_, line) + "gap of " + std::to_string(step * 1e-9) + " s: series split here");
+    on_segment_start_();
+  }
+
+  void emit(const std::vector<std::int64_t>& values) {
+    ++info_.samples;
+    on_sample_(values);
+  }
+
+  std::string path_;
+  const ReadOptions& options_;
+  SeriesInfo& info_;
+  const std::function<void(const std::vector<std::int64_t>&)>& on_sample_;
+  const std::function<void()>& on_segment_start_;
+  std::vector<Row> pending_;
+  double period_ns_ = 0;
+  bool have_last_ = false;
+  std::int64_t last_time_ns_ = 0;
+};
+
+std::string detect_format(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    if (line.rfind("#timestamp", 0) == 0) return "euroc";
+    if (line[0] == '(') return "candump";
+    if (line.size() > 4 && line[3] == '#') return "candump";
+    if (line[0] == '#') continue;
+    return split_fields(line).size() == 7 ? "euroc" : "columns";
+  }
+  return "columns";
+}
+
+}  // namespace
+
+SeriesInfo read_series(const std::string& path, const ReadOptions& options,
+                       const std::function<void(const std::vector<std::int64_t>&)>& on_sample,
+                       const std::function<void()>& on_segment_start,
+                       const std::function<void(double fraction)>& on_progress) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot open " + path);
+  std::error_code size_error;
+  const auto file_size = static_cast<double>(std::filesystem::file_size(path, size_error));
+  const std::string format = options.format == "auto" ? detect_format(path) : options.format;
+  SeriesInfo info;
+  std::string line;
+  std::uint64_t line_number = 0;
+  auto progress = [&] {
+    if ((line_number & 0xFFFF) == 0 && file_size > 0) on_progress(static_cast<double>(in.tellg()) / file_size);
+  };
+
+  if (format == "euroc") {
+    for (const char* name : {"gyro_x", "gyro_y", "gyro_z"}) info.channels.push_back({name, "rad/s", true, kFloatScale});
+    for (const char* name : {"accel_x", "accel_y", "accel_z"}) info.channels.push_back({name, "m/s^2", false, kFloatScale});
+    TimedRows rows(path, options, info, on_sample, on_segment_start);
+    std::vector<double> offset;
+    std::vector<std::int64_t> values(6);
+    while (std::getline(in, line)) {
+      ++line_number;
+      progress();
+      if (line.empty() || line[0] == '#' || line == "\r") continue;
+      const auto fields = split_fields(line);
+      const std::string context = where(path, line_number);
+      if (fields.size() != 7) {
+        if (in.eof()) {
+          info.notes.push_back(context + "torn last line skipped");
+          break;
+        }
+        throw InputError(context + "expected 7 fields (timestamp ns, 3 gyro rad/s, 3 accel m/s^2), found " +
+                         std::to_string(fields.size()));
+      }
+      const std::int64_t time_ns = parse_integer(fields[0], context);
+      if (offset.empty()) {
+        for (std::size_t i = 0; i < 6; ++i) offset.push_back(parse_double(fields[i + 1], context));
+      }
+      for (std::size_t i = 0; i < 6; ++i) {
+        values[i] = std::llround((parse_double(fields[i + 1], context) - offset[i]) / kFloatScale);
+      }
+      rows.add(line_number, time_ns, values);
+    }
+    rows.finish();
+  } else if (format == "columns") {
+    if (options.columns.empty() || options.rate_hz <= 0) {
+      throw InputError(path + ": plain columns need --columns and --rate");
+    }
+    double unit_factor = 1.0;
+    std::string unit = options.unit;
+    if (unit == "deg/s") {
+      unit_factor = kPi / 180;
+      unit = "rad/s";
+    } else if (unit == "g") {
+      unit_factor = 9.80665;
+      unit = "m/s^2";
+    } else if (unit != "rad/s" && unit != "m/s^2" && unit != "1") {
+      throw InputError("unknown unit '" + options.unit + "' (rad/s, deg/s, m/s^2, g or 1)");
+    }
+    for (int column : options.columns) {
+      info.channels.push_back({"column_" + std::to_string(column), unit, unit == "rad/s", kFloatScale});
+    }
+    info.rate_hz = options.rate_hz;
+    std::vector<double> offset;
+    std::vector<std::int64_t> values(options.columns.size());
+    const int needed = *std::max_element(options.columns.begin(), options.columns.end()) + 1;
+    while (std::getline(in, line)) {
+      ++line_number;
+      progress();
+      if (line.empty() || line[0] == '#' || line == "\r") continue;
+      const auto fields = split_fields(line);
+      const std::string context = where(path, line_number);
+      if (static_cast<int>(fields.size()) < needed) {
+        if (in.eof()) {
+          info.notes.push_back(context + "torn last line skipped");
+          break;
+        }
+        throw InputError(context + "expected at least " + std::to_string(needed) + " columns, found " +
+                         std::to_string(fields.size()));
+      }
+      if (offset.empty()) {
+        for (int column : options.columns) offset.push_back(parse_double(fields[static_cast<std::size_t>(column)], context));
+      }
+      for (std::size_t i = 0; i < options.columns.size(); ++i) {
+        const double value = parse_double(fields[static_cast<std::size_t>(options.columns[i])], context);
+        values[i] = std::llround((value - offset[i]) * unit_factor / kFloatScale);
+      }
+      ++info.samples;
+      on_sample(values);
+    }
+  } else if (format == "candump") {
+    // vimu frames: the raw wire integers are the estimator's input (exact), scaled by INFO.
+    bool have_scale = false;
+    std::uint32_t expected_counter = 0;
+    bool have_counter = false;
+    std::uint32_t counter_modulus = 0;
+    std::vector<std::int64_t> values(6);
+    host::BusDecoder::Options decoder_options;
+    decoder_options.node_mask = static_cast<std::uint16_t>(1U << options.node);
+    host::BusDecoder decoder(decoder_options, [&](const host::DecodedSample& sample) {
+      if (!have_scale) {
+        const protocol::DeviceInfo& device = *decoder.info(sample.node);
+        const double gyro = host::gyro_full_scale_rad_s(device) / 2147483648.0;
+        const double accel = host::accel_full_scale_m_s2(device) / 2147483648.0;
+        for (const char* name : {"gyro_x", "gyro_y", "gyro_z"}) info.channels.push_back({name, "rad/s", true, gyro});
+        for (const char* name : {"accel_x", "accel_y", "accel_z"}) info.channels.push_back({name, "m/s^2", false, accel});
+        info.rate_hz = options.rate_hz > 0 ? options.rate_hz : device.output_rate_hz;
+        counter_modulus = sample.resolution == host::WireResolution::Classic16 ? 256U : 0U;
+        have_scale = true;
+      }
+      if (have_counter && sample.raw.counter != expected_counter) {
+        const std::string context = path + ": sample counter " + std::to_string(sample.raw.counter) + " where " +
+                                    std::to_string(expected_counter) + " was expected";
+        if (options.gaps == GapPolicy::Refuse) throw InputError(context + " (samples lost); pass --gaps split");
+        ++info.segments;
+        info.notes.push_back(context + ": series split here");
+        on_segment_start();
+      }
+      have_counter = true;
+      expected_counter = counter_modulus != 0 ? (sample.raw.counter + 1) % counter_modulus : sample.raw.counter + 1;
+      for (std::size_t i = 0; i < 3; ++i) {
+        values[i] = sample.raw.gyro_fs_q31[i];
+        values[i + 3] = sample.raw.accel_fs_q31[i];
+      }
+      ++info.samples;
+      on_sample(values);
+    });
+    drivers::candump::LogLine parsed;
+    while (std::getline(in, line)) {
+      ++line_number;
+      progress();
+      const auto error = drivers::candump::parse_line(line, parsed);
+      if (error == drivers::candump::ParseError::Empty) continue;
+      if (error != drivers::candump::ParseError::None) {
+        if (in.eof()) {
+          info.notes.push_back(where(path, line_number) + "torn last line skipped");
+          break;
+        }
+        throw InputError(where(path, line_number) + drivers::candump::describe(error));
+      }
+      if (!parsed.remote) decoder.push(parsed.frame);
+    }
+    decoder.finish();
+    if (decoder.samples_without_scale(static_cast<std::uint8_t>(options.node)) > 0) {
+      info.notes.push_back(std::to_string(decoder.samples_without_scale(static_cast<std::uint8_t>(options.node))) +
+                           " samples before the first INFO frame were skipped");
+    }
+  } else {
+    throw InputError("unknown format '" + format + "' (auto, euroc, candump, columns)");
+  }
+  if (in.bad()) throw InputError("read error on " + path);
+  if (info.samples < 3) throw InputError(path + ": fewer than 3 samples: nothing to analyse");
+  on_progress(1.0);
+  return info;
+}
+
+}  // namespace vimu::tools

@@ -1,0 +1,51 @@
+#pragma once
+// Readers for `vimu allan`: each turns a file into channels of integers (the estimator's
+// input) with a scale to SI units, streaming with bounded memory. Bad input raises
+// InputError naming the file, line and problem.
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace vimu::tools {
+
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Channel {
+  std::string name;     // e.g. gyro_x
+  std::string unit;     // rad/s, m/s^2, or the user's
+  bool is_gyro = false;
+  double scale = 1.0;   // SI value = integer * scale
+};
+
+struct SeriesInfo {
+  std::vector<Channel> channels;
+  double rate_hz = 0;
+  std::uint64_t samples = 0;
+  std::uint64_t segments = 1;   // > 1 when gaps split the series
+  std::vector<std::string> notes;  // repairs made (reported to the user)
+};
+
+enum class GapPolicy { Refuse, Split };
+
+struct ReadOptions {
+  std::string format = "auto";   // auto | euroc | candump | columns
+  double rate_hz = 0;            // required for columns; checks / overrides others
+  std::vector<int> columns;      // for columns: zero-based column indices
+  std::string unit = "rad/s";    // for columns: rad/s, deg/s, m/s^2, g, or "1" (any series)
+  GapPolicy gaps = GapPolicy::Refuse;
+  double gap_factor = 1.5;       // a step longer than this many periods is a gap
+  std::uint16_t node = 0;        // candump: which node
+};
+
+// Calls `on_sample(values)` once per sample (one integer per channel) and
+// `on_segment_start()` before each new segment after a gap.
+SeriesInfo read_series(const std::string& path, const ReadOptions& options,
+                       const std::function<void(const std::vector<std::int64_t>&)>& on_sample,
+                       const std::function<void()>& on_segment_start,
+                       const std::function<void(double fraction)>& on_progress);
+
+}  // namespace vimu::tools

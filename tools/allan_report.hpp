@@ -1,0 +1,29 @@
+#pragma once
+// What `vimu allan` and `vimu calibrate` write: the table, per-channel CSV, JSON, Kalibr
+// imu.yaml, VINS and OpenVINS snippets, and the plot (tools/allan_plot.py).
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "allan_input.hpp"
+#include "vimu/host/allan/noise_fit.hpp"
+
+namespace vimu::tools {
+
+struct ChannelReport {
+  Channel channel;
+  host::allan::FitResult fit;
+  host::allan::LineMethodResult line;
+};
+
+struct ReportFiles {
+  std::string csv_dir, json, kalibr, vins, openvins, plot;
+};
+
+// Adds one segment's estimates into the running merge (weighted by their term counts).
+void merge_levels(std::vector<host::allan::LevelEstimate>& into, const std::vector<host::allan::LevelEstimate>& from);
+
+void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
+                   std::FILE* table_out);
+
+}  // namespace vimu::tools
