@@ -59,6 +59,9 @@ if(VIMU_BUILD_TESTS)
     add_test(NAME integration.decode_cli
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_decode_cli.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.decode_cli PROPERTIES LABELS integration)
+    add_test(NAME integration.allan_cli
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_allan_cli.py $<TARGET_FILE:vimu>)
+    set_tests_properties(integration.allan_cli PROPERTIES LABELS integration)
     # cmake --install, then a separate project does find_package(vimu) and links vimu::host.
     add_test(NAME integration.install_and_find_package
       COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer

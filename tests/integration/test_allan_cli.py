@@ -1,0 +1,170 @@
+#!/usr/bin/env python3
+"""`vimu allan` and `vimu calibrate` end to end: ADEV against an independent numpy
+overlapping estimator, N recovered from synthetic white noise, every kind of bad input
+refused with its line number (or repaired as documented), candump input, outputs written.
+
+Usage: test_allan_cli.py VIMU_BINARY"""
+import json
+import math
+import os
+import random
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+failures = []
+
+
+def check(condition, what):
+    print(("ok   " if condition else "FAIL ") + what)
+    if not condition:
+        failures.append(what)
+
+
+def run(args):
+    return subprocess.run(args, capture_output=True, text=True)
+
+
+def euroc_rows(n, rate, sigma, seed, start_ns=1_400_000_000_000_000_000):
+    rng = random.Random(seed)
+    period = int(1e9 / rate)
+    rows = []
+    for k in range(n):
+        values = [rng.gauss(0, sigma) for _ in range(3)] + [9.81 * (i == 2) + rng.gauss(0, sigma) for i in range(3)]
+        rows.append([start_ns + k * period] + values)
+    return rows
+
+
+def write_euroc(path, rows, header=True):
+    with open(path, "w") as f:
+        if header:
+            f.write("#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
+                    "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n")
+        for r in rows:
+            f.write(",".join([str(r[0])] + [repr(v) for v in r[1:]]) + "\n")
+
+
+def numpy_oadev(y, m):
+    theta = np.concatenate([[0.0], np.cumsum(y)])
+    d = theta[2 * m:] - 2 * theta[m:-m] + theta[:-2 * m]
+    return math.sqrt(np.mean(d * d) / (2 * m * m))
+
+
+def main():
+    vimu = sys.argv[1]
+    rate, sigma, n = 200.0, 0.02, 24000
+    with tempfile.TemporaryDirectory() as work:
+        path = lambda name: os.path.join(work, name)  # noqa: E731
+        rows = euroc_rows(n, rate, sigma, 7)
+        write_euroc(path("good.csv"), rows)
+        result = run([vimu, "allan", path("good.csv"), "--json", path("good.json"), "--overlap", "0",
+                      "--kalibr", path("imu.yaml"), "--vins", path("vins.yaml"), "--openvins", path("openvins.yaml"),
+                      "--csv", path("csv")])
+        check(result.returncode == 0, "allan on a clean EuRoC file exits 0")
+        report = json.load(open(path("good.json")))
+        check(len(report["channels"]) == 6 and report["samples"] == n and abs(report["rate_hz"] - rate) < 1e-6,
+              "JSON has 6 channels, all samples, the rate from the timestamps")
+        gyro_x = report["channels"][0]
+        y = np.array([r[1] for r in rows])
+        worst = 0.0
+        for tau, adev in zip(gyro_x["tau_s"], gyro_x["adev"]):
+            m = int(round(tau * rate))
+            if m > n // 4:
+                continue
+            worst = max(worst, abs(adev / numpy_oadev(y, m) - 1))
+        check(worst < 1e-5, f"ADEV equals an independent numpy overlapping estimator (worst rel. diff {worst:.2e})")
+        expected_n = sigma / math.sqrt(rate)
+        for channel in report["channels"]:
+            est = channel["parameters"]["white_noise"]["estimate"]
+            check(abs(est / expected_n - 1) < 0.05, f"{channel['name']}: N {est:.4g} within 5 % of {expected_n:.4g}")
+        check(abs(gyro_x["discrete_white_sigma"] / sigma - 1) < 0.05, "discrete sigma (N sqrt(rate)) reported beside N")
+        check("gyroscope_noise_density" in gyro_x and "low" in gyro_x["gyroscope_noise_density"],
+              "Kalibr keys with estimate and interval in JSON")
+        yaml_text = open(path("imu.yaml")).read()
+        check("gyroscope_noise_density:" in yaml_text and "update_rate: 200" in yaml_text, "Kalibr imu.yaml written")
+        check("gyr_n:" in open(path("vins.yaml")).read() and "imu0:" in open(path("openvins.yaml")).read(),
+              "VINS and OpenVINS snippets written")
+        csv_lines = open(path("csv/allan_gyro_x.csv")).read().splitlines()
+        check(csv_lines[0] == "tau_s,adev,ci_low,ci_high,terms,edf" and len(csv_lines) > 20, "per-axis CSV written")
+
+        def bad(name, mutate, expect, line=None, extra=()):
+            rs = [list(r) for r in rows[:2000]]
+            text = mutate(rs)
+            with open(path(name), "w") as f:
+                f.write(text)
+            result = run([vimu, "allan", path(name)] + list(extra))
+            message = result.stderr
+            ok = result.returncode == 1 and expect in message and (line is None or f"{name}:{line}:" in message)
+            check(ok, f"{name}: refused with '{expect}'" + (f" at line {line}" if line else "") + f" -> {message.strip()[:110]}")
+
+        def as_text(rs):
+            return "\n".join(",".join([str(r[0])] + [repr(v) for v in r[1:]]) for r in rs) + "\n"
+
+        def non_numeric(rs):
+            t = as_text(rs).splitlines()
+            t[500] = t[500].replace(t[500].split(",")[3], "abc")
+            return "\n".join(t) + "\n"
+        bad("non_numeric.csv", non_numeric, "not a number", 501)
+
+        def wrong_columns(rs):
+            t = as_text(rs).splitlines()
+            t[700] = ",".join(t[700].split(",")[:5])
+            return "\n".join(t) + "\n"
+        bad("columns.csv", wrong_columns, "expected 7 fields", 701)
+
+        def duplicate(rs):
+            rs[300][0] = rs[299][0]
+            return as_text(rs)
+        bad("duplicate.csv", duplicate, "duplicate timestamp", 301)
+
+        def backwards(rs):
+            rs[400][0] = rs[398][0]
+            return as_text(rs)
+        bad("backwards.csv", backwards, "goes back in time", 401)
+
+        def gap(rs):
+            for r in rs[1000:]:
+                r[0] += 2_000_000_000
+            return as_text(rs)
+        bad("gap.csv", gap, "gap of 2.005", 1001)
+
+        def nan(rs):
+            rs[1200][2] = float("nan")
+            return as_text(rs)
+        bad("nan.csv", nan, "not finite", 1201)
+
+        # --gaps split: both pieces analysed, reported as two segments.
+        with open(path("gap.csv")) as f:
+            pass
+        result = run([vimu, "allan", path("gap.csv"), "--gaps", "split", "--json", path("split.json")])
+        check(result.returncode == 0 and json.load(open(path("split.json")))["segments"] == 2 and "split here" in result.stderr,
+              "--gaps split analyses the pieces and says so")
+
+        result = run([vimu, "allan", path("missing.csv")])
+        check(result.returncode == 2 and "missing.csv" in result.stderr, "missing file is a clear error")
+        result = run([vimu, "allan", path("good.csv"), "--terms", "NX"])
+        check(result.returncode == 1 and "unknown noise term" in result.stderr, "unknown fit term refused")
+
+        # candump logs of vimu frames: the exact wire integers are analysed.
+        run([vimu, "pattern", "-n", "3000", "-o", path("pattern.log")])
+        result = run([vimu, "allan", path("pattern.log"), "--json", path("candump.json")])
+        check(result.returncode == 0 and len(json.load(open(path("candump.json")))["channels"]) == 6,
+              "candump -L input decoded and analysed")
+
+        # calibrate: the emulator's N comes back (10 min, fixed seed; sigma of N is about 0.3 %).
+        result = run([vimu, "calibrate", "--duration", "600", "--terms", "NK", "--out-dir", path("cal")])
+        check(result.returncode == 0 and os.path.exists(path("cal/imu.yaml")) and os.path.exists(path("cal/allan.png")),
+              "calibrate writes yaml and plot")
+        cal = json.load(open(path("cal/allan.json")))
+        for channel, truth in zip(cal["channels"], [0.015] * 3 + [0.019] * 3):
+            est = channel["parameters"]["white_noise"]["estimate"]
+            check(abs(est / truth - 1) < 0.03, f"calibrate {channel['name']}: N {est:.4g} within 3 % of {truth}")
+
+    print(f"{len(failures)} failed" if failures else "all checks passed")
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()
