@@ -142,14 +142,8 @@ ConfigError ImuEmulator::configure(const ImuConfig& config) {
   clock_drift_fraction_ = Q62::from_raw(saturate64((Int128{config.clock_drift_ppm.raw()} << 30) / 1000000));
   static_motion_ = StaticMotion(config.attitude, config.gravity_m_s2);
   last_truth_ = static_motion_.at(0);
-  info_ = protocol::DeviceInfo{};
-  info_.profile_id = config.profile_id;
-  info_.output_rate_hz = config.rate_hz;
-  info_.gyro_full_scale_dps = config.gyro_full_scale_dps;
-  info_.accel_full_scale_g = config.accel_full_scale_g;
-  info_.firmware_major = kFirmwareMajor;
-  info_.firmware_minor = kFirmwareMinor;
-  info_.config_hash = config_hash(config);
+  info_ = device_info(config.profile_id, config.rate_hz, config.gyro_full_scale_dps, config.accel_full_scale_g,
+                      config_hash(config));
   stopped_ = false;
   sample_index_ = 0;
   feed_underruns_ = 0;

@@ -62,7 +62,9 @@ const DeviceProfile* find_profile(std::string_view name);
 const DeviceProfile* find_profile(std::uint8_t id);
 const DeviceProfile& default_profile();
 
-// The INFO content a device running `profile` announces.
+// The INFO content a device announces: for explicit ranges, or for a profile's.
+protocol::DeviceInfo device_info(std::uint8_t profile_id, std::uint16_t output_rate_hz, std::uint16_t gyro_full_scale_dps,
+                                 std::uint8_t accel_full_scale_g, std::uint32_t config_hash);
 protocol::DeviceInfo device_info(const DeviceProfile& profile, std::uint32_t config_hash);
 
 }  // namespace vimu::firmware
