@@ -117,7 +117,8 @@ int run_allan(Settings& settings) {
     report.line = host::allan::fixed_slope_line_method(report.fit.taus);
     reports.push_back(std::move(report));
   }
-  write_reports(info, reports, settings.files, stdout);
+  // With --json - the JSON owns stdout; the table goes to stderr.
+  write_reports(info, reports, settings.files, settings.files.json == "-" ? stderr : stdout);
   return kExitOk;
 }
 
