@@ -13,7 +13,6 @@ namespace {
 
 constexpr double kFlickerFactor = 2.0 * 0.69314718055994530942 / 3.14159265358979323846;  // 2 ln 2 / pi
 constexpr std::size_t kLagSamples = 256;   // lags evaluated per covariance sum (exact below this)
-constexpr double kNeighbourRatio = 1e300;  // levels further apart than this are taken as uncorrelated
 constexpr double kEigenvalueFloor = 1e-6;
 
 // A piecewise-linear function on the integers: value alpha + beta u on [begin, end).
@@ -175,7 +174,6 @@ Eigen::MatrixXd estimate_covariance(const std::vector<TauEstimate>& taus, const 
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i; j < n; ++j) {
       const long double mi = kernels[i].m, mj = kernels[j].m;
-      if (std::max(mi, mj) / std::min(mi, mj) > kNeighbourRatio) continue;
       const long double si = static_cast<long double>(taus[i].stride), sj = static_cast<long double>(taus[j].stride);
       const long double ti = static_cast<long double>(taus[i].terms), tj = static_cast<long double>(taus[j].terms);
       long double pair_sum = 0;

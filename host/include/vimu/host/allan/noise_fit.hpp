@@ -53,7 +53,9 @@ struct FitOptions {
   std::array<bool, kNoiseTerms> enabled{true, true, true, true, true};
   int iterations = 8;
   double confidence = 0.95;
-  unsigned fit_levels_per_octave = 1;  // of the estimator's levels, these enter the fit
+  // Of the estimator's levels, this many per octave enter the fit. 1 works best: with 2 or 4
+  // the model covariance becomes nearly singular and the Monte Carlo results get worse.
+  unsigned fit_levels_per_octave = 1;
 };
 
 struct FitResult {
