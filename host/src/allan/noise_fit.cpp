@@ -182,10 +182,16 @@ Eigen::MatrixXd estimate_covariance(const std::vector<TauEstimate>& taus, const 
           return std::max<long double>(0, ti - std::fabs(h) / si);
         });
       } else {
-        const long double span = std::min(ti * si, tj * sj);  // common index range of the two grids
-        const long double s_max = std::max(si, sj);
-        pair_sum = sum_squared_lags(model, kernels[i], kernels[j], std::min(si, sj),
-                                    [&](long double) { return span / s_max; });
+        // Exact number of pairs (k on grid i, l = k + h on grid j); strides are powers of two.
+        auto pairs = [&](long double h) -> long double {
+          const long double lo = std::max<long double>(0, -h);
+          const long double hi = std::min((ti - 1) * si, (tj - 1) * sj - h);
+          if (hi < lo) return 0;
+          if (si >= sj) return std::floor(hi / si) - std::ceil(lo / si) + 1;
+          const long double r = std::fmod(std::fmod(-h, sj) + sj, sj);  // k = r (mod s_j)
+          return std::max<long double>(0, std::floor((hi - r) / sj) - std::ceil((lo - r) / sj) + 1);
+        };
+        pair_sum = sum_squared_lags(model, kernels[i], kernels[j], std::min(si, sj), pairs);
       }
       // Cov(sum d_i^2 / (2 m_i^2 M_i), sum d_j^2 / (2 m_j^2 M_j)) = 2 sum_{k,l} c(l-k)^2 / (...)
       const long double value = 2 * pair_sum / (2 * mi * mi * ti * 2 * mj * mj * tj);
