@@ -1,6 +1,8 @@
 #include "allan_input.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <string_view>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -18,33 +20,47 @@ constexpr double kPi = 3.14159265358979323846;
 
 std::string where(const std::string& path, std::uint64_t line) { return path + ":" + std::to_string(line) + ": "; }
 
-std::vector<std::string> split_fields(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  for (char c : line) {
-    if (c == ',' || c == ' ' || c == '\t' || c == '\r') {
-      if (!field.empty()) fields.push_back(field);
-      field.clear();
-    } else {
-      field += c;
-    }
+// Fields separated by commas, blanks or tabs, as views into `line` (no allocation per line).
+void split_fields(std::string_view line, std::vector<std::string_view>& fields) {
+  fields.clear();
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= line.size(); ++i) {
+    const bool separator = i == line.size() || line[i] == ',' || line[i] == ' ' || line[i] == '\t' || line[i] == '\r';
+    if (!separator) continue;
+    if (i > start) fields.push_back(line.substr(start, i - start));
+    start = i + 1;
   }
-  if (!field.empty()) fields.push_back(field);
-  return fields;
 }
 
-double parse_double(const std::string& text, const std::string& context) {
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (end == text.c_str() || *end != '\0') throw InputError(context + "not a number: '" + text + "'");
-  if (!std::isfinite(value)) throw InputError(context + "value is not finite: '" + text + "'");
+std::size_t count_fields(std::string_view line) {
+  std::vector<std::string_view> fields;
+  split_fields(line, fields);
+  return fields.size();
+}
+
+double parse_double(std::string_view text, const std::string& path, std::uint64_t line) {
+  double value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size()) {
+    // from_chars rejects "nan"/"inf" spelled differently from strtod; classify for the message.
+    const std::string copy(text);
+    char* strtod_end = nullptr;
+    const double fallback = std::strtod(copy.c_str(), &strtod_end);
+    if (strtod_end != copy.c_str() && *strtod_end == '\0' && !std::isfinite(fallback)) {
+      throw InputError(where(path, line) + "value is not finite: '" + copy + "'");
+    }
+    throw InputError(where(path, line) + "not a number: '" + copy + "'");
+  }
+  if (!std::isfinite(value)) throw InputError(where(path, line) + "value is not finite: '" + std::string(text) + "'");
   return value;
 }
 
-std::int64_t parse_integer(const std::string& text, const std::string& context) {
-  char* end = nullptr;
-  const long long value = std::strtoll(text.c_str(), &end, 10);
-  if (end == text.c_str() || *end != '\0') throw InputError(context + "not an integer timestamp: '" + text + "'");
+std::int64_t parse_integer(std::string_view text, const std::string& path, std::uint64_t line) {
+  std::int64_t value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size()) {
+    throw InputError(where(path, line) + "not an integer timestamp: '" + std::string(text) + "'");
+  }
   return value;
 }
 
@@ -150,7 +166,7 @@ std::string detect_format(const std::string& path) {
     if (line[0] == '(') return "candump";
     if (line.size() > 4 && line[3] == '#') return "candump";
     if (line[0] == '#') continue;
-    return split_fields(line).size() == 7 ? "euroc" : "columns";
+    return count_fields(line) == 7 ? "euroc" : "columns";
   }
   return "columns";
 }
@@ -179,26 +195,26 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
     TimedRows rows(path, options, info, on_sample, on_segment_start);
     std::vector<double> offset;
     std::vector<std::int64_t> values(6);
+    std::vector<std::string_view> fields;
     while (std::getline(in, line)) {
       ++line_number;
       progress();
       if (line.empty() || line[0] == '#' || line == "\r") continue;
-      const auto fields = split_fields(line);
-      const std::string context = where(path, line_number);
+      split_fields(line, fields);
       if (fields.size() != 7) {
         if (in.eof()) {
-          info.notes.push_back(context + "torn last line skipped");
+          info.notes.push_back(where(path, line_number) + "torn last line skipped");
           break;
         }
-        throw InputError(context + "expected 7 fields (timestamp ns, 3 gyro rad/s, 3 accel m/s^2), found " +
+        throw InputError(where(path, line_number) + "expected 7 fields (timestamp ns, 3 gyro rad/s, 3 accel m/s^2), found " +
                          std::to_string(fields.size()));
       }
-      const std::int64_t time_ns = parse_integer(fields[0], context);
+      const std::int64_t time_ns = parse_integer(fields[0], path, line_number);
       if (offset.empty()) {
-        for (std::size_t i = 0; i < 6; ++i) offset.push_back(parse_double(fields[i + 1], context));
+        for (std::size_t i = 0; i < 6; ++i) offset.push_back(parse_double(fields[i + 1], path, line_number));
       }
       for (std::size_t i = 0; i < 6; ++i) {
-        values[i] = std::llround((parse_double(fields[i + 1], context) - offset[i]) / kFloatScale);
+        values[i] = std::llround((parse_double(fields[i + 1], path, line_number) - offset[i]) / kFloatScale);
       }
       rows.add(line_number, time_ns, values);
     }
@@ -225,25 +241,27 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
     std::vector<double> offset;
     std::vector<std::int64_t> values(options.columns.size());
     const int needed = *std::max_element(options.columns.begin(), options.columns.end()) + 1;
+    std::vector<std::string_view> fields;
     while (std::getline(in, line)) {
       ++line_number;
       progress();
       if (line.empty() || line[0] == '#' || line == "\r") continue;
-      const auto fields = split_fields(line);
-      const std::string context = where(path, line_number);
+      split_fields(line, fields);
       if (static_cast<int>(fields.size()) < needed) {
         if (in.eof()) {
-          info.notes.push_back(context + "torn last line skipped");
+          info.notes.push_back(where(path, line_number) + "torn last line skipped");
           break;
         }
-        throw InputError(context + "expected at least " + std::to_string(needed) + " columns, found " +
+        throw InputError(where(path, line_number) + "expected at least " + std::to_string(needed) + " columns, found " +
                          std::to_string(fields.size()));
       }
       if (offset.empty()) {
-        for (int column : options.columns) offset.push_back(parse_double(fields[static_cast<std::size_t>(column)], context));
+        for (int column : options.columns) {
+          offset.push_back(parse_double(fields[static_cast<std::size_t>(column)], path, line_number));
+        }
       }
       for (std::size_t i = 0; i < options.columns.size(); ++i) {
-        const double value = parse_double(fields[static_cast<std::size_t>(options.columns[i])], context);
+        const double value = parse_double(fields[static_cast<std::size_t>(options.columns[i])], path, line_number);
         values[i] = std::llround((value - offset[i]) * unit_factor / kFloatScale);
       }
       ++info.samples;
