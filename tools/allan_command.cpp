@@ -41,28 +41,10 @@ std::vector<int> parse_columns(const std::string& text) {
   return columns;
 }
 
-host::allan::FitOptions fit_options(const std::string& terms) {
-  host::allan::FitOptions options;
-  if (terms == "all") return options;
-  options.enabled = {false, false, false, false, false};
-  for (char c : terms) {
-    switch (c) {
-      case 'Q': options.enabled[host::allan::kQuantization] = true; break;
-      case 'N': options.enabled[host::allan::kWhite] = true; break;
-      case 'B': options.enabled[host::allan::kBiasInstability] = true; break;
-      case 'K': options.enabled[host::allan::kRandomWalk] = true; break;
-      case 'R': options.enabled[host::allan::kRateRamp] = true; break;
-      case ',': break;
-      default: throw std::invalid_argument(std::string("unknown noise term '") + c + "' (use Q, N, B, K, R or all)");
-    }
-  }
-  return options;
-}
-
 int run_allan(Settings& settings) {
   settings.read.gaps = settings.gaps == "split" ? GapPolicy::Split : GapPolicy::Refuse;
   if (!settings.columns.empty()) settings.read.columns = parse_columns(settings.columns);
-  const host::allan::FitOptions fit = fit_options(settings.terms);
+  const host::allan::FitOptions fit = fit_options_from_terms(settings.terms);
   const host::allan::EstimatorOptions estimator_options{settings.levels_per_octave, settings.overlap};
 
   // One estimator per channel and segment; finished segments are merged level by level.

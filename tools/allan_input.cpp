@@ -64,6 +64,28 @@ std::int64_t parse_integer(std::string_view text, const std::string& path, std::
   return value;
 }
 
+// Reads the next line holding data (blank and '#' lines skipped) and splits it; false at the end.
+template <typename Progress>
+bool next_data_line(std::istream& in, std::string& line, std::uint64_t& line_number,
+                    std::vector<std::string_view>& fields, Progress&& progress) {
+  while (std::getline(in, line)) {
+    ++line_number;
+    progress();
+    if (line.empty() || line[0] == '#' || line == "\r") continue;
+    split_fields(line, fields);
+    return true;
+  }
+  return false;
+}
+
+// A row with the wrong number of fields: the torn last line of an interrupted writer (no
+// newline after it) is noted and ends the input; anywhere else it is an error.
+void torn_last_line_or_throw(const std::istream& in, const std::string& path, std::uint64_t line, SeriesInfo& info,
+                             const std::string& problem) {
+  if (!in.eof()) throw InputError(where(path, line) + problem);
+  info.notes.push_back(where(path, line) + "torn last line skipped");
+}
+
 // Turns timestamped rows into samples: checks order, finds the rate, handles gaps.
 class TimedRows {
  public:
@@ -196,18 +218,12 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
     std::vector<double> offset;
     std::vector<std::int64_t> values(6);
     std::vector<std::string_view> fields;
-    while (std::getline(in, line)) {
-      ++line_number;
-      progress();
-      if (line.empty() || line[0] == '#' || line == "\r") continue;
-      split_fields(line, fields);
+    while (next_data_line(in, line, line_number, fields, progress)) {
       if (fields.size() != 7) {
-        if (in.eof()) {
-          info.notes.push_back(where(path, line_number) + "torn last line skipped");
-          break;
-        }
-        throw InputError(where(path, line_number) + "expected 7 fields (timestamp ns, 3 gyro rad/s, 3 accel m/s^2), found " +
-                         std::to_string(fields.size()));
+        torn_last_line_or_throw(in, path, line_number, info,
+                                "expected 7 fields (timestamp ns, 3 gyro rad/s, 3 accel m/s^2), found " +
+                                    std::to_string(fields.size()));
+        break;
       }
       const std::int64_t time_ns = parse_integer(fields[0], path, line_number);
       if (offset.empty()) {
@@ -242,18 +258,12 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
     std::vector<std::int64_t> values(options.columns.size());
     const int needed = *std::max_element(options.columns.begin(), options.columns.end()) + 1;
     std::vector<std::string_view> fields;
-    while (std::getline(in, line)) {
-      ++line_number;
-      progress();
-      if (line.empty() || line[0] == '#' || line == "\r") continue;
-      split_fields(line, fields);
+    while (next_data_line(in, line, line_number, fields, progress)) {
       if (static_cast<int>(fields.size()) < needed) {
-        if (in.eof()) {
-          info.notes.push_back(where(path, line_number) + "torn last line skipped");
-          break;
-        }
-        throw InputError(where(path, line_number) + "expected at least " + std::to_string(needed) + " columns, found " +
-                         std::to_string(fields.size()));
+        torn_last_line_or_throw(in, path, line_number, info,
+                                "expected at least " + std::to_string(needed) + " columns, found " +
+                                    std::to_string(fields.size()));
+        break;
       }
       if (offset.empty()) {
         for (int column : options.columns) {

@@ -111,6 +111,24 @@ std::string find_plot_script() {
 
 }  // namespace
 
+host::allan::FitOptions fit_options_from_terms(const std::string& terms) {
+  host::allan::FitOptions options;
+  if (terms == "all") return options;
+  options.enabled = {false, false, false, false, false};
+  for (char c : terms) {
+    switch (c) {
+      case 'Q': options.enabled[host::allan::kQuantization] = true; break;
+      case 'N': options.enabled[host::allan::kWhite] = true; break;
+      case 'B': options.enabled[host::allan::kBiasInstability] = true; break;
+      case 'K': options.enabled[host::allan::kRandomWalk] = true; break;
+      case 'R': options.enabled[host::allan::kRateRamp] = true; break;
+      case ',': break;
+      default: throw std::invalid_argument(std::string("unknown noise term '") + c + "' (use Q, N, B, K, R or all)");
+    }
+  }
+  return options;
+}
+
 void merge_levels(std::vector<host::allan::LevelEstimate>& into, const std::vector<host::allan::LevelEstimate>& from) {
   for (const auto& level : from) {
     auto it = std::find_if(into.begin(), into.end(), [&](const auto& e) { return e.cluster_size == level.cluster_size; });
@@ -130,8 +148,7 @@ void merge_levels(std::vector<host::allan::LevelEstimate>& into, const std::vect
   std::sort(into.begin(), into.end(), [](const auto& a, const auto& b) { return a.cluster_size < b.cluster_size; });
 }
 
-void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
-                   std::FILE* table_out) {
+void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out) {
   fmt::print(table_out, "{} samples at {:.6g} Hz ({:.1f} s){}\n", info.samples, info.rate_hz,
              static_cast<double>(info.samples) / info.rate_hz,
              info.segments > 1 ? fmt::format(", {} segments", info.segments) : "");
@@ -152,6 +169,9 @@ void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& rep
                r.channel.name, "white_sigma_at_rate", r.fit.parameters[kWhite].estimate * std::sqrt(info.rate_hz), "", "",
                r.channel.unit);
   }
+}
+
+void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files) {
   if (!files.csv_dir.empty()) {
     std::filesystem::create_directories(files.csv_dir);
     for (const ChannelReport& r : reports) {
@@ -203,6 +223,12 @@ void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& rep
     if (std::system(command.c_str()) != 0) throw std::runtime_error("plotting failed: " + command);
     std::filesystem::remove(json_path);
   }
+}
+
+void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
+                   std::FILE* table_out) {
+  if (table_out != nullptr) print_table(info, reports, table_out);
+  write_files(info, reports, files);
 }
 
 }  // namespace vimu::tools

@@ -20,9 +20,16 @@ struct ReportFiles {
   std::string csv_dir, json, kalibr, vins, openvins, plot;
 };
 
+// The fit's terms from a --terms value: "all", or letters of Q N B K R (commas allowed).
+// Throws std::invalid_argument naming an unknown letter.
+host::allan::FitOptions fit_options_from_terms(const std::string& terms);
+
 // Adds one segment's estimates into the running merge (weighted by their term counts).
 void merge_levels(std::vector<host::allan::LevelEstimate>& into, const std::vector<host::allan::LevelEstimate>& from);
 
+void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out);
+void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files);
+// The table (unless table_out is null), then the files asked for.
 void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
                    std::FILE* table_out);
 

@@ -76,12 +76,7 @@ int run_calibrate(const Settings& settings) {
   const double gyro_scale = host::gyro_full_scale_rad_s(device) / 2147483648.0;
   const double accel_scale = host::accel_full_scale_m_s2(device) / 2147483648.0;
   std::vector<ChannelReport> reports;
-  host::allan::FitOptions fit;
-  if (settings.terms != "all") {
-    fit.enabled = {settings.terms.find('Q') != std::string::npos, settings.terms.find('N') != std::string::npos,
-                   settings.terms.find('B') != std::string::npos, settings.terms.find('K') != std::string::npos,
-                   settings.terms.find('R') != std::string::npos};
-  }
+  const host::allan::FitOptions fit = fit_options_from_terms(settings.terms);
   const char* names[6] = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"};
   for (std::size_t c = 0; c < 6; ++c) {
     ChannelReport report;
@@ -119,9 +114,7 @@ int run_calibrate(const Settings& settings) {
     files.csv_dir = settings.out_dir;
     files.plot = settings.out_dir + "/allan.png";
   }
-  std::FILE* null_table = std::fopen("/dev/null", "w");
-  write_reports(info, reports, files, null_table != nullptr ? null_table : stdout);
-  if (null_table != nullptr) std::fclose(null_table);
+  write_files(info, reports, files);  // the table above replaces write_reports' own
   if (!settings.out_dir.empty()) fmt::print("wrote {0}/imu.yaml, {0}/allan.json, {0}/allan_*.csv, {0}/allan.png\n", settings.out_dir);
   return kExitOk;
 }

@@ -133,6 +133,7 @@ ConfigError ImuEmulator::configure(const ImuConfig& config) {
   gyro_errors_.configure(config.gyro, config.enabled_terms, config.rate_hz, streams);
   accel_errors_.configure(config.accel, config.enabled_terms & ~static_cast<std::uint32_t>(kGSensitivity),
                           config.rate_hz, streams);
+  quantize_to_16_bits_ = (config.enabled_terms & kQuantization) != 0 && config.encoding == Encoding::Classic;
   gyro_inverse_full_scale_ = (Int128{1} << 95) / gyro_full_scale_rad_s(config.gyro_full_scale_dps).raw();
   accel_inverse_full_scale_ = (Int128{1} << 95) / accel_full_scale_m_s2(config.accel_full_scale_g).raw();
   const TemperatureProfile& temperature = config.temperature;
@@ -189,10 +190,9 @@ TruthSample ImuEmulator::truth_at(std::uint64_t index, const TruthSample* fed, b
 
 std::int32_t ImuEmulator::to_output(Q32 value, const Int128& inverse_full_scale, bool& saturated) const {
   const Int128 fraction_q95 = Int128{value.raw()} * inverse_full_scale;
-  const bool quantize16 = (config_.enabled_terms & kQuantization) != 0 && config_.encoding == Encoding::Classic;
-  const unsigned shift = quantize16 ? 80U : 64U;
+  const bool quantize16 = quantize_to_16_bits_;
   const Int128 limit = quantize16 ? Int128{INT16_MAX} : Int128{INT32_MAX};
-  Int128 rounded = round_shift(fraction_q95, shift);
+  Int128 rounded = round_shift(fraction_q95, quantize16 ? 80U : 64U);
   bool clamped = false;
   if (rounded > limit) {
     rounded = limit;

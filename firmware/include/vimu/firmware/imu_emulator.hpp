@@ -111,6 +111,7 @@ class ImuEmulator {
   SensorErrorModel accel_errors_{};
   CourseTrajectory course_{};
   StaticMotion static_motion_{};
+  bool quantize_to_16_bits_ = false;     // classic CAN with the quantization term on
   Int128 gyro_inverse_full_scale_ = 0;   // 2^95 / full scale (Q32), so value * it >> 64 is Q31
   Int128 accel_inverse_full_scale_ = 0;
   Q62 temperature_decay_{};              // per-sample factor of the warm-up
