@@ -1,6 +1,8 @@
 # vimu_host: the receiving side. Depends on vimu_protocol, vimu_drivers and Eigen.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 add_library(vimu_host STATIC
+  src/allan/block_likelihood.cpp
+  src/allan/block_means.cpp
   src/allan/chi_squared.cpp
   src/allan/noise_fit.cpp
   src/allan/streaming_allan.cpp

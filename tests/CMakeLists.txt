@@ -7,6 +7,7 @@ if(VIMU_BUILD_TESTS)
   add_executable(vimu_unit_tests
     unit/test_allan_estimator.cpp
     unit/test_allan_fit.cpp
+    unit/test_allan_likelihood.cpp
     unit/test_candump.cpp
     unit/test_crc_cobs.cpp
     unit/test_firmware_emulator.cpp

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -13,6 +14,7 @@
 
 #include "allan_input.hpp"
 #include "allan_report.hpp"
+#include "vimu/host/allan/block_likelihood.hpp"
 #include "commands.hpp"
 
 namespace vimu::tools {
@@ -41,15 +43,30 @@ std::vector<int> parse_columns(const std::string& text) {
   return columns;
 }
 
+// Keeps the `limit` segments that span the most samples.
+void keep_longest(std::vector<host::allan::BlockSeries>& kept, host::allan::BlockSeries segment, std::size_t limit) {
+  auto span = [](const host::allan::BlockSeries& s) { return s.means.size() * s.block_length; };
+  if (segment.means.size() < 2) return;
+  if (kept.size() < limit) {
+    kept.push_back(std::move(segment));
+    return;
+  }
+  auto shortest = std::min_element(kept.begin(), kept.end(), [&](const auto& a, const auto& b) { return span(a) < span(b); });
+  if (span(*shortest) < span(segment)) *shortest = std::move(segment);
+}
+
 int run_allan(Settings& settings) {
   settings.read.gaps = settings.gaps == "split" ? GapPolicy::Split : GapPolicy::Refuse;
   if (!settings.columns.empty()) settings.read.columns = parse_columns(settings.columns);
   const host::allan::FitOptions fit = fit_options_from_terms(settings.terms);
   const host::allan::EstimatorOptions estimator_options{settings.levels_per_octave, settings.overlap};
 
-  // One estimator per channel and segment; finished segments are merged level by level.
+  // One estimator per channel and segment; finished segments are merged level by level,
+  // and the block means of the longest kMaxSegments segments kept for the likelihood of K.
+  constexpr std::size_t kMaxSegments = 16;
   std::vector<host::allan::StreamingAllan> estimators;
   std::vector<std::vector<host::allan::LevelEstimate>> merged;
+  std::vector<std::vector<host::allan::BlockSeries>> blocks;  // raw units until the scale is known
   std::vector<std::vector<std::int64_t>> buffers;
   constexpr std::size_t kBuffer = 4096;
   auto flush = [&] {
@@ -62,6 +79,7 @@ int run_allan(Settings& settings) {
     flush();
     for (std::size_t c = 0; c < estimators.size(); ++c) {
       merge_levels(merged[c], estimators[c].estimates());
+      keep_longest(blocks[c], host::allan::block_series(estimators[c].block_means(), 1.0), kMaxSegments);
       estimators[c] = host::allan::StreamingAllan(estimator_options);
     }
   };
@@ -73,6 +91,7 @@ int run_allan(Settings& settings) {
         if (estimators.empty()) {
           estimators.assign(values.size(), host::allan::StreamingAllan(estimator_options));
           merged.resize(values.size());
+          blocks.resize(values.size());
           buffers.resize(values.size());
         }
         for (std::size_t c = 0; c < values.size(); ++c) buffers[c].push_back(values[c]);
@@ -95,7 +114,10 @@ int run_allan(Settings& settings) {
   for (std::size_t c = 0; c < info.channels.size(); ++c) {
     ChannelReport report;
     report.channel = info.channels[c];
-    report.fit = host::allan::fit_noise_model(merged[c], 1.0 / info.rate_hz, info.channels[c].scale, fit);
+    for (auto& segment : blocks[c]) {
+      for (double& mean : segment.means) mean *= info.channels[c].scale;
+    }
+    report.fit = host::allan::fit_noise_model(merged[c], blocks[c], 1.0 / info.rate_hz, info.channels[c].scale, fit);
     report.line = host::allan::fixed_slope_line_method(report.fit.taus);
     reports.push_back(std::move(report));
   }

@@ -90,10 +90,12 @@ std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>
     }
     out += fmt::format(
         "    {{\"name\": \"{}\", \"unit\": \"{}\", \"tau_s\": [{}], \"adev\": [{}], \"adev_low\": [{}], \"adev_high\": [{}], "
-        "\"terms\": [{}], \"edf\": [{}], \"parameters\": {{{}}}, \"discrete_white_sigma\": {}, \"line_method\": "
+        "\"terms\": [{}], \"edf\": [{}], \"parameters\": {{{}}}, \"random_walk_method\": \"{}\", "
+        "\"random_walk_variance_domain\": {}, \"discrete_white_sigma\": {}, \"line_method\": "
         "{{\"white_noise\": {}, \"random_walk\": {}}}{}}}{}\n",
         r.channel.name, r.channel.unit, fmt::join(tau, ", "), fmt::join(adev, ", "), fmt::join(low, ", "),
         fmt::join(high, ", "), fmt::join(terms, ", "), fmt::join(edf, ", "), parameters,
+        host::allan::random_walk_method_name(r.fit.random_walk_method), json_parameter(r.fit.random_walk_variance_domain),
         number(r.fit.parameters[kWhite].estimate * std::sqrt(info.rate_hz)), number(r.line.white_noise),
         number(r.line.random_walk), kalibr, c + 1 < reports.size() ? "," : "");
   }
@@ -164,6 +166,14 @@ void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& repor
       if (j == kRandomWalk) line = fmt::format("{:.4g}", r.line.random_walk);
       fmt::print(table_out, "{:<10} {:<17} {:>12.4g} {:>26}  {:>12}  {}\n", r.channel.name, host::allan::noise_term_name(j),
                  p.estimate, interval, line, parameter_unit(j, r.channel.unit));
+      if (j == kRandomWalk && r.fit.random_walk_method == host::allan::RandomWalkMethod::BlockLikelihood) {
+        // The value above is the block likelihood's; show the variance-domain one beside it.
+        const auto& g = r.fit.random_walk_variance_domain;
+        const std::string gls_interval =
+            g.identified ? fmt::format("[{:.4g}, {:.4g}]", g.low, g.high) : fmt::format("not identified, < {:.3g}", g.high);
+        fmt::print(table_out, "{:<10} {:<17} {:>12.4g} {:>26}  {:>12}  {} (variance-domain fit)\n", r.channel.name,
+                   "random_walk_gls", g.estimate, gls_interval, "", parameter_unit(j, r.channel.unit));
+      }
     }
     fmt::print(table_out, "{:<10} {:<17} {:>12.4g} {:>26}  {:>12}  {} (N sqrt(rate): the discrete-time sigma)\n",
                r.channel.name, "white_sigma_at_rate", r.fit.parameters[kWhite].estimate * std::sqrt(info.rate_hz), "", "",

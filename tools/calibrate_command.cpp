@@ -8,6 +8,7 @@
 #include <fmt/core.h>
 
 #include "allan_report.hpp"
+#include "vimu/host/allan/block_likelihood.hpp"
 #include "commands.hpp"
 #include "profile_option.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
@@ -82,7 +83,8 @@ int run_calibrate(const Settings& settings) {
     ChannelReport report;
     report.channel = {names[c], c < 3 ? "rad/s" : "m/s^2", c < 3, c < 3 ? gyro_scale : accel_scale};
     info.channels.push_back(report.channel);
-    report.fit = host::allan::fit_noise_model(estimators[c].estimates(), 1.0 / config.rate_hz, report.channel.scale, fit);
+    const std::vector<host::allan::BlockSeries> blocks{host::allan::block_series(estimators[c].block_means(), report.channel.scale)};
+    report.fit = host::allan::fit_noise_model(estimators[c].estimates(), blocks, 1.0 / config.rate_hz, report.channel.scale, fit);
     report.line = host::allan::fixed_slope_line_method(report.fit.taus);
     reports.push_back(std::move(report));
   }

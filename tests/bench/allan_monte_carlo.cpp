@@ -1,7 +1,9 @@
 // Monte Carlo of the noise fit: emulate a static IMU (course profile, 200 Hz, 2 h, 32-bit
 // output) for many seeds, estimate N and K per sensor with the joint fit and with the
-// fixed-slope line method, and report interval coverage, RMS and mean relative errors.
-// Usage: allan_monte_carlo [seeds=200] [hours=2] [terms=all|NK]
+// fixed-slope line method, and report interval coverage, RMS and mean relative errors, beside
+// the Cramer-Rao bound for K (the smallest RMS error any unbiased estimator can have).
+// Usage: allan_monte_carlo [seeds=200] [hours=2] [terms=all|NK] [fit levels per octave=1]
+//                          [k=likelihood|gls]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +11,7 @@
 #include <vector>
 
 #include "vimu/firmware/imu_emulator.hpp"
+#include "vimu/host/allan/block_likelihood.hpp"
 #include "vimu/host/allan/noise_fit.hpp"
 
 namespace {
@@ -45,6 +48,7 @@ int main(int argc, char** argv) {
   host::allan::FitOptions options;
   if (only_n_k) options.enabled = {false, true, false, true, false};
   if (argc > 4) options.fit_levels_per_octave = static_cast<unsigned>(std::atoi(argv[4]));
+  if (argc > 5) options.refine_random_walk = std::strcmp(argv[5], "gls") != 0;
   Tally tally[2];
   std::vector<std::int64_t> series[2] = {std::vector<std::int64_t>(samples), std::vector<std::int64_t>(samples)};
   for (int seed = 1; seed <= seeds; ++seed) {
@@ -62,7 +66,8 @@ int main(int argc, char** argv) {
     for (int sensor = 0; sensor < 2; ++sensor) {
       host::allan::StreamingAllan estimator;
       estimator.push(series[sensor].data(), samples);
-      const auto fit = host::allan::fit_noise_model(estimator.estimates(), 1.0 / 200, scale[sensor], options);
+      const std::vector<host::allan::BlockSeries> blocks{host::allan::block_series(estimator.block_means(), scale[sensor])};
+      const auto fit = host::allan::fit_noise_model(estimator.estimates(), blocks, 1.0 / 200, scale[sensor], options);
       const auto line = host::allan::fixed_slope_line_method(fit.taus);
       const auto& n = fit.parameters[host::allan::kWhite];
       const auto& k = fit.parameters[host::allan::kRandomWalk];
@@ -71,16 +76,18 @@ int main(int argc, char** argv) {
     }
     if (seed % 20 == 0) std::fprintf(stderr, "%d seeds done\n", seed);
   }
-  std::printf("course profile, static, 200 Hz, %.2g h, %d seeds, fit terms: %s\n", hours, seeds, only_n_k ? "N, K" : "all five");
-  std::printf("| sensor | N coverage | K coverage | K identified | N RMS err | K RMS err | K mean err | line N RMS | line K RMS | line K mean |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("course profile, static, 200 Hz, %.2g h, %d seeds, fit terms: %s, K by %s\n", hours, seeds,
+              only_n_k ? "N, K" : "all five", options.refine_random_walk ? "block likelihood" : "variance-domain GLS");
+  std::printf("| sensor | N coverage | K coverage | K identified | N RMS err | K RMS err | K mean err | K bound | line N RMS | line K RMS | line K mean |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   const char* names[2] = {"gyro", "accel"};
   for (int sensor = 0; sensor < 2; ++sensor) {
     const Tally& t = tally[sensor];
     const double r = t.runs;
-    std::printf("| %s | %.1f %% | %.1f %% | %.1f %% | %.3f %% | %.1f %% | %+.1f %% | %.2f %% | %.1f %% | %+.1f %% |\n", names[sensor],
+    const double bound = host::allan::random_walk_cramer_rao_relative(true_n[sensor], true_k[sensor], 1.0 / 200, samples, true);
+    std::printf("| %s | %.1f %% | %.1f %% | %.1f %% | %.3f %% | %.1f %% | %+.1f %% | %.1f %% | %.2f %% | %.1f %% | %+.1f %% |\n", names[sensor],
                 100 * t.n_covered / r, 100 * t.k_covered / r, 100 * t.k_identified / r, 100 * std::sqrt(t.n_error2 / r),
-                100 * std::sqrt(t.k_error2 / r), 100 * t.k_error / r, 100 * std::sqrt(t.line_n_error2 / r),
+                100 * std::sqrt(t.k_error2 / r), 100 * t.k_error / r, 100 * bound, 100 * std::sqrt(t.line_n_error2 / r),
                 100 * std::sqrt(t.line_k_error2 / r), 100 * t.line_k_error / r);
   }
   return 0;

@@ -162,6 +162,34 @@ def main():
             est = channel["parameters"]["white_noise"]["estimate"]
             check(abs(est / truth - 1) < 0.03, f"calibrate {channel['name']}: N {est:.4g} within 3 % of {truth}")
 
+        # K from white noise + random walk made here with numpy (30 min, fixed seed), plain columns;
+        # then the same series cut in two by --gaps split (the likelihood sums both segments).
+        rng = np.random.default_rng(5)
+        true_n, true_k, count = 0.02, 1e-3, 360000
+        walk = np.cumsum(rng.normal(0, true_k * math.sqrt(1 / rate), count))
+        series = walk + rng.normal(0, true_n * math.sqrt(rate), count)
+        np.savetxt(path("walk.txt"), series, fmt="%.9f")
+        result = run([vimu, "allan", path("walk.txt"), "--format", "columns", "--columns", "0", "--rate", "200", "--unit", "rad/s",
+                      "--terms", "NK", "--json", path("walk.json")])
+        channel = json.load(open(path("walk.json")))["channels"][0]
+        k = channel["parameters"]["random_walk"]
+        check(result.returncode == 0 and channel["random_walk_method"] == "block likelihood",
+              "K by the block likelihood for an N, K fit")
+        check(k["identified"] and k["low"] <= true_k <= k["high"] and abs(k["estimate"] / true_k - 1) < 0.4,
+              f"K {k['estimate']:.4g} [{k['low']:.4g}, {k['high']:.4g}] covers {true_k}")
+        check("random_walk_variance_domain" in channel and "random_walk_gls" in result.stdout,
+              "the variance-domain K is reported beside it")
+        stamps = np.arange(count, dtype=np.int64) * 5_000_000 + 1_000_000_000_000
+        stamps[count // 2:] += 3_000_000_000
+        with open(path("walk_gap.csv"), "w") as f:
+            for t, v in zip(stamps, series):
+                f.write(f"{t},{v:.9f},0,0,0,0,9.81\n")
+        result = run([vimu, "allan", path("walk_gap.csv"), "--gaps", "split", "--terms", "NK", "--json", path("gap.json")])
+        channel = json.load(open(path("gap.json")))["channels"][0]
+        k = channel["parameters"]["random_walk"]
+        check(result.returncode == 0 and channel["random_walk_method"] == "block likelihood" and
+              k["low"] <= true_k <= k["high"], f"K over two segments {k['estimate']:.4g} covers {true_k}")
+
     print(f"{len(failures)} failed" if failures else "all checks passed")
     sys.exit(1 if failures else 0)
 

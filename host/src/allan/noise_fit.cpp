@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 
+#include "vimu/host/allan/block_likelihood.hpp"
 #include "vimu/host/allan/chi_squared.hpp"
 
 namespace vimu::host::allan {
@@ -104,6 +105,10 @@ long double sum_squared_lags(const CovarianceModel& model, const LevelKernels& a
 const char* noise_term_name(std::size_t term) {
   static const char* const kNames[] = {"quantization", "white_noise", "bias_instability", "random_walk", "rate_ramp"};
   return term < kNoiseTerms ? kNames[term] : "?";
+}
+
+const char* random_walk_method_name(RandomWalkMethod method) {
+  return method == RandomWalkMethod::BlockLikelihood ? "block likelihood" : "variance-domain GLS";
 }
 
 std::array<double, kNoiseTerms> noise_basis(double tau) {
@@ -342,6 +347,26 @@ FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_
     out.low = out.identified ? std::sqrt(theta - quantile * sigma) : 0;
     out.high = std::sqrt(std::max(0.0, theta + quantile * sigma));
   }
+  result.taus = tau_estimates(levels, tau0_s, scale, result.model, options.confidence);
+  result.random_walk_variance_domain = result.parameters[kRandomWalk];
+  return result;
+}
+
+FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, const std::vector<BlockSeries>& segments,
+                          double tau0_s, double scale, const FitOptions& options) {
+  FitResult result = fit_noise_model(levels, tau0_s, scale, options);
+  const auto& p = result.parameters;
+  const bool slow_terms_absent = (!options.enabled[kBiasInstability] || !p[kBiasInstability].identified) &&
+                                 (!options.enabled[kRateRamp] || !p[kRateRamp].identified);
+  if (!options.refine_random_walk || !options.enabled[kRandomWalk] || !slow_terms_absent ||
+      !(result.model.value[kWhite] > 0 || result.model.value[kQuantization] > 0)) {  // no fit, or no fast noise
+    return result;
+  }
+  const LikelihoodEstimate refined = random_walk_by_likelihood(segments, result.model, tau0_s, options.confidence);
+  if (!refined.applied) return result;
+  result.parameters[kRandomWalk] = refined.random_walk;
+  result.model.value[kRandomWalk] = refined.random_walk.estimate;
+  result.random_walk_method = RandomWalkMethod::BlockLikelihood;
   result.taus = tau_estimates(levels, tau0_s, scale, result.model, options.confidence);
   return result;
 }

@@ -155,6 +155,7 @@ void StreamingAllan::push(const std::int64_t* values, std::size_t count) {
   while (count > 0) {
     const std::size_t chunk = std::min(count, kBlock);
     process_block(values, chunk);
+    blocks_.push(values, chunk);
     values += chunk;
     count -= chunk;
   }

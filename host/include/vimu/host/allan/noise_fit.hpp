@@ -56,7 +56,21 @@ struct FitOptions {
   // Of the estimator's levels, this many per octave enter the fit. 1 works best: with 2 or 4
   // the model covariance becomes nearly singular and the Monte Carlo results get worse.
   unsigned fit_levels_per_octave = 1;
+  // K by exact likelihood of the block means when they are given (block_likelihood.hpp).
+  bool refine_random_walk = true;
 };
+
+// Block means in SI units (y) of one gap-free segment (see block_means.hpp).
+struct BlockSeries {
+  std::vector<double> means;
+  std::uint64_t block_length = 1;  // samples per block
+};
+
+enum class RandomWalkMethod {
+  VarianceDomain,   // K from the generalized least squares fit of the AVARs
+  BlockLikelihood,  // K by maximum likelihood of the block means, likelihood-ratio interval
+};
+const char* random_walk_method_name(RandomWalkMethod method);
 
 struct FitResult {
   NoiseModel model;
@@ -64,10 +78,16 @@ struct FitResult {
   std::vector<TauEstimate> taus;  // with EDF and intervals under the fitted model
   int iterations = 0;
   double chi_squared = 0;         // generalized residual, about the number of taus if the model fits
+  RandomWalkMethod random_walk_method = RandomWalkMethod::VarianceDomain;
+  ParameterEstimate random_walk_variance_domain;  // the variance-domain K, kept for comparison
 };
 
 FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_s, double scale,
                           const FitOptions& options = {});
+// The same, then K refined by the likelihood of the block means of every segment when the
+// model allows (K enabled; B and R disabled or not identified; enough blocks).
+FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, const std::vector<BlockSeries>& segments,
+                          double tau0_s, double scale, const FitOptions& options = {});
 
 // kalibr_allan / allan_variance_ros style: the line of slope -1/2 through the ADEV point
 // whose local slope is nearest -1/2, read at tau = 1 s (N); slope +1/2 read at 3 s (K).

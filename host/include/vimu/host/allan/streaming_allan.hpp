@@ -15,6 +15,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "vimu/host/allan/block_means.hpp"
+
 namespace vimu::host::allan {
 
 inline constexpr std::uint64_t kFullyOverlapping = 0;
@@ -46,6 +48,8 @@ class StreamingAllan {
   // Bytes of state held (grows with the data only for kFullyOverlapping).
   std::size_t state_bytes() const;
   const EstimatorOptions& options() const { return options_; }
+  // The bounded block-sum history of the same series (for the likelihood of K).
+  const BlockMeans& block_means() const { return blocks_; }
 
  private:
   __extension__ typedef unsigned __int128 Sum;
@@ -86,6 +90,7 @@ class StreamingAllan {
   std::vector<Level> levels_;
   unsigned next_level_index_ = 0;  // position in the log-spaced sequence of cluster sizes
   std::uint64_t next_cluster_size_ = 1;
+  BlockMeans blocks_;
 };
 
 }  // namespace vimu::host::allan

@@ -1,0 +1,193 @@
+#include "vimu/host/allan/block_likelihood.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "vimu/host/allan/chi_squared.hpp"
+
+namespace vimu::host::allan {
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kGridPoints = 97;           // log-spaced candidate K values
+constexpr double kGridDecades = 6;        // from the largest plausible K down by this much
+constexpr int kRefineSteps = 60;          // golden-section / bisection iterations
+
+NoiseModel with_random_walk(NoiseModel model, double random_walk) {
+  model.value[kBiasInstability] = 0;
+  model.value[kRateRamp] = 0;
+  model.value[kRandomWalk] = random_walk;
+  return model;
+}
+
+}  // namespace
+
+BlockSeries block_series(const BlockMeans& blocks, double scale) {
+  BlockSeries series;
+  series.block_length = blocks.block_length();
+  series.means.resize(blocks.blocks());
+  const double to_mean = scale / static_cast<double>(blocks.block_length());
+  for (std::size_t i = 0; i < blocks.blocks(); ++i) series.means[i] = static_cast<double>(blocks.block_sum(i)) * to_mean;
+  return series;
+}
+
+DifferenceCovariance difference_covariance(const NoiseModel& model, double tau0_s, std::uint64_t block_length) {
+  const double length = static_cast<double>(block_length);
+  const double white = model.value[kWhite] * model.value[kWhite] / tau0_s;       // per-sample variance
+  const double step = model.value[kRandomWalk] * model.value[kRandomWalk] * tau0_s;  // per-sample walk step
+  const double block_s = length * tau0_s;
+  const double angle = model.value[kQuantization] * model.value[kQuantization] / (block_s * block_s);
+  // A walk step at position p of block j weighs p / L in d_j and (L - p) / L in d_{j-1}:
+  // sums over p = 0 .. L-1 of the squares and of the products, in closed form.
+  const double walk0 = (2 * length * length + 1) / (3 * length);
+  const double walk1 = (length * length - 1) / (6 * length);
+  DifferenceCovariance c;
+  c.lag0 = 2 * white / length + step * walk0 + 6 * angle;
+  c.lag1 = -white / length + step * walk1 - 4 * angle;
+  c.lag2 = angle;
+  return c;
+}
+
+double negative_log_likelihood(const std::vector<BlockSeries>& segments, const NoiseModel& model, double tau0_s) {
+  double total = 0;
+  for (const BlockSeries& segment : segments) {
+    if (segment.means.size() < 2) continue;
+    const DifferenceCovariance g = difference_covariance(model, tau0_s, segment.block_length);
+    // Banded Cholesky factor L of the Toeplitz covariance, row by row; z = L^-1 d.
+    double diagonal_2 = 1, diagonal_1 = 1, sub_1 = 0, z_2 = 0, z_1 = 0;
+    for (std::size_t i = 0; i + 1 < segment.means.size(); ++i) {
+      const double d = segment.means[i + 1] - segment.means[i];
+      const double a = i >= 2 ? g.lag2 / diagonal_2 : 0;
+      const double b = i >= 1 ? (g.lag1 - a * sub_1) / diagonal_1 : 0;
+      const double square = g.lag0 - a * a - b * b;
+      if (!(square > 0)) return kInfinity;
+      const double c = std::sqrt(square);
+      const double z = (d - a * z_2 - b * z_1) / c;
+      total += std::log(c) + 0.5 * z * z;
+      diagonal_2 = diagonal_1;
+      diagonal_1 = c;
+      sub_1 = b;
+      z_2 = z_1;
+      z_1 = z;
+    }
+  }
+  return total;
+}
+
+LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& segments, const NoiseModel& model,
+                                             double tau0_s, double confidence) {
+  LikelihoodEstimate result;
+  double mean_square = 0;
+  double walk_per_k2 = 0;  // lag-0 variance one unit of K^2 adds, largest over the segments
+  for (const BlockSeries& segment : segments) {
+    for (std::size_t i = 0; i + 1 < segment.means.size(); ++i) {
+      const double d = segment.means[i + 1] - segment.means[i];
+      mean_square += d * d;
+      ++result.differences;
+    }
+    NoiseModel unit;
+    unit.value[kRandomWalk] = 1;
+    walk_per_k2 = std::max(walk_per_k2, difference_covariance(unit, tau0_s, segment.block_length).lag0);
+  }
+  if (result.differences < kMinimumDifferences || !(mean_square > 0) || !(walk_per_k2 > 0)) return result;
+  mean_square /= static_cast<double>(result.differences);
+
+  auto cost = [&](double random_walk) { return negative_log_likelihood(segments, with_random_walk(model, random_walk), tau0_s); };
+  // Candidates: from a K whose walk alone explains 100 times the observed variance, down.
+  const double top = std::log(std::sqrt(100 * mean_square / walk_per_k2));
+  const double step = kGridDecades * std::log(10.0) / (kGridPoints - 1);
+  auto at = [&](double log_k) { return cost(std::exp(log_k)); };
+  int best = 0;
+  double best_cost = kInfinity;
+  for (int i = 0; i < kGridPoints; ++i) {
+    const double c = at(top - step * i);
+    if (c < best_cost) {
+      best_cost = c;
+      best = i;
+    }
+  }
+  const double zero_cost = cost(0);
+  if (!std::isfinite(best_cost) && !std::isfinite(zero_cost)) return result;
+
+  // Golden-section refinement of the minimum in log K between the neighbouring candidates.
+  double estimate = 0, minimum = zero_cost;
+  if (best_cost < zero_cost) {
+    double lo = top - step * std::min(best + 1, kGridPoints - 1), hi = top - step * std::max(best - 1, 0);
+    const double ratio = 0.5 * (std::sqrt(5.0) - 1);
+    double x1 = hi - ratio * (hi - lo), x2 = lo + ratio * (hi - lo);
+    double f1 = at(x1), f2 = at(x2);
+    for (int i = 0; i < kRefineSteps; ++i) {
+      if (f1 < f2) {
+        hi = x2, x2 = x1, f2 = f1, x1 = hi - ratio * (hi - lo), f1 = at(x1);
+      } else {
+        lo = x1, x1 = x2, f1 = f2, x2 = lo + ratio * (hi - lo), f2 = at(x2);
+      }
+    }
+    const double x = f1 < f2 ? x1 : x2;
+    estimate = std::exp(x);
+    minimum = std::min({f1, f2, best_cost});
+    if (minimum == best_cost && best_cost < std::min(f1, f2)) estimate = std::exp(top - step * best);
+  }
+
+  // Likelihood-ratio interval: where the cost rises by chi2(confidence, 1) / 2.
+  const double threshold = minimum + 0.5 * chi_squared_quantile(confidence, 1.0);
+  auto bisect = [&](double inside, double outside) {  // in K; cost(inside) <= threshold < cost(outside)
+    for (int i = 0; i < kRefineSteps; ++i) {
+      const double middle = std::sqrt(inside * outside) > 0 ? std::sqrt(inside * outside) : 0.5 * (inside + outside);
+      (cost(middle) <= threshold ? inside : outside) = middle;
+    }
+    return 0.5 * (inside + outside);
+  };
+  double outside = std::max(estimate, std::exp(top - step * (kGridPoints - 1)));
+  while (cost(outside) <= threshold && outside < 1e6 * std::exp(top)) outside *= 2;
+  const double high = bisect(std::max(estimate, std::exp(top - step * (kGridPoints - 1)) * 0.5), outside);
+  double low = 0;
+  if (zero_cost > threshold) {
+    double inside = estimate, below = estimate;
+    while (below > std::exp(top - step * (kGridPoints - 1)) && cost(below) <= threshold) below *= 0.5;
+    if (cost(below) > threshold) {
+      low = bisect(inside, below);
+    } else {
+      // Above the threshold only between 0 and the smallest candidate: bisect linearly.
+      double in = below, out = 0;
+      for (int i = 0; i < kRefineSteps; ++i) {
+        const double middle = 0.5 * (in + out);
+        (cost(middle) <= threshold ? in : out) = middle;
+      }
+      low = 0.5 * (in + out);
+    }
+  }
+  result.applied = true;
+  result.random_walk.estimate = estimate;
+  result.random_walk.low = low;
+  result.random_walk.high = high;
+  result.random_walk.identified = zero_cost > threshold;
+  return result;
+}
+
+double random_walk_cramer_rao_relative(double white_noise, double random_walk, double tau0_s, std::uint64_t samples,
+                                       bool white_known) {
+  if (samples < 3 || !(random_walk > 0)) return kInfinity;
+  const double white = white_noise * white_noise / tau0_s;
+  const double step = random_walk * random_walk * tau0_s;
+  const std::uint64_t m = samples - 1;  // differences: covariance 2 white + step, -white
+  long double walk_walk = 0, walk_white = 0, white_white = 0;
+  for (std::uint64_t k = 1; k <= m; ++k) {
+    const double c = std::cos(kPi * static_cast<double>(k) / static_cast<double>(m + 1));
+    const long double eigenvalue = 2 * white + step - 2 * white * c;
+    const long double d_walk = 1, d_white = 2 - 2 * c;
+    walk_walk += d_walk * d_walk / (eigenvalue * eigenvalue);
+    walk_white += d_walk * d_white / (eigenvalue * eigenvalue);
+    white_white += d_white * d_white / (eigenvalue * eigenvalue);
+  }
+  // Fisher information (1/2) tr(S^-1 dS S^-1 dS) in the shared eigenbasis.
+  walk_walk *= 0.5L, walk_white *= 0.5L, white_white *= 0.5L;
+  const long double variance_step =
+      white_known ? 1 / walk_walk : white_white / (walk_walk * white_white - walk_white * walk_white);
+  // K = sqrt(step / tau0): relative sd of K is half that of the step variance.
+  return 0.5 * std::sqrt(static_cast<double>(variance_step)) / step;
+}
+
+}  // namespace vimu::host::allan
