@@ -13,6 +13,7 @@ if(VIMU_BUILD_TESTS)
     unit/test_firmware_emulator.cpp
     unit/test_firmware_math.cpp
     unit/test_golden.cpp
+    unit/test_links.cpp
     unit/test_reassembler.cpp
     unit/test_signals_units.cpp)
   target_compile_definitions(vimu_unit_tests PRIVATE
@@ -63,6 +64,10 @@ if(VIMU_BUILD_TESTS)
     add_test(NAME integration.allan_cli
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_allan_cli.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.allan_cli PROPERTIES LABELS integration)
+    add_test(NAME integration.emulate_links
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_emulate_links.py $<TARGET_FILE:vimu>)
+    set_tests_properties(integration.emulate_links PROPERTIES LABELS integration TIMEOUT 900
+      ENVIRONMENT "VIMU_REPORT_DIR=${CMAKE_BINARY_DIR}")
     # cmake --install, then a separate project does find_package(vimu) and links vimu::host.
     add_test(NAME integration.install_and_find_package
       COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer

@@ -1,6 +1,7 @@
 # The vimu program: one binary, one subcommand per job. May use every layer.
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(yaml-cpp REQUIRED)
 
 add_executable(vimu
   main.cpp
@@ -12,10 +13,13 @@ add_executable(vimu
   dbc_command.cpp
   dbc_writer.cpp
   decode_command.cpp
+  emulate/emulate_command.cpp
+  emulate/emulate_settings.cpp
+  emulate/fault_injector.cpp
   pattern_command.cpp
   test_pattern.cpp)
 target_compile_definitions(vimu PRIVATE VIMU_VERSION="${PROJECT_VERSION}"
   VIMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VIMU_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/vimu")
-target_link_libraries(vimu PRIVATE vimu_firmware vimu_host vimu_drivers vimu_protocol CLI11::CLI11 fmt::fmt vimu_warnings)
+target_link_libraries(vimu PRIVATE vimu_firmware vimu_host vimu_drivers vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp vimu_warnings)
 install(TARGETS vimu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES allan_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vimu)

@@ -3,7 +3,7 @@
 // fixed-slope line method, and report interval coverage, RMS and mean relative errors, beside
 // the Cramer-Rao bound for K (the smallest RMS error any unbiased estimator can have).
 // Usage: allan_monte_carlo [seeds=200] [hours=2] [terms=all|NK] [fit levels per octave=1]
-//                          [k=likelihood|gls]
+//                          [k=likelihood|gls] [first seed=1]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -51,7 +51,8 @@ int main(int argc, char** argv) {
   if (argc > 5) options.refine_random_walk = std::strcmp(argv[5], "gls") != 0;
   Tally tally[2];
   std::vector<std::int64_t> series[2] = {std::vector<std::int64_t>(samples), std::vector<std::int64_t>(samples)};
-  for (int seed = 1; seed <= seeds; ++seed) {
+  const int first_seed = argc > 6 ? std::atoi(argv[6]) : 1;
+  for (int seed = first_seed; seed < first_seed + seeds; ++seed) {
     firmware::ImuConfig config = firmware::config_from_profile(*firmware::find_profile("course"));
     config.encoding = firmware::Encoding::Fd;
     config.seed = static_cast<std::uint64_t>(seed);
@@ -74,9 +75,9 @@ int main(int argc, char** argv) {
       tally[sensor].add(n.estimate, n.low, n.high, k.estimate, k.low, k.high, k.identified, line.white_noise,
                         line.random_walk, true_n[sensor], true_k[sensor]);
     }
-    if (seed % 20 == 0) std::fprintf(stderr, "%d seeds done\n", seed);
+    if ((seed - first_seed + 1) % 20 == 0) std::fprintf(stderr, "%d seeds done\n", seed - first_seed + 1);
   }
-  std::printf("course profile, static, 200 Hz, %.2g h, %d seeds, fit terms: %s, K by %s\n", hours, seeds,
+  std::printf("course profile, static, 200 Hz, %.2g h, %d seeds from %d, fit terms: %s, K by %s\n", hours, seeds, first_seed,
               only_n_k ? "N, K" : "all five", options.refine_random_walk ? "block likelihood" : "variance-domain GLS");
   std::printf("| sensor | N coverage | K coverage | K identified | N RMS err | K RMS err | K mean err | K bound | line N RMS | line K RMS | line K mean |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");

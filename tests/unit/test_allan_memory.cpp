@@ -31,6 +31,10 @@ TEST(AllanMemory, SixAxesUnderOneMebibyteForAHundredMillionSamples) {
   // Growth from 10^7 to 10^8 samples is only the few new levels (log-spaced), not the data.
   EXPECT_LT(estimator.state_bytes(), bytes_at_ten_million + 16 * 1024);
   EXPECT_GT(estimator.estimates().back().cluster_size, 10'000'000U);
+  // The block-mean history inside it still spans the whole series.
+  const BlockMeans& blocks = estimator.block_means();
+  EXPECT_LE(blocks.blocks() * blocks.block_length(), estimator.samples());
+  EXPECT_GT(blocks.blocks() * blocks.block_length(), estimator.samples() / 2);
 }
 
 }  // namespace

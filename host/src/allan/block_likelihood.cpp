@@ -14,6 +14,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kGridPoints = 97;           // log-spaced candidate K values
 constexpr double kGridDecades = 6;        // from the largest plausible K down by this much
 constexpr int kRefineSteps = 60;          // golden-section / bisection iterations
+constexpr int kPosteriorPoints = 481;     // posterior mean grid over the same decades
 
 NoiseModel with_random_walk(NoiseModel model, double random_walk) {
   model.value[kBiasInstability] = 0;
@@ -159,8 +160,28 @@ LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& seg
       low = 0.5 * (in + out);
     }
   }
+  // The estimate: the posterior mean of K under the Jeffreys prior. The MLE is biased low
+  // when only a few octaves carry K (its likelihood is skewed towards large K); the Fisher
+  // information of K^2 grows as K^-3 here (white noise dominating the fast part), so the
+  // Jeffreys prior is p(K) ~ K^-1/2. Integrated on a fine grid in log K, plus the stretch
+  // below the grid where the likelihood equals its value at K = 0.
+  const double bottom = top - kGridDecades * std::log(10.0);
+  double weight = 0, weighted_k = 0;
+  for (int i = 0; i < kPosteriorPoints; ++i) {
+    const double log_k = bottom + (top - bottom) * i / (kPosteriorPoints - 1);
+    const double k = std::exp(log_k);
+    const double w = std::exp(minimum - at(log_k)) * std::sqrt(k);  // density in log K: L(K) K^-1/2 K
+    weight += w;
+    weighted_k += w * k;
+  }
+  const double spacing = (top - bottom) / (kPosteriorPoints - 1);
+  const double k_bottom = std::exp(bottom), zero_likelihood = std::exp(minimum - zero_cost);
+  weight = weight * spacing + 2 * zero_likelihood * std::sqrt(k_bottom);
+  weighted_k = weighted_k * spacing + (2.0 / 3.0) * zero_likelihood * k_bottom * std::sqrt(k_bottom);
+
   result.applied = true;
-  result.random_walk.estimate = estimate;
+  result.maximum_likelihood = estimate;
+  result.random_walk.estimate = weight > 0 ? weighted_k / weight : estimate;
   result.random_walk.low = low;
   result.random_walk.high = high;
   result.random_walk.identified = zero_cost > threshold;

@@ -7,8 +7,10 @@
 // first differences are, under quantization + white noise + random walk, a stationary
 // moving-average process of order 2 with known autocovariances, so the likelihood is exact
 // and costs O(blocks) by a banded Cholesky factorization. With N and Q held at their
-// variance-domain values, K is the maximum-likelihood estimate and its interval is the
-// likelihood-ratio (profile) interval; K is "not identified" when K = 0 is inside it.
+// variance-domain values, K's interval is the likelihood-ratio interval (K is "not
+// identified" when K = 0 is inside it) and its estimate is the posterior mean under the
+// Jeffreys prior, which removes most of the maximum-likelihood estimate's low bias when few
+// octaves carry K (docs/allan.md has the Monte Carlo of both).
 //
 // Bias instability and rate ramp have no finite-order form here: when either is identified,
 // the refinement is not applied (see FitResult::random_walk_method).
@@ -43,10 +45,11 @@ inline constexpr std::size_t kMinimumDifferences = 32;
 
 struct LikelihoodEstimate {
   bool applied = false;
-  ParameterEstimate random_walk;
+  ParameterEstimate random_walk;  // estimate: Jeffreys posterior mean; low/high: likelihood ratio
+  double maximum_likelihood = 0;
   std::size_t differences = 0;
 };
-// K by maximum likelihood with the other terms of `model` held fixed (B and R taken as 0).
+// K from the likelihood with the other terms of `model` held fixed (B and R taken as 0).
 LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& segments, const NoiseModel& model,
                                              double tau0_s, double confidence = 0.95);
 

@@ -1,0 +1,207 @@
+#include "vimu/drivers/serial/serial_link.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/ioctl.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+
+namespace vimu::drivers::serial {
+namespace {
+
+[[noreturn]] void fail(const std::string& what, const std::string& path) {
+  throw std::runtime_error(what + " " + path + ": " + std::strerror(errno));
+}
+
+void make_raw(int fd, const std::string& path, unsigned speed) {
+  termios tio{};
+  if (tcgetattr(fd, &tio) != 0) fail("cannot read the terminal settings of", path);
+  cfmakeraw(&tio);
+  tio.c_cflag |= CLOCAL | CREAD;
+  tio.c_cflag &= ~static_cast<tcflag_t>(CSTOPB | PARENB | CRTSCTS);
+  tio.c_cc[VMIN] = 0;
+  tio.c_cc[VTIME] = 0;
+  if (speed != 0 && (cfsetispeed(&tio, speed) != 0 || cfsetospeed(&tio, speed) != 0)) fail("cannot set the baud rate of", path);
+  if (tcsetattr(fd, TCSANOW, &tio) != 0) fail("cannot set raw mode on", path);
+}
+
+}  // namespace
+
+unsigned speed_constant(std::uint32_t baud) {
+  switch (baud) {
+    case 9600: return B9600;
+    case 19200: return B19200;
+    case 38400: return B38400;
+    case 57600: return B57600;
+    case 115200: return B115200;
+    case 230400: return B230400;
+    case 460800: return B460800;
+    case 500000: return B500000;
+    case 921600: return B921600;
+    case 1000000: return B1000000;
+    case 1500000: return B1500000;
+    case 2000000: return B2000000;
+    case 3000000: return B3000000;
+    case 4000000: return B4000000;
+    default: return 0;
+  }
+}
+
+SerialLink::SerialLink(int fd, std::string path, std::string slave_path, std::uint32_t baud)
+    : fd_(fd), path_(std::move(path)), slave_path_(std::move(slave_path)), baud_(baud) {}
+
+SerialLink::SerialLink(SerialLink&& other) noexcept
+    : fd_(other.fd_), path_(std::move(other.path_)), slave_path_(std::move(other.slave_path_)), baud_(other.baud_),
+      buffer_(other.buffer_), head_(other.head_), size_(other.size_), counters_(other.counters_) {
+  other.fd_ = -1;
+}
+
+SerialLink::~SerialLink() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+SerialLink SerialLink::open_tty(const std::string& path, std::uint32_t baud) {
+  const unsigned speed = speed_constant(baud);
+  if (speed == 0) throw std::runtime_error("unsupported baud rate " + std::to_string(baud) + " for " + path);
+  const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) fail("cannot open", path);
+  if (!isatty(fd)) {
+    ::close(fd);
+    errno = ENOTTY;
+    fail("not a serial port:", path);
+  }
+  make_raw(fd, path, speed);
+  return SerialLink(fd, path, "", baud);
+}
+
+SerialLink SerialLink::open_pty() {
+  const int fd = posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) fail("cannot create a pseudo-terminal", "(posix_openpt)");
+  if (grantpt(fd) != 0 || unlockpt(fd) != 0) {
+    ::close(fd);
+    fail("cannot unlock a pseudo-terminal", "(grantpt/unlockpt)");
+  }
+  char name[128];
+  if (ptsname_r(fd, name, sizeof name) != 0) {
+    ::close(fd);
+    fail("cannot name a pseudo-terminal", "(ptsname)");
+  }
+  make_raw(fd, name, 0);  // the master's settings are the slave's line discipline
+  return SerialLink(fd, "pty", name, 0);
+}
+
+std::string SerialLink::describe() const {
+  return slave_path_.empty() ? "serial " + path_ + " at " + std::to_string(baud_) + " baud" : "pty " + slave_path_;
+}
+
+bool SerialLink::peer_connected() const {
+  pollfd p{fd_, POLLOUT, 0};
+  if (::poll(&p, 1, 0) < 0) return false;
+  return (p.revents & POLLHUP) == 0;
+}
+
+void SerialLink::write_some() {
+  while (size_ > 0) {
+    const std::size_t contiguous = std::min(size_, kWriteBufferBytes - head_);
+    const ssize_t written = ::write(fd_, buffer_.data() + head_, contiguous);
+    if (written <= 0) {
+      if (written < 0 && errno == EINTR) continue;
+      return;  // EAGAIN (full), EIO (no reader on a pty yet): keep it buffered
+    }
+    const auto n = static_cast<std::size_t>(written);
+    counters_.bytes_sent += n;
+    head_ = (head_ + n) % kWriteBufferBytes;
+    size_ -= n;
+  }
+}
+
+SendResult SerialLink::send(const protocol::CanFrame& frame, std::int64_t, std::int64_t deadline_ns) {
+  std::array<std::uint8_t, protocol::serial::kMaxWireBytes> packet{};
+  const std::size_t length = protocol::serial::encode_packet(frame, packet.data(), packet.size());
+  if (length == 0) {
+    ++counters_.frames_dropped;  // not an encodable frame
+    return SendResult::Dropped;
+  }
+  write_some();
+  while (kWriteBufferBytes - size_ < length) {
+    const std::int64_t left_ns = deadline_ns - monotonic_ns();
+    if (left_ns <= 0) {
+      ++counters_.frames_dropped;
+      return SendResult::Dropped;
+    }
+    ++counters_.busy_retries;
+    pollfd p{fd_, POLLOUT, 0};
+    ::poll(&p, 1, static_cast<int>(std::min<std::int64_t>(left_ns / 1000000 + 1, 1000)));
+    write_some();
+  }
+  for (std::size_t i = 0; i < length; ++i) buffer_[(head_ + size_ + i) % kWriteBufferBytes] = packet[i];
+  size_ += length;
+  ++counters_.frames_sent;
+  write_some();
+  return SendResult::Sent;
+}
+
+bool SerialLink::flush(std::int64_t deadline_ns) {
+  write_some();
+  while (size_ > 0) {
+    const std::int64_t left_ns = deadline_ns - monotonic_ns();
+    if (left_ns <= 0) return false;
+    pollfd p{fd_, POLLOUT, 0};
+    ::poll(&p, 1, static_cast<int>(std::min<std::int64_t>(left_ns / 1000000 + 1, 100)));
+    write_some();
+  }
+  if (slave_path_.empty()) {
+    tcdrain(fd_);
+    return true;
+  }
+  // pty: the kernel discards what the reader has not read yet when the master closes, so
+  // wait until the slave's input queue is empty (the master cannot see it; a second,
+  // non-reading descriptor on the slave can).
+  const int probe = ::open(slave_path_.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (probe < 0) return true;
+  bool drained = false;
+  for (;;) {
+    int unread = 0;
+    if (::ioctl(probe, FIONREAD, &unread) != 0 || unread <= 0) {
+      drained = true;
+      break;
+    }
+    if (monotonic_ns() >= deadline_ns) break;
+    usleep(1000);
+  }
+  ::close(probe);
+  return drained;
+}
+
+SerialReader::SerialReader(const std::string& path, std::uint32_t baud) : path_(path) {
+  fd_ = ::open(path.c_str(), O_RDONLY | O_NOCTTY | O_CLOEXEC);
+  if (fd_ < 0) fail("cannot open", path);
+  if (isatty(fd_)) {
+    const unsigned speed = baud == 0 ? 0 : speed_constant(baud);
+    if (baud != 0 && speed == 0) throw std::runtime_error("unsupported baud rate " + std::to_string(baud));
+    make_raw(fd_, path, speed);
+  }
+}
+
+SerialReader::~SerialReader() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+long SerialReader::read(std::uint8_t* out, std::size_t capacity, int timeout_ms) {
+  pollfd p{fd_, POLLIN, 0};
+  const int ready = ::poll(&p, 1, timeout_ms);
+  if (ready == 0) return 0;
+  if (ready < 0) return errno == EINTR ? 0 : -1;
+  const ssize_t n = ::read(fd_, out, capacity);
+  if (n > 0) return static_cast<long>(n);
+  if (n == 0 || errno == EIO) return -1;  // hang-up
+  return errno == EAGAIN || errno == EINTR ? 0 : -1;
+}
+
+}  // namespace vimu::drivers::serial

@@ -1,0 +1,265 @@
+#!/usr/bin/env python3
+"""`vimu emulate` end to end without root or CAN: a pty read by an independent Python COBS
+reader (a 10^6-sample --fast burst and a 60 s real-time run at 200 Hz) must carry exactly the
+frames of a candump log written with the same seed; every --inject kind is seen by a
+receiver (vimu decode, or a comparison with a clean run) exactly as often as it was
+injected; bad settings are refused with a clear message.
+
+Usage: test_emulate_links.py VIMU_BINARY [--quick]"""
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import termios
+import tty
+
+failures = []
+
+
+def check(condition, what):
+    print(("ok   " if condition else "FAIL ") + what, flush=True)
+    if not condition:
+        failures.append(what)
+
+
+def cobs_decode(packet):
+    out = bytearray()
+    i = 0
+    while i < len(packet):
+        code = packet[i]
+        if code == 0:
+            raise ValueError("zero inside a COBS packet")
+        out += packet[i + 1:i + code]
+        i += code
+        if code < 255 and i < len(packet):
+            out.append(0)
+    return bytes(out)
+
+
+def crc32c(data):
+    crc = 0xFFFFFFFF
+    for byte in data:
+        crc ^= byte
+        for _ in range(8):
+            crc = (crc >> 1) ^ (0x82F63B78 if crc & 1 else 0)
+    return crc ^ 0xFFFFFFFF
+
+
+class FrameDigest:
+    """Order-sensitive digest and count of (id, data) frames."""
+
+    def __init__(self):
+        self.sha = hashlib.sha256()
+        self.count = 0
+
+    def add(self, can_id, data):
+        self.sha.update(can_id.to_bytes(2, "little") + bytes([len(data)]) + data)
+        self.count += 1
+
+
+def read_pty(path, digest, crc_checks):
+    fd = os.open(path, os.O_RDONLY | os.O_NOCTTY)
+    tty.setraw(fd, termios.TCSANOW)  # TCSANOW: do not flush what is already queued
+    pending = b""
+    bad_crc = 0
+    checked = 0
+    while True:
+        try:
+            chunk = os.read(fd, 1 << 16)
+        except OSError:
+            break  # EIO: the emulator closed the master
+        if not chunk:
+            break
+        pending += chunk
+        *packets, pending = pending.split(b"\x00")
+        for packet in packets:
+            frame = cobs_decode(packet)
+            can_id, data = frame[0] | frame[1] << 8, frame[2:]
+            if checked < crc_checks:  # pure-Python CRC is slow: check the first ones
+                checked += 1
+                expected = crc32c(frame[0:2] + data[4:])
+                bad_crc += int.from_bytes(data[0:4], "little") != expected
+            digest.add(can_id, data)
+    os.close(fd)
+    return bad_crc, checked
+
+
+def log_digest(path):
+    digest = FrameDigest()
+    with open(path) as f:
+        for line in f:
+            frame = line.split()[2]
+            can_id, data = frame.split("#", 1)
+            if data.startswith("#"):
+                data = data[2:]  # FD: flags nibble
+            digest.add(int(can_id, 16), bytes.fromhex(data))
+    return digest
+
+
+def emulate(vimu, args):
+    return subprocess.run([vimu, "emulate"] + args, capture_output=True, text=True)
+
+
+def pty_run(vimu, work, name, args, crc_checks=2000):
+    report = os.path.join(work, name + ".json")
+    process = subprocess.Popen([vimu, "emulate", "--link", "pty", "--report-json", report] + args,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    first = process.stdout.readline().split()
+    digest = FrameDigest()
+    bad_crc, checked = read_pty(first[1], digest, crc_checks) if first and first[0] == "pty" else (0, 0)
+    process.wait(timeout=600)
+    stderr = process.stderr.read()
+    return process.returncode, digest, bad_crc, checked, json.load(open(report)) if os.path.exists(report) else {}, stderr
+
+
+def decode_summary(vimu, log, work):
+    summary = os.path.join(work, "summary.json")
+    subprocess.run([vimu, "decode", "-q", "--summary-json", summary, log], capture_output=True, text=True)
+    node = json.load(open(summary))["nodes"]["0"]
+    return node
+
+
+def decode_csv(vimu, log):
+    result = subprocess.run([vimu, "decode", "--format", "csv", log], capture_output=True, text=True)
+    rows = [line.split(",") for line in result.stdout.splitlines()[1:]]
+    return {int(r[2]): r for r in rows}
+
+
+def main():
+    vimu = sys.argv[1]
+    quick = "--quick" in sys.argv
+    burst = 100_000 if quick else 1_000_000
+    realtime_s = 5 if quick else 60
+    with tempfile.TemporaryDirectory() as work:
+        path = lambda name: os.path.join(work, name)  # noqa: E731
+
+        # 1. pty, --fast burst: zero loss, exact equality with a candump log of the same seed.
+        code, digest, bad_crc, checked, report, stderr = pty_run(vimu, work, "burst", ["--fast", "--count", str(burst), "--seed", "7"])
+        emulate(vimu, ["--fast", "--count", str(burst), "--seed", "7", "--link", "candump-fd:" + path("burst.log")])
+        reference = log_digest(path("burst.log"))
+        check(code == 0 and report.get("frames_dropped") == 0 and report.get("samples") == burst,
+              f"pty --fast {burst} samples: exit 0, none dropped ({stderr.strip().splitlines()[0] if stderr else ''})")
+        check(digest.count == reference.count and digest.sha.digest() == reference.sha.digest(),
+              f"pty frames equal the candump log's bit for bit ({digest.count} vs {reference.count} frames)")
+        check(checked > 0 and bad_crc == 0, f"CRC-32C of {checked} frames recomputed independently: all good")
+
+        # 2. pty in real time at 200 Hz: zero loss, same frames; tick lateness reported.
+        count = 200 * realtime_s
+        code, digest, bad_crc, _, report, stderr = pty_run(vimu, work, "realtime", ["--count", str(count), "--seed", "8"])
+        emulate(vimu, ["--fast", "--count", str(count), "--seed", "8", "--link", "candump-fd:" + path("realtime.log")])
+        reference = log_digest(path("realtime.log"))
+        check(code == 0 and report.get("frames_dropped") == 0 and digest.sha.digest() == reference.sha.digest(),
+              f"pty real time {realtime_s} s: all {digest.count} frames, equal to the log")
+        late = report.get("lateness", {})
+        check(late.get("ticks") == count and report.get("wall_s", 0) >= realtime_s * 0.99,
+              f"real time paced: {report.get('wall_s')} s wall for {realtime_s} s of samples")
+        print(f"     tick lateness over {late.get('ticks')} ticks: p50 {late.get('p50_us')} us, p99 {late.get('p99_us')} us, "
+              f"p99.9 {late.get('p999_us')} us, max {late.get('max_us')} us; caught up {report.get('caught_up')}")
+        with open(os.path.join(os.environ.get("VIMU_REPORT_DIR", work), "emulate_lateness.json"), "w") as f:
+            json.dump(report, f)
+
+        # 3. The frames do not depend on the link or the mode: classic log in real time and fast.
+        emulate(vimu, ["--count", "400", "--seed", "3", "--link", "candump:" + path("rt.log")])
+        emulate(vimu, ["--fast", "--count", "400", "--seed", "3", "--link", "candump:" + path("fast.log")])
+        check(log_digest(path("rt.log")).sha.digest() == log_digest(path("fast.log")).sha.digest(),
+              "real-time and fast runs give the same frames (only timestamps differ)")
+
+        # 4. Fault injection: what the receiver counts equals what was injected.
+        def injected(report_path, kind):
+            return json.load(open(report_path))["injected"][kind]
+
+        def run_fault(name, fault, link="candump-fd", extra=()):
+            log, report_path = path(name + ".log"), path(name + ".json")
+            result = emulate(vimu, ["--fast", "--count", "5000", "--seed", "11", "--link", f"{link}:{log}",
+                                    "--report-json", report_path, "--inject", fault] + list(extra))
+            return log, report_path, result
+
+        log, rep, _ = run_fault("drop", "drop:rate=0.01")
+        n = injected(rep, "drop")["events"]
+        fd = decode_summary(vimu, log, work)["fd"]
+        check(n > 0 and fd["samples_lost"] == n, f"drop: {n} injected, receiver lost {fd['samples_lost']}")
+
+        log, rep, _ = run_fault("corrupt", "corrupt:rate=0.01,bits=1")
+        n = injected(rep, "corrupt")["events"]
+        fd = decode_summary(vimu, log, work)["fd"]
+        check(n > 0 and fd["frames"]["corrupted"] == n, f"corrupt (FD): {n} injected, {fd['frames']['corrupted']} corrupted")
+        log, rep, _ = run_fault("corrupt_classic", "corrupt:every=97", link="candump")
+        n = injected(rep, "corrupt")["events"]
+        classic = decode_summary(vimu, log, work)["classic"]
+        # With an 8-bit CRC a flipped frame can match another vimu id's CRC: the receiver then
+        # calls it misrouted. Either way it is rejected.
+        rejected = classic["frames"]["corrupted"] + classic["frames"]["misrouted"]
+        check(n > 0 and rejected == n and classic["frames"]["accepted"] == log_digest(log).count - n,
+              f"corrupt (classic): {n} injected, {rejected} rejected (corrupted or misrouted)")
+
+        log, rep, _ = run_fault("duplicate", "duplicate:rate=0.01")
+        n = injected(rep, "duplicate")["events"]
+        fd = decode_summary(vimu, log, work)["fd"]
+        check(n > 0 and fd["frames"]["duplicate"] == n, f"duplicate: {n} injected, {fd['frames']['duplicate']} duplicates")
+
+        log, rep, _ = run_fault("reorder", "reorder:every=50")
+        n = injected(rep, "reorder")["events"]
+        fd = decode_summary(vimu, log, work)["fd"]
+        check(n > 0 and fd["frames"]["reordered"] == n, f"reorder: {n} injected, {fd['frames']['reordered']} reordered")
+
+        log, rep, _ = run_fault("frozen", "frozen:at=1000;3000,length=5")
+        s = injected(rep, "frozen")["samples"]
+        fd = decode_summary(vimu, log, work)["fd"]
+        check(s == 10 and fd["frames"]["stale"] == s, f"frozen: {s} samples injected, {fd['frames']['stale']} stale")
+
+        clean = decode_csv(vimu, path("clean.log")) if emulate(
+            vimu, ["--fast", "--count", "5000", "--seed", "11", "--link", "candump-fd:" + path("clean.log")]).returncode == 0 else {}
+        for name, fault, column in [("stuck", "stuck:at=700,axis=gyro_y,length=40", 5),
+                                    ("outlier", "outlier:rate=0.002,axis=accel_z,size=0.1", 9)]:
+            log, rep, _ = run_fault(name, fault)
+            s = injected(rep, name)["samples"]
+            faulty = decode_csv(vimu, log)
+            differing = sum(1 for counter, row in faulty.items() if counter in clean and row[column] != clean[counter][column])
+            others = sum(1 for counter, row in faulty.items()
+                         if counter in clean and [v for i, v in enumerate(row) if i != column] !=
+                         [v for i, v in enumerate(clean[counter]) if i != column])
+            check(s > 0 and differing == s and others == 0,
+                  f"{name}: {s} samples injected, {differing} differ from a clean run on that axis, {others} elsewhere")
+
+        # delay: real time, the log's reception times show one gap per injected spike.
+        log, rep = path("delay.log"), path("delay.json")
+        emulate(vimu, ["--count", "600", "--seed", "11", "--link", "candump-fd:" + log, "--report-json", rep,
+                       "--inject", "delay:at=100;300;450,ms=40"])
+        n = injected(rep, "delay")["events"]
+        times = []
+        with open(log) as f:
+            for line in f:
+                if "104##" in line:
+                    times.append(float(line[1:line.index(")")]))
+        gaps = sum(1 for a, b in zip(times, times[1:]) if b - a > 0.025)
+        check(n == 3 and gaps == n, f"delay: {n} injected, {gaps} arrival gaps over 25 ms")
+
+        # 5. Bad settings: clear errors, exit 1.
+        for args, expect in [(["--link", "can:vcan0", "--rate", "5000"], "cannot carry"),
+                             (["--link", "serial:/dev/null@115200"], "not a serial port"),
+                             (["--link", "bogus"], "unknown link"),
+                             (["--inject", "drop"], "give rate="),
+                             (["--inject", "stuck:at=1,axis=gyro_w"], "unknown axis"),
+                             (["--motion", "feed:" + path("missing.csv")], "cannot open motion feed"),
+                             (["--link", "candump:/nonexistent/dir/x.log"], "cannot create")]:
+            result = emulate(vimu, ["--fast", "--count", "10"] + args)
+            check(result.returncode == 1 and expect in result.stderr, f"{' '.join(args)}: '{result.stderr.strip()[:100]}'")
+        with open(path("bad.yaml"), "w") as f:
+            f.write("link: pty\nrate: [1, 2]\n")
+        result = emulate(vimu, ["--config", path("bad.yaml")])
+        check(result.returncode == 1 and "bad value for 'rate'" in result.stderr, f"bad YAML value: {result.stderr.strip()}")
+        with open(path("good.yaml"), "w") as f:
+            f.write(f"link: candump-fd:{path('yaml.log')}\nfast: true\ncount: 400\nseed: 3\n")
+        result = emulate(vimu, ["--config", path("good.yaml")])
+        emulate(vimu, ["--fast", "--count", "400", "--seed", "3", "--link", "candump-fd:" + path("flags.log")])
+        check(result.returncode == 0 and log_digest(path("yaml.log")).sha.digest() == log_digest(path("flags.log")).sha.digest(),
+              "a YAML config gives the same frames as the same flags")
+
+    print(f"{len(failures)} failed" if failures else "all checks passed")
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()

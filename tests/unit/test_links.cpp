@@ -1,0 +1,133 @@
+// Link helpers that need no hardware: the tick clock's due times, the lateness histogram
+// against a sorted brute force, the candump writer against the parser, the serial speed
+// table, the fault parser's errors, and the SocketCAN error path on a kernel without CAN.
+#include <gtest/gtest.h>
+
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "vimu/drivers/candump_log.hpp"
+#include "vimu/drivers/candump_writer.hpp"
+#include "vimu/drivers/realtime.hpp"
+#include "vimu/drivers/serial/serial_link.hpp"
+#include "vimu/drivers/socketcan/socketcan_link.hpp"
+
+namespace vimu::drivers {
+namespace {
+
+TEST(TickClock, DueTimesAreExactMultiplesOfThePeriod) {
+  const realtime::TickClock clock(200, 1000);
+  EXPECT_EQ(clock.due_ns(0), 1000);
+  EXPECT_EQ(clock.due_ns(1), 1000 + 5000000);
+  EXPECT_EQ(clock.due_ns(200ULL * 86400 * 365), 1000 + 86400LL * 365 * 1000000000);  // a year: no drift
+  const realtime::TickClock odd(3, 0);  // 333,333,333.3 ns: rounding never accumulates
+  EXPECT_EQ(odd.due_ns(3), 1000000000);
+  EXPECT_EQ(odd.due_ns(3000000), 1000000LL * 1000000000);
+}
+
+TEST(LatenessHistogram, QuantilesMatchASortedBruteForceToOneMicrosecond) {
+  std::mt19937_64 random(5);
+  std::exponential_distribution<double> lateness(1.0 / 40000);  // mean 40 us
+  realtime::LatenessHistogram histogram;
+  std::vector<std::int64_t> all;
+  for (int i = 0; i < 100000; ++i) {
+    const auto value = static_cast<std::int64_t>(lateness(random));
+    histogram.add(value);
+    all.push_back(value);
+  }
+  histogram.add(50'000'000);  // beyond the bins: goes to overflow, max exact
+  all.push_back(50'000'000);
+  std::sort(all.begin(), all.end());
+  for (double q : {0.5, 0.9, 0.99, 0.999}) {
+    const auto rank = static_cast<std::size_t>(std::max(1.0, q * static_cast<double>(all.size()) + 0.5));
+    const std::int64_t exact = all[rank - 1];
+    EXPECT_GE(histogram.quantile_ns(q), exact) << q;
+    EXPECT_LE(histogram.quantile_ns(q), exact + 1000) << q;
+  }
+  EXPECT_EQ(histogram.max_ns(), 50'000'000);
+  EXPECT_EQ(histogram.count(), all.size());
+  EXPECT_EQ(histogram.above_ns(20'000'000), 1U);
+}
+
+TEST(CandumpWriter, LinesParseBackToTheSameFrames) {
+  const std::string path = ::testing::TempDir() + "/writer.log";
+  std::vector<protocol::CanFrame> frames;
+  {
+    candump::LogWriter writer(path, "vcan0");
+    for (std::uint8_t i = 0; i < 20; ++i) {
+      protocol::CanFrame frame;
+      frame.id = 0x100U + i;
+      frame.format = i % 2 == 0 ? protocol::FrameFormat::Classic : protocol::FrameFormat::Fd;
+      frame.length = i % 2 == 0 ? static_cast<std::uint8_t>(i % 9) : 48;
+      frame.fd_flags = i % 2 == 0 ? 0 : protocol::kFdFlagBitRateSwitch;
+      for (std::size_t b = 0; b < frame.length; ++b) frame.data[b] = static_cast<std::uint8_t>(b * 7 + i);
+      frames.push_back(frame);
+      EXPECT_EQ(writer.send(frame, 1700000000123456000LL + i * 5000000LL, 0), SendResult::Sent);
+    }
+    writer.close();
+    EXPECT_EQ(writer.counters().frames_sent, 20U);
+  }
+  std::ifstream in(path);
+  std::string line;
+  std::size_t index = 0;
+  while (std::getline(in, line)) {
+    candump::LogLine parsed;
+    ASSERT_EQ(candump::parse_line(line, parsed), candump::ParseError::None) << line;
+    ASSERT_LT(index, frames.size());
+    const auto& expected = frames[index];
+    EXPECT_EQ(parsed.frame.id, expected.id);
+    EXPECT_EQ(parsed.frame.format, expected.format);
+    EXPECT_EQ(parsed.frame.length, expected.length);
+    EXPECT_TRUE(std::equal(expected.data.begin(), expected.data.begin() + expected.length, parsed.frame.data.begin()));
+    EXPECT_EQ(parsed.timestamp_ns, 1700000000123456000LL + static_cast<std::int64_t>(index) * 5000000LL);
+    EXPECT_EQ(parsed.interface, "vcan0");
+    ++index;
+  }
+  EXPECT_EQ(index, frames.size());
+}
+
+TEST(CandumpWriter, AFullDiskIsAnErrorNamingTheFile) {
+  if (access("/dev/full", W_OK) != 0) GTEST_SKIP() << "no /dev/full";
+  candump::LogWriter writer("/dev/full", "vcan0");
+  protocol::CanFrame frame;
+  frame.length = 8;
+  try {
+    for (int i = 0; i < 100000; ++i) writer.send(frame, 0, 0);  // fills the stdio buffer, then fails
+    writer.close();
+    FAIL() << "no error on /dev/full";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("/dev/full"), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("No space left"), std::string::npos) << error.what();
+  }
+}
+
+TEST(Serial, SpeedTableKnowsCommonRatesOnly) {
+  EXPECT_NE(serial::speed_constant(115200), 0U);
+  EXPECT_NE(serial::speed_constant(921600), 0U);
+  EXPECT_EQ(serial::speed_constant(123456), 0U);
+}
+
+TEST(SocketCan, AKernelWithoutCanGivesAClearError) {
+  const int probe = ::socket(PF_CAN, SOCK_RAW, 1);
+  if (probe >= 0) {
+    ::close(probe);
+    GTEST_SKIP() << "this kernel has CAN: covered by the real-kernel harness";
+  }
+  try {
+    socketcan::SocketCanLink link(socketcan::Options{});
+    FAIL();
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("no SocketCAN"), std::string::npos) << error.what();
+  }
+}
+
+}  // namespace
+}  // namespace vimu::drivers

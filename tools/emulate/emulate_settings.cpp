@@ -1,0 +1,122 @@
+#include "emulate_settings.hpp"
+
+#include <charconv>
+#include <set>
+#include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
+
+namespace vimu::tools {
+
+LinkSpec parse_link(const std::string& text) {
+  LinkSpec spec;
+  const std::size_t colon = text.find(':');
+  const std::string kind = text.substr(0, colon);
+  const std::string target = colon == std::string::npos ? "" : text.substr(colon + 1);
+  auto need_target = [&](const char* what) {
+    if (target.empty()) throw std::invalid_argument("link '" + text + "': give " + what + " after '" + kind + ":'");
+  };
+  if (kind == "pty") {
+    spec.kind = LinkKind::Pty;
+  } else if (kind == "can" || kind == "canfd") {
+    need_target("an interface (e.g. vcan0)");
+    spec.kind = kind == "can" ? LinkKind::Can : LinkKind::CanFd;
+    spec.target = target;
+  } else if (kind == "candump" || kind == "candump-fd") {
+    need_target("a file (- for stdout)");
+    spec.kind = kind == "candump" ? LinkKind::Candump : LinkKind::CandumpFd;
+    spec.target = target;
+  } else if (kind == "serial") {
+    const std::size_t at = target.rfind('@');
+    if (at == std::string::npos || at == 0) throw std::invalid_argument("link '" + text + "': use serial:/dev/ttyX@BAUD");
+    spec.kind = LinkKind::Serial;
+    spec.target = target.substr(0, at);
+    const std::string baud = target.substr(at + 1);
+    const auto [end, error] = std::from_chars(baud.data(), baud.data() + baud.size(), spec.baud);
+    if (error != std::errc() || end != baud.data() + baud.size() || spec.baud == 0) {
+      throw std::invalid_argument("link '" + text + "': baud '" + baud + "' is not a number");
+    }
+  } else {
+    throw std::invalid_argument("unknown link '" + text + "' (can:IFACE, canfd:IFACE, serial:DEV@BAUD, pty, candump:FILE, candump-fd:FILE)");
+  }
+  return spec;
+}
+
+EmulateSettings load_emulate_settings(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& error) {
+    throw std::runtime_error(path + ": not valid YAML: " + error.what());
+  }
+  if (!root.IsMap()) throw std::runtime_error(path + ": expected a map of settings");
+  EmulateSettings s;
+  static const std::set<std::string> kKeys = {"link", "profile", "rate", "node", "seed", "motion", "duration", "count", "truth",
+                                              "realtime", "fast", "inject", "priority", "mlock", "bitrate", "data_bitrate",
+                                              "log_interface", "wait_reader", "report_json", "fail_on_drop"};
+  for (const auto& item : root) {
+    const std::string key = item.first.as<std::string>();
+    if (kKeys.count(key) == 0) throw std::runtime_error(path + ": unknown key '" + key + "'");
+    const YAML::Node& value = item.second;
+    try {
+      if (key == "link") s.link = value.as<std::string>();
+      if (key == "profile") s.profile = value.as<std::string>();
+      if (key == "rate") s.rate_hz = value.as<std::uint32_t>();
+      if (key == "node") {
+        const int node = value.as<int>();
+        if (node < 0 || node > 15) throw std::runtime_error(path + ": node must be 0-15");
+        s.node = static_cast<std::uint8_t>(node);
+      }
+      if (key == "seed") s.seed = value.as<std::uint64_t>();
+      if (key == "motion") s.motion = value.as<std::string>();
+      if (key == "duration") s.duration_s = value.as<double>();
+      if (key == "count") s.count = value.as<std::uint64_t>();
+      if (key == "truth") s.truth = value.as<std::string>();
+      if (key == "realtime") s.realtime = value.as<bool>();
+      if (key == "fast") s.realtime = !value.as<bool>();
+      if (key == "inject") {
+        if (value.IsScalar()) {
+          s.inject.push_back(value.as<std::string>());
+        } else {
+          for (const auto& fault : value) s.inject.push_back(fault.as<std::string>());
+        }
+      }
+      if (key == "priority") s.priority = value.as<int>();
+      if (key == "mlock") s.lock_memory = value.as<bool>();
+      if (key == "bitrate") s.bitrate = value.as<std::uint32_t>();
+      if (key == "data_bitrate") s.data_bitrate = value.as<std::uint32_t>();
+      if (key == "log_interface") s.log_interface = value.as<std::string>();
+      if (key == "wait_reader") s.wait_reader_s = value.as<double>();
+      if (key == "report_json") s.report_json = value.as<std::string>();
+      if (key == "fail_on_drop") s.fail_on_drop = value.as<bool>();
+    } catch (const YAML::Exception&) {
+      throw std::runtime_error(path + ": line " + std::to_string(value.Mark().line + 1) + ": bad value for '" + key + "'");
+    }
+  }
+  return s;
+}
+
+void apply_given_options(const CLI::App& command, const EmulateSettings& given, EmulateSettings& s) {
+  auto given_option = [&](const char* name) { return command.get_option(name)->count() > 0; };
+  if (given_option("--link")) s.link = given.link;
+  if (given_option("--profile")) s.profile = given.profile;
+  if (given_option("--rate")) s.rate_hz = given.rate_hz;
+  if (given_option("--node")) s.node = given.node;
+  if (given_option("--seed")) s.seed = given.seed;
+  if (given_option("--motion")) s.motion = given.motion;
+  if (given_option("--duration")) s.duration_s = given.duration_s;
+  if (given_option("--count")) s.count = given.count;
+  if (given_option("--truth")) s.truth = given.truth;
+  if (given_option("--realtime")) s.realtime = given.realtime;
+  if (given_option("--inject")) s.inject = given.inject;
+  if (given_option("--priority")) s.priority = given.priority;
+  if (given_option("--mlock")) s.lock_memory = given.lock_memory;
+  if (given_option("--bitrate")) s.bitrate = given.bitrate;
+  if (given_option("--data-bitrate")) s.data_bitrate = given.data_bitrate;
+  if (given_option("--log-interface")) s.log_interface = given.log_interface;
+  if (given_option("--wait-reader")) s.wait_reader_s = given.wait_reader_s;
+  if (given_option("--report-json")) s.report_json = given.report_json;
+  if (given_option("--fail-on-drop")) s.fail_on_drop = given.fail_on_drop;
+}
+
+}  // namespace vimu::tools

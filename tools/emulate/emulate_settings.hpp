@@ -1,0 +1,50 @@
+#pragma once
+// Settings of `vimu emulate`: from the command line, or a YAML file with the same keys
+// (long option names with '_' for '-'; `inject` is a list); given flags override the file.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "vimu/firmware/profiles.hpp"
+
+namespace vimu::tools {
+
+struct EmulateSettings {
+  std::string link = "candump:-";
+  std::string profile{firmware::kDefaultProfileName};
+  std::uint32_t rate_hz = 0;  // 0: the profile's
+  std::uint8_t node = 0;
+  std::uint64_t seed = 1;
+  std::string motion = "static";
+  double duration_s = 10;
+  std::uint64_t count = 0;  // samples; 0: from duration_s
+  std::string truth;
+  bool realtime = true;
+  std::vector<std::string> inject;
+  int priority = 0;
+  bool lock_memory = false;
+  std::uint32_t bitrate = 1000000;
+  std::uint32_t data_bitrate = 5000000;
+  std::string log_interface = "vcan0";
+  double wait_reader_s = 30;
+  std::string report_json;
+  bool fail_on_drop = false;
+};
+
+enum class LinkKind : std::uint8_t { Can, CanFd, Serial, Pty, Candump, CandumpFd };
+struct LinkSpec {
+  LinkKind kind = LinkKind::Candump;
+  std::string target;      // interface, device or file
+  std::uint32_t baud = 0;  // serial
+};
+// Throws std::invalid_argument naming the problem.
+LinkSpec parse_link(const std::string& text);
+
+// Throws std::runtime_error naming the file, the key and the problem.
+EmulateSettings load_emulate_settings(const std::string& path);
+// Copies into `settings` every option that was given on the command line.
+void apply_given_options(const CLI::App& command, const EmulateSettings& given, EmulateSettings& settings);
+
+}  // namespace vimu::tools

@@ -1,0 +1,242 @@
+#include "fault_injector.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <stdexcept>
+
+#include "vimu/protocol/classic.hpp"
+#include "vimu/protocol/fd.hpp"
+
+namespace vimu::tools {
+namespace {
+
+constexpr const char* kAxisNames[6] = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"};
+
+template <typename T>
+T parse_number(std::string_view text, std::string_view key, std::string_view fault) {
+  T value{};
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size()) {
+    throw std::invalid_argument("fault '" + std::string(fault) + "': " + std::string(key) + "=" + std::string(text) +
+                                " is not a number");
+  }
+  return value;
+}
+
+std::int32_t saturating_add(std::int32_t value, std::int64_t delta) {
+  return static_cast<std::int32_t>(std::clamp<std::int64_t>(std::int64_t{value} + delta, INT32_MIN, INT32_MAX));
+}
+
+}  // namespace
+
+const char* fault_kind_name(FaultKind kind) {
+  static constexpr const char* kNames[kFaultKinds] = {"drop",  "corrupt", "duplicate", "reorder",
+                                                      "delay", "stuck",   "outlier",   "frozen"};
+  return kNames[static_cast<std::size_t>(kind)];
+}
+
+FaultSpec parse_fault(std::string_view text) {
+  FaultSpec spec;
+  const std::size_t colon = text.find(':');
+  const std::string_view kind = text.substr(0, colon);
+  bool known = false;
+  for (std::size_t k = 0; k < kFaultKinds; ++k) {
+    if (kind == fault_kind_name(static_cast<FaultKind>(k))) {
+      spec.kind = static_cast<FaultKind>(k);
+      known = true;
+    }
+  }
+  if (!known) {
+    throw std::invalid_argument("unknown fault '" + std::string(kind) +
+                                "' (drop, corrupt, duplicate, reorder, delay, stuck, outlier, frozen)");
+  }
+  std::string_view rest = colon == std::string_view::npos ? std::string_view() : text.substr(colon + 1);
+  bool has_trigger = false;
+  while (!rest.empty()) {
+    const std::size_t comma = rest.find(',');
+    const std::string_view item = rest.substr(0, comma);
+    rest = comma == std::string_view::npos ? std::string_view() : rest.substr(comma + 1);
+    const std::size_t equals = item.find('=');
+    if (equals == std::string_view::npos) throw std::invalid_argument("fault '" + std::string(text) + "': '" + std::string(item) + "' is not key=value");
+    const std::string_view key = item.substr(0, equals), value = item.substr(equals + 1);
+    if (key == "rate") {
+      spec.rate = parse_number<double>(value, key, text);
+      if (!(spec.rate >= 0 && spec.rate <= 1)) throw std::invalid_argument("fault '" + std::string(text) + "': rate must be in [0, 1]");
+      has_trigger = true;
+    } else if (key == "every") {
+      spec.every = parse_number<std::uint64_t>(value, key, text);
+      if (spec.every == 0) throw std::invalid_argument("fault '" + std::string(text) + "': every must be at least 1");
+      has_trigger = true;
+    } else if (key == "at") {
+      std::string_view list = value;
+      while (!list.empty()) {
+        const std::size_t semicolon = list.find(';');
+        spec.at.push_back(parse_number<std::uint64_t>(list.substr(0, semicolon), key, text));
+        list = semicolon == std::string_view::npos ? std::string_view() : list.substr(semicolon + 1);
+      }
+      std::sort(spec.at.begin(), spec.at.end());
+      has_trigger = true;
+    } else if (key == "length") {
+      spec.length = parse_number<std::uint64_t>(value, key, text);
+      if (spec.length == 0) throw std::invalid_argument("fault '" + std::string(text) + "': length must be at least 1");
+    } else if (key == "axis") {
+      const auto found = std::find(std::begin(kAxisNames), std::end(kAxisNames), value);
+      if (found == std::end(kAxisNames)) throw std::invalid_argument("fault '" + std::string(text) + "': unknown axis '" + std::string(value) + "'");
+      spec.axis = static_cast<std::size_t>(found - std::begin(kAxisNames));
+    } else if (key == "size") {
+      spec.size_fs = parse_number<double>(value, key, text);
+      if (!(spec.size_fs > -2 && spec.size_fs < 2 && spec.size_fs != 0)) throw std::invalid_argument("fault '" + std::string(text) + "': size must be a non-zero fraction of full scale in (-2, 2)");
+    } else if (key == "ms") {
+      const double ms = parse_number<double>(value, key, text);
+      if (!(ms > 0 && ms <= 10000)) throw std::invalid_argument("fault '" + std::string(text) + "': ms must be in (0, 10000]");
+      spec.delay_ns = static_cast<std::int64_t>(ms * 1e6);
+    } else if (key == "bits") {
+      spec.bits = parse_number<unsigned>(value, key, text);
+      if (spec.bits == 0 || spec.bits > 8) throw std::invalid_argument("fault '" + std::string(text) + "': bits must be 1..8");
+    } else {
+      throw std::invalid_argument("fault '" + std::string(text) + "': unknown key '" + std::string(key) + "'");
+    }
+  }
+  if (!has_trigger) throw std::invalid_argument("fault '" + std::string(text) + "': give rate=, every= or at=");
+  return spec;
+}
+
+FaultInjector::FaultInjector(std::vector<FaultSpec> faults, std::uint64_t seed, firmware::Encoding encoding,
+                             std::uint16_t bus_base, std::uint8_t node)
+    : faults_(std::move(faults)),
+      random_(seed ^ 0x6661756c74ULL),  // own stream: faults never change the sensor's noise
+      encoding_(encoding),
+      bus_base_(bus_base),
+      node_(node),
+      active_until_(faults_.size(), 0),
+      held_value_(faults_.size(), 0) {}
+
+bool FaultInjector::triggers(std::size_t index, std::uint64_t k) {
+  const FaultSpec& f = faults_[index];
+  bool fire = std::binary_search(f.at.begin(), f.at.end(), k);
+  if (f.every > 0 && k > 0 && k % f.every == 0) fire = true;
+  // The draw happens every sample for rate faults so the sequence does not depend on others.
+  if (f.rate > 0 && std::uniform_real_distribution<double>(0, 1)(random_) < f.rate) fire = true;
+  return fire;
+}
+
+void FaultInjector::encode_sample(firmware::StepOutput& out) const {
+  // Sample frames follow any INFO frames; re-encode them from the (changed) record.
+  if (encoding_ == firmware::Encoding::Classic) {
+    protocol::classic::SampleFrames frames{};
+    protocol::classic::encode_sample(out.sample, bus_base_, node_, frames);
+    std::copy(frames.begin(), frames.end(), out.frames.begin() + static_cast<std::ptrdiff_t>(out.frame_count - frames.size()));
+  } else {
+    protocol::fd::encode_sample(out.sample, bus_base_, node_, out.frames[out.frame_count - 1]);
+  }
+}
+
+void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames& now) {
+  now.count = 0;
+  now.delay_ns = 0;
+  const std::size_t sample_frames = encoding_ == firmware::Encoding::Classic ? protocol::classic::kFramesPerSample : 1;
+  const std::size_t first_sample_frame = out.frame_count - sample_frames;
+  bool drop = false, duplicate = false, reorder = false, changed = false;
+  std::size_t corrupt_bits = 0;
+  std::array<const FaultSpec*, kFaultKinds> fired{};
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    const FaultSpec& f = faults_[i];
+    auto& counts_events = counts_.events[static_cast<std::size_t>(f.kind)];
+    auto& counts_samples = counts_.samples[static_cast<std::size_t>(f.kind)];
+    const bool fire = triggers(i, k);
+    if (f.kind == FaultKind::Stuck || f.kind == FaultKind::Frozen) {
+      const bool active = k < active_until_[i];
+      if (!active && fire) {
+        active_until_[i] = k + f.length;
+        ++counts_events;
+        // Both hold what the previous sample carried, so every affected sample differs.
+        if (f.kind == FaultKind::Stuck) {
+          held_value_[i] = k == 0 ? (f.axis < 3 ? out.sample.gyro_fs_q31[f.axis] : out.sample.accel_fs_q31[f.axis - 3])
+                                  : last_axes_[f.axis];
+        } else {
+          frozen_counter_ = k == 0 ? out.sample.counter : last_counter_;
+        }
+      }
+      if (k < active_until_[i]) {
+        ++counts_samples;
+        if (f.kind == FaultKind::Stuck) {
+          (f.axis < 3 ? out.sample.gyro_fs_q31[f.axis] : out.sample.accel_fs_q31[f.axis - 3]) = held_value_[i];
+        } else {
+          out.sample.counter = frozen_counter_;
+        }
+        changed = true;
+      }
+      continue;
+    }
+    if (!fire) continue;
+    if (f.kind == FaultKind::Outlier) {
+      std::int32_t& value = f.axis < 3 ? out.sample.gyro_fs_q31[f.axis] : out.sample.accel_fs_q31[f.axis - 3];
+      value = saturating_add(value, static_cast<std::int64_t>(f.size_fs * 2147483648.0));
+      changed = true;
+      ++counts_events;
+      ++counts_samples;
+    } else {
+      fired[static_cast<std::size_t>(f.kind)] = &f;
+    }
+  }
+  // One frame-level fault per tick, by priority; the others that fired are neither applied
+  // nor counted (so the counts are exactly what a receiver can see).
+  const FaultKind priority[] = {FaultKind::Drop, FaultKind::Corrupt, FaultKind::Reorder, FaultKind::Duplicate};
+  for (FaultKind kind : priority) {
+    const FaultSpec* f = fired[static_cast<std::size_t>(kind)];
+    if (f == nullptr || (kind == FaultKind::Reorder && !held_back_.empty())) continue;
+    drop = kind == FaultKind::Drop;
+    corrupt_bits = kind == FaultKind::Corrupt ? f->bits : 0;
+    reorder = kind == FaultKind::Reorder;
+    duplicate = kind == FaultKind::Duplicate;
+    ++counts_.events[static_cast<std::size_t>(kind)];
+    ++counts_.samples[static_cast<std::size_t>(kind)];
+    break;
+  }
+  if (const FaultSpec* f = fired[static_cast<std::size_t>(FaultKind::Delay)]; f != nullptr && !drop) {
+    now.delay_ns = f->delay_ns;
+    ++counts_.events[static_cast<std::size_t>(FaultKind::Delay)];
+    ++counts_.samples[static_cast<std::size_t>(FaultKind::Delay)];
+  }
+  if (changed) encode_sample(out);
+  if (corrupt_bits > 0) {
+    // Distinct bits of one sample frame, anywhere in its data (counter and CRC included).
+    std::uniform_int_distribution<std::size_t> which(0, sample_frames - 1);
+    protocol::CanFrame& frame = out.frames[first_sample_frame + which(random_)];
+    std::vector<std::size_t> positions(frame.length * 8U);
+    for (std::size_t i = 0; i < positions.size(); ++i) positions[i] = i;
+    std::shuffle(positions.begin(), positions.end(), random_);
+    for (std::size_t b = 0; b < corrupt_bits && b < positions.size(); ++b) {
+      frame.data[positions[b] / 8] = static_cast<std::uint8_t>(frame.data[positions[b] / 8] ^ (1U << (positions[b] % 8)));
+    }
+  }
+  last_counter_ = out.sample.counter;
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    last_axes_[axis] = out.sample.gyro_fs_q31[axis];
+    last_axes_[axis + 3] = out.sample.accel_fs_q31[axis];
+  }
+  for (std::size_t i = 0; i < first_sample_frame; ++i) now.push(out.frames[i]);  // INFO frames are never faulted
+  const std::vector<protocol::CanFrame> previous = std::move(held_back_);
+  held_back_.clear();
+  if (!drop) {
+    for (std::size_t copy = 0; copy < (duplicate ? 2U : 1U); ++copy) {
+      for (std::size_t i = first_sample_frame; i < out.frame_count; ++i) {
+        if (reorder) {
+          held_back_.push_back(out.frames[i]);
+        } else {
+          now.push(out.frames[i]);
+        }
+      }
+    }
+  }
+  for (const auto& frame : previous) now.push(frame);  // the held sample, after this tick's
+}
+
+void FaultInjector::drain(TickFrames& now) {
+  now.count = 0;
+  now.delay_ns = 0;
+  for (const auto& frame : held_back_) now.push(frame);
+  held_back_.clear();
+}
+
+}  // namespace vimu::tools

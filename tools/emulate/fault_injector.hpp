@@ -1,0 +1,89 @@
+#pragma once
+// Fault injection for hardware-in-the-loop tests. Each fault is "KIND[:key=value,...]":
+//   drop       the tick's sample frames are not sent                 -> receiver: sample lost
+//   corrupt    bits=B bits flipped in one sample frame (data + CRC)   -> receiver: corrupted frame
+//   duplicate  the sample frames are sent twice                       -> receiver: duplicate frames
+//   reorder    the sample frames go out after the next tick's         -> receiver: reordered frames
+//   delay      ms=D: the tick's frames leave D ms late                -> receiver: an arrival gap
+//   stuck      axis=A, length=L: the axis repeats the previous sample's value for L samples
+//   outlier    axis=A, size=S: S (fraction of full scale) added once  -> receiver: a spike
+//   frozen     length=L: L samples carry the previous sample's counter -> receiver: stale frames
+// and when: rate=P (probability per sample), every=N (samples N, 2N, ...), at=K1;K2;...
+// (sample indices). Axes: gyro_x gyro_y gyro_z accel_x accel_y accel_z. The draws come from
+// the emulator seed, so the same seed and faults give the same frames. Counts are exact.
+#include <array>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "vimu/firmware/imu_emulator.hpp"
+
+namespace vimu::tools {
+
+enum class FaultKind : std::uint8_t { Drop, Corrupt, Duplicate, Reorder, Delay, Stuck, Outlier, Frozen };
+inline constexpr std::size_t kFaultKinds = 8;
+const char* fault_kind_name(FaultKind kind);
+
+struct FaultSpec {
+  FaultKind kind = FaultKind::Drop;
+  double rate = 0;                  // per sample
+  std::uint64_t every = 0;          // every N-th sample
+  std::vector<std::uint64_t> at;    // these sample indices
+  std::uint64_t length = 1;         // stuck, frozen: samples affected per event
+  std::size_t axis = 0;             // stuck, outlier: 0..2 gyro, 3..5 accel
+  double size_fs = 0.25;            // outlier: added value, fraction of full scale
+  std::int64_t delay_ns = 5'000'000;
+  unsigned bits = 1;                // corrupt: bits flipped (1 is always caught by the CRC)
+};
+
+// Throws std::invalid_argument naming what is wrong.
+FaultSpec parse_fault(std::string_view text);
+
+struct FaultCounts {
+  std::array<std::uint64_t, kFaultKinds> events{};   // injections started
+  std::array<std::uint64_t, kFaultKinds> samples{};  // samples affected (length for stuck/frozen)
+};
+
+// What one tick sends: frames in order, after waiting `delay_ns`.
+struct TickFrames {
+  static constexpr std::size_t kCapacity = 4 * firmware::StepOutput::kMaxFrames;
+  std::array<protocol::CanFrame, kCapacity> frames{};
+  std::size_t count = 0;
+  std::int64_t delay_ns = 0;
+  void push(const protocol::CanFrame& frame) {
+    if (count < kCapacity) frames[count++] = frame;
+  }
+};
+
+class FaultInjector {
+ public:
+  FaultInjector(std::vector<FaultSpec> faults, std::uint64_t seed, firmware::Encoding encoding, std::uint16_t bus_base,
+                std::uint8_t node);
+  // Sample-level faults change out.sample (and its frames); then the frames to send now.
+  void apply(std::uint64_t sample_index, firmware::StepOutput& out, TickFrames& now);
+  // Frames still held back (a reorder on the last tick): send them at the end.
+  void drain(TickFrames& now);
+  const FaultCounts& counts() const { return counts_; }
+  bool empty() const { return faults_.empty(); }
+
+ private:
+  bool triggers(std::size_t index, std::uint64_t sample_index);
+  void encode_sample(firmware::StepOutput& out) const;
+
+  std::vector<FaultSpec> faults_;
+  std::mt19937_64 random_;
+  firmware::Encoding encoding_;
+  std::uint16_t bus_base_;
+  std::uint8_t node_;
+  FaultCounts counts_;
+  std::vector<std::uint64_t> active_until_;          // stuck/frozen: first sample after the event
+  std::vector<std::int32_t> held_value_;             // stuck
+  std::uint32_t frozen_counter_ = 0;
+  std::uint32_t last_counter_ = 0;              // what the previous sample carried
+  std::array<std::int32_t, 6> last_axes_{};
+  std::vector<protocol::CanFrame> held_back_;         // reorder
+};
+
+}  // namespace vimu::tools
