@@ -82,3 +82,8 @@ add_subdirectory(bench)
 if(VIMU_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+
+# Real-kernel SocketCAN checks: built here, run inside qemu by tests/realkernel/run.sh.
+add_executable(socketcan_check realkernel/socketcan_check.cpp)
+target_link_libraries(socketcan_check PRIVATE vimu_drivers vimu_warnings)
+set_target_properties(socketcan_check PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/realkernel)

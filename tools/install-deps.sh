@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libcli11-dev libyaml-cpp-dev libfmt-dev libgpiod-dev libcpp-httplib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   can-utils python3 python3-numpy python3-matplotlib python3-can python3-canmatrix
-  valgrind
+  valgrind qemu-system-x86 busybox-static
 )
 # libFuzzer's runtime: Debian 12 packages it as libclang-rt-dev; Ubuntu 22.04 inside
 # libclang-common-14-dev (a dependency of clang there).

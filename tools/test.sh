@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite: unit, guard, statistics and integration tests (release build), the
 # unit tests again under ASan + UBSan, firmware determinism across compilers and
-# optimization levels, and every libFuzzer target for a bounded time.
+# optimization levels, every libFuzzer target for a bounded time, and the SocketCAN tests
+# under Debian's kernel in qemu (this machine's kernel has no CAN).
 # Usage: tools/test.sh            (VIMU_FUZZ_SECONDS=N sets the time per fuzzer, default 60)
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -90,6 +91,23 @@ if [ -x "$root/build/fuzz/tests/fuzz/fuzz_candump_line" ]; then
       failed=$((failed + 1)); failed_names+=("$fuzzer")
     fi
   done
+fi
+
+# 5. Real-kernel SocketCAN: Debian's kernel under qemu with vcan0 (tests/realkernel/run.sh).
+if [ -x "$root/build/release/tools/vimu" ]; then
+  echo "== real-kernel CAN (qemu)"
+  rk_log="$log_dir/realkernel.log"
+  tests/realkernel/run.sh "$root/build/release" 2>&1 | tee "$rk_log"
+  rk_line=$(grep -E "^realkernel: [0-9]+ passed, [0-9]+ failed" "$rk_log" | tail -n1)
+  if [ -n "$rk_line" ]; then
+    rk_passed=$(awk '{print $2}' <<<"$rk_line")
+    rk_failed=$(awk '{print $4}' <<<"$rk_line")
+    passed=$((passed + rk_passed))
+    failed=$((failed + rk_failed))
+    [ "$rk_failed" -eq 0 ] || failed_names+=("realkernel ($rk_failed)")
+  else
+    failed=$((failed + 1)); failed_names+=("realkernel (no result)")
+  fi
 fi
 
 echo

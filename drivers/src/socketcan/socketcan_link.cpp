@@ -152,7 +152,7 @@ SendResult SocketCanLink::send(const protocol::CanFrame& frame, std::int64_t, st
   }
   bool waited = false;
   for (;;) {
-    const ssize_t written = ::write(fd_, &raw, size);
+    const ssize_t written = options_.write_function != nullptr ? options_.write_function(fd_, &raw, size) : ::write(fd_, &raw, size);
     if (written == static_cast<ssize_t>(size)) {
       ++counters_.frames_sent;
       counters_.bytes_sent += frame.length;

@@ -6,6 +6,9 @@
 // is reopened at most every kReopenIntervalNs, counted. Receiving applies kernel filters by
 // node id, takes kernel receive timestamps (SO_TIMESTAMPING software/hardware, falling back
 // to SO_TIMESTAMP), and reports error frames.
+#include <sys/types.h>
+
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -22,6 +25,9 @@ struct Options {
   std::uint16_t bus_base = 0x100;  // receive filters: vimu ids are base + 16 node + kind
   bool error_frames = true;        // receive: CAN error frames
   bool loopback = true;            // other sockets on this host see our frames (default in Linux)
+  // Stands in for ::write (tests: vcan has no transmit queue, so ENOBUFS must be injected).
+  using WriteFunction = ssize_t (*)(int fd, const void* data, std::size_t size);
+  WriteFunction write_function = nullptr;
 };
 
 enum class TimestampSource : std::uint8_t { None, Software, Hardware, Legacy };

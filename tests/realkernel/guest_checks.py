@@ -1,0 +1,170 @@
+#!/usr/bin/env python3
+"""Runs inside the real-kernel guest (tests/realkernel/run.sh), as root, on vcan0.
+
+`vimu emulate` on classic CAN and CAN FD, received by can-utils `candump -L` and by
+python3-can, must give exactly the frames of a candump log written with the same seed; a
+candump log replayed with canplayer decodes to the same samples; injected faults are
+detected as injected; the SocketCAN driver's own checks (socketcan_check) pass.
+Prints ok/FAIL lines and "VIMU-REALKERNEL-RESULT passed=N failed=M".
+
+Usage: guest_checks.py VIMU SOCKETCAN_CHECK QUICK(0|1)"""
+import hashlib
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+
+passed = 0
+failed = 0
+
+
+def check(condition, what):
+    global passed, failed
+    print(("ok   " if condition else "FAIL ") + what, flush=True)
+    if condition:
+        passed += 1
+    else:
+        failed += 1
+
+
+def sh(command):
+    return subprocess.run(command, shell=True, capture_output=True, text=True)
+
+
+def digest_frames(frames):
+    sha = hashlib.sha256()
+    for can_id, data in frames:
+        sha.update(can_id.to_bytes(2, "little") + bytes([len(data)]) + data)
+    return sha.hexdigest(), len(frames)
+
+
+def log_frames(path):
+    frames = []
+    with open(path) as f:
+        for line in f:
+            parts = line.split()
+            if len(parts) < 3:
+                continue
+            can_id, data = parts[2].split("#", 1)
+            if data.startswith("#"):
+                data = data[2:]
+            frames.append((int(can_id, 16), bytes.fromhex(data)))
+    return frames
+
+
+class Candump:
+    def __init__(self, path):
+        self.out = open(path, "w")
+        self.process = subprocess.Popen(["candump", "-L", "-r", str(256 << 20), "vcan0"], stdout=self.out)
+        time.sleep(0.3)
+
+    def stop(self):
+        time.sleep(0.5)
+        self.process.send_signal(signal.SIGINT)
+        self.process.wait(timeout=10)
+        self.out.close()
+
+
+class PythonCan:
+    def __init__(self, fd):
+        import can
+        self.bus = can.Bus(interface="socketcan", channel="vcan0", fd=fd)
+        self.bus.socket.setsockopt(socket.SOL_SOCKET, getattr(socket, "SO_RCVBUFFORCE", 33), 256 << 20)  # 33: Linux value
+        self.frames = []
+        self.running = True
+        self.thread = threading.Thread(target=self.loop)
+        self.thread.start()
+
+    def loop(self):
+        # After stop() it drains the socket's backlog and ends at the first idle second.
+        while True:
+            message = self.bus.recv(timeout=1.0 if not self.running else 0.2)
+            if message is not None:
+                self.frames.append((message.arbitration_id, bytes(message.data)))
+            elif not self.running:
+                break
+
+    def stop(self):
+        self.running = False
+        self.thread.join()
+        self.bus.shutdown()
+
+
+def main():
+    vimu, socketcan_check, quick = sys.argv[1], sys.argv[2], sys.argv[3] == "1"
+    realtime_samples = 1000 if quick else 12000   # 5 s / 60 s at 200 Hz
+    fast_samples = 20000 if quick else 50000
+    for command in ["ip link add dev vcan0 type vcan", "ip link set vcan0 mtu 72", "ip link set vcan0 up",
+                    "ip link add dev vcan1 type vcan", "ip link set vcan1 mtu 16", "ip link set vcan1 up"]:
+        result = sh(command)
+        check(result.returncode == 0, f"{command} {result.stderr.strip()}")
+    os.chdir("/tmp")
+
+    runs = [("classic", "can", "candump", realtime_samples, 21, True), ("fd", "canfd", "candump-fd", realtime_samples, 22, True),
+            ("classic", "can", "candump", fast_samples, 23, False), ("fd", "canfd", "candump-fd", fast_samples, 24, False)]
+    for name, link, reference_link, samples, seed, realtime in runs:
+        mode = "real time" if realtime else "fast"
+        tag = f"{name}-{'rt' if realtime else 'fast'}"
+        sh(f"{vimu} emulate --fast --count {samples} --seed {seed} --link {reference_link}:/tmp/ref-{tag}.log")
+        reference = digest_frames(log_frames(f"/tmp/ref-{tag}.log"))
+        dump = Candump(f"/tmp/candump-{tag}.log")
+        listener = PythonCan(fd=name == "fd")
+        run = sh(f"{vimu} emulate {'' if realtime else '--fast'} --count {samples} --seed {seed} --link {link}:vcan0 "
+                 f"--report-json /tmp/report-{tag}.json")
+        dump.stop()
+        listener.stop()
+        report = json.load(open(f"/tmp/report-{tag}.json")) if os.path.exists(f"/tmp/report-{tag}.json") else {}
+        check(run.returncode == 0 and report.get("frames_dropped") == 0,
+              f"{name} {mode}: emulate sent {report.get('frames_sent')} frames, dropped {report.get('frames_dropped')} "
+              f"{run.stderr.strip()[:200]}")
+        received = digest_frames(log_frames(f"/tmp/candump-{tag}.log"))
+        check(received == reference, f"{name} {mode}: candump received {received[1]} frames, equal to the log "
+                                     f"({reference[1]}): {received[0] == reference[0]}")
+        python = digest_frames(listener.frames)
+        check(python == reference, f"{name} {mode}: python-can received {python[1]} frames, equal: {python[0] == reference[0]}")
+        if realtime:
+            late = report.get("lateness", {})
+            print(f"     {name} real-time lateness under qemu: p50 {late.get('p50_us')} us, p99 {late.get('p99_us')} us, "
+                  f"max {late.get('max_us')} us", flush=True)
+
+    # canplayer: the recorded classic log replayed onto vcan0 decodes to the same samples.
+    dump = Candump("/tmp/replayed.log")
+    play = sh("canplayer -I /tmp/candump-classic-rt.log")
+    dump.stop()
+    original = sh(f"{vimu} decode --format csv /tmp/candump-classic-rt.log").stdout
+    replayed = sh(f"{vimu} decode --format csv /tmp/replayed.log").stdout
+    rows = len(original.splitlines()) - 1
+    check(play.returncode == 0 and rows == realtime_samples and original == replayed,
+          f"canplayer replay decodes to the same {rows} samples {play.stderr.strip()[:100]}")
+
+    # Injected faults on the bus are detected as injected.
+    for name, link, fault, kind, counter in [("drop", "can", "drop:every=100", "drop", ("classic", "samples_lost")),
+                                              ("corrupt", "canfd", "corrupt:every=50", "corrupt", ("fd", "corrupted")),
+                                              ("duplicate", "canfd", "duplicate:every=40", "duplicate", ("fd", "duplicate"))]:
+        dump = Candump(f"/tmp/fault-{name}.log")
+        sh(f"{vimu} emulate --fast --count 4000 --seed 31 --link {link}:vcan0 --inject {fault} --report-json /tmp/fault-{name}.json")
+        dump.stop()
+        injected = json.load(open(f"/tmp/fault-{name}.json"))["injected"][kind]["events"]
+        sh(f"{vimu} decode -q --summary-json /tmp/fault-{name}-summary.json /tmp/fault-{name}.log")
+        node = json.load(open(f"/tmp/fault-{name}-summary.json"))["nodes"]["0"][counter[0]]
+        seen = node[counter[1]] if counter[1] in node else node["frames"][counter[1]]
+        check(injected > 0 and seen == injected, f"{fault} on {link}:vcan0: {injected} injected, receiver counted {seen}")
+
+    result = sh(f"{socketcan_check} vcan0 vcan1")
+    for line in result.stdout.splitlines():
+        print("     " + line, flush=True)
+    check(result.returncode == 0, "socketcan_check (filters, timestamps, MTU, down/up, ENOBUFS)")
+
+    print(f"VIMU-REALKERNEL-RESULT passed={passed} failed={failed}", flush=True)
+
+
+if __name__ == "__main__":
+    try:
+        main()
+    except Exception as error:  # the harness must always get a result line
+        print(f"FAIL guest checks crashed: {error!r}", flush=True)
+        print(f"VIMU-REALKERNEL-RESULT passed={passed} failed={failed + 1}", flush=True)
