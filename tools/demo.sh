@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The main job on an embedded default, no root or vcan needed: builds vimu, writes a test
-# pattern as classic CAN frames (a candump -L log), and decodes it back into SI samples.
-# (Becomes the emulator -> host demo when those land.)
+# The main job on an embedded default, no root or vcan needed: builds vimu, runs the
+# emulated IMU (course profile and trajectory, 10 s at 200 Hz, as fast as possible) into a
+# candump -L log with its noise-free truth, and decodes the log back into SI samples.
+# (Becomes the emulator -> host daemon demo when the daemon lands.)
 # Usage: tools/demo.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,16 +12,17 @@ cmake --build --preset release -j "$(nproc)" --target vimu >/dev/null
 vimu=build/release/tools/vimu
 out=${VIMU_DEMO_DIR:-build/demo}
 mkdir -p "$out"
-"$vimu" pattern --profile course --count 2000 -o "$out/pattern.log"
-echo "First frames of $out/pattern.log (candump -L format; replay with canplayer):"
-head -n 6 "$out/pattern.log"
+"$vimu" emulate --profile course --motion course --duration 10 --fast --link "candump:$out/imu.log" --truth "$out/truth.csv"
+echo "First frames of $out/imu.log (candump -L format; replay with canplayer):"
+head -n 6 "$out/imu.log"
 echo
-echo "Decoded (vimu decode $out/pattern.log), first samples:"
-"$vimu" decode --format text "$out/pattern.log" 2>"$out/summary.txt" >"$out/decoded.txt"
+echo "Decoded (vimu decode $out/imu.log), first samples:"
+"$vimu" decode --format text "$out/imu.log" 2>"$out/summary.txt" >"$out/decoded.txt"
 head -n 5 "$out/decoded.txt"
 echo "..."
 cat "$out/summary.txt"
-"$vimu" decode --format csv "$out/pattern.log" >"$out/decoded.csv" 2>/dev/null
+"$vimu" decode --format csv "$out/imu.log" >"$out/decoded.csv" 2>/dev/null
 "$vimu" dbc --profile course -o "$out/vimu.dbc"
 echo
-echo "Wrote $out/pattern.log, $out/decoded.csv (SI units) and $out/vimu.dbc (for CAN tools)."
+echo "Wrote $out/imu.log, $out/truth.csv (noise-free truth, EuRoC state CSV), $out/decoded.csv (SI units)"
+echo "and $out/vimu.dbc (for CAN tools). Live: build/release/tools/vimu emulate --link pty (or can:vcan0)."

@@ -11,8 +11,8 @@
 
 namespace vimu::drivers::realtime {
 
-TickClock::TickClock(std::uint32_t rate_hz, std::int64_t start_monotonic_ns)
-    : rate_hz_(rate_hz == 0 ? 1 : rate_hz), start_ns_(start_monotonic_ns) {}
+TickClock::TickClock(std::uint32_t rate_hz, std::int64_t start_monotonic_ns, std::int64_t spin_ns)
+    : rate_hz_(rate_hz == 0 ? 1 : rate_hz), start_ns_(start_monotonic_ns), spin_ns_(std::max<std::int64_t>(0, spin_ns)) {}
 
 std::int64_t TickClock::due_ns(std::uint64_t tick) const {
   __extension__ typedef unsigned __int128 Wide;
@@ -20,18 +20,21 @@ std::int64_t TickClock::due_ns(std::uint64_t tick) const {
 }
 
 std::int64_t TickClock::wait_for(std::uint64_t tick) const {
+  auto now_ns = [] {
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    return static_cast<std::int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec;
+  };
   const std::int64_t due = due_ns(tick);
-  const timespec target{static_cast<time_t>(due / 1000000000), static_cast<long>(due % 1000000000)};
-  timespec now{};
-  clock_gettime(CLOCK_MONOTONIC, &now);
-  std::int64_t now_ns = static_cast<std::int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec;
-  if (now_ns < due) {
+  const std::int64_t wake = due - spin_ns_;
+  if (now_ns() < wake) {
+    const timespec target{static_cast<time_t>(wake / 1000000000), static_cast<long>(wake % 1000000000)};
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &target, nullptr) == EINTR) {
     }
-    clock_gettime(CLOCK_MONOTONIC, &now);
-    now_ns = static_cast<std::int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec;
   }
-  return now_ns - due;
+  std::int64_t now = now_ns();
+  while (now < due) now = now_ns();
+  return now - due;
 }
 
 void LatenessHistogram::add(std::int64_t lateness_ns) {

@@ -269,7 +269,8 @@ int run_emulate(EmulateSettings settings) {
   const std::uint64_t total = settings.count > 0 ? settings.count
                                                  : static_cast<std::uint64_t>(std::llround(settings.duration_s * settings.rate_hz));
   const std::int64_t period_ns = 1000000000 / settings.rate_hz;
-  drivers::realtime::TickClock clock(settings.rate_hz, drivers::monotonic_ns() + 2 * period_ns);
+  drivers::realtime::TickClock clock(settings.rate_hz, drivers::monotonic_ns() + 2 * period_ns,
+                                     static_cast<std::int64_t>(settings.spin_us * 1000));
   const std::int64_t realtime_offset = drivers::realtime_ns() - drivers::monotonic_ns();
   drivers::realtime::LatenessHistogram lateness;
   std::uint64_t caught_up = 0, sent_samples = 0, feed_end = 0;
@@ -400,6 +401,10 @@ Command add_emulate_command(CLI::App& app) {
   command->add_option("--data-bitrate", cli->data_bitrate, "CAN FD data bit rate, for the load check")->capture_default_str();
   command->add_option("--log-interface", cli->log_interface, "interface name written in candump logs")->capture_default_str();
   command->add_option("--wait-reader", cli->wait_reader_s, "pty: wait this many seconds for a reader to open it (0: don't)")
+      ->capture_default_str();
+  command->add_option("--spin-us", cli->spin_us,
+                      "real time: sleep until this many us before each tick, then poll the clock (0: sleep only)")
+      ->check(CLI::Range(0.0, 5000.0))
       ->capture_default_str();
   command->add_option("--report-json", cli->report_json, "write counts, lateness and injected faults as JSON here");
   command->add_flag("--fail-on-drop", cli->fail_on_drop, "exit 1 if any frame was dropped");

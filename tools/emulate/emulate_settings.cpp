@@ -53,7 +53,7 @@ EmulateSettings load_emulate_settings(const std::string& path) {
   EmulateSettings s;
   static const std::set<std::string> kKeys = {"link", "profile", "rate", "node", "seed", "motion", "duration", "count", "truth",
                                               "realtime", "fast", "inject", "priority", "mlock", "bitrate", "data_bitrate",
-                                              "log_interface", "wait_reader", "report_json", "fail_on_drop"};
+                                              "log_interface", "wait_reader", "spin_us", "report_json", "fail_on_drop"};
   for (const auto& item : root) {
     const std::string key = item.first.as<std::string>();
     if (kKeys.count(key) == 0) throw std::runtime_error(path + ": unknown key '" + key + "'");
@@ -87,6 +87,7 @@ EmulateSettings load_emulate_settings(const std::string& path) {
       if (key == "data_bitrate") s.data_bitrate = value.as<std::uint32_t>();
       if (key == "log_interface") s.log_interface = value.as<std::string>();
       if (key == "wait_reader") s.wait_reader_s = value.as<double>();
+      if (key == "spin_us") s.spin_us = value.as<double>();
       if (key == "report_json") s.report_json = value.as<std::string>();
       if (key == "fail_on_drop") s.fail_on_drop = value.as<bool>();
     } catch (const YAML::Exception&) {
@@ -115,6 +116,7 @@ void apply_given_options(const CLI::App& command, const EmulateSettings& given, 
   if (given_option("--data-bitrate")) s.data_bitrate = given.data_bitrate;
   if (given_option("--log-interface")) s.log_interface = given.log_interface;
   if (given_option("--wait-reader")) s.wait_reader_s = given.wait_reader_s;
+  if (given_option("--spin-us")) s.spin_us = given.spin_us;
   if (given_option("--report-json")) s.report_json = given.report_json;
   if (given_option("--fail-on-drop")) s.fail_on_drop = given.fail_on_drop;
 }

@@ -29,6 +29,7 @@ struct EmulateSettings {
   std::uint32_t data_bitrate = 5000000;
   std::string log_interface = "vcan0";
   double wait_reader_s = 30;
+  double spin_us = 200;  // real time: poll the clock for the last 200 us before a tick
   std::string report_json;
   bool fail_on_drop = false;
 };

@@ -12,7 +12,9 @@ namespace vimu::drivers::realtime {
 
 class TickClock {
  public:
-  TickClock(std::uint32_t rate_hz, std::int64_t start_monotonic_ns);
+  // spin_ns: sleep until this long before the due time, then poll the clock (trades a
+  // little CPU for wake-up jitter: the kernel's wake-up latency is tens of microseconds).
+  TickClock(std::uint32_t rate_hz, std::int64_t start_monotonic_ns, std::int64_t spin_ns = 0);
   // Due time of tick k (exact: k * 1e9 / rate in 128 bits, no accumulated rounding).
   std::int64_t due_ns(std::uint64_t tick) const;
   // Sleeps until tick k is due (returns at once when already late); returns the lateness.
@@ -23,6 +25,7 @@ class TickClock {
  private:
   std::uint32_t rate_hz_;
   std::int64_t start_ns_;
+  std::int64_t spin_ns_;
 };
 
 // Lateness histogram: 1 us bins up to kBins us, then one overflow bin; max kept exactly.
