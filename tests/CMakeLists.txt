@@ -15,8 +15,10 @@ if(VIMU_BUILD_TESTS)
     unit/test_golden.cpp
     unit/test_links.cpp
     unit/test_reassembler.cpp
-    unit/test_signals_units.cpp)
+    unit/test_signals_units.cpp
+    unit/test_sync_signals.cpp)
   target_compile_definitions(vimu_unit_tests PRIVATE
+    VIMU_EXPECTED_GPIOD_API="$<IF:$<BOOL:${VIMU_LIBGPIOD_V2}>,2.x,1.x>"
     VIMU_GOLDEN_FILE="${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_frames.txt")
   target_link_libraries(vimu_unit_tests PRIVATE vimu_host vimu_drivers vimu_firmware vimu_protocol GTest::gtest_main vimu_warnings)
   gtest_discover_tests(vimu_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

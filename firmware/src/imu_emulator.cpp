@@ -230,7 +230,9 @@ StepResult ImuEmulator::step(StepOutput& out, const TruthSample* fed) {
   }
   sample.status = static_cast<std::uint8_t>((gyro_saturated ? protocol::kStatusGyroSaturated : 0) |
                                             (accel_saturated ? protocol::kStatusAccelSaturated : 0) |
-                                            (stop ? protocol::kStatusFault : 0));
+                                            (stop ? protocol::kStatusFault : 0) |
+                                            (sync_in_pending_ ? protocol::kStatusSyncInSeen : 0));
+  sync_in_pending_ = false;
   const Int128 temperature_q8 = round_shift(out.temperature_degc.raw(), 24);
   sample.temperature_degc_q8 = static_cast<std::int16_t>(temperature_q8 > INT16_MAX   ? INT16_MAX
                                                          : temperature_q8 < INT16_MIN ? INT16_MIN

@@ -236,14 +236,53 @@ def main():
         gaps = sum(1 for a, b in zip(times, times[1:]) if b - a > 0.025)
         check(n == 3 and gaps == n, f"delay: {n} injected, {gaps} arrival gaps over 25 ms")
 
-        # 5. Bad settings: clear errors, exit 1.
+        # 5. Truth output against the course trajectory's closed form, and a motion feed.
+        import math
+        emulate(vimu, ["--fast", "--count", "2000", "--motion", "course", "--truth", path("truth.csv"),
+                       "--link", "candump:" + path("course.log")])
+        rows = [list(map(float, line.split(","))) for line in open(path("truth.csv")) if not line.startswith("#")]
+        worst_position, worst_norm, steps_ok = 0.0, 0.0, True
+        for i, r in enumerate(rows):
+            t = r[0] * 1e-9
+            expected = (15 * math.cos(math.pi * t / 10) + 5, 20 * math.sin(math.pi * t / 10) + 5, math.sin(math.pi * t) + 5)
+            worst_position = max(worst_position, max(abs(r[1 + j] - expected[j]) for j in range(3)))
+            worst_norm = max(worst_norm, abs(math.sqrt(sum(q * q for q in r[4:8])) - 1))
+            steps_ok &= int(r[0]) == i * 5_000_000
+        check(len(rows) == 2000 and steps_ok and worst_position < 1e-6 and worst_norm < 1e-9,
+              f"--truth: {len(rows)} rows, 5 ms steps, position within {worst_position:.1e} m of the course closed form, "
+              f"|q| - 1 within {worst_norm:.1e}")
+        feed_values = [0.1, -0.2, 0.3, 0.5, -0.4, 9.81]
+        with open(path("feed.csv"), "w") as f:
+            f.write("#timestamp [ns],w_RS_S_x,w_RS_S_y,w_RS_S_z,a_RS_S_x,a_RS_S_y,a_RS_S_z\n")
+            for i in range(2000):
+                f.write(",".join([str(1_000_000_000 + i * 5_000_000)] + [repr(v) for v in feed_values]) + "\n")
+        result = emulate(vimu, ["--fast", "--count", "5000", "--motion", "feed:" + path("feed.csv"),
+                                "--link", "candump-fd:" + path("feed.log")])
+        decoded = decode_csv(vimu, path("feed.log"))
+        means = [sum(float(r[4 + j]) for r in decoded.values()) / max(1, len(decoded)) for j in range(6)]
+        # Course noise: gyro sigma 0.015 * sqrt(200) = 0.21 rad/s per sample, so the mean of 2000 is within 0.03.
+        check(result.returncode == 0 and len(decoded) == 2000 and "feed ended after 2000" in result.stderr and
+              all(abs(m - v) < 0.03 for m, v in zip(means, feed_values)),
+              f"motion feed: 2000 samples, means {[round(m, 3) for m in means]} match the feed")
+        lines = open(path("feed.csv")).read().splitlines()
+        lines[100] = lines[100].replace(lines[100].split(",")[0], str(int(lines[100].split(",")[0]) + 1_000_000))
+        open(path("feed_bad.csv"), "w").write("\n".join(lines) + "\n")
+        result = emulate(vimu, ["--fast", "--count", "500", "--motion", "feed:" + path("feed_bad.csv"), "--link", "candump:-"])
+        check(result.returncode == 1 and "feed_bad.csv:101:" in result.stderr and "does not match --rate" in result.stderr,
+              f"a feed with a wrong time step is refused with its line: {result.stderr.strip()[-120:]}")
+
+        # 6. Bad settings: clear errors, exit 1.
         for args, expect in [(["--link", "can:vcan0", "--rate", "5000"], "cannot carry"),
                              (["--link", "serial:/dev/null@115200"], "not a serial port"),
                              (["--link", "bogus"], "unknown link"),
                              (["--inject", "drop"], "give rate="),
                              (["--inject", "stuck:at=1,axis=gyro_w"], "unknown axis"),
                              (["--motion", "feed:" + path("missing.csv")], "cannot open motion feed"),
-                             (["--link", "candump:/nonexistent/dir/x.log"], "cannot create")]:
+                             (["--link", "candump:/nonexistent/dir/x.log"], "cannot create"),
+                             (["--gpio-chip", "gpiochip_vimu_missing", "--data-ready", "3:8"], "cannot open GPIO chip 'gpiochip_vimu_missing'"),
+                             (["--data-ready", "3"], "need --gpio-chip"),
+                             (["--gpio-chip", "gpiochip0", "--camera-trigger", "x:2"], "is not a non-negative number"),
+                             (["--gpio-chip", "gpiochip0", "--data-ready", "3:6000"], "shorter than the sample period")]:
             result = emulate(vimu, ["--fast", "--count", "10"] + args)
             check(result.returncode == 1 and expect in result.stderr, f"{' '.join(args)}: '{result.stderr.strip()[:100]}'")
         with open(path("bad.yaml"), "w") as f:

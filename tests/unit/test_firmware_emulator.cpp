@@ -370,3 +370,25 @@ TEST(StateSize, UnderEightKibPerImu) {
 
 }  // namespace
 }  // namespace vimu::firmware
+
+namespace vimu::firmware {
+namespace {
+
+TEST(SyncIn, AMarkedEdgeFlagsExactlyTheNextSample) {
+  ImuConfig config = config_from_profile(*find_profile("course"));
+  ImuEmulator imu;
+  ASSERT_EQ(imu.configure(config), ConfigError::None);
+  StepOutput out;
+  std::vector<bool> flagged;
+  for (int k = 0; k < 10; ++k) {
+    if (k == 3 || k == 7) imu.mark_sync_in();
+    if (k == 7) imu.mark_sync_in();  // two edges before one sample: still one flag
+    imu.step(out);
+    flagged.push_back((out.sample.status & protocol::kStatusSyncInSeen) != 0);
+  }
+  const std::vector<bool> expected = {false, false, false, true, false, false, false, true, false, false};
+  EXPECT_EQ(flagged, expected);
+}
+
+}  // namespace
+}  // namespace vimu::firmware

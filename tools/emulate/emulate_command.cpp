@@ -24,6 +24,8 @@
 #include "emulate_settings.hpp"
 #include "fault_injector.hpp"
 #include "vimu/drivers/candump_writer.hpp"
+#include "vimu/drivers/gpio/gpiod_lines.hpp"
+#include "vimu/drivers/gpio/sync_signals.hpp"
 #include "vimu/drivers/realtime.hpp"
 #include "vimu/drivers/serial/serial_link.hpp"
 #include "vimu/drivers/socketcan/socketcan_link.hpp"
@@ -241,6 +243,41 @@ int run_emulate(EmulateSettings settings) {
   std::optional<TruthWriter> truth;
   if (!settings.truth.empty()) truth.emplace(settings.truth);
 
+  // GPIO sync lines (libgpiod); opened before the loop so that a missing chip stops here.
+  std::unique_ptr<drivers::gpio::GpiodChip> chip;
+  std::unique_ptr<drivers::gpio::OutputLine> data_ready_line, camera_line;
+  std::unique_ptr<drivers::gpio::InputLine> sync_in_line;
+  drivers::gpio::PulseSpec data_ready_spec{8000, 1}, camera_spec{100000, 1};
+  const bool any_gpio = !settings.data_ready.empty() || !settings.camera_trigger.empty() || !settings.sync_in.empty();
+  if (any_gpio) {
+    if (settings.gpio_chip.empty()) throw std::runtime_error("--data-ready, --camera-trigger and --sync-in need --gpio-chip");
+    // Specs first, so that a typo is reported before the chip is opened.
+    std::vector<double> ready, camera, sync;
+    if (!settings.data_ready.empty()) ready = parse_line_spec("--data-ready", settings.data_ready, 2);
+    if (!settings.camera_trigger.empty()) {
+      camera = parse_line_spec("--camera-trigger", settings.camera_trigger, 3);
+      if (camera.size() < 2 || camera[1] < 1) throw std::runtime_error("--camera-trigger needs OFFSET:DIVIDER (divider >= 1)");
+    }
+    if (!settings.sync_in.empty()) sync = parse_line_spec("--sync-in", settings.sync_in, 1);
+    if (ready.size() > 1) data_ready_spec.width_ns = static_cast<std::int64_t>(ready[1] * 1000);
+    if (camera.size() > 1) camera_spec.divider = static_cast<std::uint32_t>(camera[1]);
+    if (camera.size() > 2) camera_spec.width_ns = static_cast<std::int64_t>(camera[2] * 1000);
+    const std::int64_t period = 1000000000 / settings.rate_hz;
+    if (data_ready_spec.width_ns >= period || camera_spec.width_ns >= period) {
+      throw std::runtime_error("a GPIO pulse width must be shorter than the sample period");
+    }
+    chip = std::make_unique<drivers::gpio::GpiodChip>(settings.gpio_chip);
+    if (!ready.empty()) data_ready_line = chip->request_output(static_cast<unsigned>(ready[0]), "vimu data-ready");
+    if (!camera.empty()) camera_line = chip->request_output(static_cast<unsigned>(camera[0]), "vimu camera-trigger");
+    if (!sync.empty()) sync_in_line = chip->request_rising_edges(static_cast<unsigned>(sync[0]), "vimu sync-in");
+  }
+  std::optional<std::ofstream> sync_log;
+  if (!settings.sync_log.empty()) {
+    sync_log.emplace(settings.sync_log);
+    if (!*sync_log) throw std::runtime_error("cannot create " + settings.sync_log);
+    *sync_log << "edge_monotonic_ns,sample,late\n";
+  }
+
   std::vector<std::string> notes;
   if (settings.realtime) drivers::realtime::minimize_timer_slack();
   if (settings.realtime && settings.priority > 0) notes.push_back(drivers::realtime::request_fifo_priority(settings.priority));
@@ -279,6 +316,8 @@ int run_emulate(EmulateSettings settings) {
   firmware::StepOutput out;
   TickFrames tick;
   const std::int64_t started_ns = drivers::monotonic_ns();
+  drivers::gpio::SyncSignals signals(data_ready_line.get(), data_ready_spec, camera_line.get(), camera_spec,
+                                     sync_in_line.get(), settings.rate_hz, clock.due_ns(0));
 
   auto send_tick = [&](const TickFrames& frames, std::uint64_t k) {
     if (frames.delay_ns > 0) {
@@ -308,9 +347,15 @@ int run_emulate(EmulateSettings settings) {
       }
       fed_pointer = &fed;
     }
+    drivers::gpio::SyncMark mark;
+    if (signals.take_sync_flag(k, mark)) {
+      imu.mark_sync_in();
+      if (sync_log) *sync_log << mark.edge_ns << ',' << k << ',' << (mark.late ? 1 : 0) << '\n';
+    }
     imu.step(out, fed_pointer);
     injector.apply(k, out, tick);
     send_tick(tick, k);
+    signals.pulse(k);
     ++sent_samples;
     if (truth) truth->write(out);
     if (tty && drivers::monotonic_ns() >= next_status_ns) {
@@ -350,6 +395,16 @@ int run_emulate(EmulateSettings settings) {
       fmt::print(stderr, "vimu emulate: injected {} {} ({} samples)\n", injector.counts().events[kind],
                  fault_kind_name(static_cast<FaultKind>(kind)), injector.counts().samples[kind]);
     }
+  }
+  if (any_gpio) {
+    const auto& g = signals.counters();
+    fmt::print(stderr, "vimu emulate: GPIO ({} via libgpiod {}): {} data-ready pulses, {} camera triggers, {} sync-in edges "
+               "({} flagged in the nearest sample, {} in the next)\n", settings.gpio_chip, drivers::gpio::libgpiod_api(),
+               g.data_ready_pulses, g.camera_triggers, g.sync_edges, g.sync_flagged_nearest, g.sync_flagged_late);
+  }
+  if (sync_log) {
+    sync_log->close();
+    if (!*sync_log) throw std::runtime_error("cannot write " + settings.sync_log);
   }
   if (feed && feed_end > 0) fmt::print(stderr, "vimu emulate: motion feed ended after {} samples\n", feed_end);
   if (!settings.report_json.empty()) {
@@ -402,6 +457,12 @@ Command add_emulate_command(CLI::App& app) {
   command->add_option("--log-interface", cli->log_interface, "interface name written in candump logs")->capture_default_str();
   command->add_option("--wait-reader", cli->wait_reader_s, "pty: wait this many seconds for a reader to open it (0: don't)")
       ->capture_default_str();
+  command->add_option("--gpio-chip", cli->gpio_chip, "GPIO chip for the sync lines (e.g. gpiochip0)");
+  command->add_option("--data-ready", cli->data_ready, "data-ready output: LINE[:WIDTH_US] (default 8 us), a pulse per sample");
+  command->add_option("--camera-trigger", cli->camera_trigger,
+                      "camera-trigger output: LINE:DIVIDER[:WIDTH_US] (default 100 us), a pulse every DIVIDER samples");
+  command->add_option("--sync-in", cli->sync_in, "sync-in input LINE: rising edges flag the nearest sample (status bit)");
+  command->add_option("--sync-log", cli->sync_log, "write each sync-in edge and the sample that carries it (CSV)");
   command->add_option("--spin-us", cli->spin_us,
                       "real time: sleep until this many us before each tick, then poll the clock (0: sleep only)")
       ->check(CLI::Range(0.0, 5000.0))

@@ -42,6 +42,25 @@ LinkSpec parse_link(const std::string& text) {
   return spec;
 }
 
+std::vector<double> parse_line_spec(const std::string& option, const std::string& text, std::size_t max_fields) {
+  std::vector<double> fields;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t colon = text.find(':', start);
+    const std::string field = text.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+    double value = 0;
+    const auto [end, error] = std::from_chars(field.data(), field.data() + field.size(), value);
+    if (field.empty() || error != std::errc() || end != field.data() + field.size() || value < 0) {
+      throw std::invalid_argument(option + " '" + text + "': '" + field + "' is not a non-negative number");
+    }
+    fields.push_back(value);
+    if (colon == std::string::npos) break;
+    start = colon + 1;
+  }
+  if (fields.size() > max_fields) throw std::invalid_argument(option + " '" + text + "': too many fields");
+  return fields;
+}
+
 EmulateSettings load_emulate_settings(const std::string& path) {
   YAML::Node root;
   try {
@@ -53,7 +72,8 @@ EmulateSettings load_emulate_settings(const std::string& path) {
   EmulateSettings s;
   static const std::set<std::string> kKeys = {"link", "profile", "rate", "node", "seed", "motion", "duration", "count", "truth",
                                               "realtime", "fast", "inject", "priority", "mlock", "bitrate", "data_bitrate",
-                                              "log_interface", "wait_reader", "spin_us", "report_json", "fail_on_drop"};
+                                              "log_interface", "wait_reader", "spin_us", "report_json", "fail_on_drop",
+                                              "gpio_chip", "data_ready", "camera_trigger", "sync_in", "sync_log"};
   for (const auto& item : root) {
     const std::string key = item.first.as<std::string>();
     if (kKeys.count(key) == 0) throw std::runtime_error(path + ": unknown key '" + key + "'");
@@ -88,6 +108,11 @@ EmulateSettings load_emulate_settings(const std::string& path) {
       if (key == "log_interface") s.log_interface = value.as<std::string>();
       if (key == "wait_reader") s.wait_reader_s = value.as<double>();
       if (key == "spin_us") s.spin_us = value.as<double>();
+      if (key == "gpio_chip") s.gpio_chip = value.as<std::string>();
+      if (key == "data_ready") s.data_ready = value.as<std::string>();
+      if (key == "camera_trigger") s.camera_trigger = value.as<std::string>();
+      if (key == "sync_in") s.sync_in = value.as<std::string>();
+      if (key == "sync_log") s.sync_log = value.as<std::string>();
       if (key == "report_json") s.report_json = value.as<std::string>();
       if (key == "fail_on_drop") s.fail_on_drop = value.as<bool>();
     } catch (const YAML::Exception&) {
@@ -117,6 +142,11 @@ void apply_given_options(const CLI::App& command, const EmulateSettings& given, 
   if (given_option("--log-interface")) s.log_interface = given.log_interface;
   if (given_option("--wait-reader")) s.wait_reader_s = given.wait_reader_s;
   if (given_option("--spin-us")) s.spin_us = given.spin_us;
+  if (given_option("--gpio-chip")) s.gpio_chip = given.gpio_chip;
+  if (given_option("--data-ready")) s.data_ready = given.data_ready;
+  if (given_option("--camera-trigger")) s.camera_trigger = given.camera_trigger;
+  if (given_option("--sync-in")) s.sync_in = given.sync_in;
+  if (given_option("--sync-log")) s.sync_log = given.sync_log;
   if (given_option("--report-json")) s.report_json = given.report_json;
   if (given_option("--fail-on-drop")) s.fail_on_drop = given.fail_on_drop;
 }

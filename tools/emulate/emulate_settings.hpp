@@ -29,6 +29,12 @@ struct EmulateSettings {
   std::uint32_t data_bitrate = 5000000;
   std::string log_interface = "vcan0";
   double wait_reader_s = 30;
+  // GPIO (libgpiod): a chip and line offsets; empty = not used.
+  std::string gpio_chip;
+  std::string data_ready;      // OFFSET[:WIDTH_US], default width 8 us
+  std::string camera_trigger;  // OFFSET:DIVIDER[:WIDTH_US], default width 100 us
+  std::string sync_in;         // OFFSET
+  std::string sync_log;        // CSV of sync-in edges and the samples that carry them
   double spin_us = 200;  // real time: poll the clock for the last 200 us before a tick
   std::string report_json;
   bool fail_on_drop = false;
@@ -42,6 +48,9 @@ struct LinkSpec {
 };
 // Throws std::invalid_argument naming the problem.
 LinkSpec parse_link(const std::string& text);
+
+// "OFFSET[:A[:B]]" -> numbers; throws std::invalid_argument naming the option.
+std::vector<double> parse_line_spec(const std::string& option, const std::string& text, std::size_t max_fields);
 
 // Throws std::runtime_error naming the file, the key and the problem.
 EmulateSettings load_emulate_settings(const std::string& path);

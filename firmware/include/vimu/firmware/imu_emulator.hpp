@@ -93,6 +93,10 @@ class ImuEmulator {
   // underrun; other motions ignore it.
   StepResult step(StepOutput& out, const TruthSample* fed = nullptr);
 
+  // A sync-in edge was seen (an interrupt on a real part): the next sample carries
+  // protocol::kStatusSyncInSeen, once.
+  void mark_sync_in() { sync_in_pending_ = true; }
+
   std::uint64_t samples() const { return sample_index_; }
   std::uint64_t feed_underruns() const { return feed_underruns_; }
   const protocol::DeviceInfo& info() const { return info_; }
@@ -119,6 +123,7 @@ class ImuEmulator {
   Q32 temperature_deviation_{};          // T - final
   TruthSample last_truth_{};
   bool stopped_ = false;
+  bool sync_in_pending_ = false;
   std::uint64_t sample_index_ = 0;
   std::uint64_t feed_underruns_ = 0;
   std::uint32_t info_counter_ = 0;
