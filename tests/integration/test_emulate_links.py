@@ -160,6 +160,18 @@ def main():
         with open(os.path.join(os.environ.get("VIMU_REPORT_DIR", work), "emulate_lateness.json"), "w") as f:
             json.dump(report, f)
 
+        # vimu decode as the pty's receiver (what a user runs): every sample, nothing discarded.
+        process = subprocess.Popen([vimu, "emulate", "--link", "pty", "--fast", "--count", "20000"],
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        pty_path = process.stdout.readline().split()[1]
+        result = subprocess.run([vimu, "decode", "--serial", pty_path, "-q", "--summary-json", path("pty_decode.json")],
+                                capture_output=True, text=True, timeout=120)
+        process.wait(timeout=60)
+        summary = json.load(open(path("pty_decode.json")))
+        fd = summary["nodes"]["0"]["fd"]
+        check(fd["samples_complete"] == 20000 and fd["samples_lost"] == 0 and summary["serial"]["bytes_discarded"] == 0,
+              f"vimu decode --serial on the pty: {fd['samples_complete']} samples, {summary['serial']['bytes_discarded']} bytes discarded")
+
         # 3. The frames do not depend on the link or the mode: classic log in real time and fast.
         emulate(vimu, ["--count", "400", "--seed", "3", "--link", "candump:" + path("rt.log")])
         emulate(vimu, ["--fast", "--count", "400", "--seed", "3", "--link", "candump:" + path("fast.log")])

@@ -1,9 +1,15 @@
 // SocketCAN driver checks that need a kernel with CAN (run inside the real-kernel harness,
-// see run.sh): receive filters by node, kernel timestamps, FD refusal on a small MTU,
+// see run.sh): receive filters by node, kernel timestamps, error frames, FD refusal on a small MTU,
 // interface down and up, and the ENOBUFS retry path (vcan has no transmit queue, so the
 // error is injected through Options::write_function). Prints ok/FAIL lines and a count.
 // Usage: socketcan_check IFACE SMALL_MTU_IFACE
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <net/if.h>
+#include <sys/socket.h>
+
 #include <cerrno>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -74,6 +80,28 @@ int main(int argc, char** argv) {
           std::string("kernel receive timestamp (") + drivers::socketcan::timestamp_source_name(got.source) + ")");
   }
   check(received == 1 && last_id == 0x123, "node filter passes node 2 only (" + std::to_string(received) + " frames)");
+
+  // Error frames: vcan makes none, so one is written with a plain raw socket.
+  {
+    Options error_options;
+    error_options.interface = iface;
+    SocketCanLink error_receiver(error_options);  // error frames on by default
+    const int raw = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
+    sockaddr_can address{};
+    address.can_family = AF_CAN;
+    address.can_ifindex = static_cast<int>(if_nametoindex(iface.c_str()));
+    ::bind(raw, reinterpret_cast<const sockaddr*>(&address), sizeof address);
+    can_frame error{};
+    error.can_id = CAN_ERR_FLAG | CAN_ERR_BUSOFF;
+    error.len = CAN_ERR_DLC;
+    const bool written = ::write(raw, &error, sizeof error) == static_cast<ssize_t>(sizeof error);
+    ::close(raw);
+    drivers::socketcan::Received frame;
+    const bool got_one = error_receiver.receive(frame, 500) == drivers::socketcan::ReceiveStatus::Frame;
+    check(written && got_one && frame.error_frame && (frame.error_class & CAN_ERR_BUSOFF) != 0 &&
+              error_receiver.error_frames_received() == 1,
+          "an error frame (bus-off) is received as one, with its class");
+  }
 
   // CAN FD on an interface with the classic MTU: a clear refusal.
   try {

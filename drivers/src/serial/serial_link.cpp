@@ -19,13 +19,15 @@ namespace {
   throw std::runtime_error(what + " " + path + ": " + std::strerror(errno));
 }
 
-void make_raw(int fd, const std::string& path, unsigned speed) {
+// Raw 8N1. `blocking_reads`: a read waits for at least one byte (VMIN 1); otherwise it
+// returns at once (VMIN 0), which stdio readers would take for the end of the file.
+void make_raw(int fd, const std::string& path, unsigned speed, bool blocking_reads) {
   termios tio{};
   if (tcgetattr(fd, &tio) != 0) fail("cannot read the terminal settings of", path);
   cfmakeraw(&tio);
   tio.c_cflag |= CLOCAL | CREAD;
   tio.c_cflag &= ~static_cast<tcflag_t>(CSTOPB | PARENB | CRTSCTS);
-  tio.c_cc[VMIN] = 0;
+  tio.c_cc[VMIN] = blocking_reads ? 1 : 0;
   tio.c_cc[VTIME] = 0;
   if (speed != 0 && (cfsetispeed(&tio, speed) != 0 || cfsetospeed(&tio, speed) != 0)) fail("cannot set the baud rate of", path);
   if (tcsetattr(fd, TCSANOW, &tio) != 0) fail("cannot set raw mode on", path);
@@ -76,7 +78,7 @@ SerialLink SerialLink::open_tty(const std::string& path, std::uint32_t baud) {
     errno = ENOTTY;
     fail("not a serial port:", path);
   }
-  make_raw(fd, path, speed);
+  make_raw(fd, path, speed, false);
   return SerialLink(fd, path, "", baud);
 }
 
@@ -92,7 +94,7 @@ SerialLink SerialLink::open_pty() {
     ::close(fd);
     fail("cannot name a pseudo-terminal", "(ptsname)");
   }
-  make_raw(fd, name, 0);  // the master's settings are the slave's line discipline
+  make_raw(fd, name, 0, true);  // the master's settings are the slave's: its reader blocks for data
   return SerialLink(fd, "pty", name, 0);
 }
 
@@ -162,17 +164,29 @@ bool SerialLink::flush(std::int64_t deadline_ns) {
   }
   // pty: the kernel discards what the reader has not read yet when the master closes, so
   // wait until the slave's input queue is empty (the master cannot see it; a second,
-  // non-reading descriptor on the slave can).
+  // non-reading descriptor on the slave can) and stays empty for kPtyQuietNs: data still
+  // in the tty layer's intermediate buffer is not counted until it moves on.
+  constexpr std::int64_t kPtyQuietNs = 50'000'000;
   const int probe = ::open(slave_path_.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (probe < 0) return true;
   bool drained = false;
+  std::int64_t empty_since = -1;
   for (;;) {
     int unread = 0;
-    if (::ioctl(probe, FIONREAD, &unread) != 0 || unread <= 0) {
+    const std::int64_t now = monotonic_ns();
+    if (::ioctl(probe, FIONREAD, &unread) != 0) {
       drained = true;
       break;
     }
-    if (monotonic_ns() >= deadline_ns) break;
+    if (unread > 0) {
+      empty_since = -1;
+    } else if (empty_since < 0) {
+      empty_since = now;
+    } else if (now - empty_since >= kPtyQuietNs) {
+      drained = true;
+      break;
+    }
+    if (now >= deadline_ns) break;
     usleep(1000);
   }
   ::close(probe);
@@ -185,7 +199,7 @@ SerialReader::SerialReader(const std::string& path, std::uint32_t baud) : path_(
   if (isatty(fd_)) {
     const unsigned speed = baud == 0 ? 0 : speed_constant(baud);
     if (baud != 0 && speed == 0) throw std::runtime_error("unsupported baud rate " + std::to_string(baud));
-    make_raw(fd_, path, speed);
+    make_raw(fd_, path, speed, true);
   }
 }
 
