@@ -13,6 +13,7 @@ import subprocess
 import sys
 import tempfile
 import termios
+import time
 import tty
 
 failures = []
@@ -172,6 +173,39 @@ def main():
         check(fd["samples_complete"] == 20000 and fd["samples_lost"] == 0 and summary["serial"]["bytes_discarded"] == 0,
               f"vimu decode --serial on the pty: {fd['samples_complete']} samples, {summary['serial']['bytes_discarded']} bytes discarded")
 
+        # serial:TTY@BAUD: the slave side of a pty made here is a real tty (termios raw mode at
+        # 921600 baud); Python reads the master side.
+        master, slave = os.openpty()
+        tty_path = os.ttyname(slave)
+        process = subprocess.Popen([vimu, "emulate", "--link", f"serial:{tty_path}@921600", "--fast", "--count", "5000",
+                                    "--seed", "9", "--report-json", path("tty.json")],
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        received = bytearray()
+        os.set_blocking(master, False)
+        deadline = time.time() + 60
+        while time.time() < deadline:
+            try:
+                received += os.read(master, 1 << 16)
+            except BlockingIOError:
+                if process.poll() is not None:
+                    time.sleep(0.2)
+                    try:
+                        received += os.read(master, 1 << 16)
+                    except (BlockingIOError, OSError):
+                        break
+                time.sleep(0.005)
+        process.wait(timeout=30)
+        os.close(master)
+        os.close(slave)
+        digest = FrameDigest()
+        for packet in bytes(received).split(b"\x00")[:-1]:
+            frame = cobs_decode(packet)
+            digest.add(frame[0] | frame[1] << 8, frame[2:])
+        emulate(vimu, ["--fast", "--count", "5000", "--seed", "9", "--link", "candump-fd:" + path("tty_ref.log")])
+        reference = log_digest(path("tty_ref.log"))
+        check(process.returncode == 0 and digest.sha.digest() == reference.sha.digest(),
+              f"serial:{tty_path}@921600 (a tty in raw mode): {digest.count} frames, equal to the log ({reference.count})")
+
         # 3. The frames do not depend on the link or the mode: classic log in real time and fast.
         emulate(vimu, ["--count", "400", "--seed", "3", "--link", "candump:" + path("rt.log")])
         emulate(vimu, ["--fast", "--count", "400", "--seed", "3", "--link", "candump:" + path("fast.log")])
@@ -284,9 +318,12 @@ def main():
               f"a feed with a wrong time step is refused with its line: {result.stderr.strip()[-120:]}")
 
         # 6. Bad settings: clear errors, exit 1.
+        with open(path("unknown_profile.yaml"), "w") as f:
+            f.write("profile: nosuch\n")
         for args, expect in [(["--link", "can:vcan0", "--rate", "5000"], "cannot carry"),
                              (["--link", "serial:/dev/null@115200"], "not a serial port"),
                              (["--link", "bogus"], "unknown link"),
+                             (["--config", path("unknown_profile.yaml")], "unknown profile 'nosuch'"),
                              (["--inject", "drop"], "give rate="),
                              (["--inject", "stuck:at=1,axis=gyro_w"], "unknown axis"),
                              (["--motion", "feed:" + path("missing.csv")], "cannot open motion feed"),

@@ -104,19 +104,27 @@ def main():
         check(result.returncode == 0, f"{command} {result.stderr.strip()}")
     os.chdir("/tmp")
 
-    runs = [("classic", "can", "candump", realtime_samples, 21, True), ("fd", "canfd", "candump-fd", realtime_samples, 22, True),
-            ("classic", "can", "candump", fast_samples, 23, False), ("fd", "canfd", "candump-fd", fast_samples, 24, False)]
-    for name, link, reference_link, samples, seed, realtime in runs:
+    # (encoding, link, reference log kind, samples, seed, real time, python-can too)
+    runs = [("classic", "can", "candump", realtime_samples, 21, True, True),
+            ("fd", "canfd", "candump-fd", realtime_samples, 22, True, True),
+            ("classic", "can", "candump", fast_samples, 23, False, True),
+            ("fd", "canfd", "candump-fd", fast_samples, 24, False, True)]
+    if not quick:
+        # A 10^6-sample burst: candump keeps up under software emulation, python-can does not
+        # (it would need more receive buffer than the guest has), so candump only.
+        runs.append(("fd", "canfd", "candump-fd", 1_000_000, 25, False, False))
+    for name, link, reference_link, samples, seed, realtime, with_python in runs:
         mode = "real time" if realtime else "fast"
-        tag = f"{name}-{'rt' if realtime else 'fast'}"
+        tag = f"{name}-{'rt' if realtime else 'fast'}-{samples}"
         sh(f"{vimu} emulate --fast --count {samples} --seed {seed} --link {reference_link}:/tmp/ref-{tag}.log")
         reference = digest_frames(log_frames(f"/tmp/ref-{tag}.log"))
         dump = Candump(f"/tmp/candump-{tag}.log")
-        listener = PythonCan(fd=name == "fd")
+        listener = PythonCan(fd=name == "fd") if with_python else None
         run = sh(f"{vimu} emulate {'' if realtime else '--fast'} --count {samples} --seed {seed} --link {link}:vcan0 "
                  f"--report-json /tmp/report-{tag}.json")
         dump.stop()
-        listener.stop()
+        if listener:
+            listener.stop()
         report = json.load(open(f"/tmp/report-{tag}.json")) if os.path.exists(f"/tmp/report-{tag}.json") else {}
         check(run.returncode == 0 and report.get("frames_dropped") == 0,
               f"{name} {mode}: emulate sent {report.get('frames_sent')} frames, dropped {report.get('frames_dropped')} "
@@ -124,8 +132,9 @@ def main():
         received = digest_frames(log_frames(f"/tmp/candump-{tag}.log"))
         check(received == reference, f"{name} {mode}: candump received {received[1]} frames, equal to the log "
                                      f"({reference[1]}): {received[0] == reference[0]}")
-        python = digest_frames(listener.frames)
-        check(python == reference, f"{name} {mode}: python-can received {python[1]} frames, equal: {python[0] == reference[0]}")
+        if listener:
+            python = digest_frames(listener.frames)
+            check(python == reference, f"{name} {mode}: python-can received {python[1]} frames, equal: {python[0] == reference[0]}")
         if realtime:
             late = report.get("lateness", {})
             print(f"     {name} real-time lateness under qemu: p50 {late.get('p50_us')} us, p99 {late.get('p99_us')} us, "
@@ -133,9 +142,9 @@ def main():
 
     # canplayer: the recorded classic log replayed onto vcan0 decodes to the same samples.
     dump = Candump("/tmp/replayed.log")
-    play = sh("canplayer -I /tmp/candump-classic-rt.log")
+    play = sh(f"canplayer -I /tmp/candump-classic-rt-{realtime_samples}.log")
     dump.stop()
-    original = sh(f"{vimu} decode --format csv /tmp/candump-classic-rt.log").stdout
+    original = sh(f"{vimu} decode --format csv /tmp/candump-classic-rt-{realtime_samples}.log").stdout
     replayed = sh(f"{vimu} decode --format csv /tmp/replayed.log").stdout
     rows = len(original.splitlines()) - 1
     check(play.returncode == 0 and rows == realtime_samples and original == replayed,

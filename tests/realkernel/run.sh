@@ -84,7 +84,7 @@ initrd="$cache/initrd.cpio.gz"
 
 log="$build/realkernel.log"
 echo "realkernel: booting $version under qemu (console in $log)"
-timeout 1800 qemu-system-x86_64 -m 2048 -smp 2 -nographic -no-reboot -kernel "$vmlinuz" -initrd "$initrd" \
+timeout 1800 qemu-system-x86_64 -m 3072 -smp 2 -nographic -no-reboot -kernel "$vmlinuz" -initrd "$initrd" \
   -append "console=ttyS0 quiet panic=-1" \
   -virtfs local,path=/,mount_tag=host,security_model=none,readonly=on,multidevs=remap </dev/null >"$log" 2>&1 || true
 grep -E "^(ok|FAIL|     )|realkernel:" "$log" | sed 's/\r$//' || true
