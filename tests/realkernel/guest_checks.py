@@ -109,10 +109,9 @@ def main():
             ("fd", "canfd", "candump-fd", realtime_samples, 22, True, True),
             ("classic", "can", "candump", fast_samples, 23, False, True),
             ("fd", "canfd", "candump-fd", fast_samples, 24, False, True)]
-    if not quick:
-        # A 10^6-sample burst: candump keeps up under software emulation, python-can does not
-        # (it would need more receive buffer than the guest has), so candump only.
-        runs.append(("fd", "canfd", "candump-fd", 1_000_000, 25, False, False))
+    # No 10^6-sample burst here: under software emulation the emulator sends it without a
+    # drop (1,005,000 FD frames in 14.6 s, measured) but candump keeps only about 77 % of it
+    # even with a 256 MiB receive buffer; the 10^6 burst is checked on the pty instead.
     for name, link, reference_link, samples, seed, realtime, with_python in runs:
         mode = "real time" if realtime else "fast"
         tag = f"{name}-{'rt' if realtime else 'fast'}-{samples}"
