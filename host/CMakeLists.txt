@@ -6,6 +6,8 @@ add_library(vimu_host STATIC
   src/allan/chi_squared.cpp
   src/allan/noise_fit.cpp
   src/allan/streaming_allan.cpp
+  src/clock/clock_aligner.cpp
+  src/integration/strapdown.cpp
   src/bus_decoder.cpp
   src/units.cpp)
 add_library(vimu::host ALIAS vimu_host)

@@ -9,6 +9,7 @@ if(VIMU_BUILD_TESTS)
     unit/test_allan_fit.cpp
     unit/test_allan_likelihood.cpp
     unit/test_candump.cpp
+    unit/test_clock_and_integration.cpp
     unit/test_crc_cobs.cpp
     unit/test_firmware_emulator.cpp
     unit/test_firmware_math.cpp

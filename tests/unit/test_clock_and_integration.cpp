@@ -1,0 +1,130 @@
+// Clock alignment against a known offset, drift and one-sided jitter; microsecond unwrapping
+// across the 2^32 wrap; strapdown integration against a closed-form trajectory (constant
+// rotation about a fixed axis, a sinusoidal world acceleration): the error ratios when the
+// step halves show each method's order; static alignment against a known attitude.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "vimu/host/clock/clock_aligner.hpp"
+#include "vimu/host/integration/strapdown.hpp"
+
+namespace vimu::host {
+namespace {
+
+TEST(MicrosecondUnwrapper, UnwrapsAcrossTheWrap) {
+  clock::MicrosecondUnwrapper unwrap;
+  std::uint64_t truth_us = 4294967296ULL - 12000;  // 12 ms before the wrap
+  for (int i = 0; i < 10000; ++i, truth_us += 5000) {
+    const auto on_wire = static_cast<std::uint32_t>(truth_us & 0xFFFFFFFFULL);
+    ASSERT_EQ(unwrap.unwrap_ns(on_wire), static_cast<std::int64_t>(truth_us) * 1000) << i;
+  }
+}
+
+TEST(ClockAligner, FindsDriftAndOffsetUnderOneSidedJitter) {
+  for (double drift_ppm : {100.0, -35.0, 0.0}) {
+    clock::ClockAligner aligner;
+    std::mt19937_64 random(4);
+    std::exponential_distribution<double> jitter(1.0 / 300000);  // mean 300 us, never negative
+    const std::int64_t offset = 1'700'000'000'000'000'000LL;
+    for (int k = 0; k < 200 * 60; ++k) {  // 60 s at 200 Hz
+      const std::int64_t host_true = k * 5'000'000LL;
+      const auto sensor = static_cast<std::int64_t>(std::llround(static_cast<double>(host_true) * (1 + drift_ppm * 1e-6)));
+      aligner.add(sensor, offset + host_true + 50'000 + static_cast<std::int64_t>(jitter(random)));
+    }
+    const clock::ClockEstimate e = aligner.estimate();
+    ASSERT_TRUE(e.valid);
+    EXPECT_NEAR(e.drift_ppm, drift_ppm, 2.0);  // issue 6: within 2 ppm after 60 s
+    EXPECT_NEAR(e.drift_ppm, drift_ppm, 0.1);  // what the minimum filter actually gives
+    // The host time of a sample: the true send time plus the minimum delay, within 20 us.
+    const std::int64_t host_true = 59'000'000'000LL;
+    const auto sensor = static_cast<std::int64_t>(std::llround(static_cast<double>(host_true) * (1 + drift_ppm * 1e-6)));
+    EXPECT_NEAR(static_cast<double>(aligner.host_time_ns(sensor) - (offset + host_true + 50'000)), 0, 20'000) << drift_ppm;
+  }
+}
+
+// Closed form: q(t) = exp(u w t); world acceleration a(t) = (cos t, sin 2t, cos 3t / 2).
+struct Closed {
+  Eigen::Vector3d axis = Eigen::Vector3d(1, 2, 2).normalized();
+  double rate = 0.7;
+  Eigen::Vector3d gravity{0, 0, -9.81};
+  Eigen::Vector3d v0{1, -0.5, 0.2};
+  Eigen::Quaterniond q(double t) const { return integration::quaternion_exp(axis * rate * t); }
+  Eigen::Vector3d accel_world(double t) const { return {std::cos(t), std::sin(2 * t), 0.5 * std::cos(3 * t)}; }
+  Eigen::Vector3d velocity(double t) const {
+    return v0 + Eigen::Vector3d(std::sin(t), (1 - std::cos(2 * t)) / 2, std::sin(3 * t) / 6);
+  }
+  Eigen::Vector3d position(double t) const {
+    return v0 * t + Eigen::Vector3d(1 - std::cos(t), t / 2 - std::sin(2 * t) / 4, (1 - std::cos(3 * t)) / 18);
+  }
+  integration::ImuValue imu(double t) const {
+    return {axis * rate, q(t).conjugate() * (accel_world(t) - gravity)};
+  }
+};
+
+double position_error(integration::Method method, double dt, double duration) {
+  const Closed c;
+  integration::NavState s;
+  s.velocity_m_s = c.v0;
+  const integration::ImuSignal signal = [&c](double t) { return c.imu(t); };
+  const int steps = static_cast<int>(std::llround(duration / dt));
+  for (int i = 0; i < steps; ++i) s = integration::step(method, s, signal, i * dt, dt, c.gravity);
+  return (s.position_m - c.position(duration)).norm() + (s.velocity_m_s - c.velocity(duration)).norm() +
+         s.orientation.angularDistance(c.q(duration));
+}
+
+TEST(Strapdown, EachMethodConvergesAtItsOrder) {
+  // Error ratio for dt -> dt / 2: about 2^order.
+  const struct {
+    integration::Method method;
+    double low, high;
+  } cases[] = {{integration::Method::Euler, 1.8, 2.2}, {integration::Method::Midpoint, 3.6, 4.4}, {integration::Method::Rk4, 14, 18}};
+  for (const auto& c : cases) {
+    const double coarse = position_error(c.method, 0.02, 10), fine = position_error(c.method, 0.01, 10);
+    std::printf("%s: error %.3g at 20 ms, %.3g at 10 ms, ratio %.2f\n", integration::method_name(c.method), coarse, fine, coarse / fine);
+    EXPECT_GT(coarse / fine, c.low) << integration::method_name(c.method) << " " << coarse << " " << fine;
+    EXPECT_LT(coarse / fine, c.high) << integration::method_name(c.method);
+  }
+  EXPECT_LT(position_error(integration::Method::Rk4, 0.005, 10), 1e-7);
+}
+
+TEST(Strapdown, SampledRk4BeatsEulerAndMidpointOnTheSameSamples) {
+  const Closed c;
+  double errors[3];
+  for (int m = 0; m < 3; ++m) {
+    integration::SampledIntegrator integrator(static_cast<integration::Method>(m), c.gravity);
+    integration::NavState initial;
+    initial.velocity_m_s = c.v0;
+    integrator.reset(initial);
+    for (int k = 0; k <= 2000; ++k) {  // 200 Hz for 10 s
+      integrator.add({k * 5'000'000LL, c.imu(k * 0.005)});
+    }
+    errors[m] = (integrator.state().position_m - c.position(10)).norm();
+  }
+  EXPECT_LT(errors[1], errors[0] / 10);  // midpoint vs Euler
+  EXPECT_LT(errors[2], errors[1]);       // RK4 vs midpoint: same order here, smaller constant
+}
+
+TEST(StaticAlignment, RecoversRollPitchAndGyroBias) {
+  const Eigen::Quaterniond attitude =
+      Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX());
+  std::mt19937_64 random(2);
+  std::normal_distribution<double> noise(0, 0.01);
+  std::vector<integration::ImuValue> samples;
+  const Eigen::Vector3d bias(0.01, -0.02, 0.005);
+  for (int i = 0; i < 2000; ++i) {
+    integration::ImuValue v;
+    v.accel_m_s2 = attitude.conjugate() * Eigen::Vector3d(0, 0, 9.81) + Eigen::Vector3d(noise(random), noise(random), noise(random));
+    v.gyro_rad_s = bias + Eigen::Vector3d(noise(random), noise(random), noise(random));
+    samples.push_back(v);
+  }
+  const integration::StaticAlignment a = integration::align_static(samples);
+  EXPECT_LT(a.orientation.angularDistance(attitude), 1e-3);
+  EXPECT_LT((a.gyro_bias_rad_s - bias).norm(), 1e-3);
+  EXPECT_NEAR(a.gravity_m_s2, 9.81, 1e-3);
+}
+
+}  // namespace
+}  // namespace vimu::host
