@@ -8,7 +8,9 @@ add_library(vimu_host STATIC
   src/allan/streaming_allan.cpp
   src/clock/clock_aligner.cpp
   src/integration/strapdown.cpp
+  src/logging/durable_log.cpp
   src/bus_decoder.cpp
+  src/receiver.cpp
   src/units.cpp)
 add_library(vimu::host ALIAS vimu_host)
 target_include_directories(vimu_host PUBLIC

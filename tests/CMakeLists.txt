@@ -67,6 +67,9 @@ if(VIMU_BUILD_TESTS)
     add_test(NAME integration.allan_cli
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_allan_cli.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.allan_cli PROPERTIES LABELS integration)
+    add_test(NAME integration.host
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_host.py $<TARGET_FILE:vimu>)
+    set_tests_properties(integration.host PROPERTIES LABELS integration TIMEOUT 900)
     add_test(NAME integration.emulate_links
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_emulate_links.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.emulate_links PROPERTIES LABELS integration TIMEOUT 900

@@ -16,6 +16,7 @@ add_executable(vimu
   emulate/emulate_command.cpp
   emulate/emulate_settings.cpp
   emulate/fault_injector.cpp
+  host/host_command.cpp
   pattern_command.cpp
   test_pattern.cpp)
 target_compile_definitions(vimu PRIVATE VIMU_VERSION="${PROJECT_VERSION}"

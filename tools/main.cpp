@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   const vimu::tools::Command commands[] = {
       vimu::tools::add_emulate_command(app),
+      vimu::tools::add_host_command(app),
       vimu::tools::add_decode_command(app),
       vimu::tools::add_pattern_command(app),
       vimu::tools::add_dbc_command(app),

@@ -223,6 +223,8 @@ int run_emulate(EmulateSettings settings) {
   config.rate_hz = static_cast<std::uint16_t>(settings.rate_hz);
   config.node = settings.node;
   config.seed = settings.seed;
+  if (!(std::fabs(settings.clock_drift_ppm) <= 1000)) throw std::runtime_error("--clock-drift-ppm must be within +-1000");
+  config.clock_drift_ppm = to_q32(settings.clock_drift_ppm);
   std::optional<FeedReader> feed;
   if (settings.motion == "static") {
     config.motion = firmware::MotionKind::Static;
@@ -438,6 +440,8 @@ Command add_emulate_command(CLI::App& app) {
   command->add_option("--rate", cli->rate_hz, "sample rate in Hz (default: the profile's)");
   command->add_option("--node", cli->node, "node id 0-15")->check(CLI::Range(0, 15))->capture_default_str();
   command->add_option("--seed", cli->seed, "random seed (same seed and settings: same frames)")->capture_default_str();
+  command->add_option("--clock-drift-ppm", cli->clock_drift_ppm, "the sensor clock runs fast by this many ppm (sensor time stamps)")
+      ->capture_default_str();
   command->add_option("--motion", cli->motion, "static | course | feed:FILE (EuRoC imu0 CSV of ideal rates and forces)")
       ->capture_default_str();
   command->add_option("--duration", cli->duration_s, "seconds to emulate")->capture_default_str();

@@ -73,7 +73,7 @@ EmulateSettings load_emulate_settings(const std::string& path) {
   static const std::set<std::string> kKeys = {"link", "profile", "rate", "node", "seed", "motion", "duration", "count", "truth",
                                               "realtime", "fast", "inject", "priority", "mlock", "bitrate", "data_bitrate",
                                               "log_interface", "wait_reader", "spin_us", "report_json", "fail_on_drop",
-                                              "gpio_chip", "data_ready", "camera_trigger", "sync_in", "sync_log"};
+                                              "clock_drift_ppm", "gpio_chip", "data_ready", "camera_trigger", "sync_in", "sync_log"};
   for (const auto& item : root) {
     const std::string key = item.first.as<std::string>();
     if (kKeys.count(key) == 0) throw std::runtime_error(path + ": unknown key '" + key + "'");
@@ -88,6 +88,7 @@ EmulateSettings load_emulate_settings(const std::string& path) {
         s.node = static_cast<std::uint8_t>(node);
       }
       if (key == "seed") s.seed = value.as<std::uint64_t>();
+      if (key == "clock_drift_ppm") s.clock_drift_ppm = value.as<double>();
       if (key == "motion") s.motion = value.as<std::string>();
       if (key == "duration") s.duration_s = value.as<double>();
       if (key == "count") s.count = value.as<std::uint64_t>();
@@ -129,6 +130,7 @@ void apply_given_options(const CLI::App& command, const EmulateSettings& given, 
   if (given_option("--rate")) s.rate_hz = given.rate_hz;
   if (given_option("--node")) s.node = given.node;
   if (given_option("--seed")) s.seed = given.seed;
+  if (given_option("--clock-drift-ppm")) s.clock_drift_ppm = given.clock_drift_ppm;
   if (given_option("--motion")) s.motion = given.motion;
   if (given_option("--duration")) s.duration_s = given.duration_s;
   if (given_option("--count")) s.count = given.count;

@@ -17,6 +17,7 @@ struct EmulateSettings {
   std::uint32_t rate_hz = 0;  // 0: the profile's
   std::uint8_t node = 0;
   std::uint64_t seed = 1;
+  double clock_drift_ppm = 0;  // the sensor clock runs fast by this much
   std::string motion = "static";
   double duration_s = 10;
   std::uint64_t count = 0;  // samples; 0: from duration_s

@@ -1,0 +1,38 @@
+#pragma once
+// A log file that survives kill -9: whole records (lines) are buffered in memory and
+// written with one write() each cadence, then fsync'ed; so after a crash the file ends at a
+// record boundary (or, after a full disk, with one torn last line that vimu's readers skip)
+// and at most one cadence of data is lost. Write errors throw with the file name and the
+// reason (a full disk is an error, never silent loss).
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace vimu::host::logging {
+
+class DurableLog {
+ public:
+  // Creates (truncates) `path`; throws naming it.
+  DurableLog(const std::string& path, std::int64_t sync_interval_ns);
+  ~DurableLog();
+  DurableLog(const DurableLog&) = delete;
+  DurableLog& operator=(const DurableLog&) = delete;
+
+  void append(std::string_view record);  // one or more whole lines
+  // Writes and fsyncs when the cadence is due (or `force`); throws on a write error.
+  void sync(std::int64_t now_ns, bool force = false);
+  void close();  // final sync; throws on a write error
+  const std::string& path() const { return path_; }
+  std::uint64_t bytes_written() const { return bytes_written_; }
+  std::uint64_t syncs() const { return syncs_; }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  std::int64_t interval_ns_;
+  std::int64_t last_sync_ns_ = 0;
+  std::string buffer_;
+  std::uint64_t bytes_written_ = 0, syncs_ = 0;
+};
+
+}  // namespace vimu::host::logging

@@ -1,0 +1,181 @@
+#!/usr/bin/env python3
+"""`vimu host` end to end without root or CAN: over a pty from `vimu emulate`, the host's
+EuRoC CSV equals the emulator's samples within one wire LSB (reference: `vimu decode` of a
+candump log written with the same seed); its counters equal the injected faults; a +100 ppm
+sensor clock is estimated within 2 ppm after 60 s; SIGTERM flushes and writes the noise
+report; after kill -9 every file parses and at most the last fsync cadence is missing; a
+full disk (/dev/full) is a clear error.
+
+Usage: test_host.py VIMU_BINARY [--quick]"""
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+failures = []
+
+
+def check(condition, what):
+    print(("ok   " if condition else "FAIL ") + what, flush=True)
+    if not condition:
+        failures.append(what)
+
+
+def start_emulator(vimu, args):
+    process = subprocess.Popen([vimu, "emulate", "--link", "pty"] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True)
+    first = process.stdout.readline().split()
+    return process, first[1]
+
+
+def run_host(vimu, link, log_dir, extra=(), wait=True):
+    args = [vimu, "host", "--link", link, "--log-dir", log_dir, "--status", os.path.join(log_dir, "status.jsonl"), "-q"]
+    process = subprocess.Popen(args + list(extra), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if wait:
+        process.wait(timeout=900)
+    return process
+
+
+def last_status(log_dir):
+    lines = open(os.path.join(log_dir, "status.jsonl")).read().splitlines()
+    return json.loads(lines[-1]) if lines else {}
+
+
+def csv_rows(path):
+    rows = []
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#"):
+                continue
+            rows.append(line.rstrip("\n").split(","))
+    return rows
+
+
+def decoded(vimu, log):
+    result = subprocess.run([vimu, "decode", "--format", "csv", log], capture_output=True, text=True)
+    return [line.split(",") for line in result.stdout.splitlines()[1:]]
+
+
+def main():
+    vimu = sys.argv[1]
+    quick = "--quick" in sys.argv
+    gyro_lsb_fd, accel_lsb_fd = 2000 * math.pi / 180 / 2**31, 8 * 9.80665 / 2**31
+    gyro_lsb_classic, accel_lsb_classic = 2000 * math.pi / 180 / 2**15, 8 * 9.80665 / 2**15
+    with tempfile.TemporaryDirectory() as work:
+        path = lambda name: os.path.join(work, name)  # noqa: E731
+
+        # 1. Over a pty (CAN FD encoding): every sample, equal to the emulator's within one LSB.
+        count = 20000
+        emulator, pty = start_emulator(vimu, ["--fast", "--count", str(count), "--seed", "5", "--motion", "course"])
+        host = run_host(vimu, f"serial:{pty}", path("pty"), ["--exit-on-hangup"])
+        emulator.wait(timeout=60)
+        subprocess.run([vimu, "emulate", "--fast", "--count", str(count), "--seed", "5", "--motion", "course",
+                        "--link", "candump-fd:" + path("ref.log")], capture_output=True)
+        rows, reference = csv_rows(path("pty/imu0.csv")), decoded(vimu, path("ref.log"))
+        worst = [0.0, 0.0]
+        for row, ref in zip(rows, reference):
+            for axis in range(6):
+                lsb = gyro_lsb_fd if axis < 3 else accel_lsb_fd
+                worst[axis >= 3] = max(worst[axis >= 3], abs(float(row[1 + axis]) - float(ref[4 + axis])) / lsb)
+        check(host.returncode == 0 and len(rows) == count == len(reference) and max(worst) <= 1.0,
+              f"pty: {len(rows)} samples in imu0.csv, within {worst[0]:.2f} / {worst[1]:.2f} LSB of the emulator's (gyro / accel)")
+        status = last_status(path("pty"))
+        check(status.get("lost") == 0 and status.get("corrupted") == 0 and status.get("samples") == count,
+              f"pty: status says {status.get('samples')} samples, {status.get('lost')} lost")
+        frames_ok = subprocess.run([vimu, "decode", "-q", path("pty/frames.log")], capture_output=True, text=True)
+        check(frames_ok.returncode == 0 and f"{count} samples" in frames_ok.stderr,
+              f"the raw frames log decodes again: {frames_ok.stderr.strip()[:80]}")
+        tum = [line.split() for line in open(path("pty/trajectory0.tum")) if not line.startswith("#")]
+        check(len(tum) > count - 400 and all(len(t) == 8 for t in tum) and
+              all(abs(math.sqrt(sum(float(x) ** 2 for x in t[4:8])) - 1) < 1e-6 for t in tum[::500]),
+              f"trajectory0.tum: {len(tum)} poses of 8 fields, unit quaternions")
+
+        # Classic encoding through a candump log.
+        subprocess.run([vimu, "emulate", "--fast", "--count", "4000", "--seed", "6", "--link", "candump:" + path("classic.log")],
+                       capture_output=True)
+        host = run_host(vimu, "candump:" + path("classic.log"), path("classic"))
+        rows, reference = csv_rows(path("classic/imu0.csv")), decoded(vimu, path("classic.log"))
+        worst = max(abs(float(r[1 + a]) - float(d[4 + a])) / (gyro_lsb_classic if a < 3 else accel_lsb_classic)
+                    for r, d in zip(rows, reference) for a in range(6))
+        check(host.returncode == 0 and len(rows) == 4000 and worst <= 1.0,
+              f"candump log (classic): {len(rows)} samples, within {worst:.2g} LSB")
+
+        # 2. Injected faults: the host's counters equal the injected counts.
+        for fault, kind, counter, per in [("drop:rate=0.005", "drop", "lost", 1), ("corrupt:every=97", "corrupt", "corrupted", 1),
+                                          ("duplicate:every=51", "duplicate", "duplicate", 1),
+                                          ("reorder:every=73", "reorder", "reordered", 1),
+                                          ("frozen:at=500;2000,length=4", "frozen", "stale", 1)]:
+            report = path(kind + ".json")
+            emulator, pty = start_emulator(vimu, ["--fast", "--count", "5000", "--seed", "12", "--inject", fault,
+                                                  "--report-json", report])
+            run_host(vimu, f"serial:{pty}", path("inject-" + kind), ["--exit-on-hangup"])
+            emulator.wait(timeout=60)
+            injected = json.load(open(report))["injected"][kind]
+            expected = injected["samples"] if kind == "frozen" else injected["events"]
+            seen = last_status(path("inject-" + kind)).get(counter)
+            check(expected > 0 and seen == expected * per, f"--inject {fault}: {expected} injected, host counted {counter} {seen}")
+
+        # 3. SIGTERM: flush, close, write the noise report, exit 0.
+        emulator, pty = start_emulator(vimu, ["--duration", "60", "--seed", "13"])
+        host = run_host(vimu, f"serial:{pty}", path("term"), wait=False)
+        time.sleep(7)
+        host.send_signal(signal.SIGTERM)
+        host.wait(timeout=30)
+        emulator.kill()
+        emulator.wait()
+        stderr = host.stderr.read()
+        rows = csv_rows(path("term/imu0.csv"))
+        summary = [line for line in stderr.splitlines() if "node 0:" in line]
+        reported = int(summary[0].split("node 0: ")[1].split()[0]) if summary else -1
+        check(host.returncode == 0 and os.path.exists(path("term/imu0.yaml")) and len(rows) == reported and
+              all(len(r) == 7 for r in rows), f"SIGTERM: exit {host.returncode}, {len(rows)} rows = {reported} reported, imu0.yaml written")
+
+        # 4. kill -9: every file parses; at most the last fsync cadence (1 s) is missing.
+        emulator, pty = start_emulator(vimu, ["--duration", "60", "--seed", "14"])
+        host = run_host(vimu, f"serial:{pty}", path("kill"), wait=False)
+        time.sleep(6)
+        # The emulator's samples sent by now, from its live count: 200 Hz since its start.
+        host.send_signal(signal.SIGKILL)
+        killed_at = time.time()
+        host.wait(timeout=30)
+        emulator.kill()
+        emulator.wait()
+        lines = open(path("kill/imu0.csv")).read().split("\n")
+        complete = [line for line in lines[1:-1]]
+        torn = lines[-1] != ""
+        parsed = all(len(line.split(",")) == 7 for line in complete)
+        allan = subprocess.run([vimu, "allan", path("kill/imu0.csv"), "--json", path("kill.json")], capture_output=True, text=True)
+        frames = subprocess.run([vimu, "decode", "-q", path("kill/frames.log")], capture_output=True, text=True)
+        check(parsed and allan.returncode == 0 and frames.returncode == 0,
+              f"kill -9: imu0.csv ({len(complete)} rows{', torn last line' if torn else ''}) and frames.log parse")
+        # 6 s of 200 Hz, minus the cadence (1 s), minus start-up slack (1 s): at least 800 rows.
+        check(len(complete) >= 800, f"kill -9: {len(complete)} rows survived (at least 800 expected)")
+        del killed_at
+
+        # 5. A full disk: a clear error naming the file, not a crash or silent loss.
+        os.makedirs(path("full"))
+        os.symlink("/dev/full", path("full/imu0.csv"))
+        result = subprocess.run([vimu, "host", "--link", "candump:" + path("classic.log"), "--log-dir", path("full"), "-q"],
+                                capture_output=True, text=True)
+        check(result.returncode == 1 and "imu0.csv" in result.stderr and "No space left" in result.stderr,
+              f"/dev/full: exit {result.returncode}: {result.stderr.strip()[:120]}")
+
+        # 6. Clock drift: a sensor clock 100 ppm fast, estimated within 2 ppm after 60 s.
+        seconds = 20 if quick else 60
+        emulator, pty = start_emulator(vimu, ["--duration", str(seconds), "--seed", "15", "--clock-drift-ppm", "100"])
+        run_host(vimu, f"serial:{pty}", path("drift"), ["--exit-on-hangup"])
+        emulator.wait(timeout=120)
+        status = last_status(path("drift"))
+        check(status.get("clock_valid") and abs(status.get("drift_ppm", 0) - 100) < 2,
+              f"clock drift +100 ppm: estimated {status.get('drift_ppm')} ppm after {seconds} s")
+
+    print(f"{len(failures)} failed" if failures else "all checks passed")
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,518 @@
+// vimu host: the receiving daemon. Frames from a link are verified (vimu::host::Receiver),
+// logged durably (EuRoC imu CSV, the raw frames as a candump -L log, the integrated
+// trajectory in TUM format), integrated from a static alignment, and watched online by the
+// streaming Allan estimator; a JSON-lines status stream and, at exit, a Kalibr imu.yaml.
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fmt/core.h>
+#include <fmt/format.h>
+
+#include "../allan_report.hpp"
+#include "../commands.hpp"
+#include "../node_options.hpp"
+#include "../profile_option.hpp"
+#include "vimu/drivers/candump_log.hpp"
+#include "vimu/drivers/frame_link.hpp"
+#include "vimu/drivers/realtime.hpp"
+#include "vimu/drivers/serial/serial_link.hpp"
+#include "vimu/drivers/socketcan/socketcan_link.hpp"
+#include "vimu/firmware/profiles.hpp"
+#include "vimu/host/allan/block_likelihood.hpp"
+#include "vimu/host/allan/streaming_allan.hpp"
+#include "vimu/host/integration/strapdown.hpp"
+#include "vimu/host/logging/durable_log.hpp"
+#include "vimu/host/receiver.hpp"
+#include "vimu/protocol/serial.hpp"
+
+namespace vimu::tools {
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop.store(true); }
+
+struct HostSettings {
+  std::string link;
+  std::string nodes = "0-15";
+  std::uint16_t bus_base = protocol::kDefaultBusBaseId;
+  std::string profile;  // scales before INFO arrives
+  std::string log_dir;
+  double sync_s = 1.0;
+  std::string status;   // JSON lines: file or "-"
+  double refit_s = 10.0;
+  std::string method = "rk4";
+  double align_s = 1.0;
+  double duration_s = 0;  // 0: until the stream ends or a signal
+  bool exit_on_hangup = false;
+  bool quiet = false;
+};
+
+constexpr double kAllanStep = 1.0 / (1 << 24);  // SI units per integer step for the estimator
+
+// What the host keeps per node.
+struct NodeState {
+  std::unique_ptr<host::logging::DurableLog> imu_csv, trajectory;
+  std::vector<host::allan::StreamingAllan> allan = std::vector<host::allan::StreamingAllan>(6);
+  std::array<double, 6> first{};
+  bool have_first = false;
+  std::vector<host::integration::ImuValue> alignment;
+  std::int64_t alignment_start_ns = 0;
+  std::optional<host::integration::SampledIntegrator> integrator;
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
+  std::uint64_t samples = 0, samples_last_status = 0;
+  std::array<host::allan::FitResult, 6> fits{};
+  bool fitted = false;
+  drivers::realtime::LatenessHistogram excess_latency;  // receive - host time: delay above the minimum
+};
+
+const char* kChannelNames[6] = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"};
+
+std::string default_log_dir() {
+  const std::time_t now = std::time(nullptr);
+  std::tm local{};
+  localtime_r(&now, &local);
+  char name[64];
+  std::strftime(name, sizeof name, "vimu-host-%Y%m%d-%H%M%S", &local);
+  return name;
+}
+
+host::integration::Method parse_method(const std::string& text) {
+  if (text == "euler") return host::integration::Method::Euler;
+  if (text == "midpoint") return host::integration::Method::Midpoint;
+  if (text == "rk4") return host::integration::Method::Rk4;
+  throw std::runtime_error("unknown integration method '" + text + "' (euler, midpoint, rk4)");
+}
+
+// A link to read frames from.
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  // Up to timeout_ms: frames go to `sink` with their receive time. False at the end.
+  virtual bool poll(int timeout_ms, const std::function<void(const protocol::CanFrame&, std::int64_t)>& sink) = 0;
+  virtual std::string interface_name() const = 0;
+  std::uint64_t reconnects = 0, hangups = 0, error_frames = 0, interface_down = 0;
+};
+
+class SerialSource final : public FrameSource {
+ public:
+  SerialSource(std::string path, std::uint32_t baud, bool exit_on_hangup)
+      : path_(std::move(path)), baud_(baud), exit_on_hangup_(exit_on_hangup) {
+    open();
+  }
+  bool poll(int timeout_ms, const std::function<void(const protocol::CanFrame&, std::int64_t)>& sink) override {
+    if (!reader_) {
+      // Reconnect with backoff: 100 ms doubling to 2 s.
+      if (drivers::monotonic_ns() < retry_at_ns_) {
+        usleep(static_cast<useconds_t>(timeout_ms) * 1000);
+        return true;
+      }
+      try {
+        open();
+        ++reconnects;
+      } catch (const std::exception&) {
+        backoff_ns_ = std::min<std::int64_t>(backoff_ns_ * 2, 2'000'000'000);
+        retry_at_ns_ = drivers::monotonic_ns() + backoff_ns_;
+        return true;
+      }
+    }
+    std::uint8_t bytes[4096];
+    const long n = reader_->read(bytes, sizeof bytes, timeout_ms);
+    if (n < 0) {
+      ++hangups;
+      reader_.reset();
+      if (exit_on_hangup_) return false;
+      retry_at_ns_ = drivers::monotonic_ns() + backoff_ns_;
+      return true;
+    }
+    const std::int64_t now = drivers::realtime_ns();
+    protocol::CanFrame frame;
+    for (long i = 0; i < n; ++i) {
+      if (decoder_.push(bytes[i], frame)) sink(frame, now);
+    }
+    return true;
+  }
+  std::string interface_name() const override { return "serial"; }
+  protocol::serial::DecoderCounters counters() const { return decoder_.counters(); }
+
+ private:
+  void open() {
+    reader_ = std::make_unique<drivers::serial::SerialReader>(path_, baud_);
+    backoff_ns_ = 100'000'000;
+  }
+  std::string path_;
+  std::uint32_t baud_;
+  bool exit_on_hangup_;
+  std::unique_ptr<drivers::serial::SerialReader> reader_;
+  protocol::serial::Decoder decoder_;
+  std::int64_t backoff_ns_ = 100'000'000, retry_at_ns_ = 0;
+};
+
+class CanSource final : public FrameSource {
+ public:
+  CanSource(const std::string& interface, bool fd) : name_(interface) {
+    drivers::socketcan::Options options;
+    options.interface = interface;
+    options.fd = fd;
+    link_ = std::make_unique<drivers::socketcan::SocketCanLink>(options);
+  }
+  bool poll(int timeout_ms, const std::function<void(const protocol::CanFrame&, std::int64_t)>& sink) override {
+    drivers::socketcan::Received received;
+    auto status = link_->receive(received, timeout_ms);
+    while (status == drivers::socketcan::ReceiveStatus::Frame) {
+      if (received.error_frame) {
+        ++error_frames;
+      } else {
+        sink(received.frame, received.timestamp_ns != 0 ? received.timestamp_ns : drivers::realtime_ns());
+      }
+      status = link_->receive(received, 0);
+    }
+    if (status == drivers::socketcan::ReceiveStatus::InterfaceDown) {
+      ++interface_down;
+      usleep(static_cast<useconds_t>(timeout_ms) * 1000);
+    }
+    reconnects = link_->counters().reopened;
+    return true;
+  }
+  std::string interface_name() const override { return name_; }
+
+ private:
+  std::string name_;
+  std::unique_ptr<drivers::socketcan::SocketCanLink> link_;
+};
+
+class CandumpSource final : public FrameSource {
+ public:
+  explicit CandumpSource(const std::string& path) : path_(path) {
+    if (path != "-") {
+      file_.open(path);
+      if (!file_) throw std::runtime_error("cannot open " + path);
+      in_ = &file_;
+    }
+  }
+  bool poll(int, const std::function<void(const protocol::CanFrame&, std::int64_t)>& sink) override {
+    std::string line;
+    for (int i = 0; i < 4096; ++i) {
+      if (!std::getline(*in_, line)) return false;
+      ++line_number_;
+      drivers::candump::LogLine parsed;
+      const auto error = drivers::candump::parse_line(line, parsed);
+      if (error == drivers::candump::ParseError::Empty) continue;
+      if (error != drivers::candump::ParseError::None) {
+        if (in_->eof()) {
+          ++torn_lines;  // a torn last line (the writer was killed): skipped, reported
+          return false;
+        }
+        throw std::runtime_error(fmt::format("{}:{}: {}", path_, line_number_, drivers::candump::describe(error)));
+      }
+      if (interface_.empty()) interface_ = parsed.interface;
+      sink(parsed.frame, parsed.has_timestamp ? parsed.timestamp_ns : drivers::realtime_ns());
+    }
+    return true;
+  }
+  std::string interface_name() const override { return interface_.empty() ? "vcan0" : interface_; }
+  std::uint64_t torn_lines = 0;
+
+ private:
+  std::string path_;
+  std::ifstream file_;
+  std::istream* in_ = &std::cin;
+  std::uint64_t line_number_ = 0;
+  std::string interface_;
+};
+
+std::unique_ptr<FrameSource> open_source(const HostSettings& settings) {
+  const std::string& link = settings.link;
+  const std::size_t colon = link.find(':');
+  const std::string kind = link.substr(0, colon), target = colon == std::string::npos ? "" : link.substr(colon + 1);
+  if (target.empty()) throw std::runtime_error("link '" + link + "': use can:IFACE, canfd:IFACE, serial:DEV[@BAUD] or candump:FILE");
+  if (kind == "can" || kind == "canfd") return std::make_unique<CanSource>(target, kind == "canfd");
+  if (kind == "candump" || kind == "candump-fd") return std::make_unique<CandumpSource>(target);
+  if (kind == "serial") {
+    const std::size_t at = target.rfind('@');
+    std::uint32_t baud = 0;
+    if (at != std::string::npos) baud = static_cast<std::uint32_t>(std::stoul(target.substr(at + 1)));
+    return std::make_unique<SerialSource>(target.substr(0, at), baud, settings.exit_on_hangup);
+  }
+  throw std::runtime_error("unknown link '" + link + "' (can:IFACE, canfd:IFACE, serial:DEV[@BAUD], candump:FILE)");
+}
+
+std::string parameter_json(const host::allan::ParameterEstimate& p) {
+  return fmt::format("{{\"estimate\": {:.6g}, \"low\": {:.6g}, \"high\": {:.6g}, \"identified\": {}}}", p.estimate, p.low,
+                     p.high, p.identified ? "true" : "false");
+}
+
+int run_host(const HostSettings& settings) {
+  const std::uint16_t node_mask = parse_node_list(settings.nodes);
+  const host::integration::Method method = parse_method(settings.method);
+  const std::string log_dir = settings.log_dir.empty() ? default_log_dir() : settings.log_dir;
+  std::filesystem::create_directories(log_dir);
+  const auto sync_ns = static_cast<std::int64_t>(settings.sync_s * 1e9);
+  std::unique_ptr<FrameSource> source = open_source(settings);
+  host::logging::DurableLog frames_log(log_dir + "/frames.log", sync_ns);
+  std::optional<host::logging::DurableLog> status_file;
+  std::FILE* status_stdout = settings.status == "-" ? stdout : nullptr;
+  if (!settings.status.empty() && settings.status != "-") status_file.emplace(settings.status, sync_ns);
+
+  host::Receiver::Options options;
+  options.bus.bus_base = settings.bus_base;
+  options.bus.node_mask = node_mask;
+  if (!settings.profile.empty()) {
+    const firmware::DeviceProfile* profile = firmware::find_profile(settings.profile);
+    if (profile == nullptr) throw std::runtime_error("unknown profile '" + settings.profile + "'");
+    options.bus.fallback_info = firmware::device_info(*profile, 0);
+  }
+  // Per node, made when its first sample arrives (the estimators hold ~40 KiB per axis).
+  std::array<std::unique_ptr<NodeState>, protocol::kMaxNodes> nodes{};
+  const std::int64_t align_ns = static_cast<std::int64_t>(settings.align_s * 1e9);
+  const Eigen::Vector3d gravity(0, 0, -host::kStandardGravity_m_s2);
+  host::Receiver receiver(options, [&](const host::ImuSample& s) {
+    if (!nodes[s.node]) nodes[s.node] = std::make_unique<NodeState>();
+    NodeState& n = *nodes[s.node];
+    if (!n.imu_csv) {
+      n.imu_csv = std::make_unique<host::logging::DurableLog>(fmt::format("{}/imu{}.csv", log_dir, s.node), sync_ns);
+      n.imu_csv->append("#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
+                        "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n");
+      n.trajectory = std::make_unique<host::logging::DurableLog>(fmt::format("{}/trajectory{}.tum", log_dir, s.node), sync_ns);
+      n.trajectory->append(fmt::format("# timestamp tx ty tz qx qy qz qw ({} from a static alignment over {} s)\n",
+                                       host::integration::method_name(method), settings.align_s));
+    }
+    ++n.samples;
+    n.imu_csv->append(fmt::format("{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g}\n", s.host_time_ns, s.gyro_rad_s.x(),
+                                  s.gyro_rad_s.y(), s.gyro_rad_s.z(), s.accel_m_s2.x(), s.accel_m_s2.y(), s.accel_m_s2.z()));
+    n.excess_latency.add(s.receive_time_ns - s.host_time_ns);
+    const double values[6] = {s.gyro_rad_s.x(), s.gyro_rad_s.y(), s.gyro_rad_s.z(),
+                              s.accel_m_s2.x(), s.accel_m_s2.y(), s.accel_m_s2.z()};
+    if (!n.have_first) {
+      n.have_first = true;
+      for (int i = 0; i < 6; ++i) n.first[static_cast<std::size_t>(i)] = values[i];
+      n.alignment_start_ns = s.sensor_time_ns;
+    }
+    for (std::size_t i = 0; i < 6; ++i) n.allan[i].push(std::llround((values[i] - n.first[i]) / kAllanStep));
+    // Integration: static alignment over the first align_s seconds, then strapdown.
+    const host::integration::ImuValue value{s.gyro_rad_s, s.accel_m_s2};
+    if (!n.integrator) {
+      n.alignment.push_back(value);
+      if (s.sensor_time_ns - n.alignment_start_ns >= align_ns) {
+        const host::integration::StaticAlignment a = host::integration::align_static(n.alignment);
+        n.gyro_bias = a.gyro_bias_rad_s;
+        host::integration::NavState initial;
+        initial.time_ns = s.host_time_ns;
+        initial.orientation = a.orientation;
+        n.integrator.emplace(method, gravity);
+        n.integrator->reset(initial);
+        n.alignment.clear();
+      }
+      return;
+    }
+    const host::integration::NavState& state =
+        n.integrator->add({s.host_time_ns, {s.gyro_rad_s - n.gyro_bias, s.accel_m_s2}});
+    const Eigen::Quaterniond& q = state.orientation;
+    n.trajectory->append(fmt::format("{:.9f} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g}\n",
+                                     static_cast<double>(state.time_ns) * 1e-9, state.position_m.x(), state.position_m.y(),
+                                     state.position_m.z(), q.x(), q.y(), q.z(), q.w()));
+  });
+
+  signal(SIGINT, on_signal);
+  signal(SIGTERM, on_signal);
+  signal(SIGPIPE, SIG_IGN);
+  const std::string interface = source->interface_name();
+  const std::int64_t started = drivers::monotonic_ns();
+  std::int64_t next_status = started + 1'000'000'000, next_refit = started + static_cast<std::int64_t>(settings.refit_s * 1e9);
+  std::uint64_t frames = 0;
+  const bool tty = isatty(STDERR_FILENO) != 0 && !settings.quiet;
+  int tty_lines = 0;
+
+  auto refit = [&] {
+    for (std::size_t node = 0; node < protocol::kMaxNodes; ++node) {
+      if (!nodes[node] || nodes[node]->samples < 1000) continue;
+      NodeState& n = *nodes[node];
+      const auto* info = receiver.decoder().info(static_cast<std::uint8_t>(node));
+      const double rate = info != nullptr ? info->output_rate_hz : 200.0;
+      for (std::size_t c = 0; c < 6; ++c) {
+        const std::vector<host::allan::BlockSeries> blocks{host::allan::block_series(n.allan[c].block_means(), kAllanStep)};
+        n.fits[c] = host::allan::fit_noise_model(n.allan[c].estimates(), blocks, 1.0 / rate, kAllanStep);
+      }
+      n.fitted = true;
+    }
+  };
+  auto status_line = [&](std::int64_t now) {
+    std::string text;
+    for (std::size_t node = 0; node < protocol::kMaxNodes; ++node) {
+      if (!nodes[node]) continue;
+      NodeState& n = *nodes[node];
+      const auto& classic = receiver.decoder().classic_counters(static_cast<std::uint8_t>(node));
+      const auto& fd = receiver.decoder().fd_counters(static_cast<std::uint8_t>(node));
+      auto total = [&](protocol::FrameVerdict v) { return classic.frames_with(v) + fd.frames_with(v); };
+      const host::clock::ClockEstimate clock = receiver.clock_estimate(static_cast<std::uint8_t>(node));
+      std::string noise;
+      if (n.fitted) {
+        for (std::size_t c = 0; c < 6; ++c) {
+          const auto& p = n.fits[c].parameters;
+          noise += fmt::format("{}\"{}\": {{\"N\": {}, \"K\": {}, \"B\": {}}}", c == 0 ? "" : ", ", kChannelNames[c],
+                               parameter_json(p[host::allan::kWhite]), parameter_json(p[host::allan::kRandomWalk]),
+                               parameter_json(p[host::allan::kBiasInstability]));
+        }
+      }
+      text += fmt::format(
+          "{{\"time_ns\": {}, \"node\": {}, \"samples\": {}, \"rate_hz\": {}, \"lost\": {}, \"incomplete\": {}, "
+          "\"corrupted\": {}, \"misrouted\": {}, \"duplicate\": {}, \"stale\": {}, \"reordered\": {}, \"bad_length\": {}, "
+          "\"latency_above_minimum_p99_us\": {:.1f}, \"clock_valid\": {}, \"drift_ppm\": {:.3f}, \"reconnects\": {}, "
+          "\"noise\": {{{}}}}}\n",
+          drivers::realtime_ns(), node, n.samples, n.samples - n.samples_last_status, classic.samples_lost + fd.samples_lost,
+          classic.samples_incomplete + fd.samples_incomplete, total(protocol::FrameVerdict::Corrupted),
+          total(protocol::FrameVerdict::Misrouted), total(protocol::FrameVerdict::Duplicate), total(protocol::FrameVerdict::Stale),
+          total(protocol::FrameVerdict::Reordered), total(protocol::FrameVerdict::BadLength),
+          static_cast<double>(n.excess_latency.quantile_ns(0.99)) / 1e3, clock.valid ? "true" : "false", clock.drift_ppm,
+          source->reconnects, noise);
+      if (tty) {
+        if (tty_lines > 0) fmt::print(stderr, "\x1b[{}A", tty_lines);
+        tty_lines = 0;
+        auto line = [&](const std::string& s) {
+          fmt::print(stderr, "\x1b[2K{}\n", s);
+          ++tty_lines;
+        };
+        line(fmt::format("node {}: {} samples, {} Hz, lost {}, incomplete {}, CRC errors {}, duplicate {}, reordered {}, stale {}",
+                         node, n.samples, n.samples - n.samples_last_status, classic.samples_lost + fd.samples_lost,
+                         classic.samples_incomplete + fd.samples_incomplete,
+                         total(protocol::FrameVerdict::Corrupted) + total(protocol::FrameVerdict::Misrouted),
+                         total(protocol::FrameVerdict::Duplicate), total(protocol::FrameVerdict::Reordered),
+                         total(protocol::FrameVerdict::Stale)));
+        line(fmt::format("  receive latency above minimum p99 {:.0f} us, clock drift {}", 
+                         static_cast<double>(n.excess_latency.quantile_ns(0.99)) / 1e3,
+                         clock.valid ? fmt::format("{:+.2f} ppm", clock.drift_ppm) : std::string("(estimating)")));
+        if (n.fitted) {
+          for (std::size_t c = 0; c < 6; ++c) {
+            const auto& p = n.fits[c].parameters;
+            auto show = [](const host::allan::ParameterEstimate& e) {
+              return e.identified ? fmt::format("{:.3g} [{:.3g}, {:.3g}]", e.estimate, e.low, e.high)
+                                  : fmt::format("< {:.3g}", e.high);
+            };
+            line(fmt::format("  {:<8} N {:<32} K {:<32} B {}", kChannelNames[c], show(p[host::allan::kWhite]),
+                             show(p[host::allan::kRandomWalk]), show(p[host::allan::kBiasInstability])));
+          }
+        }
+      }
+      n.samples_last_status = n.samples;
+    }
+    if (text.empty()) return;
+    if (status_file) status_file->append(text);
+    if (status_stdout != nullptr) {
+      fmt::print(status_stdout, "{}", text);
+      std::fflush(status_stdout);
+    }
+    (void)now;
+  };
+  auto sync_all = [&](std::int64_t now, bool force) {
+    frames_log.sync(now, force);
+    if (status_file) status_file->sync(now, force);
+    for (auto& n : nodes) {
+      if (!n) continue;
+      n->imu_csv->sync(now, force);
+      n->trajectory->sync(now, force);
+    }
+  };
+
+  bool more = true;
+  while (more && !g_stop.load()) {
+    more = source->poll(100, [&](const protocol::CanFrame& frame, std::int64_t received_ns) {
+      ++frames;
+      std::string line = drivers::candump::format_line(received_ns, interface, frame);
+      line += '\n';
+      frames_log.append(line);
+      receiver.push(frame, received_ns);
+    });
+    const std::int64_t now = drivers::monotonic_ns();
+    sync_all(now, false);
+    if (now >= next_status) {
+      next_status += 1'000'000'000;
+      status_line(now);
+    }
+    if (now >= next_refit) {
+      next_refit += static_cast<std::int64_t>(settings.refit_s * 1e9);
+      refit();
+    }
+    if (settings.duration_s > 0 && now - started >= static_cast<std::int64_t>(settings.duration_s * 1e9)) break;
+  }
+  receiver.finish();
+  refit();
+  status_line(drivers::monotonic_ns());
+  sync_all(drivers::monotonic_ns(), true);
+  frames_log.close();
+  if (status_file) status_file->close();
+
+  // The final noise report: Kalibr imu.yaml and JSON for every node that sent enough samples.
+  for (std::size_t node = 0; node < protocol::kMaxNodes; ++node) {
+    if (!nodes[node]) continue;
+    NodeState& n = *nodes[node];
+    n.imu_csv->close();
+    n.trajectory->close();
+    const auto& classic = receiver.decoder().classic_counters(static_cast<std::uint8_t>(node));
+    const auto& fd = receiver.decoder().fd_counters(static_cast<std::uint8_t>(node));
+    const host::clock::ClockEstimate clock = receiver.clock_estimate(static_cast<std::uint8_t>(node));
+    fmt::print(stderr, "vimu host: node {}: {} samples ({} lost, {} incomplete); clock drift {}\n", node, n.samples,
+               classic.samples_lost + fd.samples_lost, classic.samples_incomplete + fd.samples_incomplete,
+               clock.valid ? fmt::format("{:+.2f} ppm", clock.drift_ppm) : std::string("not estimated (under 2 s)"));
+    if (!n.fitted) continue;
+    SeriesInfo info;
+    const auto* device = receiver.decoder().info(static_cast<std::uint8_t>(node));
+    info.rate_hz = device != nullptr ? device->output_rate_hz : 200.0;
+    info.samples = n.samples;
+    std::vector<ChannelReport> reports;
+    for (std::size_t c = 0; c < 6; ++c) {
+      ChannelReport r;
+      r.channel = {kChannelNames[c], c < 3 ? "rad/s" : "m/s^2", c < 3, kAllanStep};
+      info.channels.push_back(r.channel);
+      r.fit = n.fits[c];
+      r.line = host::allan::fixed_slope_line_method(r.fit.taus);
+      reports.push_back(std::move(r));
+    }
+    ReportFiles files;
+    files.kalibr = fmt::format("{}/imu{}.yaml", log_dir, node);
+    files.json = fmt::format("{}/allan{}.json", log_dir, node);
+    write_files(info, reports, files);
+  }
+  fmt::print(stderr, "vimu host: {} frames; logs in {}/\n", frames, log_dir);
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_host_command(CLI::App& app) {
+  auto settings = std::make_shared<HostSettings>();
+  CLI::App* command = app.add_subcommand(
+      "host", "Receive a vimu IMU from a link: verify every frame, log durably (EuRoC CSV, candump log, TUM trajectory), "
+              "integrate, and watch the noise online");
+  command->add_option("--link", settings->link, "can:IFACE | canfd:IFACE | serial:DEV[@BAUD] (a pty's path too) | candump:FILE (- = stdin)")
+      ->required();
+  add_nodes_option(*command, settings->nodes, "nodes to receive");
+  add_bus_base_option(*command, settings->bus_base);
+  add_profile_option(*command, settings->profile, "scales to use until a node's INFO frame arrives");
+  command->add_option("--log-dir", settings->log_dir, "where the logs go (default: a new vimu-host-DATE-TIME folder here)");
+  command->add_option("--sync", settings->sync_s, "seconds between fsyncs of the logs (at most this much is lost on a crash)")
+      ->check(CLI::Range(0.0, 60.0))
+      ->capture_default_str();
+  command->add_option("--status", settings->status, "JSON-lines status stream, once a second: a file, or - for stdout");
+  command->add_option("--refit", settings->refit_s, "seconds between noise fits")->check(CLI::Range(1.0, 3600.0))->capture_default_str();
+  command->add_option("--method", settings->method, "integration: euler | midpoint | rk4")->capture_default_str();
+  command->add_option("--align", settings->align_s, "seconds of static alignment before integrating")->capture_default_str();
+  command->add_option("--duration", settings->duration_s, "stop after this many seconds (0: at the end of the stream or a signal)")
+      ->capture_default_str();
+  command->add_flag("--exit-on-hangup", settings->exit_on_hangup, "serial/pty: stop when the other side hangs up (default: reconnect)");
+  command->add_flag("-q,--quiet", settings->quiet, "no live view on a TTY");
+  return {command, [settings] { return run_host(*settings); }};
+}
+
+}  // namespace vimu::tools
