@@ -13,6 +13,7 @@ add_executable(vimu
   dbc_command.cpp
   dbc_writer.cpp
   decode_command.cpp
+  demo_command.cpp
   emulate/emulate_command.cpp
   emulate/emulate_settings.cpp
   emulate/fault_injector.cpp
@@ -23,4 +24,4 @@ target_compile_definitions(vimu PRIVATE VIMU_VERSION="${PROJECT_VERSION}"
   VIMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VIMU_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/vimu")
 target_link_libraries(vimu PRIVATE vimu_firmware vimu_host vimu_drivers vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp vimu_warnings)
 install(TARGETS vimu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(FILES allan_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vimu)
+install(FILES allan_plot.py trajectory_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vimu)

@@ -20,6 +20,7 @@ Command add_pattern_command(CLI::App& app);
 Command add_busload_command(CLI::App& app);
 Command add_emulate_command(CLI::App& app);
 Command add_host_command(CLI::App& app);
+Command add_demo_command(CLI::App& app);
 
 // Exit statuses shared by all subcommands.
 inline constexpr int kExitOk = 0;

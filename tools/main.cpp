@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string(VIMU_VERSION));
   app.require_subcommand(1);
   const vimu::tools::Command commands[] = {
+      vimu::tools::add_demo_command(app),
       vimu::tools::add_emulate_command(app),
       vimu::tools::add_host_command(app),
       vimu::tools::add_decode_command(app),

@@ -56,6 +56,8 @@ struct HostSettings {
   std::string method = "rk4";
   double align_s = 1.0;
   double duration_s = 0;  // 0: until the stream ends or a signal
+  std::string initial_state;  // EuRoC state CSV: its first row starts the integration (no alignment)
+  bool plot = false;          // Allan and trajectory PNGs at exit
   bool exit_on_hangup = false;
   bool quiet = false;
 };
@@ -249,6 +251,42 @@ std::unique_ptr<FrameSource> open_source(const HostSettings& settings) {
   throw std::runtime_error("unknown link '" + link + "' (can:IFACE, canfd:IFACE, serial:DEV[@BAUD], candump:FILE)");
 }
 
+// The first data row of an EuRoC state CSV (timestamp, p xyz, q wxyz, v xyz, ...).
+host::integration::NavState read_initial_state(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open initial state " + path);
+  std::string line;
+  std::uint64_t number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<double> v;
+    const char* p = line.c_str();
+    while (*p != '\0') {
+      char* end = nullptr;
+      const double value = std::strtod(p, &end);
+      if (end == p) break;
+      v.push_back(value);
+      p = end;
+      while (*p == ',' || *p == ' ') ++p;
+    }
+    if (v.size() < 11) throw std::runtime_error(fmt::format("{}:{}: expected an EuRoC state row (t, p, q, v)", path, number));
+    host::integration::NavState state;
+    state.position_m = {v[1], v[2], v[3]};
+    state.orientation = Eigen::Quaterniond(v[4], v[5], v[6], v[7]).normalized();
+    state.velocity_m_s = {v[8], v[9], v[10]};
+    return state;
+  }
+  throw std::runtime_error(path + ": no state row");
+}
+
+std::string find_tool_script(const std::string& name) {
+  for (const std::string& candidate : {std::string(VIMU_DATA_DIR) + "/" + name, std::string(VIMU_SOURCE_DIR) + "/tools/" + name}) {
+    if (std::filesystem::exists(candidate)) return candidate;
+  }
+  throw std::runtime_error(name + " not found");
+}
+
 std::string parameter_json(const host::allan::ParameterEstimate& p) {
   return fmt::format("{{\"estimate\": {:.6g}, \"low\": {:.6g}, \"high\": {:.6g}, \"identified\": {}}}", p.estimate, p.low,
                      p.high, p.identified ? "true" : "false");
@@ -278,6 +316,8 @@ int run_host(const HostSettings& settings) {
   std::array<std::unique_ptr<NodeState>, protocol::kMaxNodes> nodes{};
   const std::int64_t align_ns = static_cast<std::int64_t>(settings.align_s * 1e9);
   const Eigen::Vector3d gravity(0, 0, -host::kStandardGravity_m_s2);
+  std::optional<host::integration::NavState> given_initial;
+  if (!settings.initial_state.empty()) given_initial = read_initial_state(settings.initial_state);
   host::Receiver receiver(options, [&](const host::ImuSample& s) {
     if (!nodes[s.node]) nodes[s.node] = std::make_unique<NodeState>();
     NodeState& n = *nodes[s.node];
@@ -303,6 +343,12 @@ int run_host(const HostSettings& settings) {
     for (std::size_t i = 0; i < 6; ++i) n.allan[i].push(std::llround((values[i] - n.first[i]) / kAllanStep));
     // Integration: static alignment over the first align_s seconds, then strapdown.
     const host::integration::ImuValue value{s.gyro_rad_s, s.accel_m_s2};
+    if (!n.integrator && given_initial) {
+      host::integration::NavState initial = *given_initial;
+      initial.time_ns = s.host_time_ns;
+      n.integrator.emplace(method, gravity);
+      n.integrator->reset(initial);
+    }
     if (!n.integrator) {
       n.alignment.push_back(value);
       if (s.sensor_time_ns - n.alignment_start_ns >= align_ns) {
@@ -482,7 +528,14 @@ int run_host(const HostSettings& settings) {
     ReportFiles files;
     files.kalibr = fmt::format("{}/imu{}.yaml", log_dir, node);
     files.json = fmt::format("{}/allan{}.json", log_dir, node);
+    if (settings.plot) files.plot = fmt::format("{}/allan{}.png", log_dir, node);
     write_files(info, reports, files);
+    if (settings.plot) {
+      const std::string command = fmt::format("/usr/bin/python3 '{}' '{}/trajectory{}.tum' '{}/trajectory{}.png' {}",
+                                              find_tool_script("trajectory_plot.py"), log_dir, node, log_dir, node,
+                                              settings.initial_state.empty() ? "" : "'" + settings.initial_state + "'");
+      if (std::system(command.c_str()) != 0) throw std::runtime_error("plotting failed: " + command);
+    }
   }
   fmt::print(stderr, "vimu host: {} frames; logs in {}/\n", frames, log_dir);
   return kExitOk;
@@ -510,6 +563,10 @@ Command add_host_command(CLI::App& app) {
   command->add_option("--align", settings->align_s, "seconds of static alignment before integrating")->capture_default_str();
   command->add_option("--duration", settings->duration_s, "stop after this many seconds (0: at the end of the stream or a signal)")
       ->capture_default_str();
+  command->add_option("--initial-state", settings->initial_state,
+                      "EuRoC state CSV (e.g. vimu emulate --truth): its first row starts the integration instead of a static alignment")
+      ->check(CLI::ExistingFile);
+  command->add_flag("--plot", settings->plot, "at exit, draw allanN.png and trajectoryN.png (against --initial-state's truth)");
   command->add_flag("--exit-on-hangup", settings->exit_on_hangup, "serial/pty: stop when the other side hangs up (default: reconnect)");
   command->add_flag("-q,--quiet", settings->quiet, "no live view on a TTY");
   return {command, [settings] { return run_host(*settings); }};

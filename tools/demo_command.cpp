@@ -1,0 +1,133 @@
+// vimu demo: the main job in one command, no root or vcan: an emulated IMU (course profile
+// and trajectory) streams over a pty in real time to `vimu host`, which verifies, logs,
+// integrates and watches the noise live; at the end it says where everything is.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fmt/core.h>
+
+#include "commands.hpp"
+
+extern char** environ;
+
+namespace vimu::tools {
+namespace {
+
+struct DemoSettings {
+  double duration_s = 30;
+  std::string out_dir = "vimu-demo";
+  std::uint64_t seed = 1;
+};
+
+std::string self_path() {
+  char buffer[4096];
+  const ssize_t n = readlink("/proc/self/exe", buffer, sizeof buffer - 1);
+  if (n <= 0) throw std::runtime_error("cannot find the vimu program (/proc/self/exe)");
+  return std::string(buffer, static_cast<std::size_t>(n));
+}
+
+// Starts `args`; with `stdout_pipe` the child's stdout is returned as a FILE*.
+pid_t spawn(const std::vector<std::string>& args, std::FILE** stdout_pipe, const std::string& stderr_file) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  int pipe_fds[2] = {-1, -1};
+  if (stdout_pipe != nullptr) {
+    if (pipe(pipe_fds) != 0) throw std::runtime_error("cannot create a pipe");
+    posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], STDOUT_FILENO);
+    posix_spawn_file_actions_addclose(&actions, pipe_fds[0]);
+  }
+  if (!stderr_file.empty()) {
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, stderr_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  }
+  pid_t pid = 0;
+  const int error = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (error != 0) throw std::runtime_error("cannot start " + args[0]);
+  if (stdout_pipe != nullptr) {
+    close(pipe_fds[1]);
+    *stdout_pipe = fdopen(pipe_fds[0], "r");
+  }
+  return pid;
+}
+
+int wait_for(pid_t pid) {
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+int run_demo(const DemoSettings& settings) {
+  const std::string vimu = self_path();
+  const std::string out = settings.out_dir;
+  std::filesystem::create_directories(out);
+  const std::string duration = fmt::format("{}", settings.duration_s), seed = std::to_string(settings.seed);
+  // The noise-free truth first (same seed and settings: the same trajectory), so that the
+  // host can start its integration from the true initial state.
+  if (wait_for(spawn({vimu, "emulate", "--fast", "--motion", "course", "--duration", duration, "--seed", seed, "--truth",
+                      out + "/truth.csv", "--link", "candump:/dev/null"},
+                     nullptr, out + "/truth.log")) != 0) {
+    throw std::runtime_error("the emulator failed; see " + out + "/truth.log");
+  }
+  std::FILE* emulator_out = nullptr;
+  const pid_t emulator = spawn({vimu, "emulate", "--link", "pty", "--motion", "course", "--duration", duration, "--seed", seed,
+                                "--report-json", out + "/emulator.json"},
+                               &emulator_out, out + "/emulator.log");
+  char line[256] = {};
+  if (emulator_out == nullptr || std::fgets(line, sizeof line, emulator_out) == nullptr) {
+    throw std::runtime_error("the emulator did not start; see " + out + "/emulator.log");
+  }
+  std::string pty = line;
+  pty = pty.substr(pty.find(' ') + 1);
+  while (!pty.empty() && (pty.back() == '\n' || pty.back() == '\r')) pty.pop_back();
+  fmt::print(stderr, "vimu demo: emulator (course profile and trajectory, 200 Hz, {} s) on {}; host receiving:\n\n",
+             settings.duration_s, pty);
+  const pid_t host = spawn({vimu, "host", "--link", "serial:" + pty, "--exit-on-hangup", "--log-dir", out + "/host",
+                            "--status", out + "/host/status.jsonl", "--initial-state", out + "/truth.csv", "--plot",
+                            "--refit", "5"},
+                           nullptr, "");
+  const int host_status = wait_for(host);
+  const int emulator_status = wait_for(emulator);
+  std::fclose(emulator_out);
+  if (host_status != 0 || emulator_status != 0) {
+    throw std::runtime_error(fmt::format("host exited {}, emulator {}; see {}/emulator.log", host_status, emulator_status, out));
+  }
+  fmt::print(stderr,
+             "\nvimu demo: done. In {0}/:\n"
+             "  host/imu0.csv          the samples as received (EuRoC imu0 CSV: ns, rad/s, m/s^2)\n"
+             "  host/frames.log        every raw frame (candump -L; replay with canplayer or vimu host --link candump:FILE)\n"
+             "  host/trajectory0.tum   the strapdown-integrated trajectory (TUM), started from the true initial state\n"
+             "  host/imu0.yaml         Kalibr imu.yaml from the online noise estimate\n"
+             "  host/allan0.png        Allan deviation with intervals and the fitted model\n"
+             "  host/trajectory0.png   integrated trajectory against the truth (the course gyro is noisy: it drifts)\n"
+             "  host/status.jsonl      the once-a-second status stream\n"
+             "  truth.csv              the noise-free truth (EuRoC state CSV); emulator.json the emulator's counts\n",
+             out);
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_demo_command(CLI::App& app) {
+  auto settings = std::make_shared<DemoSettings>();
+  CLI::App* command = app.add_subcommand(
+      "demo", "The main job: an emulated IMU streams over a pty to vimu host (live view, logs, Kalibr yaml, plots); no root");
+  command->add_option("--duration", settings->duration_s, "seconds")->check(CLI::Range(3.0, 3600.0))->capture_default_str();
+  command->add_option("--out", settings->out_dir, "output folder")->capture_default_str();
+  command->add_option("--seed", settings->seed, "random seed")->capture_default_str();
+  return {command, [settings] { return run_demo(*settings); }};
+}
+
+}  // namespace vimu::tools
