@@ -20,6 +20,9 @@ import time
 
 passed = 0
 failed = 0
+# Scratch space: a tmpfs the guest mounts on /run (this machine's /tmp stays visible,
+# read-only, since the checkout or its build may live there).
+SCRATCH = "/run/vimu"
 
 
 def check(condition, what):
@@ -102,7 +105,7 @@ def main():
                     "ip link add dev vcan1 type vcan", "ip link set vcan1 mtu 16", "ip link set vcan1 up"]:
         result = sh(command)
         check(result.returncode == 0, f"{command} {result.stderr.strip()}")
-    os.chdir("/tmp")
+    os.chdir(SCRATCH)
 
     # (encoding, link, reference log kind, samples, seed, real time, python-can too)
     runs = [("classic", "can", "candump", realtime_samples, 21, True, True),
@@ -115,20 +118,20 @@ def main():
     for name, link, reference_link, samples, seed, realtime, with_python in runs:
         mode = "real time" if realtime else "fast"
         tag = f"{name}-{'rt' if realtime else 'fast'}-{samples}"
-        sh(f"{vimu} emulate --fast --count {samples} --seed {seed} --link {reference_link}:/tmp/ref-{tag}.log")
-        reference = digest_frames(log_frames(f"/tmp/ref-{tag}.log"))
-        dump = Candump(f"/tmp/candump-{tag}.log")
+        sh(f"{vimu} emulate --fast --count {samples} --seed {seed} --link {reference_link}:{SCRATCH}/ref-{tag}.log")
+        reference = digest_frames(log_frames(f"{SCRATCH}/ref-{tag}.log"))
+        dump = Candump(f"{SCRATCH}/candump-{tag}.log")
         listener = PythonCan(fd=name == "fd") if with_python else None
         run = sh(f"{vimu} emulate {'' if realtime else '--fast'} --count {samples} --seed {seed} --link {link}:vcan0 "
-                 f"--report-json /tmp/report-{tag}.json")
+                 f"--report-json {SCRATCH}/report-{tag}.json")
         dump.stop()
         if listener:
             listener.stop()
-        report = json.load(open(f"/tmp/report-{tag}.json")) if os.path.exists(f"/tmp/report-{tag}.json") else {}
+        report = json.load(open(f"{SCRATCH}/report-{tag}.json")) if os.path.exists(f"{SCRATCH}/report-{tag}.json") else {}
         check(run.returncode == 0 and report.get("frames_dropped") == 0,
               f"{name} {mode}: emulate sent {report.get('frames_sent')} frames, dropped {report.get('frames_dropped')} "
               f"{run.stderr.strip()[:200]}")
-        received = digest_frames(log_frames(f"/tmp/candump-{tag}.log"))
+        received = digest_frames(log_frames(f"{SCRATCH}/candump-{tag}.log"))
         check(received == reference, f"{name} {mode}: candump received {received[1]} frames, equal to the log "
                                      f"({reference[1]}): {received[0] == reference[0]}")
         if listener:
@@ -140,11 +143,11 @@ def main():
                   f"max {late.get('max_us')} us", flush=True)
 
     # canplayer: the recorded classic log replayed onto vcan0 decodes to the same samples.
-    dump = Candump("/tmp/replayed.log")
-    play = sh(f"canplayer -I /tmp/candump-classic-rt-{realtime_samples}.log")
+    dump = Candump(f"{SCRATCH}/replayed.log")
+    play = sh(f"canplayer -I {SCRATCH}/candump-classic-rt-{realtime_samples}.log")
     dump.stop()
-    original = sh(f"{vimu} decode --format csv /tmp/candump-classic-rt-{realtime_samples}.log").stdout
-    replayed = sh(f"{vimu} decode --format csv /tmp/replayed.log").stdout
+    original = sh(f"{vimu} decode --format csv {SCRATCH}/candump-classic-rt-{realtime_samples}.log").stdout
+    replayed = sh(f"{vimu} decode --format csv {SCRATCH}/replayed.log").stdout
     rows = len(original.splitlines()) - 1
     check(play.returncode == 0 and rows == realtime_samples and original == replayed,
           f"canplayer replay decodes to the same {rows} samples {play.stderr.strip()[:100]}")
@@ -153,14 +156,51 @@ def main():
     for name, link, fault, kind, counter in [("drop", "can", "drop:every=100", "drop", ("classic", "samples_lost")),
                                               ("corrupt", "canfd", "corrupt:every=50", "corrupt", ("fd", "corrupted")),
                                               ("duplicate", "canfd", "duplicate:every=40", "duplicate", ("fd", "duplicate"))]:
-        dump = Candump(f"/tmp/fault-{name}.log")
-        sh(f"{vimu} emulate --fast --count 4000 --seed 31 --link {link}:vcan0 --inject {fault} --report-json /tmp/fault-{name}.json")
+        dump = Candump(f"{SCRATCH}/fault-{name}.log")
+        sh(f"{vimu} emulate --fast --count 4000 --seed 31 --link {link}:vcan0 --inject {fault} --report-json {SCRATCH}/fault-{name}.json")
         dump.stop()
-        injected = json.load(open(f"/tmp/fault-{name}.json"))["injected"][kind]["events"]
-        sh(f"{vimu} decode -q --summary-json /tmp/fault-{name}-summary.json /tmp/fault-{name}.log")
-        node = json.load(open(f"/tmp/fault-{name}-summary.json"))["nodes"]["0"][counter[0]]
+        injected = json.load(open(f"{SCRATCH}/fault-{name}.json"))["injected"][kind]["events"]
+        sh(f"{vimu} decode -q --summary-json {SCRATCH}/fault-{name}-summary.json {SCRATCH}/fault-{name}.log")
+        node = json.load(open(f"{SCRATCH}/fault-{name}-summary.json"))["nodes"]["0"][counter[0]]
         seen = node[counter[1]] if counter[1] in node else node["frames"][counter[1]]
         check(injected > 0 and seen == injected, f"{fault} on {link}:vcan0: {injected} injected, receiver counted {seen}")
+
+    # vimu host on vcan0: its EuRoC CSV equals the emulator's samples (classic: within one LSB).
+    import math
+    lsb = [2000 * math.pi / 180 / 2**15] * 3 + [8 * 9.80665 / 2**15] * 3
+    host = subprocess.Popen([vimu, "host", "--link", "can:vcan0", "--duration", "9", "--log-dir", f"{SCRATCH}/host", "-q",
+                             "--status", f"{SCRATCH}/host/status.jsonl"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(0.5)
+    sh(f"{vimu} emulate --count 1000 --seed 41 --link can:vcan0")
+    host.wait(timeout=60)
+    sh(f"{vimu} emulate --fast --count 1000 --seed 41 --link candump:{SCRATCH}/host-ref.log")
+    reference = [line.split(",") for line in sh(f"{vimu} decode --format csv {SCRATCH}/host-ref.log").stdout.splitlines()[1:]]
+    rows = [line.split(",") for line in open(f"{SCRATCH}/host/imu0.csv") if not line.startswith("#")] \
+        if os.path.exists(f"{SCRATCH}/host/imu0.csv") else []
+    worst = max((abs(float(r[1 + a]) - float(d[4 + a])) / lsb[a] for r, d in zip(rows, reference) for a in range(6)), default=99)
+    check(host.returncode == 0 and len(rows) == 1000 and worst <= 1.0,
+          f"vimu host on can:vcan0: {len(rows)} samples, within {worst:.2g} LSB of the emulator's")
+
+    # Link down and up under a running host and emulator: both survive, the gap is counted.
+    host = subprocess.Popen([vimu, "host", "--link", "can:vcan0", "--duration", "9", "--log-dir", f"{SCRATCH}/down", "-q",
+                             "--status", f"{SCRATCH}/down/status.jsonl"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(0.5)
+    emulator = subprocess.Popen([vimu, "emulate", "--count", "1200", "--seed", "42", "--link", "can:vcan0",
+                                 "--report-json", f"{SCRATCH}/down-emulator.json"], stderr=subprocess.PIPE, text=True)
+    time.sleep(2)
+    sh("ip link set vcan0 down")
+    time.sleep(1)
+    sh("ip link set vcan0 up")
+    emulator.wait(timeout=60)
+    host.wait(timeout=60)
+    report = json.load(open(f"{SCRATCH}/down-emulator.json"))
+    status = json.loads(open(f"{SCRATCH}/down/status.jsonl").read().splitlines()[-1])
+    gap = status["lost"] + status["incomplete"]
+    rows = [line for line in open(f"{SCRATCH}/down/imu0.csv") if not line.startswith("#")]
+    check(emulator.returncode == 0 and host.returncode == 0 and report["interface_down"] > 0 and report["reopened"] >= 1 and
+          status["samples"] + gap >= 1150 and gap > 0 and len(rows) == status["samples"],
+          f"vcan0 down for 1 s: emulator dropped {report['frames_dropped']} frames and reopened {report['reopened']} time(s); "
+          f"host got {status['samples']} samples, counted {gap} lost or incomplete, reconnects {status['reconnects']}")
 
     result = sh(f"{socketcan_check} vcan0 vcan1")
     for line in result.stdout.splitlines():

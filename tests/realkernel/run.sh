@@ -71,8 +71,8 @@ mount -t 9p -o trans=virtio,version=9p2000.L,ro host /host || echo "VIMU-REALKER
 mount -t proc proc /host/proc
 mount -t sysfs sys /host/sys
 mount -t devtmpfs dev /host/dev
-mount -t tmpfs tmp /host/tmp
 mount -t tmpfs run /host/run
+mkdir -p /host/run/vimu
 echo "realkernel: guest up, running checks"
 chroot /host /usr/bin/python3 -B $repo/tests/realkernel/guest_checks.py $checks_args
 echo "realkernel: guest checks exited \$?"

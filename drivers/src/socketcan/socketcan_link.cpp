@@ -79,7 +79,7 @@ void SocketCanLink::open_socket() {
   if (options_.node_mask != 0) {
     std::vector<can_filter> filters;
     for (unsigned node = 0; node < 16; ++node) {
-      if ((options_.node_mask >> node) & 1U) {
+      if ((static_cast<unsigned>(options_.node_mask) >> node) & 1U) {
         filters.push_back({static_cast<canid_t>(options_.bus_base + 16 * node), static_cast<canid_t>(CAN_EFF_FLAG | CAN_RTR_FLAG | 0x7F0)});
       }
     }
