@@ -415,13 +415,13 @@ int run_host(const HostSettings& settings) {
       text += fmt::format(
           "{{\"time_ns\": {}, \"node\": {}, \"samples\": {}, \"rate_hz\": {}, \"lost\": {}, \"incomplete\": {}, "
           "\"corrupted\": {}, \"misrouted\": {}, \"duplicate\": {}, \"stale\": {}, \"reordered\": {}, \"bad_length\": {}, "
-          "\"latency_above_minimum_p99_us\": {:.1f}, \"clock_valid\": {}, \"drift_ppm\": {:.3f}, \"reconnects\": {}, "
+          "\"latency_above_minimum_p50_us\": {:.1f}, \"latency_above_minimum_p99_us\": {:.1f}, \"clock_valid\": {}, \"drift_ppm\": {:.3f}, \"reconnects\": {}, "
           "\"noise\": {{{}}}}}\n",
           drivers::realtime_ns(), node, n.samples, n.samples - n.samples_last_status, classic.samples_lost + fd.samples_lost,
           classic.samples_incomplete + fd.samples_incomplete, total(protocol::FrameVerdict::Corrupted),
           total(protocol::FrameVerdict::Misrouted), total(protocol::FrameVerdict::Duplicate), total(protocol::FrameVerdict::Stale),
           total(protocol::FrameVerdict::Reordered), total(protocol::FrameVerdict::BadLength),
-          static_cast<double>(n.excess_latency.quantile_ns(0.99)) / 1e3, clock.valid ? "true" : "false", clock.drift_ppm,
+          static_cast<double>(n.excess_latency.quantile_ns(0.5)) / 1e3, static_cast<double>(n.excess_latency.quantile_ns(0.99)) / 1e3, clock.valid ? "true" : "false", clock.drift_ppm,
           source->reconnects, noise);
       if (tty) {
         if (tty_lines > 0) fmt::print(stderr, "\x1b[{}A", tty_lines);
