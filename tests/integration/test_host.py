@@ -164,13 +164,44 @@ def main():
         check(result.returncode == 1 and "imu0.csv" in result.stderr and "No space left" in result.stderr,
               f"/dev/full: exit {result.returncode}: {result.stderr.strip()[:120]}")
 
+        # Metrics endpoint and alarms: a noise alarm that must fire, a loss alarm that must not.
+        import socket
+        import urllib.request
+        probe = socket.socket()
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+        probe.close()
+        emulator, pty = start_emulator(vimu, ["--duration", "60", "--seed", "16"])
+        host = run_host(vimu, f"serial:{pty}", path("metrics"), ["--metrics", str(port), "--refit", "1",
+                                                                "--alarm", "gyro_n>0.001", "--alarm", "loss_rate>0.5"], wait=False)
+        text = ""
+        deadline = time.time() + 30
+        while time.time() < deadline and 'vimu_alarm_active{alarm="gyro_n>0.001"} 1' not in text:
+            time.sleep(1)
+            try:
+                text = urllib.request.urlopen(f"http://127.0.0.1:{port}/metrics", timeout=2).read().decode()
+            except OSError:
+                pass
+        host.send_signal(signal.SIGTERM)
+        host.wait(timeout=30)
+        emulator.kill()
+        emulator.wait()
+        events = [json.loads(line) for line in open(path("metrics/status.jsonl")) if '"event"' in line]
+        check('vimu_samples_total{node="0"}' in text and 'vimu_alarm_active{alarm="gyro_n>0.001"} 1' in text and
+              'vimu_alarm_active{alarm="loss_rate>0.5"} 0' in text and 'vimu_noise_white{node="0",axis="gyro_x"}' in text,
+              "metrics endpoint: samples, noise and alarm states exposed")
+        check(any(e["event"] == "alarm" and e["alarm"] == "gyro_n>0.001" for e in events) and
+              not any(e["alarm"] == "loss_rate>0.5" for e in events) and "ALARM gyro_n>0.001" in host.stderr.read(),
+              f"alarms: gyro_n>0.001 raised as a status event and a log line, loss_rate>0.5 not ({len(events)} events)")
+
         # 6. Clock drift: a sensor clock 100 ppm fast, estimated within 2 ppm after 60 s.
         seconds = 20 if quick else 60
         emulator, pty = start_emulator(vimu, ["--duration", str(seconds), "--seed", "15", "--clock-drift-ppm", "100"])
         run_host(vimu, f"serial:{pty}", path("drift"), ["--exit-on-hangup"])
         emulator.wait(timeout=120)
         status = last_status(path("drift"))
-        check(status.get("clock_valid") and abs(status.get("drift_ppm", 0) - 100) < 2,
+        # 2 ppm after 60 s is the target; the quick 20 s run gets 6 ppm.
+        check(status.get("clock_valid") and abs(status.get("drift_ppm", 0) - 100) < (6 if quick else 2),
               f"clock drift +100 ppm: estimated {status.get('drift_ppm')} ppm after {seconds} s")
 
     print(f"{len(failures)} failed" if failures else "all checks passed")

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -25,6 +26,7 @@
 #include "../commands.hpp"
 #include "../node_options.hpp"
 #include "../profile_option.hpp"
+#include "metrics_server.hpp"
 #include "vimu/drivers/candump_log.hpp"
 #include "vimu/drivers/frame_link.hpp"
 #include "vimu/drivers/realtime.hpp"
@@ -58,6 +60,9 @@ struct HostSettings {
   double duration_s = 0;  // 0: until the stream ends or a signal
   std::string initial_state;  // EuRoC state CSV: its first row starts the integration (no alignment)
   bool plot = false;          // Allan and trajectory PNGs at exit
+  int metrics_port = 0;       // Prometheus text exposition on http://BIND:PORT/metrics (0: off)
+  std::string metrics_bind = "127.0.0.1";
+  std::vector<std::string> alarms;  // e.g. gyro_n>0.02, loss_rate>0.001, drift_ppm>50
   bool exit_on_hangup = false;
   bool quiet = false;
 };
@@ -287,6 +292,37 @@ std::string find_tool_script(const std::string& name) {
   throw std::runtime_error(name + " not found");
 }
 
+// An alarm: a quantity, a comparison and a threshold ("gyro_n>0.02").
+struct Alarm {
+  std::string text, quantity;
+  bool above = true;
+  double threshold = 0;
+  bool active = false;
+  std::uint64_t raised = 0;
+};
+
+Alarm parse_alarm(const std::string& text) {
+  static const char* const kQuantities[] = {"gyro_n", "gyro_k", "gyro_b", "accel_n", "accel_k", "accel_b", "loss_rate", "drift_ppm"};
+  const std::size_t at = text.find_first_of("<>");
+  if (at == std::string::npos || at == 0) throw std::runtime_error("alarm '" + text + "': use QUANTITY>VALUE or QUANTITY<VALUE");
+  Alarm alarm;
+  alarm.text = text;
+  alarm.quantity = text.substr(0, at);
+  alarm.above = text[at] == '>';
+  if (std::find(std::begin(kQuantities), std::end(kQuantities), alarm.quantity) == std::end(kQuantities)) {
+    throw std::runtime_error("alarm '" + text + "': unknown quantity '" + alarm.quantity +
+                             "' (gyro_n, gyro_k, gyro_b, accel_n, accel_k, accel_b, loss_rate, drift_ppm)");
+  }
+  try {
+    std::size_t used = 0;
+    alarm.threshold = std::stod(text.substr(at + 1), &used);
+    if (used != text.size() - at - 1) throw std::invalid_argument("trailing");
+  } catch (const std::exception&) {
+    throw std::runtime_error("alarm '" + text + "': '" + text.substr(at + 1) + "' is not a number");
+  }
+  return alarm;
+}
+
 std::string parameter_json(const host::allan::ParameterEstimate& p) {
   return fmt::format("{{\"estimate\": {:.6g}, \"low\": {:.6g}, \"high\": {:.6g}, \"identified\": {}}}", p.estimate, p.low,
                      p.high, p.identified ? "true" : "false");
@@ -303,6 +339,11 @@ int run_host(const HostSettings& settings) {
   std::optional<host::logging::DurableLog> status_file;
   std::FILE* status_stdout = settings.status == "-" ? stdout : nullptr;
   if (!settings.status.empty() && settings.status != "-") status_file.emplace(settings.status, sync_ns);
+
+  std::vector<Alarm> alarms;
+  for (const std::string& text : settings.alarms) alarms.push_back(parse_alarm(text));
+  std::unique_ptr<MetricsServer> metrics_server;
+  if (settings.metrics_port > 0) metrics_server = std::make_unique<MetricsServer>(settings.metrics_bind, settings.metrics_port);
 
   host::Receiver::Options options;
   options.bus.bus_base = settings.bus_base;
@@ -453,6 +494,68 @@ int run_host(const HostSettings& settings) {
       }
       n.samples_last_status = n.samples;
     }
+    // Metrics and alarms from the same numbers.
+    std::string metrics;
+    auto metric = [&](const std::string& name, const std::string& labels, double value) {
+      metrics += fmt::format("{}{{{}}} {:.9g}\n", name, labels, value);
+    };
+    metrics += "# TYPE vimu_samples_total counter\n# TYPE vimu_frames_rejected_total counter\n";
+    for (std::size_t node = 0; node < protocol::kMaxNodes; ++node) {
+      if (!nodes[node]) continue;
+      NodeState& n = *nodes[node];
+      const auto& classic = receiver.decoder().classic_counters(static_cast<std::uint8_t>(node));
+      const auto& fd = receiver.decoder().fd_counters(static_cast<std::uint8_t>(node));
+      const std::string node_label = fmt::format("node=\"{}\"", node);
+      const double lost = static_cast<double>(classic.samples_lost + fd.samples_lost);
+      metric("vimu_samples_total", node_label, static_cast<double>(n.samples));
+      metric("vimu_samples_lost_total", node_label, lost);
+      metric("vimu_samples_incomplete_total", node_label, static_cast<double>(classic.samples_incomplete + fd.samples_incomplete));
+      for (std::uint8_t v = 2; v < protocol::kFrameVerdictCount; ++v) {
+        const auto verdict = static_cast<protocol::FrameVerdict>(v);
+        metric("vimu_frames_rejected_total", fmt::format("{},reason=\"{}\"", node_label, protocol::frame_verdict_name(verdict)),
+               static_cast<double>(classic.frames_with(verdict) + fd.frames_with(verdict)));
+      }
+      const host::clock::ClockEstimate clock = receiver.clock_estimate(static_cast<std::uint8_t>(node));
+      if (clock.valid) metric("vimu_clock_drift_ppm", node_label, clock.drift_ppm);
+      metric("vimu_receive_latency_above_minimum_p99_seconds", node_label,
+             static_cast<double>(n.excess_latency.quantile_ns(0.99)) * 1e-9);
+      std::map<std::string, double> quantity;
+      quantity["loss_rate"] = n.samples > 0 ? lost / (lost + static_cast<double>(n.samples)) : 0;
+      quantity["drift_ppm"] = clock.valid ? std::fabs(clock.drift_ppm) : 0;
+      if (n.fitted) {
+        const char* terms[3] = {"n", "k", "b"};
+        const std::size_t indices[3] = {host::allan::kWhite, host::allan::kRandomWalk, host::allan::kBiasInstability};
+        for (std::size_t c = 0; c < 6; ++c) {
+          for (int t = 0; t < 3; ++t) {
+            const double value = n.fits[c].parameters[indices[t]].estimate;
+            metric(std::string("vimu_noise_") + (t == 0 ? "white" : t == 1 ? "random_walk" : "bias_instability"),
+                   fmt::format("{},axis=\"{}\"", node_label, kChannelNames[c]), value);
+            const std::string key = std::string(c < 3 ? "gyro_" : "accel_") + terms[t];
+            quantity[key] = std::max(quantity.count(key) ? quantity[key] : 0.0, value);
+          }
+        }
+      }
+      for (Alarm& alarm : alarms) {
+        if (quantity.count(alarm.quantity) == 0) continue;
+        const double value = quantity[alarm.quantity];
+        const bool now_active = alarm.above ? value > alarm.threshold : value < alarm.threshold;
+        if (now_active != alarm.active) {
+          alarm.active = now_active;
+          if (now_active) ++alarm.raised;
+          const std::string event = fmt::format(
+              "{{\"time_ns\": {}, \"node\": {}, \"event\": \"{}\", \"alarm\": \"{}\", \"value\": {:.6g}, \"threshold\": {:.6g}}}\n",
+              drivers::realtime_ns(), node, now_active ? "alarm" : "alarm_cleared", alarm.text, value, alarm.threshold);
+          text += event;
+          fmt::print(stderr, "vimu host: {} {} (value {:.6g}, threshold {:.6g})\n", now_active ? "ALARM" : "alarm cleared",
+                     alarm.text, value, alarm.threshold);
+        }
+      }
+    }
+    for (const Alarm& alarm : alarms) {
+      metric("vimu_alarm_active", fmt::format("alarm=\"{}\"", alarm.text), alarm.active ? 1 : 0);
+      metric("vimu_alarm_raised_total", fmt::format("alarm=\"{}\"", alarm.text), static_cast<double>(alarm.raised));
+    }
+    if (metrics_server) metrics_server->publish(metrics);
     if (text.empty()) return;
     if (status_file) status_file->append(text);
     if (status_stdout != nullptr) {
@@ -567,6 +670,15 @@ Command add_host_command(CLI::App& app) {
                       "EuRoC state CSV (e.g. vimu emulate --truth): its first row starts the integration instead of a static alignment")
       ->check(CLI::ExistingFile);
   command->add_flag("--plot", settings->plot, "at exit, draw allanN.png and trajectoryN.png (against --initial-state's truth)");
+  command->add_option("--metrics", settings->metrics_port, "serve Prometheus metrics at http://127.0.0.1:PORT/metrics (0: off)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  command->add_option("--metrics-bind", settings->metrics_bind, "address for --metrics (default loopback only)")
+      ->capture_default_str();
+  command->add_option("--alarm", settings->alarms,
+                      "alarm: QUANTITY>VALUE or QUANTITY<VALUE on gyro_n, gyro_k, gyro_b, accel_n, accel_k, accel_b "
+                      "(largest axis), loss_rate, drift_ppm (absolute); a status event, a log line and a metric; repeatable")
+      ->take_all();
   command->add_flag("--exit-on-hangup", settings->exit_on_hangup, "serial/pty: stop when the other side hangs up (default: reconnect)");
   command->add_flag("-q,--quiet", settings->quiet, "no live view on a TTY");
   return {command, [settings] { return run_host(*settings); }};

@@ -95,6 +95,10 @@ SerialLink SerialLink::open_pty() {
     fail("cannot name a pseudo-terminal", "(ptsname)");
   }
   make_raw(fd, name, 0, true);  // the master's settings are the slave's: its reader blocks for data
+  // A master reports hang-up only once its slave has been opened and closed: do that once,
+  // so that peer_connected() is false until a reader opens the slave.
+  const int slave = ::open(name, O_RDWR | O_NOCTTY | O_CLOEXEC);
+  if (slave >= 0) ::close(slave);
   return SerialLink(fd, "pty", name, 0);
 }
 

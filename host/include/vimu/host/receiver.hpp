@@ -8,6 +8,8 @@
 //   receiver.push(frame, receive_time_ns);   // for every frame from the link
 #include <array>
 #include <cstdint>
+#include <climits>
+#include <cstdint>
 #include <functional>
 
 #include <Eigen/Core>
@@ -23,7 +25,7 @@ struct ImuSample {
   std::uint32_t counter = 0;           // as on the wire (classic: 8 bits)
   std::int64_t sensor_time_ns = 0;     // the sensor clock, unwrapped (classic wraps every 2^32 us)
   std::int64_t receive_time_ns = 0;    // host clock when the sample's last frame arrived
-  std::int64_t host_time_ns = 0;       // sensor time on the host clock (offset and drift removed)
+  std::int64_t host_time_ns = 0;       // sensor time on the host clock (offset and drift removed); increasing
   Eigen::Vector3d gyro_rad_s = Eigen::Vector3d::Zero();
   Eigen::Vector3d accel_m_s2 = Eigen::Vector3d::Zero();
   double temperature_degc = 0;
@@ -57,6 +59,9 @@ class Receiver {
   BusDecoder decoder_;
   std::array<clock::MicrosecondUnwrapper, protocol::kMaxNodes> unwrappers_{};
   std::array<clock::ClockAligner, protocol::kMaxNodes> clocks_;
+  static constexpr std::int64_t kNoTime = INT64_MIN;
+  std::array<std::int64_t, protocol::kMaxNodes> last_host_time_ns_{};
+  std::array<std::int64_t, protocol::kMaxNodes> last_sensor_time_ns_{};
   std::int64_t receive_time_ns_ = 0;
   std::uint64_t delivered_ = 0;
 };
