@@ -11,6 +11,7 @@ add_library(vimu_host STATIC
   src/logging/durable_log.cpp
   src/bus_decoder.cpp
   src/receiver.cpp
+  src/signal_checks.cpp
   src/units.cpp)
 add_library(vimu::host ALIAS vimu_host)
 target_include_directories(vimu_host PUBLIC

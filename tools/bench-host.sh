@@ -21,12 +21,26 @@ end=$(date +%s.%N)
 got=$(grep -c -v '^#' "$work/fast/imu0.csv")
 echo "ingest over a pty: $got of $samples samples in $(echo "$end - $start" | bc) s ($(echo "$got / ($end - $start)" | bc) samples/s), $(grep -o '[0-9]* lost' "$work/host.err" | head -n1)"
 
-exec 4< <("$vimu" emulate --link pty --duration "$seconds" --clock-drift-ppm 100 2>"$work/emulate-rt.err")
+exec 4< <("$vimu" emulate --link pty --duration "$seconds" --clock-drift-ppm 100 --report-json "$work/emulate-rt.json" 2>"$work/emulate-rt.err")
 read -r _ pty <&4
 "$vimu" host --link "serial:$pty" --exit-on-hangup --log-dir "$work/rt" --status "$work/rt/status.jsonl" -q 2>"$work/host-rt.err"
-/usr/bin/python3 - "$work/rt/status.jsonl" "$work/rt/imu0.csv" <<'PY'
+sleep 0.5
+/usr/bin/python3 - "$work/rt/status.jsonl" "$work/rt/frames.log" "$work/emulate-rt.json" <<'PY'
 import json, sys
 last = json.loads(open(sys.argv[1]).read().splitlines()[-1])
+# Send-to-decode latency: the host's receive time of sample k's frame minus its due time on
+# the emulator (start + k / rate; the emulator's own tick lateness is included).
+emulator = json.load(open(sys.argv[3]))
+start, period = emulator["start_realtime_ns"], 1e9 / emulator["rate_hz"]
+received = []
+for line in open(sys.argv[2]):
+    if "104##" in line:  # node 0's FD sample frames
+        seconds, micros = line[1:line.index(")")].split(".")
+        received.append(int(seconds) * 10**9 + int(micros) * 1000)
+latency = sorted((t - (start + k * period)) / 1e3 for k, t in enumerate(received))
+if latency:
+    print(f"send-to-decode latency over {len(latency)} samples: p50 {latency[len(latency) // 2]:.0f} us, "
+          f"p99 {latency[int(0.99 * len(latency))]:.0f} us, max {latency[-1]:.0f} us")
 print(f"real time {last['samples']} samples: receive latency above the minimum p50 {last['latency_above_minimum_p50_us']} us, p99 {last['latency_above_minimum_p99_us']} us, "
       f"clock drift estimate {last['drift_ppm']:.2f} ppm (set: +100), lost {last['lost']}")
 PY

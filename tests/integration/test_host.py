@@ -104,20 +104,53 @@ def main():
         check(host.returncode == 0 and len(rows) == 4000 and worst <= 1.0,
               f"candump log (classic): {len(rows)} samples, within {worst:.2g} LSB")
 
+        # An initial pose from the configuration instead of a static alignment.
+        host = run_host(vimu, "candump:" + path("classic.log"), path("pose"), ["--initial-pose", "1,2,3,1,0,0,0"])
+        first = [line.split() for line in open(path("pose/trajectory0.tum")) if not line.startswith("#")][0]
+        check(host.returncode == 0 and all(abs(float(first[1 + i]) - (1, 2, 3)[i]) < 0.01 for i in range(3)),
+              f"--initial-pose: the trajectory starts at {first[1:4]}")
+        bad = subprocess.run([vimu, "host", "--link", "candump:" + path("classic.log"), "--log-dir", path("pose2"),
+                              "--initial-pose", "0,0,0,2,0,0,0"], capture_output=True, text=True)
+        check(bad.returncode == 1 and "not of unit length" in bad.stderr, f"a bad --initial-pose: {bad.stderr.strip()}")
+
         # 2. Injected faults: the host's counters equal the injected counts.
-        for fault, kind, counter, per in [("drop:rate=0.005", "drop", "lost", 1), ("corrupt:every=97", "corrupt", "corrupted", 1),
-                                          ("duplicate:every=51", "duplicate", "duplicate", 1),
-                                          ("reorder:every=73", "reorder", "reordered", 1),
-                                          ("frozen:at=500;2000,length=4", "frozen", "stale", 1)]:
+        # (fault, kind, what the host counts, injected samples (True) or events, real time)
+        for fault, kind, counter, by_samples, realtime in [
+                ("drop:rate=0.005", "drop", lambda st: st["lost"], False, False),
+                ("corrupt:every=97", "corrupt", lambda st: st["corrupted"], False, False),
+                ("duplicate:every=51", "duplicate", lambda st: st["duplicate"], False, False),
+                ("reorder:every=73", "reorder", lambda st: st["reordered"], False, False),
+                ("frozen:at=500;2000,length=4", "frozen", lambda st: st["stale"], True, False),
+                ("stuck:at=700;3100,axis=gyro_y,length=40", "stuck", lambda st: st["repeats"][1], True, False),
+                ("outlier:rate=0.002,axis=accel_z,size=0.1", "outlier", lambda st: st["spikes"][5], False, False),
+                # Spikes of 500 ms against a 250 ms threshold: far above the scheduling noise of a
+                # loaded 2-core machine (10 ms late samples happen there now and then).
+                ("delay:at=300;700;1100,ms=500", "delay", lambda st: st["late_episodes"], False, True)]:
             report = path(kind + ".json")
-            emulator, pty = start_emulator(vimu, ["--fast", "--count", "5000", "--seed", "12", "--inject", fault,
-                                                  "--report-json", report])
-            run_host(vimu, f"serial:{pty}", path("inject-" + kind), ["--exit-on-hangup"])
+            count_args = ["--count", "1400"] if realtime else ["--fast", "--count", "5000"]
+            emulator, pty = start_emulator(vimu, count_args + ["--seed", "12", "--inject", fault, "--report-json", report])
+            run_host(vimu, f"serial:{pty}", path("inject-" + kind), ["--exit-on-hangup", "--late-ms", "250"])
             emulator.wait(timeout=60)
             injected = json.load(open(report))["injected"][kind]
-            expected = injected["samples"] if kind == "frozen" else injected["events"]
-            seen = last_status(path("inject-" + kind)).get(counter)
-            check(expected > 0 and seen == expected * per, f"--inject {fault}: {expected} injected, host counted {counter} {seen}")
+            expected = injected["samples"] if by_samples else injected["events"]
+            status = last_status(path("inject-" + kind))
+            seen = counter(status)
+            others = sum(status["repeats"]) + sum(status["spikes"]) - (seen if kind in ("stuck", "outlier") else 0)
+            check(expected > 0 and seen == expected and others == 0,
+                  f"--inject {fault}: {expected} injected, host counted {seen} (other plausibility counts {others})")
+
+        # Link loss on a serial line: the host survives the hang-up and keeps trying (backoff).
+        emulator, pty = start_emulator(vimu, ["--fast", "--count", "2000", "--seed", "17"])
+        host = run_host(vimu, f"serial:{pty}", path("hangup"), wait=False)
+        emulator.wait(timeout=60)
+        time.sleep(2.5)
+        alive = host.poll() is None
+        host.send_signal(signal.SIGTERM)
+        host.wait(timeout=30)
+        status = last_status(path("hangup"))
+        check(alive and host.returncode == 0 and status.get("hangups", 0) >= 1 and status.get("samples") == 2000,
+              f"serial hang-up survived: alive {alive}, hangups {status.get('hangups')}, {status.get('samples')} samples, "
+              f"exit {host.returncode}")
 
         # 3. SIGTERM: flush, close, write the noise report, exit 0.
         emulator, pty = start_emulator(vimu, ["--duration", "60", "--seed", "13"])

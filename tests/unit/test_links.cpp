@@ -66,8 +66,8 @@ TEST(CandumpWriter, LinesParseBackToTheSameFrames) {
       protocol::CanFrame frame;
       frame.id = 0x100U + i;
       frame.format = i % 2 == 0 ? protocol::FrameFormat::Classic : protocol::FrameFormat::Fd;
-      frame.length = i % 2 == 0 ? static_cast<std::uint8_t>(i % 9) : 48;
-      frame.fd_flags = i % 2 == 0 ? 0 : protocol::kFdFlagBitRateSwitch;
+      frame.length = static_cast<std::uint8_t>(i % 2 == 0 ? i % 9 : 48);
+      frame.fd_flags = static_cast<std::uint8_t>(i % 2 == 0 ? 0 : protocol::kFdFlagBitRateSwitch);
       for (std::size_t b = 0; b < frame.length; ++b) frame.data[b] = static_cast<std::uint8_t>(b * 7 + i);
       frames.push_back(frame);
       EXPECT_EQ(writer.send(frame, 1700000000123456000LL + i * 5000000LL, 0), SendResult::Sent);

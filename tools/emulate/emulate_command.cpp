@@ -412,10 +412,10 @@ int run_emulate(EmulateSettings settings) {
   if (!settings.report_json.empty()) {
     std::ofstream report(settings.report_json);
     report << fmt::format(
-        "{{\"samples\": {}, \"rate_hz\": {}, \"link\": \"{}\", \"mode\": \"{}\", \"wall_s\": {:.3f}, \"frames_sent\": {}, "
+        "{{\"samples\": {}, \"rate_hz\": {}, \"start_realtime_ns\": {}, \"link\": \"{}\", \"mode\": \"{}\", \"wall_s\": {:.3f}, \"frames_sent\": {}, "
         "\"frames_dropped\": {}, \"busy_retries\": {}, \"interface_down\": {}, \"reopened\": {}, \"drained\": {}, "
         "\"lateness\": {}, \"caught_up\": {}, \"feed_underruns\": {}, \"injected\": {{{}}}}}\n",
-        sent_samples, settings.rate_hz, open.link->describe(), settings.realtime ? "realtime" : "fast", wall_s, c.frames_sent,
+        sent_samples, settings.rate_hz, realtime_offset + clock.due_ns(0), open.link->describe(), settings.realtime ? "realtime" : "fast", wall_s, c.frames_sent,
         c.frames_dropped, c.busy_retries, c.interface_down, c.reopened, flushed ? "true" : "false", lateness_json(lateness),
         caught_up, imu.feed_underruns(), injected);
     if (!report) throw std::runtime_error("cannot write " + settings.report_json);

@@ -38,6 +38,7 @@
 #include "vimu/host/integration/strapdown.hpp"
 #include "vimu/host/logging/durable_log.hpp"
 #include "vimu/host/receiver.hpp"
+#include "vimu/host/signal_checks.hpp"
 #include "vimu/protocol/serial.hpp"
 
 namespace vimu::tools {
@@ -59,10 +60,13 @@ struct HostSettings {
   double align_s = 1.0;
   double duration_s = 0;  // 0: until the stream ends or a signal
   std::string initial_state;  // EuRoC state CSV: its first row starts the integration (no alignment)
+  std::vector<double> initial_pose;  // x y z qw qx qy qz [vx vy vz] from the configuration
   bool plot = false;          // Allan and trajectory PNGs at exit
   int metrics_port = 0;       // Prometheus text exposition on http://BIND:PORT/metrics (0: off)
   std::string metrics_bind = "127.0.0.1";
   std::vector<std::string> alarms;  // e.g. gyro_n>0.02, loss_rate>0.001, drift_ppm>50
+  double late_ms = 10;              // a sample this much later than the clock model is late
+  double spike_factor = 12;         // outlier: a jump of this many typical steps, both ways
   bool exit_on_hangup = false;
   bool quiet = false;
 };
@@ -83,6 +87,7 @@ struct NodeState {
   std::array<host::allan::FitResult, 6> fits{};
   bool fitted = false;
   drivers::realtime::LatenessHistogram excess_latency;  // receive - host time: delay above the minimum
+  std::optional<host::SignalChecks> checks;
 };
 
 const char* kChannelNames[6] = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"};
@@ -359,6 +364,17 @@ int run_host(const HostSettings& settings) {
   const Eigen::Vector3d gravity(0, 0, -host::kStandardGravity_m_s2);
   std::optional<host::integration::NavState> given_initial;
   if (!settings.initial_state.empty()) given_initial = read_initial_state(settings.initial_state);
+  if (!settings.initial_pose.empty()) {
+    const auto& v = settings.initial_pose;
+    if (v.size() != 7 && v.size() != 10) throw std::runtime_error("--initial-pose needs x,y,z,qw,qx,qy,qz[,vx,vy,vz]");
+    const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+    if (std::fabs(q.norm() - 1) > 1e-3) throw std::runtime_error("--initial-pose: the quaternion is not of unit length");
+    host::integration::NavState state;
+    state.position_m = {v[0], v[1], v[2]};
+    state.orientation = q.normalized();
+    if (v.size() == 10) state.velocity_m_s = {v[7], v[8], v[9]};
+    given_initial = state;
+  }
   host::Receiver receiver(options, [&](const host::ImuSample& s) {
     if (!nodes[s.node]) nodes[s.node] = std::make_unique<NodeState>();
     NodeState& n = *nodes[s.node];
@@ -371,6 +387,8 @@ int run_host(const HostSettings& settings) {
                                        host::integration::method_name(method), settings.align_s));
     }
     ++n.samples;
+    if (!n.checks) n.checks.emplace(host::SignalChecks::Options{settings.spike_factor, static_cast<std::int64_t>(settings.late_ms * 1e6)});
+    n.checks->add(s);
     n.imu_csv->append(fmt::format("{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g}\n", s.host_time_ns, s.gyro_rad_s.x(),
                                   s.gyro_rad_s.y(), s.gyro_rad_s.z(), s.accel_m_s2.x(), s.accel_m_s2.y(), s.accel_m_s2.z()));
     n.excess_latency.add(s.receive_time_ns - s.host_time_ns);
@@ -457,13 +475,15 @@ int run_host(const HostSettings& settings) {
           "{{\"time_ns\": {}, \"node\": {}, \"samples\": {}, \"rate_hz\": {}, \"lost\": {}, \"incomplete\": {}, "
           "\"corrupted\": {}, \"misrouted\": {}, \"duplicate\": {}, \"stale\": {}, \"reordered\": {}, \"bad_length\": {}, "
           "\"latency_above_minimum_p50_us\": {:.1f}, \"latency_above_minimum_p99_us\": {:.1f}, \"clock_valid\": {}, \"drift_ppm\": {:.3f}, \"reconnects\": {}, "
-          "\"noise\": {{{}}}}}\n",
+          "\"hangups\": {}, \"samples_without_scale\": {}, \"repeats\": [{}], \"spikes\": [{}], \"late_episodes\": {}, \"late_samples\": {}, \"noise\": {{{}}}}}\n",
           drivers::realtime_ns(), node, n.samples, n.samples - n.samples_last_status, classic.samples_lost + fd.samples_lost,
           classic.samples_incomplete + fd.samples_incomplete, total(protocol::FrameVerdict::Corrupted),
           total(protocol::FrameVerdict::Misrouted), total(protocol::FrameVerdict::Duplicate), total(protocol::FrameVerdict::Stale),
           total(protocol::FrameVerdict::Reordered), total(protocol::FrameVerdict::BadLength),
           static_cast<double>(n.excess_latency.quantile_ns(0.5)) / 1e3, static_cast<double>(n.excess_latency.quantile_ns(0.99)) / 1e3, clock.valid ? "true" : "false", clock.drift_ppm,
-          source->reconnects, noise);
+          source->reconnects, source->hangups, receiver.decoder().samples_without_scale(static_cast<std::uint8_t>(node)),
+          fmt::join(n.checks->counts().repeats, ", "), fmt::join(n.checks->counts().spikes, ", "),
+          n.checks->counts().late_episodes, n.checks->counts().late_samples, noise);
       if (tty) {
         if (tty_lines > 0) fmt::print(stderr, "\x1b[{}A", tty_lines);
         tty_lines = 0;
@@ -517,6 +537,12 @@ int run_host(const HostSettings& settings) {
       }
       const host::clock::ClockEstimate clock = receiver.clock_estimate(static_cast<std::uint8_t>(node));
       if (clock.valid) metric("vimu_clock_drift_ppm", node_label, clock.drift_ppm);
+      for (std::size_t c = 0; c < 6; ++c) {
+        const std::string axis_label = fmt::format("{},axis=\"{}\"", node_label, kChannelNames[c]);
+        metric("vimu_repeated_values_total", axis_label, static_cast<double>(n.checks->counts().repeats[c]));
+        metric("vimu_spikes_total", axis_label, static_cast<double>(n.checks->counts().spikes[c]));
+      }
+      metric("vimu_late_episodes_total", node_label, static_cast<double>(n.checks->counts().late_episodes));
       metric("vimu_receive_latency_above_minimum_p99_seconds", node_label,
              static_cast<double>(n.excess_latency.quantile_ns(0.99)) * 1e-9);
       std::map<std::string, double> quantity;
@@ -574,6 +600,7 @@ int run_host(const HostSettings& settings) {
     }
   };
 
+  std::array<bool, protocol::kMaxNodes> waiting_reported{};
   bool more = true;
   while (more && !g_stop.load()) {
     more = source->poll(100, [&](const protocol::CanFrame& frame, std::int64_t received_ns) {
@@ -584,6 +611,13 @@ int run_host(const HostSettings& settings) {
       receiver.push(frame, received_ns);
     });
     const std::int64_t now = drivers::monotonic_ns();
+    for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) {
+      if (!waiting_reported[node] && receiver.decoder().samples_without_scale(node) > 0) {
+        waiting_reported[node] = true;
+        fmt::print(stderr, "vimu host: node {}: waiting for its INFO frame to know the scales (samples are counted, not "
+                           "decoded, until then; --profile gives scales at once)\n", node);
+      }
+    }
     sync_all(now, false);
     if (now >= next_status) {
       next_status += 1'000'000'000;
@@ -669,6 +703,11 @@ Command add_host_command(CLI::App& app) {
   command->add_option("--initial-state", settings->initial_state,
                       "EuRoC state CSV (e.g. vimu emulate --truth): its first row starts the integration instead of a static alignment")
       ->check(CLI::ExistingFile);
+  command->add_option("--initial-pose", settings->initial_pose,
+                      "x,y,z,qw,qx,qy,qz[,vx,vy,vz] (world frame, m, unit quaternion body to world, m/s): start the integration "
+                      "here instead of a static alignment")
+      ->delimiter(',')
+      ->excludes("--initial-state");
   command->add_flag("--plot", settings->plot, "at exit, draw allanN.png and trajectoryN.png (against --initial-state's truth)");
   command->add_option("--metrics", settings->metrics_port, "serve Prometheus metrics at http://127.0.0.1:PORT/metrics (0: off)")
       ->check(CLI::Range(0, 65535))
@@ -679,6 +718,11 @@ Command add_host_command(CLI::App& app) {
                       "alarm: QUANTITY>VALUE or QUANTITY<VALUE on gyro_n, gyro_k, gyro_b, accel_n, accel_k, accel_b "
                       "(largest axis), loss_rate, drift_ppm (absolute); a status event, a log line and a metric; repeatable")
       ->take_all();
+  command->add_option("--late-ms", settings->late_ms, "count a sample as late when it arrives this much after the clock model")
+      ->capture_default_str();
+  command->add_option("--spike-factor", settings->spike_factor,
+                      "count an outlier when a value jumps away from both neighbours by this many typical steps")
+      ->capture_default_str();
   command->add_flag("--exit-on-hangup", settings->exit_on_hangup, "serial/pty: stop when the other side hangs up (default: reconnect)");
   command->add_flag("-q,--quiet", settings->quiet, "no live view on a TTY");
   return {command, [settings] { return run_host(*settings); }};
