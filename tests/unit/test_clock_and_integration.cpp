@@ -128,3 +128,49 @@ TEST(StaticAlignment, RecoversRollPitchAndGyroBias) {
 
 }  // namespace
 }  // namespace vimu::host
+
+#include "vimu/host/signal_checks.hpp"
+
+namespace vimu::host {
+namespace {
+
+TEST(SignalChecks, CountsPlantedFaultsAndNothingInPureNoise) {
+  std::mt19937_64 random(8);
+  std::normal_distribution<double> noise(0, 0.2);
+  SignalChecks checks;
+  ImuSample s;
+  int planted_spikes = 0, planted_repeats = 0;
+  for (int k = 0; k < 100000; ++k) {
+    s.sensor_time_ns = k * 5'000'000LL;
+    s.host_time_ns = s.sensor_time_ns;
+    s.receive_time_ns = s.host_time_ns + ((k / 1000) % 7 == 3 && k % 1000 < 5 ? 30'000'000 : 100'000);  // late runs
+    const Eigen::Vector3d previous_gyro = s.gyro_rad_s;
+    s.gyro_rad_s = {noise(random), noise(random), noise(random)};
+    s.accel_m_s2 = {noise(random), noise(random), 9.81 + noise(random)};
+    if (k % 997 == 500) {
+      s.accel_m_s2.z() += 5.0;  // a spike of 25 sigma
+      ++planted_spikes;
+    }
+    if (k % 1511 == 700) {
+      s.gyro_rad_s.y() = previous_gyro.y();  // stuck for one sample
+      ++planted_repeats;
+    }
+    checks.add(s);
+  }
+  const SignalCheckCounts& c = checks.counts();
+  EXPECT_EQ(c.spikes[5], static_cast<std::uint64_t>(planted_spikes));
+  EXPECT_EQ(c.repeats[1], static_cast<std::uint64_t>(planted_repeats));
+  for (std::size_t axis = 0; axis < 6; ++axis) {
+    if (axis != 5) {
+      EXPECT_EQ(c.spikes[axis], 0U) << axis;
+    }
+    if (axis != 1) {
+      EXPECT_EQ(c.repeats[axis], 0U) << axis;
+    }
+  }
+  EXPECT_EQ(c.late_episodes, 14U);  // blocks 3, 10, 17, ... of 1000 samples: 14 runs of 5
+  EXPECT_EQ(c.late_samples, 70U);
+}
+
+}  // namespace
+}  // namespace vimu::host
