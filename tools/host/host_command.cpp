@@ -10,6 +10,7 @@
 #include <cmath>
 #include <ctime>
 #include <filesystem>
+#include <future>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -440,18 +441,57 @@ int run_host(const HostSettings& settings) {
   const bool tty = isatty(STDERR_FILENO) != 0 && !settings.quiet;
   int tty_lines = 0;
 
-  auto refit = [&] {
+  // Noise fits take a good part of a second for six axes: they run on a worker thread from
+  // a snapshot of the estimators, so that receiving never waits for them.
+  struct FitJob {
+    std::size_t node;
+    std::array<host::allan::FitResult, 6> fits;
+  };
+  std::future<std::vector<FitJob>> pending_fits;
+  auto take_fits = [&](bool wait) {
+    if (!pending_fits.valid()) return;
+    if (!wait && pending_fits.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+    for (FitJob& job : pending_fits.get()) {
+      nodes[job.node]->fits = std::move(job.fits);
+      nodes[job.node]->fitted = true;
+    }
+  };
+  auto refit = [&](bool synchronous) {
+    if (pending_fits.valid()) {
+      if (!synchronous) return;  // the previous fit is still running
+      take_fits(true);
+    }
+    struct Snapshot {
+      std::size_t node;
+      double tau0_s;
+      std::array<std::vector<host::allan::LevelEstimate>, 6> levels;
+      std::array<host::allan::BlockSeries, 6> blocks;
+    };
+    std::vector<Snapshot> snapshots;
     for (std::size_t node = 0; node < protocol::kMaxNodes; ++node) {
       if (!nodes[node] || nodes[node]->samples < 1000) continue;
       NodeState& n = *nodes[node];
       const auto* info = receiver.decoder().info(static_cast<std::uint8_t>(node));
-      const double rate = info != nullptr ? info->output_rate_hz : 200.0;
+      Snapshot snapshot{node, 1.0 / (info != nullptr ? info->output_rate_hz : 200.0), {}, {}};
       for (std::size_t c = 0; c < 6; ++c) {
-        const std::vector<host::allan::BlockSeries> blocks{host::allan::block_series(n.allan[c].block_means(), kAllanStep)};
-        n.fits[c] = host::allan::fit_noise_model(n.allan[c].estimates(), blocks, 1.0 / rate, kAllanStep);
+        snapshot.levels[c] = n.allan[c].estimates();
+        snapshot.blocks[c] = host::allan::block_series(n.allan[c].block_means(), kAllanStep);
       }
-      n.fitted = true;
+      snapshots.push_back(std::move(snapshot));
     }
+    if (snapshots.empty()) return;
+    pending_fits = std::async(std::launch::async, [snapshots = std::move(snapshots)] {
+      std::vector<FitJob> jobs;
+      for (const Snapshot& snapshot : snapshots) {
+        FitJob job{snapshot.node, {}};
+        for (std::size_t c = 0; c < 6; ++c) {
+          job.fits[c] = host::allan::fit_noise_model(snapshot.levels[c], {snapshot.blocks[c]}, snapshot.tau0_s, kAllanStep);
+        }
+        jobs.push_back(std::move(job));
+      }
+      return jobs;
+    });
+    if (synchronous) take_fits(true);
   };
   auto status_line = [&](std::int64_t now) {
     std::string text;
@@ -619,18 +659,19 @@ int run_host(const HostSettings& settings) {
       }
     }
     sync_all(now, false);
+    take_fits(false);
     if (now >= next_status) {
       next_status += 1'000'000'000;
       status_line(now);
     }
     if (now >= next_refit) {
       next_refit += static_cast<std::int64_t>(settings.refit_s * 1e9);
-      refit();
+      refit(false);
     }
     if (settings.duration_s > 0 && now - started >= static_cast<std::int64_t>(settings.duration_s * 1e9)) break;
   }
   receiver.finish();
-  refit();
+  refit(true);
   status_line(drivers::monotonic_ns());
   sync_all(drivers::monotonic_ns(), true);
   frames_log.close();
