@@ -103,15 +103,21 @@ std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>
   return out;
 }
 
-std::string find_plot_script() {
-  if (const char* env = std::getenv("VIMU_PLOT_SCRIPT")) return env;
-  for (const std::string& candidate : {std::string(VIMU_DATA_DIR) + "/allan_plot.py", std::string(VIMU_SOURCE_DIR) + "/tools/allan_plot.py"}) {
-    if (std::filesystem::exists(candidate)) return candidate;
-  }
-  throw std::runtime_error("allan_plot.py not found (set VIMU_PLOT_SCRIPT)");
-}
-
 }  // namespace
+
+void run_plot_script(const std::string& name, const std::vector<std::string>& arguments) {
+  std::string script;
+  const char* env = name == "allan_plot.py" ? std::getenv("VIMU_PLOT_SCRIPT") : nullptr;
+  if (env != nullptr) script = env;
+  for (const std::string& candidate : {std::string(VIMU_DATA_DIR) + "/" + name, std::string(VIMU_SOURCE_DIR) + "/tools/" + name}) {
+    if (script.empty() && std::filesystem::exists(candidate)) script = candidate;
+  }
+  if (script.empty()) throw std::runtime_error(name + " not found" + (name == "allan_plot.py" ? " (set VIMU_PLOT_SCRIPT)" : ""));
+  const std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  std::string command = python + " '" + script + "'";
+  for (const std::string& argument : arguments) command += " '" + argument + "'";
+  if (std::system(command.c_str()) != 0) throw std::runtime_error("plotting failed: " + command);
+}
 
 host::allan::FitOptions fit_options_from_terms(const std::string& terms) {
   host::allan::FitOptions options;
@@ -228,9 +234,7 @@ void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& repor
   if (!files.plot.empty()) {
     const std::string json_path = files.plot + ".json";
     write_file(json_path, json);
-    const std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    const std::string command = python + " '" + find_plot_script() + "' '" + json_path + "' '" + files.plot + "'";
-    if (std::system(command.c_str()) != 0) throw std::runtime_error("plotting failed: " + command);
+    run_plot_script("allan_plot.py", {json_path, files.plot});
     std::filesystem::remove(json_path);
   }
 }

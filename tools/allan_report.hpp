@@ -29,6 +29,10 @@ void merge_levels(std::vector<host::allan::LevelEstimate>& into, const std::vect
 
 void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out);
 void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files);
+// Runs one of vimu's plotting scripts (installed in share/vimu, or from the source tree)
+// with Debian's python3; throws if it is missing or fails.
+void run_plot_script(const std::string& name, const std::vector<std::string>& arguments);
+
 // The table (unless table_out is null), then the files asked for.
 void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
                    std::FILE* table_out);

@@ -8,6 +8,7 @@
 #include <fmt/core.h>
 
 #include "allan_report.hpp"
+#include "fixed_point_convert.hpp"
 #include "vimu/host/allan/block_likelihood.hpp"
 #include "commands.hpp"
 #include "profile_option.hpp"
@@ -26,8 +27,6 @@ struct Settings {
   std::string out_dir;
 };
 
-firmware::Q32 to_q32(double value) { return firmware::Q32::from_raw(std::llround(std::ldexp(value, 32))); }
-double from_q32(firmware::Q32 value) { return std::ldexp(static_cast<double>(value.raw()), -32); }
 
 int run_calibrate(const Settings& settings) {
   const firmware::DeviceProfile& profile = *firmware::find_profile(settings.profile);

@@ -20,6 +20,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "../commands.hpp"
+#include "../fixed_point_convert.hpp"
 #include "../profile_option.hpp"
 #include "emulate_settings.hpp"
 #include "fault_injector.hpp"
@@ -39,9 +40,6 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
 
-double from_q32(firmware::Q32 value) { return std::ldexp(static_cast<double>(value.raw()), -32); }
-double from_q62(firmware::Q62 value) { return std::ldexp(static_cast<double>(value.raw()), -62); }
-firmware::Q32 to_q32(double value) { return firmware::Q32::from_raw(std::llround(std::ldexp(value, 32))); }
 
 // Noise-free ground truth as an EuRoC state CSV (state_groundtruth_estimate0/data.csv).
 class TruthWriter {

@@ -291,13 +291,6 @@ host::integration::NavState read_initial_state(const std::string& path) {
   throw std::runtime_error(path + ": no state row");
 }
 
-std::string find_tool_script(const std::string& name) {
-  for (const std::string& candidate : {std::string(VIMU_DATA_DIR) + "/" + name, std::string(VIMU_SOURCE_DIR) + "/tools/" + name}) {
-    if (std::filesystem::exists(candidate)) return candidate;
-  }
-  throw std::runtime_error(name + " not found");
-}
-
 // An alarm: a quantity, a comparison and a threshold ("gyro_n>0.02").
 struct Alarm {
   std::string text, quantity;
@@ -493,7 +486,7 @@ int run_host(const HostSettings& settings) {
     });
     if (synchronous) take_fits(true);
   };
-  auto status_line = [&](std::int64_t now) {
+  auto status_line = [&] {
     std::string text;
     for (std::size_t node = 0; node < protocol::kMaxNodes; ++node) {
       if (!nodes[node]) continue;
@@ -628,7 +621,6 @@ int run_host(const HostSettings& settings) {
       fmt::print(status_stdout, "{}", text);
       std::fflush(status_stdout);
     }
-    (void)now;
   };
   auto sync_all = [&](std::int64_t now, bool force) {
     frames_log.sync(now, force);
@@ -662,7 +654,7 @@ int run_host(const HostSettings& settings) {
     take_fits(false);
     if (now >= next_status) {
       next_status += 1'000'000'000;
-      status_line(now);
+      status_line();
     }
     if (now >= next_refit) {
       next_refit += static_cast<std::int64_t>(settings.refit_s * 1e9);
@@ -672,7 +664,7 @@ int run_host(const HostSettings& settings) {
   }
   receiver.finish();
   refit(true);
-  status_line(drivers::monotonic_ns());
+  status_line();
   sync_all(drivers::monotonic_ns(), true);
   frames_log.close();
   if (status_file) status_file->close();
@@ -709,10 +701,10 @@ int run_host(const HostSettings& settings) {
     if (settings.plot) files.plot = fmt::format("{}/allan{}.png", log_dir, node);
     write_files(info, reports, files);
     if (settings.plot) {
-      const std::string command = fmt::format("/usr/bin/python3 '{}' '{}/trajectory{}.tum' '{}/trajectory{}.png' {}",
-                                              find_tool_script("trajectory_plot.py"), log_dir, node, log_dir, node,
-                                              settings.initial_state.empty() ? "" : "'" + settings.initial_state + "'");
-      if (std::system(command.c_str()) != 0) throw std::runtime_error("plotting failed: " + command);
+      std::vector<std::string> arguments = {fmt::format("{}/trajectory{}.tum", log_dir, node),
+                                            fmt::format("{}/trajectory{}.png", log_dir, node)};
+      if (!settings.initial_state.empty()) arguments.push_back(settings.initial_state);
+      run_plot_script("trajectory_plot.py", arguments);
     }
   }
   fmt::print(stderr, "vimu host: {} frames; logs in {}/\n", frames, log_dir);

@@ -10,7 +10,7 @@
 // variance-domain values, K's interval is the likelihood-ratio interval (K is "not
 // identified" when K = 0 is inside it) and its estimate is the posterior mean under the
 // Jeffreys prior, which removes most of the maximum-likelihood estimate's low bias when few
-// octaves carry K (docs/allan.md has the Monte Carlo of both).
+// octaves carry K (Monte Carlo in docs/allan.md).
 //
 // Bias instability and rate ramp have no finite-order form here: when either is identified,
 // the refinement is not applied (see FitResult::random_walk_method).

@@ -58,8 +58,7 @@ class ClockAligner {
   bool current_valid_ = false;
   std::array<Minimum, kWindows> minima_{};
   std::size_t count_ = 0, next_ = 0;
-  // host - host0 = intercept + slope (s - s0) - (s - s0)... kept as gap = intercept + rate (s - s0)
-  double intercept_ = 0, rate_ = 0;  // gap line: gap = intercept + rate * sensor
+  double intercept_ = 0, rate_ = 0;  // the fitted line: gap = intercept + rate * (s - s0)
   bool fitted_ = false;
 };
 
