@@ -7,8 +7,12 @@ add_library(vimu_host STATIC
   src/allan/noise_fit.cpp
   src/allan/streaming_allan.cpp
   src/clock/clock_aligner.cpp
+  src/geometry/so3.cpp
   src/integration/strapdown.cpp
   src/logging/durable_log.cpp
+  src/spline/pose_spline.cpp
+  src/spline/spline_fit.cpp
+  src/trajectory/dataset_files.cpp
   src/bus_decoder.cpp
   src/receiver.cpp
   src/signal_checks.cpp

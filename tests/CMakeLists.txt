@@ -17,6 +17,7 @@ if(VIMU_BUILD_TESTS)
     unit/test_links.cpp
     unit/test_reassembler.cpp
     unit/test_signals_units.cpp
+    unit/test_spline.cpp
     unit/test_sync_signals.cpp)
   target_compile_definitions(vimu_unit_tests PRIVATE
     VIMU_EXPECTED_GPIOD_API="$<IF:$<BOOL:${VIMU_LIBGPIOD_V2}>,2.x,1.x>"
@@ -67,6 +68,9 @@ if(VIMU_BUILD_TESTS)
     add_test(NAME integration.allan_cli
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_allan_cli.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.allan_cli PROPERTIES LABELS integration)
+    add_test(NAME integration.synth
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_synth.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
+    set_tests_properties(integration.synth PROPERTIES LABELS integration TIMEOUT 900)
     add_test(NAME integration.host
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_host.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.host PROPERTIES LABELS integration TIMEOUT 900)

@@ -21,10 +21,14 @@ add_executable(vimu
   emulate/fault_injector.cpp
   host/host_command.cpp
   host/metrics_server.cpp
+  integrate_command.cpp
   pattern_command.cpp
+  plot_command.cpp
+  synth/euroc_dataset.cpp
+  synth/synth_command.cpp
   test_pattern.cpp)
 target_compile_definitions(vimu PRIVATE VIMU_VERSION="${PROJECT_VERSION}"
   VIMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VIMU_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/vimu")
 target_link_libraries(vimu PRIVATE vimu_firmware vimu_host vimu_drivers vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp PkgConfig::HTTPLIB vimu_warnings)
 install(TARGETS vimu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(FILES allan_plot.py trajectory_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vimu)
+install(FILES allan_plot.py integration_plot.py trajectory_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vimu)

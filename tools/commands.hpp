@@ -21,6 +21,9 @@ Command add_busload_command(CLI::App& app);
 Command add_emulate_command(CLI::App& app);
 Command add_host_command(CLI::App& app);
 Command add_demo_command(CLI::App& app);
+Command add_synth_command(CLI::App& app);
+Command add_integrate_command(CLI::App& app);
+Command add_plot_command(CLI::App& app);
 
 // Exit statuses shared by all subcommands.
 inline constexpr int kExitOk = 0;

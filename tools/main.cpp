@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
       vimu::tools::add_busload_command(app),
       vimu::tools::add_allan_command(app),
       vimu::tools::add_calibrate_command(app),
+      vimu::tools::add_synth_command(app),
+      vimu::tools::add_integrate_command(app),
+      vimu::tools::add_plot_command(app),
   };
   try {
     app.parse(argc, argv);

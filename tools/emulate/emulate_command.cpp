@@ -207,6 +207,8 @@ std::string lateness_json(const drivers::realtime::LatenessHistogram& h) {
                      static_cast<double>(h.quantile_ns(0.999)) / 1e3, static_cast<double>(h.max_ns()) / 1e3);
 }
 
+}  // namespace
+
 int run_emulate(EmulateSettings settings) {
   const LinkSpec spec = parse_link(settings.link);
   const firmware::DeviceProfile* profile = firmware::find_profile(settings.profile);
@@ -221,6 +223,7 @@ int run_emulate(EmulateSettings settings) {
   config.rate_hz = static_cast<std::uint16_t>(settings.rate_hz);
   config.node = settings.node;
   config.seed = settings.seed;
+  config.enabled_terms = settings.enabled_terms;
   if (!(std::fabs(settings.clock_drift_ppm) <= 1000)) throw std::runtime_error("--clock-drift-ppm must be within +-1000");
   config.clock_drift_ppm = to_q32(settings.clock_drift_ppm);
   std::optional<FeedReader> feed;
@@ -420,8 +423,6 @@ int run_emulate(EmulateSettings settings) {
   }
   return c.frames_dropped > 0 && settings.fail_on_drop ? kExitFailure : kExitOk;
 }
-
-}  // namespace
 
 Command add_emulate_command(CLI::App& app) {
   auto cli = std::make_shared<EmulateSettings>();

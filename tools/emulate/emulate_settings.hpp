@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "vimu/firmware/errors/error_model.hpp"
 #include "vimu/firmware/profiles.hpp"
 
 namespace vimu::tools {
@@ -39,6 +40,8 @@ struct EmulateSettings {
   double spin_us = 200;  // real time: poll the clock for the last 200 us before a tick
   std::string report_json;
   bool fail_on_drop = false;
+  // Not a command-line option: set by callers such as `vimu synth --noise-off`.
+  std::uint32_t enabled_terms = firmware::kAllErrorTerms;
 };
 
 enum class LinkKind : std::uint8_t { Can, CanFd, Serial, Pty, Candump, CandumpFd };
@@ -52,6 +55,9 @@ LinkSpec parse_link(const std::string& text);
 
 // "OFFSET[:A[:B]]" -> numbers; throws std::invalid_argument naming the option.
 std::vector<double> parse_line_spec(const std::string& option, const std::string& text, std::size_t max_fields);
+
+// Runs the emulator with these settings (what `vimu emulate` does after parsing).
+int run_emulate(EmulateSettings settings);
 
 // Throws std::runtime_error naming the file, the key and the problem.
 EmulateSettings load_emulate_settings(const std::string& path);

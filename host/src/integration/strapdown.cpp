@@ -39,13 +39,6 @@ const char* method_name(Method method) {
   return "?";
 }
 
-Eigen::Quaterniond quaternion_exp(const Eigen::Vector3d& rotation) {
-  const double angle = rotation.norm();
-  const double half = 0.5 * angle;
-  // sin(a/2)/a by its series below 1e-5 rad (relative error < 1e-21 there).
-  const double scale = angle < 1e-5 ? 0.5 - angle * angle / 48.0 : std::sin(half) / angle;
-  return Eigen::Quaterniond(std::cos(half), scale * rotation.x(), scale * rotation.y(), scale * rotation.z());
-}
 
 NavState step(Method method, const NavState& state, const ImuSignal& signal, double t, double dt,
               const Eigen::Vector3d& gravity) {
@@ -94,6 +87,7 @@ SampledIntegrator::SampledIntegrator(Method method, Eigen::Vector3d gravity) : m
 void SampledIntegrator::reset(const NavState& initial) {
   state_ = initial;
   have_previous_ = false;
+  have_before_previous_ = false;
 }
 
 const NavState& SampledIntegrator::add(const ImuSampleInput& sample) {
@@ -107,15 +101,31 @@ const NavState& SampledIntegrator::add(const ImuSampleInput& sample) {
   const double dt = static_cast<double>(sample.time_ns - previous_.time_ns) * 1e-9;
   if (dt > 0) {
     const ImuSampleInput a = previous_, b = sample;
-    // Piecewise linear between the two samples, time relative to the step's start.
-    const ImuSignal linear = [&a, &b, dt](double t) {
-      const double w = dt > 0 ? t / dt : 0;
-      return ImuValue{(1 - w) * a.value.gyro_rad_s + w * b.value.gyro_rad_s,
-                      (1 - w) * a.value.accel_m_s2 + w * b.value.accel_m_s2};
-    };
     const std::int64_t end = sample.time_ns;
-    state_ = step(method_, state_, linear, 0.0, dt, gravity_);
+    if (method_ == Method::Rk4 && have_before_previous_) {
+      // Lagrange quadratic through (-h, z), (0, a), (dt, b), read at t in [0, dt].
+      const ImuSampleInput z = before_previous_;
+      const double h = static_cast<double>(previous_.time_ns - z.time_ns) * 1e-9;
+      const ImuSignal quadratic = [&z, &a, &b, dt, h](double t) {
+        const double wz = t * (t - dt) / (h * (h + dt));
+        const double wa = (t + h) * (t - dt) / (-h * dt);
+        const double wb = (t + h) * t / ((dt + h) * dt);
+        return ImuValue{wz * z.value.gyro_rad_s + wa * a.value.gyro_rad_s + wb * b.value.gyro_rad_s,
+                        wz * z.value.accel_m_s2 + wa * a.value.accel_m_s2 + wb * b.value.accel_m_s2};
+      };
+      state_ = step(method_, state_, quadratic, 0.0, dt, gravity_);
+    } else {
+      // Piecewise linear between the two samples, time relative to the step's start.
+      const ImuSignal linear = [&a, &b, dt](double t) {
+        const double w = t / dt;
+        return ImuValue{(1 - w) * a.value.gyro_rad_s + w * b.value.gyro_rad_s,
+                        (1 - w) * a.value.accel_m_s2 + w * b.value.accel_m_s2};
+      };
+      state_ = step(method_, state_, linear, 0.0, dt, gravity_);
+    }
     state_.time_ns = end;
+    before_previous_ = previous_;
+    have_before_previous_ = true;
   }
   previous_ = sample;
   return state_;

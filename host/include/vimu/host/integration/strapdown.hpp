@@ -3,10 +3,12 @@
 // position (world frame, gravity along -z by default), by Euler, midpoint or RK4 steps.
 //
 // Inputs come as a function of time (ImuSignal), so that the same integrators serve
-// sampled data (piecewise-linear between samples, SampledImu) and continuous sources (the
-// spline issue's trajectories, analytic test signals). With a continuous signal the steps
-// are of order 1, 2 and 4; with sampled data the linear interpolation limits RK4 to order 2
-// in the sample spacing (its advantage remains a smaller error constant).
+// sampled data (SampledIntegrator) and continuous sources (spline trajectories, analytic
+// test signals). With a continuous signal the steps are of order 1, 2 and 4. With sampled
+// data Euler holds the step's first sample and midpoint takes the mean of its two samples
+// (linear in between); RK4 reads the signal between samples from the quadratic through the
+// previous, current and next samples (no look-ahead: the sample before the step is kept),
+// since a linear reconstruction would cap it at second order in the sample spacing.
 //
 // Orientation is a unit quaternion (body to world), advanced by the SO(3) exponential of
 // the rate over the step (Euler, midpoint) or integrated as q' = q (0, w) / 2 and
@@ -16,6 +18,8 @@
 #include <vector>
 
 #include <Eigen/Geometry>
+
+#include "vimu/host/geometry/so3.hpp"
 
 namespace vimu::host::integration {
 
@@ -37,8 +41,7 @@ struct ImuValue {
 // The IMU signal at a time (seconds, double: steps are short and relative to the state).
 using ImuSignal = std::function<ImuValue(double time_s)>;
 
-// exp of a rotation vector as a unit quaternion (exact, with a series near zero).
-Eigen::Quaterniond quaternion_exp(const Eigen::Vector3d& rotation_rad);
+using geometry::quaternion_exp;
 
 // One step of `dt_s` from `state` (whose time is t_s in the signal's time base).
 NavState step(Method method, const NavState& state, const ImuSignal& signal, double t_s, double dt_s,
@@ -65,7 +68,9 @@ class SampledIntegrator {
   Eigen::Vector3d gravity_;
   NavState state_;
   bool have_previous_ = false;
+  bool have_before_previous_ = false;
   ImuSampleInput previous_;
+  ImuSampleInput before_previous_;  // RK4: the sample before the step, for a quadratic
 };
 
 // Static alignment from samples of a sensor at rest: roll and pitch from the mean specific

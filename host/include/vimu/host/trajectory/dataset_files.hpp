@@ -1,0 +1,77 @@
+#pragma once
+// Readers for trajectory and IMU files: TUM (`t tx ty tz qx qy qz qw`, seconds) and EuRoC
+// ground truth (`ns, p xyz, q wxyz[, v xyz, b_w xyz, b_a xyz]`), and EuRoC imu0 CSVs.
+// Repairs that keep the data usable (duplicate stamps, rows out of order) are made and
+// reported; anything a spline cannot rest on (NaN, a non-unit quaternion, too few poses, a
+// gap longer than the limit) raises DatasetError naming the file, line and problem.
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "vimu/host/spline/spline_fit.hpp"
+
+namespace vimu::host::trajectory {
+
+struct DatasetError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+enum class TrajectoryFormat : std::uint8_t { Auto, Tum, Euroc };
+const char* format_name(TrajectoryFormat format);
+
+struct TrajectoryReadOptions {
+  TrajectoryFormat format = TrajectoryFormat::Auto;
+  double max_gap_s = 0.25;          // a longer step between poses is an error
+  double gap_factor = 2.0;          // a step over this many median periods is reported as a gap
+  double unit_tolerance = 1e-2;     // | |q| - 1 | above this is an error; below, q is normalized
+  std::size_t min_poses = 10;
+};
+
+// Extra columns of a full EuRoC state row.
+struct StateExtras {
+  Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gyro_bias_rad_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accel_bias_m_s2 = Eigen::Vector3d::Zero();
+};
+
+struct TrajectoryReport {
+  TrajectoryFormat format = TrajectoryFormat::Auto;
+  std::size_t rows = 0;                 // data rows read
+  std::size_t duplicates_dropped = 0;   // same stamp as a kept row (the first is kept)
+  std::size_t conflicting_duplicates = 0;  // ... of which with a different pose
+  std::size_t out_of_order = 0;         // rows whose stamp went backwards (sorted in)
+  std::size_t held_poses = 0;           // rows repeating the previous pose exactly (kept)
+  std::size_t gaps = 0;                 // steps over gap_factor median periods
+  double longest_gap_s = 0;
+  std::int64_t longest_gap_start_ns = 0;
+  double median_period_s = 0;
+  double duration_s = 0;
+  std::size_t renormalized = 0;         // quaternions off unit by more than 1e-6, normalized
+  std::vector<std::string> notes;       // one line per repair, for the user
+};
+
+struct Trajectory {
+  std::vector<spline::PoseStamp> poses;  // strictly increasing times
+  std::vector<StateExtras> extras;       // same length as poses when the file had them, else empty
+  TrajectoryReport report;
+};
+
+Trajectory read_trajectory(const std::string& path, const TrajectoryReadOptions& options);
+
+// EuRoC imu0 data.csv: ns, w xyz (rad/s), a xyz (m/s^2). Times must increase strictly.
+struct ImuRow {
+  std::int64_t time_ns = 0;
+  Eigen::Vector3d gyro_rad_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accel_m_s2 = Eigen::Vector3d::Zero();
+};
+std::vector<ImuRow> read_euroc_imu(const std::string& path);
+
+// Linear interpolation of poses (slerp for orientation) and extras at a time inside them.
+spline::PoseStamp interpolate_pose(const Trajectory& trajectory, std::int64_t time_ns);
+StateExtras interpolate_extras(const Trajectory& trajectory, std::int64_t time_ns);
+
+}  // namespace vimu::host::trajectory

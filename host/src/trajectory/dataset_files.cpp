@@ -1,0 +1,306 @@
+#include "vimu/host/trajectory/dataset_files.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+#include "vimu/host/geometry/so3.hpp"
+
+namespace vimu::host::trajectory {
+namespace {
+
+std::string number(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", value);
+  return text;
+}
+
+std::string where(const std::string& path, std::size_t line) { return path + ":" + std::to_string(line) + ": "; }
+
+// A decimal number of seconds to nanoseconds without going through double (TUM stamps such
+// as 1305031098.6659 need 19 significant digits).
+bool seconds_to_ns(const std::string& text, std::int64_t& out) {
+  std::size_t i = 0;
+  bool negative = false;
+  if (i < text.size() && (text[i] == '-' || text[i] == '+')) negative = text[i++] == '-';
+  std::int64_t whole = 0, fraction = 0;
+  int digits = 0, fraction_digits = 0;
+  for (; i < text.size() && std::isdigit(static_cast<unsigned char>(text[i])) != 0; ++i, ++digits) {
+    if (whole > 9000000000LL) return false;
+    whole = whole * 10 + (text[i] - '0');
+  }
+  if (i < text.size() && text[i] == '.') {
+    for (++i; i < text.size() && std::isdigit(static_cast<unsigned char>(text[i])) != 0; ++i) {
+      if (fraction_digits < 9) {
+        fraction = fraction * 10 + (text[i] - '0');
+        ++fraction_digits;
+      }
+    }
+  }
+  if (i != text.size() || digits + fraction_digits == 0) return false;
+  for (int k = fraction_digits; k < 9; ++k) fraction *= 10;
+  out = whole * 1000000000LL + fraction;
+  if (negative) out = -out;
+  return true;
+}
+
+bool parse_int64(const std::string& text, std::int64_t& out) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  const long long value = std::strtoll(text.c_str(), &end, 10);
+  if (errno != 0 || *end != '\0') return false;
+  out = value;
+  return true;
+}
+
+std::vector<std::string> split_fields(const std::string& line, bool commas) {
+  std::vector<std::string> fields;
+  if (commas) {
+    std::stringstream stream(line);
+    std::string field;
+    while (std::getline(stream, field, ',')) {
+      const auto first = field.find_first_not_of(" \t\r");
+      const auto last = field.find_last_not_of(" \t\r");
+      fields.push_back(first == std::string::npos ? std::string() : field.substr(first, last - first + 1));
+    }
+  } else {
+    std::stringstream stream(line);
+    std::string field;
+    while (stream >> field) fields.push_back(field);
+  }
+  return fields;
+}
+
+double parse_number(const std::string& path, std::size_t line, const std::string& text, std::size_t column) {
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0') {
+    throw DatasetError(where(path, line) + "column " + std::to_string(column + 1) + " ('" + text + "') is not a number");
+  }
+  if (!std::isfinite(value)) {
+    throw DatasetError(where(path, line) + "column " + std::to_string(column + 1) + " is " + text +
+                       " (a mocap dropout written as NaN?); remove the row or split the file");
+  }
+  return value;
+}
+
+struct Row {
+  spline::PoseStamp pose;
+  StateExtras extras;
+  std::size_t line = 0;
+};
+
+}  // namespace
+
+const char* format_name(TrajectoryFormat format) {
+  switch (format) {
+    case TrajectoryFormat::Auto: return "auto";
+    case TrajectoryFormat::Tum: return "TUM";
+    case TrajectoryFormat::Euroc: return "EuRoC";
+  }
+  return "?";
+}
+
+Trajectory read_trajectory(const std::string& path, const TrajectoryReadOptions& options) {
+  std::ifstream in(path);
+  if (!in) throw DatasetError("cannot open trajectory " + path);
+  Trajectory trajectory;
+  TrajectoryReport& report = trajectory.report;
+  report.format = options.format;
+  std::vector<Row> rows;
+  bool have_extras = true;
+  std::string line;
+  std::size_t line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    if (report.format == TrajectoryFormat::Auto) {
+      report.format = line.find(',') != std::string::npos ? TrajectoryFormat::Euroc : TrajectoryFormat::Tum;
+    }
+    const bool euroc = report.format == TrajectoryFormat::Euroc;
+    const std::vector<std::string> fields = split_fields(line, euroc);
+    if (fields.size() < 8) {
+      throw DatasetError(where(path, line_number) + "expected at least 8 " + (euroc ? "comma-separated" : "space-separated") +
+                         " fields (" + (euroc ? "EuRoC: ns, p xyz, q wxyz" : "TUM: t tx ty tz qx qy qz qw") + "), got " +
+                         std::to_string(fields.size()));
+    }
+    Row row;
+    row.line = line_number;
+    const bool stamp_ok = euroc ? parse_int64(fields[0], row.pose.time_ns) : seconds_to_ns(fields[0], row.pose.time_ns);
+    if (!stamp_ok) {
+      throw DatasetError(where(path, line_number) + "time stamp '" + fields[0] + "' is not " +
+                         (euroc ? "an integer number of nanoseconds" : "a decimal number of seconds"));
+    }
+    double v[7];
+    for (std::size_t k = 0; k < 7; ++k) v[k] = parse_number(path, line_number, fields[k + 1], k + 1);
+    row.pose.position_m = Eigen::Vector3d(v[0], v[1], v[2]);
+    Eigen::Quaterniond q = euroc ? Eigen::Quaterniond(v[3], v[4], v[5], v[6]) : Eigen::Quaterniond(v[6], v[3], v[4], v[5]);
+    const double norm = q.norm();
+    if (std::fabs(norm - 1) > options.unit_tolerance) {
+      throw DatasetError(where(path, line_number) + "quaternion norm " + number(norm) +
+                         " is not 1 (tolerance " + number(options.unit_tolerance) + "; " +
+                         (euroc ? "EuRoC order is w x y z" : "TUM order is x y z w") + ")");
+    }
+    if (std::fabs(norm - 1) > 1e-6) ++report.renormalized;  // beyond the rounding of printed values
+    row.pose.orientation = q.normalized();
+    if (euroc && fields.size() >= 17) {
+      double e[9];
+      for (std::size_t k = 0; k < 9; ++k) e[k] = parse_number(path, line_number, fields[k + 8], k + 8);
+      row.extras.velocity_m_s = Eigen::Vector3d(e[0], e[1], e[2]);
+      row.extras.gyro_bias_rad_s = Eigen::Vector3d(e[3], e[4], e[5]);
+      row.extras.accel_bias_m_s2 = Eigen::Vector3d(e[6], e[7], e[8]);
+    } else {
+      have_extras = false;
+    }
+    if (!rows.empty() && row.pose.time_ns < rows.back().pose.time_ns) ++report.out_of_order;
+    rows.push_back(row);
+  }
+  if (!in.eof()) throw DatasetError("cannot read " + path);
+  report.rows = rows.size();
+  if (rows.size() < options.min_poses) {
+    throw DatasetError(path + ": " + std::to_string(rows.size()) + " poses; a spline needs at least " +
+                       std::to_string(options.min_poses));
+  }
+  if (report.out_of_order > 0) {
+    std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.pose.time_ns < b.pose.time_ns; });
+    report.notes.push_back(std::to_string(report.out_of_order) + " rows had a time stamp earlier than the row before; sorted by time");
+  }
+  for (const Row& row : rows) {
+    if (!trajectory.poses.empty()) {
+      const spline::PoseStamp& last = trajectory.poses.back();
+      const bool same_pose = row.pose.position_m == last.position_m && row.pose.orientation.coeffs() == last.orientation.coeffs();
+      if (row.pose.time_ns == last.time_ns) {
+        ++report.duplicates_dropped;
+        if (!same_pose) ++report.conflicting_duplicates;
+        continue;
+      }
+      if (same_pose) ++report.held_poses;
+    }
+    trajectory.poses.push_back(row.pose);
+    if (have_extras) trajectory.extras.push_back(row.extras);
+  }
+  if (report.duplicates_dropped > 0) {
+    report.notes.push_back(std::to_string(report.duplicates_dropped) + " rows repeated a time stamp (" +
+                           std::to_string(report.conflicting_duplicates) + " with a different pose); the first was kept");
+  }
+  if (report.held_poses > 0) {
+    report.notes.push_back(std::to_string(report.held_poses) +
+                           " rows repeat the previous pose exactly (a held mocap sample, or a body at rest); kept");
+  }
+  if (trajectory.poses.size() < options.min_poses) {
+    throw DatasetError(path + ": " + std::to_string(trajectory.poses.size()) + " distinct poses; a spline needs at least " +
+                       std::to_string(options.min_poses));
+  }
+  std::vector<std::int64_t> steps(trajectory.poses.size() - 1);
+  for (std::size_t k = 1; k < trajectory.poses.size(); ++k) steps[k - 1] = trajectory.poses[k].time_ns - trajectory.poses[k - 1].time_ns;
+  std::vector<std::int64_t> sorted = steps;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  const std::int64_t median = sorted[sorted.size() / 2];
+  report.median_period_s = static_cast<double>(median) * 1e-9;
+  report.duration_s = static_cast<double>(trajectory.poses.back().time_ns - trajectory.poses.front().time_ns) * 1e-9;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const double step_s = static_cast<double>(steps[k]) * 1e-9;
+    if (static_cast<double>(steps[k]) > options.gap_factor * static_cast<double>(median)) ++report.gaps;
+    if (step_s > report.longest_gap_s) {
+      report.longest_gap_s = step_s;
+      report.longest_gap_start_ns = trajectory.poses[k].time_ns;
+    }
+  }
+  if (report.gaps > 0) {
+    report.notes.push_back(std::to_string(report.gaps) + " gaps (steps over " + number(options.gap_factor) +
+                           " x the median period), the longest " + number(report.longest_gap_s) +
+                           " s; the spline bridges them");
+  }
+  if (report.longest_gap_s > options.max_gap_s) {
+    throw DatasetError(path + ": a gap of " + number(report.longest_gap_s) + " s without poses after t = " +
+                       std::to_string(report.longest_gap_start_ns) + " ns is longer than the limit " +
+                       number(options.max_gap_s) + " s (--max-gap); split the trajectory or raise the limit");
+  }
+  if (report.renormalized > 0) {
+    report.notes.push_back(std::to_string(report.renormalized) + " quaternions were normalized (norm off 1 by less than " +
+                           number(options.unit_tolerance) + ")");
+  }
+  return trajectory;
+}
+
+std::vector<ImuRow> read_euroc_imu(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw DatasetError("cannot open IMU file " + path);
+  std::vector<ImuRow> rows;
+  std::string line;
+  std::size_t line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    const std::vector<std::string> fields = split_fields(line, true);
+    if (fields.size() < 7) {
+      throw DatasetError(where(path, line_number) + "expected 7 comma-separated fields (EuRoC imu0: ns, w xyz, a xyz), got " +
+                         std::to_string(fields.size()));
+    }
+    ImuRow row;
+    if (!parse_int64(fields[0], row.time_ns)) {
+      throw DatasetError(where(path, line_number) + "time stamp '" + fields[0] + "' is not an integer number of nanoseconds");
+    }
+    double v[6];
+    for (std::size_t k = 0; k < 6; ++k) v[k] = parse_number(path, line_number, fields[k + 1], k + 1);
+    row.gyro_rad_s = Eigen::Vector3d(v[0], v[1], v[2]);
+    row.accel_m_s2 = Eigen::Vector3d(v[3], v[4], v[5]);
+    if (!rows.empty() && row.time_ns <= rows.back().time_ns) {
+      throw DatasetError(where(path, line_number) + "time stamp " + fields[0] + " does not increase");
+    }
+    rows.push_back(row);
+  }
+  if (!in.eof()) throw DatasetError("cannot read " + path);
+  if (rows.size() < 2) throw DatasetError(path + ": fewer than 2 IMU samples");
+  return rows;
+}
+
+namespace {
+// Index k with poses[k].time <= t < poses[k+1].time, and the fraction; t must be inside.
+std::pair<std::size_t, double> bracket(const Trajectory& trajectory, std::int64_t time_ns) {
+  const auto& poses = trajectory.poses;
+  if (poses.empty() || time_ns < poses.front().time_ns || time_ns > poses.back().time_ns) {
+    throw DatasetError("time " + std::to_string(time_ns) + " ns is outside the trajectory");
+  }
+  auto after = std::upper_bound(poses.begin(), poses.end(), time_ns,
+                                [](std::int64_t t, const spline::PoseStamp& p) { return t < p.time_ns; });
+  if (after == poses.end()) return {poses.size() - 1, 0.0};
+  const auto k = static_cast<std::size_t>(after - poses.begin()) - 1;
+  const double f = static_cast<double>(time_ns - poses[k].time_ns) / static_cast<double>(poses[k + 1].time_ns - poses[k].time_ns);
+  return {k, f};
+}
+}  // namespace
+
+spline::PoseStamp interpolate_pose(const Trajectory& trajectory, std::int64_t time_ns) {
+  const auto [k, f] = bracket(trajectory, time_ns);
+  const auto& poses = trajectory.poses;
+  if (k + 1 >= poses.size()) return poses[k];
+  spline::PoseStamp pose;
+  pose.time_ns = time_ns;
+  pose.position_m = (1 - f) * poses[k].position_m + f * poses[k + 1].position_m;
+  pose.orientation = poses[k].orientation.slerp(f, poses[k + 1].orientation);
+  return pose;
+}
+
+StateExtras interpolate_extras(const Trajectory& trajectory, std::int64_t time_ns) {
+  if (trajectory.extras.empty()) return {};
+  const auto [k, f] = bracket(trajectory, time_ns);
+  const auto& extras = trajectory.extras;
+  if (k + 1 >= extras.size()) return extras[k];
+  StateExtras e;
+  e.velocity_m_s = (1 - f) * extras[k].velocity_m_s + f * extras[k + 1].velocity_m_s;
+  e.gyro_bias_rad_s = (1 - f) * extras[k].gyro_bias_rad_s + f * extras[k + 1].gyro_bias_rad_s;
+  e.accel_bias_m_s2 = (1 - f) * extras[k].accel_bias_m_s2 + f * extras[k + 1].accel_bias_m_s2;
+  return e;
+}
+
+}  // namespace vimu::host::trajectory

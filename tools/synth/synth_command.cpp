@@ -1,0 +1,428 @@
+// vimu synth: IMU data from a trajectory. A TUM or EuRoC ground-truth file is fitted with a
+// cumulative cubic B-spline on SO(3) x R^3 (host/spline); its body rate and specific force,
+// evaluated analytically at the IMU rate, go through the firmware core (truth feed, error
+// model, 32-bit output) into a EuRoC dataset, or in real time over a link (HIL replay).
+// --course uses the firmware's own course trajectory (exact derivatives) instead of a file.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fmt/core.h>
+
+#include "../commands.hpp"
+#include "../emulate/emulate_settings.hpp"
+#include "../fixed_point_convert.hpp"
+#include "../profile_option.hpp"
+#include "../progress_bar.hpp"
+#include "euroc_dataset.hpp"
+#include "vimu/firmware/imu_emulator.hpp"
+#include "vimu/firmware/motion/course_trajectory.hpp"
+#include "vimu/host/spline/spline_fit.hpp"
+#include "vimu/host/trajectory/dataset_files.hpp"
+#include "vimu/host/units.hpp"
+
+namespace vimu::tools {
+namespace {
+
+namespace spline = host::spline;
+namespace trajectory = host::trajectory;
+
+struct SynthSettings {
+  std::string trajectory;
+  std::string format = "auto";
+  bool course = false;
+  double duration_s = 20;  // --course only
+  double knot_spacing_s = 0.05;
+  double max_gap_s = 0.25;
+  std::string profile{firmware::kDefaultProfileName};
+  std::uint32_t rate_hz = 0;
+  std::uint64_t seed = 1;
+  bool noise_off = false;
+  double gravity_m_s2 = 9.81;
+  std::string output;
+  double camera_rate_hz = 20;
+  std::string camera_extrinsic;
+  std::string link;
+  bool realtime = true;
+  std::string compare_imu;
+  std::vector<double> sweep_knot_spacing_s;
+  std::string report_json;
+};
+
+// The motion at one time: pose, velocity, and what an ideal IMU measures.
+struct MotionState {
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gyro_rad_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d specific_force_m_s2 = Eigen::Vector3d::Zero();
+};
+using MotionSource = std::function<MotionState(std::int64_t time_ns)>;
+
+MotionState from_spline(const spline::PoseSpline& s, std::int64_t time_ns, const Eigen::Vector3d& gravity) {
+  const spline::SplineState state = s.evaluate(time_ns);
+  const spline::IdealImu imu = spline::ideal_imu(state, gravity);
+  return {state.orientation, state.position_m, state.velocity_m_s, imu.gyro_rad_s, imu.specific_force_m_s2};
+}
+
+MotionState from_course(std::int64_t time_ns) {
+  const firmware::TruthSample t = firmware::CourseTrajectory{}.at(time_ns);
+  MotionState m;
+  m.orientation = Eigen::Quaterniond(from_q62(t.orientation_wxyz[0]), from_q62(t.orientation_wxyz[1]),
+                                     from_q62(t.orientation_wxyz[2]), from_q62(t.orientation_wxyz[3]))
+                      .normalized();
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    m.position_m[k] = from_q32(t.position_m[i]);
+    m.velocity_m_s[k] = from_q32(t.velocity_m_s[i]);
+    m.gyro_rad_s[k] = from_q32(t.gyro_rad_s[i]);
+    m.specific_force_m_s2[k] = from_q32(t.specific_force_m_s2[i]);
+  }
+  return m;
+}
+
+Eigen::Isometry3d parse_extrinsic(const std::string& text) {
+  Eigen::Isometry3d transform = Eigen::Isometry3d::Identity();
+  if (text.empty()) return transform;
+  std::vector<double> values;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    const std::string field = text.substr(start, comma - start);
+    char* end = nullptr;
+    const double value = std::strtod(field.c_str(), &end);
+    if (field.empty() || *end != '\0' || !std::isfinite(value)) {
+      throw std::runtime_error("--camera-extrinsic: '" + field + "' is not a number (x,y,z[,qw,qx,qy,qz])");
+    }
+    values.push_back(value);
+    start = comma + 1;
+  }
+  if (values.size() != 3 && values.size() != 7) {
+    throw std::runtime_error("--camera-extrinsic needs x,y,z or x,y,z,qw,qx,qy,qz (camera pose in the body frame, T_BC)");
+  }
+  transform.translation() = Eigen::Vector3d(values[0], values[1], values[2]);
+  if (values.size() == 7) {
+    const Eigen::Quaterniond q(values[3], values[4], values[5], values[6]);
+    if (std::fabs(q.norm() - 1) > 1e-3) throw std::runtime_error(fmt::format("--camera-extrinsic: quaternion norm {:.6g} is not 1", q.norm()));
+    transform.linear() = q.normalized().toRotationMatrix();
+  }
+  return transform;
+}
+
+struct GyroComparison {
+  double knot_spacing_s = 0;
+  std::size_t samples = 0;
+  double duration_s = 0;
+  Eigen::Vector3d difference_rms = Eigen::Vector3d::Zero();  // rad/s
+  Eigen::Vector3d signal_rms = Eigen::Vector3d::Zero();      // the real gyro minus bias
+  bool bias_subtracted = false;
+};
+
+// The spline's noise-free gyro against a real IMU (minus the ground-truth bias when the
+// trajectory carries it), at the real IMU's time stamps inside both.
+GyroComparison compare_gyro(const spline::PoseSpline& s, const trajectory::Trajectory& truth,
+                            const std::vector<trajectory::ImuRow>& real, double knot_spacing_s) {
+  GyroComparison c;
+  c.knot_spacing_s = knot_spacing_s;
+  c.bias_subtracted = !truth.extras.empty();
+  const std::int64_t first = std::max(s.start_ns(), truth.poses.front().time_ns);
+  const std::int64_t last = std::min(s.end_ns(), truth.poses.back().time_ns);
+  std::int64_t first_used = 0, last_used = 0;
+  for (const trajectory::ImuRow& row : real) {
+    if (row.time_ns < first || row.time_ns > last) continue;
+    const Eigen::Vector3d bias = trajectory::interpolate_extras(truth, row.time_ns).gyro_bias_rad_s;
+    const Eigen::Vector3d measured = row.gyro_rad_s - bias;
+    const Eigen::Vector3d synthesized = s.evaluate(row.time_ns).angular_velocity_rad_s;
+    c.difference_rms += (measured - synthesized).cwiseAbs2();
+    c.signal_rms += measured.cwiseAbs2();
+    if (c.samples == 0) first_used = row.time_ns;
+    last_used = row.time_ns;
+    ++c.samples;
+  }
+  if (c.samples == 0) throw std::runtime_error("--compare-imu: the IMU file has no sample inside the trajectory's time range");
+  c.difference_rms = (c.difference_rms / static_cast<double>(c.samples)).cwiseSqrt();
+  c.signal_rms = (c.signal_rms / static_cast<double>(c.samples)).cwiseSqrt();
+  c.duration_s = static_cast<double>(last_used - first_used) * 1e-9;
+  return c;
+}
+
+std::string vector_json(const Eigen::Vector3d& v) { return fmt::format("[{:.9g}, {:.9g}, {:.9g}]", v.x(), v.y(), v.z()); }
+
+std::string comparison_json(const GyroComparison& c) {
+  return fmt::format("{{\"knot_spacing_s\": {:.6g}, \"samples\": {}, \"duration_s\": {:.3f}, \"bias_subtracted\": {}, "
+                     "\"difference_rms_rad_s\": {}, \"signal_rms_rad_s\": {}}}",
+                     c.knot_spacing_s, c.samples, c.duration_s, c.bias_subtracted ? "true" : "false",
+                     vector_json(c.difference_rms), vector_json(c.signal_rms));
+}
+
+void print_comparison(const GyroComparison& c) {
+  fmt::print("gyro vs real IMU{} (knot spacing {:.4g} s, {} samples over {:.1f} s): RMS difference x {:.5f} y {:.5f} z {:.5f} rad/s "
+             "(signal RMS {:.4f} {:.4f} {:.4f})\n",
+             c.bias_subtracted ? " minus ground-truth bias" : " (no bias in the trajectory: not subtracted)", c.knot_spacing_s,
+             c.samples, c.duration_s, c.difference_rms.x(), c.difference_rms.y(), c.difference_rms.z(), c.signal_rms.x(),
+             c.signal_rms.y(), c.signal_rms.z());
+}
+
+std::int64_t seconds_to_ns(double seconds, const char* option) {
+  if (!(seconds > 0) || seconds > 1e6) throw std::runtime_error(fmt::format("{} must be a positive number of seconds", option));
+  return static_cast<std::int64_t>(std::llround(seconds * 1e9));
+}
+
+int run_synth(const SynthSettings& settings) {
+  const firmware::DeviceProfile* profile = firmware::find_profile(settings.profile);
+  if (profile == nullptr) throw std::runtime_error("unknown profile '" + settings.profile + "'");
+  const std::uint32_t rate_hz = settings.rate_hz > 0 ? settings.rate_hz : profile->output_rate_hz;
+  if (rate_hz > 10000) throw std::runtime_error(fmt::format("rate {} Hz is above the emulator's 10 kHz limit", rate_hz));
+  if (settings.course == !settings.trajectory.empty()) throw std::runtime_error("give a trajectory file or --course (one of them)");
+  if (settings.output.empty() && settings.link.empty() && settings.compare_imu.empty()) {
+    throw std::runtime_error("nothing to do: give --output DIR, --link LINK or --compare-imu FILE");
+  }
+  if (!(settings.gravity_m_s2 > 0 && settings.gravity_m_s2 < 100)) throw std::runtime_error("--gravity must be in (0, 100) m/s^2");
+  const Eigen::Vector3d gravity(0, 0, -settings.gravity_m_s2);
+  const Eigen::Isometry3d body_to_camera = parse_extrinsic(settings.camera_extrinsic);
+  std::string report = "{";
+
+  MotionSource source;
+  std::int64_t start_ns = 0, end_ns = 0;
+  std::optional<trajectory::Trajectory> truth;
+  std::optional<spline::FitResult> fit;
+  std::string comment;
+  if (settings.course) {
+    if (!(settings.duration_s > 0)) throw std::runtime_error("--duration must be positive");
+    end_ns = seconds_to_ns(settings.duration_s, "--duration");
+    source = from_course;
+    comment = "vimu synth --course (vio_data_simulation's trajectory)";
+    report += "\"source\": \"course\"";
+  } else {
+    trajectory::TrajectoryReadOptions read;
+    if (settings.format == "tum") read.format = trajectory::TrajectoryFormat::Tum;
+    else if (settings.format == "euroc") read.format = trajectory::TrajectoryFormat::Euroc;
+    else if (settings.format != "auto") throw std::runtime_error("--format must be auto, tum or euroc");
+    if (!(settings.max_gap_s > 0)) throw std::runtime_error("--max-gap must be positive");
+    read.max_gap_s = settings.max_gap_s;
+    truth = trajectory::read_trajectory(settings.trajectory, read);
+    const trajectory::TrajectoryReport& r = truth->report;
+    fmt::print("trajectory {} ({}): {} poses over {:.3f} s, median period {:.4f} s\n", settings.trajectory,
+               trajectory::format_name(r.format), truth->poses.size(), r.duration_s, r.median_period_s);
+    for (const std::string& note : r.notes) fmt::print("  {}\n", note);
+    spline::FitOptions options;
+    options.knot_spacing_ns = seconds_to_ns(settings.knot_spacing_s, "--knot-spacing");
+    fit = spline::fit_pose_spline(truth->poses, options);
+    const spline::FitResidual& f = fit->residual;
+    fmt::print("spline fit (SO(3) x R^3, knot spacing {:.3f} s, {} control points): position RMS {:.3f} mm, max {:.3f} mm; "
+               "rotation RMS {:.4f} deg, max {:.4f} deg\n",
+               settings.knot_spacing_s, fit->spline.control_points(), f.position_rms_m * 1e3, f.position_max_m * 1e3,
+               f.rotation_rms_rad * 180 / host::kPi, f.rotation_max_rad * 180 / host::kPi);
+    start_ns = truth->poses.front().time_ns;
+    end_ns = truth->poses.back().time_ns;
+    const spline::PoseSpline* s = &fit->spline;
+    source = [s, gravity](std::int64_t t) { return from_spline(*s, t, gravity); };
+    comment = fmt::format("vimu synth from {} (spline knot spacing {} s)", std::filesystem::path(settings.trajectory).filename().string(),
+                          settings.knot_spacing_s);
+    std::string notes;
+    for (const std::string& note : r.notes) notes += (notes.empty() ? "\"" : ", \"") + note + "\"";
+    report += fmt::format(
+        "\"source\": \"{}\", \"format\": \"{}\", \"poses\": {}, \"rows\": {}, \"duration_s\": {:.6f}, \"duplicates_dropped\": {}, "
+        "\"out_of_order\": {}, \"held_poses\": {}, \"gaps\": {}, \"longest_gap_s\": {:.6f}, \"notes\": [{}], "
+        "\"fit\": {{\"knot_spacing_s\": {:.6g}, \"control_points\": {}, \"iterations\": {}, \"position_rms_m\": {:.9g}, "
+        "\"position_max_m\": {:.9g}, \"rotation_rms_rad\": {:.9g}, \"rotation_max_rad\": {:.9g}}}",
+        settings.trajectory, trajectory::format_name(r.format), truth->poses.size(), r.rows, r.duration_s, r.duplicates_dropped,
+        r.out_of_order, r.held_poses, r.gaps, r.longest_gap_s, notes, settings.knot_spacing_s, fit->spline.control_points(),
+        f.iterations, f.position_rms_m, f.position_max_m, f.rotation_rms_rad, f.rotation_max_rad);
+  }
+
+  if (!settings.compare_imu.empty()) {
+    if (!truth) throw std::runtime_error("--compare-imu needs a trajectory file (not --course)");
+    const std::vector<trajectory::ImuRow> real = trajectory::read_euroc_imu(settings.compare_imu);
+    const GyroComparison main = compare_gyro(fit->spline, *truth, real, settings.knot_spacing_s);
+    print_comparison(main);
+    report += ", \"gyro_comparison\": " + comparison_json(main);
+    if (!settings.sweep_knot_spacing_s.empty()) {
+      std::string sweep;
+      GyroComparison best;
+      double best_total = 1e300;
+      for (const double spacing : settings.sweep_knot_spacing_s) {
+        spline::FitOptions options;
+        options.knot_spacing_ns = seconds_to_ns(spacing, "--sweep-knot-spacing");
+        const spline::FitResult f = spline::fit_pose_spline(truth->poses, options);
+        const GyroComparison c = compare_gyro(f.spline, *truth, real, spacing);
+        print_comparison(c);
+        const double total = c.difference_rms.squaredNorm();
+        if (total < best_total) {
+          best_total = total;
+          best = c;
+        }
+        sweep += (sweep.empty() ? "" : ", ") + comparison_json(c);
+      }
+      fmt::print("smallest gyro difference at knot spacing {:.4g} s\n", best.knot_spacing_s);
+      report += fmt::format(", \"sweep\": [{}], \"best_knot_spacing_s\": {:.6g}", sweep, best.knot_spacing_s);
+    }
+  }
+
+  firmware::ImuConfig config = firmware::config_from_profile(*profile);
+  config.rate_hz = static_cast<std::uint16_t>(rate_hz);
+  config.seed = settings.seed;
+  config.encoding = firmware::Encoding::Serial;  // 32-bit values
+  config.motion = firmware::MotionKind::Feed;
+  config.enabled_terms = settings.noise_off ? firmware::kSaturation : firmware::kAllErrorTerms;
+  firmware::ImuEmulator imu;
+  if (const auto error = imu.configure(config); error != firmware::ConfigError::None) {
+    throw std::runtime_error(std::string("bad configuration: ") + firmware::describe(error));
+  }
+  // The samples: every IMU tick from the first pose to the last.
+  std::uint64_t count = 0;
+  while (start_ns + imu.true_time_ns(count) <= end_ns) ++count;
+  auto to_truth = [](std::int64_t time_ns, const MotionState& m) {
+    firmware::TruthSample t{};
+    t.time_ns = time_ns;
+    for (std::size_t i = 0; i < 3; ++i) {
+      t.gyro_rad_s[i] = to_q32(m.gyro_rad_s[static_cast<Eigen::Index>(i)]);
+      t.specific_force_m_s2[i] = to_q32(m.specific_force_m_s2[static_cast<Eigen::Index>(i)]);
+    }
+    return t;
+  };
+
+  std::uint64_t saturated = 0;
+  if (!settings.output.empty()) {
+    NoiseTruth noise;
+    if (!settings.noise_off) {
+      for (std::size_t axis = 0; axis < 3; ++axis) {
+        noise.gyro_noise_density = std::max(noise.gyro_noise_density, from_q32(config.gyro.axes[axis].white_noise_density));
+        noise.gyro_random_walk = std::max(noise.gyro_random_walk, from_q32(config.gyro.axes[axis].bias_random_walk_density));
+        noise.accel_noise_density = std::max(noise.accel_noise_density, from_q32(config.accel.axes[axis].white_noise_density));
+        noise.accel_random_walk = std::max(noise.accel_random_walk, from_q32(config.accel.axes[axis].bias_random_walk_density));
+      }
+    }
+    EurocDatasetWriter writer(settings.output, rate_hz, noise, settings.camera_rate_hz, body_to_camera,
+                              comment + fmt::format(", profile {}, seed {}{}", profile->name, settings.seed,
+                                                    settings.noise_off ? ", noise off" : ""));
+    ProgressBar progress("vimu synth");
+    firmware::StepOutput out;
+    for (std::uint64_t k = 0; k < count; ++k) {
+      const std::int64_t t = start_ns + imu.true_time_ns(k);
+      const MotionState m = source(t);
+      const firmware::TruthSample fed = to_truth(t, m);
+      imu.step(out, &fed);
+      const host::ImuSampleSi si = host::to_si(out.sample, imu.info());
+      if ((out.sample.status & (protocol::kStatusGyroSaturated | protocol::kStatusAccelSaturated)) != 0) ++saturated;
+      writer.imu(start_ns + static_cast<std::int64_t>(out.sample.sensor_time_ns), si.gyro_rad_s, si.accel_m_s2);
+      GroundTruthRow row;
+      row.time_ns = t;
+      row.position_m = m.position_m;
+      row.orientation = m.orientation;
+      row.velocity_m_s = m.velocity_m_s;
+      for (std::size_t i = 0; i < 3; ++i) {
+        row.gyro_bias_rad_s[static_cast<Eigen::Index>(i)] = from_q32(out.gyro_bias.total[i]);
+        row.accel_bias_m_s2[static_cast<Eigen::Index>(i)] = from_q32(out.accel_bias.total[i]);
+      }
+      writer.ground_truth(row);
+      if ((k & 1023U) == 0) progress.update(static_cast<double>(k) / static_cast<double>(count));
+    }
+    progress.finish();
+    std::uint64_t cameras = 0;
+    if (settings.camera_rate_hz > 0) {
+      for (;; ++cameras) {
+        const std::int64_t t = start_ns + static_cast<std::int64_t>(std::llround(static_cast<double>(cameras) * 1e9 / settings.camera_rate_hz));
+        if (t > end_ns) break;
+        const MotionState m = source(t);
+        writer.camera(t, m.position_m, m.orientation);
+      }
+    }
+    writer.close();
+    fmt::print("wrote {}/mav0: {} IMU samples at {} Hz ({:.3f} s, profile {}{}), ground truth, {} camera poses at {} Hz\n",
+               settings.output, count, rate_hz, static_cast<double>(imu.true_time_ns(count - 1)) * 1e-9, profile->name,
+               settings.noise_off ? ", noise off" : "", cameras, settings.camera_rate_hz);
+    if (saturated > 0) fmt::print(stderr, "vimu synth: warning: {} samples saturated (the profile's range is too small)\n", saturated);
+    report += fmt::format(", \"samples\": {}, \"rate_hz\": {}, \"camera_poses\": {}, \"saturated\": {}", count, rate_hz, cameras, saturated);
+  }
+
+  if (!settings.link.empty()) {
+    // Real-time replay: the ideal values go through `vimu emulate`'s loop as a truth feed.
+    char feed_path[] = "/tmp/vimu-synth-feed-XXXXXX";
+    const int fd = mkstemp(feed_path);
+    if (fd < 0) throw std::runtime_error("cannot create a temporary feed file in /tmp");
+    close(fd);
+    struct Remove {
+      const char* path;
+      ~Remove() { std::remove(path); }
+    } remove_feed{feed_path};
+    {
+      std::ofstream feed(feed_path);
+      feed << "#timestamp [ns],w_x,w_y,w_z,a_x,a_y,a_z (ideal)\n";
+      for (std::uint64_t k = 0; k < count; ++k) {
+        const std::int64_t t = start_ns + imu.true_time_ns(k);
+        const MotionState m = source(t);
+        feed << fmt::format("{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g}\n", t, m.gyro_rad_s.x(), m.gyro_rad_s.y(),
+                            m.gyro_rad_s.z(), m.specific_force_m_s2.x(), m.specific_force_m_s2.y(), m.specific_force_m_s2.z());
+      }
+      feed.close();
+      if (!feed) throw std::runtime_error(std::string("cannot write ") + feed_path + " (disk full?)");
+    }
+    EmulateSettings emulate;
+    emulate.link = settings.link;
+    emulate.profile = settings.profile;
+    emulate.rate_hz = rate_hz;
+    emulate.seed = settings.seed;
+    emulate.motion = std::string("feed:") + feed_path;
+    emulate.count = count;
+    emulate.realtime = settings.realtime;
+    emulate.enabled_terms = config.enabled_terms;
+    const int status = run_emulate(emulate);
+    if (status != kExitOk) return status;
+  }
+  report += "}\n";
+  if (!settings.report_json.empty()) {
+    std::ofstream out(settings.report_json);
+    out << report;
+    out.close();
+    if (!out) throw std::runtime_error("cannot write " + settings.report_json);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_synth_command(CLI::App& app) {
+  auto settings = std::make_shared<SynthSettings>();
+  CLI::App* command = app.add_subcommand(
+      "synth",
+      "IMU data from a trajectory (TUM or EuRoC ground truth) by a spline fit, through the emulator's error model, into a "
+      "EuRoC dataset or over a link in real time");
+  command->add_option("trajectory", settings->trajectory, "TUM (t tx ty tz qx qy qz qw) or EuRoC ground-truth CSV");
+  command->add_flag("--course", settings->course, "use the firmware's course trajectory (vio_data_simulation) instead of a file");
+  command->add_option("--duration", settings->duration_s, "--course: seconds")->capture_default_str();
+  command->add_option("--format", settings->format, "auto | tum | euroc")->capture_default_str();
+  command->add_option("--knot-spacing", settings->knot_spacing_s, "spline knot spacing in seconds")->capture_default_str();
+  command->add_option("--max-gap", settings->max_gap_s, "refuse a trajectory with a longer gap between poses (seconds)")
+      ->capture_default_str();
+  add_profile_option(*command, settings->profile, "device profile (noise, ranges, rate)")->capture_default_str();
+  command->add_option("--rate", settings->rate_hz, "IMU rate in Hz (default: the profile's)");
+  command->add_option("--seed", settings->seed, "random seed of the error model")->capture_default_str();
+  command->add_flag("--noise-off", settings->noise_off, "no error terms at all (32-bit output, saturation kept)");
+  command->add_option("--gravity", settings->gravity_m_s2, "gravity magnitude in m/s^2 (world z up)")->capture_default_str();
+  command->add_option("--output", settings->output, "write a EuRoC dataset (mav0/...) into this folder");
+  command->add_option("--camera-rate", settings->camera_rate_hz, "camera poses per second in mav0/cam0 (0: none)")
+      ->capture_default_str();
+  command->add_option("--camera-extrinsic", settings->camera_extrinsic,
+                      "camera pose in the body frame T_BC: x,y,z[,qw,qx,qy,qz] (default identity)");
+  command->add_option("--link", settings->link, "also stream the samples over this link (as vimu emulate --link)");
+  command->add_flag("--realtime,!--fast", settings->realtime, "--link: real time (default) or as fast as the link takes");
+  command->add_option("--compare-imu", settings->compare_imu,
+                      "EuRoC imu0 CSV of a real IMU on this trajectory: RMS of real gyro - bias - synthesized gyro");
+  command->add_option("--sweep-knot-spacing", settings->sweep_knot_spacing_s,
+                      "with --compare-imu: also fit these knot spacings (s) and report the best")
+      ->delimiter(',');
+  command->add_option("--report-json", settings->report_json, "write the trajectory report, fit residual and comparison as JSON");
+  return {command, [settings] { return run_synth(*settings); }};
+}
+
+}  // namespace vimu::tools
