@@ -27,7 +27,10 @@ class ProgressBar {
     std::fflush(stderr);
   }
   void finish() {
-    if (enabled_ && shown_ >= 0) std::fprintf(stderr, "\n");
+    if (enabled_ && shown_ >= 0) {
+      update(1.0);
+      std::fprintf(stderr, "\n");
+    }
     shown_ = -1;
     enabled_ = false;
   }

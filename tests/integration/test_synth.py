@@ -129,6 +129,12 @@ def main():
         frac = np.abs(imu[:, 1:4] / lsb - np.round(imu[:, 1:4] / lsb)).max()
         check(frac < 1e-3, f"gyro values are whole 32-bit LSBs (2000 dps / 2^31), off by {frac:.2g} LSB")
 
+        # A progress bar on a terminal only (script(1) gives the program a pty).
+        tty = run(["script", "-qec", f"'{vimu}' synth --course --duration 20 --output '{path('tty')}'", "/dev/null"])
+        plain = run([vimu, "synth", "--course", "--duration", "20", "--output", path("plain")])
+        check("vimu synth [" in tty.stdout and "100 %" in tty.stdout and "[#" not in plain.stderr + plain.stdout,
+              "progress bar drawn on a TTY, not into a pipe")
+
         # 2. Plots.
         result = run([vimu, "plot", "integration", path("course/integration")])
         pngs = [path(f"course/integration/{name}.png") for name in ("trajectory_xy", "trajectory_3d", "errors")]
@@ -246,6 +252,8 @@ def main():
               f"signal RMS {signal.round(3)}")
         check(c["bias_subtracted"] and c["duration_s"] > 38.5 and np.all(diff < 0.05) and np.all(diff < 0.2 * signal),
               "real gyro matches the synthesized within 0.05 rad/s and 20 % of the signal on every axis")
+        averaged = np.array(c["averaged_100ms_difference_rms_rad_s"])
+        check(np.all(averaged < 0.005), f"below ~10 Hz (100 ms average) they agree within 5 mrad/s: {averaged.round(4)}")
         check(np.all(np.array(real["sweep"][0]["difference_rms_rad_s"]) > diff) and real["best_knot_spacing_s"] == 0.2,
               "a 0.2 s knot spacing fits the real gyro worse than 10 ms on every axis")
         # Noise on: white noise against N sqrt(rate).

@@ -104,7 +104,33 @@ TEST(Strapdown, SampledRk4BeatsEulerAndMidpointOnTheSameSamples) {
     errors[m] = (integrator.state().position_m - c.position(10)).norm();
   }
   EXPECT_LT(errors[1], errors[0] / 10);  // midpoint vs Euler
-  EXPECT_LT(errors[2], errors[1]);       // RK4 vs midpoint: same order here, smaller constant
+  EXPECT_LT(errors[2], errors[1] / 10);  // RK4 (quadratic between samples) vs midpoint
+}
+
+// Sampled data: Euler and midpoint keep orders 1 and 2; RK4, reading between samples from the
+// quadratic through three of them, reaches order 3 (a linear reconstruction would cap it at 2).
+TEST(Strapdown, SampledMethodsConvergeAtTheirOrders) {
+  const Closed c;
+  auto sampled_error = [&c](integration::Method method, int rate_hz) {
+    integration::SampledIntegrator integrator(method, c.gravity);
+    integration::NavState initial;
+    initial.velocity_m_s = c.v0;
+    integrator.reset(initial);
+    const std::int64_t period_ns = 1'000'000'000LL / rate_hz;
+    for (std::int64_t k = 0; k <= 10LL * rate_hz; ++k) integrator.add({k * period_ns, c.imu(static_cast<double>(k * period_ns) * 1e-9)});
+    return (integrator.state().position_m - c.position(10)).norm();
+  };
+  const struct {
+    integration::Method method;
+    double low, high;
+  } cases[] = {{integration::Method::Euler, 1.8, 2.2}, {integration::Method::Midpoint, 3.6, 4.4}, {integration::Method::Rk4, 7.0, 9.0}};
+  for (const auto& m : cases) {
+    const double coarse = sampled_error(m.method, 100), fine = sampled_error(m.method, 200);
+    std::printf("sampled %s: error %.3g at 100 Hz, %.3g at 200 Hz, ratio %.2f\n", integration::method_name(m.method), coarse, fine,
+                coarse / fine);
+    EXPECT_GT(coarse / fine, m.low) << integration::method_name(m.method);
+    EXPECT_LT(coarse / fine, m.high) << integration::method_name(m.method);
+  }
 }
 
 TEST(StaticAlignment, RecoversRollPitchAndGyroBias) {

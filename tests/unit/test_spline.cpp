@@ -160,6 +160,32 @@ TEST(SplineFit, MatchesAClosedFormMotionAndConvergesAsKnotsTighten) {
   }
 }
 
+// A gap longer than four knot spacings leaves control points with no pose in their support;
+// the smoothing keeps them defined and the bridge follows a constant-velocity, constant-rate
+// motion (which is what the penalty and the slerp start favour).
+TEST(SplineFit, BridgesAGapWiderThanTheSplineSupport) {
+  const Eigen::Vector3d velocity(0.5, -0.2, 0.1), rate(0.1, 0.3, -0.2);
+  std::vector<spline::PoseStamp> poses;
+  for (std::int64_t k = 0; k <= 300; ++k) {
+    if (k > 100 && k < 140) continue;  // 0.39 s without poses, knots every 20 ms
+    const double t = static_cast<double>(k) * 0.01;
+    poses.push_back({k * 10'000'000, velocity * t, quaternion_exp(rate * t)});
+  }
+  spline::FitOptions options;
+  options.knot_spacing_ns = 20'000'000;
+  const spline::FitResult fit = spline::fit_pose_spline(poses, options);
+  double worst_position = 0, worst_angle = 0;
+  for (std::int64_t t = 1'000'000'000; t <= 1'400'000'000; t += 5'000'000) {
+    const spline::SplineState state = fit.spline.evaluate(t);
+    const double ts = static_cast<double>(t) * 1e-9;
+    worst_position = std::max(worst_position, (state.position_m - velocity * ts).norm());
+    worst_angle = std::max(worst_angle, state.orientation.angularDistance(quaternion_exp(rate * ts)));
+    EXPECT_LT((state.angular_velocity_rad_s - rate).norm(), 1e-3) << t;
+  }
+  EXPECT_LT(worst_position, 1e-4);
+  EXPECT_LT(worst_angle, 1e-4);
+}
+
 TEST(SplineFit, RefusesWhatCannotCarryASpline) {
   spline::FitOptions options;
   std::vector<spline::PoseStamp> three(3);

@@ -124,6 +124,9 @@ struct GyroComparison {
   double duration_s = 0;
   Eigen::Vector3d difference_rms = Eigen::Vector3d::Zero();  // rad/s
   Eigen::Vector3d signal_rms = Eigen::Vector3d::Zero();      // the real gyro minus bias
+  // The difference after a centred 100 ms moving average: what remains below ~10 Hz, where
+  // the mocap sees the motion (a real airframe's vibration lies above it).
+  Eigen::Vector3d averaged_difference_rms = Eigen::Vector3d::Zero();
   bool bias_subtracted = false;
 };
 
@@ -137,12 +140,14 @@ GyroComparison compare_gyro(const spline::PoseSpline& s, const trajectory::Traje
   const std::int64_t first = std::max(s.start_ns(), truth.poses.front().time_ns);
   const std::int64_t last = std::min(s.end_ns(), truth.poses.back().time_ns);
   std::int64_t first_used = 0, last_used = 0;
+  std::vector<Eigen::Vector3d> differences;
   for (const trajectory::ImuRow& row : real) {
     if (row.time_ns < first || row.time_ns > last) continue;
     const Eigen::Vector3d bias = trajectory::interpolate_extras(truth, row.time_ns).gyro_bias_rad_s;
     const Eigen::Vector3d measured = row.gyro_rad_s - bias;
     const Eigen::Vector3d synthesized = s.evaluate(row.time_ns).angular_velocity_rad_s;
     c.difference_rms += (measured - synthesized).cwiseAbs2();
+    differences.push_back(measured - synthesized);
     c.signal_rms += measured.cwiseAbs2();
     if (c.samples == 0) first_used = row.time_ns;
     last_used = row.time_ns;
@@ -152,6 +157,19 @@ GyroComparison compare_gyro(const spline::PoseSpline& s, const trajectory::Traje
   c.difference_rms = (c.difference_rms / static_cast<double>(c.samples)).cwiseSqrt();
   c.signal_rms = (c.signal_rms / static_cast<double>(c.samples)).cwiseSqrt();
   c.duration_s = static_cast<double>(last_used - first_used) * 1e-9;
+  const double period_s = c.samples > 1 ? c.duration_s / static_cast<double>(c.samples - 1) : 1;
+  const auto half = static_cast<std::size_t>(std::llround(0.05 / period_s));
+  std::size_t averaged = 0;
+  Eigen::Vector3d window = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < differences.size(); ++i) {
+    window += differences[i];
+    if (i >= 2 * half + 1) window -= differences[i - 2 * half - 1];
+    if (i >= 2 * half) {
+      c.averaged_difference_rms += (window / static_cast<double>(2 * half + 1)).cwiseAbs2();
+      ++averaged;
+    }
+  }
+  if (averaged > 0) c.averaged_difference_rms = (c.averaged_difference_rms / static_cast<double>(averaged)).cwiseSqrt();
   return c;
 }
 
@@ -159,16 +177,17 @@ std::string vector_json(const Eigen::Vector3d& v) { return fmt::format("[{:.9g},
 
 std::string comparison_json(const GyroComparison& c) {
   return fmt::format("{{\"knot_spacing_s\": {:.6g}, \"samples\": {}, \"duration_s\": {:.3f}, \"bias_subtracted\": {}, "
-                     "\"difference_rms_rad_s\": {}, \"signal_rms_rad_s\": {}}}",
+                     "\"difference_rms_rad_s\": {}, \"averaged_100ms_difference_rms_rad_s\": {}, \"signal_rms_rad_s\": {}}}",
                      c.knot_spacing_s, c.samples, c.duration_s, c.bias_subtracted ? "true" : "false",
-                     vector_json(c.difference_rms), vector_json(c.signal_rms));
+                     vector_json(c.difference_rms), vector_json(c.averaged_difference_rms), vector_json(c.signal_rms));
 }
 
 void print_comparison(const GyroComparison& c) {
-  fmt::print("gyro vs real IMU{} (knot spacing {:.4g} s, {} samples over {:.1f} s): RMS difference x {:.5f} y {:.5f} z {:.5f} rad/s "
-             "(signal RMS {:.4f} {:.4f} {:.4f})\n",
+  fmt::print("gyro vs real IMU{} (knot spacing {:.4g} s, {} samples over {:.1f} s): RMS difference x {:.5f} y {:.5f} z {:.5f} rad/s, "
+             "after a 100 ms average {:.5f} {:.5f} {:.5f} (signal RMS {:.4f} {:.4f} {:.4f})\n",
              c.bias_subtracted ? " minus ground-truth bias" : " (no bias in the trajectory: not subtracted)", c.knot_spacing_s,
-             c.samples, c.duration_s, c.difference_rms.x(), c.difference_rms.y(), c.difference_rms.z(), c.signal_rms.x(),
+             c.samples, c.duration_s, c.difference_rms.x(), c.difference_rms.y(), c.difference_rms.z(),
+             c.averaged_difference_rms.x(), c.averaged_difference_rms.y(), c.averaged_difference_rms.z(), c.signal_rms.x(),
              c.signal_rms.y(), c.signal_rms.z());
 }
 
@@ -216,7 +235,11 @@ int run_synth(const SynthSettings& settings) {
     for (const std::string& note : r.notes) fmt::print("  {}\n", note);
     spline::FitOptions options;
     options.knot_spacing_ns = seconds_to_ns(settings.knot_spacing_s, "--knot-spacing");
-    fit = spline::fit_pose_spline(truth->poses, options);
+    {
+      ProgressBar fitting("spline fit");
+      options.progress = [&fitting](double fraction) { fitting.update(fraction); };
+      fit = spline::fit_pose_spline(truth->poses, options);
+    }
     const spline::FitResidual& f = fit->residual;
     fmt::print("spline fit (SO(3) x R^3, knot spacing {:.3f} s, {} control points): position RMS {:.3f} mm, max {:.3f} mm; "
                "rotation RMS {:.4f} deg, max {:.4f} deg\n",

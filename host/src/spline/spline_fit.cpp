@@ -161,6 +161,7 @@ std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& pose
       }
     }
     iterations = iteration + 1;
+    if (options.progress) options.progress(0.1 + 0.9 * iterations / options.max_iterations);
     if (!accepted || largest_step < 1e-10) break;
   }
   return rotations;
@@ -215,10 +216,12 @@ FitResult fit_pose_spline(const std::vector<PoseStamp>& poses, const FitOptions&
   FitResult result;
   int iterations = 0;
   std::vector<Eigen::Vector3d> positions = fit_positions(poses, layout, options.position_smoothing);
+  if (options.progress) options.progress(0.1);
   std::vector<Eigen::Quaterniond> rotations = fit_rotations(poses, layout, options, iterations);
   result.spline = PoseSpline(layout.start_ns(), layout.knot_spacing_ns(), std::move(rotations), std::move(positions));
   result.residual = fit_residual(result.spline, poses);
   result.residual.iterations = iterations;
+  if (options.progress) options.progress(1.0);
   return result;
 }
 

@@ -9,6 +9,7 @@
 // rotation updates) keeps control points with no pose in their support well defined, so
 // that short gaps are bridged by the smoothest curve rather than left singular.
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -28,6 +29,7 @@ struct FitOptions {
   int max_iterations = 15;                  // rotation Gauss-Newton
   double position_smoothing = 1e-6;         // weight of (P[i-1] - 2 P[i] + P[i+1])^2, pose weight 1
   double rotation_damping = 1e-6;
+  std::function<void(double fraction)> progress;  // optional: called as the fit advances
 };
 
 struct FitResidual {
