@@ -102,6 +102,7 @@ TEST(SplineFit, RecoversATrajectoryThatIsASpline) {
   spline::FitOptions options;
   options.knot_spacing_ns = spacing;
   options.position_smoothing = 0;  // the exact spline must come back
+  options.rotation_smoothing = 0;
   const spline::FitResult fit = spline::fit_pose_spline(poses, options);
   ASSERT_EQ(fit.spline.control_points(), truth.control_points());
   EXPECT_LT(fit.residual.position_max_m, 1e-10);

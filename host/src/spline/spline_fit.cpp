@@ -1,6 +1,7 @@
 #include "vimu/host/spline/spline_fit.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -78,9 +79,19 @@ Eigen::Vector3d rotation_residual(const std::vector<Eigen::Quaterniond>& r, std:
   return quaternion_log(measured.conjugate() * segment_orientation(r[i], r[i + 1], r[i + 2], r[i + 3], u));
 }
 
+// The rotation's second difference at control point i (1 <= i <= n - 2): the change of the
+// relative rotation from one knot to the next, ~ angular acceleration * dt^2.
+Eigen::Vector3d rotation_second_difference(const Eigen::Quaterniond& before, const Eigen::Quaterniond& at,
+                                           const Eigen::Quaterniond& after) {
+  return quaternion_log(at.conjugate() * after) - quaternion_log(before.conjugate() * at);
+}
+
 double rotation_cost(const std::vector<Eigen::Quaterniond>& rotations, const std::vector<PoseStamp>& poses,
-                     const PoseSpline& layout) {
+                     const PoseSpline& layout, double smoothing) {
   double cost = 0;
+  for (std::size_t i = 1; i + 1 < rotations.size(); ++i) {
+    cost += smoothing * rotation_second_difference(rotations[i - 1], rotations[i], rotations[i + 1]).squaredNorm();
+  }
   for (const PoseStamp& pose : poses) {
     const PoseSpline::Segment s = layout.segment(pose.time_ns);
     cost += rotation_residual(rotations, s.index, s.u, pose.orientation).squaredNorm();
@@ -102,7 +113,8 @@ std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& pose
   }
   constexpr double kStep = 1e-6;
   double damping = options.rotation_damping;
-  double cost = rotation_cost(rotations, poses, layout);
+  const double smoothing = options.rotation_smoothing;
+  double cost = rotation_cost(rotations, poses, layout, smoothing);
   const auto size = static_cast<Eigen::Index>(3 * n);
   iterations = 0;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
@@ -135,10 +147,36 @@ std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& pose
         for (Eigen::Index c = 0; c < 12; ++c) triplets.emplace_back(base + r, base + c, block(r, c));
       }
     }
+    // The smoothing terms, with their Jacobians by the same central differences.
+    for (std::size_t i = 1; i + 1 < n; ++i) {
+      std::array<Eigen::Quaterniond, 3> local{rotations[i - 1], rotations[i], rotations[i + 1]};
+      const Eigen::Vector3d residual = std::sqrt(smoothing) * rotation_second_difference(local[0], local[1], local[2]);
+      Eigen::Matrix<double, 3, 9> jacobian;
+      for (std::size_t m = 0; m < 3; ++m) {
+        const Eigen::Quaterniond saved = local[m];
+        for (Eigen::Index axis = 0; axis < 3; ++axis) {
+          const Eigen::Vector3d step = Eigen::Vector3d::Unit(axis) * kStep;
+          local[m] = saved * quaternion_exp(step);
+          const Eigen::Vector3d plus = rotation_second_difference(local[0], local[1], local[2]);
+          local[m] = saved * quaternion_exp(-step);
+          const Eigen::Vector3d minus = rotation_second_difference(local[0], local[1], local[2]);
+          jacobian.col(static_cast<Eigen::Index>(3 * m) + axis) = std::sqrt(smoothing) * (plus - minus) / (2 * kStep);
+        }
+        local[m] = saved;
+      }
+      const Eigen::Matrix<double, 9, 9> block = jacobian.transpose() * jacobian;
+      const Eigen::Matrix<double, 9, 1> g = jacobian.transpose() * residual;
+      const auto base = static_cast<Eigen::Index>(3 * (i - 1));
+      for (Eigen::Index r = 0; r < 9; ++r) {
+        gradient[base + r] += g[r];
+        for (Eigen::Index c = 0; c < 9; ++c) triplets.emplace_back(base + r, base + c, block(r, c));
+      }
+    }
     const Eigen::SparseMatrix<double> normal = from_triplets(size, triplets);
     // Levenberg-Marquardt: a rejected step raises the damping, an accepted one lowers it.
     bool accepted = false;
     double largest_step = 0;
+    const double previous_cost = cost;
     for (int attempt = 0; attempt < 8 && !accepted; ++attempt) {
       Eigen::SparseMatrix<double> damped = normal;
       for (Eigen::Index k = 0; k < size; ++k) damped.coeffRef(k, k) += damping;
@@ -149,7 +187,7 @@ std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& pose
       for (std::size_t m = 0; m < n; ++m) {
         trial[m] = (trial[m] * quaternion_exp(delta.segment<3>(static_cast<Eigen::Index>(3 * m)))).normalized();
       }
-      const double trial_cost = rotation_cost(trial, poses, layout);
+      const double trial_cost = rotation_cost(trial, poses, layout, smoothing);
       if (trial_cost <= cost) {
         accepted = true;
         rotations = std::move(trial);
@@ -162,7 +200,8 @@ std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& pose
     }
     iterations = iteration + 1;
     if (options.progress) options.progress(0.1 + 0.9 * iterations / options.max_iterations);
-    if (!accepted || largest_step < 1e-10) break;
+    // Converged: a negligible step, or a cost that no longer moves (rounding level).
+    if (!accepted || largest_step < 1e-10 || previous_cost - cost <= 1e-12 * previous_cost) break;
   }
   return rotations;
 }

@@ -5,9 +5,10 @@
 // orientation interpolated at each control point's time. Both systems are banded (a pose
 // touches 4 control points) and solved with a sparse Cholesky factorization.
 //
-// A small second-difference penalty on the position control points (and damping on the
-// rotation updates) keeps control points with no pose in their support well defined, so
-// that short gaps are bridged by the smoothest curve rather than left singular.
+// A small second-difference penalty on the control points (positions, and rotations through
+// log(R_i^T R_i+1) - log(R_i-1^T R_i)) keeps control points with little or no pose in their
+// support well defined (gaps; the last control points, which reach past the last pose), so
+// that they follow the smoothest curve rather than drift or leave the system singular.
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -28,7 +29,8 @@ struct FitOptions {
   std::int64_t knot_spacing_ns = 50000000;  // 50 ms
   int max_iterations = 15;                  // rotation Gauss-Newton
   double position_smoothing = 1e-6;         // weight of (P[i-1] - 2 P[i] + P[i+1])^2, pose weight 1
-  double rotation_damping = 1e-6;
+  double rotation_smoothing = 1e-6;         // weight of the rotation's second difference (rad^2)
+  double rotation_damping = 1e-9;
   std::function<void(double fraction)> progress;  // optional: called as the fit advances
 };
 
