@@ -77,7 +77,7 @@ done
 
 # 4. Fuzzers, each for a bounded time from the committed seeds.
 if [ -x "$root/build/fuzz/tests/fuzz/fuzz_candump_line" ]; then
-  for fuzzer in fuzz_classic_reassembly fuzz_fd_frame fuzz_cobs_stream fuzz_candump_line; do
+  for fuzzer in fuzz_classic_reassembly fuzz_fd_frame fuzz_cobs_stream fuzz_candump_line fuzz_trajectory_file; do
     work="$root/build/fuzz/corpus-work/$fuzzer"
     artifacts="$root/build/fuzz/artifacts/$fuzzer/"
     mkdir -p "$work" "$artifacts"

@@ -6,3 +6,9 @@ foreach(target fuzz_classic_reassembly fuzz_fd_frame fuzz_cobs_stream fuzz_candu
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   target_link_libraries(${target} PRIVATE vimu_drivers vimu_protocol vimu_warnings)
 endforeach()
+
+# The trajectory and IMU file readers (host), with a bounded spline fit behind them.
+add_executable(fuzz_trajectory_file fuzz_trajectory_file.cpp)
+target_compile_options(fuzz_trajectory_file PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_trajectory_file PRIVATE -fsanitize=fuzzer)
+target_link_libraries(fuzz_trajectory_file PRIVATE vimu_host vimu_warnings)

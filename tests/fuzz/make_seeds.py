@@ -60,6 +60,22 @@ def main():
     ]
     for n, line in enumerate(lines):
         write("fuzz_candump_line", f"line{n}", line.encode())
+    # Trajectories: TUM (with a swapped and a repeated row), EuRoC state, EuRoC imu0.
+    tum = ["# timestamp tx ty tz qx qy qz qw"]
+    for k in range(12):
+        tum.append(f"{1305031098.6659 + 0.01 * k:.4f} {0.01 * k:.4f} 0.0 1.0 0.0 0.0 {0.0499792 * (k % 3):.7f} "
+                   f"{(1 - (0.0499792 * (k % 3)) ** 2) ** 0.5:.7f}")
+    tum[5], tum[6] = tum[6], tum[5]
+    tum.insert(8, tum[8])
+    write("fuzz_trajectory_file", "tum", ("\n".join(tum) + "\n").encode())
+    euroc = ["#timestamp, p, q, v, b_w, b_a"]
+    for k in range(8):
+        euroc.append(f"{1403715000000000000 + 5000000 * k},1,2,{k * 0.01},1,0,0,0,0.5,0,0,0.01,0.02,0.03,0.1,0.2,0.3")
+    write("fuzz_trajectory_file", "euroc_state", ("\n".join(euroc) + "\n").encode())
+    imu = ["#timestamp [ns],w x,w y,w z,a x,a y,a z"]
+    for k in range(6):
+        imu.append(f"{1403715000000000000 + 5000000 * k},0.1,-0.2,0.3,9.81,0,{k * 0.1}")
+    write("fuzz_trajectory_file", "euroc_imu", ("\n".join(imu) + "\n").encode())
 
 
 if __name__ == "__main__":

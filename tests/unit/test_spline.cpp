@@ -269,6 +269,9 @@ TEST(TrajectoryFile, RefusesBadTrajectoriesWithTheReason) {
   expect_error("norm.txt", tum_rows(20, 0.01) + "100.3 0 0 1 0 0 0 0.5\n", "quaternion norm 0.5");
   expect_error("fields.txt", tum_rows(20, 0.01) + "100.3 0 0 1\n", "expected at least 8");
   expect_error("missing.txt", "", "a spline needs");
+  // Found by fuzz_trajectory_file: a stamp past int64 nanoseconds (year 2255) is refused, not wrapped.
+  expect_error("far.txt", "13050310986.5 0 0 1 0 0 0 1\n", "is not a decimal number of seconds");
+  expect_error("negative.txt", "-1.5 0 0 1 0 0 0 1\n", "is negative");
   EXPECT_THROW(trajectory::read_trajectory("/nonexistent/trajectory.txt", {}), trajectory::DatasetError);
 }
 

@@ -248,6 +248,13 @@ FitResult fit_pose_spline(const std::vector<PoseStamp>& poses, const FitOptions&
                                 std::to_string(static_cast<double>(options.knot_spacing_ns) * 1e-9) + " s)");
   }
   const auto segments = static_cast<std::size_t>((span + options.knot_spacing_ns - 1) / options.knot_spacing_ns);
+  // Far more control points than poses is not a least-squares fit any more (and a typo such
+  // as a knot spacing in ns instead of s would allocate without bound).
+  if (segments > 4 * poses.size() + 16) {
+    throw std::invalid_argument("knot spacing " + std::to_string(static_cast<double>(options.knot_spacing_ns) * 1e-9) +
+                                " s would give " + std::to_string(segments) + " spline segments for " +
+                                std::to_string(poses.size()) + " poses; use a spacing of at least the pose period");
+  }
   const std::size_t n = segments + 3;
   // The layout (start, spacing, count) decides which control points a pose touches.
   const PoseSpline layout(poses.front().time_ns, options.knot_spacing_ns, std::vector<Eigen::Quaterniond>(n),

@@ -32,8 +32,8 @@ bool seconds_to_ns(const std::string& text, std::int64_t& out) {
   std::int64_t whole = 0, fraction = 0;
   int digits = 0, fraction_digits = 0;
   for (; i < text.size() && std::isdigit(static_cast<unsigned char>(text[i])) != 0; ++i, ++digits) {
-    if (whole > 9000000000LL) return false;
     whole = whole * 10 + (text[i] - '0');
+    if (whole > 9000000000LL) return false;  // past the year 2255: int64 ns would overflow
   }
   if (i < text.size() && text[i] == '.') {
     for (++i; i < text.size() && std::isdigit(static_cast<unsigned char>(text[i])) != 0; ++i) {
@@ -111,6 +111,10 @@ const char* format_name(TrajectoryFormat format) {
 Trajectory read_trajectory(const std::string& path, const TrajectoryReadOptions& options) {
   std::ifstream in(path);
   if (!in) throw DatasetError("cannot open trajectory " + path);
+  return read_trajectory(in, path, options);
+}
+
+Trajectory read_trajectory(std::istream& in, const std::string& path, const TrajectoryReadOptions& options) {
   Trajectory trajectory;
   TrajectoryReport& report = trajectory.report;
   report.format = options.format;
@@ -139,6 +143,7 @@ Trajectory read_trajectory(const std::string& path, const TrajectoryReadOptions&
       throw DatasetError(where(path, line_number) + "time stamp '" + fields[0] + "' is not " +
                          (euroc ? "an integer number of nanoseconds" : "a decimal number of seconds"));
     }
+    if (row.pose.time_ns < 0) throw DatasetError(where(path, line_number) + "time stamp " + fields[0] + " is negative");
     double v[7];
     for (std::size_t k = 0; k < 7; ++k) v[k] = parse_number(path, line_number, fields[k + 1], k + 1);
     row.pose.position_m = Eigen::Vector3d(v[0], v[1], v[2]);
@@ -234,6 +239,10 @@ Trajectory read_trajectory(const std::string& path, const TrajectoryReadOptions&
 std::vector<ImuRow> read_euroc_imu(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw DatasetError("cannot open IMU file " + path);
+  return read_euroc_imu(in, path);
+}
+
+std::vector<ImuRow> read_euroc_imu(std::istream& in, const std::string& path) {
   std::vector<ImuRow> rows;
   std::string line;
   std::size_t line_number = 0;
@@ -250,6 +259,7 @@ std::vector<ImuRow> read_euroc_imu(const std::string& path) {
     if (!parse_int64(fields[0], row.time_ns)) {
       throw DatasetError(where(path, line_number) + "time stamp '" + fields[0] + "' is not an integer number of nanoseconds");
     }
+    if (row.time_ns < 0) throw DatasetError(where(path, line_number) + "time stamp " + fields[0] + " is negative");
     double v[6];
     for (std::size_t k = 0; k < 6; ++k) v[k] = parse_number(path, line_number, fields[k + 1], k + 1);
     row.gyro_rad_s = Eigen::Vector3d(v[0], v[1], v[2]);

@@ -5,6 +5,7 @@
 // reported; anything a spline cannot rest on (NaN, a non-unit quaternion, too few poses, a
 // gap longer than the limit) raises DatasetError naming the file, line and problem.
 #include <cstdint>
+#include <istream>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -61,6 +62,8 @@ struct Trajectory {
 };
 
 Trajectory read_trajectory(const std::string& path, const TrajectoryReadOptions& options);
+// The same from a stream; `name` is used in messages.
+Trajectory read_trajectory(std::istream& in, const std::string& name, const TrajectoryReadOptions& options);
 
 // EuRoC imu0 data.csv: ns, w xyz (rad/s), a xyz (m/s^2). Times must increase strictly.
 struct ImuRow {
@@ -69,6 +72,7 @@ struct ImuRow {
   Eigen::Vector3d accel_m_s2 = Eigen::Vector3d::Zero();
 };
 std::vector<ImuRow> read_euroc_imu(const std::string& path);
+std::vector<ImuRow> read_euroc_imu(std::istream& in, const std::string& name);
 
 // Linear interpolation of poses (slerp for orientation) and extras at a time inside them.
 spline::PoseStamp interpolate_pose(const Trajectory& trajectory, std::int64_t time_ns);
