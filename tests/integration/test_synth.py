@@ -80,6 +80,24 @@ def classic_euler(imu, gt, dt, gravity=9.81):
     return np.linalg.norm(p - gt[-1, 1:4])
 
 
+def homework_midpoint(imu, gt, dt, gravity=9.81):
+    """The course homework's midpoint: mean of the two samples' rates for dq, mean of the two
+    samples' world forces (at the old and the new attitude)."""
+    q, p, v = gt[0, 4:8].copy(), gt[0, 1:4].copy(), gt[0, 8:11].copy()
+    g = np.array([0, 0, -gravity])
+    for i in range(1, len(imu)):
+        half = (imu[i - 1, 1:4] + imu[i, 1:4]) / 2 * dt / 2
+        dq = np.array([1.0, *half])
+        dq /= np.linalg.norm(dq)
+        q_new = qmul(q, dq)
+        q_new /= np.linalg.norm(q_new)
+        acc = (rotate(q, imu[i - 1, 4:7]) + rotate(q_new, imu[i, 4:7])) / 2 + g
+        q = q_new
+        p = p + v * dt + 0.5 * dt * dt * acc
+        v = v + acc * dt
+    return np.linalg.norm(p - gt[-1, 1:4])
+
+
 def write_tum(path, rows):
     with open(path, "w") as f:
         f.write("# t tx ty tz qx qy qz qw\n")
@@ -120,6 +138,8 @@ def main():
         gt = load_csv(path("course/mav0/state_groundtruth_estimate0/data.csv"))
         classic = classic_euler(imu, gt, 0.005)
         check(abs(classic - 1.038) < 0.015, f"the classic simulator's Euler scheme on our data: {classic:.4f} m (it reports 1.038 m)")
+        homework = homework_midpoint(imu, gt, 0.005)
+        check(homework < 0.01, f"the homework's midpoint scheme on our data: {homework * 1e3:.2f} mm (it reports 9.3 mm; bound 1 cm)")
         t = gt[:, 0] * 1e-9
         k = math.pi / 10
         closed = np.column_stack([15 * np.cos(k * t) + 5, 20 * np.sin(k * t) + 5, np.sin(10 * k * t) + 5])
