@@ -217,6 +217,15 @@ def main():
             check(result.returncode == 1 and words in result.stderr, f"{name} refused: {result.stderr.strip()[:160]}")
         result = run([vimu, "synth", path("gap.txt"), "--max-gap", "2", "--output", path("gap_ok"), "--report-json", path("gap.json")])
         check(result.returncode == 0 and json.load(open(path("gap.json")))["gaps"] == 1, "--max-gap 2 accepts the 0.86 s gap and reports it")
+        result = run([vimu, "synth", "--course", "--duration", "1", "--output", path("full"), "--report-json", "/dev/full"])
+        check(result.returncode == 1 and "cannot write /dev/full" in result.stderr, "a full disk is named: " + result.stderr.strip()[-80:])
+        write_tum(path("no_velocity.txt"), tum_rows(30))
+        result = run([vimu, "integrate", "--imu", path("course/mav0/imu0/data.csv"), "--groundtruth", path("no_velocity.txt"),
+                      "--output", path("int_bad")])
+        check(result.returncode == 1 and "the initial velocity is needed" in result.stderr,
+              "integrate refuses a ground truth without velocity: " + result.stderr.strip()[-120:])
+        result = run([vimu, "integrate", path("nowhere")])
+        check(result.returncode == 1 and "cannot open" in result.stderr, "integrate names a missing dataset: " + result.stderr.strip()[-120:])
         rows = tum_rows(40)
         rows[10], rows[11] = rows[11], rows[10]
         rows.insert(20, list(rows[20]))

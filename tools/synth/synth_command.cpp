@@ -431,7 +431,7 @@ Command add_synth_command(CLI::App& app) {
   command->add_option("--rate", settings->rate_hz, "IMU rate in Hz (default: the profile's)");
   command->add_option("--seed", settings->seed, "random seed of the error model")->capture_default_str();
   command->add_flag("--noise-off", settings->noise_off, "no error terms at all (32-bit output, saturation kept)");
-  command->add_option("--gravity", settings->gravity_m_s2, "gravity magnitude in m/s^2 (world z up)")->capture_default_str();
+  command->add_option("--gravity", settings->gravity_m_s2, "gravity magnitude in m/s^2, world z up (--course has its own 9.81)")->capture_default_str();
   command->add_option("--output", settings->output, "write a EuRoC dataset (mav0/...) into this folder");
   command->add_option("--camera-rate", settings->camera_rate_hz, "camera poses per second in mav0/cam0 (0: none)")
       ->capture_default_str();
