@@ -15,6 +15,7 @@
 
 #include "allan_report.hpp"
 #include "commands.hpp"
+#include "euroc_format.hpp"
 #include "vimu/host/geometry/so3.hpp"
 #include "vimu/host/integration/strapdown.hpp"
 #include "vimu/host/trajectory/dataset_files.hpp"
@@ -49,25 +50,6 @@ std::string tum_line(std::int64_t time_ns, const Eigen::Vector3d& p, const Eigen
   return fmt::format("{}.{:09d} {:.9f} {:.9f} {:.9f} {:.12f} {:.12f} {:.12f} {:.12f}\n", time_ns / 1000000000,
                      time_ns % 1000000000, p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w());
 }
-
-class CheckedFile {
- public:
-  explicit CheckedFile(std::string path) : path_(std::move(path)), out_(path_) {
-    if (!out_) throw std::runtime_error("cannot create " + path_);
-  }
-  void write(const std::string& text) {
-    out_ << text;
-    if (!out_) throw std::runtime_error("cannot write " + path_ + " (disk full?)");
-  }
-  void close() {
-    out_.close();
-    if (!out_) throw std::runtime_error("cannot write " + path_ + " (disk full?)");
-  }
-
- private:
-  std::string path_;
-  std::ofstream out_;
-};
 
 struct MethodRun {
   integration::Method method;
@@ -184,9 +166,7 @@ int run_integrate(IntegrateSettings settings) {
                         run.max_position_error, rms, run.final_attitude_error, run.max_attitude_error);
   }
   json += "}}\n";
-  CheckedFile report((fs::path(settings.output) / "report.json").string());
-  report.write(json);
-  report.close();
+  write_whole_file((fs::path(settings.output) / "report.json").string(), json);
   std::string names;
   for (const std::string& name : settings.methods) names += name + ".tum, ";
   fmt::print("wrote {}: {}groundtruth.tum, errors.csv, report.json\n", settings.output, names);

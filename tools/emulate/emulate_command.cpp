@@ -20,6 +20,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "../commands.hpp"
+#include "../euroc_format.hpp"
 #include "../fixed_point_convert.hpp"
 #include "../profile_option.hpp"
 #include "emulate_settings.hpp"
@@ -44,32 +45,28 @@ void on_signal(int) { g_stop.store(true); }
 // Noise-free ground truth as an EuRoC state CSV (state_groundtruth_estimate0/data.csv).
 class TruthWriter {
  public:
-  explicit TruthWriter(const std::string& path) : path_(path), out_(path) {
-    if (!out_) throw std::runtime_error("cannot create " + path);
-    out_ << "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], q_RS_z [], "
-            "v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], b_w_RS_S_x [rad s^-1], b_w_RS_S_y [rad s^-1], "
-            "b_w_RS_S_z [rad s^-1], b_a_RS_S_x [m s^-2], b_a_RS_S_y [m s^-2], b_a_RS_S_z [m s^-2]\n";
-  }
+  explicit TruthWriter(const std::string& path) : file_(path) { file_.write(kEurocStateHeader); }
   void write(const firmware::StepOutput& out) {
     const firmware::TruthSample& t = out.truth;
-    std::string line = fmt::format("{}", t.time_ns);
-    for (std::size_t i = 0; i < 3; ++i) line += fmt::format(",{:.9g}", t.has_pose ? from_q32(t.position_m[i]) : 0.0);
-    for (std::size_t i = 0; i < 4; ++i) line += fmt::format(",{:.12g}", t.has_pose ? from_q62(t.orientation_wxyz[i]) : (i == 0 ? 1.0 : 0.0));
-    for (std::size_t i = 0; i < 3; ++i) line += fmt::format(",{:.9g}", t.has_pose ? from_q32(t.velocity_m_s[i]) : 0.0);
-    for (std::size_t i = 0; i < 3; ++i) line += fmt::format(",{:.9g}", from_q32(out.gyro_bias.total[i]));
-    for (std::size_t i = 0; i < 3; ++i) line += fmt::format(",{:.9g}", from_q32(out.accel_bias.total[i]));
-    line += '\n';
-    out_ << line;
-    if (!out_) throw std::runtime_error("cannot write " + path_ + " (disk full?)");
+    GroundTruthRow row;
+    row.time_ns = t.time_ns;
+    if (t.has_pose) {
+      row.orientation = Eigen::Quaterniond(from_q62(t.orientation_wxyz[0]), from_q62(t.orientation_wxyz[1]),
+                                           from_q62(t.orientation_wxyz[2]), from_q62(t.orientation_wxyz[3]));
+    }
+    for (std::size_t i = 0; i < 3; ++i) {
+      const auto k = static_cast<Eigen::Index>(i);
+      row.position_m[k] = t.has_pose ? from_q32(t.position_m[i]) : 0.0;
+      row.velocity_m_s[k] = t.has_pose ? from_q32(t.velocity_m_s[i]) : 0.0;
+      row.gyro_bias_rad_s[k] = from_q32(out.gyro_bias.total[i]);
+      row.accel_bias_m_s2[k] = from_q32(out.accel_bias.total[i]);
+    }
+    file_.write(euroc_state_line(row));
   }
-  void close() {
-    out_.close();
-    if (!out_) throw std::runtime_error("cannot write " + path_ + " (disk full?)");
-  }
+  void close() { file_.close(); }
 
  private:
-  std::string path_;
-  std::ofstream out_;
+  CheckedFile file_;
 };
 
 // A truth feed from an EuRoC imu0-format CSV (timestamp ns, body rate rad/s, specific force

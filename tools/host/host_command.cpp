@@ -25,6 +25,7 @@
 
 #include "../allan_report.hpp"
 #include "../commands.hpp"
+#include "../euroc_format.hpp"
 #include "../node_options.hpp"
 #include "../profile_option.hpp"
 #include "metrics_server.hpp"
@@ -374,8 +375,7 @@ int run_host(const HostSettings& settings) {
     NodeState& n = *nodes[s.node];
     if (!n.imu_csv) {
       n.imu_csv = std::make_unique<host::logging::DurableLog>(fmt::format("{}/imu{}.csv", log_dir, s.node), sync_ns);
-      n.imu_csv->append("#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
-                        "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n");
+      n.imu_csv->append(kEurocImuHeader);
       n.trajectory = std::make_unique<host::logging::DurableLog>(fmt::format("{}/trajectory{}.tum", log_dir, s.node), sync_ns);
       n.trajectory->append(fmt::format("# timestamp tx ty tz qx qy qz qw ({} from a static alignment over {} s)\n",
                                        host::integration::method_name(method), settings.align_s));
@@ -383,8 +383,7 @@ int run_host(const HostSettings& settings) {
     ++n.samples;
     if (!n.checks) n.checks.emplace(host::SignalChecks::Options{settings.spike_factor, static_cast<std::int64_t>(settings.late_ms * 1e6)});
     n.checks->add(s);
-    n.imu_csv->append(fmt::format("{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g}\n", s.host_time_ns, s.gyro_rad_s.x(),
-                                  s.gyro_rad_s.y(), s.gyro_rad_s.z(), s.accel_m_s2.x(), s.accel_m_s2.y(), s.accel_m_s2.z()));
+    n.imu_csv->append(euroc_imu_line(s.host_time_ns, s.gyro_rad_s, s.accel_m_s2));
     n.excess_latency.add(s.receive_time_ns - s.host_time_ns);
     const double values[6] = {s.gyro_rad_s.x(), s.gyro_rad_s.y(), s.gyro_rad_s.z(),
                               s.accel_m_s2.x(), s.accel_m_s2.y(), s.accel_m_s2.z()};

@@ -379,16 +379,14 @@ int run_synth(const SynthSettings& settings) {
       ~Remove() { std::remove(path); }
     } remove_feed{feed_path};
     {
-      std::ofstream feed(feed_path);
-      feed << "#timestamp [ns],w_x,w_y,w_z,a_x,a_y,a_z (ideal)\n";
+      CheckedFile feed(feed_path);
+      feed.write(kEurocImuHeader);
       for (std::uint64_t k = 0; k < count; ++k) {
         const std::int64_t t = start_ns + imu.true_time_ns(k);
         const MotionState m = source(t);
-        feed << fmt::format("{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g}\n", t, m.gyro_rad_s.x(), m.gyro_rad_s.y(),
-                            m.gyro_rad_s.z(), m.specific_force_m_s2.x(), m.specific_force_m_s2.y(), m.specific_force_m_s2.z());
+        feed.write(euroc_imu_line(t, m.gyro_rad_s, m.specific_force_m_s2));
       }
       feed.close();
-      if (!feed) throw std::runtime_error(std::string("cannot write ") + feed_path + " (disk full?)");
     }
     EmulateSettings emulate;
     emulate.link = settings.link;
@@ -404,10 +402,7 @@ int run_synth(const SynthSettings& settings) {
   }
   report += "}\n";
   if (!settings.report_json.empty()) {
-    std::ofstream out(settings.report_json);
-    out << report;
-    out.close();
-    if (!out) throw std::runtime_error("cannot write " + settings.report_json);
+    write_whole_file(settings.report_json, report);
   }
   return kExitOk;
 }

@@ -91,6 +91,16 @@ double parse_number(const std::string& path, std::size_t line, const std::string
   return value;
 }
 
+// The next line that is not empty or a comment; false at the end.
+bool next_data_line(std::istream& in, std::string& line, std::size_t& line_number) {
+  while (std::getline(in, line)) {
+    ++line_number;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first != std::string::npos && line[first] != '#') return true;
+  }
+  return false;
+}
+
 struct Row {
   spline::PoseStamp pose;
   StateExtras extras;
@@ -122,10 +132,7 @@ Trajectory read_trajectory(std::istream& in, const std::string& path, const Traj
   bool have_extras = true;
   std::string line;
   std::size_t line_number = 0;
-  while (std::getline(in, line)) {
-    ++line_number;
-    const auto first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
+  while (next_data_line(in, line, line_number)) {
     if (report.format == TrajectoryFormat::Auto) {
       report.format = line.find(',') != std::string::npos ? TrajectoryFormat::Euroc : TrajectoryFormat::Tum;
     }
@@ -246,10 +253,7 @@ std::vector<ImuRow> read_euroc_imu(std::istream& in, const std::string& path) {
   std::vector<ImuRow> rows;
   std::string line;
   std::size_t line_number = 0;
-  while (std::getline(in, line)) {
-    ++line_number;
-    const auto first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
+  while (next_data_line(in, line, line_number)) {
     const std::vector<std::string> fields = split_fields(line, true);
     if (fields.size() < 7) {
       throw DatasetError(where(path, line_number) + "expected 7 comma-separated fields (EuRoC imu0: ns, w xyz, a xyz), got " +
