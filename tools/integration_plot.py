@@ -37,7 +37,7 @@ def main():
     runs = {m: load_tum(os.path.join(folder, m + ".tum")) for m in methods}
 
     figure, axis = plt.subplots(figsize=(7, 6))
-    axis.plot(truth[:, 1], truth[:, 2], "k--", linewidth=2, label="ground truth")
+    axis.plot(truth[:, 1], truth[:, 2], "k--", linewidth=1.5, label="ground truth", zorder=10)
     for m, run in runs.items():
         axis.plot(run[:, 1], run[:, 2], label=m)
     axis.set_xlabel("x [m]")
@@ -50,7 +50,7 @@ def main():
 
     figure = plt.figure(figsize=(8, 7))
     axis = figure.add_subplot(projection="3d")
-    axis.plot(truth[:, 1], truth[:, 2], truth[:, 3], "k--", linewidth=2, label="ground truth")
+    axis.plot(truth[:, 1], truth[:, 2], truth[:, 3], "k--", linewidth=1.5, label="ground truth", zorder=10)
     for m, run in runs.items():
         axis.plot(run[:, 1], run[:, 2], run[:, 3], label=m)
     axis.set_xlabel("x [m]")
