@@ -46,16 +46,23 @@ Eigen::SparseMatrix<double> from_triplets(Eigen::Index size, const Triplets& tri
 std::vector<Eigen::Vector3d> fit_positions(const std::vector<PoseStamp>& poses, const PoseSpline& layout,
                                            double smoothing) {
   const auto n = static_cast<Eigen::Index>(layout.control_points());
-  Triplets triplets;
-  triplets.reserve(poses.size() * 16 + static_cast<std::size_t>(n) * 9);
+  // Poses in the same segment touch the same 4 control points: sum their 4x4 blocks first,
+  // so that the triplet list grows with the segments, not with the poses.
+  std::vector<Eigen::Matrix4d> blocks(layout.segments(), Eigen::Matrix4d::Zero());
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, 3);
   for (const PoseStamp& pose : poses) {
     const PoseSpline::Segment s = layout.segment(pose.time_ns);
     const Eigen::Vector4d b = uniform_basis(s.u);
     const auto i = static_cast<Eigen::Index>(s.index);
+    blocks[s.index] += b * b.transpose();
+    for (Eigen::Index r = 0; r < 4; ++r) rhs.row(i + r) += b[r] * pose.position_m.transpose();
+  }
+  Triplets triplets;
+  triplets.reserve(blocks.size() * 16 + static_cast<std::size_t>(n) * 9);
+  for (std::size_t segment = 0; segment < blocks.size(); ++segment) {
+    const auto i = static_cast<Eigen::Index>(segment);
     for (Eigen::Index r = 0; r < 4; ++r) {
-      for (Eigen::Index c = 0; c < 4; ++c) triplets.emplace_back(i + r, i + c, b[r] * b[c]);
-      rhs.row(i + r) += b[r] * pose.position_m.transpose();
+      for (Eigen::Index c = 0; c < 4; ++c) triplets.emplace_back(i + r, i + c, blocks[segment](r, c));
     }
   }
   const double second_difference[3] = {1, -2, 1};
@@ -118,15 +125,15 @@ std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& pose
   const auto size = static_cast<Eigen::Index>(3 * n);
   iterations = 0;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
-    Triplets triplets;
-    triplets.reserve(poses.size() * 144 + static_cast<std::size_t>(size));
+    // Per-segment 12x12 sums, as for the positions.
+    std::vector<Eigen::Matrix<double, 12, 12>> blocks(layout.segments(), Eigen::Matrix<double, 12, 12>::Zero());
     Eigen::VectorXd gradient = Eigen::VectorXd::Zero(size);
     for (const PoseStamp& pose : poses) {
       const PoseSpline::Segment s = layout.segment(pose.time_ns);
       const Eigen::Vector3d residual = rotation_residual(rotations, s.index, s.u, pose.orientation);
       Eigen::Matrix<double, 3, 12> jacobian;
-      std::vector<Eigen::Quaterniond> local(rotations.begin() + static_cast<std::ptrdiff_t>(s.index),
-                                            rotations.begin() + static_cast<std::ptrdiff_t>(s.index + 4));
+      std::vector<Eigen::Quaterniond> local{rotations[s.index], rotations[s.index + 1], rotations[s.index + 2],
+                                            rotations[s.index + 3]};
       for (std::size_t m = 0; m < 4; ++m) {
         const Eigen::Quaterniond saved = local[m];
         for (Eigen::Index axis = 0; axis < 3; ++axis) {
@@ -139,12 +146,15 @@ std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& pose
         }
         local[m] = saved;
       }
-      const Eigen::Matrix<double, 12, 12> block = jacobian.transpose() * jacobian;
-      const Eigen::Matrix<double, 12, 1> g = jacobian.transpose() * residual;
-      const auto base = static_cast<Eigen::Index>(3 * s.index);
+      blocks[s.index].noalias() += jacobian.transpose() * jacobian;
+      gradient.segment<12>(static_cast<Eigen::Index>(3 * s.index)).noalias() += jacobian.transpose() * residual;
+    }
+    Triplets triplets;
+    triplets.reserve(blocks.size() * 144 + (n - 2) * 81);
+    for (std::size_t segment = 0; segment < blocks.size(); ++segment) {
+      const auto base = static_cast<Eigen::Index>(3 * segment);
       for (Eigen::Index r = 0; r < 12; ++r) {
-        gradient[base + r] += g[r];
-        for (Eigen::Index c = 0; c < 12; ++c) triplets.emplace_back(base + r, base + c, block(r, c));
+        for (Eigen::Index c = 0; c < 12; ++c) triplets.emplace_back(base + r, base + c, blocks[segment](r, c));
       }
     }
     // The smoothing terms, with their Jacobians by the same central differences.
