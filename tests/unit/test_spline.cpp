@@ -187,6 +187,24 @@ TEST(SplineFit, BridgesAGapWiderThanTheSplineSupport) {
   EXPECT_LT(worst_angle, 1e-4);
 }
 
+// q and -q are the same rotation: a file that flips the sign from row to row (common in mocap
+// exports) must give the same fit.
+TEST(SplineFit, IgnoresQuaternionSignFlips) {
+  std::vector<spline::PoseStamp> poses, flipped;
+  for (std::int64_t k = 0; k <= 600; ++k) {
+    const double t = static_cast<double>(k) * 0.005;
+    poses.push_back({k * 5'000'000, ClosedMotion::position(t), ClosedMotion::rotation(t)});
+    flipped.push_back(poses.back());
+    if (k % 2 == 1) flipped.back().orientation.coeffs() *= -1;
+  }
+  const spline::FitResult a = spline::fit_pose_spline(poses, {}), b = spline::fit_pose_spline(flipped, {});
+  EXPECT_NEAR(a.residual.rotation_rms_rad, b.residual.rotation_rms_rad, 1e-12);
+  for (std::int64_t t = 0; t <= 3'000'000'000; t += 50'000'000) {
+    EXPECT_LT(a.spline.orientation(t).angularDistance(b.spline.orientation(t)), 1e-9) << t;
+    EXPECT_LT((a.spline.evaluate(t).angular_velocity_rad_s - b.spline.evaluate(t).angular_velocity_rad_s).norm(), 1e-7) << t;
+  }
+}
+
 TEST(SplineFit, RefusesWhatCannotCarryASpline) {
   spline::FitOptions options;
   std::vector<spline::PoseStamp> three(3);

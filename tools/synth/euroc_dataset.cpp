@@ -43,9 +43,14 @@ EurocDatasetWriter::EurocDatasetWriter(const std::string& root, double imu_rate_
                          "gyroscope_noise_density: {:.9g}     # [ rad / s / sqrt(Hz) ]   ( gyro \"white noise\" )\n"
                          "gyroscope_random_walk: {:.9g}       # [ rad / s^2 / sqrt(Hz) ] ( gyro bias diffusion )\n"
                          "accelerometer_noise_density: {:.9g} # [ m / s^2 / sqrt(Hz) ]   ( accel \"white noise\" )\n"
-                         "accelerometer_random_walk: {:.9g}   # [ m / s^3 / sqrt(Hz) ]   ( accel bias diffusion )\n",
+                         "accelerometer_random_walk: {:.9g}   # [ m / s^3 / sqrt(Hz) ]   ( accel bias diffusion )\n"
+                         "# Also in the data (no Kalibr key): gyro bias instability {:.9g} rad/s (Gauss-Markov, tau {:.6g} s),\n"
+                         "# turn-on bias sigma {:.9g} rad/s; accel bias instability {:.9g} m/s^2 (tau {:.6g} s), turn-on\n"
+                         "# bias sigma {:.9g} m/s^2. The ground truth's b_w and b_a columns are the total biases added.\n",
                          comment, matrix_rows(Eigen::Isometry3d::Identity()).substr(9), imu_rate_hz, noise.gyro_noise_density,
-                         noise.gyro_random_walk, noise.accel_noise_density, noise.accel_random_walk));
+                         noise.gyro_random_walk, noise.accel_noise_density, noise.accel_random_walk, noise.gyro_instability_sigma,
+                         noise.gyro_instability_time_s, noise.gyro_turn_on_sigma, noise.accel_instability_sigma,
+                         noise.accel_instability_time_s, noise.accel_turn_on_sigma));
   if (camera_rate_hz > 0) {
     camera_.open((mav / "cam0" / "data_tum.txt").string());
     camera_.write("# camera poses T_WC (TUM: t[s] tx ty tz qx qy qz qw), T_WC = T_WB T_BC\n");

@@ -15,6 +15,10 @@ namespace vimu::tools {
 
 struct NoiseTruth {  // the true continuous-time densities, per sensor (largest axis)
   double gyro_noise_density = 0, gyro_random_walk = 0, accel_noise_density = 0, accel_random_walk = 0;
+  // Terms Kalibr has no key for, written as comments: the first Gauss-Markov term of bias
+  // instability (sigma, correlation time) and the turn-on bias sigma.
+  double gyro_instability_sigma = 0, gyro_instability_time_s = 0, gyro_turn_on_sigma = 0;
+  double accel_instability_sigma = 0, accel_instability_time_s = 0, accel_turn_on_sigma = 0;
 };
 
 class EurocDatasetWriter {

@@ -323,6 +323,14 @@ int run_synth(const SynthSettings& settings) {
         noise.gyro_random_walk = std::max(noise.gyro_random_walk, from_q32(config.gyro.axes[axis].bias_random_walk_density));
         noise.accel_noise_density = std::max(noise.accel_noise_density, from_q32(config.accel.axes[axis].white_noise_density));
         noise.accel_random_walk = std::max(noise.accel_random_walk, from_q32(config.accel.axes[axis].bias_random_walk_density));
+        const firmware::AxisErrors& g = config.gyro.axes[axis];
+        const firmware::AxisErrors& a = config.accel.axes[axis];
+        noise.gyro_instability_sigma = std::max(noise.gyro_instability_sigma, from_q32(g.bias_instability[0].sigma));
+        noise.gyro_instability_time_s = std::max(noise.gyro_instability_time_s, from_q32(g.bias_instability[0].correlation_time_s));
+        noise.gyro_turn_on_sigma = std::max(noise.gyro_turn_on_sigma, from_q32(g.turn_on_bias_sigma));
+        noise.accel_instability_sigma = std::max(noise.accel_instability_sigma, from_q32(a.bias_instability[0].sigma));
+        noise.accel_instability_time_s = std::max(noise.accel_instability_time_s, from_q32(a.bias_instability[0].correlation_time_s));
+        noise.accel_turn_on_sigma = std::max(noise.accel_turn_on_sigma, from_q32(a.turn_on_bias_sigma));
       }
     }
     EurocDatasetWriter writer(settings.output, rate_hz, noise, settings.camera_rate_hz, body_to_camera,
