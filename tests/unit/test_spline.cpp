@@ -290,6 +290,8 @@ TEST(TrajectoryFile, RefusesBadTrajectoriesWithTheReason) {
   // Found by fuzz_trajectory_file: a stamp past int64 nanoseconds (year 2255) is refused, not wrapped.
   expect_error("far.txt", "13050310986.5 0 0 1 0 0 0 1\n", "is not a decimal number of seconds");
   expect_error("negative.txt", "-1.5 0 0 1 0 0 0 1\n", "is negative");
+  // Found by fuzz_trajectory_file: EuRoC stamps near the int64 end overflowed the knot count.
+  expect_error("late.csv", "9223372036854775803,1,2,0,1,0,0,0\n", "is past the year 2255");
   EXPECT_THROW(trajectory::read_trajectory("/nonexistent/trajectory.txt", {}), trajectory::DatasetError);
 }
 

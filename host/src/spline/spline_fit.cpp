@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -257,7 +258,11 @@ FitResult fit_pose_spline(const std::vector<PoseStamp>& poses, const FitOptions&
                                 " s, less than one knot spacing (" +
                                 std::to_string(static_cast<double>(options.knot_spacing_ns) * 1e-9) + " s)");
   }
-  const auto segments = static_cast<std::size_t>((span + options.knot_spacing_ns - 1) / options.knot_spacing_ns);
+  // ceil(span / spacing) without forming span + spacing (stamps may lie near the int64 end).
+  const auto segments = static_cast<std::size_t>(span / options.knot_spacing_ns + (span % options.knot_spacing_ns != 0 ? 1 : 0));
+  if (poses.front().time_ns > std::numeric_limits<std::int64_t>::max() - static_cast<std::int64_t>(segments) * options.knot_spacing_ns) {
+    throw std::invalid_argument("the spline's end time would overflow int64 nanoseconds");
+  }
   // Far more control points than poses is not a least-squares fit any more (and a typo such
   // as a knot spacing in ns instead of s would allocate without bound).
   if (segments > 4 * poses.size() + 16) {

@@ -101,6 +101,13 @@ bool next_data_line(std::istream& in, std::string& line, std::size_t& line_numbe
   return false;
 }
 
+// Stamps from 0 to 9e18 ns (year 2255): differences and spline end times then stay in int64.
+constexpr std::int64_t kLatestStamp_ns = 9'000'000'000'000'000'000;
+void check_stamp(const std::string& path, std::size_t line, const std::string& text, std::int64_t time_ns) {
+  if (time_ns < 0) throw DatasetError(where(path, line) + "time stamp " + text + " is negative");
+  if (time_ns > kLatestStamp_ns) throw DatasetError(where(path, line) + "time stamp " + text + " is past the year 2255");
+}
+
 struct Row {
   spline::PoseStamp pose;
   StateExtras extras;
@@ -150,7 +157,7 @@ Trajectory read_trajectory(std::istream& in, const std::string& path, const Traj
       throw DatasetError(where(path, line_number) + "time stamp '" + fields[0] + "' is not " +
                          (euroc ? "an integer number of nanoseconds" : "a decimal number of seconds"));
     }
-    if (row.pose.time_ns < 0) throw DatasetError(where(path, line_number) + "time stamp " + fields[0] + " is negative");
+    check_stamp(path, line_number, fields[0], row.pose.time_ns);
     double v[7];
     for (std::size_t k = 0; k < 7; ++k) v[k] = parse_number(path, line_number, fields[k + 1], k + 1);
     row.pose.position_m = Eigen::Vector3d(v[0], v[1], v[2]);
@@ -263,7 +270,7 @@ std::vector<ImuRow> read_euroc_imu(std::istream& in, const std::string& path) {
     if (!parse_int64(fields[0], row.time_ns)) {
       throw DatasetError(where(path, line_number) + "time stamp '" + fields[0] + "' is not an integer number of nanoseconds");
     }
-    if (row.time_ns < 0) throw DatasetError(where(path, line_number) + "time stamp " + fields[0] + " is negative");
+    check_stamp(path, line_number, fields[0], row.time_ns);
     double v[6];
     for (std::size_t k = 0; k < 6; ++k) v[k] = parse_number(path, line_number, fields[k + 1], k + 1);
     row.gyro_rad_s = Eigen::Vector3d(v[0], v[1], v[2]);
