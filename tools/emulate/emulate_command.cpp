@@ -50,17 +50,13 @@ class TruthWriter {
     const firmware::TruthSample& t = out.truth;
     GroundTruthRow row;
     row.time_ns = t.time_ns;
+    row.orientation = truth_orientation(t);
     if (t.has_pose) {
-      row.orientation = Eigen::Quaterniond(from_q62(t.orientation_wxyz[0]), from_q62(t.orientation_wxyz[1]),
-                                           from_q62(t.orientation_wxyz[2]), from_q62(t.orientation_wxyz[3]));
+      row.position_m = from_q32(t.position_m);
+      row.velocity_m_s = from_q32(t.velocity_m_s);
     }
-    for (std::size_t i = 0; i < 3; ++i) {
-      const auto k = static_cast<Eigen::Index>(i);
-      row.position_m[k] = t.has_pose ? from_q32(t.position_m[i]) : 0.0;
-      row.velocity_m_s[k] = t.has_pose ? from_q32(t.velocity_m_s[i]) : 0.0;
-      row.gyro_bias_rad_s[k] = from_q32(out.gyro_bias.total[i]);
-      row.accel_bias_m_s2[k] = from_q32(out.accel_bias.total[i]);
-    }
+    row.gyro_bias_rad_s = from_q32(out.gyro_bias.total);
+    row.accel_bias_m_s2 = from_q32(out.accel_bias.total);
     file_.write(euroc_state_line(row));
   }
   void close() { file_.close(); }

@@ -76,18 +76,8 @@ MotionState from_spline(const spline::PoseSpline& s, std::int64_t time_ns, const
 
 MotionState from_course(std::int64_t time_ns) {
   const firmware::TruthSample t = firmware::CourseTrajectory{}.at(time_ns);
-  MotionState m;
-  m.orientation = Eigen::Quaterniond(from_q62(t.orientation_wxyz[0]), from_q62(t.orientation_wxyz[1]),
-                                     from_q62(t.orientation_wxyz[2]), from_q62(t.orientation_wxyz[3]))
-                      .normalized();
-  for (std::size_t i = 0; i < 3; ++i) {
-    const auto k = static_cast<Eigen::Index>(i);
-    m.position_m[k] = from_q32(t.position_m[i]);
-    m.velocity_m_s[k] = from_q32(t.velocity_m_s[i]);
-    m.gyro_rad_s[k] = from_q32(t.gyro_rad_s[i]);
-    m.specific_force_m_s2[k] = from_q32(t.specific_force_m_s2[i]);
-  }
-  return m;
+  return {truth_orientation(t).normalized(), from_q32(t.position_m), from_q32(t.velocity_m_s), from_q32(t.gyro_rad_s),
+          from_q32(t.specific_force_m_s2)};
 }
 
 Eigen::Isometry3d parse_extrinsic(const std::string& text) {
@@ -351,10 +341,8 @@ int run_synth(const SynthSettings& settings) {
       row.position_m = m.position_m;
       row.orientation = m.orientation;
       row.velocity_m_s = m.velocity_m_s;
-      for (std::size_t i = 0; i < 3; ++i) {
-        row.gyro_bias_rad_s[static_cast<Eigen::Index>(i)] = from_q32(out.gyro_bias.total[i]);
-        row.accel_bias_m_s2[static_cast<Eigen::Index>(i)] = from_q32(out.accel_bias.total[i]);
-      }
+      row.gyro_bias_rad_s = from_q32(out.gyro_bias.total);
+      row.accel_bias_m_s2 = from_q32(out.accel_bias.total);
       writer.ground_truth(row);
       if ((k & 1023U) == 0) progress.update(static_cast<double>(k) / static_cast<double>(count));
     }

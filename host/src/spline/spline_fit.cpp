@@ -26,18 +26,6 @@ Eigen::Vector4d uniform_basis(double u) {
   return Eigen::Vector4d(w * w * w / 6, (3 * u3 - 6 * u2 + 4) / 6, (-3 * u3 + 3 * u2 + 3 * u + 1) / 6, u3 / 6);
 }
 
-// Measured orientation at a time, by slerp between the neighbouring poses (clamped).
-Eigen::Quaterniond interpolated_orientation(const std::vector<PoseStamp>& poses, std::int64_t time_ns) {
-  if (time_ns <= poses.front().time_ns) return poses.front().orientation;
-  if (time_ns >= poses.back().time_ns) return poses.back().orientation;
-  const auto after = std::upper_bound(poses.begin(), poses.end(), time_ns,
-                                      [](std::int64_t t, const PoseStamp& p) { return t < p.time_ns; });
-  const PoseStamp& b = *after;
-  const PoseStamp& a = *(after - 1);
-  const double f = static_cast<double>(time_ns - a.time_ns) / static_cast<double>(b.time_ns - a.time_ns);
-  return a.orientation.slerp(f, b.orientation);
-}
-
 Eigen::SparseMatrix<double> from_triplets(Eigen::Index size, const Triplets& triplets) {
   Eigen::SparseMatrix<double> matrix(size, size);
   matrix.setFromTriplets(triplets.begin(), triplets.end());
@@ -82,8 +70,8 @@ std::vector<Eigen::Vector3d> fit_positions(const std::vector<PoseStamp>& poses, 
   return positions;
 }
 
-Eigen::Vector3d rotation_residual(const std::vector<Eigen::Quaterniond>& r, std::size_t i, double u,
-                                  const Eigen::Quaterniond& measured) {
+// r points at the segment's first of 4 control rotations.
+Eigen::Vector3d rotation_residual(const Eigen::Quaterniond* r, std::size_t i, double u, const Eigen::Quaterniond& measured) {
   return quaternion_log(measured.conjugate() * segment_orientation(r[i], r[i + 1], r[i + 2], r[i + 3], u));
 }
 
@@ -102,7 +90,7 @@ double rotation_cost(const std::vector<Eigen::Quaterniond>& rotations, const std
   }
   for (const PoseStamp& pose : poses) {
     const PoseSpline::Segment s = layout.segment(pose.time_ns);
-    cost += rotation_residual(rotations, s.index, s.u, pose.orientation).squaredNorm();
+    cost += rotation_residual(rotations.data(), s.index, s.u, pose.orientation).squaredNorm();
   }
   return cost;
 }
@@ -117,7 +105,7 @@ std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& pose
   const std::int64_t dt = layout.knot_spacing_ns();
   // Control point m sits (for a uniform cubic) at the knot start + (m - 1) dt.
   for (std::size_t m = 0; m < n; ++m) {
-    rotations[m] = interpolated_orientation(poses, layout.start_ns() + (static_cast<std::int64_t>(m) - 1) * dt);
+    rotations[m] = interpolate_pose(poses, layout.start_ns() + (static_cast<std::int64_t>(m) - 1) * dt).orientation;
   }
   constexpr double kStep = 1e-6;
   double damping = options.rotation_damping;
@@ -131,18 +119,18 @@ std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& pose
     Eigen::VectorXd gradient = Eigen::VectorXd::Zero(size);
     for (const PoseStamp& pose : poses) {
       const PoseSpline::Segment s = layout.segment(pose.time_ns);
-      const Eigen::Vector3d residual = rotation_residual(rotations, s.index, s.u, pose.orientation);
+      const Eigen::Vector3d residual = rotation_residual(rotations.data(), s.index, s.u, pose.orientation);
       Eigen::Matrix<double, 3, 12> jacobian;
-      std::vector<Eigen::Quaterniond> local{rotations[s.index], rotations[s.index + 1], rotations[s.index + 2],
-                                            rotations[s.index + 3]};
+      std::array<Eigen::Quaterniond, 4> local{rotations[s.index], rotations[s.index + 1], rotations[s.index + 2],
+                                              rotations[s.index + 3]};
       for (std::size_t m = 0; m < 4; ++m) {
         const Eigen::Quaterniond saved = local[m];
         for (Eigen::Index axis = 0; axis < 3; ++axis) {
           const Eigen::Vector3d step = Eigen::Vector3d::Unit(axis) * kStep;
           local[m] = saved * quaternion_exp(step);
-          const Eigen::Vector3d plus = rotation_residual(local, 0, s.u, pose.orientation);
+          const Eigen::Vector3d plus = rotation_residual(local.data(), 0, s.u, pose.orientation);
           local[m] = saved * quaternion_exp(-step);
-          const Eigen::Vector3d minus = rotation_residual(local, 0, s.u, pose.orientation);
+          const Eigen::Vector3d minus = rotation_residual(local.data(), 0, s.u, pose.orientation);
           jacobian.col(static_cast<Eigen::Index>(3 * m) + axis) = (plus - minus) / (2 * kStep);
         }
         local[m] = saved;
@@ -218,6 +206,17 @@ std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& pose
 }
 
 }  // namespace
+
+PoseStamp interpolate_pose(const std::vector<PoseStamp>& poses, std::int64_t time_ns) {
+  if (time_ns <= poses.front().time_ns) return poses.front();
+  if (time_ns >= poses.back().time_ns) return poses.back();
+  const auto after = std::upper_bound(poses.begin(), poses.end(), time_ns,
+                                      [](std::int64_t t, const PoseStamp& p) { return t < p.time_ns; });
+  const PoseStamp& b = *after;
+  const PoseStamp& a = *(after - 1);
+  const double f = static_cast<double>(time_ns - a.time_ns) / static_cast<double>(b.time_ns - a.time_ns);
+  return {time_ns, (1 - f) * a.position_m + f * b.position_m, a.orientation.slerp(f, b.orientation)};
+}
 
 FitResidual fit_residual(const PoseSpline& spline, const std::vector<PoseStamp>& poses) {
   FitResidual r;

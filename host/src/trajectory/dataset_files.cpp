@@ -286,12 +286,17 @@ std::vector<ImuRow> read_euroc_imu(std::istream& in, const std::string& path) {
 }
 
 namespace {
-// Index k with poses[k].time <= t < poses[k+1].time, and the fraction; t must be inside.
-std::pair<std::size_t, double> bracket(const Trajectory& trajectory, std::int64_t time_ns) {
+void check_inside(const Trajectory& trajectory, std::int64_t time_ns) {
   const auto& poses = trajectory.poses;
   if (poses.empty() || time_ns < poses.front().time_ns || time_ns > poses.back().time_ns) {
     throw DatasetError("time " + std::to_string(time_ns) + " ns is outside the trajectory");
   }
+}
+
+// Index k with poses[k].time <= t < poses[k+1].time, and the fraction; t must be inside.
+std::pair<std::size_t, double> bracket(const Trajectory& trajectory, std::int64_t time_ns) {
+  check_inside(trajectory, time_ns);
+  const auto& poses = trajectory.poses;
   auto after = std::upper_bound(poses.begin(), poses.end(), time_ns,
                                 [](std::int64_t t, const spline::PoseStamp& p) { return t < p.time_ns; });
   if (after == poses.end()) return {poses.size() - 1, 0.0};
@@ -302,14 +307,8 @@ std::pair<std::size_t, double> bracket(const Trajectory& trajectory, std::int64_
 }  // namespace
 
 spline::PoseStamp interpolate_pose(const Trajectory& trajectory, std::int64_t time_ns) {
-  const auto [k, f] = bracket(trajectory, time_ns);
-  const auto& poses = trajectory.poses;
-  if (k + 1 >= poses.size()) return poses[k];
-  spline::PoseStamp pose;
-  pose.time_ns = time_ns;
-  pose.position_m = (1 - f) * poses[k].position_m + f * poses[k + 1].position_m;
-  pose.orientation = poses[k].orientation.slerp(f, poses[k + 1].orientation);
-  return pose;
+  check_inside(trajectory, time_ns);
+  return spline::interpolate_pose(trajectory.poses, time_ns);
 }
 
 StateExtras interpolate_extras(const Trajectory& trajectory, std::int64_t time_ns) {

@@ -52,6 +52,10 @@ struct FitResult {
 // ends at or after the last.
 FitResult fit_pose_spline(const std::vector<PoseStamp>& poses, const FitOptions& options);
 
+// Poses (sorted) at a time, linear in position and slerp in orientation, clamped to the
+// first and last pose outside their range. The fit starts from it; the dataset readers use it.
+PoseStamp interpolate_pose(const std::vector<PoseStamp>& poses, std::int64_t time_ns);
+
 // The residual of a spline against poses (all of them inside the spline's time range).
 FitResidual fit_residual(const PoseSpline& spline, const std::vector<PoseStamp>& poses);
 
