@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(vimu VERSION 0.1.0 LANGUAGES CXX)
 
 # vimu: a virtual IMU. Layering (enforced below by vimu_check_layering):
-#   protocol <- firmware;  protocol <- drivers;  protocol, drivers, Eigen <- host;  all <- tools.
+#   protocol <- firmware;  protocol <- drivers;  protocol, Eigen <- host;  all <- tools.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

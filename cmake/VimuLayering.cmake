@@ -3,7 +3,7 @@
 set(VIMU_ALLOWED_vimu_protocol "")
 set(VIMU_ALLOWED_vimu_firmware "vimu::protocol;vimu_protocol")
 set(VIMU_ALLOWED_vimu_drivers "vimu::protocol;vimu_protocol;PkgConfig::GPIOD;GPIOD")
-set(VIMU_ALLOWED_vimu_host "vimu::protocol;vimu_protocol;vimu::drivers;vimu_drivers;Eigen3::Eigen")
+set(VIMU_ALLOWED_vimu_host "vimu::protocol;vimu_protocol;Eigen3::Eigen;Threads::Threads")
 
 function(vimu_check_layering)
   foreach(layer vimu_protocol vimu_firmware vimu_drivers vimu_host)

@@ -3,8 +3,10 @@
 add_library(vimu_drivers STATIC
   src/candump_log.cpp
   src/candump_writer.cpp
+  src/frame_source.cpp
   src/gpio/gpiod_lines.cpp
   src/gpio/sync_signals.cpp
+  src/link_spec.cpp
   src/realtime.cpp
   src/serial/serial_link.cpp
   src/socketcan/socketcan_link.cpp)

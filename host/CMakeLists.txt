@@ -1,5 +1,7 @@
-# vimu_host: the receiving side. Depends on vimu_protocol, vimu_drivers and Eigen.
+# vimu_host: the receiving side as a library. Depends on vimu_protocol and Eigen only (no links:
+# those are drivers/, wired up by tools/).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)  # the fit scheduler's worker (std::async)
 add_library(vimu_host STATIC
   src/allan/block_likelihood.cpp
   src/allan/block_means.cpp
@@ -7,12 +9,22 @@ add_library(vimu_host STATIC
   src/allan/noise_fit.cpp
   src/allan/streaming_allan.cpp
   src/clock/clock_aligner.cpp
+  src/daemon/alarms.cpp
+  src/daemon/fit_scheduler.cpp
+  src/daemon/host_daemon.cpp
+  src/daemon/latency_histogram.cpp
+  src/daemon/node_pipeline.cpp
+  src/daemon/noise_monitor.cpp
+  src/daemon/status_text.cpp
   src/geometry/so3.cpp
   src/integration/strapdown.cpp
   src/logging/durable_log.cpp
   src/spline/pose_spline.cpp
   src/spline/spline_fit.cpp
+  src/stream/stream_guard.cpp
+  src/text/number_format.cpp
   src/trajectory/dataset_files.cpp
+  src/trajectory/euroc_format.cpp
   src/bus_decoder.cpp
   src/receiver.cpp
   src/signal_checks.cpp
@@ -21,5 +33,5 @@ add_library(vimu::host ALIAS vimu_host)
 target_include_directories(vimu_host PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(vimu_host PUBLIC vimu_protocol vimu_drivers Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:vimu_warnings>)
+target_link_libraries(vimu_host PUBLIC vimu_protocol Eigen3::Eigen PRIVATE Threads::Threads $<BUILD_INTERFACE:vimu_warnings>)
 set_target_properties(vimu_host PROPERTIES EXPORT_NAME host POSITION_INDEPENDENT_CODE ON)

@@ -1,7 +1,7 @@
 # vimu_protocol: the wire format. Depends on nothing; integer-only; no heap.
 add_library(vimu_protocol STATIC
   src/classic.cpp
-  src/classic_reassembler.cpp
+  src/classic_assembler.cpp
   src/cobs.cpp
   src/fd.cpp
   src/serial.cpp)

@@ -9,13 +9,14 @@ if(VIMU_BUILD_TESTS)
     unit/test_allan_fit.cpp
     unit/test_allan_likelihood.cpp
     unit/test_candump.cpp
+    unit/test_clock.cpp
     unit/test_clock_and_integration.cpp
     unit/test_crc_cobs.cpp
     unit/test_firmware_emulator.cpp
     unit/test_firmware_math.cpp
     unit/test_golden.cpp
     unit/test_links.cpp
-    unit/test_reassembler.cpp
+    unit/test_stream_guard.cpp
     unit/test_signals_units.cpp
     unit/test_spline.cpp
     unit/test_sync_signals.cpp)

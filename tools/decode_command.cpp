@@ -36,33 +36,42 @@ void print_sample(std::FILE* out, const std::string& format, const host::Decoded
   const host::ImuSampleSi& si = sample.si;
   const char* link = sample.resolution == host::WireResolution::Classic16 ? "classic" : "fd";
   if (format == "csv") {
-    fmt::print(out, "{},{},{},{:.9f},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{}\n", sample.node, link,
+    fmt::print(out, "{},{},{},{:.9f},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{}\n", sample.node, link,
                si.counter, si.sensor_time_s, si.gyro_rad_s.x(), si.gyro_rad_s.y(), si.gyro_rad_s.z(),
-               si.accel_m_s2.x(), si.accel_m_s2.y(), si.accel_m_s2.z(), si.temperature_degc, si.status);
+               si.accel_m_s2.x(), si.accel_m_s2.y(), si.accel_m_s2.z(), si.temperature_degc, si.status, sample.epoch);
     return;
   }
   fmt::print(out,
-             "node {:2} {:7} #{:<10} t={:12.6f} s  gyro [{:+9.5f} {:+9.5f} {:+9.5f}] rad/s  "
+             "node {:2} {:7} #{:<10} e{} t={:12.6f} s  gyro [{:+9.5f} {:+9.5f} {:+9.5f}] rad/s  "
              "accel [{:+9.4f} {:+9.4f} {:+9.4f}] m/s^2  {:6.2f} degC  status 0x{:X}\n",
-             sample.node, link, si.counter, si.sensor_time_s, si.gyro_rad_s.x(), si.gyro_rad_s.y(), si.gyro_rad_s.z(),
+             sample.node, link, si.counter, sample.epoch, si.sensor_time_s, si.gyro_rad_s.x(), si.gyro_rad_s.y(), si.gyro_rad_s.z(),
              si.accel_m_s2.x(), si.accel_m_s2.y(), si.accel_m_s2.z(), si.temperature_degc, si.status);
 }
 
-std::string counters_json(const protocol::ReceiverCounters& counters) {
+std::string counters_json(const host::stream::StreamGuard& guard) {
+  const protocol::ReceiverCounters& counters = guard.counters();
   std::string frames;
   for (std::uint8_t verdict = 0; verdict < protocol::kFrameVerdictCount; ++verdict) {
     if (!frames.empty()) frames += ", ";
     frames += fmt::format("\"{}\": {}", protocol::frame_verdict_name(static_cast<protocol::FrameVerdict>(verdict)),
                           counters.frames[verdict]);
   }
+  std::string reasons;
+  for (std::size_t r = 0; r < host::stream::kImplausibleReasonCount; ++r) {
+    if (!reasons.empty()) reasons += ", ";
+    reasons += fmt::format("\"{}\": {}", host::stream::implausible_reason_name(static_cast<host::stream::ImplausibleReason>(r)),
+                           guard.implausible_reasons()[r]);
+  }
   return fmt::format(
-      "{{\"frames\": {{{}}}, \"samples_complete\": {}, \"samples_incomplete\": {}, \"samples_lost\": {}, "
-      "\"startup_partial\": {}, \"resyncs\": {}, \"output_overflow\": {}}}",
-      frames, counters.samples_complete, counters.samples_incomplete, counters.samples_lost, counters.startup_partial,
-      counters.resyncs, counters.output_overflow);
+      "{{\"frames\": {{{}}}, \"implausible\": {{{}}}, \"samples_complete\": {}, \"samples_incomplete\": {}, "
+      "\"samples_lost\": {}, \"startup_partial\": {}, \"resyncs\": {}, \"restarts\": {}, \"info_changes\": {}, "
+      "\"state\": \"{}\"}}",
+      frames, reasons, counters.samples_complete, counters.samples_incomplete, counters.samples_lost, counters.startup_partial,
+      counters.resyncs, counters.restarts, counters.info_changes, host::stream::guard_state_name(guard.state()));
 }
 
-void print_counters(const char* link, std::uint8_t node, const protocol::ReceiverCounters& counters) {
+void print_counters(const char* link, std::uint8_t node, const host::stream::StreamGuard& guard) {
+  const protocol::ReceiverCounters& counters = guard.counters();
   std::string problems;
   for (std::uint8_t verdict = 1; verdict < protocol::kFrameVerdictCount; ++verdict) {
     if (counters.frames[verdict] != 0) {
@@ -70,8 +79,11 @@ void print_counters(const char* link, std::uint8_t node, const protocol::Receive
                               counters.frames[verdict]);
     }
   }
-  fmt::print(stderr, "node {} {}: {} samples, {} incomplete, {} lost; frames accepted {}{}{}\n", node, link,
-             counters.samples_complete, counters.samples_incomplete, counters.samples_lost,
+  std::string events;
+  if (counters.restarts != 0) events += fmt::format(", {} restart{}", counters.restarts, counters.restarts == 1 ? "" : "s");
+  if (counters.resyncs != 0) events += fmt::format(", {} resync{}", counters.resyncs, counters.resyncs == 1 ? "" : "s");
+  fmt::print(stderr, "node {} {}: {} samples, {} incomplete, {} lost{}; frames accepted {}{}{}\n", node, link,
+             counters.samples_complete, counters.samples_incomplete, counters.samples_lost, events,
              counters.frames_with(protocol::FrameVerdict::Accepted), problems.empty() ? "" : ", rejected:", problems);
 }
 
@@ -86,7 +98,7 @@ int run_decode(const Settings& settings) {
   if (settings.format == "csv") {
     fmt::print(out,
                "node,link,counter,sensor_time_s,gyro_x_rad_s,gyro_y_rad_s,gyro_z_rad_s,accel_x_m_s2,accel_y_m_s2,"
-               "accel_z_m_s2,temperature_degc,status\n");
+               "accel_z_m_s2,temperature_degc,status,epoch\n");
   }
   host::BusDecoder decoder(options, [&](const host::DecodedSample& sample) {
     if (!settings.quiet) print_sample(out, settings.format, sample);
@@ -130,7 +142,7 @@ int run_decode(const Settings& settings) {
                    line.substr(0, 120));
         return kExitFailure;
       }
-      if (!parsed.remote) decoder.push(parsed.frame);
+      if (!parsed.remote) decoder.push(parsed.frame, parsed.timestamp_ns);
     }
     if (in->bad()) throw std::runtime_error("read error on " + name);
   }
@@ -141,12 +153,10 @@ int run_decode(const Settings& settings) {
   bool first = true;
   for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) {
     if (!protocol::node_in_mask(decoder.active_nodes(), node)) continue;
-    const auto& classic = decoder.classic_counters(node);
-    const auto& fd = decoder.fd_counters(node);
-    const bool has_classic = classic.total_frames() != 0;
-    const bool has_fd = fd.total_frames() != 0;
-    if (has_classic) print_counters("classic", node, classic);
-    if (has_fd) print_counters("fd", node, fd);
+    const auto& classic = decoder.guard(node, protocol::FrameFormat::Classic);
+    const auto& fd = decoder.guard(node, protocol::FrameFormat::Fd);
+    if (classic.counters().total_frames() != 0) print_counters("classic", node, classic);
+    if (fd.counters().total_frames() != 0) print_counters("fd", node, fd);
     if (decoder.samples_without_scale(node) != 0) {
       fmt::print(stderr, "node {}: {} samples arrived before any INFO frame and were not decoded; pass --profile\n",
                  node, decoder.samples_without_scale(node));

@@ -77,6 +77,7 @@ ImuConfig config_from_profile(const DeviceProfile& profile) {
   config.rate_hz = profile.output_rate_hz;
   config.gyro_full_scale_dps = profile.gyro_full_scale_dps;
   config.accel_full_scale_g = profile.accel_full_scale_g;
+  config.gravity_m_s2 = profile.world_gravity_m_s2;
   copy_noise(profile.gyro, config.gyro);
   copy_noise(profile.accel, config.accel);
   return config;
@@ -133,7 +134,10 @@ ConfigError ImuEmulator::configure(const ImuConfig& config) {
   gyro_errors_.configure(config.gyro, config.enabled_terms, config.rate_hz, streams);
   accel_errors_.configure(config.accel, config.enabled_terms & ~static_cast<std::uint32_t>(kGSensitivity),
                           config.rate_hz, streams);
-  quantize_to_16_bits_ = (config.enabled_terms & kQuantization) != 0 && config.encoding == Encoding::Classic;
+  reduction_ = config.encoding != Encoding::Classic           ? Reduction::Full32
+               : (config.enabled_terms & kQuantization) != 0 ? Reduction::Round16
+                                                              : Reduction::CarryRound16;
+  carried_ = {};
   gyro_inverse_full_scale_ = (Int128{1} << 95) / gyro_full_scale_rad_s(config.gyro_full_scale_dps).raw();
   accel_inverse_full_scale_ = (Int128{1} << 95) / accel_full_scale_m_s2(config.accel_full_scale_g).raw();
   const TemperatureProfile& temperature = config.temperature;
@@ -188,11 +192,13 @@ TruthSample ImuEmulator::truth_at(std::uint64_t index, const TruthSample* fed, b
   return last_truth_;
 }
 
-std::int32_t ImuEmulator::to_output(Q32 value, const Int128& inverse_full_scale, bool& saturated) const {
-  const Int128 fraction_q95 = Int128{value.raw()} * inverse_full_scale;
-  const bool quantize16 = quantize_to_16_bits_;
+std::int32_t ImuEmulator::to_output(Q32 value, const Int128& inverse_full_scale, Int128& carried, bool& saturated) const {
+  Int128 fraction_q95 = Int128{value.raw()} * inverse_full_scale;
+  const bool quantize16 = reduction_ != Reduction::Full32;
   const Int128 limit = quantize16 ? Int128{INT16_MAX} : Int128{INT32_MAX};
+  if (reduction_ == Reduction::CarryRound16) fraction_q95 += carried;
   Int128 rounded = round_shift(fraction_q95, quantize16 ? 80U : 64U);
+  if (reduction_ == Reduction::CarryRound16) carried = fraction_q95 - rounded * (Int128{1} << 80U);
   bool clamped = false;
   if (rounded > limit) {
     rounded = limit;
@@ -201,6 +207,7 @@ std::int32_t ImuEmulator::to_output(Q32 value, const Int128& inverse_full_scale,
     rounded = -limit - 1;
     clamped = true;
   }
+  if (clamped) carried = 0;  // a clamped value carries no error forward
   if (clamped && (config_.enabled_terms & kSaturation) != 0) saturated = true;
   const auto output = static_cast<std::int64_t>(rounded);
   return static_cast<std::int32_t>(quantize16 ? output * 65536 : output);
@@ -225,8 +232,8 @@ StepResult ImuEmulator::step(StepOutput& out, const TruthSample* fed) {
   bool gyro_saturated = false;
   bool accel_saturated = false;
   for (std::size_t axis = 0; axis < 3; ++axis) {
-    sample.gyro_fs_q31[axis] = to_output(gyro[axis], gyro_inverse_full_scale_, gyro_saturated);
-    sample.accel_fs_q31[axis] = to_output(accel[axis], accel_inverse_full_scale_, accel_saturated);
+    sample.gyro_fs_q31[axis] = to_output(gyro[axis], gyro_inverse_full_scale_, carried_[axis], gyro_saturated);
+    sample.accel_fs_q31[axis] = to_output(accel[axis], accel_inverse_full_scale_, carried_[axis + 3], accel_saturated);
   }
   sample.status = static_cast<std::uint8_t>((gyro_saturated ? protocol::kStatusGyroSaturated : 0) |
                                             (accel_saturated ? protocol::kStatusAccelSaturated : 0) |

@@ -40,23 +40,6 @@ bool find_unique_misroute(const CanFrame& frame, std::uint16_t bus_base, const I
   return matches == 1;
 }
 
-FrameVerdict check_counter(std::uint32_t& last_counter, std::uint32_t& last_crc, bool& seen, std::uint32_t counter,
-                           std::uint32_t crc, std::uint32_t& skipped) {
-  skipped = 0;
-  if (seen) {
-    std::uint32_t distance = 0;
-    switch (classify_counter_step<std::uint32_t>(last_counter, counter, distance)) {
-      case CounterStep::Repeat: return crc == last_crc ? FrameVerdict::Duplicate : FrameVerdict::Stale;
-      case CounterStep::Backward: return FrameVerdict::Reordered;
-      case CounterStep::Next: skipped = distance - 1U; break;
-    }
-  }
-  seen = true;
-  last_counter = counter;
-  last_crc = crc;
-  return FrameVerdict::Accepted;
-}
-
 }  // namespace
 
 std::uint32_t frame_crc(std::uint32_t id, const std::uint8_t* data, std::uint8_t length) {
@@ -144,32 +127,42 @@ DeviceInfo read_info(const CanFrame& frame) {
   return info;
 }
 
-FrameVerdict Receiver::push(const CanFrame& frame, SampleRecord& sample) {
+FrameVerdict Assembler::push(const CanFrame& frame) {
   const FrameCheck check = check_frame(frame, bus_base_);
-  FrameVerdict verdict = check.verdict;
-  if (verdict != FrameVerdict::Foreign && check.node != node_) verdict = FrameVerdict::Foreign;
-  if (verdict == FrameVerdict::Accepted) {
-    const std::uint32_t crc = load_le32(&frame.data[kCrcByte]);
-    std::uint32_t skipped = 0;
-    if (check.kind == FrameKind::FdSample) {
-      verdict = check_counter(sample_stream_.last_counter, sample_stream_.last_crc, sample_stream_.seen, check.counter,
-                              crc, skipped);
-      if (verdict == FrameVerdict::Accepted) {
-        counters_.samples_lost += skipped;
-        ++counters_.samples_complete;
-        sample = read_sample(frame);
-      }
-    } else {
-      verdict = check_counter(info_stream_.last_counter, info_stream_.last_crc, info_stream_.seen, check.counter, crc,
-                              skipped);
-      if (verdict == FrameVerdict::Accepted) {
-        info_ = read_info(frame);
-        has_info_ = true;
-      }
-    }
+  if (check.verdict == FrameVerdict::Foreign || check.node != node_) return FrameVerdict::Foreign;
+  if (check.verdict != FrameVerdict::Accepted) return check.verdict;
+  const std::uint32_t crc = load_le32(&frame.data[kCrcByte]);
+  const bool is_sample = check.kind == FrameKind::FdSample;
+  LastFrame& last = is_sample ? last_sample_ : last_info_;
+  if (last.seen && last.counter == check.counter) {
+    if (crc == last.crc) return FrameVerdict::Duplicate;
+    // A changed INFO under a repeated counter is judged by the stream guard (a sender that
+    // restarts within its first second repeats INFO counters with a new configuration).
+    if (is_sample) return FrameVerdict::Stale;
   }
-  counters_.count(verdict);
-  return verdict;
+  last = {true, check.counter, crc};
+  event_ = StreamEvent{};
+  event_.kind = is_sample ? StreamEventKind::Sample : StreamEventKind::Info;
+  event_.format = FrameFormat::Fd;
+  event_.frames = 1;
+  event_.present = kind_bit(check.kind);
+  event_.counter = check.counter;
+  if (is_sample) {
+    event_.sample = read_sample(frame);
+    event_.has_time = true;
+    event_.time_ns = event_.sample.sensor_time_ns;
+  } else {
+    event_.frame = frame;
+  }
+  has_event_ = true;
+  return FrameVerdict::Accepted;
+}
+
+bool Assembler::pop(StreamEvent& out) {
+  if (!has_event_) return false;
+  out = event_;
+  has_event_ = false;
+  return true;
 }
 
 }  // namespace vimu::protocol::fd

@@ -4,7 +4,7 @@ foreach(target fuzz_classic_reassembly fuzz_fd_frame fuzz_cobs_stream fuzz_candu
   add_executable(${target} ${target}.cpp)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
-  target_link_libraries(${target} PRIVATE vimu_drivers vimu_protocol vimu_warnings)
+  target_link_libraries(${target} PRIVATE vimu_host vimu_drivers vimu_protocol vimu_warnings)
 endforeach()
 
 # The trajectory and IMU file readers (host), with a bounded spline fit behind them.

@@ -1,13 +1,16 @@
-// libFuzzer: arbitrary frame sequences into the classic reassembler. Input is a series of
-// records: 2 bytes id, 1 byte flags/length, then up to 8 data bytes.
+// libFuzzer: arbitrary frame sequences into classic assembly and the stream guard
+// (checked_decoder.hpp states the invariants). Input is a series of records: 2 bytes id,
+// 1 byte flags/length, then up to 8 data bytes.
 #include <cstddef>
 #include <cstdint>
 
-#include "vimu/protocol/classic_reassembler.hpp"
+#include "checked_decoder.hpp"
+#include "vimu/protocol/classic.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  vimu::protocol::classic::Reassembler reassembler(static_cast<std::uint8_t>(size % 16));
+  vimu::fuzz::CheckedDecoder decoder;
   std::size_t offset = 0;
+  std::int64_t time_ns = 0;
   while (offset + 3 <= size) {
     vimu::protocol::CanFrame frame;
     frame.id = static_cast<std::uint32_t>(data[offset] | (data[offset + 1] << 8)) & 0x7FFU;
@@ -18,15 +21,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     frame.extended = (meta & 0x40) != 0;
     offset += 3;
     for (std::size_t i = 0; i < frame.length && offset < size; ++i) frame.data[i] = data[offset++];
-    // Fix up the CRC half of the time so that the fuzzer reaches the counter logic.
+    // Fix up the CRC half of the time so that the fuzzer reaches the stream logic.
     if ((meta & 0x20) != 0) frame.data[0] = vimu::protocol::classic::frame_crc(frame.id, frame.data.data());
-    reassembler.push(frame);
-    vimu::protocol::SampleRecord sample;
-    while (reassembler.pop(sample)) {
-    }
+    time_ns += (meta & 0x10) != 0 ? 5'000'000 : 1'000;
+    decoder.push(frame, time_ns);
   }
-  reassembler.finish();
-  const auto& counters = reassembler.counters();
-  if (counters.samples_complete > counters.frames_with(vimu::protocol::FrameVerdict::Accepted)) __builtin_trap();
+  decoder.finish_and_check();
   return 0;
 }

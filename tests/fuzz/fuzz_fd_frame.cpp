@@ -1,12 +1,15 @@
-// libFuzzer: arbitrary CAN FD frames into the FD receiver (with CRC fixed up half the time).
+// libFuzzer: arbitrary CAN FD frames (CRC fixed up half the time) into FD assembly and the
+// stream guard, under the invariants of checked_decoder.hpp.
 #include <cstddef>
 #include <cstdint>
 
+#include "checked_decoder.hpp"
 #include "vimu/protocol/fd.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  vimu::protocol::fd::Receiver receiver(0);
+  vimu::fuzz::CheckedDecoder decoder;
   std::size_t offset = 0;
+  std::int64_t time_ns = 0;
   while (offset + 3 <= size) {
     vimu::protocol::CanFrame frame;
     frame.format = vimu::protocol::FrameFormat::Fd;
@@ -19,8 +22,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const std::uint32_t crc = vimu::protocol::fd::frame_crc(frame.id, frame.data.data(), frame.length);
       for (std::size_t i = 0; i < 4; ++i) frame.data[i] = static_cast<std::uint8_t>(crc >> (8 * i));
     }
-    vimu::protocol::SampleRecord sample;
-    receiver.push(frame, sample);
+    time_ns += (meta & 0x80) != 0 ? 5'000'000 : 1'000;
+    decoder.push(frame, time_ns);
   }
+  decoder.finish_and_check();
   return 0;
 }

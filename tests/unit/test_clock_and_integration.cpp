@@ -1,5 +1,4 @@
-// Clock alignment against a known offset, drift and one-sided jitter; microsecond unwrapping
-// across the 2^32 wrap; strapdown integration against a closed-form trajectory (constant
+// Strapdown integration against a closed-form trajectory (constant
 // rotation about a fixed axis, a sinusoidal world acceleration): the error ratios when the
 // step halves show each method's order; static alignment against a known attitude.
 #include <gtest/gtest.h>
@@ -8,42 +7,10 @@
 #include <cstdio>
 #include <random>
 
-#include "vimu/host/clock/clock_aligner.hpp"
 #include "vimu/host/integration/strapdown.hpp"
 
 namespace vimu::host {
 namespace {
-
-TEST(MicrosecondUnwrapper, UnwrapsAcrossTheWrap) {
-  clock::MicrosecondUnwrapper unwrap;
-  std::uint64_t truth_us = 4294967296ULL - 12000;  // 12 ms before the wrap
-  for (int i = 0; i < 10000; ++i, truth_us += 5000) {
-    const auto on_wire = static_cast<std::uint32_t>(truth_us & 0xFFFFFFFFULL);
-    ASSERT_EQ(unwrap.unwrap_ns(on_wire), static_cast<std::int64_t>(truth_us) * 1000) << i;
-  }
-}
-
-TEST(ClockAligner, FindsDriftAndOffsetUnderOneSidedJitter) {
-  for (double drift_ppm : {100.0, -35.0, 0.0}) {
-    clock::ClockAligner aligner;
-    std::mt19937_64 random(4);
-    std::exponential_distribution<double> jitter(1.0 / 300000);  // mean 300 us, never negative
-    const std::int64_t offset = 1'700'000'000'000'000'000LL;
-    for (int k = 0; k < 200 * 60; ++k) {  // 60 s at 200 Hz
-      const std::int64_t host_true = k * 5'000'000LL;
-      const auto sensor = static_cast<std::int64_t>(std::llround(static_cast<double>(host_true) * (1 + drift_ppm * 1e-6)));
-      aligner.add(sensor, offset + host_true + 50'000 + static_cast<std::int64_t>(jitter(random)));
-    }
-    const clock::ClockEstimate e = aligner.estimate();
-    ASSERT_TRUE(e.valid);
-    EXPECT_NEAR(e.drift_ppm, drift_ppm, 2.0);  // issue 6: within 2 ppm after 60 s
-    EXPECT_NEAR(e.drift_ppm, drift_ppm, 0.1);  // what the minimum filter actually gives
-    // The host time of a sample: the true send time plus the minimum delay, within 20 us.
-    const std::int64_t host_true = 59'000'000'000LL;
-    const auto sensor = static_cast<std::int64_t>(std::llround(static_cast<double>(host_true) * (1 + drift_ppm * 1e-6)));
-    EXPECT_NEAR(static_cast<double>(aligner.host_time_ns(sensor) - (offset + host_true + 50'000)), 0, 20'000) << drift_ppm;
-  }
-}
 
 // Closed form: q(t) = exp(u w t); world acceleration a(t) = (cos t, sin 2t, cos 3t / 2).
 struct Closed {

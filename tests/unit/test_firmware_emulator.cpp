@@ -10,7 +10,7 @@
 
 #include "vimu/firmware/imu_emulator.hpp"
 #include "vimu/firmware/motion/truth_feed.hpp"
-#include "vimu/protocol/classic_reassembler.hpp"
+#include "vimu/protocol/classic_assembler.hpp"
 #include "vimu/protocol/fd.hpp"
 
 namespace vimu::firmware {
@@ -136,6 +136,7 @@ TEST(ErrorTerms, QuantizationRoundsToTheSixteenBitLsb) {
   ImuConfig config = noise_free(MotionKind::Course, Encoding::Classic);
   auto quantized = run(config, 400);
   config.enabled_terms &= ~static_cast<std::uint32_t>(kQuantization);
+  config.encoding = Encoding::Fd;  // 32-bit values
   auto fine = run(config, 400);
   std::size_t off_grid = 0;
   for (std::size_t k = 0; k < quantized.size(); ++k) {
@@ -147,6 +148,37 @@ TEST(ErrorTerms, QuantizationRoundsToTheSixteenBitLsb) {
     }
   }
   EXPECT_GT(off_grid, 1000U);  // without the term the values are not on the 16-bit grid
+}
+
+// Classic without the quantization term: the wire still rounds to 16 bits, but each sample
+// carries the previous one's rounding error, so every running sum (an integrated angle or
+// velocity) stays within half an LSB of the 32-bit values'. Plain rounding drifts: the noise-free
+// course integrated from classic frames ended 2.87 m off after 60 s (issue 12), from the
+// carried ones 0.05 m.
+TEST(ErrorTerms, WithoutQuantizationTheClassicWireCarriesItsRoundingError) {
+  ImuConfig config = noise_free(MotionKind::Course, Encoding::Classic);
+  config.enabled_terms &= ~static_cast<std::uint32_t>(kQuantization);
+  const auto carried = run(config, 12000);
+  config.encoding = Encoding::Fd;
+  const auto fine = run(config, 12000);
+  std::array<double, 6> sum_carried{}, sum_fine{}, sum_rounded{};
+  double worst_carried = 0, worst_rounded = 0;
+  for (std::size_t k = 0; k < carried.size(); ++k) {
+    for (std::size_t axis = 0; axis < 6; ++axis) {
+      const std::int32_t c = axis < 3 ? carried[k].sample.gyro_fs_q31[axis] : carried[k].sample.accel_fs_q31[axis - 3];
+      const std::int32_t f = axis < 3 ? fine[k].sample.gyro_fs_q31[axis] : fine[k].sample.accel_fs_q31[axis - 3];
+      ASSERT_EQ(c % 65536, 0);
+      EXPECT_LE(std::abs(c / 65536.0 - f / 65536.0), 1.0);  // each value within one LSB
+      sum_carried[axis] += c / 65536.0;
+      sum_fine[axis] += f / 65536.0;
+      sum_rounded[axis] += std::round(f / 65536.0);
+      worst_carried = std::max(worst_carried, std::fabs(sum_carried[axis] - sum_fine[axis]));
+      worst_rounded = std::max(worst_rounded, std::fabs(sum_rounded[axis] - sum_fine[axis]));
+    }
+  }
+  // Half an LSB, plus what the 32-bit reference's own rounding (half of 2^-16 LSB) adds up to.
+  EXPECT_LE(worst_carried, 0.5 + static_cast<double>(carried.size()) * 0.5 / 65536);
+  EXPECT_GT(worst_rounded, 20.0);  // what plain rounding of a noise-free signal accumulates
 }
 
 // Static, level: truth accel (0, 0, g), gyro 0. With misalignment and scale factor the
@@ -275,23 +307,34 @@ TEST(InfoSchedule, ByCountAndDecodable) {
   ImuConfig config = config_from_profile(*find_profile("bmi088"));
   config.node = 6;
   const auto out = run(config, 401);
-  protocol::classic::Reassembler receiver(6);
+  protocol::classic::Assembler assembler(6);
   std::size_t info_steps = 0;
+  protocol::DeviceInfo info;
+  std::uint8_t pages = 0;
   for (std::size_t k = 0; k < out.size(); ++k) {
     EXPECT_EQ(out[k].info_sent, k % 200 == 0);
     info_steps += out[k].info_sent ? 1U : 0U;
+    std::size_t samples = 0;
     for (std::size_t f = 0; f < out[k].frame_count; ++f) {
-      EXPECT_EQ(receiver.push(out[k].frames[f]), protocol::FrameVerdict::Accepted);
+      EXPECT_EQ(assembler.push(out[k].frames[f]), protocol::FrameVerdict::Accepted);
+      protocol::StreamEvent event;
+      while (assembler.pop(event)) {
+        if (event.kind == protocol::StreamEventKind::Info) {
+          pages = static_cast<std::uint8_t>(pages | protocol::classic::merge_info_page(event.frame, info));
+          continue;
+        }
+        ASSERT_EQ(event.kind, protocol::StreamEventKind::Sample);
+        EXPECT_EQ(event.sample.counter, k % 256);
+        EXPECT_EQ(event.sample.gyro_fs_q31, out[k].sample.gyro_fs_q31);  // 16-bit values pass the wire exactly
+        ++samples;
+      }
     }
-    protocol::SampleRecord decoded;
-    ASSERT_TRUE(receiver.pop(decoded));
-    EXPECT_EQ(decoded.counter, k % 256);
-    EXPECT_EQ(decoded.gyro_fs_q31, out[k].sample.gyro_fs_q31);  // 16-bit values pass the wire exactly
+    EXPECT_EQ(samples, 1U);
   }
   EXPECT_EQ(info_steps, 3U);
-  ASSERT_TRUE(receiver.has_info());
-  EXPECT_EQ(receiver.info().accel_full_scale_g, 24);
-  EXPECT_EQ(receiver.info().config_hash, config_hash(config));
+  ASSERT_EQ(pages, 7U);
+  EXPECT_EQ(info.accel_full_scale_g, 24);
+  EXPECT_EQ(info.config_hash, config_hash(config));
 }
 
 TEST(SerialEncoding, StepWritesDecodablePackets) {
@@ -299,21 +342,25 @@ TEST(SerialEncoding, StepWritesDecodablePackets) {
   config.encoding = Encoding::Serial;
   const auto out = run(config, 3);
   protocol::serial::Decoder decoder;
-  protocol::fd::Receiver receiver(0);
-  int samples = 0;
+  protocol::fd::Assembler assembler(0);
+  int samples = 0, infos = 0;
   for (const auto& o : out) {
     for (std::size_t i = 0; i < o.serial_size; ++i) {
       protocol::CanFrame frame;
-      protocol::SampleRecord decoded;
-      if (decoder.push(o.serial_bytes[i], frame) && receiver.push(frame, decoded) == protocol::FrameVerdict::Accepted &&
-          frame.length == protocol::fd::kSampleLength) {
-        EXPECT_EQ(decoded, o.sample);
+      protocol::StreamEvent event;
+      if (decoder.push(o.serial_bytes[i], frame) && assembler.push(frame) == protocol::FrameVerdict::Accepted &&
+          assembler.pop(event)) {
+        if (event.kind == protocol::StreamEventKind::Info) {
+          ++infos;
+          continue;
+        }
+        EXPECT_EQ(event.sample, o.sample);
         ++samples;
       }
     }
   }
   EXPECT_EQ(samples, 3);
-  EXPECT_TRUE(receiver.has_info());
+  EXPECT_EQ(infos, 1);
 }
 
 TEST(TruthFeed, UnderrunHoldsOrStops) {

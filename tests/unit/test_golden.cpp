@@ -5,7 +5,7 @@
 
 #include "golden_vectors.hpp"
 #include "vimu/protocol/classic.hpp"
-#include "vimu/protocol/classic_reassembler.hpp"
+#include "vimu/protocol/classic_assembler.hpp"
 #include "vimu/protocol/fd.hpp"
 #include "vimu/protocol/serial.hpp"
 
@@ -60,15 +60,16 @@ TEST(GoldenClassic, EncoderProducesGoldenBytes) {
 
 TEST(GoldenClassic, DecoderRecoversSample) {
   for (const auto& g : golden().samples) {
-    protocol::classic::Reassembler reassembler(g.node, g.bus_base);
+    protocol::classic::Assembler assembler(g.node, g.bus_base);
     const std::uint16_t base = static_cast<std::uint16_t>(g.bus_base + 16U * g.node);
-    EXPECT_EQ(reassembler.push(test::make_frame(base + 0U, g.rate, FrameFormat::Classic)), FrameVerdict::Accepted);
-    EXPECT_EQ(reassembler.push(test::make_frame(base + 1U, g.accel, FrameFormat::Classic)), FrameVerdict::Accepted);
-    EXPECT_EQ(reassembler.push(test::make_frame(base + 2U, g.time, FrameFormat::Classic)), FrameVerdict::Accepted);
-    protocol::SampleRecord decoded;
-    ASSERT_TRUE(reassembler.pop(decoded)) << g.name;
-    EXPECT_EQ(decoded, classic_reduction(g.sample)) << g.name;
-    EXPECT_FALSE(reassembler.pop(decoded));
+    EXPECT_EQ(assembler.push(test::make_frame(base + 0U, g.rate, FrameFormat::Classic)), FrameVerdict::Accepted);
+    EXPECT_EQ(assembler.push(test::make_frame(base + 1U, g.accel, FrameFormat::Classic)), FrameVerdict::Accepted);
+    EXPECT_EQ(assembler.push(test::make_frame(base + 2U, g.time, FrameFormat::Classic)), FrameVerdict::Accepted);
+    protocol::StreamEvent event;
+    ASSERT_TRUE(assembler.pop(event)) << g.name;
+    EXPECT_EQ(event.kind, protocol::StreamEventKind::Sample);
+    EXPECT_EQ(event.sample, classic_reduction(g.sample)) << g.name;
+    EXPECT_FALSE(assembler.pop(event));
   }
 }
 
@@ -78,12 +79,13 @@ TEST(GoldenFd, BothWays) {
     protocol::fd::encode_sample(g.sample, g.bus_base, g.node, frame);
     EXPECT_EQ(test::frame_bytes(frame), g.fd) << g.name;
     EXPECT_EQ(frame.id, g.bus_base + 16U * g.node + 4U);
-    protocol::fd::Receiver receiver(g.node, g.bus_base);
-    protocol::SampleRecord decoded;
-    ASSERT_EQ(receiver.push(test::make_frame(frame.id, g.fd, FrameFormat::Fd), decoded), FrameVerdict::Accepted);
+    protocol::fd::Assembler assembler(g.node, g.bus_base);
+    ASSERT_EQ(assembler.push(test::make_frame(frame.id, g.fd, FrameFormat::Fd)), FrameVerdict::Accepted);
+    protocol::StreamEvent event;
+    ASSERT_TRUE(assembler.pop(event));
     protocol::SampleRecord expected = g.sample;
     expected.status &= 0x0F;
-    EXPECT_EQ(decoded, expected) << g.name;
+    EXPECT_EQ(event.sample, expected) << g.name;
   }
 }
 
@@ -106,26 +108,33 @@ TEST(GoldenSerial, BothWays) {
 
 TEST(GoldenInfo, BothWays) {
   for (const auto& g : golden().infos) {
-    protocol::classic::Reassembler reassembler(g.node, g.bus_base);
+    protocol::classic::Assembler assembler(g.node, g.bus_base);
+    protocol::DeviceInfo merged;
+    std::uint8_t pages = 0;
     for (std::uint8_t page = 0; page < protocol::classic::kInfoPageCount; ++page) {
       CanFrame frame;
       protocol::classic::encode_info_page(g.info, page, static_cast<std::uint8_t>(g.info_counter + page), g.bus_base,
                                           g.node, frame);
       EXPECT_EQ(test::frame_bytes(frame), g.pages[page]) << g.name << " page " << int{page};
-      EXPECT_EQ(reassembler.push(test::make_frame(frame.id, g.pages[page], FrameFormat::Classic)),
+      EXPECT_EQ(assembler.push(test::make_frame(frame.id, g.pages[page], FrameFormat::Classic)),
                 FrameVerdict::Accepted);
+      protocol::StreamEvent event;
+      ASSERT_TRUE(assembler.pop(event));
+      ASSERT_EQ(event.kind, protocol::StreamEventKind::Info);
+      pages = static_cast<std::uint8_t>(pages | protocol::classic::merge_info_page(event.frame, merged));
     }
-    ASSERT_TRUE(reassembler.has_info());
-    EXPECT_EQ(reassembler.info(), g.info) << g.name;
+    EXPECT_EQ(pages, 7U);
+    EXPECT_EQ(merged, g.info) << g.name;
 
     CanFrame frame;
     protocol::fd::encode_info(g.info, g.info_counter, g.bus_base, g.node, frame);
     EXPECT_EQ(test::frame_bytes(frame), g.fd) << g.name;
-    protocol::fd::Receiver receiver(g.node, g.bus_base);
-    protocol::SampleRecord unused;
-    EXPECT_EQ(receiver.push(test::make_frame(frame.id, g.fd, FrameFormat::Fd), unused), FrameVerdict::Accepted);
-    ASSERT_TRUE(receiver.has_info());
-    EXPECT_EQ(receiver.info(), g.info);
+    protocol::fd::Assembler fd_assembler(g.node, g.bus_base);
+    EXPECT_EQ(fd_assembler.push(test::make_frame(frame.id, g.fd, FrameFormat::Fd)), FrameVerdict::Accepted);
+    protocol::StreamEvent event;
+    ASSERT_TRUE(fd_assembler.pop(event));
+    ASSERT_EQ(event.kind, protocol::StreamEventKind::Info);
+    EXPECT_EQ(protocol::fd::read_info(event.frame), g.info);
     std::uint8_t wire[protocol::serial::kMaxWireBytes];
     const std::size_t size = protocol::serial::encode_packet(frame, wire, sizeof wire);
     EXPECT_EQ(std::vector<std::uint8_t>(wire, wire + size), g.serial) << g.name;
@@ -241,12 +250,11 @@ TEST(BitFlips, EverySerialBitFlipYieldsNoAcceptedSample) {
       std::vector<std::uint8_t> wire = g.serial;
       wire[bit / 8] = static_cast<std::uint8_t>(wire[bit / 8] ^ (1U << (bit % 8)));
       protocol::serial::Decoder decoder;
-      protocol::fd::Receiver receiver(g.node, g.bus_base);
+      protocol::fd::Assembler assembler(g.node, g.bus_base);
       CanFrame frame;
-      protocol::SampleRecord sample;
       for (std::uint8_t byte : wire) {
         if (decoder.push(byte, frame)) {
-          EXPECT_NE(receiver.push(frame, sample), FrameVerdict::Accepted) << g.name << " serial bit " << bit;
+          EXPECT_NE(assembler.push(frame), FrameVerdict::Accepted) << g.name << " serial bit " << bit;
         }
       }
     }

@@ -38,6 +38,9 @@
 namespace vimu::tools {
 namespace {
 
+using drivers::LinkKind;
+using drivers::LinkSpec;
+
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
 
@@ -180,7 +183,7 @@ void check_capacity(const LinkSpec& spec, const EmulateSettings& settings) {
   } else if (spec.kind == LinkKind::CanFd || (spec.kind == LinkKind::CandumpFd && settings.bitrate > 0)) {
     load_ppm = fd_load_ppm(settings.rate_hz, settings.bitrate, settings.data_bitrate, Stuffing::WorstCase);
     what = fmt::format("CAN FD at {}/{} bit/s", settings.bitrate, settings.data_bitrate);
-  } else if (spec.kind == LinkKind::Serial) {
+  } else if (spec.kind == LinkKind::Serial && spec.baud > 0) {
     load_ppm = serial_load_ppm(settings.rate_hz, spec.baud);
     what = fmt::format("serial at {} baud", spec.baud);
   }
@@ -203,7 +206,7 @@ std::string lateness_json(const drivers::realtime::LatenessHistogram& h) {
 }  // namespace
 
 int run_emulate(EmulateSettings settings) {
-  const LinkSpec spec = parse_link(settings.link);
+  const LinkSpec spec = drivers::parse_link(settings.link);
   const firmware::DeviceProfile* profile = firmware::find_profile(settings.profile);
   if (profile == nullptr) throw std::runtime_error("unknown profile '" + settings.profile + "'");
   if (settings.rate_hz == 0) settings.rate_hz = profile->output_rate_hz;
@@ -426,7 +429,7 @@ Command add_emulate_command(CLI::App& app) {
   command->add_option("--config", *config_path, "YAML file with the same settings (keys as the long options, '-' as '_'); flags override it")
       ->check(CLI::ExistingFile);
   command->add_option("--link", cli->link,
-                      "can:IFACE | canfd:IFACE | serial:/dev/ttyX@BAUD | pty | candump:FILE | candump-fd:FILE (- = stdout)")
+                      "can:IFACE | canfd:IFACE | serial:DEV[@BAUD] | pty | candump:FILE | candump-fd:FILE (- = stdout)")
       ->capture_default_str();
   add_profile_option(*command, cli->profile, "device profile")->capture_default_str();
   command->add_option("--rate", cli->rate_hz, "sample rate in Hz (default: the profile's)");

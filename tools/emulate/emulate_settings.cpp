@@ -8,40 +8,6 @@
 
 namespace vimu::tools {
 
-LinkSpec parse_link(const std::string& text) {
-  LinkSpec spec;
-  const std::size_t colon = text.find(':');
-  const std::string kind = text.substr(0, colon);
-  const std::string target = colon == std::string::npos ? "" : text.substr(colon + 1);
-  auto need_target = [&](const char* what) {
-    if (target.empty()) throw std::invalid_argument("link '" + text + "': give " + what + " after '" + kind + ":'");
-  };
-  if (kind == "pty") {
-    spec.kind = LinkKind::Pty;
-  } else if (kind == "can" || kind == "canfd") {
-    need_target("an interface (e.g. vcan0)");
-    spec.kind = kind == "can" ? LinkKind::Can : LinkKind::CanFd;
-    spec.target = target;
-  } else if (kind == "candump" || kind == "candump-fd") {
-    need_target("a file (- for stdout)");
-    spec.kind = kind == "candump" ? LinkKind::Candump : LinkKind::CandumpFd;
-    spec.target = target;
-  } else if (kind == "serial") {
-    const std::size_t at = target.rfind('@');
-    if (at == std::string::npos || at == 0) throw std::invalid_argument("link '" + text + "': use serial:/dev/ttyX@BAUD");
-    spec.kind = LinkKind::Serial;
-    spec.target = target.substr(0, at);
-    const std::string baud = target.substr(at + 1);
-    const auto [end, error] = std::from_chars(baud.data(), baud.data() + baud.size(), spec.baud);
-    if (error != std::errc() || end != baud.data() + baud.size() || spec.baud == 0) {
-      throw std::invalid_argument("link '" + text + "': baud '" + baud + "' is not a number");
-    }
-  } else {
-    throw std::invalid_argument("unknown link '" + text + "' (can:IFACE, canfd:IFACE, serial:DEV@BAUD, pty, candump:FILE, candump-fd:FILE)");
-  }
-  return spec;
-}
-
 std::vector<double> parse_line_spec(const std::string& option, const std::string& text, std::size_t max_fields) {
   std::vector<double> fields;
   std::size_t start = 0;

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "vimu/firmware/errors/error_model.hpp"
+#include "vimu/drivers/link_spec.hpp"
 #include "vimu/firmware/profiles.hpp"
 
 namespace vimu::tools {
@@ -43,15 +44,6 @@ struct EmulateSettings {
   // Not a command-line option: set by callers such as `vimu synth --noise-off`.
   std::uint32_t enabled_terms = firmware::kAllErrorTerms;
 };
-
-enum class LinkKind : std::uint8_t { Can, CanFd, Serial, Pty, Candump, CandumpFd };
-struct LinkSpec {
-  LinkKind kind = LinkKind::Candump;
-  std::string target;      // interface, device or file
-  std::uint32_t baud = 0;  // serial
-};
-// Throws std::invalid_argument naming the problem.
-LinkSpec parse_link(const std::string& text);
 
 // "OFFSET[:A[:B]]" -> numbers; throws std::invalid_argument naming the option.
 std::vector<double> parse_line_spec(const std::string& option, const std::string& text, std::size_t max_fields);

@@ -69,8 +69,8 @@ SerialLink::~SerialLink() {
 }
 
 SerialLink SerialLink::open_tty(const std::string& path, std::uint32_t baud) {
-  const unsigned speed = speed_constant(baud);
-  if (speed == 0) throw std::runtime_error("unsupported baud rate " + std::to_string(baud) + " for " + path);
+  const unsigned speed = baud == 0 ? 0 : speed_constant(baud);  // 0: leave the line's speed as it is
+  if (baud != 0 && speed == 0) throw std::runtime_error("unsupported baud rate " + std::to_string(baud) + " for " + path);
   const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) fail("cannot open", path);
   if (!isatty(fd)) {

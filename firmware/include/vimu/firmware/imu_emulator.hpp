@@ -106,7 +106,7 @@ class ImuEmulator {
 
  private:
   TruthSample truth_at(std::uint64_t index, const TruthSample* fed, bool& stop);
-  std::int32_t to_output(Q32 value, const Int128& inverse_full_scale, bool& saturated) const;
+  std::int32_t to_output(Q32 value, const Int128& inverse_full_scale, Int128& carried, bool& saturated) const;
   void emit_frames(StepOutput& out);
 
   ImuConfig config_{};
@@ -115,7 +115,14 @@ class ImuEmulator {
   SensorErrorModel accel_errors_{};
   CourseTrajectory course_{};
   StaticMotion static_motion_{};
-  bool quantize_to_16_bits_ = false;     // classic CAN with the quantization term on
+  // How values become wire values: the full 32 bits (CAN FD, serial); 16 bits rounded (classic
+  // with the quantization term on: the sensor's own rounding); or 16 bits with the rounding
+  // error carried to the next sample (classic with the term off: the wire must still round,
+  // and first-order noise shaping keeps every running sum, i.e. integrated angle and
+  // velocity, within half an LSB of the truth instead of drifting by a rounding bias).
+  enum class Reduction : std::uint8_t { Full32, Round16, CarryRound16 };
+  Reduction reduction_ = Reduction::Full32;
+  std::array<Int128, 6> carried_{};      // CarryRound16: rounding error per axis (Q95 of full scale)
   Int128 gyro_inverse_full_scale_ = 0;   // 2^95 / full scale (Q32), so value * it >> 64 is Q31
   Int128 accel_inverse_full_scale_ = 0;
   Q62 temperature_decay_{};              // per-sample factor of the warm-up

@@ -31,6 +31,9 @@ struct DeviceProfile {
   std::uint8_t accel_full_scale_g;
   NoiseSpec gyro;
   NoiseSpec accel;
+  // The emulated world's gravity (m/s^2) for this profile: what the host integrates with when
+  // the node's INFO names the profile (vimu host), so that emulator and host share one g.
+  Q32 world_gravity_m_s2 = Q32::from_ratio(981, 100);
 };
 
 namespace profile_units {

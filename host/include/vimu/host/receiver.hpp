@@ -1,15 +1,20 @@
 #pragma once
 // The host side in one object, for VIO stacks and `vimu host`: frames in (with their
 // receive times), verified samples out through a callback, each with the sensor's time
-// (unwrapped), the host receive time and the sensor time mapped onto the host clock, SI
-// values and status flags. Counters per node say what was rejected and why (BusDecoder).
+// (unwrapped, per epoch), the host receive time and the sensor time mapped onto the host
+// clock, SI values and status flags. Counters per node say what was rejected and why.
 //
 //   vimu::host::Receiver receiver({}, [](const vimu::host::ImuSample& s) { ... });
 //   receiver.push(frame, receive_time_ns);   // for every frame from the link
+//
+// Samples come out in order per node, with host times that increase. At start-up and after
+// a sender restart a node's samples are held until its clock sees one sample arrive in real
+// time (normally the next sample; after a backlog burst, its end; at most max_held_samples),
+// so that a burst gets host times from its newest sample, not from its arrival.
 #include <array>
-#include <cstdint>
 #include <climits>
 #include <cstdint>
+#include <deque>
 #include <functional>
 
 #include <Eigen/Core>
@@ -23,7 +28,8 @@ struct ImuSample {
   std::uint8_t node = 0;
   WireResolution resolution = WireResolution::Classic16;
   std::uint32_t counter = 0;           // as on the wire (classic: 8 bits)
-  std::int64_t sensor_time_ns = 0;     // the sensor clock, unwrapped (classic wraps every 2^32 us)
+  std::uint32_t epoch = 0;             // sender restarts before this sample
+  std::int64_t sensor_time_ns = 0;     // the sensor clock, unwrapped (classic wraps every 2^32 us); restarts per epoch
   std::int64_t receive_time_ns = 0;    // host clock when the sample's last frame arrived
   std::int64_t host_time_ns = 0;       // sensor time on the host clock (offset and drift removed); increasing
   Eigen::Vector3d gyro_rad_s = Eigen::Vector3d::Zero();
@@ -36,7 +42,8 @@ class Receiver {
  public:
   struct Options {
     BusDecoder::Options bus;
-    std::int64_t clock_window_ns = 1'000'000'000;  // minimum-delay window of the clock fit
+    clock::ClockAligner::Options clock;
+    std::size_t max_held_samples = 8192;  // per node while its clock settles
   };
   using Callback = std::function<void(const ImuSample&)>;
 
@@ -46,23 +53,32 @@ class Receiver {
 
   // One frame and the host time it arrived (CLOCK_REALTIME ns; a kernel timestamp if known).
   protocol::FrameVerdict push(const protocol::CanFrame& frame, std::int64_t receive_time_ns);
-  void finish();  // end of stream
+  void finish();  // end of stream: everything held comes out
 
   const BusDecoder& decoder() const { return decoder_; }
-  clock::ClockEstimate clock_estimate(std::uint8_t node) const { return clocks_[node].estimate(); }
+  clock::ClockEstimate clock_estimate(std::uint8_t node) const;
   std::uint64_t samples_delivered() const { return delivered_; }
+  std::size_t samples_held(std::uint8_t node) const { return nodes_[node].held.size(); }
 
  private:
+  struct NodeClock {
+    clock::ClockAligner aligner;
+    bool any = false;
+    std::uint32_t epoch = 0;
+    bool epoch_start = false;  // the next host time opens an epoch
+    std::deque<ImuSample> held;
+    std::int64_t last_host_ns = INT64_MIN;
+    std::int64_t last_sensor_ns = 0;
+    std::int64_t epoch_shift_ns = 0;  // keeps host times increasing when receive times went back across a restart
+    std::uint64_t restart_steps = 0;
+  };
   void deliver(const DecodedSample& sample);
+  void flush(NodeClock& node);
 
+  Options options_;
   Callback on_sample_;
+  std::array<NodeClock, protocol::kMaxNodes> nodes_;
   BusDecoder decoder_;
-  std::array<clock::MicrosecondUnwrapper, protocol::kMaxNodes> unwrappers_{};
-  std::array<clock::ClockAligner, protocol::kMaxNodes> clocks_;
-  static constexpr std::int64_t kNoTime = INT64_MIN;
-  std::array<std::int64_t, protocol::kMaxNodes> last_host_time_ns_{};
-  std::array<std::int64_t, protocol::kMaxNodes> last_sensor_time_ns_{};
-  std::int64_t receive_time_ns_ = 0;
   std::uint64_t delivered_ = 0;
 };
 

@@ -1,6 +1,8 @@
 #pragma once
 // What a receiver counts. Every frame gets exactly one verdict; every sample number the
-// sender used ends up in exactly one of complete, incomplete, lost or startup_partial.
+// sender used ends up in exactly one of complete, incomplete, lost or startup_partial (the
+// sample numbers of a stream that ended unseen, before a restart or a resync, are unknown
+// and counted in none). Filled by host/stream's StreamGuard.
 #include <array>
 #include <cstdint>
 
@@ -14,8 +16,10 @@ struct ReceiverCounters {
   std::uint64_t samples_incomplete = 0;  // some but not all of a sample's frames arrived
   std::uint64_t samples_lost = 0;        // sample numbers of which no frame arrived
   std::uint64_t startup_partial = 0;     // the receiver started in the middle of a sample
-  std::uint64_t output_overflow = 0;     // completed samples dropped because nobody popped them
-  std::uint64_t resyncs = 0;              // counter jumped by more than half its range
+  std::uint64_t output_overflow = 0;     // assembled events dropped because nobody popped them
+  std::uint64_t resyncs = 0;             // the stream jumped ahead inconsistently (counter and time disagree)
+  std::uint64_t restarts = 0;            // the sender restarted: counter and sensor time went back (new epoch)
+  std::uint64_t info_changes = 0;        // a changed INFO adopted (confirmed by a repeat, or with a restart)
 
   std::uint64_t frames_with(FrameVerdict verdict) const { return frames[static_cast<std::uint8_t>(verdict)]; }
   void count(FrameVerdict verdict) { ++frames[static_cast<std::uint8_t>(verdict)]; }

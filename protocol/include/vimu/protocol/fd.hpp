@@ -9,6 +9,7 @@
 #include "vimu/protocol/frame_check.hpp"
 #include "vimu/protocol/ids.hpp"
 #include "vimu/protocol/sample.hpp"
+#include "vimu/protocol/stream_event.hpp"
 
 namespace vimu::protocol::fd {
 
@@ -54,30 +55,29 @@ FrameCheck check_frame(const CanFrame& frame, std::uint16_t bus_base);
 SampleRecord read_sample(const CanFrame& frame);
 DeviceInfo read_info(const CanFrame& frame);
 
-// One node's FD (or serial) stream: frame checks plus counter checks; one frame, one sample.
-class Receiver {
+// One node's FD (or serial) frames to stream events: the frame checks and repeat detection
+// (same counter as the last frame of its kind: duplicate with the same CRC, stale with
+// another). The sequence is judged by the stream guard (host/stream).
+class Assembler {
  public:
-  explicit Receiver(std::uint8_t node, std::uint16_t bus_base = kDefaultBusBaseId) : node_(node), bus_base_(bus_base) {}
-  // On Accepted with kind FdSample, `sample` holds the sample.
-  FrameVerdict push(const CanFrame& frame, SampleRecord& sample);
-  bool has_info() const { return has_info_; }
-  const DeviceInfo& info() const { return info_; }
-  const ReceiverCounters& counters() const { return counters_; }
+  explicit Assembler(std::uint8_t node, std::uint16_t bus_base = kDefaultBusBaseId) : node_(node), bus_base_(bus_base) {}
+  // Accepted: an event is ready for pop() (its final verdict comes from the stream guard).
+  FrameVerdict push(const CanFrame& frame);
+  bool pop(StreamEvent& out);
   std::uint8_t node() const { return node_; }
 
  private:
-  struct Stream {
+  struct LastFrame {
     bool seen = false;
-    std::uint32_t last_counter = 0;
-    std::uint32_t last_crc = 0;  // with a matching CRC-32C, equal CRCs mean equal bytes
+    std::uint32_t counter = 0;
+    std::uint32_t crc = 0;  // with a matching CRC-32C, equal CRCs mean equal bytes
   };
   std::uint8_t node_;
   std::uint16_t bus_base_;
-  Stream sample_stream_{};
-  Stream info_stream_{};
-  bool has_info_ = false;
-  DeviceInfo info_{};
-  ReceiverCounters counters_{};
+  LastFrame last_sample_{};
+  LastFrame last_info_{};
+  bool has_event_ = false;
+  StreamEvent event_{};
 };
 
 }  // namespace vimu::protocol::fd

@@ -14,9 +14,11 @@ enum class FrameVerdict : std::uint8_t {
   BadLayout,  // CRC good but a reserved field or page number is not valid
   Duplicate,  // same counter and same bytes as the last accepted frame of its stream
   Stale,      // same counter, different bytes: the sender's counter is frozen
-  Reordered,  // counter older than what was already accepted or closed
+  Reordered,  // older than the stream it belongs to (behind samples already delivered)
+  Implausible,  // CRC good, but the contents contradict the node's stream (counter, sensor time,
+                // INFO, values): a corruption that passed the CRC by chance (host/stream)
 };
-inline constexpr std::uint8_t kFrameVerdictCount = 9;
+inline constexpr std::uint8_t kFrameVerdictCount = 10;
 
 constexpr const char* frame_verdict_name(FrameVerdict verdict) {
   switch (verdict) {
@@ -29,6 +31,7 @@ constexpr const char* frame_verdict_name(FrameVerdict verdict) {
     case FrameVerdict::Duplicate: return "duplicate";
     case FrameVerdict::Stale: return "stale";
     case FrameVerdict::Reordered: return "reordered";
+    case FrameVerdict::Implausible: return "implausible";
   }
   return "?";
 }

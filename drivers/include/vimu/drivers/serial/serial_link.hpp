@@ -20,7 +20,7 @@ unsigned speed_constant(std::uint32_t baud);
 
 class SerialLink final : public FrameLink {
  public:
-  // A tty (e.g. /dev/ttyUSB0) in raw 8N1 mode at `baud`; throws naming the device.
+  // A tty (e.g. /dev/ttyUSB0) in raw 8N1 mode at `baud` (0: its speed left as it is); throws naming the device.
   static SerialLink open_tty(const std::string& path, std::uint32_t baud);
   // A new pseudo-terminal; slave_path() is what the receiver opens.
   static SerialLink open_pty();

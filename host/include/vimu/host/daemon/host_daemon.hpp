@@ -1,0 +1,86 @@
+#pragma once
+// The receiving daemon as a library (what `vimu host` wires to a link): frames in, and per
+// node the pipeline receive -> verify -> align clock -> integrate -> log -> noise monitor;
+// a fit scheduler; and once per status cadence a HostStatus for every sink (status JSON,
+// live view, metrics), with the alarms evaluated per node. No link, no thread of its own
+// besides the fits, no clock of its own: the caller passes the times.
+//
+//   vimu::host::daemon::HostDaemon daemon(settings);
+//   daemon.add_sink(&my_sink);
+//   for each frame: daemon.push(frame, receive_time_ns);
+//   now and then:   daemon.tick(monotonic_ns, realtime_ns, link_status);
+//   at the end:     daemon.finish(monotonic_ns, realtime_ns, link_status);
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vimu/host/daemon/alarms.hpp"
+#include "vimu/host/daemon/fit_scheduler.hpp"
+#include "vimu/host/daemon/node_pipeline.hpp"
+#include "vimu/host/daemon/status.hpp"
+#include "vimu/host/logging/durable_log.hpp"
+#include "vimu/host/receiver.hpp"
+
+namespace vimu::host::daemon {
+
+struct DaemonSettings {
+  Receiver::Options receiver;
+  PipelineSettings pipeline;
+  // The gravity of a node's world, asked when its first sample arrives (with its INFO, if
+  // known). Unset: standard gravity.
+  std::function<Gravity(std::uint8_t node, const protocol::DeviceInfo* info)> gravity_for;
+  std::int64_t status_interval_ns = 1'000'000'000;
+  std::int64_t refit_interval_ns = 10'000'000'000;
+  std::uint64_t min_fit_samples = 1000;
+  // frames.log in pipeline.log_dir: one line per frame as this function writes it (a
+  // candump -L formatter from drivers/); unset: no frame log.
+  std::function<std::string(const protocol::CanFrame& frame, std::int64_t receive_time_ns)> frame_log_line;
+  std::vector<AlarmRule> alarms;
+};
+
+class HostDaemon {
+ public:
+  explicit HostDaemon(DaemonSettings settings);
+  HostDaemon(const HostDaemon&) = delete;
+  HostDaemon& operator=(const HostDaemon&) = delete;
+  ~HostDaemon();
+
+  void add_sink(StatusSink* sink) { sinks_.push_back(sink); }
+  void push(const protocol::CanFrame& frame, std::int64_t receive_time_ns);
+  // Runs what is due: log syncs, fits (started and collected), a status for the sinks.
+  void tick(std::int64_t monotonic_ns, std::int64_t realtime_ns, const LinkStatus& link);
+  // End of stream: held samples out, a last synchronous fit, the final status, logs closed.
+  void finish(std::int64_t monotonic_ns, std::int64_t realtime_ns, const LinkStatus& link);
+
+  HostStatus status(std::int64_t realtime_ns, const LinkStatus& link) const;  // alarms not evaluated
+  const Receiver& receiver() const { return receiver_; }
+  const NodePipeline* pipeline(std::uint8_t node) const { return pipelines_[node].get(); }
+  std::uint64_t frames() const { return frames_; }
+  const DaemonSettings& settings() const { return settings_; }
+  // Nodes whose INFO has not come yet although samples did (reported once by the caller).
+  std::uint16_t nodes_waiting_for_info() const;
+
+ private:
+  void on_sample(const ImuSample& sample);
+  void refit(bool synchronous);
+  void take_fits(bool wait);
+  void publish(std::int64_t realtime_ns, const LinkStatus& link, bool final);
+  NodeStatus node_status(std::uint8_t node, double interval_s) const;
+
+  DaemonSettings settings_;
+  std::array<std::unique_ptr<NodePipeline>, protocol::kMaxNodes> pipelines_{};
+  std::array<std::uint64_t, protocol::kMaxNodes> samples_at_last_status_{};
+  std::unique_ptr<logging::DurableLog> frames_log_;
+  Receiver receiver_;
+  FitScheduler fits_;
+  AlarmSet alarm_set_;
+  std::vector<StatusSink*> sinks_;
+  std::uint64_t frames_ = 0;
+  bool started_ = false;
+  std::int64_t next_status_ns_ = 0, next_refit_ns_ = 0, last_status_ns_ = 0;
+};
+
+}  // namespace vimu::host::daemon

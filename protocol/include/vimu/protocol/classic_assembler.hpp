@@ -1,0 +1,82 @@
+#pragma once
+// Assembles one node's classic frames into stream events. Every frame is checked (CRC,
+// identity, layout); RATE, ACCEL and TIME with one counter form a sample, emitted the moment
+// it is complete. The assembler does not judge the sequence (host/stream does); it only
+// groups what arrives together:
+// - a group is open until it completes, or until kCloseAfterFrames of the node's data frames
+//   went by without one joining it: then it is emitted as a fragment (a frame of a sample
+//   that lost the others, or a frame whose counter was corrupted);
+// - when a group completes, the groups opened before it are emitted first (as fragments),
+//   so events come out in the order their first frames arrived;
+// - a frame repeating the last frame of its kind (same counter) is a duplicate (same bytes)
+//   or stale (different bytes: the sender's counter is frozen); a frame that lands on a
+//   filled slot of an open group splits it (the older frames become a fragment).
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "vimu/protocol/can_frame.hpp"
+#include "vimu/protocol/classic.hpp"
+#include "vimu/protocol/counters.hpp"
+#include "vimu/protocol/stream_event.hpp"
+
+namespace vimu::protocol::classic {
+
+class Assembler {
+ public:
+  static constexpr std::size_t kOpenGroups = 4;
+  static constexpr std::uint8_t kCloseAfterFrames = 4;
+  // One push can close every open group, split one and complete one, besides an INFO event.
+  static constexpr std::size_t kEventQueue = kOpenGroups + 4;
+
+  explicit Assembler(std::uint8_t node, std::uint16_t bus_base = kDefaultBusBaseId);
+
+  // The frame-level verdict: anything but Accepted is final; Accepted frames were taken in
+  // and get their final verdict from the stream guard.
+  FrameVerdict push(const CanFrame& frame);
+  bool pop(StreamEvent& out) { return events_.pop(out); }
+  void finish();  // end of stream: emit the open groups as fragments
+  std::uint64_t event_overflow() const { return event_overflow_; }
+  std::uint8_t node() const { return node_; }
+
+ private:
+  struct Group {
+    bool open = false;
+    std::uint8_t counter = 0;
+    std::uint8_t present = 0;   // kind_bit per frame kind
+    std::uint8_t idle = 0;      // node data frames since one joined
+    std::uint64_t opened = 0;   // sequence number of its first frame (arrival order)
+    std::array<std::int16_t, 3> gyro{};
+    std::array<std::int16_t, 3> accel{};
+    std::uint32_t time_us = 0;
+    std::int16_t temperature_q4 = 0;
+    std::uint8_t status = 0;
+  };
+  struct LastFrame {
+    bool seen = false;
+    std::uint8_t counter = 0;
+    std::array<std::uint8_t, kFrameLength> bytes{};
+  };
+  static constexpr std::uint8_t kCompleteMask =
+      kind_bit(FrameKind::Rate) | kind_bit(FrameKind::Accel) | kind_bit(FrameKind::Time);
+
+  FrameVerdict repeat_verdict(const CanFrame& frame, FrameKind kind, std::uint8_t counter) const;
+  Group* find_open(std::uint8_t counter);
+  Group& open_group(std::uint8_t counter);
+  void fill(Group& group, const CanFrame& frame, FrameKind kind);
+  void age_groups(const Group* joined);
+  void close_opened_before(std::uint64_t opened);
+  void emit_fragment(Group& group);
+  void emit_sample(Group& group);
+  void emit(const StreamEvent& event);
+
+  std::uint8_t node_;
+  std::uint16_t bus_base_;
+  std::array<Group, kOpenGroups> groups_{};
+  std::array<LastFrame, kClassicKindCount> last_{};
+  std::uint64_t frames_in_ = 0;
+  std::uint64_t event_overflow_ = 0;
+  FixedQueue<StreamEvent, kEventQueue> events_{};
+};
+
+}  // namespace vimu::protocol::classic

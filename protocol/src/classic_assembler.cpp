@@ -1,0 +1,177 @@
+#include "vimu/protocol/classic_assembler.hpp"
+
+namespace vimu::protocol::classic {
+
+Assembler::Assembler(std::uint8_t node, std::uint16_t bus_base) : node_(node), bus_base_(bus_base) {}
+
+FrameVerdict Assembler::repeat_verdict(const CanFrame& frame, FrameKind kind, std::uint8_t counter) const {
+  const LastFrame& last = last_[static_cast<std::uint8_t>(kind)];
+  if (!last.seen || last.counter != counter) return FrameVerdict::Accepted;
+  for (std::size_t i = 0; i < kFrameLength; ++i) {
+    if (last.bytes[i] != frame.data[i]) return FrameVerdict::Stale;
+  }
+  return FrameVerdict::Duplicate;
+}
+
+Assembler::Group* Assembler::find_open(std::uint8_t counter) {
+  for (auto& group : groups_) {
+    if (group.open && group.counter == counter) return &group;
+  }
+  return nullptr;
+}
+
+Assembler::Group& Assembler::open_group(std::uint8_t counter) {
+  Group* slot = nullptr;
+  Group* oldest = nullptr;
+  for (auto& group : groups_) {
+    if (!group.open) {
+      if (slot == nullptr) slot = &group;
+    } else if (oldest == nullptr || group.opened < oldest->opened) {
+      oldest = &group;
+    }
+  }
+  if (slot == nullptr) {
+    emit_fragment(*oldest);
+    slot = oldest;
+  }
+  *slot = Group{};
+  slot->open = true;
+  slot->counter = counter;
+  slot->opened = frames_in_;
+  return *slot;
+}
+
+void Assembler::fill(Group& group, const CanFrame& frame, FrameKind kind) {
+  switch (kind) {
+    case FrameKind::Rate: group.gyro = read_axes(frame); break;
+    case FrameKind::Accel: group.accel = read_axes(frame); break;
+    default:
+      group.time_us = read_time_us(frame);
+      group.temperature_q4 = read_temperature_q4(frame);
+      group.status = read_status(frame);
+      break;
+  }
+  group.present = static_cast<std::uint8_t>(group.present | kind_bit(kind));
+  group.idle = 0;
+}
+
+void Assembler::age_groups(const Group* joined) {
+  // Oldest first, so that fragments leave in the order their first frames arrived.
+  for (;;) {
+    Group* oldest = nullptr;
+    for (auto& group : groups_) {
+      if (group.open && &group != joined && group.idle + 1U >= kCloseAfterFrames &&
+          (oldest == nullptr || group.opened < oldest->opened)) {
+        oldest = &group;
+      }
+    }
+    if (oldest == nullptr) break;
+    emit_fragment(*oldest);
+  }
+  for (auto& group : groups_) {
+    if (group.open && &group != joined) ++group.idle;
+  }
+}
+
+void Assembler::close_opened_before(std::uint64_t opened) {
+  for (;;) {
+    Group* oldest = nullptr;
+    for (auto& group : groups_) {
+      if (group.open && group.opened < opened && (oldest == nullptr || group.opened < oldest->opened)) oldest = &group;
+    }
+    if (oldest == nullptr) return;
+    emit_fragment(*oldest);
+  }
+}
+
+void Assembler::emit(const StreamEvent& event) {
+  if (!events_.push_overwriting(event)) ++event_overflow_;
+}
+
+void Assembler::emit_fragment(Group& group) {
+  StreamEvent event;
+  event.kind = StreamEventKind::Fragment;
+  event.format = FrameFormat::Classic;
+  event.present = group.present;
+  event.frames = static_cast<std::uint8_t>(((group.present >> 0U) & 1U) + ((group.present >> 1U) & 1U) +
+                                           ((group.present >> 2U) & 1U));
+  event.counter = group.counter;
+  event.has_time = (group.present & kind_bit(FrameKind::Time)) != 0;
+  event.time_ns = static_cast<std::uint64_t>(group.time_us) * 1000U;
+  group.open = false;
+  emit(event);
+}
+
+void Assembler::emit_sample(Group& group) {
+  StreamEvent event;
+  event.kind = StreamEventKind::Sample;
+  event.format = FrameFormat::Classic;
+  event.present = kCompleteMask;
+  event.frames = kFramesPerSample;
+  event.counter = group.counter;
+  event.has_time = true;
+  event.time_ns = static_cast<std::uint64_t>(group.time_us) * 1000U;
+  SampleRecord& sample = event.sample;
+  sample.counter = group.counter;
+  sample.sensor_time_ns = event.time_ns;
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    sample.gyro_fs_q31[axis] = wire_to_q31(group.gyro[axis]);
+    sample.accel_fs_q31[axis] = wire_to_q31(group.accel[axis]);
+  }
+  sample.temperature_degc_q8 =
+      static_cast<std::int16_t>(static_cast<std::uint16_t>(group.temperature_q4) << kTemperatureShiftFromQ8);
+  sample.status = group.status;
+  group.open = false;
+  emit(event);
+}
+
+FrameVerdict Assembler::push(const CanFrame& frame) {
+  const FrameCheck check = check_frame(frame, bus_base_);
+  if (check.verdict == FrameVerdict::Foreign || check.node != node_) return FrameVerdict::Foreign;
+  if (check.verdict != FrameVerdict::Accepted) return check.verdict;
+  const FrameVerdict repeat = repeat_verdict(frame, check.kind, check.counter);
+  if (repeat == FrameVerdict::Duplicate) return repeat;
+  LastFrame& last = last_[static_cast<std::uint8_t>(check.kind)];
+  if (check.kind == FrameKind::Info) {
+    // A changed INFO under a repeated counter is judged by the stream guard (a sender that
+    // restarts within its first second repeats INFO counters with a new configuration).
+    last = {true, check.counter, {}};
+    for (std::size_t i = 0; i < kFrameLength; ++i) last.bytes[i] = frame.data[i];
+    StreamEvent event;
+    event.kind = StreamEventKind::Info;
+    event.format = FrameFormat::Classic;
+    event.frames = 1;
+    event.present = kind_bit(FrameKind::Info);
+    event.counter = check.counter;
+    event.frame = frame;
+    emit(event);
+    return FrameVerdict::Accepted;
+  }
+  Group* group = find_open(check.counter);
+  if (repeat == FrameVerdict::Stale) {
+    // Same counter, other bytes: in an open group whose slot is taken, two frames claim one
+    // place and the stream guard must judge them apart; after the group closed, the sender's
+    // counter is frozen.
+    if (group == nullptr || (group->present & kind_bit(check.kind)) == 0) return FrameVerdict::Stale;
+    emit_fragment(*group);
+    group = nullptr;
+  } else if (group != nullptr && (group->present & kind_bit(check.kind)) != 0) {
+    emit_fragment(*group);  // its slot holds an older frame of this kind with this counter
+    group = nullptr;
+  }
+  ++frames_in_;
+  last = {true, check.counter, {}};
+  for (std::size_t i = 0; i < kFrameLength; ++i) last.bytes[i] = frame.data[i];
+  if (group == nullptr) group = &open_group(check.counter);
+  fill(*group, frame, check.kind);
+  age_groups(group);
+  if (group->present == kCompleteMask) {
+    close_opened_before(group->opened);
+    emit_sample(*group);
+  }
+  return FrameVerdict::Accepted;
+}
+
+void Assembler::finish() { close_opened_before(UINT64_MAX); }
+
+}  // namespace vimu::protocol::classic
