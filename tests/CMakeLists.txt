@@ -15,6 +15,7 @@ if(VIMU_BUILD_TESTS)
     unit/test_firmware_emulator.cpp
     unit/test_firmware_math.cpp
     unit/test_golden.cpp
+    unit/test_host_daemon.cpp
     unit/test_links.cpp
     unit/test_stream_guard.cpp
     unit/test_signals_units.cpp
@@ -75,6 +76,9 @@ if(VIMU_BUILD_TESTS)
     add_test(NAME integration.host
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_host.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.host PROPERTIES LABELS integration TIMEOUT 900)
+    add_test(NAME integration.host_field
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_host_field.py $<TARGET_FILE:vimu>)
+    set_tests_properties(integration.host_field PROPERTIES LABELS integration TIMEOUT 900)
     add_test(NAME integration.emulate_links
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_emulate_links.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.emulate_links PROPERTIES LABELS integration TIMEOUT 900

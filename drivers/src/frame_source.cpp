@@ -1,11 +1,14 @@
 #include "vimu/drivers/frame_source.hpp"
 
+#include <fcntl.h>
+#include <poll.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <iostream>
 #include <stdexcept>
 
 #include "vimu/drivers/candump_log.hpp"
@@ -103,45 +106,75 @@ class CanSource final : public FrameSource {
   std::unique_ptr<socketcan::SocketCanLink> link_;
 };
 
+// A candump -L log from a file or a pipe (- = stdin), read with poll() so that a live pipe
+// (`candump -L vcan0 | vimu host --link candump:-`) that goes quiet still lets the caller run
+// its cadences. Lines are split here; a last line without a newline is torn: skipped and
+// counted, even if it parses (it may have lost bytes).
 class CandumpSource final : public FrameSource {
  public:
   explicit CandumpSource(const std::string& path) : path_(path) {
-    if (path == "-") return;
-    if (std::filesystem::is_directory(path)) throw std::runtime_error(path + " is a directory, not a candump log");
-    file_.open(path);
-    if (!file_) throw std::runtime_error("cannot open " + path);
-    in_ = &file_;
-  }
-  bool poll(int, const Sink& sink) override {
-    std::string line;
-    for (int i = 0; i < 4096; ++i) {
-      if (!std::getline(*in_, line)) {
-        if (in_->bad()) throw std::runtime_error("cannot read " + path_);
-        return false;
-      }
-      ++line_number_;
-      candump::LogLine parsed;
-      const auto error = candump::parse_line(line, parsed);
-      if (error == candump::ParseError::Empty) continue;
-      if (error != candump::ParseError::None) {
-        if (in_->eof()) {
-          ++counters_.torn_lines;  // a torn last line (the writer was killed): skipped, reported
-          return false;
-        }
-        throw std::runtime_error(path_ + ":" + std::to_string(line_number_) + ": " + candump::describe(error));
-      }
-      if (interface_.empty()) interface_ = parsed.interface;
-      if (parsed.remote) continue;
-      sink(parsed.frame, parsed.has_timestamp ? parsed.timestamp_ns : realtime_ns());
+    if (path == "-") {
+      fd_ = STDIN_FILENO;
+      return;
     }
+    if (std::filesystem::is_directory(path)) throw std::runtime_error(path + " is a directory, not a candump log");
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd_ < 0) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
+  }
+  ~CandumpSource() override {
+    if (fd_ > STDIN_FILENO) ::close(fd_);
+  }
+  CandumpSource(const CandumpSource&) = delete;
+  CandumpSource& operator=(const CandumpSource&) = delete;
+
+  bool poll(int timeout_ms, const Sink& sink) override {
+    pollfd p{fd_, POLLIN, 0};
+    const int ready = ::poll(&p, 1, timeout_ms);
+    if (ready < 0 && errno != EINTR) throw std::runtime_error("cannot read " + path_ + ": " + std::strerror(errno));
+    if (ready <= 0) return true;
+    char bytes[65536];
+    const ssize_t n = ::read(fd_, bytes, sizeof bytes);
+    if (n < 0) {
+      if (errno == EINTR || errno == EAGAIN) return true;
+      throw std::runtime_error("cannot read " + path_ + ": " + std::strerror(errno));
+    }
+    if (n == 0) {  // end of the log: what is left has no newline
+      if (!pending_.empty()) handle_line(pending_, true, sink);
+      return false;
+    }
+    std::size_t start = 0;
+    for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
+      if (bytes[i] != '\n') continue;
+      pending_.append(bytes + start, i - start);
+      handle_line(pending_, false, sink);
+      pending_.clear();
+      start = i + 1;
+    }
+    pending_.append(bytes + start, static_cast<std::size_t>(n) - start);
     return true;
   }
   std::string interface_name() const override { return interface_.empty() ? "vcan0" : interface_; }
 
  private:
+  void handle_line(const std::string& line, bool torn, const Sink& sink) {
+    ++line_number_;
+    if (torn) {
+      ++counters_.torn_lines;  // no newline: the writer was cut off; even a line that parses may be short
+      return;
+    }
+    candump::LogLine parsed;
+    const auto error = candump::parse_line(line, parsed);
+    if (error == candump::ParseError::Empty) return;
+    if (error != candump::ParseError::None) {
+      throw std::runtime_error(path_ + ":" + std::to_string(line_number_) + ": " + candump::describe(error));
+    }
+    if (interface_.empty()) interface_ = parsed.interface;
+    if (parsed.remote) return;
+    sink(parsed.frame, parsed.has_timestamp ? parsed.timestamp_ns : realtime_ns());
+  }
   std::string path_;
-  std::ifstream file_;
-  std::istream* in_ = &std::cin;
+  int fd_ = -1;
+  std::string pending_;
   std::uint64_t line_number_ = 0;
   std::string interface_;
 };

@@ -181,6 +181,37 @@ def main():
     check(host.returncode == 0 and len(rows) == 1000 and worst <= 1.0,
           f"vimu host on can:vcan0: {len(rows)} samples, within {worst:.2g} LSB of the emulator's")
 
+    # Four nodes on one bus (two classic, two CAN FD, in real time at once): each complete in
+    # candump + decode, and in the host's logs and status.
+    four_samples = 1000 if quick else 4000
+    dump = Candump(f"{SCRATCH}/four.log")
+    host = subprocess.Popen([vimu, "host", "--link", "canfd:vcan0", "--log-dir", f"{SCRATCH}/four", "-q",
+                             "--status", f"{SCRATCH}/four/status.jsonl"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(0.5)
+    emulators = [subprocess.Popen([vimu, "emulate", "--count", str(four_samples), "--node", str(node), "--seed", str(50 + node),
+                                   "--link", f"{'can' if node % 2 == 0 else 'canfd'}:vcan0"], stderr=subprocess.PIPE, text=True)
+                 for node in range(4)]
+    for emulator in emulators:
+        emulator.wait(timeout=120)
+    time.sleep(1)
+    host.send_signal(signal.SIGTERM)
+    host.wait(timeout=60)
+    dump.stop()
+    summary = f"{SCRATCH}/four-summary.json"
+    sh(f"{vimu} decode -q --summary-json {summary} {SCRATCH}/four.log")
+    nodes = json.load(open(summary))["nodes"] if os.path.exists(summary) else {}
+    decoded = {n: sum(nodes.get(str(n), {}).get(e, {}).get("samples_complete", 0) for e in ("classic", "fd")) for n in range(4)}
+    logged = {n: len([line for line in open(f"{SCRATCH}/four/imu{n}.csv") if not line.startswith("#")])
+              if os.path.exists(f"{SCRATCH}/four/imu{n}.csv") else 0 for n in range(4)}
+    finals = {}
+    if os.path.exists(f"{SCRATCH}/four/status.jsonl"):
+        for line in open(f"{SCRATCH}/four/status.jsonl"):
+            entry = json.loads(line)
+            if "node" in entry and "samples" in entry:
+                finals[entry["node"]] = entry["samples"]
+    check(all(decoded[n] == logged[n] == finals.get(n) == four_samples for n in range(4)),
+          f"4 nodes on vcan0 ({four_samples} samples each): decode {decoded}, host logs {logged}, status {finals}")
+
     # Link down and up under a running host and emulator: both survive, the gap is counted.
     host = subprocess.Popen([vimu, "host", "--link", "can:vcan0", "--duration", "9", "--log-dir", f"{SCRATCH}/down", "-q",
                              "--status", f"{SCRATCH}/down/status.jsonl"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

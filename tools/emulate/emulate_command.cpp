@@ -48,7 +48,11 @@ void on_signal(int) { g_stop.store(true); }
 // Noise-free ground truth as an EuRoC state CSV (state_groundtruth_estimate0/data.csv).
 class TruthWriter {
  public:
-  explicit TruthWriter(const std::string& path) : file_(path) { file_.write(kEurocStateHeader); }
+  // `gravity_m_s2`: the emulated world's, written as a comment (0: unknown, as with a feed).
+  TruthWriter(const std::string& path, double gravity_m_s2) : file_(path) {
+    file_.write(kEurocStateHeader);
+    if (gravity_m_s2 > 0) file_.write(fmt::format("{}{:.9g}\n", host::trajectory::kGravityComment, gravity_m_s2));
+  }
   void write(const firmware::StepOutput& out) {
     const firmware::TruthSample& t = out.truth;
     GroundTruthRow row;
@@ -240,7 +244,12 @@ int run_emulate(EmulateSettings settings) {
     throw std::runtime_error(std::string("bad configuration: ") + firmware::describe(error));
   }
   std::optional<TruthWriter> truth;
-  if (!settings.truth.empty()) truth.emplace(settings.truth);
+  if (!settings.truth.empty()) {
+    const double gravity = config.motion == firmware::MotionKind::Course   ? from_q32(firmware::kCourseGravity_m_s2)
+                           : config.motion == firmware::MotionKind::Static ? from_q32(config.gravity_m_s2)
+                                                                           : 0.0;
+    truth.emplace(settings.truth, gravity);
+  }
 
   // GPIO sync lines (libgpiod); opened before the loop so that a missing chip stops here.
   std::unique_ptr<drivers::gpio::GpiodChip> chip;

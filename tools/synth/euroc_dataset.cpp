@@ -21,7 +21,7 @@ std::string matrix_rows(const Eigen::Isometry3d& transform) {
 
 EurocDatasetWriter::EurocDatasetWriter(const std::string& root, double imu_rate_hz, const NoiseTruth& noise,
                                        double camera_rate_hz, const Eigen::Isometry3d& body_to_camera,
-                                       const std::string& comment)
+                                       const std::string& comment, double world_gravity_m_s2)
     : body_to_camera_(body_to_camera) {
   namespace fs = std::filesystem;
   const fs::path mav = fs::path(root) / "mav0";
@@ -35,6 +35,7 @@ EurocDatasetWriter::EurocDatasetWriter(const std::string& root, double imu_rate_
   imu_.write(kEurocImuHeader);
   truth_.open((mav / "state_groundtruth_estimate0" / "data.csv").string());
   truth_.write(kEurocStateHeader);
+  truth_.write(fmt::format("{}{:.9g}\n", host::trajectory::kGravityComment, world_gravity_m_s2));
   write_whole_file((mav / "imu0" / "sensor.yaml").string(),
              fmt::format("#Default imu sensor yaml file\nsensor_type: imu\ncomment: {}\n\n"
                          "# Sensor extrinsics wrt. the body-frame.\nT_BS:\n  cols: 4\n  rows: 4\n  data: [{}"

@@ -1,7 +1,8 @@
 #pragma once
 // Writes a EuRoC-format dataset (the layout VIO front ends read):
 //   mav0/imu0/data.csv, mav0/imu0/sensor.yaml (true noise in Kalibr units),
-//   mav0/state_groundtruth_estimate0/data.csv (p, q wxyz, v, true gyro and accel biases),
+//   mav0/state_groundtruth_estimate0/data.csv (p, q wxyz, v, true gyro and accel biases; a
+//   "# gravity_m_s2:" comment line names the world's gravity, for vimu host --initial-state),
 //   mav0/cam0/data_tum.txt (camera poses T_WC = T_WB T_BC, TUM format) and its sensor.yaml.
 // Every write is checked: a full disk stops the run with the file's name.
 #include <cstdint>
@@ -25,7 +26,7 @@ class EurocDatasetWriter {
  public:
   // Creates the folders; camera_rate_hz 0 writes no camera.
   EurocDatasetWriter(const std::string& root, double imu_rate_hz, const NoiseTruth& noise, double camera_rate_hz,
-                     const Eigen::Isometry3d& body_to_camera, const std::string& comment);
+                     const Eigen::Isometry3d& body_to_camera, const std::string& comment, double world_gravity_m_s2);
   void imu(std::int64_t time_ns, const Eigen::Vector3d& gyro_rad_s, const Eigen::Vector3d& accel_m_s2);
   void ground_truth(const GroundTruthRow& row);
   void camera(std::int64_t time_ns, const Eigen::Vector3d& body_position_m, const Eigen::Quaterniond& body_orientation);

@@ -197,6 +197,8 @@ int run_synth(const SynthSettings& settings) {
   }
   if (!(settings.gravity_m_s2 > 0 && settings.gravity_m_s2 < 100)) throw std::runtime_error("--gravity must be in (0, 100) m/s^2");
   const Eigen::Vector3d gravity(0, 0, -settings.gravity_m_s2);
+  // The world of the samples: the course keeps its own 9.81, a trajectory gets --gravity.
+  const double world_gravity_m_s2 = settings.course ? from_q32(firmware::kCourseGravity_m_s2) : settings.gravity_m_s2;
   const Eigen::Isometry3d body_to_camera = parse_extrinsic(settings.camera_extrinsic);
   std::string report = "{";
 
@@ -325,7 +327,8 @@ int run_synth(const SynthSettings& settings) {
     }
     EurocDatasetWriter writer(settings.output, rate_hz, noise, settings.camera_rate_hz, body_to_camera,
                               comment + fmt::format(", profile {}, seed {}{}", profile->name, settings.seed,
-                                                    settings.noise_off ? ", noise off" : ""));
+                                                    settings.noise_off ? ", noise off" : ""),
+                              world_gravity_m_s2);
     ProgressBar progress("vimu synth");
     firmware::StepOutput out;
     for (std::uint64_t k = 0; k < count; ++k) {
@@ -383,6 +386,11 @@ int run_synth(const SynthSettings& settings) {
         feed.write(euroc_imu_line(t, m.gyro_rad_s, m.specific_force_m_s2));
       }
       feed.close();
+    }
+    if (std::fabs(world_gravity_m_s2 - from_q32(profile->world_gravity_m_s2)) > 1e-9) {
+      fmt::print(stderr, "vimu synth: note: this world's gravity is {:.9g} m/s^2, the profile's {:.9g}: a vimu host that "
+                 "integrates this stream needs --gravity {:.9g} (or --initial-state with the ground truth)\n",
+                 world_gravity_m_s2, from_q32(profile->world_gravity_m_s2), world_gravity_m_s2);
     }
     EmulateSettings emulate;
     emulate.link = settings.link;
