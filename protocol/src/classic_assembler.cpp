@@ -1,5 +1,7 @@
 #include "vimu/protocol/classic_assembler.hpp"
 
+#include <bit>
+
 namespace vimu::protocol::classic {
 
 Assembler::Assembler(std::uint8_t node, std::uint16_t bus_base) : node_(node), bus_base_(bus_base) {}
@@ -93,8 +95,7 @@ void Assembler::emit_fragment(Group& group) {
   event.kind = StreamEventKind::Fragment;
   event.format = FrameFormat::Classic;
   event.present = group.present;
-  event.frames = static_cast<std::uint8_t>(((group.present >> 0U) & 1U) + ((group.present >> 1U) & 1U) +
-                                           ((group.present >> 2U) & 1U));
+  event.frames = static_cast<std::uint8_t>(std::popcount(static_cast<unsigned>(group.present & kCompleteMask)));
   event.counter = group.counter;
   event.has_time = (group.present & kind_bit(FrameKind::Time)) != 0;
   event.time_ns = static_cast<std::uint64_t>(group.time_us) * 1000U;

@@ -84,12 +84,19 @@ def restart_in_logs(vimu, work):
         logs = os.path.join(work, f"restart-{encoding}")
         host = run([vimu, "host", "--link", "candump:" + joined, "--log-dir", logs, "--status",
                     os.path.join(logs, "status.jsonl"), "-q"])
-        times = csv_times(os.path.join(logs, "imu0.csv"))
-        status = last_node_status(os.path.join(logs, "status.jsonl"))
-        check(host.returncode == 0 and len(times) == 3000 and all(b > a for a, b in zip(times, times[1:])) and
-              status.get("restarts") == 1 and status.get("reordered") == 0 and status.get("epoch") == 1,
-              f"restart ({encoding} log): host logs {len(times)} samples with increasing times, "
-              f"{status.get('restarts')} restart, {status.get('reordered')} reordered")
+        check_host_restart(f"{encoding} log", host.returncode, logs)
+
+
+def check_host_restart(label, returncode, logs):
+    """The host kept both runs: 3000 rows with increasing host times, one restart, nothing
+    reordered or lost, the second run in epoch 1."""
+    times = csv_times(os.path.join(logs, "imu0.csv"))
+    status = last_node_status(os.path.join(logs, "status.jsonl"))
+    check(returncode == 0 and len(times) == 3000 and all(b > a for a, b in zip(times, times[1:])) and
+          status.get("restarts") == 1 and status.get("reordered") == 0 and status.get("lost") == 0 and
+          status.get("epoch") == 1,
+          f"restart ({label}): host logs {len(times)} of 3000 samples with increasing times, {status.get('restarts')} "
+          f"restart, {status.get('reordered')} reordered, {status.get('lost')} lost")
 
 
 class Relay:
@@ -140,12 +147,7 @@ def restart_live(vimu, work):
         time.sleep(0.5)
     relay.stop()
     host.wait(timeout=30)
-    times = csv_times(os.path.join(logs, "imu0.csv"))
-    status = last_node_status(os.path.join(logs, "status.jsonl"))
-    check(host.returncode == 0 and len(times) == 3000 and all(b > a for a, b in zip(times, times[1:])) and
-          status.get("restarts") == 1 and status.get("reordered") == 0 and status.get("lost") == 0,
-          f"restart (live pty): host logs {len(times)} of 3000 samples, {status.get('restarts')} restart, "
-          f"{status.get('reordered')} reordered, {status.get('lost')} lost")
+    check_host_restart("live pty", host.returncode, logs)
 
 
 def corruption(vimu, work):

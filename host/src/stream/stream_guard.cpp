@@ -1,6 +1,7 @@
 #include "vimu/host/stream/stream_guard.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdlib>
 #include <utility>
@@ -29,7 +30,7 @@ constexpr double kValueFloorQ31 = 64.0 * 65536.0;  // 64 classic LSB: never reje
 constexpr std::uint64_t kPeriodLearningSteps = 32;
 
 std::uint8_t popcount3(std::uint8_t present) {
-  return static_cast<std::uint8_t>(((present & kRateBit) != 0) + ((present & kAccelBit) != 0) + ((present & kTimeBit) != 0));
+  return static_cast<std::uint8_t>(std::popcount(static_cast<unsigned>(present & (kRateBit | kAccelBit | kTimeBit))));
 }
 
 // Classic sensor time: signed difference of two 32-bit microsecond readings, in ns.
