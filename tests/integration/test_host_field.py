@@ -214,7 +214,7 @@ def late_join_and_host_restart(vimu, work):
                              "--clock-drift-ppm", "100", "--seed", "21"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     late_pty = late.stdout.readline().split()[1]
-    # B: a host that is restarted mid-stream.
+    # B: a host that is restarted mid-stream (down for 3 s).
     running = subprocess.Popen([vimu, "emulate", "--link", "pty", "--duration", "90", "--clock-drift-ppm", "-60",
                                 "--seed", "22"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     running_pty = running.stdout.readline().split()[1]
@@ -228,6 +228,7 @@ def late_join_and_host_restart(vimu, work):
     time.sleep(5)
     first.send_signal(signal.SIGTERM)
     first.wait(timeout=30)
+    time.sleep(3)  # the host is down for 3 s: the stream queues up in the pty meanwhile
     started_b = time.time()
     host_b = subprocess.Popen([vimu, "host", "--link", "serial:" + running_pty, "--duration", "63", "--log-dir", logs_b,
                                "--status", os.path.join(logs_b, "status.jsonl"), "-q"], stderr=subprocess.PIPE)
