@@ -6,7 +6,9 @@ add_library(vimu_host STATIC
   src/allan/block_likelihood.cpp
   src/allan/block_means.cpp
   src/allan/chi_squared.cpp
+  src/allan/model_fit.cpp
   src/allan/noise_fit.cpp
+  src/allan/noise_terms.cpp
   src/allan/streaming_allan.cpp
   src/clock/clock_aligner.cpp
   src/daemon/alarms.cpp

@@ -114,11 +114,15 @@ int run_allan(Settings& settings) {
   for (std::size_t c = 0; c < info.channels.size(); ++c) {
     ChannelReport report;
     report.channel = info.channels[c];
+    if (!report.channel.not_analysed.empty()) {
+      reports.push_back(std::move(report));
+      continue;
+    }
     for (auto& segment : blocks[c]) {
       for (double& mean : segment.means) mean *= info.channels[c].scale;
     }
     report.fit = host::allan::fit_noise_model(merged[c], blocks[c], 1.0 / info.rate_hz, info.channels[c].scale, fit);
-    report.line = host::allan::fixed_slope_line_method(report.fit.taus);
+    fit_channel(report, info.rate_hz, settings.terms == "all");
     reports.push_back(std::move(report));
   }
   // With --json - the JSON owns stdout; the table goes to stderr.

@@ -15,8 +15,12 @@
 namespace vimu::tools {
 namespace {
 
-constexpr double kFloatScale = 1.0 / 16777216.0;  // 2^-24 SI units per integer step for text input
 constexpr double kPi = 3.14159265358979323846;
+// Text values become integers of a per-channel quantum: a power of two 2^-26 of the median
+// sample-to-sample step of the first rows, so that rounding adds about 2^-52 of the noise
+// variance at any scale (a series at 1e-8 +- 1e-11 and one at 1e6 + noise alike).
+constexpr std::size_t kQuantumRows = 2000;
+constexpr int kQuantumBitsBelowStep = 26;
 
 std::string where(const std::string& path, std::uint64_t line) { return path + ":" + std::to_string(line) + ": "; }
 
@@ -179,6 +183,97 @@ class TimedRows {
   std::int64_t last_time_ns_ = 0;
 };
 
+// Chooses each text channel's quantum from its first rows (held back until then), then turns
+// every row into integers relative to the channel's first value. Refuses a channel that does
+// not move, or whose values repeat more often than not (its written resolution is coarser
+// than its noise: the Allan variance would describe the rounding), or that would overflow.
+class TextQuantizer {
+ public:
+  using Emit = std::function<void(std::uint64_t line, std::int64_t time_ns, const std::vector<std::int64_t>& values)>;
+  TextQuantizer(const std::string& path, std::vector<Channel>& channels, Emit emit)
+      : path_(path), channels_(channels), emit_(std::move(emit)), values_(channels.size()) {}
+
+  void add(std::uint64_t line, std::int64_t time_ns, const std::vector<double>& values) {
+    if (quanta_.empty()) {
+      held_.push_back({line, time_ns, values});
+      if (held_.size() >= kQuantumRows) settle();
+      return;
+    }
+    convert(line, time_ns, values);
+  }
+  void finish() {
+    if (quanta_.empty() && !held_.empty()) settle();
+  }
+
+ private:
+  struct Row {
+    std::uint64_t line;
+    std::int64_t time_ns;
+    std::vector<double> values;
+  };
+  void settle() {
+    for (std::size_t c = 0; c < channels_.size(); ++c) {
+      std::vector<double> steps;
+      for (std::size_t i = 1; i < held_.size(); ++i) steps.push_back(std::fabs(held_[i].values[c] - held_[i - 1].values[c]));
+      if (steps.empty()) throw InputError(path_ + ": fewer than 2 samples: nothing to analyse");
+      const double smallest = grid_step(steps);
+      const auto middle = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+      std::nth_element(steps.begin(), middle, steps.end());
+      double typical = *middle;
+      if (typical == 0) {  // a quiet record on a coarse grid: its resolution is the smallest step
+        for (double step : steps) {
+          if (step > 0 && (typical == 0 || step < typical)) typical = step;
+        }
+      }
+      if (typical == 0) {
+        // It does not change at the resolution it is written with: nothing to analyse, said so
+        // (an Allan deviation of 0 would claim a perfect sensor).
+        channels_[c].not_analysed = "its values do not change over the first " + std::to_string(held_.size()) +
+                                    " samples at the resolution they are written with";
+        typical = 1;
+      }
+      quanta_.push_back(std::ldexp(1.0, static_cast<int>(std::floor(std::log2(typical))) - kQuantumBitsBelowStep));
+      first_.push_back(held_.front().values[c]);
+      channels_[c].scale = quanta_.back();
+      channels_[c].lsb = smallest;
+    }
+    for (const Row& row : held_) convert(row.line, row.time_ns, row.values);
+    held_.clear();
+  }
+  // The record's resolution: the smallest non-zero step, when every step is a whole multiple
+  // of it (a sensor's LSB, e.g. 0.05 deg/s); 0 when the values are not on a grid.
+  static double grid_step(const std::vector<double>& steps) {
+    double smallest = 0;
+    for (double step : steps) {
+      if (step > 0 && (smallest == 0 || step < smallest)) smallest = step;
+    }
+    if (smallest == 0) return 0;
+    for (double step : steps) {
+      const double multiple = step / smallest;
+      if (std::fabs(multiple - std::round(multiple)) > 1e-6 * std::max(1.0, multiple)) return 0;
+    }
+    return smallest;
+  }
+  void convert(std::uint64_t line, std::int64_t time_ns, const std::vector<double>& values) {
+    for (std::size_t c = 0; c < values.size(); ++c) {
+      const double steps = (values[c] - first_[c]) / quanta_[c];
+      if (!(std::fabs(steps) < 4.6e18)) {
+        throw InputError(where(path_, line) + channels_[c].name + " moved more than 2^36 typical steps from its first "
+                         "value: too large a range for one series");
+      }
+      values_[c] = std::llround(steps);
+    }
+    emit_(line, time_ns, values_);
+  }
+
+  std::string path_;
+  std::vector<Channel>& channels_;
+  Emit emit_;
+  std::vector<Row> held_;
+  std::vector<double> quanta_, first_;
+  std::vector<std::int64_t> values_;
+};
+
 std::string detect_format(const std::string& path) {
   std::ifstream in(path);
   std::string line;
@@ -212,11 +307,13 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
   };
 
   if (format == "euroc") {
-    for (const char* name : {"gyro_x", "gyro_y", "gyro_z"}) info.channels.push_back({name, "rad/s", true, kFloatScale});
-    for (const char* name : {"accel_x", "accel_y", "accel_z"}) info.channels.push_back({name, "m/s^2", false, kFloatScale});
+    for (const char* name : {"gyro_x", "gyro_y", "gyro_z"}) info.channels.push_back({name, "rad/s", true, 0.0, 0.0, ""});
+    for (const char* name : {"accel_x", "accel_y", "accel_z"}) info.channels.push_back({name, "m/s^2", false, 0.0, 0.0, ""});
     TimedRows rows(path, options, info, on_sample, on_segment_start);
-    std::vector<double> offset;
-    std::vector<std::int64_t> values(6);
+    TextQuantizer quantizer(path, info.channels, [&](std::uint64_t line_at, std::int64_t time_ns, const std::vector<std::int64_t>& v) {
+      rows.add(line_at, time_ns, v);
+    });
+    std::vector<double> values(6);
     std::vector<std::string_view> fields;
     while (next_data_line(in, line, line_number, fields, progress)) {
       if (fields.size() != 7) {
@@ -226,14 +323,10 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
         break;
       }
       const std::int64_t time_ns = parse_integer(fields[0], path, line_number);
-      if (offset.empty()) {
-        for (std::size_t i = 0; i < 6; ++i) offset.push_back(parse_double(fields[i + 1], path, line_number));
-      }
-      for (std::size_t i = 0; i < 6; ++i) {
-        values[i] = std::llround((parse_double(fields[i + 1], path, line_number) - offset[i]) / kFloatScale);
-      }
-      rows.add(line_number, time_ns, values);
+      for (std::size_t i = 0; i < 6; ++i) values[i] = parse_double(fields[i + 1], path, line_number);
+      quantizer.add(line_number, time_ns, values);
     }
+    quantizer.finish();
     rows.finish();
   } else if (format == "columns") {
     if (options.columns.empty() || options.rate_hz <= 0) {
@@ -251,11 +344,14 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
       throw InputError("unknown unit '" + options.unit + "' (rad/s, deg/s, m/s^2, g or 1)");
     }
     for (int column : options.columns) {
-      info.channels.push_back({"column_" + std::to_string(column), unit, unit == "rad/s", kFloatScale});
+      info.channels.push_back({"column_" + std::to_string(column), unit, unit == "rad/s", 0.0, 0.0, ""});
     }
     info.rate_hz = options.rate_hz;
-    std::vector<double> offset;
-    std::vector<std::int64_t> values(options.columns.size());
+    TextQuantizer quantizer(path, info.channels, [&](std::uint64_t, std::int64_t, const std::vector<std::int64_t>& v) {
+      ++info.samples;
+      on_sample(v);
+    });
+    std::vector<double> values(options.columns.size());
     const int needed = *std::max_element(options.columns.begin(), options.columns.end()) + 1;
     std::vector<std::string_view> fields;
     while (next_data_line(in, line, line_number, fields, progress)) {
@@ -265,18 +361,12 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
                                     std::to_string(fields.size()));
         break;
       }
-      if (offset.empty()) {
-        for (int column : options.columns) {
-          offset.push_back(parse_double(fields[static_cast<std::size_t>(column)], path, line_number));
-        }
-      }
       for (std::size_t i = 0; i < options.columns.size(); ++i) {
-        const double value = parse_double(fields[static_cast<std::size_t>(options.columns[i])], path, line_number);
-        values[i] = std::llround((value - offset[i]) * unit_factor / kFloatScale);
+        values[i] = parse_double(fields[static_cast<std::size_t>(options.columns[i])], path, line_number) * unit_factor;
       }
-      ++info.samples;
-      on_sample(values);
+      quantizer.add(line_number, 0, values);
     }
+    quantizer.finish();
   } else if (format == "candump") {
     // vimu frames: the raw wire integers are the estimator's input (exact), scaled by INFO.
     bool have_scale = false;
@@ -291,8 +381,8 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
         const protocol::DeviceInfo& device = *decoder.info(sample.node);
         const double gyro = host::gyro_full_scale_rad_s(device) / 2147483648.0;
         const double accel = host::accel_full_scale_m_s2(device) / 2147483648.0;
-        for (const char* name : {"gyro_x", "gyro_y", "gyro_z"}) info.channels.push_back({name, "rad/s", true, gyro});
-        for (const char* name : {"accel_x", "accel_y", "accel_z"}) info.channels.push_back({name, "m/s^2", false, accel});
+        for (const char* name : {"gyro_x", "gyro_y", "gyro_z"}) info.channels.push_back({name, "rad/s", true, gyro, 0.0, ""});
+        for (const char* name : {"accel_x", "accel_y", "accel_z"}) info.channels.push_back({name, "m/s^2", false, accel, 0.0, ""});
         info.rate_hz = options.rate_hz > 0 ? options.rate_hz : device.output_rate_hz;
         counter_modulus = sample.resolution == host::WireResolution::Classic16 ? 256U : 0U;
         have_scale = true;
@@ -339,6 +429,9 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
   }
   if (in.bad()) throw InputError("read error on " + path);
   if (info.samples < 3) throw InputError(path + ": fewer than 3 samples: nothing to analyse");
+  if (std::all_of(info.channels.begin(), info.channels.end(), [](const Channel& c) { return !c.not_analysed.empty(); })) {
+    throw InputError(path + ": no channel changes: " + (info.channels.empty() ? std::string("no channels") : info.channels[0].not_analysed));
+  }
   on_progress(1.0);
   return info;
 }

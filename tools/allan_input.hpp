@@ -19,6 +19,8 @@ struct Channel {
   std::string unit;     // rad/s, m/s^2, or the user's
   bool is_gyro = false;
   double scale = 1.0;   // SI value = integer * scale
+  double lsb = 0;       // the record's own resolution when its values sit on a grid (0: none found)
+  std::string not_analysed;  // why this channel cannot be analysed (it does not change); empty: it can
 };
 
 struct SeriesInfo {

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Plot vimu allan results: per-axis Allan deviation with 95 % interval bars, the fitted
-model and each identified term's line, parameters in the legend.
+"""Plot vimu allan results: per axis the Allan deviation with 95 % interval bars, the fitted
+model and each of its terms, and below it the residual (fit / measured with the measured
+interval as a band), so that a model that does not fit is seen to.
 
 Usage: allan_plot.py RESULTS.json OUT.png   (RESULTS.json from `vimu allan --json`)
 Uses Debian's python3-matplotlib and python3-numpy."""
@@ -14,49 +15,51 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-FLICKER = 2 * math.log(2) / math.pi
-TERMS = {
-    "quantization": ("Q", lambda v, t: 3 * v * v / t ** 2),
-    "white_noise": ("N", lambda v, t: v * v / t),
-    "bias_instability": ("B", lambda v, t: FLICKER * v * v * np.ones_like(t)),
-    "random_walk": ("K", lambda v, t: v * v * t / 3),
-    "rate_ramp": ("R", lambda v, t: v * v * t ** 2 / 2),
-}
+
+def draw(ax, residual_ax, channel):
+    tau = np.array(channel["tau_s"])
+    adev = np.array(channel["adev"])
+    low = np.array(channel["adev_low"])
+    high = np.array(channel["adev_high"])
+    model = channel["model"]
+    fit = np.array(model["fit_adev"])
+    ax.errorbar(tau, adev, yerr=[adev - low, high - adev], fmt=".", ms=3, lw=0.6, color="black", label="ADEV, 95 % CI")
+    for name, part in model["contributions"].items():
+        ax.loglog(tau, np.array(part), "--", lw=0.7, label=name)
+    goodness = model["goodness"]
+    verdict = "fits" if goodness["fits"] else "DOES NOT FIT"
+    ax.loglog(tau, fit, "-", color="tab:red", lw=1.3,
+              label=f"{model['kind']} model: {verdict} ({100 * goodness['within_fraction']:.0f} % of taus)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_ylim(adev.min() / 30, high.max() * 3)
+    ax.set_title(f"{channel['name']} ({channel['unit']})\n{model['structure']}", fontsize=7)
+    ax.set_ylabel(f"Allan deviation [{channel['unit']}]")
+    ax.grid(True, which="both", lw=0.3)
+    ax.legend(fontsize=6)
+    residual_ax.fill_between(tau, low / adev, high / adev, color="0.85", label="measured 95 % interval")
+    residual_ax.semilogx(tau, fit / adev, "-", color="tab:red", lw=1.0, label="fit / measured")
+    residual_ax.axhline(1, color="black", lw=0.5)
+    residual_ax.set_ylim(0.5, 1.5)
+    residual_ax.set_xlabel("tau [s]")
+    residual_ax.grid(True, which="both", lw=0.3)
+    residual_ax.legend(fontsize=6)
 
 
 def main():
     results = json.load(open(sys.argv[1]))
-    channels = results["channels"]
-    columns = 3 if len(channels) >= 3 else len(channels)
+    channels = [c for c in results["channels"] if c.get("analysed", True)]
+    columns = 3 if len(channels) >= 3 else max(len(channels), 1)
     rows = math.ceil(len(channels) / columns)
-    fig, axes = plt.subplots(rows, columns, figsize=(5 * columns, 4 * rows), squeeze=False)
+    fig, axes = plt.subplots(2 * rows, columns, figsize=(5 * columns, 5.5 * rows), squeeze=False,
+                             gridspec_kw={"height_ratios": [3, 1] * rows})
     for index, channel in enumerate(channels):
-        ax = axes[index // columns][index % columns]
-        tau = np.array(channel["tau_s"])
-        adev = np.array(channel["adev"])
-        low = np.array(channel["adev_low"])
-        high = np.array(channel["adev_high"])
-        ax.errorbar(tau, adev, yerr=[adev - low, high - adev], fmt=".", ms=3, lw=0.6, color="black", label="ADEV, 95 % CI")
-        model = np.zeros_like(tau)
-        for key, (letter, avar) in TERMS.items():
-            p = channel["parameters"][key]
-            if p["estimate"] <= 0:
-                continue
-            part = avar(p["estimate"], tau)
-            model += part
-            if p["identified"]:
-                ax.loglog(tau, np.sqrt(part), "--", lw=0.8,
-                          label=f"{letter} = {p['estimate']:.3g} [{p['low']:.3g}, {p['high']:.3g}]")
-        ax.loglog(tau, np.sqrt(model), "-", color="tab:red", lw=1.2, label="fit")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_title(f"{channel['name']} ({channel['unit']})")
-        ax.set_xlabel("tau [s]")
-        ax.set_ylabel(f"Allan deviation [{channel['unit']}]")
-        ax.grid(True, which="both", lw=0.3)
-        ax.legend(fontsize=7)
+        row, column = 2 * (index // columns), index % columns
+        draw(axes[row][column], axes[row + 1][column], channel)
     for index in range(len(channels), rows * columns):
-        axes[index // columns][index % columns].axis("off")
+        row, column = 2 * (index // columns), index % columns
+        axes[row][column].axis("off")
+        axes[row + 1][column].axis("off")
     fig.tight_layout()
     fig.savefig(sys.argv[2], dpi=110)
 

@@ -1,5 +1,9 @@
 #include "allan_report.hpp"
 
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -8,7 +12,10 @@
 #include <stdexcept>
 
 #include <fmt/core.h>
-#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+extern char** environ;
 
 namespace vimu::tools {
 namespace {
@@ -18,26 +25,106 @@ using host::allan::kQuantization;
 using host::allan::kRandomWalk;
 using host::allan::kRateRamp;
 using host::allan::kWhite;
+using host::allan::TermKind;
+using nlohmann::json;
 
-// Unit of each parameter for a channel measured in `unit` (rad/s or m/s^2 or other).
-std::string parameter_unit(std::size_t term, const std::string& unit) {
+bool si_unit(const std::string& unit) { return unit == "rad/s" || unit == "m/s^2"; }
+
+// Unit of a term's parameter for a channel measured in `unit` (rad/s, m/s^2 or another).
+std::string parameter_unit(TermKind kind, std::size_t parameter, const std::string& unit) {
   const bool gyro = unit == "rad/s";
   const bool accel = unit == "m/s^2";
-  switch (term) {
-    case kQuantization: return gyro ? "rad" : accel ? "m/s" : unit + " s";
-    case kWhite: return gyro ? "rad/s/sqrt(Hz)" : accel ? "m/s^2/sqrt(Hz)" : unit + "/sqrt(Hz)";
-    case kBiasInstability: return unit;
-    case kRandomWalk: return gyro ? "rad/s^2/sqrt(Hz)" : accel ? "m/s^3/sqrt(Hz)" : unit + " sqrt(Hz)";
-    case kRateRamp: return gyro ? "rad/s^2" : accel ? "m/s^3" : unit + "/s";
+  switch (kind) {
+    case TermKind::Quantization: return gyro ? "rad" : accel ? "m/s" : unit + " s";
+    case TermKind::White: return gyro ? "rad/s/sqrt(Hz)" : accel ? "m/s^2/sqrt(Hz)" : unit + "/sqrt(Hz)";
+    case TermKind::RandomWalk: return gyro ? "rad/s^2/sqrt(Hz)" : accel ? "m/s^3/sqrt(Hz)" : unit + " sqrt(Hz)";
+    case TermKind::RateRamp: return gyro ? "rad/s^2" : accel ? "m/s^3" : unit + "/s";
+    case TermKind::GaussMarkov: return parameter == 0 ? unit : "s";
+    case TermKind::Sinusoid: return parameter == 0 ? unit : "Hz";
+    default: return unit;
   }
-  return unit;
 }
 
-std::string number(double value) { return fmt::format("{:.6g}", value); }
+json number_or_null(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
 
-std::string json_parameter(const host::allan::ParameterEstimate& p) {
-  return fmt::format("{{\"estimate\": {}, \"low\": {}, \"high\": {}, \"identified\": {}}}", number(p.estimate),
-                     number(p.low), number(p.high), p.identified ? "true" : "false");
+// Unidentified: no estimate, the 95 % upper bound as `high`.
+json parameter_json(const host::allan::ParameterEstimate& p) {
+  return {{"estimate", p.identified ? number_or_null(p.estimate) : json(nullptr)},
+          {"low", p.identified ? number_or_null(p.low) : json(nullptr)},
+          {"high", p.high > 0 ? number_or_null(p.high) : json(nullptr)},
+          {"identified", p.identified}};
+}
+
+json model_json(const host::allan::ModelFit& m) {
+  json terms = json::array();
+  for (const host::allan::TermEstimate& e : m.terms) {
+    const host::allan::TermInfo& info = host::allan::term_info(e.term.kind);
+    json parameters = json::object();
+    for (std::size_t p = 0; p < info.parameters; ++p) parameters[info.parameter_names[p]] = parameter_json(e.interval[p]);
+    terms.push_back({{"term", info.name}, {"parameters", parameters}});
+  }
+  // Each term's share of the curve, as the Allan deviation it alone would give.
+  json contributions = json::object();
+  std::vector<int> seen(host::allan::kTermKinds, 0);
+  for (std::size_t t = 0; t < m.model.terms.size() && t < m.contributions.size(); ++t) {
+    const host::allan::TermInfo& info = host::allan::term_info(m.model.terms[t].kind);
+    const int index = ++seen[static_cast<std::size_t>(info.kind)];
+    const bool numbered = info.kind == TermKind::GaussMarkov || info.kind == TermKind::Sinusoid;
+    json adev = json::array();
+    for (double avar : m.contributions[t]) adev.push_back(std::sqrt(avar));
+    contributions[std::string(info.name) + (numbered ? "_" + std::to_string(index) : "")] = adev;
+  }
+  json fit_adev = json::array();
+  for (double avar : m.fit_avar) fit_adev.push_back(std::sqrt(avar));
+  const auto& g = m.goodness;
+  return {{"kind", host::allan::model_kind_name(m.kind)},
+          {"structure", m.structure},
+          {"filter_samples", m.model.filter_samples},
+          {"terms", terms},
+          {"fit_adev", fit_adev},
+          {"contributions", contributions},
+          {"goodness", {{"taus", g.taus}, {"within", g.within}, {"within_fraction", g.within_fraction()},
+                        {"ratio_min", g.ratio_min}, {"ratio_max", g.ratio_max}, {"chi_squared", g.chi_squared},
+                        {"dof", g.dof}, {"model_error", g.model_error}, {"fits", g.fits},
+                        {"rule", "fits: the fitted ADEV inside the measured 95 % interval or within 5 % at >= 90 % of the "
+                                 "taus with edf >= 2, and fit / measured within [0.77, 1.3] where edf >= 10"}}}};
+}
+
+json channel_json(const SeriesInfo& info, const ChannelReport& r) {
+  json j = {{"name", r.channel.name}, {"unit", r.channel.unit}, {"quantum", r.channel.scale},
+            {"lsb", r.channel.lsb > 0 ? json(r.channel.lsb) : json(nullptr)}};
+  if (!r.channel.not_analysed.empty()) {
+    j["analysed"] = false;
+    j["reason"] = r.channel.not_analysed;
+    return j;
+  }
+  j["analysed"] = true;
+  json tau = json::array(), adev = json::array(), low = json::array(), high = json::array(), terms = json::array(),
+       edf = json::array();
+  for (const auto& t : r.fit.taus) {
+    tau.push_back(t.tau_s);
+    adev.push_back(std::sqrt(t.avar));
+    low.push_back(std::sqrt(t.avar_low));
+    high.push_back(std::sqrt(t.avar_high));
+    terms.push_back(t.terms);
+    edf.push_back(t.edf);
+  }
+  j.update(json{{"tau_s", tau}, {"adev", adev}, {"adev_low", low}, {"adev_high", high}, {"terms", terms}, {"edf", edf}});
+  json parameters = json::object();
+  for (std::size_t t = 0; t < host::allan::kNoiseTerms; ++t) parameters[host::allan::noise_term_name(t)] = parameter_json(r.fit.parameters[t]);
+  j["parameters"] = parameters;  // the textbook fit (Q N B K R)
+  j["random_walk_method"] = host::allan::random_walk_method_name(r.fit.random_walk_method);
+  j["random_walk_variance_domain"] = parameter_json(r.fit.random_walk_variance_domain);
+  const auto& white = r.fit.parameters[kWhite];
+  j["discrete_white_sigma"] = white.identified ? json(white.estimate * std::sqrt(info.rate_hz)) : json(nullptr);
+  j["line_method"] = {{"white_noise", r.line.white_noise}, {"random_walk", r.line.random_walk}};
+  j["model"] = model_json(r.model);
+  return j;
+}
+
+std::string show(const host::allan::ParameterEstimate& p) {
+  if (p.identified) return fmt::format("{:>12.4g} {:>26}", p.estimate, fmt::format("[{:.4g}, {:.4g}]", p.low, p.high));
+  return fmt::format("{:>12} {:>26}", "-", p.high > 0 ? fmt::format("not identified, < {:.3g}", p.high) : "not identified");
 }
 
 void write_file(const std::string& path, const std::string& text) {
@@ -51,72 +138,153 @@ void write_file(const std::string& path, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + path);
 }
 
-// The combined value of a sensor for VIO configs: the largest axis (no axis is then
-// modelled as quieter than it is).
-double combined(const std::vector<ChannelReport>& reports, bool gyro, std::size_t term) {
-  double value = 0;
-  for (const ChannelReport& r : reports) {
-    if (r.channel.is_gyro == gyro && (r.channel.unit == "rad/s" || r.channel.unit == "m/s^2")) {
-      value = std::max(value, r.fit.parameters[term].estimate);
-    }
+// Which of the model's terms a VIO config counts as bias (slow) and which as noise (fast):
+// Gauss-Markov processes with T >= 1 s and sinusoids below 1 Hz are bias, faster ones noise.
+bool is_bias(const host::allan::Term& term) {
+  switch (term.kind) {
+    case TermKind::RandomWalk:
+    case TermKind::BiasInstability:
+    case TermKind::RateRamp: return true;
+    case TermKind::GaussMarkov: return term.value[1] >= 1.0;
+    case TermKind::Sinusoid: return term.value[1] < 1.0;
+    default: return false;
   }
-  return value;
 }
 
-std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports) {
-  std::string out = fmt::format("{{\n  \"rate_hz\": {},\n  \"samples\": {},\n  \"segments\": {},\n  \"channels\": [\n",
-                                number(info.rate_hz), info.samples, info.segments);
-  for (std::size_t c = 0; c < reports.size(); ++c) {
-    const ChannelReport& r = reports[c];
-    std::vector<std::string> tau, adev, low, high, terms, edf;
-    for (const auto& t : r.fit.taus) {
-      tau.push_back(number(t.tau_s));
-      adev.push_back(number(std::sqrt(t.avar)));
-      low.push_back(number(std::sqrt(t.avar_low)));
-      high.push_back(number(std::sqrt(t.avar_high)));
-      terms.push_back(std::to_string(t.terms));
-      edf.push_back(number(t.edf));
-    }
-    std::string parameters;
-    for (std::size_t j = 0; j < host::allan::kNoiseTerms; ++j) {
-      parameters += fmt::format("{}\"{}\": {}", j == 0 ? "" : ", ", host::allan::noise_term_name(j),
-                                json_parameter(r.fit.parameters[j]));
-    }
-    std::string kalibr;
-    if (r.channel.unit == "rad/s" || r.channel.unit == "m/s^2") {
-      const std::string prefix = r.channel.is_gyro ? "gyroscope" : "accelerometer";
-      kalibr = fmt::format(", \"{}_noise_density\": {}, \"{}_random_walk\": {}", prefix,
-                           json_parameter(r.fit.parameters[kWhite]), prefix, json_parameter(r.fit.parameters[kRandomWalk]));
-    }
-    out += fmt::format(
-        "    {{\"name\": \"{}\", \"unit\": \"{}\", \"tau_s\": [{}], \"adev\": [{}], \"adev_low\": [{}], \"adev_high\": [{}], "
-        "\"terms\": [{}], \"edf\": [{}], \"parameters\": {{{}}}, \"random_walk_method\": \"{}\", "
-        "\"random_walk_variance_domain\": {}, \"discrete_white_sigma\": {}, \"line_method\": "
-        "{{\"white_noise\": {}, \"random_walk\": {}}}{}}}{}\n",
-        r.channel.name, r.channel.unit, fmt::join(tau, ", "), fmt::join(adev, ", "), fmt::join(low, ", "),
-        fmt::join(high, ", "), fmt::join(terms, ", "), fmt::join(edf, ", "), parameters,
-        host::allan::random_walk_method_name(r.fit.random_walk_method), json_parameter(r.fit.random_walk_variance_domain),
-        number(r.fit.parameters[kWhite].estimate * std::sqrt(info.rate_hz)), number(r.line.white_noise),
-        number(r.line.random_walk), kalibr, c + 1 < reports.size() ? "," : "");
+// A fast term's share of the noise density (squared): per sample it adds its variance, over
+// long times (Gauss-Markov) its low-frequency density; the larger counts.
+double noise_density_squared(const host::allan::Term& term, double tau0) {
+  switch (term.kind) {
+    case TermKind::GaussMarkov: return std::max(term.value[0] * term.value[0] * tau0, 2 * term.value[0] * term.value[0] * term.value[1]);
+    case TermKind::Sinusoid: return term.value[0] * term.value[0] * tau0 / 2;
+    case TermKind::Rounding: return term.value[0] * term.value[0] * tau0 / 12;
+    default: return 0;
   }
-  out += "  ]\n}\n";
+}
+
+// One axis: its density and its random walk for a VIO config.
+std::pair<VioValue, VioValue> axis_values(const ChannelReport& r, double tau0, double horizon_s) {
+  VioValue density, walk;
+  double fast = 0;
+  bool fast_identified = true;
+  for (const auto& e : r.model.terms) {
+    const double share = is_bias(e.term) ? 0 : noise_density_squared(e.term, tau0);
+    if (!(share > 0)) continue;  // white itself, slow terms, quantization (it only shapes the first taus)
+    fast += share;
+    fast_identified = fast_identified && e.interval[0].identified;
+  }
+  const std::string fast_note = fast > 0 ? ", plus the fast terms (rounding, Gauss-Markov under 1 s, sinusoids from 1 Hz)" : "";
+  const host::allan::ParameterEstimate* white = nullptr;
+  for (const auto& e : r.model.terms) {
+    if (e.term.kind == TermKind::White) white = &e.interval[0];
+  }
+  if (white != nullptr && white->identified) {
+    density = {std::sqrt(white->estimate * white->estimate + fast), fast_identified, "white noise" + fast_note};
+  } else if (white != nullptr && white->high > 0) {
+    density = {std::sqrt(white->high * white->high + fast), false, "95 % upper bound: white noise not identified" + fast_note};
+  }
+  double largest = 0;
+  bool all_identified = true;
+  for (const auto& t : r.fit.taus) {
+    if (t.tau_s < 1 || t.tau_s > horizon_s) continue;
+    double bias = 0;
+    for (const auto& term : r.model.model.terms) {
+      if (is_bias(term)) bias += host::allan::term_avar(term, t.cluster_size, tau0, r.model.model.filter_samples);
+    }
+    largest = std::max(largest, 3 * bias / t.tau_s);
+  }
+  for (const auto& e : r.model.terms) {
+    if (is_bias(e.term)) all_identified = all_identified && e.interval[0].identified;
+  }
+  if (largest > 0 && all_identified) {
+    walk = {std::sqrt(largest), true, fmt::format("covers the model's bias terms over 1-{:g} s", horizon_s)};
+  } else {
+    // Nothing identified to cover: the random walk's 95 % upper bound (there always is one).
+    const host::allan::ParameterEstimate& k = r.fit.parameters[kRandomWalk];
+    const double bound = std::max(std::sqrt(largest), k.high);
+    if (bound > 0) walk = {bound, false, "95 % upper bound: bias terms not identified (a longer record would identify them)"};
+  }
+  return {density, walk};
+}
+
+// The largest axis; a bound if any axis's value is one.
+VioValue combine(const std::vector<VioValue>& values, const std::string& what) {
+  VioValue out;
+  out.identified = true;
+  bool any = false;
+  for (const VioValue& v : values) {
+    if (!(v.value > 0)) continue;
+    any = true;
+    if (v.value > out.value) {
+      out.value = v.value;
+      out.note = v.note;
+    }
+    out.identified = out.identified && v.identified;
+  }
+  if (!any) throw std::runtime_error("no value for " + what + ": no analysed axis identifies or bounds it");
+  if (!out.identified && out.note.rfind("95 %", 0) != 0) out.note = "95 % upper bound on some axis; largest: " + out.note;
   return out;
+}
+
+std::string vio_comment(const VioValue& v) { return (v.identified ? "identified: " : "") + v.note; }
+
+// The four values of a VIO config with their comments, as yaml-cpp writes them (under
+// `parent` when given, as OpenVINS's imu0).
+std::string vio_yaml(const VioNoise& n, const std::string& key_density_accel, const std::string& key_walk_accel,
+                     const std::string& key_density_gyro, const std::string& key_walk_gyro, bool with_topic,
+                     const std::string& parent = "") {
+  YAML::Emitter out;
+  out.SetDoublePrecision(6);
+  if (!parent.empty()) out << YAML::BeginMap << YAML::Key << parent << YAML::Value;
+  out << YAML::BeginMap;
+  auto entry = [&](const std::string& key, const VioValue& v, const char* unit) {
+    out << YAML::Key << key << YAML::Value << v.value << YAML::Comment(std::string(unit) + "; " + vio_comment(v));
+  };
+  entry(key_density_accel, n.accel_noise_density, "m/s^2/sqrt(Hz)");
+  entry(key_walk_accel, n.accel_random_walk, "m/s^3/sqrt(Hz)");
+  entry(key_density_gyro, n.gyro_noise_density, "rad/s/sqrt(Hz)");
+  entry(key_walk_gyro, n.gyro_random_walk, "rad/s^2/sqrt(Hz)");
+  if (with_topic) {
+    out << YAML::Key << "rostopic" << YAML::Value << "/imu0";
+    out << YAML::Key << "update_rate" << YAML::Value << n.rate_hz;
+  }
+  out << YAML::EndMap;
+  if (!parent.empty()) out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::string self_directory() {
+  std::error_code error;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+  return error ? std::string() : exe.parent_path().string();
 }
 
 }  // namespace
 
-void run_plot_script(const std::string& name, const std::vector<std::string>& arguments) {
-  std::string script;
-  const char* env = name == "allan_plot.py" ? std::getenv("VIMU_PLOT_SCRIPT") : nullptr;
-  if (env != nullptr) script = env;
-  for (const std::string& candidate : {std::string(VIMU_DATA_DIR) + "/" + name, std::string(VIMU_SOURCE_DIR) + "/tools/" + name}) {
-    if (script.empty() && std::filesystem::exists(candidate)) script = candidate;
+void fit_channel(ChannelReport& report, double rate_hz, bool extended) {
+  report.line = host::allan::fixed_slope_line_method(report.fit.taus);
+  host::allan::ModelFitOptions options;
+  options.rounding_lsb = report.channel.lsb;
+  report.model = extended ? host::allan::choose_model(report.fit, 1.0 / rate_hz, options)
+                          : host::allan::textbook_fit(report.fit, 1.0 / rate_hz, options.rounding_lsb);
+}
+
+VioNoise vio_noise(const std::vector<ChannelReport>& reports, double rate_hz, double horizon_s) {
+  VioNoise n;
+  n.rate_hz = rate_hz;
+  n.horizon_s = horizon_s;
+  std::vector<VioValue> gyro_density, gyro_walk, accel_density, accel_walk;
+  for (const ChannelReport& r : reports) {
+    if (!si_unit(r.channel.unit) || !r.channel.not_analysed.empty()) continue;
+    const auto [density, walk] = axis_values(r, 1.0 / rate_hz, horizon_s);
+    (r.channel.is_gyro ? gyro_density : accel_density).push_back(density);
+    (r.channel.is_gyro ? gyro_walk : accel_walk).push_back(walk);
   }
-  if (script.empty()) throw std::runtime_error(name + " not found" + (name == "allan_plot.py" ? " (set VIMU_PLOT_SCRIPT)" : ""));
-  const std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  std::string command = python + " '" + script + "'";
-  for (const std::string& argument : arguments) command += " '" + argument + "'";
-  if (std::system(command.c_str()) != 0) throw std::runtime_error("plotting failed: " + command);
+  n.gyro_noise_density = combine(gyro_density, "the gyroscope noise density");
+  n.gyro_random_walk = combine(gyro_walk, "the gyroscope random walk");
+  n.accel_noise_density = combine(accel_density, "the accelerometer noise density");
+  n.accel_random_walk = combine(accel_walk, "the accelerometer random walk");
+  return n;
 }
 
 host::allan::FitOptions fit_options_from_terms(const std::string& terms) {
@@ -125,11 +293,11 @@ host::allan::FitOptions fit_options_from_terms(const std::string& terms) {
   options.enabled = {false, false, false, false, false};
   for (char c : terms) {
     switch (c) {
-      case 'Q': options.enabled[host::allan::kQuantization] = true; break;
-      case 'N': options.enabled[host::allan::kWhite] = true; break;
-      case 'B': options.enabled[host::allan::kBiasInstability] = true; break;
-      case 'K': options.enabled[host::allan::kRandomWalk] = true; break;
-      case 'R': options.enabled[host::allan::kRateRamp] = true; break;
+      case 'Q': options.enabled[kQuantization] = true; break;
+      case 'N': options.enabled[kWhite] = true; break;
+      case 'B': options.enabled[kBiasInstability] = true; break;
+      case 'K': options.enabled[kRandomWalk] = true; break;
+      case 'R': options.enabled[kRateRamp] = true; break;
       case ',': break;
       default: throw std::invalid_argument(std::string("unknown noise term '") + c + "' (use Q, N, B, K, R or all)");
     }
@@ -156,34 +324,55 @@ void merge_levels(std::vector<host::allan::LevelEstimate>& into, const std::vect
   std::sort(into.begin(), into.end(), [](const auto& a, const auto& b) { return a.cluster_size < b.cluster_size; });
 }
 
+std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports) {
+  json channels = json::array();
+  for (const ChannelReport& r : reports) channels.push_back(channel_json(info, r));
+  json out = {{"rate_hz", info.rate_hz}, {"samples", info.samples}, {"segments", info.segments}, {"channels", channels}};
+  try {
+    const VioNoise n = vio_noise(reports, info.rate_hz);
+    auto value = [](const VioValue& v) { return json{{"value", v.value}, {"identified", v.identified}, {"note", v.note}}; };
+    out["vio"] = {{"horizon_s", n.horizon_s}, {"gyroscope_noise_density", value(n.gyro_noise_density)},
+                  {"gyroscope_random_walk", value(n.gyro_random_walk)},
+                  {"accelerometer_noise_density", value(n.accel_noise_density)},
+                  {"accelerometer_random_walk", value(n.accel_random_walk)}};
+  } catch (const std::runtime_error& error) {
+    out["vio"] = {{"error", error.what()}};  // e.g. a record of one axis, or of other units
+  }
+  return out.dump(1) + "\n";
+}
+
 void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out) {
   fmt::print(table_out, "{} samples at {:.6g} Hz ({:.1f} s){}\n", info.samples, info.rate_hz,
              static_cast<double>(info.samples) / info.rate_hz,
              info.segments > 1 ? fmt::format(", {} segments", info.segments) : "");
-  fmt::print(table_out, "{:<10} {:<17} {:>12} {:>26}  {:>12}  {}\n", "channel", "parameter", "estimate", "95 % interval",
-             "line method", "unit");
   for (const ChannelReport& r : reports) {
-    for (std::size_t j = 0; j < host::allan::kNoiseTerms; ++j) {
-      const auto& p = r.fit.parameters[j];
-      const std::string interval =
-          p.identified ? fmt::format("[{:.4g}, {:.4g}]", p.low, p.high) : fmt::format("not identified, < {:.3g}", p.high);
-      std::string line;
-      if (j == kWhite) line = fmt::format("{:.4g}", r.line.white_noise);
-      if (j == kRandomWalk) line = fmt::format("{:.4g}", r.line.random_walk);
-      fmt::print(table_out, "{:<10} {:<17} {:>12.4g} {:>26}  {:>12}  {}\n", r.channel.name, host::allan::noise_term_name(j),
-                 p.estimate, interval, line, parameter_unit(j, r.channel.unit));
-      if (j == kRandomWalk && r.fit.random_walk_method == host::allan::RandomWalkMethod::BlockLikelihood) {
-        // The value above is the block likelihood's; show the variance-domain one beside it.
-        const auto& g = r.fit.random_walk_variance_domain;
-        const std::string gls_interval =
-            g.identified ? fmt::format("[{:.4g}, {:.4g}]", g.low, g.high) : fmt::format("not identified, < {:.3g}", g.high);
-        fmt::print(table_out, "{:<10} {:<17} {:>12.4g} {:>26}  {:>12}  {} (variance-domain fit)\n", r.channel.name,
-                   "random_walk_gls", g.estimate, gls_interval, "", parameter_unit(j, r.channel.unit));
+    if (!r.channel.not_analysed.empty()) {
+      fmt::print(table_out, "{:<10} not analysed: {}\n", r.channel.name, r.channel.not_analysed);
+      continue;
+    }
+    const auto& g = r.model.goodness;
+    fmt::print(table_out, "{:<10} model {} ({}): {}; {:.0f} % of {} taus inside the measured intervals or 5 %, fit / measured "
+               "{:.3f}-{:.3f}\n", r.channel.name, host::allan::model_kind_name(r.model.kind), r.model.structure,
+               g.fits ? "fits" : "DOES NOT FIT", 100 * g.within_fraction(), g.taus, g.ratio_min, g.ratio_max);
+    for (const auto& e : r.model.terms) {
+      const host::allan::TermInfo& term = host::allan::term_info(e.term.kind);
+      for (std::size_t p = 0; p < term.parameters; ++p) {
+        const std::string name = term.parameters == 1 ? term.name : std::string(term.name) + "." + term.parameter_names[p];
+        fmt::print(table_out, "{:<10}   {:<24} {}  {}\n", r.channel.name, name, show(e.interval[p]),
+                   parameter_unit(e.term.kind, p, r.channel.unit));
       }
     }
-    fmt::print(table_out, "{:<10} {:<17} {:>12.4g} {:>26}  {:>12}  {} (N sqrt(rate): the discrete-time sigma)\n",
-               r.channel.name, "white_sigma_at_rate", r.fit.parameters[kWhite].estimate * std::sqrt(info.rate_hz), "", "",
-               r.channel.unit);
+    const auto& white = r.fit.parameters[kWhite];
+    if (r.model.kind == host::allan::ModelKind::Textbook && white.identified) {
+      fmt::print(table_out, "{:<10}   {:<24} {:>12.4g} {:>26}  {} (N sqrt(rate): the discrete-time sigma)\n", r.channel.name,
+                 "white_sigma_at_rate", white.estimate * std::sqrt(info.rate_hz), "", r.channel.unit);
+    }
+    if (r.fit.random_walk_method == host::allan::RandomWalkMethod::BlockLikelihood && r.model.kind == host::allan::ModelKind::Textbook) {
+      fmt::print(table_out, "{:<10}   {:<24} {}  {} (variance-domain fit)\n", r.channel.name, "random_walk_gls",
+                 show(r.fit.random_walk_variance_domain), parameter_unit(TermKind::RandomWalk, 0, r.channel.unit));
+    }
+    fmt::print(table_out, "{:<10}   {:<24} N {:.4g}, K {:.4g} (kalibr_allan's line method)\n", r.channel.name, "line_method",
+               r.line.white_noise, r.line.random_walk);
   }
 }
 
@@ -191,52 +380,65 @@ void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& repor
   if (!files.csv_dir.empty()) {
     std::filesystem::create_directories(files.csv_dir);
     for (const ChannelReport& r : reports) {
-      std::string csv = "tau_s,adev,ci_low,ci_high,terms,edf\n";
-      for (const auto& t : r.fit.taus) {
-        csv += fmt::format("{},{},{},{},{},{}\n", number(t.tau_s), number(std::sqrt(t.avar)), number(std::sqrt(t.avar_low)),
-                           number(std::sqrt(t.avar_high)), t.terms, number(t.edf));
+      if (!r.channel.not_analysed.empty()) continue;
+      std::string csv = "tau_s,adev,ci_low,ci_high,terms,edf,fit_adev\n";
+      for (std::size_t i = 0; i < r.fit.taus.size(); ++i) {
+        const auto& t = r.fit.taus[i];
+        csv += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{},{:.6g},{:.9g}\n", t.tau_s, std::sqrt(t.avar), std::sqrt(t.avar_low),
+                           std::sqrt(t.avar_high), t.terms, t.edf, std::sqrt(r.model.fit_avar[i]));
       }
       write_file(files.csv_dir + "/allan_" + r.channel.name + ".csv", csv);
     }
   }
-  const std::string json = json_report(info, reports);
-  if (!files.json.empty()) write_file(files.json, json);
-  const double gyro_n = combined(reports, true, kWhite), gyro_k = combined(reports, true, kRandomWalk);
-  const double accel_n = combined(reports, false, kWhite), accel_k = combined(reports, false, kRandomWalk);
-  if (!files.kalibr.empty()) {
-    std::string per_axis;
-    for (const ChannelReport& r : reports) {
-      per_axis += fmt::format("#   {}: noise density {:.6g}, random walk {:.6g}\n", r.channel.name,
-                              r.fit.parameters[kWhite].estimate, r.fit.parameters[kRandomWalk].estimate);
+  const std::string json_text = json_report(info, reports);
+  if (!files.json.empty()) write_file(files.json, json_text);
+  if (!files.kalibr.empty() || !files.vins.empty() || !files.openvins.empty()) {
+    const VioNoise n = vio_noise(reports, info.rate_hz);
+    const std::string rule = fmt::format(
+        "# From vimu allan: continuous-time densities, the largest axis of each sensor. noise_density: the white noise\n"
+        "# with the model's fast terms (the record's rounding, Gauss-Markov processes under 1 s, sinusoids from 1 Hz);\n"
+        "# random_walk: the random walk that covers its slow terms (random walk, flicker, ramp, Gauss-Markov processes\n"
+        "# from 1 s, sinusoids under 1 Hz) over 1-{:g} s. A value marked as a bound is not identified.\n", n.horizon_s);
+    if (!files.kalibr.empty()) {
+      write_file(files.kalibr, "# Kalibr IMU noise model (imu.yaml)\n" + rule +
+                                   vio_yaml(n, "accelerometer_noise_density", "accelerometer_random_walk",
+                                            "gyroscope_noise_density", "gyroscope_random_walk", true));
     }
-    write_file(files.kalibr,
-               fmt::format("# Kalibr IMU noise model (continuous-time densities), from vimu allan.\n"
-                           "# Combined value: the largest axis. Per axis:\n{}"
-                           "accelerometer_noise_density: {:.6g}   # m/s^2/sqrt(Hz)\n"
-                           "accelerometer_random_walk: {:.6g}     # m/s^3/sqrt(Hz)\n"
-                           "gyroscope_noise_density: {:.6g}       # rad/s/sqrt(Hz)\n"
-                           "gyroscope_random_walk: {:.6g}         # rad/s^2/sqrt(Hz)\n"
-                           "rostopic: /imu0\nupdate_rate: {:.6g}\n",
-                           per_axis, accel_n, accel_k, gyro_n, gyro_k, info.rate_hz));
-  }
-  if (!files.vins.empty()) {
-    write_file(files.vins, fmt::format("# VINS-Mono / VINS-Fusion IMU noise (densities; combined = largest axis)\n"
-                                       "acc_n: {:.6g}\ngyr_n: {:.6g}\nacc_w: {:.6g}\ngyr_w: {:.6g}\n",
-                                       accel_n, gyro_n, accel_k, gyro_k));
-  }
-  if (!files.openvins.empty()) {
-    write_file(files.openvins, fmt::format("%YAML:1.0\n# OpenVINS kalibr_imu_chain.yaml noise entries (combined = largest axis)\n"
-                                           "imu0:\n  accelerometer_noise_density: {:.6g}\n  accelerometer_random_walk: {:.6g}\n"
-                                           "  gyroscope_noise_density: {:.6g}\n  gyroscope_random_walk: {:.6g}\n"
-                                           "  rostopic: /imu0\n  update_rate: {:.6g}\n",
-                                           accel_n, accel_k, gyro_n, gyro_k, info.rate_hz));
+    if (!files.vins.empty()) write_file(files.vins, "%YAML:1.0\n# VINS-Mono / VINS-Fusion IMU noise\n" + rule + vio_yaml(n, "acc_n", "acc_w", "gyr_n", "gyr_w", false));
+    if (!files.openvins.empty()) {
+      write_file(files.openvins, "%YAML:1.0\n# OpenVINS kalibr_imu_chain.yaml noise entries\n" + rule +
+                                     vio_yaml(n, "accelerometer_noise_density", "accelerometer_random_walk",
+                                              "gyroscope_noise_density", "gyroscope_random_walk", true, "imu0"));
+    }
   }
   if (!files.plot.empty()) {
     const std::string json_path = files.plot + ".json";
-    write_file(json_path, json);
+    write_file(json_path, json_text);
     run_plot_script("allan_plot.py", {json_path, files.plot});
     std::filesystem::remove(json_path);
   }
+}
+
+void run_plot_script(const std::string& name, const std::vector<std::string>& arguments) {
+  std::string script;
+  const char* env = name == "allan_plot.py" ? std::getenv("VIMU_PLOT_SCRIPT") : nullptr;
+  if (env != nullptr) script = env;
+  const std::string installed = self_directory() + "/../share/vimu/" + name;
+  for (const std::string& candidate : {installed, std::string(VIMU_DATA_DIR) + "/" + name, std::string(VIMU_SOURCE_DIR) + "/tools/" + name}) {
+    if (script.empty() && std::filesystem::exists(candidate)) script = candidate;
+  }
+  if (script.empty()) throw std::runtime_error(name + " not found" + (name == "allan_plot.py" ? " (set VIMU_PLOT_SCRIPT)" : ""));
+  std::vector<std::string> args = {std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3", script};
+  args.insert(args.end(), arguments.begin(), arguments.end());
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawnp(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) throw std::runtime_error("cannot run " + args[0]);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw std::runtime_error("plotting failed: " + script);
 }
 
 void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,

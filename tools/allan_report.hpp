@@ -1,24 +1,57 @@
 #pragma once
-// What `vimu allan` and `vimu calibrate` write: the table, per-channel CSV, JSON, Kalibr
-// imu.yaml, VINS and OpenVINS snippets, and the plot (tools/allan_plot.py).
+// What `vimu allan`, `vimu calibrate` and `vimu host` write about noise: the table, per-channel
+// CSV, JSON (nlohmann-json), the VIO configs (Kalibr imu.yaml, VINS, OpenVINS; yaml-cpp) and
+// the plot (tools/allan_plot.py, run with posix_spawn).
+//
+// Honest outputs: a term the data cannot identify is never written as a measured number,
+// never as 0. In JSON its estimate is null beside its 95 % upper bound; in the table it is
+// "not identified, < bound"; a VIO config gets the upper bound with a comment saying so, and
+// a value with no bound at all stops the writer with the term's name. The VIO configs' two
+// values per sensor come from the reported model (rule in vio_noise below).
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "allan_input.hpp"
+#include "vimu/host/allan/model_fit.hpp"
 #include "vimu/host/allan/noise_fit.hpp"
 
 namespace vimu::tools {
 
 struct ChannelReport {
   Channel channel;
-  host::allan::FitResult fit;
-  host::allan::LineMethodResult line;
+  host::allan::FitResult fit;          // the textbook GLS fit (Q N B K R) and the measured taus
+  host::allan::LineMethodResult line;  // kalibr_allan's fixed-slope read-off, for comparison
+  host::allan::ModelFit model;         // the model reported (textbook when it fits, else extended)
 };
+
+// The textbook fit, then the model to report (host::allan::choose_model; `extended` false:
+// the textbook one whatever its fit, e.g. when the user chose the terms), for one channel.
+void fit_channel(ChannelReport& report, double rate_hz, bool extended = true);
 
 struct ReportFiles {
   std::string csv_dir, json, kalibr, vins, openvins, plot;
 };
+
+// A VIO config's value: identified, or a 95 % upper bound (said so), with how it was formed.
+struct VioValue {
+  double value = 0;
+  bool identified = false;
+  std::string note;
+};
+struct VioNoise {
+  VioValue gyro_noise_density, gyro_random_walk, accel_noise_density, accel_random_walk;
+  double rate_hz = 0;
+  double horizon_s = 100;
+};
+// Per axis, the model's terms split by time scale. Noise density^2 = N^2 plus the fast terms:
+// the record's rounding (lsb^2 tau0 / 12), Gauss-Markov processes with T < 1 s (the larger of
+// sigma^2 tau0 and 2 sigma^2 T), sinusoids from 1 Hz (A^2 tau0 / 2). Random walk^2 = the
+// largest 3 AVAR_slow(tau) / tau over 1 s <= tau <= horizon, AVAR_slow the slow terms (random
+// walk, flicker, ramp, Gauss-Markov from 1 s, sinusoids under 1 Hz): the random walk a VIO
+// filter must assume so that its bias model covers the sensor over that horizon. Per sensor:
+// the largest axis. Throws naming the sensor when no axis was analysed.
+VioNoise vio_noise(const std::vector<ChannelReport>& reports, double rate_hz, double horizon_s = 100);
 
 // The fit's terms from a --terms value: "all", or letters of Q N B K R (commas allowed).
 // Throws std::invalid_argument naming an unknown letter.
@@ -29,8 +62,10 @@ void merge_levels(std::vector<host::allan::LevelEstimate>& into, const std::vect
 
 void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out);
 void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files);
-// Runs one of vimu's plotting scripts (installed in share/vimu, or from the source tree)
-// with Debian's python3; throws if it is missing or fails.
+std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports);
+// Runs one of vimu's plotting scripts with Debian's python3 (posix_spawn, an argument
+// vector: no shell); found beside the installed program (../share/vimu) or in the source
+// tree; throws if it is missing or fails.
 void run_plot_script(const std::string& name, const std::vector<std::string>& arguments);
 
 // The table (unless table_out is null), then the files asked for.

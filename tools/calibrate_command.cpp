@@ -80,11 +80,11 @@ int run_calibrate(const Settings& settings) {
   const char* names[6] = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"};
   for (std::size_t c = 0; c < 6; ++c) {
     ChannelReport report;
-    report.channel = {names[c], c < 3 ? "rad/s" : "m/s^2", c < 3, c < 3 ? gyro_scale : accel_scale};
+    report.channel = {names[c], c < 3 ? "rad/s" : "m/s^2", c < 3, c < 3 ? gyro_scale : accel_scale, 0.0, ""};
     info.channels.push_back(report.channel);
     const std::vector<host::allan::BlockSeries> blocks{host::allan::block_series(estimators[c].block_means(), report.channel.scale)};
     report.fit = host::allan::fit_noise_model(estimators[c].estimates(), blocks, 1.0 / config.rate_hz, report.channel.scale, fit);
-    report.line = host::allan::fixed_slope_line_method(report.fit.taus);
+    fit_channel(report, config.rate_hz, settings.terms == "all");
     reports.push_back(std::move(report));
   }
   fmt::print("vimu calibrate: profile {}, static, {} Hz, {:.0f} s, seed {}\n\n", profile.name, config.rate_hz,
@@ -101,8 +101,8 @@ int run_calibrate(const Settings& settings) {
       const std::string interval = p.identified ? fmt::format("[{:.4g}, {:.4g}]", p.low, p.high)
                                                 : fmt::format("(not identified) < {:.3g}", p.high);
       const bool covered = truth[i] >= (p.identified ? p.low : 0) && truth[i] <= p.high;
-      fmt::print("{:<8} {:<12} {:>11.4g} {:>11.4g} {:>26} {:>8} {:>11.4g} {:>+7.1f}%\n", names[c], i == 0 ? "N" : "K",
-                 truth[i], p.estimate, interval, covered ? "yes" : "NO", line[i],
+      fmt::print("{:<8} {:<12} {:>11.4g} {:>11} {:>26} {:>8} {:>11.4g} {:>+7.1f}%\n", names[c], i == 0 ? "N" : "K",
+                 truth[i], p.identified ? fmt::format("{:.4g}", p.estimate) : "-", interval, covered ? "yes" : "NO", line[i],
                  truth[i] > 0 ? 100 * (line[i] / truth[i] - 1) : 0.0);
     }
   }

@@ -80,14 +80,17 @@ def main():
             est = channel["parameters"]["white_noise"]["estimate"]
             check(abs(est / expected_n - 1) < 0.05, f"{channel['name']}: N {est:.4g} within 5 % of {expected_n:.4g}")
         check(abs(gyro_x["discrete_white_sigma"] / sigma - 1) < 0.05, "discrete sigma (N sqrt(rate)) reported beside N")
-        check("gyroscope_noise_density" in gyro_x and "low" in gyro_x["gyroscope_noise_density"],
-              "Kalibr keys with estimate and interval in JSON")
+        vio = report["vio"]
+        check(vio["gyroscope_noise_density"]["identified"] and
+              abs(vio["gyroscope_noise_density"]["value"] / expected_n - 1) < 0.05 and "model" in gyro_x and
+              len(gyro_x["model"]["fit_adev"]) == len(gyro_x["adev"]),
+              "the VIO values (what imu.yaml gets) and the model's curve in JSON")
         yaml_text = open(path("imu.yaml")).read()
         check("gyroscope_noise_density:" in yaml_text and "update_rate: 200" in yaml_text, "Kalibr imu.yaml written")
         check("gyr_n:" in open(path("vins.yaml")).read() and "imu0:" in open(path("openvins.yaml")).read(),
               "VINS and OpenVINS snippets written")
         csv_lines = open(path("csv/allan_gyro_x.csv")).read().splitlines()
-        check(csv_lines[0] == "tau_s,adev,ci_low,ci_high,terms,edf" and len(csv_lines) > 20, "per-axis CSV written")
+        check(csv_lines[0] == "tau_s,adev,ci_low,ci_high,terms,edf,fit_adev" and len(csv_lines) > 20, "per-axis CSV written")
 
         def bad(name, mutate, expect, line=None, extra=()):
             rs = [list(r) for r in rows[:2000]]

@@ -22,6 +22,8 @@
 namespace vimu::host::daemon {
 namespace {
 
+constexpr NoiseMonitor::Quanta kQuanta = {1e-9, 1e-9, 1e-9, 1e-8, 1e-8, 1e-8};
+
 NodeStatus node_with_gyro_n(std::uint8_t node, double n) {
   NodeStatus s;
   s.node = node;
@@ -148,7 +150,7 @@ TEST(NodePipeline, IntegratesWithTheNodesGravity) {
   for (double host_gravity : {9.81, 9.80665}) {
     PipelineSettings settings;
     settings.initial_state = integration::NavState{};
-    NodePipeline pipeline(0, settings, Gravity{host_gravity, "test", false});
+    NodePipeline pipeline(0, settings, Gravity{host_gravity, "test", false}, kQuanta);
     for (std::int64_t k = 0; k <= 2000; ++k) {  // 10 s at 200 Hz
       ImuSample s;
       s.sensor_time_ns = k * 5'000'000;
@@ -165,7 +167,7 @@ TEST(NodePipeline, IntegratesWithTheNodesGravity) {
 
 TEST(NodePipeline, MeasuresGravityAtAlignmentWhenAsked) {
   PipelineSettings settings;
-  NodePipeline pipeline(0, settings, Gravity{9.80665, "standard", true});
+  NodePipeline pipeline(0, settings, Gravity{9.80665, "standard", true}, kQuanta);
   for (std::int64_t k = 0; k <= 400; ++k) {
     ImuSample s;
     s.sensor_time_ns = s.host_time_ns = s.receive_time_ns = k * 5'000'000;
@@ -262,7 +264,7 @@ TEST(HostDaemon, FourNodesOnOneBus) {
 
 TEST(FitScheduler, OneFitAtATime) {
   FitScheduler scheduler;
-  NoiseMonitor monitor;
+  NoiseMonitor monitor(kQuanta);
   for (int k = 0; k < 2000; ++k) monitor.add({0.001 * (k % 7), 0, 0, 0, 0, 9.8});
   std::vector<NoiseSnapshot> snapshots = {monitor.snapshot(3, 0.005)};
   EXPECT_TRUE(scheduler.start(snapshots));

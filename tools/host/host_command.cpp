@@ -160,10 +160,10 @@ void write_noise_report(const HostSettings& settings, const std::string& log_dir
   std::vector<ChannelReport> reports;
   for (std::size_t c = 0; c < host::daemon::kChannels; ++c) {
     ChannelReport r;
-    r.channel = {host::daemon::kChannelNames[c], c < 3 ? "rad/s" : "m/s^2", c < 3, p.noise().quantum()};
+    r.channel = {host::daemon::kChannelNames[c], c < 3 ? "rad/s" : "m/s^2", c < 3, p.noise().quantum(c), 0.0, ""};
     info.channels.push_back(r.channel);
     r.fit = p.noise().fits()[c];
-    r.line = host::allan::fixed_slope_line_method(r.fit.taus);
+    fit_channel(r, info.rate_hz);
     reports.push_back(std::move(r));
   }
   ReportFiles files;

@@ -19,9 +19,17 @@ HostDaemon::~HostDaemon() = default;
 void HostDaemon::on_sample(const ImuSample& sample) {
   std::unique_ptr<NodePipeline>& pipeline = pipelines_[sample.node];
   if (!pipeline) {
+    const protocol::DeviceInfo* info = receiver_.decoder().info(sample.node);
     Gravity gravity;
-    if (settings_.gravity_for) gravity = settings_.gravity_for(sample.node, receiver_.decoder().info(sample.node));
-    pipeline = std::make_unique<NodePipeline>(sample.node, settings_.pipeline, gravity);
+    if (settings_.gravity_for) gravity = settings_.gravity_for(sample.node, info);
+    // The Allan estimators take the wire's integers: its LSB per channel (samples come only
+    // once a scale is known, so info is set here).
+    const unsigned bits = sample.resolution == WireResolution::Classic16 ? 16U : 32U;
+    NoiseMonitor::Quanta quanta{};
+    for (std::size_t c = 0; c < kChannels; ++c) {
+      quanta[c] = info == nullptr ? 1.0 / (1 << 24) : c < 3 ? gyro_lsb_rad_s(*info, bits) : accel_lsb_m_s2(*info, bits);
+    }
+    pipeline = std::make_unique<NodePipeline>(sample.node, settings_.pipeline, gravity, quanta);
   }
   pipeline->add(sample);
 }

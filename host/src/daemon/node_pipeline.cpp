@@ -5,8 +5,8 @@
 
 namespace vimu::host::daemon {
 
-NodePipeline::NodePipeline(std::uint8_t node, const PipelineSettings& settings, Gravity gravity)
-    : node_(node), settings_(settings), gravity_(std::move(gravity)), checks_(settings.checks), noise_(settings.allan_quantum) {
+NodePipeline::NodePipeline(std::uint8_t node, const PipelineSettings& settings, Gravity gravity, NoiseMonitor::Quanta quanta)
+    : node_(node), settings_(settings), gravity_(std::move(gravity)), checks_(settings.checks), noise_(quanta) {
   if (settings_.log_dir.empty()) return;
   const std::string index = std::to_string(node);
   imu_csv_ = std::make_unique<logging::DurableLog>(settings_.log_dir + "/imu" + index + ".csv", settings_.sync_interval_ns);

@@ -18,24 +18,24 @@ TermStatus term_status(const allan::ParameterEstimate& p) {
 
 }  // namespace
 
-NoiseMonitor::NoiseMonitor(double quantum) : quantum_(quantum), estimators_(kChannels) {}
+NoiseMonitor::NoiseMonitor(Quanta quanta) : quanta_(quanta), estimators_(kChannels) {}
 
 void NoiseMonitor::add(const std::array<double, kChannels>& values) {
   if (!have_first_) {
     first_ = values;
     have_first_ = true;
   }
-  for (std::size_t c = 0; c < kChannels; ++c) estimators_[c].push(std::llround((values[c] - first_[c]) / quantum_));
+  for (std::size_t c = 0; c < kChannels; ++c) estimators_[c].push(std::llround((values[c] - first_[c]) / quanta_[c]));
 }
 
 NoiseSnapshot NoiseMonitor::snapshot(std::uint8_t node, double tau0_s) const {
   NoiseSnapshot s;
   s.node = node;
   s.tau0_s = tau0_s;
-  s.quantum = quantum_;
+  s.quantum = quanta_;
   for (std::size_t c = 0; c < kChannels; ++c) {
     s.levels[c] = estimators_[c].estimates();
-    s.blocks[c] = allan::block_series(estimators_[c].block_means(), quantum_);
+    s.blocks[c] = allan::block_series(estimators_[c].block_means(), quanta_[c]);
   }
   return s;
 }
@@ -43,7 +43,7 @@ NoiseSnapshot NoiseMonitor::snapshot(std::uint8_t node, double tau0_s) const {
 ChannelFits NoiseMonitor::fit(const NoiseSnapshot& snapshot) {
   ChannelFits fits;
   for (std::size_t c = 0; c < kChannels; ++c) {
-    fits[c] = allan::fit_noise_model(snapshot.levels[c], {snapshot.blocks[c]}, snapshot.tau0_s, snapshot.quantum);
+    fits[c] = allan::fit_noise_model(snapshot.levels[c], {snapshot.blocks[c]}, snapshot.tau0_s, snapshot.quantum[c]);
   }
   return fits;
 }

@@ -33,12 +33,12 @@ struct PipelineSettings {
   std::optional<integration::NavState> initial_state;  // else a static alignment
   std::string initial_state_source;                    // for the trajectory header
   SignalChecks::Options checks;
-  double allan_quantum = 1.0 / (1 << 24);
 };
 
 class NodePipeline {
  public:
-  NodePipeline(std::uint8_t node, const PipelineSettings& settings, Gravity gravity);
+  // `quanta`: the node's wire LSB per channel in SI units (NoiseMonitor).
+  NodePipeline(std::uint8_t node, const PipelineSettings& settings, Gravity gravity, NoiseMonitor::Quanta quanta);
   NodePipeline(const NodePipeline&) = delete;
   NodePipeline& operator=(const NodePipeline&) = delete;
 

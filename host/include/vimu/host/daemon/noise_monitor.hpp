@@ -1,6 +1,7 @@
 #pragma once
-// The online noise estimate of one node: a streaming Allan estimator per axis (values as
-// integers of `quantum` SI units relative to the first sample), and the latest fit. Fits
+// The online noise estimate of one node: a streaming Allan estimator per axis, fed with the
+// wire's own integers (values / quantum, exact: the quantum is the wire LSB of the node,
+// full scale / 2^15 on classic CAN, / 2^31 on CAN FD and serial), and the latest fit. Fits
 // take a good part of a second for six axes, so they run from a snapshot (FitScheduler).
 #include <array>
 #include <cstdint>
@@ -16,7 +17,7 @@ namespace vimu::host::daemon {
 struct NoiseSnapshot {
   std::uint8_t node = 0;
   double tau0_s = 0;
-  double quantum = 0;
+  std::array<double, kChannels> quantum{};
   std::array<std::vector<allan::LevelEstimate>, kChannels> levels;
   std::array<allan::BlockSeries, kChannels> blocks;
 };
@@ -24,7 +25,8 @@ using ChannelFits = std::array<allan::FitResult, kChannels>;
 
 class NoiseMonitor {
  public:
-  explicit NoiseMonitor(double quantum = 1.0 / (1 << 24));
+  using Quanta = std::array<double, kChannels>;  // SI units per integer step, per channel
+  explicit NoiseMonitor(Quanta quanta);
   void add(const std::array<double, kChannels>& values);
   std::uint64_t samples() const { return estimators_[0].samples(); }
   NoiseSnapshot snapshot(std::uint8_t node, double tau0_s) const;
@@ -35,12 +37,12 @@ class NoiseMonitor {
   }
   bool fitted() const { return fitted_; }
   const ChannelFits& fits() const { return fits_; }
-  double quantum() const { return quantum_; }
+  double quantum(std::size_t channel) const { return quanta_[channel]; }
   // The status form of a channel's fit: N, K, B with intervals; NaN where not identified.
   ChannelNoise channel_noise(std::size_t channel) const;
 
  private:
-  double quantum_;
+  Quanta quanta_;
   std::vector<allan::StreamingAllan> estimators_;
   std::array<double, kChannels> first_{};
   bool have_first_ = false;

@@ -1,0 +1,506 @@
+#include "vimu/host/allan/model_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Dense>
+
+#include "vimu/host/allan/chi_squared.hpp"
+
+namespace vimu::host::allan {
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+struct Layout {
+  std::vector<TermKind> kinds;  // fitted terms, in order
+  unsigned filter = 1;
+};
+
+struct Problem {
+  const std::vector<TauEstimate>* taus = nullptr;
+  double tau0 = 0;
+  std::vector<std::size_t> used;  // taus that enter the fit
+  std::vector<double> weight;     // per used tau
+  std::vector<double> log_measured;
+  double rounding_lsb = 0;
+  // Limits of the nonlinear parameters (log space is unbounded otherwise).
+  double min_time = 0, max_time = 0, min_frequency = 0, max_frequency = 0;
+};
+
+Model to_model(const Layout& layout, const Eigen::VectorXd& theta, double rounding_lsb) {
+  Model model;
+  model.filter_samples = layout.filter;
+  Eigen::Index k = 0;
+  for (TermKind kind : layout.kinds) {
+    Term term{kind, {}};
+    for (std::size_t p = 0; p < term_info(kind).parameters; ++p) term.value[p] = std::exp(theta(k++));
+    model.terms.push_back(term);
+  }
+  if (rounding_lsb > 0) model.terms.push_back({TermKind::Rounding, {rounding_lsb, 0}});
+  return model;
+}
+
+// Keeps correlation times and frequencies where the data can say something about them.
+void clamp(const Problem& problem, const Layout& layout, Eigen::VectorXd& theta) {
+  Eigen::Index k = 0;
+  for (TermKind kind : layout.kinds) {
+    if (kind == TermKind::GaussMarkov) theta(k + 1) = std::clamp(theta(k + 1), std::log(problem.min_time), std::log(problem.max_time));
+    if (kind == TermKind::Sinusoid) {
+      theta(k + 1) = std::clamp(theta(k + 1), std::log(problem.min_frequency), std::log(problem.max_frequency));
+    }
+    for (std::size_t p = 0; p < term_info(kind).parameters; ++p) theta(k + static_cast<Eigen::Index>(p)) = std::clamp(theta(k + static_cast<Eigen::Index>(p)), -200.0, 50.0);
+    k += term_info(kind).parameters;
+  }
+}
+
+Eigen::VectorXd residuals(const Problem& problem, const Layout& layout, const Eigen::VectorXd& theta) {
+  const Model model = to_model(layout, theta, problem.rounding_lsb);
+  Eigen::VectorXd r(static_cast<Eigen::Index>(problem.used.size()));
+  for (std::size_t i = 0; i < problem.used.size(); ++i) {
+    const TauEstimate& t = (*problem.taus)[problem.used[i]];
+    const double avar = std::max(model.avar(t.cluster_size, problem.tau0), 1e-300);
+    r(static_cast<Eigen::Index>(i)) = (std::log(avar) - problem.log_measured[i]) * problem.weight[i];
+  }
+  return r;
+}
+
+struct Solution {
+  Layout layout;
+  Eigen::VectorXd theta;
+  double cost = kInfinity;  // sum of squared weighted residuals
+  double aic() const { return cost + 2.0 * static_cast<double>(theta.size()); }
+};
+
+// Parameters from `first_free` on move; the others stay (a cheap screening of a new term).
+Solution levenberg_marquardt(const Problem& problem, const Layout& layout, Eigen::VectorXd theta, Eigen::Index first_free = 0) {
+  clamp(problem, layout, theta);
+  Eigen::VectorXd r = residuals(problem, layout, theta);
+  double cost = r.squaredNorm();
+  double lambda = 1e-3;
+  const Eigen::Index n = theta.size() - first_free;
+  for (int iteration = 0; iteration < 100 && n > 0; ++iteration) {
+    Eigen::MatrixXd jacobian(r.size(), n);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      Eigen::VectorXd shifted = theta;
+      shifted(first_free + j) += 1e-6;
+      jacobian.col(j) = (residuals(problem, layout, shifted) - r) / 1e-6;
+    }
+    const Eigen::MatrixXd normal = jacobian.transpose() * jacobian;
+    const Eigen::VectorXd gradient = jacobian.transpose() * r;
+    bool improved = false;
+    for (int attempt = 0; attempt < 12 && !improved; ++attempt) {
+      Eigen::MatrixXd damped = normal;
+      for (Eigen::Index j = 0; j < n; ++j) damped(j, j) += lambda * std::max(normal(j, j), 1e-12);
+      Eigen::VectorXd candidate = theta;
+      candidate.tail(n) -= damped.ldlt().solve(gradient);
+      clamp(problem, layout, candidate);
+      const Eigen::VectorXd candidate_r = residuals(problem, layout, candidate);
+      const double candidate_cost = candidate_r.squaredNorm();
+      if (std::isfinite(candidate_cost) && candidate_cost < cost) {
+        const double gain = cost - candidate_cost;
+        theta = candidate;
+        r = candidate_r;
+        cost = candidate_cost;
+        lambda = std::max(lambda / 3, 1e-9);
+        improved = true;
+        if (gain < 1e-9 * (1 + cost)) iteration = 1000;
+      } else {
+        lambda *= 4;
+      }
+    }
+    if (!improved) break;
+  }
+  return {layout, theta, cost};
+}
+
+// The measured excess over the current model at its local maxima: where a new bump belongs.
+struct Excess {
+  double tau = 0;
+  double avar = 0;  // measured - model
+};
+std::vector<Excess> excess_peaks(const Problem& problem, const Solution& current) {
+  const Model model = to_model(current.layout, current.theta, problem.rounding_lsb);
+  std::vector<double> ratio(problem.used.size());
+  for (std::size_t i = 0; i < problem.used.size(); ++i) {
+    const TauEstimate& t = (*problem.taus)[problem.used[i]];
+    ratio[i] = problem.log_measured[i] - std::log(std::max(model.avar(t.cluster_size, problem.tau0), 1e-300));
+  }
+  std::vector<Excess> peaks;
+  for (std::size_t i = 0; i < ratio.size(); ++i) {
+    const bool left = i == 0 || ratio[i] >= ratio[i - 1];
+    const bool right = i + 1 == ratio.size() || ratio[i] >= ratio[i + 1];
+    if (!left || !right || ratio[i] <= 0) continue;
+    const TauEstimate& t = (*problem.taus)[problem.used[i]];
+    peaks.push_back({t.tau_s, t.avar * (1 - std::exp(-ratio[i]))});
+  }
+  std::sort(peaks.begin(), peaks.end(), [](const Excess& a, const Excess& b) { return a.avar > b.avar; });
+  if (peaks.size() > 3) peaks.resize(3);
+  return peaks;
+}
+
+// The current model with one more term: `screen` moves only the new term's parameters.
+Solution add_term(const Problem& problem, const Solution& current, TermKind kind, std::array<double, 2> start,
+                  bool screen = false) {
+  Layout layout = current.layout;
+  layout.kinds.push_back(kind);
+  Eigen::VectorXd theta(current.theta.size() + term_info(kind).parameters);
+  theta.head(current.theta.size()) = current.theta;
+  for (std::size_t p = 0; p < term_info(kind).parameters; ++p) {
+    theta(current.theta.size() + static_cast<Eigen::Index>(p)) = std::log(std::max(start[p], 1e-300));
+  }
+  return levenberg_marquardt(problem, layout, theta, screen ? current.theta.size() : 0);
+}
+
+Solution remove_term(const Problem& problem, const Solution& current, std::size_t index) {
+  Layout layout = current.layout;
+  Eigen::VectorXd theta(current.theta.size() - term_info(layout.kinds[index]).parameters);
+  Eigen::Index from = 0, to = 0;
+  for (std::size_t t = 0; t < layout.kinds.size(); ++t) {
+    const auto count = static_cast<Eigen::Index>(term_info(layout.kinds[t]).parameters);
+    if (t != index) {
+      theta.segment(to, count) = current.theta.segment(from, count);
+      to += count;
+    }
+    from += count;
+  }
+  layout.kinds.erase(layout.kinds.begin() + static_cast<std::ptrdiff_t>(index));
+  return levenberg_marquardt(problem, layout, theta);
+}
+
+std::size_t count_kind(const Layout& layout, TermKind kind) {
+  return static_cast<std::size_t>(std::count(layout.kinds.begin(), layout.kinds.end(), kind));
+}
+
+// One forward step: the best single addition, if it pays. Every candidate is screened with
+// only its own parameters free; the best few are then fitted with all parameters.
+bool forward_step(const Problem& problem, const ModelFitOptions& options, Solution& current) {
+  struct Candidate {
+    Solution screened;
+    TermKind kind;
+  };
+  std::vector<Candidate> candidates;
+  auto consider = [&](TermKind kind, std::array<double, 2> start) {
+    candidates.push_back({add_term(problem, current, kind, start, true), kind});
+  };
+  const std::vector<Excess> peaks = excess_peaks(problem, current);
+  const TauEstimate& last = (*problem.taus)[problem.used.back()];
+  if (count_kind(current.layout, TermKind::GaussMarkov) < options.max_gauss_markov) {
+    for (const Excess& e : peaks) consider(TermKind::GaussMarkov, {std::sqrt(e.avar) / 0.62, e.tau / 1.89});
+  }
+  if (count_kind(current.layout, TermKind::Sinusoid) < options.max_sinusoids) {
+    for (const Excess& e : peaks) consider(TermKind::Sinusoid, {std::sqrt(e.avar) / 0.725, 0.371 / e.tau});
+  }
+  const double largest = peaks.empty() ? last.avar * 0.1 : peaks.front().avar;
+  for (TermKind kind : {TermKind::BiasInstability, TermKind::RateRamp, TermKind::RandomWalk, TermKind::Quantization}) {
+    if (count_kind(current.layout, kind) > 0) continue;
+    std::array<double, 2> start{};
+    switch (kind) {
+      case TermKind::BiasInstability: start[0] = std::sqrt(largest / 0.44); break;
+      case TermKind::RateRamp: start[0] = std::sqrt(2 * last.avar * 0.1) / last.tau_s; break;
+      case TermKind::RandomWalk: start[0] = std::sqrt(3 * last.avar * 0.1 / last.tau_s); break;
+      default: start[0] = std::sqrt(largest) * problem.tau0; break;
+    }
+    consider(kind, start);
+  }
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Candidate& a, const Candidate& b) { return a.screened.aic() < b.screened.aic(); });
+  Solution best;
+  for (std::size_t i = 0; i < candidates.size() && i < 3; ++i) {
+    const Solution s = levenberg_marquardt(problem, candidates[i].screened.layout, candidates[i].screened.theta);
+    if (s.aic() < best.aic()) best = s;
+  }
+  if (!(best.aic() < current.aic() - options.aic_step)) return false;
+  current = best;
+  return true;
+}
+
+// The cost without term `index`, the others as they are (an upper bound of the refit's).
+double cost_without(const Problem& problem, const Solution& current, std::size_t index) {
+  Layout layout = current.layout;
+  Eigen::VectorXd theta(current.theta.size() - term_info(layout.kinds[index]).parameters);
+  Eigen::Index from = 0, to = 0;
+  for (std::size_t t = 0; t < layout.kinds.size(); ++t) {
+    const auto count = static_cast<Eigen::Index>(term_info(layout.kinds[t]).parameters);
+    if (t != index) {
+      theta.segment(to, count) = current.theta.segment(from, count);
+      to += count;
+    }
+    from += count;
+  }
+  layout.kinds.erase(layout.kinds.begin() + static_cast<std::ptrdiff_t>(index));
+  return residuals(problem, layout, theta).squaredNorm();
+}
+
+// Backward steps: drop every term (but white) the fit does not need. Terms whose removal
+// alone costs far more than they save are kept without a refit.
+void backward_steps(const Problem& problem, Solution& current) {
+  for (bool dropped = true; dropped;) {
+    dropped = false;
+    for (std::size_t t = 0; t < current.layout.kinds.size(); ++t) {
+      if (current.layout.kinds[t] == TermKind::White) continue;
+      const double saved = 2.0 * term_info(current.layout.kinds[t]).parameters;
+      if (cost_without(problem, current, t) - current.cost > 20 * saved + 50) continue;
+      const Solution without = remove_term(problem, current, t);
+      if (without.aic() <= current.aic()) {
+        current = without;
+        dropped = true;
+        break;
+      }
+    }
+  }
+}
+
+Solution base_model(const Problem& problem, unsigned filter) {
+  // White noise from the short taus, then Q and K if they help.
+  double white = 0;
+  for (std::size_t i = 0; i < problem.used.size() && i < 8; ++i) {
+    const TauEstimate& t = (*problem.taus)[problem.used[i]];
+    white = std::max(white, std::sqrt(t.avar * t.tau_s));
+  }
+  Eigen::VectorXd theta(1);
+  theta(0) = std::log(white);
+  Solution current = levenberg_marquardt(problem, Layout{{TermKind::White}, filter}, theta);
+  const TauEstimate& last = (*problem.taus)[problem.used.back()];
+  for (TermKind kind : {TermKind::RandomWalk, TermKind::Quantization}) {
+    const double start = kind == TermKind::RandomWalk ? std::sqrt(3 * last.avar * 0.1 / last.tau_s) : white * std::sqrt(problem.tau0) * 0.1;
+    const Solution with = add_term(problem, current, kind, {start, 0});
+    if (with.aic() < current.aic()) current = with;
+  }
+  return current;
+}
+
+Solution with_filter(const Problem& problem, const Solution& current, unsigned filter) {
+  Layout layout = current.layout;
+  layout.filter = filter;
+  return levenberg_marquardt(problem, layout, current.theta);
+}
+
+// The output filter from the base model, the terms by forward and backward steps, then the
+// filter again for the final terms (and the steps once more if it changed).
+Solution select_model(const Problem& problem, const ModelFitOptions& options) {
+  const unsigned filters = std::max(1U, options.max_filter_samples);
+  Solution current;
+  for (unsigned filter = 1; filter <= filters; ++filter) {
+    const Solution s = base_model(problem, filter);
+    if (s.aic() < current.aic()) current = s;
+  }
+  for (int round = 0; round < 2; ++round) {
+    while (forward_step(problem, options, current)) {
+    }
+    backward_steps(problem, current);
+    const unsigned before = current.layout.filter;
+    for (unsigned filter = 1; filter <= filters; ++filter) {
+      if (filter == current.layout.filter) continue;
+      const Solution s = with_filter(problem, current, filter);
+      if (s.aic() < current.aic()) current = s;
+    }
+    if (current.layout.filter == before) break;
+  }
+  return current;
+}
+
+void attach_curve(ModelFit& fit, const std::vector<TauEstimate>& taus, double tau0_s) {
+  fit.fit_avar.resize(taus.size());
+  fit.contributions.assign(fit.model.terms.size(), std::vector<double>(taus.size()));
+  for (std::size_t i = 0; i < taus.size(); ++i) {
+    fit.fit_avar[i] = fit.model.avar(taus[i].cluster_size, tau0_s);
+    for (std::size_t t = 0; t < fit.model.terms.size(); ++t) {
+      fit.contributions[t][i] = term_avar(fit.model.terms[t], taus[i].cluster_size, tau0_s, fit.model.filter_samples);
+    }
+  }
+}
+
+// The model error the residuals ask for: the floor f >= 0 with sum r_i^2 / (v_i + f^2) = dof
+// (0 when the model fits within the estimates' own variances v_i).
+double model_error(const std::vector<double>& log_residual, const std::vector<double>& variance, std::size_t dof) {
+  auto chi2 = [&](double f) {
+    double total = 0;
+    for (std::size_t i = 0; i < log_residual.size(); ++i) total += log_residual[i] * log_residual[i] / (variance[i] + f * f);
+    return total;
+  };
+  if (dof == 0 || chi2(0) <= static_cast<double>(dof)) return 0;
+  double low = 0, high = 1;
+  while (chi2(high) > static_cast<double>(dof) && high < 1e3) high *= 2;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = (low + high) / 2;
+    (chi2(mid) > static_cast<double>(dof) ? low : high) = mid;
+  }
+  return high;
+}
+
+// Intervals from the linearized fit at one tau per octave (dense neighbours repeat each
+// other), each weighted by its own variance plus the model error the residuals ask for.
+std::vector<TermEstimate> intervals(const Problem& problem, const Solution& solution, double confidence, GoodnessOfFit& goodness) {
+  Problem octave = problem;
+  octave.used.clear();
+  octave.weight.clear();
+  octave.log_measured.clear();
+  double next = -kInfinity;
+  for (std::size_t i = 0; i < problem.used.size(); ++i) {
+    const double position = std::log2((*problem.taus)[problem.used[i]].tau_s);
+    if (position < next) continue;
+    next = std::floor(position) + 1;
+    octave.used.push_back(problem.used[i]);
+    octave.weight.push_back(1.0);
+    octave.log_measured.push_back(problem.log_measured[i]);
+  }
+  const Eigen::Index n = solution.theta.size();
+  const Eigen::VectorXd raw = residuals(octave, solution.layout, solution.theta);
+  std::vector<double> log_residual(static_cast<std::size_t>(raw.size())), variance(log_residual.size());
+  goodness.chi_squared = 0;
+  for (std::size_t i = 0; i < log_residual.size(); ++i) {
+    log_residual[i] = raw(static_cast<Eigen::Index>(i));
+    variance[i] = 2 / std::max((*problem.taus)[octave.used[i]].edf, 1.0);
+    goodness.chi_squared += log_residual[i] * log_residual[i] / variance[i];
+  }
+  goodness.dof = raw.size() > n ? static_cast<std::size_t>(raw.size() - n) : 0;
+  goodness.model_error = model_error(log_residual, variance, goodness.dof);
+  for (std::size_t i = 0; i < log_residual.size(); ++i) {
+    octave.weight[i] = 1 / std::sqrt(variance[i] + goodness.model_error * goodness.model_error);
+  }
+  const Eigen::VectorXd r = residuals(octave, solution.layout, solution.theta);
+  Eigen::MatrixXd jacobian(r.size(), n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    Eigen::VectorXd shifted = solution.theta;
+    shifted(j) += 1e-6;
+    jacobian.col(j) = (residuals(octave, solution.layout, shifted) - r) / 1e-6;
+  }
+  const Eigen::MatrixXd covariance = (jacobian.transpose() * jacobian).completeOrthogonalDecomposition().pseudoInverse();
+  const double z = std::sqrt(chi_squared_quantile(confidence, 1.0));
+  std::vector<TermEstimate> out;
+  Eigen::Index k = 0;
+  const Model model = to_model(solution.layout, solution.theta, problem.rounding_lsb);
+  for (std::size_t t = 0; t < solution.layout.kinds.size(); ++t) {
+    TermEstimate e;
+    e.term = model.terms[t];
+    for (std::size_t p = 0; p < term_info(e.term.kind).parameters; ++p, ++k) {
+      const double sigma = std::sqrt(std::max(0.0, covariance(k, k)));
+      ParameterEstimate& q = e.interval[p];
+      q.estimate = e.term.value[p];
+      q.low = std::exp(solution.theta(k) - z * sigma);
+      q.high = std::exp(solution.theta(k) + z * sigma);
+      // Identified: the data pin it within a factor of 100 either way (the term itself
+      // survived the backward steps, so the fit needs it).
+      q.identified = std::isfinite(sigma) && z * sigma < std::log(100.0);
+      if (!q.identified) q.low = 0;
+    }
+    out.push_back(e);
+  }
+  return out;
+}
+
+}  // namespace
+
+GoodnessOfFit goodness_of_fit(const std::vector<TauEstimate>& taus, const std::vector<double>& fit_avar) {
+  GoodnessOfFit g;
+  g.ratio_min = kInfinity;
+  g.ratio_max = 0;
+  for (std::size_t i = 0; i < taus.size() && i < fit_avar.size(); ++i) {
+    const TauEstimate& t = taus[i];
+    if (t.edf < 2 || !(t.avar > 0)) continue;
+    ++g.taus;
+    const double ratio = std::sqrt(fit_avar[i] / t.avar);
+    if (t.edf >= 10) {  // where the estimate itself is good to better than about +-45 %
+      g.ratio_min = std::min(g.ratio_min, ratio);
+      g.ratio_max = std::max(g.ratio_max, ratio);
+    }
+    const bool in_band = fit_avar[i] >= t.avar_low && fit_avar[i] <= t.avar_high;
+    if (in_band || std::fabs(ratio - 1) <= 0.05) ++g.within;
+  }
+  if (!(g.ratio_max > 0)) g.ratio_min = g.ratio_max = 0;
+  g.fits = g.taus > 0 && g.within_fraction() >= 0.9 && g.ratio_min >= 0.77 && g.ratio_max <= 1.3;
+  return g;
+}
+
+const char* model_kind_name(ModelKind kind) { return kind == ModelKind::Textbook ? "textbook" : "extended"; }
+
+Model textbook_model(const FitResult& fit) {
+  Model model;
+  const TermKind kinds[kNoiseTerms] = {TermKind::Quantization, TermKind::White, TermKind::BiasInstability,
+                                       TermKind::RandomWalk, TermKind::RateRamp};
+  for (std::size_t j = 0; j < kNoiseTerms; ++j) {
+    if (fit.model.value[j] > 0) model.terms.push_back({kinds[j], {fit.model.value[j], 0}});
+  }
+  return model;
+}
+
+ModelFit fit_model(const std::vector<TauEstimate>& taus, double tau0_s, const ModelFitOptions& options) {
+  ModelFit fit;
+  Problem problem;
+  problem.taus = &taus;
+  problem.tau0 = tau0_s;
+  problem.rounding_lsb = options.rounding_lsb;
+  for (std::size_t i = 0; i < taus.size(); ++i) {
+    const TauEstimate& t = taus[i];
+    if (t.edf < 2 || !(t.avar > 0)) continue;
+    problem.used.push_back(i);
+    // The estimate's own variance, capped so that the long taus (few degrees of freedom) still
+    // shape the curve, plus the model-error floor.
+    const double statistical = std::min(2 / t.edf, options.statistical_cap * options.statistical_cap);
+    problem.weight.push_back(1 / std::sqrt(statistical + options.model_error_floor * options.model_error_floor));
+    problem.log_measured.push_back(std::log(t.avar));
+  }
+  if (problem.used.size() < 6) return fit;
+  const double tau_max = taus[problem.used.back()].tau_s;
+  problem.min_time = 2 * tau0_s;  // faster correlation is the output filter's
+  problem.max_time = 100 * tau_max;
+  problem.min_frequency = 1 / (100 * tau_max);
+  problem.max_frequency = 0.5 / tau0_s;
+  const Solution best = select_model(problem, options);
+  if (!std::isfinite(best.cost)) return fit;
+  fit.valid = true;
+  fit.model = to_model(best.layout, best.theta, problem.rounding_lsb);
+  fit.structure = fit.model.describe();
+  fit.aic = best.aic();
+  fit.terms = intervals(problem, best, options.confidence, fit.goodness);
+  if (options.rounding_lsb > 0) {
+    TermEstimate rounding;
+    rounding.term = fit.model.terms.back();
+    rounding.interval[0] = {options.rounding_lsb, options.rounding_lsb, options.rounding_lsb, true};
+    fit.terms.push_back(rounding);
+  }
+  attach_curve(fit, taus, tau0_s);
+  const GoodnessOfFit statistics = fit.goodness;
+  fit.goodness = goodness_of_fit(taus, fit.fit_avar);
+  fit.goodness.chi_squared = statistics.chi_squared;
+  fit.goodness.dof = statistics.dof;
+  fit.goodness.model_error = statistics.model_error;
+  return fit;
+}
+
+ModelFit textbook_fit(const FitResult& fit, double tau0_s, double rounding_lsb) {
+  ModelFit out;
+  out.kind = ModelKind::Textbook;
+  out.valid = !fit.taus.empty();
+  const TermKind kinds[kNoiseTerms] = {TermKind::Quantization, TermKind::White, TermKind::BiasInstability,
+                                       TermKind::RandomWalk, TermKind::RateRamp};
+  for (std::size_t j = 0; j < kNoiseTerms; ++j) {
+    const ParameterEstimate& p = fit.parameters[j];
+    if (!(p.high > 0) && !(fit.model.value[j] > 0)) continue;  // a term the fit had switched off
+    TermEstimate e;
+    e.term = {kinds[j], {fit.model.value[j], 0}};
+    e.interval[0] = p;
+    out.terms.push_back(e);
+    if (fit.model.value[j] > 0) out.model.terms.push_back(e.term);
+  }
+  (void)rounding_lsb;  // the textbook terms already absorb the record's rounding
+  out.structure = "textbook: " + out.model.describe();
+  attach_curve(out, fit.taus, tau0_s);
+  out.goodness = goodness_of_fit(fit.taus, out.fit_avar);
+  out.goodness.chi_squared = fit.chi_squared;
+  return out;
+}
+
+ModelFit choose_model(const FitResult& textbook, double tau0_s, const ModelFitOptions& options) {
+  ModelFit simple = textbook_fit(textbook, tau0_s, options.rounding_lsb);
+  // The textbook terms stay when the measurement's own intervals cover their curve at most
+  // taus (80 %: a right model covers about 95 %, and neighbouring taus err together).
+  if (simple.goodness.within_fraction() >= options.textbook_coverage) return simple;
+  ModelFit extended = fit_model(textbook.taus, tau0_s, options);
+  if (!extended.valid) return simple;
+  return extended.goodness.within_fraction() >= simple.goodness.within_fraction() ? extended : simple;
+}
+
+}  // namespace vimu::host::allan

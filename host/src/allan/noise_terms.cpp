@@ -1,0 +1,115 @@
+#include "vimu/host/allan/noise_terms.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vimu::host::allan {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kFlickerFactor = 2.0 * 0.69314718055994530942 / kPi;
+
+const TermInfo kTerms[kTermKinds] = {
+    {TermKind::Quantization, "quantization", 1, {"value", nullptr}, true},
+    {TermKind::White, "white_noise", 1, {"value", nullptr}, true},
+    {TermKind::BiasInstability, "bias_instability", 1, {"value", nullptr}, true},
+    {TermKind::RandomWalk, "random_walk", 1, {"value", nullptr}, true},
+    {TermKind::RateRamp, "rate_ramp", 1, {"value", nullptr}, true},
+    {TermKind::GaussMarkov, "gauss_markov", 2, {"sigma", "time_s"}, true},
+    {TermKind::Sinusoid, "sinusoid", 2, {"amplitude", "frequency_hz"}, true},
+    {TermKind::Rounding, "rounding", 1, {"lsb", nullptr}, false},
+};
+
+// 4 V(m) - V(2m) for AR(1) of unit variance, phi = exp(-x): closed form, or its series when
+// m x is small (the series in x with exact polynomial moments). The closed form cancels twice (about 1/(m x)^2 of its rounding survives), so
+// it runs in long double: 1e-11 relative or better where the series stops (m x = 1e-4).
+double ar1_second_difference(double m, double x) {
+  const double a = m * x;
+  if (a < 1e-4) {
+    // sum_k (-x)^k / k! * sum_ij w_i w_j |i - j|^k, the moments being polynomials in m; the
+    // first omitted term is (m x)^3 of the first.
+    const double m2 = m * m, m4 = m2 * m2;
+    return x * m * (4 * m2 + 2) / 3 - x * x * m4 + x * x * x * m * (21 * m4 - 5 * m2 - 1) / 45 -
+           x * x * x * x * m4 * (2 * m2 - 1) / 12;
+  }
+  const long double xl = x;
+  auto v = [xl](long double n) {  // variance of a sum of n unit-variance AR(1) samples
+    const long double d = -std::expm1(-xl);        // 1 - phi
+    const long double big_d = -std::expm1(-n * xl);  // 1 - phi^n
+    return (n * d * (2 - d) - 2 * (1 - d) * big_d) / (d * d);
+  };
+  return static_cast<double>(4 * v(m) - v(2 * static_cast<long double>(m)));
+}
+
+// 4 V(m) - V(2m) for a moving average over L samples of unit-variance white noise.
+double moving_average_second_difference(double m, unsigned length) {
+  auto v = [length](double n) {
+    double total = n / length;  // r(0) = 1 / L
+    for (unsigned h = 1; h < length && h < n; ++h) total += 2 * (n - h) * (length - h) / (static_cast<double>(length) * length);
+    return total;
+  };
+  return 4 * v(m) - v(2 * m);
+}
+
+}  // namespace
+
+const TermInfo& term_info(TermKind kind) { return kTerms[static_cast<std::size_t>(kind)]; }
+
+const TermInfo* find_term(const std::string& name) {
+  for (const TermInfo& info : kTerms) {
+    if (name == info.name) return &info;
+  }
+  return nullptr;
+}
+
+double term_avar(const Term& term, std::uint64_t m_samples, double tau0_s, unsigned filter_samples) {
+  const double m = static_cast<double>(m_samples);
+  const double tau0 = tau0_s;
+  const double tau = m * tau0;
+  const double a = term.value[0], b = term.value[1];
+  double avar = 0;
+  switch (term.kind) {
+    case TermKind::Quantization: avar = 3 * a * a / (tau * tau); break;
+    case TermKind::White: {
+      const unsigned length = std::max(1U, filter_samples);
+      avar = a * a / tau0 * moving_average_second_difference(m, length) / (2 * m * m);
+      break;
+    }
+    case TermKind::BiasInstability: avar = kFlickerFactor * a * a; break;
+    case TermKind::RandomWalk: avar = a * a * tau0 * (2 * m * m + 1) / (6 * m); break;
+    case TermKind::RateRamp: avar = a * a * tau * tau / 2; break;
+    case TermKind::GaussMarkov:
+      if (b > 0) avar = a * a * ar1_second_difference(m, tau0 / b) / (2 * m * m);
+      break;
+    case TermKind::Sinusoid: {
+      const double half_turn = kPi * b * tau0;  // pi f tau0
+      const double s = std::sin(half_turn * m), s0 = std::sin(half_turn);
+      if (s0 != 0) avar = a * a * s * s * s * s / (m * m * s0 * s0);
+      break;
+    }
+    case TermKind::Rounding: avar = a * a / 12 / m; break;
+  }
+  return static_cast<double>(avar);
+}
+
+double Model::avar(std::uint64_t m, double tau0_s) const {
+  double total = 0;
+  for (const Term& term : terms) total += term_avar(term, m, tau0_s, filter_samples);
+  return total;
+}
+
+std::string Model::describe() const {
+  std::string out;
+  std::array<int, kTermKinds> count{};
+  for (const Term& term : terms) ++count[static_cast<std::size_t>(term.kind)];
+  for (std::size_t k = 0; k < kTermKinds; ++k) {
+    if (count[k] == 0) continue;
+    if (!out.empty()) out += " + ";
+    if (count[k] > 1) out += std::to_string(count[k]) + " x ";
+    out += kTerms[k].name;
+    if (static_cast<TermKind>(k) == TermKind::White && filter_samples > 1) out += " (filter " + std::to_string(filter_samples) + ")";
+  }
+  return out.empty() ? "none" : out;
+}
+
+}  // namespace vimu::host::allan
