@@ -5,6 +5,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # Debian's nlohmann-json3-dev: every JSON the tools write
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # Debian's libcpp-httplib-dev
+find_package(ZLIB REQUIRED)  # Debian's zlib1g-dev: gzip-compressed records read as they are
 
 add_executable(vimu
   main.cpp
@@ -25,6 +26,7 @@ add_executable(vimu
   host/initial_state.cpp
   host/metrics_server.cpp
   integrate_command.cpp
+  io/input_file.cpp
   pattern_command.cpp
   plot_command.cpp
   synth/euroc_dataset.cpp
@@ -32,6 +34,6 @@ add_executable(vimu
   test_pattern.cpp)
 target_compile_definitions(vimu PRIVATE VIMU_VERSION="${PROJECT_VERSION}"
   VIMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VIMU_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/vimu")
-target_link_libraries(vimu PRIVATE vimu_firmware vimu_host vimu_drivers vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp nlohmann_json::nlohmann_json PkgConfig::HTTPLIB vimu_warnings)
+target_link_libraries(vimu PRIVATE vimu_firmware vimu_host vimu_drivers vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp nlohmann_json::nlohmann_json PkgConfig::HTTPLIB ZLIB::ZLIB vimu_warnings)
 install(TARGETS vimu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES allan_plot.py integration_plot.py trajectory_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vimu)

@@ -7,8 +7,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
+#include "io/input_file.hpp"
 #include "vimu/drivers/candump_log.hpp"
 #include "vimu/host/bus_decoder.hpp"
 
@@ -275,7 +277,8 @@ class TextQuantizer {
 };
 
 std::string detect_format(const std::string& path) {
-  std::ifstream in(path);
+  InputFile file(path);
+  std::istream& in = file.stream();
   std::string line;
   while (std::getline(in, line)) {
     if (line.empty()) continue;
@@ -294,16 +297,19 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
                        const std::function<void(const std::vector<std::int64_t>&)>& on_sample,
                        const std::function<void()>& on_segment_start,
                        const std::function<void(double fraction)>& on_progress) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot open " + path);
-  std::error_code size_error;
-  const auto file_size = static_cast<double>(std::filesystem::file_size(path, size_error));
+  std::unique_ptr<InputFile> file;
+  try {
+    file = std::make_unique<InputFile>(path);
+  } catch (const std::runtime_error& error) {
+    throw InputError(error.what());
+  }
+  std::istream& in = file->stream();
   const std::string format = options.format == "auto" ? detect_format(path) : options.format;
   SeriesInfo info;
   std::string line;
   std::uint64_t line_number = 0;
   auto progress = [&] {
-    if ((line_number & 0xFFFF) == 0 && file_size > 0) on_progress(static_cast<double>(in.tellg()) / file_size);
+    if ((line_number & 0xFFFF) == 0) on_progress(file->fraction_read());
   };
 
   if (format == "euroc") {
@@ -428,6 +434,7 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
     throw InputError("unknown format '" + format + "' (auto, euroc, candump, columns)");
   }
   if (in.bad()) throw InputError("read error on " + path);
+  if (file->damaged()) throw InputError(path + ": compressed data damaged or truncated (" + file->damage() + ")");
   if (info.samples < 3) throw InputError(path + ": fewer than 3 samples: nothing to analyse");
   if (std::all_of(info.channels.begin(), info.channels.end(), [](const Channel& c) { return !c.not_analysed.empty(); })) {
     throw InputError(path + ": no channel changes: " + (info.channels.empty() ? std::string("no channels") : info.channels[0].not_analysed));

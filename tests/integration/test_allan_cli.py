@@ -145,6 +145,20 @@ def main():
         check(result.returncode == 0 and json.load(open(path("split.json")))["segments"] == 2 and "split here" in result.stderr,
               "--gaps split analyses the pieces and says so")
 
+        # gzip input (recognised by its magic bytes): the same analysis as the plain file; a
+        # truncated archive is an error, not a shorter series.
+        import gzip
+        with open(path("good.csv"), "rb") as f, gzip.open(path("good.csv.gz"), "wb") as g:
+            g.write(f.read())
+        result = run([vimu, "allan", path("good.csv.gz"), "--json", path("gz.json"), "--overlap", "0"])
+        check(result.returncode == 0 and json.load(open(path("gz.json")))["channels"][0]["adev"] == gyro_x["adev"],
+              "a gzip-compressed record gives the plain file's ADEV")
+        packed = open(path("good.csv.gz"), "rb").read()
+        with open(path("cut.gz"), "wb") as f:
+            f.write(packed[: len(packed) // 2])
+        result = run([vimu, "allan", path("cut.gz")])
+        check(result.returncode == 1 and "truncated" in result.stderr, f"a truncated gzip is refused -> {result.stderr.strip()[:110]}")
+
         result = run([vimu, "allan", path("missing.csv")])
         check(result.returncode == 2 and "missing.csv" in result.stderr, "missing file is a clear error")
         result = run([vimu, "allan", path("good.csv"), "--terms", "NX"])
