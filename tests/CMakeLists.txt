@@ -31,6 +31,7 @@ if(VIMU_BUILD_TESTS)
   # Long statistical checks of the firmware (release build only; too slow under ASan).
   add_executable(vimu_statistics_tests
     unit/test_allan_memory.cpp
+    unit/test_error_terms_statistics.cpp
     unit/test_gaussian_statistics.cpp
     unit/test_noise_statistics.cpp)
   target_link_libraries(vimu_statistics_tests PRIVATE vimu_firmware vimu_host GTest::gtest_main vimu_warnings)

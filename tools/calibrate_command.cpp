@@ -49,7 +49,7 @@ int run_calibrate(const Settings& settings) {
   }
   firmware::ImuEmulator imu;
   if (const auto error = imu.configure(config); error != firmware::ConfigError::None) {
-    throw std::runtime_error(firmware::describe(error));
+    throw std::runtime_error(std::string("bad configuration: ") + imu.error_detail());
   }
   const auto samples = static_cast<std::uint64_t>(settings.duration_s * config.rate_hz);
   if (samples < 1000) throw std::runtime_error("duration too short: fewer than 1000 samples");

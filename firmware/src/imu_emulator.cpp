@@ -20,19 +20,6 @@ void copy_noise(const NoiseSpec& spec, SensorErrors& errors) {
   }
 }
 
-bool any_negative(const SensorErrors& errors) {
-  for (const AxisErrors& axis : errors.axes) {
-    if (axis.white_noise_density.raw() < 0 || axis.bias_random_walk_density.raw() < 0 ||
-        axis.turn_on_bias_sigma.raw() < 0) {
-      return true;
-    }
-    for (const GaussMarkovTerm& term : axis.bias_instability) {
-      if (term.sigma.raw() < 0 || term.correlation_time_s.raw() < 0) return true;
-    }
-  }
-  return false;
-}
-
 class Fnv1a32 {
  public:
   void add(std::uint64_t value, unsigned bytes) {
@@ -54,7 +41,14 @@ class Fnv1a32 {
       add(axis.turn_on_bias_sigma);
       add(axis.turn_on_bias_offset);
       add(axis.bias_per_degc);
+      add(axis.white_filter_samples, 1);
+      add(axis.quantization_noise);
+      for (const SinusoidTerm& term : axis.sinusoids) {
+        add(term.amplitude);
+        add(term.frequency_hz);
+      }
     }
+    add(errors.output_lsb);
     for (std::int32_t ppm : errors.scale_factor_ppm) add(static_cast<std::uint32_t>(ppm), 4);
     for (const auto& row : errors.misalignment) {
       for (Q62 value : row) add(value);
@@ -90,7 +84,7 @@ const char* describe(ConfigError error) {
     case ConfigError::ZeroRange: return "full-scale ranges must be non-zero";
     case ConfigError::BadNode: return "node must be 0..15";
     case ConfigError::BadBusBase: return "bus base must be a multiple of 16 no larger than 0x6F0";
-    case ConfigError::NegativeNoise: return "noise parameters must not be negative";
+    case ConfigError::BadErrorModel: return "the error model cannot be emulated (ImuEmulator::error_detail() says why)";
   }
   return "unknown configuration error";
 }
@@ -124,16 +118,13 @@ std::uint32_t config_hash(const ImuConfig& config) {
 }
 
 ConfigError ImuEmulator::configure(const ImuConfig& config) {
-  if (config.rate_hz == 0) return ConfigError::ZeroRate;
-  if (config.gyro_full_scale_dps == 0 || config.accel_full_scale_g == 0) return ConfigError::ZeroRange;
-  if (config.node >= protocol::kMaxNodes) return ConfigError::BadNode;
-  if (!protocol::is_valid_bus_base(config.bus_base)) return ConfigError::BadBusBase;
-  if (any_negative(config.gyro) || any_negative(config.accel)) return ConfigError::NegativeNoise;
+  const ConfigError result = check(config);
+  if (result != ConfigError::None) return result;
   config_ = config;
-  Xoshiro256 streams(config.seed);
-  gyro_errors_.configure(config.gyro, config.enabled_terms, config.rate_hz, streams);
+  const Xoshiro256 seeded(config.seed);
+  gyro_errors_.configure(config.gyro, config.enabled_terms, config.rate_hz, seeded, 0);
   accel_errors_.configure(config.accel, config.enabled_terms & ~static_cast<std::uint32_t>(kGSensitivity),
-                          config.rate_hz, streams);
+                          config.rate_hz, seeded, 1);
   reduction_ = config.encoding != Encoding::Classic           ? Reduction::Full32
                : (config.enabled_terms & kQuantization) != 0 ? Reduction::Round16
                                                               : Reduction::CarryRound16;
@@ -154,6 +145,23 @@ ConfigError ImuEmulator::configure(const ImuConfig& config) {
   feed_underruns_ = 0;
   info_counter_ = 0;
   return ConfigError::None;
+}
+
+ConfigError ImuEmulator::check(const ImuConfig& config) {
+  ConfigError result = ConfigError::None;
+  if (config.rate_hz == 0) result = ConfigError::ZeroRate;
+  else if (config.gyro_full_scale_dps == 0 || config.accel_full_scale_g == 0) result = ConfigError::ZeroRange;
+  else if (config.node >= protocol::kMaxNodes) result = ConfigError::BadNode;
+  else if (!protocol::is_valid_bus_base(config.bus_base)) result = ConfigError::BadBusBase;
+  error_detail_ = describe(result);
+  for (const SensorErrors* errors : {&config.gyro, &config.accel}) {
+    const char* problem = SensorErrorModel::invalid(*errors, config.rate_hz);
+    if (result == ConfigError::None && problem != nullptr) {
+      result = ConfigError::BadErrorModel;
+      error_detail_ = problem;
+    }
+  }
+  return result;
 }
 
 std::int64_t ImuEmulator::true_time_ns(std::uint64_t sample_index) const {

@@ -402,7 +402,8 @@ TEST(Configuration, RejectsImpossibleValues) {
   EXPECT_EQ(imu.configure(config), ConfigError::BadBusBase);
   config = config_from_profile(default_profile());
   config.gyro.axes[0].white_noise_density = q32(-1);
-  EXPECT_EQ(imu.configure(config), ConfigError::NegativeNoise);
+  EXPECT_EQ(imu.configure(config), ConfigError::BadErrorModel);
+  EXPECT_STREQ(imu.error_detail(), "noise parameters must not be negative");
   config = config_from_profile(default_profile());
   config.accel_full_scale_g = 0;
   EXPECT_EQ(imu.configure(config), ConfigError::ZeroRange);

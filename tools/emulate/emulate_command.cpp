@@ -241,7 +241,7 @@ int run_emulate(EmulateSettings settings) {
   config.encoding = open.encoding;
   firmware::ImuEmulator imu;
   if (const auto error = imu.configure(config); error != firmware::ConfigError::None) {
-    throw std::runtime_error(std::string("bad configuration: ") + firmware::describe(error));
+    throw std::runtime_error(std::string("bad configuration: ") + imu.error_detail());
   }
   std::optional<TruthWriter> truth;
   if (!settings.truth.empty()) {

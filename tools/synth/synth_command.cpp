@@ -291,7 +291,7 @@ int run_synth(const SynthSettings& settings) {
   config.enabled_terms = settings.noise_off ? firmware::kSaturation : firmware::kAllErrorTerms;
   firmware::ImuEmulator imu;
   if (const auto error = imu.configure(config); error != firmware::ConfigError::None) {
-    throw std::runtime_error(std::string("bad configuration: ") + firmware::describe(error));
+    throw std::runtime_error(std::string("bad configuration: ") + imu.error_detail());
   }
   // The samples: every IMU tick from the first pose to the last.
   std::uint64_t count = 0;

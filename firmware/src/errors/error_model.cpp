@@ -1,55 +1,116 @@
 #include "vimu/firmware/errors/error_model.hpp"
 
+#include <cstdint>
+
 #include "vimu/firmware/math/exp_log.hpp"
 #include "vimu/firmware/math/gaussian.hpp"
+#include "vimu/firmware/math/trig.hpp"
 
 namespace vimu::firmware {
 namespace {
 
 constexpr std::int64_t kOneQ62 = std::int64_t{1} << 62;
-
-Xoshiro256& stream(std::array<std::array<Xoshiro256, kStreamsPerAxis>, 3>& streams, std::size_t axis, NoiseStream which,
-                   std::size_t offset = 0) {
-  return streams[axis][static_cast<std::size_t>(which) + offset];
-}
+constexpr unsigned kUnitFraction = 59;                  // Gauss-Markov unit states: Q59 (|z| < 16)
+constexpr std::int64_t kUnitLimitQ59 = INT64_MAX;
 
 Q32 draw(Xoshiro256& rng, Q32 sigma) { return multiply<32>(sigma, standard_normal(rng)); }
 
+// A standard normal draw as a Q59 unit value.
+std::int64_t unit_draw_q59(Xoshiro256& rng) { return standard_normal(rng).raw() * (std::int64_t{1} << (kUnitFraction - 32)); }
+
+bool negative(Q32 value) { return value.raw() < 0; }
+
 }  // namespace
 
-void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabled_terms, std::uint32_t rate_hz,
-                                 Xoshiro256& rng_base) {
-  enabled_ = enabled_terms;
-  for (auto& axis_streams : streams_) {
-    for (auto& rng : axis_streams) {
-      rng_base.jump();
-      rng = rng_base;
+const char* SensorErrorModel::invalid(const SensorErrors& errors, std::uint32_t rate_hz) {
+  for (const AxisErrors& axis : errors.axes) {
+    if (negative(axis.white_noise_density) || negative(axis.bias_random_walk_density) || negative(axis.turn_on_bias_sigma) ||
+        negative(axis.quantization_noise)) {
+      return "noise parameters must not be negative";
+    }
+    for (const GaussMarkovTerm& term : axis.bias_instability) {
+      if (negative(term.sigma) || negative(term.correlation_time_s)) return "noise parameters must not be negative";
+    }
+    for (const SinusoidTerm& term : axis.sinusoids) {
+      if (negative(term.amplitude) || negative(term.frequency_hz)) return "noise parameters must not be negative";
+      // f < rate / 2: the sampled sine would alias otherwise.
+      if (term.amplitude.raw() != 0 && 2 * static_cast<Int128>(term.frequency_hz.raw()) >= Int128{rate_hz} << 32) {
+        return "a sinusoid's frequency must be below half the output rate";
+      }
+    }
+    if (axis.white_filter_samples < 1 || axis.white_filter_samples > kMaxOutputFilterSamples) {
+      return "the output filter takes 1 to 4 samples";
     }
   }
-  const Q32 sqrt_rate = Q32::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(rate_hz) << 64)));
+  if (negative(errors.output_lsb)) return "noise parameters must not be negative";
+  return nullptr;
+}
+
+void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabled_terms, std::uint32_t rate_hz,
+                                 const Xoshiro256& seeded, std::size_t sensor) {
+  enabled_ = enabled_terms;
+  rate_hz_ = rate_hz == 0 ? 1 : rate_hz;
+  // Every id in order, keeping this sensor's (one pass: kStreamIds jumps).
+  Xoshiro256 generator = seeded;
+  for (std::size_t id = 0; id < kStreamIds; ++id) {
+    generator.jump();
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      for (std::size_t slot = 0; slot < kSlotsPerAxis; ++slot) {
+        if (stream_id(sensor, axis, slot) == id) streams_[axis][slot] = generator;
+      }
+    }
+  }
+  const Q32 sqrt_rate = Q32::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(rate_hz_) << 64)));
   bias_ = SensorBiasState{};
+  state_ = {};
   for (std::size_t axis = 0; axis < 3; ++axis) {
     const AxisErrors& in = errors.axes[axis];
     AxisDiscrete& out = axes_[axis];
     out = AxisDiscrete{};
     out.white_sigma = multiply<32>(in.white_noise_density, sqrt_rate);
+    out.filter_samples = in.white_filter_samples < 1 ? 1 : in.white_filter_samples;
+    out.quantization_sigma = in.quantization_noise;
     out.walk_step_sigma = Q32::from_raw(saturate64((Int128{in.bias_random_walk_density.raw()} << 32) / sqrt_rate.raw()));
-    for (const GaussMarkovTerm& term : in.bias_instability) {
+    for (std::size_t position = 0; position < kMaxGaussMarkovTerms; ++position) {
+      const GaussMarkovTerm& term = in.bias_instability[position];
       if (term.correlation_time_s.raw() <= 0 || term.sigma.raw() == 0) continue;
       const std::size_t index = out.markov_terms++;
-      const Q62 decay = decay_per_step(rate_hz, term.correlation_time_s);
+      const Q62 decay = decay_per_step(rate_hz_, term.correlation_time_s);
       const Int128 one_minus_decay_squared = Int128{kOneQ62} - ((Int128{decay.raw()} * decay.raw()) >> 62);
-      const Q62 drive_fraction = Q62::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(one_minus_decay_squared) << 62)));
       out.markov_decay[index] = decay;
-      out.markov_drive[index] = multiply<32>(term.sigma, drive_fraction);
+      out.markov_drive[index] = Q62::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(one_minus_decay_squared) << 62)));
+      out.markov_sigma[index] = term.sigma;
+      out.markov_slot[index] = static_cast<std::uint8_t>(position);
       // Start each process in its stationary distribution, so the first hour is no different.
       if ((enabled_ & kBiasInstability) != 0) {
-        bias_.instability[axis][index] = draw(stream(streams_, axis, NoiseStream::Instability0, index), term.sigma);
+        const std::int64_t unit = unit_draw_q59(stream(axis, NoiseSlot::GaussMarkov0, position));
+        state_[axis].markov_unit_q59[index] = unit;
+        bias_.instability[axis][position] = Q32::from_raw(saturate64(round_shift(Int128{term.sigma.raw()} * unit, kUnitFraction)));
+      }
+    }
+    for (std::size_t position = 0; position < kMaxSinusoids; ++position) {
+      const SinusoidTerm& term = in.sinusoids[position];
+      if (term.amplitude.raw() == 0) continue;
+      const std::size_t index = out.sinusoids++;
+      out.sine_amplitude[index] = term.amplitude;
+      out.sine_step[index] = static_cast<std::uint64_t>((static_cast<UInt128>(term.frequency_hz.raw()) << 32) / rate_hz_);
+      out.sine_slot[index] = static_cast<std::uint8_t>(position);
+      if ((enabled_ & kSinusoids) != 0) {
+        state_[axis].sine_phase[index] = stream(axis, NoiseSlot::Sinusoid0, position).next();
+      }
+    }
+    if ((enabled_ & kQuantizationNoise) != 0 && out.quantization_sigma.raw() != 0) {
+      state_[axis].quantization_previous = draw(stream(axis, NoiseSlot::Quantization), out.quantization_sigma);
+    }
+    if ((enabled_ & kWhiteNoise) != 0) {
+      // The filter starts full (as a running sensor's would be).
+      for (std::size_t k = 1; k < out.filter_samples; ++k) {
+        state_[axis].white_history[k] = draw(stream(axis, NoiseSlot::White), out.white_sigma);
       }
     }
     out.bias_per_degc = in.bias_per_degc;
     if ((enabled_ & kTurnOnBias) != 0) {
-      bias_.turn_on[axis] = in.turn_on_bias_offset + draw(stream(streams_, axis, NoiseStream::TurnOn), in.turn_on_bias_sigma);
+      bias_.turn_on[axis] = in.turn_on_bias_offset + draw(stream(axis, NoiseSlot::TurnOn), in.turn_on_bias_sigma);
     }
   }
   for (std::size_t row = 0; row < 3; ++row) {
@@ -61,6 +122,23 @@ void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabl
     }
   }
   g_sensitivity_ = errors.g_sensitivity;
+  output_lsb_ = errors.output_lsb;
+}
+
+// One white-noise sample: the draw itself, or the mean of the last L draws (the output filter).
+Q32 SensorErrorModel::white_sample(std::size_t axis) {
+  const AxisDiscrete& discrete = axes_[axis];
+  const Q32 fresh = draw(stream(axis, NoiseSlot::White), discrete.white_sigma);
+  if (discrete.filter_samples <= 1) return fresh;
+  std::array<Q32, kMaxOutputFilterSamples>& history = state_[axis].white_history;
+  for (std::size_t k = discrete.filter_samples - 1; k > 0; --k) history[k] = history[k - 1];
+  history[0] = fresh;
+  Int128 sum = 0;
+  for (std::size_t k = 0; k < discrete.filter_samples; ++k) sum += history[k].raw();
+  // Round to nearest (ties away from zero) on the division by L.
+  const Int128 half = discrete.filter_samples / 2;
+  const Int128 mean = sum >= 0 ? (sum + half) / discrete.filter_samples : -((-sum + half) / discrete.filter_samples);
+  return Q32::from_raw(saturate64(mean));
 }
 
 std::array<Q32, 3> SensorErrorModel::apply(const std::array<Q32, 3>& truth, const std::array<Q32, 3>& specific_force,
@@ -84,25 +162,50 @@ std::array<Q32, 3> SensorErrorModel::apply(const std::array<Q32, 3>& truth, cons
   }
   for (std::size_t axis = 0; axis < 3; ++axis) {
     AxisDiscrete& discrete = axes_[axis];
+    AxisState& state = state_[axis];
     Q32 bias{};
     if ((enabled_ & kTurnOnBias) != 0) bias += bias_.turn_on[axis];
     // Processes step first, so the state reported with a sample is the one in it.
     if ((enabled_ & kBiasRandomWalk) != 0) {
-      bias_.random_walk[axis] += draw(stream(streams_, axis, NoiseStream::RandomWalk), discrete.walk_step_sigma);
+      bias_.random_walk[axis] += draw(stream(axis, NoiseSlot::RandomWalk), discrete.walk_step_sigma);
       bias += bias_.random_walk[axis];
     }
     if ((enabled_ & kBiasInstability) != 0) {
       for (std::size_t term = 0; term < discrete.markov_terms; ++term) {
-        Q32& state = bias_.instability[axis][term];
-        state = multiply<32>(state, discrete.markov_decay[term]) +
-                draw(stream(streams_, axis, NoiseStream::Instability0, term), discrete.markov_drive[term]);
-        bias += state;
+        const std::size_t position = discrete.markov_slot[term];
+        std::int64_t& unit = state.markov_unit_q59[term];
+        const Int128 next = round_shift(Int128{unit} * discrete.markov_decay[term].raw(), 62) +
+                            round_shift(Int128{standard_normal(stream(axis, NoiseSlot::GaussMarkov0, position)).raw()} *
+                                            discrete.markov_drive[term].raw(),
+                                        62 + 32 - kUnitFraction);
+        unit = next > kUnitLimitQ59 ? kUnitLimitQ59 : next < -kUnitLimitQ59 ? -kUnitLimitQ59 : static_cast<std::int64_t>(next);
+        const Q32 value = Q32::from_raw(saturate64(round_shift(Int128{discrete.markov_sigma[term].raw()} * unit, kUnitFraction)));
+        bias_.instability[axis][position] = value;
+        bias += value;
       }
     }
     if ((enabled_ & kTemperatureBias) != 0) bias += multiply<32>(discrete.bias_per_degc, temperature_offset_degc);
     bias_.total[axis] = bias;
     measured[axis] += bias;
-    if ((enabled_ & kWhiteNoise) != 0) measured[axis] += draw(stream(streams_, axis, NoiseStream::White), discrete.white_sigma);
+    if ((enabled_ & kSinusoids) != 0) {
+      for (std::size_t term = 0; term < discrete.sinusoids; ++term) {
+        const SinCos sine = sin_cos(BinaryAngle{static_cast<std::uint32_t>(state.sine_phase[term] >> 32U)});
+        measured[axis] += multiply<32>(discrete.sine_amplitude[term], sine.sin);
+        state.sine_phase[term] += discrete.sine_step[term];
+      }
+    }
+    if ((enabled_ & kWhiteNoise) != 0) measured[axis] += white_sample(axis);
+    if ((enabled_ & kQuantizationNoise) != 0 && discrete.quantization_sigma.raw() != 0) {
+      const Q32 error = draw(stream(axis, NoiseSlot::Quantization), discrete.quantization_sigma);
+      measured[axis] += Q32::from_raw(saturate64((Int128{error.raw()} - state.quantization_previous.raw()) * rate_hz_));
+      state.quantization_previous = error;
+    }
+    if ((enabled_ & kQuantization) != 0 && output_lsb_.raw() > 0) {
+      // To the nearest multiple of the LSB, ties away from zero.
+      const Int128 value = measured[axis].raw(), lsb = output_lsb_.raw();
+      const Int128 steps = value >= 0 ? (value + lsb / 2) / lsb : -((-value + lsb / 2) / lsb);
+      measured[axis] = Q32::from_raw(saturate64(steps * lsb));
+    }
   }
   return measured;
 }

@@ -65,7 +65,7 @@ enum class ConfigError : std::uint8_t {
   ZeroRange,
   BadNode,
   BadBusBase,
-  NegativeNoise,
+  BadErrorModel,  // negative noise, a sinusoid above Nyquist, a filter too long: error_detail()
 };
 const char* describe(ConfigError error);
 
@@ -100,11 +100,15 @@ class ImuEmulator {
   std::uint64_t samples() const { return sample_index_; }
   std::uint64_t feed_underruns() const { return feed_underruns_; }
   const protocol::DeviceInfo& info() const { return info_; }
+  // What the last configure() found wrong, in words (for BadErrorModel: which rule the
+  // error model broke); "ok" after success. A static string.
+  const char* error_detail() const { return error_detail_; }
   std::int64_t true_time_ns(std::uint64_t sample_index) const;
   // The sensor clock reading (with drift) at a true time.
   std::int64_t sensor_time_ns(std::int64_t true_time_ns) const;
 
  private:
+  ConfigError check(const ImuConfig& config);
   TruthSample truth_at(std::uint64_t index, const TruthSample* fed, bool& stop);
   std::int32_t to_output(Q32 value, const Int128& inverse_full_scale, Int128& carried, bool& saturated) const;
   void emit_frames(StepOutput& out);
@@ -134,6 +138,7 @@ class ImuEmulator {
   std::uint64_t sample_index_ = 0;
   std::uint64_t feed_underruns_ = 0;
   std::uint32_t info_counter_ = 0;
+  const char* error_detail_ = "ok";
 };
 
 // FNV-1a over the configuration's fields (what INFO announces as config_hash).

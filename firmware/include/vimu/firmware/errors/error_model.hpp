@@ -1,15 +1,26 @@
 #pragma once
 // The sensor error model of one 3-axis sensor (gyro or accelerometer). Per axis and in SI
-// units: white noise, bias random walk, bias instability (a sum of first-order
-// Gauss-Markov processes), turn-on bias, temperature coefficient of bias; per sensor:
-// scale factor and misalignment (one 3x3 matrix), gyro g-sensitivity. Quantization and
-// saturation belong to the output stage (imu_emulator.hpp).
+// units: white noise (optionally through the sensor's output moving average), angle (or
+// velocity) white noise, bias random walk, Gauss-Markov processes, sinusoids, turn-on bias,
+// temperature coefficient of bias; per sensor: scale factor and misalignment (one 3x3
+// matrix), gyro g-sensitivity, and the sensor's own output resolution. The wire's rounding
+// and saturation belong to the output stage (imu_emulator.hpp).
 //
 // Continuous to discrete, at sample period dt = 1 / rate:
-//   white noise of density N:   per-sample sigma = N * sqrt(rate)
+//   white noise of density N:   per-sample sigma = N * sqrt(rate), averaged over the last L
+//                               draws when the output filter has L > 1 samples
+//   quantization noise Q:       (e[k] - e[k-1]) / dt, e white of sigma Q (IEEE 952's Q term)
 //   bias random walk of K:      per-step sigma   = K * sqrt(dt) = K / sqrt(rate)
-//   Gauss-Markov (sigma, tau):  b[k+1] = phi b[k] + sigma sqrt(1 - phi^2) w[k], phi = exp(-dt / tau)
+//   Gauss-Markov (sigma, tau):  z[k+1] = phi z[k] + sqrt(1 - phi^2) w[k], phi = exp(-dt / tau),
+//                               bias = sigma z: z is kept in Q59 (unit variance), so the decay
+//                               is exact at any sigma and tau (a Q32 state lost it whenever
+//                               |state| (1 - phi) fell below half an LSB)
+//   sinusoid (A, f):            A sin(2 pi f t + phase), the phase drawn from the seed
 // so the discrete process has exactly the stationary sigma and correlation time asked for.
+//
+// Random streams: every (sensor, axis, term slot) has its own stream, numbered once and for
+// all (stream_id below), so adding a term, or a slot to the table, leaves every other
+// term's draws bit-identical.
 #include <array>
 #include <cstdint>
 
@@ -18,7 +29,9 @@
 
 namespace vimu::firmware {
 
-inline constexpr std::size_t kMaxGaussMarkovTerms = 3;
+inline constexpr std::size_t kMaxGaussMarkovTerms = 6;
+inline constexpr std::size_t kMaxSinusoids = 2;
+inline constexpr std::uint8_t kMaxOutputFilterSamples = 4;
 
 // Which terms are on. A term that is off draws nothing, so switching one term leaves every
 // other term's random draws unchanged.
@@ -33,7 +46,9 @@ enum ErrorTerm : std::uint32_t {
   kQuantization = 1U << 7,
   kSaturation = 1U << 8,
   kClockDrift = 1U << 9,
-  kAllErrorTerms = (1U << 10) - 1U,
+  kSinusoids = 1U << 10,
+  kQuantizationNoise = 1U << 11,  // the Q term (white noise of the integrated output)
+  kAllErrorTerms = (1U << 12) - 1U,
 };
 
 struct GaussMarkovTerm {
@@ -41,10 +56,18 @@ struct GaussMarkovTerm {
   Q32 correlation_time_s{};    // tau; zero disables this term
 };
 
+struct SinusoidTerm {
+  Q32 amplitude{};     // rad/s or m/s^2; zero disables this term
+  Q32 frequency_hz{};  // below half the output rate
+};
+
 struct AxisErrors {
   Q32 white_noise_density{};         // N: rad/s/sqrt(Hz) or m/s^2/sqrt(Hz)
+  std::uint8_t white_filter_samples = 1;  // the output's moving average over 1..4 samples (shapes N)
+  Q32 quantization_noise{};          // Q: rad (gyro) or m/s (accel)
   Q32 bias_random_walk_density{};    // K: rad/s^2/sqrt(Hz) or m/s^3/sqrt(Hz)
   std::array<GaussMarkovTerm, kMaxGaussMarkovTerms> bias_instability{};
+  std::array<SinusoidTerm, kMaxSinusoids> sinusoids{};
   Q32 turn_on_bias_sigma{};          // a seeded constant drawn once: rad/s or m/s^2
   Q32 turn_on_bias_offset{};         // plus a fixed, known part
   Q32 bias_per_degc{};               // temperature coefficient: rad/s/degC or m/s^2/degC
@@ -58,11 +81,29 @@ struct SensorErrors {
   std::array<std::array<Q62, 3>, 3> misalignment{};
   // Gyro only: rad/s per m/s^2 of specific force (row = gyro axis).
   std::array<std::array<Q62, 3>, 3> g_sensitivity{};
+  // The sensor's own resolution: outputs are rounded to multiples of it (with kQuantization;
+  // zero: none, the wire's resolution only). rad/s or m/s^2.
+  Q32 output_lsb{};
 };
 
-// The random streams of one sensor: one per (axis, term), fixed numbering.
-enum class NoiseStream : std::uint8_t { White = 0, RandomWalk = 1, TurnOn = 2, Instability0 = 3 };
-inline constexpr std::size_t kStreamsPerAxis = 3 + kMaxGaussMarkovTerms;
+// The random streams: one per (sensor, axis, term slot). A stream is the seed's generator
+// jumped (id + 1) times. Ids 0-35 are the first six slots of every axis (sensor * 18 +
+// axis * 6 + slot), as they always were; each further group of six slots takes the next 36
+// ids. A new term takes the next free slot: no other stream moves.
+enum class NoiseSlot : std::uint8_t {
+  White = 0, RandomWalk = 1, TurnOn = 2, GaussMarkov0 = 3,  // GaussMarkov0..5 = 3..8
+  Sinusoid0 = 9, Quantization = 11,                         // Sinusoid0..1 = 9..10
+};
+inline constexpr std::size_t kSlotsPerAxis = 12;
+inline constexpr std::size_t kSensors = 2;  // gyro = 0, accel = 1
+constexpr std::size_t stream_id(std::size_t sensor, std::size_t axis, std::size_t slot) {
+  return (slot / 6) * (kSensors * 3 * 6) + sensor * 18 + axis * 6 + slot % 6;
+}
+inline constexpr std::size_t kStreamIds = stream_id(kSensors - 1, 2, kSlotsPerAxis - 1) + 1;
+static_assert(stream_id(1, 2, 5) == 35 && stream_id(0, 0, 6) == 36 && kStreamIds == 72, "stream ids are fixed");
+static_assert(static_cast<std::size_t>(NoiseSlot::GaussMarkov0) + kMaxGaussMarkovTerms == static_cast<std::size_t>(NoiseSlot::Sinusoid0));
+static_assert(static_cast<std::size_t>(NoiseSlot::Sinusoid0) + kMaxSinusoids == static_cast<std::size_t>(NoiseSlot::Quantization));
+static_assert(static_cast<std::size_t>(NoiseSlot::Quantization) + 1 == kSlotsPerAxis);
 
 // The bias processes as they are in the current sample (after its step).
 struct SensorBiasState {
@@ -76,8 +117,12 @@ struct SensorBiasState {
 class SensorErrorModel {
  public:
   SensorErrorModel() = default;
-  // rng_base is advanced (jumped) once per stream; streams are in fixed order.
-  void configure(const SensorErrors& errors, std::uint32_t enabled_terms, std::uint32_t rate_hz, Xoshiro256& rng_base);
+  // `seeded` is the generator of the seed; `sensor` picks this sensor's stream ids (0 gyro,
+  // 1 accel). The caller checks the errors first (valid()).
+  void configure(const SensorErrors& errors, std::uint32_t enabled_terms, std::uint32_t rate_hz, const Xoshiro256& seeded,
+                 std::size_t sensor);
+  // Why these errors cannot be emulated at this rate (nullptr: they can).
+  static const char* invalid(const SensorErrors& errors, std::uint32_t rate_hz);
 
   // Applies the errors to one truth vector. `specific_force` feeds g-sensitivity (gyro).
   // temperature_offset_degc is T - T_reference. Advances the bias processes by one step.
@@ -88,17 +133,40 @@ class SensorErrorModel {
  private:
   struct AxisDiscrete {
     Q32 white_sigma{};
+    std::uint8_t filter_samples = 1;
+    Q32 quantization_sigma{};
     Q32 walk_step_sigma{};
-    std::array<Q62, kMaxGaussMarkovTerms> markov_decay{};   // phi
-    std::array<Q32, kMaxGaussMarkovTerms> markov_drive{};   // sigma sqrt(1 - phi^2)
+    std::array<Q62, kMaxGaussMarkovTerms> markov_decay{};     // phi
+    std::array<Q62, kMaxGaussMarkovTerms> markov_drive{};     // sqrt(1 - phi^2)
+    std::array<Q32, kMaxGaussMarkovTerms> markov_sigma{};
+    std::array<std::uint8_t, kMaxGaussMarkovTerms> markov_slot{};
     std::uint8_t markov_terms = 0;
+    std::array<Q32, kMaxSinusoids> sine_amplitude{};
+    std::array<std::uint64_t, kMaxSinusoids> sine_step{};     // phase per sample, 2^64 = one turn
+    std::array<std::uint8_t, kMaxSinusoids> sine_slot{};
+    std::uint8_t sinusoids = 0;
     Q32 bias_per_degc{};
   };
+  // State beyond the reported bias: unit-variance Gauss-Markov states (Q59), sine phases,
+  // the last white draws (output filter) and the last quantization error.
+  struct AxisState {
+    std::array<std::int64_t, kMaxGaussMarkovTerms> markov_unit_q59{};
+    std::array<std::uint64_t, kMaxSinusoids> sine_phase{};
+    std::array<Q32, kMaxOutputFilterSamples> white_history{};
+    Q32 quantization_previous{};
+  };
+  Xoshiro256& stream(std::size_t axis, NoiseSlot slot, std::size_t offset = 0) {
+    return streams_[axis][static_cast<std::size_t>(slot) + offset];
+  }
+  Q32 white_sample(std::size_t axis);
   std::uint32_t enabled_ = 0;
+  std::uint32_t rate_hz_ = 1;
   std::array<AxisDiscrete, 3> axes_{};
+  std::array<AxisState, 3> state_{};
   std::array<std::array<Q62, 3>, 3> matrix_{};        // I + scale + misalignment
   std::array<std::array<Q62, 3>, 3> g_sensitivity_{};
-  std::array<std::array<Xoshiro256, kStreamsPerAxis>, 3> streams_{};
+  Q32 output_lsb_{};
+  std::array<std::array<Xoshiro256, kSlotsPerAxis>, 3> streams_{};
   SensorBiasState bias_{};
 };
 
