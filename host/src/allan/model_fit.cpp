@@ -12,6 +12,7 @@ namespace vimu::host::allan {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
 
 struct Layout {
   std::vector<TermKind> kinds;  // fitted terms, in order
@@ -195,6 +196,7 @@ bool forward_step(const Problem& problem, const ModelFitOptions& options, Soluti
   const double largest = peaks.empty() ? last.avar * 0.1 : peaks.front().avar;
   for (TermKind kind : {TermKind::BiasInstability, TermKind::RateRamp, TermKind::RandomWalk, TermKind::Quantization}) {
     if (count_kind(current.layout, kind) > 0) continue;
+    if (options.finite_state_only && (kind == TermKind::BiasInstability || kind == TermKind::RateRamp)) continue;
     std::array<double, 2> start{};
     switch (kind) {
       case TermKind::BiasInstability: start[0] = std::sqrt(largest / 0.44); break;
@@ -330,65 +332,278 @@ double model_error(const std::vector<double>& log_residual, const std::vector<do
   return high;
 }
 
-// Intervals from the linearized fit at one tau per octave (dense neighbours repeat each
-// other), each weighted by its own variance plus the model error the residuals ask for.
+// var(log(chi2_v / v)) = trigamma(v / 2): the variance of a log AVAR estimate of v degrees of
+// freedom (2 / v for large v; 1.64 at v = 2, where 2 / v says 1).
+double log_chi_squared_variance(double edf) {
+  double x = std::max(edf, 0.2) / 2, total = 0;
+  while (x < 6) {
+    total += 1 / (x * x);
+    x += 1;
+  }
+  const double x2 = x * x;
+  return total + 1 / x + 1 / (2 * x2) + 1 / (6 * x2 * x) - 1 / (30 * x2 * x2 * x) + 1 / (42 * x2 * x2 * x2 * x);
+}
+
+// A term's power spectral density per sample at normalized frequency nu (cycles per sample,
+// two-sided), up to its level; sinusoids (deterministic) have none. Levels are set by
+// matching term_avar (spectrum_levels), so that only the shapes need be right here.
+double spectrum_shape(const Term& term, double nu, double tau0, unsigned filter) {
+  const double s = std::sin(kPi * nu);
+  switch (term.kind) {
+    case TermKind::White: {
+      if (filter <= 1) return 1;
+      const double f = std::sin(kPi * nu * filter) / (filter * s);
+      return f * f;
+    }
+    case TermKind::Rounding: return 1;
+    case TermKind::Quantization: return 4 * s * s;
+    case TermKind::RandomWalk: return 1 / (4 * s * s);
+    case TermKind::BiasInstability: return 1 / nu;
+    case TermKind::RateRamp: return 1 / (nu * nu * nu);
+    case TermKind::GaussMarkov: {
+      const double phi = std::exp(-tau0 / term.value[1]);
+      return (1 - phi * phi) / (1 - 2 * phi * std::cos(2 * kPi * nu) + phi * phi);
+    }
+    case TermKind::Sinusoid: break;
+  }
+  return 0;
+}
+
+// |H_m(nu)|^2 = 2 sin^4(pi nu m) / (m^2 sin^2(pi nu)), AVAR(m) = integral of S |H_m|^2; where the
+// grid cell holds a whole oscillation of sin^4 its mean 3/8 stands in (flagged `fast`).
+struct Kernel {
+  double value;
+  bool fast;
+};
+Kernel avar_kernel(double m, double nu, double cell) {
+  const double s = std::sin(kPi * nu);
+  const double envelope = 2 / (m * m * s * s);
+  if (m * cell > 0.5) return {envelope * 0.375, true};
+  const double q = std::sin(kPi * nu * m);
+  return {envelope * q * q * q * q, false};
+}
+
+// The correlation of the log AVAR estimates between the used taus under `model`, from the
+// estimates' asymptotic covariance 2/N * integral of S^2 |H_i|^2 |H_j|^2 (the quadratic-form
+// (Whittle) approximation; it matches a Monte Carlo of white, random-walk and quantization
+// noise to 0.03 at 1 to 4 octaves apart).
+Eigen::MatrixXd log_avar_correlation(const Problem& problem, const Model& model) {
+  const std::size_t n = problem.used.size();
+  std::vector<double> m(n);
+  for (std::size_t i = 0; i < n; ++i) m[i] = static_cast<double>((*problem.taus)[problem.used[i]].cluster_size);
+  const std::size_t grid = 3000;
+  const double low = 0.02 / m.back(), high = 0.5;
+  const double step = std::log(high / low) / static_cast<double>(grid);
+  // Spectrum levels: each stochastic term scaled so that its integral matches term_avar at m = 1
+  // (at its own peak tau for the slow ones, where the grid resolves it best).
+  std::vector<double> level(model.terms.size(), 0);
+  for (std::size_t t = 0; t < model.terms.size(); ++t) {
+    if (model.terms[t].kind == TermKind::Sinusoid) continue;
+    const double m_ref = model.terms[t].kind == TermKind::GaussMarkov ? std::clamp(model.terms[t].value[1] / problem.tau0, 1.0, m.back())
+                         : model.terms[t].kind == TermKind::RandomWalk || model.terms[t].kind == TermKind::RateRamp ||
+                                 model.terms[t].kind == TermKind::BiasInstability
+                             ? m.back()
+                             : 1.0;
+    double integral = 0;
+    for (std::size_t k = 0; k < grid; ++k) {
+      const double nu = low * std::exp((static_cast<double>(k) + 0.5) * step), cell = nu * step;
+      integral += 2 * spectrum_shape(model.terms[t], nu, problem.tau0, model.filter_samples) * avar_kernel(m_ref, nu, cell).value * cell;
+    }
+    const double target = term_avar(model.terms[t], static_cast<std::uint64_t>(std::llround(m_ref)), problem.tau0, model.filter_samples);
+    level[t] = integral > 0 ? target / integral : 0;
+  }
+  Eigen::MatrixXd kernel(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(grid));
+  Eigen::VectorXd weight(static_cast<Eigen::Index>(grid));
+  Eigen::VectorXd diagonal_extra = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+  for (std::size_t k = 0; k < grid; ++k) {
+    const double nu = low * std::exp((static_cast<double>(k) + 0.5) * step), cell = nu * step;
+    double spectrum = 0;
+    for (std::size_t t = 0; t < model.terms.size(); ++t) spectrum += level[t] * spectrum_shape(model.terms[t], nu, problem.tau0, model.filter_samples);
+    const auto kk = static_cast<Eigen::Index>(k);
+    weight(kk) = spectrum * spectrum * cell;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Kernel h = avar_kernel(m[i], nu, cell);
+      kernel(static_cast<Eigen::Index>(i), kk) = h.value;
+      // The mean of sin^8 is 35/128, not (3/8)^2, where a tau meets itself.
+      if (h.fast) diagonal_extra(static_cast<Eigen::Index>(i)) += weight(kk) * h.value * h.value * (35.0 / 128 / (0.375 * 0.375) - 1);
+    }
+  }
+  Eigen::MatrixXd covariance = kernel * weight.asDiagonal() * kernel.transpose();
+  covariance.diagonal() += diagonal_extra;
+  Eigen::MatrixXd correlation(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  for (Eigen::Index i = 0; i < correlation.rows(); ++i) {
+    for (Eigen::Index j = 0; j < correlation.cols(); ++j) {
+      const double d = std::sqrt(covariance(i, i) * covariance(j, j));
+      correlation(i, j) = i == j ? 1.0 : d > 0 ? std::clamp(covariance(i, j) / d, -1.0, 1.0) : 0.0;
+    }
+  }
+  return correlation;
+}
+
+// Unweighted log AVAR of the model at every used tau.
+Eigen::VectorXd log_model(const Problem& problem, const Layout& layout, const Eigen::VectorXd& theta) {
+  const Model model = to_model(layout, theta, problem.rounding_lsb);
+  Eigen::VectorXd out(static_cast<Eigen::Index>(problem.used.size()));
+  for (std::size_t i = 0; i < problem.used.size(); ++i) {
+    out(static_cast<Eigen::Index>(i)) = std::log(std::max(model.avar((*problem.taus)[problem.used[i]].cluster_size, problem.tau0), 1e-300));
+  }
+  return out;
+}
+
+// Intervals by the sandwich covariance of the fit as it is made: theta minimizes sum w_i r_i^2
+// (the fit's weights W), the log AVAR estimates have covariance Sigma = s s' o rho (s_i^2 the
+// estimate's own variance plus the model error the residuals ask for, rho their correlation
+// under the fitted model), so Cov(theta) = A^-1 J'W Sigma W J A^-1 with A = J'WJ. Dense taus
+// are thus counted as the correlated numbers they are, and misfit widens every interval.
 std::vector<TermEstimate> intervals(const Problem& problem, const Solution& solution, double confidence, GoodnessOfFit& goodness) {
-  Problem octave = problem;
-  octave.used.clear();
-  octave.weight.clear();
-  octave.log_measured.clear();
+  // The model error, from one tau per octave (nearly independent there).
+  std::vector<std::size_t> octave;
   double next = -kInfinity;
   for (std::size_t i = 0; i < problem.used.size(); ++i) {
     const double position = std::log2((*problem.taus)[problem.used[i]].tau_s);
     if (position < next) continue;
     next = std::floor(position) + 1;
-    octave.used.push_back(problem.used[i]);
-    octave.weight.push_back(1.0);
-    octave.log_measured.push_back(problem.log_measured[i]);
+    octave.push_back(i);
   }
   const Eigen::Index n = solution.theta.size();
-  const Eigen::VectorXd raw = residuals(octave, solution.layout, solution.theta);
-  std::vector<double> log_residual(static_cast<std::size_t>(raw.size())), variance(log_residual.size());
+  const Eigen::VectorXd fitted = log_model(problem, solution.layout, solution.theta);
+  std::vector<double> variance(problem.used.size());
+  for (std::size_t i = 0; i < problem.used.size(); ++i) variance[i] = log_chi_squared_variance((*problem.taus)[problem.used[i]].edf);
+  std::vector<double> octave_residual, octave_variance;
   goodness.chi_squared = 0;
-  for (std::size_t i = 0; i < log_residual.size(); ++i) {
-    log_residual[i] = raw(static_cast<Eigen::Index>(i));
-    variance[i] = 2 / std::max((*problem.taus)[octave.used[i]].edf, 1.0);
-    goodness.chi_squared += log_residual[i] * log_residual[i] / variance[i];
+  for (std::size_t i : octave) {
+    octave_residual.push_back(fitted(static_cast<Eigen::Index>(i)) - problem.log_measured[i]);
+    octave_variance.push_back(variance[i]);
+    goodness.chi_squared += octave_residual.back() * octave_residual.back() / variance[i];
   }
-  goodness.dof = raw.size() > n ? static_cast<std::size_t>(raw.size() - n) : 0;
-  goodness.model_error = model_error(log_residual, variance, goodness.dof);
-  for (std::size_t i = 0; i < log_residual.size(); ++i) {
-    octave.weight[i] = 1 / std::sqrt(variance[i] + goodness.model_error * goodness.model_error);
-  }
-  const Eigen::VectorXd r = residuals(octave, solution.layout, solution.theta);
-  Eigen::MatrixXd jacobian(r.size(), n);
+  goodness.dof = static_cast<Eigen::Index>(octave.size()) > n ? octave.size() - static_cast<std::size_t>(n) : 0;
+  goodness.model_error = model_error(octave_residual, octave_variance, goodness.dof);
+  const double f2 = goodness.model_error * goodness.model_error;
+
+  const auto used = static_cast<Eigen::Index>(problem.used.size());
+  Eigen::MatrixXd jacobian(used, n);
   for (Eigen::Index j = 0; j < n; ++j) {
     Eigen::VectorXd shifted = solution.theta;
     shifted(j) += 1e-6;
-    jacobian.col(j) = (residuals(octave, solution.layout, shifted) - r) / 1e-6;
+    jacobian.col(j) = (log_model(problem, solution.layout, shifted) - fitted) / 1e-6;
   }
-  const Eigen::MatrixXd covariance = (jacobian.transpose() * jacobian).completeOrthogonalDecomposition().pseudoInverse();
+  const Model model = to_model(solution.layout, solution.theta, problem.rounding_lsb);
+  const Eigen::MatrixXd rho = log_avar_correlation(problem, model);
+  Eigen::VectorXd sd(used), w(used);
+  for (Eigen::Index i = 0; i < used; ++i) {
+    sd(i) = std::sqrt(variance[static_cast<std::size_t>(i)] + f2);
+    w(i) = problem.weight[static_cast<std::size_t>(i)] * problem.weight[static_cast<std::size_t>(i)];
+  }
+  const Eigen::MatrixXd sigma = sd.asDiagonal() * rho * sd.asDiagonal();
+  const Eigen::MatrixXd wj = w.asDiagonal() * jacobian;
+  const Eigen::MatrixXd a = jacobian.transpose() * wj;
+  const Eigen::MatrixXd a_inverse = a.completeOrthogonalDecomposition().pseudoInverse();
+  const Eigen::MatrixXd covariance = a_inverse * (wj.transpose() * sigma * wj) * a_inverse;
+
+  // A parameter the curve does not feel (at a limit, or a term too small to matter) has no
+  // interval from derivatives; its bound is where the octave taus begin to exclude it.
+  auto scan_bound = [&](Eigen::Index k) {
+    const double z2 = chi_squared_quantile(confidence, 1.0);
+    auto excluded = [&](double log_value) {
+      Eigen::VectorXd theta = solution.theta;
+      theta(k) = log_value;
+      const Eigen::VectorXd moved = log_model(problem, solution.layout, theta);
+      double chi2 = 0;
+      for (std::size_t i : octave) {
+        const double d = moved(static_cast<Eigen::Index>(i)) - fitted(static_cast<Eigen::Index>(i));
+        chi2 += d * d / (variance[i] + f2);
+      }
+      return chi2 > z2;
+    };
+    double low = solution.theta(k), high = 50;  // the fit's upper limit in log space
+    if (!excluded(high)) return kInfinity;
+    for (int i = 0; i < 60; ++i) {
+      const double mid = (low + high) / 2;
+      (excluded(mid) ? high : low) = mid;
+    }
+    return std::exp(high);
+  };
+  const double column_scale = jacobian.colwise().norm().maxCoeff();
   const double z = std::sqrt(chi_squared_quantile(confidence, 1.0));
   std::vector<TermEstimate> out;
   Eigen::Index k = 0;
-  const Model model = to_model(solution.layout, solution.theta, problem.rounding_lsb);
   for (std::size_t t = 0; t < solution.layout.kinds.size(); ++t) {
     TermEstimate e;
     e.term = model.terms[t];
     for (std::size_t p = 0; p < term_info(e.term.kind).parameters; ++p, ++k) {
-      const double sigma = std::sqrt(std::max(0.0, covariance(k, k)));
+      const double sigma_k = std::sqrt(std::max(0.0, covariance(k, k)));
+      const bool felt = jacobian.col(k).norm() > 1e-6 * column_scale;
       ParameterEstimate& q = e.interval[p];
       q.estimate = e.term.value[p];
-      q.low = std::exp(solution.theta(k) - z * sigma);
-      q.high = std::exp(solution.theta(k) + z * sigma);
       // Identified: the data pin it within a factor of 100 either way (the term itself
       // survived the backward steps, so the fit needs it).
-      q.identified = std::isfinite(sigma) && z * sigma < std::log(100.0);
-      if (!q.identified) q.low = 0;
+      q.identified = felt && std::isfinite(sigma_k) && z * sigma_k < std::log(100.0);
+      if (q.identified) {
+        q.low = std::exp(solution.theta(k) - z * sigma_k);
+        q.high = std::exp(solution.theta(k) + z * sigma_k);
+      } else {
+        q.low = 0;
+        // A linearized bound beyond the fit's own limit (e^50) says no more than "unbounded".
+        const double linearized = solution.theta(k) + z * sigma_k < 50 ? std::exp(solution.theta(k) + z * sigma_k) : kInfinity;
+        q.high = felt ? std::max(linearized, scan_bound(k)) : scan_bound(k);
+      }
     }
     out.push_back(e);
   }
   return out;
+}
+
+// The weighted problem over the taus with enough degrees of freedom (empty used: too few).
+Problem make_problem(const std::vector<TauEstimate>& taus, double tau0_s, const ModelFitOptions& options) {
+  Problem problem;
+  problem.taus = &taus;
+  problem.tau0 = tau0_s;
+  problem.rounding_lsb = options.rounding_lsb;
+  for (std::size_t i = 0; i < taus.size(); ++i) {
+    const TauEstimate& t = taus[i];
+    if (t.edf < 2 || !(t.avar > 0)) continue;
+    problem.used.push_back(i);
+    // The estimate's own variance, capped so that the long taus (few degrees of freedom) still
+    // shape the curve, plus the model-error floor.
+    const double statistical = std::min(2 / t.edf, options.statistical_cap * options.statistical_cap);
+    problem.weight.push_back(1 / std::sqrt(statistical + options.model_error_floor * options.model_error_floor));
+    problem.log_measured.push_back(std::log(t.avar));
+  }
+  if (problem.used.size() < 6) {
+    problem.used.clear();
+    return problem;
+  }
+  const double tau_max = taus[problem.used.back()].tau_s;
+  problem.min_time = 2 * tau0_s;  // faster correlation is the output filter's
+  problem.max_time = 100 * tau_max;
+  problem.min_frequency = 1 / (100 * tau_max);
+  problem.max_frequency = 0.5 / tau0_s;
+  return problem;
+}
+
+// The solution's model, intervals, curve and goodness.
+ModelFit finish_fit(const Problem& problem, const Solution& best, const std::vector<TauEstimate>& taus, double tau0_s,
+                    const ModelFitOptions& options) {
+  ModelFit fit;
+  if (!std::isfinite(best.cost)) return fit;
+  fit.valid = true;
+  fit.model = to_model(best.layout, best.theta, problem.rounding_lsb);
+  fit.structure = fit.model.describe();
+  fit.aic = best.aic();
+  fit.terms = intervals(problem, best, options.confidence, fit.goodness);
+  if (options.rounding_lsb > 0) {
+    TermEstimate rounding;
+    rounding.term = fit.model.terms.back();
+    rounding.interval[0] = {options.rounding_lsb, options.rounding_lsb, options.rounding_lsb, true};
+    fit.terms.push_back(rounding);
+  }
+  attach_curve(fit, taus, tau0_s);
+  const GoodnessOfFit statistics = fit.goodness;
+  fit.goodness = goodness_of_fit(taus, fit.fit_avar);
+  fit.goodness.chi_squared = statistics.chi_squared;
+  fit.goodness.dof = statistics.dof;
+  fit.goodness.model_error = statistics.model_error;
+  return fit;
 }
 
 }  // namespace
@@ -427,47 +642,29 @@ Model textbook_model(const FitResult& fit) {
 }
 
 ModelFit fit_model(const std::vector<TauEstimate>& taus, double tau0_s, const ModelFitOptions& options) {
-  ModelFit fit;
-  Problem problem;
-  problem.taus = &taus;
-  problem.tau0 = tau0_s;
-  problem.rounding_lsb = options.rounding_lsb;
-  for (std::size_t i = 0; i < taus.size(); ++i) {
-    const TauEstimate& t = taus[i];
-    if (t.edf < 2 || !(t.avar > 0)) continue;
-    problem.used.push_back(i);
-    // The estimate's own variance, capped so that the long taus (few degrees of freedom) still
-    // shape the curve, plus the model-error floor.
-    const double statistical = std::min(2 / t.edf, options.statistical_cap * options.statistical_cap);
-    problem.weight.push_back(1 / std::sqrt(statistical + options.model_error_floor * options.model_error_floor));
-    problem.log_measured.push_back(std::log(t.avar));
+  const Problem problem = make_problem(taus, tau0_s, options);
+  if (problem.used.empty()) return {};
+  return finish_fit(problem, select_model(problem, options), taus, tau0_s, options);
+}
+
+ModelFit fit_structure(const std::vector<TauEstimate>& taus, double tau0_s, const Model& structure,
+                       const ModelFitOptions& options) {
+  ModelFitOptions with_rounding = options;
+  Layout layout;
+  layout.filter = std::max(1U, structure.filter_samples);
+  std::vector<double> start;
+  for (const Term& term : structure.terms) {
+    if (term.kind == TermKind::Rounding) {
+      with_rounding.rounding_lsb = term.value[0];
+      continue;
+    }
+    layout.kinds.push_back(term.kind);
+    for (std::size_t p = 0; p < term_info(term.kind).parameters; ++p) start.push_back(std::log(std::max(term.value[p], 1e-300)));
   }
-  if (problem.used.size() < 6) return fit;
-  const double tau_max = taus[problem.used.back()].tau_s;
-  problem.min_time = 2 * tau0_s;  // faster correlation is the output filter's
-  problem.max_time = 100 * tau_max;
-  problem.min_frequency = 1 / (100 * tau_max);
-  problem.max_frequency = 0.5 / tau0_s;
-  const Solution best = select_model(problem, options);
-  if (!std::isfinite(best.cost)) return fit;
-  fit.valid = true;
-  fit.model = to_model(best.layout, best.theta, problem.rounding_lsb);
-  fit.structure = fit.model.describe();
-  fit.aic = best.aic();
-  fit.terms = intervals(problem, best, options.confidence, fit.goodness);
-  if (options.rounding_lsb > 0) {
-    TermEstimate rounding;
-    rounding.term = fit.model.terms.back();
-    rounding.interval[0] = {options.rounding_lsb, options.rounding_lsb, options.rounding_lsb, true};
-    fit.terms.push_back(rounding);
-  }
-  attach_curve(fit, taus, tau0_s);
-  const GoodnessOfFit statistics = fit.goodness;
-  fit.goodness = goodness_of_fit(taus, fit.fit_avar);
-  fit.goodness.chi_squared = statistics.chi_squared;
-  fit.goodness.dof = statistics.dof;
-  fit.goodness.model_error = statistics.model_error;
-  return fit;
+  const Problem problem = make_problem(taus, tau0_s, with_rounding);
+  if (problem.used.empty() || layout.kinds.empty()) return {};
+  const Eigen::VectorXd theta = Eigen::Map<const Eigen::VectorXd>(start.data(), static_cast<Eigen::Index>(start.size()));
+  return finish_fit(problem, levenberg_marquardt(problem, layout, theta), taus, tau0_s, with_rounding);
 }
 
 ModelFit textbook_fit(const FitResult& fit, double tau0_s, double rounding_lsb) {

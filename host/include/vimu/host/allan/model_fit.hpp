@@ -50,6 +50,9 @@ struct ModelFitOptions {
   double rounding_lsb = 0;  // the record's LSB (a known rounding term), 0: none
   double textbook_coverage = 0.8;  // choose_model keeps the textbook fit when it covers this share of taus
   double confidence = 0.95;
+  // Only terms with a finite state-space form (no flicker floor, no rate ramp): what an
+  // emulator can reproduce (a digital twin's profile).
+  bool finite_state_only = false;
 };
 
 enum class ModelKind : std::uint8_t { Textbook, Extended };
@@ -69,6 +72,11 @@ struct ModelFit {
 
 // `taus` as from fit_noise_model (measured AVAR, EDF and intervals).
 ModelFit fit_model(const std::vector<TauEstimate>& taus, double tau0_s, const ModelFitOptions& options = {});
+
+// The terms of `structure` (kinds, filter, rounding) fitted to `taus` from its values as the
+// start, with intervals as fit_model's: how well a known model's parameters are recovered.
+ModelFit fit_structure(const std::vector<TauEstimate>& taus, double tau0_s, const Model& structure,
+                       const ModelFitOptions& options = {});
 
 // The goodness of any fitted AVAR curve against the measurement.
 GoodnessOfFit goodness_of_fit(const std::vector<TauEstimate>& taus, const std::vector<double>& fit_avar);
