@@ -72,6 +72,12 @@ if(VIMU_BUILD_TESTS)
     add_test(NAME integration.allan_cli
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_allan_cli.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.allan_cli PROPERTIES LABELS integration)
+    add_test(NAME integration.profiles
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_profiles.py $<TARGET_FILE:vimu>)
+    set_tests_properties(integration.profiles PROPERTIES LABELS integration TIMEOUT 600)
+    add_test(NAME integration.twin
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_twin.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
+    set_tests_properties(integration.twin PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77)
     add_test(NAME integration.synth
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_synth.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
     set_tests_properties(integration.synth PROPERTIES LABELS integration TIMEOUT 900)

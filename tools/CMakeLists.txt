@@ -27,11 +27,15 @@ add_executable(vimu
   host/metrics_server.cpp
   integrate_command.cpp
   io/input_file.cpp
+  profile/profile_file.cpp
+  profile/profile_model.cpp
+  profile/twin_profile.cpp
   pattern_command.cpp
   plot_command.cpp
   synth/euroc_dataset.cpp
   synth/synth_command.cpp
   test_pattern.cpp)
+target_include_directories(vimu PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vimu PRIVATE VIMU_VERSION="${PROJECT_VERSION}"
   VIMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VIMU_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/vimu")
 target_link_libraries(vimu PRIVATE vimu_firmware vimu_host vimu_drivers vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp nlohmann_json::nlohmann_json PkgConfig::HTTPLIB ZLIB::ZLIB vimu_warnings)

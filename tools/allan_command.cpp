@@ -1,11 +1,10 @@
 // vimu allan: Allan deviation and noise parameters of a recorded IMU (or any series), in
 // one streaming pass with bounded memory.
-#include <unistd.h>
-
 #include <cmath>
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 
@@ -14,6 +13,8 @@
 
 #include "allan_input.hpp"
 #include "allan_report.hpp"
+#include "progress_bar.hpp"
+#include "profile/twin_profile.hpp"
 #include "vimu/host/allan/block_likelihood.hpp"
 #include "commands.hpp"
 
@@ -29,6 +30,7 @@ struct Settings {
   std::uint64_t overlap = 64;
   std::string terms = "all";
   ReportFiles files;
+  std::string profile_out;
 };
 
 std::vector<int> parse_columns(const std::string& text) {
@@ -55,20 +57,22 @@ void keep_longest(std::vector<host::allan::BlockSeries>& kept, host::allan::Bloc
   if (span(*shortest) < span(segment)) *shortest = std::move(segment);
 }
 
-int run_allan(Settings& settings) {
-  settings.read.gaps = settings.gaps == "split" ? GapPolicy::Split : GapPolicy::Refuse;
-  if (!settings.columns.empty()) settings.read.columns = parse_columns(settings.columns);
-  const host::allan::FitOptions fit = fit_options_from_terms(settings.terms);
-  const host::allan::EstimatorOptions estimator_options{settings.levels_per_octave, settings.overlap};
-
-  // One estimator per channel and segment; finished segments are merged level by level,
-  // and the block means of the longest kMaxSegments segments kept for the likelihood of K.
-  constexpr std::size_t kMaxSegments = 16;
-  std::vector<host::allan::StreamingAllan> estimators;
+// Every channel's merged estimates and kept block means, from one streaming pass.
+struct Estimates {
+  SeriesInfo info;
   std::vector<std::vector<host::allan::LevelEstimate>> merged;
-  std::vector<std::vector<host::allan::BlockSeries>> blocks;  // raw units until the scale is known
-  std::vector<std::vector<std::int64_t>> buffers;
+  std::vector<std::vector<host::allan::BlockSeries>> blocks;  // raw units
+};
+
+// One estimator per channel and segment; finished segments are merged level by level, and
+// the block means of the longest kMaxSegments segments kept for the likelihood of K.
+Estimates estimate(const Settings& settings) {
+  constexpr std::size_t kMaxSegments = 16;
   constexpr std::size_t kBuffer = 4096;
+  const host::allan::EstimatorOptions estimator_options{settings.levels_per_octave, settings.overlap};
+  Estimates out;
+  std::vector<host::allan::StreamingAllan> estimators;
+  std::vector<std::vector<std::int64_t>> buffers;
   auto flush = [&] {
     for (std::size_t c = 0; c < estimators.size(); ++c) {
       estimators[c].push(buffers[c].data(), buffers[c].size());
@@ -78,55 +82,56 @@ int run_allan(Settings& settings) {
   auto close_segment = [&] {
     flush();
     for (std::size_t c = 0; c < estimators.size(); ++c) {
-      merge_levels(merged[c], estimators[c].estimates());
-      keep_longest(blocks[c], host::allan::block_series(estimators[c].block_means(), 1.0), kMaxSegments);
+      merge_levels(out.merged[c], estimators[c].estimates());
+      keep_longest(out.blocks[c], host::allan::block_series(estimators[c].block_means(), 1.0), kMaxSegments);
       estimators[c] = host::allan::StreamingAllan(estimator_options);
     }
   };
-  const bool tty = isatty(STDERR_FILENO) != 0;
-  double last_shown = -1;
-  const SeriesInfo info = read_series(
-      settings.input, settings.read,
-      [&](const std::vector<std::int64_t>& values) {
-        if (estimators.empty()) {
-          estimators.assign(values.size(), host::allan::StreamingAllan(estimator_options));
-          merged.resize(values.size());
-          blocks.resize(values.size());
-          buffers.resize(values.size());
-        }
-        for (std::size_t c = 0; c < values.size(); ++c) buffers[c].push_back(values[c]);
-        if (buffers[0].size() == kBuffer) flush();
-      },
-      close_segment,
-      [&](double fraction) {
-        if (!tty || fraction - last_shown < 0.01) return;
-        last_shown = fraction;
-        const int width = 40;
-        const int done = static_cast<int>(fraction * width);
-        fmt::print(stderr, "\r[{}{}] {:3.0f} %", std::string(static_cast<std::size_t>(done), '#'),
-                   std::string(static_cast<std::size_t>(width - done), ' '), 100 * fraction);
-        if (fraction >= 1.0) fmt::print(stderr, "\n");
-      });
+  auto on_sample = [&](const std::vector<std::int64_t>& values) {
+    if (estimators.empty()) {
+      estimators.assign(values.size(), host::allan::StreamingAllan(estimator_options));
+      out.merged.resize(values.size());
+      out.blocks.resize(values.size());
+      buffers.resize(values.size());
+    }
+    for (std::size_t c = 0; c < values.size(); ++c) buffers[c].push_back(values[c]);
+    if (buffers[0].size() == kBuffer) flush();
+  };
+  ProgressBar progress("vimu allan");
+  out.info = read_series(settings.input, settings.read, on_sample, close_segment, [&](double f) { progress.update(f); });
+  progress.finish();
   close_segment();
+  return out;
+}
+
+int run_allan(Settings& settings) {
+  settings.read.gaps = settings.gaps == "split" ? GapPolicy::Split : GapPolicy::Refuse;
+  if (!settings.columns.empty()) settings.read.columns = parse_columns(settings.columns);
+  const host::allan::FitOptions fit = fit_options_from_terms(settings.terms);
+  Estimates estimates = estimate(settings);
+  const SeriesInfo& info = estimates.info;
   for (const std::string& note : info.notes) fmt::print(stderr, "vimu allan: {}\n", note);
 
   std::vector<ChannelReport> reports;
   for (std::size_t c = 0; c < info.channels.size(); ++c) {
     ChannelReport report;
     report.channel = info.channels[c];
-    if (!report.channel.not_analysed.empty()) {
-      reports.push_back(std::move(report));
-      continue;
+    if (report.channel.not_analysed.empty()) {
+      for (auto& segment : estimates.blocks[c]) {
+        for (double& mean : segment.means) mean *= info.channels[c].scale;
+      }
+      report.fit = host::allan::fit_noise_model(estimates.merged[c], estimates.blocks[c], 1.0 / info.rate_hz,
+                                                info.channels[c].scale, fit);
+      fit_channel(report, info.rate_hz, settings.terms == "all");
     }
-    for (auto& segment : blocks[c]) {
-      for (double& mean : segment.means) mean *= info.channels[c].scale;
-    }
-    report.fit = host::allan::fit_noise_model(merged[c], blocks[c], 1.0 / info.rate_hz, info.channels[c].scale, fit);
-    fit_channel(report, info.rate_hz, settings.terms == "all");
     reports.push_back(std::move(report));
   }
   // With --json - the JSON owns stdout; the table goes to stderr.
-  write_reports(info, reports, settings.files, settings.files.json == "-" ? stderr : stdout);
+  std::FILE* table = settings.files.json == "-" ? stderr : stdout;
+  write_reports(info, reports, settings.files, table);
+  if (!settings.profile_out.empty()) {
+    write_twin_profile(settings.profile_out, settings.input, info, reports, table);
+  }
   return kExitOk;
 }
 
@@ -136,8 +141,9 @@ Command add_allan_command(CLI::App& app) {
   auto settings = std::make_shared<Settings>();
   CLI::App* command = app.add_subcommand(
       "allan",
-      "Allan deviation and noise parameters (Q, N, B, K, R with 95 % intervals) of an IMU record, streaming in "
-      "bounded memory: EuRoC imu0 CSV, candump -L logs of vimu frames, or plain columns");
+      "Allan deviation and a noise model with 95 % intervals and a goodness-of-fit verdict of an IMU record (the "
+      "textbook Q, N, B, K, R, or where they do not fit, Gauss-Markov terms, sinusoids and the output filter), "
+      "streaming in bounded memory: EuRoC imu0 CSV (plain or gzip), candump -L logs of vimu frames, or plain columns");
   command->add_option("input", settings->input, "input file")->required()->check(CLI::ExistingFile);
   command->add_option("--format", settings->read.format, "auto | euroc | candump | columns")
       ->check(CLI::IsMember({"auto", "euroc", "candump", "columns"}))
@@ -156,14 +162,20 @@ Command add_allan_command(CLI::App& app) {
   command->add_option("--overlap", settings->overlap,
                       "R: cluster size m is evaluated every max(1, m/R) samples; 0 = fully overlapping (memory grows)")
       ->capture_default_str();
-  command->add_option("--terms", settings->terms, "noise terms to fit: all, or letters of Q N B K R, e.g. NK")
+  command->add_option("--terms", settings->terms,
+                      "all: the textbook terms, or the extended model where they do not fit; or letters of Q N B K R "
+                      "(only those textbook terms), e.g. NK")
       ->capture_default_str();
   command->add_option("--csv", settings->files.csv_dir, "write allan_<channel>.csv (tau, adev, ci_low, ci_high, terms, edf) here");
   command->add_option("--json", settings->files.json, "write all results as JSON to this file (- for stdout)");
   command->add_option("--kalibr", settings->files.kalibr, "write a Kalibr imu.yaml");
   command->add_option("--vins", settings->files.vins, "write a VINS-Mono/VINS-Fusion snippet (acc_n, acc_w, gyr_n, gyr_w)");
   command->add_option("--openvins", settings->files.openvins, "write an OpenVINS kalibr_imu_chain snippet");
-  command->add_option("--plot", settings->files.plot, "draw the Allan deviation with intervals and the fit to this PNG");
+  command->add_option("--plot", settings->files.plot,
+                      "draw the Allan deviation with intervals, the fit and its residuals to this PNG");
+  command->add_option("--profile-out", settings->profile_out,
+                      "write the fitted noise as a device profile (a digital twin) for vimu emulate/synth/calibrate "
+                      "--profile-file; needs the six channels of an IMU record");
   return {command, [settings]() {
             try {
               return run_allan(*settings);

@@ -276,6 +276,33 @@ class TextQuantizer {
   std::vector<std::int64_t> values_;
 };
 
+// The resolution of wire integers: a sensor's LSB written through the 32-bit wire lands on a
+// grid of that step to within a unit or two of rounding (the 16-bit wire exactly). Found from
+// the first samples' steps; 0 when the values are not on a grid of at least 16 units.
+double integer_grid_step(std::vector<std::int64_t> steps) {
+  constexpr double kJitter = 3;
+  std::int64_t smallest = 0;
+  for (std::int64_t step : steps) {
+    if (step > 0 && (smallest == 0 || step < smallest)) smallest = step;
+  }
+  if (smallest < 16) return 0;
+  // Refine the step from all of them (the smallest alone is off by the jitter).
+  double total = 0, count = 0;
+  for (std::int64_t step : steps) {
+    const double multiple = std::round(static_cast<double>(step) / static_cast<double>(smallest));
+    if (multiple > 0) {
+      total += static_cast<double>(step);
+      count += multiple;
+    }
+  }
+  const double grid = total / count;
+  for (std::int64_t step : steps) {
+    const double multiple = std::round(static_cast<double>(step) / grid);
+    if (std::fabs(static_cast<double>(step) - multiple * grid) > kJitter * std::max(1.0, std::sqrt(multiple))) return 0;
+  }
+  return grid;
+}
+
 std::string detect_format(const std::string& path) {
   InputFile file(path);
   std::istream& in = file.stream();
@@ -379,7 +406,8 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
     std::uint32_t expected_counter = 0;
     bool have_counter = false;
     std::uint32_t counter_modulus = 0;
-    std::vector<std::int64_t> values(6);
+    std::vector<std::int64_t> values(6), previous(6);
+    std::vector<std::vector<std::int64_t>> first_steps(6);  // for the record's LSB
     host::BusDecoder::Options decoder_options;
     decoder_options.node_mask = static_cast<std::uint16_t>(1U << options.node);
     host::BusDecoder decoder(decoder_options, [&](const host::DecodedSample& sample) {
@@ -407,6 +435,10 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
         values[i] = sample.raw.gyro_fs_q31[i];
         values[i + 3] = sample.raw.accel_fs_q31[i];
       }
+      if (info.samples > 0 && first_steps[0].size() < kQuantumRows) {
+        for (std::size_t c = 0; c < 6; ++c) first_steps[c].push_back(std::llabs(values[c] - previous[c]));
+      }
+      previous = values;
       ++info.samples;
       on_sample(values);
     });
@@ -426,6 +458,7 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
       if (!parsed.remote) decoder.push(parsed.frame);
     }
     decoder.finish();
+    for (std::size_t c = 0; c < info.channels.size(); ++c) info.channels[c].lsb = integer_grid_step(first_steps[c]) * info.channels[c].scale;
     if (decoder.samples_without_scale(static_cast<std::uint8_t>(options.node)) > 0) {
       info.notes.push_back(std::to_string(decoder.samples_without_scale(static_cast<std::uint8_t>(options.node))) +
                            " samples before the first INFO frame were skipped");

@@ -119,6 +119,7 @@ json channel_json(const SeriesInfo& info, const ChannelReport& r) {
   j["discrete_white_sigma"] = white.identified ? json(white.estimate * std::sqrt(info.rate_hz)) : json(nullptr);
   j["line_method"] = {{"white_noise", r.line.white_noise}, {"random_walk", r.line.random_walk}};
   j["model"] = model_json(r.model);
+  j["fit_adev"] = j["model"]["fit_adev"];  // beside adev, the chosen model's
   return j;
 }
 

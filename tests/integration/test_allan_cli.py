@@ -52,6 +52,70 @@ def numpy_oadev(y, m):
     return math.sqrt(np.mean(d * d) / (2 * m * m))
 
 
+def check_any_scale(vimu, path):
+    """The same series at any scale: 1e-8 +- 1e-11 against 1e9 times it, and 1e6 + noise against
+    its noise alone; ADEV equal within rounding of the printed digits (relative 2e-8 at the
+    longest taus, where one or two clusters average the rounding least; 1e-9 at taus with
+    at least 100 clusters)."""
+    rng = np.random.default_rng(11)
+    noise = rng.normal(0, 1, (20000, 6))
+    offset = 1e6 + 1e-3 * noise
+    # bare: exactly the offset series' values less 1e6 (exact in binary: Sterbenz), so that
+    # only vimu's own rounding can differ.
+    cases = {"small": 1e-8 + 1e-11 * noise, "big": (1e-8 + 1e-11 * noise) * 1e9, "offset": offset, "bare": offset - 1e6}
+    adev = {}
+    for name, values in cases.items():
+        rows = [[1_400_000_000_000_000_000 + k * 5_000_000] + list(v) for k, v in enumerate(values)]
+        write_euroc(path(name + ".csv"), rows)
+        result = run([vimu, "allan", path(name + ".csv"), "--json", path(name + ".json")])
+        check(result.returncode == 0, f"allan analyses the {name} series")
+        if result.returncode != 0:
+            return
+        report = json.load(open(path(name + ".json")))
+        adev[name] = [(np.array(c["tau_s"]), np.array(c["adev"])) for c in report["channels"]]
+    for a, b, factor in (("small", "big", 1e-9), ("offset", "bare", 1.0)):
+        worst = worst_many = 0.0
+        for (tau, x), (_, y) in zip(adev[a], adev[b]):
+            error = np.abs(x / (y * factor) - 1)
+            worst = max(worst, error.max())
+            worst_many = max(worst_many, error[tau * 200 * 100 <= 20000].max())
+        check(np.all(adev[a][0][1] > 0) and worst < 2e-8 and worst_many < 1e-9,
+              f"{a} vs {b}: ADEV equal to {worst:.2g} relative ({worst_many:.2g} at taus of >= 100 clusters)")
+    rows = [[1_400_000_000_000_000_000 + k * 5_000_000] + [round(v, 2) for v in 1e-3 * noise[k]] for k in range(20000)]
+    write_euroc(path("coarse.csv"), rows)
+    result = run([vimu, "allan", path("coarse.csv"), "--json", path("coarse.json")])
+    channels = json.load(open(path("coarse.json")))["channels"] if result.returncode == 0 else []
+    check(result.returncode != 0 or all(not c["analysed"] for c in channels),
+          f"a record written coarser than its noise is refused, not analysed as 0 -> {result.stderr.strip()[:120]}")
+
+
+def check_unidentified_writers(vimu, path):
+    """15 s of white noise: no random walk can be identified. Every writer marks the bound as a
+    bound (never 0, never bare)."""
+    write_euroc(path("short.csv"), euroc_rows(3000, 200.0, 0.01, 3))
+    result = run([vimu, "allan", path("short.csv"), "--kalibr", path("k.yaml"), "--vins", path("v.yaml"),
+                  "--openvins", path("o.yaml"), "--json", path("short.json")])
+    check(result.returncode == 0, "allan on 15 s of white noise")
+    if result.returncode != 0:
+        return
+    for name, keys in (("k.yaml", ("gyroscope_random_walk", "accelerometer_random_walk")), ("v.yaml", ("gyr_w", "acc_w")),
+                       ("o.yaml", ("gyroscope_random_walk", "accelerometer_random_walk"))):
+        lines = {line.strip().split(":")[0]: line for line in open(path(name)) if not line.startswith("#")}
+        for key in keys:
+            line = lines.get(key, "")
+            value = float(line.split(":")[1].split("#")[0]) if line else 0.0
+            check(line and value > 0 and "upper bound" in line and "not identified" in line,
+                  f"{name}: {key} is a marked 95 % bound, not 0 -> {line.strip()[:110]}")
+    vio = json.load(open(path("short.json")))["vio"]
+    walk = vio["gyroscope_random_walk"]
+    check(walk["identified"] is False and walk["value"] > 0 and "bound" in walk["note"], "JSON: the random walk is a marked bound")
+    for c in json.load(open(path("short.json")))["channels"]:
+        k = c["parameters"]["random_walk"]
+        check(not k["identified"] and k["estimate"] in (None, 0) and k["high"] > 0 and "not identified" in result.stdout,
+              f"{c['name']}: K has no estimate, a bound {k['high']:.3g}, and the table says not identified")
+        break
+
+
 def main():
     vimu = sys.argv[1]
     rate, sigma, n = 200.0, 0.02, 24000
@@ -206,6 +270,9 @@ def main():
         k = channel["parameters"]["random_walk"]
         check(result.returncode == 0 and channel["random_walk_method"] == "block likelihood" and
               k["low"] <= true_k <= k["high"], f"K over two segments {k['estimate']:.4g} covers {true_k}")
+
+        check_any_scale(vimu, path)
+        check_unidentified_writers(vimu, path)
 
     print(f"{len(failures)} failed" if failures else "all checks passed")
     sys.exit(1 if failures else 0)

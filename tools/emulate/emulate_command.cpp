@@ -23,6 +23,7 @@
 #include "../euroc_format.hpp"
 #include "../fixed_point_convert.hpp"
 #include "../profile_option.hpp"
+#include "profile/profile_choice.hpp"
 #include "emulate_settings.hpp"
 #include "fault_injector.hpp"
 #include "vimu/drivers/candump_writer.hpp"
@@ -211,15 +212,14 @@ std::string lateness_json(const drivers::realtime::LatenessHistogram& h) {
 
 int run_emulate(EmulateSettings settings) {
   const LinkSpec spec = drivers::parse_link(settings.link);
-  const firmware::DeviceProfile* profile = firmware::find_profile(settings.profile);
-  if (profile == nullptr) throw std::runtime_error("unknown profile '" + settings.profile + "'");
-  if (settings.rate_hz == 0) settings.rate_hz = profile->output_rate_hz;
+  const ChosenProfile chosen = choose_profile(settings.profile, settings.profile_file);
+  if (settings.rate_hz == 0) settings.rate_hz = chosen.config.rate_hz;
   if (settings.rate_hz > 10000) throw std::runtime_error(fmt::format("rate {} Hz is above the emulator's 10 kHz limit", settings.rate_hz));
   check_capacity(spec, settings);
   std::vector<FaultSpec> faults;
   for (const std::string& text : settings.inject) faults.push_back(parse_fault(text));
 
-  firmware::ImuConfig config = firmware::config_from_profile(*profile);
+  firmware::ImuConfig config = chosen.config;
   config.rate_hz = static_cast<std::uint16_t>(settings.rate_hz);
   config.node = settings.node;
   config.seed = settings.seed;
@@ -440,7 +440,8 @@ Command add_emulate_command(CLI::App& app) {
   command->add_option("--link", cli->link,
                       "can:IFACE | canfd:IFACE | serial:DEV[@BAUD] | pty | candump:FILE | candump-fd:FILE (- = stdout)")
       ->capture_default_str();
-  add_profile_option(*command, cli->profile, "device profile")->capture_default_str();
+  CLI::Option* profile_option = add_profile_option(*command, cli->profile, "device profile")->capture_default_str();
+  add_profile_file_option(*command, cli->profile_file, profile_option);
   command->add_option("--rate", cli->rate_hz, "sample rate in Hz (default: the profile's)");
   command->add_option("--node", cli->node, "node id 0-15")->check(CLI::Range(0, 15))->capture_default_str();
   command->add_option("--seed", cli->seed, "random seed (same seed and settings: same frames)")->capture_default_str();

@@ -36,7 +36,7 @@ EmulateSettings load_emulate_settings(const std::string& path) {
   }
   if (!root.IsMap()) throw std::runtime_error(path + ": expected a map of settings");
   EmulateSettings s;
-  static const std::set<std::string> kKeys = {"link", "profile", "rate", "node", "seed", "motion", "duration", "count", "truth",
+  static const std::set<std::string> kKeys = {"link", "profile", "profile_file", "rate", "node", "seed", "motion", "duration", "count", "truth",
                                               "realtime", "fast", "inject", "priority", "mlock", "bitrate", "data_bitrate",
                                               "log_interface", "wait_reader", "spin_us", "report_json", "fail_on_drop",
                                               "clock_drift_ppm", "gpio_chip", "data_ready", "camera_trigger", "sync_in", "sync_log"};
@@ -47,6 +47,7 @@ EmulateSettings load_emulate_settings(const std::string& path) {
     try {
       if (key == "link") s.link = value.as<std::string>();
       if (key == "profile") s.profile = value.as<std::string>();
+      if (key == "profile_file") s.profile_file = value.as<std::string>();
       if (key == "rate") s.rate_hz = value.as<std::uint32_t>();
       if (key == "node") {
         const int node = value.as<int>();
@@ -86,13 +87,18 @@ EmulateSettings load_emulate_settings(const std::string& path) {
       throw std::runtime_error(path + ": line " + std::to_string(value.Mark().line + 1) + ": bad value for '" + key + "'");
     }
   }
+  if (root["profile"] && root["profile_file"]) throw std::runtime_error(path + ": give profile or profile_file, not both");
   return s;
 }
 
 void apply_given_options(const CLI::App& command, const EmulateSettings& given, EmulateSettings& s) {
   auto given_option = [&](const char* name) { return command.get_option(name)->count() > 0; };
   if (given_option("--link")) s.link = given.link;
-  if (given_option("--profile")) s.profile = given.profile;
+  if (given_option("--profile")) {
+    s.profile = given.profile;
+    s.profile_file.clear();
+  }
+  if (given_option("--profile-file")) s.profile_file = given.profile_file;
   if (given_option("--rate")) s.rate_hz = given.rate_hz;
   if (given_option("--node")) s.node = given.node;
   if (given_option("--seed")) s.seed = given.seed;

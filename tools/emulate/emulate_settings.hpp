@@ -16,6 +16,7 @@ namespace vimu::tools {
 struct EmulateSettings {
   std::string link = "candump:-";
   std::string profile{firmware::kDefaultProfileName};
+  std::string profile_file;  // a device profile YAML instead of a built-in profile
   std::uint32_t rate_hz = 0;  // 0: the profile's
   std::uint8_t node = 0;
   std::uint64_t seed = 1;

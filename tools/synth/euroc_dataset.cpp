@@ -51,7 +51,15 @@ EurocDatasetWriter::EurocDatasetWriter(const std::string& root, double imu_rate_
                          comment, matrix_rows(Eigen::Isometry3d::Identity()).substr(9), imu_rate_hz, noise.gyro_noise_density,
                          noise.gyro_random_walk, noise.accel_noise_density, noise.accel_random_walk, noise.gyro_instability_sigma,
                          noise.gyro_instability_time_s, noise.gyro_turn_on_sigma, noise.accel_instability_sigma,
-                         noise.accel_instability_time_s, noise.accel_turn_on_sigma));
+                         noise.accel_instability_time_s, noise.accel_turn_on_sigma) +
+                 (noise.profile_file.empty()
+                      ? std::string()
+                      : "# Every term of every axis (more Gauss-Markov terms, sinusoids, the output filter and LSB):\n"
+                        "# vimu_profile.yaml beside this file, a copy of " + noise.profile_file + ".\n"));
+  if (!noise.profile_file.empty()) {
+    fs::copy_file(noise.profile_file, mav / "imu0" / "vimu_profile.yaml", fs::copy_options::overwrite_existing, error);
+    if (error) throw std::runtime_error("cannot copy " + noise.profile_file + ": " + error.message());
+  }
   if (camera_rate_hz > 0) {
     camera_.open((mav / "cam0" / "data_tum.txt").string());
     camera_.write("# camera poses T_WC (TUM: t[s] tx ty tz qx qy qz qw), T_WC = T_WB T_BC\n");

@@ -20,6 +20,8 @@ struct NoiseTruth {  // the true continuous-time densities, per sensor (largest 
   // instability (sigma, correlation time) and the turn-on bias sigma.
   double gyro_instability_sigma = 0, gyro_instability_time_s = 0, gyro_turn_on_sigma = 0;
   double accel_instability_sigma = 0, accel_instability_time_s = 0, accel_turn_on_sigma = 0;
+  // The device profile file the data came from, copied beside sensor.yaml (empty: a built-in profile).
+  std::string profile_file;
 };
 
 class EurocDatasetWriter {

@@ -22,6 +22,7 @@
 #include "../emulate/emulate_settings.hpp"
 #include "../fixed_point_convert.hpp"
 #include "../profile_option.hpp"
+#include "profile/profile_choice.hpp"
 #include "../progress_bar.hpp"
 #include "euroc_dataset.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
@@ -44,6 +45,7 @@ struct SynthSettings {
   double knot_spacing_s = 0.05;
   double max_gap_s = 0.25;
   std::string profile{firmware::kDefaultProfileName};
+  std::string profile_file;
   std::uint32_t rate_hz = 0;
   std::uint64_t seed = 1;
   bool noise_off = false;
@@ -187,9 +189,8 @@ std::int64_t seconds_to_ns(double seconds, const char* option) {
 }
 
 int run_synth(const SynthSettings& settings) {
-  const firmware::DeviceProfile* profile = firmware::find_profile(settings.profile);
-  if (profile == nullptr) throw std::runtime_error("unknown profile '" + settings.profile + "'");
-  const std::uint32_t rate_hz = settings.rate_hz > 0 ? settings.rate_hz : profile->output_rate_hz;
+  const ChosenProfile chosen = choose_profile(settings.profile, settings.profile_file);
+  const std::uint32_t rate_hz = settings.rate_hz > 0 ? settings.rate_hz : chosen.config.rate_hz;
   if (rate_hz > 10000) throw std::runtime_error(fmt::format("rate {} Hz is above the emulator's 10 kHz limit", rate_hz));
   if (settings.course == !settings.trajectory.empty()) throw std::runtime_error("give a trajectory file or --course (one of them)");
   if (settings.output.empty() && settings.link.empty() && settings.compare_imu.empty()) {
@@ -283,7 +284,7 @@ int run_synth(const SynthSettings& settings) {
     }
   }
 
-  firmware::ImuConfig config = firmware::config_from_profile(*profile);
+  firmware::ImuConfig config = chosen.config;
   config.rate_hz = static_cast<std::uint16_t>(rate_hz);
   config.seed = settings.seed;
   config.encoding = firmware::Encoding::Serial;  // 32-bit values
@@ -324,9 +325,10 @@ int run_synth(const SynthSettings& settings) {
         noise.accel_instability_time_s = std::max(noise.accel_instability_time_s, from_q32(a.bias_instability[0].correlation_time_s));
         noise.accel_turn_on_sigma = std::max(noise.accel_turn_on_sigma, from_q32(a.turn_on_bias_sigma));
       }
+      noise.profile_file = settings.profile_file;
     }
     EurocDatasetWriter writer(settings.output, rate_hz, noise, settings.camera_rate_hz, body_to_camera,
-                              comment + fmt::format(", profile {}, seed {}{}", profile->name, settings.seed,
+                              comment + fmt::format(", profile {}, seed {}{}", chosen.name, settings.seed,
                                                     settings.noise_off ? ", noise off" : ""),
                               world_gravity_m_s2);
     ProgressBar progress("vimu synth");
@@ -361,7 +363,7 @@ int run_synth(const SynthSettings& settings) {
     }
     writer.close();
     fmt::print("wrote {}/mav0: {} IMU samples at {} Hz ({:.3f} s, profile {}{}), ground truth, {} camera poses at {} Hz\n",
-               settings.output, count, rate_hz, static_cast<double>(imu.true_time_ns(count - 1)) * 1e-9, profile->name,
+               settings.output, count, rate_hz, static_cast<double>(imu.true_time_ns(count - 1)) * 1e-9, chosen.name,
                settings.noise_off ? ", noise off" : "", cameras, settings.camera_rate_hz);
     if (saturated > 0) fmt::print(stderr, "vimu synth: warning: {} samples saturated (the profile's range is too small)\n", saturated);
     report += fmt::format(", \"samples\": {}, \"rate_hz\": {}, \"camera_poses\": {}, \"saturated\": {}", count, rate_hz, cameras, saturated);
@@ -387,14 +389,15 @@ int run_synth(const SynthSettings& settings) {
       }
       feed.close();
     }
-    if (std::fabs(world_gravity_m_s2 - from_q32(profile->world_gravity_m_s2)) > 1e-9) {
+    if (std::fabs(world_gravity_m_s2 - from_q32(chosen.config.gravity_m_s2)) > 1e-9) {
       fmt::print(stderr, "vimu synth: note: this world's gravity is {:.9g} m/s^2, the profile's {:.9g}: a vimu host that "
                  "integrates this stream needs --gravity {:.9g} (or --initial-state with the ground truth)\n",
-                 world_gravity_m_s2, from_q32(profile->world_gravity_m_s2), world_gravity_m_s2);
+                 world_gravity_m_s2, from_q32(chosen.config.gravity_m_s2), world_gravity_m_s2);
     }
     EmulateSettings emulate;
     emulate.link = settings.link;
     emulate.profile = settings.profile;
+    emulate.profile_file = settings.profile_file;
     emulate.rate_hz = rate_hz;
     emulate.seed = settings.seed;
     emulate.motion = std::string("feed:") + feed_path;
@@ -426,7 +429,9 @@ Command add_synth_command(CLI::App& app) {
   command->add_option("--knot-spacing", settings->knot_spacing_s, "spline knot spacing in seconds")->capture_default_str();
   command->add_option("--max-gap", settings->max_gap_s, "refuse a trajectory with a longer gap between poses (seconds)")
       ->capture_default_str();
-  add_profile_option(*command, settings->profile, "device profile (noise, ranges, rate)")->capture_default_str();
+  CLI::Option* profile_option =
+      add_profile_option(*command, settings->profile, "device profile (noise, ranges, rate)")->capture_default_str();
+  add_profile_file_option(*command, settings->profile_file, profile_option);
   command->add_option("--rate", settings->rate_hz, "IMU rate in Hz (default: the profile's)");
   command->add_option("--seed", settings->seed, "random seed of the error model")->capture_default_str();
   command->add_flag("--noise-off", settings->noise_off, "no error terms at all (32-bit output, saturation kept)");

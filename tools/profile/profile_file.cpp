@@ -1,0 +1,318 @@
+#include "profile/profile_file.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <stdexcept>
+
+#include <fmt/core.h>
+#include <yaml-cpp/yaml.h>
+
+#include "fixed_point_convert.hpp"
+
+namespace vimu::tools {
+namespace {
+
+const char* const kAxisNames[3] = {"x", "y", "z"};
+
+struct Units {
+  const char* density;
+  const char* angle;  // Q
+  const char* walk;
+  const char* value;
+};
+constexpr Units kGyroUnits{"rad/s/sqrt(Hz)", "rad", "rad/s^2/sqrt(Hz)", "rad/s"};
+constexpr Units kAccelUnits{"m/s^2/sqrt(Hz)", "m/s", "m/s^3/sqrt(Hz)", "m/s^2"};
+
+[[noreturn]] void fail(const std::string& path, const std::string& key, const std::string& problem) {
+  throw std::runtime_error(path + ": " + key + ": " + problem);
+}
+
+void check_keys(const YAML::Node& node, const std::set<std::string>& allowed, const std::string& path, const std::string& where) {
+  if (!node.IsMap()) fail(path, where, "expected a map");
+  for (const auto& item : node) {
+    const std::string key = item.first.as<std::string>();
+    if (allowed.count(key) == 0) {
+      std::string list;
+      for (const std::string& name : allowed) list += (list.empty() ? "" : ", ") + name;
+      fail(path, where.empty() ? key : where + "." + key, "unknown key (expected one of " + list + ")");
+    }
+  }
+}
+
+double non_negative(const YAML::Node& node, const std::string& path, const std::string& key) {
+  double value = 0;
+  try {
+    value = node.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(path, key, "not a number: '" + node.as<std::string>("") + "'");
+  }
+  if (!std::isfinite(value)) fail(path, key, "not a finite number");
+  if (value < 0) fail(path, key, fmt::format("{} is negative", value));
+  return value;
+}
+
+std::uint32_t whole(const YAML::Node& node, const std::string& path, const std::string& key, std::uint32_t low,
+                    std::uint32_t high) {
+  const double value = non_negative(node, path, key);
+  if (value != std::floor(value) || value < low || value > high) fail(path, key, fmt::format("must be a whole number in {}..{}", low, high));
+  return static_cast<std::uint32_t>(value);
+}
+
+ProfileAxis load_axis(const YAML::Node& node, const std::string& path, const std::string& where) {
+  check_keys(node, {"white_noise_density", "output_filter_samples", "quantization_noise", "bias_random_walk", "gauss_markov",
+                    "sinusoids", "turn_on_bias_sigma", "bias_offset"},
+             path, where);
+  ProfileAxis axis;
+  auto number = [&](const char* key, double& target) {
+    if (node[key]) target = non_negative(node[key], path, where + "." + key);
+  };
+  number("white_noise_density", axis.white_noise_density);
+  number("quantization_noise", axis.quantization_noise);
+  number("bias_random_walk", axis.bias_random_walk);
+  number("turn_on_bias_sigma", axis.turn_on_bias_sigma);
+  if (node["bias_offset"]) {
+    const std::string key = where + ".bias_offset";
+    double value = 0;
+    try {
+      value = node["bias_offset"].as<double>();
+    } catch (const YAML::Exception&) {
+      fail(path, key, "not a number");
+    }
+    if (!std::isfinite(value)) fail(path, key, "not a finite number");
+    axis.bias_offset = value;
+  }
+  if (node["output_filter_samples"]) {
+    axis.output_filter_samples = whole(node["output_filter_samples"], path, where + ".output_filter_samples", 1,
+                                       firmware::kMaxOutputFilterSamples);
+  }
+  if (const YAML::Node list = node["gauss_markov"]) {
+    if (!list.IsSequence()) fail(path, where + ".gauss_markov", "expected a list of {sigma, time_s}");
+    if (list.size() > firmware::kMaxGaussMarkovTerms) {
+      fail(path, where + ".gauss_markov", fmt::format("{} terms; the firmware has {} per axis", list.size(), firmware::kMaxGaussMarkovTerms));
+    }
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string key = fmt::format("{}.gauss_markov[{}]", where, i);
+      check_keys(list[i], {"sigma", "time_s"}, path, key);
+      if (!list[i]["sigma"] || !list[i]["time_s"]) fail(path, key, "needs sigma and time_s");
+      const double sigma = non_negative(list[i]["sigma"], path, key + ".sigma");
+      const double time = non_negative(list[i]["time_s"], path, key + ".time_s");
+      if (!(time > 0)) fail(path, key + ".time_s", "must be positive");
+      axis.gauss_markov.push_back({sigma, time});
+    }
+  }
+  if (const YAML::Node list = node["sinusoids"]) {
+    if (!list.IsSequence()) fail(path, where + ".sinusoids", "expected a list of {amplitude, frequency_hz}");
+    if (list.size() > firmware::kMaxSinusoids) {
+      fail(path, where + ".sinusoids", fmt::format("{} terms; the firmware has {} per axis", list.size(), firmware::kMaxSinusoids));
+    }
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string key = fmt::format("{}.sinusoids[{}]", where, i);
+      check_keys(list[i], {"amplitude", "frequency_hz"}, path, key);
+      if (!list[i]["amplitude"] || !list[i]["frequency_hz"]) fail(path, key, "needs amplitude and frequency_hz");
+      axis.sinusoids.push_back({non_negative(list[i]["amplitude"], path, key + ".amplitude"),
+                                non_negative(list[i]["frequency_hz"], path, key + ".frequency_hz")});
+    }
+  }
+  return axis;
+}
+
+ProfileSensor load_sensor(const YAML::Node& node, const std::string& path, const std::string& where) {
+  check_keys(node, {"output_lsb", "all", "x", "y", "z"}, path, where);
+  ProfileSensor sensor;
+  if (node["output_lsb"]) sensor.output_lsb = non_negative(node["output_lsb"], path, where + ".output_lsb");
+  if (node["all"]) {
+    if (node["x"] || node["y"] || node["z"]) fail(path, where, "give 'all' or each of x, y, z, not both");
+    const ProfileAxis axis = load_axis(node["all"], path, where + ".all");
+    sensor.axes = {axis, axis, axis};
+    return sensor;
+  }
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (!node[kAxisNames[i]]) fail(path, where + "." + kAxisNames[i], "missing (give x, y and z, or 'all')");
+    sensor.axes[i] = load_axis(node[kAxisNames[i]], path, where + "." + kAxisNames[i]);
+  }
+  return sensor;
+}
+
+// A value in Q32.32: refused when the firmware would hold it more than 1 % off (too small
+// for 2^-32 or beyond 2^31).
+firmware::Q32 representable(double value, const std::string& path, const std::string& key) {
+  if (value == 0) return {};
+  if (std::fabs(value) >= 2147483648.0) fail(path, key, fmt::format("{} is beyond the firmware's range (2^31)", value));
+  const firmware::Q32 q = to_q32(value);
+  if (std::fabs(from_q32(q) - value) > 0.01 * std::fabs(value)) {
+    fail(path, key, fmt::format("{} is below the firmware's resolution (Q32.32, 2.3e-10): it would be {}", value, from_q32(q)));
+  }
+  return q;
+}
+
+firmware::SensorErrors to_errors(const ProfileSensor& sensor, const std::string& path, const std::string& where) {
+  firmware::SensorErrors errors;
+  errors.output_lsb = representable(sensor.output_lsb, path, where + ".output_lsb");
+  for (std::size_t i = 0; i < 3; ++i) {
+    const ProfileAxis& in = sensor.axes[i];
+    firmware::AxisErrors& out = errors.axes[i];
+    const std::string key = where + "." + kAxisNames[i];
+    out.white_noise_density = representable(in.white_noise_density, path, key + ".white_noise_density");
+    out.white_filter_samples = static_cast<std::uint8_t>(in.output_filter_samples);
+    out.quantization_noise = representable(in.quantization_noise, path, key + ".quantization_noise");
+    out.bias_random_walk_density = representable(in.bias_random_walk, path, key + ".bias_random_walk");
+    for (std::size_t k = 0; k < in.gauss_markov.size(); ++k) {
+      const std::string term = fmt::format("{}.gauss_markov[{}]", key, k);
+      out.bias_instability[k] = {representable(in.gauss_markov[k].sigma, path, term + ".sigma"),
+                                 representable(in.gauss_markov[k].time_s, path, term + ".time_s")};
+    }
+    for (std::size_t k = 0; k < in.sinusoids.size(); ++k) {
+      const std::string term = fmt::format("{}.sinusoids[{}]", key, k);
+      out.sinusoids[k] = {representable(in.sinusoids[k].amplitude, path, term + ".amplitude"),
+                          representable(in.sinusoids[k].frequency_hz, path, term + ".frequency_hz")};
+    }
+    out.turn_on_bias_sigma = representable(in.turn_on_bias_sigma, path, key + ".turn_on_bias_sigma");
+    out.turn_on_bias_offset = representable(in.bias_offset, path, key + ".bias_offset");
+  }
+  return errors;
+}
+
+// One value with its unit and, where given, how it was found (comments[key]).
+void emit_value(YAML::Emitter& out, const std::string& key, double value, const std::string& unit,
+                const std::map<std::string, std::string>& comments) {
+  out << YAML::Key << key << YAML::Value << value;
+  const auto comment = comments.find(key);
+  out << YAML::Comment(unit + (comment != comments.end() ? "; " + comment->second : std::string()));
+}
+
+// Terms an axis does not have are left out (the loader reads them as off).
+void emit_axis(YAML::Emitter& out, const ProfileAxis& axis, const Units& units) {
+  out << YAML::BeginMap;
+  emit_value(out, "white_noise_density", axis.white_noise_density, units.density, axis.comments);
+  if (axis.output_filter_samples > 1) {
+    out << YAML::Key << "output_filter_samples" << YAML::Value << axis.output_filter_samples
+        << YAML::Comment("the white noise through the output's moving average over this many samples");
+  }
+  if (axis.quantization_noise > 0) emit_value(out, "quantization_noise", axis.quantization_noise, units.angle, axis.comments);
+  if (axis.bias_random_walk > 0) emit_value(out, "bias_random_walk", axis.bias_random_walk, units.walk, axis.comments);
+  auto comment_of = [&](const std::string& key) {
+    const auto c = axis.comments.find(key);
+    return c == axis.comments.end() ? std::string() : c->second;
+  };
+  if (!axis.gauss_markov.empty()) {
+    out << YAML::Key << "gauss_markov" << YAML::Value << YAML::BeginSeq;
+    for (std::size_t i = 0; i < axis.gauss_markov.size(); ++i) {
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "sigma" << YAML::Value << axis.gauss_markov[i].sigma << YAML::Key
+          << "time_s" << YAML::Value << axis.gauss_markov[i].time_s << YAML::EndMap;
+      out << YAML::Comment(std::string(units.value) + ", s; " + comment_of(fmt::format("gauss_markov[{}]", i)));
+    }
+    out << YAML::EndSeq;
+  }
+  if (!axis.sinusoids.empty()) {
+    out << YAML::Key << "sinusoids" << YAML::Value << YAML::BeginSeq;
+    for (std::size_t i = 0; i < axis.sinusoids.size(); ++i) {
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "amplitude" << YAML::Value << axis.sinusoids[i].amplitude << YAML::Key
+          << "frequency_hz" << YAML::Value << axis.sinusoids[i].frequency_hz << YAML::EndMap;
+      out << YAML::Comment(std::string(units.value) + ", Hz; " + comment_of(fmt::format("sinusoids[{}]", i)));
+    }
+    out << YAML::EndSeq;
+  }
+  if (axis.turn_on_bias_sigma > 0) emit_value(out, "turn_on_bias_sigma", axis.turn_on_bias_sigma, units.value, axis.comments);
+  if (axis.bias_offset != 0) emit_value(out, "bias_offset", axis.bias_offset, units.value, axis.comments);
+  out << YAML::EndMap;
+}
+
+void emit_sensor(YAML::Emitter& out, const char* name, const ProfileSensor& sensor, const Units& units) {
+  out << YAML::Key << name << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "output_lsb" << YAML::Value << sensor.output_lsb
+      << YAML::Comment(std::string(units.value) + "; outputs rounded to multiples of it (0: none)" +
+                       (sensor.output_lsb_comment.empty() ? "" : "; " + sensor.output_lsb_comment));
+  for (std::size_t i = 0; i < 3; ++i) {
+    out << YAML::Key << kAxisNames[i] << YAML::Value;
+    emit_axis(out, sensor.axes[i], units);
+  }
+  out << YAML::EndMap;
+}
+
+}  // namespace
+
+ProfileDescription load_profile_file(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw std::runtime_error("cannot open " + path);
+  } catch (const YAML::Exception& error) {
+    throw std::runtime_error(path + ": not valid YAML: " + error.what());
+  }
+  if (!root.IsMap()) throw std::runtime_error(path + ": expected a map (a vimu device profile)");
+  check_keys(root, {"vimu_profile", "name", "description", "rate_hz", "gyro_full_scale_dps", "accel_full_scale_g", "gravity_m_s2",
+                    "gyro", "accel"},
+             path, "");
+  if (!root["vimu_profile"] || root["vimu_profile"].as<std::string>("") != "1") {
+    fail(path, "vimu_profile", "missing or not 1 (the format's version)");
+  }
+  ProfileDescription p;
+  if (root["name"]) p.name = root["name"].as<std::string>();
+  if (root["description"]) p.description = root["description"].as<std::string>();
+  if (!root["rate_hz"]) fail(path, "rate_hz", "missing");
+  p.rate_hz = whole(root["rate_hz"], path, "rate_hz", 1, 10000);
+  if (root["gyro_full_scale_dps"]) p.gyro_full_scale_dps = whole(root["gyro_full_scale_dps"], path, "gyro_full_scale_dps", 1, 65535);
+  if (root["accel_full_scale_g"]) p.accel_full_scale_g = whole(root["accel_full_scale_g"], path, "accel_full_scale_g", 1, 255);
+  if (root["gravity_m_s2"]) {
+    p.gravity_m_s2 = non_negative(root["gravity_m_s2"], path, "gravity_m_s2");
+    if (!(p.gravity_m_s2 > 0 && p.gravity_m_s2 < 100)) fail(path, "gravity_m_s2", "must be in (0, 100)");
+  }
+  for (const char* sensor : {"gyro", "accel"}) {
+    if (!root[sensor]) fail(path, sensor, "missing");
+  }
+  p.gyro = load_sensor(root["gyro"], path, "gyro");
+  p.accel = load_sensor(root["accel"], path, "accel");
+  return p;
+}
+
+void write_profile_file(const std::string& path, const ProfileDescription& p) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(10);
+  for (const std::string& line : p.header) out << YAML::Comment(line) << YAML::Newline;
+  out << YAML::BeginMap;
+  out << YAML::Key << "vimu_profile" << YAML::Value << 1 << YAML::Comment("format version");
+  out << YAML::Key << "name" << YAML::Value << p.name;
+  out << YAML::Key << "description" << YAML::Value << p.description;
+  out << YAML::Key << "rate_hz" << YAML::Value << p.rate_hz;
+  out << YAML::Key << "gyro_full_scale_dps" << YAML::Value << p.gyro_full_scale_dps;
+  out << YAML::Key << "accel_full_scale_g" << YAML::Value << p.accel_full_scale_g;
+  out << YAML::Key << "gravity_m_s2" << YAML::Value << p.gravity_m_s2 << YAML::Comment("the emulated world's gravity");
+  emit_sensor(out, "gyro", p.gyro, kGyroUnits);
+  emit_sensor(out, "accel", p.accel, kAccelUnits);
+  out << YAML::EndMap;
+  std::ofstream file(path);
+  file << out.c_str() << "\n";
+  file.close();
+  if (!file) throw std::runtime_error("cannot write " + path);
+}
+
+firmware::ImuConfig config_from_profile_file(const ProfileDescription& p, const std::string& path) {
+  firmware::ImuConfig config;
+  config.profile_id = 0;
+  config.rate_hz = static_cast<std::uint16_t>(p.rate_hz);
+  config.gyro_full_scale_dps = static_cast<std::uint16_t>(p.gyro_full_scale_dps);
+  config.accel_full_scale_g = static_cast<std::uint8_t>(p.accel_full_scale_g);
+  config.gravity_m_s2 = to_q32(p.gravity_m_s2);
+  config.gyro = to_errors(p.gyro, path, "gyro");
+  config.accel = to_errors(p.accel, path, "accel");
+  for (const auto& [name, sensor] : {std::pair{"gyro", &p.gyro}, std::pair{"accel", &p.accel}}) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      for (std::size_t k = 0; k < sensor->axes[i].sinusoids.size(); ++k) {
+        if (sensor->axes[i].sinusoids[k].frequency_hz * 2 >= p.rate_hz) {
+          fail(path, fmt::format("{}.{}.sinusoids[{}].frequency_hz", name, kAxisNames[i], k),
+               fmt::format("{} Hz is not below half the rate ({} Hz)", sensor->axes[i].sinusoids[k].frequency_hz, p.rate_hz / 2.0));
+        }
+      }
+    }
+  }
+  for (const firmware::SensorErrors* errors : {&config.gyro, &config.accel}) {
+    if (const char* problem = firmware::SensorErrorModel::invalid(*errors, config.rate_hz); problem != nullptr) {
+      throw std::runtime_error(path + ": " + problem);
+    }
+  }
+  return config;
+}
+
+}  // namespace vimu::tools

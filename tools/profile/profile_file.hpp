@@ -1,0 +1,60 @@
+#pragma once
+// Device profiles as YAML files (`vimu allan --profile-out`, `--profile-file` of emulate,
+// synth and calibrate): a custom device's rate, ranges and full error model per axis, in SI
+// units. Loading checks every key and value (unknown keys, negative or non-finite numbers,
+// too many terms, values the firmware's Q32.32 cannot hold to 1 %) and names the file and
+// key; writing puts each value's unit and, where given, how it was found beside it.
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "vimu/firmware/imu_emulator.hpp"
+
+namespace vimu::tools {
+
+struct ProfileAxis {
+  double white_noise_density = 0;  // N
+  unsigned output_filter_samples = 1;
+  double quantization_noise = 0;   // Q
+  double bias_random_walk = 0;     // K
+  struct GaussMarkov {
+    double sigma = 0, time_s = 0;
+  };
+  std::vector<GaussMarkov> gauss_markov;
+  struct Sinusoid {
+    double amplitude = 0, frequency_hz = 0;
+  };
+  std::vector<Sinusoid> sinusoids;
+  double turn_on_bias_sigma = 0;
+  double bias_offset = 0;
+  std::map<std::string, std::string> comments;  // key -> comment written beside it
+};
+
+struct ProfileSensor {
+  double output_lsb = 0;  // the sensor's own resolution; 0: none
+  std::array<ProfileAxis, 3> axes{};
+  std::string output_lsb_comment;
+};
+
+struct ProfileDescription {
+  std::string name = "custom";
+  std::string description;
+  std::uint32_t rate_hz = 200;
+  std::uint32_t gyro_full_scale_dps = 2000;
+  std::uint32_t accel_full_scale_g = 16;
+  double gravity_m_s2 = 9.81;
+  ProfileSensor gyro, accel;
+  std::vector<std::string> header;  // comment lines at the top
+};
+
+// Throws std::runtime_error "PATH: KEY: problem".
+ProfileDescription load_profile_file(const std::string& path);
+// Throws std::runtime_error when the file cannot be written.
+void write_profile_file(const std::string& path, const ProfileDescription& profile);
+// The emulator's configuration for this profile (profile id 0: custom). Throws
+// std::runtime_error naming the value the firmware cannot represent.
+firmware::ImuConfig config_from_profile_file(const ProfileDescription& profile, const std::string& path);
+
+}  // namespace vimu::tools

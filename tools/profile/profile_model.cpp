@@ -1,0 +1,77 @@
+#include "profile/profile_model.hpp"
+
+#include <stdexcept>
+
+#include <fmt/core.h>
+
+namespace vimu::tools {
+namespace {
+
+using host::allan::Term;
+using host::allan::TermEstimate;
+using host::allan::TermKind;
+
+// "identified [low, high]" or "not identified (95 % upper bound high): the fit's value".
+std::string describe(const host::allan::ParameterEstimate& p) {
+  if (p.identified) return fmt::format("[{:.4g}, {:.4g}]", p.low, p.high);
+  return fmt::format("NOT IDENTIFIED (95 % upper bound {:.4g}): the fit's value, which reproduces the measured curve", p.high);
+}
+
+}  // namespace
+
+host::allan::Model allan_model(const ProfileAxis& axis, double output_lsb) {
+  host::allan::Model model;
+  model.filter_samples = axis.output_filter_samples;
+  if (axis.quantization_noise > 0) model.terms.push_back({TermKind::Quantization, {axis.quantization_noise, 0}});
+  if (axis.white_noise_density > 0) model.terms.push_back({TermKind::White, {axis.white_noise_density, 0}});
+  if (axis.bias_random_walk > 0) model.terms.push_back({TermKind::RandomWalk, {axis.bias_random_walk, 0}});
+  for (const auto& term : axis.gauss_markov) {
+    if (term.sigma > 0) model.terms.push_back({TermKind::GaussMarkov, {term.sigma, term.time_s}});
+  }
+  for (const auto& term : axis.sinusoids) {
+    if (term.amplitude > 0) model.terms.push_back({TermKind::Sinusoid, {term.amplitude, term.frequency_hz}});
+  }
+  if (output_lsb > 0) model.terms.push_back({TermKind::Rounding, {output_lsb, 0}});
+  return model;
+}
+
+ProfileAxis profile_axis(const host::allan::ModelFit& fit) {
+  ProfileAxis axis;
+  axis.output_filter_samples = fit.model.filter_samples;
+  for (const TermEstimate& estimate : fit.terms) {
+    const Term& term = estimate.term;
+    switch (term.kind) {
+      case TermKind::Quantization:
+        axis.quantization_noise = term.value[0];
+        axis.comments["quantization_noise"] = describe(estimate.interval[0]);
+        break;
+      case TermKind::White:
+        axis.white_noise_density = term.value[0];
+        axis.comments["white_noise_density"] = describe(estimate.interval[0]);
+        break;
+      case TermKind::RandomWalk:
+        axis.bias_random_walk = term.value[0];
+        axis.comments["bias_random_walk"] = describe(estimate.interval[0]);
+        break;
+      case TermKind::GaussMarkov:
+        axis.gauss_markov.push_back({term.value[0], term.value[1]});
+        axis.comments[fmt::format("gauss_markov[{}]", axis.gauss_markov.size() - 1)] =
+            fmt::format("sigma {}; time_s {}", describe(estimate.interval[0]), describe(estimate.interval[1]));
+        break;
+      case TermKind::Sinusoid:
+        axis.sinusoids.push_back({term.value[0], term.value[1]});
+        axis.comments[fmt::format("sinusoids[{}]", axis.sinusoids.size() - 1)] =
+            fmt::format("amplitude {}; frequency {}", describe(estimate.interval[0]), describe(estimate.interval[1]));
+        break;
+      case TermKind::Rounding: break;  // the sensor's output_lsb
+      case TermKind::BiasInstability:
+      case TermKind::RateRamp:
+        throw std::runtime_error(std::string("a device profile cannot hold ") + host::allan::term_info(term.kind).name +
+                                 " (no finite-state form); fit without it");
+    }
+  }
+  if (axis.comments.count("white_noise_density") == 0) axis.comments["white_noise_density"] = "not in the fitted model";
+  return axis;
+}
+
+}  // namespace vimu::tools
