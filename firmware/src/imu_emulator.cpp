@@ -47,6 +47,11 @@ class Fnv1a32 {
         add(term.amplitude);
         add(term.frequency_hz);
       }
+      for (const OscillationTerm& term : axis.oscillations) {
+        add(term.sigma);
+        add(term.frequency_hz);
+        add(term.correlation_time_s);
+      }
     }
     add(errors.output_lsb);
     for (std::int32_t ppm : errors.scale_factor_ppm) add(static_cast<std::uint32_t>(ppm), 4);

@@ -3,7 +3,7 @@
 // Gauss-Markov stationary sigma and correlation (at the sigma 4.9e-6 and 7e-5 rad/s,
 // tau 1000 s, 200 Hz, where a Q32 state had rounded the decay away), the output filter's
 // variance and lags, the quantization noise's lags, a sinusoid's amplitude, frequency and
-// phase spread, rounding to the sensor's LSB, and the stream table (a new term moves no
+// phase spread, a narrow-band oscillation's autocovariance, rounding to the sensor's LSB, and the stream table (a new term moves no
 // other draw; ids 0-35 are the original jumps).
 #include <gtest/gtest.h>
 
@@ -171,6 +171,46 @@ TEST(SinusoidTerm, AmplitudeFrequencyAndRandomPhase) {
   EXPECT_STREQ(SensorErrorModel::invalid(errors, kRate), "a sinusoid's frequency must be below half the output rate");
 }
 
+// A narrow-band oscillation: from one long run, the autocovariance at lags 0-7 against its
+// closed form sigma^2 phi^k cos(2 pi f k dt) (variance within 3 %, each normalized lag within
+// 0.02); the x and y axes use the two slots at different frequencies and times.
+TEST(OscillationTerm, AutocovarianceIsADecayingCosine) {
+  constexpr std::uint32_t kRate = 100;
+  const double sigma[2] = {0.0052, 0.0011}, frequency[2] = {19.9, 7.84}, time[2] = {0.18, 2.0};
+  SensorErrors errors;
+  errors.axes[0].oscillations[0] = {q32(sigma[0]), q32(frequency[0]), q32(time[0])};
+  errors.axes[1].oscillations[1] = {q32(sigma[1]), q32(frequency[1]), q32(time[1])};
+  SensorErrorModel model;
+  model.configure(errors, kOscillations, kRate, Xoshiro256(21), 0);
+  constexpr int kLags = 8, kSamples = 1000000;
+  std::array<std::array<double, kLags>, 2> sums{};
+  std::array<std::array<double, kLags>, 2> history{};
+  const std::array<Q32, 3> zero{};
+  for (int k = 0; k < kSamples; ++k) {
+    const std::array<Q32, 3> out = model.apply(zero, zero, Q32{});
+    for (std::size_t axis = 0; axis < 2; ++axis) {
+      for (int lag = kLags - 1; lag > 0; --lag) history[axis][static_cast<std::size_t>(lag)] = history[axis][static_cast<std::size_t>(lag - 1)];
+      history[axis][0] = si(out[axis]);
+      if (k < kLags) continue;
+      for (std::size_t lag = 0; lag < kLags; ++lag) sums[axis][lag] += history[axis][0] * history[axis][lag];
+    }
+    EXPECT_EQ(out[2].raw(), 0);
+  }
+  for (std::size_t axis = 0; axis < 2; ++axis) {
+    const double variance = sums[axis][0] / (kSamples - kLags);
+    EXPECT_NEAR(variance / (sigma[axis] * sigma[axis]), 1, 0.03) << "axis " << axis;
+    const double phi = std::exp(-1.0 / (kRate * time[axis]));
+    for (std::size_t lag = 1; lag < kLags; ++lag) {
+      const double expected = std::pow(phi, static_cast<double>(lag)) * std::cos(2 * M_PI * frequency[axis] * static_cast<double>(lag) / kRate);
+      EXPECT_NEAR(sums[axis][lag] / sums[axis][0], expected, 0.02) << "axis " << axis << " lag " << lag;
+    }
+  }
+  errors.axes[2].oscillations[0] = {q32(0.001), q32(50), q32(1)};
+  EXPECT_STREQ(SensorErrorModel::invalid(errors, kRate), "an oscillation's frequency must be below half the output rate");
+  errors.axes[2].oscillations[0] = {q32(0.001), q32(5), Q32{}};
+  EXPECT_STREQ(SensorErrorModel::invalid(errors, kRate), "an oscillation needs a correlation time");
+}
+
 // The sensor's own LSB: every output a multiple of it, the rounding error within half of it
 // and uniform (variance lsb^2 / 12) when the noise spans several LSBs.
 TEST(OutputLsb, RoundsToTheSensorsResolution) {
@@ -220,6 +260,7 @@ TEST(StreamTable, NewTermsMoveNoOtherDraw) {
   added.gyro.axes[0].bias_instability[4] = {q32(2e-4), q32(10)};  // slot 7: a new stream id
   added.gyro.axes[1].sinusoids[0] = {q32(1e-3), q32(3)};
   added.accel.axes[2].quantization_noise = q32(1e-4);
+  added.accel.axes[2].oscillations[1] = {q32(1e-3), q32(20), q32(0.2)};  // slot 13: ids of the third group
   ASSERT_EQ(added_imu.configure(added), ConfigError::None);
   StepOutput a, b;
   bool any_difference = false;

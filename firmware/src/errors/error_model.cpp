@@ -38,6 +38,15 @@ const char* SensorErrorModel::invalid(const SensorErrors& errors, std::uint32_t 
         return "a sinusoid's frequency must be below half the output rate";
       }
     }
+    for (const OscillationTerm& term : axis.oscillations) {
+      if (negative(term.sigma) || negative(term.frequency_hz) || negative(term.correlation_time_s)) {
+        return "noise parameters must not be negative";
+      }
+      if (term.sigma.raw() != 0 && term.correlation_time_s.raw() == 0) return "an oscillation needs a correlation time";
+      if (term.sigma.raw() != 0 && 2 * static_cast<Int128>(term.frequency_hz.raw()) >= Int128{rate_hz} << 32) {
+        return "an oscillation's frequency must be below half the output rate";
+      }
+    }
     if (axis.white_filter_samples < 1 || axis.white_filter_samples > kMaxOutputFilterSamples) {
       return "the output filter takes 1 to 4 samples";
     }
@@ -99,6 +108,26 @@ void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabl
         state_[axis].sine_phase[index] = stream(axis, NoiseSlot::Sinusoid0, position).next();
       }
     }
+    for (std::size_t position = 0; position < kMaxOscillations; ++position) {
+      const OscillationTerm& term = in.oscillations[position];
+      if (term.sigma.raw() == 0 || term.correlation_time_s.raw() <= 0) continue;
+      const std::size_t index = out.oscillations++;
+      const Q62 decay = decay_per_step(rate_hz_, term.correlation_time_s);
+      const auto turn = static_cast<std::uint32_t>((static_cast<UInt128>(term.frequency_hz.raw()) << 32) / rate_hz_ >> 32);
+      const SinCos rotation = sin_cos(BinaryAngle{turn});
+      const Int128 one_minus_decay_squared = Int128{kOneQ62} - ((Int128{decay.raw()} * decay.raw()) >> 62);
+      out.oscillation_cos[index] = Q62::from_raw(static_cast<std::int64_t>(round_shift(Int128{decay.raw()} * rotation.cos.raw(), 62)));
+      out.oscillation_sin[index] = Q62::from_raw(static_cast<std::int64_t>(round_shift(Int128{decay.raw()} * rotation.sin.raw(), 62)));
+      out.oscillation_drive[index] =
+          Q62::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(one_minus_decay_squared) << 62)));
+      out.oscillation_sigma[index] = term.sigma;
+      out.oscillation_slot[index] = static_cast<std::uint8_t>(position);
+      if ((enabled_ & kOscillations) != 0) {  // stationary from the first sample
+        Xoshiro256& rng = stream(axis, NoiseSlot::Oscillation0, position);
+        state_[axis].oscillation_unit_q59[index][0] = unit_draw_q59(rng);
+        state_[axis].oscillation_unit_q59[index][1] = unit_draw_q59(rng);
+      }
+    }
     if ((enabled_ & kQuantizationNoise) != 0 && out.quantization_sigma.raw() != 0) {
       state_[axis].quantization_previous = draw(stream(axis, NoiseSlot::Quantization), out.quantization_sigma);
     }
@@ -123,6 +152,25 @@ void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabl
   }
   g_sensitivity_ = errors.g_sensitivity;
   output_lsb_ = errors.output_lsb;
+}
+
+// The oscillations' sum at this sample, each state then turned and decayed by one step.
+Q32 SensorErrorModel::oscillation_sample(std::size_t axis) {
+  const AxisDiscrete& discrete = axes_[axis];
+  Q32 total{};
+  for (std::size_t term = 0; term < discrete.oscillations; ++term) {
+    Xoshiro256& rng = stream(axis, NoiseSlot::Oscillation0, discrete.oscillation_slot[term]);
+    std::array<std::int64_t, 2>& unit = state_[axis].oscillation_unit_q59[term];
+    const Int128 c = discrete.oscillation_cos[term].raw(), s = discrete.oscillation_sin[term].raw();
+    const Int128 drive = discrete.oscillation_drive[term].raw();
+    const Int128 w_re = standard_normal(rng).raw(), w_im = standard_normal(rng).raw();
+    const Int128 re = round_shift(c * unit[0] - s * unit[1], 62) + round_shift(w_re * drive, 62 + 32 - kUnitFraction);
+    const Int128 im = round_shift(s * unit[0] + c * unit[1], 62) + round_shift(w_im * drive, 62 + 32 - kUnitFraction);
+    unit[0] = re > kUnitLimitQ59 ? kUnitLimitQ59 : re < -kUnitLimitQ59 ? -kUnitLimitQ59 : static_cast<std::int64_t>(re);
+    unit[1] = im > kUnitLimitQ59 ? kUnitLimitQ59 : im < -kUnitLimitQ59 ? -kUnitLimitQ59 : static_cast<std::int64_t>(im);
+    total += Q32::from_raw(saturate64(round_shift(Int128{discrete.oscillation_sigma[term].raw()} * unit[0], kUnitFraction)));
+  }
+  return total;
 }
 
 // One white-noise sample: the draw itself, or the mean of the last L draws (the output filter).
@@ -194,6 +242,7 @@ std::array<Q32, 3> SensorErrorModel::apply(const std::array<Q32, 3>& truth, cons
         state.sine_phase[term] += discrete.sine_step[term];
       }
     }
+    if ((enabled_ & kOscillations) != 0) measured[axis] += oscillation_sample(axis);
     if ((enabled_ & kWhiteNoise) != 0) measured[axis] += white_sample(axis);
     if ((enabled_ & kQuantizationNoise) != 0 && discrete.quantization_sigma.raw() != 0) {
       const Q32 error = draw(stream(axis, NoiseSlot::Quantization), discrete.quantization_sigma);

@@ -16,6 +16,11 @@
 //                               is exact at any sigma and tau (a Q32 state lost it whenever
 //                               |state| (1 - phi) fell below half an LSB)
 //   sinusoid (A, f):            A sin(2 pi f t + phase), the phase drawn from the seed
+//   oscillation (sigma, f, tau): narrow-band noise (a vibration mode of finite bandwidth):
+//                               z[k+1] = phi e^(i 2 pi f dt) z[k] + sqrt(1 - phi^2) (w1 + i w2),
+//                               output sigma Re z, so its autocovariance is
+//                               sigma^2 phi^|k| cos(2 pi f k dt): a Gauss-Markov process
+//                               turning at f (unit states in Q59, as above)
 // so the discrete process has exactly the stationary sigma and correlation time asked for.
 //
 // Random streams: every (sensor, axis, term slot) has its own stream, numbered once and for
@@ -31,6 +36,7 @@ namespace vimu::firmware {
 
 inline constexpr std::size_t kMaxGaussMarkovTerms = 6;
 inline constexpr std::size_t kMaxSinusoids = 2;
+inline constexpr std::size_t kMaxOscillations = 2;
 inline constexpr std::uint8_t kMaxOutputFilterSamples = 4;
 
 // Which terms are on. A term that is off draws nothing, so switching one term leaves every
@@ -48,7 +54,8 @@ enum ErrorTerm : std::uint32_t {
   kClockDrift = 1U << 9,
   kSinusoids = 1U << 10,
   kQuantizationNoise = 1U << 11,  // the Q term (white noise of the integrated output)
-  kAllErrorTerms = (1U << 12) - 1U,
+  kOscillations = 1U << 12,       // narrow-band noise (OscillationTerm)
+  kAllErrorTerms = (1U << 13) - 1U,
 };
 
 struct GaussMarkovTerm {
@@ -61,6 +68,12 @@ struct SinusoidTerm {
   Q32 frequency_hz{};  // below half the output rate
 };
 
+struct OscillationTerm {
+  Q32 sigma{};                 // stationary standard deviation, rad/s or m/s^2; zero disables this term
+  Q32 frequency_hz{};          // centre frequency, below half the output rate
+  Q32 correlation_time_s{};    // tau of the envelope: bandwidth 1 / (pi tau) Hz (full width at half power)
+};
+
 struct AxisErrors {
   Q32 white_noise_density{};         // N: rad/s/sqrt(Hz) or m/s^2/sqrt(Hz)
   std::uint8_t white_filter_samples = 1;  // the output's moving average over 1..4 samples (shapes N)
@@ -68,6 +81,7 @@ struct AxisErrors {
   Q32 bias_random_walk_density{};    // K: rad/s^2/sqrt(Hz) or m/s^3/sqrt(Hz)
   std::array<GaussMarkovTerm, kMaxGaussMarkovTerms> bias_instability{};
   std::array<SinusoidTerm, kMaxSinusoids> sinusoids{};
+  std::array<OscillationTerm, kMaxOscillations> oscillations{};
   Q32 turn_on_bias_sigma{};          // a seeded constant drawn once: rad/s or m/s^2
   Q32 turn_on_bias_offset{};         // plus a fixed, known part
   Q32 bias_per_degc{};               // temperature coefficient: rad/s/degC or m/s^2/degC
@@ -93,17 +107,20 @@ struct SensorErrors {
 enum class NoiseSlot : std::uint8_t {
   White = 0, RandomWalk = 1, TurnOn = 2, GaussMarkov0 = 3,  // GaussMarkov0..5 = 3..8
   Sinusoid0 = 9, Quantization = 11,                         // Sinusoid0..1 = 9..10
+  Oscillation0 = 12,                                        // Oscillation0..1 = 12..13 (two draws a step each)
 };
-inline constexpr std::size_t kSlotsPerAxis = 12;
+inline constexpr std::size_t kSlotsPerAxis = 14;
 inline constexpr std::size_t kSensors = 2;  // gyro = 0, accel = 1
 constexpr std::size_t stream_id(std::size_t sensor, std::size_t axis, std::size_t slot) {
   return (slot / 6) * (kSensors * 3 * 6) + sensor * 18 + axis * 6 + slot % 6;
 }
 inline constexpr std::size_t kStreamIds = stream_id(kSensors - 1, 2, kSlotsPerAxis - 1) + 1;
-static_assert(stream_id(1, 2, 5) == 35 && stream_id(0, 0, 6) == 36 && kStreamIds == 72, "stream ids are fixed");
+static_assert(stream_id(1, 2, 5) == 35 && stream_id(0, 0, 6) == 36 && stream_id(0, 0, 12) == 72 && kStreamIds == 104,
+              "stream ids are fixed");
 static_assert(static_cast<std::size_t>(NoiseSlot::GaussMarkov0) + kMaxGaussMarkovTerms == static_cast<std::size_t>(NoiseSlot::Sinusoid0));
 static_assert(static_cast<std::size_t>(NoiseSlot::Sinusoid0) + kMaxSinusoids == static_cast<std::size_t>(NoiseSlot::Quantization));
-static_assert(static_cast<std::size_t>(NoiseSlot::Quantization) + 1 == kSlotsPerAxis);
+static_assert(static_cast<std::size_t>(NoiseSlot::Quantization) + 1 == static_cast<std::size_t>(NoiseSlot::Oscillation0));
+static_assert(static_cast<std::size_t>(NoiseSlot::Oscillation0) + kMaxOscillations == kSlotsPerAxis);
 
 // The bias processes as they are in the current sample (after its step).
 struct SensorBiasState {
@@ -145,6 +162,12 @@ class SensorErrorModel {
     std::array<std::uint64_t, kMaxSinusoids> sine_step{};     // phase per sample, 2^64 = one turn
     std::array<std::uint8_t, kMaxSinusoids> sine_slot{};
     std::uint8_t sinusoids = 0;
+    std::array<Q62, kMaxOscillations> oscillation_cos{};    // phi cos(2 pi f dt)
+    std::array<Q62, kMaxOscillations> oscillation_sin{};    // phi sin(2 pi f dt)
+    std::array<Q62, kMaxOscillations> oscillation_drive{};  // sqrt(1 - phi^2)
+    std::array<Q32, kMaxOscillations> oscillation_sigma{};
+    std::array<std::uint8_t, kMaxOscillations> oscillation_slot{};
+    std::uint8_t oscillations = 0;
     Q32 bias_per_degc{};
   };
   // State beyond the reported bias: unit-variance Gauss-Markov states (Q59), sine phases,
@@ -152,6 +175,7 @@ class SensorErrorModel {
   struct AxisState {
     std::array<std::int64_t, kMaxGaussMarkovTerms> markov_unit_q59{};
     std::array<std::uint64_t, kMaxSinusoids> sine_phase{};
+    std::array<std::array<std::int64_t, 2>, kMaxOscillations> oscillation_unit_q59{};  // re, im
     std::array<Q32, kMaxOutputFilterSamples> white_history{};
     Q32 quantization_previous{};
   };
@@ -159,6 +183,7 @@ class SensorErrorModel {
     return streams_[axis][static_cast<std::size_t>(slot) + offset];
   }
   Q32 white_sample(std::size_t axis);
+  Q32 oscillation_sample(std::size_t axis);
   std::uint32_t enabled_ = 0;
   std::uint32_t rate_hz_ = 1;
   std::array<AxisDiscrete, 3> axes_{};
