@@ -43,6 +43,16 @@ TEST(NoiseTerms, StationaryTermsMatchTheirAutocovariance) {
       const double expected = avar_from_autocovariance([&](long long h) { return 0.5 * 9 * std::cos(w * static_cast<double>(h)); }, m);
       EXPECT_NEAR(term_avar({TermKind::Sinusoid, {3.0, f}}, m, kTau0), expected, 1e-9 * 9) << m << " " << f;
     }
+    // Oscillations: bands at 0.05 Hz (the long double branch), 7, 19.9 and 43 Hz, narrow and wide.
+    for (double f : {0.05, 7.0, 19.9, 43.0}) {
+      for (double time : {0.05, 0.2, 30.0}) {
+        const double phi = std::exp(-kTau0 / time), w = 2 * M_PI * f * kTau0;
+        const double expected = avar_from_autocovariance(
+            [&](long long h) { return 4.0 * std::pow(phi, static_cast<double>(h)) * std::cos(w * static_cast<double>(h)); }, m);
+        EXPECT_NEAR(term_avar({TermKind::Oscillation, {2.0, f, time}}, m, kTau0), expected, 1e-9 * std::fabs(expected) + 1e-12)
+            << m << " " << f << " " << time;
+      }
+    }
     for (unsigned length : {1U, 2U, 3U, 4U}) {
       const double variance = 0.5 * 0.5 / kTau0;  // N = 0.5
       const double expected = avar_from_autocovariance(

@@ -28,6 +28,9 @@ struct Problem {
   double rounding_lsb = 0;
   // Limits of the nonlinear parameters (log space is unbounded otherwise).
   double min_time = 0, max_time = 0, min_frequency = 0, max_frequency = 0;
+  // Oscillations from a 600th of the rate: slower bands are Gauss-Markov-like in ADEV, and
+  // their closed form needs long double (noise_terms.cpp), which the search cannot afford.
+  double min_oscillation_frequency = 0;
 };
 
 Model to_model(const Layout& layout, const Eigen::VectorXd& theta, double rounding_lsb) {
@@ -51,6 +54,10 @@ void clamp(const Problem& problem, const Layout& layout, Eigen::VectorXd& theta)
     if (kind == TermKind::Sinusoid) {
       theta(k + 1) = std::clamp(theta(k + 1), std::log(problem.min_frequency), std::log(problem.max_frequency));
     }
+    if (kind == TermKind::Oscillation) {
+      theta(k + 1) = std::clamp(theta(k + 1), std::log(problem.min_oscillation_frequency), std::log(problem.max_frequency));
+    }
+    if (kind == TermKind::Oscillation) theta(k + 2) = std::clamp(theta(k + 2), std::log(problem.min_time), std::log(problem.max_time));
     for (std::size_t p = 0; p < term_info(kind).parameters; ++p) theta(k + static_cast<Eigen::Index>(p)) = std::clamp(theta(k + static_cast<Eigen::Index>(p)), -200.0, 50.0);
     k += term_info(kind).parameters;
   }
@@ -142,7 +149,7 @@ std::vector<Excess> excess_peaks(const Problem& problem, const Solution& current
 }
 
 // The current model with one more term: `screen` moves only the new term's parameters.
-Solution add_term(const Problem& problem, const Solution& current, TermKind kind, std::array<double, 2> start,
+Solution add_term(const Problem& problem, const Solution& current, TermKind kind, std::array<double, kMaxTermParameters> start,
                   bool screen = false) {
   Layout layout = current.layout;
   layout.kinds.push_back(kind);
@@ -182,7 +189,7 @@ bool forward_step(const Problem& problem, const ModelFitOptions& options, Soluti
     TermKind kind;
   };
   std::vector<Candidate> candidates;
-  auto consider = [&](TermKind kind, std::array<double, 2> start) {
+  auto consider = [&](TermKind kind, std::array<double, kMaxTermParameters> start) {
     candidates.push_back({add_term(problem, current, kind, start, true), kind});
   };
   const std::vector<Excess> peaks = excess_peaks(problem, current);
@@ -191,13 +198,20 @@ bool forward_step(const Problem& problem, const ModelFitOptions& options, Soluti
     for (const Excess& e : peaks) consider(TermKind::GaussMarkov, {std::sqrt(e.avar) / 0.62, e.tau / 1.89});
   }
   if (count_kind(current.layout, TermKind::Sinusoid) < options.max_sinusoids) {
-    for (const Excess& e : peaks) consider(TermKind::Sinusoid, {std::sqrt(e.avar) / 0.725, 0.371 / e.tau});
+    for (const Excess& e : peaks) consider(TermKind::Sinusoid, {std::sqrt(e.avar) / 0.725, 0.371 / e.tau, 0});
+  }
+  if (count_kind(current.layout, TermKind::Oscillation) < options.max_oscillations) {
+    // A peak's tone, as a band a few of its periods wide in time.
+    for (const Excess& e : peaks) {
+      if (0.371 / e.tau < problem.min_oscillation_frequency) continue;
+      consider(TermKind::Oscillation, {std::sqrt(e.avar) / 0.725 / std::sqrt(2.0), 0.371 / e.tau, 8 * e.tau});
+    }
   }
   const double largest = peaks.empty() ? last.avar * 0.1 : peaks.front().avar;
   for (TermKind kind : {TermKind::BiasInstability, TermKind::RateRamp, TermKind::RandomWalk, TermKind::Quantization}) {
     if (count_kind(current.layout, kind) > 0) continue;
     if (options.finite_state_only && (kind == TermKind::BiasInstability || kind == TermKind::RateRamp)) continue;
-    std::array<double, 2> start{};
+    std::array<double, kMaxTermParameters> start{};
     switch (kind) {
       case TermKind::BiasInstability: start[0] = std::sqrt(largest / 0.44); break;
       case TermKind::RateRamp: start[0] = std::sqrt(2 * last.avar * 0.1) / last.tau_s; break;
@@ -364,6 +378,11 @@ double spectrum_shape(const Term& term, double nu, double tau0, unsigned filter)
       const double phi = std::exp(-tau0 / term.value[1]);
       return (1 - phi * phi) / (1 - 2 * phi * std::cos(2 * kPi * nu) + phi * phi);
     }
+    case TermKind::Oscillation: {  // the AR(1) line moved to +-f
+      const double phi = std::exp(-tau0 / term.value[2]), f = term.value[1] * tau0;
+      auto line = [phi](double x) { return (1 - phi * phi) / (1 - 2 * phi * std::cos(2 * kPi * x) + phi * phi); };
+      return (line(nu - f) + line(nu + f)) / 2;
+    }
     case TermKind::Sinusoid: break;
   }
   return 0;
@@ -450,6 +469,27 @@ Eigen::VectorXd log_model(const Problem& problem, const Layout& layout, const Ei
   return out;
 }
 
+// An oscillation's share of each AVAR is the power of the one realization the record holds,
+// known only to var(log power) = T / D (D the record's length: D / T independent
+// correlation times), which the estimates' degrees of freedom do not see: at short taus a
+// narrow band dominates while thousands of clusters suggest precision. One rank-one
+// covariance per oscillation, in proportion to its share of each tau's AVAR.
+void add_realization_covariance(const Problem& problem, const Model& model, Eigen::MatrixXd& sigma) {
+  const TauEstimate& first = (*problem.taus)[problem.used.front()];
+  const double duration = static_cast<double>(first.terms * first.stride + 2 * first.cluster_size) * problem.tau0;
+  const auto used = static_cast<Eigen::Index>(problem.used.size());
+  for (const Term& term : model.terms) {
+    if (term.kind != TermKind::Oscillation) continue;
+    const double power_variance = std::min(term.value[2] / duration, 100.0);
+    Eigen::VectorXd share(used);
+    for (Eigen::Index i = 0; i < used; ++i) {
+      const std::uint64_t m = (*problem.taus)[problem.used[static_cast<std::size_t>(i)]].cluster_size;
+      share(i) = term_avar(term, m, problem.tau0, model.filter_samples) / model.avar(m, problem.tau0);
+    }
+    sigma += power_variance * share * share.transpose();
+  }
+}
+
 // Intervals by the sandwich covariance of the fit as it is made: theta minimizes sum w_i r_i^2
 // (the fit's weights W), the log AVAR estimates have covariance Sigma = s s' o rho (s_i^2 the
 // estimate's own variance plus the model error the residuals ask for, rho their correlation
@@ -494,7 +534,8 @@ std::vector<TermEstimate> intervals(const Problem& problem, const Solution& solu
     sd(i) = std::sqrt(variance[static_cast<std::size_t>(i)] + f2);
     w(i) = problem.weight[static_cast<std::size_t>(i)] * problem.weight[static_cast<std::size_t>(i)];
   }
-  const Eigen::MatrixXd sigma = sd.asDiagonal() * rho * sd.asDiagonal();
+  Eigen::MatrixXd sigma = sd.asDiagonal() * rho * sd.asDiagonal();
+  add_realization_covariance(problem, model, sigma);
   const Eigen::MatrixXd wj = w.asDiagonal() * jacobian;
   const Eigen::MatrixXd a = jacobian.transpose() * wj;
   const Eigen::MatrixXd a_inverse = a.completeOrthogonalDecomposition().pseudoInverse();
@@ -578,6 +619,7 @@ Problem make_problem(const std::vector<TauEstimate>& taus, double tau0_s, const 
   problem.max_time = 100 * tau_max;
   problem.min_frequency = 1 / (100 * tau_max);
   problem.max_frequency = 0.5 / tau0_s;
+  problem.min_oscillation_frequency = 1 / (600 * tau0_s);
   return problem;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 
 namespace vimu::host::allan {
 namespace {
@@ -10,19 +11,21 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kFlickerFactor = 2.0 * 0.69314718055994530942 / kPi;
 
 const TermInfo kTerms[kTermKinds] = {
-    {TermKind::Quantization, "quantization", 1, {"value", nullptr}, true},
-    {TermKind::White, "white_noise", 1, {"value", nullptr}, true},
-    {TermKind::BiasInstability, "bias_instability", 1, {"value", nullptr}, true},
-    {TermKind::RandomWalk, "random_walk", 1, {"value", nullptr}, true},
-    {TermKind::RateRamp, "rate_ramp", 1, {"value", nullptr}, true},
-    {TermKind::GaussMarkov, "gauss_markov", 2, {"sigma", "time_s"}, true},
-    {TermKind::Sinusoid, "sinusoid", 2, {"amplitude", "frequency_hz"}, true},
-    {TermKind::Rounding, "rounding", 1, {"lsb", nullptr}, false},
+    {TermKind::Quantization, "quantization", 1, {"value", nullptr, nullptr}, true},
+    {TermKind::White, "white_noise", 1, {"value", nullptr, nullptr}, true},
+    {TermKind::BiasInstability, "bias_instability", 1, {"value", nullptr, nullptr}, true},
+    {TermKind::RandomWalk, "random_walk", 1, {"value", nullptr, nullptr}, true},
+    {TermKind::RateRamp, "rate_ramp", 1, {"value", nullptr, nullptr}, true},
+    {TermKind::GaussMarkov, "gauss_markov", 2, {"sigma", "time_s", nullptr}, true},
+    {TermKind::Sinusoid, "sinusoid", 2, {"amplitude", "frequency_hz", nullptr}, true},
+    {TermKind::Oscillation, "oscillation", 3, {"sigma", "frequency_hz", "time_s"}, true},
+    {TermKind::Rounding, "rounding", 1, {"lsb", nullptr, nullptr}, false},
 };
+static_assert(sizeof(kTerms) / sizeof(kTerms[0]) == kTermKinds);
 
 // 4 V(m) - V(2m) for AR(1) of unit variance, phi = exp(-x): closed form, or its series when
 // m x is small (the series in x with exact polynomial moments). The closed form cancels twice (about 1/(m x)^2 of its rounding survives), so
-// it runs in long double: 1e-11 relative or better where the series stops (m x = 1e-4).
+// it runs in long double below m x = 1e-2: 1e-11 relative or better where the series stops (m x = 1e-4).
 double ar1_second_difference(double m, double x) {
   const double a = m * x;
   if (a < 1e-4) {
@@ -32,13 +35,40 @@ double ar1_second_difference(double m, double x) {
     return x * m * (4 * m2 + 2) / 3 - x * x * m4 + x * x * x * m * (21 * m4 - 5 * m2 - 1) / 45 -
            x * x * x * x * m4 * (2 * m2 - 1) / 12;
   }
-  const long double xl = x;
-  auto v = [xl](long double n) {  // variance of a sum of n unit-variance AR(1) samples
-    const long double d = -std::expm1(-xl);        // 1 - phi
-    const long double big_d = -std::expm1(-n * xl);  // 1 - phi^n
-    return (n * d * (2 - d) - 2 * (1 - d) * big_d) / (d * d);
+  auto second_difference = [m, x](auto real) {
+    using Real = decltype(real);
+    const Real xl = x;
+    auto v = [xl](Real n) {  // variance of a sum of n unit-variance AR(1) samples
+      const Real d = -std::expm1(-xl);        // 1 - phi
+      const Real big_d = -std::expm1(-n * xl);  // 1 - phi^n
+      return (n * d * (2 - d) - 2 * (1 - d) * big_d) / (d * d);
+    };
+    return static_cast<double>(4 * v(static_cast<Real>(m)) - v(2 * static_cast<Real>(m)));
   };
-  return static_cast<double>(4 * v(m) - v(2 * static_cast<long double>(m)));
+  // double where its rounding, amplified by about 1 / (m x)^2, stays below 1e-11.
+  return a >= 1e-2 ? second_difference(0.0) : second_difference(0.0L);
+}
+
+// 4 V(m) - V(2m) for unit variance and autocovariance Re(z^|k|), z = phi e^(i w): V(n) =
+// n + 2 Re sum_{k=1}^{n-1} (n - k) z^k = n + 2 Re[z (n (1 - z) - (1 - z^n)) / (1 - z)^2].
+// The sums cancel by about 1 / |1 - z|^2: double while |1 - z| > 0.01 (1e-12 relative; a band
+// above a six-hundredth of the rate), long double below.
+template <typename Real>
+Real turning_ar1_second_difference_in(Real m, Real phi, Real omega) {
+  using Complex = std::complex<Real>;
+  const Complex z = std::polar(phi, omega);
+  const Complex zm = std::polar(std::exp(m * std::log(phi)), std::fmod(m * omega, 2 * static_cast<Real>(kPi)));
+  const Complex one_minus_z = Complex(1) - z;
+  const Complex d = one_minus_z * one_minus_z;
+  const Real d_norm = std::norm(d);
+  auto v = [&](Real n, Complex zn) {  // Re(w / d) as Re(w conj(d)) / |d|^2 (no complex division)
+    return n + 2 * std::real(z * (n * one_minus_z - (Complex(1) - zn)) * std::conj(d)) / d_norm;
+  };
+  return 4 * v(m, zm) - v(2 * m, zm * zm);
+}
+double turning_ar1_second_difference(double m, double phi, double omega) {
+  if (std::norm(1.0 - std::polar(phi, omega)) > 1e-4) return turning_ar1_second_difference_in<double>(m, phi, omega);
+  return static_cast<double>(turning_ar1_second_difference_in<long double>(m, phi, omega));
 }
 
 // 4 V(m) - V(2m) for a moving average over L samples of unit-variance white noise.
@@ -85,6 +115,14 @@ double term_avar(const Term& term, std::uint64_t m_samples, double tau0_s, unsig
       const double half_turn = kPi * b * tau0;  // pi f tau0
       const double s = std::sin(half_turn * m), s0 = std::sin(half_turn);
       if (s0 != 0) avar = a * a * s * s * s * s / (m * m * s0 * s0);
+      break;
+    }
+    case TermKind::Oscillation: {
+      const double time = term.value[2];
+      if (time <= 0) break;
+      const double omega = 2 * kPi * b * tau0;
+      avar = omega == 0 ? a * a * ar1_second_difference(m, tau0 / time) / (2 * m * m)
+                        : a * a * turning_ar1_second_difference(m, std::exp(-tau0 / time), omega) / (2 * m * m);
       break;
     }
     case TermKind::Rounding: avar = a * a / 12 / m; break;

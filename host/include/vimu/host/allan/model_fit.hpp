@@ -26,7 +26,7 @@ namespace vimu::host::allan {
 
 struct TermEstimate {
   Term term;                                // the fitted values
-  std::array<ParameterEstimate, 2> interval{};  // per parameter (estimate, 95 % low/high, identified)
+  std::array<ParameterEstimate, kMaxTermParameters> interval{};  // per parameter (estimate, 95 % low/high, identified)
 };
 
 struct GoodnessOfFit {
@@ -45,6 +45,7 @@ struct ModelFitOptions {
   double statistical_cap = 0.1;  // the long taus' variance counts at most as 10 % (see the weights)
   unsigned max_gauss_markov = 3;
   unsigned max_sinusoids = 2;
+  unsigned max_oscillations = 2;  // narrow-band noise (a vibration mode of finite width)
   unsigned max_filter_samples = 4;
   double aic_step = 10;     // a term must lower AIC by this much
   double rounding_lsb = 0;  // the record's LSB (a known rounding term), 0: none

@@ -11,6 +11,9 @@
 //   rate_ramp      R            R^2 tau^2 / 2
 //   gauss_markov   sigma, T     AR(1), phi = exp(-tau0 / T), stationary sigma (allan-facts)
 //   sinusoid       A, f         A^2 sin^4(pi f tau) / (m^2 sin^2(pi f tau0)) (IEEE 952, sampled)
+//   oscillation    sigma, f, T  narrow-band noise: autocovariance sigma^2 phi^|k| cos(2 pi f k tau0),
+//                               phi = exp(-tau0 / T) (a Gauss-Markov process turning at f; the
+//                               AR(1) sums with the complex ratio phi e^(i 2 pi f tau0))
 //   rounding       lsb          the record's own rounding to its LSB, white of variance lsb^2 / 12
 //                               (known from the data, never fitted)
 // For the stationary terms AVAR(m) = (4 V(m) - V(2m)) / (2 m^2), V(n) the variance of a sum
@@ -23,14 +26,17 @@
 
 namespace vimu::host::allan {
 
-enum class TermKind : std::uint8_t { Quantization, White, BiasInstability, RandomWalk, RateRamp, GaussMarkov, Sinusoid, Rounding };
-inline constexpr std::size_t kTermKinds = 8;
+enum class TermKind : std::uint8_t {
+  Quantization, White, BiasInstability, RandomWalk, RateRamp, GaussMarkov, Sinusoid, Oscillation, Rounding
+};
+inline constexpr std::size_t kTermKinds = 9;
+inline constexpr std::size_t kMaxTermParameters = 3;
 
 struct TermInfo {
   TermKind kind;
   const char* name;
-  std::uint8_t parameters;                    // 1 or 2
-  std::array<const char*, 2> parameter_names;  // as written in reports and profiles
+  std::uint8_t parameters;                    // 1 to kMaxTermParameters
+  std::array<const char*, kMaxTermParameters> parameter_names;  // as written in reports and profiles
   bool fitted;                                 // false: known from the data (rounding)
 };
 const TermInfo& term_info(TermKind kind);
@@ -38,7 +44,7 @@ const TermInfo* find_term(const std::string& name);
 
 struct Term {
   TermKind kind = TermKind::White;
-  std::array<double, 2> value{};  // the parameters, SI
+  std::array<double, kMaxTermParameters> value{};  // the parameters, SI
 };
 
 // One term's Allan variance (y^2) at cluster size m; `filter_samples` is the output
