@@ -264,6 +264,12 @@ class TextQuantizer {
                          "value: too large a range for one series");
       }
       values_[c] = std::llround(steps);
+      // The estimator's cumulative sums are int64: refuse, never wrap.
+      running_sum_[c] += steps;
+      if (!(std::fabs(running_sum_[c]) < 4.6e18)) {
+        throw InputError(where(path_, line) + channels_[c].name + ": the running sum of its values left the estimator's "
+                         "64-bit range (a record this long, this far from its first value); analyse it in parts");
+      }
     }
     emit_(line, time_ns, values_);
   }
@@ -272,7 +278,7 @@ class TextQuantizer {
   std::vector<Channel>& channels_;
   Emit emit_;
   std::vector<Row> held_;
-  std::vector<double> quanta_, first_;
+  std::vector<double> quanta_, first_, running_sum_ = std::vector<double>(channels_.size(), 0.0);
   std::vector<std::int64_t> values_;
 };
 

@@ -41,6 +41,7 @@ std::string parameter_unit(TermKind kind, std::size_t parameter, const std::stri
     case TermKind::RateRamp: return gyro ? "rad/s^2" : accel ? "m/s^3" : unit + "/s";
     case TermKind::GaussMarkov: return parameter == 0 ? unit : "s";
     case TermKind::Sinusoid: return parameter == 0 ? unit : "Hz";
+    case TermKind::Oscillation: return parameter == 0 ? unit : parameter == 1 ? "Hz" : "s";
     default: return unit;
   }
 }
@@ -69,7 +70,8 @@ json model_json(const host::allan::ModelFit& m) {
   for (std::size_t t = 0; t < m.model.terms.size() && t < m.contributions.size(); ++t) {
     const host::allan::TermInfo& info = host::allan::term_info(m.model.terms[t].kind);
     const int index = ++seen[static_cast<std::size_t>(info.kind)];
-    const bool numbered = info.kind == TermKind::GaussMarkov || info.kind == TermKind::Sinusoid;
+    const bool numbered = info.kind == TermKind::GaussMarkov || info.kind == TermKind::Sinusoid ||
+                          info.kind == TermKind::Oscillation;
     json adev = json::array();
     for (double avar : m.contributions[t]) adev.push_back(std::sqrt(avar));
     contributions[std::string(info.name) + (numbered ? "_" + std::to_string(index) : "")] = adev;
@@ -140,14 +142,16 @@ void write_file(const std::string& path, const std::string& text) {
 }
 
 // Which of the model's terms a VIO config counts as bias (slow) and which as noise (fast):
-// Gauss-Markov processes with T >= 1 s and sinusoids below 1 Hz are bias, faster ones noise.
+// Gauss-Markov processes with T >= 1 s and sinusoids and oscillations below 1 Hz are bias,
+// faster ones noise.
 bool is_bias(const host::allan::Term& term) {
   switch (term.kind) {
     case TermKind::RandomWalk:
     case TermKind::BiasInstability:
     case TermKind::RateRamp: return true;
     case TermKind::GaussMarkov: return term.value[1] >= 1.0;
-    case TermKind::Sinusoid: return term.value[1] < 1.0;
+    case TermKind::Sinusoid:
+    case TermKind::Oscillation: return term.value[1] < 1.0;
     default: return false;
   }
 }
@@ -158,6 +162,10 @@ double noise_density_squared(const host::allan::Term& term, double tau0) {
   switch (term.kind) {
     case TermKind::GaussMarkov: return std::max(term.value[0] * term.value[0] * tau0, 2 * term.value[0] * term.value[0] * term.value[1]);
     case TermKind::Sinusoid: return term.value[0] * term.value[0] * tau0 / 2;
+    case TermKind::Oscillation: {  // its variance per sample, or its density at 0 Hz
+      const double s2 = term.value[0] * term.value[0], turn = 2 * 3.14159265358979323846 * term.value[1] * term.value[2];
+      return std::max(s2 * tau0, 2 * s2 * term.value[2] / (1 + turn * turn));
+    }
     case TermKind::Rounding: return term.value[0] * term.value[0] * tau0 / 12;
     default: return 0;
   }
@@ -174,7 +182,8 @@ std::pair<VioValue, VioValue> axis_values(const ChannelReport& r, double tau0, d
     fast += share;
     fast_identified = fast_identified && e.interval[0].identified;
   }
-  const std::string fast_note = fast > 0 ? ", plus the fast terms (rounding, Gauss-Markov under 1 s, sinusoids from 1 Hz)" : "";
+  const std::string fast_note =
+      fast > 0 ? ", plus the fast terms (rounding, Gauss-Markov under 1 s, sinusoids and oscillations from 1 Hz)" : "";
   const host::allan::ParameterEstimate* white = nullptr;
   for (const auto& e : r.model.terms) {
     if (e.term.kind == TermKind::White) white = &e.interval[0];
@@ -397,9 +406,10 @@ void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& repor
     const VioNoise n = vio_noise(reports, info.rate_hz);
     const std::string rule = fmt::format(
         "# From vimu allan: continuous-time densities, the largest axis of each sensor. noise_density: the white noise\n"
-        "# with the model's fast terms (the record's rounding, Gauss-Markov processes under 1 s, sinusoids from 1 Hz);\n"
-        "# random_walk: the random walk that covers its slow terms (random walk, flicker, ramp, Gauss-Markov processes\n"
-        "# from 1 s, sinusoids under 1 Hz) over 1-{:g} s. A value marked as a bound is not identified.\n", n.horizon_s);
+        "# with the model's fast terms (the record's rounding, Gauss-Markov processes under 1 s, sinusoids and\n"
+        "# oscillations from 1 Hz); random_walk: the random walk that covers its slow terms (random walk, flicker,\n"
+        "# ramp, Gauss-Markov processes from 1 s, sinusoids and oscillations under 1 Hz) over 1-{:g} s. A value marked\n"
+        "# as a bound is not identified.\n", n.horizon_s);
     if (!files.kalibr.empty()) {
       write_file(files.kalibr, "# Kalibr IMU noise model (imu.yaml)\n" + rule +
                                    vio_yaml(n, "accelerometer_noise_density", "accelerometer_random_walk",

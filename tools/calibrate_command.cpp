@@ -44,7 +44,8 @@ firmware::ImuConfig make_config(const Settings& settings, const ChosenProfile& c
   config.seed = settings.seed;
   config.motion = firmware::MotionKind::Static;
   config.enabled_terms = firmware::kWhiteNoise | firmware::kBiasRandomWalk | firmware::kBiasInstability |
-                         firmware::kQuantization | firmware::kQuantizationNoise | firmware::kSinusoids | firmware::kSaturation;
+                         firmware::kQuantization | firmware::kQuantizationNoise | firmware::kSinusoids | firmware::kOscillations |
+                         firmware::kSaturation;
   auto override_value = [](double value, firmware::Q32& target) {
     if (value >= 0) target = to_q32(value);
   };

@@ -34,7 +34,7 @@ def run(args):
 PROFILE = """\
 vimu_profile: 1
 name: test device
-description: white + Gauss-Markov + sinusoid (gyro), white through a 2-sample filter + random walk (accel)
+description: white + Gauss-Markov + sinusoid + narrow band (gyro), white through a 2-sample filter + random walk (accel)
 rate_hz: 100
 gyro_full_scale_dps: 2000
 accel_full_scale_g: 16
@@ -47,6 +47,8 @@ gyro:
       - {sigma: 0.004, time_s: 2.0}
     sinusoids:
       - {amplitude: 0.003, frequency_hz: 7.0}
+    oscillations:
+      - {sigma: 0.003, frequency_hz: 20.0, time_s: 0.3}
 accel:
   output_lsb: 0
   all:
@@ -69,10 +71,12 @@ def gyro_theory(m):
     white = 0.002 ** 2 / TAU0
     phi = math.exp(-TAU0 / 2.0)
     omega = 2 * math.pi * 7.0 * TAU0
+    band_phi, band_omega = math.exp(-TAU0 / 0.3), 2 * math.pi * 20.0 * TAU0
 
     def r(k):
         k = np.abs(np.asarray(k, dtype=float))
-        return np.where(k == 0, white, 0.0) + 0.004 ** 2 * phi ** k + 0.003 ** 2 / 2 * np.cos(omega * k)
+        return (np.where(k == 0, white, 0.0) + 0.004 ** 2 * phi ** k + 0.003 ** 2 / 2 * np.cos(omega * k) +
+                0.003 ** 2 * band_phi ** k * np.cos(band_omega * k))
     return autocovariance_avar(r, m)
 
 
@@ -131,6 +135,13 @@ def check_bad_profiles(vimu, work, profile):
     case("GM time 0", lambda d: d["gyro"]["all"].update({"gauss_markov": [{"sigma": 0.001, "time_s": 0}]}), "time_s: must be positive")
     case("sinusoid above Nyquist", lambda d: d["gyro"]["all"].update({"sinusoids": [{"amplitude": 0.001, "frequency_hz": 60}]}),
          "frequency")
+    case("oscillation without time", lambda d: d["gyro"]["all"].update({"oscillations": [{"sigma": 0.001, "frequency_hz": 5}]}),
+         "needs sigma, frequency_hz and time_s")
+    case("oscillation above Nyquist",
+         lambda d: d["gyro"]["all"].update({"oscillations": [{"sigma": 0.001, "frequency_hz": 50, "time_s": 1}]}), "frequency")
+    case("three oscillations",
+         lambda d: d["gyro"]["all"].update({"oscillations": [{"sigma": 0.001, "frequency_hz": 5, "time_s": 1}] * 3}),
+         "oscillations: 3 terms")
     case("filter 0", lambda d: d["accel"]["all"].update({"output_filter_samples": 0}), "output_filter_samples")
     case("version 2", lambda d: d.update({"vimu_profile": 2}), "vimu_profile")
     case("no version", lambda d: d.pop("vimu_profile"), "vimu_profile")

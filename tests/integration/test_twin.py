@@ -7,13 +7,14 @@ as a device profile, and 20 emulations of that profile (vimu calibrate --profile
 record's measured ADEV; each twin's fit recovers the profile's parameters within their
 intervals.
 
-The band target of the issue is 90 % of taus per axis. Measured: gyro_x, gyro_y, accel_z
-100 %, accel_y 91 %, accel_x 90 %, gyro_z 78 % (short taus: gyro_z's 20 Hz component is
-narrow-band, not the pure tone the firmware emulates). This test holds every axis to the
-measured level as a regression guard and prints where the target is not met.
+The issue's band target is 90 % of taus per axis. Measured (2026-12-17): gyro_x, gyro_y,
+accel_y, accel_z 100 %, gyro_z and accel_x 98.3 %; before the narrow-band oscillation term
+gyro_z reached 78 % (its 20 Hz component is a band, not the pure tone a sinusoid is).
+Recovery: 1645 of 1680 parameter-runs (97.9 %) inside their 95 % intervals.
 
 Usage: test_twin.py VIMU_BINARY SOURCE_DIR. Exit 77 (skipped) without the data (set
 VIMU_SHARED_DATA to its folder)."""
+import concurrent.futures
 import json
 import math
 import os
@@ -25,7 +26,9 @@ import numpy as np
 
 failures = []
 TARGET_BAND = 0.90
-GUARD_BAND = {"gyro_x": 0.95, "gyro_y": 0.95, "gyro_z": 0.75, "accel_x": 0.85, "accel_y": 0.85, "accel_z": 0.95}
+# Per parameter, 20 twins: at a true coverage of 95 %, 13 or fewer covered happens for one
+# of 84 parameters with probability 0.3 % (binomial), 15 or fewer with 19 %.
+WORST_PARAMETER = 14 / 20
 SEEDS = 20
 
 
@@ -68,11 +71,8 @@ def twin_bands(report, twins):
         inside = np.abs(np.log(adev[m]) - mean) <= 2 * sd
         share = inside.mean()
         name = c["name"]
-        check(share >= GUARD_BAND[name], f"{name}: twin band covers the record at {100 * share:.1f} % of {m.sum()} taus "
-              f"(guard {100 * GUARD_BAND[name]:.0f} %)")
-        if share < TARGET_BAND:
-            print(f"NOTE {name}: the issue's target of {100 * TARGET_BAND:.0f} % is not met; outside at tau "
-                  f"{np.round(tau[m][~inside], 3).tolist()[:10]} s")
+        check(share >= TARGET_BAND, f"{name}: twin band covers the record at {100 * share:.1f} % of {m.sum()} taus "
+              f"(outside at {np.round(tau[m][~inside], 3).tolist()[:8]} s)")
 
 
 def twin_recovery(twins):
@@ -86,7 +86,8 @@ def twin_recovery(twins):
                 per_parameter.setdefault((channel["channel"], i, p["term"], p["parameter"]), []).append(p["covered"])
     check(total > 0 and covered >= 0.93 * total, f"twins recover the profile's parameters: {covered} of {total} covered")
     worst = min(per_parameter.items(), key=lambda kv: np.mean(kv[1]))
-    check(np.mean(worst[1]) >= 0.8, f"every parameter covered in >= 80 % of the twins (worst {worst[0]}: {100 * np.mean(worst[1]):.0f} %)")
+    check(np.mean(worst[1]) >= WORST_PARAMETER,
+          f"every parameter covered in >= 14 of 20 twins (worst {worst[0]}: {100 * np.mean(worst[1]):.0f} %)")
 
 
 def main():
@@ -106,11 +107,15 @@ def main():
         report = json.load(open(report_path))
         check_fit(report)
         duration = report["samples"] / report["rate_hz"]
-        twins = []
-        for seed in range(1, SEEDS + 1):
+        def twin(seed):
             out = os.path.join(work, f"twin{seed}.json")
             result = run([vimu, "calibrate", "--profile-file", profile, "--duration", f"{duration:.0f}", "--seed", str(seed),
                           "--json", out])
+            return result, out
+        with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:  # the CI machine's two cores
+            results = list(pool.map(twin, range(1, SEEDS + 1)))
+        twins = []
+        for seed, (result, out) in enumerate(results, start=1):
             if result.returncode != 0:
                 check(False, f"calibrate seed {seed}: {result.stderr.strip()[:200]}")
                 return 1

@@ -61,7 +61,7 @@ std::uint32_t whole(const YAML::Node& node, const std::string& path, const std::
 
 ProfileAxis load_axis(const YAML::Node& node, const std::string& path, const std::string& where) {
   check_keys(node, {"white_noise_density", "output_filter_samples", "quantization_noise", "bias_random_walk", "gauss_markov",
-                    "sinusoids", "turn_on_bias_sigma", "bias_offset"},
+                    "sinusoids", "oscillations", "turn_on_bias_sigma", "bias_offset"},
              path, where);
   ProfileAxis axis;
   auto number = [&](const char* key, double& target) {
@@ -112,6 +112,21 @@ ProfileAxis load_axis(const YAML::Node& node, const std::string& path, const std
       if (!list[i]["amplitude"] || !list[i]["frequency_hz"]) fail(path, key, "needs amplitude and frequency_hz");
       axis.sinusoids.push_back({non_negative(list[i]["amplitude"], path, key + ".amplitude"),
                                 non_negative(list[i]["frequency_hz"], path, key + ".frequency_hz")});
+    }
+  }
+  if (const YAML::Node list = node["oscillations"]) {
+    if (!list.IsSequence()) fail(path, where + ".oscillations", "expected a list of {sigma, frequency_hz, time_s}");
+    if (list.size() > firmware::kMaxOscillations) {
+      fail(path, where + ".oscillations", fmt::format("{} terms; the firmware has {} per axis", list.size(), firmware::kMaxOscillations));
+    }
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string key = fmt::format("{}.oscillations[{}]", where, i);
+      check_keys(list[i], {"sigma", "frequency_hz", "time_s"}, path, key);
+      if (!list[i]["sigma"] || !list[i]["frequency_hz"] || !list[i]["time_s"]) fail(path, key, "needs sigma, frequency_hz and time_s");
+      const double time = non_negative(list[i]["time_s"], path, key + ".time_s");
+      if (!(time > 0)) fail(path, key + ".time_s", "must be positive");
+      axis.oscillations.push_back({non_negative(list[i]["sigma"], path, key + ".sigma"),
+                                   non_negative(list[i]["frequency_hz"], path, key + ".frequency_hz"), time});
     }
   }
   return axis;
@@ -167,6 +182,12 @@ firmware::SensorErrors to_errors(const ProfileSensor& sensor, const std::string&
       out.sinusoids[k] = {representable(in.sinusoids[k].amplitude, path, term + ".amplitude"),
                           representable(in.sinusoids[k].frequency_hz, path, term + ".frequency_hz")};
     }
+    for (std::size_t k = 0; k < in.oscillations.size(); ++k) {
+      const std::string term = fmt::format("{}.oscillations[{}]", key, k);
+      out.oscillations[k] = {representable(in.oscillations[k].sigma, path, term + ".sigma"),
+                             representable(in.oscillations[k].frequency_hz, path, term + ".frequency_hz"),
+                             representable(in.oscillations[k].time_s, path, term + ".time_s")};
+    }
     out.turn_on_bias_sigma = representable(in.turn_on_bias_sigma, path, key + ".turn_on_bias_sigma");
     out.turn_on_bias_offset = representable(in.bias_offset, path, key + ".bias_offset");
   }
@@ -210,6 +231,16 @@ void emit_axis(YAML::Emitter& out, const ProfileAxis& axis, const Units& units) 
       out << YAML::Flow << YAML::BeginMap << YAML::Key << "amplitude" << YAML::Value << axis.sinusoids[i].amplitude << YAML::Key
           << "frequency_hz" << YAML::Value << axis.sinusoids[i].frequency_hz << YAML::EndMap;
       out << YAML::Comment(std::string(units.value) + ", Hz; " + comment_of(fmt::format("sinusoids[{}]", i)));
+    }
+    out << YAML::EndSeq;
+  }
+  if (!axis.oscillations.empty()) {
+    out << YAML::Key << "oscillations" << YAML::Value << YAML::BeginSeq;
+    for (std::size_t i = 0; i < axis.oscillations.size(); ++i) {
+      const auto& o = axis.oscillations[i];
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "sigma" << YAML::Value << o.sigma << YAML::Key << "frequency_hz"
+          << YAML::Value << o.frequency_hz << YAML::Key << "time_s" << YAML::Value << o.time_s << YAML::EndMap;
+      out << YAML::Comment(std::string(units.value) + ", Hz, s; " + comment_of(fmt::format("oscillations[{}]", i)));
     }
     out << YAML::EndSeq;
   }
@@ -299,11 +330,16 @@ firmware::ImuConfig config_from_profile_file(const ProfileDescription& p, const 
   config.accel = to_errors(p.accel, path, "accel");
   for (const auto& [name, sensor] : {std::pair{"gyro", &p.gyro}, std::pair{"accel", &p.accel}}) {
     for (std::size_t i = 0; i < 3; ++i) {
-      for (std::size_t k = 0; k < sensor->axes[i].sinusoids.size(); ++k) {
-        if (sensor->axes[i].sinusoids[k].frequency_hz * 2 >= p.rate_hz) {
-          fail(path, fmt::format("{}.{}.sinusoids[{}].frequency_hz", name, kAxisNames[i], k),
-               fmt::format("{} Hz is not below half the rate ({} Hz)", sensor->axes[i].sinusoids[k].frequency_hz, p.rate_hz / 2.0));
+      const ProfileAxis& axis = sensor->axes[i];
+      auto below_nyquist = [&](double frequency_hz, const std::string& key) {
+        if (frequency_hz * 2 >= p.rate_hz) {
+          fail(path, fmt::format("{}.{}.{}.frequency_hz", name, kAxisNames[i], key),
+               fmt::format("{} Hz is not below half the rate ({} Hz)", frequency_hz, p.rate_hz / 2.0));
         }
+      };
+      for (std::size_t k = 0; k < axis.sinusoids.size(); ++k) below_nyquist(axis.sinusoids[k].frequency_hz, fmt::format("sinusoids[{}]", k));
+      for (std::size_t k = 0; k < axis.oscillations.size(); ++k) {
+        below_nyquist(axis.oscillations[k].frequency_hz, fmt::format("oscillations[{}]", k));
       }
     }
   }

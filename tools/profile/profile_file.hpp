@@ -27,6 +27,10 @@ struct ProfileAxis {
     double amplitude = 0, frequency_hz = 0;
   };
   std::vector<Sinusoid> sinusoids;
+  struct Oscillation {  // narrow-band noise: sigma^2 exp(-|t| / time_s) cos(2 pi frequency_hz t)
+    double sigma = 0, frequency_hz = 0, time_s = 0;
+  };
+  std::vector<Oscillation> oscillations;
   double turn_on_bias_sigma = 0;
   double bias_offset = 0;
   std::map<std::string, std::string> comments;  // key -> comment written beside it

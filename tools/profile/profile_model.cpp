@@ -31,6 +31,9 @@ host::allan::Model allan_model(const ProfileAxis& axis, double output_lsb) {
   for (const auto& term : axis.sinusoids) {
     if (term.amplitude > 0) model.terms.push_back({TermKind::Sinusoid, {term.amplitude, term.frequency_hz}});
   }
+  for (const auto& term : axis.oscillations) {
+    if (term.sigma > 0) model.terms.push_back({TermKind::Oscillation, {term.sigma, term.frequency_hz, term.time_s}});
+  }
   if (output_lsb > 0) model.terms.push_back({TermKind::Rounding, {output_lsb, 0}});
   return model;
 }
@@ -62,6 +65,12 @@ ProfileAxis profile_axis(const host::allan::ModelFit& fit) {
         axis.sinusoids.push_back({term.value[0], term.value[1]});
         axis.comments[fmt::format("sinusoids[{}]", axis.sinusoids.size() - 1)] =
             fmt::format("amplitude {}; frequency {}", describe(estimate.interval[0]), describe(estimate.interval[1]));
+        break;
+      case TermKind::Oscillation:
+        axis.oscillations.push_back({term.value[0], term.value[1], term.value[2]});
+        axis.comments[fmt::format("oscillations[{}]", axis.oscillations.size() - 1)] =
+            fmt::format("sigma {}; frequency {}; time_s {}", describe(estimate.interval[0]), describe(estimate.interval[1]),
+                        describe(estimate.interval[2]));
         break;
       case TermKind::Rounding: break;  // the sensor's output_lsb
       case TermKind::BiasInstability:

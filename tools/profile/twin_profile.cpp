@@ -57,6 +57,8 @@ void write_twin_profile(const std::string& path, const std::string& source, cons
     options.finite_state_only = true;
     options.rounding_lsb = reports[c].channel.lsb;
     options.max_gauss_markov = 4;
+    options.max_sinusoids = static_cast<unsigned>(firmware::kMaxSinusoids);
+    options.max_oscillations = static_cast<unsigned>(firmware::kMaxOscillations);
     options.model_error_floor = 0.003;  // a twin must follow the short taus to their own precision
     const host::allan::ModelFit fit = host::allan::fit_model(reports[c].fit.taus, 1.0 / info.rate_hz, options);
     if (!fit.valid) throw std::runtime_error("--profile-out: " + reports[c].channel.name + ": too few taus to fit a model");
