@@ -81,6 +81,13 @@ def check_any_scale(vimu, path):
             worst_many = max(worst_many, error[tau * 200 * 100 <= 20000].max())
         check(np.all(adev[a][0][1] > 0) and worst < 2e-8 and worst_many < 1e-9,
               f"{a} vs {b}: ADEV equal to {worst:.2g} relative ({worst_many:.2g} at taus of >= 100 clusters)")
+    # A first value far from the rest (a glitch): the running sums would leave int64 within a
+    # few hundred samples (signed overflow in the estimator); refused naming the channel.
+    rows = [[1_400_000_000_000_000_000 + k * 5_000_000] + list(1e6 + 1e-3 * noise[k] if k else np.zeros(6)) for k in range(5000)]
+    write_euroc(path("glitch.csv"), rows)
+    result = run([vimu, "allan", path("glitch.csv")])
+    check(result.returncode == 1 and "64-bit range" in result.stderr and "gyro_x" in result.stderr,
+          f"a series whose running sum leaves int64 is refused -> {result.stderr.strip()[:140]}")
     rows = [[1_400_000_000_000_000_000 + k * 5_000_000] + [round(v, 2) for v in 1e-3 * noise[k]] for k in range(20000)]
     write_euroc(path("coarse.csv"), rows)
     result = run([vimu, "allan", path("coarse.csv"), "--json", path("coarse.json")])
