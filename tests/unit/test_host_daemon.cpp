@@ -88,6 +88,7 @@ HostStatus four_node_status() {
   for (std::uint8_t node = 0; node < 4; ++node) {
     NodeStatus n = node_with_gyro_n(node, 0.001 * (node + 1));
     n.noise[3].white.identified = false;  // accel_x N not identified: must not be exported
+    n.noise[3].white.estimate = 0.123;    // (a stale value no writer may show)
     n.clock_valid = node != 1;
     n.drift_ppm = 12.5;
     n.alarms = {{"gyro_n>0.003", node >= 2, node >= 2 ? 1U : 0U, 0.0}};
@@ -142,6 +143,15 @@ TEST(StatusText, LiveViewShowsEveryNode) {
   }
   EXPECT_EQ(heads, (std::vector<std::string>{"node 0", "node 1", "node 2", "node 3"}));
   EXPECT_EQ(lines.size(), 4U * (2 + 6));
+  // accel_x's N is not identified: said so on every node, its stale estimate never shown.
+  std::size_t accel_x_lines = 0;
+  for (const std::string& line : lines) {
+    if (line.find("accel_x") == std::string::npos) continue;
+    ++accel_x_lines;
+    EXPECT_NE(line.find("not identified"), std::string::npos) << line;
+    EXPECT_EQ(line.find("0.123"), std::string::npos) << line;
+  }
+  EXPECT_EQ(accel_x_lines, 4U);
 }
 
 // A sensor at rest, level, in a world whose gravity is 9.81: integrated with that gravity

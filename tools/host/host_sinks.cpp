@@ -16,7 +16,10 @@ using nlohmann::json;
 json term_json(const host::daemon::TermStatus& t) {
   // Unidentified terms have no estimate (null), never a number standing in for one.
   auto number = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  return {{"estimate", number(t.estimate)}, {"low", number(t.low)}, {"high", number(t.high)}, {"identified", t.identified}};
+  return {{"estimate", t.identified ? number(t.estimate) : json(nullptr)},
+          {"low", t.identified ? number(t.low) : json(nullptr)},
+          {"high", number(t.high)},
+          {"identified", t.identified}};
 }
 
 json noise_json(const NodeStatus& n) {
