@@ -142,8 +142,8 @@ Command add_allan_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand(
       "allan",
       "Allan deviation and a noise model with 95 % intervals and a goodness-of-fit verdict of an IMU record (the "
-      "textbook Q, N, B, K, R, or where they do not fit, Gauss-Markov terms, sinusoids and the output filter), "
-      "streaming in bounded memory: EuRoC imu0 CSV (plain or gzip), candump -L logs of vimu frames, or plain columns");
+      "textbook Q, N, B, K, R, or where they do not fit, Gauss-Markov terms, sinusoids, narrow-band oscillations and "
+      "the output filter), streaming in bounded memory: EuRoC imu0 CSV (plain or gzip), candump -L logs of vimu frames, or plain columns");
   command->add_option("input", settings->input, "input file")->required()->check(CLI::ExistingFile);
   command->add_option("--format", settings->read.format, "auto | euroc | candump | columns")
       ->check(CLI::IsMember({"auto", "euroc", "candump", "columns"}))

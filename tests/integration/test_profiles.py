@@ -136,7 +136,7 @@ def check_bad_profiles(vimu, work, profile):
     case("sinusoid above Nyquist", lambda d: d["gyro"]["all"].update({"sinusoids": [{"amplitude": 0.001, "frequency_hz": 60}]}),
          "frequency")
     case("oscillation without time", lambda d: d["gyro"]["all"].update({"oscillations": [{"sigma": 0.001, "frequency_hz": 5}]}),
-         "needs sigma, frequency_hz and time_s")
+         "needs sigma, frequency_hz, time_s")
     case("oscillation above Nyquist",
          lambda d: d["gyro"]["all"].update({"oscillations": [{"sigma": 0.001, "frequency_hz": 50, "time_s": 1}]}), "frequency")
     case("three oscillations",

@@ -1,5 +1,6 @@
 #include "profile/profile_file.hpp"
 
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -59,6 +60,34 @@ std::uint32_t whole(const YAML::Node& node, const std::string& path, const std::
   return static_cast<std::uint32_t>(value);
 }
 
+// A list of terms, each a map of exactly `names` (non-negative numbers; a time_s positive),
+// at most `most` of them: e.g. gauss_markov: [{sigma: 1e-4, time_s: 100}].
+template <std::size_t Count>
+std::vector<std::array<double, Count>> term_list(const YAML::Node& node, const std::string& path, const std::string& where,
+                                                 const char* list_key, std::size_t most,
+                                                 const std::array<const char*, Count>& names) {
+  std::vector<std::array<double, Count>> terms;
+  const YAML::Node list = node[list_key];
+  if (!list) return terms;
+  std::string expected;
+  for (const char* name : names) expected += (expected.empty() ? "" : ", ") + std::string(name);
+  const std::string key = where + "." + list_key;
+  if (!list.IsSequence()) fail(path, key, "expected a list of {" + expected + "}");
+  if (list.size() > most) fail(path, key, fmt::format("{} terms; the firmware has {} per axis", list.size(), most));
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string item = fmt::format("{}[{}]", key, i);
+    check_keys(list[i], std::set<std::string>(names.begin(), names.end()), path, item);
+    std::array<double, Count> values{};
+    for (std::size_t k = 0; k < Count; ++k) {
+      if (!list[i][names[k]]) fail(path, item, "needs " + expected);
+      values[k] = non_negative(list[i][names[k]], path, item + "." + names[k]);
+      if (std::string(names[k]) == "time_s" && !(values[k] > 0)) fail(path, item + ".time_s", "must be positive");
+    }
+    terms.push_back(values);
+  }
+  return terms;
+}
+
 ProfileAxis load_axis(const YAML::Node& node, const std::string& path, const std::string& where) {
   check_keys(node, {"white_noise_density", "output_filter_samples", "quantization_noise", "bias_random_walk", "gauss_markov",
                     "sinusoids", "oscillations", "turn_on_bias_sigma", "bias_offset"},
@@ -86,48 +115,15 @@ ProfileAxis load_axis(const YAML::Node& node, const std::string& path, const std
     axis.output_filter_samples = whole(node["output_filter_samples"], path, where + ".output_filter_samples", 1,
                                        firmware::kMaxOutputFilterSamples);
   }
-  if (const YAML::Node list = node["gauss_markov"]) {
-    if (!list.IsSequence()) fail(path, where + ".gauss_markov", "expected a list of {sigma, time_s}");
-    if (list.size() > firmware::kMaxGaussMarkovTerms) {
-      fail(path, where + ".gauss_markov", fmt::format("{} terms; the firmware has {} per axis", list.size(), firmware::kMaxGaussMarkovTerms));
-    }
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const std::string key = fmt::format("{}.gauss_markov[{}]", where, i);
-      check_keys(list[i], {"sigma", "time_s"}, path, key);
-      if (!list[i]["sigma"] || !list[i]["time_s"]) fail(path, key, "needs sigma and time_s");
-      const double sigma = non_negative(list[i]["sigma"], path, key + ".sigma");
-      const double time = non_negative(list[i]["time_s"], path, key + ".time_s");
-      if (!(time > 0)) fail(path, key + ".time_s", "must be positive");
-      axis.gauss_markov.push_back({sigma, time});
-    }
+  for (const auto& v : term_list<2>(node, path, where, "gauss_markov", firmware::kMaxGaussMarkovTerms, {"sigma", "time_s"})) {
+    axis.gauss_markov.push_back({v[0], v[1]});
   }
-  if (const YAML::Node list = node["sinusoids"]) {
-    if (!list.IsSequence()) fail(path, where + ".sinusoids", "expected a list of {amplitude, frequency_hz}");
-    if (list.size() > firmware::kMaxSinusoids) {
-      fail(path, where + ".sinusoids", fmt::format("{} terms; the firmware has {} per axis", list.size(), firmware::kMaxSinusoids));
-    }
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const std::string key = fmt::format("{}.sinusoids[{}]", where, i);
-      check_keys(list[i], {"amplitude", "frequency_hz"}, path, key);
-      if (!list[i]["amplitude"] || !list[i]["frequency_hz"]) fail(path, key, "needs amplitude and frequency_hz");
-      axis.sinusoids.push_back({non_negative(list[i]["amplitude"], path, key + ".amplitude"),
-                                non_negative(list[i]["frequency_hz"], path, key + ".frequency_hz")});
-    }
+  for (const auto& v : term_list<2>(node, path, where, "sinusoids", firmware::kMaxSinusoids, {"amplitude", "frequency_hz"})) {
+    axis.sinusoids.push_back({v[0], v[1]});
   }
-  if (const YAML::Node list = node["oscillations"]) {
-    if (!list.IsSequence()) fail(path, where + ".oscillations", "expected a list of {sigma, frequency_hz, time_s}");
-    if (list.size() > firmware::kMaxOscillations) {
-      fail(path, where + ".oscillations", fmt::format("{} terms; the firmware has {} per axis", list.size(), firmware::kMaxOscillations));
-    }
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const std::string key = fmt::format("{}.oscillations[{}]", where, i);
-      check_keys(list[i], {"sigma", "frequency_hz", "time_s"}, path, key);
-      if (!list[i]["sigma"] || !list[i]["frequency_hz"] || !list[i]["time_s"]) fail(path, key, "needs sigma, frequency_hz and time_s");
-      const double time = non_negative(list[i]["time_s"], path, key + ".time_s");
-      if (!(time > 0)) fail(path, key + ".time_s", "must be positive");
-      axis.oscillations.push_back({non_negative(list[i]["sigma"], path, key + ".sigma"),
-                                   non_negative(list[i]["frequency_hz"], path, key + ".frequency_hz"), time});
-    }
+  for (const auto& v :
+       term_list<3>(node, path, where, "oscillations", firmware::kMaxOscillations, {"sigma", "frequency_hz", "time_s"})) {
+    axis.oscillations.push_back({v[0], v[1], v[2]});
   }
   return axis;
 }
