@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include <Eigen/Dense>
 
@@ -161,7 +162,8 @@ Solution add_term(const Problem& problem, const Solution& current, TermKind kind
   return levenberg_marquardt(problem, layout, theta, screen ? current.theta.size() : 0);
 }
 
-Solution remove_term(const Problem& problem, const Solution& current, std::size_t index) {
+// The current layout and parameters without term `index`.
+std::pair<Layout, Eigen::VectorXd> without_term(const Solution& current, std::size_t index) {
   Layout layout = current.layout;
   Eigen::VectorXd theta(current.theta.size() - term_info(layout.kinds[index]).parameters);
   Eigen::Index from = 0, to = 0;
@@ -174,6 +176,11 @@ Solution remove_term(const Problem& problem, const Solution& current, std::size_
     from += count;
   }
   layout.kinds.erase(layout.kinds.begin() + static_cast<std::ptrdiff_t>(index));
+  return {layout, theta};
+}
+
+Solution remove_term(const Problem& problem, const Solution& current, std::size_t index) {
+  const auto [layout, theta] = without_term(current, index);
   return levenberg_marquardt(problem, layout, theta);
 }
 
@@ -234,18 +241,7 @@ bool forward_step(const Problem& problem, const ModelFitOptions& options, Soluti
 
 // The cost without term `index`, the others as they are (an upper bound of the refit's).
 double cost_without(const Problem& problem, const Solution& current, std::size_t index) {
-  Layout layout = current.layout;
-  Eigen::VectorXd theta(current.theta.size() - term_info(layout.kinds[index]).parameters);
-  Eigen::Index from = 0, to = 0;
-  for (std::size_t t = 0; t < layout.kinds.size(); ++t) {
-    const auto count = static_cast<Eigen::Index>(term_info(layout.kinds[t]).parameters);
-    if (t != index) {
-      theta.segment(to, count) = current.theta.segment(from, count);
-      to += count;
-    }
-    from += count;
-  }
-  layout.kinds.erase(layout.kinds.begin() + static_cast<std::ptrdiff_t>(index));
+  const auto [layout, theta] = without_term(current, index);
   return residuals(problem, layout, theta).squaredNorm();
 }
 
