@@ -4,12 +4,17 @@
 #include <charconv>
 #include <string_view>
 #include <cmath>
+#include <climits>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
+#include <fmt/core.h>
+
+#include "io/decimal_text.hpp"
 #include "io/input_file.hpp"
 #include "vimu/drivers/candump_log.hpp"
 #include "vimu/host/bus_decoder.hpp"
@@ -17,12 +22,17 @@
 namespace vimu::tools {
 namespace {
 
+__extension__ typedef __int128 Int128;
+
 constexpr double kPi = 3.14159265358979323846;
-// Text values become integers of a per-channel quantum: a power of two 2^-26 of the median
-// sample-to-sample step of the first rows, so that rounding adds about 2^-52 of the noise
-// variance at any scale (a series at 1e-8 +- 1e-11 and one at 1e6 + noise alike).
+// Text values become integers of a per-channel quantum chosen from the median sample-to-sample
+// step of the first rows, so that rounding adds about 1e-16 of the noise variance at any
+// scale (a series at 1e-8 +- 1e-11 and one at 1e6 + noise alike): for decimal text a power of
+// ten 10^-8 to 10^-9 of that step, the digits taken as they are written (the same series at
+// another power of ten gives the same integers); otherwise a power of two 2^-26 of it.
 constexpr std::size_t kQuantumRows = 2000;
 constexpr int kQuantumBitsBelowStep = 26;
+constexpr int kQuantumDecadesBelowStep = 8;
 
 std::string where(const std::string& path, std::uint64_t line) { return path + ":" + std::to_string(line) + ": "; }
 
@@ -46,8 +56,10 @@ std::size_t count_fields(std::string_view line) {
 
 double parse_double(std::string_view text, const std::string& path, std::uint64_t line) {
   double value = 0;
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (error != std::errc() || end != text.data() + text.size()) {
+  // from_chars takes no '+' sign; printf("%+f") and others write one.
+  const std::string_view number = text.size() > 1 && text[0] == '+' && text[1] != '-' && text[1] != '+' ? text.substr(1) : text;
+  const auto [end, error] = std::from_chars(number.data(), number.data() + number.size(), value);
+  if (error != std::errc() || end != number.data() + number.size()) {
     // from_chars rejects "nan"/"inf" spelled differently from strtod; classify for the message.
     const std::string copy(text);
     char* strtod_end = nullptr;
@@ -192,16 +204,19 @@ class TimedRows {
 class TextQuantizer {
  public:
   using Emit = std::function<void(std::uint64_t line, std::int64_t time_ns, const std::vector<std::int64_t>& values)>;
-  TextQuantizer(const std::string& path, std::vector<Channel>& channels, Emit emit)
-      : path_(path), channels_(channels), emit_(std::move(emit)), values_(channels.size()) {}
+  TextQuantizer(const std::string& path, std::vector<Channel>& channels, Emit emit, double unit_factor = 1.0)
+      : path_(path), channels_(channels), emit_(std::move(emit)), values_(channels.size()) {
+    unit_factor_ = unit_factor;
+  }
 
-  void add(std::uint64_t line, std::int64_t time_ns, const std::vector<double>& values) {
+  // `values` in SI (the text times unit_factor), `texts` the same fields as written.
+  void add(std::uint64_t line, std::int64_t time_ns, const std::vector<double>& values, const std::vector<DecimalText>& texts) {
     if (quanta_.empty()) {
-      held_.push_back({line, time_ns, values});
+      held_.push_back({line, time_ns, values, texts});
       if (held_.size() >= kQuantumRows) settle();
       return;
     }
-    convert(line, time_ns, values);
+    convert(line, time_ns, values, texts);
   }
   void finish() {
     if (quanta_.empty() && !held_.empty()) settle();
@@ -212,6 +227,7 @@ class TextQuantizer {
     std::uint64_t line;
     std::int64_t time_ns;
     std::vector<double> values;
+    std::vector<DecimalText> texts;
   };
   void settle() {
     for (std::size_t c = 0; c < channels_.size(); ++c) {
@@ -234,13 +250,24 @@ class TextQuantizer {
                                     " samples at the resolution they are written with";
         typical = 1;
       }
-      quanta_.push_back(std::ldexp(1.0, static_cast<int>(std::floor(std::log2(typical))) - kQuantumBitsBelowStep));
-      first_.push_back(held_.front().values[c]);
+      choose_quantum(c, typical);
       channels_[c].scale = quanta_.back();
       channels_[c].lsb = smallest;
     }
-    for (const Row& row : held_) convert(row.line, row.time_ns, row.values);
+    for (const Row& row : held_) convert(row.line, row.time_ns, row.values, row.texts);
     held_.clear();
+  }
+  // Decimal when every held value of the channel is plain decimal text, binary otherwise.
+  void choose_quantum(std::size_t c, double typical) {
+    bool decimal = true;
+    for (const Row& row : held_) decimal = decimal && row.texts[c].exact;
+    const int decade = static_cast<int>(std::floor(std::log10(typical / unit_factor_))) - kQuantumDecadesBelowStep;
+    const std::optional<std::int64_t> first = decimal ? decimal_in_units(held_.front().texts[c], decade) : std::nullopt;
+    decade_.push_back(first ? decade : kBinary);
+    first_units_.push_back(first.value_or(0));
+    quanta_.push_back(first ? std::pow(10.0, decade) * unit_factor_
+                            : std::ldexp(1.0, static_cast<int>(std::floor(std::log2(typical))) - kQuantumBitsBelowStep));
+    first_.push_back(held_.front().values[c]);
   }
   // The record's resolution: the smallest non-zero step, when every step is a whole multiple
   // of it (a sensor's LSB, e.g. 0.05 deg/s); 0 when the values are not on a grid.
@@ -256,14 +283,21 @@ class TextQuantizer {
     }
     return smallest;
   }
-  void convert(std::uint64_t line, std::int64_t time_ns, const std::vector<double>& values) {
+  void convert(std::uint64_t line, std::int64_t time_ns, const std::vector<double>& values, const std::vector<DecimalText>& texts) {
     for (std::size_t c = 0; c < values.size(); ++c) {
-      const double steps = (values[c] - first_[c]) / quanta_[c];
+      double steps = (values[c] - first_[c]) / quanta_[c];
+      std::optional<std::int64_t> units;
+      if (decade_[c] != kBinary && texts[c].exact) units = decimal_in_units(texts[c], decade_[c]);
+      if (decade_[c] != kBinary && !units) {
+        throw InputError(where(path_, line) + channels_[c].name + ": '" + fmt::format("{:.17g}", values[c]) +
+                         "' is not plain decimal text or too far from the channel's first value for its resolution");
+      }
+      if (units) steps = static_cast<double>(static_cast<Int128>(*units) - first_units_[c]);
       if (!(std::fabs(steps) < 4.6e18)) {
-        throw InputError(where(path_, line) + channels_[c].name + " moved more than 2^36 typical steps from its first "
+        throw InputError(where(path_, line) + channels_[c].name + " moved more than 10^9 typical steps from its first "
                          "value: too large a range for one series");
       }
-      values_[c] = std::llround(steps);
+      values_[c] = units ? *units - first_units_[c] : std::llround(steps);
       // The estimator's cumulative sums are int64: refuse, never wrap.
       running_sum_[c] += steps;
       if (!(std::fabs(running_sum_[c]) < 4.6e18)) {
@@ -278,7 +312,11 @@ class TextQuantizer {
   std::vector<Channel>& channels_;
   Emit emit_;
   std::vector<Row> held_;
+  static constexpr int kBinary = INT32_MIN;  // decade_ of a channel quantized in binary
+  double unit_factor_ = 1.0;
   std::vector<double> quanta_, first_, running_sum_ = std::vector<double>(channels_.size(), 0.0);
+  std::vector<int> decade_;
+  std::vector<std::int64_t> first_units_;
   std::vector<std::int64_t> values_;
 };
 
@@ -353,6 +391,7 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
       rows.add(line_at, time_ns, v);
     });
     std::vector<double> values(6);
+    std::vector<DecimalText> texts(6);
     std::vector<std::string_view> fields;
     while (next_data_line(in, line, line_number, fields, progress)) {
       if (fields.size() != 7) {
@@ -362,8 +401,11 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
         break;
       }
       const std::int64_t time_ns = parse_integer(fields[0], path, line_number);
-      for (std::size_t i = 0; i < 6; ++i) values[i] = parse_double(fields[i + 1], path, line_number);
-      quantizer.add(line_number, time_ns, values);
+      for (std::size_t i = 0; i < 6; ++i) {
+        values[i] = parse_double(fields[i + 1], path, line_number);
+        texts[i] = parse_decimal(fields[i + 1]);
+      }
+      quantizer.add(line_number, time_ns, values, texts);
     }
     quantizer.finish();
     rows.finish();
@@ -386,11 +428,15 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
       info.channels.push_back({"column_" + std::to_string(column), unit, unit == "rad/s", 0.0, 0.0, ""});
     }
     info.rate_hz = options.rate_hz;
-    TextQuantizer quantizer(path, info.channels, [&](std::uint64_t, std::int64_t, const std::vector<std::int64_t>& v) {
-      ++info.samples;
-      on_sample(v);
-    });
+    TextQuantizer quantizer(
+        path, info.channels,
+        [&](std::uint64_t, std::int64_t, const std::vector<std::int64_t>& v) {
+          ++info.samples;
+          on_sample(v);
+        },
+        unit_factor);
     std::vector<double> values(options.columns.size());
+    std::vector<DecimalText> texts(options.columns.size());
     const int needed = *std::max_element(options.columns.begin(), options.columns.end()) + 1;
     std::vector<std::string_view> fields;
     while (next_data_line(in, line, line_number, fields, progress)) {
@@ -401,9 +447,11 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
         break;
       }
       for (std::size_t i = 0; i < options.columns.size(); ++i) {
-        values[i] = parse_double(fields[static_cast<std::size_t>(options.columns[i])], path, line_number) * unit_factor;
+        const std::string_view field = fields[static_cast<std::size_t>(options.columns[i])];
+        values[i] = parse_double(field, path, line_number) * unit_factor;
+        texts[i] = parse_decimal(field);
       }
-      quantizer.add(line_number, 0, values);
+      quantizer.add(line_number, 0, values, texts);
     }
     quantizer.finish();
   } else if (format == "candump") {

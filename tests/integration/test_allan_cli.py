@@ -53,20 +53,22 @@ def numpy_oadev(y, m):
 
 
 def check_any_scale(vimu, path):
-    """The same series at any scale: 1e-8 +- 1e-11 against 1e9 times it, and 1e6 + noise against
-    its noise alone; ADEV equal within rounding of the printed digits (relative 2e-8 at the
-    longest taus, where one or two clusters average the rounding least; 1e-9 at taus with
-    at least 100 clusters)."""
+    """The same series at any scale: 1e-8 +- 1e-11 against 1e9 times it (both written by
+    repr), and 1e6 + noise against its noise alone: ADEV equal to 1e-9 relative (decimal
+    text is read as the integers it spells)."""
     rng = np.random.default_rng(11)
     noise = rng.normal(0, 1, (20000, 6))
-    offset = 1e6 + 1e-3 * noise
-    # bare: exactly the offset series' values less 1e6 (exact in binary: Sterbenz), so that
-    # only vimu's own rounding can differ.
-    cases = {"small": 1e-8 + 1e-11 * noise, "big": (1e-8 + 1e-11 * noise) * 1e9, "offset": offset, "bare": offset - 1e6}
+    # offset and bare: the same decimal noise (10 decimals) written alone and added to 1e6 in
+    # decimal (Python's Decimal), so that the two texts hold exactly the same noise.
+    from decimal import Decimal
+    bare = [[f"{v:.10f}" for v in 1e-3 * row] for row in noise]
+    offset = [[str(Decimal(1000000) + Decimal(v)) for v in row] for row in bare]
+    cases = {"small": 1e-8 + 1e-11 * noise, "big": (1e-8 + 1e-11 * noise) * 1e9, "offset": offset, "bare": bare}
     adev = {}
     for name, values in cases.items():
-        rows = [[1_400_000_000_000_000_000 + k * 5_000_000] + list(v) for k, v in enumerate(values)]
-        write_euroc(path(name + ".csv"), rows)
+        with open(path(name + ".csv"), "w") as f:
+            for k, v in enumerate(values):
+                f.write(",".join([str(1_400_000_000_000_000_000 + k * 5_000_000)] + [x if isinstance(x, str) else repr(x) for x in v]) + "\n")
         result = run([vimu, "allan", path(name + ".csv"), "--json", path(name + ".json")])
         check(result.returncode == 0, f"allan analyses the {name} series")
         if result.returncode != 0:
@@ -79,7 +81,7 @@ def check_any_scale(vimu, path):
             error = np.abs(x / (y * factor) - 1)
             worst = max(worst, error.max())
             worst_many = max(worst_many, error[tau * 200 * 100 <= 20000].max())
-        check(np.all(adev[a][0][1] > 0) and worst < 2e-8 and worst_many < 1e-9,
+        check(np.all(adev[a][0][1] > 0) and worst < 1e-9 and worst_many < 1e-9,
               f"{a} vs {b}: ADEV equal to {worst:.2g} relative ({worst_many:.2g} at taus of >= 100 clusters)")
     # A first value far from the rest (a glitch): the running sums would leave int64 within a
     # few hundred samples (signed overflow in the estimator); refused naming the channel.
@@ -88,6 +90,19 @@ def check_any_scale(vimu, path):
     result = run([vimu, "allan", path("glitch.csv")])
     check(result.returncode == 1 and "64-bit range" in result.stderr and "gyro_x" in result.stderr,
           f"a series whose running sum leaves int64 is refused -> {result.stderr.strip()[:140]}")
+    # One decimal series in several spellings (exponents, signs, leading and trailing zeros,
+    # more than 18 digits): the same numbers, so exactly the same ADEV.
+    spellings = [lambda d: f"{d:E}", lambda d: f"{d.scaleb(6):f}e-6", lambda d: ("+" if d >= 0 else "") + f"{d:f}",
+                 lambda d: f"{d:f}" + "0000000000000", lambda d: f"{d.scaleb(-3):f}E+0003"]
+    texts = {}
+    for i, spell in enumerate([lambda d: f"{d:f}"] + spellings):
+        with open(path(f"spelling{i}.csv"), "w") as f:
+            for k, row in enumerate(bare):
+                f.write(",".join([str(1_400_000_000_000_000_000 + k * 5_000_000)] + [spell(Decimal(v)) for v in row]) + "\n")
+        result = run([vimu, "allan", path(f"spelling{i}.csv"), "--json", path(f"spelling{i}.json")])
+        texts[i] = json.load(open(path(f"spelling{i}.json")))["channels"][0]["adev"] if result.returncode == 0 else None
+    check(all(texts[i] == texts[0] for i in texts) and texts[0] is not None,
+          "the same decimal values in six spellings give identical ADEV")
     rows = [[1_400_000_000_000_000_000 + k * 5_000_000] + [round(v, 2) for v in 1e-3 * noise[k]] for k in range(20000)]
     write_euroc(path("coarse.csv"), rows)
     result = run([vimu, "allan", path("coarse.csv"), "--json", path("coarse.json")])

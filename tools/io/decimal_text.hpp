@@ -1,0 +1,23 @@
+#pragma once
+// Decimal text read as the integer it spells: "-1.0000123456789012e-08" is
+// -10000123456789012 x 10^-24, with no binary rounding, so that a series and the same series
+// written at another power of ten become the same integers (docs/allan.md, any scale).
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+namespace vimu::tools {
+
+struct DecimalText {
+  bool exact = false;        // false: not plain decimal (then use the binary value)
+  std::int64_t digits = 0;   // the value is digits x 10^exponent; at most 18 significant digits
+  int exponent = 0;          // (further digits are rounded half away from zero)
+};
+
+DecimalText parse_decimal(std::string_view text);
+
+// The value in units of 10^unit_exponent, rounded half away from zero; nullopt when it does
+// not fit an int64.
+std::optional<std::int64_t> decimal_in_units(const DecimalText& value, int unit_exponent);
+
+}  // namespace vimu::tools
