@@ -7,10 +7,10 @@ as a device profile, and 20 emulations of that profile (vimu calibrate --profile
 record's measured ADEV; each twin's fit recovers the profile's parameters within their
 intervals.
 
-The issue's band target is 90 % of taus per axis. Measured (2026-12-17): gyro_x, gyro_y,
-accel_y, accel_z 100 %, gyro_z and accel_x 98.3 %; before the narrow-band oscillation term
-gyro_z reached 78 % (its 20 Hz component is a band, not the pure tone a sinusoid is).
-Recovery: 1645 of 1680 parameter-runs (97.9 %) inside their 95 % intervals.
+The issue's band target is 90 % of taus per axis. Measured (2026-12-17): gyro_z 98.3 %, the
+other axes 100 %; before the narrow-band oscillation term gyro_z reached 78 % (its 20 Hz
+component is a band, not the pure tone a sinusoid is). Recovery: 1696 of 1740
+parameter-runs (97.5 %) inside their 95 % intervals.
 
 Usage: test_twin.py VIMU_BINARY SOURCE_DIR. Exit 77 (skipped) without the data (set
 VIMU_SHARED_DATA to its folder)."""

@@ -17,6 +17,17 @@ std::string describe(const host::allan::ParameterEstimate& p) {
   return fmt::format("NOT IDENTIFIED (95 % upper bound {:.4g}): the fit's value, which reproduces the measured curve", p.high);
 }
 
+// A term below 1e-6 of the fitted AVAR at every tau (a fit's leftover, e.g. Q = 2e-14 m/s
+// beside N = 3e-3): left out of the profile, where it could be below the firmware's
+// resolution and changes nothing.
+bool invisible(const host::allan::ModelFit& fit, std::size_t term) {
+  if (term >= fit.contributions.size()) return false;
+  for (std::size_t i = 0; i < fit.contributions[term].size() && i < fit.fit_avar.size(); ++i) {
+    if (fit.contributions[term][i] > 1e-6 * fit.fit_avar[i]) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 host::allan::Model allan_model(const ProfileAxis& axis, double output_lsb) {
@@ -41,8 +52,10 @@ host::allan::Model allan_model(const ProfileAxis& axis, double output_lsb) {
 ProfileAxis profile_axis(const host::allan::ModelFit& fit) {
   ProfileAxis axis;
   axis.output_filter_samples = fit.model.filter_samples;
-  for (const TermEstimate& estimate : fit.terms) {
+  for (std::size_t t = 0; t < fit.terms.size(); ++t) {
+    const TermEstimate& estimate = fit.terms[t];
     const Term& term = estimate.term;
+    if (invisible(fit, t)) continue;
     switch (term.kind) {
       case TermKind::Quantization:
         axis.quantization_noise = term.value[0];
