@@ -195,7 +195,7 @@ def main():
         emulator.wait(timeout=120)
     time.sleep(1)
     host.send_signal(signal.SIGTERM)
-    host.wait(timeout=60)
+    host.wait(timeout=240)  # four nodes x six channels fitted at exit, under qemu without KVM
     dump.stop()
     summary = f"{SCRATCH}/four-summary.json"
     sh(f"{vimu} decode -q --summary-json {summary} {SCRATCH}/four.log")
