@@ -90,7 +90,8 @@ def main():
         check(frames_ok.returncode == 0 and f"{count} samples" in frames_ok.stderr,
               f"the raw frames log decodes again: {frames_ok.stderr.strip()[:80]}")
         tum = [line.split() for line in open(path("pty/trajectory0.tum")) if not line.startswith("#")]
-        check(len(tum) > count - 400 and all(len(t) == 8 for t in tum) and
+        # The static alignment takes 2 s of host time: 400 samples, +-2 as the host clock's rate is estimated.
+        check(len(tum) >= count - 402 and all(len(t) == 8 for t in tum) and
               all(abs(math.sqrt(sum(float(x) ** 2 for x in t[4:8])) - 1) < 1e-6 for t in tum[::500]),
               f"trajectory0.tum: {len(tum)} poses of 8 fields, unit quaternions")
 
