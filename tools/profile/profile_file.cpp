@@ -198,6 +198,24 @@ void emit_value(YAML::Emitter& out, const std::string& key, double value, const 
   out << YAML::Comment(unit + (comment != comments.end() ? "; " + comment->second : std::string()));
 }
 
+// A list of terms as term_list reads it, one flow map per line with its units and, where
+// given, comments["key[i]"]; nothing when empty.
+template <std::size_t Count>
+void emit_term_list(YAML::Emitter& out, const char* key, const std::array<const char*, Count>& names,
+                    const std::vector<std::array<double, Count>>& rows, const std::string& units,
+                    const std::map<std::string, std::string>& comments) {
+  if (rows.empty()) return;
+  out << YAML::Key << key << YAML::Value << YAML::BeginSeq;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    out << YAML::Flow << YAML::BeginMap;
+    for (std::size_t k = 0; k < Count; ++k) out << YAML::Key << names[k] << YAML::Value << rows[i][k];
+    out << YAML::EndMap;
+    const auto comment = comments.find(fmt::format("{}[{}]", key, i));
+    out << YAML::Comment(units + "; " + (comment == comments.end() ? std::string() : comment->second));
+  }
+  out << YAML::EndSeq;
+}
+
 // Terms an axis does not have are left out (the loader reads them as off).
 void emit_axis(YAML::Emitter& out, const ProfileAxis& axis, const Units& units) {
   out << YAML::BeginMap;
@@ -208,38 +226,15 @@ void emit_axis(YAML::Emitter& out, const ProfileAxis& axis, const Units& units) 
   }
   if (axis.quantization_noise > 0) emit_value(out, "quantization_noise", axis.quantization_noise, units.angle, axis.comments);
   if (axis.bias_random_walk > 0) emit_value(out, "bias_random_walk", axis.bias_random_walk, units.walk, axis.comments);
-  auto comment_of = [&](const std::string& key) {
-    const auto c = axis.comments.find(key);
-    return c == axis.comments.end() ? std::string() : c->second;
-  };
-  if (!axis.gauss_markov.empty()) {
-    out << YAML::Key << "gauss_markov" << YAML::Value << YAML::BeginSeq;
-    for (std::size_t i = 0; i < axis.gauss_markov.size(); ++i) {
-      out << YAML::Flow << YAML::BeginMap << YAML::Key << "sigma" << YAML::Value << axis.gauss_markov[i].sigma << YAML::Key
-          << "time_s" << YAML::Value << axis.gauss_markov[i].time_s << YAML::EndMap;
-      out << YAML::Comment(std::string(units.value) + ", s; " + comment_of(fmt::format("gauss_markov[{}]", i)));
-    }
-    out << YAML::EndSeq;
-  }
-  if (!axis.sinusoids.empty()) {
-    out << YAML::Key << "sinusoids" << YAML::Value << YAML::BeginSeq;
-    for (std::size_t i = 0; i < axis.sinusoids.size(); ++i) {
-      out << YAML::Flow << YAML::BeginMap << YAML::Key << "amplitude" << YAML::Value << axis.sinusoids[i].amplitude << YAML::Key
-          << "frequency_hz" << YAML::Value << axis.sinusoids[i].frequency_hz << YAML::EndMap;
-      out << YAML::Comment(std::string(units.value) + ", Hz; " + comment_of(fmt::format("sinusoids[{}]", i)));
-    }
-    out << YAML::EndSeq;
-  }
-  if (!axis.oscillations.empty()) {
-    out << YAML::Key << "oscillations" << YAML::Value << YAML::BeginSeq;
-    for (std::size_t i = 0; i < axis.oscillations.size(); ++i) {
-      const auto& o = axis.oscillations[i];
-      out << YAML::Flow << YAML::BeginMap << YAML::Key << "sigma" << YAML::Value << o.sigma << YAML::Key << "frequency_hz"
-          << YAML::Value << o.frequency_hz << YAML::Key << "time_s" << YAML::Value << o.time_s << YAML::EndMap;
-      out << YAML::Comment(std::string(units.value) + ", Hz, s; " + comment_of(fmt::format("oscillations[{}]", i)));
-    }
-    out << YAML::EndSeq;
-  }
+  std::vector<std::array<double, 2>> gauss_markov, sinusoids;
+  std::vector<std::array<double, 3>> oscillations;
+  for (const auto& t : axis.gauss_markov) gauss_markov.push_back({t.sigma, t.time_s});
+  for (const auto& t : axis.sinusoids) sinusoids.push_back({t.amplitude, t.frequency_hz});
+  for (const auto& t : axis.oscillations) oscillations.push_back({t.sigma, t.frequency_hz, t.time_s});
+  emit_term_list<2>(out, "gauss_markov", {"sigma", "time_s"}, gauss_markov, std::string(units.value) + ", s", axis.comments);
+  emit_term_list<2>(out, "sinusoids", {"amplitude", "frequency_hz"}, sinusoids, std::string(units.value) + ", Hz", axis.comments);
+  emit_term_list<3>(out, "oscillations", {"sigma", "frequency_hz", "time_s"}, oscillations, std::string(units.value) + ", Hz, s",
+                    axis.comments);
   if (axis.turn_on_bias_sigma > 0) emit_value(out, "turn_on_bias_sigma", axis.turn_on_bias_sigma, units.value, axis.comments);
   if (axis.bias_offset != 0) emit_value(out, "bias_offset", axis.bias_offset, units.value, axis.comments);
   out << YAML::EndMap;
