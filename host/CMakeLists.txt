@@ -9,6 +9,7 @@ add_library(vimu_host STATIC
   src/allan/model_fit.cpp
   src/allan/noise_fit.cpp
   src/allan/noise_terms.cpp
+  src/allan/segmented_allan.cpp
   src/allan/streaming_allan.cpp
   src/clock/clock_aligner.cpp
   src/daemon/alarms.cpp
@@ -21,6 +22,9 @@ add_library(vimu_host STATIC
   src/geometry/so3.cpp
   src/integration/strapdown.cpp
   src/logging/durable_log.cpp
+  src/motion/difference_noise.cpp
+  src/motion/reference_imu.cpp
+  src/motion/still_detector.cpp
   src/spline/pose_spline.cpp
   src/spline/spline_fit.cpp
   src/stream/stream_guard.cpp

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/core.h>
@@ -16,6 +17,9 @@
 #include "progress_bar.hpp"
 #include "profile/twin_profile.hpp"
 #include "vimu/host/allan/block_likelihood.hpp"
+#include "vimu/host/allan/segmented_allan.hpp"
+#include "vimu/host/motion/reference_imu.hpp"
+#include "vimu/host/motion/still_detector.hpp"
 #include "commands.hpp"
 
 namespace vimu::tools {
@@ -31,6 +35,10 @@ struct Settings {
   std::string terms = "all";
   ReportFiles files;
   std::string profile_out;
+  std::string motion = "auto";
+  std::string reference;
+  double gravity_m_s2 = 9.81;
+  double knot_spacing_s = 0.05;
 };
 
 std::vector<int> parse_columns(const std::string& text) {
@@ -45,63 +53,113 @@ std::vector<int> parse_columns(const std::string& text) {
   return columns;
 }
 
-// Keeps the `limit` segments that span the most samples.
-void keep_longest(std::vector<host::allan::BlockSeries>& kept, host::allan::BlockSeries segment, std::size_t limit) {
-  auto span = [](const host::allan::BlockSeries& s) { return s.means.size() * s.block_length; };
-  if (segment.means.size() < 2) return;
-  if (kept.size() < limit) {
-    kept.push_back(std::move(segment));
-    return;
-  }
-  auto shortest = std::min_element(kept.begin(), kept.end(), [&](const auto& a, const auto& b) { return span(a) < span(b); });
-  if (span(*shortest) < span(segment)) *shortest = std::move(segment);
-}
-
-// Every channel's merged estimates and kept block means, from one streaming pass.
+// Every channel's merged estimates (still runs, or the residual against a reference), kept
+// block means and the white noise while moving, from one streaming pass.
 struct Estimates {
   SeriesInfo info;
   std::vector<std::vector<host::allan::LevelEstimate>> merged;
-  std::vector<std::vector<host::allan::BlockSeries>> blocks;  // raw units
+  std::vector<std::vector<host::allan::BlockSeries>> blocks;  // SI
+  std::vector<MotionReport> motion;
 };
 
-// One estimator per channel and segment; finished segments are merged level by level, and
-// the block means of the longest kMaxSegments segments kept for the likelihood of K.
+// The pipeline behind the reader: (residual against the reference,) still detector, segmented
+// Allan estimators. Made at the first sample, when the rate and the channels' scales are known.
+class Pipeline {
+ public:
+  Pipeline(const Settings& settings, const host::motion::ReferenceImu* reference)
+      : settings_(settings), reference_(reference) {}
+
+  void add(const SeriesInfo& info, std::int64_t time_ns, const std::vector<std::int64_t>& values) {
+    if (!detector_) start(info);
+    if (reference_ != nullptr) {
+      if (!reference_->covers(time_ns)) {
+        ++outside_;
+        if (!outside_now_) detector_->gap();
+        outside_now_ = true;
+        return;
+      }
+      outside_now_ = false;
+      double ideal[6];
+      reference_->at(time_ns, ideal);
+      for (std::size_t c = 0; c < values.size(); ++c) {
+        const Channel& ch = info.channels[c];
+        residual_[c] = values[c] - std::llround((ideal[c] - ch.offset) / ch.scale);
+      }
+      detector_->push(residual_.data());
+      return;
+    }
+    detector_->push(values.data());
+  }
+  void gap() {
+    if (detector_) detector_->gap();
+  }
+  Estimates finish(SeriesInfo info) {
+    Estimates out;
+    out.info = std::move(info);
+    if (!detector_) return out;
+    detector_->finish();
+    const double rate = out.info.rate_hz;
+    for (std::size_t c = 0; c < out.info.channels.size(); ++c) {
+      out.merged.push_back(allan_->levels(c));
+      out.blocks.push_back(allan_->blocks(c, out.info.channels[c].scale));
+      MotionReport m;
+      m.mode = reference_ != nullptr ? "reference" : settings_.motion == "auto" ? "detect" : "still";
+      m.still_s = static_cast<double>(detector_->still_samples()) / rate;
+      m.moving_s = static_cast<double>(detector_->moving_samples()) / rate;
+      m.still_runs = detector_->still_runs();
+      m.outside_reference = outside_;
+      m.full_fit = detector_->still_samples() >= 3 && !out.merged.back().empty();
+      m.differences = detector_->difference_noise(c).estimate(1.0 / rate, out.info.channels[c].scale);
+      out.motion.push_back(m);
+    }
+    return out;
+  }
+
+ private:
+  void start(const SeriesInfo& info) {
+    const std::size_t channels = info.channels.size();
+    std::vector<double> rounding(channels, 0.0);
+    for (std::size_t c = 0; c < channels; ++c) {
+      const Channel& ch = info.channels[c];
+      if (ch.lsb > 0 && ch.scale > 0) rounding[c] = (ch.lsb / ch.scale) * (ch.lsb / ch.scale) / 12;
+    }
+    allan_.emplace(channels, host::allan::EstimatorOptions{settings_.levels_per_octave, settings_.overlap});
+    host::motion::StillOptions still;
+    still.detect = settings_.motion == "auto" && reference_ == nullptr;
+    detector_.emplace(channels, info.rate_hz, rounding, still, [this](const std::int64_t* v) { allan_->push(v); },
+                      [this] { allan_->end_segment(); });
+    residual_.assign(channels, 0);
+  }
+
+  const Settings& settings_;
+  const host::motion::ReferenceImu* reference_;
+  std::optional<host::allan::SegmentedAllan> allan_;
+  std::optional<host::motion::StillDetector> detector_;
+  std::vector<std::int64_t> residual_;
+  std::uint64_t outside_ = 0;
+  bool outside_now_ = false;
+};
+
 Estimates estimate(const Settings& settings) {
-  constexpr std::size_t kMaxSegments = 16;
-  constexpr std::size_t kBuffer = 4096;
-  const host::allan::EstimatorOptions estimator_options{settings.levels_per_octave, settings.overlap};
-  Estimates out;
-  std::vector<host::allan::StreamingAllan> estimators;
-  std::vector<std::vector<std::int64_t>> buffers;
-  auto flush = [&] {
-    for (std::size_t c = 0; c < estimators.size(); ++c) {
-      estimators[c].push(buffers[c].data(), buffers[c].size());
-      buffers[c].clear();
+  std::optional<host::motion::ReferenceImu> reference;
+  if (!settings.reference.empty()) {
+    host::motion::ReferenceOptions options;
+    options.gravity_m_s2 = settings.gravity_m_s2;
+    options.knot_spacing_ns = std::llround(settings.knot_spacing_s * 1e9);
+    try {
+      reference.emplace(settings.reference, options);
+    } catch (const std::exception& error) {
+      throw InputError(std::string("--reference: ") + error.what());
     }
-  };
-  auto close_segment = [&] {
-    flush();
-    for (std::size_t c = 0; c < estimators.size(); ++c) {
-      merge_levels(out.merged[c], estimators[c].estimates());
-      keep_longest(out.blocks[c], host::allan::block_series(estimators[c].block_means(), 1.0), kMaxSegments);
-      estimators[c] = host::allan::StreamingAllan(estimator_options);
-    }
-  };
-  auto on_sample = [&](const std::vector<std::int64_t>& values) {
-    if (estimators.empty()) {
-      estimators.assign(values.size(), host::allan::StreamingAllan(estimator_options));
-      out.merged.resize(values.size());
-      out.blocks.resize(values.size());
-      buffers.resize(values.size());
-    }
-    for (std::size_t c = 0; c < values.size(); ++c) buffers[c].push_back(values[c]);
-    if (buffers[0].size() == kBuffer) flush();
-  };
+  }
+  Pipeline pipeline(settings, reference ? &*reference : nullptr);
   ProgressBar progress("vimu allan");
-  out.info = read_series(settings.input, settings.read, on_sample, close_segment, [&](double f) { progress.update(f); });
+  SeriesInfo info = read_series(
+      settings.input, settings.read,
+      [&](const SeriesInfo& i, std::int64_t t, const std::vector<std::int64_t>& v) { pipeline.add(i, t, v); },
+      [&] { pipeline.gap(); }, [&](double f) { progress.update(f); });
   progress.finish();
-  close_segment();
-  return out;
+  return pipeline.finish(std::move(info));
 }
 
 int run_allan(Settings& settings) {
@@ -116,14 +174,13 @@ int run_allan(Settings& settings) {
   for (std::size_t c = 0; c < info.channels.size(); ++c) {
     ChannelReport report;
     report.channel = info.channels[c];
-    if (report.channel.not_analysed.empty()) {
-      for (auto& segment : estimates.blocks[c]) {
-        for (double& mean : segment.means) mean *= info.channels[c].scale;
-      }
+    if (c < estimates.motion.size()) report.motion = estimates.motion[c];
+    if (report.channel.not_analysed.empty() && report.motion.full_fit) {
       report.fit = host::allan::fit_noise_model(estimates.merged[c], estimates.blocks[c], 1.0 / info.rate_hz,
                                                 info.channels[c].scale, fit);
       fit_channel(report, info.rate_hz, settings.terms == "all");
     }
+    report.motion.white_source = choose_white_source(report);
     reports.push_back(std::move(report));
   }
   // With --json - the JSON owns stdout; the table goes to stderr.
@@ -154,6 +211,21 @@ Command add_allan_command(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--gaps", settings->gaps, "refuse: stop at a gap in the timestamps; split: analyse the pieces and merge")
       ->check(CLI::IsMember({"refuse", "split"}))
+      ->capture_default_str();
+  command->add_option("--motion", settings->motion,
+                      "auto: find the still periods (the full fit uses them only; the white noise also comes from "
+                      "differences, valid while moving); still: the record is static, every sample enters the fit")
+      ->check(CLI::IsMember({"auto", "still"}))
+      ->capture_default_str();
+  command->add_option("--reference", settings->reference,
+                      "the true motion (TUM, EuRoC ground truth or vimu emulate --truth CSV): analyse measured - ideal IMU "
+                      "(spline as vimu synth), every term while moving")
+      ->check(CLI::ExistingFile);
+  command->add_option("--gravity", settings->gravity_m_s2, "--reference: gravity in m/s^2, world z up (a truth file's own wins)")
+      ->check(CLI::Range(0.1, 100.0))
+      ->capture_default_str();
+  command->add_option("--knot-spacing", settings->knot_spacing_s, "--reference: spline knot spacing in seconds (as vimu synth)")
+      ->check(CLI::Range(0.001, 10.0))
       ->capture_default_str();
   command->add_option("--node", settings->read.node, "candump: node id")->check(CLI::Range(0, 15))->capture_default_str();
   command->add_option("--levels-per-octave", settings->levels_per_octave, "cluster sizes per octave")

@@ -108,7 +108,7 @@ void torn_last_line_or_throw(const std::istream& in, const std::string& path, st
 class TimedRows {
  public:
   TimedRows(const std::string& path, const ReadOptions& options, SeriesInfo& info,
-            const std::function<void(const std::vector<std::int64_t>&)>& on_sample,
+            const SampleCallback& on_sample,
             const std::function<void()>& on_segment_start)
       : path_(path), options_(options), info_(info), on_sample_(on_sample), on_segment_start_(on_segment_start) {}
 
@@ -131,7 +131,7 @@ class TimedRows {
     check_step(line, time_ns);
     last_time_ns_ = time_ns;
     have_last_ = true;
-    emit(values);
+    emit(time_ns, values);
   }
 
   void finish() {
@@ -158,11 +158,11 @@ class TimedRows {
     info_.rate_hz = 1e9 / period_ns_;
     std::vector<Row> rows = std::move(pending_);
     pending_.clear();
-    emit(rows.front().values);
+    emit(rows.front().time_ns, rows.front().values);
     for (std::size_t i = 1; i < rows.size(); ++i) {
       last_time_ns_ = rows[i - 1].time_ns;
       check_step(rows[i].line, rows[i].time_ns);
-      emit(rows[i].values);
+      emit(rows[i].time_ns, rows[i].values);
     }
     last_time_ns_ = rows.back().time_ns;
   }
@@ -181,15 +181,15 @@ class TimedRows {
     on_segment_start_();
   }
 
-  void emit(const std::vector<std::int64_t>& values) {
+  void emit(std::int64_t time_ns, const std::vector<std::int64_t>& values) {
     ++info_.samples;
-    on_sample_(values);
+    on_sample_(info_, time_ns, values);
   }
 
   std::string path_;
   const ReadOptions& options_;
   SeriesInfo& info_;
-  const std::function<void(const std::vector<std::int64_t>&)>& on_sample_;
+  const SampleCallback& on_sample_;
   const std::function<void()>& on_segment_start_;
   std::vector<Row> pending_;
   double period_ns_ = 0;
@@ -252,6 +252,7 @@ class TextQuantizer {
       }
       choose_quantum(c, typical);
       channels_[c].scale = quanta_.back();
+      channels_[c].offset = first_.back();
       channels_[c].lsb = smallest;
     }
     for (const Row& row : held_) convert(row.line, row.time_ns, row.values, row.texts);
@@ -365,7 +366,7 @@ std::string detect_format(const std::string& path) {
 }  // namespace
 
 SeriesInfo read_series(const std::string& path, const ReadOptions& options,
-                       const std::function<void(const std::vector<std::int64_t>&)>& on_sample,
+                       const SampleCallback& on_sample,
                        const std::function<void()>& on_segment_start,
                        const std::function<void(double fraction)>& on_progress) {
   std::unique_ptr<InputFile> file;
@@ -431,8 +432,9 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
     TextQuantizer quantizer(
         path, info.channels,
         [&](std::uint64_t, std::int64_t, const std::vector<std::int64_t>& v) {
+          const auto time_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(info.samples) * 1e9 / info.rate_hz));
           ++info.samples;
-          on_sample(v);
+          on_sample(info, time_ns, v);
         },
         unit_factor);
     std::vector<double> values(options.columns.size());
@@ -494,7 +496,7 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
       }
       previous = values;
       ++info.samples;
-      on_sample(values);
+      on_sample(info, sample.sensor_time_ns, values);
     });
     drivers::candump::LogLine parsed;
     while (std::getline(in, line)) {

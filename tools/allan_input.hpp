@@ -18,9 +18,10 @@ struct Channel {
   std::string name;     // e.g. gyro_x
   std::string unit;     // rad/s, m/s^2, or the user's
   bool is_gyro = false;
-  double scale = 1.0;   // SI value = integer * scale
+  double scale = 1.0;   // SI value = offset + integer * scale
   double lsb = 0;       // the record's own resolution when its values sit on a grid (0: none found)
   std::string not_analysed;  // why this channel cannot be analysed (it does not change); empty: it can
+  double offset = 0;    // text records: the channel's first value (integers are relative to it)
 };
 
 struct SeriesInfo {
@@ -43,10 +44,12 @@ struct ReadOptions {
   std::uint16_t node = 0;        // candump: which node
 };
 
-// Calls `on_sample(values)` once per sample (one integer per channel) and
+// Calls `on_sample(info, time_ns, values)` once per sample (one integer per channel; `info`
+// has the channels' scales, resolution and the rate from the first sample on; time_ns the
+// record's timestamp, the sensor time for candump, index / rate for columns) and
 // `on_segment_start()` before each new segment after a gap.
-SeriesInfo read_series(const std::string& path, const ReadOptions& options,
-                       const std::function<void(const std::vector<std::int64_t>&)>& on_sample,
+using SampleCallback = std::function<void(const SeriesInfo& info, std::int64_t time_ns, const std::vector<std::int64_t>& values)>;
+SeriesInfo read_series(const std::string& path, const ReadOptions& options, const SampleCallback& on_sample,
                        const std::function<void()>& on_segment_start,
                        const std::function<void(double fraction)>& on_progress);
 

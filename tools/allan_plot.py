@@ -48,7 +48,11 @@ def draw(ax, residual_ax, channel):
 
 def main():
     results = json.load(open(sys.argv[1]))
-    channels = [c for c in results["channels"] if c.get("analysed", True)]
+    # A channel of a moving record without still data has no Allan deviation (motion is not noise).
+    channels = [c for c in results["channels"] if c.get("analysed", True) and "tau_s" in c]
+    if not channels:
+        sys.exit("allan_plot.py: no channel has an Allan deviation (the record has no still data: "
+                 "vimu allan --reference gives the residual's, --motion still takes the record as static)")
     columns = 3 if len(channels) >= 3 else max(len(channels), 1)
     rows = math.ceil(len(channels) / columns)
     fig, axes = plt.subplots(2 * rows, columns, figsize=(5 * columns, 5.5 * rows), squeeze=False,

@@ -92,6 +92,19 @@ json model_json(const host::allan::ModelFit& m) {
                                  "taus with edf >= 2, and fit / measured within [0.77, 1.3] where edf >= 10"}}}};
 }
 
+json motion_json(const MotionReport& m) {
+  return {{"mode", m.mode},
+          {"still_s", m.still_s},
+          {"moving_s", m.moving_s},
+          {"still_runs", m.still_runs},
+          {"outside_reference", m.outside_reference},
+          {"full_fit", m.full_fit},
+          {"white_source", white_source_name(m.white_source)},
+          {"differences", {{"white_noise", parameter_json(m.differences.white)},
+                           {"quantization", parameter_json(m.differences.quantization)},
+                           {"terms", m.differences.terms}}}};
+}
+
 json channel_json(const SeriesInfo& info, const ChannelReport& r) {
   json j = {{"name", r.channel.name}, {"unit", r.channel.unit}, {"quantum", r.channel.scale},
             {"lsb", r.channel.lsb > 0 ? json(r.channel.lsb) : json(nullptr)}};
@@ -101,6 +114,8 @@ json channel_json(const SeriesInfo& info, const ChannelReport& r) {
     return j;
   }
   j["analysed"] = true;
+  j["motion"] = motion_json(r.motion);
+  if (!r.motion.full_fit) return j;
   json tau = json::array(), adev = json::array(), low = json::array(), high = json::array(), terms = json::array(),
        edf = json::array();
   for (const auto& t : r.fit.taus) {
@@ -188,7 +203,10 @@ std::pair<VioValue, VioValue> axis_values(const ChannelReport& r, double tau0, d
   for (const auto& e : r.model.terms) {
     if (e.term.kind == TermKind::White) white = &e.interval[0];
   }
-  if (white != nullptr && white->identified) {
+  if (r.motion.white_source == WhiteSource::Differences) {
+    const auto& d = r.motion.differences.white;
+    density = {d.estimate, true, "white noise from the 2nd/3rd differences (the sensor moved; the full fit had too little still data)"};
+  } else if (white != nullptr && white->identified) {
     density = {std::sqrt(white->estimate * white->estimate + fast), fast_identified, "white noise" + fast_note};
   } else if (white != nullptr && white->high > 0) {
     density = {std::sqrt(white->high * white->high + fast), false, "95 % upper bound: white noise not identified" + fast_note};
@@ -279,6 +297,35 @@ void fit_channel(ChannelReport& report, double rate_hz, bool extended) {
                           : host::allan::textbook_fit(report.fit, 1.0 / rate_hz, options.rounding_lsb);
 }
 
+const char* white_source_name(WhiteSource source) {
+  switch (source) {
+    case WhiteSource::FullFit: return "the full fit (still data)";
+    case WhiteSource::Differences: return "the 2nd/3rd differences (valid while moving)";
+    case WhiteSource::Reference: return "the full fit of the residual against the reference";
+    case WhiteSource::None: return "no estimate identifies it";
+  }
+  return "?";
+}
+
+namespace {
+const host::allan::ParameterEstimate* model_white(const ChannelReport& r) {
+  if (!r.motion.full_fit) return nullptr;
+  for (const auto& e : r.model.terms) {
+    if (e.term.kind == TermKind::White) return &e.interval[0];
+  }
+  return nullptr;
+}
+}  // namespace
+
+WhiteSource choose_white_source(const ChannelReport& r) {
+  const host::allan::ParameterEstimate* white = model_white(r);
+  const bool fit_identifies = white != nullptr && white->identified;
+  if (r.motion.mode == "reference") return fit_identifies ? WhiteSource::Reference : WhiteSource::None;
+  if (fit_identifies && r.motion.still_s >= r.motion.moving_s) return WhiteSource::FullFit;
+  if (r.motion.differences.white.identified) return WhiteSource::Differences;
+  return fit_identifies ? WhiteSource::FullFit : WhiteSource::None;
+}
+
 VioNoise vio_noise(const std::vector<ChannelReport>& reports, double rate_hz, double horizon_s) {
   VioNoise n;
   n.rate_hz = rate_hz;
@@ -315,25 +362,6 @@ host::allan::FitOptions fit_options_from_terms(const std::string& terms) {
   return options;
 }
 
-void merge_levels(std::vector<host::allan::LevelEstimate>& into, const std::vector<host::allan::LevelEstimate>& from) {
-  for (const auto& level : from) {
-    auto it = std::find_if(into.begin(), into.end(), [&](const auto& e) { return e.cluster_size == level.cluster_size; });
-    if (it == into.end()) {
-      into.push_back(level);
-      continue;
-    }
-    auto weighted = [](double a, std::uint64_t na, double b, std::uint64_t nb) {
-      return na + nb == 0 ? 0.0 : (a * static_cast<double>(na) + b * static_cast<double>(nb)) / static_cast<double>(na + nb);
-    };
-    it->avar_overlapping = weighted(it->avar_overlapping, it->terms_overlapping, level.avar_overlapping, level.terms_overlapping);
-    it->avar_nonoverlapping =
-        weighted(it->avar_nonoverlapping, it->terms_nonoverlapping, level.avar_nonoverlapping, level.terms_nonoverlapping);
-    it->terms_overlapping += level.terms_overlapping;
-    it->terms_nonoverlapping += level.terms_nonoverlapping;
-  }
-  std::sort(into.begin(), into.end(), [](const auto& a, const auto& b) { return a.cluster_size < b.cluster_size; });
-}
-
 std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports) {
   json channels = json::array();
   for (const ChannelReport& r : reports) channels.push_back(channel_json(info, r));
@@ -351,6 +379,24 @@ std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>
   return out.dump(1) + "\n";
 }
 
+// The still/moving split and the white noise while moving, before the full fit's terms.
+void print_motion(const ChannelReport& r, std::FILE* out) {
+  const MotionReport& m = r.motion;
+  if (m.mode == "detect") {
+    fmt::print(out, "{:<10} still {:.1f} s in {} runs, moving {:.1f} s; the full fit {}\n", r.channel.name, m.still_s,
+               m.still_runs, m.moving_s, m.full_fit ? "is over the still runs only" : "did not run (no still samples)");
+  } else if (m.mode == "reference") {
+    fmt::print(out, "{:<10} residual against the reference ({:.1f} s{}); the full fit is of the residual\n", r.channel.name,
+               m.still_s + m.moving_s,
+               m.outside_reference > 0 ? fmt::format(", {} samples outside its time range skipped", m.outside_reference) : "");
+  }
+  fmt::print(out, "{:<10}   {:<24} {}  {}\n", r.channel.name, "white_noise_moving", show(m.differences.white),
+             parameter_unit(TermKind::White, 0, r.channel.unit));
+  fmt::print(out, "{:<10}   {:<24} {}  {}\n", r.channel.name, "quantization_moving", show(m.differences.quantization),
+             parameter_unit(TermKind::Quantization, 0, r.channel.unit));
+  fmt::print(out, "{:<10}   white noise reported from: {}\n", r.channel.name, white_source_name(m.white_source));
+}
+
 void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out) {
   fmt::print(table_out, "{} samples at {:.6g} Hz ({:.1f} s){}\n", info.samples, info.rate_hz,
              static_cast<double>(info.samples) / info.rate_hz,
@@ -360,6 +406,8 @@ void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& repor
       fmt::print(table_out, "{:<10} not analysed: {}\n", r.channel.name, r.channel.not_analysed);
       continue;
     }
+    print_motion(r, table_out);
+    if (!r.motion.full_fit) continue;
     const auto& g = r.model.goodness;
     fmt::print(table_out, "{:<10} model {} ({}): {}; {:.0f} % of {} taus inside the measured intervals or 5 %, fit / measured "
                "{:.3f}-{:.3f}\n", r.channel.name, host::allan::model_kind_name(r.model.kind), r.model.structure,

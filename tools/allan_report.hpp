@@ -15,11 +15,32 @@
 #include "allan_input.hpp"
 #include "vimu/host/allan/model_fit.hpp"
 #include "vimu/host/allan/noise_fit.hpp"
+#include "vimu/host/motion/difference_noise.hpp"
 
 namespace vimu::tools {
 
+// Where the numbers of a channel come from when the sensor may move (docs/allan.md).
+enum class WhiteSource : std::uint8_t {
+  FullFit,      // the full fit over the still segments (or the whole record taken as still)
+  Differences,  // the white noise of the 2nd/3rd differences, valid while moving
+  Reference,    // the full fit of the residual measured - ideal IMU of a known motion
+  None,         // no estimate identifies it
+};
+const char* white_source_name(WhiteSource source);
+
+struct MotionReport {
+  std::string mode = "still";   // still (taken as still) | detect (still periods found) | reference
+  double still_s = 0, moving_s = 0;
+  std::uint64_t still_runs = 0;
+  std::uint64_t outside_reference = 0;  // samples outside the reference's time range (skipped)
+  bool full_fit = true;                // the full fit ran (there were still or residual samples)
+  host::motion::DifferenceNoiseEstimate differences;  // N and Q while moving, always
+  WhiteSource white_source = WhiteSource::FullFit;
+};
+
 struct ChannelReport {
   Channel channel;
+  MotionReport motion;
   host::allan::FitResult fit;          // the textbook GLS fit (Q N B K R) and the measured taus
   host::allan::LineMethodResult line;  // kalibr_allan's fixed-slope read-off, for comparison
   host::allan::ModelFit model;         // the model reported (textbook when it fits, else extended)
@@ -28,6 +49,10 @@ struct ChannelReport {
 // The textbook fit, then the model to report (host::allan::choose_model; `extended` false:
 // the textbook one whatever its fit, e.g. when the user chose the terms), for one channel.
 void fit_channel(ChannelReport& report, double rate_hz, bool extended = true);
+// Which estimate the reported white noise comes from: the full fit when it identifies N and
+// the still time is at least the moving time (or a reference was given), else the
+// differences when they identify it, else the full fit if it does.
+WhiteSource choose_white_source(const ChannelReport& report);
 
 struct ReportFiles {
   std::string csv_dir, json, kalibr, vins, openvins, plot;
@@ -57,8 +82,6 @@ VioNoise vio_noise(const std::vector<ChannelReport>& reports, double rate_hz, do
 // Throws std::invalid_argument naming an unknown letter.
 host::allan::FitOptions fit_options_from_terms(const std::string& terms);
 
-// Adds one segment's estimates into the running merge (weighted by their term counts).
-void merge_levels(std::vector<host::allan::LevelEstimate>& into, const std::vector<host::allan::LevelEstimate>& from);
 
 void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out);
 void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files);

@@ -166,7 +166,20 @@ def main():
         allan_input = path("static.csv")
         subprocess.run([vimu, "synth", "--course", "--duration", "60", "--output", path("noisy_course"), "--camera-rate", "0"],
                        capture_output=True)
-        result = run([vimu, "allan", path("noisy_course/mav0/imu0/data.csv"), "--json", path("allan.json")])
+        # The course moves all the time: no still data, so no Allan deviation to plot; the white
+        # noise comes from the differences, within 5 % of the profile's (course set 1).
+        result = run([vimu, "allan", path("noisy_course/mav0/imu0/data.csv"), "--json", path("moving.json")])
+        moving = json.load(open(path("moving.json")))["channels"]
+        check(result.returncode == 0 and all(c["motion"]["still_s"] < 1 and not c["motion"]["full_fit"] for c in moving),
+              "vimu allan on the moving course finds no still data")
+        for c, truth in zip(moving, [0.015] * 3 + [0.019] * 3):
+            n = c["motion"]["differences"]["white_noise"]
+            check(n["identified"] and abs(n["estimate"] / truth - 1) < 0.05 and n["low"] <= truth <= n["high"],
+                  f"{c['name']} while moving: N {n['estimate']:.4g} [{n['low']:.4g}, {n['high']:.4g}] within 5 % of and "
+                  f"covering {truth}")
+        result2 = run([vimu, "plot", "allan", path("moving.json"), path("none.png")])
+        check(result2.returncode != 0 and "no still data" in result2.stderr, "vimu plot allan says there is nothing to plot")
+        result = run([vimu, "allan", path("noisy_course/mav0/imu0/data.csv"), "--motion", "still", "--json", path("allan.json")])
         result2 = run([vimu, "plot", "allan", path("allan.json"), path("allan.png")])
         check(result.returncode == 0 and result2.returncode == 0 and open(path("allan.png"), "rb").read(4) == b"\x89PNG",
               "vimu plot allan " + result.stderr[-200:] + result2.stderr[-200:])
