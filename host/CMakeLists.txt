@@ -23,6 +23,7 @@ add_library(vimu_host STATIC
   src/integration/strapdown.cpp
   src/logging/durable_log.cpp
   src/motion/difference_noise.cpp
+  src/motion/noise_source.cpp
   src/motion/reference_imu.cpp
   src/motion/still_detector.cpp
   src/spline/pose_spline.cpp

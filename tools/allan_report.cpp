@@ -99,7 +99,7 @@ json motion_json(const MotionReport& m) {
           {"still_runs", m.still_runs},
           {"outside_reference", m.outside_reference},
           {"full_fit", m.full_fit},
-          {"white_source", white_source_name(m.white_source)},
+          {"white_source", host::motion::noise_source_label(m.white_source)},
           {"differences", {{"white_noise", parameter_json(m.differences.white)},
                            {"quantization", parameter_json(m.differences.quantization)},
                            {"terms", m.differences.terms}}}};
@@ -203,7 +203,7 @@ std::pair<VioValue, VioValue> axis_values(const ChannelReport& r, double tau0, d
   for (const auto& e : r.model.terms) {
     if (e.term.kind == TermKind::White) white = &e.interval[0];
   }
-  if (r.motion.white_source == WhiteSource::Differences) {
+  if (r.motion.white_source == NoiseSource::Differences) {
     const auto& d = r.motion.differences.white;
     density = {d.estimate, true, "white noise from the 2nd/3rd differences (the sensor moved; the full fit had too little still data)"};
   } else if (white != nullptr && white->identified) {
@@ -297,16 +297,6 @@ void fit_channel(ChannelReport& report, double rate_hz, bool extended) {
                           : host::allan::textbook_fit(report.fit, 1.0 / rate_hz, options.rounding_lsb);
 }
 
-const char* white_source_name(WhiteSource source) {
-  switch (source) {
-    case WhiteSource::FullFit: return "the full fit (still data)";
-    case WhiteSource::Differences: return "the 2nd/3rd differences (valid while moving)";
-    case WhiteSource::Reference: return "the full fit of the residual against the reference";
-    case WhiteSource::None: return "no estimate identifies it";
-  }
-  return "?";
-}
-
 namespace {
 const host::allan::ParameterEstimate* model_white(const ChannelReport& r) {
   if (!r.motion.full_fit) return nullptr;
@@ -317,13 +307,10 @@ const host::allan::ParameterEstimate* model_white(const ChannelReport& r) {
 }
 }  // namespace
 
-WhiteSource choose_white_source(const ChannelReport& r) {
+NoiseSource choose_white_source(const ChannelReport& r) {
   const host::allan::ParameterEstimate* white = model_white(r);
-  const bool fit_identifies = white != nullptr && white->identified;
-  if (r.motion.mode == "reference") return fit_identifies ? WhiteSource::Reference : WhiteSource::None;
-  if (fit_identifies && r.motion.still_s >= r.motion.moving_s) return WhiteSource::FullFit;
-  if (r.motion.differences.white.identified) return WhiteSource::Differences;
-  return fit_identifies ? WhiteSource::FullFit : WhiteSource::None;
+  return host::motion::choose_white_source(r.motion.mode == "reference", white != nullptr && white->identified,
+                                           r.motion.still_s, r.motion.moving_s, r.motion.differences.white.identified);
 }
 
 VioNoise vio_noise(const std::vector<ChannelReport>& reports, double rate_hz, double horizon_s) {
@@ -394,7 +381,7 @@ void print_motion(const ChannelReport& r, std::FILE* out) {
              parameter_unit(TermKind::White, 0, r.channel.unit));
   fmt::print(out, "{:<10}   {:<24} {}  {}\n", r.channel.name, "quantization_moving", show(m.differences.quantization),
              parameter_unit(TermKind::Quantization, 0, r.channel.unit));
-  fmt::print(out, "{:<10}   white noise reported from: {}\n", r.channel.name, white_source_name(m.white_source));
+  fmt::print(out, "{:<10}   white noise reported from: {}\n", r.channel.name, host::motion::noise_source_description(m.white_source));
 }
 
 void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out) {

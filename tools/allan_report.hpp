@@ -16,17 +16,11 @@
 #include "vimu/host/allan/model_fit.hpp"
 #include "vimu/host/allan/noise_fit.hpp"
 #include "vimu/host/motion/difference_noise.hpp"
+#include "vimu/host/motion/noise_source.hpp"
 
 namespace vimu::tools {
 
-// Where the numbers of a channel come from when the sensor may move (docs/allan.md).
-enum class WhiteSource : std::uint8_t {
-  FullFit,      // the full fit over the still segments (or the whole record taken as still)
-  Differences,  // the white noise of the 2nd/3rd differences, valid while moving
-  Reference,    // the full fit of the residual measured - ideal IMU of a known motion
-  None,         // no estimate identifies it
-};
-const char* white_source_name(WhiteSource source);
+using host::motion::NoiseSource;
 
 struct MotionReport {
   std::string mode = "still";   // still (taken as still) | detect (still periods found) | reference
@@ -35,7 +29,7 @@ struct MotionReport {
   std::uint64_t outside_reference = 0;  // samples outside the reference's time range (skipped)
   bool full_fit = true;                // the full fit ran (there were still or residual samples)
   host::motion::DifferenceNoiseEstimate differences;  // N and Q while moving, always
-  WhiteSource white_source = WhiteSource::FullFit;
+  NoiseSource white_source = NoiseSource::FullFit;
 };
 
 struct ChannelReport {
@@ -49,10 +43,8 @@ struct ChannelReport {
 // The textbook fit, then the model to report (host::allan::choose_model; `extended` false:
 // the textbook one whatever its fit, e.g. when the user chose the terms), for one channel.
 void fit_channel(ChannelReport& report, double rate_hz, bool extended = true);
-// Which estimate the reported white noise comes from: the full fit when it identifies N and
-// the still time is at least the moving time (or a reference was given), else the
-// differences when they identify it, else the full fit if it does.
-WhiteSource choose_white_source(const ChannelReport& report);
+// Which estimate the reported white noise comes from (host::motion::choose_white_source).
+NoiseSource choose_white_source(const ChannelReport& report);
 
 struct ReportFiles {
   std::string csv_dir, json, kalibr, vins, openvins, plot;

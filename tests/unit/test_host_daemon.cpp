@@ -3,6 +3,8 @@
 // gravity against a closed form, and the whole daemon with four nodes on one bus.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -32,7 +34,11 @@ NodeStatus node_with_gyro_n(std::uint8_t node, double n) {
   for (std::size_t c = 0; c < 3; ++c) {
     s.noise[c].white.identified = true;
     s.noise[c].white.estimate = n;
+    s.noise[c].white.source = node == 1 ? "moving" : "still";
   }
+  s.moving = node == 1;
+  s.still_s = node == 1 ? 0 : 123.5;
+  s.moving_s = node == 1 ? 40 : 0;
   return s;
 }
 
@@ -130,7 +136,18 @@ TEST(StatusText, PrometheusFamiliesAreGroupedWithHelpAndType) {
   EXPECT_EQ(nodes_of["vimu_clock_drift_ratio"], (std::set<std::string>{"0", "2", "3"}));  // node 1 not valid: absent
   EXPECT_EQ(text.find("\nvimu_accel_white_noise_meters_per_second_sqrt_second{"), std::string::npos)
       << "an unidentified term was exported";
-  EXPECT_NE(text.find("\nvimu_gyro_white_noise_radians_per_sqrt_second{node=\"3\",axis=\"gyro_z\"} 0.004\n"), std::string::npos);
+  EXPECT_NE(text.find("\nvimu_gyro_white_noise_radians_per_sqrt_second{node=\"3\",axis=\"gyro_z\",source=\"still\"} 0.004\n"),
+            std::string::npos);
+  EXPECT_NE(text.find("\nvimu_gyro_white_noise_radians_per_sqrt_second{node=\"1\",axis=\"gyro_x\",source=\"moving\"} 0.002\n"),
+            std::string::npos);
+  // Still or moving, still seconds, and per term identified or not with its source.
+  EXPECT_NE(text.find("\nvimu_moving{node=\"1\"} 1\n"), std::string::npos);
+  EXPECT_NE(text.find("\nvimu_moving{node=\"0\"} 0\n"), std::string::npos);
+  EXPECT_NE(text.find("\nvimu_still_seconds_total{node=\"2\"} 123.5\n"), std::string::npos);
+  EXPECT_NE(text.find("\nvimu_noise_identified{node=\"0\",axis=\"accel_x\",term=\"N\",source=\"none\"} 0\n"),
+            std::string::npos);
+  EXPECT_NE(text.find("\nvimu_noise_identified{node=\"2\",axis=\"gyro_y\",term=\"N\",source=\"still\"} 1\n"),
+            std::string::npos);
   EXPECT_NE(text.find("vimu_alarm_active{node=\"2\",alarm=\"gyro_n>0.003\"} 1"), std::string::npos);
   EXPECT_NE(text.find("vimu_alarm_active{node=\"0\",alarm=\"gyro_n>0.003\"} 0"), std::string::npos);
 }
@@ -142,7 +159,13 @@ TEST(StatusText, LiveViewShowsEveryNode) {
     if (line.rfind("node ", 0) == 0) heads.push_back(line.substr(0, 6));
   }
   EXPECT_EQ(heads, (std::vector<std::string>{"node 0", "node 1", "node 2", "node 3"}));
-  EXPECT_EQ(lines.size(), 4U * (2 + 6));
+  EXPECT_EQ(lines.size(), 4U * (3 + 6));
+  // The still/moving line, and the source of each N.
+  EXPECT_NE(std::find(lines.begin(), lines.end(), "  MOVING: still 0 s, moving 40 s, gaps 0"), lines.end());
+  EXPECT_NE(std::find(lines.begin(), lines.end(), "  still: still 123.5 s, moving 0 s, gaps 0"), lines.end());
+  std::size_t moving_sources = 0;
+  for (const std::string& line : lines) moving_sources += line.find("(moving)") != std::string::npos ? 1U : 0U;
+  EXPECT_EQ(moving_sources, 3U);  // node 1's three gyro axes
   // accel_x's N is not identified: said so on every node, its stale estimate never shown.
   std::size_t accel_x_lines = 0;
   for (const std::string& line : lines) {
@@ -275,7 +298,7 @@ TEST(HostDaemon, FourNodesOnOneBus) {
 TEST(FitScheduler, OneFitAtATime) {
   FitScheduler scheduler;
   NoiseMonitor monitor(kQuanta);
-  for (int k = 0; k < 2000; ++k) monitor.add({0.001 * (k % 7), 0, 0, 0, 0, 9.8});
+  for (int k = 0; k < 2000; ++k) monitor.add({0.001 * (k % 7), 0, 0, 0, 0, 9.8}, 5000000LL * k, 0);
   std::vector<NoiseSnapshot> snapshots = {monitor.snapshot(3, 0.005)};
   EXPECT_TRUE(scheduler.start(snapshots));
   EXPECT_FALSE(scheduler.start(snapshots));  // busy

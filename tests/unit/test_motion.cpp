@@ -248,3 +248,62 @@ TEST(SegmentedAllan, OnePieceEqualsOneEstimatorAndTwoPiecesEqualTheirMerge) {
 
 }  // namespace
 }  // namespace vimu::host
+
+#include "vimu/host/daemon/noise_monitor.hpp"
+
+namespace vimu::host::daemon {
+namespace {
+
+constexpr NoiseMonitor::Quanta kLsb = {1e-6, 1e-6, 1e-6, 1e-5, 1e-5, 1e-5};
+
+TEST(NoiseMonitor, LostSamplesSplitTheSeriesLikeVimuAllanGapsSplit) {
+  NoiseMonitor monitor(kLsb, 200, nullptr, false);
+  allan::StreamingAllan before, after;
+  const auto y = white_integers(40000, 200, 21);
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    if (k >= 20000 && k < 20100) continue;  // 100 samples lost
+    const double v = static_cast<double>(y[k]) * kLsb[0];
+    monitor.add({v, v, v, v * 10, v * 10, v * 10}, static_cast<std::int64_t>(k) * 5'000'000, 0);
+    (k < 20000 ? before : after).push(y[k] - y[0]);
+  }
+  EXPECT_EQ(monitor.motion().gaps, 1u);
+  std::vector<allan::LevelEstimate> expected;
+  allan::merge_levels(expected, before.estimates());
+  allan::merge_levels(expected, after.estimates());
+  const NoiseSnapshot s = monitor.snapshot(0, 0.005);
+  ASSERT_EQ(s.levels[0].size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ(s.levels[0][i].terms_overlapping, expected[i].terms_overlapping);
+    EXPECT_NEAR(s.levels[0][i].avar_overlapping, expected[i].avar_overlapping, 1e-9 * expected[i].avar_overlapping);
+  }
+}
+
+TEST(NoiseMonitor, AMovingSensorGetsItsWhiteNoiseFromTheDifferencesAndNoRandomWalk) {
+  NoiseMonitor monitor(kLsb, 200);
+  std::mt19937_64 rng(22);
+  std::normal_distribution<double> normal(0, 1);
+  const double sigma_gyro = 0.01, sigma_accel = 0.02;  // per sample: N = sigma / sqrt(200)
+  for (int k = 0; k < 200 * 300; ++k) {
+    const double t = k / 200.0;
+    const double turn = 0.8 * std::sin(2 * kPi * 0.3 * t), sway = 3 * std::sin(2 * kPi * 0.2 * t + 1);
+    monitor.add({turn + sigma_gyro * normal(rng), 0.5 * turn + sigma_gyro * normal(rng), sigma_gyro * normal(rng),
+                 sway + sigma_accel * normal(rng), sigma_accel * normal(rng), 9.81 + 0.3 * turn + sigma_accel * normal(rng)},
+                static_cast<std::int64_t>(k) * 5'000'000, 0);
+  }
+  monitor.set_fits(NoiseMonitor::fit(monitor.snapshot(0, 0.005)));
+  const MotionCounts m = monitor.motion();
+  EXPECT_LT(m.still_s, 3.0);
+  EXPECT_TRUE(m.moving_now);
+  for (std::size_t c = 0; c < kChannels; ++c) {
+    const ChannelNoise n = monitor.channel_noise(c);
+    const double truth = (c < 3 ? sigma_gyro : sigma_accel) / std::sqrt(200.0);
+    ASSERT_TRUE(n.white.identified) << c;
+    EXPECT_STREQ(n.white.source, "moving");
+    // sd of N is 0.44 % here (interval coverage is checked over many seeds in the statistics tests).
+    EXPECT_NEAR(n.white.estimate / truth, 1.0, 0.03) << c;
+    EXPECT_FALSE(n.random_walk.identified) << c;
+  }
+}
+
+}  // namespace
+}  // namespace vimu::host::daemon

@@ -20,6 +20,7 @@
 #include "../profile_option.hpp"
 #include "host_sinks.hpp"
 #include "initial_state.hpp"
+#include "vimu/host/motion/reference_imu.hpp"
 #include "vimu/drivers/candump_log.hpp"
 #include "vimu/drivers/frame_link.hpp"
 #include "vimu/drivers/frame_source.hpp"
@@ -45,6 +46,8 @@ struct HostSettings {
   double align_s = 1.0;
   double duration_s = 0;  // 0: until the stream ends or a signal
   std::string initial_state;
+  std::string reference;
+  std::string motion = "auto";
   std::vector<double> initial_pose;
   std::string gravity;  // "", "measured" or m/s^2
   bool plot = false;
@@ -92,6 +95,15 @@ host::daemon::PipelineSettings pipeline_settings(const HostSettings& s, const st
     p.initial_state = initial_pose(s.initial_pose);
     p.initial_state_source = "given by --initial-pose";
   }
+  if (!s.reference.empty()) {
+    host::motion::ReferenceOptions options;
+    // A number given by --gravity, else 9.81 (a truth file's own gravity line wins over both).
+    char* end = nullptr;
+    const double given = std::strtod(s.gravity.c_str(), &end);
+    if (end != s.gravity.c_str() && *end == '\0' && given > 0 && given < 100) options.gravity_m_s2 = given;
+    p.reference = std::make_shared<const host::motion::ReferenceImu>(s.reference, options);
+  }
+  p.detect_still = s.motion == "auto";
   return p;
 }
 
@@ -163,7 +175,15 @@ void write_noise_report(const HostSettings& settings, const std::string& log_dir
     r.channel = {host::daemon::kChannelNames[c], c < 3 ? "rad/s" : "m/s^2", c < 3, p.noise().quantum(c), 0.0, ""};
     info.channels.push_back(r.channel);
     r.fit = p.noise().fits()[c];
-    fit_channel(r, info.rate_hz);
+    const host::daemon::MotionCounts motion = p.noise().motion();
+    r.motion.mode = motion.reference ? "reference" : "detect";
+    r.motion.still_s = motion.still_s;
+    r.motion.moving_s = motion.moving_s;
+    r.motion.outside_reference = motion.outside_reference;
+    r.motion.differences = p.noise().differences(c);
+    r.motion.full_fit = !r.fit.taus.empty();
+    if (r.motion.full_fit) fit_channel(r, info.rate_hz);
+    r.motion.white_source = choose_white_source(r);
     reports.push_back(std::move(r));
   }
   ReportFiles files;
@@ -244,6 +264,15 @@ void add_host_options(CLI::App& command, HostSettings& s) {
   command.add_option("--gravity", s.gravity,
                      "world gravity in m/s^2, or 'measured' (|mean specific force| at the alignment); default: the "
                      "--initial-state file's, else the profile the node's INFO names (its emulated world), else 9.80665");
+  command.add_option("--reference", s.reference,
+                     "the true motion on the sensor clock (vimu emulate --truth CSV, EuRoC ground truth or TUM): the noise "
+                     "monitor analyses measured - ideal IMU (spline as vimu synth), every term while moving")
+      ->check(CLI::ExistingFile);
+  command.add_option("--motion", s.motion,
+                     "auto: the noise fit uses still periods only (white noise also from differences while moving); "
+                     "still: the sensor is static, every sample enters the fit")
+      ->check(CLI::IsMember({"auto", "still"}))
+      ->capture_default_str();
   command.add_flag("--plot", s.plot, "at exit, draw allanN.png and trajectoryN.png (against --initial-state's truth)");
   command.add_option("--metrics", s.metrics_port, "serve Prometheus metrics at http://127.0.0.1:PORT/metrics (0: off)")
       ->check(CLI::Range(0, 65535))

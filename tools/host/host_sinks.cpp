@@ -19,7 +19,8 @@ json term_json(const host::daemon::TermStatus& t) {
   return {{"estimate", t.identified ? number(t.estimate) : json(nullptr)},
           {"low", t.identified ? number(t.low) : json(nullptr)},
           {"high", number(t.high)},
-          {"identified", t.identified}};
+          {"identified", t.identified},
+          {"source", t.source}};
 }
 
 json noise_json(const NodeStatus& n) {
@@ -69,6 +70,12 @@ std::string node_status_json(const host::daemon::HostStatus& status, const NodeS
                 {"integrating", n.integrating},
                 {"gravity_m_s2", n.gravity_m_s2},
                 {"gravity_source", n.gravity_source},
+                {"motion", {{"moving", n.moving},
+                            {"still_s", n.still_s},
+                            {"moving_s", n.moving_s},
+                            {"gaps", n.noise_gaps},
+                            {"reference", n.noise_reference},
+                            {"outside_reference", n.outside_reference}}},
                 {"noise", noise_json(n)}});
   json alarms = json::array();
   for (const auto& a : n.alarms) alarms.push_back({{"alarm", a.rule}, {"active", a.active}, {"raised", a.raised}});

@@ -1,5 +1,6 @@
 #include "vimu/host/daemon/host_daemon.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace vimu::host::daemon {
@@ -29,7 +30,8 @@ void HostDaemon::on_sample(const ImuSample& sample) {
     for (std::size_t c = 0; c < kChannels; ++c) {
       quanta[c] = info == nullptr ? 1.0 / (1 << 24) : c < 3 ? gyro_lsb_rad_s(*info, bits) : accel_lsb_m_s2(*info, bits);
     }
-    pipeline = std::make_unique<NodePipeline>(sample.node, settings_.pipeline, gravity, quanta);
+    const double rate_hz = info != nullptr && info->output_rate_hz > 0 ? info->output_rate_hz : 200.0;
+    pipeline = std::make_unique<NodePipeline>(sample.node, settings_.pipeline, gravity, quanta, rate_hz);
   }
   pipeline->add(sample);
 }
@@ -69,7 +71,7 @@ void HostDaemon::refit(bool synchronous) {
   }
   std::vector<NoiseSnapshot> snapshots;
   for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) {
-    const NodePipeline* p = pipelines_[node].get();
+    NodePipeline* p = pipelines_[node].get();
     if (p == nullptr || p->samples() < settings_.min_fit_samples) continue;
     const protocol::DeviceInfo* info = receiver_.decoder().info(node);
     const double rate_hz = info != nullptr && info->output_rate_hz > 0 ? info->output_rate_hz : 200.0;
@@ -127,8 +129,16 @@ NodeStatus HostDaemon::node_status(std::uint8_t node, double interval_s) const {
   n.integrating = p.state() != nullptr;
   n.gravity_m_s2 = p.gravity().m_s2;
   n.gravity_source = p.gravity().source;
-  n.noise_fitted = p.noise().fitted();
+  const MotionCounts motion = p.noise().motion();
+  n.moving = motion.moving_now;
+  n.still_s = motion.still_s;
+  n.moving_s = motion.moving_s;
+  n.noise_gaps = motion.gaps;
+  n.noise_reference = motion.reference;
+  n.outside_reference = motion.outside_reference;
   for (std::size_t channel = 0; channel < kChannels; ++channel) n.noise[channel] = p.noise().channel_noise(channel);
+  // Noise is known after the first fit, or once the differences identify a white noise.
+  n.noise_fitted = p.noise().fitted() || std::any_of(n.noise.begin(), n.noise.end(), [](const ChannelNoise& noise) { return noise.white.identified; });
   return n;
 }
 

@@ -5,8 +5,13 @@
 
 namespace vimu::host::daemon {
 
-NodePipeline::NodePipeline(std::uint8_t node, const PipelineSettings& settings, Gravity gravity, NoiseMonitor::Quanta quanta)
-    : node_(node), settings_(settings), gravity_(std::move(gravity)), checks_(settings.checks), noise_(quanta) {
+NodePipeline::NodePipeline(std::uint8_t node, const PipelineSettings& settings, Gravity gravity, NoiseMonitor::Quanta quanta,
+                           double rate_hz)
+    : node_(node),
+      settings_(settings),
+      gravity_(std::move(gravity)),
+      checks_(settings.checks),
+      noise_(quanta, rate_hz, settings.reference, settings.detect_still) {
   if (settings_.log_dir.empty()) return;
   const std::string index = std::to_string(node);
   imu_csv_ = std::make_unique<logging::DurableLog>(settings_.log_dir + "/imu" + index + ".csv", settings_.sync_interval_ns);
@@ -54,7 +59,8 @@ void NodePipeline::add(const ImuSample& s) {
   checks_.add(s);
   latency_.add(s.receive_time_ns - s.host_time_ns);
   if (imu_csv_) imu_csv_->append(trajectory::euroc_imu_line(s.host_time_ns, s.gyro_rad_s, s.accel_m_s2));
-  noise_.add({s.gyro_rad_s.x(), s.gyro_rad_s.y(), s.gyro_rad_s.z(), s.accel_m_s2.x(), s.accel_m_s2.y(), s.accel_m_s2.z()});
+  noise_.add({s.gyro_rad_s.x(), s.gyro_rad_s.y(), s.gyro_rad_s.z(), s.accel_m_s2.x(), s.accel_m_s2.y(), s.accel_m_s2.z()},
+             s.sensor_time_ns, s.epoch);
   if (!integrator_) {
     start_integration(s);
     return;

@@ -86,7 +86,7 @@ void noise_family(std::string& out, const HostStatus& s, bool gyro, const char* 
     for (std::size_t c = 0; c < kChannels; ++c) {
       if (channel_is_gyro(c) != gyro) continue;
       const TermStatus& t = term(n.noise[c]);
-      if (t.identified) f.sample(axis_label(n, c), t.estimate);
+      if (t.identified) f.sample(axis_label(n, c) + ",source=\"" + t.source + "\"", t.estimate);
     }
   }
 }
@@ -140,6 +140,26 @@ void clock_and_checks(std::string& out, const HostStatus& s) {
            [](const NodeStatus& n, std::size_t c) { return static_cast<double>(n.spikes[c]); });
   per_node(out, s, "vimu_late_episodes_total", "counter", "Runs of samples received late against the clock model.",
            [](const NodeStatus& n) { return static_cast<double>(n.late_episodes); });
+}
+
+void motion(std::string& out, const HostStatus& s) {
+  per_node(out, s, "vimu_moving", "gauge", "1 while the node moves (the latest decided block), 0 while still.",
+           [](const NodeStatus& n) { return n.moving ? 1.0 : 0.0; });
+  per_node(out, s, "vimu_still_seconds_total", "counter", "Time found still: the noise fit's data (without a reference).",
+           [](const NodeStatus& n) { return n.still_s; });
+  per_node(out, s, "vimu_moving_seconds_total", "counter", "Time found moving (or in still runs too short to use).",
+           [](const NodeStatus& n) { return n.moving_s; });
+  Family f(out, "vimu_noise_identified", "gauge",
+           "1 when a noise term (N, K, B) is identified, by the estimate it comes from (still, moving, reference).");
+  for (const NodeStatus& n : s.nodes) {
+    for (std::size_t c = 0; c < kChannels; ++c) {
+      const std::pair<const char*, const TermStatus*> terms[] = {
+          {"N", &n.noise[c].white}, {"K", &n.noise[c].random_walk}, {"B", &n.noise[c].bias_instability}};
+      for (const auto& [name, t] : terms) {
+        f.sample(axis_label(n, c) + ",term=\"" + name + "\",source=\"" + t->source + "\"", t->identified ? 1.0 : 0.0);
+      }
+    }
+  }
 }
 
 void noise(std::string& out, const HostStatus& s) {
@@ -199,6 +219,7 @@ std::string prometheus_text(const HostStatus& status) {
   std::string out;
   counters(out, status);
   clock_and_checks(out, status);
+  motion(out, status);
   noise(out, status);
   alarms_and_link(out, status);
   return out;
@@ -232,12 +253,19 @@ std::vector<std::string> live_view_lines(const HostStatus& status) {
       if (a.active) line += ", ALARM " + a.rule;
     }
     lines.push_back(line);
+    line = n.noise_reference ? "  noise of the residual against the reference" : n.moving ? "  MOVING" : "  still";
+    line += ": still ";
+    append_general(line, n.still_s, 5);
+    line += " s, moving ";
+    append_general(line, n.moving_s, 5);
+    line += " s, gaps " + std::to_string(n.noise_gaps);
+    lines.push_back(line);
     if (!n.noise_fitted) continue;
     for (std::size_t c = 0; c < kChannels; ++c) {
       std::string name = kChannelNames[c];
       name.resize(8, ' ');
-      lines.push_back("  " + name + " N " + show_term(n.noise[c].white) + " K " + show_term(n.noise[c].random_walk) + " B " +
-                      show_term(n.noise[c].bias_instability));
+      lines.push_back("  " + name + " N " + show_term(n.noise[c].white) + " (" + n.noise[c].white.source + ") K " +
+                      show_term(n.noise[c].random_walk) + " B " + show_term(n.noise[c].bias_instability));
     }
   }
   return lines;

@@ -33,12 +33,16 @@ struct PipelineSettings {
   std::optional<integration::NavState> initial_state;  // else a static alignment
   std::string initial_state_source;                    // for the trajectory header
   SignalChecks::Options checks;
+  // The noise monitor: the true motion (residual analysis), or null; find still periods.
+  std::shared_ptr<const motion::ReferenceImu> reference;
+  bool detect_still = true;
 };
 
 class NodePipeline {
  public:
-  // `quanta`: the node's wire LSB per channel in SI units (NoiseMonitor).
-  NodePipeline(std::uint8_t node, const PipelineSettings& settings, Gravity gravity, NoiseMonitor::Quanta quanta);
+  // `quanta`: the node's wire LSB per channel in SI units (NoiseMonitor); `rate_hz` its output rate.
+  NodePipeline(std::uint8_t node, const PipelineSettings& settings, Gravity gravity, NoiseMonitor::Quanta quanta,
+               double rate_hz = 200);
   NodePipeline(const NodePipeline&) = delete;
   NodePipeline& operator=(const NodePipeline&) = delete;
 

@@ -19,6 +19,7 @@ struct TermStatus {
   double estimate = std::numeric_limits<double>::quiet_NaN();  // NaN when unidentified
   double low = std::numeric_limits<double>::quiet_NaN();
   double high = std::numeric_limits<double>::quiet_NaN();  // an upper bound even when unidentified, if any
+  const char* source = "none";  // the estimate: still (full fit) | moving (differences) | reference | none
 };
 struct ChannelNoise {
   TermStatus white;             // N
@@ -61,7 +62,12 @@ struct NodeStatus {
   bool integrating = false;
   double gravity_m_s2 = 0;
   std::string gravity_source;
-  // Noise (after the first fit).
+  // Still or moving (host/motion), and the noise (after the first fit).
+  bool moving = false;
+  double still_s = 0, moving_s = 0;
+  std::uint64_t noise_gaps = 0;
+  bool noise_reference = false;
+  std::uint64_t outside_reference = 0;
   bool noise_fitted = false;
   std::array<ChannelNoise, kChannels> noise{};
   std::vector<AlarmState> alarms;
