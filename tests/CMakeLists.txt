@@ -80,6 +80,9 @@ if(VIMU_BUILD_TESTS)
     add_test(NAME integration.twin
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_twin.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
     set_tests_properties(integration.twin PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77)
+    add_test(NAME integration.motion
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_motion.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
+    set_tests_properties(integration.motion PROPERTIES LABELS integration TIMEOUT 900)
     add_test(NAME integration.synth
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_synth.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
     set_tests_properties(integration.synth PROPERTIES LABELS integration TIMEOUT 900)

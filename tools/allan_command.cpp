@@ -2,6 +2,7 @@
 // one streaming pass with bounded memory.
 #include <cmath>
 #include <algorithm>
+#include <utility>
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -60,6 +61,8 @@ struct Estimates {
   std::vector<std::vector<host::allan::LevelEstimate>> merged;
   std::vector<std::vector<host::allan::BlockSeries>> blocks;  // SI
   std::vector<MotionReport> motion;
+  std::vector<std::pair<std::int64_t, std::int64_t>> still_runs;  // first and last sample time (ns), at most 1000
+  std::uint64_t still_run_count = 0;
 };
 
 // The pipeline behind the reader: (residual against the reference,) still detector, segmented
@@ -85,19 +88,28 @@ class Pipeline {
         const Channel& ch = info.channels[c];
         residual_[c] = values[c] - std::llround((ideal[c] - ch.offset) / ch.scale);
       }
-      detector_->push(residual_.data());
+      push(time_ns, residual_.data());
       return;
     }
-    detector_->push(values.data());
+    push(time_ns, values.data());
   }
   void gap() {
     if (detector_) detector_->gap();
+    new_piece_ = true;
   }
   Estimates finish(SeriesInfo info) {
     Estimates out;
     out.info = std::move(info);
+    if (reference_ != nullptr && pushed_ == 0) {
+      throw InputError(fmt::format("--reference: its time range [{:.9f}, {:.9f}] s covers none of the record's {} samples "
+                                   "(the same clock is needed: the record's timestamps)",
+                                   static_cast<double>(reference_->start_ns()) * 1e-9,
+                                   static_cast<double>(reference_->end_ns()) * 1e-9, out.info.samples));
+    }
     if (!detector_) return out;
     detector_->finish();
+    out.still_runs = std::move(runs_);
+    out.still_run_count = run_count_;
     const double rate = out.info.rate_hz;
     for (std::size_t c = 0; c < out.info.channels.size(); ++c) {
       out.merged.push_back(allan_->levels(c));
@@ -126,13 +138,55 @@ class Pipeline {
     allan_.emplace(channels, host::allan::EstimatorOptions{settings_.levels_per_octave, settings_.overlap});
     host::motion::StillOptions still;
     still.detect = settings_.motion == "auto" && reference_ == nullptr;
-    detector_.emplace(channels, info.rate_hz, rounding, still, [this](const std::int64_t* v) { allan_->push(v); },
-                      [this] { allan_->end_segment(); });
+    period_ns_ = 1e9 / info.rate_hz;
+    detector_.emplace(
+        channels, info.rate_hz, rounding, still,
+        [this](const std::int64_t* v, std::uint64_t index) {
+          allan_->push(v);
+          note_still(index);
+        },
+        [this] {
+          allan_->end_segment();
+          close_run();
+        });
     residual_.assign(channels, 0);
   }
 
+  void push(std::int64_t time_ns, const std::int64_t* values) {
+    if (new_piece_) pieces_.push_back({pushed_, time_ns});
+    new_piece_ = false;
+    ++pushed_;
+    detector_->push(values);
+  }
+  // The record time of the detector's index-th sample (its piece's start plus whole periods).
+  std::int64_t time_of(std::uint64_t index) const {
+    auto piece = std::upper_bound(pieces_.begin(), pieces_.end(), index, [](std::uint64_t i, const auto& p) { return i < p.first; });
+    --piece;
+    return piece->second + std::llround(static_cast<double>(index - piece->first) * period_ns_);
+  }
+  void note_still(std::uint64_t index) {
+    if (!in_run_ || index != last_still_ + 1) {
+      close_run();
+      in_run_ = true;
+      run_start_ = index;
+    }
+    last_still_ = index;
+  }
+  void close_run() {
+    if (!in_run_) return;
+    in_run_ = false;
+    ++run_count_;
+    if (runs_.size() < kMaxListedRuns) runs_.push_back({time_of(run_start_), time_of(last_still_)});
+  }
+
+  static constexpr std::size_t kMaxListedRuns = 1000;
   const Settings& settings_;
   const host::motion::ReferenceImu* reference_;
+  double period_ns_ = 0;
+  std::vector<std::pair<std::uint64_t, std::int64_t>> pieces_;  // (first detector index, its record time)
+  bool new_piece_ = true, in_run_ = false;
+  std::uint64_t pushed_ = 0, run_start_ = 0, last_still_ = 0, run_count_ = 0;
+  std::vector<std::pair<std::int64_t, std::int64_t>> runs_;
   std::optional<host::allan::SegmentedAllan> allan_;
   std::optional<host::motion::StillDetector> detector_;
   std::vector<std::int64_t> residual_;
@@ -185,7 +239,7 @@ int run_allan(Settings& settings) {
   }
   // With --json - the JSON owns stdout; the table goes to stderr.
   std::FILE* table = settings.files.json == "-" ? stderr : stdout;
-  write_reports(info, reports, settings.files, table);
+  write_reports(info, reports, settings.files, table, {estimates.still_runs, estimates.still_run_count});
   if (!settings.profile_out.empty()) {
     write_twin_profile(settings.profile_out, settings.input, info, reports, table);
   }

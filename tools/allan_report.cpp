@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -92,6 +93,15 @@ json model_json(const host::allan::ModelFit& m) {
                                  "taus with edf >= 2, and fit / measured within [0.77, 1.3] where edf >= 10"}}}};
 }
 
+const host::allan::ParameterEstimate* model_white(const ChannelReport& r) {
+  if (!r.motion.full_fit) return nullptr;
+  for (const auto& e : r.model.terms) {
+    if (e.term.kind == TermKind::White) return &e.interval[0];
+  }
+  return nullptr;
+}
+
+
 json motion_json(const MotionReport& m) {
   return {{"mode", m.mode},
           {"still_s", m.still_s},
@@ -115,6 +125,7 @@ json channel_json(const SeriesInfo& info, const ChannelReport& r) {
   }
   j["analysed"] = true;
   j["motion"] = motion_json(r.motion);
+  j["white_noise_reported"] = parameter_json(reported_white(r));  // from motion.white_source
   if (!r.motion.full_fit) return j;
   json tau = json::array(), adev = json::array(), low = json::array(), high = json::array(), terms = json::array(),
        edf = json::array();
@@ -297,15 +308,14 @@ void fit_channel(ChannelReport& report, double rate_hz, bool extended) {
                           : host::allan::textbook_fit(report.fit, 1.0 / rate_hz, options.rounding_lsb);
 }
 
-namespace {
-const host::allan::ParameterEstimate* model_white(const ChannelReport& r) {
-  if (!r.motion.full_fit) return nullptr;
-  for (const auto& e : r.model.terms) {
-    if (e.term.kind == TermKind::White) return &e.interval[0];
-  }
-  return nullptr;
+host::allan::ParameterEstimate reported_white(const ChannelReport& r) {
+  if (r.motion.white_source == NoiseSource::Differences) return r.motion.differences.white;
+  const host::allan::ParameterEstimate* white = model_white(r);
+  if (white != nullptr) return *white;
+  host::allan::ParameterEstimate none;
+  none.high = std::numeric_limits<double>::infinity();
+  return none;
 }
-}  // namespace
 
 NoiseSource choose_white_source(const ChannelReport& r) {
   const host::allan::ParameterEstimate* white = model_white(r);
@@ -349,10 +359,13 @@ host::allan::FitOptions fit_options_from_terms(const std::string& terms) {
   return options;
 }
 
-std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports) {
+std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const StillRuns& runs) {
   json channels = json::array();
   for (const ChannelReport& r : reports) channels.push_back(channel_json(info, r));
   json out = {{"rate_hz", info.rate_hz}, {"samples", info.samples}, {"segments", info.segments}, {"channels", channels}};
+  json listed = json::array();
+  for (const auto& [first, last] : runs.listed) listed.push_back({first, last});
+  out["still_runs"] = {{"count", runs.count}, {"listed", listed}, {"unit", "ns, first and last sample"}};
   try {
     const VioNoise n = vio_noise(reports, info.rate_hz);
     auto value = [](const VioValue& v) { return json{{"value", v.value}, {"identified", v.identified}, {"note", v.note}}; };
@@ -421,7 +434,8 @@ void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& repor
   }
 }
 
-void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files) {
+void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
+                 const StillRuns& runs) {
   if (!files.csv_dir.empty()) {
     std::filesystem::create_directories(files.csv_dir);
     for (const ChannelReport& r : reports) {
@@ -435,7 +449,7 @@ void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& repor
       write_file(files.csv_dir + "/allan_" + r.channel.name + ".csv", csv);
     }
   }
-  const std::string json_text = json_report(info, reports);
+  const std::string json_text = json_report(info, reports, runs);
   if (!files.json.empty()) write_file(files.json, json_text);
   if (!files.kalibr.empty() || !files.vins.empty() || !files.openvins.empty()) {
     const VioNoise n = vio_noise(reports, info.rate_hz);
@@ -488,9 +502,9 @@ void run_plot_script(const std::string& name, const std::vector<std::string>& ar
 }
 
 void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
-                   std::FILE* table_out) {
+                   std::FILE* table_out, const StillRuns& runs) {
   if (table_out != nullptr) print_table(info, reports, table_out);
-  write_files(info, reports, files);
+  write_files(info, reports, files, runs);
 }
 
 }  // namespace vimu::tools

@@ -10,6 +10,7 @@
 // values per sensor come from the reported model (rule in vio_noise below).
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "allan_input.hpp"
@@ -45,6 +46,14 @@ struct ChannelReport {
 void fit_channel(ChannelReport& report, double rate_hz, bool extended = true);
 // Which estimate the reported white noise comes from (host::motion::choose_white_source).
 NoiseSource choose_white_source(const ChannelReport& report);
+// The white noise reported: the differences' or the full fit's model term, as white_source says.
+host::allan::ParameterEstimate reported_white(const ChannelReport& report);
+
+// The still runs found (record times of their first and last samples; at most 1000 listed).
+struct StillRuns {
+  std::vector<std::pair<std::int64_t, std::int64_t>> listed;
+  std::uint64_t count = 0;
+};
 
 struct ReportFiles {
   std::string csv_dir, json, kalibr, vins, openvins, plot;
@@ -76,8 +85,9 @@ host::allan::FitOptions fit_options_from_terms(const std::string& terms);
 
 
 void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out);
-void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files);
-std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports);
+void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
+                 const StillRuns& runs = {});
+std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const StillRuns& runs = {});
 // Runs one of vimu's plotting scripts with Debian's python3 (posix_spawn, an argument
 // vector: no shell); found beside the installed program (../share/vimu) or in the source
 // tree; throws if it is missing or fails.
@@ -85,6 +95,6 @@ void run_plot_script(const std::string& name, const std::vector<std::string>& ar
 
 // The table (unless table_out is null), then the files asked for.
 void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
-                   std::FILE* table_out);
+                   std::FILE* table_out, const StillRuns& runs = {});
 
 }  // namespace vimu::tools

@@ -95,7 +95,8 @@ int run_demo(const DemoSettings& settings) {
   fmt::print(stderr, "vimu demo: emulator (course profile and trajectory, 200 Hz, {} s) on {}; host receiving:\n\n",
              settings.duration_s, pty);
   const pid_t host = spawn({vimu, "host", "--link", "serial:" + pty, "--exit-on-hangup", "--log-dir", out + "/host",
-                            "--status", out + "/host/status.jsonl", "--initial-state", out + "/truth.csv", "--plot",
+                            "--status", out + "/host/status.jsonl", "--initial-state", out + "/truth.csv", "--reference",
+                            out + "/truth.csv", "--plot",
                             "--refit", "5"},
                            nullptr, "");
   const int host_status = wait_for(host);
@@ -109,7 +110,8 @@ int run_demo(const DemoSettings& settings) {
              "  host/imu0.csv          the samples as received (EuRoC imu0 CSV: ns, rad/s, m/s^2)\n"
              "  host/frames.log        every raw frame (candump -L; replay with canplayer or vimu host --link candump:FILE)\n"
              "  host/trajectory0.tum   the strapdown-integrated trajectory (TUM), started from the true initial state\n"
-             "  host/imu0.yaml         Kalibr imu.yaml from the online noise estimate\n"
+             "  host/imu0.yaml         Kalibr imu.yaml from the online noise estimate (of the residual against the truth:\n"
+             "                         the course never stands still)\n"
              "  host/allan0.png        Allan deviation with intervals and the fitted model\n"
              "  host/trajectory0.png   integrated trajectory against the truth (the course gyro is noisy: it drifts)\n"
              "  host/status.jsonl      the once-a-second status stream\n"

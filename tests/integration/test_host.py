@@ -223,7 +223,7 @@ def main():
         events = [json.loads(line) for line in open(path("metrics/status.jsonl")) if '"event"' in line]
         check('vimu_samples_total{node="0"}' in text and 'vimu_alarm_active{node="0",alarm="gyro_n>0.001"} 1' in text and
               'vimu_alarm_active{node="0",alarm="loss_rate>0.5"} 0' in text and
-              'vimu_gyro_white_noise_radians_per_sqrt_second{node="0",axis="gyro_x"}' in text,
+              'vimu_gyro_white_noise_radians_per_sqrt_second{node="0",axis="gyro_x",source=' in text,
               "metrics endpoint: samples, noise and alarm states exposed")
         check(any(e["event"] == "alarm" and e["alarm"] == "gyro_n>0.001" for e in events) and
               not any(e["alarm"] == "loss_rate>0.5" for e in events) and "ALARM gyro_n>0.001" in host.stderr.read(),

@@ -137,10 +137,11 @@ Verdict run_detector(const Record& r, motion::StillOptions options = {}) {
   std::size_t cursor = 0;
   motion::StillDetector detector(
       6, 200, {}, options,
-      [&](const std::int64_t* values) {
+      [&](const std::int64_t* values, std::uint64_t index) {
         // Emitted samples are an ordered subsequence of the input: find this one.
         while (cursor < r.samples.size() && !std::equal(values, values + 6, r.samples[cursor].begin())) ++cursor;
         ASSERT_LT(cursor, r.samples.size());
+        EXPECT_EQ(index, cursor);
         ++v.still;
         if (r.moving[cursor]) ++v.moving_called_still;
         ++cursor;
@@ -198,7 +199,7 @@ TEST(StillDetector, ShortStillRunsBetweenMotionAreDroppedAndAStillPieceIsKeptWho
 }
 
 TEST(StillDetector, StateIsBoundedWhateverTheLength) {
-  motion::StillDetector detector(6, 200, {}, {}, [](const std::int64_t*) {}, [] {});
+  motion::StillDetector detector(6, 200, {}, {}, [](const std::int64_t*, std::uint64_t) {}, [] {});
   const auto y = white_integers(600000, 1000, 12);
   std::array<std::int64_t, 6> s{};
   std::size_t after_short = 0;

@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <ctime>
 #include <filesystem>
@@ -186,11 +187,27 @@ void write_noise_report(const HostSettings& settings, const std::string& log_dir
     r.motion.white_source = choose_white_source(r);
     reports.push_back(std::move(r));
   }
-  ReportFiles files;
-  files.kalibr = fmt::format("{}/imu{}.yaml", log_dir, node);
-  files.json = fmt::format("{}/allan{}.json", log_dir, node);
-  if (settings.plot) files.plot = fmt::format("{}/allan{}.png", log_dir, node);
-  write_files(info, reports, files);
+  // The JSON always; the Kalibr yaml and the plot when the data allow (a node that never stood
+  // still, without a reference, has no random walk bound and no Allan deviation): said so.
+  ReportFiles json_only;
+  json_only.json = fmt::format("{}/allan{}.json", log_dir, node);
+  write_files(info, reports, json_only);
+  ReportFiles kalibr;
+  kalibr.kalibr = fmt::format("{}/imu{}.yaml", log_dir, node);
+  try {
+    write_files(info, reports, kalibr);
+  } catch (const std::runtime_error& error) {
+    fmt::print(stderr, "vimu host: node {}: {} not written: {} (no still data; give --reference the true motion)\n", node,
+               kalibr.kalibr, error.what());
+  }
+  if (!settings.plot) return;
+  if (std::none_of(reports.begin(), reports.end(), [](const ChannelReport& r) { return !r.fit.taus.empty(); })) {
+    fmt::print(stderr, "vimu host: node {}: no Allan deviation to plot (no still data)\n", node);
+    return;
+  }
+  ReportFiles plot;
+  plot.plot = fmt::format("{}/allan{}.png", log_dir, node);
+  write_files(info, reports, plot);
 }
 
 void write_node_reports(const HostSettings& settings, const std::string& log_dir, const host::daemon::HostDaemon& daemon) {

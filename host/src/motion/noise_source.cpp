@@ -24,7 +24,8 @@ const char* noise_source_description(NoiseSource source) {
 
 NoiseSource choose_white_source(bool reference, bool fit_identifies, double still_s, double moving_s,
                                 bool differences_identify) {
-  if (reference) return fit_identifies ? NoiseSource::Reference : NoiseSource::None;
+  if (reference && fit_identifies) return NoiseSource::Reference;
+  if (reference) return differences_identify ? NoiseSource::Differences : NoiseSource::None;
   if (fit_identifies && still_s >= moving_s) return NoiseSource::FullFit;
   if (differences_identify) return NoiseSource::Differences;
   return fit_identifies ? NoiseSource::FullFit : NoiseSource::None;

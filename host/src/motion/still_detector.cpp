@@ -10,9 +10,9 @@ namespace {
 constexpr std::uint64_t kMinDifferenceTerms = 8;
 constexpr double kRatioMemory = 1024;  // the learned ratio averages about this many pairs
 constexpr double kRatioInertia = 16;   // ... and starts as if from this many at 1
-// Only pairs that look like noise teach the ratio (a pair under the detection threshold may
-// still be a slow motion, which would teach a larger ratio, hide more motion, and so on):
-// T under its 0.999 quantile, each channel's share clipped at chi-squared(1)'s.
+// Only pairs inside confirmed still runs teach the ratio (a pair under the detection threshold
+// may still be a slow motion, which would teach a larger ratio, hide more motion, and so on),
+// and of those the ones under T's 0.999 quantile, each channel's share clipped.
 constexpr double kLearnQuantile = 0.999;
 }  // namespace
 
@@ -52,7 +52,8 @@ std::size_t StillDetector::state_bytes() const {
   std::size_t bytes = sizeof(*this) + ring_.capacity() * sizeof(std::int64_t) + moving_.capacity() +
                       (thresholds_.capacity() + block_sum_.capacity()) * sizeof(double) +
                       noise_.capacity() * sizeof(DifferenceNoise);
-  bytes += scales_.size() * (sizeof(Scale) + 3 * channels_ * sizeof(double));
+  bytes += scales_.size() * (sizeof(Scale) + 3 * channels_ * sizeof(double) +
+                             kMaxPendingPairs * (sizeof(PendingPair) + channels_ * sizeof(double)));
   return bytes;
 }
 
@@ -62,7 +63,7 @@ void StillDetector::push(const std::int64_t* values) {
   if (!options_.detect) {
     ++still_samples_;
     run_confirmed_ = true;
-    on_still_(values);
+    on_still_(values, samples_ - 1);
     return;
   }
   std::copy(values, values + channels_, slot(completed_) + filled_ * channels_);
@@ -113,15 +114,18 @@ void StillDetector::test_scale(Scale& scale, std::uint64_t last_base_block) {
       for (std::uint64_t b = std::max(first, decided_); b <= last_base_block; ++b) moving_[b % capacity_] = 1;
       flag_next_ = true;
     } else if (active > 0 && statistic <= learn_below_[active]) {
-      ++scale.learned;
-      const double weight = 1.0 / std::min(static_cast<double>(scale.learned) + kRatioInertia, kRatioMemory);
+      // Kept until both blocks are decided: learnt from if they end up in a confirmed still run.
+      PendingPair pair;
+      pair.first_block = last_base_block + 1 >= 2 * scale.blocks_per ? last_base_block + 1 - 2 * scale.blocks_per : 0;
+      pair.last_block = last_base_block;
+      pair.shares.assign(channels_, -1.0);
       for (std::size_t c = 0; c < channels_; ++c) {
         const double floor = noise_[c].raw_white_variance() / length;
         if (!(floor > 0)) continue;
         const double d = scale.sum[c] / length - scale.previous_mean[c];
-        const double share = std::min(d * d / (2 * floor), ratio[c] * learn_below_[1]);
-        ratio[c] = std::clamp(ratio[c] + weight * (share - ratio[c]), 1.0, options_.max_noise_ratio);
+        pair.shares[c] = std::min(d * d / (2 * floor), ratio[c] * learn_below_[1]);
       }
+      if (scale.pending.size() < kMaxPendingPairs) scale.pending.push_back(std::move(pair));
     }
   }
   for (std::size_t c = 0; c < channels_; ++c) scale.previous_mean[c] = scale.sum[c] / length;
@@ -131,7 +135,7 @@ void StillDetector::test_scale(Scale& scale, std::uint64_t last_base_block) {
 
 void StillDetector::emit(std::uint64_t block, std::size_t samples) {
   const std::int64_t* values = slot(block);
-  for (std::size_t i = 0; i < samples; ++i) on_still_(values + i * channels_);
+  for (std::size_t i = 0; i < samples; ++i) on_still_(values + i * channels_, piece_start_ + block * block_ + i);
   still_samples_ += samples;
 }
 
@@ -140,10 +144,33 @@ void StillDetector::drop_held() {
   run_blocks_ = run_samples_ = 0;
 }
 
+void StillDetector::learn_up_to(std::uint64_t block, bool still_run) {
+  for (Scale& scale : scales_) {
+    while (!scale.pending.empty() && scale.pending.front().first_block <= block) {
+      const PendingPair& pair = scale.pending.front();
+      if (pair.last_block > block) {
+        if (still_run) break;  // not decided yet
+        scale.pending.pop_front();
+        continue;
+      }
+      if (still_run && pair.first_block >= confirmed_start_) {
+        ++scale.learned;
+        const double weight = 1.0 / std::min(static_cast<double>(scale.learned) + kRatioInertia, kRatioMemory);
+        for (std::size_t c = 0; c < channels_; ++c) {
+          if (pair.shares[c] < 0) continue;
+          scale.ratio[c] = std::clamp(scale.ratio[c] + weight * (pair.shares[c] - scale.ratio[c]), 1.0, options_.max_noise_ratio);
+        }
+      }
+      scale.pending.pop_front();
+    }
+  }
+}
+
 void StillDetector::decide(std::uint64_t block, std::size_t samples) {
   const bool moving = moving_[block % capacity_] != 0;
   last_moving_ = moving;
   if (moving) {
+    learn_up_to(block, false);
     piece_moved_ = true;
     moving_samples_ += samples;
     if (run_confirmed_) {
@@ -157,6 +184,7 @@ void StillDetector::decide(std::uint64_t block, std::size_t samples) {
   }
   if (run_confirmed_) {
     emit(block, samples);
+    learn_up_to(block, true);
     return;
   }
   if (run_blocks_ == 0) run_start_ = block;
@@ -165,8 +193,10 @@ void StillDetector::decide(std::uint64_t block, std::size_t samples) {
   if (run_blocks_ < min_run_blocks_) return;
   for (std::uint64_t b = run_start_; b <= block; ++b) emit(b, b == block ? samples : block_);
   run_confirmed_ = true;
+  confirmed_start_ = run_start_;
   ++still_runs_;
   run_blocks_ = run_samples_ = 0;
+  learn_up_to(block, true);
 }
 
 void StillDetector::end_piece() {
@@ -192,6 +222,7 @@ void StillDetector::end_piece() {
   run_blocks_ = run_samples_ = 0;
   completed_ = decided_ = 0;
   filled_ = 0;
+  piece_start_ = samples_;
   flag_next_ = false;
   piece_moved_ = false;
   for (Scale& scale : scales_) {
@@ -199,6 +230,7 @@ void StillDetector::end_piece() {
     scale.filled = 0;
     scale.has_previous = false;
     scale.index = 0;
+    scale.pending.clear();
   }
 }
 

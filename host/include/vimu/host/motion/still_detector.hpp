@@ -13,7 +13,7 @@
 // quantile marks both blocks, and one base block either side, moving.
 // v comes from the current noise estimate, not from constants: the white noise from the
 // differences (DifferenceNoise, valid while moving) times a learned ratio of the still
-// Allan variance to it (pairs that look like noise teach it; bounded to [1, max_noise_ratio]).
+// Allan variance to it (pairs inside confirmed still runs teach it; bounded to [1, max_noise_ratio]).
 // Still runs shorter than min_still_s between motion are dropped (counted moving); a piece
 // that never moves is passed on whole, whatever its length.
 //
@@ -21,6 +21,7 @@
 // blocks, state_bytes()).
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <vector>
 
@@ -39,7 +40,8 @@ struct StillOptions {
 
 class StillDetector {
  public:
-  using StillSample = std::function<void(const std::int64_t* values)>;  // one value per channel
+  // One value per channel, and the sample's index among all samples pushed (from 0).
+  using StillSample = std::function<void(const std::int64_t* values, std::uint64_t index)>;
   using StillRunEnd = std::function<void()>;
   // `rounding_variance` per channel (integer units^2) for the DifferenceNoise estimators.
   StillDetector(std::size_t channels, double rate_hz, const std::vector<double>& rounding_variance, StillOptions options,
@@ -59,6 +61,12 @@ class StillDetector {
   std::size_t state_bytes() const;
 
  private:
+  // A pair under the learning threshold, waiting for its blocks' verdict.
+  struct PendingPair {
+    std::uint64_t first_block = 0, last_block = 0;
+    std::vector<double> shares;  // per channel d^2 / (2 floor); < 0: channel inactive
+  };
+  static constexpr std::size_t kMaxPendingPairs = 64;
   struct Scale {
     std::uint64_t blocks_per = 1;     // base blocks per block of this scale
     std::uint64_t filled = 0;         // base blocks in the current one
@@ -66,11 +74,13 @@ class StillDetector {
     bool has_previous = false;
     std::uint64_t index = 0;          // blocks completed at this scale
     std::uint64_t learned = 0;
+    std::deque<PendingPair> pending;
   };
   std::int64_t* slot(std::uint64_t block) { return &ring_[(block % capacity_) * block_ * channels_]; }
   void complete_block();
   void test_scale(Scale& scale, std::uint64_t last_base_block);
   void decide(std::uint64_t block, std::size_t samples);
+  void learn_up_to(std::uint64_t block, bool still_run);
   void emit(std::uint64_t block, std::size_t samples);
   void drop_held();
   void end_piece();
@@ -96,10 +106,12 @@ class StillDetector {
   bool flag_next_ = false;              // the block after the last completed one is moving
   // The still run in progress: confirmed (being passed on) or held (shorter than the minimum).
   bool run_confirmed_ = false;
+  std::uint64_t confirmed_start_ = 0;
   std::uint64_t run_start_ = 0, run_blocks_ = 0, run_samples_ = 0;
   bool piece_moved_ = false;
   bool last_moving_ = false;
   std::uint64_t samples_ = 0, still_samples_ = 0, moving_samples_ = 0, still_runs_ = 0;
+  std::uint64_t piece_start_ = 0;  // index of the piece's first sample
 };
 
 }  // namespace vimu::host::motion
