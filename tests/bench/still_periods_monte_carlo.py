@@ -60,11 +60,12 @@ def main():
         r = json.load(open(report))
         line = []
         for c, channel in enumerate(r["channels"]):
-            n = channel["parameters"]["white_noise"]
+            n = channel["white_noise_reported"]
             n_ratios.append(n["estimate"] / TRUTH_N[c])
             k = channel["parameters"]["random_walk"]
             low = k["low"] if k["identified"] else 0.0
-            covered[c] += 1 if low <= TRUTH_K[c] <= k["high"] else 0
+            high = k["high"] if k["high"] is not None else float("inf")  # null: no bound at all
+            covered[c] += 1 if low <= TRUTH_K[c] <= high else 0
             identified[c] += 1 if k["identified"] else 0
             line.append(f"{channel['name']} N/truth {n['estimate'] / TRUTH_N[c]:.4f}")
         still_s = r["channels"][0]["motion"]["still_s"]

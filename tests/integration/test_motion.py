@@ -215,6 +215,28 @@ def demo(vimu, work):
           "demo status: the noise is the residual's against the truth, said so per term")
 
 
+def growing_reference(vimu, work):
+    """vimu host --reference on the truth file the emulator writes while it runs (read as it grows)."""
+    folder = os.path.join(work, "live")
+    os.makedirs(folder)
+    truth = os.path.join(folder, "truth.csv")
+    emulator = subprocess.Popen([vimu, "emulate", "--link", "pty", "--motion", "course", "--duration", "20", "--seed", "4",
+                                 "--truth", truth], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    pty = emulator.stdout.readline().split()[1]
+    host = run([vimu, "host", "--link", "serial:" + pty, "--exit-on-hangup", "--log-dir", os.path.join(folder, "h"),
+                "--status", os.path.join(folder, "status.jsonl"), "--reference", truth, "-q"], timeout=120)
+    emulator.wait(timeout=30)
+    last = [json.loads(line) for line in open(os.path.join(folder, "status.jsonl")) if '"node"' in line][-1]
+    m = last["motion"]
+    check(host.returncode == 0 and m["reference"] and m["outside_reference"] < 0.02 * last["samples"],
+          f"growing truth file: {last['samples'] - m['outside_reference']} of {last['samples']} samples analysed against it")
+    for name, noise in last["noise"].items():
+        truth_n = COURSE_N[name]
+        n = noise["N"]
+        check(n["source"] == "reference" and n["identified"] and abs(n["estimate"] / truth_n - 1) < 0.05,
+              f"growing truth file {name}: N {n['estimate']} from the residual within 5 % of {truth_n}")
+
+
 def main():
     vimu, project = sys.argv[1], sys.argv[2]
     with tempfile.TemporaryDirectory() as work:
@@ -233,6 +255,7 @@ def main():
         check(bad.returncode != 0 and "reference" in bad.stderr and "time range" in bad.stderr,
               "a reference that covers no sample is a clear error: " + bad.stderr.strip()[-200:])
         demo(vimu, work)
+        growing_reference(vimu, work)
     if failures:
         print(f"{len(failures)} checks failed")
         return 1

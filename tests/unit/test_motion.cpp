@@ -308,3 +308,53 @@ TEST(NoiseMonitor, AMovingSensorGetsItsWhiteNoiseFromTheDifferencesAndNoRandomWa
 
 }  // namespace
 }  // namespace vimu::host::daemon
+
+#include <filesystem>
+#include <fstream>
+
+#include "vimu/host/motion/reference_imu.hpp"
+
+namespace vimu::host::motion {
+namespace {
+
+// A TUM line of a body on a circle of radius 2 m at 0.5 rad/s, yawing with it.
+std::string circle_line(double t) {
+  const double a = 0.5 * t;
+  char line[200];
+  std::snprintf(line, sizeof line, "%.6f %.9f %.9f 1 0 0 %.12f %.12f\n", t, 2 * std::cos(a), 2 * std::sin(a),
+                std::sin((a + kPi / 2) / 2), std::cos((a + kPi / 2) / 2));
+  return line;
+}
+
+TEST(GrowingReference, CoversWhatTheFileHasAndFollowsItAsItGrows) {
+  const std::string path = (std::filesystem::temp_directory_path() / "vimu_growing_reference.tum").string();
+  {
+    std::ofstream out(path);
+    out << "# timestamp tx ty tz qx qy qz qw\n";
+    for (int k = 0; k <= 500; ++k) out << circle_line(k * 0.01);  // 5 s
+  }
+  GrowingReference reference(path, {});
+  EXPECT_TRUE(reference.covers(2'000'000'000));
+  EXPECT_FALSE(reference.covers(4'900'000'000));  // within the last 0.25 s: the spline's free end
+  double imu[6];
+  reference.at(2'000'000'000, imu);
+  // Body rate 0.5 rad/s about z; specific force: centripetal 0.5 m/s^2 towards the centre (body -y
+  // after the yaw) plus 9.81 up.
+  EXPECT_NEAR(imu[2], 0.5, 1e-4);
+  EXPECT_NEAR(imu[0], 0.0, 1e-4);
+  EXPECT_NEAR(std::hypot(imu[3], imu[4]), 0.5, 1e-3);
+  EXPECT_NEAR(imu[5], 9.81, 1e-3);
+  {
+    std::ofstream out(path, std::ios::app);
+    for (int k = 501; k <= 1000; ++k) out << circle_line(k * 0.01);  // 5 s more
+  }
+  EXPECT_FALSE(reference.covers(4'950'000'000));  // polled less than 0.1 s of sample time ago
+  EXPECT_TRUE(reference.covers(5'100'000'000));
+  EXPECT_TRUE(reference.covers(4'950'000'000));
+  reference.at(7'000'000'000, imu);
+  EXPECT_NEAR(imu[2], 0.5, 1e-4);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace vimu::host::motion

@@ -102,7 +102,7 @@ host::daemon::PipelineSettings pipeline_settings(const HostSettings& s, const st
     char* end = nullptr;
     const double given = std::strtod(s.gravity.c_str(), &end);
     if (end != s.gravity.c_str() && *end == '\0' && given > 0 && given < 100) options.gravity_m_s2 = given;
-    p.reference = std::make_shared<const host::motion::ReferenceImu>(s.reference, options);
+    p.reference = std::make_shared<host::motion::GrowingReference>(s.reference, options);
   }
   p.detect_still = s.motion == "auto";
   return p;

@@ -21,7 +21,7 @@ TermStatus term_status(const allan::ParameterEstimate& p, const char* source) {
 
 }  // namespace
 
-NoiseMonitor::NoiseMonitor(Quanta quanta, double rate_hz, std::shared_ptr<const motion::ReferenceImu> reference, bool detect)
+NoiseMonitor::NoiseMonitor(Quanta quanta, double rate_hz, std::shared_ptr<motion::GrowingReference> reference, bool detect)
     : quanta_(quanta),
       rate_hz_(rate_hz > 0 ? rate_hz : 200),
       reference_(std::move(reference)),
@@ -32,32 +32,47 @@ NoiseMonitor::NoiseMonitor(Quanta quanta, double rate_hz, std::shared_ptr<const 
 void NoiseMonitor::add(const std::array<double, kChannels>& values, std::int64_t sensor_time_ns, std::uint32_t epoch) {
   ++samples_;
   const double period_ns = 1e9 / rate_hz_;
-  if (have_last_ && (epoch != last_epoch_ || static_cast<double>(sensor_time_ns - last_time_ns_) > kGapPeriods * period_ns ||
-                     sensor_time_ns <= last_time_ns_)) {
-    ++gaps_;
-    detector_.gap();
-  }
+  const bool gap = have_last_ && (epoch != last_epoch_ || sensor_time_ns <= last_time_ns_ ||
+                                  static_cast<double>(sensor_time_ns - last_time_ns_) > kGapPeriods * period_ns);
+  if (gap) ++gaps_;
   have_last_ = true;
   last_time_ns_ = sensor_time_ns;
   last_epoch_ = epoch;
   if (reference_) {
-    if (!reference_->covers(sensor_time_ns)) {
-      ++outside_reference_;
-      if (!outside_now_) detector_.gap();
-      outside_now_ = true;
-      return;
+    pending_.push_back({values, sensor_time_ns, gap});
+    while (!pending_.empty()) {
+      if (pending_.front().gap_before) detector_.gap();
+      pending_.front().gap_before = false;
+      if (reference_->covers(pending_.front().time_ns)) {
+        analyse_residual(pending_.front());
+      } else if (static_cast<double>(pending_.size()) > kMaxPendingS * rate_hz_ ||
+                 pending_.back().time_ns - pending_.front().time_ns > static_cast<std::int64_t>(kMaxPendingS * 1e9)) {
+        ++outside_reference_;  // the reference did not reach it in time
+        if (!outside_now_) detector_.gap();
+        outside_now_ = true;
+      } else {
+        break;  // wait for the reference to grow
+      }
+      pending_.pop_front();
     }
-    outside_now_ = false;
-    double ideal[kChannels];
-    reference_->at(sensor_time_ns, ideal);
-    for (std::size_t c = 0; c < kChannels; ++c) integers_[c] = std::llround((values[c] - ideal[c]) / quanta_[c]);
-  } else {
+    return;
+  }
+  if (gap) detector_.gap();
+  {
     if (!have_first_) {
       first_ = values;
       have_first_ = true;
     }
     for (std::size_t c = 0; c < kChannels; ++c) integers_[c] = std::llround((values[c] - first_[c]) / quanta_[c]);
   }
+  detector_.push(integers_.data());
+}
+
+void NoiseMonitor::analyse_residual(const Pending& sample) {
+  outside_now_ = false;
+  double ideal[kChannels];
+  reference_->at(sample.time_ns, ideal);
+  for (std::size_t c = 0; c < kChannels; ++c) integers_[c] = std::llround((sample.values[c] - ideal[c]) / quanta_[c]);
   detector_.push(integers_.data());
 }
 

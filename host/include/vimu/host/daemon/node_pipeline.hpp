@@ -34,7 +34,7 @@ struct PipelineSettings {
   std::string initial_state_source;                    // for the trajectory header
   SignalChecks::Options checks;
   // The noise monitor: the true motion (residual analysis), or null; find still periods.
-  std::shared_ptr<const motion::ReferenceImu> reference;
+  std::shared_ptr<motion::GrowingReference> reference;
   bool detect_still = true;
 };
 

@@ -10,6 +10,7 @@
 // for six axes, so they run from a snapshot (FitScheduler).
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -48,7 +49,7 @@ class NoiseMonitor {
   using Quanta = std::array<double, kChannels>;  // SI units per integer step, per channel
   // `reference`: the true motion (times on the sensor clock), or null; `detect`: find the
   // still periods (false: every sample is still, a sensor known to be static).
-  NoiseMonitor(Quanta quanta, double rate_hz = 200, std::shared_ptr<const motion::ReferenceImu> reference = nullptr,
+  NoiseMonitor(Quanta quanta, double rate_hz = 200, std::shared_ptr<motion::GrowingReference> reference = nullptr,
                bool detect = true);
   // One sample in SI units at its sensor time, with its stream epoch (a restart changes it).
   void add(const std::array<double, kChannels>& values, std::int64_t sensor_time_ns, std::uint32_t epoch);
@@ -73,7 +74,17 @@ class NoiseMonitor {
  private:
   Quanta quanta_;
   double rate_hz_;
-  std::shared_ptr<const motion::ReferenceImu> reference_;
+  std::shared_ptr<motion::GrowingReference> reference_;
+  // With a reference: samples wait here until it covers them (a truth file written as the
+  // sensor runs is a little behind); at most kMaxPendingS of them, the oldest then dropped.
+  struct Pending {
+    std::array<double, kChannels> values;
+    std::int64_t time_ns;
+    bool gap_before;
+  };
+  static constexpr double kMaxPendingS = 10;
+  std::deque<Pending> pending_;
+  void analyse_residual(const Pending& sample);
   allan::SegmentedAllan allan_;
   motion::StillDetector detector_;
   std::array<double, kChannels> first_{};

@@ -5,7 +5,10 @@
 // spline `vimu synth` uses (host/spline), its body rate and specific force evaluated at each
 // sample time. The body frame is the IMU frame (as in EuRoC ground truth and vimu's own files).
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "vimu/host/spline/spline_fit.hpp"
 #include "vimu/host/trajectory/dataset_files.hpp"
@@ -22,6 +25,8 @@ class ReferenceImu {
  public:
   // Throws trajectory::DatasetError (or std::invalid_argument from the fit) naming the file.
   ReferenceImu(const std::string& path, const ReferenceOptions& options);
+  // From poses already read (`gravity_m_s2` the world's).
+  ReferenceImu(const trajectory::Trajectory& truth, const ReferenceOptions& options, double gravity_m_s2);
 
   std::int64_t start_ns() const { return start_ns_; }
   std::int64_t end_ns() const { return end_ns_; }
@@ -40,6 +45,40 @@ class ReferenceImu {
   double gravity_m_s2_ = 9.81;
   std::string gravity_source_ = "given";
   std::size_t poses_ = 0;
+};
+
+// The same for a file that may still grow (`vimu emulate --truth` while it runs) or is long:
+// rows are read as the samples need them and a window of them (window_s, from a little
+// before the sample time) is fitted; the last margin_s before the newest row are not used
+// (the spline's end is free). Memory and fit time are bounded by the window.
+class GrowingReference {
+ public:
+  GrowingReference(std::string path, ReferenceOptions options, double window_s = 60, double margin_s = 0.25);
+  // True when the reference covers this sample time, reading what the file has gained and
+  // refitting when it is needed. Throws trajectory::DatasetError naming the file.
+  bool covers(std::int64_t time_ns);
+  void at(std::int64_t time_ns, double out[6]) const { imu_->at(time_ns, out); }
+  double gravity_m_s2() const { return gravity_m_s2_; }
+  std::uint64_t refits() const { return refits_; }
+
+ private:
+  bool read_until(std::int64_t time_ns);  // false: at the end of the file for now
+  void refit(std::int64_t time_ns);
+
+  std::string path_;
+  ReferenceOptions options_;
+  std::int64_t window_ns_, margin_ns_, lead_ns_;
+  std::uint64_t offset_ = 0;  // bytes of the file consumed
+  std::string header_;        // comment lines (the format and gravity line)
+  std::vector<std::pair<std::int64_t, std::string>> rows_;  // (time, line), oldest first
+  std::optional<ReferenceImu> imu_;
+  std::int64_t fitted_until_ns_ = 0;  // the last usable time of the fit
+  std::int64_t fitted_first_ = 0, fitted_last_ = 0;  // the rows of the fit
+  static constexpr std::int64_t kPollNs = 100'000'000;  // look for new rows at most every 0.1 s of sample time
+  std::int64_t last_poll_ns_ = 0;
+  bool polled_ = false;
+  double gravity_m_s2_ = 9.81;
+  std::uint64_t refits_ = 0;
 };
 
 }  // namespace vimu::host::motion
