@@ -197,6 +197,13 @@ class Pipeline {
 Estimates estimate(const Settings& settings) {
   std::optional<host::motion::ReferenceImu> reference;
   if (!settings.reference.empty()) {
+    // CLI11's ranges let NaN through.
+    if (!(settings.gravity_m_s2 >= 0.1 && settings.gravity_m_s2 <= 100)) {
+      throw InputError("--gravity must be a number in [0.1, 100] m/s^2");
+    }
+    if (!(settings.knot_spacing_s >= 0.001 && settings.knot_spacing_s <= 10)) {
+      throw InputError("--knot-spacing must be a number in [0.001, 10] s");
+    }
     host::motion::ReferenceOptions options;
     options.gravity_m_s2 = settings.gravity_m_s2;
     options.knot_spacing_ns = std::llround(settings.knot_spacing_s * 1e9);

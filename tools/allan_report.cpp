@@ -112,6 +112,7 @@ json motion_json(const MotionReport& m) {
           {"white_source", host::motion::noise_source_label(m.white_source)},
           {"differences", {{"white_noise", parameter_json(m.differences.white)},
                            {"quantization", parameter_json(m.differences.quantization)},
+                           {"white_near_nyquist", m.differences.white_near_nyquist},
                            {"terms", m.differences.terms}}}};
 }
 
@@ -394,6 +395,10 @@ void print_motion(const ChannelReport& r, std::FILE* out) {
              parameter_unit(TermKind::White, 0, r.channel.unit));
   fmt::print(out, "{:<10}   {:<24} {}  {}\n", r.channel.name, "quantization_moving", show(m.differences.quantization),
              parameter_unit(TermKind::Quantization, 0, r.channel.unit));
+  if (!m.differences.white_near_nyquist) {
+    fmt::print(out, "{:<10}   the differences see less noise near the Nyquist frequency than white noise gives (an output "
+               "filter): they cannot give N\n", r.channel.name);
+  }
   fmt::print(out, "{:<10}   white noise reported from: {}\n", r.channel.name, host::motion::noise_source_description(m.white_source));
 }
 

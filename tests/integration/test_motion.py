@@ -159,12 +159,18 @@ def moving_records(vimu, project, work):
     # The static record sits on the ADIS grid (rounding its own term); the sums do not.
     rounding = {c["name"]: c["lsb"] ** 2 * 0.01 / 12 if c["lsb"] else 0.0 for c in s["channels"]}
     compare("ADIS16405 noise + V1_02, --reference", r, s, rounding, skip_unsure=True)
+    # Defaults: the motion hides the noise at every tau a full fit would use (docs/allan.md), and
+    # the differences see a filtered sensor: N must be within 5 % or said not identified, never
+    # a confident wrong number.
     for c, st in zip(m["channels"], s["channels"]):
-        d = c["motion"]["differences"]["white_noise"]
+        d = c["white_noise_reported"]
         n_s = reported_white(st)
-        print(f"info ADIS16405 noise + V1_02, defaults {c['name']}: N {d['estimate']:.4g} from the differences; the static "
-              f"full fit {n_s['estimate'] if n_s['identified'] else 'not identified'} (the sensor's output filter and "
-              f"oscillations: docs/allan.md)")
+        if d["identified"]:
+            check(n_s["identified"] and abs(d["estimate"] / n_s["estimate"] - 1) < 0.05,
+                  f"ADIS16405 + V1_02 defaults {c['name']}: N {d['estimate']:.4g} within 5 % of the static {n_s['estimate']}")
+        else:
+            check(not c["motion"]["differences"]["white_near_nyquist"],
+                  f"ADIS16405 + V1_02 defaults {c['name']}: N not identified, the reason given (not white near Nyquist)")
         check(not any(p["identified"] for _, p in slow_terms(c)), f"ADIS16405 + V1_02 defaults {c['name']}: no K/B claimed")
     return True
 

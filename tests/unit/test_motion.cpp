@@ -76,6 +76,24 @@ TEST(DifferenceNoise, QuantizationNoiseIsSeparatedFromWhiteNoise) {
   EXPECT_GT(est.white.high, n);
 }
 
+TEST(DifferenceNoise, AnOutputFilterLeavesNUnidentifiedNotLow) {
+  // The mean of two samples: white at low frequencies, quieter near Nyquist. The differences
+  // would give N x 0.35; they say they cannot tell.
+  const auto w = white_integers(200001, 1000, 6);
+  motion::DifferenceNoise filtered, white;
+  for (std::size_t k = 1; k < w.size(); ++k) {
+    filtered.push((w[k] + w[k - 1]) / 2);
+    white.push(w[k]);
+  }
+  const auto f = filtered.estimate(0.005, 1.0);
+  EXPECT_FALSE(f.white_near_nyquist);
+  EXPECT_FALSE(f.white.identified);
+  EXPECT_TRUE(std::isinf(f.white.high));
+  const auto e = white.estimate(0.005, 1.0);
+  EXPECT_TRUE(e.white_near_nyquist);
+  EXPECT_TRUE(e.white.identified);
+}
+
 TEST(DifferenceNoise, AQuadraticMotionLeavesTheWhiteEstimateExactlyUnchanged) {
   const auto y = white_integers(20000, 50, 5);
   motion::DifferenceNoise still, moving;

@@ -11,7 +11,7 @@ namespace vimu::host::motion {
 namespace {
 
 struct Coverage {
-  int covered_n = 0, covered_q = 0, identified_q = 0, runs = 0;
+  int covered_n = 0, covered_q = 0, identified_q = 0, not_white = 0, runs = 0;
 };
 
 Coverage run(double sigma_white, double sigma_angle, int runs, std::size_t samples) {
@@ -32,6 +32,7 @@ Coverage run(double sigma_white, double sigma_angle, int runs, std::size_t sampl
     const double n = std::sqrt((sigma_white * sigma_white + 1.0 / 12) * tau0), q = sigma_angle * tau0;
     c.covered_n += e.white.low <= n && n <= e.white.high ? 1 : 0;
     c.identified_q += e.quantization.identified ? 1 : 0;
+    c.not_white += e.white_near_nyquist ? 0 : 1;
     c.covered_q += e.quantization.identified && e.quantization.low <= q && q <= e.quantization.high ? 1 : 0;
     ++c.runs;
   }
@@ -43,6 +44,7 @@ TEST(DifferenceNoiseStatistics, WhiteNoiseIntervalsCoverNinetyFivePercent) {
   EXPECT_GE(c.covered_n, 0.92 * c.runs);
   EXPECT_LE(c.covered_n, 0.985 * c.runs);
   EXPECT_LE(c.identified_q, 0.05 * c.runs);  // no Q: found in about 2.5 % of runs (one-sided test)
+  EXPECT_LE(c.not_white, 2);                 // a 5e-4 false alarm: 0.2 expected in 400 runs
 }
 
 TEST(DifferenceNoiseStatistics, WhiteAndQuantizationIntervalsCoverNinetyFivePercent) {

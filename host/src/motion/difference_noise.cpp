@@ -63,6 +63,7 @@ struct Moments {
 };
 
 constexpr std::uint64_t kMinBatchesForSpread = 8;
+constexpr double kNotWhiteSigmas = 3.29;  // b this far below 0: not white near Nyquist
 
 // A variance-like estimate with its variance: chi-squared interval with Satterthwaite's
 // degrees of freedom 2 x^2 / Var(x).
@@ -124,6 +125,7 @@ DifferenceNoiseEstimate DifferenceNoise::estimate(double tau0_s, double scale) c
   const double b_sd = std::sqrt(
       std::max(variance_times_terms(kQuantPair, a_alone, 0) / n, spread({sum_b_, sum_bb_})));
   const bool has_quantization = b - 1.96 * b_sd > 0;
+  out.white_near_nyquist = b + kNotWhiteSigmas * b_sd >= 0;
   // SI: N = sqrt(a tau0) scale, Q = sqrt(b) tau0 scale.
   const double to_white = tau0_s * scale * scale, to_quantization = tau0_s * tau0_s * scale * scale;
   double a = 0, a_variance = 0;
@@ -145,10 +147,11 @@ DifferenceNoiseEstimate DifferenceNoise::estimate(double tau0_s, double scale) c
   const allan::ParameterEstimate white = chi_squared_interval(a, a_variance);
   const double net = std::max(0.0, white.estimate - rounding_variance_);
   out.white_variance = net;
-  out.white.identified = white.identified && net > 0;
+  out.white.identified = white.identified && net > 0 && out.white_near_nyquist;
   out.white.estimate = std::sqrt(net * to_white);
   out.white.low = std::sqrt(std::max(0.0, white.low - rounding_variance_) * to_white);
   out.white.high = std::sqrt(std::max(0.0, white.high - rounding_variance_) * to_white);
+  if (!out.white_near_nyquist) out.white.high = std::numeric_limits<double>::infinity();  // no bound from here
   if (!out.white.identified) out.white.estimate = 0;
   return out;
 }

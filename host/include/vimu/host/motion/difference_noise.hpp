@@ -14,8 +14,11 @@
 // small against the noise's (it is not for a spline-made trajectory whose acceleration has a
 // kink at every knot, or for vibration above about rate / 10); the noise is white above about
 // rate / 10. An output filter (a moving average, a decimation filter) takes noise out of the
-// high frequencies these differences see: for an FIR filter h (unit gain at 0 Hz) N comes
-// out low by sqrt(sum (D^3 h)^2 / 20), e.g. 0.35 for the mean of two samples.
+// high frequencies these differences see: for an FIR filter h (unit gain at 0 Hz) N would
+// come out low by sqrt(sum (D^3 h)^2 / 20), e.g. 0.35 for the mean of two samples. Such a
+// filter shows as b < 0 (less high-frequency noise than white); when b is below 0 by more
+// than 3.29 of its standard deviations (a 5e-4 false alarm for white noise), N is reported
+// not identified (white_near_nyquist false).
 //
 // The interval is chi-squared with the smaller of two degrees of freedom (Satterthwaite):
 // the closed form for white Gaussian noise with the differences' correlation, and one from
@@ -34,6 +37,10 @@ struct DifferenceNoiseEstimate {
   std::uint64_t terms = 0;                // third differences used
   double white_variance = 0;              // a, per-sample variance in integer units^2 (>= 0)
   double quantization_variance = 0;       // b, integer units^2 (>= 0; 0 unless Q is identified)
+  // False when the differences show less noise near the Nyquist frequency than white noise
+  // would (b significantly below 0: an output filter): then N is not identified from them,
+  // since the white level at low frequencies, where a full fit sets N, is out of their reach.
+  bool white_near_nyquist = true;
 };
 
 class DifferenceNoise {
