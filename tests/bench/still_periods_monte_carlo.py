@@ -6,7 +6,7 @@ axis: N / truth, whether K's interval covers the truth (an unidentified K counts
 bound]), the detected still time against the known one, and the samples of the trajectory
 that were called still.
 
-Usage: still_periods_monte_carlo.py VIMU SEEDS [GROUND_TRUTH]   (needs ../shared/data)
+Usage: still_periods_monte_carlo.py VIMU SEEDS [GROUND_TRUTH [ALLAN_ARGS...]]   (needs ../shared/data)
 Prints one line per seed and a summary; exits 1 if a goal is missed (N within 2 % on every
 seed and axis, K coverage 90-98 % per sensor, still time within 5 %, moving called still < 1 %)."""
 import json
@@ -55,8 +55,8 @@ def main():
         subprocess.run([vimu, "synth", tum, "--seed", str(seed), "--output", out, "--camera-rate", "0"], check=True,
                        capture_output=True)
         report = os.path.join(work, "allan.json")
-        subprocess.run([vimu, "allan", os.path.join(out, "mav0/imu0/data.csv"), "--json", report], check=True,
-                       capture_output=True)
+        subprocess.run([vimu, "allan", os.path.join(out, "mav0/imu0/data.csv"), "--json", report, *sys.argv[4:]],
+                       check=True, capture_output=True)
         r = json.load(open(report))
         line = []
         for c, channel in enumerate(r["channels"]):
