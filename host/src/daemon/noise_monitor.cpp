@@ -112,19 +112,21 @@ motion::DifferenceNoiseEstimate NoiseMonitor::differences(std::size_t channel) c
   return detector_.difference_noise(channel).estimate(1.0 / rate_hz_, quanta_[channel]);
 }
 
-motion::NoiseSource NoiseMonitor::white_source(std::size_t channel) const {
+motion::NoiseSource NoiseMonitor::white_source(std::size_t channel, const motion::DifferenceNoiseEstimate& d) const {
   const MotionCounts m = motion();
   const bool fit_identifies = fitted_ && fits_[channel].parameters[allan::kWhite].identified;
-  return motion::choose_white_source(m.reference, fit_identifies, m.still_s, m.moving_s,
-                                     differences(channel).white.identified);
+  return motion::choose_white_source(m.reference, fit_identifies, m.still_s, m.moving_s, d.white.identified);
 }
+
+motion::NoiseSource NoiseMonitor::white_source(std::size_t channel) const { return white_source(channel, differences(channel)); }
 
 ChannelNoise NoiseMonitor::channel_noise(std::size_t channel) const {
   ChannelNoise n;
-  const motion::NoiseSource source = white_source(channel);
+  const motion::DifferenceNoiseEstimate d = differences(channel);
+  const motion::NoiseSource source = white_source(channel, d);
   const char* fit_source = reference_ ? "reference" : "still";
   if (source == motion::NoiseSource::Differences) {
-    n.white = term_status(differences(channel).white, "moving");
+    n.white = term_status(d.white, "moving");
   } else if (fitted_) {
     n.white = term_status(fits_[channel].parameters[allan::kWhite], fit_source);
   }

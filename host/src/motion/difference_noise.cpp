@@ -65,6 +65,17 @@ struct Moments {
 constexpr std::uint64_t kMinBatchesForSpread = 8;
 constexpr double kNotWhiteSigmas = 3.29;  // b this far below 0: not white near Nyquist
 
+// The chi-squared p-quantile: Wilson-Hilferty from 30 degrees of freedom (relative error
+// below 1e-3 there, far under the interval's own uncertainty; the bisection costs ~0.1 ms,
+// and the daemon asks for these once a second per axis and node, under qemu too).
+double quantile(double p, double dof) {
+  if (dof < 30) return allan::chi_squared_quantile(p, dof);
+  const double z = p > 0.5 ? 1.959963984540054 : -1.959963984540054;  // only 0.025 and 0.975 are asked for
+  const double c = 2 / (9 * dof);
+  const double root = 1 - c + z * std::sqrt(c);
+  return dof * root * root * root;
+}
+
 // A variance-like estimate with its variance: chi-squared interval with Satterthwaite's
 // degrees of freedom 2 x^2 / Var(x).
 allan::ParameterEstimate chi_squared_interval(double x, double variance) {
@@ -76,8 +87,8 @@ allan::ParameterEstimate chi_squared_interval(double x, double variance) {
     return p;
   }
   const double dof = std::min(1e12, 2 * x * x / variance);
-  p.low = x * dof / allan::chi_squared_quantile(0.975, dof);
-  p.high = x * dof / allan::chi_squared_quantile(0.025, dof);
+  p.low = x * dof / quantile(0.975, dof);
+  p.high = x * dof / quantile(0.025, dof);
   p.identified = true;
   return p;
 }

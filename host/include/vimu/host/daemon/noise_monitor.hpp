@@ -67,6 +67,7 @@ class NoiseMonitor {
   motion::DifferenceNoiseEstimate differences(std::size_t channel) const;
   // Which estimate the channel's white noise comes from (motion::choose_white_source).
   motion::NoiseSource white_source(std::size_t channel) const;
+  motion::NoiseSource white_source(std::size_t channel, const motion::DifferenceNoiseEstimate& differences) const;
   // The status form of a channel's fit: N, K, B with intervals and sources; NaN where not identified.
   ChannelNoise channel_noise(std::size_t channel) const;
   std::size_t state_bytes() const;
@@ -95,7 +96,6 @@ class NoiseMonitor {
   std::int64_t last_time_ns_ = 0;
   std::uint32_t last_epoch_ = 0;
   ChannelFits fits_{};
-  std::array<bool, kChannels> fit_has_data_{};
   bool fitted_ = false;
 };
 
