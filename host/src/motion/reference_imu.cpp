@@ -30,26 +30,19 @@ bool read_gravity_line(const std::string& path, double& gravity) {
 }  // namespace
 
 ReferenceImu::ReferenceImu(const std::string& path, const ReferenceOptions& options) : gravity_m_s2_(options.gravity_m_s2) {
-  if (read_gravity_line(path, gravity_m_s2_)) gravity_source_ = "of " + path;
-  const trajectory::Trajectory truth = trajectory::read_trajectory(path, options.read);
-  spline::FitOptions fit_options;
-  fit_options.knot_spacing_ns = options.knot_spacing_ns;
-  spline::FitResult fit = spline::fit_pose_spline(truth.poses, fit_options);
-  spline_ = std::move(fit.spline);
-  residual_ = fit.residual;
-  poses_ = truth.poses.size();
-  start_ns_ = truth.poses.front().time_ns;
-  end_ns_ = std::min(truth.poses.back().time_ns, spline_.end_ns());
+  read_gravity_line(path, gravity_m_s2_);
+  fit(trajectory::read_trajectory(path, options.read), options);
 }
 
 ReferenceImu::ReferenceImu(const trajectory::Trajectory& truth, const ReferenceOptions& options, double gravity_m_s2)
     : gravity_m_s2_(gravity_m_s2) {
+  fit(truth, options);
+}
+
+void ReferenceImu::fit(const trajectory::Trajectory& truth, const ReferenceOptions& options) {
   spline::FitOptions fit_options;
   fit_options.knot_spacing_ns = options.knot_spacing_ns;
-  spline::FitResult fit = spline::fit_pose_spline(truth.poses, fit_options);
-  spline_ = std::move(fit.spline);
-  residual_ = fit.residual;
-  poses_ = truth.poses.size();
+  spline_ = spline::fit_pose_spline(truth.poses, fit_options).spline;
   start_ns_ = truth.poses.front().time_ns;
   end_ns_ = std::min(truth.poses.back().time_ns, spline_.end_ns());
 }
@@ -129,7 +122,6 @@ void GrowingReference::refit(std::int64_t time_ns) {
   imu_.emplace(truth, options_, gravity_m_s2_);
   fitted_first_ = rows_.front().first;
   fitted_last_ = rows_.back().first;
-  ++refits_;
   // The spline's last knots are free (the file may still grow): not used.
   fitted_until_ns_ = imu_->end_ns() - margin_ns_;
 }

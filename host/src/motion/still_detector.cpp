@@ -130,7 +130,6 @@ void StillDetector::test_scale(Scale& scale, std::uint64_t last_base_block) {
   }
   for (std::size_t c = 0; c < channels_; ++c) scale.previous_mean[c] = scale.sum[c] / length;
   scale.has_previous = true;
-  ++scale.index;
 }
 
 void StillDetector::emit(std::uint64_t block, std::size_t samples) {
@@ -229,7 +228,6 @@ void StillDetector::end_piece() {
     std::fill(scale.sum.begin(), scale.sum.end(), 0.0);
     scale.filled = 0;
     scale.has_previous = false;
-    scale.index = 0;
     scale.pending.clear();
   }
 }

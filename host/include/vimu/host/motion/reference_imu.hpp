@@ -34,17 +34,13 @@ class ReferenceImu {
   // gyro x y z (rad/s), specific force x y z (m/s^2) at a covered time.
   void at(std::int64_t time_ns, double out[6]) const;
   double gravity_m_s2() const { return gravity_m_s2_; }
-  std::string gravity_source() const { return gravity_source_; }
-  const spline::FitResidual& fit_residual() const { return residual_; }
-  std::size_t poses() const { return poses_; }
 
  private:
+  void fit(const trajectory::Trajectory& truth, const ReferenceOptions& options);
+
   spline::PoseSpline spline_;
-  spline::FitResidual residual_;
   std::int64_t start_ns_ = 0, end_ns_ = 0;
   double gravity_m_s2_ = 9.81;
-  std::string gravity_source_ = "given";
-  std::size_t poses_ = 0;
 };
 
 // The same for a file that may still grow (`vimu emulate --truth` while it runs) or is long:
@@ -59,7 +55,6 @@ class GrowingReference {
   bool covers(std::int64_t time_ns);
   void at(std::int64_t time_ns, double out[6]) const { imu_->at(time_ns, out); }
   double gravity_m_s2() const { return gravity_m_s2_; }
-  std::uint64_t refits() const { return refits_; }
 
  private:
   bool read_until(std::int64_t time_ns);  // false: at the end of the file for now
@@ -78,7 +73,6 @@ class GrowingReference {
   std::int64_t last_poll_ns_ = 0;
   bool polled_ = false;
   double gravity_m_s2_ = 9.81;
-  std::uint64_t refits_ = 0;
 };
 
 }  // namespace vimu::host::motion

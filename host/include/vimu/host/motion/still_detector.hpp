@@ -72,7 +72,6 @@ class StillDetector {
     std::uint64_t filled = 0;         // base blocks in the current one
     std::vector<double> sum, previous_mean, ratio;
     bool has_previous = false;
-    std::uint64_t index = 0;          // blocks completed at this scale
     std::uint64_t learned = 0;
     std::deque<PendingPair> pending;
   };
