@@ -168,11 +168,13 @@ def main():
     # vimu host on vcan0: its EuRoC CSV equals the emulator's samples (classic: within one LSB).
     import math
     lsb = [2000 * math.pi / 180 / 2**15] * 3 + [8 * 9.80665 / 2**15] * 3
-    host = subprocess.Popen([vimu, "host", "--link", "can:vcan0", "--duration", "9", "--log-dir", f"{SCRATCH}/host", "-q",
+    host = subprocess.Popen([vimu, "host", "--link", "can:vcan0", "--log-dir", f"{SCRATCH}/host", "-q",
                              "--status", f"{SCRATCH}/host/status.jsonl"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(0.5)
     sh(f"{vimu} emulate --count 1000 --seed 41 --link can:vcan0")
-    host.wait(timeout=60)
+    time.sleep(1)
+    host.send_signal(signal.SIGTERM)
+    host.wait(timeout=240)
     sh(f"{vimu} emulate --fast --count 1000 --seed 41 --link candump:{SCRATCH}/host-ref.log")
     reference = [line.split(",") for line in sh(f"{vimu} decode --format csv {SCRATCH}/host-ref.log").stdout.splitlines()[1:]]
     rows = [line.split(",") for line in open(f"{SCRATCH}/host/imu0.csv") if not line.startswith("#")] \
@@ -213,7 +215,9 @@ def main():
           f"4 nodes on vcan0 ({four_samples} samples each): decode {decoded}, host logs {logged}, status {finals}")
 
     # Link down and up under a running host and emulator: both survive, the gap is counted.
-    host = subprocess.Popen([vimu, "host", "--link", "can:vcan0", "--duration", "9", "--log-dir", f"{SCRATCH}/down", "-q",
+    # The host runs until the emulator has finished (a fixed --duration raced the emulator's
+    # start-up under qemu without KVM and cut off its last 200 samples).
+    host = subprocess.Popen([vimu, "host", "--link", "can:vcan0", "--log-dir", f"{SCRATCH}/down", "-q",
                              "--status", f"{SCRATCH}/down/status.jsonl"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(0.5)
     emulator = subprocess.Popen([vimu, "emulate", "--count", "1200", "--seed", "42", "--link", "can:vcan0",
@@ -223,7 +227,9 @@ def main():
     time.sleep(1)
     sh("ip link set vcan0 up")
     emulator.wait(timeout=60)
-    host.wait(timeout=60)
+    time.sleep(1)
+    host.send_signal(signal.SIGTERM)
+    host.wait(timeout=240)
     report = json.load(open(f"{SCRATCH}/down-emulator.json"))
     status = json.loads(open(f"{SCRATCH}/down/status.jsonl").read().splitlines()[-1])
     gap = status["lost"] + status["incomplete"]

@@ -92,6 +92,10 @@ void SocketCanLink::open_socket() {
     const can_err_mask_t mask = CAN_ERR_MASK;
     if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &mask, sizeof mask) < 0) fail("cannot receive error frames on");
   }
+  if (options_.receive_buffer_bytes > 0 &&
+      ::setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &options_.receive_buffer_bytes, sizeof options_.receive_buffer_bytes) < 0) {
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &options_.receive_buffer_bytes, sizeof options_.receive_buffer_bytes);  // capped
+  }
   const int loopback = options_.loopback ? 1 : 0;
   ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_LOOPBACK, &loopback, sizeof loopback);
   // Kernel receive timestamps: SO_TIMESTAMPING (software and hardware), else SO_TIMESTAMP.

@@ -25,6 +25,9 @@ struct Options {
   std::uint16_t bus_base = 0x100;  // receive filters: vimu ids are base + 16 node + kind
   bool error_frames = true;        // receive: CAN error frames
   bool loopback = true;            // other sockets on this host see our frames (default in Linux)
+  // Receive buffer asked for (SO_RCVBUFFORCE when permitted, else SO_RCVBUF up to rmem_max):
+  // the default ~200 KB holds ~0.1 s of four nodes, so a receiver held up that long lost frames.
+  int receive_buffer_bytes = 4 << 20;
   // Stands in for ::write (tests: vcan has no transmit queue, so ENOBUFS must be injected).
   using WriteFunction = ssize_t (*)(int fd, const void* data, std::size_t size);
   WriteFunction write_function = nullptr;
