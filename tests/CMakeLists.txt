@@ -14,6 +14,7 @@ if(VIMU_BUILD_TESTS)
     unit/test_crc_cobs.cpp
     unit/test_firmware_emulator.cpp
     unit/test_firmware_math.cpp
+    unit/test_wide_integer.cpp
     unit/test_golden.cpp
     unit/test_host_daemon.cpp
     unit/test_links.cpp

@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   can-utils python3 python3-numpy python3-matplotlib python3-can python3-canmatrix
   valgrind qemu-system-x86 busybox-static
+  gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
 )
 # libFuzzer's runtime: Debian 12 packages it as libclang-rt-dev; Ubuntu 22.04 inside
 # libclang-common-14-dev (a dependency of clang there).

@@ -125,7 +125,9 @@ std::uint32_t config_hash(const ImuConfig& config) {
 ConfigError ImuEmulator::configure(const ImuConfig& config) {
   const ConfigError result = check(config);
   if (result != ConfigError::None) return result;
-  config_ = config;
+  config_ = RunConfig{config.rate_hz, config.node,       config.bus_base,    config.encoding,
+                      config.enabled_terms, config.motion, config.underrun, config.temperature,
+                      config.sensor_time_offset_ns};
   const Xoshiro256 seeded(config.seed);
   gyro_errors_.configure(config.gyro, config.enabled_terms, config.rate_hz, seeded, 0);
   accel_errors_.configure(config.accel, config.enabled_terms & ~static_cast<std::uint32_t>(kGSensitivity),
@@ -160,7 +162,7 @@ ConfigError ImuEmulator::check(const ImuConfig& config) {
   else if (!protocol::is_valid_bus_base(config.bus_base)) result = ConfigError::BadBusBase;
   error_detail_ = describe(result);
   for (const SensorErrors* errors : {&config.gyro, &config.accel}) {
-    const char* problem = SensorErrorModel::invalid(*errors, config.rate_hz);
+    const char* problem = SensorErrorModel::invalid(*errors, config.rate_hz, config.enabled_terms);
     if (result == ConfigError::None && problem != nullptr) {
       result = ConfigError::BadErrorModel;
       error_detail_ = problem;

@@ -22,7 +22,33 @@ bool negative(Q32 value) { return value.raw() < 0; }
 
 }  // namespace
 
-const char* SensorErrorModel::invalid(const SensorErrors& errors, std::uint32_t rate_hz) {
+bool SensorErrorModel::draws_from(const AxisErrors& axis, std::uint32_t enabled_terms, std::size_t slot) {
+  auto on = [&](std::uint32_t term) { return (enabled_terms & term) != 0; };
+  const std::size_t markov = static_cast<std::size_t>(NoiseSlot::GaussMarkov0);
+  const std::size_t sine = static_cast<std::size_t>(NoiseSlot::Sinusoid0);
+  const std::size_t oscillation = static_cast<std::size_t>(NoiseSlot::Oscillation0);
+  if (slot == static_cast<std::size_t>(NoiseSlot::White)) return on(kWhiteNoise);
+  if (slot == static_cast<std::size_t>(NoiseSlot::RandomWalk)) return on(kBiasRandomWalk);
+  if (slot == static_cast<std::size_t>(NoiseSlot::TurnOn)) return on(kTurnOnBias);
+  if (slot == static_cast<std::size_t>(NoiseSlot::Quantization)) return on(kQuantizationNoise) && axis.quantization_noise.raw() != 0;
+  if (slot >= markov && slot < markov + kMaxGaussMarkovTerms) {
+    const GaussMarkovTerm& term = axis.bias_instability[slot - markov];
+    return on(kBiasInstability) && term.correlation_time_s.raw() > 0 && term.sigma.raw() != 0;
+  }
+  if (slot >= sine && slot < sine + kMaxSinusoids) return on(kSinusoids) && axis.sinusoids[slot - sine].amplitude.raw() != 0;
+  if (slot >= oscillation && slot < oscillation + kMaxOscillations) {
+    const OscillationTerm& term = axis.oscillations[slot - oscillation];
+    return on(kOscillations) && term.sigma.raw() != 0 && term.correlation_time_s.raw() > 0;
+  }
+  return false;
+}
+
+const char* SensorErrorModel::invalid(const SensorErrors& errors, std::uint32_t rate_hz, std::uint32_t enabled_terms) {
+  std::size_t streams = 0;
+  for (const AxisErrors& axis : errors.axes) {
+    for (std::size_t slot = 0; slot < kSlotsPerAxis; ++slot) streams += draws_from(axis, enabled_terms, slot) ? 1U : 0U;
+  }
+  if (streams > kStreamPool) return "more random noise terms than this build's stream pool holds (VIMU_FIRMWARE_STREAM_POOL)";
   for (const AxisErrors& axis : errors.axes) {
     if (negative(axis.white_noise_density) || negative(axis.bias_random_walk_density) || negative(axis.turn_on_bias_sigma) ||
         negative(axis.quantization_noise)) {
@@ -59,13 +85,20 @@ void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabl
                                  const Xoshiro256& seeded, std::size_t sensor) {
   enabled_ = enabled_terms;
   rate_hz_ = rate_hz == 0 ? 1 : rate_hz;
-  // Every id in order, keeping this sensor's (one pass: kStreamIds jumps).
+  // Every id in order, keeping this sensor's used slots (one pass: kStreamIds jumps). invalid()
+  // has checked that they fit the pool.
   Xoshiro256 generator = seeded;
+  pool_index_ = {};
+  std::size_t pooled = 0;
   for (std::size_t id = 0; id < kStreamIds; ++id) {
     generator.jump();
     for (std::size_t axis = 0; axis < 3; ++axis) {
       for (std::size_t slot = 0; slot < kSlotsPerAxis; ++slot) {
-        if (stream_id(sensor, axis, slot) == id) streams_[axis][slot] = generator;
+        if (stream_id(sensor, axis, slot) != id || !draws_from(errors.axes[axis], enabled_terms, slot) || pooled == kStreamPool) {
+          continue;
+        }
+        pool_index_[axis][slot] = static_cast<std::uint8_t>(pooled);
+        streams_[pooled++] = generator;
       }
     }
   }

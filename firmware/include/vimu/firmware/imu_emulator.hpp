@@ -113,7 +113,20 @@ class ImuEmulator {
   std::int32_t to_output(Q32 value, const Int128& inverse_full_scale, Int128& carried, bool& saturated) const;
   void emit_frames(StepOutput& out);
 
-  ImuConfig config_{};
+  // What step() needs of the configuration: the error tables are kept only in their
+  // discrete form (the error models), which is most of an ImuConfig and of a small part's RAM.
+  struct RunConfig {
+    std::uint16_t rate_hz = 200;
+    std::uint8_t node = 0;
+    std::uint16_t bus_base = protocol::kDefaultBusBaseId;
+    Encoding encoding = Encoding::Classic;
+    std::uint32_t enabled_terms = kAllErrorTerms;
+    MotionKind motion = MotionKind::Static;
+    UnderrunPolicy underrun = UnderrunPolicy::HoldLast;
+    TemperatureProfile temperature{};
+    std::int64_t sensor_time_offset_ns = 0;
+  };
+  RunConfig config_{};
   protocol::DeviceInfo info_{};
   SensorErrorModel gyro_errors_{};
   SensorErrorModel accel_errors_{};

@@ -122,6 +122,16 @@ static_assert(static_cast<std::size_t>(NoiseSlot::Sinusoid0) + kMaxSinusoids == 
 static_assert(static_cast<std::size_t>(NoiseSlot::Quantization) + 1 == static_cast<std::size_t>(NoiseSlot::Oscillation0));
 static_assert(static_cast<std::size_t>(NoiseSlot::Oscillation0) + kMaxOscillations == kSlotsPerAxis);
 
+// Streams are stored only for the slots a configuration draws from, in a pool of this many per
+// sensor. The default holds every slot; a board with little RAM lowers it (the Cortex-M image:
+// boards/mps2_an386), and a configuration that needs more streams is refused by invalid().
+#ifndef VIMU_FIRMWARE_STREAM_POOL
+#define VIMU_FIRMWARE_STREAM_POOL 42
+#endif
+inline constexpr std::size_t kStreamPool = VIMU_FIRMWARE_STREAM_POOL;
+static_assert(kStreamPool >= 9 && kStreamPool <= 3 * kSlotsPerAxis, "white, walk and turn-on of three axes, at most every slot");
+static_assert(3 * kSlotsPerAxis <= 255, "pool indices are bytes");
+
 // The bias processes as they are in the current sample (after its step).
 struct SensorBiasState {
   std::array<Q32, 3> turn_on{};
@@ -139,7 +149,9 @@ class SensorErrorModel {
   void configure(const SensorErrors& errors, std::uint32_t enabled_terms, std::uint32_t rate_hz, const Xoshiro256& seeded,
                  std::size_t sensor);
   // Why these errors cannot be emulated at this rate (nullptr: they can).
-  static const char* invalid(const SensorErrors& errors, std::uint32_t rate_hz);
+  static const char* invalid(const SensorErrors& errors, std::uint32_t rate_hz, std::uint32_t enabled_terms = kAllErrorTerms);
+  // Whether this axis's errors draw from `slot` (one rule for the pool and every draw).
+  static bool draws_from(const AxisErrors& axis, std::uint32_t enabled_terms, std::size_t slot);
 
   // Applies the errors to one truth vector. `specific_force` feeds g-sensitivity (gyro).
   // temperature_offset_degc is T - T_reference. Advances the bias processes by one step.
@@ -180,7 +192,7 @@ class SensorErrorModel {
     Q32 quantization_previous{};
   };
   Xoshiro256& stream(std::size_t axis, NoiseSlot slot, std::size_t offset = 0) {
-    return streams_[axis][static_cast<std::size_t>(slot) + offset];
+    return streams_[pool_index_[axis][static_cast<std::size_t>(slot) + offset]];
   }
   Q32 white_sample(std::size_t axis);
   Q32 oscillation_sample(std::size_t axis);
@@ -191,7 +203,8 @@ class SensorErrorModel {
   std::array<std::array<Q62, 3>, 3> matrix_{};        // I + scale + misalignment
   std::array<std::array<Q62, 3>, 3> g_sensitivity_{};
   Q32 output_lsb_{};
-  std::array<std::array<Xoshiro256, kSlotsPerAxis>, 3> streams_{};
+  std::array<Xoshiro256, kStreamPool> streams_{};
+  std::array<std::array<std::uint8_t, kSlotsPerAxis>, 3> pool_index_{};  // slot -> streams_ (used slots only)
   SensorBiasState bias_{};
 };
 

@@ -7,10 +7,22 @@
 #include <cstdint>
 #include <limits>
 
+#include "vimu/firmware/math/wide_integer.hpp"
+
 namespace vimu::firmware {
 
+// 128-bit intermediates: the compiler's own where it has one (x86-64, AArch64), else the
+// portable type (32-bit cores; VIMU_PORTABLE_INT128 forces it for the x86 cross-check). The
+// two give the same bits (tests/unit/test_wide_integer.cpp, and the MCU image's frames).
+#if defined(__SIZEOF_INT128__) && !defined(VIMU_PORTABLE_INT128)
 __extension__ typedef __int128 Int128;
 __extension__ typedef unsigned __int128 UInt128;
+inline constexpr bool kNativeInt128 = true;
+#else
+using Int128 = wide::Int128;
+using UInt128 = wide::UInt128;
+inline constexpr bool kNativeInt128 = false;
+#endif
 
 inline constexpr std::int64_t kInt64Max = std::numeric_limits<std::int64_t>::max();
 inline constexpr std::int64_t kInt64Min = std::numeric_limits<std::int64_t>::min();

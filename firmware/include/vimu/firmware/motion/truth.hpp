@@ -18,9 +18,15 @@ struct TruthSample {
   std::array<Q62, 4> orientation_wxyz{};       // body-to-world unit quaternion
 };
 
-// Seconds in Q32 from nanoseconds (exact up to rounding of the last bit).
+// Seconds in Q32 from nanoseconds: time_ns * 2^32 / 10^9 truncated toward zero. Split at
+// whole seconds so that only 64-bit divisions remain (a 32-bit core has no fast 128-bit one):
+// t = q 10^9 + r gives t 2^32 / 10^9 = q 2^32 + r 2^32 / 10^9, and both parts share t's sign,
+// so truncating the second truncates the sum. |r| 2^32 < 2^62.
 constexpr Q32 seconds_from_ns(std::int64_t time_ns) {
-  return Q32::from_raw(saturate64(round_shift(Int128{time_ns} * (Int128{1} << 32) / 1000, 0) / 1000000));
+  constexpr std::int64_t kNsPerSecond = 1000000000;
+  const std::int64_t whole_s = time_ns / kNsPerSecond, rest_ns = time_ns % kNsPerSecond;
+  const std::int64_t fraction = (rest_ns * (std::int64_t{1} << 32)) / kNsPerSecond;
+  return Q32::from_raw(saturate64((Int128{whole_s} << 32) + fraction));
 }
 
 }  // namespace vimu::firmware
