@@ -5,6 +5,15 @@
 include(CheckCXXSourceCompiles)
 
 set(VIMU_EMBEDDED_FLAGS -fno-exceptions -fno-rtti)
+if(VIMU_MCU)
+  # The microcontroller build: soft float (the toolchain file), and the image's link check
+  # (boards/mps2_an386/check_image.cmake) refuses every float helper instead.
+  list(APPEND VIMU_EMBEDDED_FLAGS -fstack-usage -fcallgraph-info=su)
+  function(vimu_embedded_target target)
+    target_compile_options(${target} PRIVATE ${VIMU_EMBEDDED_FLAGS})
+  endfunction()
+  return()
+endif()
 set(CMAKE_REQUIRED_FLAGS "-mgeneral-regs-only")
 check_cxx_source_compiles("#include <array>\nint main(){std::array<int,2> a{1,2};return a[0]-1;}"
   VIMU_HAVE_GENERAL_REGS_ONLY)

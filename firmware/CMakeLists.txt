@@ -1,16 +1,37 @@
 # vimu_firmware: the emulated IMU. Depends on vimu_protocol only. Built with the embedded
 # guard (no float registers, no exceptions, no RTTI); tests/ check it has no heap symbols.
-add_library(vimu_firmware STATIC
-  src/errors/error_model.cpp
-  src/imu_emulator.cpp
-  src/math/gaussian.cpp
-  src/motion/course_trajectory.cpp
-  src/motion/static_motion.cpp
-  src/profiles.cpp)
+set(VIMU_FIRMWARE_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/errors/error_model.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/imu_emulator.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/math/gaussian.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/math/wide_integer.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/motion/course_trajectory.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/motion/static_motion.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/profiles.cpp)
+# The random-stream pool of the Cortex-M image (boards/mps2_an386): every built-in profile
+# needs 9 streams per sensor; 12 leave room for a bias-instability term on each axis.
+set(VIMU_MCU_STREAM_POOL 12)
+
+function(vimu_add_firmware target)
+  add_library(${target} STATIC ${VIMU_FIRMWARE_SOURCES})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_FUNCTION_LIST_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${target} PUBLIC vimu_protocol PRIVATE $<BUILD_INTERFACE:vimu_warnings>)
+  vimu_embedded_target(${target})
+endfunction()
+
+vimu_add_firmware(vimu_firmware)
 add_library(vimu::firmware ALIAS vimu_firmware)
-target_include_directories(vimu_firmware PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(vimu_firmware PUBLIC vimu_protocol PRIVATE $<BUILD_INTERFACE:vimu_warnings>)
-vimu_embedded_target(vimu_firmware)
-set_target_properties(vimu_firmware PROPERTIES EXPORT_NAME firmware POSITION_INDEPENDENT_CODE ON)
+set_target_properties(vimu_firmware PROPERTIES EXPORT_NAME firmware)
+if(NOT VIMU_MCU)  # shared consumers on the PC; a bare-metal image is linked at fixed addresses
+  set_target_properties(vimu_firmware PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
+if(VIMU_MCU)
+  target_compile_definitions(vimu_firmware PUBLIC VIMU_FIRMWARE_STREAM_POOL=${VIMU_MCU_STREAM_POOL})
+elseif(VIMU_BUILD_TESTS)
+  # The MCU's arithmetic and pool on x86 (boards/native_sim), compared with the native build.
+  vimu_add_firmware(vimu_firmware_portable)
+  target_compile_definitions(vimu_firmware_portable PUBLIC VIMU_PORTABLE_INT128
+                             VIMU_FIRMWARE_STREAM_POOL=${VIMU_MCU_STREAM_POOL})
+endif()

@@ -11,4 +11,7 @@ target_include_directories(vimu_protocol PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(vimu_protocol PRIVATE $<BUILD_INTERFACE:vimu_warnings>)
 vimu_embedded_target(vimu_protocol)
-set_target_properties(vimu_protocol PROPERTIES EXPORT_NAME protocol POSITION_INDEPENDENT_CODE ON)
+set_target_properties(vimu_protocol PROPERTIES EXPORT_NAME protocol)
+if(NOT VIMU_MCU)  # shared consumers on the PC; a bare-metal image is linked at fixed addresses
+  set_target_properties(vimu_protocol PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()

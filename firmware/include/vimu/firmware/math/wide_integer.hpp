@@ -11,6 +11,7 @@
 #include <compare>
 #include <concepts>
 #include <cstdint>
+#include <type_traits>
 
 namespace vimu::firmware::wide {
 
@@ -20,14 +21,14 @@ struct Pair {  // two's-complement 128 bits
   std::uint64_t low = 0, high = 0;
 };
 
-constexpr Pair multiply_64x64(std::uint64_t a, std::uint64_t b) {
+constexpr Pair multiply_64x64_inline(std::uint64_t a, std::uint64_t b) {
   const std::uint64_t a0 = a & 0xFFFFFFFFU, a1 = a >> 32, b0 = b & 0xFFFFFFFFU, b1 = b >> 32;
   const std::uint64_t p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0, p11 = a1 * b1;
   const std::uint64_t middle = (p00 >> 32) + (p01 & 0xFFFFFFFFU) + (p10 & 0xFFFFFFFFU);
   return {(middle << 32) | (p00 & 0xFFFFFFFFU), p11 + (p01 >> 32) + (p10 >> 32) + (middle >> 32)};
 }
-constexpr Pair multiply(Pair a, Pair b) {  // the low 128 bits of the product
-  Pair p = multiply_64x64(a.low, b.low);
+constexpr Pair multiply_inline(Pair a, Pair b) {  // the low 128 bits of the product
+  Pair p = multiply_64x64_inline(a.low, b.low);
   p.high += a.low * b.high + a.high * b.low;
   return p;
 }
@@ -37,17 +38,17 @@ constexpr Pair add(Pair a, Pair b) {
 }
 constexpr Pair negate(Pair a) { return add({~a.low, ~a.high}, {1, 0}); }
 constexpr Pair subtract(Pair a, Pair b) { return add(a, negate(b)); }
-constexpr Pair shift_left(Pair a, unsigned shift) {
+constexpr Pair shift_left_inline(Pair a, unsigned shift) {
   if (shift == 0) return a;
   if (shift >= 64) return {0, a.low << (shift - 64)};
   return {a.low << shift, (a.high << shift) | (a.low >> (64 - shift))};
 }
-constexpr Pair shift_right_logical(Pair a, unsigned shift) {
+constexpr Pair shift_right_logical_inline(Pair a, unsigned shift) {
   if (shift == 0) return a;
   if (shift >= 64) return {a.high >> (shift - 64), 0};
   return {(a.low >> shift) | (a.high << (64 - shift)), a.high >> shift};
 }
-constexpr Pair shift_right_arithmetic(Pair a, unsigned shift) {
+constexpr Pair shift_right_arithmetic_inline(Pair a, unsigned shift) {
   const std::uint64_t fill = (a.high >> 63) != 0 ? ~std::uint64_t{0} : 0;
   if (shift == 0) return a;
   if (shift >= 64) {
@@ -65,7 +66,7 @@ struct Division {
   Pair quotient, remainder;
 };
 // Unsigned n / d (d != 0; by zero: quotient 0, remainder n).
-constexpr Division divide_unsigned(Pair n, Pair d) {
+constexpr Division divide_unsigned_inline(Pair n, Pair d) {
   if (d.high == 0 && d.low == 0) return {{}, n};
   if (n.high == 0 && d.high == 0) return {{n.low / d.low, 0}, {n.low % d.low, 0}};
   if (less_unsigned(n, d)) return {{}, n};
@@ -82,16 +83,45 @@ constexpr Division divide_unsigned(Pair n, Pair d) {
   }
   // Shift and subtract, one quotient bit per step from the top bit d can be shifted to.
   const unsigned steps = leading_zeros(d) - leading_zeros(n);
-  Pair divisor = shift_left(d, steps), quotient{}, remainder = n;
+  Pair divisor = shift_left_inline(d, steps), quotient{}, remainder = n;
   for (unsigned i = 0; i <= steps; ++i) {
-    quotient = shift_left(quotient, 1);
+    quotient = shift_left_inline(quotient, 1);
     if (!less_unsigned(remainder, divisor)) {
       remainder = subtract(remainder, divisor);
       quotient.low |= 1U;
     }
-    divisor = shift_right_logical(divisor, 1);
+    divisor = shift_right_logical_inline(divisor, 1);
   }
   return {quotient, remainder};
+}
+
+// At run time the larger operations are one out-of-line copy each (wide_integer.cpp): inlined
+// at every use they took ~10 KB of a 32 KB flash. Compile-time evaluation uses the same code.
+Pair multiply_runtime(Pair a, Pair b);
+Pair shift_left_runtime(Pair a, unsigned shift);
+Pair shift_right_logical_runtime(Pair a, unsigned shift);
+Pair shift_right_arithmetic_runtime(Pair a, unsigned shift);
+Division divide_unsigned_runtime(Pair n, Pair d);
+
+constexpr Pair multiply(Pair a, Pair b) {
+  if (std::is_constant_evaluated()) return multiply_inline(a, b);
+  return multiply_runtime(a, b);
+}
+constexpr Pair shift_left(Pair a, unsigned shift) {
+  if (std::is_constant_evaluated()) return shift_left_inline(a, shift);
+  return shift_left_runtime(a, shift);
+}
+constexpr Pair shift_right_logical(Pair a, unsigned shift) {
+  if (std::is_constant_evaluated()) return shift_right_logical_inline(a, shift);
+  return shift_right_logical_runtime(a, shift);
+}
+constexpr Pair shift_right_arithmetic(Pair a, unsigned shift) {
+  if (std::is_constant_evaluated()) return shift_right_arithmetic_inline(a, shift);
+  return shift_right_arithmetic_runtime(a, shift);
+}
+constexpr Division divide_unsigned(Pair n, Pair d) {
+  if (std::is_constant_evaluated()) return divide_unsigned_inline(n, d);
+  return divide_unsigned_runtime(n, d);
 }
 
 template <typename T>

@@ -1,0 +1,116 @@
+#include "vimu/boards/board_settings.hpp"
+
+#include "vimu/firmware/profiles.hpp"
+
+namespace vimu::boards {
+namespace {
+
+constexpr bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+
+// Decimal, no sign, no overflow.
+bool parse_unsigned(std::string_view text, std::uint64_t limit, std::uint64_t& out) {
+  if (text.empty() || text.size() > 20) return false;
+  std::uint64_t value = 0;
+  for (const char c : text) {
+    if (c < '0' || c > '9') return false;
+    const auto digit = static_cast<std::uint64_t>(c - '0');
+    if (value > (limit - digit) / 10) return false;
+    value = value * 10 + digit;
+  }
+  out = value;
+  return true;
+}
+
+bool set_profile(std::string_view value, BoardSettings& s) {
+  const firmware::DeviceProfile* profile = firmware::find_profile(value);
+  if (profile == nullptr) return false;
+  s.profile_id = profile->id;
+  return true;
+}
+bool set_motion(std::string_view value, BoardSettings& s) {
+  if (value == "static") s.motion = firmware::MotionKind::Static;
+  else if (value == "course") s.motion = firmware::MotionKind::Course;
+  else return false;  // a feed needs a host: not a board setting
+  return true;
+}
+bool set_seed(std::string_view value, BoardSettings& s) { return parse_unsigned(value, UINT64_MAX, s.seed); }
+bool set_count(std::string_view value, BoardSettings& s) { return parse_unsigned(value, UINT64_MAX, s.count); }
+bool set_node(std::string_view value, BoardSettings& s) {
+  std::uint64_t node = 0;
+  if (!parse_unsigned(value, protocol::kMaxNodes - 1U, node)) return false;
+  s.node = static_cast<std::uint8_t>(node);
+  return true;
+}
+bool set_flag(std::string_view value, bool& flag) {
+  if (value != "0" && value != "1") return false;
+  flag = value == "1";
+  return true;
+}
+bool set_paced(std::string_view value, BoardSettings& s) { return set_flag(value, s.paced); }
+
+struct SettingKey {
+  std::string_view key;
+  bool (*set)(std::string_view value, BoardSettings& settings);
+};
+// A new setting is one entry here (and its field in BoardSettings).
+constexpr SettingKey kSettingKeys[] = {
+    {"profile", set_profile}, {"motion", set_motion}, {"seed", set_seed},       {"count", set_count},
+    {"node", set_node},       {"paced", set_paced},
+};
+constexpr std::size_t kKeyCount = sizeof(kSettingKeys) / sizeof(kSettingKeys[0]);
+static_assert(kKeyCount <= 32, "the duplicate check keeps one bit per key");
+
+}  // namespace
+
+const char* describe(SettingsError error) {
+  switch (error) {
+    case SettingsError::None: return "ok";
+    case SettingsError::TooLong: return "the settings text is longer than 512 bytes";
+    case SettingsError::NotKeyValue: return "an item is not key=value";
+    case SettingsError::UnknownKey: return "unknown key (profile, motion, seed, count, node, paced)";
+    case SettingsError::BadValue: return "bad value (profile: a built-in name; motion: static|course; numbers: decimal; node 0-15; flags 0|1)";
+    case SettingsError::Duplicate: return "a key is given twice";
+  }
+  return "unknown settings error";
+}
+
+SettingsResult parse_board_settings(std::string_view text, BoardSettings& out) {
+  std::size_t end = 0;
+  while (end < text.size() && text[end] != '\0' && text[end] != '\xff') ++end;
+  text = std::string_view(text.data(), end);  // (substr could throw: no exceptions here)
+  if (text.size() > kMaxSettingsText) return {SettingsError::TooLong, {}};
+  BoardSettings parsed = out;
+  std::uint32_t seen = 0;
+  std::size_t position = 0;
+  while (position < text.size()) {
+    while (position < text.size() && is_space(text[position])) ++position;
+    std::size_t stop = position;
+    while (stop < text.size() && !is_space(text[stop])) ++stop;
+    if (stop == position) break;
+    const std::string_view item(text.data() + position, stop - position);
+    position = stop;
+    const std::size_t equals = item.find('=');
+    if (equals == std::string_view::npos || equals == 0) return {SettingsError::NotKeyValue, item};
+    const std::string_view key(item.data(), equals), value(item.data() + equals + 1, item.size() - equals - 1);
+    std::size_t index = 0;
+    while (index < kKeyCount && kSettingKeys[index].key != key) ++index;
+    if (index == kKeyCount) return {SettingsError::UnknownKey, item};
+    if (((seen >> index) & 1U) != 0) return {SettingsError::Duplicate, item};
+    seen |= 1U << index;
+    if (!kSettingKeys[index].set(value, parsed)) return {SettingsError::BadValue, item};
+  }
+  out = parsed;
+  return {};
+}
+
+firmware::ImuConfig imu_config(const BoardSettings& settings) {
+  const firmware::DeviceProfile* profile = firmware::find_profile(settings.profile_id);
+  firmware::ImuConfig config = firmware::config_from_profile(profile != nullptr ? *profile : firmware::default_profile());
+  config.seed = settings.seed;
+  config.motion = settings.motion;
+  config.node = settings.node;
+  config.encoding = firmware::Encoding::Serial;
+  return config;
+}
+
+}  // namespace vimu::boards

@@ -1,0 +1,41 @@
+#pragma once
+// Polled transmit on a CMSDK UART: the IMU stream is short packets at the sample rate, so a
+// busy wait on "TX full" is all the driver needs (no interrupts, no buffer).
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+#include "registers.hpp"
+
+namespace vimu::boards::mps2_an386 {
+
+class Uart {
+ public:
+  explicit Uart(std::uintptr_t base) : base_(base) {}
+  void enable() const {
+    uart(base_).baud_divider = kUartMinimumBaudDivider;
+    uart(base_).control = kUartControlTxEnable;
+  }
+  void write(const std::uint8_t* bytes, std::size_t size) const {
+    for (std::size_t i = 0; i < size; ++i) {
+      while ((uart(base_).state & kUartStateTxFull) != 0U) {
+      }
+      uart(base_).data = bytes[i];
+    }
+  }
+  void write(std::string_view text) const { write(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()); }
+  void write_decimal(std::uint64_t value) const {
+    char digits[20];
+    std::size_t n = 0;
+    do {
+      digits[n++] = static_cast<char>('0' + value % 10U);
+      value /= 10U;
+    } while (value != 0U);
+    while (n > 0) write(std::string_view(&digits[--n], 1));
+  }
+
+ private:
+  std::uintptr_t base_;
+};
+
+}  // namespace vimu::boards::mps2_an386
