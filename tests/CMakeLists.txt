@@ -97,6 +97,12 @@ if(VIMU_BUILD_TESTS)
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_emulate_links.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.emulate_links PROPERTIES LABELS integration TIMEOUT 900
       ENVIRONMENT "VIMU_REPORT_DIR=${CMAKE_BINARY_DIR}")
+    # The firmware on a Cortex-M4 under qemu against the x86 build (tools/mcu.sh; issue 15).
+    add_test(NAME integration.mcu
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mcu/test_mcu.py $<TARGET_FILE:vimu>
+              $<TARGET_FILE:vimu_native_sim> $<TARGET_FILE:vimu_native_sim_portable> ${PROJECT_SOURCE_DIR})
+    set_tests_properties(integration.mcu PROPERTIES LABELS "integration;mcu" TIMEOUT 900 SKIP_RETURN_CODE 77
+      RUN_SERIAL TRUE)
     # cmake --install, then a separate project does find_package(vimu) and links vimu::host.
     add_test(NAME integration.install_and_find_package
       COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer

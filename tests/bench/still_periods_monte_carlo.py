@@ -72,7 +72,8 @@ def main():
         still_errors.append(still_s / known_still - 1)
         moving_still.append(overlap_s(r["still_runs"]["listed"], moving_intervals) / known_moving)
         print(f"seed {seed}: still {still_s:.1f} s (known {known_still:.1f}), moving called still "
-              f"{100 * moving_still[-1]:.2f} %; " + ", ".join(line), flush=True)
+              f"{100 * moving_still[-1]:.2f} %; " + ", ".join(line) +
+              f"; K covered so far gyro {sum(covered[:3])} / {3 * seed}, accel {sum(covered[3:])} / {3 * seed}", flush=True)
     worst_n = max(abs(x - 1) for x in n_ratios)
     gyro_cov = sum(covered[:3]) / (3 * seeds)
     accel_cov = sum(covered[3:]) / (3 * seeds)

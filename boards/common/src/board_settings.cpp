@@ -47,6 +47,11 @@ bool set_flag(std::string_view value, bool& flag) {
   return true;
 }
 bool set_paced(std::string_view value, BoardSettings& s) { return set_flag(value, s.paced); }
+bool set_errors(std::string_view value, BoardSettings& s) {
+  if (value != "profile" && value != "all") return false;
+  s.every_error_term = value == "all";
+  return true;
+}
 
 struct SettingKey {
   std::string_view key;
@@ -55,7 +60,7 @@ struct SettingKey {
 // A new setting is one entry here (and its field in BoardSettings).
 constexpr SettingKey kSettingKeys[] = {
     {"profile", set_profile}, {"motion", set_motion}, {"seed", set_seed},       {"count", set_count},
-    {"node", set_node},       {"paced", set_paced},
+    {"node", set_node},       {"paced", set_paced},   {"errors", set_errors},
 };
 constexpr std::size_t kKeyCount = sizeof(kSettingKeys) / sizeof(kSettingKeys[0]);
 static_assert(kKeyCount <= 32, "the duplicate check keeps one bit per key");
@@ -67,8 +72,8 @@ const char* describe(SettingsError error) {
     case SettingsError::None: return "ok";
     case SettingsError::TooLong: return "the settings text is longer than 512 bytes";
     case SettingsError::NotKeyValue: return "an item is not key=value";
-    case SettingsError::UnknownKey: return "unknown key (profile, motion, seed, count, node, paced)";
-    case SettingsError::BadValue: return "bad value (profile: a built-in name; motion: static|course; numbers: decimal; node 0-15; flags 0|1)";
+    case SettingsError::UnknownKey: return "unknown key (profile, motion, seed, count, node, paced, errors)";
+    case SettingsError::BadValue: return "bad value (profile: a built-in name; motion: static|course; errors: profile|all; numbers: decimal; node 0-15; flags 0|1)";
     case SettingsError::Duplicate: return "a key is given twice";
   }
   return "unknown settings error";
@@ -110,7 +115,27 @@ firmware::ImuConfig imu_config(const BoardSettings& settings) {
   config.motion = settings.motion;
   config.node = settings.node;
   config.encoding = firmware::Encoding::Serial;
+  if (settings.every_error_term) add_every_error_term(config);
   return config;
+}
+
+void add_every_error_term(firmware::ImuConfig& config) {
+  using firmware::Q32;
+  using firmware::Q62;
+  config.enabled_terms = firmware::kAllErrorTerms;
+  for (firmware::SensorErrors* sensor : {&config.gyro, &config.accel}) {
+    for (auto& axis : sensor->axes) {
+      axis.bias_instability[0] = {Q32::from_ratio(1, 10000), Q32::from_int(100)};
+      axis.turn_on_bias_sigma = Q32::from_ratio(1, 1000);
+      axis.bias_per_degc = Q32::from_ratio(1, 100000);
+    }
+    sensor->scale_factor_ppm = {300, -200, 100};
+    sensor->misalignment[0][1] = Q62::from_raw(std::int64_t{1} << 52);
+    sensor->misalignment[2][0] = Q62::from_raw(-(std::int64_t{1} << 51));
+  }
+  config.gyro.g_sensitivity[0][2] = Q62::from_raw(std::int64_t{1} << 50);
+  config.temperature = {Q32::from_int(20), Q32::from_int(40), Q32::from_int(600), Q32::from_int(25)};
+  config.clock_drift_ppm = Q32::from_int(50);
 }
 
 }  // namespace vimu::boards

@@ -4,11 +4,13 @@
 // text there, tools/mcu.sh), the PC boards from their command line. The same text gives the
 // same ImuConfig on every board, so the same bytes.
 //
-//   profile=course motion=course seed=11 count=20000 node=0 paced=0
+//   profile=course motion=course seed=11 count=20000 node=0 paced=0 errors=profile
 //
 // Keys (one table, kSettingKeys in board_settings.cpp): profile (a built-in profile's name),
 // motion (static | course), seed, count (samples; 0 = until reset), node (0-15), paced (1: one
-// sample per tick of the board's timer, real time; 0: as fast as the link takes). Unknown keys, bad values and
+// sample per tick of the board's timer, real time; 0: as fast as the link takes), errors
+// (profile: the profile's terms; all: every error term on, as the firmware benchmarks run it,
+// add_every_error_term below). Unknown keys, bad values and
 // duplicates are refused: a board that silently ran a default would be a wrong test rig.
 #include <cstddef>
 #include <cstdint>
@@ -25,6 +27,7 @@ struct BoardSettings {
   std::uint64_t count = 0;
   std::uint8_t node = 0;
   bool paced = false;
+  bool every_error_term = false;
 };
 
 // Longest settings text a board accepts (the Cortex-M image's provisioning sector is 1 KiB).
@@ -45,5 +48,10 @@ SettingsResult parse_board_settings(std::string_view text, BoardSettings& out);
 // and node, the serial encoding (CAN FD frames in COBS packets, as `vimu emulate` sends on a
 // serial link).
 firmware::ImuConfig imu_config(const BoardSettings& settings);
+
+// The benchmark configuration: on top of the profile's noise, one Gauss-Markov term, turn-on
+// bias, temperature coefficient, scale factor, misalignment, g-sensitivity, a warm-up and 50 ppm
+// clock drift, every term enabled (tools/bench-firmware.sh on x86, tools/bench-mcu.sh on qemu).
+void add_every_error_term(firmware::ImuConfig& config);
 
 }  // namespace vimu::boards

@@ -1,0 +1,114 @@
+#!/usr/bin/env python3
+"""Worst-case stack of the Cortex-M image, from the compiler's call graph.
+
+GCC's -fcallgraph-info=su (set for the MCU build in cmake/VimuEmbedded.cmake) writes one .ci
+file per object: each function's frame size and its direct calls. Library functions (libc,
+libgcc) have none; their frames and calls are read from the linked ELF's disassembly (the
+entry's push / sub sp). Indirect calls (the settings table) are bounded by the largest frame
+path among the functions of the same object. The bound is the deepest path from the reset
+handler plus the deepest path of each exception handler that can interrupt it (SysTick, the
+fault handlers) with its 32-byte exception frame. A recursion or a dynamic frame fails.
+
+Usage: stack_bound.py BUILD_DIR ELF [--limit BYTES]
+Prints the bound and the deepest path; exits 1 if it exceeds --limit or cannot be bounded."""
+import glob
+import os
+import re
+import subprocess
+import sys
+
+EXCEPTION_FRAME = 32  # r0-r3, r12, lr, pc, xpsr (no FPU context: soft float)
+ROOT = "vimu_reset_handler"
+HANDLERS = ["vimu_systick_handler", "vimu_hard_fault_handler"]
+
+
+def parse_call_graphs(build):
+    frames, calls, unit_of = {}, {}, {}
+    node_re = re.compile(r'node: \{ title: "([^"]+)" label: "([^"]*)"')
+    edge_re = re.compile(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"')
+    for path in glob.glob(os.path.join(build, "**", "*.ci"), recursive=True):
+        text = open(path).read()
+        for title, label in node_re.findall(text):
+            size = re.search(r"\\n(\d+) bytes \((static|dynamic|dynamic,bounded)\)", label)
+            if size is None:
+                continue
+            if size.group(2) != "static":
+                raise SystemExit(f"stack_bound: {title}: a {size.group(2)} frame cannot be bounded")
+            name = title.split(":")[-1]
+            frames[name] = max(frames.get(name, 0), int(size.group(1)))
+            unit_of.setdefault(path, set()).add(name)
+        for source, target in edge_re.findall(text):
+            source_name = source.split(":")[-1]
+            target_name = "__indirect_call:" + path if target == "__indirect_call" else target.split(":")[-1]
+            calls.setdefault(source_name, set()).add(target_name)
+    return frames, calls, unit_of
+
+
+def parse_library(elf, frames, calls):
+    """Frames and calls of the functions the call graphs do not describe (libc, libgcc)."""
+    text = subprocess.run(["arm-none-eabi-objdump", "-d", "--no-show-raw-insn", elf], check=True,
+                          capture_output=True, text=True).stdout
+    for block in re.split(r"\n(?=[0-9a-f]{8} <)", text):
+        head = re.match(r"[0-9a-f]{8} <([^>]+)>:", block)
+        if head is None or head.group(1) in frames:
+            continue
+        name, size = head.group(1), 0
+        for line in block.splitlines()[1:8]:  # the prologue
+            push = re.search(r"\bpush(?:\.w)?\s+\{([^}]*)\}", line) or re.search(r"\bstmdb(?:\.w)?\s+sp!,\s*\{([^}]*)\}", line)
+            if push:
+                size += 4 * sum(len(range(int(a[1:]), int(b[1:]) + 1)) if "-" in part and (a := part.split("-")[0].strip()) and
+                                (b := part.split("-")[1].strip()) and a.startswith("r") and b.startswith("r") else 1
+                                for part in push.group(1).split(","))
+            sub = re.search(r"\bsub(?:\.w)?\s+sp,\s*(?:sp,\s*)?#(\d+)", line)
+            if sub:
+                size += int(sub.group(1))
+        frames[name] = size
+        for target in re.findall(r"\bb(?:l|\.w|)\s+[0-9a-f]+ <([^>+]+)>", block):
+            if target != name:
+                calls.setdefault(name, set()).add(target)
+
+
+def deepest(name, frames, calls, unit_of, memo, active):
+    if name in memo:
+        return memo[name]
+    if name in active:
+        raise SystemExit(f"stack_bound: recursion through {name} (active: {sorted(active)}): no static bound")
+    active.add(name)
+    if name.startswith("__indirect_call:"):
+        unit = name.split(":", 1)[1]
+        candidates = [n for n in unit_of.get(unit, ()) if n in frames and n not in active]
+        best = max(((deepest(n, frames, calls, unit_of, memo, active)) for n in candidates), default=(0, [name]))
+        result = (best[0], [name] + best[1])
+    else:
+        if name not in frames:
+            raise SystemExit(f"stack_bound: {name} is called but neither the call graphs nor the ELF describe it")
+        below = max((deepest(c, frames, calls, unit_of, memo, active) for c in calls.get(name, ())), default=(0, []))
+        result = (frames[name] + below[0], [name] + below[1])
+    active.discard(name)
+    memo[name] = result
+    return result
+
+
+def main():
+    args = sys.argv[1:]
+    limit = None
+    if "--limit" in args:
+        i = args.index("--limit")
+        limit = int(args[i + 1])
+        del args[i:i + 2]
+    build, elf = args
+    frames, calls, unit_of = parse_call_graphs(build)
+    parse_library(elf, frames, calls)
+    memo = {}
+    total, path = deepest(ROOT, frames, calls, unit_of, memo, set())
+    print(f"stack_bound: {ROOT}: {total} bytes: " + " > ".join(f"{n} ({frames.get(n, 0)})" for n in path))
+    for handler in HANDLERS:
+        size, handler_path = deepest(handler, frames, calls, unit_of, memo, set())
+        print(f"stack_bound: {handler}: {size} + {EXCEPTION_FRAME} bytes: " + " > ".join(handler_path))
+        total += size + EXCEPTION_FRAME
+    print(f"stack_bound: worst case {total} bytes" + (f" (limit {limit})" if limit is not None else ""))
+    return 1 if limit is not None and total > limit else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
