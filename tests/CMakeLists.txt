@@ -30,6 +30,13 @@ if(VIMU_BUILD_TESTS)
   target_link_libraries(vimu_unit_tests PRIVATE vimu_host vimu_drivers vimu_firmware vimu_protocol GTest::gtest_main vimu_warnings)
   gtest_discover_tests(vimu_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
+  # The core as the Cortex-M image builds it (portable 128-bit type, small capacities), on x86.
+  if(TARGET vimu_firmware_portable)
+    add_executable(vimu_portable_tests unit/test_portable_capacity.cpp)
+    target_link_libraries(vimu_portable_tests PRIVATE vimu_firmware_portable GTest::gtest_main vimu_warnings)
+    gtest_discover_tests(vimu_portable_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  endif()
+
   # Long statistical checks of the firmware (release build only; too slow under ASan).
   add_executable(vimu_statistics_tests
     unit/test_allan_memory.cpp

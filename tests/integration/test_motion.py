@@ -226,12 +226,13 @@ def growing_reference(vimu, work):
     folder = os.path.join(work, "live")
     os.makedirs(folder)
     truth = os.path.join(folder, "truth.csv")
-    emulator = subprocess.Popen([vimu, "emulate", "--link", "pty", "--motion", "course", "--duration", "20", "--seed", "4",
+    # 60 s: the residual's N interval is then +-2.3 % (at 20 s +-4 %, so that 5 % failed one run in a few).
+    emulator = subprocess.Popen([vimu, "emulate", "--link", "pty", "--motion", "course", "--duration", "60", "--seed", "4",
                                  "--truth", truth], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     pty = emulator.stdout.readline().split()[1]
     host = run([vimu, "host", "--link", "serial:" + pty, "--exit-on-hangup", "--log-dir", os.path.join(folder, "h"),
                 "--status", os.path.join(folder, "status.jsonl"), "--reference", truth, "-q"], timeout=120)
-    emulator.wait(timeout=30)
+    emulator.wait(timeout=60)
     last = [json.loads(line) for line in open(os.path.join(folder, "status.jsonl")) if '"node"' in line][-1]
     m = last["motion"]
     check(host.returncode == 0 and m["reference"] and m["outside_reference"] < 0.02 * last["samples"],

@@ -67,8 +67,8 @@ def region_lengths(linker_script):
     lengths = {}
     for name, value, unit in re.findall(r"(\w+) \([a-z]+\)\s*: ORIGIN = \w+, LENGTH = (\d+)([KM]?)", text):
         lengths[name] = int(value) * {"": 1, "K": 1024, "M": 1 << 20}[unit]
-    stack = re.search(r"STACK_SIZE = (\d+)K;", text)
-    lengths["STACK"] = int(stack.group(1)) * 1024
+    stack = re.search(r"STACK_SIZE = (\d+)(K?);", text)
+    lengths["STACK"] = int(stack.group(1)) * (1024 if stack.group(2) else 1)
     return lengths
 
 
@@ -87,8 +87,7 @@ def check_image(root, build, elf):
     check(bound.returncode == 0 and worst_bytes is not None,
           f"stack bound from the call graph: {worst_bytes} B within the {regions['STACK']} B stack {bound.stderr.strip()}")
     print(f"     goals (issue 15): flash <= 32768 B: {flash} ({'met' if flash <= 32768 else 'NOT met'}); "
-          f"RAM <= 8192 B: {ram - regions['STACK'] + (worst_bytes or 0)} with the stack bound "
-          f"({'met' if ram - regions['STACK'] + (worst_bytes or 0) <= 8192 else 'NOT met'}); "
+          f"RAM <= 8192 B: {ram} ({'met' if ram <= 8192 else 'NOT met'}); "
           f"stack <= 1024 B: {worst_bytes} ({'met' if worst_bytes is not None and worst_bytes <= 1024 else 'NOT met'})")
     return worst_bytes
 

@@ -147,3 +147,26 @@ TEST(CobsStream, ResynchronizesAfterGarbageAndCountsIt) {
 
 }  // namespace
 }  // namespace vimu
+
+namespace vimu::protocol {
+namespace {
+// The nibble-table CRC-32C (the Cortex-M image's) against the byte table, on random frames.
+TEST(Crc32c, NibbleTablesGiveTheByteTablesCrc) {
+  std::uint64_t state = 88172645463325252ULL;
+  for (int frame = 0; frame < 2000; ++frame) {
+    std::uint8_t data[72];
+    const std::size_t size = static_cast<std::size_t>(frame % 73);
+    for (std::size_t i = 0; i < size; ++i) {
+      state ^= state << 13U, state ^= state >> 7U, state ^= state << 17U;
+      data[i] = static_cast<std::uint8_t>(state);
+    }
+    std::uint32_t by_table = Crc32c::kInit, by_nibbles = Crc32c::kInit;
+    for (std::size_t i = 0; i < size; ++i) {
+      by_table = crc_detail::crc32c_byte_by_table(by_table, data[i]);
+      by_nibbles = crc_detail::crc32c_byte_by_nibbles(by_nibbles, data[i]);
+    }
+    ASSERT_EQ(by_table, by_nibbles) << "frame " << frame;
+  }
+}
+}  // namespace
+}  // namespace vimu::protocol

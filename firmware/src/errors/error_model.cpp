@@ -50,6 +50,11 @@ const char* SensorErrorModel::invalid(const SensorErrors& errors, std::uint32_t 
   }
   if (streams > kStreamPool) return "more random noise terms than this build's stream pool holds (VIMU_FIRMWARE_STREAM_POOL)";
   for (const AxisErrors& axis : errors.axes) {
+    std::size_t markov = 0;
+    for (const GaussMarkovTerm& term : axis.bias_instability) markov += term.correlation_time_s.raw() > 0 && term.sigma.raw() != 0 ? 1U : 0U;
+    if (markov > kActiveMarkovPerAxis) return "more Gauss-Markov terms on one axis than this build holds (VIMU_FIRMWARE_ACTIVE_MARKOV_PER_AXIS)";
+  }
+  for (const AxisErrors& axis : errors.axes) {
     if (negative(axis.white_noise_density) || negative(axis.bias_random_walk_density) || negative(axis.turn_on_bias_sigma) ||
         negative(axis.quantization_noise)) {
       return "noise parameters must not be negative";
@@ -115,7 +120,7 @@ void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabl
     out.walk_step_sigma = Q32::from_raw(saturate64((Int128{in.bias_random_walk_density.raw()} << 32) / sqrt_rate.raw()));
     for (std::size_t position = 0; position < kMaxGaussMarkovTerms; ++position) {
       const GaussMarkovTerm& term = in.bias_instability[position];
-      if (term.correlation_time_s.raw() <= 0 || term.sigma.raw() == 0) continue;
+      if (term.correlation_time_s.raw() <= 0 || term.sigma.raw() == 0 || out.markov_terms == kActiveMarkovPerAxis) continue;
       const std::size_t index = out.markov_terms++;
       const Q62 decay = decay_per_step(rate_hz_, term.correlation_time_s);
       const Int128 one_minus_decay_squared = Int128{kOneQ62} - ((Int128{decay.raw()} * decay.raw()) >> 62);

@@ -35,6 +35,31 @@ constexpr std::array<std::uint32_t, 256> make_crc32_reflected_table(std::uint32_
 }
 inline constexpr auto kCrc8SaeJ1850Table = make_crc8_table(0x1D);
 inline constexpr auto kCrc32cTable = make_crc32_reflected_table(0x82F63B78U);
+
+// CRC-32C a nibble at a time from a 16-entry table (64 bytes instead of 1 KB): what a board
+// with little flash uses (VIMU_PROTOCOL_SMALL_CRC_TABLES, the Cortex-M image); same CRC.
+constexpr std::array<std::uint32_t, 16> make_crc32_reflected_nibble_table(std::uint32_t reflected_poly) {
+  std::array<std::uint32_t, 16> table{};
+  for (std::uint32_t i = 0; i < 16; ++i) {
+    std::uint32_t crc = i;
+    for (int bit = 0; bit < 4; ++bit) crc = (crc & 1U) != 0 ? (crc >> 1U) ^ reflected_poly : crc >> 1U;
+    table[i] = crc;
+  }
+  return table;
+}
+inline constexpr auto kCrc32cNibbleTable = make_crc32_reflected_nibble_table(0x82F63B78U);
+constexpr std::uint32_t crc32c_byte_by_table(std::uint32_t crc, std::uint8_t byte) {
+  return kCrc32cTable[(crc ^ byte) & 0xFFU] ^ (crc >> 8U);
+}
+constexpr std::uint32_t crc32c_byte_by_nibbles(std::uint32_t crc, std::uint8_t byte) {
+  crc = kCrc32cNibbleTable[(crc ^ byte) & 0x0FU] ^ (crc >> 4U);
+  return kCrc32cNibbleTable[(crc ^ (static_cast<std::uint32_t>(byte) >> 4U)) & 0x0FU] ^ (crc >> 4U);
+}
+#if defined(VIMU_PROTOCOL_SMALL_CRC_TABLES)
+inline constexpr auto crc32c_byte = crc32c_byte_by_nibbles;
+#else
+inline constexpr auto crc32c_byte = crc32c_byte_by_table;
+#endif
 }  // namespace crc_detail
 
 struct Crc8SaeJ1850 {
@@ -57,12 +82,10 @@ struct Crc32c {
   static constexpr std::uint32_t kInit = 0xFFFFFFFFU;
   static constexpr std::uint32_t kXorOut = 0xFFFFFFFFU;
   static constexpr std::uint32_t update(std::uint32_t crc, const std::uint8_t* data, std::size_t size) {
-    for (std::size_t i = 0; i < size; ++i) crc = crc_detail::kCrc32cTable[(crc ^ data[i]) & 0xFFU] ^ (crc >> 8U);
+    for (std::size_t i = 0; i < size; ++i) crc = crc_detail::crc32c_byte(crc, data[i]);
     return crc;
   }
-  static constexpr std::uint32_t update(std::uint32_t crc, std::uint8_t byte) {
-    return crc_detail::kCrc32cTable[(crc ^ byte) & 0xFFU] ^ (crc >> 8U);
-  }
+  static constexpr std::uint32_t update(std::uint32_t crc, std::uint8_t byte) { return crc_detail::crc32c_byte(crc, byte); }
   static constexpr std::uint32_t finish(std::uint32_t crc) { return crc ^ kXorOut; }
   static constexpr std::uint32_t compute(const std::uint8_t* data, std::size_t size) {
     return finish(update(kInit, data, size));
@@ -73,6 +96,12 @@ namespace crc_detail {
 inline constexpr std::uint8_t kCheckInput[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
 static_assert(Crc8SaeJ1850::compute(kCheckInput, 9) == 0x4B, "CRC-8/SAE-J1850 check value");
 static_assert(Crc32c::compute(kCheckInput, 9) == 0xE3069283U, "CRC-32C check value");
+constexpr std::uint32_t crc32c_by_nibbles(const std::uint8_t* data, std::size_t size) {
+  std::uint32_t crc = Crc32c::kInit;
+  for (std::size_t i = 0; i < size; ++i) crc = crc32c_byte_by_nibbles(crc, data[i]);
+  return crc ^ Crc32c::kXorOut;
+}
+static_assert(crc32c_by_nibbles(kCheckInput, 9) == 0xE3069283U, "CRC-32C check value, nibble tables");
 }  // namespace crc_detail
 
 }  // namespace vimu::protocol

@@ -129,6 +129,13 @@ static_assert(static_cast<std::size_t>(NoiseSlot::Oscillation0) + kMaxOscillatio
 #define VIMU_FIRMWARE_STREAM_POOL 42
 #endif
 inline constexpr std::size_t kStreamPool = VIMU_FIRMWARE_STREAM_POOL;
+// Gauss-Markov terms an axis can have active at once (of the kMaxGaussMarkovTerms slots): the
+// discrete coefficients and states are kept for this many. A board lowers it with the pool.
+#ifndef VIMU_FIRMWARE_ACTIVE_MARKOV_PER_AXIS
+#define VIMU_FIRMWARE_ACTIVE_MARKOV_PER_AXIS 6
+#endif
+inline constexpr std::size_t kActiveMarkovPerAxis = VIMU_FIRMWARE_ACTIVE_MARKOV_PER_AXIS;
+static_assert(kActiveMarkovPerAxis >= 1 && kActiveMarkovPerAxis <= kMaxGaussMarkovTerms);
 static_assert(kStreamPool >= 9 && kStreamPool <= 3 * kSlotsPerAxis, "white, walk and turn-on of three axes, at most every slot");
 static_assert(3 * kSlotsPerAxis <= 255, "pool indices are bytes");
 
@@ -165,10 +172,10 @@ class SensorErrorModel {
     std::uint8_t filter_samples = 1;
     Q32 quantization_sigma{};
     Q32 walk_step_sigma{};
-    std::array<Q62, kMaxGaussMarkovTerms> markov_decay{};     // phi
-    std::array<Q62, kMaxGaussMarkovTerms> markov_drive{};     // sqrt(1 - phi^2)
-    std::array<Q32, kMaxGaussMarkovTerms> markov_sigma{};
-    std::array<std::uint8_t, kMaxGaussMarkovTerms> markov_slot{};
+    std::array<Q62, kActiveMarkovPerAxis> markov_decay{};     // phi
+    std::array<Q62, kActiveMarkovPerAxis> markov_drive{};     // sqrt(1 - phi^2)
+    std::array<Q32, kActiveMarkovPerAxis> markov_sigma{};
+    std::array<std::uint8_t, kActiveMarkovPerAxis> markov_slot{};
     std::uint8_t markov_terms = 0;
     std::array<Q32, kMaxSinusoids> sine_amplitude{};
     std::array<std::uint64_t, kMaxSinusoids> sine_step{};     // phase per sample, 2^64 = one turn
@@ -185,7 +192,7 @@ class SensorErrorModel {
   // State beyond the reported bias: unit-variance Gauss-Markov states (Q59), sine phases,
   // the last white draws (output filter) and the last quantization error.
   struct AxisState {
-    std::array<std::int64_t, kMaxGaussMarkovTerms> markov_unit_q59{};
+    std::array<std::int64_t, kActiveMarkovPerAxis> markov_unit_q59{};
     std::array<std::uint64_t, kMaxSinusoids> sine_phase{};
     std::array<std::array<std::int64_t, 2>, kMaxOscillations> oscillation_unit_q59{};  // re, im
     std::array<Q32, kMaxOutputFilterSamples> white_history{};

@@ -27,7 +27,7 @@ inline constexpr bool kNativeInt128 = false;
 inline constexpr std::int64_t kInt64Max = std::numeric_limits<std::int64_t>::max();
 inline constexpr std::int64_t kInt64Min = std::numeric_limits<std::int64_t>::min();
 
-constexpr std::int64_t saturate64(Int128 value) {
+[[gnu::always_inline]] constexpr std::int64_t saturate64(Int128 value) {
   const auto low = static_cast<std::int64_t>(value);
   if (static_cast<Int128>(low) == value) return low;  // the common case: one compare of the high half
   return value < 0 ? kInt64Min : kInt64Max;
@@ -45,7 +45,7 @@ constexpr std::int64_t saturating_subtract(std::int64_t a, std::int64_t b) {
 }
 
 // value / 2^shift, rounded half up. shift may be 0.
-constexpr Int128 round_shift(Int128 value, unsigned shift) {
+[[gnu::always_inline]] constexpr Int128 round_shift(Int128 value, unsigned shift) {
   if (shift == 0) return value;
   return (value + (Int128{1} << (shift - 1U))) >> shift;
 }

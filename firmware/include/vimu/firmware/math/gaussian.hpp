@@ -25,20 +25,30 @@ inline constexpr std::int64_t kTailStartQ60 = 4212951442653865477;  // r * 2^60
 inline constexpr std::int64_t kTailStartQ32 = static_cast<std::int64_t>((kTailStartQ60 + (1LL << 27)) >> 28);
 inline constexpr std::int64_t kLayerAreaQ62 = 22729493442588981;  // v * 2^62
 
+// Where __int128 is native (x86-64) the tables hold what every draw needs ready-made; without it
+// (a microcontroller, where the 6 KB of tables did not fit the flash budget) they hold the layer
+// edges in Q62 and the densities of the rare wedge test are computed from them when needed:
+// the same values, bit for bit (density(), x_q32()).
+inline constexpr bool kCompactTables = !kNativeInt128;
+
 struct Tables {
-  std::array<std::int64_t, kLayers + 1> x_q32{};        // layer edges, x[0] = v / f(r), x[1] = r, x[256] = 0
+  std::array<std::int64_t, kCompactTables ? 0 : kLayers + 1> x_q32{};  // layer edges, x[0] = v / f(r), x[1] = r, x[256] = 0
   std::array<std::uint64_t, kLayers> inner_ratio{};     // floor(x[i+1] / x[i] * 2^55): the fast-accept bound
-  std::array<std::int64_t, kLayers + 1> density_q62{};  // f(x[i])
+  std::array<std::int64_t, kCompactTables ? 0 : kLayers + 1> density_q62{};  // f(x[i])
+  std::array<std::uint64_t, kCompactTables ? kLayers + 1 : 0> x_q62{};      // the edges as built (all < 2^64)
 };
+
+// exp(-x^2 / 2) of a layer edge in Q62; x < 4 fits a uint64 in Q62, so x^2 fits a uint128.
+constexpr Int128 density_of_edge(Int128 x_q62) {
+  const auto x = static_cast<UInt128>(static_cast<std::uint64_t>(x_q62));
+  return exp_negative_q62(static_cast<Int128>((x * x) >> 63));
+}
 
 
 // Built in 128-bit Q62 throughout (the recursion amplifies rounding), stored rounded.
 consteval Tables make_tables() {
   Tables t;
-  auto f = [](Int128 x_q62) {  // exp(-x^2 / 2); x < 4 fits a uint64 in Q62, so x^2 fits a uint128
-    const auto x = static_cast<UInt128>(static_cast<std::uint64_t>(x_q62));
-    return exp_negative_q62(static_cast<Int128>((x * x) >> 63));
-  };
+  auto f = density_of_edge;
   std::array<Int128, kLayers + 1> x{};
   const Int128 v = kLayerAreaQ62;
   x[1] = Int128{kTailStartQ60} << 2;
@@ -52,8 +62,12 @@ consteval Tables make_tables() {
   }
   x[kLayers] = 0;
   for (std::size_t i = 0; i <= kLayers; ++i) {
-    t.x_q32[i] = static_cast<std::int64_t>(round_shift(x[i], 30));
-    t.density_q62[i] = static_cast<std::int64_t>(f(x[i]));
+    if constexpr (kCompactTables) {
+      t.x_q62[i] = static_cast<std::uint64_t>(x[i]);
+    } else {
+      t.x_q32[i] = static_cast<std::int64_t>(round_shift(x[i], 30));
+      t.density_q62[i] = static_cast<std::int64_t>(f(x[i]));
+    }
   }
   for (std::size_t i = 0; i < kLayers; ++i) {
     t.inner_ratio[i] = static_cast<std::uint64_t>((static_cast<UInt128>(x[i + 1]) << kMantissaBits) / static_cast<UInt128>(x[i]));
@@ -62,6 +76,23 @@ consteval Tables make_tables() {
 }
 
 inline constexpr Tables kTables = make_tables();
+
+// Layer edge i in Q32 (rounded half up from the Q62 edge, as the full tables store it).
+constexpr std::int64_t edge_q32(std::size_t i) {
+  if constexpr (kCompactTables) {
+    return static_cast<std::int64_t>((kTables.x_q62[i] + (std::uint64_t{1} << 29)) >> 30);
+  } else {
+    return kTables.x_q32[i];
+  }
+}
+// f(x[i]) in Q62.
+inline std::int64_t edge_density_q62(std::size_t i) {
+  if constexpr (kCompactTables) {
+    return static_cast<std::int64_t>(density_of_edge(Int128{kTables.x_q62[i]}));
+  } else {
+    return kTables.density_q62[i];
+  }
+}
 
 }  // namespace ziggurat
 
@@ -79,7 +110,7 @@ inline Q32 standard_normal(Xoshiro256& rng) {
   const std::uint64_t mantissa = bits >> (64U - kMantissaBits);
   if (mantissa < kTables.inner_ratio[layer]) [[likely]] {
     const auto x = static_cast<std::int64_t>(
-        (static_cast<UInt128>(mantissa) * static_cast<UInt128>(kTables.x_q32[layer])) >> kMantissaBits);
+        (static_cast<UInt128>(mantissa) * static_cast<UInt128>(edge_q32(layer))) >> kMantissaBits);
     return Q32::from_raw(((bits >> 8U) & 1U) != 0 ? -x : x);
   }
   return draw_slow_path(rng, bits);

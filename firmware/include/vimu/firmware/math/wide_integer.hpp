@@ -21,7 +21,7 @@ struct Pair {  // two's-complement 128 bits
   std::uint64_t low = 0, high = 0;
 };
 
-constexpr Pair multiply_64x64_inline(std::uint64_t a, std::uint64_t b) {
+[[gnu::always_inline]] constexpr Pair multiply_64x64_inline(std::uint64_t a, std::uint64_t b) {
   const std::uint64_t a0 = a & 0xFFFFFFFFU, a1 = a >> 32, b0 = b & 0xFFFFFFFFU, b1 = b >> 32;
   const std::uint64_t p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0, p11 = a1 * b1;
   const std::uint64_t middle = (p00 >> 32) + (p01 & 0xFFFFFFFFU) + (p10 & 0xFFFFFFFFU);
@@ -32,23 +32,23 @@ constexpr Pair multiply_inline(Pair a, Pair b) {  // the low 128 bits of the pro
   p.high += a.low * b.high + a.high * b.low;
   return p;
 }
-constexpr Pair add(Pair a, Pair b) {
+[[gnu::always_inline]] constexpr Pair add(Pair a, Pair b) {
   const std::uint64_t low = a.low + b.low;
   return {low, a.high + b.high + (low < a.low ? 1U : 0U)};
 }
-constexpr Pair negate(Pair a) { return add({~a.low, ~a.high}, {1, 0}); }
+[[gnu::always_inline]] constexpr Pair negate(Pair a) { return add({~a.low, ~a.high}, {1, 0}); }
 constexpr Pair subtract(Pair a, Pair b) { return add(a, negate(b)); }
-constexpr Pair shift_left_inline(Pair a, unsigned shift) {
+[[gnu::always_inline]] constexpr Pair shift_left_inline(Pair a, unsigned shift) {
   if (shift == 0) return a;
   if (shift >= 64) return {0, a.low << (shift - 64)};
   return {a.low << shift, (a.high << shift) | (a.low >> (64 - shift))};
 }
-constexpr Pair shift_right_logical_inline(Pair a, unsigned shift) {
+[[gnu::always_inline]] constexpr Pair shift_right_logical_inline(Pair a, unsigned shift) {
   if (shift == 0) return a;
   if (shift >= 64) return {a.high >> (shift - 64), 0};
   return {(a.low >> shift) | (a.high << (64 - shift)), a.high >> shift};
 }
-constexpr Pair shift_right_arithmetic_inline(Pair a, unsigned shift) {
+[[gnu::always_inline]] constexpr Pair shift_right_arithmetic_inline(Pair a, unsigned shift) {
   const std::uint64_t fill = (a.high >> 63) != 0 ? ~std::uint64_t{0} : 0;
   if (shift == 0) return a;
   if (shift >= 64) {
@@ -103,22 +103,23 @@ Pair shift_right_logical_runtime(Pair a, unsigned shift);
 Pair shift_right_arithmetic_runtime(Pair a, unsigned shift);
 Division divide_unsigned_runtime(Pair n, Pair d);
 
-constexpr Pair multiply(Pair a, Pair b) {
+constexpr bool fits_64(Pair a) { return a.high == (static_cast<std::int64_t>(a.low) < 0 ? ~std::uint64_t{0} : 0); }
+// Both factors sign-extended 64-bit values (nearly every product in the firmware): the unsigned
+// 64 x 64 product, corrected for the signs (a negative a is a.low - 2^64).
+[[gnu::always_inline]] constexpr Pair multiply_signed_64x64(std::uint64_t a, std::uint64_t b) {
+  Pair p = multiply_64x64_inline(a, b);
+  if (static_cast<std::int64_t>(a) < 0) p.high -= b;
+  if (static_cast<std::int64_t>(b) < 0) p.high -= a;
+  return p;
+}
+[[gnu::always_inline]] constexpr Pair multiply(Pair a, Pair b) {
   if (std::is_constant_evaluated()) return multiply_inline(a, b);
+  if (fits_64(a) && fits_64(b)) return multiply_signed_64x64(a.low, b.low);
   return multiply_runtime(a, b);
 }
-constexpr Pair shift_left(Pair a, unsigned shift) {
-  if (std::is_constant_evaluated()) return shift_left_inline(a, shift);
-  return shift_left_runtime(a, shift);
-}
-constexpr Pair shift_right_logical(Pair a, unsigned shift) {
-  if (std::is_constant_evaluated()) return shift_right_logical_inline(a, shift);
-  return shift_right_logical_runtime(a, shift);
-}
-constexpr Pair shift_right_arithmetic(Pair a, unsigned shift) {
-  if (std::is_constant_evaluated()) return shift_right_arithmetic_inline(a, shift);
-  return shift_right_arithmetic_runtime(a, shift);
-}
+[[gnu::always_inline]] constexpr Pair shift_left(Pair a, unsigned shift) { return shift_left_inline(a, shift); }
+[[gnu::always_inline]] constexpr Pair shift_right_logical(Pair a, unsigned shift) { return shift_right_logical_inline(a, shift); }
+[[gnu::always_inline]] constexpr Pair shift_right_arithmetic(Pair a, unsigned shift) { return shift_right_arithmetic_inline(a, shift); }
 constexpr Division divide_unsigned(Pair n, Pair d) {
   if (std::is_constant_evaluated()) return divide_unsigned_inline(n, d);
   return divide_unsigned_runtime(n, d);
@@ -142,7 +143,7 @@ class Int128 {
  public:
   constexpr Int128() = default;
   template <std::integral T>
-  constexpr Int128(T value) : bits_(detail::from_integral(value)) {}  // NOLINT: as the built-in type converts
+  [[gnu::always_inline]] constexpr Int128(T value) : bits_(detail::from_integral(value)) {}  // NOLINT: as the built-in type converts
   constexpr explicit Int128(UInt128 value);
   static constexpr Int128 from_halves(std::uint64_t high, std::uint64_t low) { return Int128(detail::Pair{low, high}); }
 
@@ -154,31 +155,31 @@ class Int128 {
   constexpr std::uint64_t low() const { return bits_.low; }
   constexpr std::uint64_t high() const { return bits_.high; }
 
-  friend constexpr Int128 operator+(Int128 a, Int128 b) { return Int128(detail::add(a.bits_, b.bits_)); }
-  friend constexpr Int128 operator-(Int128 a, Int128 b) { return Int128(detail::subtract(a.bits_, b.bits_)); }
-  friend constexpr Int128 operator*(Int128 a, Int128 b) { return Int128(detail::multiply(a.bits_, b.bits_)); }
-  friend constexpr Int128 operator/(Int128 a, Int128 b) { return Int128(divide(a, b).quotient); }
-  friend constexpr Int128 operator%(Int128 a, Int128 b) { return Int128(divide(a, b).remainder); }
-  friend constexpr Int128 operator-(Int128 a) { return Int128(detail::negate(a.bits_)); }
-  friend constexpr Int128 operator+(Int128 a) { return a; }
-  friend constexpr Int128 operator~(Int128 a) { return Int128(detail::Pair{~a.bits_.low, ~a.bits_.high}); }
-  friend constexpr Int128 operator&(Int128 a, Int128 b) { return Int128(detail::Pair{a.bits_.low & b.bits_.low, a.bits_.high & b.bits_.high}); }
-  friend constexpr Int128 operator|(Int128 a, Int128 b) { return Int128(detail::Pair{a.bits_.low | b.bits_.low, a.bits_.high | b.bits_.high}); }
+  [[gnu::always_inline]] friend constexpr Int128 operator+(Int128 a, Int128 b) { return Int128(detail::add(a.bits_, b.bits_)); }
+  [[gnu::always_inline]] friend constexpr Int128 operator-(Int128 a, Int128 b) { return Int128(detail::subtract(a.bits_, b.bits_)); }
+  [[gnu::always_inline]] friend constexpr Int128 operator*(Int128 a, Int128 b) { return Int128(detail::multiply(a.bits_, b.bits_)); }
+  [[gnu::always_inline]] friend constexpr Int128 operator/(Int128 a, Int128 b) { return Int128(divide(a, b).quotient); }
+  [[gnu::always_inline]] friend constexpr Int128 operator%(Int128 a, Int128 b) { return Int128(divide(a, b).remainder); }
+  [[gnu::always_inline]] friend constexpr Int128 operator-(Int128 a) { return Int128(detail::negate(a.bits_)); }
+  [[gnu::always_inline]] friend constexpr Int128 operator+(Int128 a) { return a; }
+  [[gnu::always_inline]] friend constexpr Int128 operator~(Int128 a) { return Int128(detail::Pair{~a.bits_.low, ~a.bits_.high}); }
+  [[gnu::always_inline]] friend constexpr Int128 operator&(Int128 a, Int128 b) { return Int128(detail::Pair{a.bits_.low & b.bits_.low, a.bits_.high & b.bits_.high}); }
+  [[gnu::always_inline]] friend constexpr Int128 operator|(Int128 a, Int128 b) { return Int128(detail::Pair{a.bits_.low | b.bits_.low, a.bits_.high | b.bits_.high}); }
   template <std::integral S>
-  friend constexpr Int128 operator<<(Int128 a, S shift) { return Int128(detail::shift_left(a.bits_, static_cast<unsigned>(shift))); }
+  [[gnu::always_inline]] friend constexpr Int128 operator<<(Int128 a, S shift) { return Int128(detail::shift_left(a.bits_, static_cast<unsigned>(shift))); }
   template <std::integral S>
-  friend constexpr Int128 operator>>(Int128 a, S shift) {
+  [[gnu::always_inline]] friend constexpr Int128 operator>>(Int128 a, S shift) {
     return Int128(detail::shift_right_arithmetic(a.bits_, static_cast<unsigned>(shift)));
   }
-  friend constexpr bool operator==(Int128 a, Int128 b) { return a.bits_.low == b.bits_.low && a.bits_.high == b.bits_.high; }
-  friend constexpr std::strong_ordering operator<=>(Int128 a, Int128 b) {
+  [[gnu::always_inline]] friend constexpr bool operator==(Int128 a, Int128 b) { return a.bits_.low == b.bits_.low && a.bits_.high == b.bits_.high; }
+  [[gnu::always_inline]] friend constexpr std::strong_ordering operator<=>(Int128 a, Int128 b) {
     const auto ha = static_cast<std::int64_t>(a.bits_.high), hb = static_cast<std::int64_t>(b.bits_.high);
     if (ha != hb) return ha <=> hb;
     return a.bits_.low <=> b.bits_.low;
   }
 
-  constexpr Int128& operator+=(Int128 b) { return *this = *this + b; }
-  constexpr Int128& operator-=(Int128 b) { return *this = *this - b; }
+  [[gnu::always_inline]] constexpr Int128& operator+=(Int128 b) { return *this = *this + b; }
+  [[gnu::always_inline]] constexpr Int128& operator-=(Int128 b) { return *this = *this - b; }
   constexpr Int128& operator*=(Int128 b) { return *this = *this * b; }
   constexpr Int128& operator/=(Int128 b) { return *this = *this / b; }
   constexpr Int128& operator%=(Int128 b) { return *this = *this % b; }

@@ -1,0 +1,46 @@
+// The Cortex-M image's configuration of the core, on x86: the portable 128-bit type, 12 random
+// streams per sensor and 2 Gauss-Markov terms per axis (firmware/CMakeLists.txt). Configurations
+// beyond those capacities are refused with the reason; those within run.
+#include <gtest/gtest.h>
+
+#include <string_view>
+
+#include "vimu/firmware/imu_emulator.hpp"
+
+namespace vimu::firmware {
+namespace {
+
+static_assert(!kNativeInt128 && kStreamPool == 12 && kActiveMarkovPerAxis == 2, "built with the MCU capacities");
+
+ImuConfig course() { return config_from_profile(*find_profile("course")); }
+
+TEST(PortableCapacity, TheProfilesAndOneMarkovTermPerAxisFit) {
+  ImuConfig config = course();
+  for (auto& axis : config.gyro.axes) axis.bias_instability[0] = {Q32::from_ratio(1, 10000), Q32::from_int(100)};
+  ImuEmulator imu;
+  EXPECT_EQ(imu.configure(config), ConfigError::None) << imu.error_detail();
+  StepOutput out;
+  EXPECT_EQ(imu.step(out), StepResult::Ok);
+}
+
+TEST(PortableCapacity, ThreeMarkovTermsOnAnAxisAreRefused) {
+  ImuConfig config = course();
+  for (std::size_t k = 0; k < 3; ++k) config.accel.axes[1].bias_instability[k] = {Q32::from_ratio(1, 10000), Q32::from_int(50)};
+  ImuEmulator imu;
+  EXPECT_EQ(imu.configure(config), ConfigError::BadErrorModel);
+  EXPECT_NE(std::string_view(imu.error_detail()).find("VIMU_FIRMWARE_ACTIVE_MARKOV_PER_AXIS"), std::string_view::npos);
+}
+
+TEST(PortableCapacity, MoreStreamsThanThePoolAreRefused) {
+  ImuConfig config = course();  // white, walk, turn-on: 9 streams; two Gauss-Markov terms per axis: 15
+  for (auto& axis : config.gyro.axes) {
+    axis.bias_instability[0] = {Q32::from_ratio(1, 10000), Q32::from_int(100)};
+    axis.bias_instability[1] = {Q32::from_ratio(1, 10000), Q32::from_int(10)};
+  }
+  ImuEmulator imu;
+  EXPECT_EQ(imu.configure(config), ConfigError::BadErrorModel);
+  EXPECT_NE(std::string_view(imu.error_detail()).find("VIMU_FIRMWARE_STREAM_POOL"), std::string_view::npos);
+}
+
+}  // namespace
+}  // namespace vimu::firmware
