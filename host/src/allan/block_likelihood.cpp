@@ -132,24 +132,29 @@ LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& seg
     if (minimum == best_cost && best_cost < std::min(f1, f2)) estimate = std::exp(top - step * best);
   }
 
-  // Likelihood-ratio interval: where the cost rises by chi2(confidence, 1) / 2.
+  // Likelihood-ratio interval: where the cost rises by chi2(confidence, 1) / 2. When K = 0 is
+  // inside it (not identified), the bound reported is the one-sided upper limit at `confidence`
+  // (a rise of chi2(2 confidence - 1, 1) / 2), so that [0, bound] covers K as often as an
+  // identified interval does, not 97.5 % of the time.
   const double threshold = minimum + 0.5 * chi_squared_quantile(confidence, 1.0);
-  auto bisect = [&](double inside, double outside) {  // in K; cost(inside) <= threshold < cost(outside)
+  const bool identified = zero_cost > threshold;
+  const double upper_threshold = identified ? threshold : minimum + 0.5 * chi_squared_quantile(2 * confidence - 1, 1.0);
+  auto bisect = [&](double inside, double outside, double level) {  // in K; cost(inside) <= level < cost(outside)
     for (int i = 0; i < kRefineSteps; ++i) {
       const double middle = std::sqrt(inside * outside) > 0 ? std::sqrt(inside * outside) : 0.5 * (inside + outside);
-      (cost(middle) <= threshold ? inside : outside) = middle;
+      (cost(middle) <= level ? inside : outside) = middle;
     }
     return 0.5 * (inside + outside);
   };
   double outside = std::max(estimate, std::exp(top - step * (kGridPoints - 1)));
-  while (cost(outside) <= threshold && outside < 1e6 * std::exp(top)) outside *= 2;
-  const double high = bisect(std::max(estimate, std::exp(top - step * (kGridPoints - 1)) * 0.5), outside);
+  while (cost(outside) <= upper_threshold && outside < 1e6 * std::exp(top)) outside *= 2;
+  const double high = bisect(std::max(estimate, std::exp(top - step * (kGridPoints - 1)) * 0.5), outside, upper_threshold);
   double low = 0;
-  if (zero_cost > threshold) {
+  if (identified) {
     double inside = estimate, below = estimate;
     while (below > std::exp(top - step * (kGridPoints - 1)) && cost(below) <= threshold) below *= 0.5;
     if (cost(below) > threshold) {
-      low = bisect(inside, below);
+      low = bisect(inside, below, threshold);
     } else {
       // Above the threshold only between 0 and the smallest candidate: bisect linearly.
       double in = below, out = 0;
@@ -184,7 +189,7 @@ LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& seg
   result.random_walk.estimate = weight > 0 ? weighted_k / weight : estimate;
   result.random_walk.low = low;
   result.random_walk.high = high;
-  result.random_walk.identified = zero_cost > threshold;
+  result.random_walk.identified = identified;
   return result;
 }
 

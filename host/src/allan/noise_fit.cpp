@@ -321,6 +321,7 @@ FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_
 
   // Intervals: from the covariance of the squared parameters, mapped through sqrt.
   const double quantile = std::sqrt(chi_squared_quantile(options.confidence, 1.0));  // two-sided normal
+  const double one_sided = std::sqrt(chi_squared_quantile(2 * options.confidence - 1, 1.0));
   const Eigen::MatrixXd design = whitening * basis;
   const Eigen::VectorXd target = whitening * observed;
   for (std::size_t j : enabled) {
@@ -345,7 +346,9 @@ FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_
     }
     out.identified = in_best != best.terms.end() && theta - quantile * sigma > 0;
     out.low = out.identified ? std::sqrt(theta - quantile * sigma) : 0;
-    out.high = std::sqrt(std::max(0.0, theta + quantile * sigma));
+    // Not identified: [0, high] with high the one-sided upper limit at the confidence, so that
+    // it covers as often as an identified interval (the two-sided end covered 97.5 %).
+    out.high = std::sqrt(std::max(0.0, theta + (out.identified ? quantile : one_sided) * sigma));
   }
   result.taus = tau_estimates(levels, tau0_s, scale, result.model, options.confidence);
   result.random_walk_variance_domain = result.parameters[kRandomWalk];
@@ -358,12 +361,20 @@ FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, const std::v
   const auto& p = result.parameters;
   const bool slow_terms_absent = (!options.enabled[kBiasInstability] || !p[kBiasInstability].identified) &&
                                  (!options.enabled[kRateRamp] || !p[kRateRamp].identified);
-  if (!options.refine_random_walk || !options.enabled[kRandomWalk] || !slow_terms_absent ||
+  if (!options.refine_random_walk || !options.enabled[kRandomWalk] ||
       !(result.model.value[kWhite] > 0 || result.model.value[kQuantization] > 0)) {  // no fit, or no fast noise
     return result;
   }
   const LikelihoodEstimate refined = random_walk_by_likelihood(segments, result.model, tau0_s, options.confidence);
   if (!refined.applied) return result;
+  if (!slow_terms_absent) {
+    // B or R took the long-tau power, so the fit's K bound is conditional on them being real;
+    // a spurious B or R made it too tight (accel K covered 83 % of seeds). The likelihood takes
+    // all of that power as K: the largest K the data allow, the honest bound of an unidentified K.
+    ParameterEstimate& walk = result.parameters[kRandomWalk];
+    if (!walk.identified) walk.high = std::max(walk.high, refined.random_walk.high);
+    return result;
+  }
   result.parameters[kRandomWalk] = refined.random_walk;
   result.model.value[kRandomWalk] = refined.random_walk.estimate;
   result.random_walk_method = RandomWalkMethod::BlockLikelihood;
