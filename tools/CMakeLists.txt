@@ -20,7 +20,6 @@ add_executable(vimu
   demo_command.cpp
   emulate/emulate_command.cpp
   emulate/emulate_settings.cpp
-  emulate/fault_injector.cpp
   host/host_command.cpp
   host/host_sinks.cpp
   host/initial_state.cpp
@@ -39,6 +38,6 @@ add_executable(vimu
 target_include_directories(vimu PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vimu PRIVATE VIMU_VERSION="${PROJECT_VERSION}"
   VIMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VIMU_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/vimu")
-target_link_libraries(vimu PRIVATE vimu_firmware vimu_host vimu_drivers vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp nlohmann_json::nlohmann_json PkgConfig::HTTPLIB ZLIB::ZLIB vimu_warnings)
+target_link_libraries(vimu PRIVATE vimu_board_linux vimu_board_common vimu_firmware vimu_host vimu_drivers vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp nlohmann_json::nlohmann_json PkgConfig::HTTPLIB ZLIB::ZLIB vimu_warnings)
 install(TARGETS vimu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES allan_plot.py integration_plot.py trajectory_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vimu)

@@ -1,7 +1,5 @@
-// vimu emulate: the firmware core on a real link, in real time (default) or as fast as the
-// link takes. Sample k is due at t0 + k / rate on CLOCK_MONOTONIC; the frames depend only on
-// the seed and the configuration (INFO frames too are scheduled by sample count), never on
-// the link or on OS timing.
+// vimu emulate: the command line and the file formats (the truth CSV, a motion feed); the run
+// itself (tick clock, link, fault injection, GPIO) is the Linux board (boards/linux).
 #include <signal.h>
 #include <unistd.h>
 
@@ -25,25 +23,13 @@
 #include "../profile_option.hpp"
 #include "profile/profile_choice.hpp"
 #include "emulate_settings.hpp"
-#include "fault_injector.hpp"
-#include "vimu/drivers/candump_writer.hpp"
-#include "vimu/drivers/gpio/gpiod_lines.hpp"
-#include "vimu/drivers/gpio/sync_signals.hpp"
-#include "vimu/drivers/realtime.hpp"
-#include "vimu/drivers/serial/serial_link.hpp"
-#include "vimu/drivers/socketcan/socketcan_link.hpp"
+#include "vimu/boards/linux/linux_board.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
-#include "vimu/protocol/bus_load.hpp"
 #include "vimu/protocol/ids.hpp"
 
 namespace vimu::tools {
 namespace {
 
-using drivers::LinkKind;
-using drivers::LinkSpec;
-
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop.store(true); }
 
 
 // Noise-free ground truth as an EuRoC state CSV (state_groundtruth_estimate0/data.csv).
@@ -131,94 +117,76 @@ class FeedReader {
   std::int64_t last_ns_ = 0;
 };
 
-struct OpenLink {
-  std::unique_ptr<drivers::FrameLink> link;
-  drivers::serial::SerialLink* serial = nullptr;  // when the link is serial/pty
-  drivers::candump::LogWriter* log = nullptr;     // when the link is a candump log
-  firmware::Encoding encoding = firmware::Encoding::Classic;
-};
-
-OpenLink open_link(const LinkSpec& spec, const EmulateSettings& settings) {
-  OpenLink open;
-  switch (spec.kind) {
-    case LinkKind::Can:
-    case LinkKind::CanFd: {
-      drivers::socketcan::Options options;
-      options.interface = spec.target;
-      options.fd = spec.kind == LinkKind::CanFd;
-      options.error_frames = false;
-      open.link = std::make_unique<drivers::socketcan::SocketCanLink>(options);
-      open.encoding = options.fd ? firmware::Encoding::Fd : firmware::Encoding::Classic;
-      break;
-    }
-    case LinkKind::Serial: {
-      auto link = std::make_unique<drivers::serial::SerialLink>(drivers::serial::SerialLink::open_tty(spec.target, spec.baud));
-      open.serial = link.get();
-      open.link = std::move(link);
-      open.encoding = firmware::Encoding::Fd;
-      break;
-    }
-    case LinkKind::Pty: {
-      auto link = std::make_unique<drivers::serial::SerialLink>(drivers::serial::SerialLink::open_pty());
-      open.serial = link.get();
-      open.link = std::move(link);
-      open.encoding = firmware::Encoding::Fd;
-      break;
-    }
-    case LinkKind::Candump:
-    case LinkKind::CandumpFd: {
-      auto link = std::make_unique<drivers::candump::LogWriter>(spec.target, settings.log_interface);
-      open.log = link.get();
-      open.link = std::move(link);
-      open.encoding = spec.kind == LinkKind::CandumpFd ? firmware::Encoding::Fd : firmware::Encoding::Classic;
-      break;
-    }
-  }
-  return open;
-}
-
-// Refuses what the link cannot carry (worst-case bit stuffing on CAN).
-void check_capacity(const LinkSpec& spec, const EmulateSettings& settings) {
-  using namespace protocol::bus_load;
-  std::uint64_t load_ppm = 0;
-  std::string what;
-  if (spec.kind == LinkKind::Can || (spec.kind == LinkKind::Candump && settings.bitrate > 0)) {
-    load_ppm = classic_load_ppm(settings.rate_hz, settings.bitrate, Stuffing::WorstCase);
-    what = fmt::format("classic CAN at {} bit/s", settings.bitrate);
-  } else if (spec.kind == LinkKind::CanFd || (spec.kind == LinkKind::CandumpFd && settings.bitrate > 0)) {
-    load_ppm = fd_load_ppm(settings.rate_hz, settings.bitrate, settings.data_bitrate, Stuffing::WorstCase);
-    what = fmt::format("CAN FD at {}/{} bit/s", settings.bitrate, settings.data_bitrate);
-  } else if (spec.kind == LinkKind::Serial && spec.baud > 0) {
-    load_ppm = serial_load_ppm(settings.rate_hz, spec.baud);
-    what = fmt::format("serial at {} baud", spec.baud);
-  }
-  if (load_ppm > 1000000) {
-    throw std::runtime_error(fmt::format("{} cannot carry {} Hz: it would need {:.1f} % of the link (worst case)", what,
-                                         settings.rate_hz, static_cast<double>(load_ppm) / 1e4));
-  }
-  if (load_ppm > 700000) {
-    fmt::print(stderr, "vimu emulate: warning: {} at {} Hz uses {:.1f} % of the link (worst case)\n", what,
-               settings.rate_hz, static_cast<double>(load_ppm) / 1e4);
-  }
-}
-
-std::string lateness_json(const drivers::realtime::LatenessHistogram& h) {
-  return fmt::format("{{\"ticks\": {}, \"p50_us\": {:.1f}, \"p99_us\": {:.1f}, \"p999_us\": {:.1f}, \"max_us\": {:.1f}}}",
-                     h.count(), static_cast<double>(h.quantile_ns(0.5)) / 1e3, static_cast<double>(h.quantile_ns(0.99)) / 1e3,
-                     static_cast<double>(h.quantile_ns(0.999)) / 1e3, static_cast<double>(h.max_ns()) / 1e3);
-}
-
 }  // namespace
 
+// The feed and the truth file behind the Linux board's interfaces.
+struct FeedAdapter final : boards::linux_board::TruthFeed {
+  explicit FeedAdapter(FeedReader& reader) : reader_(reader) {}
+  bool next(firmware::TruthSample& out) override { return reader_.next(out); }
+  FeedReader& reader_;
+};
+struct TruthAdapter final : boards::linux_board::SampleObserver {
+  explicit TruthAdapter(TruthWriter& writer) : writer_(writer) {}
+  void on_sample(const firmware::StepOutput& out) override { writer_.write(out); }
+  void close() override { writer_.close(); }
+  TruthWriter& writer_;
+};
+
+boards::linux_board::GpioSettings gpio_settings(const EmulateSettings& settings) {
+  boards::linux_board::GpioSettings gpio;
+  gpio.chip = settings.gpio_chip;
+  gpio.sync_log = settings.sync_log;
+  const bool any_gpio = !settings.data_ready.empty() || !settings.camera_trigger.empty() || !settings.sync_in.empty();
+  if (!any_gpio) return gpio;
+  if (settings.gpio_chip.empty()) throw std::runtime_error("--data-ready, --camera-trigger and --sync-in need --gpio-chip");
+  if (!settings.data_ready.empty()) {
+    const std::vector<double> ready = parse_line_spec("--data-ready", settings.data_ready, 2);
+    gpio.data_ready = true;
+    gpio.data_ready_line = static_cast<unsigned>(ready[0]);
+    if (ready.size() > 1) gpio.data_ready_width_ns = static_cast<std::int64_t>(ready[1] * 1000);
+  }
+  if (!settings.camera_trigger.empty()) {
+    const std::vector<double> camera = parse_line_spec("--camera-trigger", settings.camera_trigger, 3);
+    if (camera.size() < 2 || camera[1] < 1) throw std::runtime_error("--camera-trigger needs OFFSET:DIVIDER (divider >= 1)");
+    gpio.camera_trigger = true;
+    gpio.camera_line = static_cast<unsigned>(camera[0]);
+    gpio.camera_divider = static_cast<std::uint32_t>(camera[1]);
+    if (camera.size() > 2) gpio.camera_width_ns = static_cast<std::int64_t>(camera[2] * 1000);
+  }
+  if (!settings.sync_in.empty()) {
+    gpio.sync_in = true;
+    gpio.sync_in_line = static_cast<unsigned>(parse_line_spec("--sync-in", settings.sync_in, 1)[0]);
+  }
+  return gpio;
+}
+
+boards::linux_board::RunSettings run_settings(const EmulateSettings& settings, const drivers::LinkSpec& spec) {
+  boards::linux_board::RunSettings run;
+  run.link = spec;
+  run.samples = settings.count > 0 ? settings.count : static_cast<std::uint64_t>(std::llround(settings.duration_s * settings.rate_hz));
+  run.realtime = settings.realtime;
+  for (const std::string& text : settings.inject) run.faults.push_back(boards::linux_board::parse_fault(text));
+  run.gpio = gpio_settings(settings);
+  run.spin_us = settings.spin_us;
+  run.priority = settings.priority;
+  run.lock_memory = settings.lock_memory;
+  run.wait_reader_s = settings.wait_reader_s;
+  run.log_interface = settings.log_interface;
+  run.bitrate = settings.bitrate;
+  run.data_bitrate = settings.data_bitrate;
+  run.report_json = settings.report_json;
+  run.fail_on_drop = settings.fail_on_drop;
+  return run;
+}
+
 int run_emulate(EmulateSettings settings) {
-  const LinkSpec spec = drivers::parse_link(settings.link);
+  const drivers::LinkSpec spec = drivers::parse_link(settings.link);
   const ChosenProfile chosen = choose_profile(settings.profile, settings.profile_file);
   if (settings.rate_hz == 0) settings.rate_hz = chosen.config.rate_hz;
-  if (settings.rate_hz > 10000) throw std::runtime_error(fmt::format("rate {} Hz is above the emulator's 10 kHz limit", settings.rate_hz));
-  check_capacity(spec, settings);
-  std::vector<FaultSpec> faults;
-  for (const std::string& text : settings.inject) faults.push_back(parse_fault(text));
-
+  if (settings.rate_hz > boards::linux_board::kMaxRateHz) {
+    throw std::runtime_error(fmt::format("rate {} Hz is above the emulator's 10 kHz limit", settings.rate_hz));
+  }
+  const boards::linux_board::RunSettings run = run_settings(settings, spec);
   firmware::ImuConfig config = chosen.config;
   config.rate_hz = static_cast<std::uint16_t>(settings.rate_hz);
   config.node = settings.node;
@@ -237,12 +205,6 @@ int run_emulate(EmulateSettings settings) {
   } else {
     throw std::runtime_error("unknown motion '" + settings.motion + "' (static, course, feed:FILE)");
   }
-  OpenLink open = open_link(spec, settings);
-  config.encoding = open.encoding;
-  firmware::ImuEmulator imu;
-  if (const auto error = imu.configure(config); error != firmware::ConfigError::None) {
-    throw std::runtime_error(std::string("bad configuration: ") + imu.error_detail());
-  }
   std::optional<TruthWriter> truth;
   if (!settings.truth.empty()) {
     const double gravity = config.motion == firmware::MotionKind::Course   ? from_q32(firmware::kCourseGravity_m_s2)
@@ -250,183 +212,13 @@ int run_emulate(EmulateSettings settings) {
                                                                            : 0.0;
     truth.emplace(settings.truth, gravity);
   }
-
-  // GPIO sync lines (libgpiod); opened before the loop so that a missing chip stops here.
-  std::unique_ptr<drivers::gpio::GpiodChip> chip;
-  std::unique_ptr<drivers::gpio::OutputLine> data_ready_line, camera_line;
-  std::unique_ptr<drivers::gpio::InputLine> sync_in_line;
-  drivers::gpio::PulseSpec data_ready_spec{8000, 1}, camera_spec{100000, 1};
-  const bool any_gpio = !settings.data_ready.empty() || !settings.camera_trigger.empty() || !settings.sync_in.empty();
-  if (any_gpio) {
-    if (settings.gpio_chip.empty()) throw std::runtime_error("--data-ready, --camera-trigger and --sync-in need --gpio-chip");
-    // Specs first, so that a typo is reported before the chip is opened.
-    std::vector<double> ready, camera, sync;
-    if (!settings.data_ready.empty()) ready = parse_line_spec("--data-ready", settings.data_ready, 2);
-    if (!settings.camera_trigger.empty()) {
-      camera = parse_line_spec("--camera-trigger", settings.camera_trigger, 3);
-      if (camera.size() < 2 || camera[1] < 1) throw std::runtime_error("--camera-trigger needs OFFSET:DIVIDER (divider >= 1)");
-    }
-    if (!settings.sync_in.empty()) sync = parse_line_spec("--sync-in", settings.sync_in, 1);
-    if (ready.size() > 1) data_ready_spec.width_ns = static_cast<std::int64_t>(ready[1] * 1000);
-    if (camera.size() > 1) camera_spec.divider = static_cast<std::uint32_t>(camera[1]);
-    if (camera.size() > 2) camera_spec.width_ns = static_cast<std::int64_t>(camera[2] * 1000);
-    const std::int64_t period = 1000000000 / settings.rate_hz;
-    if (data_ready_spec.width_ns >= period || camera_spec.width_ns >= period) {
-      throw std::runtime_error("a GPIO pulse width must be shorter than the sample period");
-    }
-    chip = std::make_unique<drivers::gpio::GpiodChip>(settings.gpio_chip);
-    if (!ready.empty()) data_ready_line = chip->request_output(static_cast<unsigned>(ready[0]), "vimu data-ready");
-    if (!camera.empty()) camera_line = chip->request_output(static_cast<unsigned>(camera[0]), "vimu camera-trigger");
-    if (!sync.empty()) sync_in_line = chip->request_rising_edges(static_cast<unsigned>(sync[0]), "vimu sync-in");
-  }
-  std::optional<std::ofstream> sync_log;
-  if (!settings.sync_log.empty()) {
-    sync_log.emplace(settings.sync_log);
-    if (!*sync_log) throw std::runtime_error("cannot create " + settings.sync_log);
-    *sync_log << "edge_monotonic_ns,sample,late\n";
-  }
-
-  std::vector<std::string> notes;
-  if (settings.realtime) drivers::realtime::minimize_timer_slack();
-  if (settings.realtime && settings.priority > 0) notes.push_back(drivers::realtime::request_fifo_priority(settings.priority));
-  if (settings.realtime && settings.lock_memory) notes.push_back(drivers::realtime::lock_memory());
-  for (const auto& note : notes) fmt::print(stderr, "vimu emulate: {}\n", note);
-
-  if (open.serial != nullptr && !open.serial->slave_path().empty()) {
-    fmt::print("pty {}\n", open.serial->slave_path());
-    std::fflush(stdout);
-    if (settings.wait_reader_s > 0) {
-      const std::int64_t give_up = drivers::monotonic_ns() + static_cast<std::int64_t>(settings.wait_reader_s * 1e9);
-      while (!open.serial->peer_connected() && !g_stop.load()) {
-        if (drivers::monotonic_ns() > give_up) {
-          throw std::runtime_error(fmt::format("no reader opened {} within {} s (--wait-reader)", open.serial->slave_path(),
-                                               settings.wait_reader_s));
-        }
-        usleep(5000);
-      }
-    }
-  }
-
-  signal(SIGINT, on_signal);
-  signal(SIGTERM, on_signal);
-  signal(SIGPIPE, SIG_IGN);
-  FaultInjector injector(faults, settings.seed, open.encoding, config.bus_base, config.node);
-  const std::uint64_t total = settings.count > 0 ? settings.count
-                                                 : static_cast<std::uint64_t>(std::llround(settings.duration_s * settings.rate_hz));
-  const std::int64_t period_ns = 1000000000 / settings.rate_hz;
-  drivers::realtime::TickClock clock(settings.rate_hz, drivers::monotonic_ns() + 2 * period_ns,
-                                     static_cast<std::int64_t>(settings.spin_us * 1000));
-  const std::int64_t realtime_offset = drivers::realtime_ns() - drivers::monotonic_ns();
-  drivers::realtime::LatenessHistogram lateness;
-  std::uint64_t caught_up = 0, sent_samples = 0, feed_end = 0;
-  const bool tty = isatty(STDERR_FILENO) != 0;
-  std::int64_t next_status_ns = drivers::monotonic_ns() + 1000000000;
-  firmware::StepOutput out;
-  TickFrames tick;
-  const std::int64_t started_ns = drivers::monotonic_ns();
-  drivers::gpio::SyncSignals signals(data_ready_line.get(), data_ready_spec, camera_line.get(), camera_spec,
-                                     sync_in_line.get(), settings.rate_hz, clock.due_ns(0));
-
-  auto send_tick = [&](const TickFrames& frames, std::uint64_t k) {
-    if (frames.delay_ns > 0) {
-      const timespec pause{static_cast<time_t>(frames.delay_ns / 1000000000), static_cast<long>(frames.delay_ns % 1000000000)};
-      clock_nanosleep(CLOCK_MONOTONIC, 0, &pause, nullptr);
-    }
-    // Real time: the budget is the next tick's due time; fast: wait for the link up to 5 s.
-    const std::int64_t deadline = settings.realtime ? std::max(clock.due_ns(k + 1), drivers::monotonic_ns() + 200000)
-                                                    : drivers::monotonic_ns() + 5000000000LL;
-    const std::int64_t stamp = settings.realtime ? drivers::realtime_ns() : realtime_offset + clock.due_ns(k);
-    for (std::size_t i = 0; i < frames.count; ++i) open.link->send(frames.frames[i], stamp, deadline);
-  };
-
-  std::uint64_t k = 0;
-  for (; k < total && !g_stop.load(); ++k) {
-    if (settings.realtime) {
-      const std::int64_t late = clock.wait_for(k);
-      lateness.add(late);
-      if (late >= period_ns) ++caught_up;
-    }
-    firmware::TruthSample fed{};
-    const firmware::TruthSample* fed_pointer = nullptr;
-    if (feed) {
-      if (!feed->next(fed)) {
-        feed_end = k;
-        break;
-      }
-      fed_pointer = &fed;
-    }
-    drivers::gpio::SyncMark mark;
-    if (signals.take_sync_flag(k, mark)) {
-      imu.mark_sync_in();
-      if (sync_log) *sync_log << mark.edge_ns << ',' << k << ',' << (mark.late ? 1 : 0) << '\n';
-    }
-    imu.step(out, fed_pointer);
-    injector.apply(k, out, tick);
-    send_tick(tick, k);
-    signals.pulse(k);
-    ++sent_samples;
-    if (truth) truth->write(out);
-    if (tty && drivers::monotonic_ns() >= next_status_ns) {
-      next_status_ns += 1000000000;
-      fmt::print(stderr, "\r{} samples, {} frames, {} dropped, lateness p99 {:.0f} us   ", sent_samples,
-                 open.link->counters().frames_sent, open.link->counters().frames_dropped,
-                 static_cast<double>(lateness.quantile_ns(0.99)) / 1e3);
-    }
-  }
-  injector.drain(tick);
-  send_tick(tick, k);
-  const bool flushed = open.link->flush(drivers::monotonic_ns() + 5000000000LL);
-  if (open.log != nullptr) open.log->close();
-  if (truth) truth->close();
-  const double wall_s = static_cast<double>(drivers::monotonic_ns() - started_ns) / 1e9;
-  if (tty) fmt::print(stderr, "\n");
-
-  const drivers::LinkCounters& c = open.link->counters();
-  fmt::print(stderr, "vimu emulate: {} samples at {} Hz on {} in {:.2f} s ({}): {} frames sent, {} dropped{}\n", sent_samples,
-             settings.rate_hz, open.link->describe(), wall_s, settings.realtime ? "real time" : "fast", c.frames_sent,
-             c.frames_dropped, flushed ? "" : ", output not drained at exit");
-  if (c.busy_retries + c.interface_down + c.reopened > 0) {
-    fmt::print(stderr, "vimu emulate: link busy {} times, down {} sends, reopened {} times\n", c.busy_retries,
-               c.interface_down, c.reopened);
-  }
-  if (settings.realtime && lateness.count() > 0) {
-    fmt::print(stderr, "vimu emulate: tick lateness p50 {:.1f} us, p99 {:.1f} us, p99.9 {:.1f} us, max {:.1f} us; {} ticks caught up\n",
-               static_cast<double>(lateness.quantile_ns(0.5)) / 1e3, static_cast<double>(lateness.quantile_ns(0.99)) / 1e3,
-               static_cast<double>(lateness.quantile_ns(0.999)) / 1e3, static_cast<double>(lateness.max_ns()) / 1e3, caught_up);
-  }
-  std::string injected;
-  for (std::size_t kind = 0; kind < kFaultKinds; ++kind) {
-    if (!injected.empty()) injected += ", ";
-    injected += fmt::format("\"{}\": {{\"events\": {}, \"samples\": {}}}", fault_kind_name(static_cast<FaultKind>(kind)),
-                            injector.counts().events[kind], injector.counts().samples[kind]);
-    if (injector.counts().events[kind] > 0) {
-      fmt::print(stderr, "vimu emulate: injected {} {} ({} samples)\n", injector.counts().events[kind],
-                 fault_kind_name(static_cast<FaultKind>(kind)), injector.counts().samples[kind]);
-    }
-  }
-  if (any_gpio) {
-    const auto& g = signals.counters();
-    fmt::print(stderr, "vimu emulate: GPIO ({} via libgpiod {}): {} data-ready pulses, {} camera triggers, {} sync-in edges "
-               "({} flagged in the nearest sample, {} in the next)\n", settings.gpio_chip, drivers::gpio::libgpiod_api(),
-               g.data_ready_pulses, g.camera_triggers, g.sync_edges, g.sync_flagged_nearest, g.sync_flagged_late);
-  }
-  if (sync_log) {
-    sync_log->close();
-    if (!*sync_log) throw std::runtime_error("cannot write " + settings.sync_log);
-  }
-  if (feed && feed_end > 0) fmt::print(stderr, "vimu emulate: motion feed ended after {} samples\n", feed_end);
-  if (!settings.report_json.empty()) {
-    std::ofstream report(settings.report_json);
-    report << fmt::format(
-        "{{\"samples\": {}, \"rate_hz\": {}, \"start_realtime_ns\": {}, \"link\": \"{}\", \"mode\": \"{}\", \"wall_s\": {:.3f}, \"frames_sent\": {}, "
-        "\"frames_dropped\": {}, \"busy_retries\": {}, \"interface_down\": {}, \"reopened\": {}, \"drained\": {}, "
-        "\"lateness\": {}, \"caught_up\": {}, \"feed_underruns\": {}, \"injected\": {{{}}}}}\n",
-        sent_samples, settings.rate_hz, realtime_offset + clock.due_ns(0), open.link->describe(), settings.realtime ? "realtime" : "fast", wall_s, c.frames_sent,
-        c.frames_dropped, c.busy_retries, c.interface_down, c.reopened, flushed ? "true" : "false", lateness_json(lateness),
-        caught_up, imu.feed_underruns(), injected);
-    if (!report) throw std::runtime_error("cannot write " + settings.report_json);
-  }
-  return c.frames_dropped > 0 && settings.fail_on_drop ? kExitFailure : kExitOk;
+  std::optional<FeedAdapter> feed_adapter;
+  if (feed) feed_adapter.emplace(*feed);
+  std::optional<TruthAdapter> truth_adapter;
+  if (truth) truth_adapter.emplace(*truth);
+  const int status = boards::linux_board::run(config, run, feed_adapter ? &*feed_adapter : nullptr,
+                                              truth_adapter ? &*truth_adapter : nullptr);
+  return status == 0 ? kExitOk : kExitFailure;
 }
 
 Command add_emulate_command(CLI::App& app) {

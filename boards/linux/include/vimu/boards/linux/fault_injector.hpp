@@ -20,7 +20,7 @@
 
 #include "vimu/firmware/imu_emulator.hpp"
 
-namespace vimu::tools {
+namespace vimu::boards::linux_board {
 
 enum class FaultKind : std::uint8_t { Drop, Corrupt, Duplicate, Reorder, Delay, Stuck, Outlier, Frozen };
 inline constexpr std::size_t kFaultKinds = 8;
@@ -86,4 +86,4 @@ class FaultInjector {
   std::vector<protocol::CanFrame> held_back_;         // reorder
 };
 
-}  // namespace vimu::tools
+}  // namespace vimu::boards::linux_board

@@ -1,4 +1,4 @@
-#include "fault_injector.hpp"
+#include "vimu/boards/linux/fault_injector.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -7,7 +7,7 @@
 #include "vimu/protocol/classic.hpp"
 #include "vimu/protocol/fd.hpp"
 
-namespace vimu::tools {
+namespace vimu::boards::linux_board {
 namespace {
 
 constexpr const char* kAxisNames[6] = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"};
@@ -239,4 +239,4 @@ void FaultInjector::drain(TickFrames& now) {
   held_back_.clear();
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::boards::linux_board
