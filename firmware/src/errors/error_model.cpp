@@ -9,6 +9,18 @@
 namespace vimu::firmware {
 namespace {
 
+// value / divisor (divisor > 0) to the nearest integer, ties away from zero. In 64 bits when
+// nothing can overflow (every per-sample use: no 128-bit division on the hot path), else in 128.
+Int128 divide_rounding_away(Int128 value, std::int64_t divisor) {
+  const std::int64_t half = divisor / 2;
+  constexpr std::int64_t kMax = INT64_MAX;
+  if (value >= -(kMax - half) && value <= kMax - half) {
+    const auto v = static_cast<std::int64_t>(value);
+    return v >= 0 ? (v + half) / divisor : -((-v + half) / divisor);
+  }
+  return value >= 0 ? (value + half) / divisor : -((-value + half) / divisor);
+}
+
 constexpr std::int64_t kOneQ62 = std::int64_t{1} << 62;
 constexpr unsigned kUnitFraction = 59;                  // Gauss-Markov unit states: Q59 (|z| < 16)
 constexpr std::int64_t kUnitLimitQ59 = INT64_MAX;
@@ -221,10 +233,7 @@ Q32 SensorErrorModel::white_sample(std::size_t axis) {
   history[0] = fresh;
   Int128 sum = 0;
   for (std::size_t k = 0; k < discrete.filter_samples; ++k) sum += history[k].raw();
-  // Round to nearest (ties away from zero) on the division by L.
-  const Int128 half = discrete.filter_samples / 2;
-  const Int128 mean = sum >= 0 ? (sum + half) / discrete.filter_samples : -((-sum + half) / discrete.filter_samples);
-  return Q32::from_raw(saturate64(mean));
+  return Q32::from_raw(saturate64(divide_rounding_away(sum, discrete.filter_samples)));
 }
 
 std::array<Q32, 3> SensorErrorModel::apply(const std::array<Q32, 3>& truth, const std::array<Q32, 3>& specific_force,
@@ -289,8 +298,8 @@ std::array<Q32, 3> SensorErrorModel::apply(const std::array<Q32, 3>& truth, cons
     }
     if ((enabled_ & kQuantization) != 0 && output_lsb_.raw() > 0) {
       // To the nearest multiple of the LSB, ties away from zero.
-      const Int128 value = measured[axis].raw(), lsb = output_lsb_.raw();
-      const Int128 steps = value >= 0 ? (value + lsb / 2) / lsb : -((-value + lsb / 2) / lsb);
+      const std::int64_t lsb = output_lsb_.raw();
+      const Int128 steps = divide_rounding_away(measured[axis].raw(), lsb);
       measured[axis] = Q32::from_raw(saturate64(steps * lsb));
     }
   }
