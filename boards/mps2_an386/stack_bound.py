@@ -44,6 +44,17 @@ def parse_call_graphs(build):
     return frames, calls, unit_of
 
 
+def register_count(register_list):
+    """Registers in a push list such as "r4-r7, lr"."""
+    number = {"sb": 9, "sl": 10, "fp": 11, "ip": 12, "sp": 13, "lr": 14, "pc": 15}
+    index = lambda name: number[name] if name in number else int(name[1:])  # noqa: E731
+    count = 0
+    for part in register_list.split(","):
+        first, _, last = part.strip().partition("-")
+        count += index(last) - index(first) + 1 if last else 1
+    return count
+
+
 def parse_library(elf, frames, calls):
     """Frames and calls of the functions the call graphs do not describe (libc, libgcc)."""
     text = subprocess.run(["arm-none-eabi-objdump", "-d", "--no-show-raw-insn", elf], check=True,
@@ -56,9 +67,7 @@ def parse_library(elf, frames, calls):
         for line in block.splitlines()[1:8]:  # the prologue
             push = re.search(r"\bpush(?:\.w)?\s+\{([^}]*)\}", line) or re.search(r"\bstmdb(?:\.w)?\s+sp!,\s*\{([^}]*)\}", line)
             if push:
-                size += 4 * sum(len(range(int(a[1:]), int(b[1:]) + 1)) if "-" in part and (a := part.split("-")[0].strip()) and
-                                (b := part.split("-")[1].strip()) and a.startswith("r") and b.startswith("r") else 1
-                                for part in push.group(1).split(","))
+                size += 4 * register_count(push.group(1))
             sub = re.search(r"\bsub(?:\.w)?\s+sp,\s*(?:sp,\s*)?#(\d+)", line)
             if sub:
                 size += int(sub.group(1))
