@@ -30,7 +30,7 @@ while [ $# -gt 0 ]; do
     --link) link=$2; shift 2 ;;
     --icount) icount=1; shift ;;
     --wait-reader) wait_reader=$2; shift 2 ;;
-    -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
     *) echo "mcu.sh: unknown option '$1' (--help)" >&2; exit 2 ;;
   esac
 done
