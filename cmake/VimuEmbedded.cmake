@@ -4,14 +4,17 @@
 # so clang builds (fuzzers) keep the other two flags and the GCC build is the guard.
 include(CheckCXXSourceCompiles)
 
+# vimu_embedded_target(<target>): apply the guard to a library of the embedded layers.
+function(vimu_embedded_target target)
+  target_compile_options(${target} PRIVATE ${VIMU_EMBEDDED_FLAGS})
+endfunction()
+
 set(VIMU_EMBEDDED_FLAGS -fno-exceptions -fno-rtti)
 if(VIMU_MCU)
   # The microcontroller build: soft float (the toolchain file), and the image's link check
-  # (boards/mps2_an386/check_image.cmake) refuses every float helper instead.
+  # (boards/mps2_an386/check_image.cmake) refuses every float helper instead; the call graph
+  # for the stack bound (boards/mps2_an386/stack_bound.py).
   list(APPEND VIMU_EMBEDDED_FLAGS -fstack-usage -fcallgraph-info=su)
-  function(vimu_embedded_target target)
-    target_compile_options(${target} PRIVATE ${VIMU_EMBEDDED_FLAGS})
-  endfunction()
   return()
 endif()
 set(CMAKE_REQUIRED_FLAGS "-mgeneral-regs-only")
@@ -40,7 +43,3 @@ if(VIMU_HAVE_GENERAL_REGS_ONLY)
   message(STATUS "vimu: embedded guard verified (double is rejected under ${_vimu_flags})")
 endif()
 
-# vimu_embedded_target(<target>): apply the guard to a library of the embedded layers.
-function(vimu_embedded_target target)
-  target_compile_options(${target} PRIVATE ${VIMU_EMBEDDED_FLAGS})
-endfunction()

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "registers.hpp"
+#include "startup.hpp"
 #include "uart.hpp"
 #include "vimu/boards/board_settings.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
@@ -16,13 +17,7 @@
 extern "C" {
 extern const char __settings_start[];
 extern const char __settings_size[];  // a linker symbol: its address is the size
-void vimu_systick_handler();
 }
-
-namespace vimu::boards::mps2_an386 {
-std::size_t stack_high_water_bytes();
-std::size_t stack_size_bytes();
-}  // namespace vimu::boards::mps2_an386
 
 namespace {
 

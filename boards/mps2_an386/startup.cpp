@@ -6,6 +6,7 @@
 
 #include "registers.hpp"
 #include "semihosting.hpp"
+#include "startup.hpp"
 #include "uart.hpp"
 
 extern "C" {
@@ -13,16 +14,13 @@ extern std::uint32_t __data_start[], __data_end[], __data_load[], __bss_start[],
 extern std::uint32_t __stack_bottom[], __stack_top[];
 extern void (*__init_array_start[])();
 extern void (*__init_array_end[])();
-int vimu_board_main();  // main.cpp (C++ forbids calling main itself)
 void vimu_reset_handler();
-void vimu_systick_handler();
 void vimu_hard_fault_handler();
 }
 
 namespace vimu::boards::mps2_an386 {
 inline constexpr std::uint32_t kStackPaint = 0x5AC3A5C3U;
 
-// Bytes of stack ever used: the painted words still intact are at the bottom.
 std::size_t stack_high_water_bytes() {
   const std::uint32_t* word = __stack_bottom;
   while (word < __stack_top && *word == kStackPaint) ++word;

@@ -33,14 +33,14 @@ namespace {
 
 
 // Noise-free ground truth as an EuRoC state CSV (state_groundtruth_estimate0/data.csv).
-class TruthWriter {
+class TruthWriter final : public boards::linux_board::SampleObserver {
  public:
   // `gravity_m_s2`: the emulated world's, written as a comment (0: unknown, as with a feed).
   TruthWriter(const std::string& path, double gravity_m_s2) : file_(path) {
     file_.write(kEurocStateHeader);
     if (gravity_m_s2 > 0) file_.write(fmt::format("{}{:.9g}\n", host::trajectory::kGravityComment, gravity_m_s2));
   }
-  void write(const firmware::StepOutput& out) {
+  void on_sample(const firmware::StepOutput& out) override {
     const firmware::TruthSample& t = out.truth;
     GroundTruthRow row;
     row.time_ns = t.time_ns;
@@ -53,7 +53,7 @@ class TruthWriter {
     row.accel_bias_m_s2 = from_q32(out.accel_bias.total);
     file_.write(euroc_state_line(row));
   }
-  void close() { file_.close(); }
+  void close() override { file_.close(); }
 
  private:
   CheckedFile file_;
@@ -61,13 +61,13 @@ class TruthWriter {
 
 // A truth feed from an EuRoC imu0-format CSV (timestamp ns, body rate rad/s, specific force
 // m/s^2): the emulator adds its errors to these ideal values, one line per tick.
-class FeedReader {
+class FeedReader final : public boards::linux_board::TruthFeed {
  public:
   FeedReader(const std::string& path, std::uint32_t rate_hz) : path_(path), in_(path), period_ns_(1e9 / rate_hz) {
     if (!in_) throw std::runtime_error("cannot open motion feed " + path);
   }
   // False at the end of the file.
-  bool next(firmware::TruthSample& out) {
+  bool next(firmware::TruthSample& out) override {
     std::string line;
     while (std::getline(in_, line)) {
       ++line_number_;
@@ -118,19 +118,6 @@ class FeedReader {
 };
 
 }  // namespace
-
-// The feed and the truth file behind the Linux board's interfaces.
-struct FeedAdapter final : boards::linux_board::TruthFeed {
-  explicit FeedAdapter(FeedReader& reader) : reader_(reader) {}
-  bool next(firmware::TruthSample& out) override { return reader_.next(out); }
-  FeedReader& reader_;
-};
-struct TruthAdapter final : boards::linux_board::SampleObserver {
-  explicit TruthAdapter(TruthWriter& writer) : writer_(writer) {}
-  void on_sample(const firmware::StepOutput& out) override { writer_.write(out); }
-  void close() override { writer_.close(); }
-  TruthWriter& writer_;
-};
 
 boards::linux_board::GpioSettings gpio_settings(const EmulateSettings& settings) {
   boards::linux_board::GpioSettings gpio;
@@ -212,12 +199,7 @@ int run_emulate(EmulateSettings settings) {
                                                                            : 0.0;
     truth.emplace(settings.truth, gravity);
   }
-  std::optional<FeedAdapter> feed_adapter;
-  if (feed) feed_adapter.emplace(*feed);
-  std::optional<TruthAdapter> truth_adapter;
-  if (truth) truth_adapter.emplace(*truth);
-  const int status = boards::linux_board::run(config, run, feed_adapter ? &*feed_adapter : nullptr,
-                                              truth_adapter ? &*truth_adapter : nullptr);
+  const int status = boards::linux_board::run(config, run, feed ? &*feed : nullptr, truth ? &*truth : nullptr);
   return status == 0 ? kExitOk : kExitFailure;
 }
 

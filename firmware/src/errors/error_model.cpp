@@ -21,6 +21,10 @@ Int128 divide_rounding_away(Int128 value, std::int64_t divisor) {
   return value >= 0 ? (value + half) / divisor : -((-value + half) / divisor);
 }
 
+// A term with both a size and a correlation time: the ones the model discretizes and draws for.
+constexpr bool is_active(const GaussMarkovTerm& term) { return term.correlation_time_s.raw() > 0 && term.sigma.raw() != 0; }
+constexpr bool is_active(const OscillationTerm& term) { return term.correlation_time_s.raw() > 0 && term.sigma.raw() != 0; }
+
 constexpr std::int64_t kOneQ62 = std::int64_t{1} << 62;
 constexpr unsigned kUnitFraction = 59;                  // Gauss-Markov unit states: Q59 (|z| < 16)
 constexpr std::int64_t kUnitLimitQ59 = INT64_MAX;
@@ -45,12 +49,12 @@ bool SensorErrorModel::draws_from(const AxisErrors& axis, std::uint32_t enabled_
   if (slot == static_cast<std::size_t>(NoiseSlot::Quantization)) return on(kQuantizationNoise) && axis.quantization_noise.raw() != 0;
   if (slot >= markov && slot < markov + kMaxGaussMarkovTerms) {
     const GaussMarkovTerm& term = axis.bias_instability[slot - markov];
-    return on(kBiasInstability) && term.correlation_time_s.raw() > 0 && term.sigma.raw() != 0;
+    return on(kBiasInstability) && is_active(term);
   }
   if (slot >= sine && slot < sine + kMaxSinusoids) return on(kSinusoids) && axis.sinusoids[slot - sine].amplitude.raw() != 0;
   if (slot >= oscillation && slot < oscillation + kMaxOscillations) {
     const OscillationTerm& term = axis.oscillations[slot - oscillation];
-    return on(kOscillations) && term.sigma.raw() != 0 && term.correlation_time_s.raw() > 0;
+    return on(kOscillations) && is_active(term);
   }
   return false;
 }
@@ -63,7 +67,7 @@ const char* SensorErrorModel::invalid(const SensorErrors& errors, std::uint32_t 
   if (streams > kStreamPool) return "more random noise terms than this build's stream pool holds (VIMU_FIRMWARE_STREAM_POOL)";
   for (const AxisErrors& axis : errors.axes) {
     std::size_t markov = 0;
-    for (const GaussMarkovTerm& term : axis.bias_instability) markov += term.correlation_time_s.raw() > 0 && term.sigma.raw() != 0 ? 1U : 0U;
+    for (const GaussMarkovTerm& term : axis.bias_instability) markov += is_active(term) ? 1U : 0U;
     if (markov > kActiveMarkovPerAxis) return "more Gauss-Markov terms on one axis than this build holds (VIMU_FIRMWARE_ACTIVE_MARKOV_PER_AXIS)";
   }
   for (const AxisErrors& axis : errors.axes) {
@@ -132,7 +136,7 @@ void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabl
     out.walk_step_sigma = Q32::from_raw(saturate64((Int128{in.bias_random_walk_density.raw()} << 32) / sqrt_rate.raw()));
     for (std::size_t position = 0; position < kMaxGaussMarkovTerms; ++position) {
       const GaussMarkovTerm& term = in.bias_instability[position];
-      if (term.correlation_time_s.raw() <= 0 || term.sigma.raw() == 0 || out.markov_terms == kActiveMarkovPerAxis) continue;
+      if (!is_active(term) || out.markov_terms == kActiveMarkovPerAxis) continue;
       const std::size_t index = out.markov_terms++;
       const Q62 decay = decay_per_step(rate_hz_, term.correlation_time_s);
       const Int128 one_minus_decay_squared = Int128{kOneQ62} - ((Int128{decay.raw()} * decay.raw()) >> 62);
@@ -160,7 +164,7 @@ void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabl
     }
     for (std::size_t position = 0; position < kMaxOscillations; ++position) {
       const OscillationTerm& term = in.oscillations[position];
-      if (term.sigma.raw() == 0 || term.correlation_time_s.raw() <= 0) continue;
+      if (!is_active(term)) continue;
       const std::size_t index = out.oscillations++;
       const Q62 decay = decay_per_step(rate_hz_, term.correlation_time_s);
       const auto turn = static_cast<std::uint32_t>((static_cast<UInt128>(term.frequency_hz.raw()) << 32) / rate_hz_ >> 32);

@@ -4,10 +4,7 @@
 
 namespace vimu::firmware::wide::detail {
 
-Pair multiply_runtime(Pair a, Pair b) { return multiply_inline(a, b); }
-Pair shift_left_runtime(Pair a, unsigned shift) { return shift_left_inline(a, shift); }
-Pair shift_right_logical_runtime(Pair a, unsigned shift) { return shift_right_logical_inline(a, shift); }
-Pair shift_right_arithmetic_runtime(Pair a, unsigned shift) { return shift_right_arithmetic_inline(a, shift); }
+Pair multiply_runtime(Pair a, Pair b) { return multiply_inline(a, b); }  // (the 64-bit case is inline)
 Division divide_unsigned_runtime(Pair n, Pair d) { return divide_unsigned_inline(n, d); }
 
 }  // namespace vimu::firmware::wide::detail

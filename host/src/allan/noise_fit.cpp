@@ -362,7 +362,8 @@ FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, const std::v
   const bool slow_terms_absent = (!options.enabled[kBiasInstability] || !p[kBiasInstability].identified) &&
                                  (!options.enabled[kRateRamp] || !p[kRateRamp].identified);
   if (!options.refine_random_walk || !options.enabled[kRandomWalk] ||
-      !(result.model.value[kWhite] > 0 || result.model.value[kQuantization] > 0)) {  // no fit, or no fast noise
+      !(result.model.value[kWhite] > 0 || result.model.value[kQuantization] > 0) ||  // no fit, or no fast noise
+      (!slow_terms_absent && p[kRandomWalk].identified)) {  // B or R beside an identified K: nothing to refine or bound
     return result;
   }
   const LikelihoodEstimate refined = random_walk_by_likelihood(segments, result.model, tau0_s, options.confidence);

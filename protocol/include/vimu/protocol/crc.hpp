@@ -24,11 +24,13 @@ constexpr std::array<std::uint8_t, 256> make_crc8_table(std::uint8_t poly) {
   }
   return table;
 }
-constexpr std::array<std::uint32_t, 256> make_crc32_reflected_table(std::uint32_t reflected_poly) {
-  std::array<std::uint32_t, 256> table{};
-  for (std::uint32_t i = 0; i < 256; ++i) {
+// The reflected CRC-32 of every `Bits`-bit input: 8 bits (a byte table) or 4 (a nibble table).
+template <unsigned Bits = 8>
+constexpr std::array<std::uint32_t, 1U << Bits> make_crc32_reflected_table(std::uint32_t reflected_poly) {
+  std::array<std::uint32_t, 1U << Bits> table{};
+  for (std::uint32_t i = 0; i < (1U << Bits); ++i) {
     std::uint32_t crc = i;
-    for (int bit = 0; bit < 8; ++bit) crc = (crc & 1U) != 0 ? (crc >> 1U) ^ reflected_poly : crc >> 1U;
+    for (unsigned bit = 0; bit < Bits; ++bit) crc = (crc & 1U) != 0 ? (crc >> 1U) ^ reflected_poly : crc >> 1U;
     table[i] = crc;
   }
   return table;
@@ -38,16 +40,7 @@ inline constexpr auto kCrc32cTable = make_crc32_reflected_table(0x82F63B78U);
 
 // CRC-32C a nibble at a time from a 16-entry table (64 bytes instead of 1 KB): what a board
 // with little flash uses (VIMU_PROTOCOL_SMALL_CRC_TABLES, the Cortex-M image); same CRC.
-constexpr std::array<std::uint32_t, 16> make_crc32_reflected_nibble_table(std::uint32_t reflected_poly) {
-  std::array<std::uint32_t, 16> table{};
-  for (std::uint32_t i = 0; i < 16; ++i) {
-    std::uint32_t crc = i;
-    for (int bit = 0; bit < 4; ++bit) crc = (crc & 1U) != 0 ? (crc >> 1U) ^ reflected_poly : crc >> 1U;
-    table[i] = crc;
-  }
-  return table;
-}
-inline constexpr auto kCrc32cNibbleTable = make_crc32_reflected_nibble_table(0x82F63B78U);
+inline constexpr auto kCrc32cNibbleTable = make_crc32_reflected_table<4>(0x82F63B78U);
 constexpr std::uint32_t crc32c_byte_by_table(std::uint32_t crc, std::uint8_t byte) {
   return kCrc32cTable[(crc ^ byte) & 0xFFU] ^ (crc >> 8U);
 }

@@ -38,17 +38,17 @@ constexpr Pair multiply_inline(Pair a, Pair b) {  // the low 128 bits of the pro
 }
 [[gnu::always_inline]] constexpr Pair negate(Pair a) { return add({~a.low, ~a.high}, {1, 0}); }
 constexpr Pair subtract(Pair a, Pair b) { return add(a, negate(b)); }
-[[gnu::always_inline]] constexpr Pair shift_left_inline(Pair a, unsigned shift) {
+[[gnu::always_inline]] constexpr Pair shift_left(Pair a, unsigned shift) {
   if (shift == 0) return a;
   if (shift >= 64) return {0, a.low << (shift - 64)};
   return {a.low << shift, (a.high << shift) | (a.low >> (64 - shift))};
 }
-[[gnu::always_inline]] constexpr Pair shift_right_logical_inline(Pair a, unsigned shift) {
+[[gnu::always_inline]] constexpr Pair shift_right_logical(Pair a, unsigned shift) {
   if (shift == 0) return a;
   if (shift >= 64) return {a.high >> (shift - 64), 0};
   return {(a.low >> shift) | (a.high << (64 - shift)), a.high >> shift};
 }
-[[gnu::always_inline]] constexpr Pair shift_right_arithmetic_inline(Pair a, unsigned shift) {
+[[gnu::always_inline]] constexpr Pair shift_right_arithmetic(Pair a, unsigned shift) {
   const std::uint64_t fill = (a.high >> 63) != 0 ? ~std::uint64_t{0} : 0;
   if (shift == 0) return a;
   if (shift >= 64) {
@@ -83,24 +83,22 @@ constexpr Division divide_unsigned_inline(Pair n, Pair d) {
   }
   // Shift and subtract, one quotient bit per step from the top bit d can be shifted to.
   const unsigned steps = leading_zeros(d) - leading_zeros(n);
-  Pair divisor = shift_left_inline(d, steps), quotient{}, remainder = n;
+  Pair divisor = shift_left(d, steps), quotient{}, remainder = n;
   for (unsigned i = 0; i <= steps; ++i) {
-    quotient = shift_left_inline(quotient, 1);
+    quotient = shift_left(quotient, 1);
     if (!less_unsigned(remainder, divisor)) {
       remainder = subtract(remainder, divisor);
       quotient.low |= 1U;
     }
-    divisor = shift_right_logical_inline(divisor, 1);
+    divisor = shift_right_logical(divisor, 1);
   }
   return {quotient, remainder};
 }
 
-// At run time the larger operations are one out-of-line copy each (wide_integer.cpp): inlined
-// at every use they took ~10 KB of a 32 KB flash. Compile-time evaluation uses the same code.
+// The rare, large cases (a product of two full 128-bit values, a division) are one out-of-line
+// copy each at run time (wide_integer.cpp); everything else is inlined. Compile-time evaluation
+// uses the same code.
 Pair multiply_runtime(Pair a, Pair b);
-Pair shift_left_runtime(Pair a, unsigned shift);
-Pair shift_right_logical_runtime(Pair a, unsigned shift);
-Pair shift_right_arithmetic_runtime(Pair a, unsigned shift);
 Division divide_unsigned_runtime(Pair n, Pair d);
 
 constexpr bool fits_64(Pair a) { return a.high == (static_cast<std::int64_t>(a.low) < 0 ? ~std::uint64_t{0} : 0); }
@@ -117,9 +115,6 @@ constexpr bool fits_64(Pair a) { return a.high == (static_cast<std::int64_t>(a.l
   if (fits_64(a) && fits_64(b)) return multiply_signed_64x64(a.low, b.low);
   return multiply_runtime(a, b);
 }
-[[gnu::always_inline]] constexpr Pair shift_left(Pair a, unsigned shift) { return shift_left_inline(a, shift); }
-[[gnu::always_inline]] constexpr Pair shift_right_logical(Pair a, unsigned shift) { return shift_right_logical_inline(a, shift); }
-[[gnu::always_inline]] constexpr Pair shift_right_arithmetic(Pair a, unsigned shift) { return shift_right_arithmetic_inline(a, shift); }
 constexpr Division divide_unsigned(Pair n, Pair d) {
   if (std::is_constant_evaluated()) return divide_unsigned_inline(n, d);
   return divide_unsigned_runtime(n, d);
@@ -195,7 +190,7 @@ class Int128 {
   constexpr explicit Int128(detail::Pair bits) : bits_(bits) {}
   constexpr bool negative() const { return (bits_.high >> 63) != 0; }
   static constexpr detail::Division divide(Int128 a, Int128 b) {
-    if (a.fits_64() && b.fits_64()) {  // the common case, and the one a 32-bit core does fast
+    if (detail::fits_64(a.bits_) && detail::fits_64(b.bits_)) {  // the common case, and the one a 32-bit core does fast
       const auto x = static_cast<std::int64_t>(a.bits_.low), y = static_cast<std::int64_t>(b.bits_.low);
       if (y != 0 && !(y == -1 && x == INT64_MIN)) return {detail::from_integral(x / y), detail::from_integral(x % y)};
     }
@@ -204,9 +199,6 @@ class Int128 {
     const detail::Division u = detail::divide_unsigned(n, d);
     return {a.negative() != b.negative() ? detail::negate(u.quotient) : u.quotient,
             a.negative() ? detail::negate(u.remainder) : u.remainder};
-  }
-  constexpr bool fits_64() const {
-    return bits_.high == (static_cast<std::int64_t>(bits_.low) < 0 ? ~std::uint64_t{0} : 0);
   }
   detail::Pair bits_{};
 };
