@@ -13,6 +13,7 @@
 #include <fmt/core.h>
 #include <fmt/format.h>
 
+#include "options/number_option.hpp"
 #include "allan_input.hpp"
 #include "allan_report.hpp"
 #include "progress_bar.hpp"
@@ -266,7 +267,8 @@ Command add_allan_command(CLI::App& app) {
   command->add_option("--format", settings->read.format, "auto | euroc | candump | columns")
       ->check(CLI::IsMember({"auto", "euroc", "candump", "columns"}))
       ->capture_default_str();
-  command->add_option("--rate", settings->read.rate_hz, "sample rate in Hz (required for columns; default: from the timestamps)");
+  add_number_option(*command, "--rate", settings->read.rate_hz, "sample rate in Hz (required for columns; default: from the timestamps)",
+                    {0.0, 1e6});
   command->add_option("--columns", settings->columns, "columns: zero-based indices to analyse, e.g. 1,2,3");
   command->add_option("--unit", settings->read.unit, "columns: unit of the values (rad/s, deg/s, m/s^2, g, 1)")
       ->capture_default_str();
@@ -282,18 +284,18 @@ Command add_allan_command(CLI::App& app) {
                       "the true motion (TUM, EuRoC ground truth or vimu emulate --truth CSV): analyse measured - ideal IMU "
                       "(spline as vimu synth), every term while moving")
       ->check(CLI::ExistingFile);
-  command->add_option("--gravity", settings->gravity_m_s2, "--reference: gravity in m/s^2, world z up (a truth file's own wins)")
-      ->check(CLI::Range(0.1, 100.0))
+  add_number_option(*command, "--gravity", settings->gravity_m_s2, "--reference: gravity in m/s^2, world z up (a truth file's own wins)",
+                    {0.1, kMaxGravity_m_s2})
       ->capture_default_str();
-  command->add_option("--knot-spacing", settings->knot_spacing_s, "--reference: spline knot spacing in seconds (as vimu synth)")
-      ->check(CLI::Range(0.001, 10.0))
+  add_number_option(*command, "--knot-spacing", settings->knot_spacing_s, "--reference: spline knot spacing in seconds (as vimu synth)",
+                    {0.001, 10.0})
       ->capture_default_str();
-  command->add_option("--node", settings->read.node, "candump: node id")->check(CLI::Range(0, 15))->capture_default_str();
-  command->add_option("--levels-per-octave", settings->levels_per_octave, "cluster sizes per octave")
-      ->check(CLI::Range(1, 64))
+  add_number_option(*command, "--node", settings->read.node, "candump: node id", {std::uint16_t{0}, std::uint16_t{15}})->capture_default_str();
+  add_number_option(*command, "--levels-per-octave", settings->levels_per_octave, "cluster sizes per octave", {1U, 64U})
       ->capture_default_str();
-  command->add_option("--overlap", settings->overlap,
-                      "R: cluster size m is evaluated every max(1, m/R) samples; 0 = fully overlapping (memory grows)")
+  add_number_option(*command, "--overlap", settings->overlap,
+                    "R: cluster size m is evaluated every max(1, m/R) samples; 0 = fully overlapping (memory grows)",
+                    {std::uint64_t{0}, std::uint64_t{4096}})
       ->capture_default_str();
   command->add_option("--terms", settings->terms,
                       "all: the textbook terms, or the extended model where they do not fit; or letters of Q N B K R "

@@ -1,6 +1,7 @@
 // vimu busload: link occupancy of one node's stream for common rates and bit rates.
 #include <fmt/core.h>
 
+#include "options/number_option.hpp"
 #include "commands.hpp"
 #include "vimu/protocol/bus_load.hpp"
 
@@ -10,7 +11,7 @@ Command add_busload_command(CLI::App& app) {
   auto rates = std::make_shared<std::vector<std::uint32_t>>(std::vector<std::uint32_t>{100, 200, 400, 1000});
   CLI::App* command = app.add_subcommand(
       "busload", "Print the bus/link load of one vimu node for classic CAN, CAN FD and serial (the README table)");
-  command->add_option("--rates", *rates, "sample rates in Hz")->capture_default_str();
+  add_number_option(*command, "--rates", *rates, "sample rates in Hz", {1U, 100000U})->capture_default_str();
   return {command, [rates]() {
             using namespace protocol::bus_load;
             auto percent = [](std::uint64_t ppm) { return fmt::format("{:.1f}", static_cast<double>(ppm) / 1e4); };

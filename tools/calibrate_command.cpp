@@ -12,6 +12,7 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "options/number_option.hpp"
 #include "allan_report.hpp"
 #include "commands.hpp"
 #include "fixed_point_convert.hpp"
@@ -215,12 +216,12 @@ Command add_calibrate_command(CLI::App& app) {
       "values set (with --profile-file: every parameter of the profile's model)");
   CLI::Option* profile_option = add_profile_option(*command, settings->profile, "device profile")->capture_default_str();
   add_profile_file_option(*command, settings->profile_file, profile_option);
-  command->add_option("--duration", settings->duration_s, "seconds of data to emulate")->capture_default_str();
-  command->add_option("--seed", settings->seed, "random seed")->capture_default_str();
-  command->add_option("--gyro-n", settings->gyro_n, "gyro white noise density, rad/s/sqrt(Hz) (default: the profile's)");
-  command->add_option("--gyro-k", settings->gyro_k, "gyro bias random walk, rad/s^2/sqrt(Hz)");
-  command->add_option("--accel-n", settings->accel_n, "accel white noise density, m/s^2/sqrt(Hz)");
-  command->add_option("--accel-k", settings->accel_k, "accel bias random walk, m/s^3/sqrt(Hz)");
+  add_number_option(*command, "--duration", settings->duration_s, "seconds of data to emulate", {1.0, 7.0 * 86400.0})->capture_default_str();
+  add_number_option(*command, "--seed", settings->seed, "random seed", {std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max()})->capture_default_str();
+  add_number_option(*command, "--gyro-n", settings->gyro_n, "gyro white noise density, rad/s/sqrt(Hz) (default: the profile's)", {0.0, 1.0});
+  add_number_option(*command, "--gyro-k", settings->gyro_k, "gyro bias random walk, rad/s^2/sqrt(Hz)", {0.0, 1.0});
+  add_number_option(*command, "--accel-n", settings->accel_n, "accel white noise density, m/s^2/sqrt(Hz)", {0.0, 10.0});
+  add_number_option(*command, "--accel-k", settings->accel_k, "accel bias random walk, m/s^3/sqrt(Hz)", {0.0, 10.0});
   command->add_option("--terms", settings->terms,
                       "noise terms to fit: all (the textbook terms, or the extended model where they do not fit), or "
                       "letters of Q N B K R")

@@ -15,6 +15,7 @@
 
 #include <fmt/core.h>
 
+#include "options/number_option.hpp"
 #include "commands.hpp"
 
 extern char** environ;
@@ -126,9 +127,9 @@ Command add_demo_command(CLI::App& app) {
   auto settings = std::make_shared<DemoSettings>();
   CLI::App* command = app.add_subcommand(
       "demo", "The main job: an emulated IMU streams over a pty to vimu host (live view, logs, Kalibr yaml, plots); no root");
-  command->add_option("--duration", settings->duration_s, "seconds")->check(CLI::Range(3.0, 3600.0))->capture_default_str();
+  add_number_option(*command, "--duration", settings->duration_s, "seconds", {3.0, 3600.0})->capture_default_str();
   command->add_option("--out", settings->out_dir, "output folder")->capture_default_str();
-  command->add_option("--seed", settings->seed, "random seed")->capture_default_str();
+  add_number_option(*command, "--seed", settings->seed, "random seed", {std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max()})->capture_default_str();
   return {command, [settings] { return run_demo(*settings); }};
 }
 

@@ -13,6 +13,7 @@
 
 #include <fmt/core.h>
 
+#include "options/number_option.hpp"
 #include "allan_report.hpp"
 #include "commands.hpp"
 #include "euroc_format.hpp"
@@ -187,8 +188,9 @@ Command add_integrate_command(CLI::App& app) {
   command->add_option("--output", settings->output, "folder for the results (default: DATASET/integration)");
   command->add_option("--methods", settings->methods, "euler, midpoint, rk4")->delimiter(',')->capture_default_str();
   command->add_flag("--subtract-bias", settings->subtract_bias, "subtract the ground truth's gyro and accel biases first");
-  command->add_option("--gravity", settings->gravity_m_s2, "gravity magnitude in m/s^2 (world z up)")->capture_default_str();
-  command->add_option("--duration", settings->duration_s, "integrate only the first this many seconds (0: all)");
+  add_number_option(*command, "--gravity", settings->gravity_m_s2, "gravity magnitude in m/s^2 (world z up)", {0.0, kMaxGravity_m_s2})->capture_default_str();
+  add_number_option(*command, "--duration", settings->duration_s, "integrate only the first this many seconds (0: all)",
+                    {0.0, kMaxDuration_s});
   command->add_flag("--plot", settings->plot, "also draw the plots (as vimu plot integration OUTPUT)");
   return {command, [settings] { return run_integrate(*settings); }};
 }

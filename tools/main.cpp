@@ -25,6 +25,17 @@ int main(int argc, char** argv) {
       vimu::tools::add_integrate_command(app),
       vimu::tools::add_plot_command(app),
   };
+  // CLI11 would say "A subcommand is required" for a misspelt one: name it instead.
+  std::string names;
+  bool known = false;
+  for (const auto& command : commands) {
+    names += (names.empty() ? "" : ", ") + command.subcommand->get_name();
+    known = known || (argc > 1 && command.subcommand->get_name() == argv[1]);
+  }
+  if (argc > 1 && argv[1][0] != '-' && !known) {
+    fmt::print(stderr, "vimu: unknown subcommand '{}' (one of: {})\n", argv[1], names);
+    return vimu::tools::kExitUsage;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

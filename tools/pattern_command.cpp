@@ -8,6 +8,7 @@
 
 #include <fmt/core.h>
 
+#include "options/number_option.hpp"
 #include "commands.hpp"
 #include "node_options.hpp"
 #include "profile_option.hpp"
@@ -36,8 +37,8 @@ Command add_pattern_command(CLI::App& app) {
   command->add_option("--encoding", settings->encoding, "classic | fd | serial")
       ->check(CLI::IsMember({"classic", "fd", "serial"}))
       ->capture_default_str();
-  command->add_option("-n,--count", settings->count, "number of samples")->capture_default_str();
-  command->add_option("--node", settings->node, "node id")->check(CLI::Range(0, 15))->capture_default_str();
+  add_number_option(*command, "-n,--count", settings->count, "number of samples", {std::uint64_t{0}, std::uint64_t{100000000}})->capture_default_str();
+  add_number_option(*command, "--node", settings->node, "node id", {std::uint16_t{0}, std::uint16_t{15}})->capture_default_str();
   add_bus_base_option(*command, settings->bus_base);
   command->add_option("--interface", settings->interface, "interface name written in the log")->capture_default_str();
   command->add_option("-o,--output", settings->output, "output file, - for stdout")->capture_default_str();

@@ -337,7 +337,7 @@ def main():
         with open(path("bad.yaml"), "w") as f:
             f.write("link: pty\nrate: [1, 2]\n")
         result = emulate(vimu, ["--config", path("bad.yaml")])
-        check(result.returncode == 1 and "bad value for 'rate'" in result.stderr, f"bad YAML value: {result.stderr.strip()}")
+        check(result.returncode == 1 and "bad.yaml:2: rate: expected a single value" in result.stderr, f"bad YAML value: {result.stderr.strip()}")
         with open(path("good.yaml"), "w") as f:
             f.write(f"link: candump-fd:{path('yaml.log')}\nfast: true\ncount: 400\nseed: 3\n")
         result = emulate(vimu, ["--config", path("good.yaml")])

@@ -20,7 +20,6 @@
 #include "../commands.hpp"
 #include "../euroc_format.hpp"
 #include "../fixed_point_convert.hpp"
-#include "../profile_option.hpp"
 #include "profile/profile_choice.hpp"
 #include "emulate_settings.hpp"
 #include "vimu/boards/linux/linux_board.hpp"
@@ -179,7 +178,6 @@ int run_emulate(EmulateSettings settings) {
   config.node = settings.node;
   config.seed = settings.seed;
   config.enabled_terms = settings.enabled_terms;
-  if (!(std::fabs(settings.clock_drift_ppm) <= 1000)) throw std::runtime_error("--clock-drift-ppm must be within +-1000");
   config.clock_drift_ppm = to_q32(settings.clock_drift_ppm);
   std::optional<FeedReader> feed;
   if (settings.motion == "static") {
@@ -211,51 +209,18 @@ Command add_emulate_command(CLI::App& app) {
       "Run the emulated IMU on a link in real time (or --fast): SocketCAN, serial, a pty, or a candump -L log");
   command->add_option("--config", *config_path, "YAML file with the same settings (keys as the long options, '-' as '_'); flags override it")
       ->check(CLI::ExistingFile);
-  command->add_option("--link", cli->link,
-                      "can:IFACE | canfd:IFACE | serial:DEV[@BAUD] | pty | candump:FILE | candump-fd:FILE (- = stdout)")
-      ->capture_default_str();
-  CLI::Option* profile_option = add_profile_option(*command, cli->profile, "device profile")->capture_default_str();
-  add_profile_file_option(*command, cli->profile_file, profile_option);
-  command->add_option("--rate", cli->rate_hz, "sample rate in Hz (default: the profile's)");
-  command->add_option("--node", cli->node, "node id 0-15")->check(CLI::Range(0, 15))->capture_default_str();
-  command->add_option("--seed", cli->seed, "random seed (same seed and settings: same frames)")->capture_default_str();
-  command->add_option("--clock-drift-ppm", cli->clock_drift_ppm, "the sensor clock runs fast by this many ppm (sensor time stamps)")
-      ->capture_default_str();
-  command->add_option("--motion", cli->motion, "static | course | feed:FILE (EuRoC imu0 CSV of ideal rates and forces)")
-      ->capture_default_str();
-  command->add_option("--duration", cli->duration_s, "seconds to emulate")->capture_default_str();
-  command->add_option("--count", cli->count, "samples to emulate (overrides --duration)");
-  command->add_option("--truth", cli->truth, "write the noise-free ground truth as an EuRoC state CSV");
-  command->add_flag("--realtime,!--fast", cli->realtime, "real time (default) or as fast as the link takes");
-  command->add_option("--inject", cli->inject,
-                      "fault: drop|corrupt|duplicate|reorder|delay|stuck|outlier|frozen with rate=P, every=N or at=K1;K2 "
-                      "(and axis=, length=, size=, ms=, bits=); repeatable")
-      ->take_all();
-  command->add_option("--priority", cli->priority, "SCHED_FIFO priority when permitted (0: normal scheduling)")
-      ->check(CLI::Range(0, 99))
-      ->capture_default_str();
-  command->add_flag("--mlock", cli->lock_memory, "lock memory (mlockall) when permitted");
-  command->add_option("--bitrate", cli->bitrate, "CAN (nominal) bit rate, for the load check")->capture_default_str();
-  command->add_option("--data-bitrate", cli->data_bitrate, "CAN FD data bit rate, for the load check")->capture_default_str();
-  command->add_option("--log-interface", cli->log_interface, "interface name written in candump logs")->capture_default_str();
-  command->add_option("--wait-reader", cli->wait_reader_s, "pty: wait this many seconds for a reader to open it (0: don't)")
-      ->capture_default_str();
-  command->add_option("--gpio-chip", cli->gpio_chip, "GPIO chip for the sync lines (e.g. gpiochip0)");
-  command->add_option("--data-ready", cli->data_ready, "data-ready output: LINE[:WIDTH_US] (default 8 us), a pulse per sample");
-  command->add_option("--camera-trigger", cli->camera_trigger,
-                      "camera-trigger output: LINE:DIVIDER[:WIDTH_US] (default 100 us), a pulse every DIVIDER samples");
-  command->add_option("--sync-in", cli->sync_in, "sync-in input LINE: rising edges flag the nearest sample (status bit)");
-  command->add_option("--sync-log", cli->sync_log, "write each sync-in edge and the sample that carries it (CSV)");
-  command->add_option("--spin-us", cli->spin_us,
-                      "real time: sleep until this many us before each tick, then poll the clock (0: sleep only)")
-      ->check(CLI::Range(0.0, 5000.0))
-      ->capture_default_str();
-  command->add_option("--report-json", cli->report_json, "write counts, lateness and injected faults as JSON here");
-  command->add_flag("--fail-on-drop", cli->fail_on_drop, "exit 1 if any frame was dropped");
-  return {command, [command, cli, config_path] {
+  auto table = std::make_shared<OptionTable<EmulateSettings>>(emulate_option_table());
+  table->add_to(*command, *cli);
+  for (const char* name : {"link", "profile", "seed", "clock-drift-ppm", "motion", "duration", "priority", "bitrate", "data-bitrate",
+                           "log-interface", "wait-reader", "spin-us"}) {
+    table->option(name)->capture_default_str();
+  }
+  table->option("profile-file")->excludes(table->option("profile"));
+  return {command, [table, cli, config_path] {
             EmulateSettings settings;
-            if (!config_path->empty()) settings = load_emulate_settings(*config_path);
-            apply_given_options(*command, *cli, settings);
+            if (!config_path->empty()) settings = load_emulate_settings(*table, *config_path);
+            table->apply_given(*cli, settings);
+            if (table->option("profile")->count() > 0) settings.profile_file.clear();
             return run_emulate(settings);
           }};
 }

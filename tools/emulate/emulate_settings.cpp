@@ -1,12 +1,46 @@
 #include "emulate_settings.hpp"
 
 #include <charconv>
-#include <set>
+#include <filesystem>
+#include <limits>
 #include <stdexcept>
 
 #include <yaml-cpp/yaml.h>
 
 namespace vimu::tools {
+namespace {
+
+std::string profile_names() {
+  std::string names;
+  for (const auto& profile : firmware::kProfiles) {
+    if (!names.empty()) names += ", ";
+    names += std::string(profile.name);
+  }
+  return names;
+}
+
+std::string profile_problem(const std::string& name) {
+  return firmware::find_profile(name) == nullptr ? "unknown profile '" + name + "' (" + profile_names() + ")" : std::string();
+}
+
+std::string existing_file_problem(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) return "'" + path + "' is not an existing regular file";
+  return {};
+}
+
+// A candump interface name: what the kernel allows (IFNAMSIZ 16 with the NUL; no space, '/', ')').
+std::string interface_name_problem(const std::string& name) {
+  if (name.empty() || name.size() > 15) return "interface name '" + name + "' must have 1 to 15 characters";
+  for (const char c : name) {
+    if (c <= ' ' || c == '/' || c == ':' || c == ')' || c == '(' || c == '#' || c > '~') {
+      return "interface name '" + name + "' has a character candump logs cannot carry";
+    }
+  }
+  return {};
+}
+
+}  // namespace
 
 std::vector<double> parse_line_spec(const std::string& option, const std::string& text, std::size_t max_fields) {
   std::vector<double> fields;
@@ -27,102 +61,53 @@ std::vector<double> parse_line_spec(const std::string& option, const std::string
   return fields;
 }
 
-EmulateSettings load_emulate_settings(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& error) {
-    throw std::runtime_error(path + ": not valid YAML: " + error.what());
-  }
-  if (!root.IsMap()) throw std::runtime_error(path + ": expected a map of settings");
-  EmulateSettings s;
-  static const std::set<std::string> kKeys = {"link", "profile", "profile_file", "rate", "node", "seed", "motion", "duration", "count", "truth",
-                                              "realtime", "fast", "inject", "priority", "mlock", "bitrate", "data_bitrate",
-                                              "log_interface", "wait_reader", "spin_us", "report_json", "fail_on_drop",
-                                              "clock_drift_ppm", "gpio_chip", "data_ready", "camera_trigger", "sync_in", "sync_log"};
-  for (const auto& item : root) {
-    const std::string key = item.first.as<std::string>();
-    if (kKeys.count(key) == 0) throw std::runtime_error(path + ": unknown key '" + key + "'");
-    const YAML::Node& value = item.second;
-    try {
-      if (key == "link") s.link = value.as<std::string>();
-      if (key == "profile") s.profile = value.as<std::string>();
-      if (key == "profile_file") s.profile_file = value.as<std::string>();
-      if (key == "rate") s.rate_hz = value.as<std::uint32_t>();
-      if (key == "node") {
-        const int node = value.as<int>();
-        if (node < 0 || node > 15) throw std::runtime_error(path + ": node must be 0-15");
-        s.node = static_cast<std::uint8_t>(node);
-      }
-      if (key == "seed") s.seed = value.as<std::uint64_t>();
-      if (key == "clock_drift_ppm") s.clock_drift_ppm = value.as<double>();
-      if (key == "motion") s.motion = value.as<std::string>();
-      if (key == "duration") s.duration_s = value.as<double>();
-      if (key == "count") s.count = value.as<std::uint64_t>();
-      if (key == "truth") s.truth = value.as<std::string>();
-      if (key == "realtime") s.realtime = value.as<bool>();
-      if (key == "fast") s.realtime = !value.as<bool>();
-      if (key == "inject") {
-        if (value.IsScalar()) {
-          s.inject.push_back(value.as<std::string>());
-        } else {
-          for (const auto& fault : value) s.inject.push_back(fault.as<std::string>());
-        }
-      }
-      if (key == "priority") s.priority = value.as<int>();
-      if (key == "mlock") s.lock_memory = value.as<bool>();
-      if (key == "bitrate") s.bitrate = value.as<std::uint32_t>();
-      if (key == "data_bitrate") s.data_bitrate = value.as<std::uint32_t>();
-      if (key == "log_interface") s.log_interface = value.as<std::string>();
-      if (key == "wait_reader") s.wait_reader_s = value.as<double>();
-      if (key == "spin_us") s.spin_us = value.as<double>();
-      if (key == "gpio_chip") s.gpio_chip = value.as<std::string>();
-      if (key == "data_ready") s.data_ready = value.as<std::string>();
-      if (key == "camera_trigger") s.camera_trigger = value.as<std::string>();
-      if (key == "sync_in") s.sync_in = value.as<std::string>();
-      if (key == "sync_log") s.sync_log = value.as<std::string>();
-      if (key == "report_json") s.report_json = value.as<std::string>();
-      if (key == "fail_on_drop") s.fail_on_drop = value.as<bool>();
-    } catch (const YAML::Exception&) {
-      throw std::runtime_error(path + ": line " + std::to_string(value.Mark().line + 1) + ": bad value for '" + key + "'");
-    }
-  }
-  if (root["profile"] && root["profile_file"]) throw std::runtime_error(path + ": give profile or profile_file, not both");
-  return s;
+OptionTable<EmulateSettings> emulate_option_table() {
+  using S = EmulateSettings;
+  OptionTable<S> table;
+  table.text("link", &S::link, "can:IFACE | canfd:IFACE | serial:DEV[@BAUD] | pty | candump:FILE | candump-fd:FILE (- = stdout)")
+      .text("profile", &S::profile, "device profile (" + profile_names() + ")", profile_problem)
+      .text("profile-file", &S::profile_file,
+            "a device profile YAML (e.g. from vimu allan --profile-out): rate, ranges and the full error model",
+            existing_file_problem)
+      .number("rate", &S::rate_hz, {0U, 10000U}, "sample rate in Hz (0: the profile's)")
+      .number("node", &S::node, {std::uint8_t{0}, std::uint8_t{15}}, "node id")
+      .number("seed", &S::seed, {std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max()},
+              "random seed (same seed and settings: same frames)")
+      .number("clock-drift-ppm", &S::clock_drift_ppm, {-1000.0, 1000.0}, "the sensor clock runs fast by this many ppm (sensor time stamps)")
+      .text("motion", &S::motion, "static | course | feed:FILE (EuRoC imu0 CSV of ideal rates and forces)")
+      .number("duration", &S::duration_s, {0.001, kMaxDuration_s}, "seconds to emulate")
+      .number("count", &S::count, {std::uint64_t{0}, kMaxSamples}, "samples to emulate (overrides --duration; 0: from it)")
+      .text("truth", &S::truth, "write the noise-free ground truth as an EuRoC state CSV")
+      .flag("realtime", "--realtime,!--fast", &S::realtime, "real time (default) or as fast as the link takes")
+      .list("inject", &S::inject,
+            "fault: drop|corrupt|duplicate|reorder|delay|stuck|outlier|frozen with rate=P, every=N or at=K1;K2 "
+            "(and axis=, length=, size=, ms=, bits=); repeatable")
+      .number("priority", &S::priority, {0, 99}, "SCHED_FIFO priority when permitted (0: normal scheduling)")
+      .flag("mlock", "--mlock", &S::lock_memory, "lock memory (mlockall) when permitted")
+      .number("bitrate", &S::bitrate, {5000U, 1000000U}, "CAN (nominal) bit rate, for the load check")
+      .number("data-bitrate", &S::data_bitrate, {5000U, 15000000U}, "CAN FD data bit rate, for the load check")
+      .text("log-interface", &S::log_interface, "interface name written in candump logs", interface_name_problem)
+      .number("wait-reader", &S::wait_reader_s, {0.0, 86400.0}, "pty: wait this many seconds for a reader to open it (0: don't)")
+      .text("gpio-chip", &S::gpio_chip, "GPIO chip for the sync lines (e.g. gpiochip0)")
+      .text("data-ready", &S::data_ready, "data-ready output: LINE[:WIDTH_US] (default 8 us), a pulse per sample")
+      .text("camera-trigger", &S::camera_trigger,
+            "camera-trigger output: LINE:DIVIDER[:WIDTH_US] (default 100 us), a pulse every DIVIDER samples")
+      .text("sync-in", &S::sync_in, "sync-in input LINE: rising edges flag the nearest sample (status bit)")
+      .text("sync-log", &S::sync_log, "write each sync-in edge and the sample that carries it (CSV)")
+      .number("spin-us", &S::spin_us, {0.0, 5000.0},
+              "real time: sleep until this many us before each tick, then poll the clock (0: sleep only)")
+      .text("report-json", &S::report_json, "write counts, lateness and injected faults as JSON here")
+      .flag("fail-on-drop", "--fail-on-drop", &S::fail_on_drop, "exit 1 if any frame was dropped")
+      .yaml_alias("fast", [](const YAML::Node& node, S& s) { s.realtime = !OptionTable<S>::boolean(node); });
+  return table;
 }
 
-void apply_given_options(const CLI::App& command, const EmulateSettings& given, EmulateSettings& s) {
-  auto given_option = [&](const char* name) { return command.get_option(name)->count() > 0; };
-  if (given_option("--link")) s.link = given.link;
-  if (given_option("--profile")) {
-    s.profile = given.profile;
-    s.profile_file.clear();
-  }
-  if (given_option("--profile-file")) s.profile_file = given.profile_file;
-  if (given_option("--rate")) s.rate_hz = given.rate_hz;
-  if (given_option("--node")) s.node = given.node;
-  if (given_option("--seed")) s.seed = given.seed;
-  if (given_option("--clock-drift-ppm")) s.clock_drift_ppm = given.clock_drift_ppm;
-  if (given_option("--motion")) s.motion = given.motion;
-  if (given_option("--duration")) s.duration_s = given.duration_s;
-  if (given_option("--count")) s.count = given.count;
-  if (given_option("--truth")) s.truth = given.truth;
-  if (given_option("--realtime")) s.realtime = given.realtime;
-  if (given_option("--inject")) s.inject = given.inject;
-  if (given_option("--priority")) s.priority = given.priority;
-  if (given_option("--mlock")) s.lock_memory = given.lock_memory;
-  if (given_option("--bitrate")) s.bitrate = given.bitrate;
-  if (given_option("--data-bitrate")) s.data_bitrate = given.data_bitrate;
-  if (given_option("--log-interface")) s.log_interface = given.log_interface;
-  if (given_option("--wait-reader")) s.wait_reader_s = given.wait_reader_s;
-  if (given_option("--spin-us")) s.spin_us = given.spin_us;
-  if (given_option("--gpio-chip")) s.gpio_chip = given.gpio_chip;
-  if (given_option("--data-ready")) s.data_ready = given.data_ready;
-  if (given_option("--camera-trigger")) s.camera_trigger = given.camera_trigger;
-  if (given_option("--sync-in")) s.sync_in = given.sync_in;
-  if (given_option("--sync-log")) s.sync_log = given.sync_log;
-  if (given_option("--report-json")) s.report_json = given.report_json;
-  if (given_option("--fail-on-drop")) s.fail_on_drop = given.fail_on_drop;
+EmulateSettings load_emulate_settings(const OptionTable<EmulateSettings>& table, const std::string& path) {
+  EmulateSettings settings;
+  table.load_yaml(path, settings);
+  const YAML::Node root = YAML::LoadFile(path);
+  if (root["profile"] && root["profile_file"]) throw std::runtime_error(path + ": give profile or profile_file, not both");
+  return settings;
 }
 
 }  // namespace vimu::tools

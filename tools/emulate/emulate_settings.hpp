@@ -1,12 +1,14 @@
 #pragma once
 // Settings of `vimu emulate`: from the command line, or a YAML file with the same keys
 // (long option names with '_' for '-'; `inject` is a list); given flags override the file.
+// Both through one option table (emulate_option_table), so both get the same checks.
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "options/option_table.hpp"
 #include "vimu/firmware/errors/error_model.hpp"
 #include "vimu/drivers/link_spec.hpp"
 #include "vimu/firmware/profiles.hpp"
@@ -52,9 +54,9 @@ std::vector<double> parse_line_spec(const std::string& option, const std::string
 // Runs the emulator with these settings (what `vimu emulate` does after parsing).
 int run_emulate(EmulateSettings settings);
 
-// Throws std::runtime_error naming the file, the key and the problem.
-EmulateSettings load_emulate_settings(const std::string& path);
-// Copies into `settings` every option that was given on the command line.
-void apply_given_options(const CLI::App& command, const EmulateSettings& given, EmulateSettings& settings);
+// Every option of `vimu emulate`: the command line and the --config YAML read through it.
+OptionTable<EmulateSettings> emulate_option_table();
+// Throws std::runtime_error naming the file, the line, the key and the problem.
+EmulateSettings load_emulate_settings(const OptionTable<EmulateSettings>& table, const std::string& path);
 
 }  // namespace vimu::tools

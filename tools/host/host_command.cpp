@@ -15,6 +15,7 @@
 
 #include <fmt/core.h>
 
+#include "options/number_option.hpp"
 #include "../allan_report.hpp"
 #include "../commands.hpp"
 #include "../node_options.hpp"
@@ -259,23 +260,23 @@ void add_host_options(CLI::App& command, HostSettings& s) {
   add_bus_base_option(command, s.bus_base);
   add_profile_option(command, s.profile, "scales to use until a node's INFO frame arrives");
   command.add_option("--log-dir", s.log_dir, "where the logs go (default: a new vimu-host-DATE-TIME folder here)");
-  command.add_option("--sync", s.sync_s, "seconds between fsyncs of the logs (at most this much is lost on a crash)")
-      ->check(CLI::Range(0.0, 60.0))
+  add_number_option(command, "--sync", s.sync_s, "seconds between fsyncs of the logs (at most this much is lost on a crash)",
+                    {0.0, 60.0})
       ->capture_default_str();
   command.add_option("--status", s.status, "JSON-lines status stream, once a second: a file, or - for stdout");
-  command.add_option("--refit", s.refit_s, "seconds between noise fits")->check(CLI::Range(1.0, 3600.0))->capture_default_str();
+  add_number_option(command, "--refit", s.refit_s, "seconds between noise fits", {1.0, 3600.0})->capture_default_str();
   command.add_option("--method", s.method, "integration: euler | midpoint | rk4")->capture_default_str();
-  command.add_option("--align", s.align_s, "seconds of static alignment before integrating")->check(CLI::Range(0.0, 3600.0))->capture_default_str();
-  command.add_option("--duration", s.duration_s, "stop after this many seconds (0: at the end of the stream or a signal)")
-      ->check(CLI::Range(0.0, 1e7))
+  add_number_option(command, "--align", s.align_s, "seconds of static alignment before integrating", {0.0, 3600.0})->capture_default_str();
+  add_number_option(command, "--duration", s.duration_s, "stop after this many seconds (0: at the end of the stream or a signal)",
+                    {0.0, kMaxDuration_s})
       ->capture_default_str();
   command.add_option("--initial-state", s.initial_state,
                      "EuRoC state CSV (e.g. vimu emulate --truth): its first row starts the integration instead of a static "
                      "alignment (and its '# gravity_m_s2:' line, if any, the gravity)")
       ->check(CLI::ExistingFile);
-  command.add_option("--initial-pose", s.initial_pose,
+  add_number_option(command, "--initial-pose", s.initial_pose,
                      "x,y,z,qw,qx,qy,qz[,vx,vy,vz] (world frame, m, unit quaternion body to world, m/s): start the integration "
-                     "here instead of a static alignment")
+                     "here instead of a static alignment", {-1e9, 1e9})
       ->delimiter(',')
       ->excludes("--initial-state");
   command.add_option("--gravity", s.gravity,
@@ -291,8 +292,8 @@ void add_host_options(CLI::App& command, HostSettings& s) {
       ->check(CLI::IsMember({"auto", "still"}))
       ->capture_default_str();
   command.add_flag("--plot", s.plot, "at exit, draw allanN.png and trajectoryN.png (against --initial-state's truth)");
-  command.add_option("--metrics", s.metrics_port, "serve Prometheus metrics at http://127.0.0.1:PORT/metrics (0: off)")
-      ->check(CLI::Range(0, 65535))
+  add_number_option(command, "--metrics", s.metrics_port, "serve Prometheus metrics at http://127.0.0.1:PORT/metrics (0: off)",
+                    {0, 65535})
       ->capture_default_str();
   command.add_option("--metrics-bind", s.metrics_bind, "address for --metrics (default loopback only)")->capture_default_str();
   command.add_option("--alarm", s.alarms,
@@ -300,12 +301,11 @@ void add_host_options(CLI::App& command, HostSettings& s) {
                      "(largest axis), loss_rate, drift_ppm (absolute); per node; a status event, a log line and a metric; "
                      "repeatable")
       ->take_all();
-  command.add_option("--late-ms", s.late_ms, "count a sample as late when it arrives this much after the clock model")
-      ->check(CLI::Range(0.0, 60000.0))
+  add_number_option(command, "--late-ms", s.late_ms, "count a sample as late when it arrives this much after the clock model",
+                    {0.0, 60000.0})
       ->capture_default_str();
-  command.add_option("--spike-factor", s.spike_factor,
-                     "count an outlier when a value jumps away from both neighbours by this many typical steps")
-      ->check(CLI::Range(1.0, 1e6))
+  add_number_option(command, "--spike-factor", s.spike_factor,
+                    "count an outlier when a value jumps away from both neighbours by this many typical steps", {1.0, 1e6})
       ->capture_default_str();
   command.add_flag("--exit-on-hangup", s.exit_on_hangup, "serial/pty: stop when the other side hangs up (default: reconnect)");
   command.add_flag("-q,--quiet", s.quiet, "no live view on a TTY");

@@ -18,6 +18,7 @@
 
 #include <fmt/core.h>
 
+#include "options/number_option.hpp"
 #include "../commands.hpp"
 #include "../emulate/emulate_settings.hpp"
 #include "../fixed_point_convert.hpp"
@@ -424,20 +425,23 @@ Command add_synth_command(CLI::App& app) {
       "EuRoC dataset or over a link in real time");
   command->add_option("trajectory", settings->trajectory, "TUM (t tx ty tz qx qy qz qw) or EuRoC ground-truth CSV");
   command->add_flag("--course", settings->course, "use the firmware's course trajectory (vio_data_simulation) instead of a file");
-  command->add_option("--duration", settings->duration_s, "--course: seconds")->capture_default_str();
+  add_number_option(*command, "--duration", settings->duration_s, "--course: seconds", {0.01, 86400.0})->capture_default_str();
   command->add_option("--format", settings->format, "auto | tum | euroc")->capture_default_str();
-  command->add_option("--knot-spacing", settings->knot_spacing_s, "spline knot spacing in seconds")->capture_default_str();
-  command->add_option("--max-gap", settings->max_gap_s, "refuse a trajectory with a longer gap between poses (seconds)")
+  add_number_option(*command, "--knot-spacing", settings->knot_spacing_s, "spline knot spacing in seconds", {0.001, 10.0})->capture_default_str();
+  add_number_option(*command, "--max-gap", settings->max_gap_s, "refuse a trajectory with a longer gap between poses (seconds)",
+                    {0.0, 3600.0})
       ->capture_default_str();
   CLI::Option* profile_option =
       add_profile_option(*command, settings->profile, "device profile (noise, ranges, rate)")->capture_default_str();
   add_profile_file_option(*command, settings->profile_file, profile_option);
-  command->add_option("--rate", settings->rate_hz, "IMU rate in Hz (default: the profile's)");
-  command->add_option("--seed", settings->seed, "random seed of the error model")->capture_default_str();
+  add_number_option(*command, "--rate", settings->rate_hz, "IMU rate in Hz (0: the profile's)", {0U, 10000U});
+  add_number_option(*command, "--seed", settings->seed, "random seed of the error model",
+                    {std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max()})->capture_default_str();
   command->add_flag("--noise-off", settings->noise_off, "no error terms at all (32-bit output, saturation kept)");
-  command->add_option("--gravity", settings->gravity_m_s2, "gravity magnitude in m/s^2, world z up (--course has its own 9.81)")->capture_default_str();
+  add_number_option(*command, "--gravity", settings->gravity_m_s2, "gravity magnitude in m/s^2, world z up (--course has its own 9.81)",
+                    {0.0, kMaxGravity_m_s2})->capture_default_str();
   command->add_option("--output", settings->output, "write a EuRoC dataset (mav0/...) into this folder");
-  command->add_option("--camera-rate", settings->camera_rate_hz, "camera poses per second in mav0/cam0 (0: none)")
+  add_number_option(*command, "--camera-rate", settings->camera_rate_hz, "camera poses per second in mav0/cam0 (0: none)", {0.0, 1000.0})
       ->capture_default_str();
   command->add_option("--camera-extrinsic", settings->camera_extrinsic,
                       "camera pose in the body frame T_BC: x,y,z[,qw,qx,qy,qz] (default identity)");
@@ -445,8 +449,8 @@ Command add_synth_command(CLI::App& app) {
   command->add_flag("--realtime,!--fast", settings->realtime, "--link: real time (default) or as fast as the link takes");
   command->add_option("--compare-imu", settings->compare_imu,
                       "EuRoC imu0 CSV of a real IMU on this trajectory: RMS of real gyro - bias - synthesized gyro");
-  command->add_option("--sweep-knot-spacing", settings->sweep_knot_spacing_s,
-                      "with --compare-imu: also fit these knot spacings (s) and report the best")
+  add_number_option(*command, "--sweep-knot-spacing", settings->sweep_knot_spacing_s,
+                    "with --compare-imu: also fit these knot spacings (s) and report the best", {0.001, 10.0})
       ->delimiter(',');
   command->add_option("--report-json", settings->report_json, "write the trajectory report, fit residual and comparison as JSON");
   return {command, [settings] { return run_synth(*settings); }};

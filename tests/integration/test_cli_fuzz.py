@@ -1,0 +1,141 @@
+#!/usr/bin/env python3
+"""Every subcommand x every numeric option x hostile values (issue 16).
+
+The numeric options are found from each subcommand's --help (CLI11 prints FLOAT, INT or
+UINT after the option), so a new option is fuzzed without editing this file. For each:
+- nan, inf, -inf, 1e300, a 20-digit integer, an empty string and garbage must be refused:
+  a non-zero exit, a message naming the option, no signal, done within 10 s;
+- -1 and 0 may be valid: no signal and no hang (the run is bounded by the base arguments).
+`vimu emulate --config` gets the same values through YAML and must refuse them alike.
+
+Usage: test_cli_fuzz.py VIMU_BINARY
+"""
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+failures = []
+ALWAYS_BAD = ["nan", "inf", "-inf", "1e300", "99999999999999999999", "", "garbage"]
+MAYBE_GOOD = ["-1", "0"]
+
+
+def check(condition, what):
+    if not condition:
+        print("FAIL " + what)
+        failures.append(what)
+
+
+def run(args, timeout):
+    try:
+        result = subprocess.run(args, capture_output=True, timeout=timeout, stdin=subprocess.DEVNULL)
+        return result.returncode, result.stderr.decode(errors="replace")
+    except subprocess.TimeoutExpired:
+        return "timeout", ""
+
+
+def numeric_options(vimu, subcommand):
+    help_text = subprocess.run([vimu, subcommand, "--help"], capture_output=True, text=True).stdout
+    options = []
+    for match in re.finditer(r"^\s+(?:-\w,)?(--[\w-]+) (FLOAT|INT|UINT)\b", help_text, re.M):
+        options.append(match.group(1))
+    return options
+
+
+def subcommands(vimu):
+    help_text = subprocess.run([vimu, "--help"], capture_output=True, text=True).stdout
+    return re.findall(r"^  (\w+)\s{2,}", help_text.split("Subcommands:")[1], re.M)
+
+
+def without(args, option):
+    """The base arguments with `option` and its value taken out."""
+    out = []
+    skip = False
+    for arg in args:
+        if skip:
+            skip = False
+            continue
+        if arg == option:
+            skip = True
+            continue
+        out.append(arg)
+    return out
+
+
+def main():
+    vimu = sys.argv[1]
+    with tempfile.TemporaryDirectory() as work:
+        def path(name):
+            return os.path.join(work, name)
+
+        # Small valid inputs so that a valid value ends quickly.
+        subprocess.run([vimu, "pattern", "-n", "200", "-o", path("pattern.log")], check=True)
+        subprocess.run([vimu, "synth", "--course", "--duration", "2", "--camera-rate", "0", "--output", path("ds")],
+                       check=True, capture_output=True)
+        imu_csv = os.path.join(path("ds"), "mav0", "imu0", "data.csv")
+        base = {
+            "demo": ["--duration", "3", "--out", path("demo")],
+            "emulate": ["--link", "candump:/dev/null", "--fast", "--count", "50"],
+            "host": ["--link", "candump:" + path("pattern.log"), "--quiet", "--log-dir", path("host")],
+            "decode": [path("pattern.log")],
+            "pattern": ["-n", "10", "-o", "/dev/null"],
+            "dbc": ["-o", "/dev/null"],
+            "busload": [],
+            "allan": [imu_csv],
+            "calibrate": ["--duration", "5"],
+            "synth": ["--course", "--duration", "1", "--camera-rate", "0", "--output", path("synth")],
+            "integrate": [path("ds"), "--output", path("integration")],
+            "plot": [],
+        }
+        names = subcommands(vimu)
+        check(set(names) == set(base), f"subcommands known to the fuzzer: {sorted(names)}")
+        tried = 0
+        valid_ran = 0
+        for subcommand in names:
+            for option in numeric_options(vimu, subcommand):
+                args = without(base.get(subcommand, []), option)
+                for value in ALWAYS_BAD:
+                    code, err = run([vimu, subcommand] + args + [option, value], 10)
+                    tried += 1
+                    check(code not in (0, "timeout") and (not isinstance(code, int) or code > 0)
+                          and (option in err or "vimu" in err),
+                          f"{subcommand} {option} '{value}': exit {code}, {err.strip()[:120]!r}")
+                for value in MAYBE_GOOD:
+                    code, err = run([vimu, subcommand] + args + [option, value], 120)
+                    tried += 1
+                    valid_ran += code == 0
+                    check(code != "timeout" and code >= 0, f"{subcommand} {option} {value}: exit {code} (signal or hang)")
+        check(tried > 300, f"{tried} runs (every subcommand's numeric options)")
+        # The base arguments make real runs: many of the -1/0 values are valid and must run to the end.
+        check(valid_ran >= 20, f"{valid_ran} runs with a valid -1 or 0 ended with exit 0")
+        print(f"{tried} command lines tried, {valid_ran} valid ones ran to exit 0")
+
+        # The same numbers through emulate's YAML file, key = option name with '_'.
+        yaml_tried = 0
+        for option in numeric_options(vimu, "emulate"):
+            key = option[2:].replace("-", "_")
+            for value in ALWAYS_BAD:
+                with open(path("config.yaml"), "w") as f:
+                    f.write("link: candump:/dev/null\nfast: true\ncount: 50\n" if key != "count" else "link: candump:/dev/null\nfast: true\n")
+                    f.write(f"{key}: '{value}'\n")
+                code, err = run([vimu, "emulate", "--config", path("config.yaml")], 10)
+                yaml_tried += 1
+                check(code not in (0, "timeout") and code > 0 and key in err,
+                      f"emulate --config with {key}: '{value}': exit {code}, {err.strip()[:120]!r}")
+        check(yaml_tried > 50, f"{yaml_tried} YAML settings tried")
+        print(f"{yaml_tried} YAML settings tried")
+
+        # Unknown subcommands are named, not "A subcommand is required".
+        code, err = run([vimu, "emulat"], 10)
+        check(code == 2 and "unknown subcommand 'emulat'" in err, f"misspelt subcommand: {err.strip()!r}")
+
+    if failures:
+        print(f"{len(failures)} failed")
+        return 1
+    print("all passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
