@@ -18,6 +18,8 @@
 #include "io/input_file.hpp"
 #include "vimu/drivers/candump_log.hpp"
 #include "vimu/host/bus_decoder.hpp"
+#include "vimu/host/text/line_reader.hpp"
+#include "vimu/host/trajectory/dataset_files.hpp"
 
 namespace vimu::tools {
 namespace {
@@ -73,35 +75,28 @@ double parse_double(std::string_view text, const std::string& path, std::uint64_
   return value;
 }
 
-std::int64_t parse_integer(std::string_view text, const std::string& path, std::uint64_t line) {
-  std::int64_t value = 0;
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (error != std::errc() || end != text.data() + text.size()) {
-    throw InputError(where(path, line) + "not an integer timestamp: '" + std::string(text) + "'");
-  }
-  return value;
-}
-
-// Reads the next line holding data (blank and '#' lines skipped) and splits it; false at the end.
+// The next line through the shared reader (blank and '#' lines skipped, a torn last line
+// counted, not returned), split into fields; its errors as InputError.
 template <typename Progress>
-bool next_data_line(std::istream& in, std::string& line, std::uint64_t& line_number,
-                    std::vector<std::string_view>& fields, Progress&& progress) {
-  while (std::getline(in, line)) {
-    ++line_number;
-    progress();
-    if (line.empty() || line[0] == '#' || line == "\r") continue;
-    split_fields(line, fields);
-    return true;
+bool next_data_line(host::text::LineReader& reader, std::vector<std::string_view>& fields, Progress&& progress) {
+  std::string_view line;
+  try {
+    if (!reader.next_data_line(line)) return false;
+  } catch (const host::text::TextError& error) {
+    throw InputError(error.what());
   }
-  return false;
+  progress();
+  split_fields(line, fields);
+  return true;
 }
 
-// A row with the wrong number of fields: the torn last line of an interrupted writer (no
-// newline after it) is noted and ends the input; anywhere else it is an error.
-void torn_last_line_or_throw(const std::istream& in, const std::string& path, std::uint64_t line, SeriesInfo& info,
-                             const std::string& problem) {
-  if (!in.eof()) throw InputError(where(path, line) + problem);
-  info.notes.push_back(where(path, line) + "torn last line skipped");
+// The next line through the shared reader, its errors as InputError.
+bool read_line(host::text::LineReader& reader, std::string_view& line) {
+  try {
+    return reader.next_line(line);
+  } catch (const host::text::TextError& error) {
+    throw InputError(error.what());
+  }
 }
 
 // Turns timestamped rows into samples: checks order, finds the rate, handles gaps.
@@ -393,21 +388,24 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
     });
     std::vector<double> values(6);
     std::vector<DecimalText> texts(6);
-    std::vector<std::string_view> fields;
-    while (next_data_line(in, line, line_number, fields, progress)) {
-      if (fields.size() != 7) {
-        torn_last_line_or_throw(in, path, line_number, info,
-                                "expected 7 fields (timestamp ns, 3 gyro rad/s, 3 accel m/s^2), found " +
-                                    std::to_string(fields.size()));
-        break;
+    host::trajectory::EurocImuReader reader(in, path);
+    host::trajectory::ImuRow row;
+    for (;;) {
+      try {
+        if (!reader.next(row)) break;
+      } catch (const host::trajectory::DatasetError& error) {
+        throw InputError(error.what());
       }
-      const std::int64_t time_ns = parse_integer(fields[0], path, line_number);
-      for (std::size_t i = 0; i < 6; ++i) {
-        values[i] = parse_double(fields[i + 1], path, line_number);
-        texts[i] = parse_decimal(fields[i + 1]);
+      line_number = reader.line_number();
+      progress();
+      for (std::size_t i = 0; i < 3; ++i) {
+        values[i] = row.gyro_rad_s[static_cast<Eigen::Index>(i)];
+        values[i + 3] = row.accel_m_s2[static_cast<Eigen::Index>(i)];
       }
-      quantizer.add(line_number, time_ns, values, texts);
+      for (std::size_t i = 0; i < 6; ++i) texts[i] = parse_decimal(reader.value_texts()[i]);
+      quantizer.add(line_number, row.time_ns, values, texts);
     }
+    if (reader.torn_lines() > 0) info.notes.push_back(reader.torn_note());
     quantizer.finish();
     rows.finish();
   } else if (format == "columns") {
@@ -441,12 +439,12 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
     std::vector<DecimalText> texts(options.columns.size());
     const int needed = *std::max_element(options.columns.begin(), options.columns.end()) + 1;
     std::vector<std::string_view> fields;
-    while (next_data_line(in, line, line_number, fields, progress)) {
+    host::text::LineReader reader(in, path);
+    while (next_data_line(reader, fields, progress)) {
+      line_number = reader.line_number();
       if (static_cast<int>(fields.size()) < needed) {
-        torn_last_line_or_throw(in, path, line_number, info,
-                                "expected at least " + std::to_string(needed) + " columns, found " +
-                                    std::to_string(fields.size()));
-        break;
+        throw InputError(reader.where() + "expected at least " + std::to_string(needed) + " columns, found " +
+                         std::to_string(fields.size()));
       }
       for (std::size_t i = 0; i < options.columns.size(); ++i) {
         const std::string_view field = fields[static_cast<std::size_t>(options.columns[i])];
@@ -455,6 +453,7 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
       }
       quantizer.add(line_number, 0, values, texts);
     }
+    if (reader.torn_lines() > 0) info.notes.push_back(reader.torn_note());
     quantizer.finish();
   } else if (format == "candump") {
     // vimu frames: the raw wire integers are the estimator's input (exact), scaled by INFO.
@@ -499,19 +498,23 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
       on_sample(info, sample.sensor_time_ns, values);
     });
     drivers::candump::LogLine parsed;
-    while (std::getline(in, line)) {
-      ++line_number;
+    drivers::candump::LineCounts counts;
+    host::text::LineReader reader(in, path, drivers::candump::kMaxLineBytes);
+    std::string_view text;
+    while (read_line(reader, text)) {
+      line_number = reader.line_number();
       progress();
-      const auto error = drivers::candump::parse_line(line, parsed);
-      if (error == drivers::candump::ParseError::Empty) continue;
-      if (error != drivers::candump::ParseError::None) {
-        if (in.eof()) {
-          info.notes.push_back(where(path, line_number) + "torn last line skipped");
-          break;
-        }
-        throw InputError(where(path, line_number) + drivers::candump::describe(error));
+      const auto error = drivers::candump::parse_line(text, parsed);
+      const bool data = drivers::candump::count_line(error, parsed, counts);
+      if (error != drivers::candump::ParseError::None && error != drivers::candump::ParseError::Empty) {
+        throw InputError(reader.where() + drivers::candump::describe(error));
       }
-      if (!parsed.remote) decoder.push(parsed.frame);
+      if (data) decoder.push(parsed.frame);
+    }
+    if (reader.torn_lines() > 0) info.notes.push_back(reader.torn_note());
+    if (counts.remote_frames + counts.error_frames > 0) {
+      info.notes.push_back(std::to_string(counts.remote_frames) + " remote (RTR) and " + std::to_string(counts.error_frames) +
+                           " error frames counted, not decoded");
     }
     decoder.finish();
     for (std::size_t c = 0; c < info.channels.size(); ++c) info.channels[c].lsb = integer_grid_step(first_steps[c]) * info.channels[c].scale;

@@ -14,7 +14,9 @@
 #include "commands.hpp"
 #include "node_options.hpp"
 #include "profile_option.hpp"
+#include "io/input_file.hpp"
 #include "vimu/drivers/candump_log.hpp"
+#include "vimu/host/text/line_reader.hpp"
 #include "vimu/host/bus_decoder.hpp"
 #include "vimu/protocol/serial.hpp"
 
@@ -104,16 +106,15 @@ int run_decode(const Settings& settings) {
     if (!settings.quiet) print_sample(out, settings.format, sample);
   });
 
-  std::ifstream file;
+  std::optional<InputFile> file;
   std::istream* in = &std::cin;
   if (settings.input != "-") {
-    file.open(settings.input, std::ios::binary);
-    if (!file) throw std::runtime_error("cannot open " + settings.input);
-    in = &file;
+    file.emplace(settings.input, "decode", settings.serial);  // a serial stream may come from a tty or pty
+    in = &file->stream();
   }
   const std::string name = settings.input == "-" ? "<stdin>" : settings.input;
   std::optional<protocol::serial::DecoderCounters> serial_counters;
-  std::uint64_t torn_lines = 0;
+  drivers::candump::LineCounts lines;
   if (settings.serial) {
     protocol::serial::Decoder serial;
     protocol::CanFrame frame;
@@ -124,26 +125,26 @@ int run_decode(const Settings& settings) {
     serial_counters = serial.counters();
     serial_counters->cobs.bytes_discarded += serial.pending();  // an unterminated tail
   } else {
-    std::string line;
-    std::uint64_t line_number = 0;
+    host::text::LineReader reader(*in, name, drivers::candump::kMaxLineBytes);
+    std::string_view line;
     drivers::candump::LogLine parsed;
-    while (std::getline(*in, line)) {
-      ++line_number;
-      const drivers::candump::ParseError error = drivers::candump::parse_line(line, parsed);
-      if (error == drivers::candump::ParseError::Empty) continue;
-      if (error != drivers::candump::ParseError::None) {
-        if (in->eof()) {  // no newline after it: a line torn by an interrupted writer
-          ++torn_lines;
-          fmt::print(stderr, "vimu decode: {}:{}: skipping torn last line ({})\n", name, line_number,
-                     drivers::candump::describe(error));
-          break;
+    try {
+      while (reader.next_line(line)) {
+        const drivers::candump::ParseError error = drivers::candump::parse_line(line, parsed);
+        const bool data = drivers::candump::count_line(error, parsed, lines);
+        if (error != drivers::candump::ParseError::None && error != drivers::candump::ParseError::Empty) {
+          fmt::print(stderr, "vimu decode: {}{}: '{}'\n", reader.where(), drivers::candump::describe(error),
+                     std::string(line.substr(0, 120)));
+          return kExitFailure;
         }
-        fmt::print(stderr, "vimu decode: {}:{}: {}: '{}'\n", name, line_number, drivers::candump::describe(error),
-                   line.substr(0, 120));
-        return kExitFailure;
+        if (data) decoder.push(parsed.frame, parsed.timestamp_ns);
       }
-      if (!parsed.remote) decoder.push(parsed.frame, parsed.timestamp_ns);
+    } catch (const host::text::TextError& error) {
+      fmt::print(stderr, "vimu decode: {}\n", error.what());
+      return kExitFailure;
     }
+    lines.torn_lines = reader.torn_lines();
+    if (lines.torn_lines > 0) fmt::print(stderr, "vimu decode: {}\n", reader.torn_note());
     if (in->bad()) throw std::runtime_error("read error on " + name);
   }
   decoder.finish();
@@ -165,7 +166,15 @@ int run_decode(const Settings& settings) {
                         node, counters_json(classic), counters_json(fd), decoder.samples_without_scale(node));
     first = false;
   }
-  json += fmt::format("}}, \"foreign_frames\": {}, \"torn_lines\": {}", decoder.foreign_frames(), torn_lines);
+  json += fmt::format(
+      "}}, \"foreign_frames\": {}, \"torn_lines\": {}, \"lines\": {{\"data_frames\": {}, \"fd_frames\": {}, "
+      "\"fd_error_state\": {}, \"remote_frames\": {}, \"error_frames\": {}, \"blank\": {}}}",
+      decoder.foreign_frames(), lines.torn_lines, lines.data_frames, lines.fd_frames, lines.fd_error_state,
+      lines.remote_frames, lines.error_frames, lines.blank_lines);
+  if (lines.remote_frames + lines.error_frames != 0) {
+    fmt::print(stderr, "{}: {} remote (RTR) and {} error frames counted, not decoded\n", name, lines.remote_frames,
+               lines.error_frames);
+  }
   if (serial_counters) {
     json += fmt::format(
         ", \"serial\": {{\"packets\": {}, \"bytes_discarded\": {}, \"oversize\": {}, \"malformed\": {}, "

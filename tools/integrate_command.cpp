@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <fmt/core.h>
+#include <nlohmann/json.hpp>
 
 #include "options/number_option.hpp"
 #include "allan_report.hpp"
@@ -37,6 +38,7 @@ struct IntegrateSettings {
   bool subtract_bias = false;
   double gravity_m_s2 = 9.81;
   double duration_s = 0;  // 0: all
+  double max_gap_s = 0.1;
   bool plot = false;
 };
 
@@ -52,15 +54,8 @@ std::string tum_line(std::int64_t time_ns, const Eigen::Vector3d& p, const Eigen
                      time_ns % 1000000000, p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w());
 }
 
-struct MethodRun {
-  integration::Method method;
-  integration::SampledIntegrator integrator;
-  std::unique_ptr<CheckedFile> tum;
-  double final_position_error = 0, max_position_error = 0, sum_squared_position = 0;
-  double final_attitude_error = 0, max_attitude_error = 0;
-};
 
-int run_integrate(IntegrateSettings settings) {
+void resolve_paths(IntegrateSettings& settings) {
   namespace fs = std::filesystem;
   if (!settings.dataset.empty()) {
     const fs::path mav = fs::path(settings.dataset) / "mav0";
@@ -72,37 +67,76 @@ int run_integrate(IntegrateSettings settings) {
     throw std::runtime_error("give a EuRoC dataset folder, or --imu and --groundtruth");
   }
   if (settings.output.empty()) throw std::runtime_error("give --output DIR for the trajectories and the error report");
-  if (!(settings.gravity_m_s2 > 0 && settings.gravity_m_s2 < 100)) throw std::runtime_error("--gravity must be in (0, 100) m/s^2");
   if (settings.methods.empty()) throw std::runtime_error("--methods is empty");
+}
 
+// The inputs and the IMU samples [first, last) inside the ground truth (and --duration).
+struct Inputs {
+  trajectory::Trajectory truth;
+  std::vector<trajectory::ImuRow> imu;
+  std::size_t first = 0, last = 0;
+};
+
+Inputs read_inputs(const IntegrateSettings& settings) {
+  Inputs in;
   trajectory::TrajectoryReadOptions read;
   read.max_gap_s = 1e9;  // the ground truth is sampled, not splined: gaps only lower its density
   read.min_poses = 2;
-  const trajectory::Trajectory truth = trajectory::read_trajectory(settings.groundtruth, read);
-  if (truth.extras.empty()) {
+  in.truth = trajectory::read_trajectory(settings.groundtruth, read);
+  for (const std::string& note : in.truth.report.notes) fmt::print(stderr, "vimu integrate: {}: {}\n", settings.groundtruth, note);
+  if (in.truth.extras.empty()) {
     throw std::runtime_error(settings.groundtruth + ": the initial velocity is needed: give a EuRoC state CSV (p, q, v, b_w, b_a)");
   }
-  const std::vector<trajectory::ImuRow> imu = trajectory::read_euroc_imu(settings.imu);
+  in.imu = trajectory::read_euroc_imu(settings.imu);
+  const auto& imu = in.imu;
   std::size_t first = 0;
-  while (first < imu.size() && imu[first].time_ns < truth.poses.front().time_ns) ++first;
+  while (first < imu.size() && imu[first].time_ns < in.truth.poses.front().time_ns) ++first;
   std::size_t last = imu.size();
-  while (last > first && imu[last - 1].time_ns > truth.poses.back().time_ns) --last;
-  if (settings.duration_s > 0) {
+  while (last > first && imu[last - 1].time_ns > in.truth.poses.back().time_ns) --last;
+  if (first > 0 || last < imu.size()) {
+    fmt::print(stderr, "vimu integrate: {} IMU samples before and {} after the ground truth are not integrated\n", first,
+               imu.size() - last);
+  }
+  if (settings.duration_s > 0 && last > first) {
     const auto limit = imu[first].time_ns + static_cast<std::int64_t>(std::llround(settings.duration_s * 1e9));
     while (last > first && imu[last - 1].time_ns > limit) --last;
   }
   if (last < first + 2) throw std::runtime_error("the IMU file and the ground truth share fewer than 2 samples in time");
+  // A gap in the IMU record cannot be integrated across: the motion in it is unknown, and
+  // the integrator would take one step of the gap's length. Refuse rather than hide it.
+  const std::vector<trajectory::ImuRow> window(imu.begin() + static_cast<std::ptrdiff_t>(first),
+                                               imu.begin() + static_cast<std::ptrdiff_t>(last));
+  const trajectory::TimeGaps gaps = trajectory::find_time_gaps(window, 2.0);
+  if (gaps.longest_s > settings.max_gap_s) {
+    throw std::runtime_error(fmt::format("{}: {}; a gap over --max-gap {} s cannot be integrated across: split the record "
+                                         "there or raise --max-gap",
+                                         settings.imu, gaps.describe(), settings.max_gap_s));
+  }
+  if (gaps.count > 0) fmt::print(stderr, "vimu integrate: {}: {} (under --max-gap: integrated across)\n", settings.imu, gaps.describe());
+  in.first = first;
+  in.last = last;
+  return in;
+}
 
-  fs::create_directories(settings.output);
-  const std::int64_t t0 = imu[first].time_ns;
+// One method's trajectory and error summary.
+struct MethodRun {
+  integration::Method method;
+  integration::SampledIntegrator integrator;
+  std::unique_ptr<CheckedFile> tum;
+  double final_position_error = 0, max_position_error = 0, sum_squared_position = 0;
+  double final_attitude_error = 0, max_attitude_error = 0;
+};
+
+std::vector<MethodRun> start_runs(const IntegrateSettings& settings, const Inputs& in) {
+  namespace fs = std::filesystem;
+  const std::int64_t t0 = in.imu[in.first].time_ns;
   integration::NavState initial;
-  const host::spline::PoseStamp pose = trajectory::interpolate_pose(truth, t0);
+  const host::spline::PoseStamp pose = trajectory::interpolate_pose(in.truth, t0);
   initial.time_ns = t0;
   initial.orientation = pose.orientation;
   initial.position_m = pose.position_m;
-  initial.velocity_m_s = trajectory::interpolate_extras(truth, t0).velocity_m_s;
+  initial.velocity_m_s = trajectory::interpolate_extras(in.truth, t0).velocity_m_s;
   const Eigen::Vector3d gravity(0, 0, -settings.gravity_m_s2);
-
   std::vector<MethodRun> runs;
   for (const std::string& name : settings.methods) {
     const integration::Method method = parse_method(name);
@@ -112,22 +146,27 @@ int run_integrate(IntegrateSettings settings) {
     run.tum->write("# vimu integrate " + name + " (TUM: t[s] tx ty tz qx qy qz qw)\n");
     runs.push_back(std::move(run));
   }
+  return runs;
+}
+
+void integrate_all(const IntegrateSettings& settings, const Inputs& in, std::vector<MethodRun>& runs) {
+  namespace fs = std::filesystem;
   CheckedFile truth_tum((fs::path(settings.output) / "groundtruth.tum").string());
   truth_tum.write("# ground truth at the IMU times (TUM)\n");
   CheckedFile errors((fs::path(settings.output) / "errors.csv").string());
   std::string header = "time_s";
   for (const std::string& name : settings.methods) header += fmt::format(",{0}_position_error_m,{0}_attitude_error_deg", name);
   errors.write(header + "\n");
-
-  for (std::size_t k = first; k < last; ++k) {
-    const trajectory::ImuRow& row = imu[k];
+  const std::int64_t t0 = in.imu[in.first].time_ns;
+  for (std::size_t k = in.first; k < in.last; ++k) {
+    const trajectory::ImuRow& row = in.imu[k];
     integration::ImuSampleInput sample{row.time_ns, {row.gyro_rad_s, row.accel_m_s2}};
     if (settings.subtract_bias) {
-      const trajectory::StateExtras e = trajectory::interpolate_extras(truth, row.time_ns);
+      const trajectory::StateExtras e = trajectory::interpolate_extras(in.truth, row.time_ns);
       sample.value.gyro_rad_s -= e.gyro_bias_rad_s;
       sample.value.accel_m_s2 -= e.accel_bias_m_s2;
     }
-    const host::spline::PoseStamp reference = trajectory::interpolate_pose(truth, row.time_ns);
+    const host::spline::PoseStamp reference = trajectory::interpolate_pose(in.truth, row.time_ns);
     truth_tum.write(tum_line(row.time_ns, reference.position_m, reference.orientation));
     std::string line = fmt::format("{:.9f}", static_cast<double>(row.time_ns - t0) * 1e-9);
     for (MethodRun& run : runs) {
@@ -147,30 +186,42 @@ int run_integrate(IntegrateSettings settings) {
   }
   truth_tum.close();
   errors.close();
-  const std::size_t samples = last - first;
-  const double duration = static_cast<double>(imu[last - 1].time_ns - t0) * 1e-9;
+}
+
+void report(const IntegrateSettings& settings, const Inputs& in, std::vector<MethodRun>& runs) {
+  const std::size_t samples = in.last - in.first;
+  const std::int64_t t0 = in.imu[in.first].time_ns;
+  const double duration = static_cast<double>(in.imu[in.last - 1].time_ns - t0) * 1e-9;
   fmt::print("integrated {} samples over {:.3f} s from the ground truth at t = {} ns{}\n", samples, duration, t0,
              settings.subtract_bias ? ", ground-truth biases subtracted" : "");
   fmt::print("{:<9} {:>16} {:>14} {:>14} {:>17} {:>15}\n", "method", "final pos err m", "max pos err m", "RMS pos err m",
              "final att err deg", "max att err deg");
-  std::string json = fmt::format("{{\"samples\": {}, \"duration_s\": {:.6f}, \"subtract_bias\": {}, \"methods\": {{", samples,
-                                 duration, settings.subtract_bias ? "true" : "false");
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    MethodRun& run = runs[i];
+  nlohmann::ordered_json json = {{"samples", samples}, {"duration_s", duration}, {"subtract_bias", settings.subtract_bias}};
+  json["methods"] = nlohmann::ordered_json::object();
+  for (MethodRun& run : runs) {
     run.tum->close();
     const double rms = std::sqrt(run.sum_squared_position / static_cast<double>(samples));
     fmt::print("{:<9} {:>16.6g} {:>14.6g} {:>14.6g} {:>17.6g} {:>15.6g}\n", integration::method_name(run.method),
                run.final_position_error, run.max_position_error, rms, run.final_attitude_error, run.max_attitude_error);
-    json += fmt::format("{}\"{}\": {{\"final_position_error_m\": {:.9g}, \"max_position_error_m\": {:.9g}, "
-                        "\"rms_position_error_m\": {:.9g}, \"final_attitude_error_deg\": {:.9g}, \"max_attitude_error_deg\": {:.9g}}}",
-                        i > 0 ? ", " : "", integration::method_name(run.method), run.final_position_error,
-                        run.max_position_error, rms, run.final_attitude_error, run.max_attitude_error);
+    json["methods"][integration::method_name(run.method)] = {{"final_position_error_m", run.final_position_error},
+                                                             {"max_position_error_m", run.max_position_error},
+                                                             {"rms_position_error_m", rms},
+                                                             {"final_attitude_error_deg", run.final_attitude_error},
+                                                             {"max_attitude_error_deg", run.max_attitude_error}};
   }
-  json += "}}\n";
-  write_whole_file((fs::path(settings.output) / "report.json").string(), json);
+  write_whole_file((std::filesystem::path(settings.output) / "report.json").string(), json.dump(2) + "\n");
   std::string names;
   for (const std::string& name : settings.methods) names += name + ".tum, ";
   fmt::print("wrote {}: {}groundtruth.tum, errors.csv, report.json\n", settings.output, names);
+}
+
+int run_integrate(IntegrateSettings settings) {
+  resolve_paths(settings);
+  const Inputs in = read_inputs(settings);
+  std::filesystem::create_directories(settings.output);
+  std::vector<MethodRun> runs = start_runs(settings, in);
+  integrate_all(settings, in, runs);
+  report(settings, in, runs);
   if (settings.plot) run_plot_script("integration_plot.py", {settings.output});
   return kExitOk;
 }
@@ -191,6 +242,10 @@ Command add_integrate_command(CLI::App& app) {
   add_number_option(*command, "--gravity", settings->gravity_m_s2, "gravity magnitude in m/s^2 (world z up)", {0.0, kMaxGravity_m_s2})->capture_default_str();
   add_number_option(*command, "--duration", settings->duration_s, "integrate only the first this many seconds (0: all)",
                     {0.0, kMaxDuration_s});
+  add_number_option(*command, "--max-gap", settings->max_gap_s,
+                    "refuse an IMU record with a longer step between samples (seconds): it cannot be integrated across",
+                    {0.0, 3600.0})
+      ->capture_default_str();
   command->add_flag("--plot", settings->plot, "also draw the plots (as vimu plot integration OUTPUT)");
   return {command, [settings] { return run_integrate(*settings); }};
 }

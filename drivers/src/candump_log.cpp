@@ -71,6 +71,11 @@ ParseError parse_frame(std::string_view token, LogLine& out) {
   protocol::CanFrame& frame = out.frame;
   frame = protocol::CanFrame{};
   frame.extended = id_text.size() == 8;
+  constexpr std::uint32_t kErrorFlag = 0x20000000U;  // CAN_ERR_FLAG, as candump -e writes error frames
+  if (frame.extended && (id & kErrorFlag) != 0 && id <= 0x3FFFFFFFU) {
+    out.error_frame = true;
+    id &= ~kErrorFlag;
+  }
   if ((!frame.extended && id > 0x7FFU) || (frame.extended && id > 0x1FFFFFFFU)) return ParseError::BadId;
   frame.id = id;
   std::string_view data = token.substr(hash + 1);
@@ -124,12 +129,16 @@ const char* describe(ParseError error) {
     case ParseError::TooLong: return "too many data bytes for the frame format";
     case ParseError::BadFdLength: return "CAN FD data length is not 0-8, 12, 16, 20, 24, 32, 48 or 64";
     case ParseError::TrailingGarbage: return "unexpected text after the frame";
+    case ParseError::LineTooLong: return "line too long for a candump log";
+    case ParseError::NulByte: return "a NUL byte in the line (binary data in a text log)";
   }
   return "unknown error";
 }
 
 ParseError parse_line(std::string_view line, LogLine& out) {
   out = LogLine{};
+  if (line.size() > kMaxLineBytes) return ParseError::LineTooLong;
+  if (line.find('\0') != std::string_view::npos) return ParseError::NulByte;
   std::string_view rest = trim(line);
   if (rest.empty() || rest.front() == '#') return ParseError::Empty;
   std::string_view token = next_token(rest);
@@ -148,6 +157,31 @@ ParseError parse_line(std::string_view line, LogLine& out) {
   if (!tail.empty() && tail != "R" && tail != "T") return ParseError::TrailingGarbage;
   if (!next_token(rest).empty()) return ParseError::TrailingGarbage;
   return ParseError::None;
+}
+
+bool count_line(ParseError error, const LogLine& line, LineCounts& counts) {
+  if (error == ParseError::Empty) {
+    ++counts.blank_lines;
+    return false;
+  }
+  if (error != ParseError::None) {
+    ++counts.malformed_lines;
+    return false;
+  }
+  if (line.error_frame) {
+    ++counts.error_frames;
+    return false;
+  }
+  if (line.remote) {
+    ++counts.remote_frames;
+    return false;
+  }
+  ++counts.data_frames;
+  if (line.frame.format == protocol::FrameFormat::Fd) {
+    ++counts.fd_frames;
+    if ((line.frame.fd_flags & 0x02U) != 0) ++counts.fd_error_state;  // CANFD_ESI
+  }
+  return true;
 }
 
 std::string format_line(std::int64_t timestamp_ns, std::string_view interface, const protocol::CanFrame& frame) {

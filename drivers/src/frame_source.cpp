@@ -1,6 +1,7 @@
 #include "vimu/drivers/frame_source.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <poll.h>
 #include <unistd.h>
 
@@ -117,9 +118,15 @@ class CandumpSource final : public FrameSource {
       fd_ = STDIN_FILENO;
       return;
     }
-    if (std::filesystem::is_directory(path)) throw std::runtime_error(path + " is a directory, not a candump log");
     fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd_ < 0) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
+    if (fd_ < 0) throw std::runtime_error("cannot open candump log " + path + ": " + std::strerror(errno));
+    struct stat info {};
+    if (::fstat(fd_, &info) != 0 || !(S_ISREG(info.st_mode) || S_ISFIFO(info.st_mode))) {
+      ::close(fd_);
+      fd_ = -1;
+      throw std::runtime_error(path + (S_ISDIR(info.st_mode) ? " is a directory" : " is a device or socket") +
+                               ", not a candump log");
+    }
   }
   ~CandumpSource() override {
     if (fd_ > STDIN_FILENO) ::close(fd_);
@@ -151,6 +158,10 @@ class CandumpSource final : public FrameSource {
       start = i + 1;
     }
     pending_.append(bytes + start, static_cast<std::size_t>(n) - start);
+    if (pending_.size() > candump::kMaxLineBytes) {
+      throw std::runtime_error(path_ + ":" + std::to_string(line_number_ + 1) + ": " +
+                               candump::describe(candump::ParseError::LineTooLong));
+    }
     return true;
   }
   std::string interface_name() const override { return interface_.empty() ? "vcan0" : interface_; }
@@ -164,12 +175,15 @@ class CandumpSource final : public FrameSource {
     }
     candump::LogLine parsed;
     const auto error = candump::parse_line(line, parsed);
+    const bool data = candump::count_line(error, parsed, lines_);
+    counters_.error_frames = lines_.error_frames;
+    counters_.remote_frames = lines_.remote_frames;
     if (error == candump::ParseError::Empty) return;
     if (error != candump::ParseError::None) {
       throw std::runtime_error(path_ + ":" + std::to_string(line_number_) + ": " + candump::describe(error));
     }
     if (interface_.empty()) interface_ = parsed.interface;
-    if (parsed.remote) return;
+    if (!data) return;  // remote and error frames: counted
     sink(parsed.frame, parsed.has_timestamp ? parsed.timestamp_ns : realtime_ns());
   }
   std::string path_;
@@ -177,6 +191,7 @@ class CandumpSource final : public FrameSource {
   std::string pending_;
   std::uint64_t line_number_ = 0;
   std::string interface_;
+  candump::LineCounts lines_;
 };
 
 }  // namespace

@@ -326,7 +326,7 @@ def main():
                              (["--config", path("unknown_profile.yaml")], "unknown profile 'nosuch'"),
                              (["--inject", "drop"], "give rate="),
                              (["--inject", "stuck:at=1,axis=gyro_w"], "unknown axis"),
-                             (["--motion", "feed:" + path("missing.csv")], "cannot open motion feed"),
+                             (["--motion", "feed:" + path("missing.csv")], "motion feed: cannot open"),
                              (["--link", "candump:/nonexistent/dir/x.log"], "cannot create"),
                              (["--gpio-chip", "gpiochip_vimu_missing", "--data-ready", "3:8"], "cannot open GPIO chip 'gpiochip_vimu_missing'"),
                              (["--data-ready", "3"], "need --gpio-chip"),

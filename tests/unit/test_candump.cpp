@@ -1,6 +1,9 @@
 // candump -L line format: round trip and every parse error.
 #include <gtest/gtest.h>
 
+#include <iterator>
+#include <string>
+
 #include "vimu/drivers/candump_log.hpp"
 
 namespace vimu {
@@ -9,6 +12,8 @@ namespace {
 using drivers::candump::LogLine;
 using drivers::candump::ParseError;
 using drivers::candump::parse_line;
+using drivers::candump::LineCounts;
+using drivers::candump::count_line;
 
 TEST(Candump, ParsesClassicFdRemoteAndBare) {
   LogLine line;
@@ -55,7 +60,7 @@ TEST(Candump, Errors) {
   EXPECT_EQ(parse_line("800#00", line), ParseError::BadId);
   EXPECT_EQ(parse_line("12#00", line), ParseError::BadId);
   EXPECT_EQ(parse_line("12G#00", line), ParseError::BadId);
-  EXPECT_EQ(parse_line("20000000#00", line), ParseError::BadId);
+  EXPECT_EQ(parse_line("40000000#00", line), ParseError::BadId);
   EXPECT_EQ(parse_line("123.00", line), ParseError::MissingSeparator);
   EXPECT_EQ(parse_line("123##", line), ParseError::BadFdFlags);
   EXPECT_EQ(parse_line("123##X00", line), ParseError::BadFdFlags);
@@ -90,6 +95,40 @@ TEST(Candump, FormatThenParseIsIdentity) {
   ASSERT_EQ(parse_line(fd_text, line), ParseError::None);
   EXPECT_EQ(line.frame.length, 12);
   EXPECT_EQ(line.frame.format, protocol::FrameFormat::Fd);
+}
+
+// Issue 16: every line gets one verdict; error frames (candump -e) and remote frames are
+// counted, never fatal, never handed on as data.
+TEST(Candump, EveryLineOneVerdict) {
+  LogLine line;
+  LineCounts counts;
+  const char* lines[] = {
+      "(1.000000) vcan0 20000080#0000000000000000",  // error frame: controller problem (CAN_ERR_CRTL)
+      "(1.000001) vcan0 100#R",                      // remote request
+      "(1.000002) vcan0 100#R8",                     // remote request with its DLC
+      "(1.000003) vcan0 101#0102",                   // data
+      "(1.000004) vcan0 102##3AABB",                 // FD, BRS and ESI: data length 2 is valid FD
+      "",                                            // blank
+      "# a comment",                                 // comment
+      "(1.000005) vcan0 zz#00",                      // malformed
+  };
+  std::size_t handed_on = 0;
+  for (const char* text : lines) handed_on += count_line(parse_line(text, line), line, counts) ? 1U : 0U;
+  EXPECT_EQ(handed_on, 2U);
+  EXPECT_EQ(counts.error_frames, 1U);
+  EXPECT_EQ(counts.remote_frames, 2U);
+  EXPECT_EQ(counts.data_frames, 2U);
+  EXPECT_EQ(counts.fd_frames, 1U);
+  EXPECT_EQ(counts.fd_error_state, 1U);
+  EXPECT_EQ(counts.blank_lines, 2U);
+  EXPECT_EQ(counts.malformed_lines, 1U);
+  EXPECT_EQ(counts.lines(), std::size(lines));
+
+  ASSERT_EQ(parse_line("(1.0) vcan0 20000080#0000000000000000", line), ParseError::None);
+  EXPECT_TRUE(line.error_frame);
+  EXPECT_EQ(line.frame.id, 0x80U);  // the error class, without CAN_ERR_FLAG
+  EXPECT_EQ(parse_line(std::string(600, '1'), line), ParseError::LineTooLong);
+  EXPECT_EQ(parse_line(std::string("123#00\0", 8), line), ParseError::NulByte);
 }
 
 }  // namespace

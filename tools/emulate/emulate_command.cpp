@@ -20,7 +20,9 @@
 #include "../commands.hpp"
 #include "../euroc_format.hpp"
 #include "../fixed_point_convert.hpp"
+#include "io/input_file.hpp"
 #include "profile/profile_choice.hpp"
+#include "vimu/host/trajectory/dataset_files.hpp"
 #include "emulate_settings.hpp"
 #include "vimu/boards/linux/linux_board.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
@@ -62,56 +64,35 @@ class TruthWriter final : public boards::linux_board::SampleObserver {
 // m/s^2): the emulator adds its errors to these ideal values, one line per tick.
 class FeedReader final : public boards::linux_board::TruthFeed {
  public:
-  FeedReader(const std::string& path, std::uint32_t rate_hz) : path_(path), in_(path), period_ns_(1e9 / rate_hz) {
-    if (!in_) throw std::runtime_error("cannot open motion feed " + path);
-  }
+  FeedReader(const std::string& path, std::uint32_t rate_hz)
+      : file_(path, "motion feed"), reader_(file_.stream(), path), period_ns_(1e9 / rate_hz) {}
   // False at the end of the file.
   bool next(firmware::TruthSample& out) override {
-    std::string line;
-    while (std::getline(in_, line)) {
-      ++line_number_;
-      if (line.empty() || line[0] == '#') continue;
-      double values[7];
-      const char* p = line.c_str();
-      for (int i = 0; i < 7; ++i) {
-        char* end = nullptr;
-        values[i] = std::strtod(p, &end);
-        if (end == p || !std::isfinite(values[i])) throw error(fmt::format("field {} is not a finite number", i + 1));
-        p = end;
-        while (*p == ' ' || *p == '\t') ++p;
-        if (i < 6) {
-          if (*p != ',') throw error("expected 7 comma-separated fields (EuRoC imu0: timestamp ns, w xyz, a xyz)");
-          ++p;
-        }
+    host::trajectory::ImuRow row;
+    if (!reader_.next(row)) return false;
+    if (have_last_) {
+      const double step = static_cast<double>(row.time_ns - last_ns_);
+      if (std::fabs(step - period_ns_) > 0.01 * period_ns_) {
+        throw std::runtime_error(fmt::format("{}:{}: timestamp step {:.0f} ns does not match --rate ({:.0f} ns)", file_.path(),
+                                             reader_.line_number(), step, period_ns_));
       }
-      const auto time_ns = static_cast<std::int64_t>(values[0]);
-      if (have_last_) {
-        const double step = static_cast<double>(time_ns - last_ns_);
-        if (std::fabs(step - period_ns_) > 0.01 * period_ns_) {
-          throw error(fmt::format("timestamp step {:.0f} ns does not match --rate ({:.0f} ns)", step, period_ns_));
-        }
-      }
-      have_last_ = true;
-      last_ns_ = time_ns;
-      out = firmware::TruthSample{};
-      out.time_ns = time_ns;
-      for (int i = 0; i < 3; ++i) {
-        out.gyro_rad_s[static_cast<std::size_t>(i)] = to_q32(values[1 + i]);
-        out.specific_force_m_s2[static_cast<std::size_t>(i)] = to_q32(values[4 + i]);
-      }
-      return true;
     }
-    return false;
+    have_last_ = true;
+    last_ns_ = row.time_ns;
+    out = firmware::TruthSample{};
+    out.time_ns = row.time_ns;
+    for (int i = 0; i < 3; ++i) {
+      out.gyro_rad_s[static_cast<std::size_t>(i)] = to_q32(row.gyro_rad_s[i]);
+      out.specific_force_m_s2[static_cast<std::size_t>(i)] = to_q32(row.accel_m_s2[i]);
+    }
+    return true;
   }
+  std::string torn_note() const { return reader_.torn_note(); }
 
  private:
-  std::runtime_error error(const std::string& what) const {
-    return std::runtime_error(fmt::format("{}:{}: {}", path_, line_number_, what));
-  }
-  std::string path_;
-  std::ifstream in_;
+  InputFile file_;
+  host::trajectory::EurocImuReader reader_;
   double period_ns_;
-  std::uint64_t line_number_ = 0;
   bool have_last_ = false;
   std::int64_t last_ns_ = 0;
 };
@@ -198,6 +179,7 @@ int run_emulate(EmulateSettings settings) {
     truth.emplace(settings.truth, gravity);
   }
   const int status = boards::linux_board::run(config, run, feed ? &*feed : nullptr, truth ? &*truth : nullptr);
+  if (feed && !feed->torn_note().empty()) fmt::print(stderr, "vimu emulate: {}\n", feed->torn_note());
   return status == 0 ? kExitOk : kExitFailure;
 }
 

@@ -128,7 +128,7 @@ host::daemon::DaemonSettings daemon_settings(const HostSettings& s, const std::s
 
 host::daemon::LinkStatus link_status(const drivers::FrameSource& source) {
   const drivers::SourceCounters& c = source.counters();
-  return {source.interface_name(), c.reconnects, c.hangups, c.error_frames, c.interface_down, c.torn_lines};
+  return {source.interface_name(), c.reconnects, c.hangups, c.error_frames, c.interface_down, c.torn_lines, c.remote_frames};
 }
 
 // Receives until the stream ends, a signal, or --duration.

@@ -8,7 +8,9 @@
 #include <fmt/core.h>
 
 #include "../fixed_point_convert.hpp"
+#include "io/input_file.hpp"
 #include "vimu/firmware/profiles.hpp"
+#include "vimu/host/text/line_reader.hpp"
 #include "vimu/host/trajectory/euroc_format.hpp"
 #include "vimu/host/units.hpp"
 
@@ -34,12 +36,14 @@ std::vector<double> numbers(const std::string& line) {
 }  // namespace
 
 InitialState read_initial_state(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open initial state " + path);
+  InputFile file(path, "initial state");
+  host::text::LineReader lines(file.stream(), path);
   InitialState result;
   const std::string comment = host::trajectory::kGravityComment;
-  std::string line;
-  for (std::uint64_t number = 1; std::getline(in, line); ++number) {
+  std::string_view view;
+  while (lines.next_line(view)) {
+    const std::string line(view);
+    const std::uint64_t number = lines.line_number();
     if (line.rfind(comment, 0) == 0) {
       const std::vector<double> g = numbers(line.substr(comment.size()));
       if (g.size() != 1 || !(g[0] > 0 && g[0] < 100)) throw std::runtime_error(fmt::format("{}:{}: bad gravity comment", path, number));

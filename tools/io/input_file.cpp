@@ -2,7 +2,13 @@
 
 #include <zlib.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <array>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -55,23 +61,46 @@ bool has_gzip_magic(const std::string& path) {
 
 }  // namespace
 
-InputFile::InputFile(const std::string& path) {
+bool is_terminal(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool terminal = ::isatty(fd) == 1;
+  ::close(fd);
+  return terminal;
+}
+
+std::string file_type_problem(const std::string& path, bool accept_terminal) {
+  struct stat info {};
+  if (::stat(path.c_str(), &info) != 0) return "cannot open " + path + ": " + std::strerror(errno);
+  if (S_ISDIR(info.st_mode)) return path + " is a directory, not a file";
+  if (S_ISCHR(info.st_mode) && accept_terminal && is_terminal(path)) return {};
+  if (S_ISCHR(info.st_mode) || S_ISBLK(info.st_mode)) return path + " is a device, not a file of records";
+  if (S_ISSOCK(info.st_mode)) return path + " is a socket, not a file";
+  return {};  // a regular file or a pipe (FIFO)
+}
+
+InputFile::InputFile(const std::string& path, const std::string& what, bool accept_terminal) : path_(path) {
   std::error_code error;
-  if (std::filesystem::is_directory(path, error)) throw std::runtime_error(path + " is a directory, not a file");
-  {
+  const std::string problem = file_type_problem(path, accept_terminal);
+  if (!problem.empty()) throw std::runtime_error(what + ": " + problem);
+  struct stat info {};
+  const bool pipe = ::stat(path.c_str(), &info) == 0 && (S_ISFIFO(info.st_mode) || S_ISCHR(info.st_mode));
+  if (!pipe) {  // a pipe is opened once: its bytes cannot be probed and read again
     std::ifstream probe(path, std::ios::binary);
-    if (!probe) throw std::runtime_error("cannot open " + path);
+    if (!probe) throw std::runtime_error(what + ": cannot open " + path + ": " + std::strerror(errno));
   }
   size_bytes_ = static_cast<double>(std::filesystem::file_size(path, error));
   if (error) size_bytes_ = 0;
-  compressed_ = has_gzip_magic(path);
+  compressed_ = !pipe && has_gzip_magic(path);
   if (compressed_) {
     auto gzip = std::make_unique<GzipBuffer>(path);
     gzip_ = gzip.get();
     buffer_ = std::move(gzip);
   } else {
     auto file = std::make_unique<std::filebuf>();
-    if (file->open(path, std::ios::in | std::ios::binary) == nullptr) throw std::runtime_error("cannot open " + path);
+    if (file->open(path, std::ios::in | std::ios::binary) == nullptr) {
+      throw std::runtime_error(what + ": cannot open " + path + ": " + std::strerror(errno));
+    }
     buffer_ = std::move(file);
   }
   stream_ = std::make_unique<std::istream>(buffer_.get());

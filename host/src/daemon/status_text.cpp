@@ -191,6 +191,8 @@ void alarms_and_link(std::string& out, const HostStatus& s) {
   Family(out, "vimu_link_reconnects_total", "counter", "Reconnections of the link.").sample("", static_cast<double>(s.link.reconnects));
   Family(out, "vimu_link_hangups_total", "counter", "Hang-ups of a serial link.").sample("", static_cast<double>(s.link.hangups));
   Family(out, "vimu_link_error_frames_total", "counter", "CAN error frames.").sample("", static_cast<double>(s.link.error_frames));
+  Family(out, "vimu_link_remote_frames_total", "counter", "CAN remote (RTR) frames: no data, not decoded.")
+      .sample("", static_cast<double>(s.link.remote_frames));
 }
 
 std::string show_term(const TermStatus& t) {

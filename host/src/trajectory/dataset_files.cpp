@@ -2,15 +2,19 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <numeric>
 #include <sstream>
 
 #include "vimu/host/geometry/so3.hpp"
+#include "vimu/host/text/line_reader.hpp"
 
 namespace vimu::host::trajectory {
 namespace {
@@ -91,16 +95,6 @@ double parse_number(const std::string& path, std::size_t line, const std::string
   return value;
 }
 
-// The next line that is not empty or a comment; false at the end.
-bool next_data_line(std::istream& in, std::string& line, std::size_t& line_number) {
-  while (std::getline(in, line)) {
-    ++line_number;
-    const auto first = line.find_first_not_of(" \t\r");
-    if (first != std::string::npos && line[first] != '#') return true;
-  }
-  return false;
-}
-
 // Stamps from 0 to 9e18 ns (year 2255): differences and spline end times then stay in int64.
 constexpr std::int64_t kLatestStamp_ns = 9'000'000'000'000'000'000;
 void check_stamp(const std::string& path, std::size_t line, const std::string& text, std::int64_t time_ns) {
@@ -125,9 +119,22 @@ const char* format_name(TrajectoryFormat format) {
   return "?";
 }
 
+// Opens `path` for reading, refusing what is not a file of records (a directory, a device).
+std::ifstream open_records(const std::string& path, const std::string& what) {
+  std::error_code error;
+  const auto status = std::filesystem::status(path, error);
+  if (error) throw DatasetError("cannot open " + what + " " + path + ": " + error.message());
+  if (std::filesystem::is_directory(status)) throw DatasetError(what + " " + path + " is a directory, not a file");
+  if (!std::filesystem::is_regular_file(status) && status.type() != std::filesystem::file_type::fifo) {
+    throw DatasetError(what + " " + path + " is a device or socket, not a file of records");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw DatasetError("cannot open " + what + " " + path + ": " + std::strerror(errno));
+  return in;
+}
+
 Trajectory read_trajectory(const std::string& path, const TrajectoryReadOptions& options) {
-  std::ifstream in(path);
-  if (!in) throw DatasetError("cannot open trajectory " + path);
+  std::ifstream in = open_records(path, "trajectory");
   return read_trajectory(in, path, options);
 }
 
@@ -137,9 +144,16 @@ Trajectory read_trajectory(std::istream& in, const std::string& path, const Traj
   report.format = options.format;
   std::vector<Row> rows;
   bool have_extras = true;
-  std::string line;
-  std::size_t line_number = 0;
-  while (next_data_line(in, line, line_number)) {
+  text::LineReader lines(in, path);
+  std::string_view view;
+  for (;;) {
+    try {
+      if (!lines.next_data_line(view)) break;
+    } catch (const text::TextError& error) {
+      throw DatasetError(error.what());
+    }
+    const std::string line(view);
+    const std::size_t line_number = static_cast<std::size_t>(lines.line_number());
     if (report.format == TrajectoryFormat::Auto) {
       report.format = line.find(',') != std::string::npos ? TrajectoryFormat::Euroc : TrajectoryFormat::Tum;
     }
@@ -182,8 +196,9 @@ Trajectory read_trajectory(std::istream& in, const std::string& path, const Traj
     if (!rows.empty() && row.pose.time_ns < rows.back().pose.time_ns) ++report.out_of_order;
     rows.push_back(row);
   }
-  if (!in.eof()) throw DatasetError("cannot read " + path);
   report.rows = rows.size();
+  report.torn_lines = static_cast<std::size_t>(lines.torn_lines());
+  if (report.torn_lines > 0) report.notes.push_back(lines.torn_note());
   if (rows.size() < options.min_poses) {
     throw DatasetError(path + ": " + std::to_string(rows.size()) + " poses; a spline needs at least " +
                        std::to_string(options.min_poses));
@@ -251,38 +266,111 @@ Trajectory read_trajectory(std::istream& in, const std::string& path, const Traj
 }
 
 std::vector<ImuRow> read_euroc_imu(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw DatasetError("cannot open IMU file " + path);
+  std::ifstream in = open_records(path, "IMU file");
   return read_euroc_imu(in, path);
 }
 
 std::vector<ImuRow> read_euroc_imu(std::istream& in, const std::string& path) {
   std::vector<ImuRow> rows;
-  std::string line;
-  std::size_t line_number = 0;
-  while (next_data_line(in, line, line_number)) {
-    const std::vector<std::string> fields = split_fields(line, true);
-    if (fields.size() < 7) {
-      throw DatasetError(where(path, line_number) + "expected 7 comma-separated fields (EuRoC imu0: ns, w xyz, a xyz), got " +
-                         std::to_string(fields.size()));
-    }
-    ImuRow row;
-    if (!parse_int64(fields[0], row.time_ns)) {
-      throw DatasetError(where(path, line_number) + "time stamp '" + fields[0] + "' is not an integer number of nanoseconds");
-    }
-    check_stamp(path, line_number, fields[0], row.time_ns);
-    double v[6];
-    for (std::size_t k = 0; k < 6; ++k) v[k] = parse_number(path, line_number, fields[k + 1], k + 1);
-    row.gyro_rad_s = Eigen::Vector3d(v[0], v[1], v[2]);
-    row.accel_m_s2 = Eigen::Vector3d(v[3], v[4], v[5]);
-    if (!rows.empty() && row.time_ns <= rows.back().time_ns) {
-      throw DatasetError(where(path, line_number) + "time stamp " + fields[0] + " does not increase");
-    }
-    rows.push_back(row);
-  }
-  if (!in.eof()) throw DatasetError("cannot read " + path);
+  EurocImuReader reader(in, path);
+  ImuRow row;
+  while (reader.next(row)) rows.push_back(row);
   if (rows.size() < 2) throw DatasetError(path + ": fewer than 2 IMU samples");
   return rows;
+}
+
+class EurocImuReader::Lines {
+ public:
+  Lines(std::istream& in, std::string name) : reader(in, std::move(name)) {}
+  text::LineReader reader;
+};
+
+EurocImuReader::EurocImuReader(std::istream& in, std::string name) : lines_(std::make_unique<Lines>(in, std::move(name))) {}
+EurocImuReader::~EurocImuReader() = default;
+std::uint64_t EurocImuReader::line_number() const { return lines_->reader.line_number(); }
+std::uint64_t EurocImuReader::torn_lines() const { return lines_->reader.torn_lines(); }
+std::string EurocImuReader::torn_note() const { return lines_->reader.torn_note(); }
+
+bool EurocImuReader::next(ImuRow& row) {
+  text::LineReader& lines = lines_->reader;
+  std::string_view line;
+  try {
+    if (!lines.next_data_line(line)) return false;
+  } catch (const text::TextError& error) {
+    throw DatasetError(error.what());
+  }
+  // Fields separated by commas and/or blanks (EuRoC writes commas; hand-made files vary).
+  std::array<std::string_view, 7> fields{};
+  std::size_t count = 0;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= line.size(); ++i) {
+    const bool separator = i == line.size() || line[i] == ',' || line[i] == ' ' || line[i] == '\t';
+    if (!separator) continue;
+    if (i > start) {
+      if (count < fields.size()) fields[count] = line.substr(start, i - start);
+      ++count;
+    }
+    start = i + 1;
+  }
+  if (count != 7) {
+    throw DatasetError(lines.where() + "expected 7 fields (EuRoC imu0: timestamp ns, 3 gyro rad/s, 3 accel m/s^2), got " +
+                       std::to_string(count));
+  }
+  const std::string stamp(fields[0]);
+  if (!parse_int64(stamp, row.time_ns)) {
+    throw DatasetError(lines.where() + "time stamp '" + stamp + "' is not an integer number of nanoseconds");
+  }
+  check_stamp(lines.name(), static_cast<std::size_t>(lines.line_number()), stamp, row.time_ns);
+  if (have_last_ && row.time_ns == last_ns_) throw DatasetError(lines.where() + "duplicate timestamp " + stamp);
+  if (have_last_ && row.time_ns < last_ns_) {
+    throw DatasetError(lines.where() + "timestamp " + stamp + " goes back in time (previous " + std::to_string(last_ns_) + ")");
+  }
+  have_last_ = true;
+  last_ns_ = row.time_ns;
+  double v[6];
+  for (std::size_t k = 0; k < 6; ++k) {
+    std::string_view text = fields[k + 1];
+    texts_[k] = text;
+    if (text.size() > 1 && text[0] == '+' && text[1] != '-' && text[1] != '+') text.remove_prefix(1);  // printf("%+f")
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), v[k]);
+    if (error != std::errc() || end != text.data() + text.size()) {
+      throw DatasetError(lines.where() + "column " + std::to_string(k + 2) + ": not a number: '" + std::string(fields[k + 1]) + "'");
+    }
+    if (!std::isfinite(v[k])) {
+      throw DatasetError(lines.where() + "column " + std::to_string(k + 2) + ": value is not finite: '" +
+                         std::string(fields[k + 1]) + "'");
+    }
+  }
+  row.gyro_rad_s = Eigen::Vector3d(v[0], v[1], v[2]);
+  row.accel_m_s2 = Eigen::Vector3d(v[3], v[4], v[5]);
+  return true;
+}
+
+std::string TimeGaps::describe() const {
+  return std::to_string(count) + (count == 1 ? " gap" : " gaps") + " over " + number(factor) + " median periods (" + number(median_period_s) +
+         " s), the longest " + number(longest_s) + " s at t = " + std::to_string(longest_start_ns) + " ns";
+}
+
+TimeGaps find_time_gaps(const std::vector<ImuRow>& rows, double gap_factor) {
+  TimeGaps gaps;
+  gaps.factor = gap_factor;
+  if (rows.size() < 2) return gaps;
+  std::vector<std::int64_t> steps(rows.size() - 1);
+  for (std::size_t k = 1; k < rows.size(); ++k) steps[k - 1] = rows[k].time_ns - rows[k - 1].time_ns;
+  std::vector<std::int64_t> sorted = steps;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  const double median = static_cast<double>(sorted[sorted.size() / 2]);
+  gaps.median_period_s = median * 1e-9;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const double step = static_cast<double>(steps[k]);
+    if (step <= gap_factor * median) continue;
+    ++gaps.count;
+    if (step * 1e-9 > gaps.longest_s) {
+      gaps.longest_s = step * 1e-9;
+      gaps.longest_start_ns = rows[k].time_ns;
+    }
+  }
+  return gaps;
 }
 
 namespace {

@@ -4,6 +4,7 @@
 //   (1700000000.123456) vcan0 12345678#DEADBEEF   8 hex digits = extended id
 //   (1700000000.123456) vcan0 123##1DEADBEEF...   CAN FD: flags nibble, then data
 //   (1700000000.123456) vcan0 123#R               remote request (no data)
+//   (1700000000.123456) vcan0 20000080#00...      error frame (candump -e: CAN_ERR_FLAG in the id)
 // The bare cansend form `123#DEADBEEF` (no time, no interface) is accepted too.
 #include <cstdint>
 #include <string>
@@ -18,8 +19,13 @@ struct LogLine {
   std::int64_t timestamp_ns = 0;  // reception time, nanoseconds since the epoch
   std::string interface;          // empty for the bare form
   bool remote = false;            // RTR frame: no data
+  bool error_frame = false;       // a controller error report; frame.id is the error class mask
   protocol::CanFrame frame;
 };
+
+// The longest line candump -L writes is ~180 bytes (CAN FD, 64 bytes, 15-character interface);
+// longer lines are refused before they are parsed (an endless line must not fill memory).
+inline constexpr std::size_t kMaxLineBytes = 512;
 
 enum class ParseError : std::uint8_t {
   None,
@@ -33,7 +39,26 @@ enum class ParseError : std::uint8_t {
   TooLong,         // more data than the frame format allows
   BadFdLength,     // not one of the CAN FD lengths
   TrailingGarbage,
+  LineTooLong,     // over kMaxLineBytes
+  NulByte,         // binary data in a text log
 };
+
+// Exactly one verdict per line of a log; what every reader of candump logs counts and reports.
+struct LineCounts {
+  std::uint64_t data_frames = 0;    // classic and FD data frames (handed on)
+  std::uint64_t fd_frames = 0;      // ... of which CAN FD
+  std::uint64_t fd_error_state = 0; // ... FD frames with the ESI flag (sender error-passive)
+  std::uint64_t remote_frames = 0;  // RTR: no data, not handed on
+  std::uint64_t error_frames = 0;   // controller error reports, not handed on
+  std::uint64_t blank_lines = 0;    // blank lines and '#' comments
+  std::uint64_t torn_lines = 0;     // a last line without newline: skipped
+  std::uint64_t malformed_lines = 0;
+  std::uint64_t lines() const {
+    return data_frames + remote_frames + error_frames + blank_lines + torn_lines + malformed_lines;
+  }
+};
+// Counts the verdict of one line; true when the line carries a data frame to hand on.
+bool count_line(ParseError error, const LogLine& line, LineCounts& counts);
 
 const char* describe(ParseError error);
 

@@ -2,8 +2,9 @@
 // Receiving frames from a link, for `vimu host` and anything else that listens: SocketCAN
 // (kernel receive timestamps; error frames counted; an interface that goes down is reopened),
 // a serial tty or pty (COBS packets; a hang-up is survived by reopening with backoff unless
-// asked to stop), or a candump -L log (its timestamps are the receive times; a torn last line
-// is counted and skipped, any other bad line stops with file:line).
+// asked to stop), or a candump -L log (its timestamps are the receive times; error and remote
+// frames are counted; a torn last line is counted and skipped, a malformed line stops with
+// file:line).
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -16,6 +17,7 @@ namespace vimu::drivers {
 
 struct SourceCounters {
   std::uint64_t reconnects = 0, hangups = 0, error_frames = 0, interface_down = 0, torn_lines = 0;
+  std::uint64_t remote_frames = 0;  // RTR frames: no data, counted and dropped
 };
 
 class FrameSource {

@@ -76,6 +76,7 @@ struct NodeStatus {
 struct LinkStatus {
   std::string interface;
   std::uint64_t reconnects = 0, hangups = 0, error_frames = 0, interface_down = 0, torn_lines = 0;
+  std::uint64_t remote_frames = 0;
 };
 
 struct AlarmEvent {

@@ -4,8 +4,11 @@
 // Repairs that keep the data usable (duplicate stamps, rows out of order) are made and
 // reported; anything a spline cannot rest on (NaN, a non-unit quaternion, too few poses, a
 // gap longer than the limit) raises DatasetError naming the file, line and problem.
+#include <array>
 #include <cstdint>
 #include <istream>
+#include <memory>
+#include <string_view>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -51,6 +54,7 @@ struct TrajectoryReport {
   std::int64_t longest_gap_start_ns = 0;
   double median_period_s = 0;
   double duration_s = 0;
+  std::size_t torn_lines = 0;           // a last line without newline (skipped, in notes)
   std::size_t renormalized = 0;         // quaternions off unit by more than 1e-6, normalized
   std::vector<std::string> notes;       // one line per repair, for the user
 };
@@ -73,6 +77,43 @@ struct ImuRow {
 };
 std::vector<ImuRow> read_euroc_imu(const std::string& path);
 std::vector<ImuRow> read_euroc_imu(std::istream& in, const std::string& name);
+
+// The one EuRoC imu0 reader, a row at a time in bounded memory (read_euroc_imu, vimu allan,
+// the emulator's motion feed): 7 comma-separated fields, finite values, a time stamp that
+// increases strictly; lines through text::LineReader (length limit, NUL, BOM, torn last line).
+class EurocImuReader {
+ public:
+  EurocImuReader(std::istream& in, std::string name);
+  ~EurocImuReader();
+  EurocImuReader(const EurocImuReader&) = delete;
+  EurocImuReader& operator=(const EurocImuReader&) = delete;
+  // False at the end. Throws DatasetError "name:line: problem".
+  bool next(ImuRow& row);
+  // The six values of the row just read as written (w xyz, a xyz), for readers that keep digits.
+  const std::array<std::string_view, 6>& value_texts() const { return texts_; }
+  std::uint64_t line_number() const;
+  std::uint64_t torn_lines() const;
+  std::string torn_note() const;  // empty when the last line was complete
+
+ private:
+  class Lines;
+  std::unique_ptr<Lines> lines_;
+  std::array<std::string_view, 6> texts_{};
+  bool have_last_ = false;
+  std::int64_t last_ns_ = 0;
+};
+
+// Steps between samples longer than `gap_factor` median periods (a logger that stalled, a
+// recording paused): integrators and fits must not bridge them without saying so.
+struct TimeGaps {
+  double factor = 2.0;
+  double median_period_s = 0;
+  std::size_t count = 0;
+  double longest_s = 0;
+  std::int64_t longest_start_ns = 0;
+  std::string describe() const;  // "N gaps, the longest X s at t = T ns"
+};
+TimeGaps find_time_gaps(const std::vector<ImuRow>& rows, double gap_factor = 2.0);
 
 // Linear interpolation of poses (slerp for orientation) and extras at a time inside them.
 spline::PoseStamp interpolate_pose(const Trajectory& trajectory, std::int64_t time_ns);
