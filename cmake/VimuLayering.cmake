@@ -5,7 +5,7 @@ set(VIMU_ALLOWED_vimu_firmware "vimu::protocol;vimu_protocol")
 set(VIMU_ALLOWED_vimu_drivers "vimu::protocol;vimu_protocol;PkgConfig::GPIOD;GPIOD")
 set(VIMU_ALLOWED_vimu_host "vimu::protocol;vimu_protocol;Eigen3::Eigen;Threads::Threads")
 set(VIMU_ALLOWED_vimu_board_common "vimu_firmware;vimu_protocol")
-set(VIMU_ALLOWED_vimu_board_linux "vimu_firmware;vimu_drivers;vimu_protocol;fmt::fmt")
+set(VIMU_ALLOWED_vimu_board_linux "vimu_firmware;vimu_drivers;vimu_protocol;fmt::fmt;nlohmann_json::nlohmann_json")
 
 function(vimu_check_layering)
   foreach(layer vimu_protocol vimu_firmware vimu_drivers vimu_host vimu_board_common vimu_board_linux)

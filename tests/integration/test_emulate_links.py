@@ -216,9 +216,9 @@ def main():
         def injected(report_path, kind):
             return json.load(open(report_path))["injected"][kind]
 
-        def run_fault(name, fault, link="candump-fd", extra=()):
+        def run_fault(name, fault, link="candump-fd", extra=(), count=5000):
             log, report_path = path(name + ".log"), path(name + ".json")
-            result = emulate(vimu, ["--fast", "--count", "5000", "--seed", "11", "--link", f"{link}:{log}",
+            result = emulate(vimu, ["--fast", "--count", str(count), "--seed", "11", "--link", f"{link}:{log}",
                                     "--report-json", report_path, "--inject", fault] + list(extra))
             return log, report_path, result
 
@@ -281,6 +281,21 @@ def main():
                     times.append(float(line[1:line.index(")")]))
         gaps = sum(1 for a, b in zip(times, times[1:]) if b - a > 0.025)
         check(n == 3 and gaps == n, f"delay: {n} injected, {gaps} arrival gaps over 25 ms")
+
+        # Faults no receiver can see are reported as such (issue 16): what decode counts equals
+        # events - unobservable, and the unobservable ones are exactly the listed cases.
+        for name, fault, kind, unobservable, seen in [
+                ("drop_first", "drop:at=0;1;50", "drop", 2, lambda fd: fd["samples_lost"]),
+                ("drop_last", "drop:at=50;98;99", "drop", 2, lambda fd: fd["samples_lost"]),
+                ("reorder_last", "reorder:at=40;99", "reorder", 1, lambda fd: fd["frames"]["reordered"]),
+                ("delay_fast", "delay:at=10;20,ms=40", "delay", 2, None)]:
+            log, rep, _ = run_fault(name, fault, count=100)
+            counts = injected(rep, kind)
+            observed = None if seen is None else seen(decode_summary(vimu, log, work)["fd"])
+            check(counts["unobservable"] == unobservable and
+                  (observed is None or observed == counts["events"] - counts["unobservable"]),
+                  f"{fault} in --fast: {counts['events']} injected, {counts['unobservable']} reported unobservable, "
+                  f"receiver saw {observed}")
 
         # 5. Truth output against the course trajectory's closed form, and a motion feed.
         import math

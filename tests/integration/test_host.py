@@ -8,6 +8,7 @@ full disk (/dev/full) is a clear error.
 
 Usage: test_host.py VIMU_BINARY [--quick]"""
 import json
+import shutil
 import math
 import os
 import signal
@@ -216,6 +217,30 @@ def main():
                 text = urllib.request.urlopen(f"http://127.0.0.1:{port}/metrics", timeout=2).read().decode()
             except OSError:
                 pass
+        # Idle clients do not block the endpoint (issue 16: eight idle connections did).
+        idle = []
+        for _ in range(12):
+            connection = socket.create_connection(("127.0.0.1", port), timeout=5)
+            idle.append(connection)
+        started = time.time()
+        try:
+            served = urllib.request.urlopen(f"http://127.0.0.1:{port}/metrics", timeout=3).read().decode()
+        except OSError as error:
+            served = ""
+            print(f"     /metrics with 12 idle connections: {error}")
+        check(served.startswith("# HELP") and time.time() - started < 3,
+              f"/metrics answers beside 12 idle connections ({time.time() - started:.2f} s)")
+        for connection in idle:
+            connection.close()
+        # The exposition format checked by Prometheus's own tool (Debian package prometheus).
+        promtool = shutil.which("promtool")
+        check(promtool is not None, "promtool is installed (tools/install-deps.sh: prometheus)")
+        if promtool:
+            lint = subprocess.run([promtool, "check", "metrics"], input=text, capture_output=True, text=True)
+            check(lint.returncode == 0, f"promtool check metrics: clean ({(lint.stdout + lint.stderr).strip()[:300]})")
+            families = [line.split()[2] for line in text.splitlines() if line.startswith("# TYPE")]
+            check(len(families) == len(set(families)) and len(families) > 20,
+                  f"{len(families)} families, each typed once (grouped)")
         host.send_signal(signal.SIGTERM)
         host.wait(timeout=30)
         emulator.kill()

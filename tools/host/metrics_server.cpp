@@ -7,6 +7,9 @@
 #include <thread>
 
 namespace vimu::tools {
+namespace {
+constexpr std::size_t kWorkers = 32;
+}  // namespace
 
 struct MetricsServer::Impl {
   httplib::Server server;
@@ -17,6 +20,12 @@ struct MetricsServer::Impl {
 
 MetricsServer::MetricsServer(const std::string& address, int port) : impl_(std::make_unique<Impl>()) {
   Impl* impl = impl_.get();
+  // Idle or slow clients must not hold /metrics: more workers than a scraper and a few stray
+  // connections need, and each connection dropped after a second without a request.
+  impl->server.new_task_queue = [] { return new httplib::ThreadPool(kWorkers); };
+  impl->server.set_keep_alive_timeout(1);
+  impl->server.set_read_timeout(1, 0);
+  impl->server.set_write_timeout(1, 0);
   impl->server.Get("/metrics", [impl](const httplib::Request&, httplib::Response& response) {
     std::lock_guard<std::mutex> lock(impl->mutex);
     response.set_content(impl->text, "text/plain; version=0.0.4");

@@ -4,17 +4,63 @@
 #include <stdexcept>
 
 #include <fmt/core.h>
+#include <yaml-cpp/yaml.h>
 
 namespace vimu::tools {
 namespace {
 
-std::string matrix_rows(const Eigen::Isometry3d& transform) {
-  std::string rows;
+// EuRoC's sensor.yaml head (sensor_type, comment, T_BS as cols/rows/data), by yaml-cpp so that
+// any comment text (a file name with quotes, colons, newlines) stays one valid string.
+void emit_sensor_head(YAML::Emitter& out, const char* type, const std::string& comment, const Eigen::Isometry3d& transform,
+                      double rate_hz) {
+  out << YAML::Key << "sensor_type" << YAML::Value << type;
+  out << YAML::Key << "comment" << YAML::Value << YAML::DoubleQuoted << comment;
+  out << YAML::Key << "T_BS" << YAML::Comment("Sensor extrinsics wrt. the body-frame.") << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "cols" << YAML::Value << 4 << YAML::Key << "rows" << YAML::Value << 4;
+  out << YAML::Key << "data" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   const Eigen::Matrix4d m = transform.matrix();
   for (int r = 0; r < 4; ++r) {
-    rows += fmt::format("         {:.12g}, {:.12g}, {:.12g}, {:.12g}{}\n", m(r, 0), m(r, 1), m(r, 2), m(r, 3), r < 3 ? "," : "]");
+    for (int c = 0; c < 4; ++c) out << m(r, c);
   }
-  return rows;
+  out << YAML::EndSeq << YAML::EndMap;
+  out << YAML::Key << "rate_hz" << YAML::Value << rate_hz;
+}
+
+std::string imu_sensor_yaml(const std::string& comment, double rate_hz, const NoiseTruth& noise) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  out << YAML::Comment("Default imu sensor yaml file") << YAML::Newline << YAML::BeginMap;
+  emit_sensor_head(out, "imu", comment, Eigen::Isometry3d::Identity(), rate_hz);
+  auto entry = [&](const char* key, double value, const char* unit) {
+    out << YAML::Key << key << YAML::Value << value << YAML::Comment(unit);
+  };
+  entry("gyroscope_noise_density", noise.gyro_noise_density, "[ rad / s / sqrt(Hz) ] (gyro white noise; 0 = off)");
+  entry("gyroscope_random_walk", noise.gyro_random_walk, "[ rad / s^2 / sqrt(Hz) ] (gyro bias diffusion)");
+  entry("accelerometer_noise_density", noise.accel_noise_density, "[ m / s^2 / sqrt(Hz) ] (accel white noise)");
+  entry("accelerometer_random_walk", noise.accel_random_walk, "[ m / s^3 / sqrt(Hz) ] (accel bias diffusion)");
+  out << YAML::EndMap;
+  std::string text = std::string(out.c_str()) + "\n";
+  text += fmt::format(
+      "# The true noise of the synthesized data above (Kalibr units, continuous time). Also in the data (no Kalibr key):\n"
+      "# gyro bias instability {:.9g} rad/s (Gauss-Markov, tau {:.6g} s), turn-on bias sigma {:.9g} rad/s; accel bias\n"
+      "# instability {:.9g} m/s^2 (tau {:.6g} s), turn-on bias sigma {:.9g} m/s^2. The ground truth's b_w and b_a\n"
+      "# columns are the total biases added.\n",
+      noise.gyro_instability_sigma, noise.gyro_instability_time_s, noise.gyro_turn_on_sigma, noise.accel_instability_sigma,
+      noise.accel_instability_time_s, noise.accel_turn_on_sigma);
+  if (!noise.profile_file.empty()) {
+    text += "# Every term of every axis (more Gauss-Markov terms, sinusoids, the output filter and LSB): vimu_profile.yaml\n"
+            "# beside this file, a copy of the profile file named in the comment.\n";
+  }
+  return text;
+}
+
+std::string camera_sensor_yaml(const std::string& comment, double rate_hz, const Eigen::Isometry3d& body_to_camera) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  out << YAML::Comment("Camera extrinsics and rate (poses only: vimu synthesizes no images)") << YAML::Newline << YAML::BeginMap;
+  emit_sensor_head(out, "camera", comment, body_to_camera, rate_hz);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
 }
 
 }  // namespace
@@ -36,26 +82,8 @@ EurocDatasetWriter::EurocDatasetWriter(const std::string& root, double imu_rate_
   truth_.open((mav / "state_groundtruth_estimate0" / "data.csv").string());
   truth_.write(kEurocStateHeader);
   truth_.write(fmt::format("{}{:.9g}\n", host::trajectory::kGravityComment, world_gravity_m_s2));
-  write_whole_file((mav / "imu0" / "sensor.yaml").string(),
-             fmt::format("#Default imu sensor yaml file\nsensor_type: imu\ncomment: {}\n\n"
-                         "# Sensor extrinsics wrt. the body-frame.\nT_BS:\n  cols: 4\n  rows: 4\n  data: [{}"
-                         "rate_hz: {:.12g}\n\n"
-                         "# The true noise of the synthesized data (Kalibr units, continuous time; 0 = that term is off)\n"
-                         "gyroscope_noise_density: {:.9g}     # [ rad / s / sqrt(Hz) ]   ( gyro \"white noise\" )\n"
-                         "gyroscope_random_walk: {:.9g}       # [ rad / s^2 / sqrt(Hz) ] ( gyro bias diffusion )\n"
-                         "accelerometer_noise_density: {:.9g} # [ m / s^2 / sqrt(Hz) ]   ( accel \"white noise\" )\n"
-                         "accelerometer_random_walk: {:.9g}   # [ m / s^3 / sqrt(Hz) ]   ( accel bias diffusion )\n"
-                         "# Also in the data (no Kalibr key): gyro bias instability {:.9g} rad/s (Gauss-Markov, tau {:.6g} s),\n"
-                         "# turn-on bias sigma {:.9g} rad/s; accel bias instability {:.9g} m/s^2 (tau {:.6g} s), turn-on\n"
-                         "# bias sigma {:.9g} m/s^2. The ground truth's b_w and b_a columns are the total biases added.\n",
-                         comment, matrix_rows(Eigen::Isometry3d::Identity()).substr(9), imu_rate_hz, noise.gyro_noise_density,
-                         noise.gyro_random_walk, noise.accel_noise_density, noise.accel_random_walk, noise.gyro_instability_sigma,
-                         noise.gyro_instability_time_s, noise.gyro_turn_on_sigma, noise.accel_instability_sigma,
-                         noise.accel_instability_time_s, noise.accel_turn_on_sigma) +
-                 (noise.profile_file.empty()
-                      ? std::string()
-                      : "# Every term of every axis (more Gauss-Markov terms, sinusoids, the output filter and LSB):\n"
-                        "# vimu_profile.yaml beside this file, a copy of " + noise.profile_file + ".\n"));
+  const std::string described = noise.profile_file.empty() ? comment : comment + " (profile file " + noise.profile_file + ")";
+  write_whole_file((mav / "imu0" / "sensor.yaml").string(), imu_sensor_yaml(described, imu_rate_hz, noise));
   if (!noise.profile_file.empty()) {
     fs::copy_file(noise.profile_file, mav / "imu0" / "vimu_profile.yaml", fs::copy_options::overwrite_existing, error);
     if (error) throw std::runtime_error("cannot copy " + noise.profile_file + ": " + error.message());
@@ -63,11 +91,7 @@ EurocDatasetWriter::EurocDatasetWriter(const std::string& root, double imu_rate_
   if (camera_rate_hz > 0) {
     camera_.open((mav / "cam0" / "data_tum.txt").string());
     camera_.write("# camera poses T_WC (TUM: t[s] tx ty tz qx qy qz qw), T_WC = T_WB T_BC\n");
-    write_whole_file((mav / "cam0" / "sensor.yaml").string(),
-               fmt::format("#Camera extrinsics and rate (poses only: vimu synthesizes no images)\nsensor_type: camera\n"
-                           "comment: {}\n\n# Sensor extrinsics wrt. the body-frame.\nT_BS:\n  cols: 4\n  rows: 4\n  data: [{}"
-                           "rate_hz: {:.12g}\n",
-                           comment, matrix_rows(body_to_camera).substr(9), camera_rate_hz));
+    write_whole_file((mav / "cam0" / "sensor.yaml").string(), camera_sensor_yaml(comment, camera_rate_hz, body_to_camera));
   }
 }
 

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include <fmt/core.h>
+#include <nlohmann/json.hpp>
 
 #include "options/number_option.hpp"
 #include "../commands.hpp"
@@ -166,13 +167,16 @@ GyroComparison compare_gyro(const spline::PoseSpline& s, const trajectory::Traje
   return c;
 }
 
-std::string vector_json(const Eigen::Vector3d& v) { return fmt::format("[{:.9g}, {:.9g}, {:.9g}]", v.x(), v.y(), v.z()); }
+nlohmann::ordered_json vector_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-std::string comparison_json(const GyroComparison& c) {
-  return fmt::format("{{\"knot_spacing_s\": {:.6g}, \"samples\": {}, \"duration_s\": {:.3f}, \"bias_subtracted\": {}, "
-                     "\"difference_rms_rad_s\": {}, \"averaged_100ms_difference_rms_rad_s\": {}, \"signal_rms_rad_s\": {}}}",
-                     c.knot_spacing_s, c.samples, c.duration_s, c.bias_subtracted ? "true" : "false",
-                     vector_json(c.difference_rms), vector_json(c.averaged_difference_rms), vector_json(c.signal_rms));
+nlohmann::ordered_json comparison_json(const GyroComparison& c) {
+  return {{"knot_spacing_s", c.knot_spacing_s},
+          {"samples", c.samples},
+          {"duration_s", c.duration_s},
+          {"bias_subtracted", c.bias_subtracted},
+          {"difference_rms_rad_s", vector_json(c.difference_rms)},
+          {"averaged_100ms_difference_rms_rad_s", vector_json(c.averaged_difference_rms)},
+          {"signal_rms_rad_s", vector_json(c.signal_rms)}};
 }
 
 void print_comparison(const GyroComparison& c) {
@@ -189,6 +193,236 @@ std::int64_t seconds_to_ns(double seconds, const char* option) {
   return static_cast<std::int64_t>(std::llround(seconds * 1e9));
 }
 
+// The motion to sample: the course, or a spline through a trajectory file.
+struct SynthMotion {
+  MotionSource source;
+  std::int64_t start_ns = 0, end_ns = 0;
+  std::optional<trajectory::Trajectory> truth;
+  std::optional<spline::FitResult> fit;
+  std::string comment;
+};
+
+SynthMotion course_motion(const SynthSettings& settings, nlohmann::ordered_json& report) {
+  SynthMotion motion;
+  motion.end_ns = seconds_to_ns(settings.duration_s, "--duration");
+  motion.source = from_course;
+  motion.comment = "vimu synth --course (vio_data_simulation's trajectory)";
+  report["source"] = "course";
+  return motion;
+}
+
+SynthMotion trajectory_motion(const SynthSettings& settings, const Eigen::Vector3d& gravity, nlohmann::ordered_json& report) {
+  SynthMotion motion;
+  trajectory::TrajectoryReadOptions read;
+  if (settings.format == "tum") read.format = trajectory::TrajectoryFormat::Tum;
+  else if (settings.format == "euroc") read.format = trajectory::TrajectoryFormat::Euroc;
+  else if (settings.format != "auto") throw std::runtime_error("--format must be auto, tum or euroc");
+  if (!(settings.max_gap_s > 0)) throw std::runtime_error("--max-gap must be positive");
+  read.max_gap_s = settings.max_gap_s;
+  motion.truth = trajectory::read_trajectory(settings.trajectory, read);
+  const trajectory::TrajectoryReport& r = motion.truth->report;
+  fmt::print("trajectory {} ({}): {} poses over {:.3f} s, median period {:.4f} s\n", settings.trajectory,
+             trajectory::format_name(r.format), motion.truth->poses.size(), r.duration_s, r.median_period_s);
+  for (const std::string& note : r.notes) fmt::print("  {}\n", note);
+  spline::FitOptions options;
+  options.knot_spacing_ns = seconds_to_ns(settings.knot_spacing_s, "--knot-spacing");
+  {
+    ProgressBar fitting("spline fit");
+    options.progress = [&fitting](double fraction) { fitting.update(fraction); };
+    motion.fit = spline::fit_pose_spline(motion.truth->poses, options);
+  }
+  const spline::FitResidual& f = motion.fit->residual;
+  fmt::print("spline fit (SO(3) x R^3, knot spacing {:.3f} s, {} control points): position RMS {:.3f} mm, max {:.3f} mm; "
+             "rotation RMS {:.4f} deg, max {:.4f} deg\n",
+             settings.knot_spacing_s, motion.fit->spline.control_points(), f.position_rms_m * 1e3, f.position_max_m * 1e3,
+             f.rotation_rms_rad * 180 / host::kPi, f.rotation_max_rad * 180 / host::kPi);
+  motion.start_ns = motion.truth->poses.front().time_ns;
+  motion.end_ns = motion.truth->poses.back().time_ns;
+  const spline::PoseSpline* curve = &motion.fit->spline;
+  motion.source = [curve, gravity](std::int64_t t) { return from_spline(*curve, t, gravity); };
+  motion.comment = fmt::format("vimu synth from {} (spline knot spacing {} s)",
+                               std::filesystem::path(settings.trajectory).filename().string(), settings.knot_spacing_s);
+  report["source"] = settings.trajectory;
+  report["format"] = trajectory::format_name(r.format);
+  report["poses"] = motion.truth->poses.size();
+  report["rows"] = r.rows;
+  report["duration_s"] = r.duration_s;
+  report["duplicates_dropped"] = r.duplicates_dropped;
+  report["out_of_order"] = r.out_of_order;
+  report["held_poses"] = r.held_poses;
+  report["gaps"] = r.gaps;
+  report["longest_gap_s"] = r.longest_gap_s;
+  report["torn_lines"] = r.torn_lines;
+  report["notes"] = r.notes;
+  report["fit"] = {{"knot_spacing_s", settings.knot_spacing_s}, {"control_points", motion.fit->spline.control_points()},
+                   {"iterations", f.iterations},              {"position_rms_m", f.position_rms_m},
+                   {"position_max_m", f.position_max_m},      {"rotation_rms_rad", f.rotation_rms_rad},
+                   {"rotation_max_rad", f.rotation_max_rad}};
+  return motion;
+}
+
+void compare_with_real_imu(const SynthSettings& settings, const SynthMotion& motion, nlohmann::ordered_json& report) {
+  if (!motion.truth) throw std::runtime_error("--compare-imu needs a trajectory file (not --course)");
+  const std::vector<trajectory::ImuRow> real = trajectory::read_euroc_imu(settings.compare_imu);
+  const trajectory::TimeGaps gaps = trajectory::find_time_gaps(real);
+  if (gaps.count > 0) fmt::print(stderr, "vimu synth: {}: {} (the comparison skips no sample)\n", settings.compare_imu, gaps.describe());
+  const GyroComparison main = compare_gyro(motion.fit->spline, *motion.truth, real, settings.knot_spacing_s);
+  print_comparison(main);
+  report["gyro_comparison"] = comparison_json(main);
+  report["gyro_comparison"]["imu_gaps"] = gaps.count;
+  if (settings.sweep_knot_spacing_s.empty()) return;
+  nlohmann::ordered_json sweep = nlohmann::ordered_json::array();
+  GyroComparison best;
+  double best_total = 1e300;
+  for (const double spacing : settings.sweep_knot_spacing_s) {
+    spline::FitOptions options;
+    options.knot_spacing_ns = seconds_to_ns(spacing, "--sweep-knot-spacing");
+    const spline::FitResult f = spline::fit_pose_spline(motion.truth->poses, options);
+    const GyroComparison c = compare_gyro(f.spline, *motion.truth, real, spacing);
+    print_comparison(c);
+    const double total = c.difference_rms.squaredNorm();
+    if (total < best_total) {
+      best_total = total;
+      best = c;
+    }
+    sweep.push_back(comparison_json(c));
+  }
+  fmt::print("smallest gyro difference at knot spacing {:.4g} s\n", best.knot_spacing_s);
+  report["sweep"] = sweep;
+  report["best_knot_spacing_s"] = best.knot_spacing_s;
+}
+
+// The largest value over the axes of each noise term, for the dataset's sensor.yaml.
+NoiseTruth noise_truth(const firmware::ImuConfig& config, const SynthSettings& settings) {
+  NoiseTruth noise;
+  if (settings.noise_off) return noise;
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    const firmware::AxisErrors& g = config.gyro.axes[axis];
+    const firmware::AxisErrors& a = config.accel.axes[axis];
+    noise.gyro_noise_density = std::max(noise.gyro_noise_density, from_q32(g.white_noise_density));
+    noise.gyro_random_walk = std::max(noise.gyro_random_walk, from_q32(g.bias_random_walk_density));
+    noise.accel_noise_density = std::max(noise.accel_noise_density, from_q32(a.white_noise_density));
+    noise.accel_random_walk = std::max(noise.accel_random_walk, from_q32(a.bias_random_walk_density));
+    noise.gyro_instability_sigma = std::max(noise.gyro_instability_sigma, from_q32(g.bias_instability[0].sigma));
+    noise.gyro_instability_time_s = std::max(noise.gyro_instability_time_s, from_q32(g.bias_instability[0].correlation_time_s));
+    noise.gyro_turn_on_sigma = std::max(noise.gyro_turn_on_sigma, from_q32(g.turn_on_bias_sigma));
+    noise.accel_instability_sigma = std::max(noise.accel_instability_sigma, from_q32(a.bias_instability[0].sigma));
+    noise.accel_instability_time_s = std::max(noise.accel_instability_time_s, from_q32(a.bias_instability[0].correlation_time_s));
+    noise.accel_turn_on_sigma = std::max(noise.accel_turn_on_sigma, from_q32(a.turn_on_bias_sigma));
+  }
+  noise.profile_file = settings.profile_file;
+  return noise;
+}
+
+firmware::TruthSample to_truth(std::int64_t time_ns, const MotionState& m) {
+  firmware::TruthSample t{};
+  t.time_ns = time_ns;
+  for (std::size_t i = 0; i < 3; ++i) {
+    t.gyro_rad_s[i] = to_q32(m.gyro_rad_s[static_cast<Eigen::Index>(i)]);
+    t.specific_force_m_s2[i] = to_q32(m.specific_force_m_s2[static_cast<Eigen::Index>(i)]);
+  }
+  return t;
+}
+
+// What the dataset needs besides the settings.
+struct DatasetRun {
+  const firmware::ImuConfig& config;
+  std::uint32_t rate_hz;
+  std::uint64_t count;
+  double world_gravity_m_s2;
+  Eigen::Isometry3d body_to_camera;
+  std::string profile_name;
+};
+
+void write_dataset(const SynthSettings& settings, const SynthMotion& motion, firmware::ImuEmulator& imu, const DatasetRun& run,
+                   nlohmann::ordered_json& report) {
+  EurocDatasetWriter writer(settings.output, run.rate_hz, noise_truth(run.config, settings), settings.camera_rate_hz,
+                            run.body_to_camera,
+                            motion.comment + fmt::format(", profile {}, seed {}{}", run.profile_name, settings.seed,
+                                                         settings.noise_off ? ", noise off" : ""),
+                            run.world_gravity_m_s2);
+  ProgressBar progress("vimu synth");
+  firmware::StepOutput out;
+  std::uint64_t saturated = 0;
+  for (std::uint64_t k = 0; k < run.count; ++k) {
+    const std::int64_t t = motion.start_ns + imu.true_time_ns(k);
+    const MotionState m = motion.source(t);
+    const firmware::TruthSample fed = to_truth(t, m);
+    imu.step(out, &fed);
+    const host::ImuSampleSi si = host::to_si(out.sample, imu.info());
+    if ((out.sample.status & (protocol::kStatusGyroSaturated | protocol::kStatusAccelSaturated)) != 0) ++saturated;
+    writer.imu(motion.start_ns + static_cast<std::int64_t>(out.sample.sensor_time_ns), si.gyro_rad_s, si.accel_m_s2);
+    GroundTruthRow row;
+    row.time_ns = t;
+    row.position_m = m.position_m;
+    row.orientation = m.orientation;
+    row.velocity_m_s = m.velocity_m_s;
+    row.gyro_bias_rad_s = from_q32(out.gyro_bias.total);
+    row.accel_bias_m_s2 = from_q32(out.accel_bias.total);
+    writer.ground_truth(row);
+    if ((k & 1023U) == 0) progress.update(static_cast<double>(k) / static_cast<double>(run.count));
+  }
+  progress.finish();
+  std::uint64_t cameras = 0;
+  if (settings.camera_rate_hz > 0) {
+    for (;; ++cameras) {
+      const std::int64_t t =
+          motion.start_ns + static_cast<std::int64_t>(std::llround(static_cast<double>(cameras) * 1e9 / settings.camera_rate_hz));
+      if (t > motion.end_ns) break;
+      const MotionState m = motion.source(t);
+      writer.camera(t, m.position_m, m.orientation);
+    }
+  }
+  writer.close();
+  fmt::print("wrote {}/mav0: {} IMU samples at {} Hz ({:.3f} s, profile {}{}), ground truth, {} camera poses at {} Hz\n",
+             settings.output, run.count, run.rate_hz, static_cast<double>(imu.true_time_ns(run.count - 1)) * 1e-9,
+             run.profile_name, settings.noise_off ? ", noise off" : "", cameras, settings.camera_rate_hz);
+  if (saturated > 0) fmt::print(stderr, "vimu synth: warning: {} samples saturated (the profile's range is too small)\n", saturated);
+  report["samples"] = run.count;
+  report["rate_hz"] = run.rate_hz;
+  report["camera_poses"] = cameras;
+  report["saturated"] = saturated;
+}
+
+// Real-time replay: the ideal values go through `vimu emulate`'s loop as a truth feed.
+int stream_over_link(const SynthSettings& settings, const SynthMotion& motion, const firmware::ImuEmulator& imu,
+                     const DatasetRun& run, const firmware::ImuConfig& profile_config) {
+  char feed_path[] = "/tmp/vimu-synth-feed-XXXXXX";
+  const int fd = mkstemp(feed_path);
+  if (fd < 0) throw std::runtime_error("cannot create a temporary feed file in /tmp");
+  close(fd);
+  struct Remove {
+    const char* path;
+    ~Remove() { std::remove(path); }
+  } remove_feed{feed_path};
+  {
+    CheckedFile feed(feed_path);
+    feed.write(kEurocImuHeader);
+    for (std::uint64_t k = 0; k < run.count; ++k) {
+      const std::int64_t t = motion.start_ns + imu.true_time_ns(k);
+      const MotionState m = motion.source(t);
+      feed.write(euroc_imu_line(t, m.gyro_rad_s, m.specific_force_m_s2));
+    }
+    feed.close();
+  }
+  if (std::fabs(run.world_gravity_m_s2 - from_q32(profile_config.gravity_m_s2)) > 1e-9) {
+    fmt::print(stderr, "vimu synth: note: this world's gravity is {:.9g} m/s^2, the profile's {:.9g}: a vimu host that "
+               "integrates this stream needs --gravity {:.9g} (or --initial-state with the ground truth)\n",
+               run.world_gravity_m_s2, from_q32(profile_config.gravity_m_s2), run.world_gravity_m_s2);
+  }
+  EmulateSettings emulate;
+  emulate.link = settings.link;
+  emulate.profile = settings.profile;
+  emulate.profile_file = settings.profile_file;
+  emulate.rate_hz = run.rate_hz;
+  emulate.seed = settings.seed;
+  emulate.motion = std::string("feed:") + feed_path;
+  emulate.count = run.count;
+  emulate.realtime = settings.realtime;
+  emulate.enabled_terms = run.config.enabled_terms;
+  return run_emulate(emulate);
+}
+
 int run_synth(const SynthSettings& settings) {
   const ChosenProfile chosen = choose_profile(settings.profile, settings.profile_file);
   const std::uint32_t rate_hz = settings.rate_hz > 0 ? settings.rate_hz : chosen.config.rate_hz;
@@ -197,93 +431,12 @@ int run_synth(const SynthSettings& settings) {
   if (settings.output.empty() && settings.link.empty() && settings.compare_imu.empty()) {
     throw std::runtime_error("nothing to do: give --output DIR, --link LINK or --compare-imu FILE");
   }
-  if (!(settings.gravity_m_s2 > 0 && settings.gravity_m_s2 < 100)) throw std::runtime_error("--gravity must be in (0, 100) m/s^2");
+  if (!(settings.gravity_m_s2 > 0)) throw std::runtime_error("--gravity must be positive");
   const Eigen::Vector3d gravity(0, 0, -settings.gravity_m_s2);
-  // The world of the samples: the course keeps its own 9.81, a trajectory gets --gravity.
-  const double world_gravity_m_s2 = settings.course ? from_q32(firmware::kCourseGravity_m_s2) : settings.gravity_m_s2;
   const Eigen::Isometry3d body_to_camera = parse_extrinsic(settings.camera_extrinsic);
-  std::string report = "{";
-
-  MotionSource source;
-  std::int64_t start_ns = 0, end_ns = 0;
-  std::optional<trajectory::Trajectory> truth;
-  std::optional<spline::FitResult> fit;
-  std::string comment;
-  if (settings.course) {
-    if (!(settings.duration_s > 0)) throw std::runtime_error("--duration must be positive");
-    end_ns = seconds_to_ns(settings.duration_s, "--duration");
-    source = from_course;
-    comment = "vimu synth --course (vio_data_simulation's trajectory)";
-    report += "\"source\": \"course\"";
-  } else {
-    trajectory::TrajectoryReadOptions read;
-    if (settings.format == "tum") read.format = trajectory::TrajectoryFormat::Tum;
-    else if (settings.format == "euroc") read.format = trajectory::TrajectoryFormat::Euroc;
-    else if (settings.format != "auto") throw std::runtime_error("--format must be auto, tum or euroc");
-    if (!(settings.max_gap_s > 0)) throw std::runtime_error("--max-gap must be positive");
-    read.max_gap_s = settings.max_gap_s;
-    truth = trajectory::read_trajectory(settings.trajectory, read);
-    const trajectory::TrajectoryReport& r = truth->report;
-    fmt::print("trajectory {} ({}): {} poses over {:.3f} s, median period {:.4f} s\n", settings.trajectory,
-               trajectory::format_name(r.format), truth->poses.size(), r.duration_s, r.median_period_s);
-    for (const std::string& note : r.notes) fmt::print("  {}\n", note);
-    spline::FitOptions options;
-    options.knot_spacing_ns = seconds_to_ns(settings.knot_spacing_s, "--knot-spacing");
-    {
-      ProgressBar fitting("spline fit");
-      options.progress = [&fitting](double fraction) { fitting.update(fraction); };
-      fit = spline::fit_pose_spline(truth->poses, options);
-    }
-    const spline::FitResidual& f = fit->residual;
-    fmt::print("spline fit (SO(3) x R^3, knot spacing {:.3f} s, {} control points): position RMS {:.3f} mm, max {:.3f} mm; "
-               "rotation RMS {:.4f} deg, max {:.4f} deg\n",
-               settings.knot_spacing_s, fit->spline.control_points(), f.position_rms_m * 1e3, f.position_max_m * 1e3,
-               f.rotation_rms_rad * 180 / host::kPi, f.rotation_max_rad * 180 / host::kPi);
-    start_ns = truth->poses.front().time_ns;
-    end_ns = truth->poses.back().time_ns;
-    const spline::PoseSpline* s = &fit->spline;
-    source = [s, gravity](std::int64_t t) { return from_spline(*s, t, gravity); };
-    comment = fmt::format("vimu synth from {} (spline knot spacing {} s)", std::filesystem::path(settings.trajectory).filename().string(),
-                          settings.knot_spacing_s);
-    std::string notes;
-    for (const std::string& note : r.notes) notes += (notes.empty() ? "\"" : ", \"") + note + "\"";
-    report += fmt::format(
-        "\"source\": \"{}\", \"format\": \"{}\", \"poses\": {}, \"rows\": {}, \"duration_s\": {:.6f}, \"duplicates_dropped\": {}, "
-        "\"out_of_order\": {}, \"held_poses\": {}, \"gaps\": {}, \"longest_gap_s\": {:.6f}, \"notes\": [{}], "
-        "\"fit\": {{\"knot_spacing_s\": {:.6g}, \"control_points\": {}, \"iterations\": {}, \"position_rms_m\": {:.9g}, "
-        "\"position_max_m\": {:.9g}, \"rotation_rms_rad\": {:.9g}, \"rotation_max_rad\": {:.9g}}}",
-        settings.trajectory, trajectory::format_name(r.format), truth->poses.size(), r.rows, r.duration_s, r.duplicates_dropped,
-        r.out_of_order, r.held_poses, r.gaps, r.longest_gap_s, notes, settings.knot_spacing_s, fit->spline.control_points(),
-        f.iterations, f.position_rms_m, f.position_max_m, f.rotation_rms_rad, f.rotation_max_rad);
-  }
-
-  if (!settings.compare_imu.empty()) {
-    if (!truth) throw std::runtime_error("--compare-imu needs a trajectory file (not --course)");
-    const std::vector<trajectory::ImuRow> real = trajectory::read_euroc_imu(settings.compare_imu);
-    const GyroComparison main = compare_gyro(fit->spline, *truth, real, settings.knot_spacing_s);
-    print_comparison(main);
-    report += ", \"gyro_comparison\": " + comparison_json(main);
-    if (!settings.sweep_knot_spacing_s.empty()) {
-      std::string sweep;
-      GyroComparison best;
-      double best_total = 1e300;
-      for (const double spacing : settings.sweep_knot_spacing_s) {
-        spline::FitOptions options;
-        options.knot_spacing_ns = seconds_to_ns(spacing, "--sweep-knot-spacing");
-        const spline::FitResult f = spline::fit_pose_spline(truth->poses, options);
-        const GyroComparison c = compare_gyro(f.spline, *truth, real, spacing);
-        print_comparison(c);
-        const double total = c.difference_rms.squaredNorm();
-        if (total < best_total) {
-          best_total = total;
-          best = c;
-        }
-        sweep += (sweep.empty() ? "" : ", ") + comparison_json(c);
-      }
-      fmt::print("smallest gyro difference at knot spacing {:.4g} s\n", best.knot_spacing_s);
-      report += fmt::format(", \"sweep\": [{}], \"best_knot_spacing_s\": {:.6g}", sweep, best.knot_spacing_s);
-    }
-  }
+  nlohmann::ordered_json report = nlohmann::ordered_json::object();
+  const SynthMotion motion = settings.course ? course_motion(settings, report) : trajectory_motion(settings, gravity, report);
+  if (!settings.compare_imu.empty()) compare_with_real_imu(settings, motion, report);
 
   firmware::ImuConfig config = chosen.config;
   config.rate_hz = static_cast<std::uint16_t>(rate_hz);
@@ -297,121 +450,16 @@ int run_synth(const SynthSettings& settings) {
   }
   // The samples: every IMU tick from the first pose to the last.
   std::uint64_t count = 0;
-  while (start_ns + imu.true_time_ns(count) <= end_ns) ++count;
-  auto to_truth = [](std::int64_t time_ns, const MotionState& m) {
-    firmware::TruthSample t{};
-    t.time_ns = time_ns;
-    for (std::size_t i = 0; i < 3; ++i) {
-      t.gyro_rad_s[i] = to_q32(m.gyro_rad_s[static_cast<Eigen::Index>(i)]);
-      t.specific_force_m_s2[i] = to_q32(m.specific_force_m_s2[static_cast<Eigen::Index>(i)]);
-    }
-    return t;
-  };
-
-  std::uint64_t saturated = 0;
-  if (!settings.output.empty()) {
-    NoiseTruth noise;
-    if (!settings.noise_off) {
-      for (std::size_t axis = 0; axis < 3; ++axis) {
-        noise.gyro_noise_density = std::max(noise.gyro_noise_density, from_q32(config.gyro.axes[axis].white_noise_density));
-        noise.gyro_random_walk = std::max(noise.gyro_random_walk, from_q32(config.gyro.axes[axis].bias_random_walk_density));
-        noise.accel_noise_density = std::max(noise.accel_noise_density, from_q32(config.accel.axes[axis].white_noise_density));
-        noise.accel_random_walk = std::max(noise.accel_random_walk, from_q32(config.accel.axes[axis].bias_random_walk_density));
-        const firmware::AxisErrors& g = config.gyro.axes[axis];
-        const firmware::AxisErrors& a = config.accel.axes[axis];
-        noise.gyro_instability_sigma = std::max(noise.gyro_instability_sigma, from_q32(g.bias_instability[0].sigma));
-        noise.gyro_instability_time_s = std::max(noise.gyro_instability_time_s, from_q32(g.bias_instability[0].correlation_time_s));
-        noise.gyro_turn_on_sigma = std::max(noise.gyro_turn_on_sigma, from_q32(g.turn_on_bias_sigma));
-        noise.accel_instability_sigma = std::max(noise.accel_instability_sigma, from_q32(a.bias_instability[0].sigma));
-        noise.accel_instability_time_s = std::max(noise.accel_instability_time_s, from_q32(a.bias_instability[0].correlation_time_s));
-        noise.accel_turn_on_sigma = std::max(noise.accel_turn_on_sigma, from_q32(a.turn_on_bias_sigma));
-      }
-      noise.profile_file = settings.profile_file;
-    }
-    EurocDatasetWriter writer(settings.output, rate_hz, noise, settings.camera_rate_hz, body_to_camera,
-                              comment + fmt::format(", profile {}, seed {}{}", chosen.name, settings.seed,
-                                                    settings.noise_off ? ", noise off" : ""),
-                              world_gravity_m_s2);
-    ProgressBar progress("vimu synth");
-    firmware::StepOutput out;
-    for (std::uint64_t k = 0; k < count; ++k) {
-      const std::int64_t t = start_ns + imu.true_time_ns(k);
-      const MotionState m = source(t);
-      const firmware::TruthSample fed = to_truth(t, m);
-      imu.step(out, &fed);
-      const host::ImuSampleSi si = host::to_si(out.sample, imu.info());
-      if ((out.sample.status & (protocol::kStatusGyroSaturated | protocol::kStatusAccelSaturated)) != 0) ++saturated;
-      writer.imu(start_ns + static_cast<std::int64_t>(out.sample.sensor_time_ns), si.gyro_rad_s, si.accel_m_s2);
-      GroundTruthRow row;
-      row.time_ns = t;
-      row.position_m = m.position_m;
-      row.orientation = m.orientation;
-      row.velocity_m_s = m.velocity_m_s;
-      row.gyro_bias_rad_s = from_q32(out.gyro_bias.total);
-      row.accel_bias_m_s2 = from_q32(out.accel_bias.total);
-      writer.ground_truth(row);
-      if ((k & 1023U) == 0) progress.update(static_cast<double>(k) / static_cast<double>(count));
-    }
-    progress.finish();
-    std::uint64_t cameras = 0;
-    if (settings.camera_rate_hz > 0) {
-      for (;; ++cameras) {
-        const std::int64_t t = start_ns + static_cast<std::int64_t>(std::llround(static_cast<double>(cameras) * 1e9 / settings.camera_rate_hz));
-        if (t > end_ns) break;
-        const MotionState m = source(t);
-        writer.camera(t, m.position_m, m.orientation);
-      }
-    }
-    writer.close();
-    fmt::print("wrote {}/mav0: {} IMU samples at {} Hz ({:.3f} s, profile {}{}), ground truth, {} camera poses at {} Hz\n",
-               settings.output, count, rate_hz, static_cast<double>(imu.true_time_ns(count - 1)) * 1e-9, chosen.name,
-               settings.noise_off ? ", noise off" : "", cameras, settings.camera_rate_hz);
-    if (saturated > 0) fmt::print(stderr, "vimu synth: warning: {} samples saturated (the profile's range is too small)\n", saturated);
-    report += fmt::format(", \"samples\": {}, \"rate_hz\": {}, \"camera_poses\": {}, \"saturated\": {}", count, rate_hz, cameras, saturated);
-  }
-
+  while (motion.start_ns + imu.true_time_ns(count) <= motion.end_ns) ++count;
+  // The world of the samples: the course keeps its own 9.81, a trajectory gets --gravity.
+  const double world_gravity_m_s2 = settings.course ? from_q32(firmware::kCourseGravity_m_s2) : settings.gravity_m_s2;
+  const DatasetRun run{config, rate_hz, count, world_gravity_m_s2, body_to_camera, chosen.name};
+  if (!settings.output.empty()) write_dataset(settings, motion, imu, run, report);
   if (!settings.link.empty()) {
-    // Real-time replay: the ideal values go through `vimu emulate`'s loop as a truth feed.
-    char feed_path[] = "/tmp/vimu-synth-feed-XXXXXX";
-    const int fd = mkstemp(feed_path);
-    if (fd < 0) throw std::runtime_error("cannot create a temporary feed file in /tmp");
-    close(fd);
-    struct Remove {
-      const char* path;
-      ~Remove() { std::remove(path); }
-    } remove_feed{feed_path};
-    {
-      CheckedFile feed(feed_path);
-      feed.write(kEurocImuHeader);
-      for (std::uint64_t k = 0; k < count; ++k) {
-        const std::int64_t t = start_ns + imu.true_time_ns(k);
-        const MotionState m = source(t);
-        feed.write(euroc_imu_line(t, m.gyro_rad_s, m.specific_force_m_s2));
-      }
-      feed.close();
-    }
-    if (std::fabs(world_gravity_m_s2 - from_q32(chosen.config.gravity_m_s2)) > 1e-9) {
-      fmt::print(stderr, "vimu synth: note: this world's gravity is {:.9g} m/s^2, the profile's {:.9g}: a vimu host that "
-                 "integrates this stream needs --gravity {:.9g} (or --initial-state with the ground truth)\n",
-                 world_gravity_m_s2, from_q32(chosen.config.gravity_m_s2), world_gravity_m_s2);
-    }
-    EmulateSettings emulate;
-    emulate.link = settings.link;
-    emulate.profile = settings.profile;
-    emulate.profile_file = settings.profile_file;
-    emulate.rate_hz = rate_hz;
-    emulate.seed = settings.seed;
-    emulate.motion = std::string("feed:") + feed_path;
-    emulate.count = count;
-    emulate.realtime = settings.realtime;
-    emulate.enabled_terms = config.enabled_terms;
-    const int status = run_emulate(emulate);
+    const int status = stream_over_link(settings, motion, imu, run, chosen.config);
     if (status != kExitOk) return status;
   }
-  report += "}\n";
-  if (!settings.report_json.empty()) {
-    write_whole_file(settings.report_json, report);
-  }
+  if (!settings.report_json.empty()) write_whole_file(settings.report_json, report.dump(2) + "\n");
   return kExitOk;
 }
 

@@ -102,14 +102,15 @@ FaultSpec parse_fault(std::string_view text) {
 }
 
 FaultInjector::FaultInjector(std::vector<FaultSpec> faults, std::uint64_t seed, firmware::Encoding encoding,
-                             std::uint16_t bus_base, std::uint8_t node)
+                             std::uint16_t bus_base, std::uint8_t node, bool paced)
     : faults_(std::move(faults)),
       random_(seed ^ 0x6661756c74ULL),  // own stream: faults never change the sensor's noise
       encoding_(encoding),
       bus_base_(bus_base),
       node_(node),
       active_until_(faults_.size(), 0),
-      held_value_(faults_.size(), 0) {}
+      held_value_(faults_.size(), 0),
+      paced_(paced) {}
 
 bool FaultInjector::triggers(std::size_t index, std::uint64_t k) {
   const FaultSpec& f = faults_[index];
@@ -136,7 +137,7 @@ void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames
   now.delay_ns = 0;
   const std::size_t sample_frames = encoding_ == firmware::Encoding::Classic ? protocol::classic::kFramesPerSample : 1;
   const std::size_t first_sample_frame = out.frame_count - sample_frames;
-  bool drop = false, duplicate = false, reorder = false, changed = false;
+  bool drop = false, duplicate = false, reorder = false, changed = false, outlier = false;
   std::size_t corrupt_bits = 0;
   std::array<const FaultSpec*, kFaultKinds> fired{};
   for (std::size_t i = 0; i < faults_.size(); ++i) {
@@ -149,6 +150,7 @@ void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames
       if (!active && fire) {
         active_until_[i] = k + f.length;
         ++counts_events;
+        if (k == 0 && f.length == 1) ++counts_.unobservable[static_cast<std::size_t>(f.kind)];
         // Both hold what the previous sample carried, so every affected sample differs.
         if (f.kind == FaultKind::Stuck) {
           held_value_[i] = k == 0 ? (f.axis < 3 ? out.sample.gyro_fs_q31[f.axis] : out.sample.accel_fs_q31[f.axis - 3])
@@ -175,6 +177,8 @@ void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames
       changed = true;
       ++counts_events;
       ++counts_samples;
+      outlier = true;
+      if (k == 0) ++counts_.unobservable[static_cast<std::size_t>(FaultKind::Outlier)];
     } else {
       fired[static_cast<std::size_t>(f.kind)] = &f;
     }
@@ -197,7 +201,21 @@ void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames
     now.delay_ns = f->delay_ns;
     ++counts_.events[static_cast<std::size_t>(FaultKind::Delay)];
     ++counts_.samples[static_cast<std::size_t>(FaultKind::Delay)];
+    if (!paced_) ++counts_.unobservable[static_cast<std::size_t>(FaultKind::Delay)];
   }
+  // What the receiver can see depends on the samples around: settled here and in drain().
+  if (drop) {
+    if (any_sent_) {
+      ++trailing_drops_;
+    } else {
+      ++counts_.unobservable[static_cast<std::size_t>(FaultKind::Drop)];
+    }
+  } else {
+    any_sent_ = true;
+    trailing_drops_ = 0;
+  }
+  last_reordered_ = reorder;
+  last_outlier_ = outlier && k > 0;
   if (changed) encode_sample(out);
   if (corrupt_bits > 0) {
     // Distinct bits of one sample frame, anywhere in its data (counter and CRC included).
@@ -233,6 +251,11 @@ void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames
 }
 
 void FaultInjector::drain(TickFrames& now) {
+  counts_.unobservable[static_cast<std::size_t>(FaultKind::Drop)] += trailing_drops_;
+  if (last_reordered_) ++counts_.unobservable[static_cast<std::size_t>(FaultKind::Reorder)];
+  if (last_outlier_) ++counts_.unobservable[static_cast<std::size_t>(FaultKind::Outlier)];
+  trailing_drops_ = 0;
+  last_reordered_ = last_outlier_ = false;
   now.count = 0;
   now.delay_ns = 0;
   for (const auto& frame : held_back_) now.push(frame);

@@ -15,6 +15,7 @@
 
 #include <fmt/core.h>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "vimu/drivers/candump_writer.hpp"
 #include "vimu/drivers/gpio/gpiod_lines.hpp"
@@ -104,10 +105,13 @@ void check_capacity(const LinkSpec& spec, const RunSettings& settings, std::uint
   }
 }
 
-std::string lateness_json(const drivers::realtime::LatenessHistogram& h) {
-  return fmt::format("{{\"ticks\": {}, \"p50_us\": {:.1f}, \"p99_us\": {:.1f}, \"p999_us\": {:.1f}, \"max_us\": {:.1f}}}",
-                     h.count(), static_cast<double>(h.quantile_ns(0.5)) / 1e3, static_cast<double>(h.quantile_ns(0.99)) / 1e3,
-                     static_cast<double>(h.quantile_ns(0.999)) / 1e3, static_cast<double>(h.max_ns()) / 1e3);
+nlohmann::ordered_json lateness_json(const drivers::realtime::LatenessHistogram& h) {
+  auto us = [](std::int64_t ns) { return std::round(static_cast<double>(ns) / 100.0) / 10.0; };  // 0.1 us
+  return {{"ticks", h.count()},
+          {"p50_us", us(h.quantile_ns(0.5))},
+          {"p99_us", us(h.quantile_ns(0.99))},
+          {"p999_us", us(h.quantile_ns(0.999))},
+          {"max_us", us(h.max_ns())}};
 }
 
 }  // namespace
@@ -174,7 +178,7 @@ int run(firmware::ImuConfig config, const RunSettings& settings, TruthFeed* feed
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
   signal(SIGPIPE, SIG_IGN);
-  FaultInjector injector(faults, config.seed, open.encoding, config.bus_base, config.node);
+  FaultInjector injector(faults, config.seed, open.encoding, config.bus_base, config.node, settings.realtime);
   const std::uint64_t total = settings.samples;
   const std::int64_t period_ns = 1000000000 / config.rate_hz;
   drivers::realtime::TickClock clock(config.rate_hz, drivers::monotonic_ns() + 2 * period_ns,
@@ -257,15 +261,20 @@ int run(firmware::ImuConfig config, const RunSettings& settings, TruthFeed* feed
                static_cast<double>(lateness.quantile_ns(0.5)) / 1e3, static_cast<double>(lateness.quantile_ns(0.99)) / 1e3,
                static_cast<double>(lateness.quantile_ns(0.999)) / 1e3, static_cast<double>(lateness.max_ns()) / 1e3, caught_up);
   }
-  std::string injected;
+  nlohmann::ordered_json injected = nlohmann::ordered_json::object();
+  const FaultCounts& faults_done = injector.counts();
   for (std::size_t kind = 0; kind < kFaultKinds; ++kind) {
-    if (!injected.empty()) injected += ", ";
-    injected += fmt::format("\"{}\": {{\"events\": {}, \"samples\": {}}}", fault_kind_name(static_cast<FaultKind>(kind)),
-                            injector.counts().events[kind], injector.counts().samples[kind]);
-    if (injector.counts().events[kind] > 0) {
-      fmt::print(stderr, "vimu emulate: injected {} {} ({} samples)\n", injector.counts().events[kind],
-                 fault_kind_name(static_cast<FaultKind>(kind)), injector.counts().samples[kind]);
-    }
+    injected[fault_kind_name(static_cast<FaultKind>(kind))] = {{"events", faults_done.events[kind]},
+                                                               {"samples", faults_done.samples[kind]},
+                                                               {"unobservable", faults_done.unobservable[kind]}};
+    if (faults_done.events[kind] == 0) continue;
+    fmt::print(stderr, "vimu emulate: injected {} {} ({} samples){}\n", faults_done.events[kind],
+               fault_kind_name(static_cast<FaultKind>(kind)), faults_done.samples[kind],
+               faults_done.unobservable[kind] == 0
+                   ? std::string()
+                   : fmt::format(", {} of them unobservable by a receiver ({})", faults_done.unobservable[kind],
+                                 kind == static_cast<std::size_t>(FaultKind::Delay) ? "not paced in real time"
+                                                                                    : "at the first or last sample"));
   }
   if (any_gpio) {
     const auto& g = signals.counters();
@@ -279,14 +288,24 @@ int run(firmware::ImuConfig config, const RunSettings& settings, TruthFeed* feed
   }
   if (feed != nullptr && feed_end > 0) fmt::print(stderr, "vimu emulate: motion feed ended after {} samples\n", feed_end);
   if (!settings.report_json.empty()) {
+    const nlohmann::ordered_json json = {{"samples", sent_samples},
+                                         {"rate_hz", config.rate_hz},
+                                         {"start_realtime_ns", realtime_offset + clock.due_ns(0)},
+                                         {"link", open.link->describe()},
+                                         {"mode", settings.realtime ? "realtime" : "fast"},
+                                         {"wall_s", wall_s},
+                                         {"frames_sent", c.frames_sent},
+                                         {"frames_dropped", c.frames_dropped},
+                                         {"busy_retries", c.busy_retries},
+                                         {"interface_down", c.interface_down},
+                                         {"reopened", c.reopened},
+                                         {"drained", flushed},
+                                         {"lateness", lateness_json(lateness)},
+                                         {"caught_up", caught_up},
+                                         {"feed_underruns", imu.feed_underruns()},
+                                         {"injected", injected}};
     std::ofstream report(settings.report_json);
-    report << fmt::format(
-        "{{\"samples\": {}, \"rate_hz\": {}, \"start_realtime_ns\": {}, \"link\": \"{}\", \"mode\": \"{}\", \"wall_s\": {:.3f}, \"frames_sent\": {}, "
-        "\"frames_dropped\": {}, \"busy_retries\": {}, \"interface_down\": {}, \"reopened\": {}, \"drained\": {}, "
-        "\"lateness\": {}, \"caught_up\": {}, \"feed_underruns\": {}, \"injected\": {{{}}}}}\n",
-        sent_samples, config.rate_hz, realtime_offset + clock.due_ns(0), open.link->describe(), settings.realtime ? "realtime" : "fast", wall_s, c.frames_sent,
-        c.frames_dropped, c.busy_retries, c.interface_down, c.reopened, flushed ? "true" : "false", lateness_json(lateness),
-        caught_up, imu.feed_underruns(), injected);
+    report << json.dump(2) << '\n';
     if (!report) throw std::runtime_error("cannot write " + settings.report_json);
   }
   return c.frames_dropped > 0 && settings.fail_on_drop ? 1 : 0;

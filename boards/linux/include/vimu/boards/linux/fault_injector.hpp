@@ -44,6 +44,12 @@ FaultSpec parse_fault(std::string_view text);
 struct FaultCounts {
   std::array<std::uint64_t, kFaultKinds> events{};   // injections started
   std::array<std::uint64_t, kFaultKinds> samples{};  // samples affected (length for stuck/frozen)
+  // Of the events, those no receiver can observe: a drop before the first or after the last
+  // sent sample (nothing to count the loss against), a reorder of the last sample (drained in
+  // order), an outlier on the first or last sample (a spike needs both neighbours), a
+  // stuck/frozen run of one sample at the start (it holds its own value), a delay without
+  // real-time pacing (no arrival time to be late against). Known only after drain().
+  std::array<std::uint64_t, kFaultKinds> unobservable{};
 };
 
 // What one tick sends: frames in order, after waiting `delay_ns`.
@@ -59,11 +65,13 @@ struct TickFrames {
 
 class FaultInjector {
  public:
+  // `paced`: frames leave at their real times (a delay is observable only then).
   FaultInjector(std::vector<FaultSpec> faults, std::uint64_t seed, firmware::Encoding encoding, std::uint16_t bus_base,
-                std::uint8_t node);
+                std::uint8_t node, bool paced = true);
   // Sample-level faults change out.sample (and its frames); then the frames to send now.
   void apply(std::uint64_t sample_index, firmware::StepOutput& out, TickFrames& now);
-  // Frames still held back (a reorder on the last tick): send them at the end.
+  // Frames still held back (a reorder on the last tick): send them at the end. Settles the
+  // unobservable counts of the last samples.
   void drain(TickFrames& now);
   const FaultCounts& counts() const { return counts_; }
   bool empty() const { return faults_.empty(); }
@@ -84,6 +92,11 @@ class FaultInjector {
   std::uint32_t last_counter_ = 0;              // what the previous sample carried
   std::array<std::int32_t, 6> last_axes_{};
   std::vector<protocol::CanFrame> held_back_;         // reorder
+  bool paced_ = true;
+  bool any_sent_ = false;              // a sample has gone out (drops before it are unobservable)
+  std::uint64_t trailing_drops_ = 0;   // drops since the last sent sample
+  bool last_reordered_ = false;        // the latest sample was held back
+  bool last_outlier_ = false;          // the latest sample carried an outlier
 };
 
 }  // namespace vimu::boards::linux_board
