@@ -21,7 +21,7 @@ Command add_dbc_command(CLI::App& app) {
   };
   auto settings = std::make_shared<Settings>();
   CLI::App* command = app.add_subcommand(
-      "dbc", "Print the DBC file describing the classic CAN frames (LSB sizes depend on the profile's full scale)");
+      "dbc", "Print the DBC file describing the classic and CAN FD frames (LSB sizes depend on the profile's full scale)");
   add_profile_option(*command, settings->profile, "device profile")->capture_default_str();
   add_nodes_option(*command, settings->nodes, "nodes to describe");
   add_bus_base_option(*command, settings->bus_base);

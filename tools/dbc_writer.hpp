@@ -1,6 +1,6 @@
 #pragma once
-// Writes the DBC description of vimu's classic CAN frames for one device profile, from
-// the signal table in protocol/classic_signals.hpp.
+// Writes the DBC description of vimu's classic and CAN FD frames for one device profile,
+// from the signal tables in protocol/classic_signals.hpp and protocol/fd_signals.hpp.
 #include <cstdint>
 #include <string>
 

@@ -10,6 +10,7 @@
 
 #include <fmt/core.h>
 #include <fmt/ostream.h>
+#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "node_options.hpp"
@@ -50,26 +51,26 @@ void print_sample(std::FILE* out, const std::string& format, const host::Decoded
              si.accel_m_s2.x(), si.accel_m_s2.y(), si.accel_m_s2.z(), si.temperature_degc, si.status);
 }
 
-std::string counters_json(const host::stream::StreamGuard& guard) {
+nlohmann::ordered_json counters_json(const host::stream::StreamGuard& guard) {
   const protocol::ReceiverCounters& counters = guard.counters();
-  std::string frames;
+  nlohmann::ordered_json frames = nlohmann::ordered_json::object();
   for (std::uint8_t verdict = 0; verdict < protocol::kFrameVerdictCount; ++verdict) {
-    if (!frames.empty()) frames += ", ";
-    frames += fmt::format("\"{}\": {}", protocol::frame_verdict_name(static_cast<protocol::FrameVerdict>(verdict)),
-                          counters.frames[verdict]);
+    frames[protocol::frame_verdict_name(static_cast<protocol::FrameVerdict>(verdict))] = counters.frames[verdict];
   }
-  std::string reasons;
+  nlohmann::ordered_json reasons = nlohmann::ordered_json::object();
   for (std::size_t r = 0; r < host::stream::kImplausibleReasonCount; ++r) {
-    if (!reasons.empty()) reasons += ", ";
-    reasons += fmt::format("\"{}\": {}", host::stream::implausible_reason_name(static_cast<host::stream::ImplausibleReason>(r)),
-                           guard.implausible_reasons()[r]);
+    reasons[host::stream::implausible_reason_name(static_cast<host::stream::ImplausibleReason>(r))] = guard.implausible_reasons()[r];
   }
-  return fmt::format(
-      "{{\"frames\": {{{}}}, \"implausible\": {{{}}}, \"samples_complete\": {}, \"samples_incomplete\": {}, "
-      "\"samples_lost\": {}, \"startup_partial\": {}, \"resyncs\": {}, \"restarts\": {}, \"info_changes\": {}, "
-      "\"state\": \"{}\"}}",
-      frames, reasons, counters.samples_complete, counters.samples_incomplete, counters.samples_lost, counters.startup_partial,
-      counters.resyncs, counters.restarts, counters.info_changes, host::stream::guard_state_name(guard.state()));
+  return {{"frames", frames},
+          {"implausible", reasons},
+          {"samples_complete", counters.samples_complete},
+          {"samples_incomplete", counters.samples_incomplete},
+          {"samples_lost", counters.samples_lost},
+          {"startup_partial", counters.startup_partial},
+          {"resyncs", counters.resyncs},
+          {"restarts", counters.restarts},
+          {"info_changes", counters.info_changes},
+          {"state", host::stream::guard_state_name(guard.state())}};
 }
 
 void print_counters(const char* link, std::uint8_t node, const host::stream::StreamGuard& guard) {
@@ -150,8 +151,7 @@ int run_decode(const Settings& settings) {
   decoder.finish();
   std::fflush(out);
 
-  std::string json = "{\"nodes\": {";
-  bool first = true;
+  nlohmann::ordered_json json = {{"nodes", nlohmann::ordered_json::object()}};
   for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) {
     if (!protocol::node_in_mask(decoder.active_nodes(), node)) continue;
     const auto& classic = decoder.guard(node, protocol::FrameFormat::Classic);
@@ -162,34 +162,33 @@ int run_decode(const Settings& settings) {
       fmt::print(stderr, "node {}: {} samples arrived before any INFO frame and were not decoded; pass --profile\n",
                  node, decoder.samples_without_scale(node));
     }
-    json += fmt::format("{}\"{}\": {{\"classic\": {}, \"fd\": {}, \"samples_without_scale\": {}}}", first ? "" : ", ",
-                        node, counters_json(classic), counters_json(fd), decoder.samples_without_scale(node));
-    first = false;
+    json["nodes"][std::to_string(node)] = {{"classic", counters_json(classic)},
+                                           {"fd", counters_json(fd)},
+                                           {"samples_without_scale", decoder.samples_without_scale(node)}};
   }
-  json += fmt::format(
-      "}}, \"foreign_frames\": {}, \"torn_lines\": {}, \"lines\": {{\"data_frames\": {}, \"fd_frames\": {}, "
-      "\"fd_error_state\": {}, \"remote_frames\": {}, \"error_frames\": {}, \"blank\": {}}}",
-      decoder.foreign_frames(), lines.torn_lines, lines.data_frames, lines.fd_frames, lines.fd_error_state,
-      lines.remote_frames, lines.error_frames, lines.blank_lines);
+  json["foreign_frames"] = decoder.foreign_frames();
+  json["torn_lines"] = lines.torn_lines;
+  json["lines"] = {{"data_frames", lines.data_frames},   {"fd_frames", lines.fd_frames},
+                   {"fd_error_state", lines.fd_error_state}, {"remote_frames", lines.remote_frames},
+                   {"error_frames", lines.error_frames}, {"blank", lines.blank_lines}};
   if (lines.remote_frames + lines.error_frames != 0) {
     fmt::print(stderr, "{}: {} remote (RTR) and {} error frames counted, not decoded\n", name, lines.remote_frames,
                lines.error_frames);
   }
   if (serial_counters) {
-    json += fmt::format(
-        ", \"serial\": {{\"packets\": {}, \"bytes_discarded\": {}, \"oversize\": {}, \"malformed\": {}, "
-        "\"bad_packet_length\": {}}}",
-        serial_counters->cobs.packets, serial_counters->cobs.bytes_discarded, serial_counters->cobs.oversize,
-        serial_counters->cobs.malformed, serial_counters->bad_packet_length);
+    json["serial"] = {{"packets", serial_counters->cobs.packets},
+                      {"bytes_discarded", serial_counters->cobs.bytes_discarded},
+                      {"oversize", serial_counters->cobs.oversize},
+                      {"malformed", serial_counters->cobs.malformed},
+                      {"bad_packet_length", serial_counters->bad_packet_length}};
     if (serial_counters->cobs.bytes_discarded != 0) {
       fmt::print(stderr, "serial: {} bytes discarded while resynchronizing ({} oversize, {} malformed packets)\n",
                  serial_counters->cobs.bytes_discarded, serial_counters->cobs.oversize, serial_counters->cobs.malformed);
     }
   }
-  json += "}\n";
   if (!settings.summary_json.empty()) {
     std::ofstream summary(settings.summary_json);
-    summary << json;
+    summary << json.dump(2) << '\n';
     if (!summary) throw std::runtime_error("cannot write " + settings.summary_json);
   }
   return kExitOk;

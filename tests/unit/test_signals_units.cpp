@@ -9,6 +9,8 @@
 #include "vimu/protocol/bus_load.hpp"
 #include "vimu/protocol/classic.hpp"
 #include "vimu/protocol/classic_signals.hpp"
+#include "vimu/protocol/fd.hpp"
+#include "vimu/protocol/fd_signals.hpp"
 
 namespace vimu {
 namespace {
@@ -97,6 +99,72 @@ TEST(SignalTable, SignalsDoNotOverlapWithinAFrameOrPage) {
       }
     }
   }
+}
+
+// The FD table read generically from fd::encode_* frames equals the encoder input (issue 16:
+// the DBC describes FD_SAMPLE and FD_INFO from this table).
+TEST(SignalTable, FdSignalsMatchEncoder) {
+  std::mt19937_64 rng(7);
+  for (int trial = 0; trial < 500; ++trial) {
+    protocol::SampleRecord s;
+    s.counter = static_cast<std::uint32_t>(rng());
+    s.sensor_time_ns = rng();
+    for (std::size_t i = 0; i < 3; ++i) {
+      s.gyro_fs_q31[i] = static_cast<std::int32_t>(static_cast<std::uint32_t>(rng()));
+      s.accel_fs_q31[i] = static_cast<std::int32_t>(static_cast<std::uint32_t>(rng()));
+    }
+    s.temperature_degc_q8 = static_cast<std::int16_t>(static_cast<std::uint16_t>(rng()));
+    s.status = static_cast<std::uint8_t>(rng() % 16);
+    protocol::CanFrame frame;
+    protocol::fd::encode_sample(s, 0x100, 2, frame);
+    std::size_t checked = 0;
+    for (const auto& spec : protocol::fd::kSignals) {
+      if (spec.kind != FrameKind::FdSample) continue;
+      const std::int64_t value = protocol::classic::extract_signal(frame.data.data(), frame.length, spec);
+      const std::string name(spec.name);
+      std::int64_t expected = 0;
+      if (name == "Crc") expected = protocol::fd::frame_crc(frame.id, frame.data.data(), frame.length);
+      else if (name == "Counter") expected = s.counter;
+      else if (name == "SensorTime") expected = static_cast<std::int64_t>(s.sensor_time_ns);
+      else if (name == "GyroX") expected = s.gyro_fs_q31[0];
+      else if (name == "GyroY") expected = s.gyro_fs_q31[1];
+      else if (name == "GyroZ") expected = s.gyro_fs_q31[2];
+      else if (name == "AccelX") expected = s.accel_fs_q31[0];
+      else if (name == "AccelY") expected = s.accel_fs_q31[1];
+      else if (name == "AccelZ") expected = s.accel_fs_q31[2];
+      else if (name == "Temperature") expected = s.temperature_degc_q8;
+      else if (name == "GyroSaturated") expected = (s.status >> 0) & 1;
+      else if (name == "AccelSaturated") expected = (s.status >> 1) & 1;
+      else if (name == "SyncInSeen") expected = (s.status >> 2) & 1;
+      else if (name == "Fault") expected = (s.status >> 3) & 1;
+      else FAIL() << "signal without a check: " << name;
+      EXPECT_EQ(value, expected) << name;
+      ++checked;
+    }
+    EXPECT_EQ(checked, 14U);
+  }
+  const protocol::DeviceInfo info{1, 4, 400, 2000, 24, 7, 9, 0xA1B2C3D4U};
+  protocol::CanFrame frame;
+  protocol::fd::encode_info(info, 77, 0x100, 2, frame);
+  std::size_t checked = 0;
+  for (const auto& spec : protocol::fd::kSignals) {
+    if (spec.kind != FrameKind::FdInfo) continue;
+    const std::int64_t value = protocol::classic::extract_signal(frame.data.data(), frame.length, spec);
+    const std::string name(spec.name);
+    if (name == "Crc") EXPECT_EQ(value, protocol::fd::frame_crc(frame.id, frame.data.data(), frame.length));
+    else if (name == "Counter") EXPECT_EQ(value, 77);
+    else if (name == "ConfigHash") EXPECT_EQ(value, 0xA1B2C3D4LL);
+    else if (name == "OutputRate") EXPECT_EQ(value, 400);
+    else if (name == "GyroRange") EXPECT_EQ(value, 2000);
+    else if (name == "ProtocolVersion") EXPECT_EQ(value, 1);
+    else if (name == "ProfileId") EXPECT_EQ(value, 4);
+    else if (name == "AccelRange") EXPECT_EQ(value, 24);
+    else if (name == "FirmwareMajor") EXPECT_EQ(value, 7);
+    else if (name == "FirmwareMinor") EXPECT_EQ(value, 9);
+    else FAIL() << "signal without a check: " << name;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 10U);
 }
 
 TEST(BusLoad, HandCountedFrames) {
