@@ -108,6 +108,10 @@ if(VIMU_BUILD_TESTS)
     add_test(NAME integration.cli_fuzz
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_cli_fuzz.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.cli_fuzz PROPERTIES LABELS integration TIMEOUT 900)
+    # Issue 16: odd frames and files as inputs, hostile names on every output (parsed back).
+    add_test(NAME integration.hostile_io
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_hostile_io.py $<TARGET_FILE:vimu>)
+    set_tests_properties(integration.hostile_io PROPERTIES LABELS integration TIMEOUT 900)
     # The firmware on a Cortex-M4 under qemu against the x86 build (tools/mcu.sh; issue 15).
     add_test(NAME integration.mcu
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mcu/test_mcu.py $<TARGET_FILE:vimu>

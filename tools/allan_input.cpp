@@ -345,9 +345,9 @@ double integer_grid_step(std::vector<std::int64_t> steps) {
 
 std::string detect_format(const std::string& path) {
   InputFile file(path);
-  std::istream& in = file.stream();
-  std::string line;
-  while (std::getline(in, line)) {
+  host::text::LineReader reader(file.stream(), path);
+  std::string_view line;
+  while (read_line(reader, line)) {
     if (line.empty()) continue;
     if (line.rfind("#timestamp", 0) == 0) return "euroc";
     if (line[0] == '(') return "candump";

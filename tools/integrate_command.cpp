@@ -87,7 +87,9 @@ Inputs read_inputs(const IntegrateSettings& settings) {
   if (in.truth.extras.empty()) {
     throw std::runtime_error(settings.groundtruth + ": the initial velocity is needed: give a EuRoC state CSV (p, q, v, b_w, b_a)");
   }
-  in.imu = trajectory::read_euroc_imu(settings.imu);
+  std::vector<std::string> notes;
+  in.imu = trajectory::read_euroc_imu(settings.imu, &notes);
+  for (const std::string& note : notes) fmt::print(stderr, "vimu integrate: {}\n", note);
   const auto& imu = in.imu;
   std::size_t first = 0;
   while (first < imu.size() && imu[first].time_ns < in.truth.poses.front().time_ns) ++first;
@@ -104,8 +106,10 @@ Inputs read_inputs(const IntegrateSettings& settings) {
   if (last < first + 2) throw std::runtime_error("the IMU file and the ground truth share fewer than 2 samples in time");
   // A gap in the IMU record cannot be integrated across: the motion in it is unknown, and
   // the integrator would take one step of the gap's length. Refuse rather than hide it.
+  // The step after the last integrated sample counts too: a jump there is why it is the last.
+  const std::size_t end = std::min(imu.size(), last + 1);
   const std::vector<trajectory::ImuRow> window(imu.begin() + static_cast<std::ptrdiff_t>(first),
-                                               imu.begin() + static_cast<std::ptrdiff_t>(last));
+                                               imu.begin() + static_cast<std::ptrdiff_t>(end));
   const trajectory::TimeGaps gaps = trajectory::find_time_gaps(window, 2.0);
   if (gaps.longest_s > settings.max_gap_s) {
     throw std::runtime_error(fmt::format("{}: {}; a gap over --max-gap {} s cannot be integrated across: split the record "

@@ -263,7 +263,9 @@ SynthMotion trajectory_motion(const SynthSettings& settings, const Eigen::Vector
 
 void compare_with_real_imu(const SynthSettings& settings, const SynthMotion& motion, nlohmann::ordered_json& report) {
   if (!motion.truth) throw std::runtime_error("--compare-imu needs a trajectory file (not --course)");
-  const std::vector<trajectory::ImuRow> real = trajectory::read_euroc_imu(settings.compare_imu);
+  std::vector<std::string> notes;
+  const std::vector<trajectory::ImuRow> real = trajectory::read_euroc_imu(settings.compare_imu, &notes);
+  for (const std::string& note : notes) fmt::print(stderr, "vimu synth: {}\n", note);
   const trajectory::TimeGaps gaps = trajectory::find_time_gaps(real);
   if (gaps.count > 0) fmt::print(stderr, "vimu synth: {}: {} (the comparison skips no sample)\n", settings.compare_imu, gaps.describe());
   const GyroComparison main = compare_gyro(motion.fit->spline, *motion.truth, real, settings.knot_spacing_s);

@@ -15,6 +15,23 @@
 namespace vimu::drivers::serial {
 namespace {
 
+// Closes a descriptor unless released: set-up steps that throw must not leak it.
+struct FdGuard {
+  explicit FdGuard(int descriptor) : fd(descriptor) {}
+  int fd = -1;
+  FdGuard(const FdGuard&) = delete;
+  FdGuard& operator=(const FdGuard&) = delete;
+  ~FdGuard() {
+    if (fd >= 0) ::close(fd);
+  }
+  int release() {
+    const int out = fd;
+    fd = -1;
+    return out;
+  }
+};
+
+
 [[noreturn]] void fail(const std::string& what, const std::string& path) {
   throw std::runtime_error(what + " " + path + ": " + std::strerror(errno));
 }
@@ -71,35 +88,28 @@ SerialLink::~SerialLink() {
 SerialLink SerialLink::open_tty(const std::string& path, std::uint32_t baud) {
   const unsigned speed = baud == 0 ? 0 : speed_constant(baud);  // 0: leave the line's speed as it is
   if (baud != 0 && speed == 0) throw std::runtime_error("unsupported baud rate " + std::to_string(baud) + " for " + path);
-  const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) fail("cannot open", path);
-  if (!isatty(fd)) {
-    ::close(fd);
+  FdGuard fd{::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC)};
+  if (fd.fd < 0) fail("cannot open", path);
+  if (!isatty(fd.fd)) {
     errno = ENOTTY;
     fail("not a serial port:", path);
   }
-  make_raw(fd, path, speed, false);
-  return SerialLink(fd, path, "", baud);
+  make_raw(fd.fd, path, speed, false);
+  return SerialLink(fd.release(), path, "", baud);
 }
 
 SerialLink SerialLink::open_pty() {
-  const int fd = posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) fail("cannot create a pseudo-terminal", "(posix_openpt)");
-  if (grantpt(fd) != 0 || unlockpt(fd) != 0) {
-    ::close(fd);
-    fail("cannot unlock a pseudo-terminal", "(grantpt/unlockpt)");
-  }
+  FdGuard fd{posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC)};
+  if (fd.fd < 0) fail("cannot create a pseudo-terminal", "(posix_openpt)");
+  if (grantpt(fd.fd) != 0 || unlockpt(fd.fd) != 0) fail("cannot unlock a pseudo-terminal", "(grantpt/unlockpt)");
   char name[128];
-  if (ptsname_r(fd, name, sizeof name) != 0) {
-    ::close(fd);
-    fail("cannot name a pseudo-terminal", "(ptsname)");
-  }
-  make_raw(fd, name, 0, true);  // the master's settings are the slave's: its reader blocks for data
+  if (ptsname_r(fd.fd, name, sizeof name) != 0) fail("cannot name a pseudo-terminal", "(ptsname)");
+  make_raw(fd.fd, name, 0, true);  // the master's settings are the slave's: its reader blocks for data
   // A master reports hang-up only once its slave has been opened and closed: do that once,
   // so that peer_connected() is false until a reader opens the slave.
   const int slave = ::open(name, O_RDWR | O_NOCTTY | O_CLOEXEC);
   if (slave >= 0) ::close(slave);
-  return SerialLink(fd, "pty", name, 0);
+  return SerialLink(fd.release(), "pty", name, 0);
 }
 
 std::string SerialLink::describe() const {
@@ -198,13 +208,16 @@ bool SerialLink::flush(std::int64_t deadline_ns) {
 }
 
 SerialReader::SerialReader(const std::string& path, std::uint32_t baud) : path_(path) {
-  fd_ = ::open(path.c_str(), O_RDONLY | O_NOCTTY | O_CLOEXEC);
-  if (fd_ < 0) fail("cannot open", path);
-  if (isatty(fd_)) {
+  // Guarded until set up: a constructor that throws runs no destructor, and the host retries
+  // opening in a loop (each failed attempt used to leak a descriptor).
+  FdGuard fd{::open(path.c_str(), O_RDONLY | O_NOCTTY | O_CLOEXEC)};
+  if (fd.fd < 0) fail("cannot open", path);
+  if (isatty(fd.fd)) {
     const unsigned speed = baud == 0 ? 0 : speed_constant(baud);
     if (baud != 0 && speed == 0) throw std::runtime_error("unsupported baud rate " + std::to_string(baud));
-    make_raw(fd_, path, speed, true);
+    make_raw(fd.fd, path, speed, true);
   }
+  fd_ = fd.release();
 }
 
 SerialReader::~SerialReader() {

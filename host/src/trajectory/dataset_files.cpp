@@ -265,16 +265,17 @@ Trajectory read_trajectory(std::istream& in, const std::string& path, const Traj
   return trajectory;
 }
 
-std::vector<ImuRow> read_euroc_imu(const std::string& path) {
+std::vector<ImuRow> read_euroc_imu(const std::string& path, std::vector<std::string>* notes) {
   std::ifstream in = open_records(path, "IMU file");
-  return read_euroc_imu(in, path);
+  return read_euroc_imu(in, path, notes);
 }
 
-std::vector<ImuRow> read_euroc_imu(std::istream& in, const std::string& path) {
+std::vector<ImuRow> read_euroc_imu(std::istream& in, const std::string& path, std::vector<std::string>* notes) {
   std::vector<ImuRow> rows;
   EurocImuReader reader(in, path);
   ImuRow row;
   while (reader.next(row)) rows.push_back(row);
+  if (notes != nullptr && reader.torn_lines() > 0) notes->push_back(reader.torn_note());
   if (rows.size() < 2) throw DatasetError(path + ": fewer than 2 IMU samples");
   return rows;
 }

@@ -75,8 +75,9 @@ struct ImuRow {
   Eigen::Vector3d gyro_rad_s = Eigen::Vector3d::Zero();
   Eigen::Vector3d accel_m_s2 = Eigen::Vector3d::Zero();
 };
-std::vector<ImuRow> read_euroc_imu(const std::string& path);
-std::vector<ImuRow> read_euroc_imu(std::istream& in, const std::string& name);
+// `notes` (when given) gets one line per repair made (a torn last line skipped).
+std::vector<ImuRow> read_euroc_imu(const std::string& path, std::vector<std::string>* notes = nullptr);
+std::vector<ImuRow> read_euroc_imu(std::istream& in, const std::string& name, std::vector<std::string>* notes = nullptr);
 
 // The one EuRoC imu0 reader, a row at a time in bounded memory (read_euroc_imu, vimu allan,
 // the emulator's motion feed): 7 comma-separated fields, finite values, a time stamp that
