@@ -1,6 +1,7 @@
 // vimu: the virtual IMU's command-line program.
 #include <cstdio>
 #include <exception>
+#include <new>
 #include <string>
 
 #include <fmt/core.h>
@@ -45,6 +46,10 @@ int main(int argc, char** argv) {
     if (command.subcommand->parsed()) {
       try {
         return command.run();
+      } catch (const std::bad_alloc&) {
+        fmt::print(stderr, "vimu {}: out of memory (the input or the settings need more than this machine has)\n",
+                   command.subcommand->get_name());
+        return vimu::tools::kExitFailure;
       } catch (const std::exception& error) {
         fmt::print(stderr, "vimu {}: {}\n", command.subcommand->get_name(), error.what());
         return vimu::tools::kExitFailure;

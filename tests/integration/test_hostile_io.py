@@ -41,6 +41,31 @@ def refused(code, err, expect):
     return isinstance(code, int) and code > 0 and expect in err
 
 
+def measured_numbers(vimu, path):
+    """The issue's measured crashes and endless runs, each refused with a message."""
+    with open(path("bitrate.yaml"), "w") as f:
+        f.write("link: candump-fd:/dev/null\nfast: true\ncount: 10\ndata_bitrate: 0\n")
+    emulate = [vimu, "emulate", "--link", "candump-fd:/dev/null", "--fast", "--count", "10"]
+    open(path("empty.log"), "w").close()
+    cases = [
+        (emulate + ["--data-bitrate", "0"], "--data-bitrate"),
+        ([vimu, "emulate", "--config", path("bitrate.yaml")], "data_bitrate"),
+        (emulate[:-2] + ["--duration", "-1"], "--duration"),
+        (emulate[:-2] + ["--count", "-1"], "--count"),
+        ([vimu, "calibrate", "--duration", "-1"], "--duration"),
+        ([vimu, "demo", "--duration", "nan"], "--duration"),
+        ([vimu, "synth", "--course", "--camera-rate", "1e9", "--output", path("s")], "--camera-rate"),
+        ([vimu, "host", "--link", "candump:/dev/null", "--sync", "nan"], "--sync"),
+        ([vimu, "host", "--link", "candump:" + path("empty.log"), "--quiet", "--log-dir", path("h0"), "--alarm",
+          "gyro_n>nan"], "not a finite number"),
+        ([vimu, "host", "--link", "candump:/dev/null", "--initial-pose", "0,0,0,nan,0,0,0"], "--initial-pose"),
+        ([vimu, "allan", "/dev/null", "--overlap", "99999999999"], "--overlap"),
+    ]
+    for args, expect in cases:
+        code, _, err = run(args, timeout=10)
+        check(refused(code, err, expect), f"{' '.join(args[1:])[:70]}: refused naming {expect} (exit {code}: {err.strip()[:80]!r})")
+
+
 def candump_inputs(vimu, path):
     log = path("pattern.log")
     subprocess.run([vimu, "pattern", "-n", "1000", "-o", log], check=True)
@@ -143,7 +168,7 @@ def gaps(vimu, path, imu):
 
 
 def hostile_names(vimu, path):
-    names = ["gt\"quote\\x.txt", "co:lon 'apos'.txt", "new\nline.txt", "nön-ASCII ü 東京.txt"]
+    names = ["gt\"quote\\x.txt", "run: 2.txt", "co:lon 'apos'.txt", "new\nline.txt", "nön-ASCII ü 東京.txt"]
     truth = path("ds/mav0/state_groundtruth_estimate0/data.csv")
     for index, name in enumerate(names):
         folder = path(f"names{index}")
@@ -225,6 +250,7 @@ def main():
         def path(name):
             return os.path.join(work, name)
 
+        measured_numbers(vimu, path)
         candump_inputs(vimu, path)
         imu = refused_inputs(vimu, path)
         torn_lines(vimu, path, imu)

@@ -3,6 +3,7 @@
 // table, the fault parser's errors, and the SocketCAN error path on a kernel without CAN.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -113,6 +114,28 @@ TEST(Serial, SpeedTableKnowsCommonRatesOnly) {
   EXPECT_NE(serial::speed_constant(115200), 0U);
   EXPECT_NE(serial::speed_constant(921600), 0U);
   EXPECT_EQ(serial::speed_constant(123456), 0U);
+}
+
+// Issue 16: a reader whose set-up throws after open() (here an unsupported baud rate on a
+// pty) must close its descriptor; the host retries in a loop and used to leak one per try.
+TEST(Serial, AFailedSetUpLeaksNoDescriptor) {
+  auto open_descriptors = [] {
+    std::size_t count = 0;
+    for (int fd = 0; fd < 4096; ++fd) count += ::fcntl(fd, F_GETFD) != -1 ? 1U : 0U;
+    return count;
+  };
+  drivers::serial::SerialLink pty = drivers::serial::SerialLink::open_pty();
+  const std::size_t before = open_descriptors();
+  std::size_t refused = 0;
+  for (int attempt = 0; attempt < 50; ++attempt) {
+    try {
+      drivers::serial::SerialReader reader(pty.slave_path(), 12345);
+    } catch (const std::runtime_error&) {
+      ++refused;
+    }
+  }
+  EXPECT_EQ(refused, 50U);
+  EXPECT_EQ(open_descriptors(), before);
 }
 
 TEST(SocketCan, AKernelWithoutCanGivesAClearError) {
