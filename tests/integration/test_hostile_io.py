@@ -237,6 +237,18 @@ def hostile_names(vimu, path):
             err += f" ({error})"
         check(ok, f"emulate and decode under {name!r}: report, log and summary read back ({err.strip()[:80]!r})")
 
+        host_dir = os.path.join(folder, "host " + name)
+        status = os.path.join(folder, "status " + name + ".jsonl")
+        code, _, err = run([vimu, "host", "--link", "candump:" + log, "--quiet", "--log-dir", host_dir, "--status", status])
+        try:
+            statuses = [json.loads(line) for line in open(status) if line.strip()]
+            rows = list(csv.reader(line for line in open(os.path.join(host_dir, "imu0.csv")) if not line.startswith("#")))
+            ok = code == 0 and statuses and statuses[-1]["samples"] == 100 and len(rows) == 100
+        except Exception as error:  # noqa: BLE001
+            ok = False
+            err += f" ({error})"
+        check(ok, f"host under {name!r}: status lines and imu0.csv read back ({err.strip()[:80]!r})")
+
         png = os.path.join(folder, "plot " + name + ".png")
         code, _, err = run([vimu, "plot", "allan", files["json"], png])
         with open(png, "rb") if os.path.exists(png) else io.BytesIO() as f:
