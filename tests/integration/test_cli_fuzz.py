@@ -12,6 +12,7 @@ Usage: test_cli_fuzz.py VIMU_BINARY
 """
 import os
 import re
+import signal
 import subprocess
 import sys
 import tempfile
@@ -28,10 +29,16 @@ def check(condition, what):
 
 
 def run(args, timeout):
+    """Exit status and stderr; "timeout" after `timeout` s. The command runs in its own process
+    group, killed whole on a timeout (a run that never ends may have started children)."""
+    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL,
+                               start_new_session=True)
     try:
-        result = subprocess.run(args, capture_output=True, timeout=timeout, stdin=subprocess.DEVNULL)
-        return result.returncode, result.stderr.decode(errors="replace")
+        _, err = process.communicate(timeout=timeout)
+        return process.returncode, err.decode(errors="replace")
     except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.communicate()
         return "timeout", ""
 
 

@@ -14,6 +14,7 @@ import csv
 import io
 import json
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -30,10 +31,16 @@ def check(condition, what):
 
 
 def run(args, timeout=60, stdin=None):
+    """Exit status, stdout, stderr; "timeout" after `timeout` s. The command runs in its own
+    process group, killed whole on a timeout (a run that never ends may have started children)."""
+    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               stdin=subprocess.PIPE if stdin is not None else subprocess.DEVNULL, start_new_session=True)
     try:
-        result = subprocess.run(args, capture_output=True, timeout=timeout, input=stdin)
-        return result.returncode, result.stdout.decode(errors="replace"), result.stderr.decode(errors="replace")
+        out, err = process.communicate(input=stdin, timeout=timeout)
+        return process.returncode, out.decode(errors="replace"), err.decode(errors="replace")
     except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.communicate()
         return "timeout", "", ""
 
 
