@@ -17,6 +17,7 @@ if(VIMU_BUILD_TESTS)
     unit/test_wide_integer.cpp
     unit/test_golden.cpp
     unit/test_host_daemon.cpp
+    unit/test_line_reader.cpp
     unit/test_links.cpp
     unit/test_motion.cpp
     unit/test_noise_model.cpp

@@ -1,5 +1,7 @@
 #include "vimu/host/text/line_reader.hpp"
 
+#include <cstring>
+
 namespace vimu::host::text {
 
 bool is_blank_or_comment(std::string_view line) {
@@ -10,46 +12,66 @@ bool is_blank_or_comment(std::string_view line) {
   return true;
 }
 
+bool LineReader::fill() {
+  if (at_end_) return false;
+  const std::streamsize got = in_.rdbuf()->sgetn(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+  if (got <= 0) {
+    at_end_ = true;
+    in_.setstate(std::ios::eofbit);
+    return false;
+  }
+  begin_ = 0;
+  end_ = static_cast<std::size_t>(got);
+  return true;
+}
+
 bool LineReader::next_line(std::string_view& line) {
+  // Blocks are scanned with memchr; a line inside one block is returned as a view into it.
   line_.clear();
-  std::streambuf* buffer = in_.rdbuf();
+  std::string_view text;
   bool newline = false;
-  bool any = false;
+  bool spans_blocks = false;
   for (;;) {
-    const int c = buffer->sbumpc();
-    if (c == std::char_traits<char>::eof()) break;
-    any = true;
-    if (c == '\n') {
-      newline = true;
-      break;
-    }
-    if (c == '\0') {
+    if (begin_ == end_ && !fill()) break;
+    const char* start = buffer_.data() + begin_;
+    const std::size_t available = end_ - begin_;
+    const auto* found = static_cast<const char*>(std::memchr(start, '\n', available));
+    const std::size_t take = found != nullptr ? static_cast<std::size_t>(found - start) : available;
+    const std::size_t length = line_.size() + take;
+    if (std::memchr(start, '\0', take) != nullptr) {
       ++line_number_;
       throw TextError(where() + "a NUL byte in the line (binary data, or a file that is not text)");
     }
-    if (line_.size() >= max_line_bytes_) {
+    if (length > max_line_bytes_) {
       ++line_number_;
       throw TextError(where() + "line longer than " + std::to_string(max_line_bytes_) + " bytes (not a text file of records?)");
     }
-    line_.push_back(static_cast<char>(c));
+    begin_ += take;
+    if (found != nullptr && !spans_blocks) {
+      text = std::string_view(start, take);
+    } else {
+      line_.append(start, take);
+      spans_blocks = true;
+    }
+    if (found != nullptr) {
+      ++begin_;
+      newline = true;
+      break;
+    }
   }
-  if (in_.bad()) throw TextError(name_ + ": read error");
-  if (!any) {
-    in_.setstate(std::ios::eofbit);
-    return false;
-  }
+  if (spans_blocks) text = line_;
+  if (!newline && text.empty() && !spans_blocks) return false;  // the end, nothing left
   ++line_number_;
-  if (line_number_ == 1 && line_.rfind("\xEF\xBB\xBF", 0) == 0) {
-    line_.erase(0, 3);
+  if (line_number_ == 1 && text.substr(0, 3) == "\xEF\xBB\xBF") {
+    text.remove_prefix(3);
     skipped_bom_ = true;
   }
   if (!newline) {
-    in_.setstate(std::ios::eofbit);
-    if (!is_blank_or_comment(line_)) ++torn_lines_;
+    if (!is_blank_or_comment(text)) ++torn_lines_;
     return false;
   }
-  if (!line_.empty() && line_.back() == '\r') line_.pop_back();
-  line = line_;
+  if (!text.empty() && text.back() == '\r') text.remove_suffix(1);
+  line = text;
   return true;
 }
 

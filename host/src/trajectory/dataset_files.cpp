@@ -317,14 +317,18 @@ bool EurocImuReader::next(ImuRow& row) {
     throw DatasetError(lines.where() + "expected 7 fields (EuRoC imu0: timestamp ns, 3 gyro rad/s, 3 accel m/s^2), got " +
                        std::to_string(count));
   }
-  const std::string stamp(fields[0]);
-  if (!parse_int64(stamp, row.time_ns)) {
-    throw DatasetError(lines.where() + "time stamp '" + stamp + "' is not an integer number of nanoseconds");
+  const std::string_view stamp = fields[0];
+  const auto [stamp_end, stamp_error] = std::from_chars(stamp.data(), stamp.data() + stamp.size(), row.time_ns);
+  if (stamp_error != std::errc() || stamp_end != stamp.data() + stamp.size()) {
+    throw DatasetError(lines.where() + "time stamp '" + std::string(stamp) + "' is not an integer number of nanoseconds");
   }
-  check_stamp(lines.name(), static_cast<std::size_t>(lines.line_number()), stamp, row.time_ns);
-  if (have_last_ && row.time_ns == last_ns_) throw DatasetError(lines.where() + "duplicate timestamp " + stamp);
+  if (row.time_ns < 0 || row.time_ns > kLatestStamp_ns) {
+    check_stamp(lines.name(), static_cast<std::size_t>(lines.line_number()), std::string(stamp), row.time_ns);
+  }
+  if (have_last_ && row.time_ns == last_ns_) throw DatasetError(lines.where() + "duplicate timestamp " + std::string(stamp));
   if (have_last_ && row.time_ns < last_ns_) {
-    throw DatasetError(lines.where() + "timestamp " + stamp + " goes back in time (previous " + std::to_string(last_ns_) + ")");
+    throw DatasetError(lines.where() + "timestamp " + std::string(stamp) + " goes back in time (previous " +
+                       std::to_string(last_ns_) + ")");
   }
   have_last_ = true;
   last_ns_ = row.time_ns;

@@ -6,6 +6,7 @@
 // - a '\r' before the '\n' (a Windows line end) is dropped;
 // - the last line without a newline is "torn": the writer was cut off, so even a line that
 //   parses may be short. Callers skip it and report it (torn_lines()).
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <istream>
@@ -44,10 +45,15 @@ class LineReader {
   std::string torn_note() const;
 
  private:
+  bool fill();  // the next block of the stream into buffer_; false at its end
+
   std::istream& in_;
   std::string name_;
   std::size_t max_line_bytes_;
-  std::string line_;
+  std::string line_;  // a line that spans blocks; a line inside one block is viewed in place
+  std::array<char, 1U << 16> buffer_{};
+  std::size_t begin_ = 0, end_ = 0;
+  bool at_end_ = false;
   std::uint64_t line_number_ = 0;
   std::uint64_t torn_lines_ = 0;
   bool skipped_bom_ = false;
