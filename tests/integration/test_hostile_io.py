@@ -97,6 +97,25 @@ def candump_inputs(vimu, path):
     check(code == 0 and "remote (RTR) and 1 error frames counted" in err, f"allan: odd candump lines counted ({err.strip()[-90:]!r})")
 
 
+def host_outputs(vimu, path):
+    """--status is written once a second whatever --sync is; the TUM header names the start."""
+    import time
+    log = open(path("pattern.log")).read().splitlines()
+    process = subprocess.Popen([vimu, "host", "--link", "candump:-", "--quiet", "--log-dir", path("slow"), "--sync", "60",
+                                "--status", path("slow_status.jsonl"), "--initial-pose", "1,2,3,1,0,0,0"],
+                               stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    process.stdin.write("\n".join(log[:300]) + "\n")
+    process.stdin.flush()
+    time.sleep(3.5)
+    lines = sum(1 for line in open(path("slow_status.jsonl")) if line.strip()) if os.path.exists(path("slow_status.jsonl")) else 0
+    process.stdin.close()
+    process.wait(timeout=30)
+    check(lines >= 2, f"--status with --sync 60: {lines} status lines on disk after 3.5 s (once a second, not at the sync cadence)")
+    header = open(path("slow/trajectory0.tum")).readline() if os.path.exists(path("slow/trajectory0.tum")) else ""
+    check("initial state" in header and "static alignment" not in header,
+          f"the TUM header names the given initial pose, not a static alignment: {header.strip()[:100]!r}")
+
+
 def refused_inputs(vimu, path):
     os.makedirs(path("a_dir"), exist_ok=True)
     synth = [vimu, "synth", "--course", "--duration", "12", "--camera-rate", "0", "--output", path("ds")]
@@ -271,6 +290,7 @@ def main():
 
         measured_numbers(vimu, path)
         candump_inputs(vimu, path)
+        host_outputs(vimu, path)
         imu = refused_inputs(vimu, path)
         torn_lines(vimu, path, imu)
         gaps(vimu, path, imu)

@@ -50,7 +50,7 @@ def log_frames(path):
     with open(path) as f:
         for line in f:
             parts = line.split()
-            if len(parts) < 3:
+            if len(parts) < 3 or line.startswith("DROPCOUNT"):
                 continue
             can_id, data = parts[2].split("#", 1)
             if data.startswith("#"):
@@ -62,7 +62,9 @@ def log_frames(path):
 class Candump:
     def __init__(self, path):
         self.out = open(path, "w")
-        self.process = subprocess.Popen(["candump", "-L", "-r", str(256 << 20), "vcan0"], stdout=self.out)
+        # -d: the kernel's count of frames dropped at this socket (SO_RXQ_OVFL), as DROPCOUNT lines.
+        self.path = path
+        self.process = subprocess.Popen(["candump", "-L", "-d", "-r", str(256 << 20), "vcan0"], stdout=self.out)
         time.sleep(0.3)
 
     def stop(self):
@@ -70,6 +72,15 @@ class Candump:
         self.process.send_signal(signal.SIGINT)
         self.process.wait(timeout=10)
         self.out.close()
+
+    def dropped(self):
+        """Frames the kernel dropped at candump's socket (the last 'total drops' it printed)."""
+        total = 0
+        with open(self.path) as f:
+            for line in f:
+                if line.startswith("DROPCOUNT") and "total drops" in line:
+                    total = int(line.rsplit("total drops", 1)[1].strip(" )\n"))
+        return total
 
 
 class PythonCan:
@@ -131,9 +142,27 @@ def main():
         check(run.returncode == 0 and report.get("frames_dropped") == 0,
               f"{name} {mode}: emulate sent {report.get('frames_sent')} frames, dropped {report.get('frames_dropped')} "
               f"{run.stderr.strip()[:200]}")
-        received = digest_frames(log_frames(f"{SCRATCH}/candump-{tag}.log"))
-        check(received == reference, f"{name} {mode}: candump received {received[1]} frames, equal to the log "
-                                     f"({reference[1]}): {received[0] == reference[0]}")
+        received_frames = log_frames(f"{SCRATCH}/candump-{tag}.log")
+        received = digest_frames(received_frames)
+        if realtime or received == reference:
+            check(received == reference, f"{name} {mode}: candump received {received[1]} frames, equal to the log "
+                                         f"({reference[1]}): {received[0] == reference[0]}")
+        else:
+            # A fast burst under software emulation can overrun candump's socket (measured:
+            # 48,830 of 50,250 FD frames on 2026-12-18; python-can's copy must still be exact):
+            # then every frame is either received, in order, or counted by the kernel as
+            # dropped at that socket; none is lost unaccounted.
+            expected = log_frames(f"{SCRATCH}/ref-{tag}.log")
+            position = 0
+            for frame in received_frames:
+                while position < len(expected) and expected[position] != frame:
+                    position += 1
+                position += 1
+            in_order = position <= len(expected)
+            dropped = dump.dropped()
+            check(in_order and received[1] + dropped == reference[1],
+                  f"{name} {mode}: candump received {received[1]} frames in order and the kernel counted {dropped} "
+                  f"dropped at its socket: {received[1] + dropped} of {reference[1]}")
         if listener:
             python = digest_frames(listener.frames)
             check(python == reference, f"{name} {mode}: python-can received {python[1]} frames, equal: {python[0] == reference[0]}")
