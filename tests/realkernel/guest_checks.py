@@ -68,7 +68,17 @@ class Candump:
         time.sleep(0.3)
 
     def stop(self):
-        time.sleep(0.5)
+        # Under software emulation candump can be seconds behind a fast burst, with the rest
+        # still queued at its socket: stop it only when its log has stopped growing.
+        last, stable_since, deadline = -1, time.time(), time.time() + 120
+        while time.time() < deadline:
+            self.out.flush()
+            size = os.path.getsize(self.path)
+            if size != last:
+                last, stable_since = size, time.time()
+            elif time.time() - stable_since >= 1.0:
+                break
+            time.sleep(0.2)
         self.process.send_signal(signal.SIGINT)
         self.process.wait(timeout=10)
         self.out.close()
@@ -148,10 +158,11 @@ def main():
             check(received == reference, f"{name} {mode}: candump received {received[1]} frames, equal to the log "
                                          f"({reference[1]}): {received[0] == reference[0]}")
         else:
-            # A fast burst under software emulation can overrun candump's socket (measured:
-            # 48,830 of 50,250 FD frames on 2026-12-18; python-can's copy must still be exact):
-            # then every frame is either received, in order, or counted by the kernel as
-            # dropped at that socket; none is lost unaccounted.
+            # A fast burst under software emulation can overrun candump's socket (python-can's
+            # copy must still be exact): then every frame is either received, in order, or
+            # counted by the kernel as dropped at that socket; none is lost unaccounted. (On
+            # 2026-12-18 candump lacked 1,420 of 50,250 FD frames with no drop counted: it had
+            # been stopped 0.5 s after the burst with frames still queued; stop() now waits.)
             expected = log_frames(f"{SCRATCH}/ref-{tag}.log")
             position = 0
             for frame in received_frames:
