@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -108,9 +109,7 @@ Inputs read_inputs(const IntegrateSettings& settings) {
   // the integrator would take one step of the gap's length. Refuse rather than hide it.
   // The step after the last integrated sample counts too: a jump there is why it is the last.
   const std::size_t end = std::min(imu.size(), last + 1);
-  const std::vector<trajectory::ImuRow> window(imu.begin() + static_cast<std::ptrdiff_t>(first),
-                                               imu.begin() + static_cast<std::ptrdiff_t>(end));
-  const trajectory::TimeGaps gaps = trajectory::find_time_gaps(window, 2.0);
+  const trajectory::TimeGaps gaps = trajectory::find_time_gaps(std::span(imu).subspan(first, end - first), 2.0);
   if (gaps.longest_s > settings.max_gap_s) {
     throw std::runtime_error(fmt::format("{}: {}; a gap over --max-gap {} s cannot be integrated across: split the record "
                                          "there or raise --max-gap",

@@ -12,10 +12,11 @@ Usage: test_cli_fuzz.py VIMU_BINARY
 """
 import os
 import re
-import signal
 import subprocess
 import sys
 import tempfile
+
+from process_group import run_in_group
 
 failures = []
 ALWAYS_BAD = ["nan", "inf", "-inf", "1e300", "99999999999999999999", "", "garbage"]
@@ -29,17 +30,9 @@ def check(condition, what):
 
 
 def run(args, timeout):
-    """Exit status and stderr; "timeout" after `timeout` s. The command runs in its own process
-    group, killed whole on a timeout (a run that never ends may have started children)."""
-    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL,
-                               start_new_session=True)
-    try:
-        _, err = process.communicate(timeout=timeout)
-        return process.returncode, err.decode(errors="replace")
-    except subprocess.TimeoutExpired:
-        os.killpg(process.pid, signal.SIGKILL)
-        process.communicate()
-        return "timeout", ""
+    """Exit status (or "timeout") and stderr."""
+    code, _, err = run_in_group(args, timeout)
+    return code, err
 
 
 def numeric_options(vimu, subcommand):

@@ -14,12 +14,13 @@ import csv
 import io
 import json
 import os
-import signal
 import subprocess
 import sys
 import tempfile
 
 import yaml
+
+from process_group import run_in_group
 
 failures = []
 
@@ -31,17 +32,7 @@ def check(condition, what):
 
 
 def run(args, timeout=60, stdin=None):
-    """Exit status, stdout, stderr; "timeout" after `timeout` s. The command runs in its own
-    process group, killed whole on a timeout (a run that never ends may have started children)."""
-    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               stdin=subprocess.PIPE if stdin is not None else subprocess.DEVNULL, start_new_session=True)
-    try:
-        out, err = process.communicate(input=stdin, timeout=timeout)
-        return process.returncode, out.decode(errors="replace"), err.decode(errors="replace")
-    except subprocess.TimeoutExpired:
-        os.killpg(process.pid, signal.SIGKILL)
-        process.communicate()
-        return "timeout", "", ""
+    return run_in_group(args, timeout, stdin)
 
 
 def refused(code, err, expect):

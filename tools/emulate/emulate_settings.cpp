@@ -1,6 +1,6 @@
 #include "emulate_settings.hpp"
 
-#include <charconv>
+#include <algorithm>
 #include <filesystem>
 #include <limits>
 #include <stdexcept>
@@ -48,9 +48,8 @@ std::vector<double> parse_line_spec(const std::string& option, const std::string
   while (start <= text.size()) {
     const std::size_t colon = text.find(':', start);
     const std::string field = text.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
-    double value = 0;
-    const auto [end, error] = std::from_chars(field.data(), field.data() + field.size(), value);
-    if (field.empty() || error != std::errc() || end != field.data() + field.size() || value < 0) {
+    double value = 0;  // the options' number parser: NaN and infinities are refused too
+    if (!number_problem(field, NumberRange<double>{0.0, 1e9}, value).empty()) {
       throw std::invalid_argument(option + " '" + text + "': '" + field + "' is not a non-negative number");
     }
     fields.push_back(value);
@@ -104,9 +103,9 @@ OptionTable<EmulateSettings> emulate_option_table() {
 
 EmulateSettings load_emulate_settings(const OptionTable<EmulateSettings>& table, const std::string& path) {
   EmulateSettings settings;
-  table.load_yaml(path, settings);
-  const YAML::Node root = YAML::LoadFile(path);
-  if (root["profile"] && root["profile_file"]) throw std::runtime_error(path + ": give profile or profile_file, not both");
+  const std::vector<std::string> keys = table.load_yaml(path, settings);
+  const auto has = [&keys](const char* key) { return std::find(keys.begin(), keys.end(), key) != keys.end(); };
+  if (has("profile") && has("profile_file")) throw std::runtime_error(path + ": give profile or profile_file, not both");
   return settings;
 }
 

@@ -4,7 +4,6 @@
 // given on the command line override the file. A new setting is one entry here.
 #include <functional>
 #include <memory>
-#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -90,8 +89,9 @@ class OptionTable {
     }
     throw std::logic_error("no option " + name);
   }
-  // Reads `path` over `settings`; throws std::runtime_error "PATH:LINE: KEY: problem".
-  void load_yaml(const std::string& path, Settings& settings) const {
+  // Reads `path` over `settings`; returns the keys read. Throws std::runtime_error
+  // "PATH:LINE: KEY: problem".
+  std::vector<std::string> load_yaml(const std::string& path, Settings& settings) const {
     YAML::Node root;
     try {
       root = YAML::LoadFile(path);
@@ -99,6 +99,7 @@ class OptionTable {
       throw std::runtime_error(path + ": not valid YAML: " + error.what());
     }
     if (!root.IsMap()) throw std::runtime_error(path + ": expected a map of settings");
+    std::vector<std::string> keys;
     for (const auto& item : root) {
       const std::string key = item.first.as<std::string>();
       const auto at = [&](const std::string& problem) {
@@ -111,7 +112,9 @@ class OptionTable {
       } catch (const YAML::Exception& error) {
         throw at(std::string("bad value: ") + error.what());
       }
+      keys.push_back(key);
     }
+    return keys;
   }
   // Copies into `settings` every option that was given on the command line.
   void apply_given(const Settings& given, Settings& settings) const {

@@ -280,20 +280,15 @@ std::vector<ImuRow> read_euroc_imu(std::istream& in, const std::string& path, st
   return rows;
 }
 
-class EurocImuReader::Lines {
- public:
-  Lines(std::istream& in, std::string name) : reader(in, std::move(name)) {}
-  text::LineReader reader;
-};
-
-EurocImuReader::EurocImuReader(std::istream& in, std::string name) : lines_(std::make_unique<Lines>(in, std::move(name))) {}
+EurocImuReader::EurocImuReader(std::istream& in, std::string name)
+    : lines_(std::make_unique<text::LineReader>(in, std::move(name))) {}
 EurocImuReader::~EurocImuReader() = default;
-std::uint64_t EurocImuReader::line_number() const { return lines_->reader.line_number(); }
-std::uint64_t EurocImuReader::torn_lines() const { return lines_->reader.torn_lines(); }
-std::string EurocImuReader::torn_note() const { return lines_->reader.torn_note(); }
+std::uint64_t EurocImuReader::line_number() const { return lines_->line_number(); }
+std::uint64_t EurocImuReader::torn_lines() const { return lines_->torn_lines(); }
+std::string EurocImuReader::torn_note() const { return lines_->torn_note(); }
 
 bool EurocImuReader::next(ImuRow& row) {
-  text::LineReader& lines = lines_->reader;
+  text::LineReader& lines = *lines_;
   std::string_view line;
   try {
     if (!lines.next_data_line(line)) return false;
@@ -356,7 +351,7 @@ std::string TimeGaps::describe() const {
          " s), the longest " + number(longest_s) + " s at t = " + std::to_string(longest_start_ns) + " ns";
 }
 
-TimeGaps find_time_gaps(const std::vector<ImuRow>& rows, double gap_factor) {
+TimeGaps find_time_gaps(std::span<const ImuRow> rows, double gap_factor) {
   TimeGaps gaps;
   gaps.factor = gap_factor;
   if (rows.size() < 2) return gaps;

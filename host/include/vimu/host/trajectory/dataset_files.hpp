@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <istream>
 #include <memory>
+#include <span>
 #include <string_view>
 #include <optional>
 #include <stdexcept>
@@ -17,6 +18,10 @@
 #include <Eigen/Geometry>
 
 #include "vimu/host/spline/spline_fit.hpp"
+
+namespace vimu::host::text {
+class LineReader;
+}  // namespace vimu::host::text
 
 namespace vimu::host::trajectory {
 
@@ -97,8 +102,7 @@ class EurocImuReader {
   std::string torn_note() const;  // empty when the last line was complete
 
  private:
-  class Lines;
-  std::unique_ptr<Lines> lines_;
+  std::unique_ptr<text::LineReader> lines_;
   std::array<std::string_view, 6> texts_{};
   bool have_last_ = false;
   std::int64_t last_ns_ = 0;
@@ -114,7 +118,7 @@ struct TimeGaps {
   std::int64_t longest_start_ns = 0;
   std::string describe() const;  // "N gaps, the longest X s at t = T ns"
 };
-TimeGaps find_time_gaps(const std::vector<ImuRow>& rows, double gap_factor = 2.0);
+TimeGaps find_time_gaps(std::span<const ImuRow> rows, double gap_factor = 2.0);
 
 // Linear interpolation of poses (slerp for orientation) and extras at a time inside them.
 spline::PoseStamp interpolate_pose(const Trajectory& trajectory, std::int64_t time_ns);
