@@ -8,6 +8,7 @@
 
 #include <fmt/core.h>
 
+#include "options/interface_name.hpp"
 #include "options/number_option.hpp"
 #include "commands.hpp"
 #include "node_options.hpp"
@@ -40,7 +41,9 @@ Command add_pattern_command(CLI::App& app) {
   add_number_option(*command, "-n,--count", settings->count, "number of samples", {std::uint64_t{0}, std::uint64_t{100000000}})->capture_default_str();
   add_number_option(*command, "--node", settings->node, "node id", {std::uint16_t{0}, std::uint16_t{15}})->capture_default_str();
   add_bus_base_option(*command, settings->bus_base);
-  command->add_option("--interface", settings->interface, "interface name written in the log")->capture_default_str();
+  command->add_option("--interface", settings->interface, "interface name written in the log")
+      ->check([](const std::string& name) { return interface_name_problem(name); })
+      ->capture_default_str();
   command->add_option("-o,--output", settings->output, "output file, - for stdout")->capture_default_str();
   return {command, [settings]() {
             const firmware::DeviceProfile& profile = *firmware::find_profile(settings->profile);

@@ -131,6 +131,7 @@ const char* describe(ParseError error) {
     case ParseError::TrailingGarbage: return "unexpected text after the frame";
     case ParseError::LineTooLong: return "line too long for a candump log";
     case ParseError::NulByte: return "a NUL byte in the line (binary data in a text log)";
+    case ParseError::LongInterface: return "interface name longer than 64 bytes";
   }
   return "unknown error";
 }
@@ -147,6 +148,7 @@ ParseError parse_line(std::string_view line, LogLine& out) {
     out.has_timestamp = true;
     out.interface = std::string(next_token(rest));
     if (out.interface.empty()) return ParseError::MissingFrame;
+    if (out.interface.size() > kMaxInterfaceBytes) return ParseError::LongInterface;
     token = next_token(rest);
     if (token.empty()) return ParseError::MissingFrame;
   }

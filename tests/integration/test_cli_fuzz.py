@@ -130,6 +130,18 @@ def main():
         code, err = run([vimu, "emulat"], 10)
         check(code == 2 and "unknown subcommand 'emulat'" in err, f"misspelt subcommand: {err.strip()!r}")
 
+        # Interface names written into candump logs: refused unless the log can be read back.
+        for name in ["", "a b", "x" * 16, "can(0)", "v#0", "vcan\u00e9"]:
+            for command in ([vimu, "pattern", "-n", "3", "-o", path("named.log"), "--interface", name],
+                            [vimu, "emulate", "--link", "candump:" + path("named.log"), "--fast", "--count", "3",
+                             "--log-interface", name]):
+                code, err = run(command, 10)
+                check(code not in (0, "timeout") and code > 0 and "interface name" in err,
+                      f"{command[1]} with interface name {name!r}: exit {code}, {err.strip()[:120]!r}")
+        code, _ = run([vimu, "pattern", "-n", "3", "-o", path("named.log"), "--interface", "x" * 15], 10)
+        decoded = subprocess.run([vimu, "decode", path("named.log")], capture_output=True, text=True)
+        check(code == 0 and decoded.returncode == 0, f"a 15-character interface name: decode {decoded.stderr[:120]!r}")
+
     if failures:
         print(f"{len(failures)} failed")
         return 1

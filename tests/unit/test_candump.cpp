@@ -14,6 +14,8 @@ using drivers::candump::ParseError;
 using drivers::candump::parse_line;
 using drivers::candump::LineCounts;
 using drivers::candump::count_line;
+using drivers::candump::format_line;
+using drivers::candump::kMaxInterfaceBytes;
 
 TEST(Candump, ParsesClassicFdRemoteAndBare) {
   LogLine line;
@@ -129,6 +131,22 @@ TEST(Candump, EveryLineOneVerdict) {
   EXPECT_EQ(line.frame.id, 0x80U);  // the error class, without CAN_ERR_FLAG
   EXPECT_EQ(parse_line(std::string(600, '1'), line), ParseError::LineTooLong);
   EXPECT_EQ(parse_line(std::string("123#00\0", 8), line), ParseError::NulByte);
+}
+
+// Found by fuzz_candump_line: a 510-byte line with a long interface name and a short
+// timestamp was accepted, and formatted back ("(7155.100000)") over the line limit.
+TEST(Candump, EveryAcceptedLineFormatsBackWithinTheLineLimit) {
+  LogLine line;
+  const std::string longest_name(kMaxInterfaceBytes, 'n');
+  EXPECT_EQ(parse_line("(1.1) " + longest_name + "x 123#00", line), ParseError::LongInterface);
+  const std::string fd_data(128, 'A');
+  ASSERT_EQ(parse_line("(9223372035.1) " + longest_name + " 1FFFFFFF##F" + fd_data, line), ParseError::None);
+  const std::string again = format_line(line.timestamp_ns, line.interface, line.frame);
+  EXPECT_EQ(again.size(), 1 + 10 + 1 + 6 + 2 + kMaxInterfaceBytes + 1 + 8 + 2 + 1 + 128);
+  LogLine reparsed;
+  ASSERT_EQ(parse_line(again, reparsed), ParseError::None);
+  EXPECT_EQ(reparsed.interface, longest_name);
+  EXPECT_EQ(reparsed.frame.data, line.frame.data);
 }
 
 }  // namespace

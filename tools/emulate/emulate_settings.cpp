@@ -7,6 +7,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "options/interface_name.hpp"
+
 namespace vimu::tools {
 namespace {
 
@@ -26,17 +28,6 @@ std::string profile_problem(const std::string& name) {
 std::string existing_file_problem(const std::string& path) {
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) return "'" + path + "' is not an existing regular file";
-  return {};
-}
-
-// A candump interface name: what the kernel allows (IFNAMSIZ 16 with the NUL; no space, '/', ')').
-std::string interface_name_problem(const std::string& name) {
-  if (name.empty() || name.size() > 15) return "interface name '" + name + "' must have 1 to 15 characters";
-  for (const char c : name) {
-    if (c <= ' ' || c == '/' || c == ':' || c == ')' || c == '(' || c == '#' || c > '~') {
-      return "interface name '" + name + "' has a character candump logs cannot carry";
-    }
-  }
   return {};
 }
 

@@ -26,6 +26,11 @@ struct LogLine {
 // The longest line candump -L writes is ~180 bytes (CAN FD, 64 bytes, 15-character interface);
 // longer lines are refused before they are parsed (an endless line must not fill memory).
 inline constexpr std::size_t kMaxLineBytes = 512;
+// Linux names interfaces in 15 bytes (IFNAMSIZ); other loggers write channel names such as
+// "PCAN_USBBUS1". A longer name is refused, so every accepted line formats back within the limit.
+inline constexpr std::size_t kMaxInterfaceBytes = 64;
+// "(" 10 digits "." 6 digits ") " name " " 8-digit id "##" flags, 64 data bytes as hex.
+static_assert(1 + 10 + 1 + 6 + 2 + kMaxInterfaceBytes + 1 + 8 + 2 + 1 + 2 * 64 <= kMaxLineBytes);
 
 enum class ParseError : std::uint8_t {
   None,
@@ -41,6 +46,7 @@ enum class ParseError : std::uint8_t {
   TrailingGarbage,
   LineTooLong,     // over kMaxLineBytes
   NulByte,         // binary data in a text log
+  LongInterface,   // interface name over kMaxInterfaceBytes
 };
 
 // Exactly one verdict per line of a log; what every reader of candump logs counts and reports.
