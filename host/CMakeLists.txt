@@ -11,6 +11,9 @@ add_library(vimu_host STATIC
   src/allan/noise_terms.cpp
   src/allan/segmented_allan.cpp
   src/allan/streaming_allan.cpp
+  src/camera/camera_model.cpp
+  src/camera/landmarks.cpp
+  src/camera/observations.cpp
   src/clock/clock_aligner.cpp
   src/daemon/alarms.cpp
   src/daemon/fit_scheduler.cpp

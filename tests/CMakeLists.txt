@@ -8,6 +8,7 @@ if(VIMU_BUILD_TESTS)
     unit/test_allan_estimator.cpp
     unit/test_allan_fit.cpp
     unit/test_allan_likelihood.cpp
+    unit/test_camera.cpp
     unit/test_candump.cpp
     unit/test_clock.cpp
     unit/test_clock_and_integration.cpp
@@ -95,6 +96,10 @@ if(VIMU_BUILD_TESTS)
     add_test(NAME integration.synth
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_synth.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
     set_tests_properties(integration.synth PROPERTIES LABELS integration TIMEOUT 900)
+    # Issue 17: the camera side of synth against OpenCV and brute-force visibility.
+    add_test(NAME integration.camera
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_camera.py $<TARGET_FILE:vimu>)
+    set_tests_properties(integration.camera PROPERTIES LABELS integration TIMEOUT 600)
     add_test(NAME integration.host
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_host.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.host PROPERTIES LABELS integration TIMEOUT 900)

@@ -32,6 +32,8 @@ add_executable(vimu
   profile/twin_profile.cpp
   pattern_command.cpp
   plot_command.cpp
+  synth/camera_output.cpp
+  synth/camera_rig.cpp
   synth/euroc_dataset.cpp
   synth/synth_command.cpp
   test_pattern.cpp)

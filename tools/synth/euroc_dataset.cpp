@@ -7,10 +7,9 @@
 #include <yaml-cpp/yaml.h>
 
 namespace vimu::tools {
-namespace {
 
-// EuRoC's sensor.yaml head (sensor_type, comment, T_BS as cols/rows/data), by yaml-cpp so that
-// any comment text (a file name with quotes, colons, newlines) stays one valid string.
+// By yaml-cpp, so that any comment text (a file name with quotes, colons, newlines) stays one
+// valid string.
 void emit_sensor_head(YAML::Emitter& out, const char* type, const std::string& comment, const Eigen::Isometry3d& transform,
                       double rate_hz) {
   out << YAML::Key << "sensor_type" << YAML::Value << type;
@@ -20,11 +19,13 @@ void emit_sensor_head(YAML::Emitter& out, const char* type, const std::string& c
   out << YAML::Key << "data" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   const Eigen::Matrix4d m = transform.matrix();
   for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) out << m(r, c);
+    for (int c = 0; c < 4; ++c) out << yaml_number(m(r, c));
   }
   out << YAML::EndSeq << YAML::EndMap;
-  out << YAML::Key << "rate_hz" << YAML::Value << rate_hz;
+  out << YAML::Key << "rate_hz" << YAML::Value << yaml_number(rate_hz);
 }
+
+namespace {
 
 std::string imu_sensor_yaml(const std::string& comment, double rate_hz, const NoiseTruth& noise) {
   YAML::Emitter out;
@@ -54,26 +55,14 @@ std::string imu_sensor_yaml(const std::string& comment, double rate_hz, const No
   return text;
 }
 
-std::string camera_sensor_yaml(const std::string& comment, double rate_hz, const Eigen::Isometry3d& body_to_camera) {
-  YAML::Emitter out;
-  out.SetDoublePrecision(12);
-  out << YAML::Comment("Camera extrinsics and rate (poses only: vimu synthesizes no images)") << YAML::Newline << YAML::BeginMap;
-  emit_sensor_head(out, "camera", comment, body_to_camera, rate_hz);
-  out << YAML::EndMap;
-  return std::string(out.c_str()) + "\n";
-}
-
 }  // namespace
 
 EurocDatasetWriter::EurocDatasetWriter(const std::string& root, double imu_rate_hz, const NoiseTruth& noise,
-                                       double camera_rate_hz, const Eigen::Isometry3d& body_to_camera,
-                                       const std::string& comment, double world_gravity_m_s2)
-    : body_to_camera_(body_to_camera) {
+                                       const std::string& comment, double world_gravity_m_s2) {
   namespace fs = std::filesystem;
   const fs::path mav = fs::path(root) / "mav0";
   std::error_code error;
-  for (const char* folder : {"imu0", "state_groundtruth_estimate0", "cam0"}) {
-    if (std::string(folder) == "cam0" && camera_rate_hz <= 0) continue;
+  for (const char* folder : {"imu0", "state_groundtruth_estimate0"}) {
     fs::create_directories(mav / folder, error);
     if (error) throw std::runtime_error("cannot create " + (mav / folder).string() + ": " + error.message());
   }
@@ -88,11 +77,6 @@ EurocDatasetWriter::EurocDatasetWriter(const std::string& root, double imu_rate_
     fs::copy_file(noise.profile_file, mav / "imu0" / "vimu_profile.yaml", fs::copy_options::overwrite_existing, error);
     if (error) throw std::runtime_error("cannot copy " + noise.profile_file + ": " + error.message());
   }
-  if (camera_rate_hz > 0) {
-    camera_.open((mav / "cam0" / "data_tum.txt").string());
-    camera_.write("# camera poses T_WC (TUM: t[s] tx ty tz qx qy qz qw), T_WC = T_WB T_BC\n");
-    write_whole_file((mav / "cam0" / "sensor.yaml").string(), camera_sensor_yaml(comment, camera_rate_hz, body_to_camera));
-  }
 }
 
 void EurocDatasetWriter::imu(std::int64_t time_ns, const Eigen::Vector3d& w, const Eigen::Vector3d& a) {
@@ -101,22 +85,9 @@ void EurocDatasetWriter::imu(std::int64_t time_ns, const Eigen::Vector3d& w, con
 
 void EurocDatasetWriter::ground_truth(const GroundTruthRow& row) { truth_.write(euroc_state_line(row)); }
 
-void EurocDatasetWriter::camera(std::int64_t time_ns, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
-  if (!camera_.is_open()) return;
-  Eigen::Isometry3d world_body = Eigen::Isometry3d::Identity();
-  world_body.linear() = q.toRotationMatrix();
-  world_body.translation() = p;
-  const Eigen::Isometry3d world_camera = world_body * body_to_camera_;
-  const Eigen::Quaterniond qc(world_camera.linear());
-  const Eigen::Vector3d& t = world_camera.translation();
-  camera_.write(fmt::format("{}.{:09d} {:.9g} {:.9g} {:.9g} {:.12g} {:.12g} {:.12g} {:.12g}\n", time_ns / 1000000000,
-                            time_ns % 1000000000, t.x(), t.y(), t.z(), qc.x(), qc.y(), qc.z(), qc.w()));
-}
-
 void EurocDatasetWriter::close() {
   imu_.close();
   truth_.close();
-  if (camera_.is_open()) camera_.close();
 }
 
 }  // namespace vimu::tools

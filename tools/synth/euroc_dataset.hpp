@@ -2,13 +2,15 @@
 // Writes a EuRoC-format dataset (the layout VIO front ends read):
 //   mav0/imu0/data.csv, mav0/imu0/sensor.yaml (true noise in Kalibr units),
 //   mav0/state_groundtruth_estimate0/data.csv (p, q wxyz, v, true gyro and accel biases; a
-//   "# gravity_m_s2:" comment line names the world's gravity, for vimu host --initial-state),
-//   mav0/cam0/data_tum.txt (camera poses T_WC = T_WB T_BC, TUM format) and its sensor.yaml.
+//   "# gravity_m_s2:" comment line names the world's gravity, for vimu host --initial-state).
+// The cameras are camera_output.hpp's.
 // Every write is checked: a full disk stops the run with the file's name.
 #include <cstdint>
 #include <string>
 
 #include <Eigen/Geometry>
+#include <fmt/format.h>
+#include <yaml-cpp/emitter.h>
 
 #include "../euroc_format.hpp"
 
@@ -24,19 +26,24 @@ struct NoiseTruth {  // the true continuous-time densities, per sensor (largest 
   std::string profile_file;
 };
 
+// A number as the shortest text that reads back to the same double (0.05, not 0.050000000000000003).
+inline std::string yaml_number(double value) { return fmt::format("{}", value); }
+
+// EuRoC's sensor.yaml head: sensor_type, comment, T_BS (cols, rows, data), rate_hz.
+void emit_sensor_head(YAML::Emitter& out, const char* type, const std::string& comment, const Eigen::Isometry3d& transform,
+                      double rate_hz);
+
 class EurocDatasetWriter {
  public:
-  // Creates the folders; camera_rate_hz 0 writes no camera.
-  EurocDatasetWriter(const std::string& root, double imu_rate_hz, const NoiseTruth& noise, double camera_rate_hz,
-                     const Eigen::Isometry3d& body_to_camera, const std::string& comment, double world_gravity_m_s2);
+  // Creates the folders.
+  EurocDatasetWriter(const std::string& root, double imu_rate_hz, const NoiseTruth& noise, const std::string& comment,
+                     double world_gravity_m_s2);
   void imu(std::int64_t time_ns, const Eigen::Vector3d& gyro_rad_s, const Eigen::Vector3d& accel_m_s2);
   void ground_truth(const GroundTruthRow& row);
-  void camera(std::int64_t time_ns, const Eigen::Vector3d& body_position_m, const Eigen::Quaterniond& body_orientation);
   void close();
 
  private:
-  CheckedFile imu_, truth_, camera_;
-  Eigen::Isometry3d body_to_camera_;
+  CheckedFile imu_, truth_;
 };
 
 }  // namespace vimu::tools

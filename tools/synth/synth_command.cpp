@@ -26,6 +26,8 @@
 #include "../profile_option.hpp"
 #include "profile/profile_choice.hpp"
 #include "../progress_bar.hpp"
+#include "camera_output.hpp"
+#include "camera_rig.hpp"
 #include "euroc_dataset.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
 #include "vimu/firmware/motion/course_trajectory.hpp"
@@ -55,6 +57,10 @@ struct SynthSettings {
   std::string output;
   double camera_rate_hz = 20;
   std::string camera_extrinsic;
+  std::string camera;             // course | euroc | camchain YAML; empty: poses only
+  bool features = false;
+  std::string landmarks = "auto";  // house | walls | auto (house with --course, walls otherwise)
+  double pixel_noise_px = 0;
   std::string link;
   bool realtime = true;
   std::string compare_imu;
@@ -332,17 +338,71 @@ struct DatasetRun {
   std::uint32_t rate_hz;
   std::uint64_t count;
   double world_gravity_m_s2;
-  Eigen::Isometry3d body_to_camera;
+  const CameraRig& rig;
   std::string profile_name;
 };
 
+// The landmarks the cameras see: the course's house, or walls and a floor around the motion.
+host::camera::LandmarkWorld landmark_world(const SynthSettings& settings, const SynthMotion& motion) {
+  const bool house = settings.landmarks == "house" || (settings.landmarks == "auto" && settings.course);
+  if (house) return host::camera::house_world();
+  Eigen::AlignedBox3d extent;
+  for (std::int64_t t = motion.start_ns;; t += 10'000'000) {
+    extent.extend(motion.source(std::min(t, motion.end_ns)).position_m);
+    if (t >= motion.end_ns) break;
+  }
+  host::camera::GeneratedWorldOptions options;
+  options.seed = settings.seed;
+  return host::camera::generated_world(extent, options);
+}
+
+// Camera poses (and with --features, what each camera sees) at the camera rate.
+void write_cameras(const SynthSettings& settings, const SynthMotion& motion, const DatasetRun& run, const std::string& comment,
+                   nlohmann::ordered_json& report) {
+  if (!(settings.camera_rate_hz > 0)) return;
+  std::optional<host::camera::LandmarkWorld> world;
+  if (settings.features) world = landmark_world(settings, motion);
+  CameraOutputOptions options;
+  options.rate_hz = settings.camera_rate_hz;
+  options.features = settings.features;
+  options.pixel_noise_px = settings.pixel_noise_px;
+  options.seed = settings.seed;
+  options.comment = comment;
+  CameraOutput cameras(settings.output, run.rig, world ? &*world : nullptr, options);
+  // The first trigger late enough that no camera stamps a frame before the data begins
+  // (a camera with timeshift_cam_imu s stamps a trigger at IMU time t as t - s).
+  std::int64_t first_ns = motion.start_ns;
+  for (const host::camera::CameraModel& m : run.rig.cameras) {
+    first_ns = std::max(first_ns, motion.start_ns + static_cast<std::int64_t>(std::llround(m.time_offset_s * 1e9)));
+  }
+  ProgressBar progress("cameras");
+  const double frames = std::floor(static_cast<double>(motion.end_ns - first_ns) * 1e-9 * settings.camera_rate_hz) + 1;
+  for (std::uint64_t k = 0;; ++k) {
+    const std::int64_t t =
+        first_ns + static_cast<std::int64_t>(std::llround(static_cast<double>(k) * 1e9 / settings.camera_rate_hz));
+    if (t > motion.end_ns) break;
+    const MotionState m = motion.source(t);
+    Eigen::Isometry3d world_body = Eigen::Isometry3d::Identity();
+    world_body.linear() = m.orientation.toRotationMatrix();
+    world_body.translation() = m.position_m;
+    cameras.frame(t, world_body);
+    if ((k & 15U) == 0) progress.update(static_cast<double>(k) / frames);
+  }
+  progress.finish();
+  cameras.close();
+  report["camera_frames"] = cameras.frames();
+  report["cameras"] = run.rig.cameras.size();
+  if (settings.features) {
+    report["landmarks"] = world->landmarks.size();
+    report["observations"] = cameras.observations();
+  }
+}
+
 void write_dataset(const SynthSettings& settings, const SynthMotion& motion, firmware::ImuEmulator& imu, const DatasetRun& run,
                    nlohmann::ordered_json& report) {
-  EurocDatasetWriter writer(settings.output, run.rate_hz, noise_truth(run.config, settings), settings.camera_rate_hz,
-                            run.body_to_camera,
-                            motion.comment + fmt::format(", profile {}, seed {}{}", run.profile_name, settings.seed,
-                                                         settings.noise_off ? ", noise off" : ""),
-                            run.world_gravity_m_s2);
+  const std::string comment = motion.comment + fmt::format(", profile {}, seed {}{}", run.profile_name, settings.seed,
+                                                           settings.noise_off ? ", noise off" : "");
+  EurocDatasetWriter writer(settings.output, run.rate_hz, noise_truth(run.config, settings), comment, run.world_gravity_m_s2);
   ProgressBar progress("vimu synth");
   firmware::StepOutput out;
   std::uint64_t saturated = 0;
@@ -365,24 +425,18 @@ void write_dataset(const SynthSettings& settings, const SynthMotion& motion, fir
     if ((k & 1023U) == 0) progress.update(static_cast<double>(k) / static_cast<double>(run.count));
   }
   progress.finish();
-  std::uint64_t cameras = 0;
-  if (settings.camera_rate_hz > 0) {
-    for (;; ++cameras) {
-      const std::int64_t t =
-          motion.start_ns + static_cast<std::int64_t>(std::llround(static_cast<double>(cameras) * 1e9 / settings.camera_rate_hz));
-      if (t > motion.end_ns) break;
-      const MotionState m = motion.source(t);
-      writer.camera(t, m.position_m, m.orientation);
-    }
-  }
   writer.close();
-  fmt::print("wrote {}/mav0: {} IMU samples at {} Hz ({:.3f} s, profile {}{}), ground truth, {} camera poses at {} Hz\n",
+  write_cameras(settings, motion, run, comment, report);
+  const std::uint64_t frames = report.contains("camera_frames") ? report["camera_frames"].get<std::uint64_t>() : 0;
+  fmt::print("wrote {}/mav0: {} IMU samples at {} Hz ({:.3f} s, profile {}{}), ground truth, {} camera frames at {} Hz ({})\n",
              settings.output, run.count, run.rate_hz, static_cast<double>(imu.true_time_ns(run.count - 1)) * 1e-9,
-             run.profile_name, settings.noise_off ? ", noise off" : "", cameras, settings.camera_rate_hz);
+             run.profile_name, settings.noise_off ? ", noise off" : "", frames, settings.camera_rate_hz,
+             run.rig.intrinsics ? fmt::format("camera {}, {} camera(s){}", run.rig.source, run.rig.cameras.size(),
+                                              settings.features ? fmt::format(", {} observations", report["observations"].get<std::uint64_t>()) : "")
+                                : "poses only");
   if (saturated > 0) fmt::print(stderr, "vimu synth: warning: {} samples saturated (the profile's range is too small)\n", saturated);
   report["samples"] = run.count;
   report["rate_hz"] = run.rate_hz;
-  report["camera_poses"] = cameras;
   report["saturated"] = saturated;
 }
 
@@ -435,7 +489,15 @@ int run_synth(const SynthSettings& settings) {
   }
   if (!(settings.gravity_m_s2 > 0)) throw std::runtime_error("--gravity must be positive");
   const Eigen::Vector3d gravity(0, 0, -settings.gravity_m_s2);
-  const Eigen::Isometry3d body_to_camera = parse_extrinsic(settings.camera_extrinsic);
+  if (!settings.camera.empty() && !settings.camera_extrinsic.empty()) {
+    throw std::runtime_error("--camera-extrinsic is for poses without --camera (a camera brings its own T_BC)");
+  }
+  if (settings.features && settings.camera.empty()) throw std::runtime_error("--features needs --camera (intrinsics)");
+  if (settings.features && !(settings.camera_rate_hz > 0)) throw std::runtime_error("--features needs a --camera-rate above 0");
+  if (!settings.features && (settings.landmarks != "auto" || settings.pixel_noise_px > 0)) {
+    throw std::runtime_error("--landmarks and --pixel-noise need --features");
+  }
+  const CameraRig rig = load_camera_rig(settings.camera, parse_extrinsic(settings.camera_extrinsic));
   nlohmann::ordered_json report = nlohmann::ordered_json::object();
   const SynthMotion motion = settings.course ? course_motion(settings, report) : trajectory_motion(settings, gravity, report);
   if (!settings.compare_imu.empty()) compare_with_real_imu(settings, motion, report);
@@ -455,7 +517,7 @@ int run_synth(const SynthSettings& settings) {
   while (motion.start_ns + imu.true_time_ns(count) <= motion.end_ns) ++count;
   // The world of the samples: the course keeps its own 9.81, a trajectory gets --gravity.
   const double world_gravity_m_s2 = settings.course ? from_q32(firmware::kCourseGravity_m_s2) : settings.gravity_m_s2;
-  const DatasetRun run{config, rate_hz, count, world_gravity_m_s2, body_to_camera, chosen.name};
+  const DatasetRun run{config, rate_hz, count, world_gravity_m_s2, rig, chosen.name};
   if (!settings.output.empty()) write_dataset(settings, motion, imu, run, report);
   if (!settings.link.empty()) {
     const int status = stream_over_link(settings, motion, imu, run, chosen.config);
@@ -491,10 +553,20 @@ Command add_synth_command(CLI::App& app) {
   add_number_option(*command, "--gravity", settings->gravity_m_s2, "gravity magnitude in m/s^2, world z up (--course has its own 9.81)",
                     {0.0, kMaxGravity_m_s2})->capture_default_str();
   command->add_option("--output", settings->output, "write a EuRoC dataset (mav0/...) into this folder");
-  add_number_option(*command, "--camera-rate", settings->camera_rate_hz, "camera poses per second in mav0/cam0 (0: none)", {0.0, 1000.0})
+  add_number_option(*command, "--camera-rate", settings->camera_rate_hz, "camera frames per second in mav0/camN (0: none)", {0.0, 1000.0})
       ->capture_default_str();
+  command->add_option("--camera", settings->camera,
+                      "the camera(s): course (640 x 640, vio_data_simulation), euroc (752 x 480 stereo) or a Kalibr camchain YAML; "
+                      "without it, camera poses only");
   command->add_option("--camera-extrinsic", settings->camera_extrinsic,
-                      "camera pose in the body frame T_BC: x,y,z[,qw,qx,qy,qz] (default identity)");
+                      "poses only: camera pose in the body frame T_BC: x,y,z[,qw,qx,qy,qz] (default identity)");
+  command->add_flag("--features", settings->features,
+                    "with --camera: the landmarks each camera sees, per frame (mav0/camN/observations.csv, keyframe/)");
+  command->add_option("--landmarks", settings->landmarks, "house (the course's), walls (around the trajectory) or auto")
+      ->check(CLI::IsMember({"auto", "house", "walls"}))
+      ->capture_default_str();
+  add_number_option(*command, "--pixel-noise", settings->pixel_noise_px, "with --features: Gaussian pixel noise sigma (px)", {0.0, 100.0})
+      ->capture_default_str();
   command->add_option("--link", settings->link, "also stream the samples over this link (as vimu emulate --link)");
   command->add_flag("--realtime,!--fast", settings->realtime, "--link: real time (default) or as fast as the link takes");
   command->add_option("--compare-imu", settings->compare_imu,

@@ -1,0 +1,311 @@
+#!/usr/bin/env python3
+"""Issue 17, the camera side of `vimu synth` against independent references:
+  - observations: every landmark projected with the written camera pose and the intrinsics by
+    OpenCV (cv2.projectPoints for radial-tangential, cv2.fisheye.projectPoints for
+    equidistant, plain numpy for the course pinhole) reproduces the written pixels to 1e-9 px;
+  - the visible sets equal a brute-force numpy implementation of the rules: in front, in the
+    image (pixel centres 0..w-1, 0..h-1), facing the camera and not behind a patch;
+  - the course house: the course simulator's points (house.txt's distinct segment ends, then
+    each + (0.5, 0.5, -0.5)), its keyframe layout (x y z 1 x_n y_n), its lines file;
+  - camera poses T_WC equal the ground truth's T_WB times T_BC; sensor.yaml has EuRoC's keys;
+  - bad camchain files are refused with the key named.
+Usage: test_camera.py VIMU
+"""
+import os
+import subprocess
+import sys
+import tempfile
+
+import warnings
+
+import cv2
+import numpy as np
+import yaml
+
+failures = []
+
+
+def check(ok, what):
+    print(("ok   " if ok else "FAIL ") + what)
+    if not ok:
+        failures.append(what)
+
+
+def quat_to_matrix(x, y, z, w):
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def read_poses(path):
+    """TUM lines -> {stamp_ns: 4x4 T_WC}, stamps parsed exactly from the text."""
+    poses = {}
+    for line in open(path):
+        if line.startswith("#") or not line.strip():
+            continue
+        f = line.split()
+        sign = -1 if f[0].startswith("-") else 1
+        seconds, fraction = f[0].lstrip("-").split(".")
+        stamp = sign * (int(seconds) * 1_000_000_000 + int(fraction.ljust(9, "0")))
+        t = np.eye(4)
+        t[:3, :3] = quat_to_matrix(*map(float, f[4:8]))
+        t[:3, 3] = list(map(float, f[1:4]))
+        poses[stamp] = t
+    return poses
+
+
+def read_observations(path):
+    frames = {}
+    for line in open(path):
+        if line.startswith("#"):
+            continue
+        t, lid, u, v = line.strip().split(",")
+        frames.setdefault(int(t), {})[int(lid)] = (float(u), float(v))
+    return frames
+
+
+def read_landmarks(root):
+    rows = np.loadtxt(os.path.join(root, "landmarks.csv"), delimiter=",", comments="#", ndmin=2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the house has no patches: an empty table
+        patches = np.loadtxt(os.path.join(root, "patches.csv"), delimiter=",", comments="#", ndmin=2)
+    return rows[:, 0].astype(int), rows[:, 1:4], rows[:, 4].astype(int), patches.reshape(-1, 10)[:, 1:]
+
+
+def project(camera, points_c):
+    """Pixels of camera-frame points by OpenCV (or numpy for no distortion)."""
+    k = np.array([[camera["intrinsics"][0], 0, camera["intrinsics"][2]], [0, camera["intrinsics"][1], camera["intrinsics"][3]], [0, 0, 1]], dtype=float)
+    model = camera["distortion_model"]
+    d = np.array(camera["distortion_coeffs"], dtype=float)
+    if model == "none":
+        uv = points_c[:, :2] / points_c[:, 2:3]
+        return uv * [k[0, 0], k[1, 1]] + [k[0, 2], k[1, 2]]
+    if model == "radtan":
+        pixels, _ = cv2.projectPoints(points_c.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), k, d)
+    else:
+        pixels, _ = cv2.fisheye.projectPoints(points_c.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), k, d)
+    return pixels.reshape(-1, 2)
+
+
+def ray_hits_patch(origin, direction, patch):
+    o, a, b = patch[0:3], patch[3:6], patch[6:9]
+    n = np.cross(a, b)
+    along = n @ direction
+    if abs(along) < 1e-15:
+        return -1
+    s = n @ (o - origin) / along
+    if s <= 0:
+        return -1
+    q = origin + s * direction - o
+    ka, kb = q @ a / (a @ a), q @ b / (b @ b)
+    return s if 0 <= ka <= 1 and 0 <= kb <= 1 else -1
+
+
+def visible(camera, t_wc, positions, patch_of, patches):
+    """The rules, brute force: in front (depth 0.1..100 m), in the image, facing, unoccluded."""
+    t_cw = np.linalg.inv(t_wc)
+    pc = positions @ t_cw[:3, :3].T + t_cw[:3, 3]
+    centre = t_wc[:3, 3]
+    w, h = camera["resolution"]
+    seen = {}
+    front = np.where((pc[:, 2] >= 0.1) & (pc[:, 2] <= 100))[0]
+    if len(front) == 0:
+        return seen
+    uv = project(camera, pc[front])
+    for i, (u, v) in zip(front, uv):
+        if not (0 <= u <= w - 1 and 0 <= v <= h - 1):
+            continue
+        p = positions[i]
+        if patch_of[i] >= 0:
+            q = patches[patch_of[i]]
+            if np.cross(q[3:6], q[6:9]) @ (centre - p) <= 0:
+                continue
+        hidden = any(0 < s < 1 - 1e-9 and s > 1e-9 for s in
+                     (ray_hits_patch(centre, p - centre, q) for j, q in enumerate(patches) if j != patch_of[i]))
+        if not hidden:
+            seen[i] = (u, v)
+    return seen
+
+
+def compare_run(root, label, max_frames=None):
+    chain = yaml.safe_load(open(os.path.join(root, "camchain.yaml")))
+    ids, positions, patch_of, patches = read_landmarks(root)
+    check(list(ids) == list(range(len(ids))), f"{label}: landmark ids are 0..{len(ids) - 1}")
+    for name, camera in chain.items():
+        poses = read_poses(os.path.join(root, "mav0", name, "data_tum.txt"))
+        observed = read_observations(os.path.join(root, "mav0", name, "observations.csv"))
+        worst, set_mismatch, total, frames = 0.0, 0, 0, 0
+        for stamp, t_wc in sorted(poses.items())[:max_frames]:
+            expected = visible(camera, t_wc, positions, patch_of, patches)
+            got = observed.get(stamp, {})
+            if set(expected) != set(got):
+                set_mismatch += 1
+                if set_mismatch <= 3:
+                    print(f"  {name} {stamp}: only ours {sorted(set(got) - set(expected))[:8]}, only reference {sorted(set(expected) - set(got))[:8]}")
+            for lid in set(expected) & set(got):
+                worst = max(worst, abs(expected[lid][0] - got[lid][0]), abs(expected[lid][1] - got[lid][1]))
+            total += len(got)
+            frames += 1
+        check(set_mismatch == 0, f"{label} {name}: visible sets equal the brute-force rules on all {frames} frames ({total} observations)")
+        check(total > 10 * frames, f"{label} {name}: {total / max(frames, 1):.1f} landmarks per frame on average")
+        check(worst < 1e-9, f"{label} {name}: pixels equal the reference projection (worst {worst:.2g} px)")
+
+
+def check_pose_chain(root, label):
+    chain = yaml.safe_load(open(os.path.join(root, "camchain.yaml")))
+    truth = np.loadtxt(os.path.join(root, "mav0", "state_groundtruth_estimate0", "data.csv"), delimiter=",", comments="#", ndmin=2)
+    by_stamp = {int(r[0]): r for r in truth}
+    for name, camera in chain.items():
+        t_bc = np.linalg.inv(np.array(camera["T_cam_imu"]))
+        shift_ns = round(camera["timeshift_cam_imu"] * 1e9)  # Kalibr: t_imu = t_cam + timeshift
+        sensor = yaml.safe_load(open(os.path.join(root, "mav0", name, "sensor.yaml")))
+        keys = {"sensor_type", "comment", "T_BS", "rate_hz", "resolution", "camera_model", "intrinsics", "distortion_model",
+                "distortion_coefficients"}
+        check(keys <= set(sensor) and sensor["sensor_type"] == "camera" and sensor["T_BS"]["rows"] == 4,
+              f"{label} {name}: sensor.yaml has EuRoC's keys")
+        check(np.allclose(np.array(sensor["T_BS"]["data"]).reshape(4, 4), t_bc, atol=1e-12),
+              f"{label} {name}: sensor.yaml's T_BS is camchain's T_cam_imu inverted")
+        worst, compared = 0.0, 0
+        for stamp, t_wc in read_poses(os.path.join(root, "mav0", name, "data_tum.txt")).items():
+            if stamp + shift_ns not in by_stamp:  # a 30 Hz frame between two 200 Hz ground-truth rows
+                continue
+            compared += 1
+            r = by_stamp[stamp + shift_ns]
+            t_wb = np.eye(4)
+            t_wb[:3, :3] = quat_to_matrix(r[5], r[6], r[7], r[4])
+            t_wb[:3, 3] = r[1:4]
+            worst = max(worst, np.abs(t_wb @ t_bc - t_wc).max())
+        check(compared > 50 and worst < 1e-6,
+              f"{label} {name}: {compared} camera poses at ground-truth stamps are T_WB T_BC (worst {worst:.2g})")
+
+
+def check_house(root):
+    segments = [(0, 0, 0, 0, 0, 6.5), (10, 0, 0, 10, 0, 6.5), (10, 10, 0, 10, 10, 6.5), (0, 10, 0, 0, 10, 6.5),
+                (0, 0, 0, 10, 0, 0), (10, 0, 0, 10, 10, 0), (10, 10, 0, 0, 10, 0), (0, 10, 0, 0, 0, 0),
+                (0, 0, 6.5, 0, 5, 10), (0, 5, 10, 0, 10, 6.5), (10, 0, 6.5, 10, 5, 10), (10, 5, 10, 10, 10, 6.5),
+                (0, 5, 10, 10, 5, 10), (0, 0, 6.5, 10, 0, 6.5), (0, 10, 6.5, 10, 10, 6.5), (0, 6, 0, 0, 8, 0),
+                (0, 8, 0, 0, 8, 5), (0, 8, 5, 0, 6, 5), (0, 6, 5, 0, 6, 0), (0, 2, 2.5, 0, 4, 2.5),
+                (0, 4, 2.5, 0, 4, 5), (0, 4, 5, 0, 2, 5), (0, 2, 5, 0, 2, 2.5)]
+    points = []
+    for s in segments:
+        for p in (s[:3], s[3:]):
+            if p not in points:
+                points.append(p)
+    points = np.array(points + [tuple(np.add(p, (0.5, 0.5, -0.5))) for p in points])
+    written = np.loadtxt(os.path.join(root, "all_points.txt"))
+    check(written.shape == (len(points), 4) and np.array_equal(written[:, :3], points),
+          f"house: all_points.txt holds the course simulator's {len(points)} points in its order")
+    poses = sorted(read_poses(os.path.join(root, "mav0", "cam0", "data_tum.txt")).items())
+    worst, mismatch = 0.0, 0
+    for k, (_, t_wc) in enumerate(poses):
+        t_cw = np.linalg.inv(t_wc)
+        pc = points @ t_cw[:3, :3].T + t_cw[:3, 3]
+        n = pc[:, :2] / pc[:, 2:3]
+        u, v = n[:, 0] * 460 + 255, n[:, 1] * 460 + 255
+        rule = (pc[:, 2] > 0) & (u >= 0) & (u <= 639) & (v >= 0) & (v <= 639)  # in front, in the 640 x 640 image
+        frame = np.loadtxt(os.path.join(root, "keyframe", f"all_points_{k}.txt"), ndmin=2).reshape(-1, 6)
+        expected = points[rule]
+        if frame.shape[0] != len(expected) or not np.array_equal(frame[:, :3], expected):
+            mismatch += 1
+            continue
+        worst = max(worst, np.abs(frame[:, 4:6] - n[rule]).max() if len(expected) else 0)
+        lines = np.loadtxt(os.path.join(root, "keyframe", f"all_lines_{k}.txt"), ndmin=2).reshape(-1, 4)
+        index = {tuple(p): i for i, p in enumerate(points)}
+        expected_lines = [np.concatenate([n[index[s[:3]]], n[index[s[3:]]]]) for s in segments
+                          if pc[index[s[:3]], 2] > 0 and pc[index[s[3:]], 2] > 0]
+        if len(lines) != len(expected_lines) or (len(lines) and np.abs(lines - np.array(expected_lines)).max() > 1e-12):
+            mismatch += 1
+    check(mismatch == 0, f"house: keyframe points and lines of all {len(poses)} frames follow the course simulator's rules")
+    check(worst < 1e-12, f"house: normalized coordinates equal x/z, y/z (worst {worst:.2g})")
+
+
+def run(args):
+    return subprocess.run(args, capture_output=True, text=True)
+
+
+def main():
+    vimu = sys.argv[1]
+    with tempfile.TemporaryDirectory() as work:
+        def path(name):
+            return os.path.join(work, name)
+
+        # The course with its own camera and house, 30 Hz like the course simulator.
+        r = run([vimu, "synth", "--course", "--duration", "20", "--noise-off", "--camera", "course", "--features",
+                 "--camera-rate", "30", "--output", path("house")])
+        check(r.returncode == 0, f"synth --camera course --features: {r.stderr.strip()[-200:]}")
+        if r.returncode == 0:
+            check_house(path("house"))
+            compare_run(path("house"), "course house")
+            check_pose_chain(path("house"), "course house")
+
+        # Distorted cameras on walls around the course: radtan and equidistant (Kalibr camchain),
+        # a stereo pair with a time offset, occlusion by the walls.
+        course_cam_imu = [[0, -1, 0, 0.04], [0, 0, 1, -0.03], [-1, 0, 0, 0.05], [0, 0, 0, 1]]
+        second = [[0, -1, 0, -0.06], [0, 0, 1, -0.03], [-1, 0, 0, 0.05], [0, 0, 0, 1]]
+        chain = {"cam0": {"camera_model": "pinhole", "intrinsics": [458.654, 457.296, 367.215, 248.375],
+                          "distortion_model": "radtan", "distortion_coeffs": [-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05],
+                          "resolution": [752, 480], "T_cam_imu": course_cam_imu, "timeshift_cam_imu": 0.0},
+                 "cam1": {"camera_model": "pinhole", "intrinsics": [380.0, 381.0, 376.0, 240.0],
+                          "distortion_model": "equidistant", "distortion_coeffs": [0.01, -0.02, 0.003, -0.001],
+                          "resolution": [752, 480], "T_cam_imu": second, "timeshift_cam_imu": 0.005}}
+        with open(path("camchain.yaml"), "w") as f:
+            yaml.safe_dump(chain, f)
+        r = run([vimu, "synth", "--course", "--duration", "10", "--noise-off", "--camera", path("camchain.yaml"), "--features",
+                 "--landmarks", "walls", "--output", path("walls")])
+        check(r.returncode == 0, f"synth --camera camchain.yaml --landmarks walls: {r.stderr.strip()[-200:]}")
+        if r.returncode == 0:
+            compare_run(path("walls"), "walls", max_frames=60)
+            check_pose_chain(path("walls"), "walls")
+            stamps0 = sorted(read_poses(path("walls/mav0/cam0/data_tum.txt")))
+            stamps1 = sorted(read_poses(path("walls/mav0/cam1/data_tum.txt")))
+            check(len(stamps0) == len(stamps1) and all(b == a - 5_000_000 for a, b in zip(stamps0, stamps1)),
+                  "cam1 (timeshift_cam_imu 5 ms) stamps every trigger 5 ms before cam0")
+            check(min(stamps1) == 0, f"the first trigger waits for the offset: no stamp before the data (first {min(stamps1)} ns)")
+            written = yaml.safe_load(open(path("walls/camchain.yaml")))
+            check(written["cam1"]["distortion_model"] == "equidistant" and
+                  np.allclose(written["cam1"]["T_cam_imu"], second, atol=1e-15) and written["cam1"]["timeshift_cam_imu"] == 0.005,
+                  "the camchain written beside the dataset reads back as given")
+
+        # Noise: same visible sets, pixel differences with the stated sigma.
+        r = run([vimu, "synth", "--course", "--duration", "10", "--noise-off", "--camera", "course", "--features",
+                 "--pixel-noise", "0.5", "--output", path("noisy")])
+        if r.returncode == 0 and os.path.exists(path("house")):
+            a = read_observations(path("house/mav0/cam0/observations.csv"))
+            b = read_observations(path("noisy/mav0/cam0/observations.csv"))
+            d = np.array([np.subtract(b[t][i], a[t][i]) for t in b if t in a for i in b[t] if i in a[t]])
+            check(len(d) > 1000 and abs(d.std() - 0.5) < 0.02 and abs(d.mean()) < 0.02,
+                  f"--pixel-noise 0.5: {len(d)} differences, sigma {d.std():.4f}, mean {d.mean():.4f}")
+        else:
+            check(False, f"synth --pixel-noise: {r.stderr.strip()[-200:]}")
+
+        # Bad camera files and options: refused, naming the problem.
+        def bad(change, expect):
+            broken = yaml.safe_load(yaml.safe_dump(chain))
+            change(broken)
+            with open(path("bad.yaml"), "w") as f:
+                yaml.safe_dump(broken, f)
+            r = run([vimu, "synth", "--course", "--duration", "1", "--camera", path("bad.yaml"), "--output", path("bad")])
+            check(r.returncode != 0 and r.returncode > 0 and expect in r.stderr, f"camchain {expect!r}: {r.stderr.strip()[-160:]!r}")
+        bad(lambda c: c["cam0"].update(intrinsics=[float("nan"), 1, 2, 3]), "intrinsics")
+        bad(lambda c: c["cam0"].pop("T_cam_imu"), "T_cam_imu")
+        bad(lambda c: c["cam0"].update(camera_model="omni"), "omni")
+        bad(lambda c: c["cam0"].update(distortion_model="kannala"), "kannala")
+        bad(lambda c: c["cam0"].update(resolution=[0, 480]), "resolution")
+        bad(lambda c: c["cam0"]["T_cam_imu"][0].__setitem__(0, 2.0), "T_cam_imu: the rotation part")
+        bad(lambda c: c["cam0"].update(timeshift_cam_imu=2.0), "timeshift_cam_imu")
+        bad(lambda c: c["cam1"].update(distortion_coeffs=[1, 2]), "distortion_coeffs")
+        for args, expect in [(["--camera", "nope"], "nope"), (["--features"], "--camera"),
+                             (["--camera", "course", "--camera-extrinsic", "0,0,0"], "--camera-extrinsic"),
+                             (["--camera", "course", "--pixel-noise", "1"], "--features")]:
+            r = run([vimu, "synth", "--course", "--duration", "1", "--output", path("bad")] + args)
+            check(r.returncode > 0 and expect in r.stderr, f"synth {' '.join(args)}: {r.stderr.strip()[-160:]!r}")
+
+    if failures:
+        print(f"{len(failures)} failed")
+        return 1
+    print("all passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,165 @@
+// Camera models, landmark worlds and visibility, against closed forms and brute force.
+#include <cmath>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "vimu/host/camera/camera_model.hpp"
+#include "vimu/host/camera/landmarks.hpp"
+#include "vimu/host/camera/observations.hpp"
+
+namespace vimu {
+namespace {
+
+using host::camera::CameraModel;
+using host::camera::Distortion;
+
+CameraModel pinhole() {
+  CameraModel m;
+  m.width_px = 640;
+  m.height_px = 480;
+  m.fx_px = 400;
+  m.fy_px = 410;
+  m.cx_px = 320;
+  m.cy_px = 240;
+  EXPECT_EQ(host::camera::finish_model(m), "");
+  return m;
+}
+
+TEST(CameraModel, PinholeIsFocalTimesRatioPlusCentre) {
+  const CameraModel m = pinhole();
+  const auto p = host::camera::project(m, {0.3, -0.2, 2.0});
+  ASSERT_TRUE(p);
+  EXPECT_DOUBLE_EQ(p->pixel.x(), 400 * 0.15 + 320);
+  EXPECT_DOUBLE_EQ(p->pixel.y(), 410 * -0.1 + 240);
+  EXPECT_DOUBLE_EQ(p->depth_m, 2.0);
+  EXPECT_FALSE(host::camera::project(m, {0.3, -0.2, -2.0}));
+  EXPECT_FALSE(host::camera::project(m, {0.3, -0.2, 0.0}));
+  EXPECT_FALSE(host::camera::project(m, {NAN, 0, 1}));
+}
+
+TEST(CameraModel, RadTanAndEquidistantMatchTheirFormulas) {
+  CameraModel r = pinhole();
+  r.distortion = Distortion::RadialTangential;
+  r.coefficients = {-0.28, 0.07, 2e-4, -3e-5};
+  ASSERT_EQ(host::camera::finish_model(r), "");
+  const double x = 0.4, y = -0.3, r2 = x * x + y * y;
+  const double radial = 1 - 0.28 * r2 + 0.07 * r2 * r2;
+  const Eigen::Vector2d d = host::camera::distort(r, {x, y});
+  EXPECT_NEAR(d.x(), x * radial + 2 * 2e-4 * x * y + -3e-5 * (r2 + 2 * x * x), 1e-15);
+  EXPECT_NEAR(d.y(), y * radial + 2e-4 * (r2 + 2 * y * y) + 2 * -3e-5 * x * y, 1e-15);
+
+  CameraModel e = pinhole();
+  e.distortion = Distortion::Equidistant;
+  e.coefficients = {0, 0, 0, 0};
+  ASSERT_EQ(host::camera::finish_model(e), "");
+  // Zero coefficients: the ideal fisheye, radius = atan(r) (the angle to the axis).
+  const Eigen::Vector2d f = host::camera::distort(e, {x, y});
+  EXPECT_NEAR(f.norm(), std::atan(std::sqrt(r2)), 1e-15);
+  EXPECT_NEAR(f.x() / f.y(), x / y, 1e-12);
+}
+
+TEST(CameraModel, PointsWhereTheDistortionFoldsBackAreNotProjected) {
+  CameraModel m = pinhole();
+  m.distortion = Distortion::RadialTangential;
+  m.coefficients = {-0.5, 0, 0, 0};
+  ASSERT_EQ(host::camera::finish_model(m), "");
+  // r (1 - 0.5 r^2) stops growing at r = sqrt(2/3).
+  EXPECT_NEAR(m.max_valid_radius, std::sqrt(2.0 / 3.0), 2e-4);
+  EXPECT_TRUE(host::camera::project(m, {0.8, 0, 1}));
+  EXPECT_FALSE(host::camera::project(m, {1.2, 0, 1}));  // would land at r 0.336, inside the image
+}
+
+TEST(CameraModel, BadNumbersAreNamed) {
+  CameraModel m = pinhole();
+  m.fx_px = -1;
+  EXPECT_NE(host::camera::finish_model(m).find("focal"), std::string::npos);
+  m = pinhole();
+  m.coefficients[1] = NAN;
+  EXPECT_NE(host::camera::finish_model(m).find("finite"), std::string::npos);
+  m = pinhole();
+  m.body_to_camera.linear() *= 2;
+  EXPECT_NE(host::camera::finish_model(m).find("rigid"), std::string::npos);
+  m = pinhole();
+  m.width_px = 0;
+  EXPECT_NE(host::camera::finish_model(m).find("resolution"), std::string::npos);
+}
+
+TEST(CameraProfiles, CourseAndEuroc) {
+  const auto course = host::camera::find_camera_profile("course");
+  ASSERT_EQ(course.size(), 1U);
+  EXPECT_EQ(course[0].width_px, 640U);
+  EXPECT_EQ(course[0].fx_px, 460);
+  // vio_data_simulation's R_bc: the camera's z (viewing) axis is the body's -x.
+  EXPECT_TRUE(course[0].body_to_camera.linear().col(2).isApprox(Eigen::Vector3d(-1, 0, 0)));
+  const auto euroc = host::camera::find_camera_profile("euroc");
+  ASSERT_EQ(euroc.size(), 2U);
+  EXPECT_EQ(euroc[1].name, "cam1");
+  // The EuRoC stereo baseline is 11.0 cm.
+  EXPECT_NEAR((euroc[1].body_to_camera.translation() - euroc[0].body_to_camera.translation()).norm(), 0.1101, 1e-3);
+  EXPECT_TRUE(host::camera::find_camera_profile("nope").empty());
+}
+
+TEST(Landmarks, HouseHasTheCourseSimulatorsPointsAndSegments) {
+  const host::camera::LandmarkWorld house = host::camera::house_world();
+  EXPECT_EQ(house.segments.size(), 23U);
+  // Distinct end points of house.txt, counted by hand: 8 box corners, 4 eave ends on x = 0 and
+  // x = 10 ... brute force instead: every segment end must be a landmark, all distinct.
+  std::set<std::tuple<double, double, double>> ends;
+  for (const auto& s : house.segments) {
+    for (const std::uint32_t i : {s.first, s.second}) {
+      const Eigen::Vector3d& p = house.landmarks[i].position_m;
+      ends.insert({p.x(), p.y(), p.z()});
+    }
+  }
+  EXPECT_EQ(house.landmarks.size(), 2 * ends.size());
+  EXPECT_EQ(house.landmarks[ends.size()].position_m, house.landmarks[0].position_m + Eigen::Vector3d(0.5, 0.5, -0.5));
+  EXPECT_EQ(house.landmarks[0].position_m, Eigen::Vector3d(0, 0, 0));
+  EXPECT_EQ(house.landmarks[1].position_m, Eigen::Vector3d(0, 0, 6.5));
+}
+
+TEST(Landmarks, GeneratedWallsSurroundTheTrajectoryAndFaceIn) {
+  const Eigen::AlignedBox3d extent(Eigen::Vector3d(-2, -1, 0), Eigen::Vector3d(4, 3, 2));
+  host::camera::GeneratedWorldOptions options;
+  const auto world = host::camera::generated_world(extent, options);
+  ASSERT_EQ(world.patches.size(), 5U);
+  const Eigen::Vector3d centre = extent.center();
+  for (const auto& patch : world.patches) {
+    // Inward: the centre lies on the front side of every face.
+    EXPECT_GT((centre - patch.origin_m).dot(patch.normal()), 0);
+  }
+  // Area 12 x 10 floor + walls 2 x (12 + 10) x 6 at 1 point per m^2.
+  EXPECT_NEAR(static_cast<double>(world.landmarks.size()), 12 * 10 + 2 * (12 + 10) * 6, 1);
+  const auto again = host::camera::generated_world(extent, options);
+  EXPECT_EQ(again.landmarks.back().position_m, world.landmarks.back().position_m);
+  options.seed = 2;
+  EXPECT_NE(host::camera::generated_world(extent, options).landmarks.back().position_m, world.landmarks.back().position_m);
+}
+
+TEST(Observations, FacingAndOcclusionByBruteForce) {
+  host::camera::LandmarkWorld world;
+  // A wall at z = 5 facing the camera (-z), a point on it, a free point behind it, a point on
+  // a second wall at z = 8 facing away.
+  world.patches.push_back({{-1, -1, 5}, {0, 2, 0}, {2, 0, 0}, 0});
+  world.patches.push_back({{-1, -1, 8}, {2, 0, 0}, {0, 2, 0}, 0});
+  ASSERT_LT(world.patches[0].normal().z(), 0);
+  ASSERT_GT(world.patches[1].normal().z(), 0);
+  world.landmarks = {{0, {0.1, 0.1, 5}, 0}, {1, {0.2, 0.2, 7}, -1}, {2, {0.3, 0.1, 8}, 1}, {3, {3, 0, 7}, -1}};
+  CameraModel m = pinhole();
+  host::camera::VisibilityRules rules;
+  auto ids = [&](const host::camera::VisibilityRules& r) {
+    std::vector<std::uint32_t> out;
+    for (const auto& o : host::camera::observe(m, world, Eigen::Isometry3d::Identity(), r)) out.push_back(o.landmark_id);
+    return out;
+  };
+  EXPECT_EQ(ids(rules), (std::vector<std::uint32_t>{0, 3}));  // 1 hidden by the wall, 2 faces away (and hidden)
+  rules.occlusion = false;
+  EXPECT_EQ(ids(rules), (std::vector<std::uint32_t>{0, 1, 3}));
+  rules.facing = false;
+  EXPECT_EQ(ids(rules), (std::vector<std::uint32_t>{0, 1, 2, 3}));
+  rules.max_depth_m = 6;
+  EXPECT_EQ(ids(rules), (std::vector<std::uint32_t>{0}));
+}
+
+}  // namespace
+}  // namespace vimu

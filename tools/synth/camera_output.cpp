@@ -1,0 +1,141 @@
+#include "camera_output.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include <fmt/core.h>
+#include <yaml-cpp/yaml.h>
+
+#include "euroc_dataset.hpp"
+
+namespace vimu::tools {
+namespace {
+
+namespace camera = host::camera;
+namespace fs = std::filesystem;
+
+std::string camera_sensor_yaml(const std::string& comment, double rate_hz, const camera::CameraModel& m, bool intrinsics) {
+  YAML::Emitter out;
+  out << YAML::Comment(intrinsics ? "Camera sensor yaml (EuRoC keys)" : "Camera extrinsics and rate (poses only: no --camera)")
+      << YAML::Newline << YAML::BeginMap;
+  emit_sensor_head(out, "camera", comment, m.body_to_camera, rate_hz);
+  if (intrinsics) {
+    out << YAML::Key << "resolution" << YAML::Value << YAML::Flow << YAML::BeginSeq << m.width_px << m.height_px << YAML::EndSeq;
+    out << YAML::Key << "camera_model" << YAML::Value << "pinhole";
+    out << YAML::Key << "intrinsics" << YAML::Value << YAML::Flow << YAML::BeginSeq << yaml_number(m.fx_px) << yaml_number(m.fy_px) << yaml_number(m.cx_px) << yaml_number(m.cy_px)
+        << YAML::EndSeq << YAML::Comment("fu, fv, cu, cv");
+    out << YAML::Key << "distortion_model" << YAML::Value << std::string(camera::distortion_name(m.distortion));
+    out << YAML::Key << "distortion_coefficients" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const double k : m.coefficients) out << yaml_number(k);
+    out << YAML::EndSeq;
+    out << YAML::Key << "timeshift_cam_imu" << YAML::Value << yaml_number(m.time_offset_s) << YAML::Comment("s: t_imu = t_cam + this");
+  }
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::string tum_time(std::int64_t ns) {
+  return fmt::format("{}{}.{:09d}", ns < 0 ? "-" : "", std::llabs(ns) / 1000000000, std::llabs(ns) % 1000000000);
+}
+
+}  // namespace
+
+CameraOutput::CameraOutput(const std::string& root, const CameraRig& rig, const camera::LandmarkWorld* world,
+                           const CameraOutputOptions& options)
+    : root_(root), rig_(rig), world_(world), options_(options), random_(options.seed ^ 0xC0FFEEULL) {
+  if (options_.features && (!rig_.intrinsics || world_ == nullptr)) {
+    throw std::logic_error("camera features need intrinsics and a landmark world");
+  }
+  const fs::path mav = fs::path(root) / "mav0";
+  poses_.resize(rig_.cameras.size());
+  observation_files_.resize(rig_.cameras.size());
+  std::error_code error;
+  for (std::size_t i = 0; i < rig_.cameras.size(); ++i) {
+    const camera::CameraModel& m = rig_.cameras[i];
+    const fs::path folder = mav / m.name;
+    fs::create_directories(folder, error);
+    if (error) throw std::runtime_error("cannot create " + folder.string() + ": " + error.message());
+    poses_[i].open((folder / "data_tum.txt").string());
+    poses_[i].write("# camera poses T_WC (TUM: t[s] tx ty tz qx qy qz qw), T_WC = T_WB T_BC, t = the camera's stamp\n");
+    write_whole_file((folder / "sensor.yaml").string(), camera_sensor_yaml(options_.comment, options_.rate_hz, m, rig_.intrinsics));
+    if (options_.features) {
+      observation_files_[i].open((folder / "observations.csv").string());
+      observation_files_[i].write("#timestamp [ns],landmark_id,u [px],v [px]\n");
+    }
+  }
+  if (rig_.intrinsics) write_whole_file((fs::path(root) / "camchain.yaml").string(), camchain_yaml(rig_));
+  if (options_.features) {
+    fs::create_directories(fs::path(root) / "keyframe", error);
+    if (error) throw std::runtime_error("cannot create " + (fs::path(root) / "keyframe").string() + ": " + error.message());
+    CheckedFile landmarks((fs::path(root) / "landmarks.csv").string());
+    CheckedFile points((fs::path(root) / "all_points.txt").string());
+    landmarks.write("#landmark_id,x [m],y [m],z [m],patch\n");
+    for (const camera::Landmark& l : world_->landmarks) {
+      const Eigen::Vector3d& p = l.position_m;
+      landmarks.write(fmt::format("{},{:.17g},{:.17g},{:.17g},{}\n", l.id, p.x(), p.y(), p.z(), l.patch));
+      points.write(fmt::format("{:.17g} {:.17g} {:.17g} 1\n", p.x(), p.y(), p.z()));
+    }
+    landmarks.close();
+    points.close();
+    CheckedFile patches((fs::path(root) / "patches.csv").string());
+    patches.write("#patch,origin x,y,z [m],edge_a x,y,z [m],edge_b x,y,z [m] (a rectangle, front along edge_a x edge_b)\n");
+    for (std::size_t i = 0; i < world_->patches.size(); ++i) {
+      const camera::PlanarPatch& q = world_->patches[i];
+      patches.write(fmt::format("{},{},{},{},{},{},{},{},{},{}\n", i, q.origin_m.x(), q.origin_m.y(), q.origin_m.z(), q.edge_a_m.x(),
+                                q.edge_a_m.y(), q.edge_a_m.z(), q.edge_b_m.x(), q.edge_b_m.y(), q.edge_b_m.z()));
+    }
+    patches.close();
+  }
+}
+
+void CameraOutput::frame(std::int64_t trigger_ns, const Eigen::Isometry3d& world_body) {
+  for (std::size_t i = 0; i < rig_.cameras.size(); ++i) {
+    const camera::CameraModel& m = rig_.cameras[i];
+    const std::int64_t stamp_ns = trigger_ns - static_cast<std::int64_t>(std::llround(m.time_offset_s * 1e9));
+    const Eigen::Isometry3d world_camera = world_body * m.body_to_camera;
+    const Eigen::Quaterniond q(world_camera.linear());
+    const Eigen::Vector3d& t = world_camera.translation();
+    poses_[i].write(fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", tum_time(stamp_ns), t.x(), t.y(),
+                                t.z(), q.x(), q.y(), q.z(), q.w()));
+    if (options_.features) write_features(i, stamp_ns, world_camera);
+  }
+  ++frames_;
+}
+
+void CameraOutput::write_features(std::size_t index, std::int64_t stamp_ns, const Eigen::Isometry3d& world_camera) {
+  const camera::CameraModel& m = rig_.cameras[index];
+  const Eigen::Isometry3d camera_world = world_camera.inverse();
+  std::vector<camera::Observation> seen = camera::observe(m, *world_, camera_world, options_.rules);
+  camera::add_pixel_noise(seen, options_.pixel_noise_px, random_);
+  std::string rows;
+  for (const camera::Observation& o : seen) rows += fmt::format("{},{},{:.17g},{:.17g}\n", stamp_ns, o.landmark_id, o.pixel.x(), o.pixel.y());
+  observation_files_[index].write(rows);
+  observations_ += seen.size();
+  if (index != 0) return;
+  const fs::path keyframe = fs::path(root_) / "keyframe";
+  std::string points;
+  for (const camera::Observation& o : seen) {
+    const Eigen::Vector3d& p = world_->landmarks[o.landmark_id].position_m;
+    points += fmt::format("{:.17g} {:.17g} {:.17g} 1 {:.17g} {:.17g}\n", p.x(), p.y(), p.z(), o.normalized.x(), o.normalized.y());
+  }
+  write_whole_file((keyframe / fmt::format("all_points_{}.txt", frames_)).string(), points);
+  // Segments with both ends in front of the camera (the course simulator's rule for lines).
+  std::string lines;
+  for (const camera::Segment& s : world_->segments) {
+    const Eigen::Vector3d a = camera_world * world_->landmarks[s.first].position_m;
+    const Eigen::Vector3d b = camera_world * world_->landmarks[s.second].position_m;
+    if (!(a.z() > 0) || !(b.z() > 0)) continue;
+    lines += fmt::format("{:.17g} {:.17g} {:.17g} {:.17g}\n", a.x() / a.z(), a.y() / a.z(), b.x() / b.z(), b.y() / b.z());
+  }
+  write_whole_file((keyframe / fmt::format("all_lines_{}.txt", frames_)).string(), lines);
+}
+
+void CameraOutput::close() {
+  for (CheckedFile& f : poses_) f.close();
+  for (CheckedFile& f : observation_files_) {
+    if (f.is_open()) f.close();
+  }
+}
+
+}  // namespace vimu::tools

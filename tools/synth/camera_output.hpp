@@ -1,0 +1,55 @@
+#pragma once
+// The camera side of a synthesized dataset, per camera camN:
+//   mav0/camN/data_tum.txt      camera poses T_WC = T_WB T_BC (TUM, full precision)
+//   mav0/camN/sensor.yaml       EuRoC keys: T_BS, rate_hz, resolution, camera_model, intrinsics,
+//                               distortion_model, distortion_coefficients
+//   mav0/camN/observations.csv  with features: #timestamp [ns],landmark_id,u [px],v [px]
+// and for the dataset: camchain.yaml (Kalibr), landmarks.csv, patches.csv (the planes), and in the course simulator's
+// layout all_points.txt and keyframe/all_points_K.txt ("x y z 1 x_n y_n") and
+// keyframe/all_lines_K.txt ("x1_n y1_n x2_n y2_n") for cam0.
+// Frame times: the trigger at IMU time t fires every camera; camN stamps it t - time_offset.
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "../euroc_format.hpp"
+#include "camera_rig.hpp"
+#include "vimu/host/camera/landmarks.hpp"
+#include "vimu/host/camera/observations.hpp"
+
+namespace vimu::tools {
+
+struct CameraOutputOptions {
+  double rate_hz = 20;
+  bool features = false;
+  double pixel_noise_px = 0;
+  std::uint64_t seed = 1;
+  host::camera::VisibilityRules rules;
+  std::string comment;
+};
+
+class CameraOutput {
+ public:
+  CameraOutput(const std::string& root, const CameraRig& rig, const host::camera::LandmarkWorld* world,
+               const CameraOutputOptions& options);
+  // One trigger at IMU time trigger_ns with the body pose T_WB then.
+  void frame(std::int64_t trigger_ns, const Eigen::Isometry3d& world_body);
+  void close();
+  std::uint64_t frames() const { return frames_; }
+  std::uint64_t observations() const { return observations_; }
+
+ private:
+  void write_features(std::size_t camera, std::int64_t stamp_ns, const Eigen::Isometry3d& world_camera);
+  std::string root_;
+  const CameraRig& rig_;
+  const host::camera::LandmarkWorld* world_;
+  CameraOutputOptions options_;
+  std::vector<CheckedFile> poses_, observation_files_;
+  std::mt19937_64 random_;
+  std::uint64_t frames_ = 0, observations_ = 0;
+};
+
+}  // namespace vimu::tools

@@ -1,0 +1,25 @@
+#pragma once
+// The cameras of a synthesized dataset: a built-in profile (course, euroc) or a Kalibr
+// camchain YAML (camera_model pinhole; radtan, equidistant or none; intrinsics, resolution,
+// T_cam_imu, timeshift_cam_imu), and the camchain YAML written beside a dataset.
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "vimu/host/camera/camera_model.hpp"
+
+namespace vimu::tools {
+
+struct CameraRig {
+  std::vector<host::camera::CameraModel> cameras;
+  bool intrinsics = false;  // false: camera poses only (no --camera)
+  std::string source;       // the profile name or file
+};
+
+// --camera NAME|FILE; without it, one pose-only camera at `pose_only_extrinsic` (T_BC).
+CameraRig load_camera_rig(const std::string& camera, const Eigen::Isometry3d& pose_only_extrinsic);
+// The rig as Kalibr writes it (camchain-imucam: T_cam_imu, and T_cn_cnm1 for every camera after the first).
+std::string camchain_yaml(const CameraRig& rig);
+
+}  // namespace vimu::tools
