@@ -14,6 +14,7 @@ add_library(vimu_host STATIC
   src/camera/camera_model.cpp
   src/camera/landmarks.cpp
   src/camera/observations.cpp
+  src/camera/renderer.cpp
   src/clock/clock_aligner.cpp
   src/daemon/alarms.cpp
   src/daemon/fit_scheduler.cpp

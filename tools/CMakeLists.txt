@@ -6,6 +6,8 @@ find_package(nlohmann_json 3 REQUIRED)  # Debian's nlohmann-json3-dev: every JSO
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # Debian's libcpp-httplib-dev
 find_package(ZLIB REQUIRED)  # Debian's zlib1g-dev: gzip-compressed records read as they are
+find_package(PNG REQUIRED)   # Debian's libpng-dev: the rendered camera images
+find_package(Threads REQUIRED)  # synth renders the cameras of a rig in parallel
 
 add_executable(vimu
   main.cpp
@@ -35,11 +37,12 @@ add_executable(vimu
   synth/camera_output.cpp
   synth/camera_rig.cpp
   synth/euroc_dataset.cpp
+  synth/png_file.cpp
   synth/synth_command.cpp
   test_pattern.cpp)
 target_include_directories(vimu PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vimu PRIVATE VIMU_VERSION="${PROJECT_VERSION}"
   VIMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VIMU_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/vimu")
-target_link_libraries(vimu PRIVATE vimu_board_linux vimu_board_common vimu_firmware vimu_host vimu_drivers vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp nlohmann_json::nlohmann_json PkgConfig::HTTPLIB ZLIB::ZLIB vimu_warnings)
+target_link_libraries(vimu PRIVATE vimu_board_linux vimu_board_common vimu_firmware vimu_host vimu_drivers vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp nlohmann_json::nlohmann_json PkgConfig::HTTPLIB ZLIB::ZLIB PNG::PNG Threads::Threads vimu_warnings)
 install(TARGETS vimu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES allan_plot.py integration_plot.py trajectory_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vimu)

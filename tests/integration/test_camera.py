@@ -8,6 +8,10 @@
   - the course house: the course simulator's points (house.txt's distinct segment ends, then
     each + (0.5, 0.5, -0.5)), its keyframe layout (x y z 1 x_n y_n), its lines file;
   - camera poses T_WC equal the ground truth's T_WB times T_BC; sensor.yaml has EuRoC's keys;
+  - rendered images: an independent front end (OpenCV corners, KLT, essential matrix) recovers
+    each consecutive pair's relative rotation; OpenCV's cornerSubPix finds each landmark's
+    cell corner at its projection; data.csv lists PNGs that exist, named by ns stamps;
+    image noise and motion blur as asked;
   - bad camchain files are refused with the key named.
 Usage: test_camera.py VIMU
 """
@@ -219,6 +223,99 @@ def check_house(root):
     check(worst < 1e-12, f"house: normalized coordinates equal x/z, y/z (worst {worst:.2g})")
 
 
+def camera_matrix(camera):
+    fx, fy, cx, cy = camera["intrinsics"]
+    return np.array([[fx, 0, cx], [0, fy, cy], [0, 0, 1]], dtype=float)
+
+
+def normalized_points(camera, pixels):
+    k, d = camera_matrix(camera), np.array(camera["distortion_coeffs"], dtype=float)
+    pts = pixels.reshape(-1, 1, 2).astype(np.float64)
+    if camera["distortion_model"] == "equidistant":
+        return cv2.fisheye.undistortPoints(pts, k, d).reshape(-1, 2)
+    if camera["distortion_model"] == "radtan":
+        return cv2.undistortPointsIter(pts, k, d, None, None,
+                                       (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 50, 1e-12)).reshape(-1, 2)
+    return cv2.undistortPoints(pts, k, None).reshape(-1, 2)
+
+
+def rotation_angle_deg(r):
+    return np.degrees(np.arccos(np.clip((np.trace(r) - 1) / 2, -1, 1)))
+
+
+def check_images(root, name, camera, label):
+    """An independent front end (OpenCV: corners, KLT, essential matrix) on the rendered images."""
+    folder = os.path.join(root, "mav0", name)
+    listed = [line.strip().split(",") for line in open(os.path.join(folder, "data.csv")) if not line.startswith("#")]
+    poses = read_poses(os.path.join(folder, "data_tum.txt"))
+    stamps = [int(t) for t, _ in listed]
+    check(stamps == sorted(poses) and all(f == f"{t}.png" and os.path.isfile(os.path.join(folder, "data", f)) for t, f in listed),
+          f"{label} {name}: data.csv lists {len(listed)} PNGs named by their ns stamps, one per camera pose, all present")
+    images = [cv2.imread(os.path.join(folder, "data", f), cv2.IMREAD_UNCHANGED) for _, f in listed]
+    w, h = camera["resolution"]
+    check(all(i is not None and i.dtype == np.uint8 and i.shape == (h, w) for i in images), f"{label} {name}: 8-bit grey {w} x {h}")
+    errors = []
+    for k in range(len(images) - 1):
+        first, second = images[k], images[k + 1]
+        corners = cv2.goodFeaturesToTrack(first, 500, 0.01, 7)
+        if corners is None or len(corners) < 20:
+            errors.append(180.0)
+            continue
+        tracked, status, _ = cv2.calcOpticalFlowPyrLK(first, second, corners, None, winSize=(21, 21), maxLevel=3)
+        good = status.ravel() == 1
+        n1 = normalized_points(camera, corners[good])
+        n2 = normalized_points(camera, tracked[good])
+        e, mask = cv2.findEssentialMat(n1, n2, np.eye(3), method=cv2.RANSAC, prob=0.999, threshold=0.5 / camera["intrinsics"][0])
+        if e is None or e.shape != (3, 3):
+            errors.append(180.0)
+            continue
+        _, r, _, _ = cv2.recoverPose(e, n1, n2, np.eye(3), mask=mask)
+        t1, t2 = poses[stamps[k]], poses[stamps[k + 1]]
+        r_true = t2[:3, :3].T @ t1[:3, :3]  # maps camera-1 coordinates to camera-2 (recoverPose's R)
+        errors.append(rotation_angle_deg(r.T @ r_true))
+    e = np.array(errors)
+    print(f"  {label} {name}: relative rotation error over {len(e)} pairs: median {np.median(e):.3f} deg, "
+          f"p90 {np.percentile(e, 90):.3f}, max {e.max():.3f}")
+    check(len(e) > 10 and np.median(e) < 0.5, f"{label} {name}: OpenCV recovers the relative rotation, median {np.median(e):.3f} deg (< 0.5)")
+    return images, stamps
+
+
+def check_corners(root, name, camera, images, stamps, label):
+    """A landmark is a cell corner: OpenCV's cornerSubPix finds it at its projection."""
+    with open(os.path.join(root, "patches.csv")) as f:
+        cell_m = float(f.readline().split()[1])
+    observed = read_observations(os.path.join(root, "mav0", name, "observations.csv"))
+    ids, positions, patch_of, patches = read_landmarks(root)
+    poses = read_poses(os.path.join(root, "mav0", name, "data_tum.txt"))
+    w, h = camera["resolution"]
+    distances = []
+    for image, stamp in list(zip(images, stamps))[::5]:
+        t_cw = np.linalg.inv(poses[stamp])
+        for lid, (u, v) in observed.get(stamp, {}).items():
+            # The four neighbouring cell corners: the search window must stay inside the 4 cells.
+            q = patches[patch_of[lid]]
+            steps = [sign * cell_m * e / np.linalg.norm(e) for e in (q[3:6], q[6:9]) for sign in (-1, 1)]
+            around = np.array([positions[lid] + s for s in steps]) @ t_cw[:3, :3].T + t_cw[:3, 3]
+            if (around[:, 2] <= 0.1).any():
+                continue
+            pixels = project(camera, around)  # -a, +a, -b, +b
+            e1, e2 = (pixels[1] - pixels[0]) / 2, (pixels[3] - pixels[2]) / 2
+            cross = abs(e1[0] * e2[1] - e1[1] * e2[0])
+            narrowest = cross / max(np.hypot(*e1), np.hypot(*e2))  # the cell's least width
+            sine = cross / (np.hypot(*e1) * np.hypot(*e2))  # of the angle the cell edges meet at
+            if narrowest < 14 or sine < 0.5 or not (12 <= u <= w - 13 and 12 <= v <= h - 13):
+                continue  # cells under 14 px across, edges meeting under 30 deg (ill-posed), or the border
+            guess = np.array([[[round(u) + 0.4, round(v) - 0.4]]], dtype=np.float32)
+            refined = cv2.cornerSubPix(image, guess, (4, 4), (-1, -1),
+                                       (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 50, 1e-4))
+            distances.append(np.hypot(refined[0, 0, 0] - u, refined[0, 0, 1] - v))
+    d = np.array(distances)
+    print(f"  {label} {name}: {len(d)} landmark corners: distance to the projection median {np.median(d):.3f} px, "
+          f"p95 {np.percentile(d, 95):.3f}, max {d.max():.3f}")
+    check(len(d) > 100 and np.percentile(d, 99) < 0.5,
+          f"{label} {name}: rendered corners lie within 0.5 px of their landmarks' projections (p99 {np.percentile(d, 99):.3f} px)")
+
+
 def run(args):
     return subprocess.run(args, capture_output=True, text=True)
 
@@ -266,6 +363,45 @@ def main():
                   np.allclose(written["cam1"]["T_cam_imu"], second, atol=1e-15) and written["cam1"]["timeshift_cam_imu"] == 0.005,
                   "the camchain written beside the dataset reads back as given")
 
+        # Rendered images: the course camera, and the EuRoC-like stereo pair with its distortion.
+        r = run([vimu, "synth", "--course", "--duration", "10", "--noise-off", "--camera", "course", "--images", "--features",
+                 "--output", path("images")])
+        check(r.returncode == 0, f"synth --camera course --images: {r.stderr.strip()[-200:]}")
+        if r.returncode == 0:
+            camera = yaml.safe_load(open(path("images/camchain.yaml")))["cam0"]
+            images, stamps = check_images(path("images"), "cam0", camera, "course images")
+            check_corners(path("images"), "cam0", camera, images, stamps, "course images")
+        r = run([vimu, "synth", "--course", "--duration", "5", "--noise-off", "--camera", path("camchain.yaml"), "--images",
+                 "--features", "--output", path("distorted")])
+        check(r.returncode == 0, f"synth --camera camchain.yaml --images: {r.stderr.strip()[-200:]}")
+        if r.returncode == 0:
+            for name, camera in yaml.safe_load(open(path("distorted/camchain.yaml"))).items():
+                images, stamps = check_images(path("distorted"), name, camera, "distorted images")
+                check_corners(path("distorted"), name, camera, images, stamps, "distorted images")
+
+        # Image noise and motion blur against the clean images of the same frames.
+        # (the same 1 s course: the walls are sized from the trajectory, so a longer run has other walls)
+        r0 = run([vimu, "synth", "--course", "--duration", "1", "--noise-off", "--camera", "course", "--images",
+                  "--output", path("sharp")])
+        r1 = run([vimu, "synth", "--course", "--duration", "1", "--noise-off", "--camera", "course", "--images",
+                  "--image-noise", "4", "--output", path("grain")])
+        r2 = run([vimu, "synth", "--course", "--duration", "1", "--noise-off", "--camera", "course", "--images",
+                  "--exposure", "0.08", "--output", path("blur")])
+        if r0.returncode == 0 and r1.returncode == 0 and r2.returncode == 0:
+            def image(root, stamp):
+                return cv2.imread(os.path.join(root, "mav0", "cam0", "data", f"{stamp}.png"), cv2.IMREAD_UNCHANGED).astype(float)
+            stamp = 500000000
+            clean, grain, blur = image(path("sharp"), stamp), image(path("grain"), stamp), image(path("blur"), stamp)
+            unclipped = (clean > 20) & (clean < 235)
+            d = (grain - clean)[unclipped]
+            check(abs(d.std() - 4) < 0.15 and abs(d.mean()) < 0.1, f"--image-noise 4: sigma {d.std():.3f} levels, mean {d.mean():.3f}")
+            def sharpness(i):
+                return np.mean(np.diff(i, axis=1)[:-1] ** 2 + np.diff(i, axis=0)[:, :-1] ** 2)
+            check(sharpness(blur) < 0.8 * sharpness(clean),
+                  f"--exposure 0.08 blurs: gradient energy {sharpness(blur):.2f} vs {sharpness(clean):.2f} sharp")
+        else:
+            check(False, f"synth --image-noise / --exposure: {r1.stderr.strip()[-160:]} {r2.stderr.strip()[-160:]}")
+
         # Noise: same visible sets, pixel differences with the stated sigma.
         r = run([vimu, "synth", "--course", "--duration", "10", "--noise-off", "--camera", "course", "--features",
                  "--pixel-noise", "0.5", "--output", path("noisy")])
@@ -296,7 +432,9 @@ def main():
         bad(lambda c: c["cam1"].update(distortion_coeffs=[1, 2]), "distortion_coeffs")
         for args, expect in [(["--camera", "nope"], "nope"), (["--features"], "--camera"),
                              (["--camera", "course", "--camera-extrinsic", "0,0,0"], "--camera-extrinsic"),
-                             (["--camera", "course", "--pixel-noise", "1"], "--features")]:
+                             (["--camera", "course", "--pixel-noise", "1"], "--features"),
+                             (["--camera", "course", "--images", "--landmarks", "house"], "--landmarks walls"),
+                             (["--camera", "course", "--exposure", "0.01"], "--images")]:
             r = run([vimu, "synth", "--course", "--duration", "1", "--output", path("bad")] + args)
             check(r.returncode > 0 and expect in r.stderr, f"synth {' '.join(args)}: {r.stderr.strip()[-160:]!r}")
 

@@ -7,6 +7,7 @@
 #include "vimu/host/camera/camera_model.hpp"
 #include "vimu/host/camera/landmarks.hpp"
 #include "vimu/host/camera/observations.hpp"
+#include "vimu/host/camera/renderer.hpp"
 
 namespace vimu {
 namespace {
@@ -128,8 +129,20 @@ TEST(Landmarks, GeneratedWallsSurroundTheTrajectoryAndFaceIn) {
     // Inward: the centre lies on the front side of every face.
     EXPECT_GT((centre - patch.origin_m).dot(patch.normal()), 0);
   }
-  // Area 12 x 10 floor + walls 2 x (12 + 10) x 6 at 1 point per m^2.
-  EXPECT_NEAR(static_cast<double>(world.landmarks.size()), 12 * 10 + 2 * (12 + 10) * 6, 1);
+  // Area 12 x 10 floor + walls 2 x (12 + 10) x 6 at 1 point per m^2 (each corner kept with a
+  // probability: binomial, sigma ~ 11 here).
+  EXPECT_NEAR(static_cast<double>(world.landmarks.size()), 12 * 10 + 2 * (12 + 10) * 6, 50);
+  // The cell: the box's horizontal diagonal / 60 within 0.2 .. 2 m; every landmark a cell corner.
+  EXPECT_NEAR(world.texture_cell_m, std::hypot(12.0, 10.0) / 60, 1e-12);
+  for (const auto& l : world.landmarks) {
+    const auto& p = world.patches[static_cast<std::size_t>(l.patch)];
+    const double i = (l.position_m - p.origin_m).dot(p.edge_a_m.normalized()) / world.texture_cell_m;
+    const double j = (l.position_m - p.origin_m).dot(p.edge_b_m.normalized()) / world.texture_cell_m;
+    ASSERT_NEAR(i, std::round(i), 1e-9);
+    ASSERT_NEAR(j, std::round(j), 1e-9);
+    ASSERT_GE(std::round(i), 1);
+    ASSERT_GE(std::round(j), 1);
+  }
   const auto again = host::camera::generated_world(extent, options);
   EXPECT_EQ(again.landmarks.back().position_m, world.landmarks.back().position_m);
   options.seed = 2;
@@ -159,6 +172,55 @@ TEST(Observations, FacingAndOcclusionByBruteForce) {
   EXPECT_EQ(ids(rules), (std::vector<std::uint32_t>{0, 1, 2, 3}));
   rules.max_depth_m = 6;
   EXPECT_EQ(ids(rules), (std::vector<std::uint32_t>{0}));
+}
+
+TEST(Undistort, InvertsBothDistortionModels) {
+  for (const Distortion d : {Distortion::RadialTangential, Distortion::Equidistant}) {
+    CameraModel m = pinhole();
+    m.distortion = d;
+    m.coefficients = d == Distortion::RadialTangential ? std::array<double, 4>{-0.28, 0.07, 2e-4, -3e-5}
+                                                       : std::array<double, 4>{0.01, -0.02, 0.003, -0.001};
+    ASSERT_EQ(host::camera::finish_model(m), "");
+    for (double x = -1.0; x <= 1.0; x += 0.25) {
+      for (double y = -0.75; y <= 0.75; y += 0.25) {
+        const auto back = host::camera::undistort(m, host::camera::distort(m, {x, y}));
+        ASSERT_TRUE(back) << x << " " << y;
+        EXPECT_NEAR(back->x(), x, 1e-9);
+        EXPECT_NEAR(back->y(), y, 1e-9);
+      }
+    }
+  }
+}
+
+// A wall straight ahead, square to the camera, with 40 px cells: pixels wholly inside a cell
+// have its exact level; a pixel centred on a vertical cell edge is the mean of its two cells.
+TEST(Renderer, CellsAndEdgesAreExactOnASquareView) {
+  host::camera::LandmarkWorld world;
+  world.patches.push_back({{-10, -10, 10}, {0, 20, 0}, {20, 0, 0}, 7});  // faces -z, towards the camera
+  world.texture_cell_m = 1.0;
+  CameraModel m = pinhole();
+  m.fx_px = m.fy_px = 400;  // 1 m at 10 m: 40 px
+  m.cx_px = 320;
+  m.cy_px = 240;
+  ASSERT_EQ(host::camera::finish_model(m), "");
+  host::camera::ImageRenderer renderer(m, world, world.texture_cell_m, {});
+  std::vector<std::uint8_t> image(640 * 480);
+  std::mt19937_64 random(1);
+  const Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  renderer.render({&pose, 1}, image, random);
+  // Texture coordinates: along edge_a (world y) and edge_b (world x), from (-10, -10): pixel
+  // (u, v) sees x = (u - 320) / 40 + 10 cells along b, y = (v - 240) / 40 + 10 along a.
+  auto level = [&](double tex_a, double tex_b) {
+    return host::camera::cell_level(7, static_cast<std::int64_t>(std::floor(tex_a)), static_cast<std::int64_t>(std::floor(tex_b)));
+  };
+  EXPECT_EQ(image[250 * 640 + 330], level((250 - 240) / 40.0 + 10, (330 - 320) / 40.0 + 10));
+  EXPECT_EQ(image[100 * 640 + 500], level((100 - 240) / 40.0 + 10, (500 - 320) / 40.0 + 10));
+  // u = 360 is the edge x = 11: half of cell b = 10, half of b = 11.
+  const double mean = (level(10.5, 10.5) + level(10.5, 11.5)) / 2.0;
+  EXPECT_NEAR(image[260 * 640 + 360], mean, 0.51);
+  // Checkerboard parity: dark and light cells alternate.
+  EXPECT_LT(level(10.5, 10.5), 101);
+  EXPECT_GE(level(10.5, 11.5), 150);
 }
 
 }  // namespace

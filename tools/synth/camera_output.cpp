@@ -1,13 +1,16 @@
 #include "camera_output.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <future>
 #include <stdexcept>
 
 #include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
 
 #include "euroc_dataset.hpp"
+#include "png_file.hpp"
 
 namespace vimu::tools {
 namespace {
@@ -44,12 +47,16 @@ std::string tum_time(std::int64_t ns) {
 CameraOutput::CameraOutput(const std::string& root, const CameraRig& rig, const camera::LandmarkWorld* world,
                            const CameraOutputOptions& options)
     : root_(root), rig_(rig), world_(world), options_(options), random_(options.seed ^ 0xC0FFEEULL) {
-  if (options_.features && (!rig_.intrinsics || world_ == nullptr)) {
-    throw std::logic_error("camera features need intrinsics and a landmark world");
+  if ((options_.features || options_.images) && (!rig_.intrinsics || world_ == nullptr)) {
+    throw std::logic_error("camera features and images need intrinsics and a landmark world");
+  }
+  if (options_.images && !(world_->texture_cell_m > 0)) {
+    throw std::runtime_error("--images needs textured surfaces: --landmarks walls (the house is points and lines only)");
   }
   const fs::path mav = fs::path(root) / "mav0";
   poses_.resize(rig_.cameras.size());
   observation_files_.resize(rig_.cameras.size());
+  image_lists_.resize(rig_.cameras.size());
   std::error_code error;
   for (std::size_t i = 0; i < rig_.cameras.size(); ++i) {
     const camera::CameraModel& m = rig_.cameras[i];
@@ -62,6 +69,15 @@ CameraOutput::CameraOutput(const std::string& root, const CameraRig& rig, const 
     if (options_.features) {
       observation_files_[i].open((folder / "observations.csv").string());
       observation_files_[i].write("#timestamp [ns],landmark_id,u [px],v [px]\n");
+    }
+    if (options_.images) {
+      fs::create_directories(folder / "data", error);
+      if (error) throw std::runtime_error("cannot create " + (folder / "data").string() + ": " + error.message());
+      image_lists_[i].open((folder / "data.csv").string());
+      image_lists_[i].write("#timestamp [ns],filename\n");
+      renderers_.push_back(std::make_unique<camera::ImageRenderer>(m, *world_, world_->texture_cell_m, options_.render));
+      images_of_.emplace_back(static_cast<std::size_t>(m.width_px) * m.height_px);
+      image_random_.emplace_back(options_.seed * 0x9E3779B97F4A7C15ULL + i + 1);
     }
   }
   if (rig_.intrinsics) write_whole_file((fs::path(root) / "camchain.yaml").string(), camchain_yaml(rig_));
@@ -79,6 +95,7 @@ CameraOutput::CameraOutput(const std::string& root, const CameraRig& rig, const 
     landmarks.close();
     points.close();
     CheckedFile patches((fs::path(root) / "patches.csv").string());
+    patches.write(fmt::format("#texture_cell_m {}\n", world_->texture_cell_m));
     patches.write("#patch,origin x,y,z [m],edge_a x,y,z [m],edge_b x,y,z [m] (a rectangle, front along edge_a x edge_b)\n");
     for (std::size_t i = 0; i < world_->patches.size(); ++i) {
       const camera::PlanarPatch& q = world_->patches[i];
@@ -89,7 +106,20 @@ CameraOutput::CameraOutput(const std::string& root, const CameraRig& rig, const 
   }
 }
 
-void CameraOutput::frame(std::int64_t trigger_ns, const Eigen::Isometry3d& world_body) {
+void CameraOutput::frame(std::int64_t trigger_ns, const BodyPose& body_pose) {
+  const Eigen::Isometry3d world_body = body_pose(trigger_ns);
+  std::vector<std::future<void>> rendering;
+  if (options_.images) {
+    for (std::size_t i = 1; i < rig_.cameras.size(); ++i) {
+      const std::int64_t stamp_ns = trigger_ns - static_cast<std::int64_t>(std::llround(rig_.cameras[i].time_offset_s * 1e9));
+      rendering.push_back(std::async(std::launch::async, [this, i, trigger_ns, stamp_ns, &body_pose] {
+        write_image(i, trigger_ns, stamp_ns, body_pose);
+      }));
+    }
+    write_image(0, trigger_ns, trigger_ns - static_cast<std::int64_t>(std::llround(rig_.cameras[0].time_offset_s * 1e9)),
+                body_pose);
+    for (std::future<void>& f : rendering) f.get();  // rethrows a failed write
+  }
   for (std::size_t i = 0; i < rig_.cameras.size(); ++i) {
     const camera::CameraModel& m = rig_.cameras[i];
     const std::int64_t stamp_ns = trigger_ns - static_cast<std::int64_t>(std::llround(m.time_offset_s * 1e9));
@@ -99,8 +129,29 @@ void CameraOutput::frame(std::int64_t trigger_ns, const Eigen::Isometry3d& world
     poses_[i].write(fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", tum_time(stamp_ns), t.x(), t.y(),
                                 t.z(), q.x(), q.y(), q.z(), q.w()));
     if (options_.features) write_features(i, stamp_ns, world_camera);
+    if (options_.images) {
+      image_lists_[i].write(fmt::format("{},{}.png\n", stamp_ns, stamp_ns));
+      ++images_;
+    }
   }
   ++frames_;
+}
+
+void CameraOutput::write_image(std::size_t index, std::int64_t trigger_ns, std::int64_t stamp_ns, const BodyPose& body_pose) {
+  const camera::CameraModel& m = rig_.cameras[index];
+  // Motion blur: poses spread evenly over the exposure, centred on the trigger, one per 2.5 ms
+  // (2 to 16: a render each).
+  std::vector<Eigen::Isometry3d> poses;
+  const int count = options_.exposure_s > 0 ? std::clamp(static_cast<int>(std::ceil(options_.exposure_s / 2.5e-3)), 2, 16) : 1;
+  for (int k = 0; k < count; ++k) {
+    const double offset_s = count == 1 ? 0.0 : (static_cast<double>(k) / (count - 1) - 0.5) * options_.exposure_s;
+    const std::int64_t t = trigger_ns + static_cast<std::int64_t>(std::llround(offset_s * 1e9));
+    poses.push_back((body_pose(t) * m.body_to_camera).inverse());
+  }
+  std::vector<std::uint8_t>& image = images_of_[index];
+  renderers_[index]->render(poses, image, image_random_[index]);
+  write_gray_png((fs::path(root_) / "mav0" / m.name / "data" / fmt::format("{}.png", stamp_ns)).string(), image, m.width_px,
+                 m.height_px);
 }
 
 void CameraOutput::write_features(std::size_t index, std::int64_t stamp_ns, const Eigen::Isometry3d& world_camera) {
@@ -133,8 +184,10 @@ void CameraOutput::write_features(std::size_t index, std::int64_t stamp_ns, cons
 
 void CameraOutput::close() {
   for (CheckedFile& f : poses_) f.close();
-  for (CheckedFile& f : observation_files_) {
-    if (f.is_open()) f.close();
+  for (std::vector<CheckedFile>* files : {&observation_files_, &image_lists_}) {
+    for (CheckedFile& f : *files) {
+      if (f.is_open()) f.close();
+    }
   }
 }
 

@@ -4,11 +4,15 @@
 //   mav0/camN/sensor.yaml       EuRoC keys: T_BS, rate_hz, resolution, camera_model, intrinsics,
 //                               distortion_model, distortion_coefficients
 //   mav0/camN/observations.csv  with features: #timestamp [ns],landmark_id,u [px],v [px]
+//   mav0/camN/data.csv, data/<ns>.png  with images: EuRoC's list (#timestamp [ns],filename) and
+//                               8-bit grey PNGs rendered from the world's textured patches
 // and for the dataset: camchain.yaml (Kalibr), landmarks.csv, patches.csv (the planes), and in the course simulator's
 // layout all_points.txt and keyframe/all_points_K.txt ("x y z 1 x_n y_n") and
 // keyframe/all_lines_K.txt ("x1_n y1_n x2_n y2_n") for cam0.
 // Frame times: the trigger at IMU time t fires every camera; camN stamps it t - time_offset.
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -19,6 +23,7 @@
 #include "camera_rig.hpp"
 #include "vimu/host/camera/landmarks.hpp"
 #include "vimu/host/camera/observations.hpp"
+#include "vimu/host/camera/renderer.hpp"
 
 namespace vimu::tools {
 
@@ -26,6 +31,9 @@ struct CameraOutputOptions {
   double rate_hz = 20;
   bool features = false;
   double pixel_noise_px = 0;
+  bool images = false;
+  double exposure_s = 0;          // motion blur: the image averages the motion over this time
+  host::camera::RenderOptions render;
   std::uint64_t seed = 1;
   host::camera::VisibilityRules rules;
   std::string comment;
@@ -35,21 +43,29 @@ class CameraOutput {
  public:
   CameraOutput(const std::string& root, const CameraRig& rig, const host::camera::LandmarkWorld* world,
                const CameraOutputOptions& options);
-  // One trigger at IMU time trigger_ns with the body pose T_WB then.
-  void frame(std::int64_t trigger_ns, const Eigen::Isometry3d& world_body);
+  using BodyPose = std::function<Eigen::Isometry3d(std::int64_t time_ns)>;  // T_WB at an IMU time
+  // One trigger at IMU time trigger_ns (the middle of the exposure).
+  void frame(std::int64_t trigger_ns, const BodyPose& body_pose);
   void close();
   std::uint64_t frames() const { return frames_; }
   std::uint64_t observations() const { return observations_; }
+  std::uint64_t images() const { return images_; }
 
  private:
   void write_features(std::size_t camera, std::int64_t stamp_ns, const Eigen::Isometry3d& world_camera);
+  // Renders and writes camera `index`'s PNG (cameras run in parallel: each has its own buffer
+  // and noise generator, so the images do not depend on the order they finish in).
+  void write_image(std::size_t index, std::int64_t trigger_ns, std::int64_t stamp_ns, const BodyPose& body_pose);
   std::string root_;
   const CameraRig& rig_;
   const host::camera::LandmarkWorld* world_;
   CameraOutputOptions options_;
-  std::vector<CheckedFile> poses_, observation_files_;
+  std::vector<CheckedFile> poses_, observation_files_, image_lists_;
+  std::vector<std::unique_ptr<host::camera::ImageRenderer>> renderers_;
+  std::vector<std::vector<std::uint8_t>> images_of_;
+  std::vector<std::mt19937_64> image_random_;
   std::mt19937_64 random_;
-  std::uint64_t frames_ = 0, observations_ = 0;
+  std::uint64_t frames_ = 0, observations_ = 0, images_ = 0;
 };
 
 }  // namespace vimu::tools

@@ -61,6 +61,9 @@ struct SynthSettings {
   bool features = false;
   std::string landmarks = "auto";  // house | walls | auto (house with --course, walls otherwise)
   double pixel_noise_px = 0;
+  bool images = false;
+  double exposure_s = 0;
+  double image_noise_levels = 0;
   std::string link;
   bool realtime = true;
   std::string compare_imu;
@@ -344,7 +347,7 @@ struct DatasetRun {
 
 // The landmarks the cameras see: the course's house, or walls and a floor around the motion.
 host::camera::LandmarkWorld landmark_world(const SynthSettings& settings, const SynthMotion& motion) {
-  const bool house = settings.landmarks == "house" || (settings.landmarks == "auto" && settings.course);
+  const bool house = settings.landmarks == "house" || (settings.landmarks == "auto" && settings.course && !settings.images);
   if (house) return host::camera::house_world();
   Eigen::AlignedBox3d extent;
   for (std::int64_t t = motion.start_ns;; t += 10'000'000) {
@@ -361,13 +364,16 @@ void write_cameras(const SynthSettings& settings, const SynthMotion& motion, con
                    nlohmann::ordered_json& report) {
   if (!(settings.camera_rate_hz > 0)) return;
   std::optional<host::camera::LandmarkWorld> world;
-  if (settings.features) world = landmark_world(settings, motion);
+  if (settings.features || settings.images) world = landmark_world(settings, motion);
   CameraOutputOptions options;
   options.rate_hz = settings.camera_rate_hz;
   options.features = settings.features;
   options.pixel_noise_px = settings.pixel_noise_px;
   options.seed = settings.seed;
   options.comment = comment;
+  options.images = settings.images;
+  options.exposure_s = settings.exposure_s;
+  options.render.noise_sigma_levels = settings.image_noise_levels;
   CameraOutput cameras(settings.output, run.rig, world ? &*world : nullptr, options);
   // The first trigger late enough that no camera stamps a frame before the data begins
   // (a camera with timeshift_cam_imu s stamps a trigger at IMU time t as t - s).
@@ -381,21 +387,22 @@ void write_cameras(const SynthSettings& settings, const SynthMotion& motion, con
     const std::int64_t t =
         first_ns + static_cast<std::int64_t>(std::llround(static_cast<double>(k) * 1e9 / settings.camera_rate_hz));
     if (t > motion.end_ns) break;
-    const MotionState m = motion.source(t);
-    Eigen::Isometry3d world_body = Eigen::Isometry3d::Identity();
-    world_body.linear() = m.orientation.toRotationMatrix();
-    world_body.translation() = m.position_m;
-    cameras.frame(t, world_body);
+    cameras.frame(t, [&motion](std::int64_t time_ns) {
+      const MotionState m = motion.source(std::clamp(time_ns, motion.start_ns, motion.end_ns));
+      Eigen::Isometry3d world_body = Eigen::Isometry3d::Identity();
+      world_body.linear() = m.orientation.toRotationMatrix();
+      world_body.translation() = m.position_m;
+      return world_body;
+    });
     if ((k & 15U) == 0) progress.update(static_cast<double>(k) / frames);
   }
   progress.finish();
   cameras.close();
   report["camera_frames"] = cameras.frames();
   report["cameras"] = run.rig.cameras.size();
-  if (settings.features) {
-    report["landmarks"] = world->landmarks.size();
-    report["observations"] = cameras.observations();
-  }
+  if (world) report["landmarks"] = world->landmarks.size();
+  if (settings.features) report["observations"] = cameras.observations();
+  if (settings.images) report["images"] = cameras.images();
 }
 
 void write_dataset(const SynthSettings& settings, const SynthMotion& motion, firmware::ImuEmulator& imu, const DatasetRun& run,
@@ -492,10 +499,13 @@ int run_synth(const SynthSettings& settings) {
   if (!settings.camera.empty() && !settings.camera_extrinsic.empty()) {
     throw std::runtime_error("--camera-extrinsic is for poses without --camera (a camera brings its own T_BC)");
   }
-  if (settings.features && settings.camera.empty()) throw std::runtime_error("--features needs --camera (intrinsics)");
-  if (settings.features && !(settings.camera_rate_hz > 0)) throw std::runtime_error("--features needs a --camera-rate above 0");
-  if (!settings.features && (settings.landmarks != "auto" || settings.pixel_noise_px > 0)) {
-    throw std::runtime_error("--landmarks and --pixel-noise need --features");
+  const bool camera_content = settings.features || settings.images;
+  if (camera_content && settings.camera.empty()) throw std::runtime_error("--features and --images need --camera (intrinsics)");
+  if (camera_content && !(settings.camera_rate_hz > 0)) throw std::runtime_error("--features and --images need a --camera-rate above 0");
+  if (!camera_content && settings.landmarks != "auto") throw std::runtime_error("--landmarks needs --features or --images");
+  if (!settings.features && settings.pixel_noise_px > 0) throw std::runtime_error("--pixel-noise needs --features");
+  if (!settings.images && (settings.exposure_s > 0 || settings.image_noise_levels > 0)) {
+    throw std::runtime_error("--exposure and --image-noise need --images");
   }
   const CameraRig rig = load_camera_rig(settings.camera, parse_extrinsic(settings.camera_extrinsic));
   nlohmann::ordered_json report = nlohmann::ordered_json::object();
@@ -566,6 +576,13 @@ Command add_synth_command(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "house", "walls"}))
       ->capture_default_str();
   add_number_option(*command, "--pixel-noise", settings->pixel_noise_px, "with --features: Gaussian pixel noise sigma (px)", {0.0, 100.0})
+      ->capture_default_str();
+  command->add_flag("--images", settings->images,
+                    "with --camera: rendered 8-bit grey PNGs of the textured walls (mav0/camN/data.csv, data/<ns>.png)");
+  add_number_option(*command, "--exposure", settings->exposure_s, "with --images: exposure time in s (motion blur; 0: none)", {0.0, 0.1})
+      ->capture_default_str();
+  add_number_option(*command, "--image-noise", settings->image_noise_levels, "with --images: Gaussian noise sigma in grey levels",
+                    {0.0, 64.0})
       ->capture_default_str();
   command->add_option("--link", settings->link, "also stream the samples over this link (as vimu emulate --link)");
   command->add_flag("--realtime,!--fast", settings->realtime, "--link: real time (default) or as fast as the link takes");

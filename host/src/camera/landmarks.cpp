@@ -71,16 +71,27 @@ LandmarkWorld generated_world(const Eigen::AlignedBox3d& extent, const Generated
       {low, ey, ez, 4},                        // x = low.x, facing +x
       {low + ex, ez, ey, 5},                   // x = high, facing -x
   };
+  const double diagonal = std::hypot(size.x(), size.y());
+  world.texture_cell_m = o.texture_cell_m > 0 ? o.texture_cell_m : std::clamp(diagonal / 60, 0.2, 2.0);
   std::mt19937_64 random(o.seed);
-  std::uniform_real_distribution<double> unit(0.01, 0.99);  // off the edges: a corner point belongs to one patch
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (std::size_t p = 0; p < world.patches.size(); ++p) {
     const PlanarPatch& patch = world.patches[p];
+    // Corners strictly inside the patch: i = 1 .. cells_a - 1 (a corner on an edge is shared).
+    const auto cells_a = static_cast<std::int64_t>(std::floor(patch.edge_a_m.norm() / world.texture_cell_m));
+    const auto cells_b = static_cast<std::int64_t>(std::floor(patch.edge_b_m.norm() / world.texture_cell_m));
+    const double corners = static_cast<double>(std::max<std::int64_t>(cells_a - 1, 0) * std::max<std::int64_t>(cells_b - 1, 0));
     const double area = patch.edge_a_m.cross(patch.edge_b_m).norm();
-    const auto count = static_cast<std::size_t>(std::llround(area * o.points_per_m2));
-    for (std::size_t i = 0; i < count; ++i) {
-      const double a = unit(random), b = unit(random);
-      const auto id = static_cast<std::uint32_t>(world.landmarks.size());
-      world.landmarks.push_back({id, patch.origin_m + a * patch.edge_a_m + b * patch.edge_b_m, static_cast<std::int32_t>(p)});
+    const double probability = corners > 0 ? std::min(1.0, area * o.points_per_m2 / corners) : 0.0;
+    const Eigen::Vector3d step_a = patch.edge_a_m.normalized() * world.texture_cell_m;
+    const Eigen::Vector3d step_b = patch.edge_b_m.normalized() * world.texture_cell_m;
+    for (std::int64_t i = 1; i < cells_a; ++i) {
+      for (std::int64_t j = 1; j < cells_b; ++j) {
+        if (!(unit(random) < probability)) continue;
+        const auto id = static_cast<std::uint32_t>(world.landmarks.size());
+        world.landmarks.push_back({id, patch.origin_m + static_cast<double>(i) * step_a + static_cast<double>(j) * step_b,
+                                   static_cast<std::int32_t>(p)});
+      }
     }
   }
   return world;

@@ -36,6 +36,7 @@ struct LandmarkWorld {
   std::vector<Landmark> landmarks;
   std::vector<Segment> segments;
   std::vector<PlanarPatch> patches;
+  double texture_cell_m = 0;  // the patches' checkerboard cell (renderer.hpp); 0: nothing to render
 };
 
 // vio_data_simulation's house: its 23 segments, their distinct end points in order of first
@@ -45,12 +46,16 @@ LandmarkWorld house_world();
 
 // Walls and a floor around a trajectory: the box of its positions grown by margin_m
 // horizontally, the floor floor_below_m under its lowest point and the walls wall_height_m
-// high; points uniformly on their inner faces at points_per_m2, from the seed.
+// high. Their inner faces carry the renderer's checkerboard; the landmarks are cell corners
+// (where four cells meet: a corner a front end finds), each taken with the probability that
+// gives points_per_m2, from the seed. The cell is texture_cell_m, or with 0 the box's
+// horizontal diagonal / 60 (within 0.2 .. 2 m: a wall across the box spans ~10 px per cell).
 struct GeneratedWorldOptions {
   double margin_m = 3.0;
   double floor_below_m = 1.5;
   double wall_height_m = 6.0;
   double points_per_m2 = 1.0;
+  double texture_cell_m = 0;
   std::uint64_t seed = 1;
 };
 LandmarkWorld generated_world(const Eigen::AlignedBox3d& trajectory_extent, const GeneratedWorldOptions& options);
