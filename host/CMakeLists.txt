@@ -26,6 +26,9 @@ add_library(vimu_host STATIC
   src/geometry/so3.cpp
   src/integration/strapdown.cpp
   src/logging/durable_log.cpp
+  src/logging/mcap_writer.cpp
+  src/logging/ros2_bag.cpp
+  src/logging/ros2_messages.cpp
   src/motion/difference_noise.cpp
   src/motion/noise_source.cpp
   src/motion/reference_imu.cpp

@@ -100,6 +100,10 @@ if(VIMU_BUILD_TESTS)
     add_test(NAME integration.camera
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_camera.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.camera PROPERTIES LABELS integration TIMEOUT 600)
+    # Issue 17: ROS 2 bags read back by @mcap/core and the foxglove ros2 CDR reader (npm, run by nodejs).
+    add_test(NAME integration.mcap
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_mcap.py $<TARGET_FILE:vimu> ${CMAKE_BINARY_DIR}/npm)
+    set_tests_properties(integration.mcap PROPERTIES LABELS integration TIMEOUT 900)
     add_test(NAME integration.host
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_host.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.host PROPERTIES LABELS integration TIMEOUT 900)

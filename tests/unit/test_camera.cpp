@@ -1,5 +1,7 @@
 // Camera models, landmark worlds and visibility, against closed forms and brute force.
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -8,6 +10,8 @@
 #include "vimu/host/camera/landmarks.hpp"
 #include "vimu/host/camera/observations.hpp"
 #include "vimu/host/camera/renderer.hpp"
+#include "vimu/host/logging/mcap_writer.hpp"
+#include "vimu/host/logging/ros2_messages.hpp"
 
 namespace vimu {
 namespace {
@@ -221,6 +225,36 @@ TEST(Renderer, CellsAndEdgesAreExactOnASquareView) {
   // Checkerboard parity: dark and light cells alternate.
   EXPECT_LT(level(10.5, 10.5), 101);
   EXPECT_GE(level(10.5, 11.5), 150);
+}
+
+// CRC-32 (ISO-HDLC): the catalogue's check value, and slicing-by-8 against the bitwise definition.
+TEST(Crc32, CheckValueAndEveryLengthAgainstTheBitwiseDefinition) {
+  const std::string check = "123456789";
+  EXPECT_EQ(host::logging::crc32({reinterpret_cast<const std::uint8_t*>(check.data()), check.size()}), 0xCBF43926U);
+  std::vector<std::uint8_t> data(100);
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<std::uint8_t>(i * 37 + 11);
+  for (std::size_t n = 0; n <= data.size(); ++n) {
+    std::uint32_t bitwise = 0xFFFFFFFFU;
+    for (std::size_t i = 0; i < n; ++i) {
+      bitwise ^= data[i];
+      for (int b = 0; b < 8; ++b) bitwise = (bitwise & 1U) != 0 ? (bitwise >> 1U) ^ 0xEDB88320U : bitwise >> 1U;
+    }
+    ASSERT_EQ(host::logging::crc32({data.data(), n}), ~bitwise) << n;
+  }
+}
+
+// XCDR1 little endian by hand: encapsulation 00 01 00 00, then sec, nanosec, the frame id with
+// its NUL, padding to 8, the doubles.
+TEST(Ros2Cdr, PoseStampedBytesByHand) {
+  const auto bytes = host::logging::ros2::encode_pose_stamped({1'500'000'007, "w"}, {1, 2, 3}, Eigen::Quaterniond(1, 0, 0, 0));
+  ASSERT_EQ(bytes.size(), 4U + 4 + 4 + 4 + 2 + 2 + 7 * 8);
+  const std::vector<std::uint8_t> head = {0, 1, 0, 0, 1, 0, 0, 0, 7, 0x65, 0xCD, 0x1D, 2, 0, 0, 0, 'w', 0, 0, 0};
+  EXPECT_TRUE(std::equal(head.begin(), head.end(), bytes.begin()));
+  double x = 0, w = 0;
+  std::memcpy(&x, bytes.data() + 20, 8);
+  std::memcpy(&w, bytes.data() + 20 + 6 * 8, 8);
+  EXPECT_EQ(x, 1.0);
+  EXPECT_EQ(w, 1.0);
 }
 
 }  // namespace

@@ -41,6 +41,7 @@ struct HostSettings {
   std::uint16_t bus_base = protocol::kDefaultBusBaseId;
   std::string profile;  // scales before INFO arrives
   std::string log_dir;
+  std::string mcap;
   double sync_s = 1.0;
   std::string status;   // JSON lines: file or "-"
   double refit_s = 10.0;
@@ -106,6 +107,7 @@ host::daemon::PipelineSettings pipeline_settings(const HostSettings& s, const st
     p.reference = std::make_shared<host::motion::GrowingReference>(s.reference, options);
   }
   p.detect_still = s.motion == "auto";
+  if (!s.mcap.empty()) p.bag = std::make_shared<host::logging::Ros2Bag>(s.mcap);
   return p;
 }
 
@@ -260,6 +262,7 @@ void add_host_options(CLI::App& command, HostSettings& s) {
   add_bus_base_option(command, s.bus_base);
   add_profile_option(command, s.profile, "scales to use until a node's INFO frame arrives");
   command.add_option("--log-dir", s.log_dir, "where the logs go (default: a new vimu-host-DATE-TIME folder here)");
+  command.add_option("--mcap", s.mcap, "also record a ROS 2 bag (MCAP): /imuN (sensor_msgs/Imu), /imuN/pose (integrated PoseStamped)");
   add_number_option(command, "--sync", s.sync_s, "seconds between fsyncs of the logs (at most this much is lost on a crash)",
                     {0.0, 60.0})
       ->capture_default_str();

@@ -119,6 +119,11 @@ void CameraOutput::frame(std::int64_t trigger_ns, const BodyPose& body_pose) {
     write_image(0, trigger_ns, trigger_ns - static_cast<std::int64_t>(std::llround(rig_.cameras[0].time_offset_s * 1e9)),
                 body_pose);
     for (std::future<void>& f : rendering) f.get();  // rethrows a failed write
+    if (options_.on_image) {
+      for (std::size_t i = 0; i < rig_.cameras.size(); ++i) {
+        options_.on_image(i, trigger_ns - static_cast<std::int64_t>(std::llround(rig_.cameras[i].time_offset_s * 1e9)), images_of_[i]);
+      }
+    }
   }
   for (std::size_t i = 0; i < rig_.cameras.size(); ++i) {
     const camera::CameraModel& m = rig_.cameras[i];
@@ -180,6 +185,17 @@ void CameraOutput::write_features(std::size_t index, std::int64_t stamp_ns, cons
     lines += fmt::format("{:.17g} {:.17g} {:.17g} {:.17g}\n", a.x() / a.z(), a.y() / a.z(), b.x() / b.z(), b.y() / b.z());
   }
   write_whole_file((keyframe / fmt::format("all_lines_{}.txt", frames_)).string(), lines);
+}
+
+CameraTrigger::CameraTrigger(const CameraRig& rig, std::int64_t start_ns, std::int64_t end_ns, double rate_hz)
+    : first_ns_(start_ns), end_ns_(end_ns), rate_hz_(rate_hz) {
+  for (const camera::CameraModel& m : rig.cameras) {
+    first_ns_ = std::max(first_ns_, start_ns + static_cast<std::int64_t>(std::llround(m.time_offset_s * 1e9)));
+  }
+}
+
+std::int64_t CameraTrigger::next() const {
+  return first_ns_ + static_cast<std::int64_t>(std::llround(static_cast<double>(count_) * 1e9 / rate_hz_));
 }
 
 void CameraOutput::close() {

@@ -14,6 +14,7 @@
 #include <functional>
 #include <memory>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,30 @@ struct CameraOutputOptions {
   std::uint64_t seed = 1;
   host::camera::VisibilityRules rules;
   std::string comment;
+  // Called with each rendered image, cameras in order (a ROS 2 bag records them).
+  std::function<void(std::size_t camera, std::int64_t stamp_ns, std::span<const std::uint8_t> pixels)> on_image;
+};
+
+// The camera trigger: at rate_hz in IMU time, from the first instant at which no camera (with
+// its timeshift_cam_imu) would stamp a frame before start_ns, up to end_ns.
+class CameraTrigger {
+ public:
+  CameraTrigger(const CameraRig& rig, std::int64_t start_ns, std::int64_t end_ns, double rate_hz);
+  // Calls fire(trigger_ns) for every trigger due at or before time_ns.
+  template <class Fire>
+  void fire_until(std::int64_t time_ns, Fire&& fire) {
+    for (std::int64_t t = next(); t <= time_ns && t <= end_ns_; t = next()) {
+      fire(t);
+      ++count_;
+    }
+  }
+  std::uint64_t count() const { return count_; }
+
+ private:
+  std::int64_t next() const;
+  std::int64_t first_ns_, end_ns_;
+  double rate_hz_;
+  std::uint64_t count_ = 0;
 };
 
 class CameraOutput {

@@ -31,6 +31,7 @@
 #include "euroc_dataset.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
 #include "vimu/firmware/motion/course_trajectory.hpp"
+#include "vimu/host/logging/ros2_bag.hpp"
 #include "vimu/host/spline/spline_fit.hpp"
 #include "vimu/host/trajectory/dataset_files.hpp"
 #include "vimu/host/units.hpp"
@@ -64,6 +65,7 @@ struct SynthSettings {
   bool images = false;
   double exposure_s = 0;
   double image_noise_levels = 0;
+  std::string mcap;  // also a ROS 2 bag (MCAP)
   std::string link;
   bool realtime = true;
   std::string compare_imu;
@@ -359,12 +361,42 @@ host::camera::LandmarkWorld landmark_world(const SynthSettings& settings, const 
   return host::camera::generated_world(extent, options);
 }
 
-// Camera poses (and with --features, what each camera sees) at the camera rate.
-void write_cameras(const SynthSettings& settings, const SynthMotion& motion, const DatasetRun& run, const std::string& comment,
-                   nlohmann::ordered_json& report) {
-  if (!(settings.camera_rate_hz > 0)) return;
+void print_dataset_summary(const SynthSettings& settings, const DatasetRun& run, const firmware::ImuEmulator& imu,
+                           const nlohmann::ordered_json& report) {
+  const std::uint64_t frames = report.contains("camera_frames") ? report["camera_frames"].get<std::uint64_t>() : 0;
+  std::string camera = "poses only";
+  if (run.rig.intrinsics) {
+    camera = fmt::format("camera {}, {} camera(s)", run.rig.source, run.rig.cameras.size());
+    if (settings.features) camera += fmt::format(", {} observations", report["observations"].get<std::uint64_t>());
+    if (settings.images) camera += fmt::format(", {} images", report["images"].get<std::uint64_t>());
+  }
+  fmt::print("wrote {}/mav0: {} IMU samples at {} Hz ({:.3f} s, profile {}{}), ground truth, {} camera frames at {} Hz ({}){}\n",
+             settings.output, run.count, run.rate_hz, static_cast<double>(imu.true_time_ns(run.count - 1)) * 1e-9,
+             run.profile_name, settings.noise_off ? ", noise off" : "", frames, settings.camera_rate_hz, camera,
+             settings.mcap.empty() ? "" : fmt::format("; {}: {} messages", settings.mcap, report["mcap_messages"].get<std::uint64_t>()));
+}
+
+// The camera side of a dataset: the world it sees, its files, its trigger, its bag topics.
+// Built in place (the output points at the world).
+struct CameraSession {
   std::optional<host::camera::LandmarkWorld> world;
-  if (settings.features || settings.images) world = landmark_world(settings, motion);
+  std::optional<CameraOutput> output;
+  std::optional<CameraTrigger> trigger;
+  std::vector<std::uint16_t> bag_topics;
+};
+
+Eigen::Isometry3d body_pose_at(const SynthMotion& motion, std::int64_t time_ns) {
+  const MotionState m = motion.source(std::clamp(time_ns, motion.start_ns, motion.end_ns));
+  Eigen::Isometry3d world_body = Eigen::Isometry3d::Identity();
+  world_body.linear() = m.orientation.toRotationMatrix();
+  world_body.translation() = m.position_m;
+  return world_body;
+}
+
+void start_cameras(CameraSession& session, const SynthSettings& settings, const SynthMotion& motion, const DatasetRun& run,
+                   const std::string& comment, host::logging::Ros2Bag* bag) {
+  if (!(settings.camera_rate_hz > 0)) return;
+  if (settings.features || settings.images) session.world = landmark_world(settings, motion);
   CameraOutputOptions options;
   options.rate_hz = settings.camera_rate_hz;
   options.features = settings.features;
@@ -374,42 +406,50 @@ void write_cameras(const SynthSettings& settings, const SynthMotion& motion, con
   options.images = settings.images;
   options.exposure_s = settings.exposure_s;
   options.render.noise_sigma_levels = settings.image_noise_levels;
-  CameraOutput cameras(settings.output, run.rig, world ? &*world : nullptr, options);
-  // The first trigger late enough that no camera stamps a frame before the data begins
-  // (a camera with timeshift_cam_imu s stamps a trigger at IMU time t as t - s).
-  std::int64_t first_ns = motion.start_ns;
-  for (const host::camera::CameraModel& m : run.rig.cameras) {
-    first_ns = std::max(first_ns, motion.start_ns + static_cast<std::int64_t>(std::llround(m.time_offset_s * 1e9)));
+  if (bag != nullptr && settings.images) {
+    for (const host::camera::CameraModel& m : run.rig.cameras) session.bag_topics.push_back(bag->image_topic("/" + m.name + "/image_raw", m.name));
+    options.on_image = [bag, &session, &run](std::size_t camera, std::int64_t stamp_ns, std::span<const std::uint8_t> pixels) {
+      const host::camera::CameraModel& m = run.rig.cameras[camera];
+      bag->image(session.bag_topics[camera], stamp_ns, m.width_px, m.height_px, pixels);
+    };
   }
-  ProgressBar progress("cameras");
-  const double frames = std::floor(static_cast<double>(motion.end_ns - first_ns) * 1e-9 * settings.camera_rate_hz) + 1;
-  for (std::uint64_t k = 0;; ++k) {
-    const std::int64_t t =
-        first_ns + static_cast<std::int64_t>(std::llround(static_cast<double>(k) * 1e9 / settings.camera_rate_hz));
-    if (t > motion.end_ns) break;
-    cameras.frame(t, [&motion](std::int64_t time_ns) {
-      const MotionState m = motion.source(std::clamp(time_ns, motion.start_ns, motion.end_ns));
-      Eigen::Isometry3d world_body = Eigen::Isometry3d::Identity();
-      world_body.linear() = m.orientation.toRotationMatrix();
-      world_body.translation() = m.position_m;
-      return world_body;
-    });
-    if ((k & 15U) == 0) progress.update(static_cast<double>(k) / frames);
-  }
-  progress.finish();
-  cameras.close();
-  report["camera_frames"] = cameras.frames();
-  report["cameras"] = run.rig.cameras.size();
-  if (world) report["landmarks"] = world->landmarks.size();
-  if (settings.features) report["observations"] = cameras.observations();
-  if (settings.images) report["images"] = cameras.images();
+  session.output.emplace(settings.output, run.rig, session.world ? &*session.world : nullptr, options);
+  session.trigger.emplace(run.rig, motion.start_ns, motion.end_ns, settings.camera_rate_hz);
 }
 
+void advance_cameras(CameraSession& session, const SynthMotion& motion, std::int64_t time_ns) {
+  if (!session.trigger) return;
+  session.trigger->fire_until(time_ns, [&](std::int64_t trigger_ns) {
+    session.output->frame(trigger_ns, [&motion](std::int64_t t) { return body_pose_at(motion, t); });
+  });
+}
+
+void finish_cameras(CameraSession& session, const SynthSettings& settings, const CameraRig& rig, nlohmann::ordered_json& report) {
+  if (!session.output) return;
+  session.output->close();
+  report["camera_frames"] = session.output->frames();
+  report["cameras"] = rig.cameras.size();
+  if (session.world) report["landmarks"] = session.world->landmarks.size();
+  if (settings.features) report["observations"] = session.output->observations();
+  if (settings.images) report["images"] = session.output->images();
+}
+
+// The IMU, the ground truth and the cameras (triggered as the IMU time passes them), into
+// the EuRoC folders and with --mcap a ROS 2 bag, in time order.
 void write_dataset(const SynthSettings& settings, const SynthMotion& motion, firmware::ImuEmulator& imu, const DatasetRun& run,
                    nlohmann::ordered_json& report) {
   const std::string comment = motion.comment + fmt::format(", profile {}, seed {}{}", run.profile_name, settings.seed,
                                                            settings.noise_off ? ", noise off" : "");
   EurocDatasetWriter writer(settings.output, run.rate_hz, noise_truth(run.config, settings), comment, run.world_gravity_m_s2);
+  std::optional<host::logging::Ros2Bag> bag;
+  std::uint16_t imu_topic = 0, truth_topic = 0;
+  if (!settings.mcap.empty()) {
+    bag.emplace(settings.mcap);
+    imu_topic = bag->imu_topic("/imu0", "imu0");
+    truth_topic = bag->pose_topic("/ground_truth/pose", "world");
+  }
+  CameraSession cameras;
+  start_cameras(cameras, settings, motion, run, comment, bag ? &*bag : nullptr);
   ProgressBar progress("vimu synth");
   firmware::StepOutput out;
   std::uint64_t saturated = 0;
@@ -420,27 +460,25 @@ void write_dataset(const SynthSettings& settings, const SynthMotion& motion, fir
     imu.step(out, &fed);
     const host::ImuSampleSi si = host::to_si(out.sample, imu.info());
     if ((out.sample.status & (protocol::kStatusGyroSaturated | protocol::kStatusAccelSaturated)) != 0) ++saturated;
-    writer.imu(motion.start_ns + static_cast<std::int64_t>(out.sample.sensor_time_ns), si.gyro_rad_s, si.accel_m_s2);
-    GroundTruthRow row;
-    row.time_ns = t;
-    row.position_m = m.position_m;
-    row.orientation = m.orientation;
-    row.velocity_m_s = m.velocity_m_s;
-    row.gyro_bias_rad_s = from_q32(out.gyro_bias.total);
-    row.accel_bias_m_s2 = from_q32(out.accel_bias.total);
-    writer.ground_truth(row);
-    if ((k & 1023U) == 0) progress.update(static_cast<double>(k) / static_cast<double>(run.count));
+    const std::int64_t stamp_ns = motion.start_ns + static_cast<std::int64_t>(out.sample.sensor_time_ns);
+    writer.imu(stamp_ns, si.gyro_rad_s, si.accel_m_s2);
+    writer.ground_truth({t, m.position_m, m.orientation, m.velocity_m_s, from_q32(out.gyro_bias.total), from_q32(out.accel_bias.total)});
+    if (bag) {
+      bag->imu(imu_topic, stamp_ns, si.gyro_rad_s, si.accel_m_s2);
+      bag->pose(truth_topic, t, m.position_m, m.orientation);
+    }
+    advance_cameras(cameras, motion, t);
+    if ((k & 255U) == 0) progress.update(static_cast<double>(k) / static_cast<double>(run.count));
   }
+  advance_cameras(cameras, motion, motion.end_ns);
   progress.finish();
   writer.close();
-  write_cameras(settings, motion, run, comment, report);
-  const std::uint64_t frames = report.contains("camera_frames") ? report["camera_frames"].get<std::uint64_t>() : 0;
-  fmt::print("wrote {}/mav0: {} IMU samples at {} Hz ({:.3f} s, profile {}{}), ground truth, {} camera frames at {} Hz ({})\n",
-             settings.output, run.count, run.rate_hz, static_cast<double>(imu.true_time_ns(run.count - 1)) * 1e-9,
-             run.profile_name, settings.noise_off ? ", noise off" : "", frames, settings.camera_rate_hz,
-             run.rig.intrinsics ? fmt::format("camera {}, {} camera(s){}", run.rig.source, run.rig.cameras.size(),
-                                              settings.features ? fmt::format(", {} observations", report["observations"].get<std::uint64_t>()) : "")
-                                : "poses only");
+  finish_cameras(cameras, settings, run.rig, report);
+  if (bag) {
+    bag->close();
+    report["mcap_messages"] = bag->messages();
+  }
+  print_dataset_summary(settings, run, imu, report);
   if (saturated > 0) fmt::print(stderr, "vimu synth: warning: {} samples saturated (the profile's range is too small)\n", saturated);
   report["samples"] = run.count;
   report["rate_hz"] = run.rate_hz;
@@ -504,6 +542,7 @@ int run_synth(const SynthSettings& settings) {
   if (camera_content && !(settings.camera_rate_hz > 0)) throw std::runtime_error("--features and --images need a --camera-rate above 0");
   if (!camera_content && settings.landmarks != "auto") throw std::runtime_error("--landmarks needs --features or --images");
   if (!settings.features && settings.pixel_noise_px > 0) throw std::runtime_error("--pixel-noise needs --features");
+  if (!settings.mcap.empty() && settings.output.empty()) throw std::runtime_error("--mcap needs --output (the bag holds the dataset)");
   if (!settings.images && (settings.exposure_s > 0 || settings.image_noise_levels > 0)) {
     throw std::runtime_error("--exposure and --image-noise need --images");
   }
@@ -584,6 +623,9 @@ Command add_synth_command(CLI::App& app) {
   add_number_option(*command, "--image-noise", settings->image_noise_levels, "with --images: Gaussian noise sigma in grey levels",
                     {0.0, 64.0})
       ->capture_default_str();
+  command->add_option("--mcap", settings->mcap,
+                      "with --output: also a ROS 2 bag (MCAP): /imu0 (sensor_msgs/Imu), /ground_truth/pose (PoseStamped), "
+                      "/camN/image_raw (Image, with --images)");
   command->add_option("--link", settings->link, "also stream the samples over this link (as vimu emulate --link)");
   command->add_flag("--realtime,!--fast", settings->realtime, "--link: real time (default) or as fast as the link takes");
   command->add_option("--compare-imu", settings->compare_imu,

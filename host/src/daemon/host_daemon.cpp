@@ -174,6 +174,11 @@ void HostDaemon::tick(std::int64_t monotonic_ns, std::int64_t realtime_ns, const
   for (auto& p : pipelines_) {
     if (p) p->sync(monotonic_ns, false);
   }
+  // The bag's open chunk is written at the logs' cadence: a crash loses at most that much.
+  if (settings_.pipeline.bag && monotonic_ns - last_bag_flush_ns_ >= settings_.pipeline.sync_interval_ns) {
+    settings_.pipeline.bag->flush();
+    last_bag_flush_ns_ = monotonic_ns;
+  }
   take_fits(false);
   if (monotonic_ns >= next_status_ns_) {
     while (next_status_ns_ <= monotonic_ns) next_status_ns_ += settings_.status_interval_ns;
@@ -196,6 +201,7 @@ void HostDaemon::finish(std::int64_t monotonic_ns, std::int64_t realtime_ns, con
       p->close();
     }
   }
+  if (settings_.pipeline.bag) settings_.pipeline.bag->close();
 }
 
 }  // namespace vimu::host::daemon

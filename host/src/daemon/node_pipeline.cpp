@@ -12,8 +12,12 @@ NodePipeline::NodePipeline(std::uint8_t node, const PipelineSettings& settings, 
       gravity_(std::move(gravity)),
       checks_(settings.checks),
       noise_(quanta, rate_hz, settings.reference, settings.detect_still) {
-  if (settings_.log_dir.empty()) return;
   const std::string index = std::to_string(node);
+  if (settings_.bag) {
+    bag_imu_ = settings_.bag->imu_topic("/imu" + index, "imu" + index);
+    bag_pose_ = settings_.bag->pose_topic("/imu" + index + "/pose", "world");
+  }
+  if (settings_.log_dir.empty()) return;
   imu_csv_ = std::make_unique<logging::DurableLog>(settings_.log_dir + "/imu" + index + ".csv", settings_.sync_interval_ns);
   imu_csv_->append(trajectory::kEurocImuHeader);
   trajectory_ =
@@ -59,6 +63,7 @@ void NodePipeline::add(const ImuSample& s) {
   checks_.add(s);
   latency_.add(s.receive_time_ns - s.host_time_ns);
   if (imu_csv_) imu_csv_->append(trajectory::euroc_imu_line(s.host_time_ns, s.gyro_rad_s, s.accel_m_s2));
+  if (settings_.bag) settings_.bag->imu(bag_imu_, s.host_time_ns, s.gyro_rad_s, s.accel_m_s2);
   noise_.add({s.gyro_rad_s.x(), s.gyro_rad_s.y(), s.gyro_rad_s.z(), s.accel_m_s2.x(), s.accel_m_s2.y(), s.accel_m_s2.z()},
              s.sensor_time_ns, s.epoch);
   if (!integrator_) {
@@ -67,6 +72,7 @@ void NodePipeline::add(const ImuSample& s) {
   }
   const integration::NavState& state = integrator_->add({s.host_time_ns, {s.gyro_rad_s - gyro_bias_, s.accel_m_s2}});
   if (trajectory_) trajectory_->append(trajectory::tum_line(state.time_ns, state.position_m, state.orientation));
+  if (settings_.bag) settings_.bag->pose(bag_pose_, state.time_ns, state.position_m, state.orientation);
 }
 
 void NodePipeline::sync(std::int64_t now_ns, bool force) {

@@ -74,6 +74,7 @@ class HostDaemon {
   std::array<std::unique_ptr<NodePipeline>, protocol::kMaxNodes> pipelines_{};
   std::array<std::uint64_t, protocol::kMaxNodes> samples_at_last_status_{};
   std::unique_ptr<logging::DurableLog> frames_log_;
+  std::int64_t last_bag_flush_ns_ = 0;
   Receiver receiver_;
   FitScheduler fits_;
   AlarmSet alarm_set_;

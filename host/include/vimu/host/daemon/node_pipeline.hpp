@@ -13,6 +13,7 @@
 #include "vimu/host/daemon/noise_monitor.hpp"
 #include "vimu/host/integration/strapdown.hpp"
 #include "vimu/host/logging/durable_log.hpp"
+#include "vimu/host/logging/ros2_bag.hpp"
 #include "vimu/host/receiver.hpp"
 #include "vimu/host/signal_checks.hpp"
 
@@ -36,6 +37,9 @@ struct PipelineSettings {
   // The noise monitor: the true motion (residual analysis), or null; find still periods.
   std::shared_ptr<motion::GrowingReference> reference;
   bool detect_still = true;
+  // A ROS 2 bag shared by every node (vimu host --mcap): /imuN (sensor_msgs/Imu) and
+  // /imuN/pose (the integrated PoseStamped), stamped with the aligned host time; or null.
+  std::shared_ptr<logging::Ros2Bag> bag;
 };
 
 class NodePipeline {
@@ -69,6 +73,7 @@ class NodePipeline {
   const PipelineSettings& settings_;
   Gravity gravity_;
   std::unique_ptr<logging::DurableLog> imu_csv_, trajectory_;
+  std::uint16_t bag_imu_ = 0, bag_pose_ = 0;
   std::uint64_t samples_ = 0;
   SignalChecks checks_;
   LatencyHistogram latency_;
