@@ -357,7 +357,12 @@ def main():
             stamps1 = sorted(read_poses(path("walls/mav0/cam1/data_tum.txt")))
             check(len(stamps0) == len(stamps1) and all(b == a - 5_000_000 for a, b in zip(stamps0, stamps1)),
                   "cam1 (timeshift_cam_imu 5 ms) stamps every trigger 5 ms before cam0")
-            check(min(stamps1) == 0, f"the first trigger waits for the offset: no stamp before the data (first {min(stamps1)} ns)")
+            check(min(stamps1) >= 0, f"no camera stamps a frame before the data begins (first {min(stamps1)} ns)")
+            # 200 Hz IMU, 20 Hz camera: trigger k is IMU sample 10 k (vimu emulate --camera-trigger LINE:10).
+            imu_ns = set(np.loadtxt(path("walls/mav0/state_groundtruth_estimate0/data.csv"), delimiter=",", comments="#",
+                                    dtype=np.int64, usecols=0).tolist())
+            check(all(t in imu_ns and t % 50_000_000 == 0 for t in stamps0),
+                  f"every trigger is an IMU sample, every 10th ({len(stamps0)} frames): the emulator's camera-trigger pulses")
             written = yaml.safe_load(open(path("walls/camchain.yaml")))
             check(written["cam1"]["distortion_model"] == "equidistant" and
                   np.allclose(written["cam1"]["T_cam_imu"], second, atol=1e-15) and written["cam1"]["timeshift_cam_imu"] == 0.005,

@@ -155,6 +155,18 @@ def check_host(vimu, npm_dir, work):
     check(len(poses) == len(trajectory) > 0 and worst < 1e-6, f"host bag: {len(poses)} integrated poses equal to trajectory0.tum (worst {worst:.2g})")
 
 
+def check_full_disk(vimu, work):
+    """A bag on a full disk (/dev/full): the run stops with the file's name and the reason."""
+    for args in (["synth", "--course", "--duration", "1", "--output", os.path.join(work, "full"), "--mcap", "/dev/full"],):
+        r = subprocess.run([vimu] + args, capture_output=True, text=True, timeout=120)
+        check(r.returncode > 0 and "/dev/full" in r.stderr and "No space" in r.stderr,
+              f"{args[0]} --mcap /dev/full: exit {r.returncode}, {r.stderr.strip()[-160:]!r}")
+    log = os.path.join(work, "pattern.log")
+    r = subprocess.run([vimu, "host", "--link", "candump:" + log, "--quiet", "--log-dir", os.path.join(work, "host-full"),
+                        "--mcap", "/dev/full"], capture_output=True, text=True, timeout=120)
+    check(r.returncode > 0 and "/dev/full" in r.stderr, f"host --mcap /dev/full: exit {r.returncode}, {r.stderr.strip()[-160:]!r}")
+
+
 def main():
     vimu, npm_dir = sys.argv[1], sys.argv[2]
     if not install_readers(npm_dir):
@@ -162,6 +174,7 @@ def main():
     with tempfile.TemporaryDirectory() as work:
         check_synth(vimu, npm_dir, work)
         check_host(vimu, npm_dir, work)
+        check_full_disk(vimu, work)
     if failures:
         print(f"{len(failures)} failed")
         return 1

@@ -187,15 +187,20 @@ void CameraOutput::write_features(std::size_t index, std::int64_t stamp_ns, cons
   write_whole_file((keyframe / fmt::format("all_lines_{}.txt", frames_)).string(), lines);
 }
 
-CameraTrigger::CameraTrigger(const CameraRig& rig, std::int64_t start_ns, std::int64_t end_ns, double rate_hz)
-    : first_ns_(start_ns), end_ns_(end_ns), rate_hz_(rate_hz) {
+CameraTrigger::CameraTrigger(const CameraRig& rig, std::int64_t start_ns, std::int64_t end_ns, double rate_hz, double imu_rate_hz,
+                             SampleTime sample_time_ns)
+    : start_ns_(start_ns), first_ns_(start_ns), end_ns_(end_ns), rate_hz_(rate_hz), sample_time_ns_(std::move(sample_time_ns)) {
   for (const camera::CameraModel& m : rig.cameras) {
     first_ns_ = std::max(first_ns_, start_ns + static_cast<std::int64_t>(std::llround(m.time_offset_s * 1e9)));
   }
+  const double ratio = imu_rate_hz / rate_hz;
+  if (sample_time_ns_ && std::fabs(ratio - std::round(ratio)) < 1e-9 && ratio >= 1) divider_ = static_cast<std::uint64_t>(std::llround(ratio));
 }
 
 std::int64_t CameraTrigger::next() const {
-  return first_ns_ + static_cast<std::int64_t>(std::llround(static_cast<double>(count_) * 1e9 / rate_hz_));
+  if (divider_ > 0) return sample_time_ns_(index_ * divider_);
+  // Not locked to the samples: every 1 / rate from the first instant no camera stamps too early.
+  return first_ns_ + static_cast<std::int64_t>(std::llround(static_cast<double>(index_) * 1e9 / rate_hz_));
 }
 
 void CameraOutput::close() {

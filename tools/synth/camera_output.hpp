@@ -42,26 +42,37 @@ struct CameraOutputOptions {
   std::function<void(std::size_t camera, std::int64_t stamp_ns, std::span<const std::uint8_t> pixels)> on_image;
 };
 
-// The camera trigger: at rate_hz in IMU time, from the first instant at which no camera (with
-// its timeshift_cam_imu) would stamp a frame before start_ns, up to end_ns.
+// The camera trigger, in IMU time, up to end_ns, skipping any trigger a camera (with its
+// timeshift_cam_imu) would stamp before start_ns. When the IMU rate is a whole multiple D of the
+// camera rate, trigger k is IMU sample k * D itself (sample_time_ns(k * D)): what
+// `vimu emulate --camera-trigger LINE:D` pulses, after samples 0, D, 2D, ...; otherwise every
+// 1 / rate_hz from the first allowed instant.
 class CameraTrigger {
  public:
-  CameraTrigger(const CameraRig& rig, std::int64_t start_ns, std::int64_t end_ns, double rate_hz);
+  using SampleTime = std::function<std::int64_t(std::uint64_t sample)>;
+  CameraTrigger(const CameraRig& rig, std::int64_t start_ns, std::int64_t end_ns, double rate_hz, double imu_rate_hz,
+                SampleTime sample_time_ns);
   // Calls fire(trigger_ns) for every trigger due at or before time_ns.
   template <class Fire>
   void fire_until(std::int64_t time_ns, Fire&& fire) {
     for (std::int64_t t = next(); t <= time_ns && t <= end_ns_; t = next()) {
-      fire(t);
-      ++count_;
+      if (t >= first_ns_) {
+        fire(t);
+        ++fired_;
+      }
+      ++index_;
     }
   }
-  std::uint64_t count() const { return count_; }
+  std::uint64_t count() const { return fired_; }
+  std::uint64_t divider() const { return divider_; }  // 0: not locked to the IMU samples
 
  private:
   std::int64_t next() const;
-  std::int64_t first_ns_, end_ns_;
+  std::int64_t start_ns_, first_ns_, end_ns_;
   double rate_hz_;
-  std::uint64_t count_ = 0;
+  std::uint64_t divider_ = 0;
+  SampleTime sample_time_ns_;
+  std::uint64_t index_ = 0, fired_ = 0;
 };
 
 class CameraOutput {

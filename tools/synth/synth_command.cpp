@@ -394,7 +394,7 @@ Eigen::Isometry3d body_pose_at(const SynthMotion& motion, std::int64_t time_ns) 
 }
 
 void start_cameras(CameraSession& session, const SynthSettings& settings, const SynthMotion& motion, const DatasetRun& run,
-                   const std::string& comment, host::logging::Ros2Bag* bag) {
+                   const firmware::ImuEmulator& imu, const std::string& comment, host::logging::Ros2Bag* bag) {
   if (!(settings.camera_rate_hz > 0)) return;
   if (settings.features || settings.images) session.world = landmark_world(settings, motion);
   CameraOutputOptions options;
@@ -414,7 +414,8 @@ void start_cameras(CameraSession& session, const SynthSettings& settings, const 
     };
   }
   session.output.emplace(settings.output, run.rig, session.world ? &*session.world : nullptr, options);
-  session.trigger.emplace(run.rig, motion.start_ns, motion.end_ns, settings.camera_rate_hz);
+  session.trigger.emplace(run.rig, motion.start_ns, motion.end_ns, settings.camera_rate_hz, static_cast<double>(run.rate_hz),
+                          [&motion, &imu](std::uint64_t sample) { return motion.start_ns + imu.true_time_ns(sample); });
 }
 
 void advance_cameras(CameraSession& session, const SynthMotion& motion, std::int64_t time_ns) {
@@ -428,6 +429,7 @@ void finish_cameras(CameraSession& session, const SynthSettings& settings, const
   if (!session.output) return;
   session.output->close();
   report["camera_frames"] = session.output->frames();
+  report["camera_trigger_divider"] = session.trigger->divider();
   report["cameras"] = rig.cameras.size();
   if (session.world) report["landmarks"] = session.world->landmarks.size();
   if (settings.features) report["observations"] = session.output->observations();
@@ -449,7 +451,7 @@ void write_dataset(const SynthSettings& settings, const SynthMotion& motion, fir
     truth_topic = bag->pose_topic("/ground_truth/pose", "world");
   }
   CameraSession cameras;
-  start_cameras(cameras, settings, motion, run, comment, bag ? &*bag : nullptr);
+  start_cameras(cameras, settings, motion, run, imu, comment, bag ? &*bag : nullptr);
   ProgressBar progress("vimu synth");
   firmware::StepOutput out;
   std::uint64_t saturated = 0;

@@ -83,6 +83,7 @@ ImageRenderer::ImageRenderer(const CameraModel& camera, const LandmarkWorld& wor
   patch_.resize(pixels);
   tex_x_.resize(pixels);
   tex_y_.resize(pixels);
+  cell_.resize(2 * pixels);
   accumulated_.resize(pixels);
 }
 
@@ -128,6 +129,8 @@ void ImageRenderer::trace(const Eigen::Isometry3d& world_to_camera) {
     patch_[i] = hit;
     tex_x_[i] = tx;
     tex_y_[i] = ty;
+    cell_[2 * i] = static_cast<std::int32_t>(std::floor(tx));
+    cell_[2 * i + 1] = static_cast<std::int32_t>(std::floor(ty));
   }
 }
 
@@ -142,9 +145,29 @@ void ImageRenderer::shade(std::span<float> sum) const {
     if (b) return static_cast<double>(t[i]) - t[before];
     return 0.0;
   };
+  // A pixel whose four neighbours' centres lie in its own cell has its whole footprint (the
+  // square between them) in that cell too: its level, exactly, without the footprint.
+  auto same_cell = [&](std::size_t i, std::size_t j) {
+    return patch_[j] == patch_[i] && cell_[2 * j] == cell_[2 * i] && cell_[2 * j + 1] == cell_[2 * i + 1];
+  };
+  std::uint32_t last_seed = 0;
+  std::int64_t last_i = INT64_MIN, last_j = INT64_MIN;
+  float last_level = 0;
   for (std::size_t v = 0; v < h; ++v) {
     for (std::size_t u = 0; u < w; ++u) {
       const std::size_t i = v * w + u;
+      if (patch_[i] >= 0 && u > 0 && u + 1 < w && v > 0 && v + 1 < h && same_cell(i, i - 1) && same_cell(i, i + 1) &&
+          same_cell(i, i - w) && same_cell(i, i + w)) {
+        const std::uint32_t seed = world_.patches[static_cast<std::size_t>(patch_[i])].texture_seed;
+        if (seed != last_seed || cell_[2 * i] != last_i || cell_[2 * i + 1] != last_j) {
+          last_seed = seed;
+          last_i = cell_[2 * i];
+          last_j = cell_[2 * i + 1];
+          last_level = cell_level(seed, last_i, last_j);
+        }
+        sum[i] += last_level;
+        continue;
+      }
       float level = kSkyLevel;
       if (patch_[i] == kBackFace) {
         level = kBackFaceLevel;
@@ -201,7 +224,7 @@ void ImageRenderer::render(std::span<const Eigen::Isometry3d> poses, std::span<s
   for (std::size_t i = 0; i < accumulated_.size() && i < image.size(); ++i) {
     float value = 128.0F + gain * (accumulated_[i] * scale - 128.0F);
     if (noisy) value += noise(random);
-    image[i] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
+    image[i] = static_cast<std::uint8_t>(std::clamp(value, 0.0F, 255.0F) + 0.5F);  // rounded (non-negative)
   }
 }
 

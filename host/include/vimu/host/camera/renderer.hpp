@@ -47,6 +47,7 @@ class ImageRenderer {
   Eigen::Matrix3Xf rays_;             // per pixel, camera frame (z = 1); NaN where no ray
   std::vector<std::int8_t> patch_;    // per pixel: patch hit, -1 sky, -2 a back face
   std::vector<float> tex_x_, tex_y_;  // per pixel: texture coordinates in cells
+  std::vector<std::int32_t> cell_;    // per pixel: the cell hit, i and j interleaved
   std::vector<float> accumulated_;
 };
 
