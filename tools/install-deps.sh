@@ -23,9 +23,19 @@ is_installed() {
   dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"
 }
 
+# A program already on PATH satisfies its package: NodeSource's nodejs (on some images) bundles
+# npm and conflicts with Debian's npm package.
+provided_by_command() {
+  case "$1" in
+    nodejs) command -v node >/dev/null 2>&1 ;;
+    npm) command -v npm >/dev/null 2>&1 ;;
+    *) return 1 ;;
+  esac
+}
+
 missing=()
 for package in "${packages[@]}"; do
-  is_installed "$package" || missing+=("$package")
+  is_installed "$package" || provided_by_command "$package" || missing+=("$package")
 done
 have_fuzzer_runtime=no
 for package in "${fuzzer_runtime_candidates[@]}"; do
