@@ -69,6 +69,13 @@ def data_section_crc(path):
     return None, None
 
 
+def record_and_read(npm_dir, args, bag_path, label):
+    """Runs a vimu command that writes bag_path and reads the bag back (None when either fails)."""
+    r = subprocess.run(args, capture_output=True, text=True, timeout=600)
+    check(r.returncode == 0, f"{label}: {r.stderr.strip()[-300:]}")
+    return read_bag(npm_dir, bag_path) if r.returncode == 0 else None
+
+
 def stamp(row):
     return row["sec"] * 1_000_000_000 + row["nanosec"]
 
@@ -93,12 +100,8 @@ def check_structure(bag, path, topics, label):
 def check_synth(vimu, npm_dir, work):
     root = os.path.join(work, "ds")
     bag_path = os.path.join(work, "bag.mcap")
-    r = subprocess.run([vimu, "synth", "--course", "--duration", "4", "--camera", "euroc", "--images", "--output", root,
-                        "--mcap", bag_path], capture_output=True, text=True)
-    check(r.returncode == 0, f"synth --mcap: {r.stderr.strip()[-300:]}")
-    if r.returncode != 0:
-        return
-    bag = read_bag(npm_dir, bag_path)
+    bag = record_and_read(npm_dir, [vimu, "synth", "--course", "--duration", "4", "--camera", "euroc", "--images", "--output", root,
+                                    "--mcap", bag_path], bag_path, "synth --mcap")
     if bag is None:
         return
     topics = {"/imu0": "sensor_msgs/msg/Imu", "/ground_truth/pose": "geometry_msgs/msg/PoseStamped",
@@ -134,12 +137,8 @@ def check_host(vimu, npm_dir, work):
     log = os.path.join(work, "pattern.log")
     subprocess.run([vimu, "pattern", "-n", "2000", "-o", log], check=True)
     bag_path = os.path.join(work, "host.mcap")
-    r = subprocess.run([vimu, "host", "--link", "candump:" + log, "--quiet", "--log-dir", os.path.join(work, "host"), "--mcap", bag_path],
-                       capture_output=True, text=True, timeout=120)
-    check(r.returncode == 0, f"vimu host --mcap: {r.stderr.strip()[-300:]}")
-    if r.returncode != 0:
-        return
-    bag = read_bag(npm_dir, bag_path)
+    bag = record_and_read(npm_dir, [vimu, "host", "--link", "candump:" + log, "--quiet", "--log-dir", os.path.join(work, "host"),
+                                    "--mcap", bag_path], bag_path, "vimu host --mcap")
     if bag is None:
         return
     check_structure(bag, bag_path, {"/imu0": "sensor_msgs/msg/Imu", "/imu0/pose": "geometry_msgs/msg/PoseStamped"}, "host bag")

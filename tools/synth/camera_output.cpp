@@ -38,6 +38,11 @@ std::string camera_sensor_yaml(const std::string& comment, double rate_hz, const
   return std::string(out.c_str()) + "\n";
 }
 
+// Kalibr: t_imu = t_cam + timeshift, so a camera stamps the trigger at IMU time t as t - shift.
+std::int64_t time_offset_ns(const camera::CameraModel& m) { return static_cast<std::int64_t>(std::llround(m.time_offset_s * 1e9)); }
+
+std::string image_name(std::int64_t stamp_ns) { return fmt::format("{}.png", stamp_ns); }
+
 std::string tum_time(std::int64_t ns) {
   return fmt::format("{}{}.{:09d}", ns < 0 ? "-" : "", std::llabs(ns) / 1000000000, std::llabs(ns) % 1000000000);
 }
@@ -108,26 +113,24 @@ CameraOutput::CameraOutput(const std::string& root, const CameraRig& rig, const 
 
 void CameraOutput::frame(std::int64_t trigger_ns, const BodyPose& body_pose) {
   const Eigen::Isometry3d world_body = body_pose(trigger_ns);
-  std::vector<std::future<void>> rendering;
+  std::vector<std::int64_t> stamps_ns;
+  for (const camera::CameraModel& m : rig_.cameras) stamps_ns.push_back(trigger_ns - time_offset_ns(m));
   if (options_.images) {
+    std::vector<std::future<void>> rendering;
     for (std::size_t i = 1; i < rig_.cameras.size(); ++i) {
-      const std::int64_t stamp_ns = trigger_ns - static_cast<std::int64_t>(std::llround(rig_.cameras[i].time_offset_s * 1e9));
-      rendering.push_back(std::async(std::launch::async, [this, i, trigger_ns, stamp_ns, &body_pose] {
-        write_image(i, trigger_ns, stamp_ns, body_pose);
+      rendering.push_back(std::async(std::launch::async, [this, i, trigger_ns, &stamps_ns, &world_body, &body_pose] {
+        write_image(i, trigger_ns, stamps_ns[i], world_body, body_pose);
       }));
     }
-    write_image(0, trigger_ns, trigger_ns - static_cast<std::int64_t>(std::llround(rig_.cameras[0].time_offset_s * 1e9)),
-                body_pose);
+    write_image(0, trigger_ns, stamps_ns[0], world_body, body_pose);
     for (std::future<void>& f : rendering) f.get();  // rethrows a failed write
     if (options_.on_image) {
-      for (std::size_t i = 0; i < rig_.cameras.size(); ++i) {
-        options_.on_image(i, trigger_ns - static_cast<std::int64_t>(std::llround(rig_.cameras[i].time_offset_s * 1e9)), images_of_[i]);
-      }
+      for (std::size_t i = 0; i < rig_.cameras.size(); ++i) options_.on_image(i, stamps_ns[i], images_of_[i]);
     }
   }
   for (std::size_t i = 0; i < rig_.cameras.size(); ++i) {
     const camera::CameraModel& m = rig_.cameras[i];
-    const std::int64_t stamp_ns = trigger_ns - static_cast<std::int64_t>(std::llround(m.time_offset_s * 1e9));
+    const std::int64_t stamp_ns = stamps_ns[i];
     const Eigen::Isometry3d world_camera = world_body * m.body_to_camera;
     const Eigen::Quaterniond q(world_camera.linear());
     const Eigen::Vector3d& t = world_camera.translation();
@@ -135,14 +138,15 @@ void CameraOutput::frame(std::int64_t trigger_ns, const BodyPose& body_pose) {
                                 t.z(), q.x(), q.y(), q.z(), q.w()));
     if (options_.features) write_features(i, stamp_ns, world_camera);
     if (options_.images) {
-      image_lists_[i].write(fmt::format("{},{}.png\n", stamp_ns, stamp_ns));
+      image_lists_[i].write(fmt::format("{},{}\n", stamp_ns, image_name(stamp_ns)));
       ++images_;
     }
   }
   ++frames_;
 }
 
-void CameraOutput::write_image(std::size_t index, std::int64_t trigger_ns, std::int64_t stamp_ns, const BodyPose& body_pose) {
+void CameraOutput::write_image(std::size_t index, std::int64_t trigger_ns, std::int64_t stamp_ns, const Eigen::Isometry3d& world_body,
+                               const BodyPose& body_pose) {
   const camera::CameraModel& m = rig_.cameras[index];
   // Motion blur: poses spread evenly over the exposure, centred on the trigger, one per 2.5 ms
   // (2 to 16: a render each).
@@ -151,12 +155,11 @@ void CameraOutput::write_image(std::size_t index, std::int64_t trigger_ns, std::
   for (int k = 0; k < count; ++k) {
     const double offset_s = count == 1 ? 0.0 : (static_cast<double>(k) / (count - 1) - 0.5) * options_.exposure_s;
     const std::int64_t t = trigger_ns + static_cast<std::int64_t>(std::llround(offset_s * 1e9));
-    poses.push_back((body_pose(t) * m.body_to_camera).inverse());
+    poses.push_back(((count == 1 ? world_body : body_pose(t)) * m.body_to_camera).inverse());
   }
   std::vector<std::uint8_t>& image = images_of_[index];
   renderers_[index]->render(poses, image, image_random_[index]);
-  write_gray_png((fs::path(root_) / "mav0" / m.name / "data" / fmt::format("{}.png", stamp_ns)).string(), image, m.width_px,
-                 m.height_px);
+  write_gray_png((fs::path(root_) / "mav0" / m.name / "data" / image_name(stamp_ns)).string(), image, m.width_px, m.height_px);
 }
 
 void CameraOutput::write_features(std::size_t index, std::int64_t stamp_ns, const Eigen::Isometry3d& world_camera) {
@@ -189,10 +192,8 @@ void CameraOutput::write_features(std::size_t index, std::int64_t stamp_ns, cons
 
 CameraTrigger::CameraTrigger(const CameraRig& rig, std::int64_t start_ns, std::int64_t end_ns, double rate_hz, double imu_rate_hz,
                              SampleTime sample_time_ns)
-    : start_ns_(start_ns), first_ns_(start_ns), end_ns_(end_ns), rate_hz_(rate_hz), sample_time_ns_(std::move(sample_time_ns)) {
-  for (const camera::CameraModel& m : rig.cameras) {
-    first_ns_ = std::max(first_ns_, start_ns + static_cast<std::int64_t>(std::llround(m.time_offset_s * 1e9)));
-  }
+    : first_ns_(start_ns), end_ns_(end_ns), rate_hz_(rate_hz), sample_time_ns_(std::move(sample_time_ns)) {
+  for (const camera::CameraModel& m : rig.cameras) first_ns_ = std::max(first_ns_, start_ns + time_offset_ns(m));
   const double ratio = imu_rate_hz / rate_hz;
   if (sample_time_ns_ && std::fabs(ratio - std::round(ratio)) < 1e-9 && ratio >= 1) divider_ = static_cast<std::uint64_t>(std::llround(ratio));
 }

@@ -68,7 +68,7 @@ class CameraTrigger {
 
  private:
   std::int64_t next() const;
-  std::int64_t start_ns_, first_ns_, end_ns_;
+  std::int64_t first_ns_, end_ns_;
   double rate_hz_;
   std::uint64_t divider_ = 0;
   SampleTime sample_time_ns_;
@@ -91,7 +91,8 @@ class CameraOutput {
   void write_features(std::size_t camera, std::int64_t stamp_ns, const Eigen::Isometry3d& world_camera);
   // Renders and writes camera `index`'s PNG (cameras run in parallel: each has its own buffer
   // and noise generator, so the images do not depend on the order they finish in).
-  void write_image(std::size_t index, std::int64_t trigger_ns, std::int64_t stamp_ns, const BodyPose& body_pose);
+  void write_image(std::size_t index, std::int64_t trigger_ns, std::int64_t stamp_ns, const Eigen::Isometry3d& world_body,
+                   const BodyPose& body_pose);
   std::string root_;
   const CameraRig& rig_;
   const host::camera::LandmarkWorld* world_;
