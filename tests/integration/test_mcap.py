@@ -134,24 +134,36 @@ def check_synth(vimu, npm_dir, work):
 
 
 def check_host(vimu, npm_dir, work):
+    """Two nodes on one bus (their candump logs merged in time order): one topic pair per node."""
+    logs = []
+    for node in (0, 1):
+        path = os.path.join(work, f"pattern{node}.log")
+        subprocess.run([vimu, "pattern", "-n", "2000", "--node", str(node), "-o", path], check=True)
+        logs += open(path).read().splitlines()
     log = os.path.join(work, "pattern.log")
-    subprocess.run([vimu, "pattern", "-n", "2000", "-o", log], check=True)
+    with open(log, "w") as f:
+        f.write("\n".join(sorted(logs, key=lambda line: line.split()[0])) + "\n")  # stable: each node's order kept
     bag_path = os.path.join(work, "host.mcap")
     bag = record_and_read(npm_dir, [vimu, "host", "--link", "candump:" + log, "--quiet", "--log-dir", os.path.join(work, "host"),
                                     "--mcap", bag_path], bag_path, "vimu host --mcap")
     if bag is None:
         return
-    check_structure(bag, bag_path, {"/imu0": "sensor_msgs/msg/Imu", "/imu0/pose": "geometry_msgs/msg/PoseStamped"}, "host bag")
-    rows = np.loadtxt(os.path.join(work, "host", "imu0.csv"), delimiter=",", comments="#", ndmin=2)
-    got = bag["messages"].get("/imu0", [])
-    stamps = np.loadtxt(os.path.join(work, "host", "imu0.csv"), delimiter=",", comments="#", dtype=np.int64, usecols=0)
-    worst = max((np.abs(np.array(m["w"] + m["a"]) - row[-6:]).max() for m, row in zip(got, rows)), default=1)
-    check(len(got) == len(rows) == 2000 and worst < 1e-9 and all(stamp(m) == t for m, t in zip(got, stamps)),
-          f"host bag: {len(got)} Imu messages at the host log's stamps, values equal to it (worst {worst:.2g})")
-    trajectory = np.loadtxt(os.path.join(work, "host", "trajectory0.tum"), comments="#", ndmin=2)
-    poses = bag["messages"].get("/imu0/pose", [])
-    worst = max((np.abs(np.array(m["p"] + m["q"]) - row[1:8]).max() for m, row in zip(poses, trajectory)), default=1)
-    check(len(poses) == len(trajectory) > 0 and worst < 1e-6, f"host bag: {len(poses)} integrated poses equal to trajectory0.tum (worst {worst:.2g})")
+    check_structure(bag, bag_path, {"/imu0": "sensor_msgs/msg/Imu", "/imu0/pose": "geometry_msgs/msg/PoseStamped",
+                                    "/imu1": "sensor_msgs/msg/Imu", "/imu1/pose": "geometry_msgs/msg/PoseStamped"}, "host bag")
+    for node in (0, 1):
+        csv_path = os.path.join(work, "host", f"imu{node}.csv")
+        rows = np.loadtxt(csv_path, delimiter=",", comments="#", ndmin=2)
+        got = bag["messages"].get(f"/imu{node}", [])
+        stamps = np.loadtxt(csv_path, delimiter=",", comments="#", dtype=np.int64, usecols=0)
+        worst = max((np.abs(np.array(m["w"] + m["a"]) - row[-6:]).max() for m, row in zip(got, rows)), default=1)
+        check(len(got) == len(rows) == 2000 and worst < 1e-9 and all(stamp(m) == t for m, t in zip(got, stamps))
+              and all(m["frame_id"] == f"imu{node}" for m in got),
+              f"host bag node {node}: {len(got)} Imu messages at the host log's stamps, values equal to it (worst {worst:.2g})")
+        trajectory = np.loadtxt(os.path.join(work, "host", f"trajectory{node}.tum"), comments="#", ndmin=2)
+        poses = bag["messages"].get(f"/imu{node}/pose", [])
+        worst = max((np.abs(np.array(m["p"] + m["q"]) - row[1:8]).max() for m, row in zip(poses, trajectory)), default=1)
+        check(len(poses) == len(trajectory) > 0 and worst < 1e-6,
+              f"host bag node {node}: {len(poses)} integrated poses equal to trajectory{node}.tum (worst {worst:.2g})")
 
 
 def check_full_disk(vimu, work):
