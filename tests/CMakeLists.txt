@@ -6,6 +6,7 @@ if(VIMU_BUILD_TESTS)
 
   add_executable(vimu_unit_tests
     unit/test_allan_estimator.cpp
+    unit/reference/previous_streaming_allan.cpp
     unit/test_allan_fit.cpp
     unit/test_allan_likelihood.cpp
     unit/test_camera.cpp

@@ -1,10 +1,13 @@
 // The streaming Allan estimator against brute-force textbook estimators on random integers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 #include <random>
 #include <vector>
 
+#include "reference/previous_streaming_allan.hpp"
 #include "vimu/host/allan/streaming_allan.hpp"
 
 namespace vimu::host::allan {
@@ -99,4 +102,73 @@ TEST(StreamingAllan, LevelsAreLogSpacedAtTheRequestedDensity) {
 }
 
 }  // namespace
+
+// The vectorized estimator (64-bit lanes when every second difference is narrow, one grid per
+// stride) against the previous one kept verbatim in tests/unit/reference: every level's sums,
+// bit for bit, on series that take the narrow path, the wide path, and switch between them,
+// pushed in uneven chunks.
+namespace {
+
+std::vector<std::int64_t> mixed_series(std::size_t n, unsigned seed, std::int64_t amplitude, double spike_probability) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, static_cast<double>(amplitude));
+  std::bernoulli_distribution spike(spike_probability);
+  std::vector<std::int64_t> y(n);
+  double walk = 0;
+  for (auto& v : y) {
+    walk += noise(rng) / 100;
+    v = static_cast<std::int64_t>(noise(rng) + walk);
+    if (spike(rng)) v += std::int64_t{1} << 40;  // d far outside 32 bits for a while
+  }
+  return y;
+}
+
+void expect_same_as_previous(const std::vector<std::int64_t>& y, EstimatorOptions options, unsigned chunk_seed) {
+  StreamingAllan current(options);
+  tests::previous::PreviousStreamingAllan previous(options);
+  std::mt19937 rng(chunk_seed);
+  std::uniform_int_distribution<std::size_t> chunk(1, 3000);
+  for (std::size_t at = 0; at < y.size();) {
+    const std::size_t n = std::min(chunk(rng) % 7 == 0 ? std::size_t{1} : chunk(rng), y.size() - at);
+    current.push(y.data() + at, n);
+    previous.push(y.data() + at, n);
+    at += n;
+  }
+  const auto a = current.estimates();
+  const auto b = previous.estimates();
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 10U);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    SCOPED_TRACE("level " + std::to_string(i) + " m " + std::to_string(b[i].cluster_size));
+    EXPECT_EQ(a[i].cluster_size, b[i].cluster_size);
+    EXPECT_EQ(a[i].stride, b[i].stride);
+    EXPECT_EQ(a[i].terms_overlapping, b[i].terms_overlapping);
+    EXPECT_EQ(a[i].terms_nonoverlapping, b[i].terms_nonoverlapping);
+    EXPECT_EQ(a[i].avar_overlapping, b[i].avar_overlapping);
+    EXPECT_EQ(a[i].avar_nonoverlapping, b[i].avar_nonoverlapping);
+  }
+}
+
+}  // namespace
+
+TEST(StreamingAllan, EqualsThePreviousEstimatorBitForBit) {
+  struct Case {
+    std::int64_t amplitude;
+    double spikes;
+  };
+  // Narrow throughout (IMU LSB noise), wide throughout, and narrow with wide stretches.
+  const Case cases[] = {{3000, 0.0}, {std::int64_t{1} << 33, 0.0}, {3000, 2e-5}};
+  unsigned seed = 1;
+  for (const Case& c : cases) {
+    const auto y = mixed_series(300000, seed, c.amplitude, c.spikes);
+    for (const EstimatorOptions options : {EstimatorOptions{8, 64}, EstimatorOptions{8, 16}, EstimatorOptions{3, 1},
+                                           EstimatorOptions{1, 4}, EstimatorOptions{8, 4096}}) {
+      SCOPED_TRACE("amplitude " + std::to_string(c.amplitude) + " R " + std::to_string(options.overlap));
+      expect_same_as_previous(y, options, seed++);
+    }
+  }
+  const auto short_series = mixed_series(20000, 99, 3000, 1e-3);
+  expect_same_as_previous(short_series, {8, kFullyOverlapping}, 7);
+}
+
 }  // namespace vimu::host::allan

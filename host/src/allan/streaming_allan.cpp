@@ -8,24 +8,62 @@ namespace {
 
 constexpr std::size_t kBlock = 1024;
 __extension__ typedef __int128 Signed128;
+__extension__ typedef unsigned __int128 Unsigned128;
+
+// One AVX2 clone and a portable one, chosen at load time (GCC on x86-64 with glibc).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define VIMU_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define VIMU_VECTOR_CLONES
+#endif
+
+// The sum of d^2 over t in [from, last] for one stride-1 cluster size m, in 64-bit lanes:
+// exact when every d is in [-2^26, 2^26) (then d^2 <= 2^52 and kBlock terms sum below 2^64),
+// else `wide` says so (d + 2^26, ORed over all terms, reaches 2^27). d is formed in unsigned
+// arithmetic: the wrapped value is the true d whenever that fits int64, as in the 128-bit path.
+struct NarrowSum {
+  std::uint64_t sum;
+  bool wide;
+};
+constexpr std::uint64_t kNarrowLimit = std::uint64_t{1} << 26;
+static_assert(kBlock <= ~std::uint64_t{0} / (kNarrowLimit * kNarrowLimit), "a block of narrow squares fits 64 bits");
+
+VIMU_VECTOR_CLONES
+NarrowSum narrow_sum_of_squares(const std::int64_t* theta, std::uint64_t m, std::uint64_t count) {
+  // theta[i] is theta at t = from + i; theta[i - m] and theta[i - 2m] precede it.
+  std::uint64_t sum = 0, bits = 0;
+  for (std::uint64_t i = 0; i < count; ++i) {
+    const std::uint64_t d = static_cast<std::uint64_t>(theta[i]) - 2 * static_cast<std::uint64_t>(theta[i - m]) +
+                            static_cast<std::uint64_t>(theta[i - 2 * m]);
+    bits |= d + kNarrowLimit;
+    const auto narrow = static_cast<std::int64_t>(static_cast<std::int32_t>(d));
+    sum += static_cast<std::uint64_t>(narrow * narrow);
+  }
+  return {sum, bits >= 2 * kNarrowLimit};
+}
+
+Unsigned128 wide_sum_of_squares(const std::int64_t* theta, std::uint64_t m, std::uint64_t count) {
+  Unsigned128 sum = 0;
+  for (std::uint64_t i = 0; i < count; ++i) {
+    const std::int64_t d = theta[i] - 2 * theta[i - m] + theta[i - 2 * m];
+    sum += static_cast<Unsigned128>(static_cast<Signed128>(d) * d);
+  }
+  return sum;
+}
+
+// A grid's values at most: the 4R + 1 kept, the trimming slack and one block's new values.
+std::size_t grid_capacity(std::uint64_t overlap, unsigned stride_log2) {
+  return static_cast<std::size_t>(4 * overlap + 1 + 2 * (kBlock >> stride_log2) + 2);
+}
 
 }  // namespace
 
-std::int64_t StreamingAllan::Ring::at(std::uint64_t index) const {
-  const auto back = static_cast<std::size_t>((newest_index - index) >> stride_log2);  // < capacity
-  return values[newest >= back ? newest - back : newest + values.size() - back];
-}
-
-void StreamingAllan::Ring::push(std::uint64_t index, std::int64_t theta) {
-  newest = newest + 1 == values.size() ? 0 : newest + 1;
-  values[newest] = theta;
-  newest_index = index;
-}
-
 StreamingAllan::StreamingAllan(EstimatorOptions options) : options_(options) {
   if (options_.levels_per_octave == 0) throw std::invalid_argument("levels per octave must be at least 1");
-  window_.reserve(options_.overlap == kFullyOverlapping ? kBlock : 4 * options_.overlap + 1 + 2 * kBlock);
-  window_.push_back(0);  // theta_0
+  Grid all{0, {}, 0, {}};
+  all.theta.reserve(options_.overlap == kFullyOverlapping ? kBlock : grid_capacity(options_.overlap, 0));
+  all.theta.push_back(0);  // theta_0
+  grids_.push_back(std::move(all));
 }
 
 unsigned StreamingAllan::stride_log2_for(std::uint64_t cluster_size) const {
@@ -39,13 +77,9 @@ void StreamingAllan::add_levels_up_to(std::uint64_t samples) {
   while (2 * next_cluster_size_ <= samples) {
     const std::uint64_t m = next_cluster_size_;
     const unsigned stride_log2 = stride_log2_for(m);
-    levels_.push_back(Level{m, stride_log2, 0, 0, 0, 0, 2 * m});
-    const std::size_t index = levels_.size() - 1;
-    if (stride_log2 == 0) {
-      unit_stride_levels_.push_back(index);
-    } else if (stride_log2 <= rings_.size()) {
-      rings_[stride_log2 - 1].levels.push_back(index);
-    }  // else: registered when its ring is created
+    levels_.push_back(Level{m, stride_log2, 0, 0, 0, 0});
+    if (stride_log2 < grids_.size()) grids_[stride_log2].levels.push_back(levels_.size() - 1);
+    // else: registered when its grid is created
     // The next cluster size: the next log-spaced value, rounded to a multiple of its stride.
     for (;;) {
       ++next_level_index_;
@@ -61,93 +95,74 @@ void StreamingAllan::add_levels_up_to(std::uint64_t samples) {
   }
 }
 
-void StreamingAllan::evaluate_ring_level(Ring& ring, Level& level) {
-  const std::uint64_t t = ring.newest_index;
-  const std::uint64_t m = level.cluster_size;
-  if (t < 2 * m) return;
-  // theta at t, t - m and t - 2m: m / stride slots apart in the circular buffer.
-  const std::size_t capacity = ring.values.size();
-  const std::int64_t* values = ring.values.data();
-  const auto step = static_cast<std::size_t>(m >> ring.stride_log2);
-  const std::size_t now = ring.newest;
-  const std::size_t middle = now >= step ? now - step : now + capacity - step;
-  const std::size_t oldest = middle >= step ? middle - step : middle + capacity - step;
-  const std::int64_t d = values[now] - 2 * values[middle] + values[oldest];
-  const Sum square = static_cast<Sum>(static_cast<Signed128>(d) * d);
-  level.sum_overlapping += square;
-  ++level.terms_overlapping;
-  if (t == level.next_nonoverlapping) {  // k = t - 2m is a multiple of m
-    level.sum_nonoverlapping += square;
-    ++level.terms_nonoverlapping;
-    level.next_nonoverlapping += m;
+// Grids of stride 2^j, j >= 1, extended to `last`; grid j is made at t = 2R 2^j (when its
+// first cluster size can have a term) from grid j - 1, which then still holds every value.
+void StreamingAllan::extend_grids(std::uint64_t last) {
+  for (unsigned j = 1;; ++j) {
+    if (j == grids_.size()) {
+      if ((2 * options_.overlap << j) > last) break;
+      const Grid& finer = grids_[j - 1];
+      Grid grid{j, {}, (finer.first_index + 1) / 2, {}};
+      grid.theta.reserve(grid_capacity(options_.overlap, j));
+      for (std::size_t i = finer.first_index % 2; i < finer.theta.size(); i += 2) grid.theta.push_back(finer.theta[i]);
+      for (std::size_t index = 0; index < levels_.size(); ++index) {
+        if (levels_[index].stride_log2 == j) grid.levels.push_back(index);
+      }
+      grids_.push_back(std::move(grid));
+      continue;
+    }
+    const Grid& all = grids_[0];
+    Grid& grid = grids_[j];
+    for (std::uint64_t t = grid.end_index() << j; t <= last; t += std::uint64_t{1} << j) {
+      grid.theta.push_back(all.theta[t - all.first_index]);
+    }
   }
+}
+
+// The level's terms at the grid's new values: t = i 2^j in [first_new, last] with t >= 2m.
+void StreamingAllan::evaluate_level(const Grid& grid, Level& level, std::uint64_t first_new) {
+  const unsigned j = grid.stride_log2;
+  const std::uint64_t step = level.cluster_size >> j;  // m in grid values
+  const std::uint64_t first = std::max((first_new + (std::uint64_t{1} << j) - 1) >> j, 2 * step);
+  const std::uint64_t end = grid.end_index();
+  if (first >= end) return;
+  const std::int64_t* theta = grid.theta.data() - grid.first_index;  // theta[i] for grid index i
+  const std::uint64_t count = end - first;
+  const NarrowSum narrow = narrow_sum_of_squares(theta + first, step, count);
+  level.sum_overlapping += narrow.wide ? wide_sum_of_squares(theta + first, step, count) : Sum{narrow.sum};
+  level.terms_overlapping += count;
+  // Non-overlapping: t a multiple of m, i.e. i a multiple of step.
+  for (std::uint64_t i = (first + step - 1) / step * step; i < end; i += step) {
+    level.sum_nonoverlapping += wide_sum_of_squares(theta + i, step, 1);
+    ++level.terms_nonoverlapping;
+  }
+}
+
+// Keep the 4R + 1 newest values (what the longest lag 2m / stride <= 4R reads), trimming in
+// batches so the copy is rare.
+void StreamingAllan::trim(Grid& grid) const {
+  const std::uint64_t keep = 4 * options_.overlap + 1;
+  if (grid.theta.size() <= keep + (kBlock >> grid.stride_log2)) return;
+  const std::size_t drop = grid.theta.size() - keep;
+  grid.theta.erase(grid.theta.begin(), grid.theta.begin() + static_cast<std::ptrdiff_t>(drop));
+  grid.first_index += drop;
 }
 
 void StreamingAllan::process_block(const std::int64_t* values, std::size_t count) {
   const std::uint64_t first_new = samples_ + 1;
+  std::vector<std::int64_t>& all = grids_[0].theta;
   for (std::size_t i = 0; i < count; ++i) {
     theta_ += values[i];
-    window_.push_back(theta_);
+    all.push_back(theta_);
   }
   samples_ += count;
-  const std::uint64_t last = samples_;
-  add_levels_up_to(last);
-
-  // Stride-1 levels: branch-free loops over the contiguous window.
-  const std::int64_t* w = window_.data();
-  const std::uint64_t start = window_start_;
-  for (std::size_t level_index : unit_stride_levels_) {
-    Level& level = levels_[level_index];
-    const std::uint64_t m = level.cluster_size;
-    const std::uint64_t from = std::max(first_new, 2 * m);
-    if (from > last) continue;
-    Sum sum = 0;
-    for (std::uint64_t t = from; t <= last; ++t) {
-      const std::int64_t d = w[t - start] - 2 * w[t - m - start] + w[t - 2 * m - start];
-      sum += static_cast<Sum>(static_cast<Signed128>(d) * d);
-    }
-    level.sum_overlapping += sum;
-    level.terms_overlapping += last - from + 1;
-    for (std::uint64_t t = (from + m - 1) / m * m; t <= last; t += m) {
-      const std::int64_t d = w[t - start] - 2 * w[t - m - start] + w[t - 2 * m - start];
-      level.sum_nonoverlapping += static_cast<Sum>(static_cast<Signed128>(d) * d);
-      ++level.terms_nonoverlapping;
-    }
+  add_levels_up_to(samples_);
+  if (options_.overlap != kFullyOverlapping) extend_grids(samples_);
+  for (const Grid& grid : grids_) {
+    for (std::size_t index : grid.levels) evaluate_level(grid, levels_[index], first_new);
   }
-
-  // Longer strides: rings fed at multiples of their stride, in index order.
   if (options_.overlap != kFullyOverlapping) {
-    const std::uint64_t ring_span = 2 * options_.overlap;  // ring j starts at t = 2R 2^j
-    for (std::uint64_t t = first_new + (first_new & 1U); t <= last; t += 2) {
-      const std::int64_t theta = w[t - start];
-      const auto max_log2 = static_cast<unsigned>(__builtin_ctzll(t));
-      for (unsigned j = 1; j <= max_log2; ++j) {
-        if (j > rings_.size()) {
-          if (t != (ring_span << j)) break;
-          // Create ring j, seeded from ring j - 1 (or the window) which covers [0, t].
-          Ring ring{j, std::vector<std::int64_t>(4 * options_.overlap + 1, 0), 0, 0, {}};
-          ring.newest = ring.values.size() - 1;
-          for (std::uint64_t index = 0; index < t; index += std::uint64_t{1} << j) {
-            const std::int64_t seed = j == 1 ? w[index - start] : rings_[j - 2].at(index);
-            ring.push(index, seed);
-          }
-          for (std::size_t level_index = 0; level_index < levels_.size(); ++level_index) {
-            if (levels_[level_index].stride_log2 == j) ring.levels.push_back(level_index);
-          }
-          rings_.push_back(std::move(ring));
-        }
-        Ring& ring = rings_[j - 1];
-        ring.push(t, theta);
-        for (std::size_t level_index : ring.levels) evaluate_ring_level(ring, levels_[level_index]);
-      }
-    }
-    // Keep only what the stride-1 levels and ring seeding can still need.
-    const std::uint64_t keep = 4 * options_.overlap + 1;
-    if (last + 1 - window_start_ > keep + kBlock) {
-      const std::uint64_t drop = last + 1 - keep - window_start_;
-      window_.erase(window_.begin(), window_.begin() + static_cast<std::ptrdiff_t>(drop));
-      window_start_ += drop;
-    }
+    for (Grid& grid : grids_) trim(grid);
   }
 }
 
@@ -183,11 +198,9 @@ std::vector<LevelEstimate> StreamingAllan::estimates() const {
 }
 
 std::size_t StreamingAllan::state_bytes() const {
-  std::size_t bytes = sizeof(*this) + window_.capacity() * sizeof(std::int64_t) +
-                      levels_.capacity() * sizeof(Level) + unit_stride_levels_.capacity() * sizeof(std::size_t) +
-                      rings_.capacity() * sizeof(Ring);
-  for (const Ring& ring : rings_) {
-    bytes += ring.values.capacity() * sizeof(std::int64_t) + ring.levels.capacity() * sizeof(std::size_t);
+  std::size_t bytes = sizeof(*this) + levels_.capacity() * sizeof(Level) + grids_.capacity() * sizeof(Grid);
+  for (const Grid& grid : grids_) {
+    bytes += grid.theta.capacity() * sizeof(std::int64_t) + grid.levels.capacity() * sizeof(std::size_t);
   }
   return bytes;
 }

@@ -7,8 +7,8 @@
 // Overlapping AVAR(m) = sum d^2 / (2 m^2 terms), non-overlapping uses k = 0, m, 2m, ...
 //
 // Bounded memory: cluster size m is evaluated every stride = max(1, 2^floor(log2(m / R)))
-// samples (so at least every m / R), and all cluster sizes with one stride share one ring of
-// 4R + 1 cumulative sums. Levels are log-spaced (levels_per_octave, m rounded to a multiple
+// samples (so at least every m / R), and all cluster sizes with one stride share one grid of
+// the 4R + 1 newest cumulative sums at multiples of the stride. Levels are log-spaced (levels_per_octave, m rounded to a multiple
 // of its stride) and appear as soon as the data supports one term. R = kFullyOverlapping
 // keeps every sum (memory grows with the data) and evaluates every k.
 #include <cstddef>
@@ -60,33 +60,29 @@ class StreamingAllan {
     Sum sum_nonoverlapping = 0;
     std::uint64_t terms_overlapping = 0;
     std::uint64_t terms_nonoverlapping = 0;
-    std::uint64_t next_nonoverlapping = 0;  // next t = k + 2m with k a multiple of m
   };
-  // Cumulative sums at indices that are multiples of 2^stride_log2, newest last.
-  struct Ring {
+  // Cumulative sums at the multiples of 2^stride_log2, contiguous and oldest first, so that
+  // every cluster size with this stride sums its new terms in one branch-free loop. Grid 0
+  // holds every sample; with R > 0 each grid keeps the 4R + 1 newest values a level can read.
+  struct Grid {
     unsigned stride_log2;
-    std::vector<std::int64_t> values;  // circular, capacity 4R + 1
-    std::size_t newest = 0;            // slot of the newest value
-    std::uint64_t newest_index = 0;    // sample index of the newest value
-    std::vector<std::size_t> levels;   // indices into levels_ with this stride
-    std::int64_t at(std::uint64_t index) const;  // theta at a multiple of the stride within the ring
-    void push(std::uint64_t index, std::int64_t theta);
+    std::vector<std::int64_t> theta;  // theta[i] = theta at sample index (first_index + i) << stride_log2
+    std::uint64_t first_index = 0;    // in units of the stride
+    std::vector<std::size_t> levels;  // indices into levels_ with this stride
+    std::uint64_t end_index() const { return first_index + theta.size(); }  // one past the newest
   };
 
   void process_block(const std::int64_t* values, std::size_t count);
   void add_levels_up_to(std::uint64_t samples);
-  void evaluate_ring_level(Ring& ring, Level& level);
+  void extend_grids(std::uint64_t last);
+  void evaluate_level(const Grid& grid, Level& level, std::uint64_t first_new);
+  void trim(Grid& grid) const;
   unsigned stride_log2_for(std::uint64_t cluster_size) const;
 
   EstimatorOptions options_;
   std::uint64_t samples_ = 0;
   std::int64_t theta_ = 0;
-  // Stride-1 levels read a contiguous window of cumulative sums (fast inner loops):
-  // window_[i] = theta at index window_start_ + i.
-  std::vector<std::int64_t> window_;
-  std::uint64_t window_start_ = 0;
-  std::vector<std::size_t> unit_stride_levels_;
-  std::vector<Ring> rings_;  // rings_[j - 1] has stride 2^j
+  std::vector<Grid> grids_;  // grids_[j] has stride 2^j
   std::vector<Level> levels_;
   unsigned next_level_index_ = 0;  // position in the log-spaced sequence of cluster sizes
   std::uint64_t next_cluster_size_ = 1;
