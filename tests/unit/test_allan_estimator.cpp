@@ -118,7 +118,7 @@ std::vector<std::int64_t> mixed_series(std::size_t n, unsigned seed, std::int64_
   for (auto& v : y) {
     walk += noise(rng) / 100;
     v = static_cast<std::int64_t>(noise(rng) + walk);
-    if (spike(rng)) v += std::int64_t{1} << 40;  // d far outside 32 bits for a while
+    if (spike(rng)) v += std::int64_t{1} << 50;  // d beyond 48 bits for a while
   }
   return y;
 }
@@ -156,7 +156,8 @@ TEST(StreamingAllan, EqualsThePreviousEstimatorBitForBit) {
     std::int64_t amplitude;
     double spikes;
   };
-  // Narrow throughout (IMU LSB noise), wide throughout, and narrow with wide stretches.
+  // Narrow throughout (IMU LSB noise), beyond 26 bits throughout (split), and narrow with
+  // stretches beyond 48 bits (wide).
   const Case cases[] = {{3000, 0.0}, {std::int64_t{1} << 33, 0.0}, {3000, 2e-5}};
   unsigned seed = 1;
   for (const Case& c : cases) {

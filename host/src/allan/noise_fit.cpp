@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -75,6 +76,17 @@ struct CovarianceModel {
     if (angle_variance > 0) c += angle_variance * cross(a.angle, b.angle, h);
     return c;
   }
+  // The same from the kernels' cross sums at one lag, computed once (LagTable).
+  long double cov(const LevelKernels& a, const LevelKernels& b, long double white, long double tent_cross,
+                  long double angle) const {
+    long double c = 0;
+    if (white_variance > 0) c += white_variance * white;
+    const long double tent = (walk_step > 0 || flicker > 0) ? tent_cross : 0;
+    if (walk_step > 0) c += walk_step * tent;
+    if (flicker > 0) c += 3 * flicker / std::sqrt(a.m * b.m) * tent;
+    if (angle_variance > 0) c += angle_variance * angle;
+    return c;
+  }
 };
 
 CovarianceModel covariance_model(const NoiseModel& model, double tau0) {
@@ -98,6 +110,43 @@ long double sum_squared_lags(const CovarianceModel& model, const LevelKernels& a
     total += weight(h) * c * c * stride;
   }
   return total;
+}
+
+// The model-free part of one such sum (each lag's weight and the kernels' cross sums), so the
+// GLS iterations evaluate only the model's coefficients; the same lags and the same operations
+// in the same order as sum_squared_lags, so the sums are equal bit for bit.
+struct LagTable {
+  struct Lag {
+    long double weight, white, tent, angle;
+  };
+  const LevelKernels* a = nullptr;
+  const LevelKernels* b = nullptr;
+  long double stride = 1;
+  std::vector<Lag> lags;
+
+  long double sum_squared(const CovarianceModel& model) const {
+    long double total = 0;
+    for (const Lag& lag : lags) {
+      const long double c = model.cov(*a, *b, lag.white, lag.tent, lag.angle);
+      total += lag.weight * c * c * stride;
+    }
+    return total;
+  }
+};
+
+template <typename Weight>
+LagTable lag_table(const LevelKernels& a, const LevelKernels& b, long double step, Weight weight) {
+  const long double first = -std::floor((2 * b.m + 1) / step) * step;
+  const long double last = std::floor((2 * a.m + 1) / step) * step;
+  const long double count = (last - first) / step + 1;
+  LagTable table;
+  table.a = &a;
+  table.b = &b;
+  table.stride = count > kLagSamples ? std::ceil(count / kLagSamples) : 1;
+  for (long double h = first; h <= last; h += table.stride * step) {
+    table.lags.push_back({weight(h), cross(a.white, b.white, h), cross(a.tent, b.tent, h), cross(a.angle, b.angle, h)});
+  }
+  return table;
 }
 
 }  // namespace
@@ -171,21 +220,26 @@ void attach_intervals(std::vector<TauEstimate>& taus, const std::vector<LevelKer
   }
 }
 
-// Covariance matrix of the AVAR estimates under the model.
-Eigen::MatrixXd estimate_covariance(const std::vector<TauEstimate>& taus, const std::vector<LevelKernels>& kernels,
-                                    const CovarianceModel& model) {
-  const std::size_t n = taus.size();
-  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = i; j < n; ++j) {
+// The covariance of the AVAR estimates as lag tables for each pair i <= j (row-major upper
+// triangle) and the factor that scales each pair's sum.
+struct CovarianceTables {
+  std::size_t n = 0;
+  std::vector<LagTable> pairs;
+  std::vector<long double> scale;
+};
+
+CovarianceTables covariance_tables(const std::vector<TauEstimate>& taus, const std::vector<LevelKernels>& kernels) {
+  CovarianceTables tables;
+  tables.n = taus.size();
+  for (std::size_t i = 0; i < tables.n; ++i) {
+    for (std::size_t j = i; j < tables.n; ++j) {
       const long double mi = kernels[i].m, mj = kernels[j].m;
       const long double si = static_cast<long double>(taus[i].stride), sj = static_cast<long double>(taus[j].stride);
       const long double ti = static_cast<long double>(taus[i].terms), tj = static_cast<long double>(taus[j].terms);
-      long double pair_sum = 0;
       if (i == j) {
-        pair_sum = sum_squared_lags(model, kernels[i], kernels[i], si, [&](long double h) {
+        tables.pairs.push_back(lag_table(kernels[i], kernels[i], si, [&](long double h) {
           return std::max<long double>(0, ti - std::fabs(h) / si);
-        });
+        }));
       } else {
         // Exact number of pairs (k on grid i, l = k + h on grid j); strides are powers of two.
         auto pairs = [&](long double h) -> long double {
@@ -196,12 +250,25 @@ Eigen::MatrixXd estimate_covariance(const std::vector<TauEstimate>& taus, const 
           const long double r = std::fmod(std::fmod(-h, sj) + sj, sj);  // k = r (mod s_j)
           return std::max<long double>(0, std::floor((hi - r) / sj) - std::ceil((lo - r) / sj) + 1);
         };
-        pair_sum = sum_squared_lags(model, kernels[i], kernels[j], std::min(si, sj), pairs);
+        tables.pairs.push_back(lag_table(kernels[i], kernels[j], std::min(si, sj), pairs));
       }
       // Cov(sum d_i^2 / (2 m_i^2 M_i), sum d_j^2 / (2 m_j^2 M_j)) = 2 sum_{k,l} c(l-k)^2 / (...)
-      const long double value = 2 * pair_sum / (2 * mi * mi * ti * 2 * mj * mj * tj);
-      cov(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = static_cast<double>(value);
-      cov(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i)) = static_cast<double>(value);
+      tables.scale.push_back(2 * mi * mi * ti * 2 * mj * mj * tj);
+    }
+  }
+  return tables;
+}
+
+// Covariance matrix of the AVAR estimates under the model.
+Eigen::MatrixXd estimate_covariance(const CovarianceTables& tables, const CovarianceModel& model) {
+  const auto n = static_cast<Eigen::Index>(tables.n);
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(n, n);
+  std::size_t pair = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = i; j < n; ++j, ++pair) {
+      const long double value = 2 * tables.pairs[pair].sum_squared(model) / tables.scale[pair];
+      cov(i, j) = static_cast<double>(value);
+      cov(j, i) = static_cast<double>(value);
     }
   }
   return cov;
@@ -291,6 +358,7 @@ FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_
   Eigen::MatrixXd whitening = Eigen::MatrixXd::Zero(n, n);
   for (Eigen::Index i = 0; i < n; ++i) whitening(i, i) = 1 / observed(i);
   SubsetSolution best;
+  CovarianceTables tables;  // made at the first GLS step, reused by the others
   for (int iteration = 0; iteration <= options.iterations; ++iteration) {
     const Eigen::MatrixXd design = whitening * basis;
     const Eigen::VectorXd target = whitening * observed;
@@ -311,7 +379,8 @@ FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_
     // Generalized least squares: whiten with the covariance the current model implies.
     // The neighbour cut-off and lag sampling can leave it slightly indefinite: clip the
     // spectrum before whitening (W = Lambda^-1/2 V^T, so W^T W = cov^-1).
-    const Eigen::MatrixXd cov = estimate_covariance(p.taus, p.kernels, covariance_model(result.model, tau0_s));
+    if (tables.n == 0) tables = covariance_tables(p.taus, p.kernels);
+    const Eigen::MatrixXd cov = estimate_covariance(tables, covariance_model(result.model, tau0_s));
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(cov);
     if (eigen.info() != Eigen::Success) break;
     const double floor = kEigenvalueFloor * eigen.eigenvalues().maxCoeff();

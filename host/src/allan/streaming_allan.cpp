@@ -42,6 +42,33 @@ NarrowSum narrow_sum_of_squares(const std::int64_t* theta, std::uint64_t m, std:
   return {sum, bits >= 2 * kNarrowLimit};
 }
 
+// The same for every |d| < 2^48, exact in three 64-bit lanes: with |d| = h 2^24 + l,
+// d^2 = h^2 2^48 + h l 2^25 + l^2, each part below 2^48 per term and below 2^58 per block.
+struct SplitSum {
+  Unsigned128 sum;
+  bool wide;
+};
+constexpr unsigned kSplitBits = 24;
+
+VIMU_VECTOR_CLONES
+SplitSum split_sum_of_squares(const std::int64_t* theta, std::uint64_t m, std::uint64_t count) {
+  std::uint64_t high = 0, cross = 0, low = 0, bits = 0;
+  for (std::uint64_t i = 0; i < count; ++i) {
+    const std::uint64_t d = static_cast<std::uint64_t>(theta[i]) - 2 * static_cast<std::uint64_t>(theta[i - m]) +
+                            static_cast<std::uint64_t>(theta[i - 2 * m]);
+    const auto sign = static_cast<std::uint64_t>(static_cast<std::int64_t>(d) >> 63);
+    const std::uint64_t magnitude = (d ^ sign) - sign;
+    bits |= magnitude;
+    const std::uint64_t h = magnitude >> kSplitBits, l = magnitude & ((std::uint64_t{1} << kSplitBits) - 1);
+    high += h * h;
+    cross += h * l;
+    low += l * l;
+  }
+  const Unsigned128 sum = (Unsigned128{high} << (2 * kSplitBits)) + (Unsigned128{cross} << (kSplitBits + 1)) + low;
+  return {sum, (bits >> (2 * kSplitBits)) != 0};
+}
+static_assert(kBlock <= (std::uint64_t{1} << (64 - 2 * kSplitBits)) / 4, "a block of split parts fits 64 bits");
+
 Unsigned128 wide_sum_of_squares(const std::int64_t* theta, std::uint64_t m, std::uint64_t count) {
   Unsigned128 sum = 0;
   for (std::uint64_t i = 0; i < count; ++i) {
@@ -49,6 +76,24 @@ Unsigned128 wide_sum_of_squares(const std::int64_t* theta, std::uint64_t m, std:
     sum += static_cast<Unsigned128>(static_cast<Signed128>(d) * d);
   }
   return sum;
+}
+
+// The sum by the cheapest exact path, starting from the one that last sufficed (`path`: 0
+// narrow, 1 split, 2 wide) and trying the narrow one again every 64 calls.
+Unsigned128 sum_of_squares(const std::int64_t* theta, std::uint64_t m, std::uint64_t count, unsigned char& path,
+                           unsigned char& calls) {
+  if (++calls % 64 == 0) path = 0;
+  if (path == 0) {
+    const NarrowSum narrow = narrow_sum_of_squares(theta, m, count);
+    if (!narrow.wide) return narrow.sum;
+    path = 1;
+  }
+  if (path == 1) {
+    const SplitSum split = split_sum_of_squares(theta, m, count);
+    if (!split.wide) return split.sum;
+    path = 2;
+  }
+  return wide_sum_of_squares(theta, m, count);
 }
 
 // A grid's values at most: the 4R + 1 kept, the trimming slack and one block's new values.
@@ -77,7 +122,7 @@ void StreamingAllan::add_levels_up_to(std::uint64_t samples) {
   while (2 * next_cluster_size_ <= samples) {
     const std::uint64_t m = next_cluster_size_;
     const unsigned stride_log2 = stride_log2_for(m);
-    levels_.push_back(Level{m, stride_log2, 0, 0, 0, 0});
+    levels_.push_back(Level{m, stride_log2, 0, 0, 0, 0, 0, 0});
     if (stride_log2 < grids_.size()) grids_[stride_log2].levels.push_back(levels_.size() - 1);
     // else: registered when its grid is created
     // The next cluster size: the next log-spaced value, rounded to a multiple of its stride.
@@ -128,8 +173,7 @@ void StreamingAllan::evaluate_level(const Grid& grid, Level& level, std::uint64_
   if (first >= end) return;
   const std::int64_t* theta = grid.theta.data() - grid.first_index;  // theta[i] for grid index i
   const std::uint64_t count = end - first;
-  const NarrowSum narrow = narrow_sum_of_squares(theta + first, step, count);
-  level.sum_overlapping += narrow.wide ? wide_sum_of_squares(theta + first, step, count) : Sum{narrow.sum};
+  level.sum_overlapping += sum_of_squares(theta + first, step, count, level.path, level.calls);
   level.terms_overlapping += count;
   // Non-overlapping: t a multiple of m, i.e. i a multiple of step.
   for (std::uint64_t i = (first + step - 1) / step * step; i < end; i += step) {

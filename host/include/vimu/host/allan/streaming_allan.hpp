@@ -60,6 +60,8 @@ class StreamingAllan {
     Sum sum_nonoverlapping = 0;
     std::uint64_t terms_overlapping = 0;
     std::uint64_t terms_nonoverlapping = 0;
+    unsigned char path = 0;   // the exact sum that sufficed last (narrow, split, wide)
+    unsigned char calls = 0;  // wraps; the narrow sum is tried again every 64 calls
   };
   // Cumulative sums at the multiples of 2^stride_log2, contiguous and oldest first, so that
   // every cluster size with this stride sums its new terms in one branch-free loop. Grid 0
