@@ -59,10 +59,12 @@ SplitSum split_sum_of_squares(const std::int64_t* theta, std::uint64_t m, std::u
     const auto sign = static_cast<std::uint64_t>(static_cast<std::int64_t>(d) >> 63);
     const std::uint64_t magnitude = (d ^ sign) - sign;
     bits |= magnitude;
-    const std::uint64_t h = magnitude >> kSplitBits, l = magnitude & ((std::uint64_t{1} << kSplitBits) - 1);
-    high += h * h;
-    cross += h * l;
-    low += l * l;
+    // 32-bit factors, so each product is one widening multiply.
+    const auto h = static_cast<std::uint32_t>(magnitude >> kSplitBits);
+    const auto l = static_cast<std::uint32_t>(magnitude & ((std::uint64_t{1} << kSplitBits) - 1));
+    high += std::uint64_t{h} * h;
+    cross += std::uint64_t{h} * l;
+    low += std::uint64_t{l} * l;
   }
   const Unsigned128 sum = (Unsigned128{high} << (2 * kSplitBits)) + (Unsigned128{cross} << (kSplitBits + 1)) + low;
   return {sum, (bits >> (2 * kSplitBits)) != 0};
