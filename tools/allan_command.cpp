@@ -16,7 +16,9 @@
 #include "options/number_option.hpp"
 #include "allan_input.hpp"
 #include "allan_report.hpp"
+#include "parallel_for.hpp"
 #include "progress_bar.hpp"
+#include "sample_handoff.hpp"
 #include "profile/twin_profile.hpp"
 #include "vimu/host/allan/block_likelihood.hpp"
 #include "vimu/host/allan/segmented_allan.hpp"
@@ -73,7 +75,7 @@ class Pipeline {
   Pipeline(const Settings& settings, const host::motion::ReferenceImu* reference)
       : settings_(settings), reference_(reference) {}
 
-  void add(const SeriesInfo& info, std::int64_t time_ns, const std::vector<std::int64_t>& values) {
+  void add(const SeriesInfo& info, std::int64_t time_ns, const std::int64_t* values) {
     if (!detector_) start(info);
     if (reference_ != nullptr) {
       if (!reference_->covers(time_ns)) {
@@ -85,14 +87,14 @@ class Pipeline {
       outside_now_ = false;
       double ideal[6];
       reference_->at(time_ns, ideal);
-      for (std::size_t c = 0; c < values.size(); ++c) {
+      for (std::size_t c = 0; c < info.channels.size(); ++c) {
         const Channel& ch = info.channels[c];
         residual_[c] = values[c] - std::llround((ideal[c] - ch.offset) / ch.scale);
       }
       push(time_ns, residual_.data());
       return;
     }
-    push(time_ns, values.data());
+    push(time_ns, values);
   }
   void gap() {
     if (detector_) detector_->gap();
@@ -215,11 +217,28 @@ Estimates estimate(const Settings& settings) {
     }
   }
   Pipeline pipeline(settings, reference ? &*reference : nullptr);
+  // The pipeline runs on a second thread, with the channels' scales and rate as the first
+  // sample had them (settled by then).
+  struct Feed {
+    Pipeline& pipeline;
+    SeriesInfo info;
+    void sample(std::int64_t time_ns, const std::int64_t* values) { pipeline.add(info, time_ns, values); }
+    void segment_break() { pipeline.gap(); }
+  };
+  std::optional<Feed> feed;
+  std::optional<SampleHandoff<Feed>> handoff;
   ProgressBar progress("vimu allan");
   SeriesInfo info = read_series(
       settings.input, settings.read,
-      [&](const SeriesInfo& i, std::int64_t t, const std::vector<std::int64_t>& v) { pipeline.add(i, t, v); },
-      [&] { pipeline.gap(); }, [&](double f) { progress.update(f); });
+      [&](const SeriesInfo& i, std::int64_t t, const std::vector<std::int64_t>& v) {
+        if (!handoff) {
+          feed.emplace(Feed{pipeline, i});
+          handoff.emplace(*feed, v.size());
+        }
+        handoff->sample(t, v.data());
+      },
+      [&] { handoff ? handoff->segment_break() : pipeline.gap(); }, [&](double f) { progress.update(f); });
+  if (handoff) handoff->finish();
   progress.finish();
   return pipeline.finish(std::move(info));
 }
@@ -232,9 +251,10 @@ int run_allan(Settings& settings) {
   const SeriesInfo& info = estimates.info;
   for (const std::string& note : info.notes) fmt::print(stderr, "vimu allan: {}\n", note);
 
-  std::vector<ChannelReport> reports;
-  for (std::size_t c = 0; c < info.channels.size(); ++c) {
-    ChannelReport report;
+  // Each channel's fit is independent: one per core.
+  std::vector<ChannelReport> reports(info.channels.size());
+  parallel_for(info.channels.size(), [&](std::size_t c) {
+    ChannelReport& report = reports[c];
     report.channel = info.channels[c];
     if (c < estimates.motion.size()) report.motion = estimates.motion[c];
     if (report.channel.not_analysed.empty() && report.motion.full_fit) {
@@ -243,8 +263,7 @@ int run_allan(Settings& settings) {
       fit_channel(report, info.rate_hz, settings.terms == "all");
     }
     report.motion.white_source = choose_white_source(report);
-    reports.push_back(std::move(report));
-  }
+  });
   // With --json - the JSON owns stdout; the table goes to stderr.
   std::FILE* table = settings.files.json == "-" ? stderr : stdout;
   write_reports(info, reports, settings.files, table, {estimates.still_runs, estimates.still_run_count});

@@ -57,21 +57,39 @@ double negative_log_likelihood(const std::vector<BlockSeries>& segments, const N
     if (segment.means.size() < 2) continue;
     const DifferenceCovariance g = difference_covariance(model, tau0_s, segment.block_length);
     // Banded Cholesky factor L of the Toeplitz covariance, row by row; z = L^-1 d.
+    // The factor's rows depend only on the two before; once a row repeats the one before
+    // exactly (it converges within tens of rows), every later row is that row: reuse it and
+    // its log (the same values, so the same sum).
     double diagonal_2 = 1, diagonal_1 = 1, sub_1 = 0, z_2 = 0, z_1 = 0;
+    bool steady = false;
+    double log_c = 0;
     for (std::size_t i = 0; i + 1 < segment.means.size(); ++i) {
       const double d = segment.means[i + 1] - segment.means[i];
+      if (steady) {
+        const double z = (d - sub_1 * z_2 - diagonal_2 * z_1) / diagonal_1;
+        total += log_c + 0.5 * z * z;
+        z_2 = z_1;
+        z_1 = z;
+        continue;
+      }
       const double a = i >= 2 ? g.lag2 / diagonal_2 : 0;
       const double b = i >= 1 ? (g.lag1 - a * sub_1) / diagonal_1 : 0;
       const double square = g.lag0 - a * a - b * b;
       if (!(square > 0)) return kInfinity;
       const double c = std::sqrt(square);
       const double z = (d - a * z_2 - b * z_1) / c;
-      total += std::log(c) + 0.5 * z * z;
+      log_c = std::log(c);
+      total += log_c + 0.5 * z * z;
+      steady = i >= 3 && c == diagonal_1 && diagonal_1 == diagonal_2 && b == sub_1;
       diagonal_2 = diagonal_1;
       diagonal_1 = c;
       sub_1 = b;
       z_2 = z_1;
       z_1 = z;
+      if (steady) {  // from here on: a, b, c of this row (kept in sub_1, diagonal_2, diagonal_1)
+        sub_1 = a;
+        diagonal_2 = b;
+      }
     }
   }
   return total;
