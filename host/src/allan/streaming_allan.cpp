@@ -12,7 +12,7 @@ __extension__ typedef unsigned __int128 Unsigned128;
 
 // One AVX2 clone and a portable one, chosen at load time (GCC on x86-64 with glibc).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define VIMU_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#define VIMU_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define VIMU_VECTOR_CLONES
 #endif
