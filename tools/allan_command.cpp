@@ -246,7 +246,9 @@ Estimates estimate(const Settings& settings) {
 int run_allan(Settings& settings) {
   settings.read.gaps = settings.gaps == "split" ? GapPolicy::Split : GapPolicy::Refuse;
   if (!settings.columns.empty()) settings.read.columns = parse_columns(settings.columns);
-  const host::allan::FitOptions fit = fit_options_from_terms(settings.terms);
+  host::allan::FitOptions fit = fit_options_from_terms(settings.terms);
+  host::allan::CovarianceCache covariance_cache;  // the channels share their levels
+  fit.covariance_cache = &covariance_cache;
   Estimates estimates = estimate(settings);
   const SeriesInfo& info = estimates.info;
   for (const std::string& note : info.notes) fmt::print(stderr, "vimu allan: {}\n", note);

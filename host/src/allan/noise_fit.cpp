@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -77,13 +79,12 @@ struct CovarianceModel {
     return c;
   }
   // The same from the kernels' cross sums at one lag, computed once (LagTable).
-  long double cov(const LevelKernels& a, const LevelKernels& b, long double white, long double tent_cross,
-                  long double angle) const {
+  long double cov(long double ma, long double mb, long double white, long double tent_cross, long double angle) const {
     long double c = 0;
     if (white_variance > 0) c += white_variance * white;
     const long double tent = (walk_step > 0 || flicker > 0) ? tent_cross : 0;
     if (walk_step > 0) c += walk_step * tent;
-    if (flicker > 0) c += 3 * flicker / std::sqrt(a.m * b.m) * tent;
+    if (flicker > 0) c += 3 * flicker / std::sqrt(ma * mb) * tent;
     if (angle_variance > 0) c += angle_variance * angle;
     return c;
   }
@@ -96,38 +97,21 @@ CovarianceModel covariance_model(const NoiseModel& model, double tau0) {
 }
 
 // sum over lags h in step Z (|h| within the kernels' support) of weight(h) * c(h)^2, by
-// sampling at most kLagSamples lags (exact when the support has fewer).
-template <typename Weight>
-long double sum_squared_lags(const CovarianceModel& model, const LevelKernels& a, const LevelKernels& b,
-                             long double step, Weight weight) {
-  const long double first = -std::floor((2 * b.m + 1) / step) * step;
-  const long double last = std::floor((2 * a.m + 1) / step) * step;
-  const long double count = (last - first) / step + 1;
-  const long double stride = count > kLagSamples ? std::ceil(count / kLagSamples) : 1;
-  long double total = 0;
-  for (long double h = first; h <= last; h += stride * step) {
-    const long double c = model.cov(a, b, h);
-    total += weight(h) * c * c * stride;
-  }
-  return total;
-}
-
-// The model-free part of one such sum (each lag's weight and the kernels' cross sums), so the
-// GLS iterations evaluate only the model's coefficients; the same lags and the same operations
-// in the same order as sum_squared_lags, so the sums are equal bit for bit.
+// sampling at most kLagSamples lags (exact when the support has fewer). The table holds the
+// model-free part (each lag's weight and the kernels' cross sums), so GLS iterations and other
+// channels evaluate only the model's coefficients.
 struct LagTable {
   struct Lag {
     long double weight, white, tent, angle;
   };
-  const LevelKernels* a = nullptr;
-  const LevelKernels* b = nullptr;
+  long double ma = 0, mb = 0;  // the two levels' cluster sizes
   long double stride = 1;
   std::vector<Lag> lags;
 
   long double sum_squared(const CovarianceModel& model) const {
     long double total = 0;
     for (const Lag& lag : lags) {
-      const long double c = model.cov(*a, *b, lag.white, lag.tent, lag.angle);
+      const long double c = model.cov(ma, mb, lag.white, lag.tent, lag.angle);
       total += lag.weight * c * c * stride;
     }
     return total;
@@ -140,8 +124,8 @@ LagTable lag_table(const LevelKernels& a, const LevelKernels& b, long double ste
   const long double last = std::floor((2 * a.m + 1) / step) * step;
   const long double count = (last - first) / step + 1;
   LagTable table;
-  table.a = &a;
-  table.b = &b;
+  table.ma = a.m;
+  table.mb = b.m;
   table.stride = count > kLagSamples ? std::ceil(count / kLagSamples) : 1;
   for (long double h = first; h <= last; h += table.stride * step) {
     table.lags.push_back({weight(h), cross(a.white, b.white, h), cross(a.tent, b.tent, h), cross(a.angle, b.angle, h)});
@@ -197,52 +181,52 @@ Prepared prepare(const std::vector<LevelEstimate>& levels, double tau0, double s
   return p;
 }
 
-// Variance of the estimator at one level (exact lag weights M - |t|), and its EDF.
-double level_edf(const CovarianceModel& model, const LevelKernels& k, const TauEstimate& t) {
+// Variance of the estimator at one level (exact lag weights M - |t|: `own`, its lag table
+// with itself), and its EDF.
+double level_edf(const CovarianceModel& model, const LevelKernels& k, const TauEstimate& t, const LagTable& own) {
   const long double terms = static_cast<long double>(t.terms);
-  const long double step = static_cast<long double>(t.stride);
   const long double c0 = model.cov(k, k, 0);
-  const long double sum = sum_squared_lags(model, k, k, step, [&](long double h) {
-    return std::max<long double>(0, terms - std::fabs(h) / step);
-  });
+  const long double sum = own.sum_squared(model);
   if (sum <= 0 || c0 <= 0) return static_cast<double>(terms);
   return static_cast<double>(terms * terms * c0 * c0 / sum);
 }
 
-void attach_intervals(std::vector<TauEstimate>& taus, const std::vector<LevelKernels>& kernels,
-                      const CovarianceModel& model, double confidence) {
-  const double alpha = 1 - confidence;
-  for (std::size_t i = 0; i < taus.size(); ++i) {
-    TauEstimate& t = taus[i];
-    t.edf = level_edf(model, kernels[i], t);
-    t.avar_low = t.avar * t.edf / chi_squared_quantile(1 - alpha / 2, t.edf);
-    t.avar_high = t.avar * t.edf / chi_squared_quantile(alpha / 2, t.edf);
-  }
-}
+}  // namespace
 
-// The covariance of the AVAR estimates as lag tables for each pair i <= j (row-major upper
-// triangle) and the factor that scales each pair's sum.
-struct CovarianceTables {
+// Lag tables for each pair i <= j of levels (row-major upper triangle) with the factor that
+// scales each pair's sum, or (pairs = false) for each level with itself.
+struct CovarianceCache::Tables {
   std::size_t n = 0;
-  std::vector<LagTable> pairs;
+  std::vector<LagTable> tables;
   std::vector<long double> scale;
 };
 
-CovarianceTables covariance_tables(const std::vector<TauEstimate>& taus, const std::vector<LevelKernels>& kernels) {
-  CovarianceTables tables;
-  tables.n = taus.size();
-  for (std::size_t i = 0; i < tables.n; ++i) {
-    for (std::size_t j = i; j < tables.n; ++j) {
+namespace {
+
+LagTable own_lag_table(const LevelKernels& k, const TauEstimate& t) {
+  const long double terms = static_cast<long double>(t.terms);
+  const long double step = static_cast<long double>(t.stride);
+  return lag_table(k, k, step, [&](long double h) { return std::max<long double>(0, terms - std::fabs(h) / step); });
+}
+
+std::shared_ptr<const CovarianceCache::Tables> make_tables(const std::vector<TauEstimate>& taus,
+                                                           const std::vector<LevelKernels>& kernels, bool pairs) {
+  auto tables = std::make_shared<CovarianceCache::Tables>();
+  tables->n = taus.size();
+  for (std::size_t i = 0; i < tables->n; ++i) {
+    if (!pairs) {
+      tables->tables.push_back(own_lag_table(kernels[i], taus[i]));
+      continue;
+    }
+    for (std::size_t j = i; j < tables->n; ++j) {
       const long double mi = kernels[i].m, mj = kernels[j].m;
       const long double si = static_cast<long double>(taus[i].stride), sj = static_cast<long double>(taus[j].stride);
       const long double ti = static_cast<long double>(taus[i].terms), tj = static_cast<long double>(taus[j].terms);
       if (i == j) {
-        tables.pairs.push_back(lag_table(kernels[i], kernels[i], si, [&](long double h) {
-          return std::max<long double>(0, ti - std::fabs(h) / si);
-        }));
+        tables->tables.push_back(own_lag_table(kernels[i], taus[i]));
       } else {
         // Exact number of pairs (k on grid i, l = k + h on grid j); strides are powers of two.
-        auto pairs = [&](long double h) -> long double {
+        auto pair_count = [&](long double h) -> long double {
           const long double lo = std::max<long double>(0, -h);
           const long double hi = std::min((ti - 1) * si, (tj - 1) * sj - h);
           if (hi < lo) return 0;
@@ -250,23 +234,39 @@ CovarianceTables covariance_tables(const std::vector<TauEstimate>& taus, const s
           const long double r = std::fmod(std::fmod(-h, sj) + sj, sj);  // k = r (mod s_j)
           return std::max<long double>(0, std::floor((hi - r) / sj) - std::ceil((lo - r) / sj) + 1);
         };
-        tables.pairs.push_back(lag_table(kernels[i], kernels[j], std::min(si, sj), pairs));
+        tables->tables.push_back(lag_table(kernels[i], kernels[j], std::min(si, sj), pair_count));
       }
       // Cov(sum d_i^2 / (2 m_i^2 M_i), sum d_j^2 / (2 m_j^2 M_j)) = 2 sum_{k,l} c(l-k)^2 / (...)
-      tables.scale.push_back(2 * mi * mi * ti * 2 * mj * mj * tj);
+      tables->scale.push_back(2 * mi * mi * ti * 2 * mj * mj * tj);
     }
   }
   return tables;
 }
 
+std::shared_ptr<const CovarianceCache::Tables> tables_for(CovarianceCache* cache, const std::vector<TauEstimate>& taus,
+                                                          const std::vector<LevelKernels>& kernels, bool pairs) {
+  return cache != nullptr ? cache->tables(taus, pairs) : make_tables(taus, kernels, pairs);
+}
+
+void attach_intervals(std::vector<TauEstimate>& taus, const std::vector<LevelKernels>& kernels,
+                      const CovarianceModel& model, double confidence, const CovarianceCache::Tables& own) {
+  const double alpha = 1 - confidence;
+  for (std::size_t i = 0; i < taus.size(); ++i) {
+    TauEstimate& t = taus[i];
+    t.edf = level_edf(model, kernels[i], t, own.tables[i]);
+    t.avar_low = t.avar * t.edf / chi_squared_quantile(1 - alpha / 2, t.edf);
+    t.avar_high = t.avar * t.edf / chi_squared_quantile(alpha / 2, t.edf);
+  }
+}
+
 // Covariance matrix of the AVAR estimates under the model.
-Eigen::MatrixXd estimate_covariance(const CovarianceTables& tables, const CovarianceModel& model) {
+Eigen::MatrixXd estimate_covariance(const CovarianceCache::Tables& tables, const CovarianceModel& model) {
   const auto n = static_cast<Eigen::Index>(tables.n);
   Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(n, n);
   std::size_t pair = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     for (Eigen::Index j = i; j < n; ++j, ++pair) {
-      const long double value = 2 * tables.pairs[pair].sum_squared(model) / tables.scale[pair];
+      const long double value = 2 * tables.tables[pair].sum_squared(model) / tables.scale[pair];
       cov(i, j) = static_cast<double>(value);
       cov(j, i) = static_cast<double>(value);
     }
@@ -314,10 +314,28 @@ SubsetSolution solve_subset(const Eigen::MatrixXd& design, const Eigen::VectorXd
 
 }  // namespace
 
+CovarianceCache::CovarianceCache() = default;
+CovarianceCache::~CovarianceCache() = default;
+
+std::shared_ptr<const CovarianceCache::Tables> CovarianceCache::tables(const std::vector<TauEstimate>& taus, bool pairs) {
+  std::vector<std::uint64_t> key{pairs ? 1U : 0U};
+  std::vector<LevelKernels> kernels;
+  for (const TauEstimate& t : taus) {
+    key.insert(key.end(), {t.cluster_size, t.stride, t.terms});
+    const auto m = static_cast<long double>(t.cluster_size);
+    kernels.push_back({m, white_kernel(m), tent_kernel(m), angle_kernel(m)});
+  }
+  std::lock_guard lock(mutex_);
+  auto& slot = made_[key];
+  if (!slot) slot = make_tables(taus, kernels, pairs);
+  return slot;
+}
+
 std::vector<TauEstimate> tau_estimates(const std::vector<LevelEstimate>& levels, double tau0_s, double scale,
-                                       const NoiseModel& model, double confidence) {
+                                       const NoiseModel& model, double confidence, CovarianceCache* cache) {
   Prepared p = prepare(levels, tau0_s, scale);
-  attach_intervals(p.taus, p.kernels, covariance_model(model, tau0_s), confidence);
+  const auto own = tables_for(cache, p.taus, p.kernels, false);
+  attach_intervals(p.taus, p.kernels, covariance_model(model, tau0_s), confidence, *own);
   return p.taus;
 }
 
@@ -358,7 +376,7 @@ FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_
   Eigen::MatrixXd whitening = Eigen::MatrixXd::Zero(n, n);
   for (Eigen::Index i = 0; i < n; ++i) whitening(i, i) = 1 / observed(i);
   SubsetSolution best;
-  CovarianceTables tables;  // made at the first GLS step, reused by the others
+  std::shared_ptr<const CovarianceCache::Tables> tables;  // made at the first GLS step, reused by the others
   for (int iteration = 0; iteration <= options.iterations; ++iteration) {
     const Eigen::MatrixXd design = whitening * basis;
     const Eigen::VectorXd target = whitening * observed;
@@ -379,8 +397,8 @@ FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_
     // Generalized least squares: whiten with the covariance the current model implies.
     // The neighbour cut-off and lag sampling can leave it slightly indefinite: clip the
     // spectrum before whitening (W = Lambda^-1/2 V^T, so W^T W = cov^-1).
-    if (tables.n == 0) tables = covariance_tables(p.taus, p.kernels);
-    const Eigen::MatrixXd cov = estimate_covariance(tables, covariance_model(result.model, tau0_s));
+    if (!tables) tables = tables_for(options.covariance_cache, p.taus, p.kernels, true);
+    const Eigen::MatrixXd cov = estimate_covariance(*tables, covariance_model(result.model, tau0_s));
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(cov);
     if (eigen.info() != Eigen::Success) break;
     const double floor = kEigenvalueFloor * eigen.eigenvalues().maxCoeff();
@@ -419,7 +437,7 @@ FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_
     // it covers as often as an identified interval (the two-sided end covered 97.5 %).
     out.high = std::sqrt(std::max(0.0, theta + (out.identified ? quantile : one_sided) * sigma));
   }
-  result.taus = tau_estimates(levels, tau0_s, scale, result.model, options.confidence);
+  result.taus = tau_estimates(levels, tau0_s, scale, result.model, options.confidence, options.covariance_cache);
   result.random_walk_variance_domain = result.parameters[kRandomWalk];
   return result;
 }
@@ -448,7 +466,7 @@ FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, const std::v
   result.parameters[kRandomWalk] = refined.random_walk;
   result.model.value[kRandomWalk] = refined.random_walk.estimate;
   result.random_walk_method = RandomWalkMethod::BlockLikelihood;
-  result.taus = tau_estimates(levels, tau0_s, scale, result.model, options.confidence);
+  result.taus = tau_estimates(levels, tau0_s, scale, result.model, options.confidence, options.covariance_cache);
   return result;
 }
 

@@ -8,6 +8,9 @@
 // m/s^2); Q in y s, N in y sqrt(s) (= y/sqrt(Hz)), B in y, K in y/sqrt(s), R in y/s.
 #include <array>
 #include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -38,10 +41,30 @@ struct TauEstimate {
   double adev() const;
 };
 
+// The model-free part of the estimates' covariance (each lag's weight and the kernels' cross
+// sums) for one set of levels, made on first use and shared by every fit with the same levels
+// (the six axes of one record): the fits then evaluate only the model's coefficients, with the
+// same sums bit for bit. Thread-safe.
+class CovarianceCache {
+ public:
+  struct Tables;
+  CovarianceCache();
+  ~CovarianceCache();
+  CovarianceCache(const CovarianceCache&) = delete;
+  CovarianceCache& operator=(const CovarianceCache&) = delete;
+  // Every pair of the levels (pairs) or each level with itself.
+  std::shared_ptr<const Tables> tables(const std::vector<TauEstimate>& taus, bool pairs);
+
+ private:
+  std::mutex mutex_;
+  std::map<std::vector<std::uint64_t>, std::shared_ptr<const Tables>> made_;
+};
+
 // Scales raw estimates (raw units^2) to y^2 and attaches EDF and intervals under `model`
 // (before a fit, pass a white-noise model: its EDF does not depend on the level of N).
 std::vector<TauEstimate> tau_estimates(const std::vector<LevelEstimate>& levels, double tau0_s, double scale,
-                                       const NoiseModel& model, double confidence = 0.95);
+                                       const NoiseModel& model, double confidence = 0.95,
+                                       CovarianceCache* cache = nullptr);
 
 struct ParameterEstimate {
   double estimate = 0;      // in the units above
@@ -58,6 +81,8 @@ struct FitOptions {
   unsigned fit_levels_per_octave = 1;
   // K by exact likelihood of the block means when they are given (block_likelihood.hpp).
   bool refine_random_walk = true;
+  // Optional: shared by the fits of channels with the same levels (not owned).
+  CovarianceCache* covariance_cache = nullptr;
 };
 
 // Block means in SI units (y) of one gap-free segment (see block_means.hpp).
