@@ -36,6 +36,7 @@ add_library(vimu_host STATIC
   src/spline/pose_spline.cpp
   src/spline/spline_fit.cpp
   src/stream/stream_guard.cpp
+  src/text/decimal_text.cpp
   src/text/line_reader.cpp
   src/text/number_format.cpp
   src/trajectory/dataset_files.cpp

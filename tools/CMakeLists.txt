@@ -28,7 +28,6 @@ add_executable(vimu
   host/metrics_server.cpp
   integrate_command.cpp
   io/input_file.cpp
-  io/decimal_text.cpp
   profile/profile_file.cpp
   profile/profile_model.cpp
   profile/twin_profile.cpp

@@ -14,7 +14,7 @@
 
 #include <fmt/core.h>
 
-#include "io/decimal_text.hpp"
+#include "vimu/host/text/decimal_text.hpp"
 #include "io/input_file.hpp"
 #include "vimu/drivers/candump_log.hpp"
 #include "vimu/host/bus_decoder.hpp"
@@ -22,6 +22,9 @@
 #include "vimu/host/trajectory/dataset_files.hpp"
 
 namespace vimu::tools {
+
+using host::text::decimal_in_units;
+using host::text::DecimalText;
 namespace {
 
 __extension__ typedef __int128 Int128;
@@ -216,6 +219,11 @@ class TextQuantizer {
   void finish() {
     if (quanta_.empty() && !held_.empty()) settle();
   }
+  // False once every channel is quantized from its decimal digits: then `values` of exact
+  // decimal text are not read (the reader need not make them).
+  bool needs_values() const {
+    return quanta_.empty() || std::any_of(decade_.begin(), decade_.end(), [](int d) { return d == kBinary; });
+  }
 
  private:
   struct Row {
@@ -280,15 +288,17 @@ class TextQuantizer {
     return smallest;
   }
   void convert(std::uint64_t line, std::int64_t time_ns, const std::vector<double>& values, const std::vector<DecimalText>& texts) {
-    for (std::size_t c = 0; c < values.size(); ++c) {
-      double steps = (values[c] - first_[c]) / quanta_[c];
+    for (std::size_t c = 0; c < channels_.size(); ++c) {
       std::optional<std::int64_t> units;
       if (decade_[c] != kBinary && texts[c].exact) units = decimal_in_units(texts[c], decade_[c]);
       if (decade_[c] != kBinary && !units) {
-        throw InputError(where(path_, line) + channels_[c].name + ": '" + fmt::format("{:.17g}", values[c]) +
+        const std::string value = texts[c].exact ? fmt::format("{}e{}", texts[c].digits, texts[c].exponent)
+                                                 : fmt::format("{:.17g}", values[c]);
+        throw InputError(where(path_, line) + channels_[c].name + ": '" + value +
                          "' is not plain decimal text or too far from the channel's first value for its resolution");
       }
-      if (units) steps = static_cast<double>(static_cast<Int128>(*units) - first_units_[c]);
+      const double steps = units ? static_cast<double>(static_cast<Int128>(*units) - first_units_[c])
+                                 : (values[c] - first_[c]) / quanta_[c];
       if (!(std::fabs(steps) < 4.6e18)) {
         throw InputError(where(path_, line) + channels_[c].name + " moved more than 10^9 typical steps from its first "
                          "value: too large a range for one series");
@@ -392,7 +402,7 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
     host::trajectory::ImuRow row;
     for (;;) {
       try {
-        if (!reader.next(row)) break;
+        if (!reader.next(row, quantizer.needs_values())) break;
       } catch (const host::trajectory::DatasetError& error) {
         throw InputError(error.what());
       }
@@ -402,7 +412,7 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
         values[i] = row.gyro_rad_s[static_cast<Eigen::Index>(i)];
         values[i + 3] = row.accel_m_s2[static_cast<Eigen::Index>(i)];
       }
-      for (std::size_t i = 0; i < 6; ++i) texts[i] = parse_decimal(reader.value_texts()[i]);
+      for (std::size_t i = 0; i < 6; ++i) texts[i] = reader.value_decimals()[i];
       quantizer.add(line_number, row.time_ns, values, texts);
     }
     if (reader.torn_lines() > 0) info.notes.push_back(reader.torn_note());
@@ -449,7 +459,7 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
       for (std::size_t i = 0; i < options.columns.size(); ++i) {
         const std::string_view field = fields[static_cast<std::size_t>(options.columns[i])];
         values[i] = parse_double(field, path, line_number) * unit_factor;
-        texts[i] = parse_decimal(field);
+        texts[i] = host::text::parse_decimal(field);
       }
       quantizer.add(line_number, 0, values, texts);
     }

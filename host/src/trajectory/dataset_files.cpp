@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cerrno>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -287,7 +288,7 @@ std::uint64_t EurocImuReader::line_number() const { return lines_->line_number()
 std::uint64_t EurocImuReader::torn_lines() const { return lines_->torn_lines(); }
 std::string EurocImuReader::torn_note() const { return lines_->torn_note(); }
 
-bool EurocImuReader::next(ImuRow& row) {
+bool EurocImuReader::next(ImuRow& row, bool values) {
   text::LineReader& lines = *lines_;
   std::string_view line;
   try {
@@ -331,6 +332,15 @@ bool EurocImuReader::next(ImuRow& row) {
   for (std::size_t k = 0; k < 6; ++k) {
     std::string_view text = fields[k + 1];
     texts_[k] = text;
+    decimals_[k] = text::parse_decimal(text);
+    if (!values && decimals_[k].exact) {
+      v[k] = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
+    if (const std::optional<double> exact = text::exact_double(decimals_[k])) {  // most values: no second parse
+      v[k] = *exact;
+      continue;
+    }
     if (text.size() > 1 && text[0] == '+' && text[1] != '-' && text[1] != '+') text.remove_prefix(1);  // printf("%+f")
     const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), v[k]);
     if (error != std::errc() || end != text.data() + text.size()) {

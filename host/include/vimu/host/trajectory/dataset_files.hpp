@@ -17,6 +17,7 @@
 
 #include <Eigen/Geometry>
 
+#include "vimu/host/text/decimal_text.hpp"
 #include "vimu/host/spline/spline_fit.hpp"
 
 namespace vimu::host::text {
@@ -93,10 +94,14 @@ class EurocImuReader {
   ~EurocImuReader();
   EurocImuReader(const EurocImuReader&) = delete;
   EurocImuReader& operator=(const EurocImuReader&) = delete;
-  // False at the end. Throws DatasetError "name:line: problem".
-  bool next(ImuRow& row);
-  // The six values of the row just read as written (w xyz, a xyz), for readers that keep digits.
+  // False at the end. Throws DatasetError "name:line: problem". With values = false, values
+  // written as plain decimals (value_decimals) are checked but not made into doubles (row's
+  // gyro and accel hold NaN there): for readers that keep the digits.
+  bool next(ImuRow& row, bool values = true);
+  // The six values of the row just read as written (w xyz, a xyz), for readers that keep
+  // digits; and as the decimals they spell (text/decimal_text.hpp).
   const std::array<std::string_view, 6>& value_texts() const { return texts_; }
+  const std::array<text::DecimalText, 6>& value_decimals() const { return decimals_; }
   std::uint64_t line_number() const;
   std::uint64_t torn_lines() const;
   std::string torn_note() const;  // empty when the last line was complete
@@ -104,6 +109,7 @@ class EurocImuReader {
  private:
   std::unique_ptr<text::LineReader> lines_;
   std::array<std::string_view, 6> texts_{};
+  std::array<text::DecimalText, 6> decimals_{};
   bool have_last_ = false;
   std::int64_t last_ns_ = 0;
 };

@@ -1,19 +1,45 @@
-#include "io/decimal_text.hpp"
+#include "vimu/host/text/decimal_text.hpp"
 
+#include <array>
+#include <cstdint>
 #include <cstdlib>
 
-namespace vimu::tools {
+namespace vimu::host::text {
 namespace {
 
 __extension__ typedef __int128 Int128;
 constexpr int kMaxDigits = 18;
 constexpr int kMaxExponent = 100000;  // beyond: not a value a record holds
 
+constexpr int kMaxExactPowerOfTen = 22;  // 10^22 = 2^22 5^22 with 5^22 < 2^53: exact in a double
+constexpr std::int64_t kMaxExactDigits = std::int64_t{1} << 53;
+
+constexpr std::array<std::int64_t, 19> kPowersOfTen = [] {
+  std::array<std::int64_t, 19> powers{};
+  std::int64_t value = 1;
+  for (auto& p : powers) {
+    p = value;
+    if (value <= INT64_MAX / 10) value *= 10;
+  }
+  return powers;
+}();
+
 Int128 power_of_ten(int n) {
-  Int128 value = 1;
-  for (int i = 0; i < n; ++i) value *= 10;
+  if (n < static_cast<int>(kPowersOfTen.size())) return kPowersOfTen[static_cast<std::size_t>(n)];
+  Int128 value = kPowersOfTen.back();
+  for (int i = static_cast<int>(kPowersOfTen.size()) - 1; i < n; ++i) value *= 10;
   return value;
 }
+
+constexpr std::array<double, kMaxExactPowerOfTen + 1> kExactPowersOfTen = [] {
+  std::array<double, kMaxExactPowerOfTen + 1> powers{};
+  double value = 1;
+  for (auto& p : powers) {
+    p = value;
+    value *= 10;
+  }
+  return powers;
+}();
 
 }  // namespace
 
@@ -70,6 +96,7 @@ DecimalText parse_decimal(std::string_view text) {
 std::optional<std::int64_t> decimal_in_units(const DecimalText& value, int unit_exponent) {
   const long shift = static_cast<long>(value.exponent) - unit_exponent;
   if (value.digits == 0) return 0;
+  if (shift == 0) return value.digits;  // the common case: written at the unit (|digits| <= 10^18)
   Int128 result = 0;
   if (shift >= 0) {
     if (shift > 19) return std::nullopt;
@@ -85,4 +112,12 @@ std::optional<std::int64_t> decimal_in_units(const DecimalText& value, int unit_
   return static_cast<std::int64_t>(result);
 }
 
-}  // namespace vimu::tools
+std::optional<double> exact_double(const DecimalText& value) {
+  if (!value.exact || value.digits == 0 || value.digits >= kMaxExactDigits || value.digits <= -kMaxExactDigits) return std::nullopt;
+  if (value.exponent < -kMaxExactPowerOfTen || value.exponent > kMaxExactPowerOfTen) return std::nullopt;
+  const auto digits = static_cast<double>(value.digits);  // exact below 2^53
+  return value.exponent >= 0 ? digits * kExactPowersOfTen[static_cast<std::size_t>(value.exponent)]
+                             : digits / kExactPowersOfTen[static_cast<std::size_t>(-value.exponent)];
+}
+
+}  // namespace vimu::host::text

@@ -6,7 +6,7 @@
 #include <optional>
 #include <string_view>
 
-namespace vimu::tools {
+namespace vimu::host::text {
 
 struct DecimalText {
   bool exact = false;        // false: not plain decimal (then use the binary value)
@@ -20,4 +20,9 @@ DecimalText parse_decimal(std::string_view text);
 // not fit an int64.
 std::optional<std::int64_t> decimal_in_units(const DecimalText& value, int unit_exponent);
 
-}  // namespace vimu::tools
+// The nearest double, when one IEEE operation on exact operands gives it (digits below 2^53,
+// a power of ten up to 10^22: Clinger's fast path, so the value from_chars returns); nullopt
+// otherwise (and for zero, whose sign the text decides).
+std::optional<double> exact_double(const DecimalText& value);
+
+}  // namespace vimu::host::text
