@@ -339,9 +339,12 @@ std::vector<TauEstimate> tau_estimates(const std::vector<LevelEstimate>& levels,
   return p.taus;
 }
 
-FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_s, double scale,
-                          const FitOptions& options) {
-  FitResult result;
+namespace {
+
+// The variance-domain fit; the per-tau intervals under its model are left to the caller (false:
+// no fit was possible, result.taus are the bare estimates).
+bool fit_variance_domain(const std::vector<LevelEstimate>& levels, double tau0_s, double scale,
+                         const FitOptions& options, FitResult& result) {
   // The fit uses a few cluster sizes per octave: denser levels add little information and
   // make the covariance matrix nearly singular.
   std::vector<LevelEstimate> selected;
@@ -362,7 +365,7 @@ FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_
   }
   if (n < static_cast<Eigen::Index>(enabled.size()) + 1 || enabled.empty()) {
     result.taus = p.taus;
-    return result;
+    return false;
   }
   Eigen::MatrixXd basis(n, static_cast<Eigen::Index>(kNoiseTerms));
   Eigen::VectorXd observed(n);
@@ -437,37 +440,52 @@ FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_
     // it covers as often as an identified interval (the two-sided end covered 97.5 %).
     out.high = std::sqrt(std::max(0.0, theta + (out.identified ? quantile : one_sided) * sigma));
   }
-  result.taus = tau_estimates(levels, tau0_s, scale, result.model, options.confidence, options.covariance_cache);
   result.random_walk_variance_domain = result.parameters[kRandomWalk];
+  return true;
+}
+
+}  // namespace
+
+FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_s, double scale,
+                          const FitOptions& options) {
+  FitResult result;
+  if (fit_variance_domain(levels, tau0_s, scale, options, result)) {
+    result.taus = tau_estimates(levels, tau0_s, scale, result.model, options.confidence, options.covariance_cache);
+  }
   return result;
 }
 
 FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, const std::vector<BlockSeries>& segments,
                           double tau0_s, double scale, const FitOptions& options) {
-  FitResult result = fit_noise_model(levels, tau0_s, scale, options);
+  FitResult result;
+  if (!fit_variance_domain(levels, tau0_s, scale, options, result)) return result;
+  // The intervals per tau under the final model (once: the refinement may change it).
+  const auto with_intervals = [&](FitResult& r) -> FitResult& {
+    r.taus = tau_estimates(levels, tau0_s, scale, r.model, options.confidence, options.covariance_cache);
+    return r;
+  };
   const auto& p = result.parameters;
   const bool slow_terms_absent = (!options.enabled[kBiasInstability] || !p[kBiasInstability].identified) &&
                                  (!options.enabled[kRateRamp] || !p[kRateRamp].identified);
   if (!options.refine_random_walk || !options.enabled[kRandomWalk] ||
       !(result.model.value[kWhite] > 0 || result.model.value[kQuantization] > 0) ||  // no fit, or no fast noise
       (!slow_terms_absent && p[kRandomWalk].identified)) {  // B or R beside an identified K: nothing to refine or bound
-    return result;
+    return with_intervals(result);
   }
   const LikelihoodEstimate refined = random_walk_by_likelihood(segments, result.model, tau0_s, options.confidence);
-  if (!refined.applied) return result;
+  if (!refined.applied) return with_intervals(result);
   if (!slow_terms_absent) {
     // B or R took the long-tau power, so the fit's K bound is conditional on them being real;
     // a spurious B or R made it too tight (accel K covered 83 % of seeds). The likelihood takes
     // all of that power as K: the largest K the data allow, the honest bound of an unidentified K.
     ParameterEstimate& walk = result.parameters[kRandomWalk];
     if (!walk.identified) walk.high = std::max(walk.high, refined.random_walk.high);
-    return result;
+    return with_intervals(result);
   }
   result.parameters[kRandomWalk] = refined.random_walk;
   result.model.value[kRandomWalk] = refined.random_walk.estimate;
   result.random_walk_method = RandomWalkMethod::BlockLikelihood;
-  result.taus = tau_estimates(levels, tau0_s, scale, result.model, options.confidence, options.covariance_cache);
-  return result;
+  return with_intervals(result);
 }
 
 LineMethodResult fixed_slope_line_method(const std::vector<TauEstimate>& taus) {
