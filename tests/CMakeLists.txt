@@ -14,6 +14,8 @@ if(VIMU_BUILD_TESTS)
     unit/test_clock.cpp
     unit/test_clock_and_integration.cpp
     unit/test_crc_cobs.cpp
+    unit/test_decimal_text.cpp
+    unit/reference/previous_decimal_text.cpp
     unit/test_firmware_emulator.cpp
     unit/test_firmware_math.cpp
     unit/test_wide_integer.cpp

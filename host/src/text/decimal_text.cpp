@@ -41,55 +41,72 @@ constexpr std::array<double, kMaxExactPowerOfTen + 1> kExactPowersOfTen = [] {
   return powers;
 }();
 
+// The mantissa as its digits are read: the first kMaxDigits significant ones kept, the first
+// one dropped deciding the rounding.
+struct Mantissa {
+  std::int64_t digits = 0;
+  int kept = 0, exponent = 0, seen = 0;
+  bool round_up = false;
+};
+
+// The run of digits at p (the integer part, or the fraction after the point), one tight loop
+// per kind of digit: leading zeros, kept digits, dropped digits.
+void scan_digits(const char*& p, const char* end, Mantissa& m, bool fraction) {
+  if (m.kept == 0) {
+    for (; p != end && *p == '0'; ++p) {  // leading zeros carry no digit, only place
+      ++m.seen;
+      if (fraction) --m.exponent;
+    }
+  }
+  for (; p != end && m.kept < kMaxDigits; ++p) {
+    const auto digit = static_cast<unsigned>(*p - '0');
+    if (digit > 9) return;
+    m.digits = m.digits * 10 + static_cast<std::int64_t>(digit);
+    ++m.kept;
+    ++m.seen;
+    if (fraction) --m.exponent;
+  }
+  for (; p != end; ++p) {
+    const auto digit = static_cast<unsigned>(*p - '0');
+    if (digit > 9) return;
+    if (m.kept == kMaxDigits) m.round_up = digit >= 5;
+    m.kept = kMaxDigits + 1;
+    ++m.seen;
+    if (!fraction) ++m.exponent;
+  }
+}
+
 }  // namespace
 
 DecimalText parse_decimal(std::string_view text) {
   DecimalText out;
-  std::size_t i = 0;
+  const char* p = text.data();
+  const char* const end = p + text.size();
   bool negative = false;
-  if (i < text.size() && (text[i] == '+' || text[i] == '-')) negative = text[i++] == '-';
-  std::int64_t digits = 0;
-  int kept = 0, exponent = 0, seen = 0;
-  bool round_up = false, point = false;
-  for (; i < text.size(); ++i) {
-    const char ch = text[i];
-    if (ch == '.' && !point) {
-      point = true;
-      continue;
-    }
-    if (ch < '0' || ch > '9') break;
-    ++seen;
-    if (kept == 0 && ch == '0') {  // leading zeros carry no digit, only place
-      if (point) --exponent;
-      continue;
-    }
-    if (kept < kMaxDigits) {
-      digits = digits * 10 + (ch - '0');
-      ++kept;
-      if (point) --exponent;
-    } else {
-      if (kept == kMaxDigits) round_up = ch >= '5';  // the first dropped digit decides
-      kept = kMaxDigits + 1;
-      if (!point) ++exponent;
-    }
+  if (p != end && (*p == '+' || *p == '-')) negative = *p++ == '-';
+  Mantissa m;
+  scan_digits(p, end, m, false);
+  if (p != end && *p == '.') {
+    ++p;
+    scan_digits(p, end, m, true);
   }
-  if (seen == 0) return out;
-  if (i < text.size() && (text[i] == 'e' || text[i] == 'E')) {
-    ++i;
+  if (m.seen == 0) return out;
+  if (p != end && (*p == 'e' || *p == 'E')) {
+    ++p;
     bool exponent_negative = false;
-    if (i < text.size() && (text[i] == '+' || text[i] == '-')) exponent_negative = text[i++] == '-';
+    if (p != end && (*p == '+' || *p == '-')) exponent_negative = *p++ == '-';
     int written = 0, count = 0;
-    for (; i < text.size() && text[i] >= '0' && text[i] <= '9'; ++i, ++count) {
-      if (written < kMaxExponent) written = written * 10 + (text[i] - '0');
+    for (; p != end && *p >= '0' && *p <= '9'; ++p, ++count) {
+      if (written < kMaxExponent) written = written * 10 + (*p - '0');
     }
     if (count == 0 || written >= kMaxExponent) return out;
-    exponent += exponent_negative ? -written : written;
+    m.exponent += exponent_negative ? -written : written;
   }
-  if (i != text.size()) return out;
-  if (round_up) ++digits;  // 10^18 at most: still an int64
+  if (p != end) return out;
+  if (m.round_up) ++m.digits;  // 10^18 at most: still an int64
   out.exact = true;
-  out.digits = negative ? -digits : digits;
-  out.exponent = digits == 0 ? 0 : exponent;
+  out.digits = negative ? -m.digits : m.digits;
+  out.exponent = m.digits == 0 ? 0 : m.exponent;
   return out;
 }
 

@@ -296,18 +296,24 @@ bool EurocImuReader::next(ImuRow& row, bool values) {
   } catch (const text::TextError& error) {
     throw DatasetError(error.what());
   }
-  // Fields separated by commas and/or blanks (EuRoC writes commas; hand-made files vary).
+  // Fields separated by commas and/or blanks (EuRoC writes commas; hand-made files vary),
+  // found with a table lookup per character (this loop is most of reading a large file).
+  static constexpr std::array<bool, 256> kSeparator = [] {
+    std::array<bool, 256> table{};
+    table[static_cast<unsigned char>(',')] = table[static_cast<unsigned char>(' ')] = table[static_cast<unsigned char>('\t')] = true;
+    return table;
+  }();
   std::array<std::string_view, 7> fields{};
   std::size_t count = 0;
-  std::size_t start = 0;
-  for (std::size_t i = 0; i <= line.size(); ++i) {
-    const bool separator = i == line.size() || line[i] == ',' || line[i] == ' ' || line[i] == '\t';
-    if (!separator) continue;
-    if (i > start) {
-      if (count < fields.size()) fields[count] = line.substr(start, i - start);
-      ++count;
-    }
-    start = i + 1;
+  const char* p = line.data();
+  const char* const line_end = p + line.size();
+  for (;;) {
+    while (p != line_end && kSeparator[static_cast<unsigned char>(*p)]) ++p;
+    if (p == line_end) break;
+    const char* const start = p;
+    while (p != line_end && !kSeparator[static_cast<unsigned char>(*p)]) ++p;
+    if (count < fields.size()) fields[count] = std::string_view(start, static_cast<std::size_t>(p - start));
+    ++count;
   }
   if (count != 7) {
     throw DatasetError(lines.where() + "expected 7 fields (EuRoC imu0: timestamp ns, 3 gyro rad/s, 3 accel m/s^2), got " +
