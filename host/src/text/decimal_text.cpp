@@ -78,10 +78,8 @@ void scan_digits(const char*& p, const char* end, Mantissa& m, bool fraction) {
 
 }  // namespace
 
-DecimalText parse_decimal(std::string_view text) {
+DecimalText parse_decimal_prefix(const char*& p, const char* end) {
   DecimalText out;
-  const char* p = text.data();
-  const char* const end = p + text.size();
   bool negative = false;
   if (p != end && (*p == '+' || *p == '-')) negative = *p++ == '-';
   Mantissa m;
@@ -102,12 +100,18 @@ DecimalText parse_decimal(std::string_view text) {
     if (count == 0 || written >= kMaxExponent) return out;
     m.exponent += exponent_negative ? -written : written;
   }
-  if (p != end) return out;
   if (m.round_up) ++m.digits;  // 10^18 at most: still an int64
   out.exact = true;
   out.digits = negative ? -m.digits : m.digits;
   out.exponent = m.digits == 0 ? 0 : m.exponent;
   return out;
+}
+
+DecimalText parse_decimal(std::string_view text) {
+  const char* p = text.data();
+  const char* const end = p + text.size();
+  const DecimalText out = parse_decimal_prefix(p, end);
+  return p == end ? out : DecimalText{};
 }
 
 std::optional<std::int64_t> decimal_in_units(const DecimalText& value, int unit_exponent) {

@@ -311,6 +311,11 @@ bool EurocImuReader::next(ImuRow& row, bool values) {
     while (p != line_end && kSeparator[static_cast<unsigned char>(*p)]) ++p;
     if (p == line_end) break;
     const char* const start = p;
+    if (count >= 1 && count <= decimals_.size()) {  // a value: read as decimal digits on the way
+      text::DecimalText& decimal = decimals_[count - 1];
+      decimal = text::parse_decimal_prefix(p, line_end);
+      if (p != line_end && !kSeparator[static_cast<unsigned char>(*p)]) decimal = {};  // more follows: not plain decimal
+    }
     while (p != line_end && !kSeparator[static_cast<unsigned char>(*p)]) ++p;
     if (count < fields.size()) fields[count] = std::string_view(start, static_cast<std::size_t>(p - start));
     ++count;
@@ -338,7 +343,6 @@ bool EurocImuReader::next(ImuRow& row, bool values) {
   for (std::size_t k = 0; k < 6; ++k) {
     std::string_view text = fields[k + 1];
     texts_[k] = text;
-    decimals_[k] = text::parse_decimal(text);
     if (!values && decimals_[k].exact) {
       v[k] = std::numeric_limits<double>::quiet_NaN();
       continue;

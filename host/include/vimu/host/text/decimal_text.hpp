@@ -15,6 +15,9 @@ struct DecimalText {
 };
 
 DecimalText parse_decimal(std::string_view text);
+// The decimal at the start of [p, end), p left after it: the caller checks what follows (a
+// field separator, for readers that split and parse in one pass).
+DecimalText parse_decimal_prefix(const char*& p, const char* end);
 
 // The value in units of 10^unit_exponent, rounded half away from zero; nullopt when it does
 // not fit an int64.
