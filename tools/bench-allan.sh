@@ -1,12 +1,18 @@
 #!/usr/bin/env bash
 # Allan speed: estimator throughput (Google Benchmark, 8.64 M values = 2 h x 200 Hz x 6
-# axes) and `vimu allan` end to end on a generated 2 h, 200 Hz EuRoC CSV.
-# Usage: tools/bench-allan.sh
+# axes), `vimu allan` end to end on a generated 2 h, 200 Hz EuRoC CSV (best and median of
+# --runs, peak memory), and, when python3-numpy is there, a fully overlapping ADEV in numpy
+# (the textbook estimator allantools' oadev computes; allantools is no Debian package) on the
+# same values and cluster sizes, timed in memory in the same run, with the ratio.
+# Usage: tools/bench-allan.sh [--runs N]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+runs=5
+if [ "${1:-}" = "--runs" ]; then runs=$2; fi
 cmake --preset release >/dev/null
 cmake --build --preset release --target bench_allan vimu >/dev/null
-build/release/tests/bench/bench_allan --benchmark_filter='SixAxesTwoHours/64'
+build/release/tests/bench/bench_allan --benchmark_filter='SixAxesTwoHours/64' --benchmark_repetitions=3 \
+  --benchmark_report_aggregates_only=true
 csv=build/bench-euroc-2h.csv
 if [ ! -f "$csv" ]; then
   /usr/bin/python3 - "$csv" <<'PY'
@@ -24,5 +30,43 @@ with open(sys.argv[1], "w") as f:
         np.savetxt(f, block, fmt=["%d"] + ["%.9f"] * 6, delimiter=",")
 PY
 fi
-echo "vimu allan on $csv ($(wc -l <"$csv") lines):"
-/usr/bin/time -f "  %e s wall, %M KB peak memory" build/release/tools/vimu allan "$csv" --json /dev/null >/dev/null
+echo "vimu allan on $csv ($(wc -l <"$csv") lines), $runs runs:"
+json=build/bench-allan.json
+times=()
+for _ in $(seq "$runs"); do
+  out=$( { /usr/bin/time -f "%e %M" build/release/tools/vimu allan "$csv" --json "$json" >/dev/null; } 2>&1 | tail -1)
+  times+=("${out% *}")
+  peak_kb=${out#* }
+done
+sorted=$(printf '%s\n' "${times[@]}" | sort -n)
+best=$(echo "$sorted" | head -1)
+median=$(echo "$sorted" | sed -n "$(( (runs + 1) / 2 ))p")
+echo "  best ${best} s, median ${median} s wall (runs: ${times[*]}), ${peak_kb} KB peak memory (last run)"
+
+if /usr/bin/python3 -c "import numpy" 2>/dev/null; then
+  /usr/bin/python3 - "$csv" "$json" "$best" <<'PY'
+import json, sys, time
+import numpy as np
+csv, report, best = sys.argv[1], sys.argv[2], float(sys.argv[3])
+data = np.loadtxt(csv, delimiter=",", comments="#", usecols=range(1, 7))
+n = data.shape[0]
+# The cluster sizes vimu reported (8 per octave), every one of them fully overlapping.
+with open(report) as f:
+    r = json.load(f)
+ms = sorted({round(t * 200) for ch in r["channels"] for t in ch["tau_s"]})
+start = time.perf_counter()
+adev = np.empty((len(ms), 6))
+for axis in range(6):
+    theta = np.concatenate(([0.0], np.cumsum(data[:, axis] - data[:, axis].mean())))
+    for i, m in enumerate(ms):
+        d = theta[2 * m:] - 2 * theta[m:-m] + theta[:-2 * m]
+        adev[i, axis] = np.sqrt(np.dot(d, d) / (2.0 * m * m * d.size))
+seconds = time.perf_counter() - start
+# The stride-1 levels (m < 128) are the same estimator: the two must agree closely.
+ours = {round(t * 200): a for t, a in zip(r["channels"][0]["tau_s"], r["channels"][0]["adev"])}
+worst = max(abs(ours[m] / adev[i, 0] - 1) for i, m in enumerate(ms) if m < 128 and m in ours)
+print(f"numpy fully overlapping ADEV, same {n} x 6 values, {len(ms)} cluster sizes, in memory (no parsing): "
+      f"{seconds:.2f} s; vimu allan end to end (parse, estimate, fit): {best:.2f} s = {seconds / best:.1f} times faster; "
+      f"m < 128 agree to {worst:.1e} (relative)")
+PY
+fi

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -93,17 +95,10 @@ TEST(BlockLikelihood, DifferenceCovarianceMatchesExplicitWeights) {
   }
 }
 
-TEST(BlockLikelihood, BandedLikelihoodEqualsDenseCholesky) {
-  std::mt19937_64 random(3);
-  std::normal_distribution<double> normal;
-  const double tau0 = 0.01;
-  const NoiseModel model = model_qnk(3e-4, 0.02, 2e-3);
-  std::vector<BlockSeries> segments(2);
-  segments[0].block_length = 4, segments[1].block_length = 16;
-  segments[0].means.resize(40), segments[1].means.resize(25);
+// The cost by a dense Cholesky factorization of each segment's covariance (the reference).
+double dense_cost(const std::vector<BlockSeries>& segments, const NoiseModel& model, double tau0) {
   double dense = 0;
-  for (BlockSeries& s : segments) {
-    for (double& m : s.means) m = 0.05 * normal(random);
+  for (const BlockSeries& s : segments) {
     const auto n = static_cast<Eigen::Index>(s.means.size() - 1);
     const DifferenceCovariance c = difference_covariance(model, tau0, s.block_length);
     Eigen::MatrixXd sigma = Eigen::MatrixXd::Zero(n, n);
@@ -115,11 +110,57 @@ TEST(BlockLikelihood, BandedLikelihoodEqualsDenseCholesky) {
       if (i + 2 < n) sigma(i, i + 2) = sigma(i + 2, i) = c.lag2;
     }
     const Eigen::LLT<Eigen::MatrixXd> llt(sigma);
-    ASSERT_EQ(llt.info(), Eigen::Success);
+    EXPECT_EQ(llt.info(), Eigen::Success);
     const Eigen::MatrixXd l = llt.matrixL();
     dense += l.diagonal().array().log().sum() + 0.5 * d.dot(llt.solve(d));
   }
+  return dense;
+}
+
+TEST(BlockLikelihood, BandedLikelihoodEqualsDenseCholesky) {
+  std::mt19937_64 random(3);
+  std::normal_distribution<double> normal;
+  const double tau0 = 0.01;
+  const NoiseModel model = model_qnk(3e-4, 0.02, 2e-3);
+  std::vector<BlockSeries> segments(2);
+  segments[0].block_length = 4, segments[1].block_length = 16;
+  segments[0].means.resize(40), segments[1].means.resize(25);
+  for (BlockSeries& s : segments) {
+    for (double& m : s.means) m = 0.05 * normal(random);
+  }
+  const double dense = dense_cost(segments, model, tau0);
   EXPECT_NEAR(negative_log_likelihood(segments, model, tau0), dense, 1e-9 * std::fabs(dense));
+}
+
+// Several models through the data at once (the grid and posterior of the K search): each cost
+// is the one computed alone, bit for bit, and each agrees with the dense factorization; a model
+// whose covariance is not positive definite costs +infinity without disturbing the others.
+TEST(BlockLikelihood, ModelsTakenTogetherCostWhatEachCostsAlone) {
+  std::mt19937_64 random(4);
+  std::normal_distribution<double> normal;
+  const double tau0 = 0.01;
+  std::vector<BlockSeries> segments(2);
+  segments[0].block_length = 4, segments[1].block_length = 16;
+  segments[0].means.resize(300), segments[1].means.resize(77);
+  for (BlockSeries& s : segments) {
+    for (double& m : s.means) m = 0.05 * normal(random);
+  }
+  std::vector<NoiseModel> models;
+  for (int i = 0; i < 11; ++i) models.push_back(model_qnk(1e-4 * i, 0.02, 1e-4 * std::pow(2.0, i)));
+  NoiseModel broken = model_qnk(0, 0.02, 0);
+  broken.value[kWhite] = std::numeric_limits<double>::quiet_NaN();
+  models.insert(models.begin() + 5, broken);
+  const std::vector<double> together = negative_log_likelihoods(segments, models, tau0);
+  ASSERT_EQ(together.size(), models.size());
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    const double alone = negative_log_likelihood(segments, models[i], tau0);
+    EXPECT_EQ(std::memcmp(&together[i], &alone, sizeof alone), 0) << "model " << i;
+    if (i == 5) {
+      EXPECT_EQ(together[i], std::numeric_limits<double>::infinity());
+      continue;
+    }
+    EXPECT_NEAR(together[i], dense_cost(segments, models[i], tau0), 1e-9 * std::fabs(together[i])) << "model " << i;
+  }
 }
 
 TEST(BlockLikelihood, CramerRaoClosedFormEqualsDenseFisherInformation) {

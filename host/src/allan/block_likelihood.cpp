@@ -1,8 +1,10 @@
 #include "vimu/host/allan/block_likelihood.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "vimu/host/allan/chi_squared.hpp"
 
@@ -51,48 +53,100 @@ DifferenceCovariance difference_covariance(const NoiseModel& model, double tau0_
   return c;
 }
 
-double negative_log_likelihood(const std::vector<BlockSeries>& segments, const NoiseModel& model, double tau0_s) {
+namespace {
+
+// One model's pass over a segment's block-mean differences: the banded Cholesky factor L of
+// the Toeplitz covariance row by row, z = L^-1 d. Its rows depend only on the two before; once
+// a row repeats the one before exactly (within tens of rows), every later row is that row, so
+// it and its log are reused (the same values, so the same sum).
+struct LikelihoodChain {
   double total = 0;
-  for (const BlockSeries& segment : segments) {
-    if (segment.means.size() < 2) continue;
-    const DifferenceCovariance g = difference_covariance(model, tau0_s, segment.block_length);
-    // Banded Cholesky factor L of the Toeplitz covariance, row by row; z = L^-1 d.
-    // The factor's rows depend only on the two before; once a row repeats the one before
-    // exactly (it converges within tens of rows), every later row is that row: reuse it and
-    // its log (the same values, so the same sum).
-    double diagonal_2 = 1, diagonal_1 = 1, sub_1 = 0, z_2 = 0, z_1 = 0;
-    bool steady = false;
-    double log_c = 0;
-    for (std::size_t i = 0; i + 1 < segment.means.size(); ++i) {
-      const double d = segment.means[i + 1] - segment.means[i];
-      if (steady) {
-        const double z = (d - sub_1 * z_2 - diagonal_2 * z_1) / diagonal_1;
-        total += log_c + 0.5 * z * z;
-        z_2 = z_1;
-        z_1 = z;
-        continue;
-      }
-      const double a = i >= 2 ? g.lag2 / diagonal_2 : 0;
-      const double b = i >= 1 ? (g.lag1 - a * sub_1) / diagonal_1 : 0;
-      const double square = g.lag0 - a * a - b * b;
-      if (!(square > 0)) return kInfinity;
-      const double c = std::sqrt(square);
-      const double z = (d - a * z_2 - b * z_1) / c;
-      log_c = std::log(c);
+  bool failed = false;  // the covariance is not positive definite: infinite cost
+  DifferenceCovariance g{};
+  double diagonal_2 = 1, diagonal_1 = 1, sub_1 = 0, z_2 = 0, z_1 = 0, log_c = 0;
+  bool steady = false;
+
+  void start_segment(const DifferenceCovariance& covariance) {
+    g = covariance;
+    diagonal_2 = 1, diagonal_1 = 1, sub_1 = 0, z_2 = 0, z_1 = 0, log_c = 0;
+    steady = false;
+  }
+  void row(std::size_t i, double d) {
+    if (steady) {  // a, b, c of the steady row are kept in sub_1, diagonal_2, diagonal_1
+      const double z = (d - sub_1 * z_2 - diagonal_2 * z_1) / diagonal_1;
       total += log_c + 0.5 * z * z;
-      steady = i >= 3 && c == diagonal_1 && diagonal_1 == diagonal_2 && b == sub_1;
-      diagonal_2 = diagonal_1;
-      diagonal_1 = c;
-      sub_1 = b;
       z_2 = z_1;
       z_1 = z;
-      if (steady) {  // from here on: a, b, c of this row (kept in sub_1, diagonal_2, diagonal_1)
-        sub_1 = a;
-        diagonal_2 = b;
-      }
+      return;
+    }
+    if (failed) return;
+    const double a = i >= 2 ? g.lag2 / diagonal_2 : 0;
+    const double b = i >= 1 ? (g.lag1 - a * sub_1) / diagonal_1 : 0;
+    const double square = g.lag0 - a * a - b * b;
+    if (!(square > 0)) {
+      failed = true;
+      return;
+    }
+    const double c = std::sqrt(square);
+    const double z = (d - a * z_2 - b * z_1) / c;
+    log_c = std::log(c);
+    total += log_c + 0.5 * z * z;
+    steady = i >= 3 && c == diagonal_1 && diagonal_1 == diagonal_2 && b == sub_1;
+    diagonal_2 = diagonal_1;
+    diagonal_1 = c;
+    sub_1 = b;
+    z_2 = z_1;
+    z_1 = z;
+    if (steady) {
+      sub_1 = a;
+      diagonal_2 = b;
     }
   }
-  return total;
+};
+
+constexpr std::size_t kChainsAtOnce = 4;  // independent chains interleaved: the CPU overlaps their latencies
+
+// The costs of `count` models (at most kChainsAtOnce), each exactly as alone.
+void chains_of_likelihood(const std::vector<BlockSeries>& segments, const NoiseModel* models, std::size_t count,
+                          double tau0_s, double* costs) {
+  std::array<LikelihoodChain, kChainsAtOnce> chains{};
+  for (const BlockSeries& segment : segments) {
+    if (segment.means.size() < 2) continue;
+    for (std::size_t c = 0; c < count; ++c) {
+      chains[c].start_segment(difference_covariance(models[c], tau0_s, segment.block_length));
+    }
+    for (std::size_t i = 0; i + 1 < segment.means.size(); ++i) {
+      const double d = segment.means[i + 1] - segment.means[i];
+      for (std::size_t c = 0; c < count; ++c) chains[c].row(i, d);
+    }
+  }
+  for (std::size_t c = 0; c < count; ++c) costs[c] = chains[c].failed ? kInfinity : chains[c].total;
+}
+
+// Costs of K = exp(log_k[i]) for every i.
+std::vector<double> costs_at(const std::vector<BlockSeries>& segments, const NoiseModel& model, double tau0_s,
+                             const std::vector<double>& log_k) {
+  std::vector<NoiseModel> models;
+  for (double x : log_k) models.push_back(with_random_walk(model, std::exp(x)));
+  return negative_log_likelihoods(segments, models, tau0_s);
+}
+
+}  // namespace
+
+double negative_log_likelihood(const std::vector<BlockSeries>& segments, const NoiseModel& model, double tau0_s) {
+  double cost = 0;
+  chains_of_likelihood(segments, &model, 1, tau0_s, &cost);
+  return cost;
+}
+
+std::vector<double> negative_log_likelihoods(const std::vector<BlockSeries>& segments, const std::vector<NoiseModel>& models,
+                                             double tau0_s) {
+  std::vector<double> costs(models.size());
+  for (std::size_t first = 0; first < models.size(); first += kChainsAtOnce) {
+    chains_of_likelihood(segments, models.data() + first, std::min(kChainsAtOnce, models.size() - first), tau0_s,
+                         costs.data() + first);
+  }
+  return costs;
 }
 
 LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& segments, const NoiseModel& model,
@@ -120,8 +174,11 @@ LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& seg
   auto at = [&](double log_k) { return cost(std::exp(log_k)); };
   int best = 0;
   double best_cost = kInfinity;
+  std::vector<double> grid(kGridPoints);
+  for (int i = 0; i < kGridPoints; ++i) grid[static_cast<std::size_t>(i)] = top - step * i;
+  const std::vector<double> grid_costs = costs_at(segments, model, tau0_s, grid);
   for (int i = 0; i < kGridPoints; ++i) {
-    const double c = at(top - step * i);
+    const double c = grid_costs[static_cast<std::size_t>(i)];
     if (c < best_cost) {
       best_cost = c;
       best = i;
@@ -190,10 +247,13 @@ LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& seg
   // below the grid where the likelihood equals its value at K = 0.
   const double bottom = top - kGridDecades * std::log(10.0);
   double weight = 0, weighted_k = 0;
+  std::vector<double> posterior(kPosteriorPoints);
+  for (int i = 0; i < kPosteriorPoints; ++i) posterior[static_cast<std::size_t>(i)] = bottom + (top - bottom) * i / (kPosteriorPoints - 1);
+  const std::vector<double> posterior_costs = costs_at(segments, model, tau0_s, posterior);
   for (int i = 0; i < kPosteriorPoints; ++i) {
-    const double log_k = bottom + (top - bottom) * i / (kPosteriorPoints - 1);
+    const double log_k = posterior[static_cast<std::size_t>(i)];
     const double k = std::exp(log_k);
-    const double w = std::exp(minimum - at(log_k)) * std::sqrt(k);  // density in log K: L(K) K^-1/2 K
+    const double w = std::exp(minimum - posterior_costs[static_cast<std::size_t>(i)]) * std::sqrt(k);  // density in log K: L(K) K^-1/2 K
     weight += w;
     weighted_k += w * k;
   }

@@ -39,6 +39,10 @@ DifferenceCovariance difference_covariance(const NoiseModel& model, double tau0_
 // -log likelihood (without the constant n/2 log 2 pi) of every segment's differences;
 // +infinity if the covariance is not positive definite.
 double negative_log_likelihood(const std::vector<BlockSeries>& segments, const NoiseModel& model, double tau0_s);
+// The same for several models, each exactly as alone: models are taken four at a time through
+// the data, their independent computations interleaved.
+std::vector<double> negative_log_likelihoods(const std::vector<BlockSeries>& segments, const std::vector<NoiseModel>& models,
+                                             double tau0_s);
 
 // Minimum differences for the refinement to be attempted.
 inline constexpr std::size_t kMinimumDifferences = 32;
