@@ -114,10 +114,9 @@ DecimalText parse_decimal(std::string_view text) {
   return p == end ? out : DecimalText{};
 }
 
-std::optional<std::int64_t> decimal_in_units(const DecimalText& value, int unit_exponent) {
+std::optional<std::int64_t> decimal_in_units_scaled(const DecimalText& value, int unit_exponent) {
   const long shift = static_cast<long>(value.exponent) - unit_exponent;
   if (value.digits == 0) return 0;
-  if (shift == 0) return value.digits;  // the common case: written at the unit (|digits| <= 10^18)
   Int128 result = 0;
   if (shift >= 0) {
     if (shift > 19) return std::nullopt;

@@ -21,7 +21,12 @@ DecimalText parse_decimal_prefix(const char*& p, const char* end);
 
 // The value in units of 10^unit_exponent, rounded half away from zero; nullopt when it does
 // not fit an int64.
-std::optional<std::int64_t> decimal_in_units(const DecimalText& value, int unit_exponent);
+std::optional<std::int64_t> decimal_in_units_scaled(const DecimalText& value, int unit_exponent);
+inline std::optional<std::int64_t> decimal_in_units(const DecimalText& value, int unit_exponent) {
+  if (value.digits == 0) return 0;
+  if (value.exponent == unit_exponent) return value.digits;  // the common case: written at the unit (|digits| <= 10^18)
+  return decimal_in_units_scaled(value, unit_exponent);
+}
 
 // The nearest double, when one IEEE operation on exact operands gives it (digits below 2^53,
 // a power of ten up to 10^22: Clinger's fast path, so the value from_chars returns); nullopt
