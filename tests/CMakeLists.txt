@@ -41,6 +41,12 @@ if(VIMU_BUILD_TESTS)
     target_link_libraries(vimu_portable_tests PRIVATE vimu_firmware_portable GTest::gtest_main vimu_warnings)
     gtest_discover_tests(vimu_portable_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
   endif()
+  # Every program of the tests labelled unit: what the ASan preset builds and runs.
+  add_custom_target(unit_test_programs)
+  add_dependencies(unit_test_programs vimu_unit_tests)
+  if(TARGET vimu_portable_tests)
+    add_dependencies(unit_test_programs vimu_portable_tests)
+  endif()
 
   # Long statistical checks of the firmware (release build only; too slow under ASan).
   add_executable(vimu_statistics_tests
@@ -92,7 +98,7 @@ if(VIMU_BUILD_TESTS)
     set_tests_properties(integration.profiles PROPERTIES LABELS integration TIMEOUT 600)
     add_test(NAME integration.twin
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_twin.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
-    set_tests_properties(integration.twin PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77)
+    set_tests_properties(integration.twin PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77 PROCESSORS 2)
     add_test(NAME integration.motion
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_motion.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
     set_tests_properties(integration.motion PROPERTIES LABELS integration TIMEOUT 900)
@@ -102,7 +108,7 @@ if(VIMU_BUILD_TESTS)
     # Issue 17: the camera side of synth against OpenCV and brute-force visibility.
     add_test(NAME integration.camera
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_camera.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.camera PROPERTIES LABELS integration TIMEOUT 600)
+    set_tests_properties(integration.camera PROPERTIES LABELS integration TIMEOUT 600 PROCESSORS 2)
     # Issue 17: ROS 2 bags read back by @mcap/core and the foxglove ros2 CDR reader (npm, run by nodejs).
     add_test(NAME integration.mcap
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_mcap.py $<TARGET_FILE:vimu> ${CMAKE_BINARY_DIR}/npm)

@@ -3,31 +3,49 @@
 # unit tests again under ASan + UBSan, firmware determinism across compilers and
 # optimization levels, every libFuzzer target for a bounded time, and the SocketCAN tests
 # under Debian's kernel in qemu (this machine's kernel has no CAN).
+#
+# Independent parts run side by side: the release tests, which mostly wait on real time,
+# beside the other builds; the real-kernel run beside the ASan tests, the determinism digests
+# and the fuzzers. Work that only needs CPU runs at nice 19, so the timing-sensitive tests keep
+# the processor when they need it.
 # Usage: tools/test.sh            (VIMU_FUZZ_SECONDS=N sets the time per fuzzer, default 60)
 set -uo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 fuzz_seconds=${VIMU_FUZZ_SECONDS:-60}
 jobs=$(nproc)
+started=$(date +%s)
 
 tools/install-deps.sh || { echo "test: installing dependencies failed"; exit 1; }
+# ccache (when installed) makes a rebuild of unchanged sources cheap; a clean clone on a machine
+# that ran the suite before reuses its cache.
+if command -v ccache >/dev/null; then export CMAKE_CXX_COMPILER_LAUNCHER=ccache; fi
 
 passed=0
 failed=0
 failed_names=()
 log_dir="$root/build/test-logs"
 mkdir -p "$log_dir"
+rm -f "$log_dir"/*.status
 
-# Runs ctest for a preset and adds its counts to the totals.
-run_ctest() {
+elapsed() { echo "$(( $(date +%s) - started )) s"; }
+fail() { failed=$((failed + 1)); failed_names+=("$1"); }
+
+# ctest for a preset, its output in the log (safe to run in the background).
+ctest_preset() {  # ctest_preset PRESET [ctest options...]
+  local preset=$1
+  shift
+  ctest --preset "$preset" "$@" >"$log_dir/ctest-$preset.log" 2>&1
+}
+# Adds a finished ctest log's counts to the totals.
+tally_ctest() {
   local preset=$1
   local log="$log_dir/ctest-$preset.log"
-  ctest --preset "$preset" -j "$jobs" 2>&1 | tee "$log"
   local line total bad
+  grep -E "^ *[0-9]+/[0-9]+ Test|tests passed|Total Test time" "$log" | tail -n 3
+  grep -E "\*\*\*Failed|\*\*\*Timeout|Not Run" "$log"
   line=$(grep -E "tests passed, [0-9]+ tests? failed out of [0-9]+" "$log" | tail -n1)
-  if [ -z "$line" ]; then
-    failed=$((failed + 1)); failed_names+=("ctest-$preset (no result)"); return
-  fi
+  if [ -z "$line" ]; then fail "ctest-$preset (no result)"; return; fi
   total=$(sed -E 's/.*out of ([0-9]+).*/\1/' <<<"$line")
   bad=$(sed -E 's/.* ([0-9]+) tests? failed.*/\1/' <<<"$line")
   passed=$((passed + total - bad))
@@ -35,69 +53,127 @@ run_ctest() {
   [ "$bad" -eq 0 ] || failed_names+=("ctest-$preset ($bad)")
 }
 
-build_preset() {  # build_preset PRESET [TARGET...]
+build_preset() {  # build_preset PRESET [TARGET...]; writes build-PRESET.status
   local preset=$1
   shift
   local targets=()
   for target in "$@"; do targets+=(--target "$target"); done
-  echo "== configure and build: $preset ${*:-}"
   if cmake --preset "$preset" >"$log_dir/configure-$preset.log" 2>&1 &&
      cmake --build --preset "$preset" -j "$jobs" "${targets[@]}" >"$log_dir/build-$preset.log" 2>&1; then
+    echo 0 >"$log_dir/build-$preset.status"
     return 0
   fi
-  echo "test: configure or build of preset $preset failed:"
-  tail -n 40 "$log_dir/configure-$preset.log" "$log_dir/build-$preset.log" 2>/dev/null
-  failed=$((failed + 1)); failed_names+=("build-$preset")
+  echo 1 >"$log_dir/build-$preset.status"
+  return 1
+}
+built() {  # built PRESET: true if its build succeeded; counts and shows a failure once
+  local preset=$1
+  [ "$(cat "$log_dir/build-$preset.status" 2>/dev/null)" = 0 ] && return 0
+  if [ ! -e "$log_dir/build-$preset.reported" ]; then
+    touch "$log_dir/build-$preset.reported"
+    echo "test: configure or build of preset $preset failed:"
+    tail -n 40 "$log_dir/configure-$preset.log" "$log_dir/build-$preset.log" 2>/dev/null
+    fail "build-$preset"
+  fi
   return 1
 }
 
-# 1. Release: unit, guard and integration tests.
-build_preset release && run_ctest release
-# 2. ASan + UBSan: the unit tests.
-build_preset asan && run_ctest asan
-# 3. Determinism: the firmware's frames are bit-identical at -O0 (debug), -O2 (asan),
-#    -O3 (release) and with clang (fuzz preset), checked by a digest of every frame byte.
-determinism_builds=(release asan)
-if build_preset debug count_firmware_steps; then determinism_builds+=(debug); fi
-if build_preset fuzz; then determinism_builds+=(fuzz); fi
-for motion in static course; do
-  digests=()
-  for preset in "${determinism_builds[@]}"; do
-    digests+=("$preset=$("$root/build/$preset/tests/bench/count_firmware_steps" 200000 "$motion" 2>&1 | tail -n1)")
-  done
-  printf '  %s\n' "${digests[@]}"
-  if [ "$(printf '%s\n' "${digests[@]}" | sed 's/^[a-z]*=//' | sort -u | wc -l)" -eq 1 ] && [ ${#digests[@]} -ge 4 ]; then
-    echo "== determinism ($motion): identical frames from ${determinism_builds[*]}"
-    passed=$((passed + 1))
-  else
-    echo "test: determinism ($motion) failed: the builds disagree or some are missing"
-    failed=$((failed + 1)); failed_names+=("determinism-$motion")
-  fi
-done
-
-# 4. Fuzzers, each for a bounded time from the committed seeds.
-if [ -x "$root/build/fuzz/tests/fuzz/fuzz_candump_line" ]; then
+# The five fuzzers, two at a time, each for a bounded time from the committed seeds.
+run_fuzzers() {
+  local fuzzer running=0
   for fuzzer in fuzz_classic_reassembly fuzz_fd_frame fuzz_cobs_stream fuzz_candump_line fuzz_trajectory_file; do
-    work="$root/build/fuzz/corpus-work/$fuzzer"
-    artifacts="$root/build/fuzz/artifacts/$fuzzer/"
+    local work="$root/build/fuzz/corpus-work/$fuzzer" artifacts="$root/build/fuzz/artifacts/$fuzzer/"
     mkdir -p "$work" "$artifacts"
+    ( "$root/build/fuzz/tests/fuzz/$fuzzer" -max_total_time="$fuzz_seconds" -print_final_stats=1 \
+        -artifact_prefix="$artifacts" "$work" "$root/tests/fuzz/corpus/$fuzzer" >"$log_dir/$fuzzer.log" 2>&1
+      echo $? >"$log_dir/$fuzzer.status" ) &
+    running=$((running + 1))
+    if [ "$running" -ge 2 ]; then wait -n; running=$((running - 1)); fi
+  done
+  wait
+}
+tally_fuzzers() {
+  local fuzzer
+  for fuzzer in fuzz_classic_reassembly fuzz_fd_frame fuzz_cobs_stream fuzz_candump_line fuzz_trajectory_file; do
     echo "== fuzz: $fuzzer for ${fuzz_seconds}s"
-    if "$root/build/fuzz/tests/fuzz/$fuzzer" -max_total_time="$fuzz_seconds" -print_final_stats=1 \
-         -artifact_prefix="$artifacts" "$work" "$root/tests/fuzz/corpus/$fuzzer" >"$log_dir/$fuzzer.log" 2>&1; then
+    if [ "$(cat "$log_dir/$fuzzer.status" 2>/dev/null)" = 0 ]; then
       grep -E "^Done|stat::number_of_executed_units" "$log_dir/$fuzzer.log" | head -n 2
       passed=$((passed + 1))
     else
       echo "test: $fuzzer found a problem:"; grep -E "ERROR|SUMMARY|Test unit written" "$log_dir/$fuzzer.log" | head
-      failed=$((failed + 1)); failed_names+=("$fuzzer")
+      fail "$fuzzer"
     fi
   done
-fi
+}
 
-# 5. Real-kernel SocketCAN: Debian's kernel under qemu with vcan0 (tests/realkernel/run.sh).
+# Firmware determinism: the frames are bit-identical at -O0 (debug), -O2 (asan), -O3
+# (release) and with clang (fuzz preset), by a digest of every frame byte.
+determinism() {
+  local motion preset
+  for motion in static course; do
+    for preset in release asan debug fuzz; do
+      if built "$preset" >/dev/null 2>&1; then
+        echo "$preset=$("$root/build/$preset/tests/bench/count_firmware_steps" 200000 "$motion" 2>&1 | tail -n1)"
+      fi
+    done >"$log_dir/determinism-$motion.log"
+  done
+}
+tally_determinism() {
+  local motion
+  for motion in static course; do
+    sed 's/^/  /' "$log_dir/determinism-$motion.log"
+    if [ "$(sed 's/^[a-z]*=//' "$log_dir/determinism-$motion.log" | sort -u | wc -l)" -eq 1 ] &&
+       [ "$(wc -l <"$log_dir/determinism-$motion.log")" -ge 4 ]; then
+      echo "== determinism ($motion): identical frames from release, asan, debug and fuzz"
+      passed=$((passed + 1))
+    else
+      echo "test: determinism ($motion) failed: the builds disagree or some are missing"
+      fail "determinism-$motion"
+    fi
+  done
+}
+
+# 1. Release build (everything; the CPU is free).
+echo "== configure and build: release ($(elapsed))"
+build_preset release
+built release || true
+
+# 2. The release tests (-j 3x the cores: most wait on real time; tests/CMakeLists.txt weights the
+#    CPU-bound ones by PROCESSORS) beside the other builds at nice 19: the ASan unit tests, the
+#    debug program of the determinism check, the fuzzers.
+echo "== release tests, and beside them the asan, debug and fuzz builds ($(elapsed))"
+( renice -n 19 -p "$BASHPID" >/dev/null
+  build_preset asan unit_test_programs count_firmware_steps
+  build_preset debug count_firmware_steps
+  build_preset fuzz ) &
+builds=$!
+if built release; then
+  ctest_preset release -j $((3 * jobs))
+  tally_ctest release
+fi
+wait "$builds"
+
+# 3. The real-kernel SocketCAN run (timing-sensitive: nice 0) beside, at nice 19, the ASan
+#    unit tests, the determinism digests and the fuzzers.
+echo "== real-kernel CAN (qemu), and beside it the asan tests, determinism and fuzzers ($(elapsed))"
+( renice -n 19 -p "$BASHPID" >/dev/null
+  if built asan >/dev/null 2>&1; then ctest_preset asan -j "$jobs"; fi
+  determinism
+  if built fuzz >/dev/null 2>&1 && [ -x "$root/build/fuzz/tests/fuzz/fuzz_candump_line" ]; then run_fuzzers; fi ) &
+side=$!
+rk_log="$log_dir/realkernel.log"
+if [ -x "$root/build/release/tools/vimu" ]; then
+  tests/realkernel/run.sh "$root/build/release" >"$rk_log" 2>&1
+fi
+wait "$side"
+
+for preset in asan debug fuzz; do built "$preset" || true; done
+if built asan >/dev/null 2>&1; then echo "== asan unit tests"; tally_ctest asan; fi
+tally_determinism
+if built fuzz >/dev/null 2>&1; then tally_fuzzers; fi
 if [ -x "$root/build/release/tools/vimu" ]; then
   echo "== real-kernel CAN (qemu)"
-  rk_log="$log_dir/realkernel.log"
-  tests/realkernel/run.sh "$root/build/release" 2>&1 | tee "$rk_log"
+  cat "$rk_log"
   rk_line=$(grep -E "^realkernel: [0-9]+ passed, [0-9]+ failed" "$rk_log" | tail -n1)
   if [ -n "$rk_line" ]; then
     rk_passed=$(awk '{print $2}' <<<"$rk_line")
@@ -106,11 +182,11 @@ if [ -x "$root/build/release/tools/vimu" ]; then
     failed=$((failed + rk_failed))
     [ "$rk_failed" -eq 0 ] || failed_names+=("realkernel ($rk_failed)")
   else
-    failed=$((failed + 1)); failed_names+=("realkernel (no result)")
+    fail "realkernel (no result)"
   fi
 fi
 
 echo
 if [ "$failed" -ne 0 ]; then echo "failed: ${failed_names[*]}"; fi
-echo "vimu: $passed passed, $failed failed"
+echo "vimu: $passed passed, $failed failed in $(elapsed)"
 [ "$failed" -eq 0 ]
