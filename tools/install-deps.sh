@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libcli11-dev libyaml-cpp-dev libfmt-dev nlohmann-json3-dev libgpiod-dev libcpp-httplib-dev zlib1g-dev libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   can-utils python3 python3-numpy python3-matplotlib python3-can python3-canmatrix python3-yaml python3-opencv prometheus nodejs npm
-  valgrind qemu-system-x86 busybox-static
+  valgrind qemu-system-x86 busybox-static ccache
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
 )
 # libFuzzer's runtime: Debian 12 packages it as libclang-rt-dev; Ubuntu 22.04 inside
