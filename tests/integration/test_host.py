@@ -150,7 +150,9 @@ def main():
         host.send_signal(signal.SIGTERM)
         host.wait(timeout=30)
         status = last_status(path("hangup"))
-        check(alive and host.returncode == 0 and status.get("hangups", 0) >= 1 and status.get("samples") == 2000,
+        # At least the 2000: a host that keeps reconnecting may open the same /dev/pts number
+        # again once another process (a test running beside this one) has been given it.
+        check(alive and host.returncode == 0 and status.get("hangups", 0) >= 1 and status.get("samples", 0) >= 2000,
               f"serial hang-up survived: alive {alive}, hangups {status.get('hangups')}, {status.get('samples')} samples, "
               f"exit {host.returncode}")
 
