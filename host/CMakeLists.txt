@@ -50,4 +50,8 @@ target_include_directories(vimu_host PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(vimu_host PUBLIC vimu_protocol Eigen3::Eigen PRIVATE Threads::Threads $<BUILD_INTERFACE:vimu_warnings>)
+# Eigen is most of every translation unit's parse: parsed once, precompiled (VIMU_PCH=OFF: not).
+if(VIMU_PCH)
+  target_precompile_headers(vimu_host PRIVATE <Eigen/Dense> <algorithm> <cmath> <string> <vector>)
+endif()
 set_target_properties(vimu_host PROPERTIES EXPORT_NAME host POSITION_INDEPENDENT_CODE ON)

@@ -6,7 +6,7 @@
 #include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
 
-#include "../options/number_option.hpp"
+#include "../options/number_parse.hpp"
 #include "euroc_dataset.hpp"
 
 namespace vimu::tools {
