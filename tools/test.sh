@@ -4,8 +4,8 @@
 # optimization levels, every libFuzzer target for a bounded time, and the SocketCAN tests
 # under Debian's kernel in qemu (this machine's kernel has no CAN).
 #
-# Independent parts run side by side: the release tests, which mostly wait on real time,
-# beside the other builds; the real-kernel run beside the ASan tests, the determinism digests
+# Independent parts run side by side: the release tests and then the real-kernel run, which
+# mostly wait on real time, beside the other builds, the ASan tests, the determinism digests
 # and the fuzzers. Work that only needs CPU runs at nice 19, so the timing-sensitive tests keep
 # the processor when they need it.
 # Usage: tools/test.sh            (VIMU_FUZZ_SECONDS=N sets the time per fuzzer, default 60)
@@ -53,19 +53,23 @@ tally_ctest() {
   [ "$bad" -eq 0 ] || failed_names+=("ctest-$preset ($bad)")
 }
 
-build_preset() {  # build_preset PRESET [TARGET...]; writes build-PRESET.status
+configure_preset() {  # configure_preset PRESET; a failure is written as the build's status
+  cmake --preset "$1" >"$log_dir/configure-$1.log" 2>&1 || echo 1 >"$log_dir/build-$1.status"
+}
+build_preset() {  # build_preset PRESET [TARGET...] (configured before); writes build-PRESET.status
   local preset=$1
   shift
   local targets=()
   for target in "$@"; do targets+=(--target "$target"); done
-  if cmake --preset "$preset" >"$log_dir/configure-$preset.log" 2>&1 &&
-     cmake --build --preset "$preset" -j "$jobs" "${targets[@]}" >"$log_dir/build-$preset.log" 2>&1; then
+  [ -e "$log_dir/build-$preset.status" ] && return 1  # its configure failed
+  if cmake --build --preset "$preset" -j "$jobs" "${targets[@]}" >"$log_dir/build-$preset.log" 2>&1; then
     echo 0 >"$log_dir/build-$preset.status"
     return 0
   fi
   echo 1 >"$log_dir/build-$preset.status"
   return 1
 }
+build_ok() { [ "$(cat "$log_dir/build-$1.status" 2>/dev/null)" = 0 ]; }  # no side effects: for the background
 built() {  # built PRESET: true if its build succeeded; counts and shows a failure once
   local preset=$1
   [ "$(cat "$log_dir/build-$preset.status" 2>/dev/null)" = 0 ] && return 0
@@ -106,13 +110,13 @@ tally_fuzzers() {
   done
 }
 
-# Firmware determinism: the frames are bit-identical at -O0 (debug), -O2 (asan), -O3
+# Firmware determinism: the frames are bit-identical at -O0 (debug), -O1 (asan), -O3
 # (release) and with clang (fuzz preset), by a digest of every frame byte.
 determinism() {
   local motion preset
   for motion in static course; do
     for preset in release asan debug fuzz; do
-      if built "$preset" >/dev/null 2>&1; then
+      if build_ok "$preset"; then
         echo "$preset=$("$root/build/$preset/tests/bench/count_firmware_steps" 200000 "$motion" 2>&1 | tail -n1)"
       fi
     done >"$log_dir/determinism-$motion.log"
@@ -133,44 +137,42 @@ tally_determinism() {
   done
 }
 
-# 1. Release build (everything; the CPU is free).
+# 1. Release build (everything; the CPU is free), and the other presets configured.
 echo "== configure and build: release ($(elapsed))"
+configure_preset release
 build_preset release
 built release || true
+for preset in asan debug fuzz; do configure_preset "$preset"; done
 
-# 2. The release tests (-j 3x the cores: most wait on real time; tests/CMakeLists.txt weights the
-#    CPU-bound ones by PROCESSORS) beside the other builds at nice 19: the ASan unit tests, the
-#    debug program of the determinism check, the fuzzers.
-echo "== release tests, and beside them the asan, debug and fuzz builds ($(elapsed))"
+# 2. In the foreground, the timing-sensitive parts one after the other: the release tests
+#    (-j 3x the cores: most wait on real time; tests/CMakeLists.txt weights the CPU-bound ones
+#    by PROCESSORS), then the real-kernel run in qemu. Beside them, at nice 19, everything that
+#    only needs CPU: the ASan build of the unit-test programs and their run, the debug program
+#    of the determinism check, the fuzz build, the determinism digests, the fuzzers.
+echo "== release tests and the real-kernel run; beside them the asan, debug and fuzz builds and runs ($(elapsed))"
 ( renice -n 19 -p "$BASHPID" >/dev/null
-  build_preset asan unit_test_programs count_firmware_steps
+  build_preset asan unit_test_programs count_firmware_steps && ctest_preset asan -j "$jobs"
   build_preset debug count_firmware_steps
-  build_preset fuzz ) &
-builds=$!
+  build_preset fuzz
+  determinism
+  if build_ok fuzz && [ -x "$root/build/fuzz/tests/fuzz/fuzz_candump_line" ]; then run_fuzzers; fi ) &
+side=$!
 if built release; then
   ctest_preset release -j $((3 * jobs))
   tally_ctest release
 fi
-wait "$builds"
-
-# 3. The real-kernel SocketCAN run (timing-sensitive: nice 0) beside, at nice 19, the ASan
-#    unit tests, the determinism digests and the fuzzers.
-echo "== real-kernel CAN (qemu), and beside it the asan tests, determinism and fuzzers ($(elapsed))"
-( renice -n 19 -p "$BASHPID" >/dev/null
-  if built asan >/dev/null 2>&1; then ctest_preset asan -j "$jobs"; fi
-  determinism
-  if built fuzz >/dev/null 2>&1 && [ -x "$root/build/fuzz/tests/fuzz/fuzz_candump_line" ]; then run_fuzzers; fi ) &
-side=$!
 rk_log="$log_dir/realkernel.log"
 if [ -x "$root/build/release/tools/vimu" ]; then
+  echo "== real-kernel CAN (qemu) ($(elapsed))"
   tests/realkernel/run.sh "$root/build/release" >"$rk_log" 2>&1
 fi
+echo "== waiting for the builds and runs beside ($(elapsed))"
 wait "$side"
 
 for preset in asan debug fuzz; do built "$preset" || true; done
-if built asan >/dev/null 2>&1; then echo "== asan unit tests"; tally_ctest asan; fi
+if build_ok asan; then echo "== asan unit tests"; tally_ctest asan; fi
 tally_determinism
-if built fuzz >/dev/null 2>&1; then tally_fuzzers; fi
+if build_ok fuzz; then tally_fuzzers; fi
 if [ -x "$root/build/release/tools/vimu" ]; then
   echo "== real-kernel CAN (qemu)"
   cat "$rk_log"
