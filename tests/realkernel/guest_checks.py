@@ -38,6 +38,15 @@ def sh(command):
     return subprocess.run(command, shell=True, capture_output=True, text=True)
 
 
+def wait_for_host(status_path, timeout_s=60):
+    """Until vimu host has opened its link: it creates the status file right after (under qemu
+    without KVM and a loaded machine its start-up can take longer than any fixed sleep)."""
+    deadline = time.time() + timeout_s
+    while not os.path.exists(status_path) and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.2)
+
+
 def digest_frames(frames):
     sha = hashlib.sha256()
     for can_id, data in frames:
@@ -210,7 +219,7 @@ def main():
     lsb = [2000 * math.pi / 180 / 2**15] * 3 + [8 * 9.80665 / 2**15] * 3
     host = subprocess.Popen([vimu, "host", "--link", "can:vcan0", "--log-dir", f"{SCRATCH}/host", "-q",
                              "--status", f"{SCRATCH}/host/status.jsonl"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(0.5)
+    wait_for_host(f"{SCRATCH}/host/status.jsonl")
     sh(f"{vimu} emulate --count 1000 --seed 41 --link can:vcan0")
     time.sleep(1)
     host.send_signal(signal.SIGTERM)
@@ -229,7 +238,7 @@ def main():
     dump = Candump(f"{SCRATCH}/four.log")
     host = subprocess.Popen([vimu, "host", "--link", "canfd:vcan0", "--log-dir", f"{SCRATCH}/four", "-q",
                              "--status", f"{SCRATCH}/four/status.jsonl"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(0.5)
+    wait_for_host(f"{SCRATCH}/four/status.jsonl")
     emulators = [subprocess.Popen([vimu, "emulate", "--count", str(four_samples), "--node", str(node), "--seed", str(50 + node),
                                    "--link", f"{'can' if node % 2 == 0 else 'canfd'}:vcan0"], stderr=subprocess.PIPE, text=True)
                  for node in range(4)]
@@ -259,7 +268,7 @@ def main():
     # start-up under qemu without KVM and cut off its last 200 samples).
     host = subprocess.Popen([vimu, "host", "--link", "can:vcan0", "--log-dir", f"{SCRATCH}/down", "-q",
                              "--status", f"{SCRATCH}/down/status.jsonl"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(0.5)
+    wait_for_host(f"{SCRATCH}/down/status.jsonl")
     emulator = subprocess.Popen([vimu, "emulate", "--count", "1200", "--seed", "42", "--link", "can:vcan0",
                                  "--report-json", f"{SCRATCH}/down-emulator.json"], stderr=subprocess.PIPE, text=True)
     time.sleep(2)
