@@ -60,6 +60,10 @@ struct LevelKernels {
   long double m;
   Kernel white, tent, angle;
 };
+LevelKernels level_kernels(std::uint64_t cluster_size) {
+  const auto m = static_cast<long double>(cluster_size);
+  return {m, white_kernel(m), tent_kernel(m), angle_kernel(m)};
+}
 
 // Covariance of d at two levels at lag h under the model (y units, theta in y * samples).
 struct CovarianceModel {
@@ -68,22 +72,16 @@ struct CovarianceModel {
   long double angle_variance;   // Q^2 / tau0^2
   long double flicker;          // (2 ln 2 / pi) B^2: its AVAR level
   long double cov(const LevelKernels& a, const LevelKernels& b, long double h) const {
-    long double c = 0;
-    if (white_variance > 0) c += white_variance * cross(a.white, b.white, h);
-    const long double tent = (walk_step > 0 || flicker > 0) ? cross(a.tent, b.tent, h) : 0;
-    if (walk_step > 0) c += walk_step * tent;
-    // Flicker has no finite-order kernel: use the random-walk shape scaled to its AVAR level
-    // (conservative: fewer degrees of freedom than true flicker).
-    if (flicker > 0) c += 3 * flicker / std::sqrt(a.m * b.m) * tent;
-    if (angle_variance > 0) c += angle_variance * cross(a.angle, b.angle, h);
-    return c;
+    return cov(a.m, b.m, cross(a.white, b.white, h), cross(a.tent, b.tent, h), cross(a.angle, b.angle, h));
   }
-  // The same from the kernels' cross sums at one lag, computed once (LagTable).
+  // The same from the kernels' cross sums at one lag (LagTable keeps them).
   long double cov(long double ma, long double mb, long double white, long double tent_cross, long double angle) const {
     long double c = 0;
     if (white_variance > 0) c += white_variance * white;
     const long double tent = (walk_step > 0 || flicker > 0) ? tent_cross : 0;
     if (walk_step > 0) c += walk_step * tent;
+    // Flicker has no finite-order kernel: use the random-walk shape scaled to its AVAR level
+    // (conservative: fewer degrees of freedom than true flicker).
     if (flicker > 0) c += 3 * flicker / std::sqrt(ma * mb) * tent;
     if (angle_variance > 0) c += angle_variance * angle;
     return c;
@@ -175,8 +173,7 @@ Prepared prepare(const std::vector<LevelEstimate>& levels, double tau0, double s
     t.tau_s = static_cast<double>(level.cluster_size) * tau0;
     t.avar = level.avar_overlapping * scale * scale;
     p.taus.push_back(t);
-    const auto m = static_cast<long double>(level.cluster_size);
-    p.kernels.push_back({m, white_kernel(m), tent_kernel(m), angle_kernel(m)});
+    p.kernels.push_back(level_kernels(level.cluster_size));
   }
   return p;
 }
@@ -322,8 +319,7 @@ std::shared_ptr<const CovarianceCache::Tables> CovarianceCache::tables(const std
   std::vector<LevelKernels> kernels;
   for (const TauEstimate& t : taus) {
     key.insert(key.end(), {t.cluster_size, t.stride, t.terms});
-    const auto m = static_cast<long double>(t.cluster_size);
-    kernels.push_back({m, white_kernel(m), tent_kernel(m), angle_kernel(m)});
+    kernels.push_back(level_kernels(t.cluster_size));
   }
   std::lock_guard lock(mutex_);
   auto& slot = made_[key];

@@ -10,14 +10,14 @@ constexpr std::size_t kBlock = 1024;
 __extension__ typedef __int128 Signed128;
 __extension__ typedef unsigned __int128 Unsigned128;
 
-// One AVX2 clone and a portable one, chosen at load time (GCC on x86-64 with glibc).
+// AVX-512, AVX2 and portable clones, chosen at load time (GCC on x86-64 with glibc).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define VIMU_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define VIMU_VECTOR_CLONES
 #endif
 
-// The sum of d^2 over t in [from, last] for one stride-1 cluster size m, in 64-bit lanes:
+// The sum of d^2 over `count` grid values for one cluster size (m grid values apart), in 64-bit lanes:
 // exact when every d is in [-2^26, 2^26) (then d^2 <= 2^52 and kBlock terms sum below 2^64),
 // else `wide` says so (d + 2^26, ORed over all terms, reaches 2^27). d is formed in unsigned
 // arithmetic: the wrapped value is the true d whenever that fits int64, as in the 128-bit path.
