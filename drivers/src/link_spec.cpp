@@ -27,8 +27,11 @@ LinkSpec parse_link(std::string_view text) {
     if (target.empty()) throw std::invalid_argument(quoted + ": give " + what + " after '" + kind + ":'");
   };
   if (kind == "pty") {
-    if (!target.empty()) throw std::invalid_argument(quoted + ": pty takes no argument (the path is made and printed)");
+    if (colon != std::string_view::npos && target.empty()) {
+      throw std::invalid_argument(quoted + ": give a path for the pty's name after 'pty:' (or just 'pty')");
+    }
     spec.kind = LinkKind::Pty;
+    spec.target = target;  // empty: only the printed /dev/pts path
   } else if (kind == "can" || kind == "canfd") {
     need_target("an interface (e.g. vcan0)");
     spec.kind = kind == "can" ? LinkKind::Can : LinkKind::CanFd;

@@ -338,6 +338,8 @@ def main():
         for args, expect in [(["--link", "can:vcan0", "--rate", "5000"], "cannot carry"),
                              (["--link", "serial:/dev/null@115200"], "not a serial port"),
                              (["--link", "bogus"], "unknown link"),
+                             (["--link", "pty:"], "give a path for the pty's name"),
+                             (["--link", "pty:" + path("unknown_profile.yaml")], "exists and is not a symbolic link"),
                              (["--config", path("unknown_profile.yaml")], "unknown profile 'nosuch'"),
                              (["--inject", "drop"], "give rate="),
                              (["--inject", "stuck:at=1,axis=gyro_w"], "unknown axis"),

@@ -26,11 +26,18 @@ def check(condition, what):
         failures.append(what)
 
 
+pty_names = []  # the emulators' pty links, each a new name in the test's directory
+
+
 def start_emulator(vimu, args):
-    process = subprocess.Popen([vimu, "emulate", "--link", "pty"] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True)
+    """An emulator on a pty named by a link in the test's directory: a host that keeps reopening
+    a bare /dev/pts/N after its emulator is gone can open another test's pty of that number."""
+    link = os.path.join(pty_names[0], f"tty{len(pty_names)}")
+    pty_names.append(link)
+    process = subprocess.Popen([vimu, "emulate", "--link", "pty:" + link] + args, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
     first = process.stdout.readline().split()
-    return process, first[1]
+    return process, first[1] if len(first) > 1 else link
 
 
 def run_host(vimu, link, log_dir, extra=(), wait=True):
@@ -68,6 +75,7 @@ def main():
     gyro_lsb_classic, accel_lsb_classic = 2000 * math.pi / 180 / 2**15, 8 * 9.80665 / 2**15
     with tempfile.TemporaryDirectory() as work:
         path = lambda name: os.path.join(work, name)  # noqa: E731
+        pty_names.append(work)
 
         # 1. Over a pty (CAN FD encoding): every sample, equal to the emulator's within one LSB.
         count = 20000
@@ -150,10 +158,12 @@ def main():
         host.send_signal(signal.SIGTERM)
         host.wait(timeout=30)
         status = last_status(path("hangup"))
-        # At least the 2000: a host that keeps reconnecting may open the same /dev/pts number
-        # again once another process (a test running beside this one) has been given it.
-        check(alive and host.returncode == 0 and status.get("hangups", 0) >= 1 and status.get("samples", 0) >= 2000,
+        # Exactly the 2000: the pty's name went with the emulator, so the reconnecting host cannot
+        # reach a pty of the same number that a test beside this one was given.
+        gone = not os.path.lexists(pty)
+        check(alive and host.returncode == 0 and status.get("hangups", 0) >= 1 and status.get("samples", 0) == 2000 and gone,
               f"serial hang-up survived: alive {alive}, hangups {status.get('hangups')}, {status.get('samples')} samples, "
+              f"link {pty} {'removed' if gone else 'left behind'}, "
               f"exit {host.returncode}")
 
         # 3. SIGTERM: flush, close, write the noise report, exit 0.

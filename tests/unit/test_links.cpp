@@ -8,11 +8,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "vimu/drivers/candump_log.hpp"
@@ -136,6 +139,104 @@ TEST(Serial, AFailedSetUpLeaksNoDescriptor) {
   }
   EXPECT_EQ(refused, 50U);
   EXPECT_EQ(open_descriptors(), before);
+}
+
+protocol::CanFrame fd_frame(std::uint8_t fill) {
+  protocol::CanFrame frame;
+  frame.id = 0x104;
+  frame.format = protocol::FrameFormat::Fd;
+  frame.length = 64;
+  frame.data.fill(fill);
+  return frame;
+}
+
+// A pty whose reader has gone: poll() on the master returns at once with POLLHUP, and the
+// send loop used to spin on it until each frame's deadline (5 s per frame in --fast, one core
+// busy). Now every such frame is dropped at once and counted as a send on a down link; a new
+// reader is counted as a reopening and gets the next frame.
+TEST(Serial, APtyWithoutItsReaderDropsAtOnceAndCountsTheLinkDown) {
+  drivers::serial::SerialLink pty = drivers::serial::SerialLink::open_pty();
+  std::vector<std::uint8_t> bytes(1 << 16);
+  {
+    drivers::serial::SerialReader reader(pty.slave_path());
+    ASSERT_EQ(pty.send(fd_frame(1), 0, monotonic_ns() + 1000000000), SendResult::Sent);
+    EXPECT_GT(reader.read(bytes.data(), bytes.size(), 1000), 0);
+  }
+  const std::size_t frames = 2000;  // ~150 KB: more than the write buffer
+  for (std::size_t i = 0; i < frames; ++i) pty.send(fd_frame(2), 0, monotonic_ns() + 50000000);
+  const LinkCounters& counters = pty.counters();
+  EXPECT_GT(counters.frames_dropped, 0U);
+  EXPECT_EQ(counters.interface_down, counters.frames_dropped);
+  EXPECT_EQ(counters.busy_retries, 0U);
+  EXPECT_FALSE(pty.flush(monotonic_ns() + 1000000000));  // nobody will read what is buffered
+  EXPECT_EQ(counters.reopened, 0U);
+
+  // A new reader, reading beside (what was buffered while nobody read comes first).
+  drivers::serial::SerialReader again(pty.slave_path());
+  std::atomic<bool> stop{false};
+  std::atomic<long> received{0};
+  std::thread reading([&] {
+    std::vector<std::uint8_t> chunk(1 << 16);
+    while (!stop.load()) {
+      const long n = again.read(chunk.data(), chunk.size(), 10);
+      if (n > 0) received += n;
+    }
+  });
+  EXPECT_EQ(pty.send(fd_frame(3), 0, monotonic_ns() + 2000000000), SendResult::Sent);
+  EXPECT_TRUE(pty.flush(monotonic_ns() + 2000000000));
+  stop = true;
+  reading.join();
+  EXPECT_GT(received.load(), 0);
+  EXPECT_EQ(counters.reopened, 1U);
+}
+
+std::string link_target(const std::string& link) {
+  std::array<char, 4096> buffer{};
+  const ssize_t length = ::readlink(link.c_str(), buffer.data(), buffer.size() - 1);
+  return length > 0 ? std::string(buffer.data(), static_cast<std::size_t>(length)) : "";
+}
+
+// `pty:LINK`: a symbolic link names the slave while the emulator runs and goes with it, so a
+// receiver that reopens the name cannot reach another program's pty with the same number.
+TEST(Serial, APtyNamedByALinkRemovesItOnCloseAndRefusesToReplaceAFile) {
+  char directory_template[] = "/tmp/vimu-pty-link-XXXXXX";
+  ASSERT_NE(::mkdtemp(directory_template), nullptr);
+  const std::string directory = directory_template;
+  const std::string link = directory + "/tty0";
+  ASSERT_EQ(::symlink("/dev/pts/stale-from-a-killed-emulator", link.c_str()), 0);  // a stale link is replaced
+  {
+    drivers::serial::SerialLink pty = drivers::serial::SerialLink::open_pty(link);
+    EXPECT_EQ(pty.reader_path(), link);
+    EXPECT_EQ(link_target(link), pty.slave_path());
+    drivers::serial::SerialReader reader(link);  // what a receiver opens
+    ASSERT_EQ(pty.send(fd_frame(4), 0, monotonic_ns() + 1000000000), SendResult::Sent);
+    std::vector<std::uint8_t> bytes(256);
+    EXPECT_GT(reader.read(bytes.data(), bytes.size(), 1000), 0);
+  }
+  EXPECT_EQ(link_target(link), "") << "the link outlived its pty";
+  EXPECT_NE(::access(link.c_str(), F_OK), 0);
+
+  {  // taken over by another emulator since: left alone
+    drivers::serial::SerialLink pty = drivers::serial::SerialLink::open_pty(link);
+    ASSERT_EQ(::unlink(link.c_str()), 0);
+    ASSERT_EQ(::symlink("/dev/pts/someone-else", link.c_str()), 0);
+  }
+  EXPECT_EQ(link_target(link), "/dev/pts/someone-else");
+  ASSERT_EQ(::unlink(link.c_str()), 0);
+
+  { std::ofstream file(link); file << "user data\n"; }
+  try {
+    drivers::serial::SerialLink pty = drivers::serial::SerialLink::open_pty(link);
+    ADD_FAILURE() << "a regular file was replaced";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("exists and is not a symbolic link"), std::string::npos) << error.what();
+  }
+  std::ifstream kept(link);
+  std::string line;
+  std::getline(kept, line);
+  EXPECT_EQ(line, "user data");
+  ::unlink(link.c_str());
+  ::rmdir(directory.c_str());
 }
 
 TEST(SocketCan, AKernelWithoutCanGivesAClearError) {

@@ -54,7 +54,7 @@ std::vector<double> parse_line_spec(const std::string& option, const std::string
 OptionTable<EmulateSettings> emulate_option_table() {
   using S = EmulateSettings;
   OptionTable<S> table;
-  table.text("link", &S::link, "can:IFACE | canfd:IFACE | serial:DEV[@BAUD] | pty | candump:FILE | candump-fd:FILE (- = stdout)")
+  table.text("link", &S::link, "can:IFACE | canfd:IFACE | serial:DEV[@BAUD] | pty[:LINK] (LINK: a symbolic link naming the pty while it runs) | candump:FILE | candump-fd:FILE (- = stdout)")
       .text("profile", &S::profile, "device profile (" + profile_names() + ")", profile_problem)
       .text("profile-file", &S::profile_file,
             "a device profile YAML (e.g. from vimu allan --profile-out): rate, ranges and the full error model",

@@ -62,7 +62,7 @@ OpenLink open_link(const LinkSpec& spec, const RunSettings& settings) {
       break;
     }
     case LinkKind::Pty: {
-      auto link = std::make_unique<drivers::serial::SerialLink>(drivers::serial::SerialLink::open_pty());
+      auto link = std::make_unique<drivers::serial::SerialLink>(drivers::serial::SerialLink::open_pty(spec.target));
       open.serial = link.get();
       open.link = std::move(link);
       open.encoding = firmware::Encoding::Fd;
@@ -161,13 +161,18 @@ int run(firmware::ImuConfig config, const RunSettings& settings, TruthFeed* feed
   for (const auto& note : notes) fmt::print(stderr, "vimu emulate: {}\n", note);
 
   if (open.serial != nullptr && !open.serial->slave_path().empty()) {
-    fmt::print("pty {}\n", open.serial->slave_path());
+    // "pty PATH": PATH is what a receiver opens (the link when one was named).
+    if (open.serial->reader_path() == open.serial->slave_path()) {
+      fmt::print("pty {}\n", open.serial->slave_path());
+    } else {
+      fmt::print("pty {} -> {}\n", open.serial->reader_path(), open.serial->slave_path());
+    }
     std::fflush(stdout);
     if (settings.wait_reader_s > 0) {
       const std::int64_t give_up = drivers::monotonic_ns() + static_cast<std::int64_t>(settings.wait_reader_s * 1e9);
       while (!open.serial->peer_connected() && !g_stop.load()) {
         if (drivers::monotonic_ns() > give_up) {
-          throw std::runtime_error(fmt::format("no reader opened {} within {} s (--wait-reader)", open.serial->slave_path(),
+          throw std::runtime_error(fmt::format("no reader opened {} within {} s (--wait-reader)", open.serial->reader_path(),
                                                settings.wait_reader_s));
         }
         usleep(5000);

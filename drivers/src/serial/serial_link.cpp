@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/ioctl.h>
+#include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -50,6 +51,31 @@ void make_raw(int fd, const std::string& path, unsigned speed, bool blocking_rea
   if (tcsetattr(fd, TCSANOW, &tio) != 0) fail("cannot set raw mode on", path);
 }
 
+// Points `link` at `target` atomically (a new link renamed over the old one), replacing only
+// a symbolic link: a file or directory of the user's there is refused, not removed.
+void make_symlink(const std::string& link, const std::string& target) {
+  struct stat info {};
+  if (::lstat(link.c_str(), &info) == 0 && !S_ISLNK(info.st_mode)) {
+    throw std::runtime_error("cannot name the pty " + link + ": it exists and is not a symbolic link");
+  }
+  const std::string temporary = link + ".vimu-" + std::to_string(::getpid());
+  ::unlink(temporary.c_str());
+  if (::symlink(target.c_str(), temporary.c_str()) != 0) fail("cannot create the pty's link", link);
+  if (::rename(temporary.c_str(), link.c_str()) != 0) {
+    const int saved = errno;
+    ::unlink(temporary.c_str());
+    errno = saved;
+    fail("cannot create the pty's link", link);
+  }
+}
+
+// Removes `link` if it still points at `target` (another emulator may have taken the name since).
+void remove_symlink(const std::string& link, const std::string& target) {
+  std::array<char, 4096> buffer{};
+  const ssize_t length = ::readlink(link.c_str(), buffer.data(), buffer.size() - 1);
+  if (length > 0 && std::string(buffer.data(), static_cast<std::size_t>(length)) == target) ::unlink(link.c_str());
+}
+
 }  // namespace
 
 unsigned speed_constant(std::uint32_t baud) {
@@ -76,12 +102,16 @@ SerialLink::SerialLink(int fd, std::string path, std::string slave_path, std::ui
     : fd_(fd), path_(std::move(path)), slave_path_(std::move(slave_path)), baud_(baud) {}
 
 SerialLink::SerialLink(SerialLink&& other) noexcept
-    : fd_(other.fd_), path_(std::move(other.path_)), slave_path_(std::move(other.slave_path_)), baud_(other.baud_),
-      buffer_(other.buffer_), head_(other.head_), size_(other.size_), counters_(other.counters_) {
+    : fd_(other.fd_), path_(std::move(other.path_)), slave_path_(std::move(other.slave_path_)),
+      link_path_(std::move(other.link_path_)), baud_(other.baud_), lost_reader_(other.lost_reader_), buffer_(other.buffer_), head_(other.head_),
+      size_(other.size_), counters_(other.counters_) {
   other.fd_ = -1;
+  other.link_path_.clear();
 }
 
 SerialLink::~SerialLink() {
+  // The name first: a receiver reopening it must not find it while the pty is going away.
+  if (!link_path_.empty()) remove_symlink(link_path_, slave_path_);
   if (fd_ >= 0) ::close(fd_);
 }
 
@@ -98,7 +128,7 @@ SerialLink SerialLink::open_tty(const std::string& path, std::uint32_t baud) {
   return SerialLink(fd.release(), path, "", baud);
 }
 
-SerialLink SerialLink::open_pty() {
+SerialLink SerialLink::open_pty(const std::string& link_path) {
   FdGuard fd{posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC)};
   if (fd.fd < 0) fail("cannot create a pseudo-terminal", "(posix_openpt)");
   if (grantpt(fd.fd) != 0 || unlockpt(fd.fd) != 0) fail("cannot unlock a pseudo-terminal", "(grantpt/unlockpt)");
@@ -109,11 +139,21 @@ SerialLink SerialLink::open_pty() {
   // so that peer_connected() is false until a reader opens the slave.
   const int slave = ::open(name, O_RDWR | O_NOCTTY | O_CLOEXEC);
   if (slave >= 0) ::close(slave);
-  return SerialLink(fd.release(), "pty", name, 0);
+  if (!link_path.empty()) make_symlink(link_path, name);
+  SerialLink made(fd.release(), "pty", name, 0);
+  made.link_path_ = link_path;
+  return made;
 }
 
 std::string SerialLink::describe() const {
-  return slave_path_.empty() ? "serial " + path_ + " at " + std::to_string(baud_) + " baud" : "pty " + slave_path_;
+  if (slave_path_.empty()) return "serial " + path_ + " at " + std::to_string(baud_) + " baud";
+  return link_path_.empty() ? "pty " + slave_path_ : "pty " + link_path_ + " -> " + slave_path_;
+}
+
+bool SerialLink::reader_gone(const pollfd& polled) {
+  if (slave_path_.empty() || (polled.revents & POLLHUP) == 0) return false;
+  lost_reader_ = counters_.bytes_sent > 0;  // a reader that read before has gone
+  return true;
 }
 
 bool SerialLink::peer_connected() const {
@@ -131,6 +171,10 @@ void SerialLink::write_some() {
       return;  // EAGAIN (full), EIO (no reader on a pty yet): keep it buffered
     }
     const auto n = static_cast<std::size_t>(written);
+    if (lost_reader_) {
+      lost_reader_ = false;
+      ++counters_.reopened;  // a reader has the pty again
+    }
     counters_.bytes_sent += n;
     head_ = (head_ + n) % kWriteBufferBytes;
     size_ -= n;
@@ -151,9 +195,16 @@ SendResult SerialLink::send(const protocol::CanFrame& frame, std::int64_t, std::
       ++counters_.frames_dropped;
       return SendResult::Dropped;
     }
-    ++counters_.busy_retries;
     pollfd p{fd_, POLLOUT, 0};
     ::poll(&p, 1, static_cast<int>(std::min<std::int64_t>(left_ns / 1000000 + 1, 1000)));
+    if (reader_gone(p)) {
+      // A pty with no reader: poll returns at once, so waiting would spin until the deadline
+      // (5 s per frame in --fast). The frame is lost, counted as a send on a down link.
+      ++counters_.interface_down;
+      ++counters_.frames_dropped;
+      return SendResult::Dropped;
+    }
+    ++counters_.busy_retries;
     write_some();
   }
   for (std::size_t i = 0; i < length; ++i) buffer_[(head_ + size_ + i) % kWriteBufferBytes] = packet[i];
@@ -170,6 +221,7 @@ bool SerialLink::flush(std::int64_t deadline_ns) {
     if (left_ns <= 0) return false;
     pollfd p{fd_, POLLOUT, 0};
     ::poll(&p, 1, static_cast<int>(std::min<std::int64_t>(left_ns / 1000000 + 1, 100)));
+    if (reader_gone(p)) return false;  // nobody will read it
     write_some();
   }
   if (slave_path_.empty()) {

@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <string>
 
+struct pollfd;
+
 #include "vimu/drivers/frame_link.hpp"
 #include "vimu/protocol/serial.hpp"
 
@@ -22,8 +24,13 @@ class SerialLink final : public FrameLink {
  public:
   // A tty (e.g. /dev/ttyUSB0) in raw 8N1 mode at `baud` (0: its speed left as it is); throws naming the device.
   static SerialLink open_tty(const std::string& path, std::uint32_t baud);
-  // A new pseudo-terminal; slave_path() is what the receiver opens.
-  static SerialLink open_pty();
+  // A new pseudo-terminal; reader_path() is what the receiver opens. With `link_path`, a
+  // symbolic link there names the slave until the link closes (as socat's PTY,link=): pty
+  // numbers are reused, so a receiver that reopens a bare /dev/pts/N after this emulator is
+  // gone can open another program's pty; the name goes away with the emulator instead. A
+  // stale symbolic link (an emulator killed by SIGKILL) is replaced; anything else there is
+  // refused.
+  static SerialLink open_pty(const std::string& link_path = "");
 
   SerialLink(SerialLink&& other) noexcept;
   SerialLink& operator=(SerialLink&&) = delete;
@@ -36,6 +43,8 @@ class SerialLink final : public FrameLink {
   std::string describe() const override;
 
   const std::string& slave_path() const { return slave_path_; }
+  // The path a receiver should open: the link when one was asked for, else the slave.
+  const std::string& reader_path() const { return link_path_.empty() ? slave_path_ : link_path_; }
   // pty: whether a receiver has the slave open (the master reports hang-up until one does).
   bool peer_connected() const;
   // Bits per second the line carries (0 for a pty: no limit but the reader's pace).
@@ -45,11 +54,15 @@ class SerialLink final : public FrameLink {
  private:
   SerialLink(int fd, std::string path, std::string slave_path, std::uint32_t baud);
   void write_some();  // as much of the buffer as the fd takes now
+  // pty: whether a poll of the master says no reader has the slave open (a tty: never).
+  bool reader_gone(const struct pollfd& polled);
 
   int fd_ = -1;
   std::string path_;
   std::string slave_path_;
+  std::string link_path_;  // pty: the symbolic link to slave_path_, removed on close
   std::uint32_t baud_ = 0;
+  bool lost_reader_ = false;  // pty: its reader hung up after reading; the next write counts as reopened
   std::array<std::uint8_t, kWriteBufferBytes> buffer_{};
   std::size_t head_ = 0, size_ = 0;  // ring
   LinkCounters counters_;
