@@ -35,7 +35,7 @@ fail() { failed=$((failed + 1)); failed_names+=("$1"); }
 ctest_preset() {  # ctest_preset PRESET [ctest options...]
   local preset=$1
   shift
-  ctest --preset "$preset" "$@" >"$log_dir/ctest-$preset.log" 2>&1
+  ctest --preset "$preset" --output-on-failure "$@" >"$log_dir/ctest-$preset.log" 2>&1
 }
 # Adds a finished ctest log's counts to the totals.
 tally_ctest() {
@@ -44,6 +44,9 @@ tally_ctest() {
   local line total bad
   grep -E "^ *[0-9]+/[0-9]+ Test|tests passed|Total Test time" "$log" | tail -n 3
   grep -E "\*\*\*Failed|\*\*\*Timeout|Not Run" "$log"
+  # What the failing tests said (--output-on-failure put it in the log): their FAIL lines,
+  # gtest failures and Python tracebacks, so that a CI log shows why.
+  grep -E -A3 "^FAIL |^Traceback|^\[  FAILED  \]|: Failure$|Error: " "$log" | head -n 60
   line=$(grep -E "tests passed, [0-9]+ tests? failed out of [0-9]+" "$log" | tail -n1)
   if [ -z "$line" ]; then fail "ctest-$preset (no result)"; return; fi
   total=$(sed -E 's/.*out of ([0-9]+).*/\1/' <<<"$line")
@@ -151,11 +154,14 @@ for preset in asan debug fuzz; do configure_preset "$preset"; done
 #    of the determinism check, the fuzz build, the determinism digests, the fuzzers.
 echo "== release tests and the real-kernel run; beside them the asan, debug and fuzz builds and runs ($(elapsed))"
 ( renice -n 19 -p "$BASHPID" >/dev/null
-  build_preset asan unit_test_programs count_firmware_steps && ctest_preset asan -j "$jobs"
-  build_preset debug count_firmware_steps
-  build_preset fuzz
-  determinism
-  if build_ok fuzz && [ -x "$root/build/fuzz/tests/fuzz/fuzz_candump_line" ]; then run_fuzzers; fi ) &
+  side_step() { echo "$1 done at $(elapsed)" >>"$log_dir/side-times.log"; }
+  : >"$log_dir/side-times.log"
+  build_preset asan unit_test_programs count_firmware_steps; side_step "asan build"
+  build_ok asan && ctest_preset asan -j "$jobs"; side_step "asan tests"
+  build_preset debug count_firmware_steps; side_step "debug build"
+  build_preset fuzz; side_step "fuzz build"
+  determinism; side_step "determinism"
+  if build_ok fuzz && [ -x "$root/build/fuzz/tests/fuzz/fuzz_candump_line" ]; then run_fuzzers; fi; side_step "fuzzers" ) &
 side=$!
 if built release; then
   ctest_preset release -j $((3 * jobs))
@@ -169,6 +175,7 @@ fi
 echo "== waiting for the builds and runs beside ($(elapsed))"
 wait "$side"
 
+sed 's/^/  beside: /' "$log_dir/side-times.log"
 for preset in asan debug fuzz; do built "$preset" || true; done
 if build_ok asan; then echo "== asan unit tests"; tally_ctest asan; fi
 tally_determinism

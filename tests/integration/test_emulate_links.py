@@ -76,7 +76,14 @@ def read_pty(path, digest, crc_checks):
         pending += chunk
         *packets, pending = pending.split(b"\x00")
         for packet in packets:
-            frame = cobs_decode(packet)
+            try:
+                frame = cobs_decode(packet)
+            except ValueError:
+                frame = b""
+            if len(frame) < 6:  # not a vimu packet (a stream shared with another reader): a FAIL, not a traceback
+                bad_crc += 1
+                checked += 1
+                continue
             can_id, data = frame[0] | frame[1] << 8, frame[2:]
             if checked < crc_checks:  # pure-Python CRC is slow: check the first ones
                 checked += 1
