@@ -11,6 +11,7 @@ find_package(Threads REQUIRED)  # synth renders the cameras of a rig in parallel
 
 add_executable(vimu
   main.cpp
+  options/cli.cpp
   allan_command.cpp
   allan_input.cpp
   allan_report.cpp

@@ -277,16 +277,16 @@ int run_allan(Settings& settings) {
 
 }  // namespace
 
-Command add_allan_command(CLI::App& app) {
+Command add_allan_command(cli::App& app) {
   auto settings = std::make_shared<Settings>();
-  CLI::App* command = app.add_subcommand(
+  cli::App* command = app.add_subcommand(
       "allan",
       "Allan deviation and a noise model with 95 % intervals and a goodness-of-fit verdict of an IMU record (the "
       "textbook Q, N, B, K, R, or where they do not fit, Gauss-Markov terms, sinusoids, narrow-band oscillations and "
       "the output filter), streaming in bounded memory: EuRoC imu0 CSV (plain or gzip), candump -L logs of vimu frames, or plain columns");
-  command->add_option("input", settings->input, "input file")->required()->check(CLI::ExistingFile);
+  command->add_option("input", settings->input, "input file")->required()->check(cli::ExistingFile);
   command->add_option("--format", settings->read.format, "auto | euroc | candump | columns")
-      ->check(CLI::IsMember({"auto", "euroc", "candump", "columns"}))
+      ->check(cli::IsMember({"auto", "euroc", "candump", "columns"}))
       ->capture_default_str();
   add_number_option(*command, "--rate", settings->read.rate_hz, "sample rate in Hz (required for columns; default: from the timestamps)",
                     {0.0, 1e6});
@@ -294,17 +294,17 @@ Command add_allan_command(CLI::App& app) {
   command->add_option("--unit", settings->read.unit, "columns: unit of the values (rad/s, deg/s, m/s^2, g, 1)")
       ->capture_default_str();
   command->add_option("--gaps", settings->gaps, "refuse: stop at a gap in the timestamps; split: analyse the pieces and merge")
-      ->check(CLI::IsMember({"refuse", "split"}))
+      ->check(cli::IsMember({"refuse", "split"}))
       ->capture_default_str();
   command->add_option("--motion", settings->motion,
                       "auto: find the still periods (the full fit uses them only; the white noise also comes from "
                       "differences, valid while moving); still: the record is static, every sample enters the fit")
-      ->check(CLI::IsMember({"auto", "still"}))
+      ->check(cli::IsMember({"auto", "still"}))
       ->capture_default_str();
   command->add_option("--reference", settings->reference,
                       "the true motion (TUM, EuRoC ground truth or vimu emulate --truth CSV): analyse measured - ideal IMU "
                       "(spline as vimu synth), every term while moving")
-      ->check(CLI::ExistingFile);
+      ->check(cli::ExistingFile);
   add_number_option(*command, "--gravity", settings->gravity_m_s2, "--reference: gravity in m/s^2, world z up (a truth file's own wins)",
                     {0.1, kMaxGravity_m_s2})
       ->capture_default_str();

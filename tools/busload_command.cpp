@@ -7,9 +7,9 @@
 
 namespace vimu::tools {
 
-Command add_busload_command(CLI::App& app) {
+Command add_busload_command(cli::App& app) {
   auto rates = std::make_shared<std::vector<std::uint32_t>>(std::vector<std::uint32_t>{100, 200, 400, 1000});
-  CLI::App* command = app.add_subcommand(
+  cli::App* command = app.add_subcommand(
       "busload", "Print the bus/link load of one vimu node for classic CAN, CAN FD and serial (the README table)");
   add_number_option(*command, "--rates", *rates, "sample rates in Hz", {1U, 100000U})->capture_default_str();
   return {command, [rates]() {

@@ -208,13 +208,13 @@ int run_calibrate(const Settings& settings) {
 
 }  // namespace
 
-Command add_calibrate_command(CLI::App& app) {
+Command add_calibrate_command(cli::App& app) {
   auto settings = std::make_shared<Settings>();
-  CLI::App* command = app.add_subcommand(
+  cli::App* command = app.add_subcommand(
       "calibrate",
       "Emulate a static IMU through the firmware core, estimate its noise (streaming Allan + fit) and compare with the "
       "values set (with --profile-file: every parameter of the profile's model)");
-  CLI::Option* profile_option = add_profile_option(*command, settings->profile, "device profile")->capture_default_str();
+  cli::Option* profile_option = add_profile_option(*command, settings->profile, "device profile")->capture_default_str();
   add_profile_file_option(*command, settings->profile_file, profile_option);
   add_number_option(*command, "--duration", settings->duration_s, "seconds of data to emulate", {1.0, 7.0 * 86400.0})->capture_default_str();
   add_number_option(*command, "--seed", settings->seed, "random seed", {std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max()})->capture_default_str();

@@ -3,27 +3,27 @@
 // after parsing and gives the exit status.
 #include <functional>
 
-#include <CLI/CLI.hpp>
+#include "options/cli.hpp"
 
 namespace vimu::tools {
 
 struct Command {
-  CLI::App* subcommand;
+  cli::App* subcommand;
   std::function<int()> run;
 };
 
-Command add_allan_command(CLI::App& app);
-Command add_calibrate_command(CLI::App& app);
-Command add_decode_command(CLI::App& app);
-Command add_dbc_command(CLI::App& app);
-Command add_pattern_command(CLI::App& app);
-Command add_busload_command(CLI::App& app);
-Command add_emulate_command(CLI::App& app);
-Command add_host_command(CLI::App& app);
-Command add_demo_command(CLI::App& app);
-Command add_synth_command(CLI::App& app);
-Command add_integrate_command(CLI::App& app);
-Command add_plot_command(CLI::App& app);
+Command add_allan_command(cli::App& app);
+Command add_calibrate_command(cli::App& app);
+Command add_decode_command(cli::App& app);
+Command add_dbc_command(cli::App& app);
+Command add_pattern_command(cli::App& app);
+Command add_busload_command(cli::App& app);
+Command add_emulate_command(cli::App& app);
+Command add_host_command(cli::App& app);
+Command add_demo_command(cli::App& app);
+Command add_synth_command(cli::App& app);
+Command add_integrate_command(cli::App& app);
+Command add_plot_command(cli::App& app);
 
 // Exit statuses shared by all subcommands.
 inline constexpr int kExitOk = 0;

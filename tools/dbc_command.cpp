@@ -12,7 +12,7 @@
 
 namespace vimu::tools {
 
-Command add_dbc_command(CLI::App& app) {
+Command add_dbc_command(cli::App& app) {
   struct Settings {
     std::string profile{firmware::kDefaultProfileName};
     std::string nodes = "0-15";
@@ -20,7 +20,7 @@ Command add_dbc_command(CLI::App& app) {
     std::string output = "-";
   };
   auto settings = std::make_shared<Settings>();
-  CLI::App* command = app.add_subcommand(
+  cli::App* command = app.add_subcommand(
       "dbc", "Print the DBC file describing the classic and CAN FD frames (LSB sizes depend on the profile's full scale)");
   add_profile_option(*command, settings->profile, "device profile")->capture_default_str();
   add_nodes_option(*command, settings->nodes, "nodes to describe");

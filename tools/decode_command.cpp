@@ -196,15 +196,15 @@ int run_decode(const Settings& settings) {
 
 }  // namespace
 
-Command add_decode_command(CLI::App& app) {
+Command add_decode_command(cli::App& app) {
   auto settings = std::make_shared<Settings>();
-  CLI::App* command = app.add_subcommand(
+  cli::App* command = app.add_subcommand(
       "decode",
       "Decode vimu frames from a candump -L log, bare ID#DATA lines, or (--serial) a COBS byte stream, and print "
       "verified samples in SI units; per-node frame verdicts go to stderr");
   command->add_option("input", settings->input, "input file, - for stdin")->capture_default_str();
   command->add_flag("--serial", settings->serial, "input is a serial byte stream (COBS packets), not log lines");
-  command->add_option("--format", settings->format, "text | csv")->check(CLI::IsMember({"text", "csv"}))->capture_default_str();
+  command->add_option("--format", settings->format, "text | csv")->check(cli::IsMember({"text", "csv"}))->capture_default_str();
   add_profile_option(*command, settings->profile,
                      "scales to use until a node's INFO frame arrives (without it, such samples are counted, not decoded)");
   add_nodes_option(*command, settings->nodes, "nodes to decode");

@@ -123,9 +123,9 @@ int run_demo(const DemoSettings& settings) {
 
 }  // namespace
 
-Command add_demo_command(CLI::App& app) {
+Command add_demo_command(cli::App& app) {
   auto settings = std::make_shared<DemoSettings>();
-  CLI::App* command = app.add_subcommand(
+  cli::App* command = app.add_subcommand(
       "demo", "The main job: an emulated IMU streams over a pty to vimu host (live view, logs, Kalibr yaml, plots); no root");
   add_number_option(*command, "--duration", settings->duration_s, "seconds", {3.0, 3600.0})->capture_default_str();
   command->add_option("--out", settings->out_dir, "output folder")->capture_default_str();

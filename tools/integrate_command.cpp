@@ -231,9 +231,9 @@ int run_integrate(IntegrateSettings settings) {
 
 }  // namespace
 
-Command add_integrate_command(CLI::App& app) {
+Command add_integrate_command(cli::App& app) {
   auto settings = std::make_shared<IntegrateSettings>();
-  CLI::App* command = app.add_subcommand(
+  cli::App* command = app.add_subcommand(
       "integrate", "Integrate a EuRoC IMU CSV with Euler, midpoint and RK4 from the ground truth; trajectories and errors vs time");
   command->add_option("dataset", settings->dataset, "EuRoC dataset folder (mav0/imu0 and mav0/state_groundtruth_estimate0)");
   command->add_option("--imu", settings->imu, "EuRoC imu0 CSV (default: DATASET/mav0/imu0/data.csv)");

@@ -9,9 +9,9 @@
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"vimu: a virtual IMU for visual-inertial odometry work (emulator, protocol, host tools)", "vimu"};
-  app.set_version_flag("--version", std::string(VIMU_VERSION));
-  app.require_subcommand(1);
+  vimu::tools::cli::Program program{"vimu: a virtual IMU for visual-inertial odometry work (emulator, protocol, host tools)",
+                                    "vimu", std::string(VIMU_VERSION)};
+  vimu::tools::cli::App& app = program.app();
   const vimu::tools::Command commands[] = {
       vimu::tools::add_demo_command(app),
       vimu::tools::add_emulate_command(app),
@@ -37,11 +37,8 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "vimu: unknown subcommand '{}' (one of: {})\n", argv[1], names);
     return vimu::tools::kExitUsage;
   }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& error) {
-    return app.exit(error) == 0 ? vimu::tools::kExitOk : vimu::tools::kExitUsage;
-  }
+  int exit_status = vimu::tools::kExitOk;
+  if (!program.parse(argc, argv, exit_status)) return exit_status;
   for (const auto& command : commands) {
     if (command.subcommand->parsed()) {
       try {

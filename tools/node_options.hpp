@@ -4,13 +4,13 @@
 #include <stdexcept>
 #include <string>
 
-#include <CLI/CLI.hpp>
+#include "options/cli.hpp"
 
 #include "vimu/protocol/ids.hpp"
 
 namespace vimu::tools {
 
-inline CLI::Option* add_bus_base_option(CLI::App& command, std::uint16_t& bus_base) {
+inline cli::Option* add_bus_base_option(cli::App& command, std::uint16_t& bus_base) {
   return command
       .add_option("--bus-base", bus_base,
                   "first CAN id of node 0's block of 16 ids (multiple of 16, at most 0x6F0)")
@@ -48,7 +48,7 @@ inline std::uint16_t parse_node_list(const std::string& text) {
   return static_cast<std::uint16_t>(mask);
 }
 
-inline CLI::Option* add_nodes_option(CLI::App& command, std::string& nodes, const std::string& help) {
+inline cli::Option* add_nodes_option(cli::App& command, std::string& nodes, const std::string& help) {
   return command.add_option("--nodes", nodes, help + " (e.g. 0-15, 3, 0,2,5-7)")
       ->capture_default_str()
       ->check([](const std::string& text) {

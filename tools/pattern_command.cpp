@@ -21,7 +21,7 @@
 
 namespace vimu::tools {
 
-Command add_pattern_command(CLI::App& app) {
+Command add_pattern_command(cli::App& app) {
   struct Settings {
     std::string profile{firmware::kDefaultProfileName};
     std::string encoding = "classic";
@@ -32,11 +32,11 @@ Command add_pattern_command(CLI::App& app) {
     std::string output = "-";
   };
   auto settings = std::make_shared<Settings>();
-  CLI::App* command = app.add_subcommand(
+  cli::App* command = app.add_subcommand(
       "pattern", "Write a deterministic test pattern of vimu frames: a candump -L log (classic, fd) or a serial byte stream");
   add_profile_option(*command, settings->profile, "device profile announced in INFO")->capture_default_str();
   command->add_option("--encoding", settings->encoding, "classic | fd | serial")
-      ->check(CLI::IsMember({"classic", "fd", "serial"}))
+      ->check(cli::IsMember({"classic", "fd", "serial"}))
       ->capture_default_str();
   add_number_option(*command, "-n,--count", settings->count, "number of samples", {std::uint64_t{0}, std::uint64_t{100000000}})->capture_default_str();
   add_number_option(*command, "--node", settings->node, "node id", {std::uint16_t{0}, std::uint16_t{15}})->capture_default_str();

@@ -15,23 +15,23 @@
 
 namespace vimu::tools {
 
-Command add_plot_command(CLI::App& app) {
+Command add_plot_command(cli::App& app) {
   struct Arguments {
     std::string folder, results, output, trajectory, truth;
   };
   auto a = std::make_shared<Arguments>();
-  CLI::App* command = app.add_subcommand("plot", "Draw PNG plots: integration results, Allan deviations, trajectories");
+  cli::App* command = app.add_subcommand("plot", "Draw PNG plots: integration results, Allan deviations, trajectories");
   command->require_subcommand(1);
-  CLI::App* integration = command->add_subcommand(
+  cli::App* integration = command->add_subcommand(
       "integration", "From a vimu integrate folder: trajectory_xy.png, trajectory_3d.png, errors.png (ground truth vs each method)");
-  integration->add_option("folder", a->folder, "output folder of vimu integrate")->required()->check(CLI::ExistingDirectory);
-  CLI::App* allan = command->add_subcommand("allan", "From vimu allan --json results: Allan deviation per axis");
-  allan->add_option("results", a->results, "JSON from vimu allan --json")->required()->check(CLI::ExistingFile);
+  integration->add_option("folder", a->folder, "output folder of vimu integrate")->required()->check(cli::ExistingDirectory);
+  cli::App* allan = command->add_subcommand("allan", "From vimu allan --json results: Allan deviation per axis");
+  allan->add_option("results", a->results, "JSON from vimu allan --json")->required()->check(cli::ExistingFile);
   allan->add_option("output", a->output, "PNG to write")->required();
-  CLI::App* trajectory = command->add_subcommand("trajectory", "One TUM trajectory, top view and height, optionally with a truth");
-  trajectory->add_option("trajectory", a->trajectory, "TUM trajectory")->required()->check(CLI::ExistingFile);
+  cli::App* trajectory = command->add_subcommand("trajectory", "One TUM trajectory, top view and height, optionally with a truth");
+  trajectory->add_option("trajectory", a->trajectory, "TUM trajectory")->required()->check(cli::ExistingFile);
   trajectory->add_option("output", a->output, "PNG to write")->required();
-  trajectory->add_option("truth", a->truth, "EuRoC state CSV to draw beside it")->check(CLI::ExistingFile);
+  trajectory->add_option("truth", a->truth, "EuRoC state CSV to draw beside it")->check(cli::ExistingFile);
   return {command, [a, integration, allan, trajectory] {
             if (integration->parsed()) {
               run_plot_script("integration_plot.py", {a->folder});

@@ -2,13 +2,13 @@
 // The --profile option shared by subcommands: a validated name from the profile table.
 #include <string>
 
-#include <CLI/CLI.hpp>
+#include "options/cli.hpp"
 
 #include "vimu/firmware/profiles.hpp"
 
 namespace vimu::tools {
 
-inline CLI::Option* add_profile_option(CLI::App& command, std::string& name, const std::string& help) {
+inline cli::Option* add_profile_option(cli::App& command, std::string& name, const std::string& help) {
   std::string names;
   for (const auto& profile : firmware::kProfiles) {
     if (!names.empty()) names += ", ";

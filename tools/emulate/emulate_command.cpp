@@ -183,14 +183,14 @@ int run_emulate(EmulateSettings settings) {
   return status == 0 ? kExitOk : kExitFailure;
 }
 
-Command add_emulate_command(CLI::App& app) {
+Command add_emulate_command(cli::App& app) {
   auto cli = std::make_shared<EmulateSettings>();
   auto config_path = std::make_shared<std::string>();
-  CLI::App* command = app.add_subcommand(
+  cli::App* command = app.add_subcommand(
       "emulate",
       "Run the emulated IMU on a link in real time (or --fast): SocketCAN, serial, a pty, or a candump -L log");
   command->add_option("--config", *config_path, "YAML file with the same settings (keys as the long options, '-' as '_'); flags override it")
-      ->check(CLI::ExistingFile);
+      ->check(cli::ExistingFile);
   auto table = std::make_shared<OptionTable<EmulateSettings>>(emulate_option_table());
   table->add_to(*command, *cli);
   for (const char* name : {"link", "profile", "seed", "clock-drift-ppm", "motion", "duration", "priority", "bitrate", "data-bitrate",

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
+#include "options/cli.hpp"
 
 #include "options/option_table.hpp"
 #include "vimu/firmware/errors/error_model.hpp"

@@ -255,7 +255,7 @@ int run_host(const HostSettings& settings) {
   return kExitOk;
 }
 
-void add_host_options(CLI::App& command, HostSettings& s) {
+void add_host_options(cli::App& command, HostSettings& s) {
   command.add_option("--link", s.link, "can:IFACE | canfd:IFACE | serial:DEV[@BAUD] (a pty's path too) | candump:FILE (- = stdin)")
       ->required();
   add_nodes_option(command, s.nodes, "nodes to receive");
@@ -276,7 +276,7 @@ void add_host_options(CLI::App& command, HostSettings& s) {
   command.add_option("--initial-state", s.initial_state,
                      "EuRoC state CSV (e.g. vimu emulate --truth): its first row starts the integration instead of a static "
                      "alignment (and its '# gravity_m_s2:' line, if any, the gravity)")
-      ->check(CLI::ExistingFile);
+      ->check(cli::ExistingFile);
   add_number_option(command, "--initial-pose", s.initial_pose,
                      "x,y,z,qw,qx,qy,qz[,vx,vy,vz] (world frame, m, unit quaternion body to world, m/s): start the integration "
                      "here instead of a static alignment", {-1e9, 1e9})
@@ -288,11 +288,11 @@ void add_host_options(CLI::App& command, HostSettings& s) {
   command.add_option("--reference", s.reference,
                      "the true motion on the sensor clock (vimu emulate --truth CSV, EuRoC ground truth or TUM): the noise "
                      "monitor analyses measured - ideal IMU (spline as vimu synth), every term while moving")
-      ->check(CLI::ExistingFile);
+      ->check(cli::ExistingFile);
   command.add_option("--motion", s.motion,
                      "auto: the noise fit uses still periods only (white noise also from differences while moving); "
                      "still: the sensor is static, every sample enters the fit")
-      ->check(CLI::IsMember({"auto", "still"}))
+      ->check(cli::IsMember({"auto", "still"}))
       ->capture_default_str();
   command.add_flag("--plot", s.plot, "at exit, draw allanN.png and trajectoryN.png (against --initial-state's truth)");
   add_number_option(command, "--metrics", s.metrics_port, "serve Prometheus metrics at http://127.0.0.1:PORT/metrics (0: off)",
@@ -316,9 +316,9 @@ void add_host_options(CLI::App& command, HostSettings& s) {
 
 }  // namespace
 
-Command add_host_command(CLI::App& app) {
+Command add_host_command(cli::App& app) {
   auto settings = std::make_shared<HostSettings>();
-  CLI::App* command = app.add_subcommand(
+  cli::App* command = app.add_subcommand(
       "host", "Receive a vimu IMU from a link: verify every frame and the stream, log durably (EuRoC CSV, candump log, TUM "
               "trajectory), integrate, and watch the noise online; one status per node");
   add_host_options(*command, *settings);

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
+#include "options/cli.hpp"
 #include <yaml-cpp/yaml.h>
 
 #include "number_option.hpp"
@@ -24,7 +24,7 @@ class OptionTable {
   template <class T>
   OptionTable& number(const std::string& name, T Settings::*member, NumberRange<T> range, const std::string& help) {
     entries_.push_back({name,
-                        [=](CLI::App& app, Settings& s) { return add_number_option(app, "--" + name, s.*member, help, range); },
+                        [=](cli::App& app, Settings& s) { return add_number_option(app, "--" + name, s.*member, help, range); },
                         [=](const YAML::Node& node, Settings& s) {
                           T value{};
                           const std::string problem = number_problem(scalar(node), range, value);
@@ -36,8 +36,8 @@ class OptionTable {
   }
   OptionTable& text(const std::string& name, std::string Settings::*member, const std::string& help, TextCheck check = {}) {
     entries_.push_back({name,
-                        [=](CLI::App& app, Settings& s) {
-                          CLI::Option* option = app.add_option("--" + name, s.*member, help);
+                        [=](cli::App& app, Settings& s) {
+                          cli::Option* option = app.add_option("--" + name, s.*member, help);
                           if (check) option->check([check](const std::string& value) { return check(value); });
                           return option;
                         },
@@ -52,14 +52,14 @@ class OptionTable {
   }
   // `flags` as CLI11 spells them ("--mlock", "--realtime,!--fast"); YAML: `name: true|false`.
   OptionTable& flag(const std::string& name, const std::string& flags, bool Settings::*member, const std::string& help) {
-    entries_.push_back({name, [=](CLI::App& app, Settings& s) { return app.add_flag(flags, s.*member, help); },
+    entries_.push_back({name, [=](cli::App& app, Settings& s) { return app.add_flag(flags, s.*member, help); },
                         [=](const YAML::Node& node, Settings& s) { s.*member = boolean(node); },
                         [=](const Settings& from, Settings& to) { to.*member = from.*member; }});
     return *this;
   }
   // A repeatable option; in YAML a list or one scalar.
   OptionTable& list(const std::string& name, std::vector<std::string> Settings::*member, const std::string& help) {
-    entries_.push_back({name, [=](CLI::App& app, Settings& s) { return app.add_option("--" + name, s.*member, help)->take_all(); },
+    entries_.push_back({name, [=](cli::App& app, Settings& s) { return app.add_option("--" + name, s.*member, help)->take_all(); },
                         [=](const YAML::Node& node, Settings& s) {
                           (s.*member).clear();
                           if (node.IsScalar()) {
@@ -80,10 +80,10 @@ class OptionTable {
   }
 
   // Registers every entry on `app`, bound to `cli`; option(name) finds one afterwards.
-  void add_to(CLI::App& app, Settings& cli) {
+  void add_to(cli::App& app, Settings& cli) {
     for (auto& entry : entries_) entry.option = entry.add(app, cli);
   }
-  CLI::Option* option(const std::string& name) const {
+  cli::Option* option(const std::string& name) const {
     for (const auto& entry : entries_) {
       if (entry.name == name) return entry.option;
     }
@@ -137,10 +137,10 @@ class OptionTable {
  private:
   struct Entry {
     std::string name;
-    std::function<CLI::Option*(CLI::App&, Settings&)> add;
+    std::function<cli::Option*(cli::App&, Settings&)> add;
     std::function<void(const YAML::Node&, Settings&)> read;
     std::function<void(const Settings&, Settings&)> copy;
-    CLI::Option* option = nullptr;
+    cli::Option* option = nullptr;
   };
   struct Alias {
     std::string key;

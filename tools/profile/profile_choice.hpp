@@ -5,7 +5,7 @@
 #include <optional>
 #include <string>
 
-#include <CLI/CLI.hpp>
+#include "options/cli.hpp"
 
 #include "profile/profile_file.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
@@ -36,11 +36,11 @@ inline ChosenProfile choose_profile(const std::string& name, const std::string& 
 }
 
 // --profile-file, exclusive with the command's --profile option.
-inline CLI::Option* add_profile_file_option(CLI::App& command, std::string& path, CLI::Option* profile_option) {
+inline cli::Option* add_profile_file_option(cli::App& command, std::string& path, cli::Option* profile_option) {
   return command
       .add_option("--profile-file", path,
                   "a device profile YAML (e.g. from vimu allan --profile-out): rate, ranges and the full error model")
-      ->check(CLI::ExistingFile)
+      ->check(cli::ExistingFile)
       ->excludes(profile_option);
 }
 

@@ -580,9 +580,9 @@ int run_synth(const SynthSettings& settings) {
 
 }  // namespace
 
-Command add_synth_command(CLI::App& app) {
+Command add_synth_command(cli::App& app) {
   auto settings = std::make_shared<SynthSettings>();
-  CLI::App* command = app.add_subcommand(
+  cli::App* command = app.add_subcommand(
       "synth",
       "IMU data from a trajectory (TUM or EuRoC ground truth) by a spline fit, through the emulator's error model, into a "
       "EuRoC dataset or over a link in real time");
@@ -594,7 +594,7 @@ Command add_synth_command(CLI::App& app) {
   add_number_option(*command, "--max-gap", settings->max_gap_s, "refuse a trajectory with a longer gap between poses (seconds)",
                     {0.0, 3600.0})
       ->capture_default_str();
-  CLI::Option* profile_option =
+  cli::Option* profile_option =
       add_profile_option(*command, settings->profile, "device profile (noise, ranges, rate)")->capture_default_str();
   add_profile_file_option(*command, settings->profile_file, profile_option);
   add_number_option(*command, "--rate", settings->rate_hz, "IMU rate in Hz (0: the profile's)", {0U, 10000U});
@@ -614,7 +614,7 @@ Command add_synth_command(CLI::App& app) {
   command->add_flag("--features", settings->features,
                     "with --camera: the landmarks each camera sees, per frame (mav0/camN/observations.csv, keyframe/)");
   command->add_option("--landmarks", settings->landmarks, "house (the course's), walls (around the trajectory) or auto")
-      ->check(CLI::IsMember({"auto", "house", "walls"}))
+      ->check(cli::IsMember({"auto", "house", "walls"}))
       ->capture_default_str();
   add_number_option(*command, "--pixel-noise", settings->pixel_noise_px, "with --features: Gaussian pixel noise sigma (px)", {0.0, 100.0})
       ->capture_default_str();

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# A cold release build of one target (default: the vimu program) in a new folder, without
+# ccache: the wall time, the CPU time, and the translation units that cost the most (from
+# ninja's log). Usage: tools/bench-build.sh [TARGET] [JOBS]   (JOBS default: the core count)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+target=${1:-vimu}
+jobs=${2:-$(nproc)}
+work=$(mktemp -d /tmp/vimu-bench-build.XXXXXX)
+trap 'rm -rf "$work"' EXIT
+command -v ninja >/dev/null || { echo "bench-build: needs ninja (tools/install-deps.sh)"; exit 1; }
+env -u CMAKE_CXX_COMPILER_LAUNCHER cmake -S . -B "$work" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=g++ \
+  -DCMAKE_CXX_COMPILER_LAUNCHER= >/dev/null
+start=$(date +%s.%N)
+times=$( { /usr/bin/time -f "%U %S" cmake --build "$work" -j "$jobs" --target "$target" >"$work/build.log" 2>&1; } 2>&1 | tail -n1)
+end=$(date +%s.%N)
+read -r user sys <<<"$times"
+echo "cold release build of $target with -j $jobs: $(awk -v a="$start" -v b="$end" 'BEGIN {printf "%.1f", b - a}') s wall," \
+  "$(awk -v u="$user" -v s="$sys" 'BEGIN {printf "%.1f", u + s}') s CPU ($(nproc) cores, g++ $(g++ -dumpversion))"
+echo "costliest translation units (s):"
+awk 'NR > 1 && $4 ~ /\.o$/ {printf "%7.1f %s\n", ($2 - $1) / 1000, $4}' "$work/.ninja_log" | sort -rn | head -n 10
