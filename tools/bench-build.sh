@@ -12,9 +12,11 @@ command -v ninja >/dev/null || { echo "bench-build: needs ninja (tools/install-d
 env -u CMAKE_CXX_COMPILER_LAUNCHER cmake -S . -B "$work" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=g++ \
   -DCMAKE_CXX_COMPILER_LAUNCHER= >/dev/null
 start=$(date +%s.%N)
-times=$( { /usr/bin/time -f "%U %S" cmake --build "$work" -j "$jobs" --target "$target" >"$work/build.log" 2>&1; } 2>&1 | tail -n1)
+TIMEFORMAT='%U %S'  # bash's own time: the CPU of the build and every compiler it ran
+{ time cmake --build "$work" -j "$jobs" --target "$target" >"$work/build.log" 2>&1 ||
+    { tail -n 30 "$work/build.log"; exit 1; }; } 2>"$work/time.txt"
 end=$(date +%s.%N)
-read -r user sys <<<"$times"
+read -r user sys <"$work/time.txt"
 echo "cold release build of $target with -j $jobs: $(awk -v a="$start" -v b="$end" 'BEGIN {printf "%.1f", b - a}') s wall," \
   "$(awk -v u="$user" -v s="$sys" 'BEGIN {printf "%.1f", u + s}') s CPU ($(nproc) cores, g++ $(g++ -dumpversion))"
 echo "costliest translation units (s):"
