@@ -150,18 +150,22 @@ for preset in asan debug fuzz; do configure_preset "$preset"; done
 # 2. In the foreground, the timing-sensitive parts one after the other: the release tests
 #    (-j 3x the cores: most wait on real time; tests/CMakeLists.txt weights the CPU-bound ones
 #    by PROCESSORS), then the real-kernel run in qemu. Beside them, at nice 19, everything that
-#    only needs CPU: the ASan build of the unit-test programs and their run, the debug program
-#    of the determinism check, the fuzz build, the determinism digests, the fuzzers.
+#    only needs CPU: the fuzz build, then the fuzzers (two at a time, each for a bounded time)
+#    beside the ASan build of the unit-test programs and their run, the debug program of the
+#    determinism check and the determinism digests.
 echo "== release tests and the real-kernel run; beside them the asan, debug and fuzz builds and runs ($(elapsed))"
 ( renice -n 19 -p "$BASHPID" >/dev/null
   side_step() { echo "$1 done at $(elapsed)" >>"$log_dir/side-times.log"; }
   : >"$log_dir/side-times.log"
+  # The fuzz build first: the fuzzers are bounded by wall time, so they run beside the rest.
+  build_preset fuzz; side_step "fuzz build"
+  fuzzers=""
+  if build_ok fuzz && [ -x "$root/build/fuzz/tests/fuzz/fuzz_candump_line" ]; then run_fuzzers & fuzzers=$!; fi
   build_preset asan unit_test_programs count_firmware_steps; side_step "asan build"
   build_ok asan && ctest_preset asan -j "$jobs"; side_step "asan tests"
   build_preset debug count_firmware_steps; side_step "debug build"
-  build_preset fuzz; side_step "fuzz build"
   determinism; side_step "determinism"
-  if build_ok fuzz && [ -x "$root/build/fuzz/tests/fuzz/fuzz_candump_line" ]; then run_fuzzers; fi; side_step "fuzzers" ) &
+  [ -n "$fuzzers" ] && wait "$fuzzers"; side_step "fuzzers" ) &
 side=$!
 if built release; then
   ctest_preset release -j $((3 * jobs))
