@@ -190,6 +190,31 @@ TEST(Serial, APtyWithoutItsReaderDropsAtOnceAndCountsTheLinkDown) {
   EXPECT_EQ(counters.reopened, 1U);
 }
 
+// At exit a pty whose reader is gone (or never came) cannot drain: flush says so at once
+// instead of waiting out its deadline (the emulator took 5 s to exit after SIGTERM). With an
+// hour's deadline, the old wait would hang this test until ctest's timeout.
+TEST(Serial, FlushWithoutAReaderAnswersAtOnce) {
+  const std::int64_t an_hour = 3600LL * 1000000000LL;
+  {  // nobody ever read
+    drivers::serial::SerialLink pty = drivers::serial::SerialLink::open_pty();
+    ASSERT_EQ(pty.send(fd_frame(5), 0, monotonic_ns() + 1000000000), SendResult::Sent);
+    EXPECT_FALSE(pty.flush(monotonic_ns() + an_hour)) << "nobody read the frame";
+  }
+  {  // a reader that reads to the end: drained
+    drivers::serial::SerialLink pty = drivers::serial::SerialLink::open_pty();
+    drivers::serial::SerialReader reader(pty.slave_path());
+    std::atomic<bool> stop{false};
+    std::thread reading([&] {
+      std::vector<std::uint8_t> chunk(256);
+      while (!stop.load()) reader.read(chunk.data(), chunk.size(), 10);
+    });
+    ASSERT_EQ(pty.send(fd_frame(6), 0, monotonic_ns() + 1000000000), SendResult::Sent);
+    EXPECT_TRUE(pty.flush(monotonic_ns() + an_hour));
+    stop = true;
+    reading.join();
+  }
+}
+
 std::string link_target(const std::string& link) {
   std::array<char, 4096> buffer{};
   const ssize_t length = ::readlink(link.c_str(), buffer.data(), buffer.size() - 1);

@@ -233,6 +233,10 @@ bool SerialLink::flush(std::int64_t deadline_ns) {
   // non-reading descriptor on the slave can) and stays empty for kPtyQuietNs: data still
   // in the tty layer's intermediate buffer is not counted until it moves on.
   constexpr std::int64_t kPtyQuietNs = 50'000'000;
+  // No reader now: nothing will drain what is queued, so answer at once. Whether the last
+  // reader read it all cannot be told (opening the slave again may discard its queue), so
+  // anything sent counts as not drained: a warning too many rather than a silent loss.
+  if (!peer_connected()) return counters_.bytes_sent == 0;
   const int probe = ::open(slave_path_.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (probe < 0) return true;
   bool drained = false;
