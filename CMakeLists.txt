@@ -13,7 +13,7 @@ option(VIMU_BUILD_TESTS "Build the unit and integration tests" ON)
 option(VIMU_BUILD_TOOLS "Build the vimu program" ON)
 option(VIMU_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(VIMU_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
-option(VIMU_PCH "Precompile the heavy third-party headers (Eigen, CLI11, fmt, JSON, GoogleTest)" ON)
+option(VIMU_PCH "Precompile Eigen for the host library (a tools PCH measured slower: docs/testing.md)" ON)
 
 # A bare-metal toolchain (cmake/toolchains/arm-none-eabi-cortex-m4.cmake, preset mcu-cortex-m4)
 # builds the embedded layers and the microcontroller board only.
