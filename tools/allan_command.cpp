@@ -13,7 +13,7 @@
 #include <fmt/core.h>
 #include <fmt/format.h>
 
-#include "options/number_option.hpp"
+#include "options/cli.hpp"
 #include "allan_input.hpp"
 #include "allan_report.hpp"
 #include "parallel_for.hpp"

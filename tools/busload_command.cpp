@@ -1,7 +1,7 @@
 // vimu busload: link occupancy of one node's stream for common rates and bit rates.
 #include <fmt/core.h>
 
-#include "options/number_option.hpp"
+#include "options/cli.hpp"
 #include "commands.hpp"
 #include "vimu/protocol/bus_load.hpp"
 

@@ -12,7 +12,7 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "options/number_option.hpp"
+#include "options/cli.hpp"
 #include "allan_report.hpp"
 #include "commands.hpp"
 #include "fixed_point_convert.hpp"

@@ -15,7 +15,7 @@
 
 #include <fmt/core.h>
 
-#include "options/number_option.hpp"
+#include "options/cli.hpp"
 #include "commands.hpp"
 
 extern char** environ;

@@ -9,7 +9,7 @@
 #include <fmt/core.h>
 
 #include "options/interface_name.hpp"
-#include "options/number_option.hpp"
+#include "options/cli.hpp"
 #include "commands.hpp"
 #include "node_options.hpp"
 #include "profile_option.hpp"

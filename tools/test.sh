@@ -26,7 +26,7 @@ failed=0
 failed_names=()
 log_dir="$root/build/test-logs"
 mkdir -p "$log_dir"
-rm -f "$log_dir"/*.status
+rm -f "$log_dir"/*.status "$log_dir"/*.reported
 
 elapsed() { echo "$(( $(date +%s) - started )) s"; }
 fail() { failed=$((failed + 1)); failed_names+=("$1"); }
@@ -75,7 +75,7 @@ build_preset() {  # build_preset PRESET [TARGET...] (configured before); writes 
 build_ok() { [ "$(cat "$log_dir/build-$1.status" 2>/dev/null)" = 0 ]; }  # no side effects: for the background
 built() {  # built PRESET: true if its build succeeded; counts and shows a failure once
   local preset=$1
-  [ "$(cat "$log_dir/build-$preset.status" 2>/dev/null)" = 0 ] && return 0
+  build_ok "$preset" && return 0
   if [ ! -e "$log_dir/build-$preset.reported" ]; then
     touch "$log_dir/build-$preset.reported"
     echo "test: configure or build of preset $preset failed:"
@@ -86,9 +86,10 @@ built() {  # built PRESET: true if its build succeeded; counts and shows a failu
 }
 
 # The five fuzzers, two at a time, each for a bounded time from the committed seeds.
+fuzz_targets=(fuzz_classic_reassembly fuzz_fd_frame fuzz_cobs_stream fuzz_candump_line fuzz_trajectory_file)
 run_fuzzers() {
   local fuzzer running=0
-  for fuzzer in fuzz_classic_reassembly fuzz_fd_frame fuzz_cobs_stream fuzz_candump_line fuzz_trajectory_file; do
+  for fuzzer in "${fuzz_targets[@]}"; do
     local work="$root/build/fuzz/corpus-work/$fuzzer" artifacts="$root/build/fuzz/artifacts/$fuzzer/"
     mkdir -p "$work" "$artifacts"
     ( "$root/build/fuzz/tests/fuzz/$fuzzer" -max_total_time="$fuzz_seconds" -print_final_stats=1 \
@@ -101,7 +102,7 @@ run_fuzzers() {
 }
 tally_fuzzers() {
   local fuzzer
-  for fuzzer in fuzz_classic_reassembly fuzz_fd_frame fuzz_cobs_stream fuzz_candump_line fuzz_trajectory_file; do
+  for fuzzer in "${fuzz_targets[@]}"; do
     echo "== fuzz: $fuzzer for ${fuzz_seconds}s"
     if [ "$(cat "$log_dir/$fuzzer.status" 2>/dev/null)" = 0 ]; then
       grep -E "^Done|stat::number_of_executed_units" "$log_dir/$fuzzer.log" | head -n 2

@@ -26,14 +26,14 @@ def check(condition, what):
         failures.append(what)
 
 
-pty_names = []  # the emulators' pty links, each a new name in the test's directory
+pty_links = {"dir": None, "made": 0}  # main() sets the directory; each emulator a new name in it
 
 
 def start_emulator(vimu, args):
     """An emulator on a pty named by a link in the test's directory: a host that keeps reopening
     a bare /dev/pts/N after its emulator is gone can open another test's pty of that number."""
-    link = os.path.join(pty_names[0], f"tty{len(pty_names)}")
-    pty_names.append(link)
+    pty_links["made"] += 1
+    link = os.path.join(pty_links["dir"], f"tty{pty_links['made']}")
     process = subprocess.Popen([vimu, "emulate", "--link", "pty:" + link] + args, stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True)
     first = process.stdout.readline().split()
@@ -75,7 +75,7 @@ def main():
     gyro_lsb_classic, accel_lsb_classic = 2000 * math.pi / 180 / 2**15, 8 * 9.80665 / 2**15
     with tempfile.TemporaryDirectory() as work:
         path = lambda name: os.path.join(work, name)  # noqa: E731
-        pty_names.append(work)
+        pty_links["dir"] = work
 
         # 1. Over a pty (CAN FD encoding): every sample, equal to the emulator's within one LSB.
         count = 20000

@@ -15,7 +15,7 @@
 
 #include <fmt/core.h>
 
-#include "options/number_option.hpp"
+#include "options/cli.hpp"
 #include "../allan_report.hpp"
 #include "../commands.hpp"
 #include "../node_options.hpp"

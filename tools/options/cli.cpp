@@ -13,7 +13,7 @@ struct Store {
 };
 
 Option* Option::check(TextCheck check) {
-  option_->check([check = std::move(check)](const std::string& value) { return check(value); });
+  option_->check(std::move(check));
   return this;
 }
 Option* Option::check(PathCheck check) {

@@ -2,7 +2,7 @@
 // Numbers from the command line or a settings file: finite, within a stated range, and for
 // integers exact (no sign wrap, no silent overflow). One parser for CLI and YAML, so a value
 // is accepted or refused the same way wherever it comes from. Without CLI11 (its headers cost
-// seconds per translation unit): number_option.hpp binds these to options.
+// seconds per translation unit): cli.hpp binds these to options.
 #include <charconv>
 #include <cmath>
 #include <concepts>

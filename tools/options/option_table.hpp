@@ -11,7 +11,7 @@
 #include "options/cli.hpp"
 #include <yaml-cpp/yaml.h>
 
-#include "number_option.hpp"
+#include "cli.hpp"
 
 namespace vimu::tools {
 
@@ -38,7 +38,7 @@ class OptionTable {
     entries_.push_back({name,
                         [=](cli::App& app, Settings& s) {
                           cli::Option* option = app.add_option("--" + name, s.*member, help);
-                          if (check) option->check([check](const std::string& value) { return check(value); });
+                          if (check) option->check(check);
                           return option;
                         },
                         [=](const YAML::Node& node, Settings& s) {
@@ -79,9 +79,9 @@ class OptionTable {
     return *this;
   }
 
-  // Registers every entry on `app`, bound to `cli`; option(name) finds one afterwards.
-  void add_to(cli::App& app, Settings& cli) {
-    for (auto& entry : entries_) entry.option = entry.add(app, cli);
+  // Registers every entry on `app`, bound to `given`; option(name) finds one afterwards.
+  void add_to(cli::App& app, Settings& given) {
+    for (auto& entry : entries_) entry.option = entry.add(app, given);
   }
   cli::Option* option(const std::string& name) const {
     for (const auto& entry : entries_) {

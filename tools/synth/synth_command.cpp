@@ -19,7 +19,7 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "options/number_option.hpp"
+#include "options/cli.hpp"
 #include "../commands.hpp"
 #include "../emulate/emulate_settings.hpp"
 #include "../fixed_point_convert.hpp"

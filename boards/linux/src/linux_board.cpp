@@ -161,12 +161,7 @@ int run(firmware::ImuConfig config, const RunSettings& settings, TruthFeed* feed
   for (const auto& note : notes) fmt::print(stderr, "vimu emulate: {}\n", note);
 
   if (open.serial != nullptr && !open.serial->slave_path().empty()) {
-    // "pty PATH": PATH is what a receiver opens (the link when one was named).
-    if (open.serial->reader_path() == open.serial->slave_path()) {
-      fmt::print("pty {}\n", open.serial->slave_path());
-    } else {
-      fmt::print("pty {} -> {}\n", open.serial->reader_path(), open.serial->slave_path());
-    }
+    fmt::print("{}\n", open.serial->describe());  // "pty PATH[ -> /dev/pts/N]": PATH is what a receiver opens
     std::fflush(stdout);
     if (settings.wait_reader_s > 0) {
       const std::int64_t give_up = drivers::monotonic_ns() + static_cast<std::int64_t>(settings.wait_reader_s * 1e9);
