@@ -15,6 +15,7 @@ if(VIMU_BUILD_TESTS)
     unit/test_clock_and_integration.cpp
     unit/test_crc_cobs.cpp
     unit/test_decimal_text.cpp
+    unit/test_divide.cpp
     unit/reference/previous_decimal_text.cpp
     unit/test_firmware_emulator.cpp
     unit/test_firmware_math.cpp
@@ -37,7 +38,7 @@ if(VIMU_BUILD_TESTS)
 
   # The core as the Cortex-M image builds it (portable 128-bit type, small capacities), on x86.
   if(TARGET vimu_firmware_portable)
-    add_executable(vimu_portable_tests unit/test_portable_capacity.cpp)
+    add_executable(vimu_portable_tests unit/test_portable_capacity.cpp unit/test_divide.cpp)
     target_link_libraries(vimu_portable_tests PRIVATE vimu_firmware_portable GTest::gtest_main vimu_warnings)
     gtest_discover_tests(vimu_portable_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
   endif()

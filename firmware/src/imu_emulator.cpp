@@ -127,7 +127,8 @@ ConfigError ImuEmulator::configure(const ImuConfig& config) {
   if (result != ConfigError::None) return result;
   config_ = RunConfig{config.rate_hz, config.node,       config.bus_base,    config.encoding,
                       config.enabled_terms, config.motion, config.underrun, config.temperature,
-                      config.sensor_time_offset_ns};
+                      config.sensor_time_offset_ns, config.truth_pose};
+  rate_divisor_ = UnsignedDivisor{config.rate_hz};
   const Xoshiro256 seeded(config.seed);
   gyro_errors_.configure(config.gyro, config.enabled_terms, config.rate_hz, seeded, 0);
   accel_errors_.configure(config.accel, config.enabled_terms & ~static_cast<std::uint32_t>(kGSensitivity),
@@ -174,9 +175,9 @@ ConfigError ImuEmulator::check(const ImuConfig& config) {
 std::int64_t ImuEmulator::true_time_ns(std::uint64_t sample_index) const {
   // Whole periods plus the exact remainder: k / rate s = (k div rate) s + (k mod rate) / rate s,
   // in 64-bit integers (no 128-bit division on the per-sample path).
-  const std::uint64_t seconds = sample_index / config_.rate_hz;
-  const std::uint64_t remainder = sample_index % config_.rate_hz;
-  const std::uint64_t fraction_ns = (remainder * kNanosecondsPerSecond + config_.rate_hz / 2) / config_.rate_hz;
+  const std::uint64_t seconds = rate_divisor_.quotient(sample_index);
+  const std::uint64_t remainder = sample_index - seconds * config_.rate_hz;
+  const std::uint64_t fraction_ns = rate_divisor_.quotient(remainder * kNanosecondsPerSecond + config_.rate_hz / 2U);
   return static_cast<std::int64_t>(seconds * kNanosecondsPerSecond + fraction_ns);
 }
 
@@ -192,7 +193,7 @@ TruthSample ImuEmulator::truth_at(std::uint64_t index, const TruthSample* fed, b
   const std::int64_t time_ns = true_time_ns(index);
   switch (config_.motion) {
     case MotionKind::Static: return static_motion_.at(time_ns);
-    case MotionKind::Course: return course_.at(time_ns);
+    case MotionKind::Course: return course_.at(time_ns, config_.truth_pose);
     case MotionKind::Feed:
       if (fed != nullptr) {
         last_truth_ = *fed;
@@ -268,7 +269,7 @@ StepResult ImuEmulator::step(StepOutput& out, const TruthSample* fed) {
 void ImuEmulator::emit_frames(StepOutput& out) {
   out.frame_count = 0;
   out.serial_size = 0;
-  out.info_sent = sample_index_ % config_.rate_hz == 0;
+  out.info_sent = sample_index_ == rate_divisor_.quotient(sample_index_) * config_.rate_hz;
   const std::uint8_t node = config_.node;
   const std::uint16_t base = config_.bus_base;
   if (config_.encoding == Encoding::Classic) {

@@ -303,6 +303,25 @@ TEST(Determinism, SameSeedSameBytes) {
   EXPECT_NE(a[5].sample.gyro_fs_q31, c[5].sample.gyro_fs_q31);
 }
 
+// A board that writes no truth file skips the pose; what it sends must not change.
+TEST(Determinism, TheTruthPoseChangesNoFrame) {
+  ImuConfig config = config_from_profile(*find_profile("course"));
+  config.motion = MotionKind::Course;
+  config.encoding = Encoding::Serial;
+  const auto with_pose = run(config, 600);
+  config.truth_pose = false;
+  const auto without = run(config, 600);
+  for (std::size_t k = 0; k < with_pose.size(); ++k) {
+    ASSERT_TRUE(with_pose[k].truth.has_pose);
+    ASSERT_FALSE(without[k].truth.has_pose);
+    ASSERT_EQ(with_pose[k].serial_size, without[k].serial_size);
+    for (std::size_t i = 0; i < with_pose[k].serial_size; ++i) ASSERT_EQ(with_pose[k].serial_bytes[i], without[k].serial_bytes[i]) << k;
+    EXPECT_EQ(with_pose[k].truth.gyro_rad_s, without[k].truth.gyro_rad_s);
+    EXPECT_EQ(with_pose[k].truth.specific_force_m_s2, without[k].truth.specific_force_m_s2);
+  }
+  EXPECT_EQ(config_hash(config), [&] { config.truth_pose = true; return config_hash(config); }());
+}
+
 TEST(InfoSchedule, ByCountAndDecodable) {
   ImuConfig config = config_from_profile(*find_profile("bmi088"));
   config.node = 6;

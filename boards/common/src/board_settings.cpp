@@ -115,6 +115,7 @@ firmware::ImuConfig imu_config(const BoardSettings& settings) {
   config.motion = settings.motion;
   config.node = settings.node;
   config.encoding = firmware::Encoding::Serial;
+  config.truth_pose = false;  // these boards send the serial stream only, which carries no pose
   if (settings.every_error_term) add_every_error_term(config);
   return config;
 }

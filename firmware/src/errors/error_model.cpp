@@ -11,15 +11,23 @@ namespace {
 
 // value / divisor (divisor > 0) to the nearest integer, ties away from zero. In 64 bits when
 // nothing can overflow (every per-sample use: no 128-bit division on the hot path), else in 128.
-Int128 divide_rounding_away(Int128 value, std::int64_t divisor) {
+Int128 divide_rounding_away(Int128 value, const UnsignedDivisor& by) {
+  const auto divisor = static_cast<std::int64_t>(by.divisor());
   const std::int64_t half = divisor / 2;
   constexpr std::int64_t kMax = INT64_MAX;
   if (value >= -(kMax - half) && value <= kMax - half) {
     const auto v = static_cast<std::int64_t>(value);
-    return v >= 0 ? (v + half) / divisor : -((-v + half) / divisor);
+    return v >= 0 ? by.signed_quotient(v + half) : -by.signed_quotient(-v + half);
   }
   return value >= 0 ? (value + half) / divisor : -((-value + half) / divisor);
 }
+
+// The output filter's lengths as divisors (1..kMaxOutputFilterSamples).
+constexpr std::array<UnsignedDivisor, kMaxOutputFilterSamples + 1> kFilterDivisors = [] {
+  std::array<UnsignedDivisor, kMaxOutputFilterSamples + 1> table{};
+  for (std::size_t k = 1; k < table.size(); ++k) table[k] = UnsignedDivisor{k};
+  return table;
+}();
 
 // A term with both a size and a correlation time: the ones the model discretizes and draws for.
 constexpr bool is_active(const GaussMarkovTerm& term) { return term.correlation_time_s.raw() > 0 && term.sigma.raw() != 0; }
@@ -206,6 +214,7 @@ void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabl
   }
   g_sensitivity_ = errors.g_sensitivity;
   output_lsb_ = errors.output_lsb;
+  lsb_divisor_ = UnsignedDivisor{static_cast<std::uint64_t>(output_lsb_.raw() > 0 ? output_lsb_.raw() : 1)};
 }
 
 // The oscillations' sum at this sample, each state then turned and decayed by one step.
@@ -237,7 +246,7 @@ Q32 SensorErrorModel::white_sample(std::size_t axis) {
   history[0] = fresh;
   Int128 sum = 0;
   for (std::size_t k = 0; k < discrete.filter_samples; ++k) sum += history[k].raw();
-  return Q32::from_raw(saturate64(divide_rounding_away(sum, discrete.filter_samples)));
+  return Q32::from_raw(saturate64(divide_rounding_away(sum, kFilterDivisors[discrete.filter_samples])));
 }
 
 std::array<Q32, 3> SensorErrorModel::apply(const std::array<Q32, 3>& truth, const std::array<Q32, 3>& specific_force,
@@ -302,9 +311,8 @@ std::array<Q32, 3> SensorErrorModel::apply(const std::array<Q32, 3>& truth, cons
     }
     if ((enabled_ & kQuantization) != 0 && output_lsb_.raw() > 0) {
       // To the nearest multiple of the LSB, ties away from zero.
-      const std::int64_t lsb = output_lsb_.raw();
-      const Int128 steps = divide_rounding_away(measured[axis].raw(), lsb);
-      measured[axis] = Q32::from_raw(saturate64(steps * lsb));
+      const Int128 steps = divide_rounding_away(measured[axis].raw(), lsb_divisor_);
+      measured[axis] = Q32::from_raw(saturate64(steps * output_lsb_.raw()));
     }
   }
   return measured;

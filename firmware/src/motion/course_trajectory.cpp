@@ -16,25 +16,28 @@ constexpr Q32 kOffset = Q32::from_int(5);
 // c * value for a Q62 value and an integer c, into Q32.
 constexpr Q32 times(std::int64_t c, Q62 value) { return Q32::from_raw(saturate64(round_shift(Int128{value.raw()} * c, 30))); }
 // A binary angle of t / divisor turns (t in Q32 seconds).
-constexpr BinaryAngle turns(Q32 t, std::int64_t divisor) {
-  return {static_cast<std::uint32_t>(static_cast<std::uint64_t>(t.raw() / divisor))};
+constexpr UnsignedDivisor kBy2{2}, kBy20{20}, kBy40{40};
+constexpr BinaryAngle turns(Q32 t, const UnsignedDivisor& divisor) {
+  return {static_cast<std::uint32_t>(static_cast<std::uint64_t>(divisor.signed_quotient(t.raw())))};
 }
 
 }  // namespace
 
-TruthSample CourseTrajectory::at(std::int64_t time_ns) const {
+TruthSample CourseTrajectory::at(std::int64_t time_ns, bool with_pose) const {
   const Q32 t = seconds_from_ns(time_ns);
-  const SinCos lap = sin_cos(turns(t, 20));  // K t: one turn in 20 s
-  const SinCos fast = sin_cos(turns(t, 2));  // 10 K t
+  const SinCos lap = sin_cos(turns(t, kBy20));  // K t: one turn in 20 s
+  const SinCos fast = sin_cos(turns(t, kBy2));  // 10 K t
   const SinCos wobble = sin_cos(angle_from_radians(t));
 
   TruthSample truth;
   truth.time_ns = time_ns;
-  truth.has_pose = true;
-  truth.position_m = {times(15, lap.cos) + kOffset, times(20, lap.sin) + kOffset, fast.sin.to<32>() + kOffset};
-  // p' = (-15 K sin Kt, 20 K cos Kt, 10 K cos 10Kt)
-  truth.velocity_m_s = {-times(15, multiply<62>(kK, lap.sin)), times(20, multiply<62>(kK, lap.cos)),
-                        times(10, multiply<62>(kK, fast.cos))};
+  truth.has_pose = with_pose;
+  if (with_pose) {
+    truth.position_m = {times(15, lap.cos) + kOffset, times(20, lap.sin) + kOffset, fast.sin.to<32>() + kOffset};
+    // p' = (-15 K sin Kt, 20 K cos Kt, 10 K cos 10Kt)
+    truth.velocity_m_s = {-times(15, multiply<62>(kK, lap.sin)), times(20, multiply<62>(kK, lap.cos)),
+                          times(10, multiply<62>(kK, fast.cos))};
+  }
   // p'' = (-15 K^2 cos Kt, -20 K^2 sin Kt, -100 K^2 sin 10Kt); specific force uses p'' - g.
   const std::array<Q32, 3> acceleration_minus_gravity = {
       -times(15, multiply<62>(kKSquared, lap.cos)), -times(20, multiply<62>(kKSquared, lap.sin)),
@@ -44,11 +47,14 @@ TruthSample CourseTrajectory::at(std::int64_t time_ns) const {
   const Q32 pitch = multiply<32>(kPitchAmplitude, wobble.sin);
   const Q32 roll_rate = -multiply<32>(kRollAmplitude, wobble.sin);
   const Q32 pitch_rate = multiply<32>(kPitchAmplitude, wobble.cos);
-  const EulerZyx attitude = EulerZyx::from_angles(angle_from_radians(roll), angle_from_radians(pitch), turns(t, 20));
+  // The yaw is the lap's angle K t: its sine and cosine are already there.
+  const EulerZyx attitude = EulerZyx::from_sin_cos(sin_cos(angle_from_radians(roll)), sin_cos(angle_from_radians(pitch)), lap);
   truth.gyro_rad_s = attitude.body_rates(roll_rate, pitch_rate, kK.to<32>());
   truth.specific_force_m_s2 = attitude.world_to_body(acceleration_minus_gravity);
-  truth.orientation_wxyz = quaternion_from_half_angles(angle_from_radians(Q32::from_raw(roll.raw() / 2)),
-                                                       angle_from_radians(Q32::from_raw(pitch.raw() / 2)), turns(t, 40));
+  if (with_pose) {
+    truth.orientation_wxyz = quaternion_from_half_angles(angle_from_radians(Q32::from_raw(roll.raw() / 2)),
+                                                         angle_from_radians(Q32::from_raw(pitch.raw() / 2)), turns(t, kBy40));
+  }
   return truth;
 }
 

@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "vimu/firmware/errors/error_model.hpp"
+#include "vimu/firmware/math/divide.hpp"
 #include "vimu/firmware/math/random.hpp"
 #include "vimu/firmware/motion/course_trajectory.hpp"
 #include "vimu/firmware/motion/static_motion.hpp"
@@ -54,6 +55,11 @@ struct ImuConfig {
   TemperatureProfile temperature{};
   Q32 clock_drift_ppm{};            // sensor clock runs fast by this much (kClockDrift)
   std::int64_t sensor_time_offset_ns = 0;  // sensor clock at true time 0
+  // Whether step() fills the truth's pose (position, velocity, orientation) on the course: what a
+  // truth file needs. The wire carries none of it, so a board that writes no truth turns it off
+  // (a fifth of the Cortex-M4's work per sample); the frames are the same either way, and
+  // config_hash leaves it out.
+  bool truth_pose = true;
 };
 
 // A configuration for `profile` with its noise on every axis and its default rate.
@@ -125,8 +131,10 @@ class ImuEmulator {
     UnderrunPolicy underrun = UnderrunPolicy::HoldLast;
     TemperatureProfile temperature{};
     std::int64_t sensor_time_offset_ns = 0;
+    bool truth_pose = true;
   };
   RunConfig config_{};
+  UnsignedDivisor rate_divisor_{RunConfig{}.rate_hz};  // by config_.rate_hz, without a divide call
   protocol::DeviceInfo info_{};
   SensorErrorModel gyro_errors_{};
   SensorErrorModel accel_errors_{};

@@ -29,6 +29,7 @@
 #include <array>
 #include <cstdint>
 
+#include "vimu/firmware/math/divide.hpp"
 #include "vimu/firmware/math/fixed_point.hpp"
 #include "vimu/firmware/math/random.hpp"
 
@@ -210,6 +211,7 @@ class SensorErrorModel {
   std::array<std::array<Q62, 3>, 3> matrix_{};        // I + scale + misalignment
   std::array<std::array<Q62, 3>, 3> g_sensitivity_{};
   Q32 output_lsb_{};
+  UnsignedDivisor lsb_divisor_{};  // by output_lsb_ (when > 0), without a divide call
   std::array<Xoshiro256, kStreamPool> streams_{};
   std::array<std::array<std::uint8_t, kSlotsPerAxis>, 3> pool_index_{};  // slot -> streams_ (used slots only)
   SensorBiasState bias_{};

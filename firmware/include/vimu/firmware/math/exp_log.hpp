@@ -45,12 +45,15 @@ constexpr Int128 exp_negative_q62(Int128 x_q62) {
     r += kLn2Q62;
     --n;
   }
-  Int128 sum = 0;
+  // Every partial sum lies in [0, 1/k!] (r < 1 takes less than the next term) and r in
+  // [0, ln 2): products of non-negative 64-bit values, the same bits as in 128-bit arithmetic.
+  const auto r64 = static_cast<std::uint64_t>(r);
+  std::uint64_t sum = 0;
   for (std::size_t k = exp_detail::kInverseFactorialQ62.size(); k-- > 0;) {
     // sum = 1/k! - r * sum   (Horner for sum_k (-r)^k / k!)
-    sum = Int128{exp_detail::kInverseFactorialQ62[k]} - ((sum * r) >> 62);
+    sum = static_cast<std::uint64_t>(exp_detail::kInverseFactorialQ62[k]) - multiply_shift_unsigned(sum, r64, 62);
   }
-  return round_shift(sum, static_cast<unsigned>(n));
+  return round_shift(Int128{sum}, static_cast<unsigned>(n));
 }
 
 // exp(-dt / tau) for dt = 1 / rate: the per-step factor of a first-order decay, with

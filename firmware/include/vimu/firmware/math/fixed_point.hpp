@@ -44,6 +44,29 @@ constexpr std::int64_t saturating_subtract(std::int64_t a, std::int64_t b) {
   return difference;
 }
 
+// The unsigned 64 x 64 -> 128 product as two halves: a few multiply instructions on a 32-bit
+// core, where a general 128-bit product of sign-extended values costs several times more.
+struct UnsignedProduct {
+  std::uint64_t high = 0, low = 0;
+};
+[[gnu::always_inline]] constexpr UnsignedProduct multiply_unsigned(std::uint64_t a, std::uint64_t b) {
+  if constexpr (kNativeInt128) {
+    const UInt128 product = static_cast<UInt128>(a) * b;
+    return {static_cast<std::uint64_t>(product >> 64), static_cast<std::uint64_t>(product)};
+  } else {
+    const wide::detail::Pair product = wide::detail::multiply_64x64_inline(a, b);
+    return {product.high, product.low};
+  }
+}
+[[gnu::always_inline]] constexpr std::uint64_t multiply_high(std::uint64_t a, std::uint64_t b) {
+  return multiply_unsigned(a, b).high;
+}
+// floor(a b / 2^shift) for 0 < shift < 64 when it fits 64 bits (the caller's range).
+[[gnu::always_inline]] constexpr std::uint64_t multiply_shift_unsigned(std::uint64_t a, std::uint64_t b, unsigned shift) {
+  const UnsignedProduct product = multiply_unsigned(a, b);
+  return (product.high << (64U - shift)) | (product.low >> shift);
+}
+
 // value / 2^shift, rounded half up. shift may be 0.
 [[gnu::always_inline]] constexpr Int128 round_shift(Int128 value, unsigned shift) {
   if (shift == 0) return value;

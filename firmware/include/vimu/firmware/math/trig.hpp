@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 
+#include "vimu/firmware/math/divide.hpp"
 #include "vimu/firmware/math/fixed_point.hpp"
 
 namespace vimu::firmware {
@@ -51,6 +52,8 @@ consteval std::array<std::int64_t, 256> make_sine_table_q62() {
   return table;
 }
 inline constexpr std::array<std::int64_t, 256> kSineQ62 = make_sine_table_q62();
+// The Taylor coefficients' divisors (a libgcc call each on a 32-bit core as `/`).
+inline constexpr UnsignedDivisor kBy6{6}, kBy24{24}, kBy120{120};
 }  // namespace trig_detail
 
 struct SinCos {
@@ -67,8 +70,8 @@ constexpr SinCos sin_cos(BinaryAngle angle) {
   const std::int64_t d3 = mul62(d2, d);
   const std::int64_t d4 = mul62(d2, d2);
   const std::int64_t d5 = mul62(d4, d);
-  const std::int64_t cos_d = (std::int64_t{1} << 62) - d2 / 2 + d4 / 24;
-  const std::int64_t sin_d = d - d3 / 6 + d5 / 120;
+  const std::int64_t cos_d = (std::int64_t{1} << 62) - d2 / 2 + trig_detail::kBy24.signed_quotient(d4);
+  const std::int64_t sin_d = d - trig_detail::kBy6.signed_quotient(d3) + trig_detail::kBy120.signed_quotient(d5);
   const std::int64_t s = trig_detail::kSineQ62[index];
   const std::int64_t c = trig_detail::kSineQ62[(index + 64U) & 0xFFU];
   const Int128 sin_sum = Int128{s} * cos_d + Int128{c} * sin_d;

@@ -10,7 +10,8 @@
 namespace vimu::firmware {
 
 struct CourseTrajectory {
-  TruthSample at(std::int64_t time_ns) const;
+  // with_pose: also the position, velocity and orientation (has_pose); else only what the IMU measures.
+  TruthSample at(std::int64_t time_ns, bool with_pose = true) const;
 };
 
 }  // namespace vimu::firmware

@@ -13,6 +13,7 @@ class EulerZyx {
   static EulerZyx from_angles(BinaryAngle roll, BinaryAngle pitch, BinaryAngle yaw) {
     return EulerZyx(sin_cos(roll), sin_cos(pitch), sin_cos(yaw));
   }
+  static EulerZyx from_sin_cos(SinCos roll, SinCos pitch, SinCos yaw) { return EulerZyx(roll, pitch, yaw); }
 
   // Body angular rate from Euler angle rates:
   //   wx = roll' - yaw' sin(pitch)

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 
+#include "vimu/firmware/math/divide.hpp"
 #include "vimu/firmware/math/fixed_point.hpp"
 
 namespace vimu::firmware {
@@ -23,9 +24,9 @@ struct TruthSample {
 // t = q 10^9 + r gives t 2^32 / 10^9 = q 2^32 + r 2^32 / 10^9, and both parts share t's sign,
 // so truncating the second truncates the sum. |r| 2^32 < 2^62.
 constexpr Q32 seconds_from_ns(std::int64_t time_ns) {
-  constexpr std::int64_t kNsPerSecond = 1000000000;
-  const std::int64_t whole_s = time_ns / kNsPerSecond, rest_ns = time_ns % kNsPerSecond;
-  const std::int64_t fraction = (rest_ns * (std::int64_t{1} << 32)) / kNsPerSecond;
+  constexpr UnsignedDivisor kNsPerSecond{1000000000};
+  const std::int64_t whole_s = kNsPerSecond.signed_quotient(time_ns), rest_ns = kNsPerSecond.signed_remainder(time_ns);
+  const std::int64_t fraction = kNsPerSecond.signed_quotient(rest_ns * (std::int64_t{1} << 32));
   return Q32::from_raw(saturate64((Int128{whole_s} << 32) + fraction));
 }
 

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Whether a change of the firmware core changed its output: runs two builds (e.g. a worktree of
+# the previous commit and this one) on the same settings and compares the bytes. Every
+# built-in profile, static and course motion, classic and CAN FD framing, the truth file, and
+# the boards' serial stream with every error term on (native_sim).
+# Usage: tools/compare-output.sh OLD_BUILD_DIR NEW_BUILD_DIR [SAMPLES]   (build dirs of the release preset)
+# e.g.:  git worktree add /tmp/vimu-old HEAD~1 && (cd /tmp/vimu-old && cmake --preset release &&
+#        cmake --build build/release --target vimu vimu_native_sim) && tools/compare-output.sh /tmp/vimu-old/build/release build/release
+set -euo pipefail
+old=${1:?old build dir}; new=${2:?new build dir}; samples=${3:-20000}
+work=$(mktemp -d "${TMPDIR:-/tmp}/vimu-compare.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+differ=0 same=0
+compare() {  # NAME FILE-SUFFIX: compares $work/old.SUFFIX with $work/new.SUFFIX
+  if cmp -s "$work/old.$2" "$work/new.$2" && [ -s "$work/new.$2" ]; then
+    same=$((same + 1))
+  else
+    differ=$((differ + 1)); echo "DIFFERENT: $1"
+  fi
+}
+for profile in course euroc-adis16448 icm-42688-p bmi088; do
+  for motion in static course; do
+    for framing in candump candump-fd; do
+      for side in old new; do
+        build=$old; [ "$side" = new ] && build=$new
+        "$build/tools/vimu" emulate --fast --count "$samples" --seed 7 --profile "$profile" --motion "$motion" \
+          --link "$framing:$work/$side.log" --truth "$work/$side.truth" 2>/dev/null
+      done
+      for side in old new; do cut -d' ' -f2- "$work/$side.log" >"$work/$side.frames"; done  # the stamps are wall time
+      compare "$profile $motion $framing" frames
+      compare "$profile $motion truth" truth
+    done
+    for errors in profile all; do
+      for side in old new; do
+        build=$old; [ "$side" = new ] && build=$new
+        "$build/boards/native_sim/vimu_native_sim" "profile=$profile" "motion=$motion" seed=11 "count=$samples" \
+          "errors=$errors" >"$work/$side.serial"
+      done
+      compare "$profile $motion native_sim errors=$errors" serial
+    done
+  done
+done
+echo "compare-output: $same identical, $differ different ($samples samples each)"
+[ "$differ" -eq 0 ]
