@@ -133,6 +133,12 @@ ConfigError ImuEmulator::configure(const ImuConfig& config) {
   gyro_errors_.configure(config.gyro, config.enabled_terms, config.rate_hz, seeded, 0);
   accel_errors_.configure(config.accel, config.enabled_terms & ~static_cast<std::uint32_t>(kGSensitivity),
                           config.rate_hz, seeded, 1);
+  configure_output_stage(config);
+  return ConfigError::None;
+}
+
+// The rest of configure(), in its own frame: not on the stack while the error models draw.
+void ImuEmulator::configure_output_stage(const ImuConfig& config) {
   reduction_ = config.encoding != Encoding::Classic           ? Reduction::Full32
                : (config.enabled_terms & kQuantization) != 0 ? Reduction::Round16
                                                               : Reduction::CarryRound16;
@@ -152,7 +158,6 @@ ConfigError ImuEmulator::configure(const ImuConfig& config) {
   sample_index_ = 0;
   feed_underruns_ = 0;
   info_counter_ = 0;
-  return ConfigError::None;
 }
 
 ConfigError ImuEmulator::check(const ImuConfig& config) {

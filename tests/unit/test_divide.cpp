@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "vimu/firmware/math/divide.hpp"
+#include "vimu/firmware/math/exp_log.hpp"
 
 namespace {
 
@@ -71,6 +72,121 @@ TEST(Divide, WorksAtCompileTime) {
   static_assert(kBy1e9.signed_remainder(-2999999999) == -999999999);
   static_assert(UnsignedDivisor{24}.quotient(std::uint64_t{1} << 62) == (std::uint64_t{1} << 62) / 24);
   EXPECT_EQ(UnsignedDivisor{0}.divisor(), 1U);  // a zero divisor becomes 1 rather than undefined
+}
+
+}  // namespace
+
+// log_of_fraction_q62 in 64-bit words against the 128-bit formula it replaced (kept here as the
+// reference, written with __int128: x86 has it, whatever the firmware's type), and the
+// restoring division it uses against __int128's.
+namespace {
+
+__extension__ typedef __int128 Native128;
+__extension__ typedef unsigned __int128 NativeU128;
+
+Native128 log_of_fraction_q62_128(std::uint64_t u) {
+  const Native128 ln2 = vimu::firmware::kLn2Q62;
+  if (u == 0) return -(Native128{64} * ln2);
+  unsigned leading = 0;
+  while (((u << leading) >> 63U) == 0) ++leading;
+  const int e = static_cast<int>(leading) + 1;
+  const NativeU128 m_q62 = static_cast<NativeU128>(u << leading) >> 1;
+  const Native128 one = Native128{1} << 62;
+  const Native128 z = ((static_cast<Native128>(m_q62) - one) << 62) / (static_cast<Native128>(m_q62) + one);
+  const Native128 z2 = (z * z) >> 62;
+  Native128 power = z, sum = 0;
+  for (int k = 1; k < 80 && power != 0; k += 2) {
+    sum += power / k;
+    power = (power * z2) >> 62;
+  }
+  return 2 * sum - Native128{e} * ln2;
+}
+
+TEST(Divide, TheLogOfAFractionIsTheOneIn128BitArithmetic) {
+  std::uint64_t state = 3;
+  std::vector<std::uint64_t> inputs = {0, 1, 2, 3, ~std::uint64_t{0}, std::uint64_t{1} << 63, (std::uint64_t{1} << 63) - 1,
+                                       (std::uint64_t{1} << 63) + 1};
+  for (unsigned k = 0; k < 64; ++k) inputs.insert(inputs.end(), {std::uint64_t{1} << k, (std::uint64_t{1} << k) | 1U});
+  for (int i = 0; i < 20000; ++i) inputs.push_back(splitmix(state) >> (splitmix(state) % 64U));
+  for (const std::uint64_t u : inputs) {
+    const auto value = vimu::firmware::log_of_fraction_q62(u);
+    const Native128 expected = log_of_fraction_q62_128(u);
+    ASSERT_EQ(static_cast<std::uint64_t>(value), static_cast<std::uint64_t>(expected)) << u;
+    ASSERT_EQ(static_cast<std::int64_t>(value >> 64), static_cast<std::int64_t>(expected >> 64)) << u;
+  }
+}
+
+TEST(Divide, TheRestoringDivisionIsTheOneOf128BitIntegers) {
+  std::uint64_t state = 4;
+  for (int i = 0; i < 20000; ++i) {
+    const std::uint64_t divisor = splitmix(state) | (i % 2 == 0 ? std::uint64_t{1} << 63 : 1U);
+    const std::uint64_t high = splitmix(state) % divisor, low = splitmix(state);
+    const NativeU128 expected = ((static_cast<NativeU128>(high) << 64) | low) / divisor;
+    ASSERT_EQ(vimu::firmware::divide_128_by_64(high, low, divisor), static_cast<std::uint64_t>(expected));
+  }
+}
+
+}  // namespace
+
+// exp(-x) in 64-bit words against the 128-bit formula it replaced.
+namespace {
+
+Native128 exp_negative_q62_128(Native128 x_q62) {
+  const Native128 one = Native128{1} << 62;
+  const Native128 ln2 = vimu::firmware::kLn2Q62;
+  if (x_q62 <= 0) return one;
+  if (x_q62 >= Native128{44} << 62) return 0;
+  Native128 n = (x_q62 >> 8) * vimu::firmware::exp_detail::kInverseLn2Q61 >> (61 + 54);
+  Native128 r = x_q62 - n * ln2;
+  while (r >= ln2) r -= ln2, ++n;
+  while (r < 0) r += ln2, --n;
+  Native128 sum = 0;
+  for (std::size_t k = vimu::firmware::exp_detail::kInverseFactorialQ62.size(); k-- > 0;) {
+    sum = Native128{vimu::firmware::exp_detail::kInverseFactorialQ62[k]} - ((sum * r) >> 62);
+  }
+  return n == 0 ? sum : (sum + (Native128{1} << (n - 1))) >> n;
+}
+
+TEST(Divide, ExpIsTheOneIn128BitArithmetic) {
+  std::uint64_t state = 5;
+  std::vector<Native128> inputs = {0, 1, -1, Native128{44} << 62, (Native128{44} << 62) - 1, Native128{1} << 62,
+                                   vimu::firmware::kLn2Q62, vimu::firmware::kLn2Q62 - 1, 2 * Native128{vimu::firmware::kLn2Q62}};
+  for (int n = 1; n < 64; ++n) {
+    const Native128 multiple = Native128{vimu::firmware::kLn2Q62} * n;
+    inputs.insert(inputs.end(), {multiple - 1, multiple, multiple + 1});
+  }
+  for (int i = 0; i < 20000; ++i) inputs.push_back(static_cast<Native128>(splitmix(state) % (NativeU128{45} << 62 >> 2) << 2) - 8);
+  for (const Native128 x : inputs) {
+    const auto value = vimu::firmware::exp_negative_q62(vimu::firmware::Int128(static_cast<std::int64_t>(x >> 64)) << 64 |
+                                                        vimu::firmware::Int128(static_cast<std::uint64_t>(x)));
+    const Native128 expected = exp_negative_q62_128(x);
+    ASSERT_EQ(static_cast<std::uint64_t>(value), static_cast<std::uint64_t>(expected)) << static_cast<double>(x);
+    ASSERT_EQ(static_cast<std::int64_t>(value >> 64), static_cast<std::int64_t>(expected >> 64));
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// floor(sqrt(v)) by its definition: s^2 <= v < (s + 1)^2, on both sides of the 2^124 switch.
+TEST(Divide, TheIntegerSquareRootIsTheFloor) {
+  std::uint64_t state = 6;
+  std::vector<NativeU128> inputs = {1, 2, 3, 4, 15, 16, 17, NativeU128{1} << 124, (NativeU128{1} << 126) - 1, NativeU128{1} << 126, ~NativeU128{0},
+                                    static_cast<NativeU128>(200) << 64, static_cast<NativeU128>(65535) << 64};
+  for (int i = 0; i < 20000; ++i) {
+    const NativeU128 v = ((static_cast<NativeU128>(splitmix(state)) << 64) | splitmix(state)) >> (splitmix(state) % 128U);
+    inputs.push_back(v == 0 ? 1 : v);
+  }
+  for (const NativeU128 v : inputs) {
+    const vimu::firmware::UInt128 value = (vimu::firmware::UInt128(static_cast<std::uint64_t>(v >> 64)) << 64) |
+                                          vimu::firmware::UInt128(static_cast<std::uint64_t>(v));
+    const NativeU128 s = vimu::firmware::isqrt(value);
+    ASSERT_LE(s * s, v);
+    if (s + 1 < (NativeU128{1} << 64)) {
+      ASSERT_GT((s + 1) * (s + 1), v);
+    }
+  }
 }
 
 }  // namespace

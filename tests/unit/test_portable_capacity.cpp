@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "vimu/firmware/imu_emulator.hpp"
+#include "vimu/firmware/math/gaussian.hpp"
 
 namespace vimu::firmware {
 namespace {
@@ -40,6 +41,30 @@ TEST(PortableCapacity, MoreStreamsThanThePoolAreRefused) {
   ImuEmulator imu;
   EXPECT_EQ(imu.configure(config), ConfigError::BadErrorModel);
   EXPECT_NE(std::string_view(imu.error_detail()).find("VIMU_FIRMWARE_STREAM_POOL"), std::string_view::npos);
+}
+
+}  // namespace
+}  // namespace vimu::firmware
+
+namespace vimu::firmware {
+namespace {
+
+// The compact ziggurat tables keep the fast-accept bound's top 32 bits; where a mantissa shares
+// them, the bound is computed. Checked around every layer's bound, against the bound computed
+// here from the edges with __int128 (x86 has it, whatever the firmware's type).
+TEST(PortableCapacity, TheCompactFastAcceptDecidesAsTheFullBound) {
+  static_assert(ziggurat::kCompactTables);
+  for (std::size_t layer = 0; layer < static_cast<std::size_t>(ziggurat::kLayers); ++layer) {
+    __extension__ typedef unsigned __int128 U128;
+    const auto bound = static_cast<std::uint64_t>((static_cast<U128>(ziggurat::kTables.x_q62[layer + 1]) << ziggurat::kMantissaBits) /
+                                                  ziggurat::kTables.x_q62[layer]);
+    const std::uint64_t block = bound & ~((std::uint64_t{1} << 23U) - 1U);  // the first mantissa with the same top bits
+    for (const std::uint64_t mantissa : {bound - 1, bound, bound + 1, block, block - 1, block + (std::uint64_t{1} << 23U), std::uint64_t{0},
+                                         (std::uint64_t{1} << ziggurat::kMantissaBits) - 1}) {
+      if (mantissa >= (std::uint64_t{1} << ziggurat::kMantissaBits)) continue;
+      ASSERT_EQ(ziggurat::below_inner_ratio(layer, mantissa), mantissa < bound) << layer << " " << mantissa;
+    }
+  }
 }
 
 }  // namespace

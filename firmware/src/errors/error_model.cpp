@@ -134,76 +134,11 @@ void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabl
   const Q32 sqrt_rate = Q32::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(rate_hz_) << 64)));
   bias_ = SensorBiasState{};
   state_ = {};
-  for (std::size_t axis = 0; axis < 3; ++axis) {
-    const AxisErrors& in = errors.axes[axis];
-    AxisDiscrete& out = axes_[axis];
-    out = AxisDiscrete{};
-    out.white_sigma = multiply<32>(in.white_noise_density, sqrt_rate);
-    out.filter_samples = in.white_filter_samples < 1 ? 1 : in.white_filter_samples;
-    out.quantization_sigma = in.quantization_noise;
-    out.walk_step_sigma = Q32::from_raw(saturate64((Int128{in.bias_random_walk_density.raw()} << 32) / sqrt_rate.raw()));
-    for (std::size_t position = 0; position < kMaxGaussMarkovTerms; ++position) {
-      const GaussMarkovTerm& term = in.bias_instability[position];
-      if (!is_active(term) || out.markov_terms == kActiveMarkovPerAxis) continue;
-      const std::size_t index = out.markov_terms++;
-      const Q62 decay = decay_per_step(rate_hz_, term.correlation_time_s);
-      const Int128 one_minus_decay_squared = Int128{kOneQ62} - ((Int128{decay.raw()} * decay.raw()) >> 62);
-      out.markov_decay[index] = decay;
-      out.markov_drive[index] = Q62::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(one_minus_decay_squared) << 62)));
-      out.markov_sigma[index] = term.sigma;
-      out.markov_slot[index] = static_cast<std::uint8_t>(position);
-      // Start each process in its stationary distribution, so the first hour is no different.
-      if ((enabled_ & kBiasInstability) != 0) {
-        const std::int64_t unit = unit_draw_q59(stream(axis, NoiseSlot::GaussMarkov0, position));
-        state_[axis].markov_unit_q59[index] = unit;
-        bias_.instability[axis][position] = Q32::from_raw(saturate64(round_shift(Int128{term.sigma.raw()} * unit, kUnitFraction)));
-      }
-    }
-    for (std::size_t position = 0; position < kMaxSinusoids; ++position) {
-      const SinusoidTerm& term = in.sinusoids[position];
-      if (term.amplitude.raw() == 0) continue;
-      const std::size_t index = out.sinusoids++;
-      out.sine_amplitude[index] = term.amplitude;
-      out.sine_step[index] = static_cast<std::uint64_t>((static_cast<UInt128>(term.frequency_hz.raw()) << 32) / rate_hz_);
-      out.sine_slot[index] = static_cast<std::uint8_t>(position);
-      if ((enabled_ & kSinusoids) != 0) {
-        state_[axis].sine_phase[index] = stream(axis, NoiseSlot::Sinusoid0, position).next();
-      }
-    }
-    for (std::size_t position = 0; position < kMaxOscillations; ++position) {
-      const OscillationTerm& term = in.oscillations[position];
-      if (!is_active(term)) continue;
-      const std::size_t index = out.oscillations++;
-      const Q62 decay = decay_per_step(rate_hz_, term.correlation_time_s);
-      const auto turn = static_cast<std::uint32_t>((static_cast<UInt128>(term.frequency_hz.raw()) << 32) / rate_hz_ >> 32);
-      const SinCos rotation = sin_cos(BinaryAngle{turn});
-      const Int128 one_minus_decay_squared = Int128{kOneQ62} - ((Int128{decay.raw()} * decay.raw()) >> 62);
-      out.oscillation_cos[index] = Q62::from_raw(static_cast<std::int64_t>(round_shift(Int128{decay.raw()} * rotation.cos.raw(), 62)));
-      out.oscillation_sin[index] = Q62::from_raw(static_cast<std::int64_t>(round_shift(Int128{decay.raw()} * rotation.sin.raw(), 62)));
-      out.oscillation_drive[index] =
-          Q62::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(one_minus_decay_squared) << 62)));
-      out.oscillation_sigma[index] = term.sigma;
-      out.oscillation_slot[index] = static_cast<std::uint8_t>(position);
-      if ((enabled_ & kOscillations) != 0) {  // stationary from the first sample
-        Xoshiro256& rng = stream(axis, NoiseSlot::Oscillation0, position);
-        state_[axis].oscillation_unit_q59[index][0] = unit_draw_q59(rng);
-        state_[axis].oscillation_unit_q59[index][1] = unit_draw_q59(rng);
-      }
-    }
-    if ((enabled_ & kQuantizationNoise) != 0 && out.quantization_sigma.raw() != 0) {
-      state_[axis].quantization_previous = draw(stream(axis, NoiseSlot::Quantization), out.quantization_sigma);
-    }
-    if ((enabled_ & kWhiteNoise) != 0) {
-      // The filter starts full (as a running sensor's would be).
-      for (std::size_t k = 1; k < out.filter_samples; ++k) {
-        state_[axis].white_history[k] = draw(stream(axis, NoiseSlot::White), out.white_sigma);
-      }
-    }
-    out.bias_per_degc = in.bias_per_degc;
-    if ((enabled_ & kTurnOnBias) != 0) {
-      bias_.turn_on[axis] = in.turn_on_bias_offset + draw(stream(axis, NoiseSlot::TurnOn), in.turn_on_bias_sigma);
-    }
-  }
+  // The arithmetic first, the draws after (each from its own stream, so the order between
+  // streams is free): two functions, so that the draws' deep calls (the Gaussian tail) do not
+  // sit on the discretization's stack frame (a microcontroller's stack bound is the sum).
+  for (std::size_t axis = 0; axis < 3; ++axis) discretize(axis, errors.axes[axis], sqrt_rate);
+  for (std::size_t axis = 0; axis < 3; ++axis) start_processes(axis, errors.axes[axis]);
   for (std::size_t row = 0; row < 3; ++row) {
     for (std::size_t column = 0; column < 3; ++column) {
       matrix_[row][column] = row == column
@@ -215,6 +150,89 @@ void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabl
   g_sensitivity_ = errors.g_sensitivity;
   output_lsb_ = errors.output_lsb;
   lsb_divisor_ = UnsignedDivisor{static_cast<std::uint64_t>(output_lsb_.raw() > 0 ? output_lsb_.raw() : 1)};
+}
+
+// The per-sample factors of one axis's terms (no draws).
+void SensorErrorModel::discretize(std::size_t axis, const AxisErrors& in, Q32 sqrt_rate) {
+  AxisDiscrete& out = axes_[axis];
+  out = AxisDiscrete{};
+  out.white_sigma = multiply<32>(in.white_noise_density, sqrt_rate);
+  out.filter_samples = in.white_filter_samples < 1 ? 1 : in.white_filter_samples;
+  out.quantization_sigma = in.quantization_noise;
+  out.walk_step_sigma = Q32::from_raw(saturate64((Int128{in.bias_random_walk_density.raw()} << 32) / sqrt_rate.raw()));
+  for (std::size_t position = 0; position < kMaxGaussMarkovTerms; ++position) {
+    const GaussMarkovTerm& term = in.bias_instability[position];
+    if (!is_active(term) || out.markov_terms == kActiveMarkovPerAxis) continue;
+    const std::size_t index = out.markov_terms++;
+    const Q62 decay = decay_per_step(rate_hz_, term.correlation_time_s);
+    const Int128 one_minus_decay_squared = Int128{kOneQ62} - ((Int128{decay.raw()} * decay.raw()) >> 62);
+    out.markov_decay[index] = decay;
+    out.markov_drive[index] = Q62::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(one_minus_decay_squared) << 62)));
+    out.markov_sigma[index] = term.sigma;
+    out.markov_slot[index] = static_cast<std::uint8_t>(position);
+  }
+  for (std::size_t position = 0; position < kMaxSinusoids; ++position) {
+    const SinusoidTerm& term = in.sinusoids[position];
+    if (term.amplitude.raw() == 0) continue;
+    const std::size_t index = out.sinusoids++;
+    out.sine_amplitude[index] = term.amplitude;
+    out.sine_step[index] = static_cast<std::uint64_t>((static_cast<UInt128>(term.frequency_hz.raw()) << 32) / rate_hz_);
+    out.sine_slot[index] = static_cast<std::uint8_t>(position);
+  }
+  for (std::size_t position = 0; position < kMaxOscillations; ++position) {
+    const OscillationTerm& term = in.oscillations[position];
+    if (!is_active(term)) continue;
+    const std::size_t index = out.oscillations++;
+    const Q62 decay = decay_per_step(rate_hz_, term.correlation_time_s);
+    const auto turn = static_cast<std::uint32_t>((static_cast<UInt128>(term.frequency_hz.raw()) << 32) / rate_hz_ >> 32);
+    const SinCos rotation = sin_cos(BinaryAngle{turn});
+    const Int128 one_minus_decay_squared = Int128{kOneQ62} - ((Int128{decay.raw()} * decay.raw()) >> 62);
+    out.oscillation_cos[index] = Q62::from_raw(static_cast<std::int64_t>(round_shift(Int128{decay.raw()} * rotation.cos.raw(), 62)));
+    out.oscillation_sin[index] = Q62::from_raw(static_cast<std::int64_t>(round_shift(Int128{decay.raw()} * rotation.sin.raw(), 62)));
+    out.oscillation_drive[index] =
+        Q62::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(one_minus_decay_squared) << 62)));
+    out.oscillation_sigma[index] = term.sigma;
+    out.oscillation_slot[index] = static_cast<std::uint8_t>(position);
+  }
+  out.bias_per_degc = in.bias_per_degc;
+}
+
+// Each process of one axis started in its stationary distribution (so the first hour is no
+// different), the output filter full, the turn-on bias drawn.
+void SensorErrorModel::start_processes(std::size_t axis, const AxisErrors& in) {
+  const AxisDiscrete& out = axes_[axis];
+  if ((enabled_ & kBiasInstability) != 0) {
+    for (std::size_t index = 0; index < out.markov_terms; ++index) {
+      const std::size_t position = out.markov_slot[index];
+      const std::int64_t unit = unit_draw_q59(stream(axis, NoiseSlot::GaussMarkov0, position));
+      state_[axis].markov_unit_q59[index] = unit;
+      bias_.instability[axis][position] = Q32::from_raw(saturate64(round_shift(Int128{out.markov_sigma[index].raw()} * unit, kUnitFraction)));
+    }
+  }
+  if ((enabled_ & kSinusoids) != 0) {
+    for (std::size_t index = 0; index < out.sinusoids; ++index) {
+      state_[axis].sine_phase[index] = stream(axis, NoiseSlot::Sinusoid0, out.sine_slot[index]).next();
+    }
+  }
+  if ((enabled_ & kOscillations) != 0) {
+    for (std::size_t index = 0; index < out.oscillations; ++index) {
+      Xoshiro256& rng = stream(axis, NoiseSlot::Oscillation0, out.oscillation_slot[index]);
+      state_[axis].oscillation_unit_q59[index][0] = unit_draw_q59(rng);
+      state_[axis].oscillation_unit_q59[index][1] = unit_draw_q59(rng);
+    }
+  }
+  if ((enabled_ & kQuantizationNoise) != 0 && out.quantization_sigma.raw() != 0) {
+    state_[axis].quantization_previous = draw(stream(axis, NoiseSlot::Quantization), out.quantization_sigma);
+  }
+  if ((enabled_ & kWhiteNoise) != 0) {
+    // The filter starts full (as a running sensor's would be).
+    for (std::size_t k = 1; k < out.filter_samples; ++k) {
+      state_[axis].white_history[k] = draw(stream(axis, NoiseSlot::White), out.white_sigma);
+    }
+  }
+  if ((enabled_ & kTurnOnBias) != 0) {
+    bias_.turn_on[axis] = in.turn_on_bias_offset + draw(stream(axis, NoiseSlot::TurnOn), in.turn_on_bias_sigma);
+  }
 }
 
 // The oscillations' sum at this sample, each state then turned and decayed by one step.

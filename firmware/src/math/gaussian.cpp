@@ -2,21 +2,36 @@
 
 namespace vimu::firmware::ziggurat {
 
+std::uint64_t inner_ratio_of(std::size_t layer) {
+  if constexpr (kCompactTables) {
+    // (x[i+1] << 55) / x[i] as one 128 / 64 division: x[i+1] < x[i], so the quotient fits.
+    const std::uint64_t inner = kTables.x_q62[layer + 1];
+    return divide_128_by_64(inner >> (64U - kMantissaBits), inner << kMantissaBits, kTables.x_q62[layer]);
+  } else {
+    return kTables.inner_ratio[layer];
+  }
+}
+
 Q32 draw_slow_path(Xoshiro256& rng, std::uint64_t bits) {
   for (;;) {
     const auto layer = static_cast<std::size_t>(bits & 0xFFU);
     const bool negative = ((bits >> 8U) & 1U) != 0;
     const std::uint64_t mantissa = bits >> (64U - kMantissaBits);
     const auto x = static_cast<std::int64_t>(
-        (static_cast<UInt128>(mantissa) * static_cast<UInt128>(edge_q32(layer))) >> kMantissaBits);
-    if (mantissa < kTables.inner_ratio[layer]) return Q32::from_raw(negative ? -x : x);
+        multiply_shift_unsigned(mantissa, static_cast<std::uint64_t>(edge_q32(layer)), kMantissaBits));
+    if (below_inner_ratio(layer, mantissa)) return Q32::from_raw(negative ? -x : x);
     if (layer == 0) {
       // The tail beyond r (Marsaglia 1964): x = -ln(U1) / r, y = -ln(U2), accept if 2y > x^2.
+      // In 64-bit words: -ln U >= 0 is below 45 in Q32, so (-ln U << 32) / r needs one 128 / 64
+      // division with a quotient below 2^37, and x^2 >> 32 < 2^42.
       for (;;) {
-        const auto tail_x = static_cast<std::int64_t>((Int128{-log_of_fraction(rng.next() | 1U).raw()} << 32) /
-                                                      kTailStartQ32);
+        const auto minus_log = static_cast<std::uint64_t>(-log_of_fraction(rng.next() | 1U).raw());
+        const auto tail_x = static_cast<std::int64_t>(
+            divide_128_by_64(minus_log >> 32U, minus_log << 32U, static_cast<std::uint64_t>(kTailStartQ32)));
         const std::int64_t tail_y = -log_of_fraction(rng.next() | 1U).raw();
-        if (Int128{2} * tail_y > (Int128{tail_x} * tail_x >> 32)) {
+        const auto x_squared = static_cast<std::int64_t>(
+            multiply_shift_unsigned(static_cast<std::uint64_t>(tail_x), static_cast<std::uint64_t>(tail_x), 32));
+        if (2 * tail_y > x_squared) {
           const std::int64_t value = kTailStartQ32 + tail_x;
           return Q32::from_raw(negative ? -value : value);
         }
@@ -26,9 +41,12 @@ Q32 draw_slow_path(Xoshiro256& rng, std::uint64_t bits) {
     const std::int64_t f_outer = edge_density_q62(layer);
     const std::int64_t f_inner = edge_density_q62(layer + 1);
     const std::uint64_t height_bits = rng.next() >> 2U;  // uniform in Q62 [0, 1)
-    const Int128 y = Int128{f_outer} + ((Int128{f_inner - f_outer} * static_cast<Int128>(height_bits)) >> 62);
-    const Int128 half_square = (Int128{x} * x) >> 33;
-    if (y < exp_negative(Q32::from_raw(static_cast<std::int64_t>(half_square))).raw()) {
+    // f_inner > f_outer (nearer the centre), height < 2^62 and 0 <= x < 2^36: unsigned products.
+    const std::int64_t y = f_outer + static_cast<std::int64_t>(multiply_shift_unsigned(
+                                         static_cast<std::uint64_t>(f_inner - f_outer), height_bits, 62));
+    const auto half_square =
+        static_cast<std::int64_t>(multiply_shift_unsigned(static_cast<std::uint64_t>(x), static_cast<std::uint64_t>(x), 33));
+    if (y < exp_negative(Q32::from_raw(half_square)).raw()) {
       return Q32::from_raw(negative ? -x : x);
     }
     bits = rng.next();

@@ -5,6 +5,28 @@
 namespace vimu::firmware::wide::detail {
 
 Pair multiply_runtime(Pair a, Pair b) { return multiply_inline(a, b); }  // (the 64-bit case is inline)
-Division divide_unsigned_runtime(Pair n, Pair d) { return divide_unsigned_inline(n, d); }
+
+// Restoring division over the 128 bits in four words: slower than the compile-time version's
+// digit loops, but with a frame of a few words (every run-time use is in configuration or a rare
+// path, and on a microcontroller the stack bound is what counts). Same quotient and remainder.
+Division divide_unsigned_runtime(Pair n, Pair d) {
+  if ((d.high | d.low) == 0) return {{}, n};
+  if ((n.high | d.high) == 0) return {{n.low / d.low, 0}, {n.low % d.low, 0}};
+  std::uint64_t q_high = n.high, q_low = n.low, r_high = 0, r_low = 0;
+  for (int bit = 0; bit < 128; ++bit) {
+    const bool carry = (r_high >> 63U) != 0;  // r < d < 2^128, so 2r may need a 129th bit
+    r_high = (r_high << 1U) | (r_low >> 63U);
+    r_low = (r_low << 1U) | (q_high >> 63U);
+    q_high = (q_high << 1U) | (q_low >> 63U);
+    q_low <<= 1U;
+    if (carry || r_high > d.high || (r_high == d.high && r_low >= d.low)) {
+      const std::uint64_t borrow = r_low < d.low ? 1U : 0U;
+      r_low -= d.low;
+      r_high -= d.high + borrow;
+      q_low |= 1U;
+    }
+  }
+  return {{q_low, q_high}, {r_low, r_high}};
+}
 
 }  // namespace vimu::firmware::wide::detail

@@ -202,6 +202,9 @@ class SensorErrorModel {
   Xoshiro256& stream(std::size_t axis, NoiseSlot slot, std::size_t offset = 0) {
     return streams_[pool_index_[axis][static_cast<std::size_t>(slot) + offset]];
   }
+  // configure() in two steps, not inlined into it (see there why).
+  [[gnu::noinline]] void discretize(std::size_t axis, const AxisErrors& in, Q32 sqrt_rate);
+  [[gnu::noinline]] void start_processes(std::size_t axis, const AxisErrors& in);
   Q32 white_sample(std::size_t axis);
   Q32 oscillation_sample(std::size_t axis);
   std::uint32_t enabled_ = 0;

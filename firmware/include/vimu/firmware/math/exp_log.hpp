@@ -30,13 +30,18 @@ inline constexpr std::int64_t kInverseLn2Q61 = 3326628274461080623;  // 2^61 / l
 // exp(-x) for x >= 0, x and the result in Q62 (128-bit so x may exceed 2); negative x
 // is treated as 0. Range reduction exp(-x) = 2^-n exp(-r), r = x - n ln 2 in [0, ln 2),
 // then the Taylor series of exp(-r) to r^20 (truncation below 2^-70) by Horner's rule.
+// Everything after the range checks is in 64-bit words (the values are non-negative and the
+// reduced argument small), the same bits as the 128-bit formulas in the comments.
 constexpr Int128 exp_negative_q62(Int128 x_q62) {
   const Int128 one = Int128{1} << 62;
   if (x_q62 <= 0) return one;
   if (x_q62 >= Int128{44} << 62) return 0;  // exp(-44) < 2^-63
-  // n = floor(x / ln 2), by multiplication (x < 2^68, so the product fits in 128 bits).
-  Int128 n = (x_q62 >> 8) * exp_detail::kInverseLn2Q61 >> (61 + 54);
-  Int128 r = x_q62 - n * kLn2Q62;
+  // n = floor(x / ln 2) by multiplication: ((x >> 8) * (2^61 / ln 2)) >> 115, x >> 8 < 2^60.
+  const auto x_shifted = static_cast<std::uint64_t>(x_q62 >> 8);
+  auto n = static_cast<std::int64_t>(multiply_high(x_shifted, static_cast<std::uint64_t>(exp_detail::kInverseLn2Q61)) >> 51U);
+  // r = x - n ln 2 lies within a few ln 2 of [0, ln 2): exact modulo 2^64.
+  auto r = static_cast<std::int64_t>(static_cast<std::uint64_t>(x_q62) -
+                                     static_cast<std::uint64_t>(n) * static_cast<std::uint64_t>(kLn2Q62));
   while (r >= kLn2Q62) {
     r -= kLn2Q62;
     ++n;
@@ -46,14 +51,17 @@ constexpr Int128 exp_negative_q62(Int128 x_q62) {
     --n;
   }
   // Every partial sum lies in [0, 1/k!] (r < 1 takes less than the next term) and r in
-  // [0, ln 2): products of non-negative 64-bit values, the same bits as in 128-bit arithmetic.
+  // [0, ln 2): products of non-negative 64-bit values.
   const auto r64 = static_cast<std::uint64_t>(r);
   std::uint64_t sum = 0;
   for (std::size_t k = exp_detail::kInverseFactorialQ62.size(); k-- > 0;) {
     // sum = 1/k! - r * sum   (Horner for sum_k (-r)^k / k!)
     sum = static_cast<std::uint64_t>(exp_detail::kInverseFactorialQ62[k]) - multiply_shift_unsigned(sum, r64, 62);
   }
-  return round_shift(Int128{sum}, static_cast<unsigned>(n));
+  // sum / 2^n rounded half up; sum <= 2^62, so sum + 2^(n-1) fits (n < 64 here).
+  const auto shift = static_cast<unsigned>(n);
+  const std::uint64_t scaled = shift == 0 ? sum : (sum + (std::uint64_t{1} << (shift - 1U))) >> shift;
+  return Int128{static_cast<std::int64_t>(scaled)};
 }
 
 // exp(-dt / tau) for dt = 1 / rate: the per-step factor of a first-order decay, with
@@ -69,25 +77,27 @@ constexpr Q62 exp_negative(Q32 x) {
   return Q62::from_raw(static_cast<std::int64_t>(exp_negative_q62(Int128{x.raw()} << 30)));
 }
 
-// ln(u / 2^64) for 0 < u (a uniform draw as a fraction of 2^64), in Q62 (<= 0).
+// ln(u / 2^64) for 0 < u (a uniform draw as a fraction of 2^64), in Q62 (<= 0). Every
+// intermediate is non-negative and below 2^64, so 64-bit words give the 128-bit results.
 constexpr Int128 log_of_fraction_q62(std::uint64_t u) {
   if (u == 0) return -(Int128{64} * kLn2Q62);
   // u / 2^64 = m * 2^-e with m in [1, 2).
   unsigned leading = 0;
   while (((u << leading) >> 63U) == 0) ++leading;
   const int e = static_cast<int>(leading) + 1;
-  const UInt128 m_q62 = static_cast<UInt128>(u << leading) >> 1;  // m in Q62, [2^62, 2^63)
+  const std::uint64_t m_q62 = (u << leading) >> 1U;  // m in Q62, [2^62, 2^63)
   // ln m = 2 atanh(z), z = (m - 1) / (m + 1) in [0, 1/3).
-  const Int128 one = Int128{1} << 62;
-  const Int128 z = ((static_cast<Int128>(m_q62) - one) << 62) / (static_cast<Int128>(m_q62) + one);
-  const Int128 z2 = (z * z) >> 62;
-  Int128 power = z;
-  Int128 sum = 0;
-  for (int k = 1; k < 80 && power != 0; k += 2) {
+  constexpr std::uint64_t kOne = std::uint64_t{1} << 62;
+  const std::uint64_t above_one = m_q62 - kOne;  // (m - 1) << 62 as a 128-bit numerator:
+  const std::uint64_t z = divide_128_by_64(above_one >> 2U, above_one << 62U, m_q62 + kOne);
+  const std::uint64_t z2 = multiply_shift_unsigned(z, z, 62);
+  std::uint64_t power = z;
+  std::uint64_t sum = 0;
+  for (std::uint64_t k = 1; k < 80 && power != 0; k += 2) {
     sum += power / k;
-    power = (power * z2) >> 62;
+    power = multiply_shift_unsigned(power, z2, 62);
   }
-  return 2 * sum - Int128{e} * kLn2Q62;
+  return Int128{static_cast<std::int64_t>(2 * sum)} - Int128{e} * kLn2Q62;
 }
 
 // The same in Q32.

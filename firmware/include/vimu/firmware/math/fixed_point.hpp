@@ -3,6 +3,7 @@
 // part of the type. Rounding policy everywhere: round half up (add half an LSB, then an
 // arithmetic shift right), the same as the wire reductions. Every operation that can
 // overflow saturates to the int64 range instead.
+#include <bit>
 #include <compare>
 #include <cstdint>
 #include <limits>
@@ -138,19 +139,48 @@ using Q32 = Fixed<32>;
 using Q62 = Fixed<62>;
 using Q30 = Fixed<30>;
 
-// Integer square root: floor(sqrt(value)).
-constexpr std::uint64_t isqrt(UInt128 value) {
-  if (value == 0) return 0;
-  // Newton iteration from an over-estimate 2^ceil(bits/2).
-  unsigned bits = 0;
-  for (UInt128 v = value; v != 0; v >>= 1) ++bits;
-  UInt128 x = UInt128{1} << ((bits + 1) / 2);
+// floor((high 2^64 + low) / divisor) for high < divisor (so the quotient fits 64 bits), by
+// restoring division one bit at a time, in 64-bit words only (on a 32-bit core a general
+// 128-bit division's frames were 400 bytes of stack).
+constexpr std::uint64_t divide_128_by_64(std::uint64_t high, std::uint64_t low, std::uint64_t divisor) {
+  std::uint64_t quotient = 0;
+  for (int bit = 0; bit < 64; ++bit) {
+    const bool carry = (high >> 63U) != 0;
+    high = (high << 1U) | (low >> 63U);
+    low <<= 1U;
+    quotient <<= 1U;
+    if (carry || high >= divisor) {
+      high -= divisor;
+      quotient |= 1U;
+    }
+  }
+  return quotient;
+}
+
+// floor(sqrt(value)) for 0 < value < 2^126, given as its halves: Newton's iteration from
+// above, where each value / x fits 64 bits, so it is one 128 / 64 division in words.
+constexpr std::uint64_t isqrt_below_2_126(std::uint64_t high, std::uint64_t low) {
+  const unsigned bits =
+      high != 0 ? 128U - static_cast<unsigned>(std::countl_zero(high)) : 64U - static_cast<unsigned>(std::countl_zero(low));
+  std::uint64_t x = std::uint64_t{1} << ((bits + 1) / 2);  // >= sqrt(value), <= 2^63, so high < x
   for (;;) {
-    const UInt128 y = (x + value / x) / 2;
+    const std::uint64_t q = divide_128_by_64(high, low, x);
+    const std::uint64_t y = (x >> 1U) + (q >> 1U) + (x & q & 1U);  // floor((x + q) / 2)
     if (y >= x) break;
     x = y;
   }
-  return static_cast<std::uint64_t>(x);
+  return x;
+}
+
+// Integer square root: floor(sqrt(value)). Above 2^126: t = floor(sqrt(value / 4)), and the
+// root is 2t or 2t + 1. Any correct method gives the same floor.
+constexpr std::uint64_t isqrt(UInt128 value) {
+  if (value == 0) return 0;
+  if (value < (UInt128{1} << 126)) return isqrt_below_2_126(static_cast<std::uint64_t>(value >> 64), static_cast<std::uint64_t>(value));
+  const UInt128 quarter = value >> 2;
+  const std::uint64_t twice = isqrt_below_2_126(static_cast<std::uint64_t>(quarter >> 64), static_cast<std::uint64_t>(quarter)) << 1U;
+  const UInt128 next = static_cast<UInt128>(twice + 1U);
+  return next * next <= value ? twice + 1U : twice;
 }
 
 // sqrt of a non-negative Fixed<F>, result in Fixed<F> (floor).

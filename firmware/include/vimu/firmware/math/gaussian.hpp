@@ -33,15 +33,18 @@ inline constexpr bool kCompactTables = !kNativeInt128;
 
 struct Tables {
   std::array<std::int64_t, kCompactTables ? 0 : kLayers + 1> x_q32{};  // layer edges, x[0] = v / f(r), x[1] = r, x[256] = 0
-  std::array<std::uint64_t, kLayers> inner_ratio{};     // floor(x[i+1] / x[i] * 2^55): the fast-accept bound
+  std::array<std::uint64_t, kCompactTables ? 0 : kLayers> inner_ratio{};  // floor(x[i+1] / x[i] * 2^55): the fast-accept bound
+  std::array<std::uint32_t, kCompactTables ? kLayers : 0> inner_ratio_high{};  // its top 32 bits (>> 23)
   std::array<std::int64_t, kCompactTables ? 0 : kLayers + 1> density_q62{};  // f(x[i])
   std::array<std::uint64_t, kCompactTables ? kLayers + 1 : 0> x_q62{};      // the edges as built (all < 2^64)
 };
 
 // exp(-x^2 / 2) of a layer edge in Q62; x < 4 fits a uint64 in Q62, so x^2 fits a uint128.
 constexpr Int128 density_of_edge(Int128 x_q62) {
-  const auto x = static_cast<UInt128>(static_cast<std::uint64_t>(x_q62));
-  return exp_negative_q62(static_cast<Int128>((x * x) >> 63));
+  const auto x = static_cast<std::uint64_t>(x_q62);
+  const UnsignedProduct square = multiply_unsigned(x, x);  // x^2 >> 63 (< 2^65), from the halves
+  return exp_negative_q62((static_cast<Int128>(square.high >> 63U) << 64) |
+                          static_cast<Int128>((square.high << 1U) | (square.low >> 63U)));
 }
 
 
@@ -70,7 +73,12 @@ consteval Tables make_tables() {
     }
   }
   for (std::size_t i = 0; i < kLayers; ++i) {
-    t.inner_ratio[i] = static_cast<std::uint64_t>((static_cast<UInt128>(x[i + 1]) << kMantissaBits) / static_cast<UInt128>(x[i]));
+    const auto ratio = static_cast<std::uint64_t>((static_cast<UInt128>(x[i + 1]) << kMantissaBits) / static_cast<UInt128>(x[i]));
+    if constexpr (kCompactTables) {
+      t.inner_ratio_high[i] = static_cast<std::uint32_t>(ratio >> (kMantissaBits - 32));
+    } else {
+      t.inner_ratio[i] = ratio;
+    }
   }
   return t;
 }
@@ -83,6 +91,20 @@ constexpr std::int64_t edge_q32(std::size_t i) {
     return static_cast<std::int64_t>((kTables.x_q62[i] + (std::uint64_t{1} << 29)) >> 30);
   } else {
     return kTables.x_q32[i];
+  }
+}
+// The fast-accept bound of a layer as built (compact tables: computed, about once in 2^32 draws).
+std::uint64_t inner_ratio_of(std::size_t layer);
+// mantissa < inner_ratio[layer]: the fast accept. The compact tables decide it from the top 32
+// bits, and only when those are equal compute the bound.
+inline bool below_inner_ratio(std::size_t layer, std::uint64_t mantissa) {
+  if constexpr (kCompactTables) {
+    const std::uint32_t high = kTables.inner_ratio_high[layer];
+    const auto mantissa_high = static_cast<std::uint32_t>(mantissa >> (kMantissaBits - 32));
+    if (mantissa_high != high) [[likely]] return mantissa_high < high;
+    return mantissa < inner_ratio_of(layer);
+  } else {
+    return mantissa < kTables.inner_ratio[layer];
   }
 }
 // f(x[i]) in Q62.
@@ -108,9 +130,9 @@ inline Q32 standard_normal(Xoshiro256& rng) {
   const std::uint64_t bits = rng.next();
   const auto layer = static_cast<std::size_t>(bits & 0xFFU);
   const std::uint64_t mantissa = bits >> (64U - kMantissaBits);
-  if (mantissa < kTables.inner_ratio[layer]) [[likely]] {
+  if (below_inner_ratio(layer, mantissa)) [[likely]] {
     const auto x = static_cast<std::int64_t>(
-        (static_cast<UInt128>(mantissa) * static_cast<UInt128>(edge_q32(layer))) >> kMantissaBits);
+        multiply_shift_unsigned(mantissa, static_cast<std::uint64_t>(edge_q32(layer)), kMantissaBits));
     return Q32::from_raw(((bits >> 8U) & 1U) != 0 ? -x : x);
   }
   return draw_slow_path(rng, bits);

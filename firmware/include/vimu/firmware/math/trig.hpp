@@ -35,23 +35,39 @@ consteval Int128 sin_first_quadrant_q60(Int128 x) {
   }
   return sum;
 }
-consteval std::array<std::int64_t, 256> make_sine_table_q62() {
-  std::array<std::int64_t, 256> table{};
+// sin(j pi / 128) for j = 0..64 in Q62: the first quadrant, from which the others follow.
+consteval std::array<std::int64_t, 65> make_quarter_sine_q62() {
   std::array<std::int64_t, 65> quarter{};
   for (int j = 0; j <= 64; ++j) {
     const Int128 x = (Int128{kPiQ60} * j + 64) / 128;  // j * (pi/2) / 64
     quarter[static_cast<std::size_t>(j)] = static_cast<std::int64_t>(sin_first_quadrant_q60(x) << 2);
   }
   quarter[64] = std::int64_t{1} << 62;
-  for (int i = 0; i < 256; ++i) {
-    const int q = i / 64;
-    const int j = i % 64;
-    const std::int64_t value = quarter[static_cast<std::size_t>(q % 2 == 0 ? j : 64 - j)];
-    table[static_cast<std::size_t>(i)] = q < 2 ? value : -value;
-  }
+  return quarter;
+}
+inline constexpr std::array<std::int64_t, 65> kQuarterSineQ62 = make_quarter_sine_q62();
+// sin(i 2 pi / 256) from the quarter by symmetry.
+constexpr std::int64_t sine_from_quarter(std::uint32_t i) {
+  const std::uint32_t quadrant = (i >> 6U) & 3U, j = i & 63U;
+  const std::int64_t value = kQuarterSineQ62[(quadrant & 1U) == 0 ? j : 64U - j];
+  return quadrant < 2 ? value : -value;
+}
+// Where the 2 KB of the whole table do not fit the flash (a microcontroller: the targets without
+// a native 128-bit type) sin_cos looks up the quarter; the same values either way.
+inline constexpr bool kQuarterSineTable = !kNativeInt128;
+consteval std::array<std::int64_t, kQuarterSineTable ? 0 : 256> make_sine_table_q62() {
+  std::array<std::int64_t, kQuarterSineTable ? 0 : 256> table{};
+  for (std::uint32_t i = 0; i < table.size(); ++i) table[i] = sine_from_quarter(i);
   return table;
 }
-inline constexpr std::array<std::int64_t, 256> kSineQ62 = make_sine_table_q62();
+inline constexpr auto kSineQ62 = make_sine_table_q62();
+constexpr std::int64_t sine_entry(std::uint32_t i) {
+  if constexpr (kQuarterSineTable) {
+    return sine_from_quarter(i);
+  } else {
+    return kSineQ62[i & 0xFFU];
+  }
+}
 // The Taylor coefficients' divisors (a libgcc call each on a 32-bit core as `/`).
 inline constexpr UnsignedDivisor kBy6{6}, kBy24{24}, kBy120{120};
 }  // namespace trig_detail
@@ -72,8 +88,8 @@ constexpr SinCos sin_cos(BinaryAngle angle) {
   const std::int64_t d5 = mul62(d4, d);
   const std::int64_t cos_d = (std::int64_t{1} << 62) - d2 / 2 + trig_detail::kBy24.signed_quotient(d4);
   const std::int64_t sin_d = d - trig_detail::kBy6.signed_quotient(d3) + trig_detail::kBy120.signed_quotient(d5);
-  const std::int64_t s = trig_detail::kSineQ62[index];
-  const std::int64_t c = trig_detail::kSineQ62[(index + 64U) & 0xFFU];
+  const std::int64_t s = trig_detail::sine_entry(index);
+  const std::int64_t c = trig_detail::sine_entry(index + 64U);
   const Int128 sin_sum = Int128{s} * cos_d + Int128{c} * sin_d;
   const Int128 cos_sum = Int128{c} * cos_d - Int128{s} * sin_d;
   return {Q62::from_raw(saturate64(round_shift(sin_sum, 62))), Q62::from_raw(saturate64(round_shift(cos_sum, 62)))};
