@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Whether a change of the firmware core changed its output: runs two builds (e.g. a worktree of
 # the previous commit and this one) on the same settings and compares the bytes. Every
-# built-in profile, static and course motion, classic and CAN FD framing, the truth file, and
-# the boards' serial stream with every error term on (native_sim).
+# built-in profile, static and course motion, classic and CAN FD framing, the truth file, a
+# fed motion (vimu synth's course), and the boards' serial stream with every error term on
+# (native_sim).
 # Usage: tools/compare-output.sh OLD_BUILD_DIR NEW_BUILD_DIR [SAMPLES]   (build dirs of the release preset)
 # e.g.:  git worktree add /tmp/vimu-old HEAD~1 && (cd /tmp/vimu-old && cmake --preset release &&
 #        cmake --build build/release --target vimu vimu_native_sim) && tools/compare-output.sh /tmp/vimu-old/build/release build/release
@@ -40,5 +41,14 @@ for profile in course euroc-adis16448 icm-42688-p bmi088; do
     done
   done
 done
+# A fed motion: 20 s of the course from vimu synth (emulate stops where the feed ends).
+"$new/tools/vimu" synth --course --noise-off --duration 20 --camera-rate 0 --output "$work/feed" >/dev/null
+for side in old new; do
+  build=$old; [ "$side" = new ] && build=$new
+  "$build/tools/vimu" emulate --fast --count 5000 --seed 3 --motion "feed:$work/feed/mav0/imu0/data.csv" \
+    --link "candump-fd:$work/$side.log" 2>/dev/null || true
+  cut -d' ' -f2- "$work/$side.log" >"$work/$side.frames"
+done
+compare "fed motion" frames
 echo "compare-output: $same identical, $differ different ($samples samples each)"
 [ "$differ" -eq 0 ]

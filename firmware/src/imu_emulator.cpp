@@ -134,7 +134,13 @@ ConfigError ImuEmulator::configure(const ImuConfig& config) {
   accel_errors_.configure(config.accel, config.enabled_terms & ~static_cast<std::uint32_t>(kGSensitivity),
                           config.rate_hz, seeded, 1);
   configure_output_stage(config);
+  configure_motion(config);
   return ConfigError::None;
+}
+
+void ImuEmulator::configure_motion(const ImuConfig& config) {
+  static_motion_.set(config.attitude, config.gravity_m_s2);
+  last_truth_ = static_motion_.sample();
 }
 
 // The rest of configure(), in its own frame: not on the stack while the error models draw.
@@ -150,8 +156,6 @@ void ImuEmulator::configure_output_stage(const ImuConfig& config) {
   temperature_decay_ = decay_per_step(config.rate_hz, temperature.time_constant_s);
   // ppm (Q32) as a Q62 fraction: ppm * 2^30 / 10^6.
   clock_drift_fraction_ = Q62::from_raw(saturate64((Int128{config.clock_drift_ppm.raw()} << 30) / 1000000));
-  static_motion_ = StaticMotion(config.attitude, config.gravity_m_s2);
-  last_truth_ = static_motion_.at(0);
   info_ = device_info(config.profile_id, config.rate_hz, config.gyro_full_scale_dps, config.accel_full_scale_g,
                       config_hash(config));
   stopped_ = false;
@@ -194,23 +198,28 @@ std::int64_t ImuEmulator::sensor_time_ns(std::int64_t true_time) const {
   return saturate64(sensor);
 }
 
-TruthSample ImuEmulator::truth_at(std::uint64_t index, const TruthSample* fed, bool& stop) {
+// Into the caller's sample (no 144-byte temporary on the step's stack frame).
+void ImuEmulator::truth_at(std::uint64_t index, const TruthSample* fed, bool& stop, TruthSample& truth) {
   const std::int64_t time_ns = true_time_ns(index);
   switch (config_.motion) {
-    case MotionKind::Static: return static_motion_.at(time_ns);
-    case MotionKind::Course: return course_.at(time_ns, config_.truth_pose);
+    case MotionKind::Static:
+      truth = static_motion_.sample();
+      break;
+    case MotionKind::Course:
+      course_.at(time_ns, config_.truth_pose, truth);
+      break;
     case MotionKind::Feed:
       if (fed != nullptr) {
         last_truth_ = *fed;
-        last_truth_.time_ns = time_ns;
-        return last_truth_;
+      } else {
+        ++feed_underruns_;
+        stop = config_.underrun == UnderrunPolicy::FlagAndStop;
       }
-      ++feed_underruns_;
-      stop = config_.underrun == UnderrunPolicy::FlagAndStop;
-      last_truth_.time_ns = time_ns;
-      return last_truth_;
+      truth = last_truth_;
+      break;
   }
-  return last_truth_;
+  truth.time_ns = time_ns;
+  if (config_.motion == MotionKind::Feed) last_truth_.time_ns = time_ns;
 }
 
 std::int32_t ImuEmulator::to_output(Q32 value, const Int128& inverse_full_scale, Int128& carried, bool& saturated) const {
@@ -237,7 +246,7 @@ std::int32_t ImuEmulator::to_output(Q32 value, const Int128& inverse_full_scale,
 StepResult ImuEmulator::step(StepOutput& out, const TruthSample* fed) {
   if (stopped_) return StepResult::Stopped;
   bool stop = false;
-  out.truth = truth_at(sample_index_, fed, stop);
+  truth_at(sample_index_, fed, stop, out.truth);
   out.temperature_degc = config_.temperature.final_degc + temperature_deviation_;
   temperature_deviation_ = multiply<32>(temperature_deviation_, temperature_decay_);
   const Q32 temperature_offset = out.temperature_degc - config_.temperature.reference_degc;

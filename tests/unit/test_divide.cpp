@@ -190,3 +190,25 @@ TEST(Divide, TheIntegerSquareRootIsTheFloor) {
 }
 
 }  // namespace
+
+namespace {
+
+// dt / tau without a general 128-bit division, against 2^94 / (rate tau) in __int128, from a
+// tau of a fraction of a nanosecond to the largest Q32.
+TEST(Divide, TheStepOverTheTimeConstantIsTheOneIn128BitArithmetic) {
+  std::uint64_t state = 8;
+  std::vector<std::uint64_t> taus = {1, 2, 3, (std::uint64_t{1} << 30) - 1, std::uint64_t{1} << 30, (std::uint64_t{1} << 63) - 1};
+  for (unsigned k = 0; k < 63; ++k) taus.insert(taus.end(), {std::uint64_t{1} << k, (std::uint64_t{1} << k) + 1, (std::uint64_t{1} << k) - 1});
+  for (int i = 0; i < 3000; ++i) taus.push_back((splitmix(state) >> 1U) >> (splitmix(state) % 63U));
+  for (const std::uint32_t rate : {1U, 2U, 100U, 200U, 1000U, 65535U, 0xFFFFFFFFU}) {
+    for (const std::uint64_t tau : taus) {
+      if (tau == 0) continue;
+      const NativeU128 expected = (NativeU128{1} << 94) / (static_cast<NativeU128>(rate) * tau);
+      const auto value = vimu::firmware::step_over_time_constant_q62(rate, tau);
+      ASSERT_EQ(static_cast<std::uint64_t>(value), static_cast<std::uint64_t>(expected)) << rate << " " << tau;
+      ASSERT_EQ(static_cast<std::uint64_t>(value >> 64), static_cast<std::uint64_t>(expected >> 64)) << rate << " " << tau;
+    }
+  }
+}
+
+}  // namespace

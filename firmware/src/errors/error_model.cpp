@@ -9,8 +9,10 @@
 namespace vimu::firmware {
 namespace {
 
-// value / divisor (divisor > 0) to the nearest integer, ties away from zero. In 64 bits when
-// nothing can overflow (every per-sample use: no 128-bit division on the hot path), else in 128.
+// value / divisor (divisor > 0) to the nearest integer, ties away from zero, for |value| <=
+// divisor 2^63 (one int64, or the sum of at most `divisor` of them: both uses). In 64 bits when
+// nothing can overflow (nearly always), else one 128 / 64 division (its high word is below the
+// divisor by that bound).
 Int128 divide_rounding_away(Int128 value, const UnsignedDivisor& by) {
   const auto divisor = static_cast<std::int64_t>(by.divisor());
   const std::int64_t half = divisor / 2;
@@ -19,7 +21,11 @@ Int128 divide_rounding_away(Int128 value, const UnsignedDivisor& by) {
     const auto v = static_cast<std::int64_t>(value);
     return v >= 0 ? by.signed_quotient(v + half) : -by.signed_quotient(-v + half);
   }
-  return value >= 0 ? (value + half) / divisor : -((-value + half) / divisor);
+  const bool negative = value < 0;
+  const Int128 magnitude = (negative ? -value : value) + half;
+  const std::uint64_t quotient =
+      divide_128_by_64(static_cast<std::uint64_t>(magnitude >> 64), static_cast<std::uint64_t>(magnitude), by.divisor());
+  return negative ? -static_cast<Int128>(quotient) : static_cast<Int128>(quotient);
 }
 
 // The output filter's lengths as divisors (1..kMaxOutputFilterSamples).
@@ -114,8 +120,22 @@ void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabl
                                  const Xoshiro256& seeded, std::size_t sensor) {
   enabled_ = enabled_terms;
   rate_hz_ = rate_hz == 0 ? 1 : rate_hz;
-  // Every id in order, keeping this sensor's used slots (one pass: kStreamIds jumps). invalid()
-  // has checked that they fit the pool.
+  assign_streams(errors, seeded, sensor);
+  const Q32 sqrt_rate = Q32::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(rate_hz_) << 64)));
+  bias_ = SensorBiasState{};
+  state_ = {};
+  // The arithmetic first, the draws after (each from its own stream, so the order between
+  // streams is free), and the matrices in a third function: each its own stack frame, so that
+  // the draws' deep calls (the Gaussian tail) do not sit on the others' (a microcontroller's
+  // stack bound is the sum along the deepest path).
+  for (std::size_t axis = 0; axis < 3; ++axis) discretize(axis, errors.axes[axis], sqrt_rate);
+  for (std::size_t axis = 0; axis < 3; ++axis) start_processes(axis, errors.axes[axis]);
+  configure_matrices(errors);
+}
+
+// Every id in order, keeping this sensor's used slots (one pass: kStreamIds jumps). invalid()
+// has checked that they fit the pool.
+void SensorErrorModel::assign_streams(const SensorErrors& errors, const Xoshiro256& seeded, std::size_t sensor) {
   Xoshiro256 generator = seeded;
   pool_index_ = {};
   std::size_t pooled = 0;
@@ -123,7 +143,7 @@ void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabl
     generator.jump();
     for (std::size_t axis = 0; axis < 3; ++axis) {
       for (std::size_t slot = 0; slot < kSlotsPerAxis; ++slot) {
-        if (stream_id(sensor, axis, slot) != id || !draws_from(errors.axes[axis], enabled_terms, slot) || pooled == kStreamPool) {
+        if (stream_id(sensor, axis, slot) != id || !draws_from(errors.axes[axis], enabled_, slot) || pooled == kStreamPool) {
           continue;
         }
         pool_index_[axis][slot] = static_cast<std::uint8_t>(pooled);
@@ -131,14 +151,9 @@ void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabl
       }
     }
   }
-  const Q32 sqrt_rate = Q32::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(rate_hz_) << 64)));
-  bias_ = SensorBiasState{};
-  state_ = {};
-  // The arithmetic first, the draws after (each from its own stream, so the order between
-  // streams is free): two functions, so that the draws' deep calls (the Gaussian tail) do not
-  // sit on the discretization's stack frame (a microcontroller's stack bound is the sum).
-  for (std::size_t axis = 0; axis < 3; ++axis) discretize(axis, errors.axes[axis], sqrt_rate);
-  for (std::size_t axis = 0; axis < 3; ++axis) start_processes(axis, errors.axes[axis]);
+}
+
+void SensorErrorModel::configure_matrices(const SensorErrors& errors) {
   for (std::size_t row = 0; row < 3; ++row) {
     for (std::size_t column = 0; column < 3; ++column) {
       matrix_[row][column] = row == column
@@ -237,21 +252,28 @@ void SensorErrorModel::start_processes(std::size_t axis, const AxisErrors& in) {
 
 // The oscillations' sum at this sample, each state then turned and decayed by one step.
 Q32 SensorErrorModel::oscillation_sample(std::size_t axis) {
-  const AxisDiscrete& discrete = axes_[axis];
   Q32 total{};
-  for (std::size_t term = 0; term < discrete.oscillations; ++term) {
-    Xoshiro256& rng = stream(axis, NoiseSlot::Oscillation0, discrete.oscillation_slot[term]);
-    std::array<std::int64_t, 2>& unit = state_[axis].oscillation_unit_q59[term];
-    const Int128 c = discrete.oscillation_cos[term].raw(), s = discrete.oscillation_sin[term].raw();
-    const Int128 drive = discrete.oscillation_drive[term].raw();
-    const Int128 w_re = standard_normal(rng).raw(), w_im = standard_normal(rng).raw();
-    const Int128 re = round_shift(c * unit[0] - s * unit[1], 62) + round_shift(w_re * drive, 62 + 32 - kUnitFraction);
-    const Int128 im = round_shift(s * unit[0] + c * unit[1], 62) + round_shift(w_im * drive, 62 + 32 - kUnitFraction);
-    unit[0] = re > kUnitLimitQ59 ? kUnitLimitQ59 : re < -kUnitLimitQ59 ? -kUnitLimitQ59 : static_cast<std::int64_t>(re);
-    unit[1] = im > kUnitLimitQ59 ? kUnitLimitQ59 : im < -kUnitLimitQ59 ? -kUnitLimitQ59 : static_cast<std::int64_t>(im);
-    total += Q32::from_raw(saturate64(round_shift(Int128{discrete.oscillation_sigma[term].raw()} * unit[0], kUnitFraction)));
+  for (std::size_t term = 0; term < axes_[axis].oscillations; ++term) {
+    Xoshiro256& rng = stream(axis, NoiseSlot::Oscillation0, axes_[axis].oscillation_slot[term]);
+    const Q32 w_re = standard_normal(rng);
+    const Q32 w_im = standard_normal(rng);
+    total += oscillation_step(axis, term, w_re, w_im);
   }
   return total;
+}
+
+// One step of an oscillation's complex state given its two drive draws; its output sigma Re z.
+Q32 SensorErrorModel::oscillation_step(std::size_t axis, std::size_t term, Q32 drive_re, Q32 drive_im) {
+  const AxisDiscrete& discrete = axes_[axis];
+  std::array<std::int64_t, 2>& unit = state_[axis].oscillation_unit_q59[term];
+  const Int128 c = discrete.oscillation_cos[term].raw(), s = discrete.oscillation_sin[term].raw();
+  const Int128 drive = discrete.oscillation_drive[term].raw();
+  const Int128 w_re = drive_re.raw(), w_im = drive_im.raw();
+  const Int128 re = round_shift(c * unit[0] - s * unit[1], 62) + round_shift(w_re * drive, 62 + 32 - kUnitFraction);
+  const Int128 im = round_shift(s * unit[0] + c * unit[1], 62) + round_shift(w_im * drive, 62 + 32 - kUnitFraction);
+  unit[0] = re > kUnitLimitQ59 ? kUnitLimitQ59 : re < -kUnitLimitQ59 ? -kUnitLimitQ59 : static_cast<std::int64_t>(re);
+  unit[1] = im > kUnitLimitQ59 ? kUnitLimitQ59 : im < -kUnitLimitQ59 ? -kUnitLimitQ59 : static_cast<std::int64_t>(im);
+  return Q32::from_raw(saturate64(round_shift(Int128{discrete.oscillation_sigma[term].raw()} * unit[0], kUnitFraction)));
 }
 
 // One white-noise sample: the draw itself, or the mean of the last L draws (the output filter).
@@ -269,6 +291,15 @@ Q32 SensorErrorModel::white_sample(std::size_t axis) {
 
 std::array<Q32, 3> SensorErrorModel::apply(const std::array<Q32, 3>& truth, const std::array<Q32, 3>& specific_force,
                                            Q32 temperature_offset_degc) {
+  // In parts, each its own frame: the draws' deep calls (the Gaussian tail) then sit on a
+  // small stack (a microcontroller's bound is the sum along the deepest path).
+  std::array<Q32, 3> measured = apply_matrices(truth, specific_force);
+  for (std::size_t axis = 0; axis < 3; ++axis) measured[axis] = apply_axis(axis, measured[axis], temperature_offset_degc);
+  return measured;
+}
+
+// Scale factor, misalignment and g-sensitivity: the matrices, no draws.
+std::array<Q32, 3> SensorErrorModel::apply_matrices(const std::array<Q32, 3>& truth, const std::array<Q32, 3>& specific_force) const {
   std::array<Q32, 3> measured = truth;
   if ((enabled_ & kScaleMisalignment) != 0) {
     for (std::size_t row = 0; row < 3; ++row) {
@@ -286,54 +317,70 @@ std::array<Q32, 3> SensorErrorModel::apply(const std::array<Q32, 3>& truth, cons
       measured[row] += Q32::from_raw(saturate64(round_shift(sum, 62)));
     }
   }
-  for (std::size_t axis = 0; axis < 3; ++axis) {
-    AxisDiscrete& discrete = axes_[axis];
-    AxisState& state = state_[axis];
-    Q32 bias{};
-    if ((enabled_ & kTurnOnBias) != 0) bias += bias_.turn_on[axis];
-    // Processes step first, so the state reported with a sample is the one in it.
-    if ((enabled_ & kBiasRandomWalk) != 0) {
-      bias_.random_walk[axis] += draw(stream(axis, NoiseSlot::RandomWalk), discrete.walk_step_sigma);
-      bias += bias_.random_walk[axis];
-    }
-    if ((enabled_ & kBiasInstability) != 0) {
-      for (std::size_t term = 0; term < discrete.markov_terms; ++term) {
-        const std::size_t position = discrete.markov_slot[term];
-        std::int64_t& unit = state.markov_unit_q59[term];
-        const Int128 next = round_shift(Int128{unit} * discrete.markov_decay[term].raw(), 62) +
-                            round_shift(Int128{standard_normal(stream(axis, NoiseSlot::GaussMarkov0, position)).raw()} *
-                                            discrete.markov_drive[term].raw(),
-                                        62 + 32 - kUnitFraction);
-        unit = next > kUnitLimitQ59 ? kUnitLimitQ59 : next < -kUnitLimitQ59 ? -kUnitLimitQ59 : static_cast<std::int64_t>(next);
-        const Q32 value = Q32::from_raw(saturate64(round_shift(Int128{discrete.markov_sigma[term].raw()} * unit, kUnitFraction)));
-        bias_.instability[axis][position] = value;
-        bias += value;
-      }
-    }
-    if ((enabled_ & kTemperatureBias) != 0) bias += multiply<32>(discrete.bias_per_degc, temperature_offset_degc);
-    bias_.total[axis] = bias;
-    measured[axis] += bias;
-    if ((enabled_ & kSinusoids) != 0) {
-      for (std::size_t term = 0; term < discrete.sinusoids; ++term) {
-        const SinCos sine = sin_cos(BinaryAngle{static_cast<std::uint32_t>(state.sine_phase[term] >> 32U)});
-        measured[axis] += multiply<32>(discrete.sine_amplitude[term], sine.sin);
-        state.sine_phase[term] += discrete.sine_step[term];
-      }
-    }
-    if ((enabled_ & kOscillations) != 0) measured[axis] += oscillation_sample(axis);
-    if ((enabled_ & kWhiteNoise) != 0) measured[axis] += white_sample(axis);
-    if ((enabled_ & kQuantizationNoise) != 0 && discrete.quantization_sigma.raw() != 0) {
-      const Q32 error = draw(stream(axis, NoiseSlot::Quantization), discrete.quantization_sigma);
-      measured[axis] += Q32::from_raw(saturate64((Int128{error.raw()} - state.quantization_previous.raw()) * rate_hz_));
-      state.quantization_previous = error;
-    }
-    if ((enabled_ & kQuantization) != 0 && output_lsb_.raw() > 0) {
-      // To the nearest multiple of the LSB, ties away from zero.
-      const Int128 steps = divide_rounding_away(measured[axis].raw(), lsb_divisor_);
-      measured[axis] = Q32::from_raw(saturate64(steps * output_lsb_.raw()));
+  return measured;
+}
+
+// One axis's bias processes (stepped first, so the state reported with a sample is the one in
+// it), periodic terms, noise and rounding, added to its value.
+Q32 SensorErrorModel::apply_axis(std::size_t axis, Q32 value, Q32 temperature_offset_degc) {
+  AxisDiscrete& discrete = axes_[axis];
+  AxisState& state = state_[axis];
+  Q32 measured = value;
+  Q32 bias{};
+  if ((enabled_ & kTurnOnBias) != 0) bias += bias_.turn_on[axis];
+  if ((enabled_ & kBiasRandomWalk) != 0) {
+    bias_.random_walk[axis] += draw(stream(axis, NoiseSlot::RandomWalk), discrete.walk_step_sigma);
+    bias += bias_.random_walk[axis];
+  }
+  if ((enabled_ & kBiasInstability) != 0) {
+    for (std::size_t term = 0; term < discrete.markov_terms; ++term) {
+      const std::size_t position = discrete.markov_slot[term];
+      const Q32 drive = standard_normal(stream(axis, NoiseSlot::GaussMarkov0, position));
+      const Q32 value_of_term = markov_step(axis, term, drive);
+      bias_.instability[axis][position] = value_of_term;
+      bias += value_of_term;
     }
   }
+  if ((enabled_ & kTemperatureBias) != 0) bias += multiply<32>(discrete.bias_per_degc, temperature_offset_degc);
+  bias_.total[axis] = bias;
+  measured += bias;
+  if ((enabled_ & kSinusoids) != 0) measured += sinusoid_sample(axis);
+  if ((enabled_ & kOscillations) != 0) measured += oscillation_sample(axis);
+  if ((enabled_ & kWhiteNoise) != 0) measured += white_sample(axis);
+  if ((enabled_ & kQuantizationNoise) != 0 && discrete.quantization_sigma.raw() != 0) {
+    const Q32 error = draw(stream(axis, NoiseSlot::Quantization), discrete.quantization_sigma);
+    measured += Q32::from_raw(saturate64((Int128{error.raw()} - state.quantization_previous.raw()) * rate_hz_));
+    state.quantization_previous = error;
+  }
+  if ((enabled_ & kQuantization) != 0 && output_lsb_.raw() > 0) {
+    // To the nearest multiple of the LSB, ties away from zero.
+    const Int128 steps = divide_rounding_away(measured.raw(), lsb_divisor_);
+    measured = Q32::from_raw(saturate64(steps * output_lsb_.raw()));
+  }
   return measured;
+}
+
+// The sinusoids' sum at this sample, each phase then advanced by one step.
+Q32 SensorErrorModel::sinusoid_sample(std::size_t axis) {
+  const AxisDiscrete& discrete = axes_[axis];
+  AxisState& state = state_[axis];
+  Q32 total{};
+  for (std::size_t term = 0; term < discrete.sinusoids; ++term) {
+    const SinCos sine = sin_cos(BinaryAngle{static_cast<std::uint32_t>(state.sine_phase[term] >> 32U)});
+    total += multiply<32>(discrete.sine_amplitude[term], sine.sin);
+    state.sine_phase[term] += discrete.sine_step[term];
+  }
+  return total;
+}
+
+// One Gauss-Markov step of a unit state, given its drive draw: z = phi z + sqrt(1 - phi^2) w.
+Q32 SensorErrorModel::markov_step(std::size_t axis, std::size_t term, Q32 drive_draw) {
+  const AxisDiscrete& discrete = axes_[axis];
+  std::int64_t& unit = state_[axis].markov_unit_q59[term];
+  const Int128 next = round_shift(Int128{unit} * discrete.markov_decay[term].raw(), 62) +
+                      round_shift(Int128{drive_draw.raw()} * discrete.markov_drive[term].raw(), 62 + 32 - kUnitFraction);
+  unit = next > kUnitLimitQ59 ? kUnitLimitQ59 : next < -kUnitLimitQ59 ? -kUnitLimitQ59 : static_cast<std::int64_t>(next);
+  return Q32::from_raw(saturate64(round_shift(Int128{discrete.markov_sigma[term].raw()} * unit, kUnitFraction)));
 }
 
 }  // namespace vimu::firmware

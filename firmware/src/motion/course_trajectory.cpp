@@ -23,39 +23,60 @@ constexpr BinaryAngle turns(Q32 t, const UnsignedDivisor& divisor) {
 
 }  // namespace
 
-TruthSample CourseTrajectory::at(std::int64_t time_ns, bool with_pose) const {
-  const Q32 t = seconds_from_ns(time_ns);
-  const SinCos lap = sin_cos(turns(t, kBy20));  // K t: one turn in 20 s
-  const SinCos fast = sin_cos(turns(t, kBy2));  // 10 K t
-  const SinCos wobble = sin_cos(angle_from_radians(t));
+namespace {
 
-  TruthSample truth;
-  truth.time_ns = time_ns;
-  truth.has_pose = with_pose;
-  if (with_pose) {
-    truth.position_m = {times(15, lap.cos) + kOffset, times(20, lap.sin) + kOffset, fast.sin.to<32>() + kOffset};
-    // p' = (-15 K sin Kt, 20 K cos Kt, 10 K cos 10Kt)
-    truth.velocity_m_s = {-times(15, multiply<62>(kK, lap.sin)), times(20, multiply<62>(kK, lap.cos)),
-                          times(10, multiply<62>(kK, fast.cos))};
-  }
+// What the pose needs of the motion's angles.
+struct CourseAngles {
+  Q32 t;
+  SinCos lap, fast;
+  Q32 roll, pitch;
+};
+
+// The IMU's part of the truth: body rates and specific force. The motion and the pose are
+// separate functions with their own stack frames, so neither's calls sit on the other's.
+[[gnu::noinline]] CourseAngles measure(std::int64_t time_ns, TruthSample& truth) {
+  CourseAngles angles;
+  angles.t = seconds_from_ns(time_ns);
+  angles.lap = sin_cos(turns(angles.t, kBy20));  // K t: one turn in 20 s
+  angles.fast = sin_cos(turns(angles.t, kBy2));  // 10 K t
+  const SinCos wobble = sin_cos(angle_from_radians(angles.t));
+  const SinCos& lap = angles.lap;
   // p'' = (-15 K^2 cos Kt, -20 K^2 sin Kt, -100 K^2 sin 10Kt); specific force uses p'' - g.
   const std::array<Q32, 3> acceleration_minus_gravity = {
       -times(15, multiply<62>(kKSquared, lap.cos)), -times(20, multiply<62>(kKSquared, lap.sin)),
-      -times(100, multiply<62>(kKSquared, fast.sin)) + kCourseGravity_m_s2};
+      -times(100, multiply<62>(kKSquared, angles.fast.sin)) + kCourseGravity_m_s2};
 
-  const Q32 roll = multiply<32>(kRollAmplitude, wobble.cos);
-  const Q32 pitch = multiply<32>(kPitchAmplitude, wobble.sin);
+  angles.roll = multiply<32>(kRollAmplitude, wobble.cos);
+  angles.pitch = multiply<32>(kPitchAmplitude, wobble.sin);
   const Q32 roll_rate = -multiply<32>(kRollAmplitude, wobble.sin);
   const Q32 pitch_rate = multiply<32>(kPitchAmplitude, wobble.cos);
   // The yaw is the lap's angle K t: its sine and cosine are already there.
-  const EulerZyx attitude = EulerZyx::from_sin_cos(sin_cos(angle_from_radians(roll)), sin_cos(angle_from_radians(pitch)), lap);
+  const EulerZyx attitude =
+      EulerZyx::from_sin_cos(sin_cos(angle_from_radians(angles.roll)), sin_cos(angle_from_radians(angles.pitch)), lap);
   truth.gyro_rad_s = attitude.body_rates(roll_rate, pitch_rate, kK.to<32>());
   truth.specific_force_m_s2 = attitude.world_to_body(acceleration_minus_gravity);
-  if (with_pose) {
-    truth.orientation_wxyz = quaternion_from_half_angles(angle_from_radians(Q32::from_raw(roll.raw() / 2)),
-                                                         angle_from_radians(Q32::from_raw(pitch.raw() / 2)), turns(t, kBy40));
-  }
-  return truth;
+  return angles;
+}
+
+[[gnu::noinline]] void pose(const CourseAngles& angles, TruthSample& truth) {
+  const SinCos &lap = angles.lap, &fast = angles.fast;
+  truth.position_m = {times(15, lap.cos) + kOffset, times(20, lap.sin) + kOffset, fast.sin.to<32>() + kOffset};
+  // p' = (-15 K sin Kt, 20 K cos Kt, 10 K cos 10Kt)
+  truth.velocity_m_s = {-times(15, multiply<62>(kK, lap.sin)), times(20, multiply<62>(kK, lap.cos)),
+                        times(10, multiply<62>(kK, fast.cos))};
+  truth.orientation_wxyz = quaternion_from_half_angles(angle_from_radians(Q32::from_raw(angles.roll.raw() / 2)),
+                                                       angle_from_radians(Q32::from_raw(angles.pitch.raw() / 2)),
+                                                       turns(angles.t, kBy40));
+}
+
+}  // namespace
+
+void CourseTrajectory::at(std::int64_t time_ns, bool with_pose, TruthSample& truth) const {
+  truth = TruthSample{};
+  truth.time_ns = time_ns;
+  truth.has_pose = with_pose;
+  const CourseAngles angles = measure(time_ns, truth);
+  if (with_pose) pose(angles, truth);
 }
 
 }  // namespace vimu::firmware

@@ -66,9 +66,37 @@ constexpr Int128 exp_negative_q62(Int128 x_q62) {
 
 // exp(-dt / tau) for dt = 1 / rate: the per-step factor of a first-order decay, with
 // dt / tau formed in Q62 so that long runs do not accumulate its rounding.
+// dt / tau = floor(2^94 / (rate tau)) in Q62 without a general 128-bit division (whose frames
+// were most of a microcontroller's stack bound): while rate tau < 2^64, long division in two
+// 64-bit steps; above, the quotient is below 2^31, estimated from the divisor's top 64 bits
+// (never below the true one) and corrected down by exact products.
+constexpr Int128 step_over_time_constant_q62(std::uint32_t rate_hz, std::uint64_t time_constant_raw) {
+  const UnsignedProduct divisor = multiply_unsigned(rate_hz, time_constant_raw);
+  if (divisor.high == 0) {
+    const std::uint64_t d = divisor.low, numerator_high = std::uint64_t{1} << 30;  // 2^94 = 2^30 * 2^64
+    const std::uint64_t quotient_high = numerator_high / d;
+    const std::uint64_t remainder = numerator_high - quotient_high * d;
+    return (static_cast<Int128>(quotient_high) << 64) | static_cast<Int128>(divide_128_by_64(remainder, 0, d));
+  }
+  const unsigned above = 64U - static_cast<unsigned>(std::countl_zero(divisor.high));  // 1..31 (rate tau < 2^95)
+  const std::uint64_t top = (divisor.low >> above) | (divisor.high << (64U - above));
+  const unsigned power = 94U - above;  // 2^94 / 2^above
+  std::uint64_t quotient = power >= 64 ? divide_128_by_64(std::uint64_t{1} << (power - 64U), 0, top)
+                                       : (std::uint64_t{1} << power) / top;
+  // quotient * divisor > 2^94? (quotient < 2^31 and divisor.high < 2^31: the product's high word
+  // is the low product's high word plus quotient * divisor.high, below 2^63)
+  auto above_power = [&](std::uint64_t q) {
+    const UnsignedProduct low_part = multiply_unsigned(q, divisor.low);
+    const std::uint64_t high_word = low_part.high + q * divisor.high;
+    return high_word > (std::uint64_t{1} << 30) || (high_word == (std::uint64_t{1} << 30) && low_part.low != 0);
+  };
+  while (above_power(quotient)) --quotient;
+  return static_cast<Int128>(quotient);
+}
+
 constexpr Q62 decay_per_step(std::uint32_t rate_hz, Q32 time_constant_s) {
   if (time_constant_s.raw() <= 0 || rate_hz == 0) return Q62{};
-  const Int128 step_over_tau_q62 = (Int128{1} << 94) / (Int128{rate_hz} * time_constant_s.raw());
+  const Int128 step_over_tau_q62 = step_over_time_constant_q62(rate_hz, static_cast<std::uint64_t>(time_constant_s.raw()));
   return Q62::from_raw(static_cast<std::int64_t>(exp_negative_q62(step_over_tau_q62)));
 }
 

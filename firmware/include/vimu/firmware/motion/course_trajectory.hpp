@@ -11,7 +11,13 @@ namespace vimu::firmware {
 
 struct CourseTrajectory {
   // with_pose: also the position, velocity and orientation (has_pose); else only what the IMU measures.
-  TruthSample at(std::int64_t time_ns, bool with_pose = true) const;
+  TruthSample at(std::int64_t time_ns, bool with_pose = true) const {
+    TruthSample truth;
+    at(time_ns, with_pose, truth);
+    return truth;
+  }
+  // The same into `truth` (every field written: has_pose says whether the pose is there).
+  void at(std::int64_t time_ns, bool with_pose, TruthSample& truth) const;
 };
 
 }  // namespace vimu::firmware
