@@ -21,10 +21,12 @@ function(vimu_add_firmware target)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${target} PUBLIC vimu_protocol PRIVATE $<BUILD_INTERFACE:vimu_warnings>)
   vimu_embedded_target(${target})
+  # The compile-time tables (ziggurat, sine) take more constexpr steps than the compilers'
+  # defaults: GCC's 2^25 under UBSan with the portable 128-bit type, Clang's 2^20 always.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    # The compile-time tables (ziggurat, sine) through the portable 128-bit type take more
-    # constexpr steps than GCC's default 2^25 under UBSan.
     target_compile_options(${target} PRIVATE -fconstexpr-ops-limit=1073741824)
+  elseif(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    target_compile_options(${target} PRIVATE -fconstexpr-steps=1073741824)
   endif()
 endfunction()
 

@@ -10,7 +10,7 @@ MEMORY
   RAM (rwx)     : ORIGIN = 0x20000000, LENGTH = 8K
 }
 
-STACK_SIZE = 1024;  /* the call graph bound (stack_bound.py, checked by the tests) is 1,008 B */
+STACK_SIZE = 1024;  /* the call graph bound (stack_bound.py, checked by the tests) is 1,016 B */
 ENTRY(vimu_reset_handler)
 
 SECTIONS

@@ -298,13 +298,17 @@ std::array<Q32, 3> SensorErrorModel::apply(const std::array<Q32, 3>& truth, cons
   return measured;
 }
 
-// Scale factor, misalignment and g-sensitivity: the matrices, no draws.
+// Scale factor, misalignment and g-sensitivity: the matrices, no draws. Zero entries (most of a
+// misalignment or g-sensitivity matrix) are skipped: a 128-bit product costs a 32-bit core tens of
+// instructions, and adding an exact zero changes nothing.
 std::array<Q32, 3> SensorErrorModel::apply_matrices(const std::array<Q32, 3>& truth, const std::array<Q32, 3>& specific_force) const {
   std::array<Q32, 3> measured = truth;
   if ((enabled_ & kScaleMisalignment) != 0) {
     for (std::size_t row = 0; row < 3; ++row) {
       Int128 sum = 0;
-      for (std::size_t column = 0; column < 3; ++column) sum += Int128{matrix_[row][column].raw()} * truth[column].raw();
+      for (std::size_t column = 0; column < 3; ++column) {
+        if (matrix_[row][column].raw() != 0) sum += Int128{matrix_[row][column].raw()} * truth[column].raw();
+      }
       measured[row] = Q32::from_raw(saturate64(round_shift(sum, 62)));
     }
   }
@@ -312,7 +316,7 @@ std::array<Q32, 3> SensorErrorModel::apply_matrices(const std::array<Q32, 3>& tr
     for (std::size_t row = 0; row < 3; ++row) {
       Int128 sum = 0;
       for (std::size_t column = 0; column < 3; ++column) {
-        sum += Int128{g_sensitivity_[row][column].raw()} * specific_force[column].raw();
+        if (g_sensitivity_[row][column].raw() != 0) sum += Int128{g_sensitivity_[row][column].raw()} * specific_force[column].raw();
       }
       measured[row] += Q32::from_raw(saturate64(round_shift(sum, 62)));
     }

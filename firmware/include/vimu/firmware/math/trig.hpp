@@ -80,14 +80,15 @@ struct SinCos {
 constexpr SinCos sin_cos(BinaryAngle angle) {
   const std::uint32_t index = angle.turns_q32 >> 24U;
   const std::int64_t rest = angle.turns_q32 & 0xFFFFFFU;
-  const std::int64_t d = rest * kTwoPiQ30;  // remainder in rad, Q62 (< 2^57)
-  auto mul62 = [](std::int64_t a, std::int64_t b) { return static_cast<std::int64_t>((Int128{a} * b) >> 62); };
-  const std::int64_t d2 = mul62(d, d);
-  const std::int64_t d3 = mul62(d2, d);
-  const std::int64_t d4 = mul62(d2, d2);
-  const std::int64_t d5 = mul62(d4, d);
-  const std::int64_t cos_d = (std::int64_t{1} << 62) - d2 / 2 + trig_detail::kBy24.signed_quotient(d4);
-  const std::int64_t sin_d = d - trig_detail::kBy6.signed_quotient(d3) + trig_detail::kBy120.signed_quotient(d5);
+  // The remainder d in rad, Q62 (0 <= d < 2^57), and its powers: non-negative, so unsigned
+  // products and quotients give the bits of the signed 128-bit ones.
+  const auto d = static_cast<std::uint64_t>(rest * kTwoPiQ30);
+  const std::uint64_t d2 = multiply_shift_unsigned(d, d, 62);
+  const std::uint64_t d3 = multiply_shift_unsigned(d2, d, 62);
+  const std::uint64_t d4 = multiply_shift_unsigned(d2, d2, 62);
+  const std::uint64_t d5 = multiply_shift_unsigned(d4, d, 62);
+  const auto cos_d = static_cast<std::int64_t>((std::uint64_t{1} << 62) - d2 / 2 + trig_detail::kBy24.quotient(d4));
+  const auto sin_d = static_cast<std::int64_t>(d - trig_detail::kBy6.quotient(d3) + trig_detail::kBy120.quotient(d5));
   const std::int64_t s = trig_detail::sine_entry(index);
   const std::int64_t c = trig_detail::sine_entry(index + 64U);
   const Int128 sin_sum = Int128{s} * cos_d + Int128{c} * sin_d;
