@@ -171,9 +171,12 @@ void SerialLink::write_some() {
       return;  // EAGAIN (full), EIO (no reader on a pty yet): keep it buffered
     }
     const auto n = static_cast<std::size_t>(written);
-    if (lost_reader_) {
+    // A reader has the pty again only when the hang-up has gone: a pty takes writes with no
+    // reader too, whenever its buffer has room (the kernel makes room at its own pace, which
+    // under load counted a reader that never came).
+    if (lost_reader_ && peer_connected()) {
       lost_reader_ = false;
-      ++counters_.reopened;  // a reader has the pty again
+      ++counters_.reopened;
     }
     counters_.bytes_sent += n;
     head_ = (head_ + n) % kWriteBufferBytes;

@@ -34,7 +34,7 @@ struct CourseAngles {
 
 // The IMU's part of the truth: body rates and specific force. The motion and the pose are
 // separate functions with their own stack frames, so neither's calls sit on the other's.
-[[gnu::noinline]] CourseAngles measure(std::int64_t time_ns, TruthSample& truth) {
+VIMU_OWN_FRAME CourseAngles measure(std::int64_t time_ns, TruthSample& truth) {
   CourseAngles angles;
   angles.t = seconds_from_ns(time_ns);
   angles.lap = sin_cos(turns(angles.t, kBy20));  // K t: one turn in 20 s
@@ -58,7 +58,7 @@ struct CourseAngles {
   return angles;
 }
 
-[[gnu::noinline]] void pose(const CourseAngles& angles, TruthSample& truth) {
+VIMU_OWN_FRAME void pose(const CourseAngles& angles, TruthSample& truth) {
   const SinCos &lap = angles.lap, &fast = angles.fast;
   truth.position_m = {times(15, lap.cos) + kOffset, times(20, lap.sin) + kOffset, fast.sin.to<32>() + kOffset};
   // p' = (-15 K sin Kt, 20 K cos Kt, 10 K cos 10Kt)

@@ -114,9 +114,9 @@ class ImuEmulator {
   std::int64_t sensor_time_ns(std::int64_t true_time_ns) const;
 
  private:
-  [[gnu::noinline]] ConfigError check(const ImuConfig& config);
-  [[gnu::noinline]] void configure_output_stage(const ImuConfig& config);
-  [[gnu::noinline]] void configure_motion(const ImuConfig& config);
+  VIMU_OWN_FRAME ConfigError check(const ImuConfig& config);
+  VIMU_OWN_FRAME void configure_output_stage(const ImuConfig& config);
+  VIMU_OWN_FRAME void configure_motion(const ImuConfig& config);
   void truth_at(std::uint64_t index, const TruthSample* fed, bool& stop, TruthSample& truth);
   std::int32_t to_output(Q32 value, const Int128& inverse_full_scale, Int128& carried, bool& saturated) const;
   void emit_frames(StepOutput& out);

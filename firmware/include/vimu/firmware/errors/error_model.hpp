@@ -203,15 +203,15 @@ class SensorErrorModel {
     return streams_[pool_index_[axis][static_cast<std::size_t>(slot) + offset]];
   }
   // configure() in steps, not inlined into it (see there why).
-  [[gnu::noinline]] void assign_streams(const SensorErrors& errors, const Xoshiro256& seeded, std::size_t sensor);
-  [[gnu::noinline]] void configure_matrices(const SensorErrors& errors);
-  [[gnu::noinline]] void discretize(std::size_t axis, const AxisErrors& in, Q32 sqrt_rate);
-  [[gnu::noinline]] void start_processes(std::size_t axis, const AxisErrors& in);
-  [[gnu::noinline]] std::array<Q32, 3> apply_matrices(const std::array<Q32, 3>& truth, const std::array<Q32, 3>& specific_force) const;
-  [[gnu::noinline]] Q32 apply_axis(std::size_t axis, Q32 value, Q32 temperature_offset_degc);
-  [[gnu::noinline]] Q32 markov_step(std::size_t axis, std::size_t term, Q32 drive_draw);
-  [[gnu::noinline]] Q32 sinusoid_sample(std::size_t axis);
-  [[gnu::noinline]] Q32 oscillation_step(std::size_t axis, std::size_t term, Q32 drive_re, Q32 drive_im);
+  VIMU_OWN_FRAME void assign_streams(const SensorErrors& errors, const Xoshiro256& seeded, std::size_t sensor);
+  VIMU_OWN_FRAME void configure_matrices(const SensorErrors& errors);
+  VIMU_OWN_FRAME void discretize(std::size_t axis, const AxisErrors& in, Q32 sqrt_rate);
+  VIMU_OWN_FRAME void start_processes(std::size_t axis, const AxisErrors& in);
+  VIMU_OWN_FRAME std::array<Q32, 3> apply_matrices(const std::array<Q32, 3>& truth, const std::array<Q32, 3>& specific_force) const;
+  VIMU_OWN_FRAME Q32 apply_axis(std::size_t axis, Q32 value, Q32 temperature_offset_degc);
+  VIMU_OWN_FRAME Q32 markov_step(std::size_t axis, std::size_t term, Q32 drive_draw);
+  VIMU_OWN_FRAME Q32 sinusoid_sample(std::size_t axis);
+  VIMU_OWN_FRAME Q32 oscillation_step(std::size_t axis, std::size_t term, Q32 drive_re, Q32 drive_im);
   Q32 white_sample(std::size_t axis);
   Q32 oscillation_sample(std::size_t axis);
   std::uint32_t enabled_ = 0;

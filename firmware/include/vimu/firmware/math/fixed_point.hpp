@@ -25,6 +25,16 @@ using UInt128 = wide::UInt128;
 inline constexpr bool kNativeInt128 = false;
 #endif
 
+// A function that keeps its own stack frame: on a microcontroller (the targets without a native
+// 128-bit type) the stack bound is the sum of the frames along the deepest call path, and
+// inlining a function whose callees draw puts its frame on that path. On x86 the compiler
+// decides (there the calls cost time and the stack does not matter).
+#if defined(__SIZEOF_INT128__) && !defined(VIMU_PORTABLE_INT128)
+#define VIMU_OWN_FRAME [[gnu::always_inline]] inline
+#else
+#define VIMU_OWN_FRAME [[gnu::noinline]]
+#endif
+
 inline constexpr std::int64_t kInt64Max = std::numeric_limits<std::int64_t>::max();
 inline constexpr std::int64_t kInt64Min = std::numeric_limits<std::int64_t>::min();
 
