@@ -157,3 +157,6 @@ endif()
 add_executable(socketcan_check realkernel/socketcan_check.cpp)
 target_link_libraries(socketcan_check PRIVATE vimu_drivers vimu_warnings)
 set_target_properties(socketcan_check PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/realkernel)
+
+# Compiled on its own in a unity build (the release preset): its file-local kPi meets another's.
+set_source_files_properties(unit/test_motion.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -46,3 +46,5 @@ target_compile_definitions(vimu PRIVATE VIMU_VERSION="${PROJECT_VERSION}"
 target_link_libraries(vimu PRIVATE vimu_board_linux vimu_board_common vimu_firmware vimu_host vimu_drivers vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp nlohmann_json::nlohmann_json PkgConfig::HTTPLIB ZLIB::ZLIB PNG::PNG Threads::Threads vimu_warnings)
 install(TARGETS vimu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES allan_plot.py integration_plot.py trajectory_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vimu)
+# Compiled on its own in a unity build (see host/CMakeLists.txt): its file-local Settings.
+set_source_files_properties(calibrate_command.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
