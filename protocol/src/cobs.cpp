@@ -4,26 +4,28 @@ namespace vimu::protocol::cobs {
 
 std::size_t encode(const std::uint8_t* data, std::size_t size, std::uint8_t* out, std::size_t out_capacity) {
   if (out_capacity < max_encoded_size(size)) return 0;
-  std::size_t code_index = 0;  // where the current block's code byte goes
-  std::size_t write = 1;
-  std::uint8_t code = 1;       // 1 + bytes in the current block
-  for (std::size_t i = 0; i < size; ++i) {
-    if (data[i] != 0) {
-      out[write++] = data[i];
-      ++code;
-    }
-    if (data[i] == 0 || code == 0xFF) {
-      out[code_index] = code;
-      code_index = write++;
+  // One pass with pointers, a branch per byte (a microcontroller encodes every sample this way).
+  std::uint8_t* code_byte = out;  // where the current block's code byte goes
+  std::uint8_t* write = out + 1;
+  std::uint8_t code = 1;          // 1 + bytes in the current block
+  const std::uint8_t* const end = data + size;
+  for (const std::uint8_t* p = data; p != end; ++p) {
+    if (*p == 0) {
+      *code_byte = code;
+      code_byte = write++;
       code = 1;
-      // A full block followed by the end needs no extra code byte.
-      if (data[i] != 0 && i + 1 == size) {
-        return write - 1;
-      }
+      continue;
+    }
+    *write++ = *p;
+    if (++code == 0xFF) {
+      *code_byte = code;
+      if (p + 1 == end) return static_cast<std::size_t>(write - out);  // a full block at the end needs no code byte after it
+      code_byte = write++;
+      code = 1;
     }
   }
-  out[code_index] = code;
-  return write;
+  *code_byte = code;
+  return static_cast<std::size_t>(write - out);
 }
 
 std::ptrdiff_t decode(const std::uint8_t* data, std::size_t size, std::uint8_t* out, std::size_t out_capacity) {
