@@ -212,3 +212,30 @@ TEST(Divide, TheStepOverTheTimeConstantIsTheOneIn128BitArithmetic) {
 }
 
 }  // namespace
+
+namespace {
+
+// The compile-time divisors the firmware uses, inlined, against `/`.
+template <std::uint64_t kDivisor>
+void check_constant_divisor(std::uint64_t& state) {
+  constexpr auto kSigned = static_cast<std::int64_t>(kDivisor);
+  for (const std::uint64_t x : dividends_for(kDivisor, state)) {
+    ASSERT_EQ(vimu::firmware::divide_by<kDivisor>(x), x / kDivisor) << x << " / " << kDivisor;
+    for (const std::int64_t s : {static_cast<std::int64_t>(x), -static_cast<std::int64_t>(x >> 1U), INT64_MIN, INT64_MAX}) {
+      ASSERT_EQ(vimu::firmware::signed_divide_by<kDivisor>(s), s / kSigned) << s << " / " << kDivisor;
+    }
+  }
+}
+
+TEST(Divide, TheFirmwaresConstantDivisorsAreThoseOfTheDivideOperator) {
+  std::uint64_t state = 9;
+  check_constant_divisor<2>(state);
+  check_constant_divisor<6>(state);
+  check_constant_divisor<20>(state);
+  check_constant_divisor<24>(state);
+  check_constant_divisor<40>(state);
+  check_constant_divisor<120>(state);
+  check_constant_divisor<1000000000>(state);
+}
+
+}  // namespace

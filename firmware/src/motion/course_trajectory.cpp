@@ -16,9 +16,9 @@ constexpr Q32 kOffset = Q32::from_int(5);
 // c * value for a Q62 value and an integer c, into Q32.
 constexpr Q32 times(std::int64_t c, Q62 value) { return Q32::from_raw(saturate64(round_shift(Int128{value.raw()} * c, 30))); }
 // A binary angle of t / divisor turns (t in Q32 seconds).
-constexpr UnsignedDivisor kBy2{2}, kBy20{20}, kBy40{40};
-constexpr BinaryAngle turns(Q32 t, const UnsignedDivisor& divisor) {
-  return {static_cast<std::uint32_t>(static_cast<std::uint64_t>(divisor.signed_quotient(t.raw())))};
+template <std::uint64_t kDivisor>
+constexpr BinaryAngle turns(Q32 t) {
+  return {static_cast<std::uint32_t>(static_cast<std::uint64_t>(signed_divide_by<kDivisor>(t.raw())))};
 }
 
 }  // namespace
@@ -37,8 +37,8 @@ struct CourseAngles {
 VIMU_OWN_FRAME CourseAngles measure(std::int64_t time_ns, TruthSample& truth) {
   CourseAngles angles;
   angles.t = seconds_from_ns(time_ns);
-  angles.lap = sin_cos(turns(angles.t, kBy20));  // K t: one turn in 20 s
-  angles.fast = sin_cos(turns(angles.t, kBy2));  // 10 K t
+  angles.lap = sin_cos(turns<20>(angles.t));  // K t: one turn in 20 s
+  angles.fast = sin_cos(turns<2>(angles.t));  // 10 K t
   const SinCos wobble = sin_cos(angle_from_radians(angles.t));
   const SinCos& lap = angles.lap;
   // p'' = (-15 K^2 cos Kt, -20 K^2 sin Kt, -100 K^2 sin 10Kt); specific force uses p'' - g.
@@ -66,7 +66,7 @@ VIMU_OWN_FRAME void pose(const CourseAngles& angles, TruthSample& truth) {
                         times(10, multiply<62>(kK, fast.cos))};
   truth.orientation_wxyz = quaternion_from_half_angles(angle_from_radians(Q32::from_raw(angles.roll.raw() / 2)),
                                                        angle_from_radians(Q32::from_raw(angles.pitch.raw() / 2)),
-                                                       turns(angles.t, kBy40));
+                                                       turns<40>(angles.t));
 }
 
 }  // namespace

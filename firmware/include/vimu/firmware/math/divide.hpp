@@ -28,21 +28,26 @@ class UnsignedDivisor {
   }
   constexpr std::uint64_t divisor() const { return divisor_; }
 
-  constexpr std::uint64_t quotient(std::uint64_t x) const {
+  constexpr std::uint64_t quotient(std::uint64_t x) const { return quotient_inline(x); }
+  // The same as `x / d` and `x % d` on int64 (truncation toward zero, remainder with x's sign).
+  // (Computed in unsigned arithmetic, so INT64_MIN / 1 is INT64_MIN as with `/`.)
+  constexpr std::int64_t signed_quotient(std::int64_t x) const { return signed_quotient_inline(x); }
+  constexpr std::int64_t signed_remainder(std::int64_t x) const {
+    return static_cast<std::int64_t>(static_cast<std::uint64_t>(x) -
+                                     static_cast<std::uint64_t>(signed_quotient(x)) * divisor_);
+  }
+
+  // The same, always inlined: for a constexpr divisor (divide_by below) the magic number and
+  // the shift then fold into the code (a call and two loads less per division).
+  [[gnu::always_inline]] constexpr std::uint64_t quotient_inline(std::uint64_t x) const {
     if ((x >> 63U) != 0) [[unlikely]] return x / divisor_;
     if (magic_ == 0) return x >> shift_;
     return multiply_high(x, magic_) >> shift_;
   }
-  // The same as `x / d` and `x % d` on int64 (truncation toward zero, remainder with x's sign).
-  // (Computed in unsigned arithmetic, so INT64_MIN / 1 is INT64_MIN as with `/`.)
-  constexpr std::int64_t signed_quotient(std::int64_t x) const {
+  [[gnu::always_inline]] constexpr std::int64_t signed_quotient_inline(std::int64_t x) const {
     const std::uint64_t magnitude = x < 0 ? 0U - static_cast<std::uint64_t>(x) : static_cast<std::uint64_t>(x);
-    const std::uint64_t q = quotient(magnitude);
+    const std::uint64_t q = quotient_inline(magnitude);
     return static_cast<std::int64_t>(x < 0 ? 0U - q : q);
-  }
-  constexpr std::int64_t signed_remainder(std::int64_t x) const {
-    return static_cast<std::int64_t>(static_cast<std::uint64_t>(x) -
-                                     static_cast<std::uint64_t>(signed_quotient(x)) * divisor_);
   }
 
  private:
@@ -50,5 +55,17 @@ class UnsignedDivisor {
   std::uint64_t magic_ = 0;  // 0: a power of two
   unsigned shift_ = 0;
 };
+
+// x / kDivisor for a divisor fixed at compile time, inlined with its constants.
+template <std::uint64_t kDivisor>
+[[gnu::always_inline]] constexpr std::uint64_t divide_by(std::uint64_t x) {
+  constexpr UnsignedDivisor kBy{kDivisor};
+  return kBy.quotient_inline(x);
+}
+template <std::uint64_t kDivisor>
+[[gnu::always_inline]] constexpr std::int64_t signed_divide_by(std::int64_t x) {
+  constexpr UnsignedDivisor kBy{kDivisor};
+  return kBy.signed_quotient_inline(x);
+}
 
 }  // namespace vimu::firmware

@@ -68,8 +68,6 @@ constexpr std::int64_t sine_entry(std::uint32_t i) {
     return kSineQ62[i & 0xFFU];
   }
 }
-// The Taylor coefficients' divisors (a libgcc call each on a 32-bit core as `/`).
-inline constexpr UnsignedDivisor kBy6{6}, kBy24{24}, kBy120{120};
 }  // namespace trig_detail
 
 struct SinCos {
@@ -87,8 +85,8 @@ constexpr SinCos sin_cos(BinaryAngle angle) {
   const std::uint64_t d3 = multiply_shift_unsigned(d2, d, 62);
   const std::uint64_t d4 = multiply_shift_unsigned(d2, d2, 62);
   const std::uint64_t d5 = multiply_shift_unsigned(d4, d, 62);
-  const auto cos_d = static_cast<std::int64_t>((std::uint64_t{1} << 62) - d2 / 2 + trig_detail::kBy24.quotient(d4));
-  const auto sin_d = static_cast<std::int64_t>(d - trig_detail::kBy6.quotient(d3) + trig_detail::kBy120.quotient(d5));
+  const auto cos_d = static_cast<std::int64_t>((std::uint64_t{1} << 62) - d2 / 2 + divide_by<24>(d4));
+  const auto sin_d = static_cast<std::int64_t>(d - divide_by<6>(d3) + divide_by<120>(d5));
   const std::int64_t s = trig_detail::sine_entry(index);
   const std::int64_t c = trig_detail::sine_entry(index + 64U);
   const Int128 sin_sum = Int128{s} * cos_d + Int128{c} * sin_d;

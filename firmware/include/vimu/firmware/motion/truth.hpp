@@ -24,9 +24,10 @@ struct TruthSample {
 // t = q 10^9 + r gives t 2^32 / 10^9 = q 2^32 + r 2^32 / 10^9, and both parts share t's sign,
 // so truncating the second truncates the sum. |r| 2^32 < 2^62.
 constexpr Q32 seconds_from_ns(std::int64_t time_ns) {
-  constexpr UnsignedDivisor kNsPerSecond{1000000000};
-  const std::int64_t whole_s = kNsPerSecond.signed_quotient(time_ns), rest_ns = kNsPerSecond.signed_remainder(time_ns);
-  const std::int64_t fraction = kNsPerSecond.signed_quotient(rest_ns * (std::int64_t{1} << 32));
+  constexpr std::int64_t kNsPerSecond = 1000000000;
+  const std::int64_t whole_s = signed_divide_by<kNsPerSecond>(time_ns);
+  const std::int64_t rest_ns = time_ns - whole_s * kNsPerSecond;
+  const std::int64_t fraction = signed_divide_by<kNsPerSecond>(rest_ns * (std::int64_t{1} << 32));
   return Q32::from_raw(saturate64((Int128{whole_s} << 32) + fraction));
 }
 
