@@ -215,11 +215,11 @@ void ImuEmulator::truth_at(std::uint64_t index, const TruthSample* fed, bool& st
         ++feed_underruns_;
         stop = config_.underrun == UnderrunPolicy::FlagAndStop;
       }
+      last_truth_.time_ns = time_ns;
       truth = last_truth_;
       break;
   }
   truth.time_ns = time_ns;
-  if (config_.motion == MotionKind::Feed) last_truth_.time_ns = time_ns;
 }
 
 std::int32_t ImuEmulator::to_output(Q32 value, const Int128& inverse_full_scale, Int128& carried, bool& saturated) const {

@@ -40,6 +40,12 @@ constexpr bool is_active(const GaussMarkovTerm& term) { return term.correlation_
 constexpr bool is_active(const OscillationTerm& term) { return term.correlation_time_s.raw() > 0 && term.sigma.raw() != 0; }
 
 constexpr std::int64_t kOneQ62 = std::int64_t{1} << 62;
+
+// sqrt(1 - phi^2): the drive of a first-order process with decay phi that keeps it stationary.
+Q62 stationary_drive(Q62 decay) {
+  const Int128 one_minus_decay_squared = Int128{kOneQ62} - ((Int128{decay.raw()} * decay.raw()) >> 62);
+  return Q62::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(one_minus_decay_squared) << 62)));
+}
 constexpr unsigned kUnitFraction = 59;                  // Gauss-Markov unit states: Q59 (|z| < 16)
 constexpr std::int64_t kUnitLimitQ59 = INT64_MAX;
 
@@ -180,9 +186,8 @@ void SensorErrorModel::discretize(std::size_t axis, const AxisErrors& in, Q32 sq
     if (!is_active(term) || out.markov_terms == kActiveMarkovPerAxis) continue;
     const std::size_t index = out.markov_terms++;
     const Q62 decay = decay_per_step(rate_hz_, term.correlation_time_s);
-    const Int128 one_minus_decay_squared = Int128{kOneQ62} - ((Int128{decay.raw()} * decay.raw()) >> 62);
     out.markov_decay[index] = decay;
-    out.markov_drive[index] = Q62::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(one_minus_decay_squared) << 62)));
+    out.markov_drive[index] = stationary_drive(decay);
     out.markov_sigma[index] = term.sigma;
     out.markov_slot[index] = static_cast<std::uint8_t>(position);
   }
@@ -201,11 +206,9 @@ void SensorErrorModel::discretize(std::size_t axis, const AxisErrors& in, Q32 sq
     const Q62 decay = decay_per_step(rate_hz_, term.correlation_time_s);
     const auto turn = static_cast<std::uint32_t>((static_cast<UInt128>(term.frequency_hz.raw()) << 32) / rate_hz_ >> 32);
     const SinCos rotation = sin_cos(BinaryAngle{turn});
-    const Int128 one_minus_decay_squared = Int128{kOneQ62} - ((Int128{decay.raw()} * decay.raw()) >> 62);
     out.oscillation_cos[index] = Q62::from_raw(static_cast<std::int64_t>(round_shift(Int128{decay.raw()} * rotation.cos.raw(), 62)));
     out.oscillation_sin[index] = Q62::from_raw(static_cast<std::int64_t>(round_shift(Int128{decay.raw()} * rotation.sin.raw(), 62)));
-    out.oscillation_drive[index] =
-        Q62::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(one_minus_decay_squared) << 62)));
+    out.oscillation_drive[index] = stationary_drive(decay);
     out.oscillation_sigma[index] = term.sigma;
     out.oscillation_slot[index] = static_cast<std::uint8_t>(position);
   }

@@ -21,12 +21,7 @@ class StaticMotion {
   explicit StaticMotion(StaticAttitude attitude, Q32 gravity_m_s2 = kCourseGravity_m_s2) { set(attitude, gravity_m_s2); }
   // The same in place (no temporary object: a microcontroller's configuration stack).
   void set(StaticAttitude attitude, Q32 gravity_m_s2 = kCourseGravity_m_s2);
-  TruthSample at(std::int64_t time_ns) const {
-    TruthSample truth = sample_;
-    truth.time_ns = time_ns;
-    return truth;
-  }
-  const TruthSample& sample() const { return sample_; }  // at time 0
+  const TruthSample& sample() const { return sample_; }  // the same at every time (time_ns 0)
 
  private:
   TruthSample sample_{};
