@@ -54,8 +54,7 @@ target_link_libraries(vimu_host PUBLIC vimu_protocol Eigen3::Eigen PRIVATE Threa
 if(VIMU_PCH)
   target_precompile_headers(vimu_host PRIVATE <Eigen/Dense> <algorithm> <cmath> <string> <vector>)
 endif()
-set_target_properties(vimu_host PROPERTIES EXPORT_NAME host POSITION_INDEPENDENT_CODE ON)
-# Files that a unity build (the release preset) compiles on their own: their file-local names
-# overlap, and they are among the costliest units, so batching them would save little.
-set_source_files_properties(src/allan/model_fit.cpp src/allan/noise_fit.cpp src/allan/noise_terms.cpp
-                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+set_target_properties(vimu_host PROPERTIES EXPORT_NAME host POSITION_INDEPENDENT_CODE ON UNITY_BUILD_BATCH_SIZE 8)
+# A unity build (the release preset) compiles the sources in batches of 8 in this list's order:
+# the first batch is the Allan files, so Eigen's dense products, which the fits instantiate, are
+# compiled once for all of them.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <limits>
 #include <vector>
 
@@ -11,8 +12,7 @@
 namespace vimu::host::allan {
 namespace {
 
-constexpr double kInfinity = std::numeric_limits<double>::infinity();
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kUnbounded = std::numeric_limits<double>::infinity();
 constexpr int kGridPoints = 97;           // log-spaced candidate K values
 constexpr double kGridDecades = 6;        // from the largest plausible K down by this much
 constexpr int kRefineSteps = 60;          // golden-section / bisection iterations
@@ -120,7 +120,7 @@ void chains_of_likelihood(const std::vector<BlockSeries>& segments, const NoiseM
       for (std::size_t c = 0; c < count; ++c) chains[c].row(i, d);
     }
   }
-  for (std::size_t c = 0; c < count; ++c) costs[c] = chains[c].failed ? kInfinity : chains[c].total;
+  for (std::size_t c = 0; c < count; ++c) costs[c] = chains[c].failed ? kUnbounded : chains[c].total;
 }
 
 // Costs of K = exp(log_k[i]) for every i.
@@ -173,7 +173,7 @@ LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& seg
   const double step = kGridDecades * std::log(10.0) / (kGridPoints - 1);
   auto at = [&](double log_k) { return cost(std::exp(log_k)); };
   int best = 0;
-  double best_cost = kInfinity;
+  double best_cost = kUnbounded;
   std::vector<double> grid(kGridPoints);
   for (int i = 0; i < kGridPoints; ++i) grid[static_cast<std::size_t>(i)] = top - step * i;
   const std::vector<double> grid_costs = costs_at(segments, model, tau0_s, grid);
@@ -273,13 +273,13 @@ LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& seg
 
 double random_walk_cramer_rao_relative(double white_noise, double random_walk, double tau0_s, std::uint64_t samples,
                                        bool white_known) {
-  if (samples < 3 || !(random_walk > 0)) return kInfinity;
+  if (samples < 3 || !(random_walk > 0)) return kUnbounded;
   const double white = white_noise * white_noise / tau0_s;
   const double step = random_walk * random_walk * tau0_s;
   const std::uint64_t m = samples - 1;  // differences: covariance 2 white + step, -white
   long double walk_walk = 0, walk_white = 0, white_white = 0;
   for (std::uint64_t k = 1; k <= m; ++k) {
-    const double c = std::cos(kPi * static_cast<double>(k) / static_cast<double>(m + 1));
+    const double c = std::cos(std::numbers::pi * static_cast<double>(k) / static_cast<double>(m + 1));
     const long double eigenvalue = 2 * white + step - 2 * white * c;
     const long double d_walk = 1, d_white = 2 - 2 * c;
     walk_walk += d_walk * d_walk / (eigenvalue * eigenvalue);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <limits>
 #include <utility>
 
@@ -13,7 +14,6 @@ namespace vimu::host::allan {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-constexpr double kPi = 3.14159265358979323846;
 
 struct Layout {
   std::vector<TermKind> kinds;  // fitted terms, in order
@@ -358,11 +358,11 @@ double log_chi_squared_variance(double edf) {
 // two-sided), up to its level; sinusoids (deterministic) have none. Levels are set by
 // matching term_avar (spectrum_levels), so that only the shapes need be right here.
 double spectrum_shape(const Term& term, double nu, double tau0, unsigned filter) {
-  const double s = std::sin(kPi * nu);
+  const double s = std::sin(std::numbers::pi * nu);
   switch (term.kind) {
     case TermKind::White: {
       if (filter <= 1) return 1;
-      const double f = std::sin(kPi * nu * filter) / (filter * s);
+      const double f = std::sin(std::numbers::pi * nu * filter) / (filter * s);
       return f * f;
     }
     case TermKind::Rounding: return 1;
@@ -372,11 +372,11 @@ double spectrum_shape(const Term& term, double nu, double tau0, unsigned filter)
     case TermKind::RateRamp: return 1 / (nu * nu * nu);
     case TermKind::GaussMarkov: {
       const double phi = std::exp(-tau0 / term.value[1]);
-      return (1 - phi * phi) / (1 - 2 * phi * std::cos(2 * kPi * nu) + phi * phi);
+      return (1 - phi * phi) / (1 - 2 * phi * std::cos(2 * std::numbers::pi * nu) + phi * phi);
     }
     case TermKind::Oscillation: {  // the AR(1) line moved to +-f
       const double phi = std::exp(-tau0 / term.value[2]), f = term.value[1] * tau0;
-      auto line = [phi](double x) { return (1 - phi * phi) / (1 - 2 * phi * std::cos(2 * kPi * x) + phi * phi); };
+      auto line = [phi](double x) { return (1 - phi * phi) / (1 - 2 * phi * std::cos(2 * std::numbers::pi * x) + phi * phi); };
       return (line(nu - f) + line(nu + f)) / 2;
     }
     case TermKind::Sinusoid: break;
@@ -386,15 +386,15 @@ double spectrum_shape(const Term& term, double nu, double tau0, unsigned filter)
 
 // |H_m(nu)|^2 = 2 sin^4(pi nu m) / (m^2 sin^2(pi nu)), AVAR(m) = integral of S |H_m|^2; where the
 // grid cell holds a whole oscillation of sin^4 its mean 3/8 stands in (flagged `fast`).
-struct Kernel {
+struct AvarKernel {
   double value;
   bool fast;
 };
-Kernel avar_kernel(double m, double nu, double cell) {
-  const double s = std::sin(kPi * nu);
+AvarKernel avar_kernel(double m, double nu, double cell) {
+  const double s = std::sin(std::numbers::pi * nu);
   const double envelope = 2 / (m * m * s * s);
   if (m * cell > 0.5) return {envelope * 0.375, true};
-  const double q = std::sin(kPi * nu * m);
+  const double q = std::sin(std::numbers::pi * nu * m);
   return {envelope * q * q * q * q, false};
 }
 
@@ -402,6 +402,19 @@ Kernel avar_kernel(double m, double nu, double cell) {
 // estimates' asymptotic covariance 2/N * integral of S^2 |H_i|^2 |H_j|^2 (the quadratic-form
 // (Whittle) approximation; it matches a Monte Carlo of white, random-walk and quantization
 // noise to 0.03 at 1 to 4 octaves apart).
+// The Moore-Penrose inverse of a symmetric positive semi-definite matrix from its spectrum:
+// directions whose eigenvalue is below the rounding of the largest (a parameter the curve does
+// not feel) get no inverse, as a rank-revealing decomposition would drop them.
+Eigen::MatrixXd symmetric_pseudo_inverse(const Eigen::MatrixXd& a) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(a);
+  const Eigen::VectorXd& lambda = eigen.eigenvalues();
+  const double largest = lambda.size() > 0 ? lambda.cwiseAbs().maxCoeff() : 0.0;
+  const double threshold = largest * static_cast<double>(a.rows()) * std::numeric_limits<double>::epsilon();
+  Eigen::VectorXd inverse_lambda(lambda.size());
+  for (Eigen::Index i = 0; i < lambda.size(); ++i) inverse_lambda(i) = lambda(i) > threshold ? 1.0 / lambda(i) : 0.0;
+  return eigen.eigenvectors() * inverse_lambda.asDiagonal() * eigen.eigenvectors().transpose();
+}
+
 Eigen::MatrixXd log_avar_correlation(const Problem& problem, const Model& model) {
   const std::size_t n = problem.used.size();
   std::vector<double> m(n);
@@ -437,7 +450,7 @@ Eigen::MatrixXd log_avar_correlation(const Problem& problem, const Model& model)
     const auto kk = static_cast<Eigen::Index>(k);
     weight(kk) = spectrum * spectrum * cell;
     for (std::size_t i = 0; i < n; ++i) {
-      const Kernel h = avar_kernel(m[i], nu, cell);
+      const AvarKernel h = avar_kernel(m[i], nu, cell);
       kernel(static_cast<Eigen::Index>(i), kk) = h.value;
       // The mean of sin^8 is 35/128, not (3/8)^2, where a tau meets itself.
       if (h.fast) diagonal_extra(static_cast<Eigen::Index>(i)) += weight(kk) * h.value * h.value * (35.0 / 128 / (0.375 * 0.375) - 1);
@@ -534,7 +547,7 @@ std::vector<TermEstimate> intervals(const Problem& problem, const Solution& solu
   add_realization_covariance(problem, model, sigma);
   const Eigen::MatrixXd wj = w.asDiagonal() * jacobian;
   const Eigen::MatrixXd a = jacobian.transpose() * wj;
-  const Eigen::MatrixXd a_inverse = a.completeOrthogonalDecomposition().pseudoInverse();
+  const Eigen::MatrixXd a_inverse = symmetric_pseudo_inverse(a);
   const Eigen::MatrixXd covariance = a_inverse * (wj.transpose() * sigma * wj) * a_inverse;
 
   // A parameter the curve does not feel (at a limit, or a term too small to matter) has no

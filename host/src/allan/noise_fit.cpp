@@ -11,11 +11,12 @@
 
 #include "vimu/host/allan/block_likelihood.hpp"
 #include "vimu/host/allan/chi_squared.hpp"
+#include "vimu/host/allan/noise_terms.hpp"
 
 namespace vimu::host::allan {
-namespace {
+// Named, not anonymous: CovarianceCache::Tables (external linkage) holds LagTables.
+namespace lag_tables {
 
-constexpr double kFlickerFactor = 2.0 * 0.69314718055994530942 / 3.14159265358979323846;  // 2 ln 2 / pi
 constexpr std::size_t kLagSamples = 256;   // lags evaluated per covariance sum (exact below this)
 constexpr double kEigenvalueFloor = 1e-6;
 
@@ -91,7 +92,7 @@ struct CovarianceModel {
 CovarianceModel covariance_model(const NoiseModel& model, double tau0) {
   const auto& v = model.value;
   return {v[kWhite] * v[kWhite] / tau0, v[kRandomWalk] * v[kRandomWalk] * tau0,
-          v[kQuantization] * v[kQuantization] / (tau0 * tau0), kFlickerFactor * v[kBiasInstability] * v[kBiasInstability]};
+          v[kQuantization] * v[kQuantization] / (tau0 * tau0), kFlickerAvarFactor * v[kBiasInstability] * v[kBiasInstability]};
 }
 
 // sum over lags h in step Z (|h| within the kernels' support) of weight(h) * c(h)^2, by
@@ -131,7 +132,8 @@ LagTable lag_table(const LevelKernels& a, const LevelKernels& b, long double ste
   return table;
 }
 
-}  // namespace
+}  // namespace lag_tables
+using namespace lag_tables;
 
 const char* noise_term_name(std::size_t term) {
   static const char* const kNames[] = {"quantization", "white_noise", "bias_instability", "random_walk", "rate_ramp"};
@@ -143,7 +145,7 @@ const char* random_walk_method_name(RandomWalkMethod method) {
 }
 
 std::array<double, kNoiseTerms> noise_basis(double tau) {
-  return {3 / (tau * tau), 1 / tau, kFlickerFactor, tau / 3, tau * tau / 2};
+  return {3 / (tau * tau), 1 / tau, kFlickerAvarFactor, tau / 3, tau * tau / 2};
 }
 
 double NoiseModel::avar(double tau_s) const {
@@ -296,7 +298,7 @@ SubsetSolution solve_subset(const Eigen::MatrixXd& design, const Eigen::VectorXd
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
   if (qr.rank() < k) return s;
   const Eigen::VectorXd scaled = qr.solve(target);
-  const Eigen::MatrixXd normal_inverse = (a.transpose() * a).inverse();
+  const Eigen::MatrixXd normal_inverse = (a.transpose() * a).ldlt().solve(Eigen::MatrixXd::Identity(k, k));
   s.covariance = Eigen::MatrixXd(k, k);
   for (Eigen::Index r = 0; r < k; ++r) {
     const double value = scaled(r) / column_scale(r);

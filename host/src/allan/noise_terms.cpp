@@ -2,13 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <complex>
 
 namespace vimu::host::allan {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kFlickerFactor = 2.0 * 0.69314718055994530942 / kPi;
 
 const TermInfo kTerms[kTermKinds] = {
     {TermKind::Quantization, "quantization", 1, {"value", nullptr, nullptr}, true},
@@ -57,7 +56,7 @@ template <typename Real>
 Real turning_ar1_second_difference_in(Real m, Real phi, Real omega) {
   using Complex = std::complex<Real>;
   const Complex z = std::polar(phi, omega);
-  const Complex zm = std::polar(std::exp(m * std::log(phi)), std::fmod(m * omega, 2 * static_cast<Real>(kPi)));
+  const Complex zm = std::polar(std::exp(m * std::log(phi)), std::fmod(m * omega, 2 * static_cast<Real>(std::numbers::pi)));
   const Complex one_minus_z = Complex(1) - z;
   const Complex d = one_minus_z * one_minus_z;
   const Real d_norm = std::norm(d);
@@ -105,14 +104,14 @@ double term_avar(const Term& term, std::uint64_t m_samples, double tau0_s, unsig
       avar = a * a / tau0 * moving_average_second_difference(m, length) / (2 * m * m);
       break;
     }
-    case TermKind::BiasInstability: avar = kFlickerFactor * a * a; break;
+    case TermKind::BiasInstability: avar = kFlickerAvarFactor * a * a; break;
     case TermKind::RandomWalk: avar = a * a * tau0 * (2 * m * m + 1) / (6 * m); break;
     case TermKind::RateRamp: avar = a * a * tau * tau / 2; break;
     case TermKind::GaussMarkov:
       if (b > 0) avar = a * a * ar1_second_difference(m, tau0 / b) / (2 * m * m);
       break;
     case TermKind::Sinusoid: {
-      const double half_turn = kPi * b * tau0;  // pi f tau0
+      const double half_turn = std::numbers::pi * b * tau0;  // pi f tau0
       const double s = std::sin(half_turn * m), s0 = std::sin(half_turn);
       if (s0 != 0) avar = a * a * s * s * s * s / (m * m * s0 * s0);
       break;
@@ -120,7 +119,7 @@ double term_avar(const Term& term, std::uint64_t m_samples, double tau0_s, unsig
     case TermKind::Oscillation: {
       const double time = term.value[2];
       if (time <= 0) break;
-      const double omega = 2 * kPi * b * tau0;
+      const double omega = 2 * std::numbers::pi * b * tau0;
       avar = omega == 0 ? a * a * ar1_second_difference(m, tau0 / time) / (2 * m * m)
                         : a * a * turning_ar1_second_difference(m, std::exp(-tau0 / time), omega) / (2 * m * m);
       break;

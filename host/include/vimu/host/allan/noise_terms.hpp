@@ -21,6 +21,7 @@
 // B in y, K in y / sqrt(s), R in y / s, sigma and A in y, T in s, f in Hz, lsb in y.
 #include <array>
 #include <cstdint>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,8 @@ enum class TermKind : std::uint8_t {
 };
 inline constexpr std::size_t kTermKinds = 9;
 inline constexpr std::size_t kMaxTermParameters = 3;
+// The flicker floor's AVAR per B^2: 2 ln 2 / pi.
+inline constexpr double kFlickerAvarFactor = 2.0 * std::numbers::ln2 / std::numbers::pi;
 
 struct TermInfo {
   TermKind kind;
