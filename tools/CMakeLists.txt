@@ -46,5 +46,22 @@ target_compile_definitions(vimu PRIVATE VIMU_VERSION="${PROJECT_VERSION}"
 target_link_libraries(vimu PRIVATE vimu_board_linux vimu_board_common vimu_firmware vimu_host vimu_drivers vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp nlohmann_json::nlohmann_json PkgConfig::HTTPLIB ZLIB::ZLIB PNG::PNG Threads::Threads vimu_warnings)
 install(TARGETS vimu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES allan_plot.py integration_plot.py trajectory_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vimu)
-# Compiled on its own in a unity build (see host/CMakeLists.txt): its file-local Settings.
-set_source_files_properties(calibrate_command.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# A unity build (the release preset) compiles these groups of files as one translation unit each
+# (their headers read once per group); a file in no group (calibrate: its file-local Settings
+# meet others') is compiled on its own. A new file's local names must not meet its group's.
+set_target_properties(vimu PROPERTIES UNITY_BUILD_MODE GROUP)
+set(vimu_unity_groups
+  "main.cpp allan_command.cpp allan_input.cpp allan_report.cpp busload_command.cpp dbc_command.cpp dbc_writer.cpp"
+  "decode_command.cpp demo_command.cpp emulate/emulate_command.cpp emulate/emulate_settings.cpp host/host_command.cpp host/host_sinks.cpp host/initial_state.cpp host/metrics_server.cpp"
+  "integrate_command.cpp io/input_file.cpp profile/profile_file.cpp profile/profile_model.cpp profile/twin_profile.cpp pattern_command.cpp plot_command.cpp synth/camera_output.cpp"
+  "synth/camera_rig.cpp synth/euroc_dataset.cpp synth/png_file.cpp synth/synth_command.cpp test_pattern.cpp")
+set(group_index 0)
+foreach(group IN LISTS vimu_unity_groups)
+  separate_arguments(group_files UNIX_COMMAND "${group}")
+  set_source_files_properties(${group_files} PROPERTIES UNITY_GROUP "tools_${group_index}")
+  math(EXPR group_index "${group_index} + 1")
+endforeach()
+# CLI11 (header-only in Debian) is a third of the program's code and runs once per command: its
+# one translation unit is compiled for size in release builds (7.5 s instead of 10.7 s, 187 KB
+# of code instead of 343 KB; docs/testing.md).
+set_source_files_properties(options/cli.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release>:-Os>")
