@@ -47,14 +47,15 @@ target_link_libraries(vimu PRIVATE vimu_board_linux vimu_board_common vimu_firmw
 install(TARGETS vimu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES allan_plot.py integration_plot.py trajectory_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vimu)
 # A unity build (the release preset) compiles these groups of files as one translation unit each
-# (their headers read once per group); a file in no group (calibrate: its file-local Settings
-# meet others') is compiled on its own. A new file's local names must not meet its group's.
+# (their headers read once per group); a file in no group is compiled on its own. A new file's
+# file-local names must not meet its group's (nor overload them: a call could silently take the
+# other file's function).
 set_target_properties(vimu PROPERTIES UNITY_BUILD_MODE GROUP)
 set(vimu_unity_groups
   "main.cpp allan_command.cpp allan_input.cpp allan_report.cpp busload_command.cpp dbc_command.cpp dbc_writer.cpp"
   "decode_command.cpp demo_command.cpp emulate/emulate_command.cpp emulate/emulate_settings.cpp host/host_command.cpp host/host_sinks.cpp host/initial_state.cpp host/metrics_server.cpp"
   "integrate_command.cpp io/input_file.cpp profile/profile_file.cpp profile/profile_model.cpp profile/twin_profile.cpp pattern_command.cpp plot_command.cpp synth/camera_output.cpp"
-  "synth/camera_rig.cpp synth/euroc_dataset.cpp synth/png_file.cpp synth/synth_command.cpp test_pattern.cpp")
+  "synth/camera_rig.cpp synth/euroc_dataset.cpp synth/png_file.cpp synth/synth_command.cpp test_pattern.cpp calibrate_command.cpp")
 set(group_index 0)
 foreach(group IN LISTS vimu_unity_groups)
   separate_arguments(group_files UNIX_COMMAND "${group}")

@@ -28,7 +28,7 @@ namespace {
 
 constexpr const char* kChannels[6] = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"};
 
-struct Settings {
+struct CalibrateSettings {
   std::string profile{firmware::kDefaultProfileName};
   std::string profile_file;
   double duration_s = 7200;
@@ -39,7 +39,7 @@ struct Settings {
   std::string json;
 };
 
-firmware::ImuConfig make_config(const Settings& settings, const ChosenProfile& chosen) {
+firmware::ImuConfig make_config(const CalibrateSettings& settings, const ChosenProfile& chosen) {
   firmware::ImuConfig config = chosen.config;
   config.encoding = firmware::Encoding::Fd;  // 32-bit values: the wire's rounding far below the noise
   config.seed = settings.seed;
@@ -166,7 +166,7 @@ nlohmann::json print_profile_check(const ProfileDescription& profile, const std:
   return check;
 }
 
-int run_calibrate(const Settings& settings) {
+int run_calibrate(const CalibrateSettings& settings) {
   const ChosenProfile chosen = choose_profile(settings.profile, settings.profile_file);
   const firmware::ImuConfig config = make_config(settings, chosen);
   firmware::ImuEmulator imu;
@@ -209,7 +209,7 @@ int run_calibrate(const Settings& settings) {
 }  // namespace
 
 Command add_calibrate_command(cli::App& app) {
-  auto settings = std::make_shared<Settings>();
+  auto settings = std::make_shared<CalibrateSettings>();
   cli::App* command = app.add_subcommand(
       "calibrate",
       "Emulate a static IMU through the firmware core, estimate its noise (streaming Allan + fit) and compare with the "

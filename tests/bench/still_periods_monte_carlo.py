@@ -7,6 +7,7 @@ bound]), the detected still time against the known one, and the samples of the t
 that were called still.
 
 Usage: still_periods_monte_carlo.py VIMU SEEDS [GROUND_TRUTH [ALLAN_ARGS...]]   (needs ../shared/data)
+VIMU_FIRST_SEED=S runs seeds S to S + SEEDS - 1 (default 1), so that runs side by side add up.
 Prints one line per seed and a summary; exits 1 if a goal is missed (N within 2 % on every
 seed and axis, K coverage 90-98 % per sensor, still time within 5 %, moving called still < 1 %)."""
 import json
@@ -50,7 +51,8 @@ def main():
     known_moving = sum(e - s for s, e in moving_intervals)
     n_ratios, covered, identified = [], [0] * 6, [0] * 6
     still_errors, moving_still = [], []
-    for seed in range(1, seeds + 1):
+    first_seed = int(os.environ.get("VIMU_FIRST_SEED", "1"))
+    for seed in range(first_seed, first_seed + seeds):
         out = os.path.join(work, "run")
         subprocess.run([vimu, "synth", tum, "--seed", str(seed), "--output", out, "--camera-rate", "0"], check=True,
                        capture_output=True)
@@ -73,7 +75,7 @@ def main():
         moving_still.append(overlap_s(r["still_runs"]["listed"], moving_intervals) / known_moving)
         print(f"seed {seed}: still {still_s:.1f} s (known {known_still:.1f}), moving called still "
               f"{100 * moving_still[-1]:.2f} %; " + ", ".join(line) +
-              f"; K covered so far gyro {sum(covered[:3])} / {3 * seed}, accel {sum(covered[3:])} / {3 * seed}", flush=True)
+              f"; K covered so far gyro {sum(covered[:3])} / {3 * (seed - first_seed + 1)}, accel {sum(covered[3:])} / {3 * (seed - first_seed + 1)}", flush=True)
     worst_n = max(abs(x - 1) for x in n_ratios)
     gyro_cov = sum(covered[:3]) / (3 * seeds)
     accel_cov = sum(covered[3:]) / (3 * seeds)
