@@ -70,6 +70,9 @@ def main():
             covered[c] += 1 if low <= TRUTH_K[c] <= high else 0
             identified[c] += 1 if k["identified"] else 0
             line.append(f"{channel['name']} N/truth {n['estimate'] / TRUTH_N[c]:.4f}")
+            if not low <= TRUTH_K[c] <= high:  # which intervals miss, and how
+                line.append(f"{channel['name']} K {'identified' if k['identified'] else 'bound'} [{low:.3g}, {high:.3g}] "
+                            f"misses {TRUTH_K[c]:.3g}")
         still_s = r["channels"][0]["motion"]["still_s"]
         still_errors.append(still_s / known_still - 1)
         moving_still.append(overlap_s(r["still_runs"]["listed"], moving_intervals) / known_moving)
