@@ -4,7 +4,8 @@
 # ninja's log). Usage: tools/bench-build.sh [TARGET] [JOBS] [FLAGS]
 #   JOBS default: the core count; FLAGS replaces the release flags (-O3 -DNDEBUG), e.g. "-O0
 #   -DNDEBUG" for the floor that parsing and the least code generation set. A unity build as
-#   the release preset's (batches of 8 files); VIMU_UNITY=OFF builds every file on its own.
+#   the release preset's (the libraries in batches of 8 files, the program in the groups of
+#   tools/CMakeLists.txt); VIMU_UNITY=OFF builds every file on its own.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 target=${1:-vimu}
