@@ -407,6 +407,9 @@ AvarKernel avar_kernel(double m, double nu, double cell) {
 // not feel) get no inverse, as a rank-revealing decomposition would drop them.
 Eigen::MatrixXd symmetric_pseudo_inverse(const Eigen::MatrixXd& a) {
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(a);
+  if (eigen.info() != Eigen::Success || !a.allFinite()) {  // no inverse: NaN, so no interval either
+    return Eigen::MatrixXd::Constant(a.rows(), a.cols(), std::numeric_limits<double>::quiet_NaN());
+  }
   const Eigen::VectorXd& lambda = eigen.eigenvalues();
   const double largest = lambda.size() > 0 ? lambda.cwiseAbs().maxCoeff() : 0.0;
   const double threshold = largest * static_cast<double>(a.rows()) * std::numeric_limits<double>::epsilon();
@@ -581,7 +584,8 @@ std::vector<TermEstimate> intervals(const Problem& problem, const Solution& solu
     TermEstimate e;
     e.term = model.terms[t];
     for (std::size_t p = 0; p < term_info(e.term.kind).parameters; ++p, ++k) {
-      const double sigma_k = std::sqrt(std::max(0.0, covariance(k, k)));
+      // std::max(0.0, NaN) would be 0, a zero-width interval: a NaN variance stays NaN.
+      const double sigma_k = std::isnan(covariance(k, k)) ? covariance(k, k) : std::sqrt(std::max(0.0, covariance(k, k)));
       const bool felt = jacobian.col(k).norm() > 1e-6 * column_scale;
       ParameterEstimate& q = e.interval[p];
       q.estimate = e.term.value[p];
