@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Firmware speed: Google Benchmark times per 6-axis sample (every error term on, classic CAN
-# framing and CRCs), and callgrind's instruction count per sample (repeatable on any load).
+# framing and CRCs; frames only, as the boards, and the course once more with the truth pose),
+# and callgrind's instruction count per sample of frames only (repeatable on any load).
 # Usage: tools/bench-firmware.sh      (builds the release preset first)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -7,9 +7,12 @@
 
 namespace {
 
-void step_loop(benchmark::State& state, vimu::firmware::MotionKind motion, vimu::firmware::Encoding encoding) {
+void step_loop(benchmark::State& state, vimu::firmware::MotionKind motion, vimu::firmware::Encoding encoding,
+               bool truth_pose = false) {
   vimu::firmware::ImuEmulator imu;
-  if (imu.configure(vimu::bench::everything_on(motion, encoding)) != vimu::firmware::ConfigError::None) {
+  vimu::firmware::ImuConfig config = vimu::bench::everything_on(motion, encoding);
+  config.truth_pose = truth_pose;
+  if (imu.configure(config) != vimu::firmware::ConfigError::None) {
     state.SkipWithError("configuration refused");
     return;
   }
@@ -23,6 +26,10 @@ void step_loop(benchmark::State& state, vimu::firmware::MotionKind motion, vimu:
 
 void BM_StaticClassic(benchmark::State& state) { step_loop(state, vimu::firmware::MotionKind::Static, vimu::firmware::Encoding::Classic); }
 void BM_CourseClassic(benchmark::State& state) { step_loop(state, vimu::firmware::MotionKind::Course, vimu::firmware::Encoding::Classic); }
+// The same with the truth's pose computed too (vimu emulate --truth, vimu synth --course).
+void BM_CourseClassicWithTruthPose(benchmark::State& state) {
+  step_loop(state, vimu::firmware::MotionKind::Course, vimu::firmware::Encoding::Classic, true);
+}
 void BM_StaticFd(benchmark::State& state) { step_loop(state, vimu::firmware::MotionKind::Static, vimu::firmware::Encoding::Fd); }
 void BM_StaticSerial(benchmark::State& state) { step_loop(state, vimu::firmware::MotionKind::Static, vimu::firmware::Encoding::Serial); }
 
@@ -36,6 +43,7 @@ void BM_GaussianDraw(benchmark::State& state) {
 
 BENCHMARK(BM_StaticClassic);
 BENCHMARK(BM_CourseClassic);
+BENCHMARK(BM_CourseClassicWithTruthPose);
 BENCHMARK(BM_StaticFd);
 BENCHMARK(BM_StaticSerial);
 BENCHMARK(BM_GaussianDraw);

@@ -178,6 +178,7 @@ int run_emulate(EmulateSettings settings) {
                                                                            : 0.0;
     truth.emplace(settings.truth, gravity);
   }
+  config.truth_pose = truth.has_value();  // the course's pose only feeds the truth file (frames are the same)
   const int status = boards::linux_board::run(config, run, feed ? &*feed : nullptr, truth ? &*truth : nullptr);
   if (feed && !feed->torn_note().empty()) fmt::print(stderr, "vimu emulate: {}\n", feed->torn_note());
   return status == 0 ? kExitOk : kExitFailure;
