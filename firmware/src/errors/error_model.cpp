@@ -48,6 +48,10 @@ Q62 stationary_drive(Q62 decay) {
 }
 constexpr unsigned kUnitFraction = 59;                  // Gauss-Markov unit states: Q59 (|z| < 16)
 constexpr std::int64_t kUnitLimitQ59 = INT64_MAX;
+// A unit state after a step, held within +-kUnitLimitQ59 (symmetric: -INT64_MAX, not INT64_MIN).
+[[gnu::always_inline]] constexpr std::int64_t clamp_unit_q59(Int128 next) {
+  return next > kUnitLimitQ59 ? kUnitLimitQ59 : next < -kUnitLimitQ59 ? -kUnitLimitQ59 : static_cast<std::int64_t>(next);
+}
 
 Q32 draw(Xoshiro256& rng, Q32 sigma) { return multiply<32>(sigma, standard_normal(rng)); }
 
@@ -274,8 +278,8 @@ Q32 SensorErrorModel::oscillation_step(std::size_t axis, std::size_t term, Q32 d
   const Int128 w_re = drive_re.raw(), w_im = drive_im.raw();
   const Int128 re = round_shift(c * unit[0] - s * unit[1], 62) + round_shift(w_re * drive, 62 + 32 - kUnitFraction);
   const Int128 im = round_shift(s * unit[0] + c * unit[1], 62) + round_shift(w_im * drive, 62 + 32 - kUnitFraction);
-  unit[0] = re > kUnitLimitQ59 ? kUnitLimitQ59 : re < -kUnitLimitQ59 ? -kUnitLimitQ59 : static_cast<std::int64_t>(re);
-  unit[1] = im > kUnitLimitQ59 ? kUnitLimitQ59 : im < -kUnitLimitQ59 ? -kUnitLimitQ59 : static_cast<std::int64_t>(im);
+  unit[0] = clamp_unit_q59(re);
+  unit[1] = clamp_unit_q59(im);
   return Q32::from_raw(saturate64(round_shift(Int128{discrete.oscillation_sigma[term].raw()} * unit[0], kUnitFraction)));
 }
 
@@ -386,7 +390,7 @@ Q32 SensorErrorModel::markov_step(std::size_t axis, std::size_t term, Q32 drive_
   std::int64_t& unit = state_[axis].markov_unit_q59[term];
   const Int128 next = round_shift(Int128{unit} * discrete.markov_decay[term].raw(), 62) +
                       round_shift(Int128{drive_draw.raw()} * discrete.markov_drive[term].raw(), 62 + 32 - kUnitFraction);
-  unit = next > kUnitLimitQ59 ? kUnitLimitQ59 : next < -kUnitLimitQ59 ? -kUnitLimitQ59 : static_cast<std::int64_t>(next);
+  unit = clamp_unit_q59(next);
   return Q32::from_raw(saturate64(round_shift(Int128{discrete.markov_sigma[term].raw()} * unit, kUnitFraction)));
 }
 
