@@ -13,6 +13,10 @@ set(VIMU_FIRMWARE_SOURCES
 # two such terms per axis are held (RAM).
 set(VIMU_MCU_STREAM_POOL 12)
 set(VIMU_MCU_ACTIVE_MARKOV_PER_AXIS 2)
+# It sends CAN FD frames in COBS packets and no truth: no classic CAN framing, no truth pose
+# (2 KB of flash; imu_emulator.hpp).
+set(VIMU_MCU_CLASSIC_CAN 0)
+set(VIMU_MCU_TRUTH_POSE 0)
 
 function(vimu_add_firmware target)
   add_library(${target} STATIC ${VIMU_FIRMWARE_SOURCES})
@@ -38,11 +42,15 @@ if(NOT VIMU_MCU)  # shared consumers on the PC; a bare-metal image is linked at 
 endif()
 if(VIMU_MCU)
   target_compile_definitions(vimu_firmware PUBLIC VIMU_FIRMWARE_STREAM_POOL=${VIMU_MCU_STREAM_POOL}
-                             VIMU_FIRMWARE_ACTIVE_MARKOV_PER_AXIS=${VIMU_MCU_ACTIVE_MARKOV_PER_AXIS})
+                             VIMU_FIRMWARE_ACTIVE_MARKOV_PER_AXIS=${VIMU_MCU_ACTIVE_MARKOV_PER_AXIS}
+                             VIMU_FIRMWARE_CLASSIC_CAN=${VIMU_MCU_CLASSIC_CAN}
+                             VIMU_FIRMWARE_TRUTH_POSE=${VIMU_MCU_TRUTH_POSE})
 elseif(VIMU_BUILD_TESTS)
   # The MCU's arithmetic and pool on x86 (boards/native_sim), compared with the native build.
   vimu_add_firmware(vimu_firmware_portable)
   target_compile_definitions(vimu_firmware_portable PUBLIC VIMU_PORTABLE_INT128
                              VIMU_FIRMWARE_STREAM_POOL=${VIMU_MCU_STREAM_POOL}
-                             VIMU_FIRMWARE_ACTIVE_MARKOV_PER_AXIS=${VIMU_MCU_ACTIVE_MARKOV_PER_AXIS})
+                             VIMU_FIRMWARE_ACTIVE_MARKOV_PER_AXIS=${VIMU_MCU_ACTIVE_MARKOV_PER_AXIS}
+                             VIMU_FIRMWARE_CLASSIC_CAN=${VIMU_MCU_CLASSIC_CAN}
+                             VIMU_FIRMWARE_TRUTH_POSE=${VIMU_MCU_TRUTH_POSE})
 endif()

@@ -12,7 +12,7 @@ target=${1:-vimu}
 jobs=${2:-$(nproc)}
 flags=${3:--O3 -DNDEBUG}
 work=$(mktemp -d /tmp/vimu-bench-build.XXXXXX)
-trap 'rm -rf "$work"' EXIT
+trap '[ -n "${VIMU_KEEP_BUILD:-}" ] && echo "kept $work" || rm -rf "$work"' EXIT
 command -v ninja >/dev/null || { echo "bench-build: needs ninja (tools/install-deps.sh)"; exit 1; }
 env -u CMAKE_CXX_COMPILER_LAUNCHER cmake -S . -B "$work" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=g++ \
   -DCMAKE_CXX_COMPILER_LAUNCHER= "-DCMAKE_CXX_FLAGS_RELEASE=$flags" "-DCMAKE_UNITY_BUILD=${VIMU_UNITY:-ON}" >/dev/null

@@ -7,6 +7,11 @@ target_compile_options(vimu_mcu_mps2_an386 PRIVATE ${VIMU_EMBEDDED_FLAGS})
 set(_ld ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
 target_link_options(vimu_mcu_mps2_an386 PRIVATE -T${_ld} -Wl,-Map=$<TARGET_FILE:vimu_mcu_mps2_an386>.map
                     -Wl,--print-memory-usage)
+# With link-time optimization (the preset's) the code is generated at the link: the call graph
+# for the stack bound comes from there (<image>.ltrans*.ci beside the ELF).
+if(CMAKE_INTERPROCEDURAL_OPTIMIZATION)
+  target_link_options(vimu_mcu_mps2_an386 PRIVATE -fstack-usage -fcallgraph-info=su)
+endif()
 set_target_properties(vimu_mcu_mps2_an386 PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${_ld})
 add_custom_command(TARGET vimu_mcu_mps2_an386 POST_BUILD
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DELF=$<TARGET_FILE:vimu_mcu_mps2_an386>

@@ -62,7 +62,7 @@ struct Timing {
   std::uint32_t step_max = 0;
 };
 
-void report(const Uart& out, const vimu::boards::BoardSettings& settings, std::uint64_t samples, const Timing& timing) {
+[[gnu::noinline]] void report(const Uart& out, const vimu::boards::BoardSettings& settings, std::uint64_t samples, const Timing& timing) {
   out.write("vimu-mcu: samples=");
   out.write_decimal(samples);
   out.write(" step_ticks=");

@@ -2,15 +2,15 @@
    stack; the linker refuses an image that does not fit ("region ... overflowed"). The settings
    text lives in a provisioning sector outside the image (as a part's information block would),
    where qemu's loader puts it (tools/mcu.sh). qemu's mps2-an386 has 4 MiB at each address.
-   The issue's goal is 32 KiB of flash; the image needs 38 KiB today (docs/firmware.md). */
+   FLASH is the issue's goal, 32 KiB: the image needs 32,616 B (docs/firmware.md). */
 MEMORY
 {
-  FLASH (rx)    : ORIGIN = 0x00000000, LENGTH = 38K
+  FLASH (rx)    : ORIGIN = 0x00000000, LENGTH = 32K
   SETTINGS (r)  : ORIGIN = 0x00010000, LENGTH = 1K
   RAM (rwx)     : ORIGIN = 0x20000000, LENGTH = 8K
 }
 
-STACK_SIZE = 1024;  /* the call graph bound (stack_bound.py, checked by the tests) is 1,008 B */
+STACK_SIZE = 1024;  /* the call graph bound (stack_bound.py, checked by the tests) is 960 B */
 ENTRY(vimu_reset_handler)
 
 SECTIONS

@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "registers.hpp"
+#include "vimu/firmware/math/divide.hpp"
 
 namespace vimu::boards::mps2_an386 {
 
@@ -24,12 +25,17 @@ class Uart {
     }
   }
   void write(std::string_view text) const { write(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()); }
+  // A NUL-terminated message, sent as it is scanned (no strlen: 220 B of flash).
+  void write(const char* text) const {
+    for (; *text != '\0'; ++text) write(reinterpret_cast<const std::uint8_t*>(text), 1);
+  }
   void write_decimal(std::uint64_t value) const {
     char digits[20];
     std::size_t n = 0;
     do {
-      digits[n++] = static_cast<char>('0' + value % 10U);
-      value /= 10U;
+      const std::uint64_t tenth = vimu::firmware::divide_by<10>(value);  // no 64-bit divide call
+      digits[n++] = static_cast<char>('0' + (value - 10U * tenth));
+      value = tenth;
     } while (value != 0U);
     while (n > 0) write(std::string_view(&digits[--n], 1));
   }

@@ -10,7 +10,9 @@ set(CMAKE_ASM_COMPILER arm-none-eabi-gcc)
 set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)  # no startup code for try-run executables
 
 set(VIMU_MCU_CPU_FLAGS "-mcpu=cortex-m4 -mthumb -mfloat-abi=soft")
-set(CMAKE_CXX_FLAGS_INIT "${VIMU_MCU_CPU_FLAGS} -ffunction-sections -fdata-sections -fno-threadsafe-statics -fno-use-cxa-atexit")
+# -fno-tree-loop-distribute-patterns: a short copy loop stays a loop instead of a call to the C
+# library's memmove (256 B of flash for the output filter's 3-word shift).
+set(CMAKE_CXX_FLAGS_INIT "${VIMU_MCU_CPU_FLAGS} -ffunction-sections -fdata-sections -fno-threadsafe-statics -fno-use-cxa-atexit -fno-tree-loop-distribute-patterns")
 set(CMAKE_EXE_LINKER_FLAGS_INIT "${VIMU_MCU_CPU_FLAGS} --specs=nano.specs -nostartfiles -Wl,--gc-sections")
 
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)

@@ -90,6 +90,7 @@ const char* describe(ConfigError error) {
     case ConfigError::BadNode: return "node must be 0..15";
     case ConfigError::BadBusBase: return "bus base must be a multiple of 16 no larger than 0x6F0";
     case ConfigError::BadErrorModel: return "the error model cannot be emulated (ImuEmulator::error_detail() says why)";
+    case ConfigError::NotInThisBuild: return "this build leaves out what the configuration asks for (ImuEmulator::error_detail() says what)";
   }
   return "unknown configuration error";
 }
@@ -171,6 +172,13 @@ ConfigError ImuEmulator::check(const ImuConfig& config) {
   else if (config.node >= protocol::kMaxNodes) result = ConfigError::BadNode;
   else if (!protocol::is_valid_bus_base(config.bus_base)) result = ConfigError::BadBusBase;
   error_detail_ = describe(result);
+  if (result == ConfigError::None && !kClassicCan && config.encoding == Encoding::Classic) {
+    result = ConfigError::NotInThisBuild;
+    error_detail_ = "this build has no classic CAN framing (VIMU_FIRMWARE_CLASSIC_CAN=0): use CAN FD or serial";
+  } else if (result == ConfigError::None && !kTruthPose && config.truth_pose) {
+    result = ConfigError::NotInThisBuild;
+    error_detail_ = "this build computes no truth pose (VIMU_FIRMWARE_TRUTH_POSE=0): set ImuConfig::truth_pose false";
+  }
   for (const SensorErrors* errors : {&config.gyro, &config.accel}) {
     const char* problem = SensorErrorModel::invalid(*errors, config.rate_hz, config.enabled_terms);
     if (result == ConfigError::None && problem != nullptr) {
@@ -224,11 +232,12 @@ void ImuEmulator::truth_at(std::uint64_t index, const TruthSample* fed, bool& st
 
 std::int32_t ImuEmulator::to_output(Q32 value, const Int128& inverse_full_scale, Int128& carried, bool& saturated) const {
   Int128 fraction_q95 = Int128{value.raw()} * inverse_full_scale;
-  const bool quantize16 = reduction_ != Reduction::Full32;
+  const bool quantize16 = kClassicCan && reduction_ != Reduction::Full32;
   const Int128 limit = quantize16 ? Int128{INT16_MAX} : Int128{INT32_MAX};
-  if (reduction_ == Reduction::CarryRound16) fraction_q95 += carried;
+  const bool carry = kClassicCan && reduction_ == Reduction::CarryRound16;
+  if (carry) fraction_q95 += carried;
   Int128 rounded = round_shift(fraction_q95, quantize16 ? 80U : 64U);
-  if (reduction_ == Reduction::CarryRound16) carried = fraction_q95 - rounded * (Int128{1} << 80U);
+  if (carry) carried = fraction_q95 - rounded * (Int128{1} << 80U);
   bool clamped = false;
   if (rounded > limit) {
     rounded = limit;
@@ -286,7 +295,7 @@ void ImuEmulator::emit_frames(StepOutput& out) {
   out.info_sent = sample_index_ == rate_divisor_.quotient(sample_index_) * config_.rate_hz;
   const std::uint8_t node = config_.node;
   const std::uint16_t base = config_.bus_base;
-  if (config_.encoding == Encoding::Classic) {
+  if (kClassicCan && config_.encoding == Encoding::Classic) {
     if (out.info_sent) {
       for (std::uint8_t page = 0; page < protocol::classic::kInfoPageCount; ++page) {
         protocol::classic::encode_info_page(info_, page, static_cast<std::uint8_t>(info_counter_++), base, node,

@@ -50,6 +50,22 @@ TEST(Divide, UnsignedQuotientsAreThoseOfTheDivideOperator) {
   }
 }
 
+// The word divisions that replace the C library's 64-bit divide on a microcontroller (in the
+// portable build: the restoring division and the 16-bit-digit one).
+TEST(Divide, WordDivisionsAreThoseOfTheDivideOperator) {
+  std::uint64_t state = 9;
+  for (const std::uint64_t d : divisors_to_check()) {
+    for (const std::uint64_t x : dividends_for(d, state)) {
+      ASSERT_EQ(vimu::firmware::divide_words(x, d), x / d) << x << " / " << d;
+      if (d < 65536U) {
+        ASSERT_EQ(vimu::firmware::divide_by_small(x, static_cast<std::uint32_t>(d)), x / d) << x << " / " << d;
+      }
+    }
+  }
+  static_assert(vimu::firmware::divide_words(~std::uint64_t{0}, 3) == ~std::uint64_t{0} / 3);
+  static_assert(vimu::firmware::divide_by_small(~std::uint64_t{0}, 65535) == ~std::uint64_t{0} / 65535);
+}
+
 TEST(Divide, SignedQuotientsAndRemaindersAreThoseOfTheOperators) {
   std::uint64_t state = 2;
   for (const std::uint64_t d : divisors_to_check()) {

@@ -11,9 +11,16 @@
 namespace vimu::firmware {
 namespace {
 
-static_assert(!kNativeInt128 && kStreamPool == 12 && kActiveMarkovPerAxis == 2, "built with the MCU capacities");
+static_assert(!kNativeInt128 && kStreamPool == 12 && kActiveMarkovPerAxis == 2 && !kClassicCan && !kTruthPose,
+              "built with the MCU capacities");
 
-ImuConfig course() { return config_from_profile(*find_profile("course")); }
+// The course profile as the boards configure it: the serial stream, no truth pose.
+ImuConfig course() {
+  ImuConfig config = config_from_profile(*find_profile("course"));
+  config.encoding = Encoding::Serial;
+  config.truth_pose = false;
+  return config;
+}
 
 TEST(PortableCapacity, TheProfilesAndOneMarkovTermPerAxisFit) {
   ImuConfig config = course();
@@ -41,6 +48,27 @@ TEST(PortableCapacity, MoreStreamsThanThePoolAreRefused) {
   ImuEmulator imu;
   EXPECT_EQ(imu.configure(config), ConfigError::BadErrorModel);
   EXPECT_NE(std::string_view(imu.error_detail()).find("VIMU_FIRMWARE_STREAM_POOL"), std::string_view::npos);
+}
+
+TEST(PortableCapacity, ClassicFramingAndTheTruthPoseAreRefusedWithTheReason) {
+  ImuConfig config = course();
+  config.encoding = Encoding::Classic;
+  ImuEmulator imu;
+  EXPECT_EQ(imu.configure(config), ConfigError::NotInThisBuild);
+  EXPECT_NE(std::string_view(imu.error_detail()).find("VIMU_FIRMWARE_CLASSIC_CAN"), std::string_view::npos);
+  config = course();
+  config.truth_pose = true;
+  EXPECT_EQ(imu.configure(config), ConfigError::NotInThisBuild);
+  EXPECT_NE(std::string_view(imu.error_detail()).find("VIMU_FIRMWARE_TRUTH_POSE"), std::string_view::npos);
+  config.encoding = Encoding::Fd;  // CAN FD without the pose: built
+  config.truth_pose = false;
+  EXPECT_EQ(imu.configure(config), ConfigError::None) << imu.error_detail();
+  config.motion = MotionKind::Course;
+  EXPECT_EQ(imu.configure(config), ConfigError::None) << imu.error_detail();
+  StepOutput out;
+  EXPECT_EQ(imu.step(out), StepResult::Ok);
+  EXPECT_FALSE(out.truth.has_pose);
+  EXPECT_EQ(out.frame_count, 2U);  // INFO and the sample, CAN FD
 }
 
 }  // namespace

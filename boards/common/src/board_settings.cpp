@@ -14,8 +14,8 @@ bool parse_unsigned(std::string_view text, std::uint64_t limit, std::uint64_t& o
   for (const char c : text) {
     if (c < '0' || c > '9') return false;
     const auto digit = static_cast<std::uint64_t>(c - '0');
-    if (value > (limit - digit) / 10) return false;
-    value = value * 10 + digit;
+    if (__builtin_mul_overflow(value, 10U, &value) || value > limit - digit) return false;  // (no divide call)
+    value += digit;
   }
   out = value;
   return true;
@@ -94,8 +94,9 @@ SettingsResult parse_board_settings(std::string_view text, BoardSettings& out) {
     if (stop == position) break;
     const std::string_view item(text.data() + position, stop - position);
     position = stop;
-    const std::size_t equals = item.find('=');
-    if (equals == std::string_view::npos || equals == 0) return {SettingsError::NotKeyValue, item};
+    std::size_t equals = 0;  // (a loop, not find(): no memchr in a microcontroller's image)
+    while (equals < item.size() && item[equals] != '=') ++equals;
+    if (equals == item.size() || equals == 0) return {SettingsError::NotKeyValue, item};
     const std::string_view key(item.data(), equals), value(item.data() + equals + 1, item.size() - equals - 1);
     std::size_t index = 0;
     while (index < kKeyCount && kSettingKeys[index].key != key) ++index;

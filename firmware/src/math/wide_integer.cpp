@@ -2,6 +2,8 @@
 // without a native __int128 calls them; the x86 build compiles them for its cross-check.
 #include "vimu/firmware/math/wide_integer.hpp"
 
+#include "vimu/firmware/math/fixed_point.hpp"
+
 namespace vimu::firmware::wide::detail {
 
 Pair multiply_runtime(Pair a, Pair b) { return multiply_inline(a, b); }  // (the 64-bit case is inline)
@@ -11,7 +13,10 @@ Pair multiply_runtime(Pair a, Pair b) { return multiply_inline(a, b); }  // (the
 // path, and on a microcontroller the stack bound is what counts). Same quotient and remainder.
 Division divide_unsigned_runtime(Pair n, Pair d) {
   if ((d.high | d.low) == 0) return {{}, n};
-  if ((n.high | d.high) == 0) return {{n.low / d.low, 0}, {n.low % d.low, 0}};
+  if ((n.high | d.high) == 0) {  // without a library call (fixed_point.hpp: divide_words)
+    const std::uint64_t quotient = divide_words(n.low, d.low);
+    return {{quotient, 0}, {n.low - quotient * d.low, 0}};
+  }
   std::uint64_t q_high = n.high, q_low = n.low, r_high = 0, r_low = 0;
   for (int bit = 0; bit < 128; ++bit) {
     const bool carry = (r_high >> 63U) != 0;  // r < d < 2^128, so 2r may need a 129th bit

@@ -1,5 +1,6 @@
 #include "vimu/firmware/motion/course_trajectory.hpp"
 
+#include "vimu/firmware/build_options.hpp"
 #include "vimu/firmware/math/trig.hpp"
 #include "vimu/firmware/motion/euler.hpp"
 #include "vimu/firmware/motion/static_motion.hpp"
@@ -74,9 +75,9 @@ VIMU_OWN_FRAME void pose(const CourseAngles& angles, TruthSample& truth) {
 void CourseTrajectory::at(std::int64_t time_ns, bool with_pose, TruthSample& truth) const {
   truth = TruthSample{};
   truth.time_ns = time_ns;
-  truth.has_pose = with_pose;
+  truth.has_pose = kTruthPose && with_pose;
   const CourseAngles angles = measure(time_ns, truth);
-  if (with_pose) pose(angles, truth);
+  if (kTruthPose && with_pose) pose(angles, truth);
 }
 
 }  // namespace vimu::firmware

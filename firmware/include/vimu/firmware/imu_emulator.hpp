@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 
+#include "vimu/firmware/build_options.hpp"
 #include "vimu/firmware/errors/error_model.hpp"
 #include "vimu/firmware/math/divide.hpp"
 #include "vimu/firmware/math/random.hpp"
@@ -72,6 +73,7 @@ enum class ConfigError : std::uint8_t {
   BadNode,
   BadBusBase,
   BadErrorModel,  // negative noise, a sinusoid above Nyquist, a filter too long: error_detail()
+  NotInThisBuild,  // classic CAN or the truth pose in a build without it: error_detail()
 };
 const char* describe(ConfigError error);
 
@@ -97,7 +99,9 @@ class ImuEmulator {
   ConfigError configure(const ImuConfig& config);
   // Advance one sample. For MotionKind::Feed, `fed` is the next truth sample or nullptr on
   // underrun; other motions ignore it.
-  StepResult step(StepOutput& out, const TruthSample* fed = nullptr);
+  // Never inlined into the caller's loop: a microcontroller's stack bound is the sum of the
+  // frames along the deepest path, and link-time optimization inlines across files.
+  [[gnu::noinline]] StepResult step(StepOutput& out, const TruthSample* fed = nullptr);
 
   // A sync-in edge was seen (an interrupt on a real part): the next sample carries
   // protocol::kStatusSyncInSeen, once.
@@ -117,9 +121,9 @@ class ImuEmulator {
   VIMU_OWN_FRAME ConfigError check(const ImuConfig& config);
   VIMU_OWN_FRAME void configure_output_stage(const ImuConfig& config);
   VIMU_OWN_FRAME void configure_motion(const ImuConfig& config);
-  void truth_at(std::uint64_t index, const TruthSample* fed, bool& stop, TruthSample& truth);
+  VIMU_OWN_FRAME void truth_at(std::uint64_t index, const TruthSample* fed, bool& stop, TruthSample& truth);
   std::int32_t to_output(Q32 value, const Int128& inverse_full_scale, Int128& carried, bool& saturated) const;
-  void emit_frames(StepOutput& out);
+  VIMU_OWN_FRAME void emit_frames(StepOutput& out);
 
   // What step() needs of the configuration: the error tables are kept only in their
   // discrete form (the error models), which is most of an ImuConfig and of a small part's RAM.

@@ -42,7 +42,10 @@ const char* describe(SettingsError error);
 
 // Parses `text` (ends at its size, a NUL or an erased-flash 0xFF byte) into `out`, which keeps
 // its defaults for keys not given.
-SettingsResult parse_board_settings(std::string_view text, BoardSettings& out);
+// Never inlined: its locals would sit on the caller's frame under the sample loop (a
+// microcontroller's stack bound is the sum along the deepest path; link-time optimization
+// inlines across files).
+[[gnu::noinline]] SettingsResult parse_board_settings(std::string_view text, BoardSettings& out);
 
 // The emulator configuration these settings stand for: the profile's, with the seed, motion
 // and node, the serial encoding (CAN FD frames in COBS packets, as `vimu emulate` sends on a

@@ -40,7 +40,7 @@ class UnsignedDivisor {
   // The same, always inlined: for a constexpr divisor (divide_by below) the magic number and
   // the shift then fold into the code (a call and two loads less per division).
   [[gnu::always_inline]] constexpr std::uint64_t quotient_inline(std::uint64_t x) const {
-    if ((x >> 63U) != 0) [[unlikely]] return x / divisor_;
+    if ((x >> 63U) != 0) [[unlikely]] return divide_words(x, divisor_);
     if (magic_ == 0) return x >> shift_;
     return multiply_high(x, magic_) >> shift_;
   }

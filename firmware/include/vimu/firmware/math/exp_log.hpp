@@ -74,7 +74,7 @@ constexpr Int128 step_over_time_constant_q62(std::uint32_t rate_hz, std::uint64_
   const UnsignedProduct divisor = multiply_unsigned(rate_hz, time_constant_raw);
   if (divisor.high == 0) {
     const std::uint64_t d = divisor.low, numerator_high = std::uint64_t{1} << 30;  // 2^94 = 2^30 * 2^64
-    const std::uint64_t quotient_high = numerator_high / d;
+    const std::uint64_t quotient_high = divide_words(numerator_high, d);
     const std::uint64_t remainder = numerator_high - quotient_high * d;
     return (static_cast<Int128>(quotient_high) << 64) | static_cast<Int128>(divide_128_by_64(remainder, 0, d));
   }
@@ -82,7 +82,7 @@ constexpr Int128 step_over_time_constant_q62(std::uint32_t rate_hz, std::uint64_
   const std::uint64_t top = (divisor.low >> above) | (divisor.high << (64U - above));
   const unsigned power = 94U - above;  // 2^94 / 2^above
   std::uint64_t quotient = power >= 64 ? divide_128_by_64(std::uint64_t{1} << (power - 64U), 0, top)
-                                       : (std::uint64_t{1} << power) / top;
+                                       : divide_words(std::uint64_t{1} << power, top);
   // quotient * divisor > 2^94? (quotient < 2^31 and divisor.high < 2^31: the product's high word
   // is the low product's high word plus quotient * divisor.high, below 2^63)
   auto above_power = [&](std::uint64_t q) {
@@ -121,8 +121,8 @@ constexpr Int128 log_of_fraction_q62(std::uint64_t u) {
   const std::uint64_t z2 = multiply_shift_unsigned(z, z, 62);
   std::uint64_t power = z;
   std::uint64_t sum = 0;
-  for (std::uint64_t k = 1; k < 80 && power != 0; k += 2) {
-    sum += power / k;
+  for (std::uint32_t k = 1; k < 80 && power != 0; k += 2) {
+    sum += divide_by_small(power, k);
     power = multiply_shift_unsigned(power, z2, 62);
   }
   return Int128{static_cast<std::int64_t>(2 * sum)} - Int128{e} * kLn2Q62;

@@ -167,6 +167,34 @@ constexpr std::uint64_t divide_128_by_64(std::uint64_t high, std::uint64_t low, 
   return quotient;
 }
 
+// n / d (d != 0) in 64-bit words. A Cortex-M has no 64-bit divide, and libgcc's (__udivmoddi4,
+// 0.9 KB with its entry points) was most of the image's library code for a few divisions in
+// configuration and rare paths: without a native __int128 these take the restoring division
+// above (64 steps). Where __int128 is native, the divide instruction.
+constexpr std::uint64_t divide_words(std::uint64_t n, std::uint64_t d) {
+  if constexpr (kNativeInt128) {
+    return n / d;
+  } else {
+    return divide_128_by_64(0, n, d);
+  }
+}
+// n / d for 0 < d < 2^16, in four 32-bit divisions of 16-bit digits (each partial remainder is
+// below d, so it and the next digit fit 32 bits): a Cortex-M's UDIV, no library call.
+constexpr std::uint64_t divide_by_small(std::uint64_t n, std::uint32_t d) {
+  if constexpr (kNativeInt128) {
+    return n / d;
+  } else {
+    std::uint64_t quotient = 0;
+    std::uint32_t remainder = 0;
+    for (int shift = 48; shift >= 0; shift -= 16) {
+      const std::uint32_t part = (remainder << 16U) | static_cast<std::uint32_t>((n >> shift) & 0xFFFFU);
+      quotient = (quotient << 16U) | (part / d);
+      remainder = part % d;
+    }
+    return quotient;
+  }
+}
+
 // floor(sqrt(value)) for 0 < value < 2^126, given as its halves: Newton's iteration from
 // above, where each value / x fits 64 bits, so it is one 128 / 64 division in words.
 constexpr std::uint64_t isqrt_below_2_126(std::uint64_t high, std::uint64_t low) {

@@ -190,10 +190,7 @@ class Int128 {
   constexpr explicit Int128(detail::Pair bits) : bits_(bits) {}
   constexpr bool negative() const { return (bits_.high >> 63) != 0; }
   static constexpr detail::Division divide(Int128 a, Int128 b) {
-    if (detail::fits_64(a.bits_) && detail::fits_64(b.bits_)) {  // the common case, and the one a 32-bit core does fast
-      const auto x = static_cast<std::int64_t>(a.bits_.low), y = static_cast<std::int64_t>(b.bits_.low);
-      if (y != 0 && !(y == -1 && x == INT64_MIN)) return {detail::from_integral(x / y), detail::from_integral(x % y)};
-    }
+    // (Operands that fit 64 bits take divide_unsigned's one-word case: no library call.)
     const detail::Pair n = a.negative() ? detail::negate(a.bits_) : a.bits_;
     const detail::Pair d = b.negative() ? detail::negate(b.bits_) : b.bits_;
     const detail::Division u = detail::divide_unsigned(n, d);
