@@ -54,7 +54,23 @@ target_link_libraries(vimu_host PUBLIC vimu_protocol Eigen3::Eigen PRIVATE Threa
 if(VIMU_PCH)
   target_precompile_headers(vimu_host PRIVATE <Eigen/Dense> <algorithm> <cmath> <string> <vector>)
 endif()
-set_target_properties(vimu_host PROPERTIES EXPORT_NAME host POSITION_INDEPENDENT_CODE ON UNITY_BUILD_BATCH_SIZE 8)
-# A unity build (the release preset) compiles the sources in batches of 8 in this list's order:
-# the first batch is the Allan files, so Eigen's dense products, which the fits instantiate, are
-# compiled once for all of them.
+set_target_properties(vimu_host PROPERTIES EXPORT_NAME host POSITION_INDEPENDENT_CODE ON UNITY_BUILD_MODE GROUP)
+# A unity build (the release preset) compiles each of these groups of files as one translation
+# unit (a file in no group compiles on its own). The Allan files are one group, so Eigen's dense
+# products, which the fits instantiate, are compiled once for all of them. It is the longest
+# unit of the build (20-23 s) and starts first: ninja starts ready jobs in the order of its
+# manifest, where CMake 3.25 writes host_0 first (as batches, it came last and set the end of
+# a 2-core build: docs/testing.md).
+set(vimu_host_unity_groups
+  "src/allan/block_likelihood.cpp src/allan/block_means.cpp src/allan/chi_squared.cpp src/allan/model_fit.cpp src/allan/noise_fit.cpp src/allan/noise_terms.cpp src/allan/segmented_allan.cpp src/allan/streaming_allan.cpp"
+  "src/camera/camera_model.cpp src/camera/landmarks.cpp src/camera/observations.cpp src/camera/renderer.cpp src/clock/clock_aligner.cpp src/daemon/alarms.cpp src/daemon/fit_scheduler.cpp src/daemon/host_daemon.cpp"
+  "src/daemon/latency_histogram.cpp src/daemon/node_pipeline.cpp src/daemon/noise_monitor.cpp src/daemon/status_text.cpp src/geometry/so3.cpp src/integration/strapdown.cpp src/logging/durable_log.cpp src/logging/mcap_writer.cpp"
+  "src/logging/ros2_bag.cpp src/logging/ros2_messages.cpp src/motion/difference_noise.cpp src/motion/noise_source.cpp src/motion/reference_imu.cpp src/motion/still_detector.cpp src/spline/pose_spline.cpp src/spline/spline_fit.cpp"
+  "src/stream/stream_guard.cpp src/text/decimal_text.cpp src/text/line_reader.cpp src/text/number_format.cpp src/trajectory/dataset_files.cpp src/trajectory/euroc_format.cpp src/bus_decoder.cpp src/receiver.cpp"
+  "src/signal_checks.cpp src/units.cpp")
+set(group_index 0)
+foreach(group IN LISTS vimu_host_unity_groups)
+  separate_arguments(group_files UNIX_COMMAND "${group}")
+  set_source_files_properties(${group_files} PROPERTIES UNITY_GROUP "host_${group_index}")
+  math(EXPR group_index "${group_index} + 1")
+endforeach()

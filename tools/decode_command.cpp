@@ -24,7 +24,7 @@
 namespace vimu::tools {
 namespace {
 
-struct Settings {
+struct DecodeSettings {
   std::string input = "-";
   bool serial = false;
   std::string format = "text";
@@ -90,7 +90,7 @@ void print_counters(const char* link, std::uint8_t node, const host::stream::Str
              counters.frames_with(protocol::FrameVerdict::Accepted), problems.empty() ? "" : ", rejected:", problems);
 }
 
-int run_decode(const Settings& settings) {
+int run_decode(const DecodeSettings& settings) {
   host::BusDecoder::Options options;
   options.bus_base = settings.bus_base;
   options.node_mask = parse_node_list(settings.nodes);
@@ -151,7 +151,7 @@ int run_decode(const Settings& settings) {
   decoder.finish();
   std::fflush(out);
 
-  nlohmann::ordered_json json = {{"nodes", nlohmann::ordered_json::object()}};
+  nlohmann::ordered_json report = {{"nodes", nlohmann::ordered_json::object()}};
   for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) {
     if (!protocol::node_in_mask(decoder.active_nodes(), node)) continue;
     const auto& classic = decoder.guard(node, protocol::FrameFormat::Classic);
@@ -162,13 +162,13 @@ int run_decode(const Settings& settings) {
       fmt::print(stderr, "node {}: {} samples arrived before any INFO frame and were not decoded; pass --profile\n",
                  node, decoder.samples_without_scale(node));
     }
-    json["nodes"][std::to_string(node)] = {{"classic", counters_json(classic)},
+    report["nodes"][std::to_string(node)] = {{"classic", counters_json(classic)},
                                            {"fd", counters_json(fd)},
                                            {"samples_without_scale", decoder.samples_without_scale(node)}};
   }
-  json["foreign_frames"] = decoder.foreign_frames();
-  json["torn_lines"] = lines.torn_lines;
-  json["lines"] = {{"data_frames", lines.data_frames},   {"fd_frames", lines.fd_frames},
+  report["foreign_frames"] = decoder.foreign_frames();
+  report["torn_lines"] = lines.torn_lines;
+  report["lines"] = {{"data_frames", lines.data_frames},   {"fd_frames", lines.fd_frames},
                    {"fd_error_state", lines.fd_error_state}, {"remote_frames", lines.remote_frames},
                    {"error_frames", lines.error_frames}, {"blank", lines.blank_lines}};
   if (lines.remote_frames + lines.error_frames != 0) {
@@ -176,7 +176,7 @@ int run_decode(const Settings& settings) {
                lines.error_frames);
   }
   if (serial_counters) {
-    json["serial"] = {{"packets", serial_counters->cobs.packets},
+    report["serial"] = {{"packets", serial_counters->cobs.packets},
                       {"bytes_discarded", serial_counters->cobs.bytes_discarded},
                       {"oversize", serial_counters->cobs.oversize},
                       {"malformed", serial_counters->cobs.malformed},
@@ -188,7 +188,7 @@ int run_decode(const Settings& settings) {
   }
   if (!settings.summary_json.empty()) {
     std::ofstream summary(settings.summary_json);
-    summary << json.dump(2) << '\n';
+    summary << report.dump(2) << '\n';
     if (!summary) throw std::runtime_error("cannot write " + settings.summary_json);
   }
   return kExitOk;
@@ -197,7 +197,7 @@ int run_decode(const Settings& settings) {
 }  // namespace
 
 Command add_decode_command(cli::App& app) {
-  auto settings = std::make_shared<Settings>();
+  auto settings = std::make_shared<DecodeSettings>();
   cli::App* command = app.add_subcommand(
       "decode",
       "Decode vimu frames from a candump -L log, bare ID#DATA lines, or (--serial) a COBS byte stream, and print "

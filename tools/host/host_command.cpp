@@ -233,8 +233,8 @@ int run_host(const HostSettings& settings) {
   const drivers::LinkSpec spec = drivers::parse_link(settings.link);
   std::unique_ptr<drivers::FrameSource> source = drivers::open_frame_source(spec, {settings.exit_on_hangup});
   host::daemon::HostDaemon daemon(daemon_settings(settings, log_dir, source->interface_name()));
-  std::optional<JsonLinesSink> json;
-  if (!settings.status.empty()) daemon.add_sink(&json.emplace(settings.status));
+  std::optional<JsonLinesSink> json_lines;
+  if (!settings.status.empty()) daemon.add_sink(&json_lines.emplace(settings.status));
   std::optional<LiveViewSink> view;
   if (isatty(STDERR_FILENO) != 0 && !settings.quiet) daemon.add_sink(&view.emplace());
   std::unique_ptr<MetricsSink> metrics;
@@ -249,7 +249,7 @@ int run_host(const HostSettings& settings) {
   signal(SIGPIPE, SIG_IGN);
   receive_loop(settings, *source, daemon);
   daemon.finish(drivers::monotonic_ns(), drivers::realtime_ns(), link_status(*source));
-  if (json) json->close();
+  if (json_lines) json_lines->close();
   write_node_reports(settings, log_dir, daemon);
   fmt::print(stderr, "vimu host: {} frames; logs in {}/\n", daemon.frames(), log_dir);
   return kExitOk;
