@@ -2,11 +2,14 @@
 // and trajectory) streams over a pty in real time to `vimu host`, which verifies, logs,
 // integrates and watches the noise live; at the end it says where everything is.
 #include <fcntl.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
@@ -17,8 +20,6 @@
 
 #include "options/cli.hpp"
 #include "commands.hpp"
-
-extern char** environ;
 
 namespace vimu::tools {
 namespace {
@@ -36,30 +37,47 @@ std::string self_path() {
   return std::string(buffer, static_cast<std::size_t>(n));
 }
 
-// Starts `args`; with `stdout_pipe` the child's stdout is returned as a FILE*.
+// Starts `args`; with `stdout_pipe` the child's stdout is returned as a FILE*. The child gets
+// SIGTERM when demo dies, however it dies (PR_SET_PDEATHSIG): a killed demo must not leave
+// emulators on a pty until their --duration ends. fork + exec, since posix_spawn cannot set
+// it; the child only makes async-signal-safe calls, and reports a failed exec through a
+// close-on-exec pipe.
 pid_t spawn(const std::vector<std::string>& args, std::FILE** stdout_pipe, const std::string& stderr_file) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  int pipe_fds[2] = {-1, -1};
-  if (stdout_pipe != nullptr) {
-    if (pipe(pipe_fds) != 0) throw std::runtime_error("cannot create a pipe");
-    posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], STDOUT_FILENO);
-    posix_spawn_file_actions_addclose(&actions, pipe_fds[0]);
+  int out_fds[2] = {-1, -1}, exec_fds[2] = {-1, -1};
+  if (stdout_pipe != nullptr && pipe2(out_fds, O_CLOEXEC) != 0) throw std::runtime_error("cannot create a pipe");
+  if (pipe2(exec_fds, O_CLOEXEC) != 0) throw std::runtime_error("cannot create a pipe");
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("cannot start " + args[0]);
+  if (pid == 0) {
+    int error = 0;
+    if (prctl(PR_SET_PDEATHSIG, SIGTERM) != 0 || getppid() != parent) _exit(127);  // (demo already gone)
+    if (stdout_pipe != nullptr && dup2(out_fds[1], STDOUT_FILENO) < 0) error = errno;
+    if (error == 0 && !stderr_file.empty()) {
+      const int fd = open(stderr_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+      if (fd < 0 || dup2(fd, STDERR_FILENO) < 0) error = errno;
+    }
+    if (error == 0) execv(argv[0], argv.data());
+    if (error == 0) error = errno;
+    (void)!write(exec_fds[1], &error, sizeof error);
+    _exit(127);
   }
-  if (!stderr_file.empty()) {
-    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, stderr_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  close(exec_fds[1]);
+  int child_error = 0;
+  ssize_t got = 0;
+  while ((got = read(exec_fds[0], &child_error, sizeof child_error)) < 0 && errno == EINTR) {
   }
-  pid_t pid = 0;
-  const int error = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (error != 0) throw std::runtime_error("cannot start " + args[0]);
-  if (stdout_pipe != nullptr) {
-    close(pipe_fds[1]);
-    *stdout_pipe = fdopen(pipe_fds[0], "r");
+  close(exec_fds[0]);
+  if (stdout_pipe != nullptr) close(out_fds[1]);
+  if (got > 0) {
+    waitpid(pid, nullptr, 0);
+    if (stdout_pipe != nullptr) close(out_fds[0]);
+    throw std::runtime_error("cannot start " + args[0] + ": " + std::strerror(child_error));
   }
+  if (stdout_pipe != nullptr) *stdout_pipe = fdopen(out_fds[0], "r");
   return pid;
 }
 

@@ -14,9 +14,11 @@ import csv
 import io
 import json
 import os
+import signal
 import subprocess
 import sys
 import tempfile
+import time
 
 import yaml
 
@@ -273,6 +275,48 @@ def hostile_names(vimu, path):
         check(code == 0 and magic == b"\x89PNG\r\n\x1a\n", f"plot under {name!r}: a PNG (argument vector, no shell) ({err.strip()[:80]!r})")
 
 
+def children_of(pid):
+    try:
+        with open(f"/proc/{pid}/task/{pid}/children") as f:
+            return [int(x) for x in f.read().split()]
+    except OSError:
+        return []
+
+
+def alive(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def killed_demo(vimu, path):
+    """A vimu demo killed with SIGKILL (a CI timeout, an OOM kill) takes its emulator and host
+    with it, instead of leaving them on the pty until their --duration (60 s here) ends."""
+    demo = subprocess.Popen([vimu, "demo", "--out", path("killed-demo"), "--duration", "60"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 30
+        children = []
+        while time.monotonic() < deadline and len(children) < 2:  # the pty emulator and the host
+            time.sleep(0.2)
+            children = children_of(demo.pid)
+        demo.kill()
+        demo.wait()
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and any(alive(c) for c in children):
+            time.sleep(0.2)
+        left = [c for c in children if alive(c)]
+        check(len(children) == 2 and not left,
+              f"a SIGKILLed vimu demo leaves none of its {len(children)} children running within 10 s (left: {left})")
+    finally:
+        try:
+            os.killpg(demo.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
 def main():
     vimu = sys.argv[1]
     with tempfile.TemporaryDirectory() as work:
@@ -286,6 +330,7 @@ def main():
         torn_lines(vimu, path, imu)
         gaps(vimu, path, imu)
         hostile_names(vimu, path)
+        killed_demo(vimu, path)
     if failures:
         print(f"{len(failures)} failed")
         return 1
