@@ -9,6 +9,7 @@ if(VIMU_BUILD_TESTS)
     unit/reference/previous_streaming_allan.cpp
     unit/test_allan_fit.cpp
     unit/test_allan_likelihood.cpp
+    unit/test_board_settings.cpp
     unit/test_camera.cpp
     unit/test_candump.cpp
     unit/test_clock.cpp
@@ -33,7 +34,7 @@ if(VIMU_BUILD_TESTS)
   target_compile_definitions(vimu_unit_tests PRIVATE
     VIMU_EXPECTED_GPIOD_API="$<IF:$<BOOL:${VIMU_LIBGPIOD_V2}>,2.x,1.x>"
     VIMU_GOLDEN_FILE="${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_frames.txt")
-  target_link_libraries(vimu_unit_tests PRIVATE vimu_host vimu_drivers vimu_firmware vimu_protocol GTest::gtest_main vimu_warnings)
+  target_link_libraries(vimu_unit_tests PRIVATE vimu_host vimu_drivers vimu_board_common vimu_firmware vimu_protocol GTest::gtest_main vimu_warnings)
   gtest_discover_tests(vimu_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
   # The core as the Cortex-M image builds it (portable 128-bit type, small capacities), on x86.

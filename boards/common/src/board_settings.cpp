@@ -14,7 +14,7 @@ bool parse_unsigned(std::string_view text, std::uint64_t limit, std::uint64_t& o
   for (const char c : text) {
     if (c < '0' || c > '9') return false;
     const auto digit = static_cast<std::uint64_t>(c - '0');
-    if (__builtin_mul_overflow(value, 10U, &value) || value > limit - digit) return false;  // (no divide call)
+    if (digit > limit || __builtin_mul_overflow(value, 10U, &value) || value > limit - digit) return false;  // (no divide call)
     value += digit;
   }
   out = value;
