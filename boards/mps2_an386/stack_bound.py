@@ -97,7 +97,13 @@ def function_addresses(elf):
 
 
 def address_taken(elf, names_at):
-    """Functions whose Thumb address (bit 0 set) is a 4-byte-aligned word of .text or .rodata."""
+    """Functions whose Thumb address (bit 0 set) is a 4-byte-aligned word of .text or .rodata.
+    An address can also be built in registers (movw/movt): then this set could miss a target, so
+    an image with a movt is refused (-Os loads addresses from literal pools: the image has none)."""
+    code = subprocess.run(["arm-none-eabi-objdump", "-d", "--no-show-raw-insn", elf], check=True, capture_output=True,
+                          text=True).stdout
+    if re.search(r"\smovt(?:\.w)?\s", code):
+        raise SystemExit("stack_bound: the image builds addresses with movt: indirect call targets cannot be bounded")
     dump = subprocess.run(["arm-none-eabi-objdump", "-s", "-j", ".text", "-j", ".rodata", elf], check=True,
                           capture_output=True, text=True).stdout
     taken = set()
