@@ -8,15 +8,13 @@ set(VIMU_FIRMWARE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/motion/course_trajectory.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/motion/static_motion.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/profiles.cpp)
-# The capacities of the Cortex-M image (boards/mps2_an386): every built-in profile needs 9
-# random streams per sensor; 12 leave room for a bias-instability term on each axis, and up to
-# two such terms per axis are held (RAM).
-set(VIMU_MCU_STREAM_POOL 12)
-set(VIMU_MCU_ACTIVE_MARKOV_PER_AXIS 2)
-# It sends CAN FD frames in COBS packets and no truth: no classic CAN framing, no truth pose
-# (2 KB of flash; imu_emulator.hpp).
-set(VIMU_MCU_CLASSIC_CAN 0)
-set(VIMU_MCU_TRUTH_POSE 0)
+# The Cortex-M image's build (boards/mps2_an386), also the portable x86 build that checks it:
+# every built-in profile needs 9 random streams per sensor; 12 leave room for a bias-instability
+# term on each axis, and up to two such terms per axis are held (RAM). It sends CAN FD frames in
+# COBS packets and no truth: no classic CAN framing, no truth pose (2 KB of flash;
+# include/vimu/firmware/build_options.hpp).
+set(VIMU_MCU_BUILD_OPTIONS VIMU_FIRMWARE_STREAM_POOL=12 VIMU_FIRMWARE_ACTIVE_MARKOV_PER_AXIS=2
+    VIMU_FIRMWARE_CLASSIC_CAN=0 VIMU_FIRMWARE_TRUTH_POSE=0)
 
 function(vimu_add_firmware target)
   add_library(${target} STATIC ${VIMU_FIRMWARE_SOURCES})
@@ -41,16 +39,9 @@ if(NOT VIMU_MCU)  # shared consumers on the PC; a bare-metal image is linked at 
   set_target_properties(vimu_firmware PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()
 if(VIMU_MCU)
-  target_compile_definitions(vimu_firmware PUBLIC VIMU_FIRMWARE_STREAM_POOL=${VIMU_MCU_STREAM_POOL}
-                             VIMU_FIRMWARE_ACTIVE_MARKOV_PER_AXIS=${VIMU_MCU_ACTIVE_MARKOV_PER_AXIS}
-                             VIMU_FIRMWARE_CLASSIC_CAN=${VIMU_MCU_CLASSIC_CAN}
-                             VIMU_FIRMWARE_TRUTH_POSE=${VIMU_MCU_TRUTH_POSE})
+  target_compile_definitions(vimu_firmware PUBLIC ${VIMU_MCU_BUILD_OPTIONS})
 elseif(VIMU_BUILD_TESTS)
   # The MCU's arithmetic and pool on x86 (boards/native_sim), compared with the native build.
   vimu_add_firmware(vimu_firmware_portable)
-  target_compile_definitions(vimu_firmware_portable PUBLIC VIMU_PORTABLE_INT128
-                             VIMU_FIRMWARE_STREAM_POOL=${VIMU_MCU_STREAM_POOL}
-                             VIMU_FIRMWARE_ACTIVE_MARKOV_PER_AXIS=${VIMU_MCU_ACTIVE_MARKOV_PER_AXIS}
-                             VIMU_FIRMWARE_CLASSIC_CAN=${VIMU_MCU_CLASSIC_CAN}
-                             VIMU_FIRMWARE_TRUTH_POSE=${VIMU_MCU_TRUTH_POSE})
+  target_compile_definitions(vimu_firmware_portable PUBLIC VIMU_PORTABLE_INT128 ${VIMU_MCU_BUILD_OPTIONS})
 endif()

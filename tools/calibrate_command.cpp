@@ -21,12 +21,13 @@
 #include "profile_option.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
 #include "vimu/host/allan/block_likelihood.hpp"
+#include "vimu/host/daemon/status.hpp"
 #include "vimu/host/units.hpp"
 
 namespace vimu::tools {
 namespace {
 
-constexpr const char* kChannels[6] = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"};
+using host::daemon::kChannelNames;
 
 struct CalibrateSettings {
   std::string profile{firmware::kDefaultProfileName};
@@ -91,7 +92,7 @@ std::vector<ChannelReport> emulate_and_fit(firmware::ImuEmulator& imu, const fir
     ChannelReport report;
     // The sensor's own LSB is known here (the profile's): the fit's rounding term.
     const double lsb = from_q32(c < 3 ? config.gyro.output_lsb : config.accel.output_lsb);
-    report.channel = {kChannels[c], c < 3 ? "rad/s" : "m/s^2", c < 3, c < 3 ? gyro_scale : accel_scale, lsb, ""};
+    report.channel = {kChannelNames[c], c < 3 ? "rad/s" : "m/s^2", c < 3, c < 3 ? gyro_scale : accel_scale, lsb, ""};
     info.channels.push_back(report.channel);
     const std::vector<host::allan::BlockSeries> blocks{host::allan::block_series(estimators[c].block_means(), report.channel.scale)};
     report.fit = host::allan::fit_noise_model(estimators[c].estimates(), blocks, 1.0 / rate_hz, report.channel.scale, fit);
@@ -115,7 +116,7 @@ void print_textbook_check(const firmware::ImuConfig& config, const std::vector<C
       const std::string interval = p.identified ? fmt::format("[{:.4g}, {:.4g}]", p.low, p.high)
                                                 : fmt::format("(not identified) < {:.3g}", p.high);
       const bool covered = truth[i] >= (p.identified ? p.low : 0) && truth[i] <= p.high;
-      fmt::print("{:<8} {:<12} {:>11.4g} {:>11} {:>26} {:>8} {:>11.4g} {:>+7.1f}%\n", kChannels[c], i == 0 ? "N" : "K",
+      fmt::print("{:<8} {:<12} {:>11.4g} {:>11} {:>26} {:>8} {:>11.4g} {:>+7.1f}%\n", kChannelNames[c], i == 0 ? "N" : "K",
                  truth[i], p.identified ? fmt::format("{:.4g}", p.estimate) : "-", interval, covered ? "yes" : "NO", line[i],
                  truth[i] > 0 ? 100 * (line[i] / truth[i] - 1) : 0.0);
     }
@@ -139,7 +140,7 @@ nlohmann::json print_profile_check(const ProfileDescription& profile, const std:
     }
     const host::allan::GoodnessOfFit g = host::allan::goodness_of_fit(taus, theory);
     fmt::print("{:<8} the profile's ADEV: {:.0f} % of {} taus inside the measured intervals or 5 %, profile / measured {:.3f}-{:.3f}\n",
-               kChannels[c], 100 * g.within_fraction(), g.taus, g.ratio_min, g.ratio_max);
+               kChannelNames[c], 100 * g.within_fraction(), g.taus, g.ratio_min, g.ratio_max);
     nlohmann::json parameters = nlohmann::json::array();
     const host::allan::ModelFit fit = host::allan::fit_structure(taus, 1.0 / rate_hz, model);
     for (std::size_t t = 0; t < fit.terms.size() && t < model.terms.size(); ++t) {
@@ -150,7 +151,7 @@ nlohmann::json print_profile_check(const ProfileDescription& profile, const std:
         const double set = model.terms[t].value[p];
         const bool covered = set >= e.low && set <= e.high;
         const std::string name = std::string(info.name) + (info.parameters > 1 ? std::string(".") + info.parameter_names[p] : "");
-        fmt::print("{:<8} {:<24} {:>11.4g} {:>11} {:>26} {:>8}\n", kChannels[c], name, set,
+        fmt::print("{:<8} {:<24} {:>11.4g} {:>11} {:>26} {:>8}\n", kChannelNames[c], name, set,
                    e.identified ? fmt::format("{:.4g}", e.estimate) : "-",
                    e.identified ? fmt::format("[{:.4g}, {:.4g}]", e.low, e.high) : fmt::format("(not identified) < {:.3g}", e.high),
                    covered ? "yes" : "NO");
@@ -159,7 +160,7 @@ nlohmann::json print_profile_check(const ProfileDescription& profile, const std:
                               {"low", e.low}, {"high", e.high}, {"identified", e.identified}, {"covered", covered}});
       }
     }
-    check.push_back({{"channel", kChannels[c]},
+    check.push_back({{"channel", kChannelNames[c]},
                      {"profile_adev", {{"within", g.within_fraction()}, {"taus", g.taus}, {"ratio_min", g.ratio_min}, {"ratio_max", g.ratio_max}, {"adev", theory_adev}}},
                      {"parameters", parameters}});
   }

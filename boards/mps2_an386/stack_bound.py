@@ -6,13 +6,14 @@ file per object: each function's frame size and its direct calls. With link-time
 the code is generated at the link, and the .ci files are the link's (<ELF>.ltrans*.ci): then
 only those are read (any per-object file in the build folder is from an older build). A call to
 a name the call graphs do not describe but the ELF puts at the address of one they do (GCC's
-identical-code folding makes one function an alias of another) takes that function's frame. Library functions (libc,
-libgcc) have none; their frames and calls are read from the linked ELF's disassembly (the
-entry's push / sub sp). Indirect calls (the settings table) are bounded by the largest frame
-path among the functions whose address the image holds (a word of .text or .rodata equal to a
-function's Thumb address: the tables and literal pools an indirect call's target comes from). The bound is the deepest path from the reset
-handler plus the deepest path of each exception handler that can interrupt it (SysTick, the
-fault handlers) with its 32-byte exception frame. A recursion or a dynamic frame fails.
+identical-code folding makes one function an alias of another) takes that function's frame.
+Library functions (libc, libgcc) have none; their frames and calls are read from the linked
+ELF's disassembly (the entry's push / sub sp). Indirect calls (the settings table) are bounded
+by the largest frame path among the functions whose address the image holds (a word of .text
+or .rodata equal to a function's Thumb address: the tables and literal pools an indirect
+call's target comes from). The bound is the deepest path from the reset handler plus the
+deepest path of each exception handler that can interrupt it (SysTick, the fault handlers)
+with its 32-byte exception frame. A recursion or a dynamic frame fails.
 
 Usage: stack_bound.py BUILD_DIR ELF [--limit BYTES]
 Prints the bound and the deepest path; exits 1 if it exceeds --limit or cannot be bounded."""
@@ -64,10 +65,14 @@ def register_count(register_list):
     return count
 
 
-def parse_library(elf, frames, calls):
-    """Frames and calls of the functions the call graphs do not describe (libc, libgcc)."""
-    text = subprocess.run(["arm-none-eabi-objdump", "-d", "--no-show-raw-insn", elf], check=True,
-                          capture_output=True, text=True).stdout
+def disassembly(elf):
+    return subprocess.run(["arm-none-eabi-objdump", "-d", "--no-show-raw-insn", elf], check=True, capture_output=True,
+                          text=True).stdout
+
+
+def parse_library(text, frames, calls):
+    """Frames and calls of the functions the call graphs do not describe (libc, libgcc), from the
+    image's disassembly."""
     for block in re.split(r"\n(?=[0-9a-f]{8} <)", text):
         head = re.match(r"[0-9a-f]{8} <([^>]+)>:", block)
         if head is None or head.group(1) in frames:
@@ -96,12 +101,10 @@ def function_addresses(elf):
     return names_at
 
 
-def address_taken(elf, names_at):
+def address_taken(elf, code, names_at):
     """Functions whose Thumb address (bit 0 set) is a 4-byte-aligned word of .text or .rodata.
     An address can also be built in registers (movw/movt): then this set could miss a target, so
     an image with a movt is refused (-Os loads addresses from literal pools: the image has none)."""
-    code = subprocess.run(["arm-none-eabi-objdump", "-d", "--no-show-raw-insn", elf], check=True, capture_output=True,
-                          text=True).stdout
     if re.search(r"\smovt(?:\.w)?\s", code):
         raise SystemExit("stack_bound: the image builds addresses with movt: indirect call targets cannot be bounded")
     dump = subprocess.run(["arm-none-eabi-objdump", "-s", "-j", ".text", "-j", ".rodata", elf], check=True,
@@ -157,10 +160,11 @@ def main():
         del args[i:i + 2]
     build, elf = args
     frames, calls = parse_call_graphs(build, elf)
-    parse_library(elf, frames, calls)
+    code = disassembly(elf)
+    parse_library(code, frames, calls)
     names_at = function_addresses(elf)
     resolve_aliases(names_at, frames, calls)
-    targets = address_taken(elf, names_at)
+    targets = address_taken(elf, code, names_at)
     memo = {}
     total, path = deepest(ROOT, frames, calls, targets, memo, set())
     print(f"stack_bound: {ROOT}: {total} bytes: " + " > ".join(f"{n} ({frames.get(n, 0)})" for n in path))

@@ -8,11 +8,12 @@
 
 #include "profile/profile_file.hpp"
 #include "profile/profile_model.hpp"
+#include "vimu/host/daemon/status.hpp"
 
 namespace vimu::tools {
 namespace {
 
-constexpr const char* kTwinChannels[6] = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"};
+using host::daemon::kChannelNames;
 
 // The three axes' common LSB, or 0 (with a note) when they differ or one has none.
 double common_lsb(const std::vector<ChannelReport>& reports, std::size_t first, std::string& note) {
@@ -33,7 +34,7 @@ void write_twin_profile(const std::string& path, const std::string& source, cons
                         const std::vector<ChannelReport>& reports, std::FILE* table_out) {
   if (reports.size() != 6) throw std::runtime_error("--profile-out needs the six channels of an IMU record (EuRoC or candump)");
   for (std::size_t c = 0; c < 6; ++c) {
-    if (reports[c].channel.name != kTwinChannels[c]) throw std::runtime_error("--profile-out needs the six channels of an IMU record");
+    if (reports[c].channel.name != kChannelNames[c]) throw std::runtime_error("--profile-out needs the six channels of an IMU record");
     if (!reports[c].channel.not_analysed.empty() || reports[c].fit.taus.empty()) {
       throw std::runtime_error("--profile-out: " + reports[c].channel.name + " was not analysed (" + reports[c].channel.not_analysed + ")");
     }
@@ -66,7 +67,7 @@ void write_twin_profile(const std::string& path, const std::string& source, cons
     sensor.axes[c % 3] = profile_axis(fit);
     const auto& g = fit.goodness;
     const std::string verdict = fmt::format("  {}: {} ({}): {:.0f} % of {} taus inside the measured intervals or 5 %, fit / measured {:.3f}-{:.3f}",
-                                            kTwinChannels[c], g.fits ? "fits" : "DOES NOT FIT", fit.structure,
+                                            kChannelNames[c], g.fits ? "fits" : "DOES NOT FIT", fit.structure,
                                             100 * g.within_fraction(), g.taus, g.ratio_min, g.ratio_max);
     profile.header.push_back(verdict);
     if (table_out != nullptr) fmt::print(table_out, "profile{}\n", verdict.substr(1));

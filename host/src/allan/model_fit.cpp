@@ -398,10 +398,6 @@ AvarKernel avar_kernel(double m, double nu, double cell) {
   return {envelope * q * q * q * q, false};
 }
 
-// The correlation of the log AVAR estimates between the used taus under `model`, from the
-// estimates' asymptotic covariance 2/N * integral of S^2 |H_i|^2 |H_j|^2 (the quadratic-form
-// (Whittle) approximation; it matches a Monte Carlo of white, random-walk and quantization
-// noise to 0.03 at 1 to 4 octaves apart).
 // The Moore-Penrose inverse of a symmetric positive semi-definite matrix from its spectrum:
 // directions whose eigenvalue is below the rounding of the largest (a parameter the curve does
 // not feel) get no inverse, as a rank-revealing decomposition would drop them.
@@ -418,6 +414,10 @@ Eigen::MatrixXd symmetric_pseudo_inverse(const Eigen::MatrixXd& a) {
   return eigen.eigenvectors() * inverse_lambda.asDiagonal() * eigen.eigenvectors().transpose();
 }
 
+// The correlation of the log AVAR estimates between the used taus under `model`, from the
+// estimates' asymptotic covariance 2/N * integral of S^2 |H_i|^2 |H_j|^2 (the quadratic-form
+// (Whittle) approximation; it matches a Monte Carlo of white, random-walk and quantization
+// noise to 0.03 at 1 to 4 octaves apart).
 Eigen::MatrixXd log_avar_correlation(const Problem& problem, const Model& model) {
   const std::size_t n = problem.used.size();
   std::vector<double> m(n);
