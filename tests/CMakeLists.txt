@@ -56,7 +56,8 @@ if(VIMU_BUILD_TESTS)
     unit/test_error_terms_statistics.cpp
     unit/test_gaussian_statistics.cpp
     unit/test_motion_statistics.cpp
-    unit/test_noise_statistics.cpp)
+    unit/test_noise_statistics.cpp
+    unit/test_random_walk_coverage_statistics.cpp)
   target_link_libraries(vimu_statistics_tests PRIVATE vimu_firmware vimu_host GTest::gtest_main vimu_warnings)
   gtest_discover_tests(vimu_statistics_tests PROPERTIES LABELS statistics DISCOVERY_TIMEOUT 60)
 

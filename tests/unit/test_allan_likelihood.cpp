@@ -1,20 +1,25 @@
 // The block-mean likelihood of K: the bounded block store against plain sums, the
 // difference covariance against explicit weights, the banded likelihood against a dense
 // Cholesky, the closed-form Cramer-Rao bound against a dense Fisher information, and the
-// refinement's interval coverage on simulated white noise + random walk.
+// refinement's interval coverage on simulated white noise + random walk, and the unified
+// interval's critical value against a brute-force construction.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <numbers>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
 
 #include "vimu/host/allan/block_likelihood.hpp"
 #include "vimu/host/allan/block_means.hpp"
+#include "vimu/host/allan/chi_squared.hpp"
 
 namespace vimu::host::allan {
 namespace {
@@ -236,6 +241,35 @@ TEST(BlockLikelihood, RandomWalkAbsentIsNotIdentified) {
   EXPECT_FALSE(k.random_walk.identified);
   EXPECT_EQ(k.random_walk.low, 0);
   EXPECT_GT(k.random_walk.high, 0);
+}
+
+// The unified ordering's critical value against a brute-force Neyman construction: for each
+// mu, the x of a fine grid sorted by t(x; mu) (the likelihood ratio to the best mu >= 0),
+// accumulated until they hold the confidence.
+TEST(UnifiedInterval, CriticalValueEqualsABruteForceConstruction) {
+  for (double confidence : {0.9, 0.95}) {
+    for (double mu : {0.0, 0.05, 0.2, 0.5, 0.9, 1.3, 1.7, 1.9, 2.5, 6.0}) {
+      const double dx = 2e-4;
+      std::vector<std::pair<double, double>> ordered;  // (t, probability of the bin)
+      for (double x = -12; x < mu + 12; x += dx) {
+        const double t = x >= 0 ? (x - mu) * (x - mu) : mu * mu - 2 * x * mu;
+        ordered.emplace_back(t, std::exp(-0.5 * (x - mu) * (x - mu)) / std::sqrt(2 * std::numbers::pi) * dx);
+      }
+      std::sort(ordered.begin(), ordered.end());
+      double mass = 0, critical = 0;
+      for (const auto& [t, p] : ordered) {
+        mass += p;
+        critical = t;
+        if (mass >= confidence) break;
+      }
+      EXPECT_NEAR(unified_critical_value(mu, confidence), critical, 2e-3) << confidence << " mu " << mu;
+    }
+    // Its ends: one-sided at mu = 0, two-sided from mu = z on.
+    EXPECT_NEAR(unified_critical_value(0, confidence), chi_squared_quantile(2 * confidence - 1, 1), 1e-9);
+    EXPECT_NEAR(unified_critical_value(3, confidence), chi_squared_quantile(confidence, 1), 1e-9);
+  }
+  EXPECT_NEAR(unified_critical_value(0, 0.95), 2.7055, 1e-4);
+  EXPECT_NEAR(unified_critical_value(std::nan(""), 0.95), 2.7055, 1e-4);
 }
 
 TEST(BlockLikelihood, TooFewBlocksIsNotApplied) {

@@ -25,6 +25,70 @@ NoiseModel with_random_walk(NoiseModel model, double random_walk) {
   return model;
 }
 
+struct Interval {
+  double low = 0, high = 0;
+  bool identified = false;
+};
+
+// The interval: the unified likelihood-ratio interval (chi_squared.hpp) in mu = K^2, where the
+// likelihood is near Gaussian at the small K where the choice matters. K is in it when the
+// cost's rise above the minimum over K >= 0 is at most half the critical value for mu / sigma;
+// so K = 0 is outside (identified) when the rise to 0 exceeds chi2(2 confidence - 1, 1) / 2.
+// A fixed rise (a two-sided test, then a one-sided bound) over-covered a K below the record's
+// resolution (98.75 % of 400 records, tests/unit/test_random_walk_coverage_statistics.cpp) and
+// under-covers a K of a few sigma in the Gaussian limit (docs/allan.md).
+// cost(K): -log L; estimate: the K of the minimum (0 if at K = 0); bottom_k, top_k: the grid's ends.
+template <typename Cost>
+Interval unified_interval(const Cost& cost, double estimate, double minimum, double zero_cost, double bottom_k,
+                          double top_k, double confidence) {
+  const double one_sided = 0.5 * chi_squared_quantile(2 * confidence - 1, 1.0);
+  const double rise_at_zero = zero_cost - minimum;
+  const bool identified = rise_at_zero > one_sided;
+  // cost(inside) <= level(inside) and cost(outside) > level(outside); in K.
+  auto bisect = [&](double inside, double outside, auto level) {
+    for (int i = 0; i < kRefineSteps; ++i) {
+      const double middle = std::sqrt(inside * outside) > 0 ? std::sqrt(inside * outside) : 0.5 * (inside + outside);
+      (cost(middle) <= level(middle) ? inside : outside) = middle;
+    }
+    return 0.5 * (inside + outside);
+  };
+  auto upper_end = [&](double inside, auto level) {  // inside: a K at or above the estimate inside the interval
+    double outside = std::max(inside, bottom_k);
+    while (cost(outside) <= level(outside) && outside < 1e6 * top_k) outside *= 2;
+    return bisect(std::max(inside, bottom_k * 0.5), outside, level);
+  };
+  // sigma of mu's estimate x: from the rise to K = 0 (x^2 / (2 sigma^2)) when the minimum is
+  // inside; at K = 0 (x <= 0, rise (mu^2 - 2 x mu) / (2 sigma^2)) from the rises at the one-sided
+  // bound b and at b / 2. Where neither gives one, sigma is infinite: the one-sided level.
+  double sigma_mu = kUnbounded, inside = estimate;
+  if (estimate > 0 && rise_at_zero > 0) {
+    sigma_mu = estimate * estimate / std::sqrt(2 * rise_at_zero);
+  } else {
+    inside = upper_end(estimate, [&](double) { return minimum + one_sided; });
+    const double curvature_part = 2 * one_sided - 4 * (cost(inside / std::numbers::sqrt2) - minimum);
+    if (curvature_part > 0) sigma_mu = inside * inside / std::sqrt(2 * curvature_part);
+  }
+  const auto level = [&](double k) { return minimum + 0.5 * unified_critical_value(k * k / sigma_mu, confidence); };
+  const double high = upper_end(inside, level);
+  double low = 0;
+  if (identified) {
+    double below = estimate;
+    while (below > bottom_k && cost(below) <= level(below)) below *= 0.5;
+    if (cost(below) > level(below)) {
+      low = bisect(estimate, below, level);
+    } else {
+      // Above the level only between 0 and the smallest candidate: bisect linearly.
+      double in = below, out = 0;
+      for (int i = 0; i < kRefineSteps; ++i) {
+        const double middle = 0.5 * (in + out);
+        (cost(middle) <= level(middle) ? in : out) = middle;
+      }
+      low = 0.5 * (in + out);
+    }
+  }
+  return {low, high, identified};
+}
+
 }  // namespace
 
 BlockSeries block_series(const BlockMeans& blocks, double scale) {
@@ -207,39 +271,8 @@ LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& seg
     if (minimum == best_cost && best_cost < std::min(f1, f2)) estimate = std::exp(top - step * best);
   }
 
-  // Likelihood-ratio interval: where the cost rises by chi2(confidence, 1) / 2. When K = 0 is
-  // inside it (not identified), the bound reported is the one-sided upper limit at `confidence`
-  // (a rise of chi2(2 confidence - 1, 1) / 2), so that [0, bound] covers K as often as an
-  // identified interval does, not 97.5 % of the time.
-  const double threshold = minimum + 0.5 * chi_squared_quantile(confidence, 1.0);
-  const bool identified = zero_cost > threshold;
-  const double upper_threshold = identified ? threshold : minimum + 0.5 * chi_squared_quantile(2 * confidence - 1, 1.0);
-  auto bisect = [&](double inside, double outside, double level) {  // in K; cost(inside) <= level < cost(outside)
-    for (int i = 0; i < kRefineSteps; ++i) {
-      const double middle = std::sqrt(inside * outside) > 0 ? std::sqrt(inside * outside) : 0.5 * (inside + outside);
-      (cost(middle) <= level ? inside : outside) = middle;
-    }
-    return 0.5 * (inside + outside);
-  };
-  double outside = std::max(estimate, std::exp(top - step * (kGridPoints - 1)));
-  while (cost(outside) <= upper_threshold && outside < 1e6 * std::exp(top)) outside *= 2;
-  const double high = bisect(std::max(estimate, std::exp(top - step * (kGridPoints - 1)) * 0.5), outside, upper_threshold);
-  double low = 0;
-  if (identified) {
-    double inside = estimate, below = estimate;
-    while (below > std::exp(top - step * (kGridPoints - 1)) && cost(below) <= threshold) below *= 0.5;
-    if (cost(below) > threshold) {
-      low = bisect(inside, below, threshold);
-    } else {
-      // Above the threshold only between 0 and the smallest candidate: bisect linearly.
-      double in = below, out = 0;
-      for (int i = 0; i < kRefineSteps; ++i) {
-        const double middle = 0.5 * (in + out);
-        (cost(middle) <= threshold ? in : out) = middle;
-      }
-      low = 0.5 * (in + out);
-    }
-  }
+  const Interval interval = unified_interval(cost, estimate, minimum, zero_cost, std::exp(top - step * (kGridPoints - 1)),
+                                             std::exp(top), confidence);
   // The estimate: the posterior mean of K under the Jeffreys prior. The MLE is biased low
   // when only a few octaves carry K (its likelihood is skewed towards large K); the Fisher
   // information of K^2 grows as K^-3 here (white noise dominating the fast part), so the
@@ -265,9 +298,9 @@ LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& seg
   result.applied = true;
   result.maximum_likelihood = estimate;
   result.random_walk.estimate = weight > 0 ? weighted_k / weight : estimate;
-  result.random_walk.low = low;
-  result.random_walk.high = high;
-  result.random_walk.identified = identified;
+  result.random_walk.low = interval.low;
+  result.random_walk.high = interval.high;
+  result.random_walk.identified = interval.identified;
   return result;
 }
 

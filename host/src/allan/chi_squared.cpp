@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace vimu::host::allan {
 
@@ -47,6 +48,31 @@ double chi_squared_quantile(double p, double k) {
     (regularized_gamma_p(k / 2, mid / 2) < p ? low : high) = mid;
   }
   return 0.5 * (low + high);
+}
+
+namespace {
+double normal_cdf(double z) { return 0.5 * std::erfc(-z / std::numbers::sqrt2); }
+}  // namespace
+
+double unified_critical_value(double mu_over_sigma, double confidence) {
+  const double two_sided = std::sqrt(chi_squared_quantile(confidence, 1.0));
+  const double m = mu_over_sigma;
+  if (!(m > 0)) return chi_squared_quantile(2 * confidence - 1, 1.0);  // mu = 0 (NaN too: the smaller, stated)
+  if (m >= two_sided) return two_sided * two_sided;
+  // The acceptance region in x is {x : t(x; mu) <= d^2}: [mu - d, mu + d] where x >= 0, and
+  // where x < 0 (best mu = 0, t = mu^2 - 2 x mu) x >= mu / 2 - d^2 / (2 mu). Its probability
+  // rises with d; find the d that holds `confidence`.
+  const auto probability = [m](double d) {
+    const double lower = m >= d ? m - d : m / 2 - d * d / (2 * m);
+    return normal_cdf(d) - normal_cdf(lower - m);
+  };
+  double low = std::sqrt(chi_squared_quantile(2 * confidence - 1, 1.0)), high = two_sided;
+  for (int i = 0; i < 100 && high - low > 1e-12; ++i) {
+    const double middle = 0.5 * (low + high);
+    (probability(middle) < confidence ? low : high) = middle;
+  }
+  const double d = 0.5 * (low + high);
+  return d * d;
 }
 
 }  // namespace vimu::host::allan

@@ -7,8 +7,9 @@
 // first differences are, under quantization + white noise + random walk, a stationary
 // moving-average process of order 2 with known autocovariances, so the likelihood is exact
 // and costs O(blocks) by a banded Cholesky factorization. With N and Q held at their
-// variance-domain values, K's interval is the likelihood-ratio interval (K is "not
-// identified" when K = 0 is inside it) and its estimate is the posterior mean under the
+// variance-domain values, K's interval is the unified likelihood-ratio interval (Feldman-
+// Cousins, chi_squared.hpp; K is "not identified" when K = 0 is inside it) and its
+// estimate is the posterior mean under the
 // Jeffreys prior, which removes most of the maximum-likelihood estimate's low bias when few
 // octaves carry K (Monte Carlo in docs/allan.md).
 //
@@ -49,7 +50,7 @@ inline constexpr std::size_t kMinimumDifferences = 32;
 
 struct LikelihoodEstimate {
   bool applied = false;
-  ParameterEstimate random_walk;  // estimate: Jeffreys posterior mean; low/high: likelihood ratio
+  ParameterEstimate random_walk;  // estimate: Jeffreys posterior mean; low/high: unified likelihood ratio
   double maximum_likelihood = 0;
   std::size_t differences = 0;
 };
