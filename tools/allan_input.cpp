@@ -368,6 +368,198 @@ std::string detect_format(const std::string& path) {
   return "columns";
 }
 
+// What a format's reader fills: the record's description, through the caller's callbacks.
+struct ReadTarget {
+  const std::string& path;
+  const ReadOptions& options;
+  SeriesInfo& info;
+  const SampleCallback& on_sample;
+  const std::function<void()>& on_segment_start;
+};
+
+// A EuRoC imu0/data.csv: time, gyro, accel; values quantized from their text.
+template <typename Progress>
+void read_euroc(std::istream& in, const ReadTarget& target, std::uint64_t& line_number, Progress& progress) {
+  const std::string& path = target.path;
+  const ReadOptions& options = target.options;
+  SeriesInfo& info = target.info;
+  const SampleCallback& on_sample = target.on_sample;
+  const std::function<void()>& on_segment_start = target.on_segment_start;
+  for (const char* name : {"gyro_x", "gyro_y", "gyro_z"}) info.channels.push_back({name, "rad/s", true, 0.0, 0.0, ""});
+  for (const char* name : {"accel_x", "accel_y", "accel_z"}) info.channels.push_back({name, "m/s^2", false, 0.0, 0.0, ""});
+  TimedRows rows(path, options, info, on_sample, on_segment_start);
+  TextQuantizer quantizer(path, info.channels, [&](std::uint64_t line_at, std::int64_t time_ns, const std::vector<std::int64_t>& v) {
+    rows.add(line_at, time_ns, v);
+  });
+  std::vector<double> values(6);
+  std::vector<DecimalText> texts(6);
+  host::trajectory::EurocImuReader reader(in, path);
+  host::trajectory::ImuRow row;
+  for (;;) {
+    try {
+      if (!reader.next(row, quantizer.needs_values())) break;
+    } catch (const host::trajectory::DatasetError& error) {
+      throw InputError(error.what());
+    }
+    line_number = reader.line_number();
+    progress();
+    for (std::size_t i = 0; i < 3; ++i) {
+      values[i] = row.gyro_rad_s[static_cast<Eigen::Index>(i)];
+      values[i + 3] = row.accel_m_s2[static_cast<Eigen::Index>(i)];
+    }
+    for (std::size_t i = 0; i < 6; ++i) texts[i] = reader.value_decimals()[i];
+    quantizer.add(line_number, row.time_ns, values, texts);
+  }
+  if (reader.torn_lines() > 0) info.notes.push_back(reader.torn_note());
+  quantizer.finish();
+  rows.finish();
+}
+
+// Plain numeric columns at a given rate (--columns, --rate, --unit).
+template <typename Progress>
+void read_columns(std::istream& in, const ReadTarget& target, std::uint64_t& line_number, Progress& progress) {
+  const std::string& path = target.path;
+  const ReadOptions& options = target.options;
+  SeriesInfo& info = target.info;
+  const SampleCallback& on_sample = target.on_sample;
+  if (options.columns.empty() || options.rate_hz <= 0) {
+    throw InputError(path + ": plain columns need --columns and --rate");
+  }
+  double unit_factor = 1.0;
+  std::string unit = options.unit;
+  if (unit == "deg/s") {
+    unit_factor = kPi / 180;
+    unit = "rad/s";
+  } else if (unit == "g") {
+    unit_factor = 9.80665;
+    unit = "m/s^2";
+  } else if (unit != "rad/s" && unit != "m/s^2" && unit != "1") {
+    throw InputError("unknown unit '" + options.unit + "' (rad/s, deg/s, m/s^2, g or 1)");
+  }
+  for (int column : options.columns) {
+    info.channels.push_back({"column_" + std::to_string(column), unit, unit == "rad/s", 0.0, 0.0, ""});
+  }
+  info.rate_hz = options.rate_hz;
+  TextQuantizer quantizer(
+      path, info.channels,
+      [&](std::uint64_t, std::int64_t, const std::vector<std::int64_t>& v) {
+        const auto time_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(info.samples) * 1e9 / info.rate_hz));
+        ++info.samples;
+        on_sample(info, time_ns, v);
+      },
+      unit_factor);
+  std::vector<double> values(options.columns.size());
+  std::vector<DecimalText> texts(options.columns.size());
+  const int needed = *std::max_element(options.columns.begin(), options.columns.end()) + 1;
+  std::vector<std::string_view> fields;
+  host::text::LineReader reader(in, path);
+  while (next_data_line(reader, fields, progress)) {
+    line_number = reader.line_number();
+    if (static_cast<int>(fields.size()) < needed) {
+      throw InputError(reader.where() + "expected at least " + std::to_string(needed) + " columns, found " +
+                       std::to_string(fields.size()));
+    }
+    for (std::size_t i = 0; i < options.columns.size(); ++i) {
+      const std::string_view field = fields[static_cast<std::size_t>(options.columns[i])];
+      values[i] = parse_double(field, path, line_number) * unit_factor;
+      texts[i] = host::text::parse_decimal(field);
+    }
+    quantizer.add(line_number, 0, values, texts);
+  }
+  if (reader.torn_lines() > 0) info.notes.push_back(reader.torn_note());
+  quantizer.finish();
+}
+
+// Decoded vimu samples into the series: the channels' scale from the first INFO, a gap in the
+// sample counter split (or refused), the first steps kept for the record's LSB.
+class CandumpSamples {
+ public:
+  explicit CandumpSamples(const ReadTarget& target) : target_(target) {}
+
+  void add(const host::DecodedSample& sample, const host::BusDecoder& decoder) {
+    SeriesInfo& info = target_.info;
+    if (!have_scale_) {
+      const protocol::DeviceInfo& device = *decoder.info(sample.node);
+      const double gyro = host::gyro_full_scale_rad_s(device) / 2147483648.0;
+      const double accel = host::accel_full_scale_m_s2(device) / 2147483648.0;
+      for (const char* name : {"gyro_x", "gyro_y", "gyro_z"}) info.channels.push_back({name, "rad/s", true, gyro, 0.0, ""});
+      for (const char* name : {"accel_x", "accel_y", "accel_z"}) info.channels.push_back({name, "m/s^2", false, accel, 0.0, ""});
+      info.rate_hz = target_.options.rate_hz > 0 ? target_.options.rate_hz : device.output_rate_hz;
+      counter_modulus_ = sample.resolution == host::WireResolution::Classic16 ? 256U : 0U;
+      have_scale_ = true;
+    }
+    if (have_counter_ && sample.raw.counter != expected_counter_) {
+      const std::string context = target_.path + ": sample counter " + std::to_string(sample.raw.counter) + " where " +
+                                  std::to_string(expected_counter_) + " was expected";
+      if (target_.options.gaps == GapPolicy::Refuse) throw InputError(context + " (samples lost); pass --gaps split");
+      ++info.segments;
+      info.notes.push_back(context + ": series split here");
+      target_.on_segment_start();
+    }
+    have_counter_ = true;
+    expected_counter_ = counter_modulus_ != 0 ? (sample.raw.counter + 1) % counter_modulus_ : sample.raw.counter + 1;
+    for (std::size_t i = 0; i < 3; ++i) {
+      values_[i] = sample.raw.gyro_fs_q31[i];
+      values_[i + 3] = sample.raw.accel_fs_q31[i];
+    }
+    if (info.samples > 0 && first_steps_[0].size() < kQuantumRows) {
+      for (std::size_t c = 0; c < 6; ++c) first_steps_[c].push_back(std::llabs(values_[c] - previous_[c]));
+    }
+    previous_ = values_;
+    ++info.samples;
+    target_.on_sample(info, sample.sensor_time_ns, values_);
+  }
+
+  void set_lsb() {
+    std::vector<Channel>& channels = target_.info.channels;
+    for (std::size_t c = 0; c < channels.size(); ++c) channels[c].lsb = integer_grid_step(first_steps_[c]) * channels[c].scale;
+  }
+
+ private:
+  const ReadTarget& target_;
+  bool have_scale_ = false, have_counter_ = false;
+  std::uint32_t expected_counter_ = 0, counter_modulus_ = 0;
+  std::vector<std::int64_t> values_ = std::vector<std::int64_t>(6), previous_ = std::vector<std::int64_t>(6);
+  std::vector<std::vector<std::int64_t>> first_steps_ = std::vector<std::vector<std::int64_t>>(6);
+};
+
+// A candump log of vimu frames: the raw wire integers are the estimator's input (exact), scaled by INFO.
+template <typename Progress>
+void read_candump_series(std::istream& in, const ReadTarget& target, std::uint64_t& line_number, Progress& progress) {
+  const std::string& path = target.path;
+  SeriesInfo& info = target.info;
+  CandumpSamples samples(target);
+  host::BusDecoder::Options decoder_options;
+  decoder_options.node_mask = static_cast<std::uint16_t>(1U << target.options.node);
+  host::BusDecoder decoder(decoder_options, [&](const host::DecodedSample& sample) { samples.add(sample, decoder); });
+  drivers::candump::LogLine parsed;
+  drivers::candump::LineCounts counts;
+  host::text::LineReader reader(in, path, drivers::candump::kMaxLineBytes);
+  std::string_view text;
+  while (read_line(reader, text)) {
+    line_number = reader.line_number();
+    progress();
+    const auto error = drivers::candump::parse_line(text, parsed);
+    const bool data = drivers::candump::count_line(error, parsed, counts);
+    if (error != drivers::candump::ParseError::None && error != drivers::candump::ParseError::Empty) {
+      throw InputError(reader.where() + drivers::candump::describe(error));
+    }
+    if (data) decoder.push(parsed.frame);
+  }
+  if (reader.torn_lines() > 0) info.notes.push_back(reader.torn_note());
+  if (counts.remote_frames + counts.error_frames > 0) {
+    info.notes.push_back(std::to_string(counts.remote_frames) + " remote (RTR) and " + std::to_string(counts.error_frames) +
+                         " error frames counted, not decoded");
+  }
+  decoder.finish();
+  samples.set_lsb();
+  const auto node = static_cast<std::uint8_t>(target.options.node);
+  if (decoder.samples_without_scale(node) > 0) {
+    info.notes.push_back(std::to_string(decoder.samples_without_scale(node)) +
+                         " samples before the first INFO frame were skipped");
+  }
+}
+
 }  // namespace
 
 SeriesInfo read_series(const std::string& path, const ReadOptions& options,
@@ -389,149 +581,13 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
     if ((line_number & 0xFFFF) == 0) on_progress(file->fraction_read());
   };
 
+  const ReadTarget target{path, options, info, on_sample, on_segment_start};
   if (format == "euroc") {
-    for (const char* name : {"gyro_x", "gyro_y", "gyro_z"}) info.channels.push_back({name, "rad/s", true, 0.0, 0.0, ""});
-    for (const char* name : {"accel_x", "accel_y", "accel_z"}) info.channels.push_back({name, "m/s^2", false, 0.0, 0.0, ""});
-    TimedRows rows(path, options, info, on_sample, on_segment_start);
-    TextQuantizer quantizer(path, info.channels, [&](std::uint64_t line_at, std::int64_t time_ns, const std::vector<std::int64_t>& v) {
-      rows.add(line_at, time_ns, v);
-    });
-    std::vector<double> values(6);
-    std::vector<DecimalText> texts(6);
-    host::trajectory::EurocImuReader reader(in, path);
-    host::trajectory::ImuRow row;
-    for (;;) {
-      try {
-        if (!reader.next(row, quantizer.needs_values())) break;
-      } catch (const host::trajectory::DatasetError& error) {
-        throw InputError(error.what());
-      }
-      line_number = reader.line_number();
-      progress();
-      for (std::size_t i = 0; i < 3; ++i) {
-        values[i] = row.gyro_rad_s[static_cast<Eigen::Index>(i)];
-        values[i + 3] = row.accel_m_s2[static_cast<Eigen::Index>(i)];
-      }
-      for (std::size_t i = 0; i < 6; ++i) texts[i] = reader.value_decimals()[i];
-      quantizer.add(line_number, row.time_ns, values, texts);
-    }
-    if (reader.torn_lines() > 0) info.notes.push_back(reader.torn_note());
-    quantizer.finish();
-    rows.finish();
+    read_euroc(in, target, line_number, progress);
   } else if (format == "columns") {
-    if (options.columns.empty() || options.rate_hz <= 0) {
-      throw InputError(path + ": plain columns need --columns and --rate");
-    }
-    double unit_factor = 1.0;
-    std::string unit = options.unit;
-    if (unit == "deg/s") {
-      unit_factor = kPi / 180;
-      unit = "rad/s";
-    } else if (unit == "g") {
-      unit_factor = 9.80665;
-      unit = "m/s^2";
-    } else if (unit != "rad/s" && unit != "m/s^2" && unit != "1") {
-      throw InputError("unknown unit '" + options.unit + "' (rad/s, deg/s, m/s^2, g or 1)");
-    }
-    for (int column : options.columns) {
-      info.channels.push_back({"column_" + std::to_string(column), unit, unit == "rad/s", 0.0, 0.0, ""});
-    }
-    info.rate_hz = options.rate_hz;
-    TextQuantizer quantizer(
-        path, info.channels,
-        [&](std::uint64_t, std::int64_t, const std::vector<std::int64_t>& v) {
-          const auto time_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(info.samples) * 1e9 / info.rate_hz));
-          ++info.samples;
-          on_sample(info, time_ns, v);
-        },
-        unit_factor);
-    std::vector<double> values(options.columns.size());
-    std::vector<DecimalText> texts(options.columns.size());
-    const int needed = *std::max_element(options.columns.begin(), options.columns.end()) + 1;
-    std::vector<std::string_view> fields;
-    host::text::LineReader reader(in, path);
-    while (next_data_line(reader, fields, progress)) {
-      line_number = reader.line_number();
-      if (static_cast<int>(fields.size()) < needed) {
-        throw InputError(reader.where() + "expected at least " + std::to_string(needed) + " columns, found " +
-                         std::to_string(fields.size()));
-      }
-      for (std::size_t i = 0; i < options.columns.size(); ++i) {
-        const std::string_view field = fields[static_cast<std::size_t>(options.columns[i])];
-        values[i] = parse_double(field, path, line_number) * unit_factor;
-        texts[i] = host::text::parse_decimal(field);
-      }
-      quantizer.add(line_number, 0, values, texts);
-    }
-    if (reader.torn_lines() > 0) info.notes.push_back(reader.torn_note());
-    quantizer.finish();
+    read_columns(in, target, line_number, progress);
   } else if (format == "candump") {
-    // vimu frames: the raw wire integers are the estimator's input (exact), scaled by INFO.
-    bool have_scale = false;
-    std::uint32_t expected_counter = 0;
-    bool have_counter = false;
-    std::uint32_t counter_modulus = 0;
-    std::vector<std::int64_t> values(6), previous(6);
-    std::vector<std::vector<std::int64_t>> first_steps(6);  // for the record's LSB
-    host::BusDecoder::Options decoder_options;
-    decoder_options.node_mask = static_cast<std::uint16_t>(1U << options.node);
-    host::BusDecoder decoder(decoder_options, [&](const host::DecodedSample& sample) {
-      if (!have_scale) {
-        const protocol::DeviceInfo& device = *decoder.info(sample.node);
-        const double gyro = host::gyro_full_scale_rad_s(device) / 2147483648.0;
-        const double accel = host::accel_full_scale_m_s2(device) / 2147483648.0;
-        for (const char* name : {"gyro_x", "gyro_y", "gyro_z"}) info.channels.push_back({name, "rad/s", true, gyro, 0.0, ""});
-        for (const char* name : {"accel_x", "accel_y", "accel_z"}) info.channels.push_back({name, "m/s^2", false, accel, 0.0, ""});
-        info.rate_hz = options.rate_hz > 0 ? options.rate_hz : device.output_rate_hz;
-        counter_modulus = sample.resolution == host::WireResolution::Classic16 ? 256U : 0U;
-        have_scale = true;
-      }
-      if (have_counter && sample.raw.counter != expected_counter) {
-        const std::string context = path + ": sample counter " + std::to_string(sample.raw.counter) + " where " +
-                                    std::to_string(expected_counter) + " was expected";
-        if (options.gaps == GapPolicy::Refuse) throw InputError(context + " (samples lost); pass --gaps split");
-        ++info.segments;
-        info.notes.push_back(context + ": series split here");
-        on_segment_start();
-      }
-      have_counter = true;
-      expected_counter = counter_modulus != 0 ? (sample.raw.counter + 1) % counter_modulus : sample.raw.counter + 1;
-      for (std::size_t i = 0; i < 3; ++i) {
-        values[i] = sample.raw.gyro_fs_q31[i];
-        values[i + 3] = sample.raw.accel_fs_q31[i];
-      }
-      if (info.samples > 0 && first_steps[0].size() < kQuantumRows) {
-        for (std::size_t c = 0; c < 6; ++c) first_steps[c].push_back(std::llabs(values[c] - previous[c]));
-      }
-      previous = values;
-      ++info.samples;
-      on_sample(info, sample.sensor_time_ns, values);
-    });
-    drivers::candump::LogLine parsed;
-    drivers::candump::LineCounts counts;
-    host::text::LineReader reader(in, path, drivers::candump::kMaxLineBytes);
-    std::string_view text;
-    while (read_line(reader, text)) {
-      line_number = reader.line_number();
-      progress();
-      const auto error = drivers::candump::parse_line(text, parsed);
-      const bool data = drivers::candump::count_line(error, parsed, counts);
-      if (error != drivers::candump::ParseError::None && error != drivers::candump::ParseError::Empty) {
-        throw InputError(reader.where() + drivers::candump::describe(error));
-      }
-      if (data) decoder.push(parsed.frame);
-    }
-    if (reader.torn_lines() > 0) info.notes.push_back(reader.torn_note());
-    if (counts.remote_frames + counts.error_frames > 0) {
-      info.notes.push_back(std::to_string(counts.remote_frames) + " remote (RTR) and " + std::to_string(counts.error_frames) +
-                           " error frames counted, not decoded");
-    }
-    decoder.finish();
-    for (std::size_t c = 0; c < info.channels.size(); ++c) info.channels[c].lsb = integer_grid_step(first_steps[c]) * info.channels[c].scale;
-    if (decoder.samples_without_scale(static_cast<std::uint8_t>(options.node)) > 0) {
-      info.notes.push_back(std::to_string(decoder.samples_without_scale(static_cast<std::uint8_t>(options.node))) +
-                           " samples before the first INFO frame were skipped");
-    }
+    read_candump_series(in, target, line_number, progress);
   } else {
     throw InputError("unknown format '" + format + "' (auto, euroc, candump, columns)");
   }

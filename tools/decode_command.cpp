@@ -90,6 +90,89 @@ void print_counters(const char* link, std::uint8_t node, const host::stream::Str
              counters.frames_with(protocol::FrameVerdict::Accepted), problems.empty() ? "" : ", rejected:", problems);
 }
 
+// The serial stream's frames into the decoder; its counters, an unterminated tail as discarded.
+protocol::serial::DecoderCounters read_serial(std::istream& in, host::BusDecoder& decoder) {
+  protocol::serial::Decoder serial;
+  protocol::CanFrame frame;
+  char byte = 0;
+  while (in.get(byte)) {
+    if (serial.push(static_cast<std::uint8_t>(byte), frame)) decoder.push(frame);
+  }
+  protocol::serial::DecoderCounters counters = serial.counters();
+  counters.cobs.bytes_discarded += serial.pending();
+  return counters;
+}
+
+// A candump log's frames into the decoder; false (after naming the line) on a malformed line.
+bool read_candump(std::istream& in, const std::string& name, host::BusDecoder& decoder,
+                  drivers::candump::LineCounts& lines) {
+  host::text::LineReader reader(in, name, drivers::candump::kMaxLineBytes);
+  std::string_view line;
+  drivers::candump::LogLine parsed;
+  try {
+    while (reader.next_line(line)) {
+      const drivers::candump::ParseError error = drivers::candump::parse_line(line, parsed);
+      const bool data = drivers::candump::count_line(error, parsed, lines);
+      if (error != drivers::candump::ParseError::None && error != drivers::candump::ParseError::Empty) {
+        fmt::print(stderr, "vimu decode: {}{}: '{}'\n", reader.where(), drivers::candump::describe(error),
+                   std::string(line.substr(0, 120)));
+        return false;
+      }
+      if (data) decoder.push(parsed.frame, parsed.timestamp_ns);
+    }
+  } catch (const host::text::TextError& error) {
+    fmt::print(stderr, "vimu decode: {}\n", error.what());
+    return false;
+  }
+  lines.torn_lines = reader.torn_lines();
+  if (lines.torn_lines > 0) fmt::print(stderr, "vimu decode: {}\n", reader.torn_note());
+  if (in.bad()) throw std::runtime_error("read error on " + name);
+  return true;
+}
+
+// Per node and link: counters on stderr and in the summary JSON.
+nlohmann::ordered_json node_reports(const host::BusDecoder& decoder) {
+  nlohmann::ordered_json nodes = nlohmann::ordered_json::object();
+  for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) {
+    if (!protocol::node_in_mask(decoder.active_nodes(), node)) continue;
+    const auto& classic = decoder.guard(node, protocol::FrameFormat::Classic);
+    const auto& fd = decoder.guard(node, protocol::FrameFormat::Fd);
+    if (classic.counters().total_frames() != 0) print_counters("classic", node, classic);
+    if (fd.counters().total_frames() != 0) print_counters("fd", node, fd);
+    if (decoder.samples_without_scale(node) != 0) {
+      fmt::print(stderr, "node {}: {} samples arrived before any INFO frame and were not decoded; pass --profile\n",
+                 node, decoder.samples_without_scale(node));
+    }
+    nodes[std::to_string(node)] = {{"classic", counters_json(classic)},
+                                   {"fd", counters_json(fd)},
+                                   {"samples_without_scale", decoder.samples_without_scale(node)}};
+  }
+  return nodes;
+}
+
+// The link's own counters (log lines, serial packets) on stderr where they lost something, and in the JSON.
+void add_link_report(nlohmann::ordered_json& report, const std::string& name, const drivers::candump::LineCounts& lines,
+                     const std::optional<protocol::serial::DecoderCounters>& serial) {
+  report["torn_lines"] = lines.torn_lines;
+  report["lines"] = {{"data_frames", lines.data_frames},   {"fd_frames", lines.fd_frames},
+                     {"fd_error_state", lines.fd_error_state}, {"remote_frames", lines.remote_frames},
+                     {"error_frames", lines.error_frames}, {"blank", lines.blank_lines}};
+  if (lines.remote_frames + lines.error_frames != 0) {
+    fmt::print(stderr, "{}: {} remote (RTR) and {} error frames counted, not decoded\n", name, lines.remote_frames,
+               lines.error_frames);
+  }
+  if (!serial) return;
+  report["serial"] = {{"packets", serial->cobs.packets},
+                      {"bytes_discarded", serial->cobs.bytes_discarded},
+                      {"oversize", serial->cobs.oversize},
+                      {"malformed", serial->cobs.malformed},
+                      {"bad_packet_length", serial->bad_packet_length}};
+  if (serial->cobs.bytes_discarded != 0) {
+    fmt::print(stderr, "serial: {} bytes discarded while resynchronizing ({} oversize, {} malformed packets)\n",
+               serial->cobs.bytes_discarded, serial->cobs.oversize, serial->cobs.malformed);
+  }
+}
+
 int run_decode(const DecodeSettings& settings) {
   host::BusDecoder::Options options;
   options.bus_base = settings.bus_base;
@@ -117,75 +200,16 @@ int run_decode(const DecodeSettings& settings) {
   std::optional<protocol::serial::DecoderCounters> serial_counters;
   drivers::candump::LineCounts lines;
   if (settings.serial) {
-    protocol::serial::Decoder serial;
-    protocol::CanFrame frame;
-    char byte = 0;
-    while (in->get(byte)) {
-      if (serial.push(static_cast<std::uint8_t>(byte), frame)) decoder.push(frame);
-    }
-    serial_counters = serial.counters();
-    serial_counters->cobs.bytes_discarded += serial.pending();  // an unterminated tail
-  } else {
-    host::text::LineReader reader(*in, name, drivers::candump::kMaxLineBytes);
-    std::string_view line;
-    drivers::candump::LogLine parsed;
-    try {
-      while (reader.next_line(line)) {
-        const drivers::candump::ParseError error = drivers::candump::parse_line(line, parsed);
-        const bool data = drivers::candump::count_line(error, parsed, lines);
-        if (error != drivers::candump::ParseError::None && error != drivers::candump::ParseError::Empty) {
-          fmt::print(stderr, "vimu decode: {}{}: '{}'\n", reader.where(), drivers::candump::describe(error),
-                     std::string(line.substr(0, 120)));
-          return kExitFailure;
-        }
-        if (data) decoder.push(parsed.frame, parsed.timestamp_ns);
-      }
-    } catch (const host::text::TextError& error) {
-      fmt::print(stderr, "vimu decode: {}\n", error.what());
-      return kExitFailure;
-    }
-    lines.torn_lines = reader.torn_lines();
-    if (lines.torn_lines > 0) fmt::print(stderr, "vimu decode: {}\n", reader.torn_note());
-    if (in->bad()) throw std::runtime_error("read error on " + name);
+    serial_counters = read_serial(*in, decoder);
+  } else if (!read_candump(*in, name, decoder, lines)) {
+    return kExitFailure;
   }
   decoder.finish();
   std::fflush(out);
 
-  nlohmann::ordered_json report = {{"nodes", nlohmann::ordered_json::object()}};
-  for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) {
-    if (!protocol::node_in_mask(decoder.active_nodes(), node)) continue;
-    const auto& classic = decoder.guard(node, protocol::FrameFormat::Classic);
-    const auto& fd = decoder.guard(node, protocol::FrameFormat::Fd);
-    if (classic.counters().total_frames() != 0) print_counters("classic", node, classic);
-    if (fd.counters().total_frames() != 0) print_counters("fd", node, fd);
-    if (decoder.samples_without_scale(node) != 0) {
-      fmt::print(stderr, "node {}: {} samples arrived before any INFO frame and were not decoded; pass --profile\n",
-                 node, decoder.samples_without_scale(node));
-    }
-    report["nodes"][std::to_string(node)] = {{"classic", counters_json(classic)},
-                                           {"fd", counters_json(fd)},
-                                           {"samples_without_scale", decoder.samples_without_scale(node)}};
-  }
+  nlohmann::ordered_json report = {{"nodes", node_reports(decoder)}};
   report["foreign_frames"] = decoder.foreign_frames();
-  report["torn_lines"] = lines.torn_lines;
-  report["lines"] = {{"data_frames", lines.data_frames},   {"fd_frames", lines.fd_frames},
-                   {"fd_error_state", lines.fd_error_state}, {"remote_frames", lines.remote_frames},
-                   {"error_frames", lines.error_frames}, {"blank", lines.blank_lines}};
-  if (lines.remote_frames + lines.error_frames != 0) {
-    fmt::print(stderr, "{}: {} remote (RTR) and {} error frames counted, not decoded\n", name, lines.remote_frames,
-               lines.error_frames);
-  }
-  if (serial_counters) {
-    report["serial"] = {{"packets", serial_counters->cobs.packets},
-                      {"bytes_discarded", serial_counters->cobs.bytes_discarded},
-                      {"oversize", serial_counters->cobs.oversize},
-                      {"malformed", serial_counters->cobs.malformed},
-                      {"bad_packet_length", serial_counters->bad_packet_length}};
-    if (serial_counters->cobs.bytes_discarded != 0) {
-      fmt::print(stderr, "serial: {} bytes discarded while resynchronizing ({} oversize, {} malformed packets)\n",
-                 serial_counters->cobs.bytes_discarded, serial_counters->cobs.oversize, serial_counters->cobs.malformed);
-    }
-  }
+  add_link_report(report, name, lines, serial_counters);
   if (!settings.summary_json.empty()) {
     std::ofstream summary(settings.summary_json);
     summary << report.dump(2) << '\n';

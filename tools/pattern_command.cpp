@@ -21,17 +21,78 @@
 
 namespace vimu::tools {
 
-Command add_pattern_command(cli::App& app) {
-  struct Settings {
-    std::string profile{firmware::kDefaultProfileName};
-    std::string encoding = "classic";
-    std::uint64_t count = 600;
-    std::uint16_t node = 0;
-    std::uint16_t bus_base = protocol::kDefaultBusBaseId;
-    std::string interface = "vcan0";
-    std::string output = "-";
+namespace {
+
+struct PatternSettings {
+  std::string profile{firmware::kDefaultProfileName};
+  std::string encoding = "classic";
+  std::uint64_t count = 600;
+  std::uint16_t node = 0;
+  std::uint16_t bus_base = protocol::kDefaultBusBaseId;
+  std::string interface = "vcan0";
+  std::string output = "-";
+};
+
+int run_pattern(const PatternSettings& settings) {
+  const firmware::DeviceProfile& profile = *firmware::find_profile(settings.profile);
+  const protocol::DeviceInfo info = firmware::device_info(profile, 0x5EED0001U);
+  const auto node = static_cast<std::uint8_t>(settings.node);
+  std::ofstream file;
+  std::ostream* out = &std::cout;
+  if (settings.output != "-") {
+    file.open(settings.output, std::ios::binary);
+    if (!file) throw std::runtime_error("cannot open " + settings.output + " for writing");
+    out = &file;
+  }
+  constexpr std::int64_t kLogEpochNs = 1700000000LL * 1000000000LL;
+  std::uint32_t info_counter = 0;
+  auto emit = [&](const protocol::CanFrame& frame, std::int64_t time_ns) {
+    if (settings.encoding == "serial") {
+      std::uint8_t bytes[protocol::serial::kMaxWireBytes];
+      const std::size_t size = protocol::serial::encode_packet(frame, bytes, sizeof bytes);
+      out->write(reinterpret_cast<const char*>(bytes), static_cast<std::streamsize>(size));
+    } else {
+      *out << drivers::candump::format_line(kLogEpochNs + time_ns, settings.interface, frame) << '\n';
+    }
   };
-  auto settings = std::make_shared<Settings>();
+  const bool classic = settings.encoding == "classic";
+  for (std::uint64_t index = 0; index < settings.count; ++index) {
+    const protocol::SampleRecord sample = test_pattern_sample(index, profile.output_rate_hz);
+    const auto time_ns = static_cast<std::int64_t>(sample.sensor_time_ns);
+    // INFO at start and once a second, scheduled by sample count.
+    if (index % profile.output_rate_hz == 0) {
+      protocol::CanFrame frame;
+      if (classic) {
+        for (std::uint8_t page = 0; page < protocol::classic::kInfoPageCount; ++page) {
+          protocol::classic::encode_info_page(info, page, static_cast<std::uint8_t>(info_counter++),
+                                              settings.bus_base, node, frame);
+          emit(frame, time_ns);
+        }
+      } else {
+        protocol::fd::encode_info(info, info_counter++, settings.bus_base, node, frame);
+        emit(frame, time_ns);
+      }
+    }
+    if (classic) {
+      protocol::classic::SampleFrames frames;
+      protocol::classic::encode_sample(sample, settings.bus_base, node, frames);
+      std::int64_t offset_ns = 0;
+      for (const auto& frame : frames) emit(frame, time_ns + (offset_ns += 50000));
+    } else {
+      protocol::CanFrame frame;
+      protocol::fd::encode_sample(sample, settings.bus_base, node, frame);
+      emit(frame, time_ns + 50000);
+    }
+  }
+  out->flush();
+  if (!*out) throw std::runtime_error("write failed for " + settings.output);
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_pattern_command(cli::App& app) {
+  auto settings = std::make_shared<PatternSettings>();
   cli::App* command = app.add_subcommand(
       "pattern", "Write a deterministic test pattern of vimu frames: a candump -L log (classic, fd) or a serial byte stream");
   add_profile_option(*command, settings->profile, "device profile announced in INFO")->capture_default_str();
@@ -45,61 +106,7 @@ Command add_pattern_command(cli::App& app) {
       ->check([](const std::string& name) { return interface_name_problem(name); })
       ->capture_default_str();
   command->add_option("-o,--output", settings->output, "output file, - for stdout")->capture_default_str();
-  return {command, [settings]() {
-            const firmware::DeviceProfile& profile = *firmware::find_profile(settings->profile);
-            const protocol::DeviceInfo info = firmware::device_info(profile, 0x5EED0001U);
-            const auto node = static_cast<std::uint8_t>(settings->node);
-            std::ofstream file;
-            std::ostream* out = &std::cout;
-            if (settings->output != "-") {
-              file.open(settings->output, std::ios::binary);
-              if (!file) throw std::runtime_error("cannot open " + settings->output + " for writing");
-              out = &file;
-            }
-            constexpr std::int64_t kLogEpochNs = 1700000000LL * 1000000000LL;
-            std::uint32_t info_counter = 0;
-            auto emit = [&](const protocol::CanFrame& frame, std::int64_t time_ns) {
-              if (settings->encoding == "serial") {
-                std::uint8_t bytes[protocol::serial::kMaxWireBytes];
-                const std::size_t size = protocol::serial::encode_packet(frame, bytes, sizeof bytes);
-                out->write(reinterpret_cast<const char*>(bytes), static_cast<std::streamsize>(size));
-              } else {
-                *out << drivers::candump::format_line(kLogEpochNs + time_ns, settings->interface, frame) << '\n';
-              }
-            };
-            const bool classic = settings->encoding == "classic";
-            for (std::uint64_t index = 0; index < settings->count; ++index) {
-              const protocol::SampleRecord sample = test_pattern_sample(index, profile.output_rate_hz);
-              const auto time_ns = static_cast<std::int64_t>(sample.sensor_time_ns);
-              // INFO at start and once a second, scheduled by sample count.
-              if (index % profile.output_rate_hz == 0) {
-                protocol::CanFrame frame;
-                if (classic) {
-                  for (std::uint8_t page = 0; page < protocol::classic::kInfoPageCount; ++page) {
-                    protocol::classic::encode_info_page(info, page, static_cast<std::uint8_t>(info_counter++),
-                                                        settings->bus_base, node, frame);
-                    emit(frame, time_ns);
-                  }
-                } else {
-                  protocol::fd::encode_info(info, info_counter++, settings->bus_base, node, frame);
-                  emit(frame, time_ns);
-                }
-              }
-              if (classic) {
-                protocol::classic::SampleFrames frames;
-                protocol::classic::encode_sample(sample, settings->bus_base, node, frames);
-                std::int64_t offset_ns = 0;
-                for (const auto& frame : frames) emit(frame, time_ns + (offset_ns += 50000));
-              } else {
-                protocol::CanFrame frame;
-                protocol::fd::encode_sample(sample, settings->bus_base, node, frame);
-                emit(frame, time_ns + 50000);
-              }
-            }
-            out->flush();
-            if (!*out) throw std::runtime_error("write failed for " + settings->output);
-            return kExitOk;
-          }};
+  return {command, [settings]() { return run_pattern(*settings); }};
 }
 
 }  // namespace vimu::tools
