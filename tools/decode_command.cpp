@@ -213,6 +213,7 @@ int run_decode(const DecodeSettings& settings) {
   if (!settings.summary_json.empty()) {
     std::ofstream summary(settings.summary_json);
     summary << report.dump(2) << '\n';
+    summary.close();  // a full disk shows at the flush
     if (!summary) throw std::runtime_error("cannot write " + settings.summary_json);
   }
   return kExitOk;

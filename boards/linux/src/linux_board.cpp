@@ -306,6 +306,7 @@ int run(firmware::ImuConfig config, const RunSettings& settings, TruthFeed* feed
                                          {"injected", injected}};
     std::ofstream report(settings.report_json);
     report << json.dump(2) << '\n';
+    report.close();  // a full disk shows at the flush
     if (!report) throw std::runtime_error("cannot write " + settings.report_json);
   }
   return c.frames_dropped > 0 && settings.fail_on_drop ? 1 : 0;
