@@ -68,7 +68,8 @@ Interval unified_interval(const Cost& cost, double estimate, double minimum, dou
     const double curvature_part = 2 * one_sided - 4 * (cost(inside / std::numbers::sqrt2) - minimum);
     if (curvature_part > 0) sigma_mu = inside * inside / std::sqrt(2 * curvature_part);
   }
-  const auto level = [&](double k) { return minimum + 0.5 * unified_critical_value(k * k / sigma_mu, confidence); };
+  const UnifiedOrdering ordering(confidence);
+  const auto level = [&](double k) { return minimum + 0.5 * ordering.critical_value(k * k / sigma_mu); };
   const double high = upper_end(inside, level);
   double low = 0;
   if (identified) {

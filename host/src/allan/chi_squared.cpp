@@ -54,25 +54,34 @@ namespace {
 double normal_cdf(double z) { return 0.5 * std::erfc(-z / std::numbers::sqrt2); }
 }  // namespace
 
-double unified_critical_value(double mu_over_sigma, double confidence) {
-  const double two_sided = std::sqrt(chi_squared_quantile(confidence, 1.0));
+UnifiedOrdering::UnifiedOrdering(double confidence)
+    : confidence_(confidence),
+      one_sided_(chi_squared_quantile(2 * confidence - 1, 1.0)),
+      two_sided_(chi_squared_quantile(confidence, 1.0)) {}
+
+double UnifiedOrdering::critical_value(double mu_over_sigma) const {
+  const double two_sided = std::sqrt(two_sided_);
   const double m = mu_over_sigma;
-  if (!(m > 0)) return chi_squared_quantile(2 * confidence - 1, 1.0);  // mu = 0 (NaN too: the smaller, stated)
+  if (!(m > 0)) return one_sided_;  // mu = 0 (NaN too: the smaller, stated)
   if (m >= two_sided) return two_sided * two_sided;
   // The acceptance region in x is {x : t(x; mu) <= d^2}: [mu - d, mu + d] where x >= 0, and
   // where x < 0 (best mu = 0, t = mu^2 - 2 x mu) x >= mu / 2 - d^2 / (2 mu). Its probability
-  // rises with d; find the d that holds `confidence`.
+  // rises with d; find the d that holds the confidence.
   const auto probability = [m](double d) {
     const double lower = m >= d ? m - d : m / 2 - d * d / (2 * m);
     return normal_cdf(d) - normal_cdf(lower - m);
   };
-  double low = std::sqrt(chi_squared_quantile(2 * confidence - 1, 1.0)), high = two_sided;
+  double low = std::sqrt(one_sided_), high = two_sided;
   for (int i = 0; i < 100 && high - low > 1e-12; ++i) {
     const double middle = 0.5 * (low + high);
-    (probability(middle) < confidence ? low : high) = middle;
+    (probability(middle) < confidence_ ? low : high) = middle;
   }
   const double d = 0.5 * (low + high);
   return d * d;
+}
+
+double unified_critical_value(double mu_over_sigma, double confidence) {
+  return UnifiedOrdering(confidence).critical_value(mu_over_sigma);
 }
 
 }  // namespace vimu::host::allan

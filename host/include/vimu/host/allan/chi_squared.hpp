@@ -15,6 +15,15 @@ double chi_squared_quantile(double p, double k);
 // (3.84) from mu = z sigma on (two-sided there), so that the interval covers mu at the
 // confidence for every mu, and the data alone decide between an upper limit and a two-sided
 // interval (the bound of a fixed rule over-covers near mu = 0 and under-identifies).
+class UnifiedOrdering {
+ public:
+  explicit UnifiedOrdering(double confidence);
+  double critical_value(double mu_over_sigma) const;
+
+ private:
+  double confidence_, one_sided_, two_sided_;  // chi2(2 confidence - 1, 1), chi2(confidence, 1)
+};
+// The same, for one value (the quantiles computed anew: use the class in loops).
 double unified_critical_value(double mu_over_sigma, double confidence);
 
 }  // namespace vimu::host::allan
