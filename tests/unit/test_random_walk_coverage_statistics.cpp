@@ -1,7 +1,7 @@
 // Coverage of the block likelihood's K interval where the record barely resolves K: the case
 // of the still-periods Monte Carlo (issue 14: four 600 s still runs, K crossing N near 500 s),
 // where a fixed likelihood rise covered 98.4 % of 1,800 axis-seeds against the goal of 90-98 %.
-// The seeds are fixed; each bound is one a 95 % interval meets with probability >= 99.7 %.
+// The seeds are fixed; each bound is one a 95 % interval meets with probability >= 99.8 %.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,7 +19,7 @@ struct Coverage {
   int covered = 0, identified = 0, runs = 0;
 };
 
-// `runs` records of `segments` still runs of `run_s` seconds: white noise N plus random walk K,
+// `runs` records, each kSegments still runs of kRunS seconds: white noise N plus random walk K,
 // as integers of 1e-6 (a sensor's LSB), K refined with N known.
 Coverage likelihood_coverage(double random_walk, int runs, std::uint64_t first_seed) {
   constexpr double kTau0 = 0.01, kWhiteNoise = 0.02, kLsb = 1e-6, kRunS = 600;
@@ -50,8 +50,8 @@ Coverage likelihood_coverage(double random_walk, int runs, std::uint64_t first_s
 }
 
 // K crossing N at 520 s, as the course set's gyroscope in 600 s still runs: identified in a
-// few percent of records. 400 runs of a 95 % interval cover 366-394 with probability 99.9 %;
-// more than 392 (the goal's 98 %) has probability 0.3 %. The fixed rise covered 395.
+// few percent of records. 400 runs of a 95 % interval cover 366-392 (392: the goal's 98 %) with
+// probability 99.8 % (binomial); the fixed rise covered 395, which has probability 5e-5.
 TEST(RandomWalkCoverage, BelowTheRecordsResolutionCoversAtTheConfidence) {
   const double random_walk = std::sqrt(3.0) * 0.02 / 520;
   const Coverage c = likelihood_coverage(random_walk, 400, 1000);
@@ -62,7 +62,7 @@ TEST(RandomWalkCoverage, BelowTheRecordsResolutionCoversAtTheConfidence) {
 }
 
 // No random walk at all: the interval excludes K = 0 (wrongly) 5 % of the time (200 runs: 21
-// or more with probability 0.1 %), and [0, bound] covers it otherwise.
+// or more with probability 0.12 %), and [0, bound] covers it otherwise.
 TEST(RandomWalkCoverage, AbsentRandomWalkIsIdentifiedAtMostAtTheTestsLevel) {
   const Coverage c = likelihood_coverage(0, 200, 5000);
   std::printf("K 0: covered %d of %d, identified %d\n", c.covered, c.runs, c.identified);
