@@ -368,23 +368,26 @@ std::string detect_format(const std::string& path) {
   return "columns";
 }
 
-// What a format's reader fills: the record's description, through the caller's callbacks.
+// What a format's reader fills: the record's description, through the caller's callbacks. One
+// member function per format.
 struct ReadTarget {
   const std::string& path;
   const ReadOptions& options;
   SeriesInfo& info;
   const SampleCallback& on_sample;
   const std::function<void()>& on_segment_start;
+
+  template <typename Progress>
+  void read_euroc(std::istream& in, std::uint64_t& line_number, Progress& progress) const;
+  template <typename Progress>
+  void read_columns(std::istream& in, std::uint64_t& line_number, Progress& progress) const;
+  template <typename Progress>
+  void read_candump(std::istream& in, std::uint64_t& line_number, Progress& progress) const;
 };
 
 // A EuRoC imu0/data.csv: time, gyro, accel; values quantized from their text.
 template <typename Progress>
-void read_euroc(std::istream& in, const ReadTarget& target, std::uint64_t& line_number, Progress& progress) {
-  const std::string& path = target.path;
-  const ReadOptions& options = target.options;
-  SeriesInfo& info = target.info;
-  const SampleCallback& on_sample = target.on_sample;
-  const std::function<void()>& on_segment_start = target.on_segment_start;
+void ReadTarget::read_euroc(std::istream& in, std::uint64_t& line_number, Progress& progress) const {
   for (const char* name : {"gyro_x", "gyro_y", "gyro_z"}) info.channels.push_back({name, "rad/s", true, 0.0, 0.0, ""});
   for (const char* name : {"accel_x", "accel_y", "accel_z"}) info.channels.push_back({name, "m/s^2", false, 0.0, 0.0, ""});
   TimedRows rows(path, options, info, on_sample, on_segment_start);
@@ -417,11 +420,7 @@ void read_euroc(std::istream& in, const ReadTarget& target, std::uint64_t& line_
 
 // Plain numeric columns at a given rate (--columns, --rate, --unit).
 template <typename Progress>
-void read_columns(std::istream& in, const ReadTarget& target, std::uint64_t& line_number, Progress& progress) {
-  const std::string& path = target.path;
-  const ReadOptions& options = target.options;
-  SeriesInfo& info = target.info;
-  const SampleCallback& on_sample = target.on_sample;
+void ReadTarget::read_columns(std::istream& in, std::uint64_t& line_number, Progress& progress) const {
   if (options.columns.empty() || options.rate_hz <= 0) {
     throw InputError(path + ": plain columns need --columns and --rate");
   }
@@ -525,12 +524,10 @@ class CandumpSamples {
 
 // A candump log of vimu frames: the raw wire integers are the estimator's input (exact), scaled by INFO.
 template <typename Progress>
-void read_candump_series(std::istream& in, const ReadTarget& target, std::uint64_t& line_number, Progress& progress) {
-  const std::string& path = target.path;
-  SeriesInfo& info = target.info;
-  CandumpSamples samples(target);
+void ReadTarget::read_candump(std::istream& in, std::uint64_t& line_number, Progress& progress) const {
+  CandumpSamples samples(*this);
   host::BusDecoder::Options decoder_options;
-  decoder_options.node_mask = static_cast<std::uint16_t>(1U << target.options.node);
+  decoder_options.node_mask = static_cast<std::uint16_t>(1U << options.node);
   host::BusDecoder decoder(decoder_options, [&](const host::DecodedSample& sample) { samples.add(sample, decoder); });
   drivers::candump::LogLine parsed;
   drivers::candump::LineCounts counts;
@@ -553,7 +550,7 @@ void read_candump_series(std::istream& in, const ReadTarget& target, std::uint64
   }
   decoder.finish();
   samples.set_lsb();
-  const auto node = static_cast<std::uint8_t>(target.options.node);
+  const auto node = static_cast<std::uint8_t>(options.node);
   if (decoder.samples_without_scale(node) > 0) {
     info.notes.push_back(std::to_string(decoder.samples_without_scale(node)) +
                          " samples before the first INFO frame were skipped");
@@ -583,11 +580,11 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
 
   const ReadTarget target{path, options, info, on_sample, on_segment_start};
   if (format == "euroc") {
-    read_euroc(in, target, line_number, progress);
+    target.read_euroc(in, line_number, progress);
   } else if (format == "columns") {
-    read_columns(in, target, line_number, progress);
+    target.read_columns(in, line_number, progress);
   } else if (format == "candump") {
-    read_candump_series(in, target, line_number, progress);
+    target.read_candump(in, line_number, progress);
   } else {
     throw InputError("unknown format '" + format + "' (auto, euroc, candump, columns)");
   }

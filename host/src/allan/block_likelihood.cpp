@@ -41,7 +41,8 @@ struct Interval {
 template <typename Cost>
 Interval unified_interval(const Cost& cost, double estimate, double minimum, double zero_cost, double bottom_k,
                           double top_k, double confidence) {
-  const double one_sided = 0.5 * chi_squared_quantile(2 * confidence - 1, 1.0);
+  const UnifiedOrdering ordering(confidence);
+  const double one_sided = 0.5 * ordering.critical_value(0);  // chi2(2 confidence - 1, 1) / 2
   const double rise_at_zero = zero_cost - minimum;
   const bool identified = rise_at_zero > one_sided;
   // cost(inside) <= level(inside) and cost(outside) > level(outside); in K.
@@ -68,7 +69,6 @@ Interval unified_interval(const Cost& cost, double estimate, double minimum, dou
     const double curvature_part = 2 * one_sided - 4 * (cost(inside / std::numbers::sqrt2) - minimum);
     if (curvature_part > 0) sigma_mu = inside * inside / std::sqrt(2 * curvature_part);
   }
-  const UnifiedOrdering ordering(confidence);
   const auto level = [&](double k) { return minimum + 0.5 * ordering.critical_value(k * k / sigma_mu); };
   const double high = upper_end(inside, level);
   double low = 0;

@@ -63,7 +63,7 @@ double UnifiedOrdering::critical_value(double mu_over_sigma) const {
   const double two_sided = std::sqrt(two_sided_);
   const double m = mu_over_sigma;
   if (!(m > 0)) return one_sided_;  // mu = 0 (NaN too: the smaller, stated)
-  if (m >= two_sided) return two_sided * two_sided;
+  if (m >= two_sided) return two_sided_;
   // The acceptance region in x is {x : t(x; mu) <= d^2}: [mu - d, mu + d] where x >= 0, and
   // where x < 0 (best mu = 0, t = mu^2 - 2 x mu) x >= mu / 2 - d^2 / (2 mu). Its probability
   // rises with d; find the d that holds the confidence.
