@@ -22,7 +22,10 @@ check_cxx_source_compiles("#include <array>\nint main(){std::array<int,2> a{1,2}
   VIMU_HAVE_GENERAL_REGS_ONLY)
 unset(CMAKE_REQUIRED_FLAGS)
 if(VIMU_HAVE_GENERAL_REGS_ONLY)
-  list(APPEND VIMU_EMBEDDED_FLAGS -mgeneral-regs-only)
+  # Without vector registers GCC copies and clears structs of a few hundred bytes (a step's bias
+  # states, the truth) with `rep movs`/`rep stos`, whose start-up cost on this class of x86 was
+  # 10 % of a firmware step (tools/bench-firmware.sh: course 332 -> 298 ns); plain moves instead.
+  list(APPEND VIMU_EMBEDDED_FLAGS -mgeneral-regs-only -mstringop-strategy=unrolled_loop)
 elseif(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   message(FATAL_ERROR "GCC without -mgeneral-regs-only: the firmware float guard cannot be applied")
 else()

@@ -302,9 +302,10 @@ void ImuEmulator::emit_frames(StepOutput& out) {
                                             out.frames[out.frame_count++]);
       }
     }
-    protocol::classic::SampleFrames frames;
-    protocol::classic::encode_sample(out.sample, base, node, frames);
-    for (const auto& frame : frames) out.frames[out.frame_count++] = frame;
+    protocol::classic::encode_sample(out.sample, base, node,
+                                     std::span<protocol::CanFrame, protocol::classic::kFramesPerSample>(
+                                         &out.frames[out.frame_count], protocol::classic::kFramesPerSample));
+    out.frame_count += protocol::classic::kFramesPerSample;
     return;
   }
   if (out.info_sent) protocol::fd::encode_info(info_, info_counter_++, base, node, out.frames[out.frame_count++]);

@@ -73,7 +73,8 @@ std::uint8_t frame_crc(std::uint32_t id, const std::uint8_t* data) {
   return Crc8SaeJ1850::finish(crc);
 }
 
-void encode_sample(const SampleRecord& sample, std::uint16_t bus_base, std::uint8_t node, SampleFrames& out) {
+void encode_sample(const SampleRecord& sample, std::uint16_t bus_base, std::uint8_t node,
+                   std::span<CanFrame, kFramesPerSample> out) {
   const auto counter = static_cast<std::uint8_t>(sample.counter);
   start_frame(out[0], bus_base, node, FrameKind::Rate, counter);
   encode_axes(out[0], sample.gyro_fs_q31);

@@ -4,6 +4,8 @@
 
 #include "firmware_config.hpp"
 #include "vimu/firmware/math/gaussian.hpp"
+#include "vimu/firmware/motion/course_trajectory.hpp"
+#include "vimu/protocol/classic.hpp"
 
 namespace {
 
@@ -39,6 +41,67 @@ void BM_GaussianDraw(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// The step's parts alone, on the same configuration: where its time goes (docs/firmware.md).
+void BM_PartCourseTruth(benchmark::State& state) {
+  const vimu::firmware::CourseTrajectory course;
+  vimu::firmware::TruthSample truth;
+  std::int64_t time_ns = 0;
+  for (auto _ : state) {
+    course.at(time_ns, false, truth);
+    benchmark::DoNotOptimize(truth.specific_force_m_s2[2]);
+    time_ns += 5000000;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+// Both sensors' error models (every term on), as step() runs them.
+void BM_PartErrorModels(benchmark::State& state) {
+  const vimu::firmware::ImuConfig config =
+      vimu::bench::everything_on(vimu::firmware::MotionKind::Course, vimu::firmware::Encoding::Classic);
+  const vimu::firmware::Xoshiro256 seeded(config.seed);
+  vimu::firmware::SensorErrorModel gyro, accel;
+  gyro.configure(config.gyro, config.enabled_terms, config.rate_hz, seeded, 0);
+  accel.configure(config.accel, config.enabled_terms & ~static_cast<std::uint32_t>(vimu::firmware::kGSensitivity),
+                  config.rate_hz, seeded, 1);
+  const std::array<vimu::firmware::Q32, 3> rate = {vimu::firmware::Q32::from_ratio(1, 10), vimu::firmware::Q32{},
+                                                   vimu::firmware::Q32::from_ratio(3, 10)};
+  const std::array<vimu::firmware::Q32, 3> force = {vimu::firmware::Q32{}, vimu::firmware::Q32::from_ratio(1, 2),
+                                                    vimu::firmware::Q32::from_ratio(981, 100)};
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(gyro.apply(rate, force, vimu::firmware::Q32::from_int(5)));
+    benchmark::DoNotOptimize(accel.apply(force, force, vimu::firmware::Q32::from_int(5)));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+// The 18 normal draws of a sample (white noise, random walk, bias instability on 6 axes), each
+// from its own stream as in the error models, without the arithmetic around them.
+void BM_PartEighteenDraws(benchmark::State& state) {
+  std::array<vimu::firmware::Xoshiro256, 18> streams;
+  vimu::firmware::Xoshiro256 generator(1);
+  for (auto& stream : streams) {
+    generator.jump();
+    stream = generator;
+  }
+  for (auto _ : state) {
+    for (auto& stream : streams) benchmark::DoNotOptimize(vimu::firmware::standard_normal(stream));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+void BM_PartClassicFraming(benchmark::State& state) {
+  vimu::protocol::SampleRecord sample{};
+  sample.gyro_fs_q31 = {123 << 16, -456 << 16, 789 << 16};
+  sample.accel_fs_q31 = {-1000 << 16, 2000 << 16, 30000 << 16};
+  vimu::protocol::classic::SampleFrames frames;
+  for (auto _ : state) {
+    vimu::protocol::classic::encode_sample(sample, 0x100, 1, frames);
+    benchmark::DoNotOptimize(frames[2].data[7]);
+    ++sample.counter;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
 }  // namespace
 
 BENCHMARK(BM_StaticClassic);
@@ -47,4 +110,8 @@ BENCHMARK(BM_CourseClassicWithTruthPose);
 BENCHMARK(BM_StaticFd);
 BENCHMARK(BM_StaticSerial);
 BENCHMARK(BM_GaussianDraw);
+BENCHMARK(BM_PartCourseTruth);
+BENCHMARK(BM_PartErrorModels);
+BENCHMARK(BM_PartEighteenDraws);
+BENCHMARK(BM_PartClassicFraming);
 BENCHMARK_MAIN();

@@ -5,6 +5,7 @@
 // profile 1, so a frame is bound to its identifier. Byte tables: protocol/README.md.
 #include <array>
 #include <cstdint>
+#include <span>
 
 #include "vimu/protocol/can_frame.hpp"
 #include "vimu/protocol/frame_check.hpp"
@@ -35,8 +36,10 @@ using SampleFrames = std::array<CanFrame, kFramesPerSample>;
 
 std::uint8_t frame_crc(std::uint32_t id, const std::uint8_t* data);
 
-// Encoders: fill complete frames (id, length, data, CRC).
-void encode_sample(const SampleRecord& sample, std::uint16_t bus_base, std::uint8_t node, SampleFrames& out);
+// Encoders: fill complete frames (id, length, data, CRC). A sample's frames go into any three
+// consecutive frames (a SampleFrames, or a caller's larger list: no copy).
+void encode_sample(const SampleRecord& sample, std::uint16_t bus_base, std::uint8_t node,
+                   std::span<CanFrame, kFramesPerSample> out);
 void encode_info_page(const DeviceInfo& info, std::uint8_t page, std::uint8_t info_counter,
                       std::uint16_t bus_base, std::uint8_t node, CanFrame& out);
 

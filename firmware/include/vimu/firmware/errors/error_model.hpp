@@ -212,8 +212,8 @@ class SensorErrorModel {
   VIMU_OWN_FRAME Q32 markov_step(std::size_t axis, std::size_t term, Q32 drive_draw);
   VIMU_OWN_FRAME Q32 sinusoid_sample(std::size_t axis);
   VIMU_OWN_FRAME Q32 oscillation_step(std::size_t axis, std::size_t term, Q32 drive_re, Q32 drive_im);
-  Q32 white_sample(std::size_t axis);
-  Q32 oscillation_sample(std::size_t axis);
+  VIMU_INLINE_ON_PC Q32 white_sample(std::size_t axis);
+  VIMU_INLINE_ON_PC Q32 oscillation_sample(std::size_t axis);
   std::uint32_t enabled_ = 0;
   std::uint32_t rate_hz_ = 1;
   std::array<AxisDiscrete, 3> axes_{};

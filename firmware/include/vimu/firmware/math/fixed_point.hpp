@@ -29,10 +29,14 @@ inline constexpr bool kNativeInt128 = false;
 // 128-bit type) the stack bound is the sum of the frames along the deepest call path, and
 // inlining a function whose callees draw puts its frame on that path. On x86 the compiler
 // decides (there the calls cost time and the stack does not matter).
+// VIMU_INLINE_ON_PC: a small per-sample helper inlined on x86 (a call there costs more than its
+// body), left to the compiler on a microcontroller (where its size counts against the flash).
 #if defined(__SIZEOF_INT128__) && !defined(VIMU_PORTABLE_INT128)
 #define VIMU_OWN_FRAME [[gnu::always_inline]] inline
+#define VIMU_INLINE_ON_PC [[gnu::always_inline]] inline
 #else
 #define VIMU_OWN_FRAME [[gnu::noinline]]
+#define VIMU_INLINE_ON_PC
 #endif
 
 inline constexpr std::int64_t kInt64Max = std::numeric_limits<std::int64_t>::max();
