@@ -1,5 +1,6 @@
 # Benchmarks (Google Benchmark) and the step counter used for callgrind and determinism.
 add_executable(count_firmware_steps count_firmware_steps.cpp)
+add_subdirectory(output_digest)
 target_link_libraries(count_firmware_steps PRIVATE vimu_board_common vimu_firmware vimu_warnings)
 if(VIMU_BUILD_TESTS)
   add_executable(allan_monte_carlo allan_monte_carlo.cpp)
