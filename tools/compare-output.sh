@@ -2,11 +2,13 @@
 # Whether a change of the firmware core changed its output: runs two builds (e.g. a worktree of
 # the previous commit and this one) on the same settings and compares the bytes. Every
 # built-in profile, static and course motion, classic and CAN FD framing, the truth file, a
-# fed motion (vimu synth's course), and the boards' serial stream with every error term on
-# (native_sim).
+# fed motion (vimu synth's course), the boards' serial stream with every error term on
+# (native_sim), and the core's digest over every configuration, native and portable
+# (tests/bench/output_digest: frames, serial bytes, truth, biases).
 # Usage: tools/compare-output.sh OLD_BUILD_DIR NEW_BUILD_DIR [SAMPLES]   (build dirs of the release preset)
 # e.g.:  git worktree add /tmp/vimu-old HEAD~1 && (cd /tmp/vimu-old && cmake --preset release &&
-#        cmake --build build/release --target vimu vimu_native_sim) && tools/compare-output.sh /tmp/vimu-old/build/release build/release
+#        cmake --build build/release --target vimu vimu_native_sim firmware_output_digest firmware_output_digest_portable) &&
+#        tools/compare-output.sh /tmp/vimu-old/build/release build/release
 set -euo pipefail
 old=${1:?old build dir}; new=${2:?new build dir}; samples=${3:-20000}
 work=$(mktemp -d "${TMPDIR:-/tmp}/vimu-compare.XXXXXX")
@@ -50,5 +52,19 @@ for side in old new; do
   cut -d' ' -f2- "$work/$side.log" >"$work/$side.frames"
 done
 compare "fed motion" frames
+# Every profile x motion x encoding x error set x truth pose at the core's interface, native and on
+# the portable 128-bit arithmetic with the MCU's options (tests/bench/output_digest), where both
+# builds have the digest (it came after 2026-12-23's 8fa84ee).
+for digest in firmware_output_digest firmware_output_digest_portable; do
+  if [ -x "$old/tests/bench/output_digest/$digest" ] && [ -x "$new/tests/bench/output_digest/$digest" ]; then
+    for side in old new; do
+      build=$old; [ "$side" = new ] && build=$new
+      "$build/tests/bench/output_digest/$digest" "$samples" >"$work/$side.digest"
+    done
+    compare "$digest ($(grep -vc refused "$work/new.digest") configurations)" digest
+  else
+    echo "compare-output: $digest is not in both builds; not compared"
+  fi
+done
 echo "compare-output: $same identical, $differ different ($samples samples each)"
 [ "$differ" -eq 0 ]

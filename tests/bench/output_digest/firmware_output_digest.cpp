@@ -1,8 +1,8 @@
 // A digest of everything the emulator emits (CAN frames, serial bytes, the truth with and
 // without the pose, the reported biases) for every built-in profile x motion x encoding x
 // {profile's errors, every error term} x {truth pose, none}, one line per configuration.
-// tools/compare-firmware-output.sh builds it against an earlier revision's firmware and this
-// checkout's: speed work must leave every line equal (issue 18: the same frames, bit for bit).
+// tools/compare-output.sh compares two builds' lines: speed work must leave every line equal
+// (issue 18: the same frames, bit for bit).
 // Usage: firmware_output_digest [STEPS]   (default 20000 samples per configuration)
 #include <cstdio>
 #include <cstdlib>
