@@ -147,6 +147,13 @@ constexpr Fixed<R> multiply(Fixed<A> a, Fixed<B> b) {
   return Fixed<R>::from_raw(saturate64(round_shift(product, A + B - R)));
 }
 
+// a * b in Q62 for two unit-range values (sines, cosines, rotation entries: |a|, |b| < 1.25, as
+// sin_cos's outputs are): |a b| < 1.57, so the rounded product always fits and, unlike
+// multiply<62>, needs no saturation test. The same bits as multiply<62> for such values.
+constexpr Fixed<62> multiply_units(Fixed<62> a, Fixed<62> b) {
+  return Fixed<62>::from_raw(static_cast<std::int64_t>(round_shift(Int128{a.raw()} * b.raw(), 62)));
+}
+
 // Physical quantities inside the firmware: SI units in Q32.32 (range +-2^31, resolution
 // 2.3e-10); unit-range values (sin, cos, rotation entries) in Q2.62... stored as Q62.
 using Q32 = Fixed<32>;

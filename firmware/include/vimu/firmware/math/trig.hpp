@@ -91,7 +91,10 @@ constexpr SinCos sin_cos(BinaryAngle angle) {
   const std::int64_t c = trig_detail::sine_entry(index + 64U);
   const Int128 sin_sum = Int128{s} * cos_d + Int128{c} * sin_d;
   const Int128 cos_sum = Int128{c} * cos_d - Int128{s} * sin_d;
-  return {Q62::from_raw(saturate64(round_shift(sin_sum, 62))), Q62::from_raw(saturate64(round_shift(cos_sum, 62)))};
+  // |s|, |c| <= 2^62, 0 < cos_d <= 2^62 and 0 <= sin_d < 2^57: each sum is below 2^124 + 2^119, so
+  // the results are below 2^62 + 2^57 (unit range, no saturation needed).
+  return {Q62::from_raw(static_cast<std::int64_t>(round_shift(sin_sum, 62))),
+          Q62::from_raw(static_cast<std::int64_t>(round_shift(cos_sum, 62)))};
 }
 
 // Radians (Q32) to a binary angle: multiply by 1 / (2 pi) and keep the fraction of a turn.

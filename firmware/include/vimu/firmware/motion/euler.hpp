@@ -20,8 +20,8 @@ class EulerZyx {
   //   wy = pitch' cos(roll) + yaw' sin(roll) cos(pitch)
   //   wz = -pitch' sin(roll) + yaw' cos(roll) cos(pitch)
   std::array<Q32, 3> body_rates(Q32 roll_rate, Q32 pitch_rate, Q32 yaw_rate) const {
-    const Q62 sr_cp = multiply<62>(roll_.sin, pitch_.cos);
-    const Q62 cr_cp = multiply<62>(roll_.cos, pitch_.cos);
+    const Q62 sr_cp = multiply_units(roll_.sin, pitch_.cos);
+    const Q62 cr_cp = multiply_units(roll_.cos, pitch_.cos);
     return {roll_rate - multiply<32>(yaw_rate, pitch_.sin),
             multiply<32>(pitch_rate, roll_.cos) + multiply<32>(yaw_rate, sr_cp),
             -multiply<32>(pitch_rate, roll_.sin) + multiply<32>(yaw_rate, cr_cp)};
@@ -51,7 +51,7 @@ class EulerZyx {
 
  private:
   EulerZyx(SinCos roll, SinCos pitch, SinCos yaw) : roll_(roll), pitch_(pitch), yaw_(yaw) {
-    auto m = [](Q62 a, Q62 b) { return multiply<62>(a, b); };
+    auto m = [](Q62 a, Q62 b) { return multiply_units(a, b); };  // sines, cosines and their products
     const Q62 sr = roll.sin, cr = roll.cos, sp = pitch.sin, cp = pitch.cos, sy = yaw.sin, cy = yaw.cos;
     r_[0] = {m(cy, cp), m(m(cy, sp), sr) - m(sy, cr), m(m(cy, sp), cr) + m(sy, sr)};
     r_[1] = {m(sy, cp), m(m(sy, sp), sr) + m(cy, cr), m(m(sy, sp), cr) - m(cy, sr)};
@@ -65,7 +65,7 @@ class EulerZyx {
 inline std::array<Q62, 4> quaternion_from_half_angles(BinaryAngle half_roll, BinaryAngle half_pitch,
                                                       BinaryAngle half_yaw) {
   const SinCos r = sin_cos(half_roll), p = sin_cos(half_pitch), y = sin_cos(half_yaw);
-  auto m3 = [](Q62 a, Q62 b, Q62 c) { return multiply<62>(multiply<62>(a, b), c); };
+  auto m3 = [](Q62 a, Q62 b, Q62 c) { return multiply_units(multiply_units(a, b), c); };
   return {m3(r.cos, p.cos, y.cos) + m3(r.sin, p.sin, y.sin), m3(r.sin, p.cos, y.cos) - m3(r.cos, p.sin, y.sin),
           m3(r.cos, p.sin, y.cos) + m3(r.sin, p.cos, y.sin), m3(r.cos, p.cos, y.sin) - m3(r.sin, p.sin, y.cos)};
 }
