@@ -65,12 +65,13 @@ bool find_unique_misroute(const CanFrame& frame, std::uint16_t bus_base, const I
 
 }  // namespace
 
+// Over the id's two bytes (low first) and data bytes 1..7: nine bytes, as two slices of four and one.
+static_assert(kCrcByte == 0 && kFrameLength == 8);
 std::uint8_t frame_crc(std::uint32_t id, const std::uint8_t* data) {
-  std::uint8_t crc = Crc8SaeJ1850::kInit;
-  crc = Crc8SaeJ1850::update(crc, static_cast<std::uint8_t>(id & 0xFFU));
-  crc = Crc8SaeJ1850::update(crc, static_cast<std::uint8_t>((id >> 8U) & 0xFFU));
-  crc = Crc8SaeJ1850::update(crc, data + 1, kFrameLength - 1U);
-  return Crc8SaeJ1850::finish(crc);
+  std::uint8_t crc = Crc8SaeJ1850::update(Crc8SaeJ1850::kInit, static_cast<std::uint8_t>(id & 0xFFU),
+                                          static_cast<std::uint8_t>((id >> 8U) & 0xFFU), data[1], data[2]);
+  crc = Crc8SaeJ1850::update(crc, data[3], data[4], data[5], data[6]);
+  return Crc8SaeJ1850::finish(Crc8SaeJ1850::update(crc, data[7]));
 }
 
 void encode_sample(const SampleRecord& sample, std::uint16_t bus_base, std::uint8_t node,

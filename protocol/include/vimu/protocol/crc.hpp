@@ -36,6 +36,17 @@ constexpr std::array<std::uint32_t, 1U << Bits> make_crc32_reflected_table(std::
   return table;
 }
 inline constexpr auto kCrc8SaeJ1850Table = make_crc8_table(0x1D);
+// Slicing by four (1 KB): slice k maps a byte to its CRC followed by k zero bytes, so four bytes
+// take one dependent lookup instead of four (the table CRC is linear: T[a ^ b] = T[a] ^ T[b]).
+constexpr std::array<std::array<std::uint8_t, 256>, 4> make_crc8_slices(const std::array<std::uint8_t, 256>& table) {
+  std::array<std::array<std::uint8_t, 256>, 4> slices{};
+  slices[0] = table;
+  for (std::size_t k = 1; k < slices.size(); ++k) {
+    for (std::size_t i = 0; i < 256; ++i) slices[k][i] = table[slices[k - 1][i]];
+  }
+  return slices;
+}
+inline constexpr auto kCrc8SaeJ1850Slices = make_crc8_slices(kCrc8SaeJ1850Table);
 inline constexpr auto kCrc32cTable = make_crc32_reflected_table(0x82F63B78U);
 
 // CRC-32C a nibble at a time from a 16-entry table (64 bytes instead of 1 KB): what a board
@@ -59,11 +70,18 @@ struct Crc8SaeJ1850 {
   static constexpr std::uint8_t kInit = 0xFF;
   static constexpr std::uint8_t kXorOut = 0xFF;
   static constexpr std::uint8_t update(std::uint8_t crc, const std::uint8_t* data, std::size_t size) {
-    for (std::size_t i = 0; i < size; ++i) crc = crc_detail::kCrc8SaeJ1850Table[crc ^ data[i]];
+    std::size_t i = 0;
+    for (; i + 4 <= size; i += 4) crc = update(crc, data[i], data[i + 1], data[i + 2], data[i + 3]);
+    for (; i < size; ++i) crc = crc_detail::kCrc8SaeJ1850Table[crc ^ data[i]];
     return crc;
   }
   static constexpr std::uint8_t update(std::uint8_t crc, std::uint8_t byte) {
     return crc_detail::kCrc8SaeJ1850Table[crc ^ byte];
+  }
+  // Four bytes in order, by the slices.
+  static constexpr std::uint8_t update(std::uint8_t crc, std::uint8_t b0, std::uint8_t b1, std::uint8_t b2, std::uint8_t b3) {
+    const auto& slice = crc_detail::kCrc8SaeJ1850Slices;
+    return static_cast<std::uint8_t>(slice[3][crc ^ b0] ^ slice[2][b1] ^ slice[1][b2] ^ slice[0][b3]);
   }
   static constexpr std::uint8_t finish(std::uint8_t crc) { return static_cast<std::uint8_t>(crc ^ kXorOut); }
   static constexpr std::uint8_t compute(const std::uint8_t* data, std::size_t size) {
