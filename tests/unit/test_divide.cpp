@@ -138,6 +138,7 @@ TEST(Divide, TheRestoringDivisionIsTheOneOf128BitIntegers) {
     const std::uint64_t divisor = splitmix(state) | (i % 2 == 0 ? std::uint64_t{1} << 63 : 1U);
     const std::uint64_t high = splitmix(state) % divisor, low = splitmix(state);
     const NativeU128 expected = ((static_cast<NativeU128>(high) << 64) | low) / divisor;
+    ASSERT_EQ(vimu::firmware::divide_128_by_64_bitwise(high, low, divisor), static_cast<std::uint64_t>(expected));
     ASSERT_EQ(vimu::firmware::divide_128_by_64(high, low, divisor), static_cast<std::uint64_t>(expected));
   }
 }

@@ -163,7 +163,7 @@ using Q30 = Fixed<30>;
 // floor((high 2^64 + low) / divisor) for high < divisor (so the quotient fits 64 bits), by
 // restoring division one bit at a time, in 64-bit words only (on a 32-bit core a general
 // 128-bit division's frames were 400 bytes of stack).
-constexpr std::uint64_t divide_128_by_64(std::uint64_t high, std::uint64_t low, std::uint64_t divisor) {
+constexpr std::uint64_t divide_128_by_64_bitwise(std::uint64_t high, std::uint64_t low, std::uint64_t divisor) {
   std::uint64_t quotient = 0;
   for (int bit = 0; bit < 64; ++bit) {
     const bool carry = (high >> 63U) != 0;
@@ -176,6 +176,14 @@ constexpr std::uint64_t divide_128_by_64(std::uint64_t high, std::uint64_t low, 
     }
   }
   return quotient;
+}
+// The same quotient; where the 128-bit type is native, by its division (the Gaussian tail's two
+// divisions took most of that rare path's time bit by bit).
+constexpr std::uint64_t divide_128_by_64(std::uint64_t high, std::uint64_t low, std::uint64_t divisor) {
+  if constexpr (kNativeInt128) {
+    if (high < divisor) return static_cast<std::uint64_t>(((static_cast<UInt128>(high) << 64U) | low) / divisor);
+  }
+  return divide_128_by_64_bitwise(high, low, divisor);
 }
 
 // n / d (d != 0) in 64-bit words. A Cortex-M has no 64-bit divide, and libgcc's (__udivmoddi4,
