@@ -89,6 +89,21 @@ void BM_PartEighteenDraws(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// The same 18 streams' generator steps alone (xoshiro256++, no normal transform): a floor of the
+// draws, which the output is defined by.
+void BM_PartEighteenGeneratorSteps(benchmark::State& state) {
+  std::array<vimu::firmware::Xoshiro256, 18> streams;
+  vimu::firmware::Xoshiro256 generator(1);
+  for (auto& stream : streams) {
+    generator.jump();
+    stream = generator;
+  }
+  for (auto _ : state) {
+    for (auto& stream : streams) benchmark::DoNotOptimize(stream.next());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
 void BM_PartClassicFraming(benchmark::State& state) {
   vimu::protocol::SampleRecord sample{};
   sample.gyro_fs_q31 = {123 << 16, -456 << 16, 789 << 16};
@@ -113,5 +128,6 @@ BENCHMARK(BM_GaussianDraw);
 BENCHMARK(BM_PartCourseTruth);
 BENCHMARK(BM_PartErrorModels);
 BENCHMARK(BM_PartEighteenDraws);
+BENCHMARK(BM_PartEighteenGeneratorSteps);
 BENCHMARK(BM_PartClassicFraming);
 BENCHMARK_MAIN();
