@@ -61,9 +61,32 @@ constexpr std::uint32_t crc32c_byte_by_nibbles(std::uint32_t crc, std::uint8_t b
 }
 #if defined(VIMU_PROTOCOL_SMALL_CRC_TABLES)
 inline constexpr auto crc32c_byte = crc32c_byte_by_nibbles;
+inline constexpr bool kCrc32cSlices = false;
 #else
 inline constexpr auto crc32c_byte = crc32c_byte_by_table;
+inline constexpr bool kCrc32cSlices = true;
 #endif
+// Slicing by eight (8 KB, where the tables are not small): slice k maps a byte to its CRC
+// followed by k zero bytes, so eight bytes take one dependent step instead of eight (a CAN FD
+// sample's 46 bytes: 11 steps instead of 46).
+constexpr std::array<std::array<std::uint32_t, 256>, 8> make_crc32c_slices() {
+  std::array<std::array<std::uint32_t, 256>, 8> slices{};
+  if constexpr (kCrc32cSlices) {
+    slices[0] = kCrc32cTable;
+    for (std::size_t k = 1; k < slices.size(); ++k) {
+      for (std::size_t i = 0; i < 256; ++i) slices[k][i] = crc32c_byte_by_table(slices[k - 1][i], 0);
+    }
+  }
+  return slices;
+}
+inline constexpr auto kCrc32cSlicesTable = make_crc32c_slices();
+constexpr std::uint32_t crc32c_eight(std::uint32_t crc, const std::uint8_t* data) {
+  const auto& s = kCrc32cSlicesTable;
+  crc ^= static_cast<std::uint32_t>(data[0]) | (static_cast<std::uint32_t>(data[1]) << 8U) |
+         (static_cast<std::uint32_t>(data[2]) << 16U) | (static_cast<std::uint32_t>(data[3]) << 24U);
+  return s[7][crc & 0xFFU] ^ s[6][(crc >> 8U) & 0xFFU] ^ s[5][(crc >> 16U) & 0xFFU] ^ s[4][crc >> 24U] ^ s[3][data[4]] ^
+         s[2][data[5]] ^ s[1][data[6]] ^ s[0][data[7]];
+}
 }  // namespace crc_detail
 
 struct Crc8SaeJ1850 {
@@ -93,7 +116,11 @@ struct Crc32c {
   static constexpr std::uint32_t kInit = 0xFFFFFFFFU;
   static constexpr std::uint32_t kXorOut = 0xFFFFFFFFU;
   static constexpr std::uint32_t update(std::uint32_t crc, const std::uint8_t* data, std::size_t size) {
-    for (std::size_t i = 0; i < size; ++i) crc = crc_detail::crc32c_byte(crc, data[i]);
+    std::size_t i = 0;
+    if constexpr (crc_detail::kCrc32cSlices) {
+      for (; i + 8 <= size; i += 8) crc = crc_detail::crc32c_eight(crc, data + i);
+    }
+    for (; i < size; ++i) crc = crc_detail::crc32c_byte(crc, data[i]);
     return crc;
   }
   static constexpr std::uint32_t update(std::uint32_t crc, std::uint8_t byte) { return crc_detail::crc32c_byte(crc, byte); }
