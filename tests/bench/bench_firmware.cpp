@@ -41,6 +41,27 @@ void BM_GaussianDraw(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// Two emulators stepped alternately, per step: the same time as one emulator's means the step
+// is not waiting on its own dependency chains (the other's work would fill them).
+void BM_CourseClassicTwoInterleaved(benchmark::State& state) {
+  vimu::firmware::ImuConfig config = vimu::bench::everything_on(vimu::firmware::MotionKind::Course, vimu::firmware::Encoding::Classic);
+  static vimu::firmware::ImuEmulator first, second;
+  static vimu::firmware::StepOutput first_out, second_out;
+  const bool configured = first.configure(config) == vimu::firmware::ConfigError::None;
+  config.seed += 1;
+  if (!configured || second.configure(config) != vimu::firmware::ConfigError::None) {
+    state.SkipWithError("configuration refused");
+    return;
+  }
+  for (auto _ : state) {
+    first.step(first_out);
+    second.step(second_out);
+    benchmark::DoNotOptimize(first_out.frames[0].data[0]);
+    benchmark::DoNotOptimize(second_out.frames[0].data[0]);
+  }
+  state.SetItemsProcessed(2 * state.iterations());
+}
+
 // The step's parts alone, on the same configuration: where its time goes (docs/firmware.md).
 void BM_PartCourseTruth(benchmark::State& state) {
   const vimu::firmware::CourseTrajectory course;
@@ -122,6 +143,7 @@ void BM_PartClassicFraming(benchmark::State& state) {
 BENCHMARK(BM_StaticClassic);
 BENCHMARK(BM_CourseClassic);
 BENCHMARK(BM_CourseClassicWithTruthPose);
+BENCHMARK(BM_CourseClassicTwoInterleaved);
 BENCHMARK(BM_StaticFd);
 BENCHMARK(BM_StaticSerial);
 BENCHMARK(BM_GaussianDraw);
