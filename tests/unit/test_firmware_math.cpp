@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "vimu/firmware/math/exp_log.hpp"
 #include "vimu/firmware/math/fixed_point.hpp"
@@ -98,6 +99,81 @@ TEST(Ziggurat, TablesMatchLongDouble) {
   }
   // The top layer must close the ziggurat: its area x[255] (1 - f(x[255])) equals v.
   EXPECT_NEAR(static_cast<double>(x[255] * (1 - f(x[255]))), static_cast<double>(v), 1e-9);
+}
+
+// The wedge pre-test's premise: the firmware's exp(-h) is within kWedgeExpErrorQ62 of the true
+// value wherever a wedge evaluates it (h = x^2 / 2 up to the tail's start, 6.68), here with a
+// factor 1024 to spare, on a dense grid and at every layer's interval ends.
+TEST(ExpLog, DenseAccuracyOverTheWedgesIsFarWithinThePretestsBound) {
+  const long double bound = std::ldexp(static_cast<long double>(ziggurat::kWedgeExpErrorQ62), -62) / 1024;
+  long double worst = 0;
+  auto check = [&](std::int64_t h_q32) {
+    const long double exact = std::exp(-q(h_q32, 32));
+    worst = std::max(worst, std::fabs(q(exp_negative(Q32::from_raw(h_q32)).raw(), 62) - exact));
+  };
+  for (std::int64_t h = 0; h < (std::int64_t{7} << 32); h += 140737) check(h);  // 213,000 points
+  for (std::size_t i = 1; i < 256; ++i) {
+    check(ziggurat::kTables.wedge_a_q32[i]);
+    check(ziggurat::kTables.wedge_b_q32[i]);
+  }
+  EXPECT_LT(worst, bound) << "worst " << static_cast<double>(worst);
+}
+
+// The pre-test never contradicts the exact test y < E(h): on every layer, for uniform wedge
+// points and for heights packed around the decision boundary (where a wrong bound would show).
+// It decides most uniform wedge points, or it would not save the exp.
+TEST(Ziggurat, WedgePretestAgreesWithTheExactTest) {
+  using namespace ziggurat;
+  Xoshiro256 rng(2026);
+  long uniform = 0, decided = 0, boundary_decided = 0;
+  for (std::size_t layer = 1; layer < 256; ++layer) {
+    const std::uint64_t lowest_mantissa = kTables.inner_ratio[layer];
+    const std::int64_t f_outer = kTables.density_q62[layer], f_inner = kTables.density_q62[layer + 1];
+    for (int k = 0; k < 400; ++k) {
+      const std::uint64_t span = (std::uint64_t{1} << kMantissaBits) - lowest_mantissa;
+      const std::uint64_t mantissa = lowest_mantissa + rng.next() % span;
+      const auto x = static_cast<std::int64_t>(
+          multiply_shift_unsigned(mantissa, static_cast<std::uint64_t>(kTables.x_q32[layer]), kMantissaBits));
+      const std::int64_t h = half_square_q32(x);
+      const std::int64_t exact = exp_negative(Q32::from_raw(h)).raw();
+      const std::int64_t y = f_outer + static_cast<std::int64_t>(multiply_shift_unsigned(
+                                           static_cast<std::uint64_t>(f_inner - f_outer), rng.next() >> 2U, 62));
+      const WedgeDecision d = wedge_pretest(layer, h, y);
+      ++uniform;
+      if (d != WedgeDecision::Undecided) {
+        ++decided;
+        ASSERT_EQ(d == WedgeDecision::Accept, y < exact) << "layer " << layer << " h " << h << " y " << y;
+      }
+      for (const std::int64_t offset : {std::int64_t{-3} << 21, std::int64_t{-1} << 21, (std::int64_t{-1} << 20) - 1, std::int64_t{-1},
+                                        std::int64_t{0}, std::int64_t{1}, std::int64_t{1} << 20, std::int64_t{1} << 21,
+                                        std::int64_t{3} << 21}) {
+        const WedgeDecision near = wedge_pretest(layer, h, exact + offset);
+        if (near == WedgeDecision::Undecided) continue;
+        // Next to E(h) the bounds cannot decide (their margins are err, E's error is below err / 1024).
+        ASSERT_GT(offset < 0 ? -offset : offset, 1) << "layer " << layer;
+        ++boundary_decided;
+        ASSERT_EQ(near == WedgeDecision::Accept, exact + offset < exact) << "layer " << layer << " offset " << offset;
+      }
+      ASSERT_EQ(wedge_accepts(layer, h, y), y < exact);
+    }
+    // The interval's ends, where the chord meets E, and points outside it, where the bounds do not
+    // hold (the pre-test must leave them to E), with heights around E(h).
+    const std::int64_t a = kTables.wedge_a_q32[layer], b = kTables.wedge_b_q32[layer];
+    for (const std::int64_t h : {a, a + 1, b - 1, b, a - (std::int64_t{1} << 28), b + (std::int64_t{1} << 28)}) {
+      if (h < 0) continue;
+      const std::int64_t exact = exp_negative(Q32::from_raw(h)).raw();
+      for (const std::int64_t offset : {std::int64_t{-1} << 40, std::int64_t{-1} << 30, std::int64_t{-1}, std::int64_t{0},
+                                        std::int64_t{1} << 30, std::int64_t{1} << 40}) {
+        const WedgeDecision d = wedge_pretest(layer, h, exact + offset);
+        if (d != WedgeDecision::Undecided) {
+          ASSERT_EQ(d == WedgeDecision::Accept, offset < 0) << "layer " << layer << " h " << h;
+        }
+      }
+    }
+  }
+  EXPECT_GT(decided, uniform * 9 / 10) << decided << " of " << uniform;
+  std::printf("wedge pre-test: %ld of %ld uniform wedge points decided; %ld decided near E(h), all agreeing\n", decided, uniform,
+              boundary_decided);
 }
 
 TEST(Random, StreamsFromJumpsDiffer) {

@@ -12,6 +12,32 @@ std::uint64_t inner_ratio_of(std::size_t layer) {
   }
 }
 
+WedgeDecision wedge_pretest(std::size_t layer, std::int64_t h, std::int64_t y) {
+  if constexpr (kCompactTables) {
+    return WedgeDecision::Undecided;
+  } else {
+    const std::int64_t a = kTables.wedge_a_q32[layer], b = kTables.wedge_b_q32[layer];
+    if (layer == 0 || h < a || h > b || a >= b) return WedgeDecision::Undecided;
+    const std::int64_t exp_a = kTables.wedge_exp_a_q62[layer], exp_b = kTables.wedge_exp_b_q62[layer];
+    constexpr std::int64_t kErr = kWedgeExpErrorQ62;
+    constexpr Int128 kOneQ32 = Int128{1} << 32;
+    // y - 2 err >= exp_a + (exp_b - exp_a)(h - a) / (b - a), times (b - a) > 0.
+    if ((Int128{y} - 2 * kErr - exp_a) * (b - a) >= Int128{exp_b - exp_a} * (h - a)) return WedgeDecision::Reject;
+    // y + err < (exp_b - err)(1 + (b - h)) and (exp_a - err)(1 - (h - a)), times 2^32.
+    const Int128 scaled_y = (Int128{y} + kErr) * kOneQ32;
+    if (scaled_y < Int128{exp_b - kErr} * (kOneQ32 + (b - h)) || scaled_y < Int128{exp_a - kErr} * (kOneQ32 - (h - a))) {
+      return WedgeDecision::Accept;
+    }
+    return WedgeDecision::Undecided;
+  }
+}
+
+bool wedge_accepts(std::size_t layer, std::int64_t half_square_q32, std::int64_t y_q62) {
+  const WedgeDecision decision = wedge_pretest(layer, half_square_q32, y_q62);
+  if (decision != WedgeDecision::Undecided) return decision == WedgeDecision::Accept;
+  return y_q62 < exp_negative(Q32::from_raw(half_square_q32)).raw();
+}
+
 Q32 draw_slow_path(Xoshiro256& rng, std::uint64_t bits) {
   for (;;) {
     const auto layer = static_cast<std::size_t>(bits & 0xFFU);
@@ -44,11 +70,7 @@ Q32 draw_slow_path(Xoshiro256& rng, std::uint64_t bits) {
     // f_inner > f_outer (nearer the centre), height < 2^62 and 0 <= x < 2^36: unsigned products.
     const std::int64_t y = f_outer + static_cast<std::int64_t>(multiply_shift_unsigned(
                                          static_cast<std::uint64_t>(f_inner - f_outer), height_bits, 62));
-    const auto half_square =
-        static_cast<std::int64_t>(multiply_shift_unsigned(static_cast<std::uint64_t>(x), static_cast<std::uint64_t>(x), 33));
-    if (y < exp_negative(Q32::from_raw(half_square)).raw()) {
-      return Q32::from_raw(negative ? -x : x);
-    }
+    if (wedge_accepts(layer, half_square_q32(x), y)) return Q32::from_raw(negative ? -x : x);
     bits = rng.next();
   }
 }

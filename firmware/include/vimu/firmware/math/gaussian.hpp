@@ -37,6 +37,9 @@ struct Tables {
   std::array<std::uint32_t, kCompactTables ? kLayers : 0> inner_ratio_high{};  // its top 32 bits (>> 23)
   std::array<std::int64_t, kCompactTables ? 0 : kLayers + 1> density_q62{};  // f(x[i])
   std::array<std::uint64_t, kCompactTables ? kLayers + 1 : 0> x_q62{};      // the edges as built (all < 2^64)
+  // Per layer, the wedge pre-test's interval [a, b] of h = x^2 / 2 (Q32) and E(a), E(b), E the
+  // firmware's exp(-h) in Q62 (wedge_test below).
+  std::array<std::int64_t, kCompactTables ? 0 : kLayers> wedge_a_q32{}, wedge_b_q32{}, wedge_exp_a_q62{}, wedge_exp_b_q62{};
 };
 
 // exp(-x^2 / 2) of a layer edge in Q62; x < 4 fits a uint64 in Q62, so x^2 fits a uint128.
@@ -47,6 +50,15 @@ constexpr Int128 density_of_edge(Int128 x_q62) {
                           static_cast<Int128>((square.high << 1U) | (square.low >> 63U)));
 }
 
+
+// h = x^2 / 2 in Q32 for x in Q32 (floor), as the wedge test forms it.
+constexpr std::int64_t half_square_q32(std::int64_t x_q32) {
+  return static_cast<std::int64_t>(
+      multiply_shift_unsigned(static_cast<std::uint64_t>(x_q32), static_cast<std::uint64_t>(x_q32), 33));
+}
+// The lower end of a wedge's h interval is taken this many Q32 units below the inner edge: a
+// wedge's x is at most a few units below it (the edges' Q32 rounding); wedge_test checks anyway.
+inline constexpr std::int64_t kWedgeSlackQ32 = 16;
 
 // Built in 128-bit Q62 throughout (the recursion amplifies rounding), stored rounded.
 consteval Tables make_tables() {
@@ -70,6 +82,15 @@ consteval Tables make_tables() {
     } else {
       t.x_q32[i] = static_cast<std::int64_t>(round_shift(x[i], 30));
       t.density_q62[i] = static_cast<std::int64_t>(f(x[i]));
+    }
+  }
+  if constexpr (!kCompactTables) {
+    for (std::size_t i = 1; i < kLayers; ++i) {
+      const std::int64_t inner = t.x_q32[i + 1] > kWedgeSlackQ32 ? t.x_q32[i + 1] - kWedgeSlackQ32 : 0;
+      t.wedge_a_q32[i] = half_square_q32(inner);
+      t.wedge_b_q32[i] = half_square_q32(t.x_q32[i]);
+      t.wedge_exp_a_q62[i] = static_cast<std::int64_t>(exp_negative_q62(Int128{t.wedge_a_q32[i]} << 30));
+      t.wedge_exp_b_q62[i] = static_cast<std::int64_t>(exp_negative_q62(Int128{t.wedge_b_q32[i]} << 30));
     }
   }
   for (std::size_t i = 0; i < kLayers; ++i) {
@@ -119,6 +140,21 @@ inline std::int64_t edge_density_q62(std::size_t i) {
 }  // namespace ziggurat
 
 namespace ziggurat {
+// The wedge's decision, y < E(h) with E(h) = exp_negative(h) (Q62; h = x^2 / 2 in Q32), decided
+// without computing E where bounds suffice. exp(-h) is convex, so on the layer's interval
+// [a, b] it lies below the chord through (a, e^-a), (b, e^-b) and above its tangents at a and b.
+// With |E - exp| <= kWedgeExpErrorQ62 (checked densely against long double in the tests, where
+// it is below 2^-10 of this bound), in exact 128-bit cross-multiplied comparisons:
+//   y >= chord_E(h) + 2 err                    -> y >= E(h): reject
+//   y <  (E(b) - err)(1 + b - h) - err, or the same with the tangent at a -> y < E(h): accept
+// else (about 3 % of wedges), or where h falls outside [a, b], E itself. Same decisions, so the
+// same draws, bit for bit; where the tables are compact (a microcontroller) E always.
+enum class WedgeDecision : std::uint8_t { Accept, Reject, Undecided };
+inline constexpr std::int64_t kWedgeExpErrorQ62 = std::int64_t{1} << 20;
+WedgeDecision wedge_pretest(std::size_t layer, std::int64_t half_square_q32, std::int64_t y_q62);
+// The whole decision: the pre-test, then E where it is undecided.
+bool wedge_accepts(std::size_t layer, std::int64_t half_square_q32, std::int64_t y_q62);
+
 // The rare paths (about 1 % of draws): the tail beyond r and the wedges between layers.
 // Kept out of line so that the fast path stays small enough to inline.
 Q32 draw_slow_path(Xoshiro256& rng, std::uint64_t first_bits);
