@@ -38,7 +38,7 @@ struct Tables {
   std::array<std::int64_t, kCompactTables ? 0 : kLayers + 1> density_q62{};  // f(x[i])
   std::array<std::uint64_t, kCompactTables ? kLayers + 1 : 0> x_q62{};      // the edges as built (all < 2^64)
   // Per layer, the wedge pre-test's interval [a, b] of h = x^2 / 2 (Q32) and E(a), E(b), E the
-  // firmware's exp(-h) in Q62 (wedge_test below).
+  // firmware's exp(-h) in Q62 (wedge_pretest below).
   std::array<std::int64_t, kCompactTables ? 0 : kLayers> wedge_a_q32{}, wedge_b_q32{}, wedge_exp_a_q62{}, wedge_exp_b_q62{};
 };
 
@@ -57,7 +57,7 @@ constexpr std::int64_t half_square_q32(std::int64_t x_q32) {
       multiply_shift_unsigned(static_cast<std::uint64_t>(x_q32), static_cast<std::uint64_t>(x_q32), 33));
 }
 // The lower end of a wedge's h interval is taken this many Q32 units below the inner edge: a
-// wedge's x is at most a few units below it (the edges' Q32 rounding); wedge_test checks anyway.
+// wedge's x is at most a few units below it (the edges' Q32 rounding); wedge_pretest checks anyway.
 inline constexpr std::int64_t kWedgeSlackQ32 = 16;
 
 // Built in 128-bit Q62 throughout (the recursion amplifies rounding), stored rounded.
@@ -147,7 +147,7 @@ namespace ziggurat {
 // it is below 2^-10 of this bound), in exact 128-bit cross-multiplied comparisons:
 //   y >= chord_E(h) + 2 err                    -> y >= E(h): reject
 //   y <  (E(b) - err)(1 + b - h) - err, or the same with the tangent at a -> y < E(h): accept
-// else (about 3 % of wedges), or where h falls outside [a, b], E itself. Same decisions, so the
+// else (about 0.3 % of wedges), or where h falls outside [a, b], E itself. Same decisions, so the
 // same draws, bit for bit; where the tables are compact (a microcontroller) E always.
 enum class WedgeDecision : std::uint8_t { Accept, Reject, Undecided };
 inline constexpr std::int64_t kWedgeExpErrorQ62 = std::int64_t{1} << 20;
