@@ -301,6 +301,7 @@ std::array<Q32, 3> SensorErrorModel::apply(const std::array<Q32, 3>& truth, cons
   // In parts, each its own frame: the draws' deep calls (the Gaussian tail) then sit on a
   // small stack (a microcontroller's bound is the sum along the deepest path).
   std::array<Q32, 3> measured = apply_matrices(truth, specific_force);
+  VIMU_UNROLL_AXES_ON_PC
   for (std::size_t axis = 0; axis < 3; ++axis) measured[axis] = apply_axis(axis, measured[axis], temperature_offset_degc);
   return measured;
 }

@@ -31,12 +31,17 @@ inline constexpr bool kNativeInt128 = false;
 // decides (there the calls cost time and the stack does not matter).
 // VIMU_INLINE_ON_PC: a small per-sample helper inlined on x86 (a call there costs more than its
 // body), left to the compiler on a microcontroller (where its size counts against the flash).
+// VIMU_UNROLL_AXES_ON_PC, before a loop over the three axes: unrolled on x86, where the constant
+// axis makes every field's address a constant offset (the error models: 147 -> 122 ns a sample);
+// a loop on a microcontroller (unrolled there it took 48 B of flash for 22 instructions).
 #if defined(__SIZEOF_INT128__) && !defined(VIMU_PORTABLE_INT128)
 #define VIMU_OWN_FRAME [[gnu::always_inline]] inline
 #define VIMU_INLINE_ON_PC [[gnu::always_inline]] inline
+#define VIMU_UNROLL_AXES_ON_PC _Pragma("GCC unroll 3")
 #else
 #define VIMU_OWN_FRAME [[gnu::noinline]]
 #define VIMU_INLINE_ON_PC
+#define VIMU_UNROLL_AXES_ON_PC
 #endif
 
 inline constexpr std::int64_t kInt64Max = std::numeric_limits<std::int64_t>::max();
