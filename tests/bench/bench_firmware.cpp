@@ -95,9 +95,10 @@ void BM_PartErrorModels(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
-// The 18 normal draws of a sample (white noise, random walk, bias instability on 6 axes), each
-// from its own stream as in the error models, without the arithmetic around them.
-void BM_PartEighteenDraws(benchmark::State& state) {
+// 18 streams as the error models have them (white noise, random walk and bias instability on 6
+// axes, each its own stream), one value of `draw` from each per iteration.
+template <typename Draw>
+void eighteen_streams_loop(benchmark::State& state, Draw draw) {
   std::array<vimu::firmware::Xoshiro256, 18> streams;
   vimu::firmware::Xoshiro256 generator(1);
   for (auto& stream : streams) {
@@ -105,24 +106,20 @@ void BM_PartEighteenDraws(benchmark::State& state) {
     stream = generator;
   }
   for (auto _ : state) {
-    for (auto& stream : streams) benchmark::DoNotOptimize(vimu::firmware::standard_normal(stream));
+    for (auto& stream : streams) benchmark::DoNotOptimize(draw(stream));
   }
   state.SetItemsProcessed(state.iterations());
 }
 
-// The same 18 streams' generator steps alone (xoshiro256++, no normal transform): a floor of the
+// The 18 normal draws of a sample, without the arithmetic around them.
+void BM_PartEighteenDraws(benchmark::State& state) {
+  eighteen_streams_loop(state, [](vimu::firmware::Xoshiro256& stream) { return vimu::firmware::standard_normal(stream); });
+}
+
+// The same streams' generator steps alone (xoshiro256++, no normal transform): a floor of the
 // draws, which the output is defined by.
 void BM_PartEighteenGeneratorSteps(benchmark::State& state) {
-  std::array<vimu::firmware::Xoshiro256, 18> streams;
-  vimu::firmware::Xoshiro256 generator(1);
-  for (auto& stream : streams) {
-    generator.jump();
-    stream = generator;
-  }
-  for (auto _ : state) {
-    for (auto& stream : streams) benchmark::DoNotOptimize(stream.next());
-  }
-  state.SetItemsProcessed(state.iterations());
+  eighteen_streams_loop(state, [](vimu::firmware::Xoshiro256& stream) { return stream.next(); });
 }
 
 void BM_PartClassicFraming(benchmark::State& state) {

@@ -117,6 +117,8 @@ TEST(ExpLog, DenseAccuracyOverTheWedgesIsFarWithinThePretestsBound) {
     check(ziggurat::kTables.wedge_b_q32[i]);
   }
   EXPECT_LT(worst, bound) << "worst " << static_cast<double>(worst);
+  std::printf("exp(-h) on the wedges: worst error %.2f Q62 units (%.2e)\n", static_cast<double>(std::ldexp(worst, 62)),
+              static_cast<double>(worst));
 }
 
 // The pre-test never contradicts the exact test y < E(h): on every layer, for uniform wedge
@@ -172,8 +174,11 @@ TEST(Ziggurat, WedgePretestAgreesWithTheExactTest) {
     }
   }
   EXPECT_GT(decided, uniform * 9 / 10) << decided << " of " << uniform;
-  std::printf("wedge pre-test: %ld of %ld uniform wedge points decided; %ld decided near E(h), all agreeing\n", decided, uniform,
-              boundary_decided);
+  long double fast_accept = 0;  // the share of draws that never reach the slow path
+  for (std::size_t layer = 0; layer < 256; ++layer) fast_accept += std::ldexp(static_cast<long double>(kTables.inner_ratio[layer]), -55);
+  std::printf("wedge pre-test: %ld of %ld uniform wedge points decided; %ld decided near E(h), all agreeing; "
+              "slow path in %.2f %% of draws\n",
+              decided, uniform, boundary_decided, static_cast<double>(100 - fast_accept / 256 * 100));
 }
 
 TEST(Random, StreamsFromJumpsDiffer) {
