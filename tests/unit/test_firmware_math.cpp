@@ -36,6 +36,39 @@ TEST(FixedPoint, RoundingIsHalfUpAndSaturates) {
   EXPECT_LT(std::fabs(q(sqrt(Q32::from_int(2)).raw(), 32) - std::sqrt(2.0L)), 3e-10L);
 }
 
+// wide_product (the signed 64 x 64 -> 128 product behind an empty asm on x86) against schoolbook
+// multiplication of the magnitudes in 32-bit halves: edge values, and operands whose sign the
+// compiler can see (non-negative, from a 128-bit value), the cases the asm is there for.
+TEST(FixedPoint, WideProductIsTheExactSignedProduct) {
+  auto reference = [](std::int64_t a, std::int64_t b) {
+    const bool negative = (a < 0) != (b < 0);
+    const std::uint64_t x = a < 0 ? 0 - static_cast<std::uint64_t>(a) : static_cast<std::uint64_t>(a);
+    const std::uint64_t y = b < 0 ? 0 - static_cast<std::uint64_t>(b) : static_cast<std::uint64_t>(b);
+    const std::uint64_t x0 = x & 0xFFFFFFFFU, x1 = x >> 32, y0 = y & 0xFFFFFFFFU, y1 = y >> 32;
+    const std::uint64_t low = x0 * y0, middle_a = x1 * y0, middle_b = x0 * y1, high = x1 * y1;
+    const std::uint64_t carry = ((low >> 32) + (middle_a & 0xFFFFFFFFU) + (middle_b & 0xFFFFFFFFU)) >> 32;
+    const std::uint64_t product_high = high + (middle_a >> 32) + (middle_b >> 32) + carry;
+    const std::uint64_t product_low = low + (middle_a << 32) + (middle_b << 32);
+    const UInt128 magnitude = (static_cast<UInt128>(product_high) << 64) | product_low;
+    return negative ? static_cast<Int128>(0 - magnitude) : static_cast<Int128>(magnitude);
+  };
+  const std::int64_t edges[] = {0, 1, -1, 2, -2, kInt64Max, kInt64Min, kInt64Min + 1, std::int64_t{1} << 62,
+                                -(std::int64_t{1} << 62), 3037000499, -3037000500, 0x123456789ABCDEF};
+  for (std::int64_t a : edges) {
+    for (std::int64_t b : edges) EXPECT_TRUE(wide_product(a, b) == reference(a, b)) << a << " * " << b;
+  }
+  Xoshiro256 rng(42);
+  for (int i = 0; i < 20000; ++i) {
+    const auto a = static_cast<std::int64_t>(rng.next());
+    const std::uint64_t bits = rng.next();
+    const auto non_negative = static_cast<std::int64_t>(bits >> 1);                               // known >= 0
+    const auto from_wide = static_cast<std::int64_t>(round_shift(Int128{a} * (i % 7 + 1), 3));  // a 128-bit value's low half
+    EXPECT_TRUE(wide_product(a, non_negative) == reference(a, non_negative)) << a << " * " << non_negative;
+    EXPECT_TRUE(wide_product(from_wide, a) == reference(from_wide, a)) << from_wide << " * " << a;
+  }
+  static_assert(wide_product(kInt64Min, kInt64Min) == Int128{1} << 126);  // compile time: no asm
+}
+
 TEST(Trig, ConstantsAreNearest) {
   EXPECT_LE(std::fabs(q(kPiQ60, 60) - kPi), std::ldexp(1.0L, -61));
   EXPECT_LE(std::fabs(q(kTwoPiQ30, 30) - 2 * kPi), std::ldexp(1.0L, -31));

@@ -392,7 +392,7 @@ Q32 SensorErrorModel::markov_step(std::size_t axis, std::size_t term, Q32 drive_
   const Int128 next = round_shift(Int128{unit} * discrete.markov_decay[term].raw(), 62) +
                       round_shift(Int128{drive_draw.raw()} * discrete.markov_drive[term].raw(), 62 + 32 - kUnitFraction);
   unit = clamp_unit_q59(next);
-  return Q32::from_raw(saturate64(round_shift(Int128{discrete.markov_sigma[term].raw()} * unit, kUnitFraction)));
+  return Q32::from_raw(saturate64(round_shift(wide_product(discrete.markov_sigma[term].raw(), unit), kUnitFraction)));
 }
 
 }  // namespace vimu::firmware

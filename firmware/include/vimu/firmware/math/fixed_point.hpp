@@ -7,6 +7,7 @@
 #include <compare>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include "vimu/firmware/math/wide_integer.hpp"
 
@@ -85,6 +86,21 @@ struct UnsignedProduct {
 [[gnu::always_inline]] constexpr std::uint64_t multiply_shift_unsigned(std::uint64_t a, std::uint64_t b, unsigned shift) {
   const UnsignedProduct product = multiply_unsigned(a, b);
   return (product.high << (64U - shift)) | (product.low >> shift);
+}
+
+// The signed 64 x 64 -> 128 product. GCC emits x86-64's one-instruction imul only when it sees
+// two sign-extended 64-bit operands; where it knows an operand is non-negative, or the operand is
+// the low half of a 128-bit value, it multiplies as mixed-sign or 128 x 128 (mul plus two or three
+// correcting instructions). The empty asm (no instruction) hides where a run-time operand came
+// from; the bits are the same. Other targets: the plain product.
+[[gnu::always_inline]] constexpr Int128 wide_product(std::int64_t a, std::int64_t b) {
+#if defined(__x86_64__) && defined(__SIZEOF_INT128__) && !defined(VIMU_PORTABLE_INT128)
+  if (!std::is_constant_evaluated()) {
+    if (!__builtin_constant_p(a)) asm("" : "+r"(a));
+    if (!__builtin_constant_p(b)) asm("" : "+r"(b));
+  }
+#endif
+  return Int128{a} * b;
 }
 
 // value / 2^shift, rounded half up. shift may be 0.

@@ -89,8 +89,8 @@ constexpr SinCos sin_cos(BinaryAngle angle) {
   const auto sin_d = static_cast<std::int64_t>(d - divide_by<6>(d3) + divide_by<120>(d5));
   const std::int64_t s = trig_detail::sine_entry(index);
   const std::int64_t c = trig_detail::sine_entry(index + 64U);
-  const Int128 sin_sum = Int128{s} * cos_d + Int128{c} * sin_d;
-  const Int128 cos_sum = Int128{c} * cos_d - Int128{s} * sin_d;
+  const Int128 sin_sum = wide_product(s, cos_d) + wide_product(c, sin_d);
+  const Int128 cos_sum = wide_product(c, cos_d) - wide_product(s, sin_d);
   // |s|, |c| <= 2^62, 0 < cos_d <= 2^62 and 0 <= sin_d < 2^57: each sum is below 2^124 + 2^119, so
   // the results are below 2^62 + 2^57 (unit range, no saturation needed).
   return {Q62::from_raw(static_cast<std::int64_t>(round_shift(sin_sum, 62))),

@@ -31,8 +31,8 @@ class EulerZyx {
   std::array<Q32, 3> world_to_body(const std::array<Q32, 3>& v) const {
     std::array<Q32, 3> out{};
     for (std::size_t column = 0; column < 3; ++column) {
-      const Int128 sum = Int128{r_[0][column].raw()} * v[0].raw() + Int128{r_[1][column].raw()} * v[1].raw() +
-                         Int128{r_[2][column].raw()} * v[2].raw();
+      const Int128 sum = wide_product(r_[0][column].raw(), v[0].raw()) + wide_product(r_[1][column].raw(), v[1].raw()) +
+                         wide_product(r_[2][column].raw(), v[2].raw());
       out[column] = Q32::from_raw(saturate64(round_shift(sum, 62)));
     }
     return out;
