@@ -4,6 +4,7 @@
 
 #include "firmware_config.hpp"
 #include "vimu/firmware/math/gaussian.hpp"
+#include "vimu/firmware/math/trig.hpp"
 #include "vimu/firmware/motion/course_trajectory.hpp"
 #include "vimu/protocol/classic.hpp"
 
@@ -71,6 +72,22 @@ void BM_PartCourseTruth(benchmark::State& state) {
     course.at(time_ns, false, truth);
     benchmark::DoNotOptimize(truth.specific_force_m_s2[2]);
     time_ns += 5000000;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+// The course's five sines and cosines alone (the lap, the fast term, the wobble, the roll and the
+// pitch), at angles that advance from sample to sample: the trigonometric part of the truth.
+void BM_PartCourseFiveSinCos(benchmark::State& state) {
+  std::array<std::uint32_t, 5> turns_q32 = {0, 0, 0, 0, 0};
+  // Per 200 Hz sample: 1/4000 and 1/400 turn (the lap, the fast term), 1/200 rad (the wobble), and
+  // small steps for the roll and pitch (which swing within 0.1 and 0.2 rad).
+  constexpr std::array<std::uint32_t, 5> kStep_q32 = {1073742, 10737418, 3417826, 341783, 683565};
+  for (auto _ : state) {
+    for (std::size_t k = 0; k < turns_q32.size(); ++k) {
+      benchmark::DoNotOptimize(vimu::firmware::sin_cos(vimu::firmware::BinaryAngle{turns_q32[k]}));
+      turns_q32[k] += kStep_q32[k];
+    }
   }
   state.SetItemsProcessed(state.iterations());
 }
@@ -145,6 +162,7 @@ BENCHMARK(BM_StaticFd);
 BENCHMARK(BM_StaticSerial);
 BENCHMARK(BM_GaussianDraw);
 BENCHMARK(BM_PartCourseTruth);
+BENCHMARK(BM_PartCourseFiveSinCos);
 BENCHMARK(BM_PartErrorModels);
 BENCHMARK(BM_PartEighteenDraws);
 BENCHMARK(BM_PartEighteenGeneratorSteps);
