@@ -45,7 +45,8 @@ class UnsignedDivisor {
     return multiply_high(x, magic_) >> shift_;
   }
   [[gnu::always_inline]] constexpr std::int64_t signed_quotient_inline(std::int64_t x) const {
-    const std::uint64_t magnitude = x < 0 ? 0U - static_cast<std::uint64_t>(x) : static_cast<std::uint64_t>(x);
+    std::uint64_t magnitude = x < 0 ? 0U - static_cast<std::uint64_t>(x) : static_cast<std::uint64_t>(x);
+    hide_origin(magnitude);  // else GCC corrects the magic-number product for a sign it cannot have
     const std::uint64_t q = quotient_inline(magnitude);
     return static_cast<std::int64_t>(x < 0 ? 0U - q : q);
   }

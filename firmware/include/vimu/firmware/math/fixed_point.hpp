@@ -65,6 +65,20 @@ constexpr std::int64_t saturating_subtract(std::int64_t a, std::int64_t b) {
   return difference;
 }
 
+// An empty asm (no instruction) that hides where a run-time value came from, on x86-64 with the
+// compiler's 128-bit type: GCC emits the one-instruction widening mul/imul only when it sees two
+// plain 64-bit operands; where it knows an operand's sign, or has it from a 128-bit value, it
+// multiplies as mixed-sign or 128 x 128 (two or three correcting instructions more). Constants
+// stay visible. The bits are the same.
+template <typename T>
+[[gnu::always_inline]] constexpr void hide_origin(T& value) {
+#if defined(__x86_64__) && defined(__SIZEOF_INT128__) && !defined(VIMU_PORTABLE_INT128)
+  if (!std::is_constant_evaluated() && !__builtin_constant_p(value)) asm("" : "+r"(value));
+#else
+  (void)value;
+#endif
+}
+
 // The unsigned 64 x 64 -> 128 product as two halves: a few multiply instructions on a 32-bit
 // core, where a general 128-bit product of sign-extended values costs several times more.
 struct UnsignedProduct {
@@ -88,18 +102,13 @@ struct UnsignedProduct {
   return (product.high << (64U - shift)) | (product.low >> shift);
 }
 
-// The signed 64 x 64 -> 128 product. GCC emits x86-64's one-instruction imul only when it sees
-// two sign-extended 64-bit operands; where it knows an operand is non-negative, or the operand is
-// the low half of a 128-bit value, it multiplies as mixed-sign or 128 x 128 (mul plus two or three
-// correcting instructions). The empty asm (no instruction) hides where a run-time operand came
-// from; the bits are the same. Other targets: the plain product.
+// The signed 64 x 64 -> 128 product, as one widening imul on x86-64 (hide_origin). Used where
+// GCC got it wrong (sin_cos, world_to_body, the Gauss-Markov output); in multiply and
+// multiply_units the asm cost more than it saved (GCC then inlined less), so they keep the
+// plain product.
 [[gnu::always_inline]] constexpr Int128 wide_product(std::int64_t a, std::int64_t b) {
-#if defined(__x86_64__) && defined(__SIZEOF_INT128__) && !defined(VIMU_PORTABLE_INT128)
-  if (!std::is_constant_evaluated()) {
-    if (!__builtin_constant_p(a)) asm("" : "+r"(a));
-    if (!__builtin_constant_p(b)) asm("" : "+r"(b));
-  }
-#endif
+  hide_origin(a);
+  hide_origin(b);
   return Int128{a} * b;
 }
 
