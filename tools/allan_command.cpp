@@ -275,6 +275,20 @@ int run_allan(Settings& settings) {
   return kExitOk;
 }
 
+// Where the results go: the tables, the calibration files, the plot and the twin profile.
+void add_allan_output_options(cli::App& command, Settings& settings) {
+  command.add_option("--csv", settings.files.csv_dir, "write allan_<channel>.csv (tau, adev, ci_low, ci_high, terms, edf) here");
+  command.add_option("--json", settings.files.json, "write all results as JSON to this file (- for stdout)");
+  command.add_option("--kalibr", settings.files.kalibr, "write a Kalibr imu.yaml");
+  command.add_option("--vins", settings.files.vins, "write a VINS-Mono/VINS-Fusion snippet (acc_n, acc_w, gyr_n, gyr_w)");
+  command.add_option("--openvins", settings.files.openvins, "write an OpenVINS kalibr_imu_chain snippet");
+  command.add_option("--plot", settings.files.plot,
+                      "draw the Allan deviation with intervals, the fit and its residuals to this PNG");
+  command.add_option("--profile-out", settings.profile_out,
+                      "write the fitted noise as a device profile (a digital twin) for vimu emulate/synth/calibrate "
+                      "--profile-file; needs the six channels of an IMU record");
+}
+
 }  // namespace
 
 Command add_allan_command(cli::App& app) {
@@ -322,16 +336,7 @@ Command add_allan_command(cli::App& app) {
                       "all: the textbook terms, or the extended model where they do not fit; or letters of Q N B K R "
                       "(only those textbook terms), e.g. NK")
       ->capture_default_str();
-  command->add_option("--csv", settings->files.csv_dir, "write allan_<channel>.csv (tau, adev, ci_low, ci_high, terms, edf) here");
-  command->add_option("--json", settings->files.json, "write all results as JSON to this file (- for stdout)");
-  command->add_option("--kalibr", settings->files.kalibr, "write a Kalibr imu.yaml");
-  command->add_option("--vins", settings->files.vins, "write a VINS-Mono/VINS-Fusion snippet (acc_n, acc_w, gyr_n, gyr_w)");
-  command->add_option("--openvins", settings->files.openvins, "write an OpenVINS kalibr_imu_chain snippet");
-  command->add_option("--plot", settings->files.plot,
-                      "draw the Allan deviation with intervals, the fit and its residuals to this PNG");
-  command->add_option("--profile-out", settings->profile_out,
-                      "write the fitted noise as a device profile (a digital twin) for vimu emulate/synth/calibrate "
-                      "--profile-file; needs the six channels of an IMU record");
+  add_allan_output_options(*command, *settings);
   return {command, [settings]() {
             try {
               return run_allan(*settings);
