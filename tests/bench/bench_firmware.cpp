@@ -152,6 +152,63 @@ void BM_PartClassicFraming(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// A floor under the course sample (issue 18): only the arithmetic its output is defined by, all
+// of it independent (the most favourable case for the core), none of the sums, saturation tests,
+// state updates, reports or bookkeeping. Per iteration:
+// - the 18 normal draws, each from its own stream (as BM_PartEighteenDraws);
+// - the five sines and cosines of the truth (as BM_PartCourseFiveSinCos);
+// - 102 signed 64 x 64 -> 128 products, 86 of them rounded to 64 bits (add, add with carry,
+//   double shift); the other 16 are divisions by a constant or by the rate (a high word) or summed
+//   with others before one rounding, and here cost their high word. Counted in the
+//   code: the truth 44 products / 35 roundings (seconds_from_ns 2/0, turns<20> 1/0, three angles
+//   3/3, the acceleration 6/6, roll, pitch and their rates 4/4, the rotation 14/14, the body
+//   rates 5/5, world_to_body 9/3); the step 11/8 (temperature 1/1, true_time_ns 2/0, sensor time
+//   1/1, the six outputs 6/6, the INFO check 1/0); the error models 47/43 (the matrices' non-zero
+//   entries 11/7, and per axis the walk 1, the Gauss-Markov term 3 and the temperature and white
+//   noise 1 each: 36/36);
+// - the three classic frames with their CRCs (as BM_PartClassicFraming).
+// This file is built with the benchmarks' flags (vector registers allowed), not the firmware's.
+void BM_FloorRequiredArithmetic(benchmark::State& state) {
+  constexpr std::size_t kProducts = 102, kRounded = 86;
+  std::array<vimu::firmware::Xoshiro256, 18> streams;
+  vimu::firmware::Xoshiro256 generator(1);
+  for (auto& stream : streams) {
+    generator.jump();
+    stream = generator;
+  }
+  std::array<std::int64_t, kProducts> left{}, right{};
+  for (std::size_t i = 0; i < kProducts; ++i) {
+    left[i] = static_cast<std::int64_t>(generator.next() >> 2U);
+    right[i] = static_cast<std::int64_t>(generator.next() >> 2U);
+  }
+  std::array<std::uint32_t, 5> turns_q32 = {0, 0, 0, 0, 0};
+  constexpr std::array<std::uint32_t, 5> kStep_q32 = {1073742, 10737418, 3417826, 341783, 683565};
+  vimu::protocol::SampleRecord sample{};
+  vimu::protocol::classic::SampleFrames frames;
+  for (auto _ : state) {
+    std::uint64_t mix = 0;
+    for (auto& stream : streams) mix ^= static_cast<std::uint64_t>(vimu::firmware::standard_normal(stream).raw());
+    for (std::size_t k = 0; k < turns_q32.size(); ++k) {
+      const vimu::firmware::SinCos value = vimu::firmware::sin_cos(vimu::firmware::BinaryAngle{turns_q32[k]});
+      mix ^= static_cast<std::uint64_t>(value.sin.raw() ^ value.cos.raw());
+      turns_q32[k] += kStep_q32[k];
+    }
+    std::uint64_t even = 0, odd = 0;  // two chains of xors, so that they do not bound the loop
+    for (std::size_t i = 0; i < kRounded; i += 2) {
+      even ^= static_cast<std::uint64_t>(vimu::firmware::round_shift(vimu::firmware::wide_product(left[i], right[i]), 62));
+      odd ^= static_cast<std::uint64_t>(vimu::firmware::round_shift(vimu::firmware::wide_product(left[i + 1], right[i + 1]), 62));
+    }
+    for (std::size_t i = kRounded; i < kProducts; ++i) {
+      even ^= static_cast<std::uint64_t>(vimu::firmware::wide_product(left[i], right[i]) >> 64);
+    }
+    sample.gyro_fs_q31[0] = static_cast<std::int32_t>(mix ^ even ^ odd);
+    ++sample.counter;
+    vimu::protocol::classic::encode_sample(sample, 0x100, 1, frames);
+    benchmark::DoNotOptimize(frames[2].data[7]);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
 }  // namespace
 
 BENCHMARK(BM_StaticClassic);
@@ -167,4 +224,5 @@ BENCHMARK(BM_PartErrorModels);
 BENCHMARK(BM_PartEighteenDraws);
 BENCHMARK(BM_PartEighteenGeneratorSteps);
 BENCHMARK(BM_PartClassicFraming);
+BENCHMARK(BM_FloorRequiredArithmetic);
 BENCHMARK_MAIN();
