@@ -72,6 +72,7 @@ constexpr std::int64_t saturating_subtract(std::int64_t a, std::int64_t b) {
 // stay visible. The bits are the same.
 template <typename T>
 [[gnu::always_inline]] constexpr void hide_origin(T& value) {
+  static_assert(std::is_integral_v<T>, "a register-sized integer");
 #if defined(__x86_64__) && defined(__SIZEOF_INT128__) && !defined(VIMU_PORTABLE_INT128)
   if (!std::is_constant_evaluated() && !__builtin_constant_p(value)) asm("" : "+r"(value));
 #else
