@@ -78,15 +78,17 @@ void BM_PartCourseTruth(benchmark::State& state) {
 
 // The course's five sines and cosines alone (the lap, the fast term, the wobble, the roll and the
 // pitch), at angles that advance from sample to sample: the trigonometric part of the truth.
+// The five angles' steps per 200 Hz sample, in turns (Q32): 1/4000 and 1/400 turn (the lap, the
+// fast term), 1/200 rad (the wobble), and small steps for the roll and pitch (which swing within
+// 0.1 and 0.2 rad).
+constexpr std::array<std::uint32_t, 5> kCourseAngleSteps_q32 = {1073742, 10737418, 3417826, 341783, 683565};
+
 void BM_PartCourseFiveSinCos(benchmark::State& state) {
   std::array<std::uint32_t, 5> turns_q32 = {0, 0, 0, 0, 0};
-  // Per 200 Hz sample: 1/4000 and 1/400 turn (the lap, the fast term), 1/200 rad (the wobble), and
-  // small steps for the roll and pitch (which swing within 0.1 and 0.2 rad).
-  constexpr std::array<std::uint32_t, 5> kStep_q32 = {1073742, 10737418, 3417826, 341783, 683565};
   for (auto _ : state) {
     for (std::size_t k = 0; k < turns_q32.size(); ++k) {
       benchmark::DoNotOptimize(vimu::firmware::sin_cos(vimu::firmware::BinaryAngle{turns_q32[k]}));
-      turns_q32[k] += kStep_q32[k];
+      turns_q32[k] += kCourseAngleSteps_q32[k];
     }
   }
   state.SetItemsProcessed(state.iterations());
@@ -114,14 +116,20 @@ void BM_PartErrorModels(benchmark::State& state) {
 
 // 18 streams as the error models have them (white noise, random walk and bias instability on 6
 // axes, each its own stream), one value of `draw` from each per iteration.
-template <typename Draw>
-void eighteen_streams_loop(benchmark::State& state, Draw draw) {
+// The streams one jump apart, from `generator` (left after the last jump).
+std::array<vimu::firmware::Xoshiro256, 18> eighteen_streams(vimu::firmware::Xoshiro256& generator) {
   std::array<vimu::firmware::Xoshiro256, 18> streams;
-  vimu::firmware::Xoshiro256 generator(1);
   for (auto& stream : streams) {
     generator.jump();
     stream = generator;
   }
+  return streams;
+}
+
+template <typename Draw>
+void eighteen_streams_loop(benchmark::State& state, Draw draw) {
+  vimu::firmware::Xoshiro256 generator(1);
+  std::array<vimu::firmware::Xoshiro256, 18> streams = eighteen_streams(generator);
   for (auto _ : state) {
     for (auto& stream : streams) benchmark::DoNotOptimize(draw(stream));
   }
@@ -170,19 +178,14 @@ void BM_PartClassicFraming(benchmark::State& state) {
 // This file is built with the benchmarks' flags (vector registers allowed), not the firmware's.
 void BM_FloorRequiredArithmetic(benchmark::State& state) {
   constexpr std::size_t kProducts = 102, kRounded = 86;
-  std::array<vimu::firmware::Xoshiro256, 18> streams;
   vimu::firmware::Xoshiro256 generator(1);
-  for (auto& stream : streams) {
-    generator.jump();
-    stream = generator;
-  }
+  std::array<vimu::firmware::Xoshiro256, 18> streams = eighteen_streams(generator);
   std::array<std::int64_t, kProducts> left{}, right{};
   for (std::size_t i = 0; i < kProducts; ++i) {
     left[i] = static_cast<std::int64_t>(generator.next() >> 2U);
     right[i] = static_cast<std::int64_t>(generator.next() >> 2U);
   }
   std::array<std::uint32_t, 5> turns_q32 = {0, 0, 0, 0, 0};
-  constexpr std::array<std::uint32_t, 5> kStep_q32 = {1073742, 10737418, 3417826, 341783, 683565};
   vimu::protocol::SampleRecord sample{};
   vimu::protocol::classic::SampleFrames frames;
   for (auto _ : state) {
@@ -191,7 +194,7 @@ void BM_FloorRequiredArithmetic(benchmark::State& state) {
     for (std::size_t k = 0; k < turns_q32.size(); ++k) {
       const vimu::firmware::SinCos value = vimu::firmware::sin_cos(vimu::firmware::BinaryAngle{turns_q32[k]});
       mix ^= static_cast<std::uint64_t>(value.sin.raw() ^ value.cos.raw());
-      turns_q32[k] += kStep_q32[k];
+      turns_q32[k] += kCourseAngleSteps_q32[k];
     }
     std::uint64_t even = 0, odd = 0;  // two chains of xors, so that they do not bound the loop
     for (std::size_t i = 0; i < kRounded; i += 2) {
