@@ -30,7 +30,8 @@ if(VIMU_BUILD_TESTS)
     unit/test_stream_guard.cpp
     unit/test_signals_units.cpp
     unit/test_spline.cpp
-    unit/test_sync_signals.cpp)
+    unit/test_sync_signals.cpp
+    unit/test_texture.cpp)
   target_compile_definitions(vimu_unit_tests PRIVATE
     VIMU_EXPECTED_GPIOD_API="$<IF:$<BOOL:${VIMU_LIBGPIOD_V2}>,2.x,1.x>"
     VIMU_GOLDEN_FILE="${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_frames.txt")

@@ -348,8 +348,8 @@ def main():
         with open(path("camchain.yaml"), "w") as f:
             yaml.safe_dump(chain, f)
         r = run([vimu, "synth", "--course", "--duration", "10", "--noise-off", "--camera", path("camchain.yaml"), "--features",
-                 "--landmarks", "walls", "--output", path("walls")])
-        check(r.returncode == 0, f"synth --camera camchain.yaml --landmarks walls: {r.stderr.strip()[-200:]}")
+                 "--scene", "room", "--output", path("walls")])
+        check(r.returncode == 0, f"synth --camera camchain.yaml --scene room: {r.stderr.strip()[-200:]}")
         if r.returncode == 0:
             compare_run(path("walls"), "walls", max_frames=60)
             check_pose_chain(path("walls"), "walls")
@@ -438,7 +438,7 @@ def main():
         for args, expect in [(["--camera", "nope"], "nope"), (["--features"], "--camera"),
                              (["--camera", "course", "--camera-extrinsic", "0,0,0"], "--camera-extrinsic"),
                              (["--camera", "course", "--pixel-noise", "1"], "--features"),
-                             (["--camera", "course", "--images", "--landmarks", "house"], "--landmarks walls"),
+                             (["--camera", "course", "--images", "--scene", "house"], "--scene room"),
                              (["--camera", "course", "--exposure", "0.01"], "--images")]:
             r = run([vimu, "synth", "--course", "--duration", "1", "--output", path("bad")] + args)
             check(r.returncode > 0 and expect in r.stderr, f"synth {' '.join(args)}: {r.stderr.strip()[-160:]!r}")

@@ -123,36 +123,6 @@ TEST(Landmarks, HouseHasTheCourseSimulatorsPointsAndSegments) {
   EXPECT_EQ(house.landmarks[1].position_m, Eigen::Vector3d(0, 0, 6.5));
 }
 
-TEST(Landmarks, GeneratedWallsSurroundTheTrajectoryAndFaceIn) {
-  const Eigen::AlignedBox3d extent(Eigen::Vector3d(-2, -1, 0), Eigen::Vector3d(4, 3, 2));
-  host::camera::GeneratedWorldOptions options;
-  const auto world = host::camera::generated_world(extent, options);
-  ASSERT_EQ(world.patches.size(), 5U);
-  const Eigen::Vector3d centre = extent.center();
-  for (const auto& patch : world.patches) {
-    // Inward: the centre lies on the front side of every face.
-    EXPECT_GT((centre - patch.origin_m).dot(patch.normal()), 0);
-  }
-  // Area 12 x 10 floor + walls 2 x (12 + 10) x 6 at 1 point per m^2 (each corner kept with a
-  // probability: binomial, sigma ~ 11 here).
-  EXPECT_NEAR(static_cast<double>(world.landmarks.size()), 12 * 10 + 2 * (12 + 10) * 6, 50);
-  // The cell: the box's horizontal diagonal / 60 within 0.2 .. 2 m; every landmark a cell corner.
-  EXPECT_NEAR(world.texture_cell_m, std::hypot(12.0, 10.0) / 60, 1e-12);
-  for (const auto& l : world.landmarks) {
-    const auto& p = world.patches[static_cast<std::size_t>(l.patch)];
-    const double i = (l.position_m - p.origin_m).dot(p.edge_a_m.normalized()) / world.texture_cell_m;
-    const double j = (l.position_m - p.origin_m).dot(p.edge_b_m.normalized()) / world.texture_cell_m;
-    ASSERT_NEAR(i, std::round(i), 1e-9);
-    ASSERT_NEAR(j, std::round(j), 1e-9);
-    ASSERT_GE(std::round(i), 1);
-    ASSERT_GE(std::round(j), 1);
-  }
-  const auto again = host::camera::generated_world(extent, options);
-  EXPECT_EQ(again.landmarks.back().position_m, world.landmarks.back().position_m);
-  options.seed = 2;
-  EXPECT_NE(host::camera::generated_world(extent, options).landmarks.back().position_m, world.landmarks.back().position_m);
-}
-
 TEST(Observations, FacingAndOcclusionByBruteForce) {
   host::camera::LandmarkWorld world;
   // A wall at z = 5 facing the camera (-z), a point on it, a free point behind it, a point on
@@ -194,37 +164,6 @@ TEST(Undistort, InvertsBothDistortionModels) {
       }
     }
   }
-}
-
-// A wall straight ahead, square to the camera, with 40 px cells: pixels wholly inside a cell
-// have its exact level; a pixel centred on a vertical cell edge is the mean of its two cells.
-TEST(Renderer, CellsAndEdgesAreExactOnASquareView) {
-  host::camera::LandmarkWorld world;
-  world.patches.push_back({{-10, -10, 10}, {0, 20, 0}, {20, 0, 0}, 7});  // faces -z, towards the camera
-  world.texture_cell_m = 1.0;
-  CameraModel m = pinhole();
-  m.fx_px = m.fy_px = 400;  // 1 m at 10 m: 40 px
-  m.cx_px = 320;
-  m.cy_px = 240;
-  ASSERT_EQ(host::camera::finish_model(m), "");
-  host::camera::ImageRenderer renderer(m, world, world.texture_cell_m, {});
-  std::vector<std::uint8_t> image(640 * 480);
-  std::mt19937_64 random(1);
-  const Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  renderer.render({&pose, 1}, image, random);
-  // Texture coordinates: along edge_a (world y) and edge_b (world x), from (-10, -10): pixel
-  // (u, v) sees x = (u - 320) / 40 + 10 cells along b, y = (v - 240) / 40 + 10 along a.
-  auto level = [&](double tex_a, double tex_b) {
-    return host::camera::cell_level(7, static_cast<std::int64_t>(std::floor(tex_a)), static_cast<std::int64_t>(std::floor(tex_b)));
-  };
-  EXPECT_EQ(image[250 * 640 + 330], level((250 - 240) / 40.0 + 10, (330 - 320) / 40.0 + 10));
-  EXPECT_EQ(image[100 * 640 + 500], level((100 - 240) / 40.0 + 10, (500 - 320) / 40.0 + 10));
-  // u = 360 is the edge x = 11: half of cell b = 10, half of b = 11.
-  const double mean = (level(10.5, 10.5) + level(10.5, 11.5)) / 2.0;
-  EXPECT_NEAR(image[260 * 640 + 360], mean, 0.51);
-  // Checkerboard parity: dark and light cells alternate.
-  EXPECT_LT(level(10.5, 10.5), 101);
-  EXPECT_GE(level(10.5, 11.5), 150);
 }
 
 // CRC-32 (ISO-HDLC): the catalogue's check value, and slicing-by-8 against the bitwise definition.

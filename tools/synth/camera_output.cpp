@@ -56,7 +56,7 @@ CameraOutput::CameraOutput(const std::string& root, const CameraRig& rig, const 
     throw std::logic_error("camera features and images need intrinsics and a landmark world");
   }
   if (options_.images && !(world_->texture_cell_m > 0)) {
-    throw std::runtime_error("--images needs textured surfaces: --landmarks walls (the house is points and lines only)");
+    throw std::runtime_error("--images needs textured surfaces: --scene room (the house is points and lines only)");
   }
   const fs::path mav = fs::path(root) / "mav0";
   poses_.resize(rig_.cameras.size());
@@ -80,7 +80,7 @@ CameraOutput::CameraOutput(const std::string& root, const CameraRig& rig, const 
       if (error) throw std::runtime_error("cannot create " + (folder / "data").string() + ": " + error.message());
       image_lists_[i].open((folder / "data.csv").string());
       image_lists_[i].write("#timestamp [ns],filename\n");
-      renderers_.push_back(std::make_unique<camera::ImageRenderer>(m, *world_, world_->texture_cell_m, options_.render));
+      renderers_.push_back(std::make_unique<camera::ImageRenderer>(m, *world_, options_.render));
       images_of_.emplace_back(static_cast<std::size_t>(m.width_px) * m.height_px);
       image_random_.emplace_back(options_.seed * 0x9E3779B97F4A7C15ULL + i + 1);
     }

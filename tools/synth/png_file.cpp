@@ -1,6 +1,7 @@
 #include "png_file.hpp"
 
 #include <png.h>
+#include <zlib.h>
 
 #include <cerrno>
 #include <csetjmp>
@@ -37,6 +38,10 @@ bool encode(std::FILE* file, const std::uint8_t* pixels, std::uint32_t width, st
   }
   png_init_io(png, file);
   png_set_compression_level(png, level);
+  // Rendered texture after the Sub filter has almost no repeated strings for LZ77 to find: run
+  // lengths and Huffman codes alone (Z_RLE) compress it as well (the flat runs of a plain wall
+  // too) at about half the time.
+  png_set_compression_strategy(png, Z_RLE);
   png_set_filter(png, 0, PNG_FILTER_SUB);
   png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);

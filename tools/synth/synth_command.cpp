@@ -60,7 +60,7 @@ struct SynthSettings {
   std::string camera_extrinsic;
   std::string camera;             // course | euroc | camchain YAML; empty: poses only
   bool features = false;
-  std::string landmarks = "auto";  // house | walls | auto (house with --course, walls otherwise)
+  std::string scene = "auto";  // house | room | auto (house with --course and no images, room otherwise)
   double pixel_noise_px = 0;
   bool images = false;
   double exposure_s = 0;
@@ -347,18 +347,22 @@ struct DatasetRun {
   std::string profile_name;
 };
 
-// The landmarks the cameras see: the course's house, or walls and a floor around the motion.
+// The landmarks the cameras see: the course's house, or a room around the motion.
 host::camera::LandmarkWorld landmark_world(const SynthSettings& settings, const SynthMotion& motion) {
-  const bool house = settings.landmarks == "house" || (settings.landmarks == "auto" && settings.course && !settings.images);
+  const bool house = settings.scene == "house" || (settings.scene == "auto" && settings.course && !settings.images);
   if (house) return host::camera::house_world();
   Eigen::AlignedBox3d extent;
+  double max_speed_m_s = 0;
   for (std::int64_t t = motion.start_ns;; t += 10'000'000) {
-    extent.extend(motion.source(std::min(t, motion.end_ns)).position_m);
+    const MotionState m = motion.source(std::min(t, motion.end_ns));
+    extent.extend(m.position_m);
+    max_speed_m_s = std::max(max_speed_m_s, m.velocity_m_s.norm());
     if (t >= motion.end_ns) break;
   }
-  host::camera::GeneratedWorldOptions options;
+  host::camera::RoomOptions options;
   options.seed = settings.seed;
-  return host::camera::generated_world(extent, options);
+  options.max_speed_m_s = max_speed_m_s;
+  return host::camera::room_world(extent, options);
 }
 
 void print_dataset_summary(const SynthSettings& settings, const DatasetRun& run, const firmware::ImuEmulator& imu,
@@ -542,7 +546,7 @@ int run_synth(const SynthSettings& settings) {
   const bool camera_content = settings.features || settings.images;
   if (camera_content && settings.camera.empty()) throw std::runtime_error("--features and --images need --camera (intrinsics)");
   if (camera_content && !(settings.camera_rate_hz > 0)) throw std::runtime_error("--features and --images need a --camera-rate above 0");
-  if (!camera_content && settings.landmarks != "auto") throw std::runtime_error("--landmarks needs --features or --images");
+  if (!camera_content && settings.scene != "auto") throw std::runtime_error("--scene needs --features or --images");
   if (!settings.features && settings.pixel_noise_px > 0) throw std::runtime_error("--pixel-noise needs --features");
   if (!settings.mcap.empty() && settings.output.empty()) throw std::runtime_error("--mcap needs --output (the bag holds the dataset)");
   if (!settings.images && (settings.exposure_s > 0 || settings.image_noise_levels > 0)) {
@@ -613,8 +617,11 @@ Command add_synth_command(cli::App& app) {
                       "poses only: camera pose in the body frame T_BC: x,y,z[,qw,qx,qy,qz] (default identity)");
   command->add_flag("--features", settings->features,
                     "with --camera: the landmarks each camera sees, per frame (mav0/camN/observations.csv, keyframe/)");
-  command->add_option("--landmarks", settings->landmarks, "house (the course's), walls (around the trajectory) or auto")
-      ->check(cli::IsMember({"auto", "house", "walls"}))
+  command->add_option("--scene", settings->scene,
+                      "what the cameras see: room (floor, walls and ceiling around the trajectory, textured and lit), house "
+                      "(the course simulator's points and lines: features only) or auto (house with --course and no --images, "
+                      "room otherwise)")
+      ->check(cli::IsMember({"auto", "house", "room"}))
       ->capture_default_str();
   add_number_option(*command, "--pixel-noise", settings->pixel_noise_px, "with --features: Gaussian pixel noise sigma (px)", {0.0, 100.0})
       ->capture_default_str();

@@ -57,43 +57,106 @@ LandmarkWorld house_world() {
   return world;
 }
 
-LandmarkWorld generated_world(const Eigen::AlignedBox3d& extent, const GeneratedWorldOptions& o) {
+double Lighting::brightness(const Eigen::Vector3d& point, const Eigen::Vector3d& normal) const {
+  double level = ambient;
+  for (const PointLight& light : lights) {
+    const Eigen::Vector3d to_light = light.position_m - point;
+    const double distance2 = to_light.squaredNorm();
+    const double facing = normal.dot(to_light);
+    if (!(facing > 0)) continue;
+    const double range2 = light.range_m * light.range_m;
+    level += light.intensity * facing / std::sqrt(distance2) * range2 / (range2 + distance2);
+  }
+  return level;
+}
+
+void texture_patches(LandmarkWorld& world) {
+  world.textures.clear();
+  if (!(world.texture_cell_m > 0)) return;
+  const Lighting& lighting = world.lighting;
+  const bool lit = !lighting.lights.empty() || lighting.ambient != 1;
+  for (std::size_t index = 0; index < world.patches.size(); ++index) {
+    const PlanarPatch& p = world.patches[index];
+    const Eigen::Vector3d step_a = p.edge_a_m.normalized() * world.texture_cell_m;
+    const Eigen::Vector3d step_b = p.edge_b_m.normalized() * world.texture_cell_m;
+    const Eigen::Vector3d normal = p.normal();
+    SurfaceTexture::Detail detail;
+    if (lit) {
+      detail.brightness = [&lighting, &p, step_a, step_b, normal](double x, double y) {
+        return lighting.brightness(p.origin_m + x * step_a + y * step_b, normal);
+      };
+    }
+    for (const Landmark& l : world.landmarks) {  // the landmarks on cell corners of this patch: drawn clean
+      if (l.patch != static_cast<std::int32_t>(index)) continue;
+      const Eigen::Vector3d d = l.position_m - p.origin_m;
+      const double i = d.dot(step_a) / step_a.squaredNorm(), j = d.dot(step_b) / step_b.squaredNorm();
+      if (std::fabs(i - std::round(i)) < 1e-6 && std::fabs(j - std::round(j)) < 1e-6) detail.clear_corners.emplace_back(std::llround(i), std::llround(j));
+    }
+    world.textures.emplace_back(p.texture_seed, p.edge_a_m.norm() / world.texture_cell_m, p.edge_b_m.norm() / world.texture_cell_m, detail);
+  }
+}
+
+namespace {
+
+// Landmarks on a patch's inner cell corners where all four cells differ by kLandmarkContrast
+// levels or more (a corner a front end finds and refines), each with the given density.
+constexpr int kLandmarkContrast = 80;
+
+void add_corner_landmarks(LandmarkWorld& world, std::size_t patch_index, double points_per_m2, std::mt19937_64& random) {
+  const PlanarPatch& patch = world.patches[patch_index];
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  // Corners strictly inside the patch: i = 1 .. cells_a - 1 (a corner on an edge is shared).
+  const auto cells_a = static_cast<std::int64_t>(std::floor(patch.edge_a_m.norm() / world.texture_cell_m));
+  const auto cells_b = static_cast<std::int64_t>(std::floor(patch.edge_b_m.norm() / world.texture_cell_m));
+  std::vector<std::pair<std::int64_t, std::int64_t>> strong;
+  for (std::int64_t i = 1; i < cells_a; ++i) {
+    for (std::int64_t j = 1; j < cells_b; ++j) {
+      if (corner_contrast(patch.texture_seed, i, j) >= kLandmarkContrast) strong.emplace_back(i, j);
+    }
+  }
+  const double area = patch.edge_a_m.cross(patch.edge_b_m).norm();
+  const double probability = strong.empty() ? 0.0 : std::min(1.0, area * points_per_m2 / static_cast<double>(strong.size()));
+  const Eigen::Vector3d step_a = patch.edge_a_m.normalized() * world.texture_cell_m;
+  const Eigen::Vector3d step_b = patch.edge_b_m.normalized() * world.texture_cell_m;
+  for (const auto& [i, j] : strong) {
+    if (!(unit(random) < probability)) continue;
+    const auto id = static_cast<std::uint32_t>(world.landmarks.size());
+    world.landmarks.push_back({id, patch.origin_m + static_cast<double>(i) * step_a + static_cast<double>(j) * step_b,
+                               static_cast<std::int32_t>(patch_index)});
+  }
+}
+
+}  // namespace
+
+LandmarkWorld room_world(const Eigen::AlignedBox3d& extent, const RoomOptions& o) {
   LandmarkWorld world;
-  const Eigen::Vector3d low = extent.min() - Eigen::Vector3d(o.margin_m, o.margin_m, o.floor_below_m);
-  const double height = std::max(o.wall_height_m, extent.max().z() - low.z() + 1.0);
-  const Eigen::Vector3d size(extent.max().x() + o.margin_m - low.x(), extent.max().y() + o.margin_m - low.y(), height);
+  const double travel_m = std::max(o.max_speed_m_s, 0.0) * o.clearance_s;
+  const double wall = std::max(o.wall_clearance_m, travel_m);
+  const Eigen::Vector3d low = extent.min() - Eigen::Vector3d(wall, wall, std::max(o.floor_clearance_m, travel_m));
+  const double top = extent.max().z() + std::max(o.ceiling_clearance_m, travel_m);
+  const Eigen::Vector3d size(extent.max().x() + wall - low.x(), extent.max().y() + wall - low.y(),
+                             std::max(o.min_height_m, top - low.z()));
   const Eigen::Vector3d ex(size.x(), 0, 0), ey(0, size.y(), 0), ez(0, 0, size.z());
-  // Every face's normal points into the box (edge_a x edge_b).
+  // Every face's normal points into the room (edge_a x edge_b); each its own texture seed.
+  const auto seed = static_cast<std::uint32_t>(o.seed * 8);
   world.patches = {
-      {low, ex, ey, 1},                        // floor, facing up
-      {low, ez, ex, 2},                        // y = low.y, facing +y
-      {low + ey, ex, ez, 3},                   // y = high, facing -y
-      {low, ey, ez, 4},                        // x = low.x, facing +x
-      {low + ex, ez, ey, 5},                   // x = high, facing -x
+      {low, ex, ey, seed + 1},       // floor, facing up
+      {low, ez, ex, seed + 2},       // y = low.y, facing +y
+      {low + ey, ex, ez, seed + 3},  // y = high, facing -y
+      {low, ey, ez, seed + 4},       // x = low.x, facing +x
+      {low + ex, ez, ey, seed + 5},  // x = high, facing -x
+      {low + ez, ey, ex, seed + 6},  // ceiling, facing down
   };
   const double diagonal = std::hypot(size.x(), size.y());
   world.texture_cell_m = o.texture_cell_m > 0 ? o.texture_cell_m : std::clamp(diagonal / 60, 0.2, 2.0);
-  std::mt19937_64 random(o.seed);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (std::size_t p = 0; p < world.patches.size(); ++p) {
-    const PlanarPatch& patch = world.patches[p];
-    // Corners strictly inside the patch: i = 1 .. cells_a - 1 (a corner on an edge is shared).
-    const auto cells_a = static_cast<std::int64_t>(std::floor(patch.edge_a_m.norm() / world.texture_cell_m));
-    const auto cells_b = static_cast<std::int64_t>(std::floor(patch.edge_b_m.norm() / world.texture_cell_m));
-    const double corners = static_cast<double>(std::max<std::int64_t>(cells_a - 1, 0) * std::max<std::int64_t>(cells_b - 1, 0));
-    const double area = patch.edge_a_m.cross(patch.edge_b_m).norm();
-    const double probability = corners > 0 ? std::min(1.0, area * o.points_per_m2 / corners) : 0.0;
-    const Eigen::Vector3d step_a = patch.edge_a_m.normalized() * world.texture_cell_m;
-    const Eigen::Vector3d step_b = patch.edge_b_m.normalized() * world.texture_cell_m;
-    for (std::int64_t i = 1; i < cells_a; ++i) {
-      for (std::int64_t j = 1; j < cells_b; ++j) {
-        if (!(unit(random) < probability)) continue;
-        const auto id = static_cast<std::uint32_t>(world.landmarks.size());
-        world.landmarks.push_back({id, patch.origin_m + static_cast<double>(i) * step_a + static_cast<double>(j) * step_b,
-                                   static_cast<std::int32_t>(p)});
-      }
-    }
+  const Eigen::Vector3d centre = low + 0.5 * size;
+  world.lighting.ambient = 0.4;
+  for (const double height : {0.3, 0.7}) {
+    world.lighting.lights.push_back({Eigen::Vector3d(centre.x(), centre.y(), low.z() + height * size.z()), 0.3, 0.5 * diagonal});
   }
+  std::mt19937_64 random(o.seed);
+  for (std::size_t p = 0; p < world.patches.size(); ++p) add_corner_landmarks(world, p, o.points_per_m2, random);
+  texture_patches(world);
   return world;
 }
 

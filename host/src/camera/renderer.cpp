@@ -1,48 +1,19 @@
 #include "vimu/host/camera/renderer.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace vimu::host::camera {
 namespace {
 
 constexpr float kSkyLevel = 128.0F;
 constexpr float kBackFaceLevel = 40.0F;
-constexpr float kMeanLevel = 126.25F;  // the mean of dark (20..100) and light (150..235) cells
 constexpr std::int8_t kSky = -1, kBackFace = -2;
 
-std::uint64_t mix(std::uint64_t x) {  // splitmix64's finalizer: a well-spread hash of the cell index
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30U)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27U)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31U);
-}
-
-// The exact average of the cell texture over the box [x0, x1] x [y0, y1] (in cells).
-float box_average(std::uint32_t seed, double x0, double x1, double y0, double y1) {
-  const auto i0 = static_cast<std::int64_t>(std::floor(x0)), i1 = static_cast<std::int64_t>(std::floor(x1));
-  const auto j0 = static_cast<std::int64_t>(std::floor(y0)), j1 = static_cast<std::int64_t>(std::floor(y1));
-  if ((i1 - i0 + 1) * (j1 - j0 + 1) > 36) return kMeanLevel;  // far away: many cells per pixel
-  double sum = 0;
-  for (std::int64_t i = i0; i <= i1; ++i) {
-    const double wx = std::min(x1, static_cast<double>(i + 1)) - std::max(x0, static_cast<double>(i));
-    for (std::int64_t j = j0; j <= j1; ++j) {
-      const double wy = std::min(y1, static_cast<double>(j + 1)) - std::max(y0, static_cast<double>(j));
-      sum += wx * wy * cell_level(seed, i, j);
-    }
-  }
-  return static_cast<float>(sum / ((x1 - x0) * (y1 - y0)));
-}
-
 }  // namespace
-
-std::uint8_t cell_level(std::uint32_t seed, std::int64_t i, std::int64_t j) {
-  const std::uint64_t h = mix((static_cast<std::uint64_t>(seed) << 48U) ^ (static_cast<std::uint64_t>(i) << 24U) ^
-                              static_cast<std::uint64_t>(j) ^ (static_cast<std::uint64_t>(j) << 56U));
-  const bool light = ((i + j) & 1) != 0;
-  return static_cast<std::uint8_t>(light ? 150 + h % 86 : 20 + h % 81);
-}
 
 std::optional<Eigen::Vector2d> undistort(const CameraModel& m, const Eigen::Vector2d& distorted) {
   if (m.distortion == Distortion::None) return distorted;
@@ -67,8 +38,11 @@ std::optional<Eigen::Vector2d> undistort(const CameraModel& m, const Eigen::Vect
   return x;
 }
 
-ImageRenderer::ImageRenderer(const CameraModel& camera, const LandmarkWorld& world, double cell_m, const RenderOptions& options)
-    : camera_(camera), world_(world), cell_m_(cell_m), options_(options) {
+ImageRenderer::ImageRenderer(const CameraModel& camera, const LandmarkWorld& world, const RenderOptions& options)
+    : camera_(camera), world_(world), options_(options) {
+  if (world.textures.size() != world.patches.size() || !(world.texture_cell_m > 0)) {
+    throw std::invalid_argument("ImageRenderer: the world's patches have no textures (texture_patches)");
+  }
   const std::size_t pixels = static_cast<std::size_t>(camera.width_px) * camera.height_px;
   rays_.resize(3, static_cast<Eigen::Index>(pixels));
   for (std::uint32_t v = 0; v < camera.height_px; ++v) {
@@ -80,10 +54,18 @@ ImageRenderer::ImageRenderer(const CameraModel& camera, const LandmarkWorld& wor
                             : Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
     }
   }
+  // Each tile's rays' box (normalized coordinates); a tile without rays keeps an empty box.
+  tiles_across_ = (camera.width_px + kTilePx - 1) / kTilePx;
+  tile_bounds_.assign(tiles_across_ * ((camera.height_px + kTilePx - 1) / kTilePx), Eigen::AlignedBox2f());
+  for (std::uint32_t v = 0; v < camera.height_px; ++v) {
+    for (std::uint32_t u = 0; u < camera.width_px; ++u) {
+      const Eigen::Vector3f ray = rays_.col(static_cast<Eigen::Index>(static_cast<std::size_t>(v) * camera.width_px + u));
+      if (!std::isnan(ray.x())) tile_bounds_[(v / kTilePx) * tiles_across_ + u / kTilePx].extend(ray.head<2>());
+    }
+  }
   patch_.resize(pixels);
   tex_x_.resize(pixels);
   tex_y_.resize(pixels);
-  cell_.resize(2 * pixels);
   accumulated_.resize(pixels);
 }
 
@@ -101,112 +83,164 @@ void ImageRenderer::trace(const Eigen::Isometry3d& world_to_camera) {
     patches.push_back({(r_cw * n).cast<float>(), (r_cw * p.edge_a_m).cast<float>(), (r_cw * p.edge_b_m).cast<float>(),
                        static_cast<float>(n.dot(-to_centre)), static_cast<float>(to_centre.dot(p.edge_a_m)),
                        static_cast<float>(to_centre.dot(p.edge_b_m)), static_cast<float>(1 / p.edge_a_m.squaredNorm()),
-                       static_cast<float>(1 / p.edge_b_m.squaredNorm()), static_cast<float>(p.edge_a_m.norm() / cell_m_),
-                       static_cast<float>(p.edge_b_m.norm() / cell_m_)});
+                       static_cast<float>(1 / p.edge_b_m.squaredNorm()), static_cast<float>(p.edge_a_m.norm() / world_.texture_cell_m),
+                       static_cast<float>(p.edge_b_m.norm() / world_.texture_cell_m)});
   }
-  const Eigen::Index pixels = rays_.cols();
-  for (Eigen::Index k = 0; k < pixels; ++k) {
-    const Eigen::Vector3f d = rays_.col(k);
-    std::int8_t hit = kSky;
-    float best = std::numeric_limits<float>::infinity(), tx = 0, ty = 0;
-    if (!std::isnan(d.x())) {
-      for (std::size_t p = 0; p < patches.size(); ++p) {
-        const PatchInCamera& q = patches[p];
-        const float along = q.normal.dot(d);
-        if (along == 0) continue;
-        const float s = q.plane_offset / along;
-        if (!(s > 0) || s >= best) continue;
-        const float a = (s * q.edge_a.dot(d) + q.a_offset) * q.a_scale;
-        const float b = (s * q.edge_b.dot(d) + q.b_offset) * q.b_scale;
-        if (a < 0 || a > 1 || b < 0 || b > 1) continue;
-        best = s;
-        hit = along < 0 ? static_cast<std::int8_t>(p) : kBackFace;
-        tx = a * q.a_cells;
-        ty = b * q.b_cells;
+  // Each tile's rays are tested against the patches whose image can reach the tile only.
+  const std::vector<std::vector<Eigen::Vector2d>> outlines = patch_outlines(world_to_camera);
+  const std::size_t w = camera_.width_px, h = camera_.height_px;
+  std::vector<std::size_t> candidates;
+  for (std::size_t tile = 0; tile < tile_bounds_.size(); ++tile) {
+    candidates.clear();
+    for (std::size_t p = 0; p < outlines.size(); ++p) {
+      if (overlaps(outlines[p], tile_bounds_[tile])) candidates.push_back(p);
+    }
+  const std::size_t u0 = (tile % tiles_across_) * kTilePx, v0 = (tile / tiles_across_) * kTilePx;
+    for (std::size_t v = v0; v < std::min(v0 + kTilePx, h); ++v) {
+      for (std::size_t u = u0; u < std::min(u0 + kTilePx, w); ++u) {
+        const std::size_t i = v * w + u;
+        const Eigen::Vector3f d = rays_.col(static_cast<Eigen::Index>(i));
+        std::int8_t hit = kSky;
+        float best = std::numeric_limits<float>::infinity(), tx = 0, ty = 0;
+        for (const std::size_t p : candidates) {
+          const PatchInCamera& q = patches[p];
+          const float along = q.normal.dot(d);
+          if (along == 0) continue;
+          const float s = q.plane_offset / along;
+          if (!(s > 0) || s >= best) continue;
+          const float a = (s * q.edge_a.dot(d) + q.a_offset) * q.a_scale;
+          const float b = (s * q.edge_b.dot(d) + q.b_offset) * q.b_scale;
+          if (a < 0 || a > 1 || b < 0 || b > 1) continue;
+          best = s;
+          hit = along < 0 ? static_cast<std::int8_t>(p) : kBackFace;
+          tx = a * q.a_cells;
+          ty = b * q.b_cells;
+        }
+        patch_[i] = hit;
+        tex_x_[i] = tx;
+        tex_y_[i] = ty;
       }
     }
-    const auto i = static_cast<std::size_t>(k);
-    patch_[i] = hit;
-    tex_x_[i] = tx;
-    tex_y_[i] = ty;
-    cell_[2 * i] = static_cast<std::int32_t>(std::floor(tx));
-    cell_[2 * i + 1] = static_cast<std::int32_t>(std::floor(ty));
   }
+}
+
+std::vector<std::vector<Eigen::Vector2d>> ImageRenderer::patch_outlines(const Eigen::Isometry3d& world_to_camera) const {
+  // A patch's part in front of the camera (its rectangle clipped to z >= kNear) projects onto the
+  // convex polygon of its clipped corners' projections: every ray that can hit it lies inside.
+  constexpr double kNear = 1e-6;
+  std::vector<std::vector<Eigen::Vector2d>> outlines;
+  for (const PlanarPatch& p : world_.patches) {
+    const std::array<Eigen::Vector3d, 4> corners = {world_to_camera * p.origin_m, world_to_camera * (p.origin_m + p.edge_a_m),
+                                                    world_to_camera * (p.origin_m + p.edge_a_m + p.edge_b_m),
+                                                    world_to_camera * (p.origin_m + p.edge_b_m)};
+    std::vector<Eigen::Vector2d> outline;
+    for (std::size_t k = 0; k < 4; ++k) {
+      const Eigen::Vector3d& a = corners[k];
+      const Eigen::Vector3d& b = corners[(k + 1) % 4];
+      if (a.z() >= kNear) outline.emplace_back(a.x() / a.z(), a.y() / a.z());
+      if ((a.z() >= kNear) != (b.z() >= kNear)) {  // the edge crosses z = kNear: add the crossing
+        const Eigen::Vector3d c = a + (kNear - a.z()) / (b.z() - a.z()) * (b - a);
+        outline.emplace_back(c.x() / kNear, c.y() / kNear);
+      }
+    }
+    outlines.push_back(std::move(outline));
+  }
+  return outlines;
+}
+
+bool ImageRenderer::overlaps(const std::vector<Eigen::Vector2d>& outline, const Eigen::AlignedBox2f& tile) {
+  if (outline.size() < 3 || tile.isEmpty()) return false;
+  // Separating axes of a convex polygon and a box: the box's axes, then each polygon edge (the
+  // tile is apart when all its corners lie beyond one edge). A margin of 1e-4 covers the rays'
+  // single precision.
+  constexpr double kMargin = 1e-4;
+  Eigen::AlignedBox2d box;
+  for (const Eigen::Vector2d& q : outline) box.extend(q);
+  const Eigen::AlignedBox2d t(tile.min().cast<double>() - Eigen::Vector2d::Constant(kMargin),
+                              tile.max().cast<double>() + Eigen::Vector2d::Constant(kMargin));
+  if (!box.intersects(t)) return false;
+  double area2 = 0;
+  for (std::size_t k = 0; k < outline.size(); ++k) {
+    const Eigen::Vector2d& a = outline[k];
+    const Eigen::Vector2d& b = outline[(k + 1) % outline.size()];
+    area2 += a.x() * b.y() - a.y() * b.x();
+  }
+  const double sign = area2 >= 0 ? 1.0 : -1.0;  // inside is left of each edge for a positive area
+  for (std::size_t k = 0; k < outline.size(); ++k) {
+    const Eigen::Vector2d& a = outline[k];
+    const Eigen::Vector2d edge = outline[(k + 1) % outline.size()] - a;
+    bool all_outside = true;
+    for (int c = 0; c < 4; ++c) {
+      const Eigen::Vector2d corner = t.corner(static_cast<Eigen::AlignedBox2d::CornerType>(c)) - a;
+      if (sign * (edge.x() * corner.y() - edge.y() * corner.x()) >= -kMargin * edge.norm()) all_outside = false;
+    }
+    if (all_outside) return false;
+  }
+  return true;
+}
+
+float ImageRenderer::surface_level(std::size_t u, std::size_t v) const {
+  const std::size_t w = camera_.width_px, h = camera_.height_px, i = v * w + u;
+  double x_u = 0, x_v = 0, y_u = 0, y_v = 0;
+  const std::int8_t patch = patch_[i];
+  if (u > 0 && u + 1 < w && v > 0 && v + 1 < h && patch_[i - 1] == patch && patch_[i + 1] == patch && patch_[i - w] == patch &&
+      patch_[i + w] == patch) {
+    // Inside the patch (most pixels): central differences.
+    x_u = 0.5 * (static_cast<double>(tex_x_[i + 1]) - tex_x_[i - 1]);
+    y_u = 0.5 * (static_cast<double>(tex_y_[i + 1]) - tex_y_[i - 1]);
+    x_v = 0.5 * (static_cast<double>(tex_x_[i + w]) - tex_x_[i - w]);
+    y_v = 0.5 * (static_cast<double>(tex_y_[i + w]) - tex_y_[i - w]);
+  } else {
+    // The texture-space derivative towards a neighbour on the same patch (central where both are).
+    auto derivative = [&](const std::vector<float>& t, bool has_before, std::size_t before, bool has_after, std::size_t after) {
+      const bool b = has_before && patch_[before] == patch, a = has_after && patch_[after] == patch;
+      if (a && b) return 0.5 * (static_cast<double>(t[after]) - t[before]);
+      if (a) return static_cast<double>(t[after]) - t[i];
+      if (b) return static_cast<double>(t[i]) - t[before];
+      return 0.0;
+    };
+    const bool left = u > 0, right = u + 1 < w, up = v > 0, down = v + 1 < h;
+    x_u = derivative(tex_x_, left, i - 1, right, i + 1);
+    x_v = derivative(tex_x_, up, i - w, down, i + w);
+    y_u = derivative(tex_y_, left, i - 1, right, i + 1);
+    y_v = derivative(tex_y_, up, i - w, down, i + w);
+  }
+  const SurfaceTexture& texture = world_.textures[static_cast<std::size_t>(patch_[i])];
+  // The pixel's footprint is the parallelogram x + x_u du + x_v dv (|du|, |dv| <= 1/2).
+  const double reach_x = 0.5 * (std::fabs(x_u) + std::fabs(x_v)), reach_y = 0.5 * (std::fabs(y_u) + std::fabs(y_v));
+  const double x = tex_x_[i], y = tex_y_[i], scale = texture.texels_per_cell();
+  // (Truncation, not floor: below 0 the box is clamped to the surface's first texel either way.)
+  const auto column = static_cast<std::int64_t>((x - reach_x) * scale), row = static_cast<std::int64_t>((y - reach_y) * scale);
+  if (column == static_cast<std::int64_t>((x + reach_x) * scale) && row == static_cast<std::int64_t>((y + reach_y) * scale)) {
+    return texture.texel(column, row);  // the whole footprint in one texel (a near surface): its level, exactly
+  }
+  // Its bounding box over-blurs an oblique view (a long, thin parallelogram): where the box is
+  // over 3 times the footprint, split the footprint along its longer side into m parts, each
+  // averaged exactly over its own bounding box, m the sides' ratio rounded (at most 4).
+  const double area = std::fabs(x_u * y_v - x_v * y_u);
+  if (!(4 * reach_x * reach_y > 3 * area)) return texture.box_average(x - reach_x, x + reach_x, y - reach_y, y + reach_y);
+  const double length2_u = x_u * x_u + y_u * y_u, length2_v = x_v * x_v + y_v * y_v;
+  const double ratio = std::sqrt(std::max(length2_u, length2_v) / std::max(std::min(length2_u, length2_v), 1e-300));
+  const int m = ratio >= 4 ? 4 : std::max(1, static_cast<int>(ratio + 0.5));
+  if (m == 1) return texture.box_average(x - reach_x, x + reach_x, y - reach_y, y + reach_y);
+  const bool along_u = length2_u >= length2_v;
+  const double lx = along_u ? x_u : x_v, ly = along_u ? y_u : y_v, sx = along_u ? x_v : x_u, sy = along_u ? y_v : y_u;
+  const double half_x = 0.5 * (std::fabs(lx) / m + std::fabs(sx)), half_y = 0.5 * (std::fabs(ly) / m + std::fabs(sy));
+  double total = 0;
+  for (int k = 0; k < m; ++k) {
+    const double along = (k + 0.5) / m - 0.5;
+    const double px = x + lx * along, py = y + ly * along;
+    total += texture.box_average(px - half_x, px + half_x, py - half_y, py + half_y);
+  }
+  return static_cast<float>(total / m);
 }
 
 void ImageRenderer::shade(std::span<float> sum) const {
   const std::size_t w = camera_.width_px, h = camera_.height_px;
-  // The texture-space derivative towards a neighbour on the same patch (central where both are).
-  auto derivative = [&](const std::vector<float>& t, std::size_t i, std::size_t before, std::size_t after, bool has_before,
-                        bool has_after) {
-    const bool b = has_before && patch_[before] == patch_[i], a = has_after && patch_[after] == patch_[i];
-    if (a && b) return 0.5 * (static_cast<double>(t[after]) - t[before]);
-    if (a) return static_cast<double>(t[after]) - t[i];
-    if (b) return static_cast<double>(t[i]) - t[before];
-    return 0.0;
-  };
-  // A pixel whose four neighbours' centres lie in its own cell has its whole footprint (the
-  // square between them) in that cell too: its level, exactly, without the footprint.
-  auto same_cell = [&](std::size_t i, std::size_t j) {
-    return patch_[j] == patch_[i] && cell_[2 * j] == cell_[2 * i] && cell_[2 * j + 1] == cell_[2 * i + 1];
-  };
-  std::uint32_t last_seed = 0;
-  std::int64_t last_i = INT64_MIN, last_j = INT64_MIN;
-  float last_level = 0;
   for (std::size_t v = 0; v < h; ++v) {
     for (std::size_t u = 0; u < w; ++u) {
       const std::size_t i = v * w + u;
-      if (patch_[i] >= 0 && u > 0 && u + 1 < w && v > 0 && v + 1 < h && same_cell(i, i - 1) && same_cell(i, i + 1) &&
-          same_cell(i, i - w) && same_cell(i, i + w)) {
-        const std::uint32_t seed = world_.patches[static_cast<std::size_t>(patch_[i])].texture_seed;
-        if (seed != last_seed || cell_[2 * i] != last_i || cell_[2 * i + 1] != last_j) {
-          last_seed = seed;
-          last_i = cell_[2 * i];
-          last_j = cell_[2 * i + 1];
-          last_level = cell_level(seed, last_i, last_j);
-        }
-        sum[i] += last_level;
-        continue;
-      }
-      float level = kSkyLevel;
-      if (patch_[i] == kBackFace) {
-        level = kBackFaceLevel;
-      } else if (patch_[i] >= 0) {
-        const bool left = u > 0, right = u + 1 < w, up = v > 0, down = v + 1 < h;
-        const std::size_t before_u = i - (left ? 1 : 0), after_u = i + (right ? 1 : 0);
-        const std::size_t before_v = i - (up ? w : 0), after_v = i + (down ? w : 0);
-        const double x_u = derivative(tex_x_, i, before_u, after_u, left, right);
-        const double x_v = derivative(tex_x_, i, before_v, after_v, up, down);
-        const double y_u = derivative(tex_y_, i, before_u, after_u, left, right);
-        const double y_v = derivative(tex_y_, i, before_v, after_v, up, down);
-        // The pixel's footprint is the parallelogram x + x_u du + x_v dv (|du|, |dv| <= 1/2).
-        // Its bounding box over-blurs an oblique view; split the pixel into n x n parts, each
-        // averaged exactly over its own (n times smaller) box, n from the box/parallelogram ratio.
-        const double reach_x = 0.5 * (std::fabs(x_u) + std::fabs(x_v)), reach_y = 0.5 * (std::fabs(y_u) + std::fabs(y_v));
-        const std::uint32_t seed = world_.patches[static_cast<std::size_t>(patch_[i])].texture_seed;
-        const double cell_x = std::floor(tex_x_[i]), cell_y = std::floor(tex_y_[i]);
-        if (tex_x_[i] - reach_x >= cell_x && tex_x_[i] + reach_x < cell_x + 1 && tex_y_[i] - reach_y >= cell_y &&
-            tex_y_[i] + reach_y < cell_y + 1) {
-          // The whole footprint inside one cell (most pixels): its level, exactly.
-          sum[i] += cell_level(seed, static_cast<std::int64_t>(cell_x), static_cast<std::int64_t>(cell_y));
-          continue;
-        }
-        const double box = 4 * reach_x * reach_y;
-        const double area = std::fabs(x_u * y_v - x_v * y_u);
-        const int n = area > 0 ? std::clamp(static_cast<int>(std::ceil(std::sqrt(box / area))), 1, 4) : 1;
-        const double half_x = std::max(reach_x / n, 1e-4), half_y = std::max(reach_y / n, 1e-4);
-        double total = 0;
-        for (int a = 0; a < n; ++a) {
-          const double du = (a + 0.5) / n - 0.5;
-          for (int b = 0; b < n; ++b) {
-            const double dv = (b + 0.5) / n - 0.5;
-            const double x = tex_x_[i] + x_u * du + x_v * dv, y = tex_y_[i] + y_u * du + y_v * dv;
-            total += box_average(seed, x - half_x, x + half_x, y - half_y, y + half_y);
-          }
-        }
-        level = static_cast<float>(total / (n * n));
-      }
-      sum[i] += level;
+      sum[i] += patch_[i] >= 0 ? surface_level(u, v) : patch_[i] == kBackFace ? kBackFaceLevel : kSkyLevel;
     }
   }
 }
