@@ -31,6 +31,7 @@ if(VIMU_BUILD_TESTS)
     unit/test_signals_units.cpp
     unit/test_spline.cpp
     unit/test_sync_signals.cpp
+    unit/test_still_start.cpp
     unit/test_texture.cpp)
   target_compile_definitions(vimu_unit_tests PRIVATE
     VIMU_EXPECTED_GPIOD_API="$<IF:$<BOOL:${VIMU_LIBGPIOD_V2}>,2.x,1.x>"

@@ -224,5 +224,17 @@ TEST(Renderer, EveryPixelIsItsFootprintsExactMean) {
   EXPECT_THROW(host::camera::ImageRenderer(m, host::camera::LandmarkWorld{}, {}), std::invalid_argument);
 }
 
+TEST(Renderer, NearlyBlankImagesAreTold) {
+  std::vector<std::uint8_t> image(640 * 480, 128);
+  EXPECT_TRUE(host::camera::nearly_blank(image, 0.0));  // one flat grey
+  std::mt19937_64 random(4);
+  for (auto& level : image) level = static_cast<std::uint8_t>(128 + static_cast<int>(random() % 7) - 3);
+  EXPECT_TRUE(host::camera::nearly_blank(image, 0.0));  // flat up to noise (sd 2)
+  for (std::size_t i = 0; i < image.size(); ++i) image[i] = static_cast<std::uint8_t>((i / 16 + i / 640 / 16) % 2 != 0 ? 200 : 50);
+  EXPECT_FALSE(host::camera::nearly_blank(image, 0.0));
+  EXPECT_FALSE(host::camera::nearly_blank(image, 0.5));
+  EXPECT_TRUE(host::camera::nearly_blank(image, 0.51));  // over half sky
+}
+
 }  // namespace
 }  // namespace vimu

@@ -60,6 +60,7 @@ CameraOutput::CameraOutput(const std::string& root, const CameraRig& rig, const 
   }
   const fs::path mav = fs::path(root) / "mav0";
   poses_.resize(rig_.cameras.size());
+  blank_images_.assign(rig_.cameras.size(), 0);
   observation_files_.resize(rig_.cameras.size());
   image_lists_.resize(rig_.cameras.size());
   std::error_code error;
@@ -159,6 +160,7 @@ void CameraOutput::write_image(std::size_t index, std::int64_t trigger_ns, std::
   }
   std::vector<std::uint8_t>& image = images_of_[index];
   renderers_[index]->render(poses, image, image_random_[index]);
+  if (camera::nearly_blank(image, renderers_[index]->sky_share())) ++blank_images_[index];
   write_gray_png((fs::path(root_) / "mav0" / m.name / "data" / image_name(stamp_ns)).string(), image, m.width_px, m.height_px);
 }
 

@@ -86,6 +86,8 @@ class CameraOutput {
   std::uint64_t frames() const { return frames_; }
   std::uint64_t observations() const { return observations_; }
   std::uint64_t images() const { return images_; }
+  // Per camera, the images a front end cannot use (host::camera::nearly_blank).
+  const std::vector<std::uint64_t>& blank_images() const { return blank_images_; }
 
  private:
   void write_features(std::size_t camera, std::int64_t stamp_ns, const Eigen::Isometry3d& world_camera);
@@ -103,6 +105,7 @@ class CameraOutput {
   std::vector<std::mt19937_64> image_random_;
   std::mt19937_64 random_;
   std::uint64_t frames_ = 0, observations_ = 0, images_ = 0;
+  std::vector<std::uint64_t> blank_images_;
 };
 
 }  // namespace vimu::tools

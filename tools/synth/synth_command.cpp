@@ -26,74 +26,18 @@
 #include "../profile_option.hpp"
 #include "profile/profile_choice.hpp"
 #include "../progress_bar.hpp"
-#include "camera_output.hpp"
-#include "camera_rig.hpp"
 #include "euroc_dataset.hpp"
+#include "imu_comparison.hpp"
+#include "synth_cameras.hpp"
+#include "synth_motion.hpp"
+#include "synth_settings.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
 #include "vimu/firmware/motion/course_trajectory.hpp"
 #include "vimu/host/logging/ros2_bag.hpp"
-#include "vimu/host/spline/spline_fit.hpp"
-#include "vimu/host/trajectory/dataset_files.hpp"
 #include "vimu/host/units.hpp"
 
 namespace vimu::tools {
 namespace {
-
-namespace spline = host::spline;
-namespace trajectory = host::trajectory;
-
-struct SynthSettings {
-  std::string trajectory;
-  std::string format = "auto";
-  bool course = false;
-  double duration_s = 20;  // --course only
-  double knot_spacing_s = 0.05;
-  double max_gap_s = 0.25;
-  std::string profile{firmware::kDefaultProfileName};
-  std::string profile_file;
-  std::uint32_t rate_hz = 0;
-  std::uint64_t seed = 1;
-  bool noise_off = false;
-  double gravity_m_s2 = 9.81;
-  std::string output;
-  double camera_rate_hz = 20;
-  std::string camera_extrinsic;
-  std::string camera;             // course | euroc | camchain YAML; empty: poses only
-  bool features = false;
-  std::string scene = "auto";  // house | room | auto (house with --course and no images, room otherwise)
-  double pixel_noise_px = 0;
-  bool images = false;
-  double exposure_s = 0;
-  double image_noise_levels = 0;
-  std::string mcap;  // also a ROS 2 bag (MCAP)
-  std::string link;
-  bool realtime = true;
-  std::string compare_imu;
-  std::vector<double> sweep_knot_spacing_s;
-  std::string report_json;
-};
-
-// The motion at one time: pose, velocity, and what an ideal IMU measures.
-struct MotionState {
-  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();
-  Eigen::Vector3d gyro_rad_s = Eigen::Vector3d::Zero();
-  Eigen::Vector3d specific_force_m_s2 = Eigen::Vector3d::Zero();
-};
-using MotionSource = std::function<MotionState(std::int64_t time_ns)>;
-
-MotionState from_spline(const spline::PoseSpline& s, std::int64_t time_ns, const Eigen::Vector3d& gravity) {
-  const spline::SplineState state = s.evaluate(time_ns);
-  const spline::IdealImu imu = spline::ideal_imu(state, gravity);
-  return {state.orientation, state.position_m, state.velocity_m_s, imu.gyro_rad_s, imu.specific_force_m_s2};
-}
-
-MotionState from_course(std::int64_t time_ns) {
-  const firmware::TruthSample t = firmware::CourseTrajectory{}.at(time_ns);
-  return {truth_orientation(t).normalized(), from_q32(t.position_m), from_q32(t.velocity_m_s), from_q32(t.gyro_rad_s),
-          from_q32(t.specific_force_m_s2)};
-}
 
 Eigen::Isometry3d parse_extrinsic(const std::string& text) {
   Eigen::Isometry3d transform = Eigen::Isometry3d::Identity();
@@ -121,188 +65,6 @@ Eigen::Isometry3d parse_extrinsic(const std::string& text) {
     transform.linear() = q.normalized().toRotationMatrix();
   }
   return transform;
-}
-
-struct GyroComparison {
-  double knot_spacing_s = 0;
-  std::size_t samples = 0;
-  double duration_s = 0;
-  Eigen::Vector3d difference_rms = Eigen::Vector3d::Zero();  // rad/s
-  Eigen::Vector3d signal_rms = Eigen::Vector3d::Zero();      // the real gyro minus bias
-  // The difference after a centred 100 ms moving average: what remains below ~10 Hz, where
-  // the mocap sees the motion (a real airframe's vibration lies above it).
-  Eigen::Vector3d averaged_difference_rms = Eigen::Vector3d::Zero();
-  bool bias_subtracted = false;
-};
-
-// The spline's noise-free gyro against a real IMU (minus the ground-truth bias when the
-// trajectory carries it), at the real IMU's time stamps inside both.
-GyroComparison compare_gyro(const spline::PoseSpline& s, const trajectory::Trajectory& truth,
-                            const std::vector<trajectory::ImuRow>& real, double knot_spacing_s) {
-  GyroComparison c;
-  c.knot_spacing_s = knot_spacing_s;
-  c.bias_subtracted = !truth.extras.empty();
-  const std::int64_t first = std::max(s.start_ns(), truth.poses.front().time_ns);
-  const std::int64_t last = std::min(s.end_ns(), truth.poses.back().time_ns);
-  std::int64_t first_used = 0, last_used = 0;
-  std::vector<Eigen::Vector3d> differences;
-  for (const trajectory::ImuRow& row : real) {
-    if (row.time_ns < first || row.time_ns > last) continue;
-    const Eigen::Vector3d bias = trajectory::interpolate_extras(truth, row.time_ns).gyro_bias_rad_s;
-    const Eigen::Vector3d measured = row.gyro_rad_s - bias;
-    const Eigen::Vector3d synthesized = s.evaluate(row.time_ns).angular_velocity_rad_s;
-    c.difference_rms += (measured - synthesized).cwiseAbs2();
-    differences.push_back(measured - synthesized);
-    c.signal_rms += measured.cwiseAbs2();
-    if (c.samples == 0) first_used = row.time_ns;
-    last_used = row.time_ns;
-    ++c.samples;
-  }
-  if (c.samples == 0) throw std::runtime_error("--compare-imu: the IMU file has no sample inside the trajectory's time range");
-  c.difference_rms = (c.difference_rms / static_cast<double>(c.samples)).cwiseSqrt();
-  c.signal_rms = (c.signal_rms / static_cast<double>(c.samples)).cwiseSqrt();
-  c.duration_s = static_cast<double>(last_used - first_used) * 1e-9;
-  const double period_s = c.samples > 1 ? c.duration_s / static_cast<double>(c.samples - 1) : 1;
-  const auto half = static_cast<std::size_t>(std::llround(0.05 / period_s));
-  std::size_t averaged = 0;
-  Eigen::Vector3d window = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < differences.size(); ++i) {
-    window += differences[i];
-    if (i >= 2 * half + 1) window -= differences[i - 2 * half - 1];
-    if (i >= 2 * half) {
-      c.averaged_difference_rms += (window / static_cast<double>(2 * half + 1)).cwiseAbs2();
-      ++averaged;
-    }
-  }
-  if (averaged > 0) c.averaged_difference_rms = (c.averaged_difference_rms / static_cast<double>(averaged)).cwiseSqrt();
-  return c;
-}
-
-nlohmann::ordered_json vector_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-nlohmann::ordered_json comparison_json(const GyroComparison& c) {
-  return {{"knot_spacing_s", c.knot_spacing_s},
-          {"samples", c.samples},
-          {"duration_s", c.duration_s},
-          {"bias_subtracted", c.bias_subtracted},
-          {"difference_rms_rad_s", vector_json(c.difference_rms)},
-          {"averaged_100ms_difference_rms_rad_s", vector_json(c.averaged_difference_rms)},
-          {"signal_rms_rad_s", vector_json(c.signal_rms)}};
-}
-
-void print_comparison(const GyroComparison& c) {
-  fmt::print("gyro vs real IMU{} (knot spacing {:.4g} s, {} samples over {:.1f} s): RMS difference x {:.5f} y {:.5f} z {:.5f} rad/s, "
-             "after a 100 ms average {:.5f} {:.5f} {:.5f} (signal RMS {:.4f} {:.4f} {:.4f})\n",
-             c.bias_subtracted ? " minus ground-truth bias" : " (no bias in the trajectory: not subtracted)", c.knot_spacing_s,
-             c.samples, c.duration_s, c.difference_rms.x(), c.difference_rms.y(), c.difference_rms.z(),
-             c.averaged_difference_rms.x(), c.averaged_difference_rms.y(), c.averaged_difference_rms.z(), c.signal_rms.x(),
-             c.signal_rms.y(), c.signal_rms.z());
-}
-
-std::int64_t seconds_to_ns(double seconds, const char* option) {
-  if (!(seconds > 0) || seconds > 1e6) throw std::runtime_error(fmt::format("{} must be a positive number of seconds", option));
-  return static_cast<std::int64_t>(std::llround(seconds * 1e9));
-}
-
-// The motion to sample: the course, or a spline through a trajectory file.
-struct SynthMotion {
-  MotionSource source;
-  std::int64_t start_ns = 0, end_ns = 0;
-  std::optional<trajectory::Trajectory> truth;
-  std::optional<spline::FitResult> fit;
-  std::string comment;
-};
-
-SynthMotion course_motion(const SynthSettings& settings, nlohmann::ordered_json& report) {
-  SynthMotion motion;
-  motion.end_ns = seconds_to_ns(settings.duration_s, "--duration");
-  motion.source = from_course;
-  motion.comment = "vimu synth --course (vio_data_simulation's trajectory)";
-  report["source"] = "course";
-  return motion;
-}
-
-SynthMotion trajectory_motion(const SynthSettings& settings, const Eigen::Vector3d& gravity, nlohmann::ordered_json& report) {
-  SynthMotion motion;
-  trajectory::TrajectoryReadOptions read;
-  if (settings.format == "tum") read.format = trajectory::TrajectoryFormat::Tum;
-  else if (settings.format == "euroc") read.format = trajectory::TrajectoryFormat::Euroc;
-  else if (settings.format != "auto") throw std::runtime_error("--format must be auto, tum or euroc");
-  if (!(settings.max_gap_s > 0)) throw std::runtime_error("--max-gap must be positive");
-  read.max_gap_s = settings.max_gap_s;
-  motion.truth = trajectory::read_trajectory(settings.trajectory, read);
-  const trajectory::TrajectoryReport& r = motion.truth->report;
-  fmt::print("trajectory {} ({}): {} poses over {:.3f} s, median period {:.4f} s\n", settings.trajectory,
-             trajectory::format_name(r.format), motion.truth->poses.size(), r.duration_s, r.median_period_s);
-  for (const std::string& note : r.notes) fmt::print("  {}\n", note);
-  spline::FitOptions options;
-  options.knot_spacing_ns = seconds_to_ns(settings.knot_spacing_s, "--knot-spacing");
-  {
-    ProgressBar fitting("spline fit");
-    options.progress = [&fitting](double fraction) { fitting.update(fraction); };
-    motion.fit = spline::fit_pose_spline(motion.truth->poses, options);
-  }
-  const spline::FitResidual& f = motion.fit->residual;
-  fmt::print("spline fit (SO(3) x R^3, knot spacing {:.3f} s, {} control points): position RMS {:.3f} mm, max {:.3f} mm; "
-             "rotation RMS {:.4f} deg, max {:.4f} deg\n",
-             settings.knot_spacing_s, motion.fit->spline.control_points(), f.position_rms_m * 1e3, f.position_max_m * 1e3,
-             f.rotation_rms_rad * 180 / host::kPi, f.rotation_max_rad * 180 / host::kPi);
-  motion.start_ns = motion.truth->poses.front().time_ns;
-  motion.end_ns = motion.truth->poses.back().time_ns;
-  const spline::PoseSpline* curve = &motion.fit->spline;
-  motion.source = [curve, gravity](std::int64_t t) { return from_spline(*curve, t, gravity); };
-  motion.comment = fmt::format("vimu synth from {} (spline knot spacing {} s)",
-                               std::filesystem::path(settings.trajectory).filename().string(), settings.knot_spacing_s);
-  report["source"] = settings.trajectory;
-  report["format"] = trajectory::format_name(r.format);
-  report["poses"] = motion.truth->poses.size();
-  report["rows"] = r.rows;
-  report["duration_s"] = r.duration_s;
-  report["duplicates_dropped"] = r.duplicates_dropped;
-  report["out_of_order"] = r.out_of_order;
-  report["held_poses"] = r.held_poses;
-  report["gaps"] = r.gaps;
-  report["longest_gap_s"] = r.longest_gap_s;
-  report["torn_lines"] = r.torn_lines;
-  report["notes"] = r.notes;
-  report["fit"] = {{"knot_spacing_s", settings.knot_spacing_s}, {"control_points", motion.fit->spline.control_points()},
-                   {"iterations", f.iterations},              {"position_rms_m", f.position_rms_m},
-                   {"position_max_m", f.position_max_m},      {"rotation_rms_rad", f.rotation_rms_rad},
-                   {"rotation_max_rad", f.rotation_max_rad}};
-  return motion;
-}
-
-void compare_with_real_imu(const SynthSettings& settings, const SynthMotion& motion, nlohmann::ordered_json& report) {
-  if (!motion.truth) throw std::runtime_error("--compare-imu needs a trajectory file (not --course)");
-  std::vector<std::string> notes;
-  const std::vector<trajectory::ImuRow> real = trajectory::read_euroc_imu(settings.compare_imu, &notes);
-  for (const std::string& note : notes) fmt::print(stderr, "vimu synth: {}\n", note);
-  const trajectory::TimeGaps gaps = trajectory::find_time_gaps(real);
-  if (gaps.count > 0) fmt::print(stderr, "vimu synth: {}: {} (the comparison skips no sample)\n", settings.compare_imu, gaps.describe());
-  const GyroComparison main = compare_gyro(motion.fit->spline, *motion.truth, real, settings.knot_spacing_s);
-  print_comparison(main);
-  report["gyro_comparison"] = comparison_json(main);
-  report["gyro_comparison"]["imu_gaps"] = gaps.count;
-  if (settings.sweep_knot_spacing_s.empty()) return;
-  nlohmann::ordered_json sweep = nlohmann::ordered_json::array();
-  GyroComparison best;
-  double best_total = 1e300;
-  for (const double spacing : settings.sweep_knot_spacing_s) {
-    spline::FitOptions options;
-    options.knot_spacing_ns = seconds_to_ns(spacing, "--sweep-knot-spacing");
-    const spline::FitResult f = spline::fit_pose_spline(motion.truth->poses, options);
-    const GyroComparison c = compare_gyro(f.spline, *motion.truth, real, spacing);
-    print_comparison(c);
-    const double total = c.difference_rms.squaredNorm();
-    if (total < best_total) {
-      best_total = total;
-      best = c;
-    }
-    sweep.push_back(comparison_json(c));
-  }
-  fmt::print("smallest gyro difference at knot spacing {:.4g} s\n", best.knot_spacing_s);
-  report["sweep"] = sweep;
-  report["best_knot_spacing_s"] = best.knot_spacing_s;
 }
 
 // The largest value over the axes of each noise term, for the dataset's sensor.yaml.
@@ -337,33 +99,6 @@ firmware::TruthSample to_truth(std::int64_t time_ns, const MotionState& m) {
   return t;
 }
 
-// What the dataset needs besides the settings.
-struct DatasetRun {
-  const firmware::ImuConfig& config;
-  std::uint32_t rate_hz;
-  std::uint64_t count;
-  double world_gravity_m_s2;
-  const CameraRig& rig;
-  std::string profile_name;
-};
-
-// The landmarks the cameras see: the course's house, or a room around the motion.
-host::camera::LandmarkWorld landmark_world(const SynthSettings& settings, const SynthMotion& motion) {
-  const bool house = settings.scene == "house" || (settings.scene == "auto" && settings.course && !settings.images);
-  if (house) return host::camera::house_world();
-  Eigen::AlignedBox3d extent;
-  double max_speed_m_s = 0;
-  for (std::int64_t t = motion.start_ns;; t += 10'000'000) {
-    const MotionState m = motion.source(std::min(t, motion.end_ns));
-    extent.extend(m.position_m);
-    max_speed_m_s = std::max(max_speed_m_s, m.velocity_m_s.norm());
-    if (t >= motion.end_ns) break;
-  }
-  host::camera::RoomOptions options;
-  options.seed = settings.seed;
-  options.max_speed_m_s = max_speed_m_s;
-  return host::camera::room_world(extent, options);
-}
 
 void print_dataset_summary(const SynthSettings& settings, const DatasetRun& run, const firmware::ImuEmulator& imu,
                            const nlohmann::ordered_json& report) {
@@ -372,72 +107,16 @@ void print_dataset_summary(const SynthSettings& settings, const DatasetRun& run,
   if (run.rig.intrinsics) {
     camera = fmt::format("camera {}, {} camera(s)", run.rig.source, run.rig.cameras.size());
     if (settings.features) camera += fmt::format(", {} observations", report["observations"].get<std::uint64_t>());
-    if (settings.images) camera += fmt::format(", {} images", report["images"].get<std::uint64_t>());
+    if (settings.images) {
+      std::uint64_t blank = 0;
+      for (const auto& [name, count] : report["blank_images"].items()) blank += count.get<std::uint64_t>();
+      camera += fmt::format(", {} images, {} nearly blank", report["images"].get<std::uint64_t>(), blank);
+    }
   }
   fmt::print("wrote {}/mav0: {} IMU samples at {} Hz ({:.3f} s, profile {}{}), ground truth, {} camera frames at {} Hz ({}){}\n",
              settings.output, run.count, run.rate_hz, static_cast<double>(imu.true_time_ns(run.count - 1)) * 1e-9,
              run.profile_name, settings.noise_off ? ", noise off" : "", frames, settings.camera_rate_hz, camera,
              settings.mcap.empty() ? "" : fmt::format("; {}: {} messages", settings.mcap, report["mcap_messages"].get<std::uint64_t>()));
-}
-
-// The camera side of a dataset: the world it sees, its files, its trigger, its bag topics.
-// Built in place (the output points at the world).
-struct CameraSession {
-  std::optional<host::camera::LandmarkWorld> world;
-  std::optional<CameraOutput> output;
-  std::optional<CameraTrigger> trigger;
-  std::vector<std::uint16_t> bag_topics;
-};
-
-Eigen::Isometry3d body_pose_at(const SynthMotion& motion, std::int64_t time_ns) {
-  const MotionState m = motion.source(std::clamp(time_ns, motion.start_ns, motion.end_ns));
-  Eigen::Isometry3d world_body = Eigen::Isometry3d::Identity();
-  world_body.linear() = m.orientation.toRotationMatrix();
-  world_body.translation() = m.position_m;
-  return world_body;
-}
-
-void start_cameras(CameraSession& session, const SynthSettings& settings, const SynthMotion& motion, const DatasetRun& run,
-                   const firmware::ImuEmulator& imu, const std::string& comment, host::logging::Ros2Bag* bag) {
-  if (!(settings.camera_rate_hz > 0)) return;
-  if (settings.features || settings.images) session.world = landmark_world(settings, motion);
-  CameraOutputOptions options;
-  options.rate_hz = settings.camera_rate_hz;
-  options.features = settings.features;
-  options.pixel_noise_px = settings.pixel_noise_px;
-  options.seed = settings.seed;
-  options.comment = comment;
-  options.images = settings.images;
-  options.exposure_s = settings.exposure_s;
-  options.render.noise_sigma_levels = settings.image_noise_levels;
-  if (bag != nullptr && settings.images) {
-    for (const host::camera::CameraModel& m : run.rig.cameras) session.bag_topics.push_back(bag->image_topic("/" + m.name + "/image_raw", m.name));
-    options.on_image = [bag, &session, &run](std::size_t camera, std::int64_t stamp_ns, std::span<const std::uint8_t> pixels) {
-      const host::camera::CameraModel& m = run.rig.cameras[camera];
-      bag->image(session.bag_topics[camera], stamp_ns, m.width_px, m.height_px, pixels);
-    };
-  }
-  session.output.emplace(settings.output, run.rig, session.world ? &*session.world : nullptr, options);
-  session.trigger.emplace(run.rig, motion.start_ns, motion.end_ns, settings.camera_rate_hz, static_cast<double>(run.rate_hz),
-                          [&motion, &imu](std::uint64_t sample) { return motion.start_ns + imu.true_time_ns(sample); });
-}
-
-void advance_cameras(CameraSession& session, const SynthMotion& motion, std::int64_t time_ns) {
-  if (!session.trigger) return;
-  session.trigger->fire_until(time_ns, [&](std::int64_t trigger_ns) {
-    session.output->frame(trigger_ns, [&motion](std::int64_t t) { return body_pose_at(motion, t); });
-  });
-}
-
-void finish_cameras(CameraSession& session, const SynthSettings& settings, const CameraRig& rig, nlohmann::ordered_json& report) {
-  if (!session.output) return;
-  session.output->close();
-  report["camera_frames"] = session.output->frames();
-  report["camera_trigger_divider"] = session.trigger->divider();
-  report["cameras"] = rig.cameras.size();
-  if (session.world) report["landmarks"] = session.world->landmarks.size();
-  if (settings.features) report["observations"] = session.output->observations();
-  if (settings.images) report["images"] = session.output->images();
 }
 
 // The IMU, the ground truth and the cameras (triggered as the IMU time passes them), into
@@ -554,8 +233,12 @@ int run_synth(const SynthSettings& settings) {
   }
   const CameraRig rig = load_camera_rig(settings.camera, parse_extrinsic(settings.camera_extrinsic));
   nlohmann::ordered_json report = nlohmann::ordered_json::object();
-  const SynthMotion motion = settings.course ? course_motion(settings, report) : trajectory_motion(settings, gravity, report);
+  SynthMotion motion = settings.course ? course_motion(settings, report) : trajectory_motion(settings, gravity, report);
   if (!settings.compare_imu.empty()) compare_with_real_imu(settings, motion, report);
+  // The world of the samples: the course keeps its own 9.81, a trajectory gets --gravity.
+  const double world_gravity_m_s2 = settings.course ? from_q32(firmware::kCourseGravity_m_s2) : settings.gravity_m_s2;
+  start_at_rest(motion, still_start_seconds(settings), settings.ramp_s, settings.course, Eigen::Vector3d(0, 0, -world_gravity_m_s2),
+                report);
 
   firmware::ImuConfig config = chosen.config;
   config.rate_hz = static_cast<std::uint16_t>(rate_hz);
@@ -570,8 +253,6 @@ int run_synth(const SynthSettings& settings) {
   // The samples: every IMU tick from the first pose to the last.
   std::uint64_t count = 0;
   while (motion.start_ns + imu.true_time_ns(count) <= motion.end_ns) ++count;
-  // The world of the samples: the course keeps its own 9.81, a trajectory gets --gravity.
-  const double world_gravity_m_s2 = settings.course ? from_q32(firmware::kCourseGravity_m_s2) : settings.gravity_m_s2;
   const DatasetRun run{config, rate_hz, count, world_gravity_m_s2, rig, chosen.name};
   if (!settings.output.empty()) write_dataset(settings, motion, imu, run, report);
   if (!settings.link.empty()) {
@@ -594,6 +275,13 @@ Command add_synth_command(cli::App& app) {
   command->add_flag("--course", settings->course, "use the firmware's course trajectory (vio_data_simulation) instead of a file");
   add_number_option(*command, "--duration", settings->duration_s, "--course: seconds", {0.01, 86400.0})->capture_default_str();
   command->add_option("--format", settings->format, "auto | tum | euroc")->capture_default_str();
+  add_number_option(*command, "--still-start", settings->still_start_s,
+                    "seconds at rest at the first pose before the motion, then a smooth ramp into it (what a VIO initialises "
+                    "on; part of --duration for --course, added to a trajectory; default: 2 with --camera, else 0)",
+                    {0.0, 3600.0});
+  add_number_option(*command, "--ramp", settings->ramp_s, "with --still-start: seconds of the ramp from rest to the motion's pace",
+                    {0.01, 3600.0})
+      ->capture_default_str();
   add_number_option(*command, "--knot-spacing", settings->knot_spacing_s, "spline knot spacing in seconds", {0.001, 10.0})->capture_default_str();
   add_number_option(*command, "--max-gap", settings->max_gap_s, "refuse a trajectory with a longer gap between poses (seconds)",
                     {0.0, 3600.0})

@@ -90,6 +90,7 @@ void ImageRenderer::trace(const Eigen::Isometry3d& world_to_camera) {
   const std::vector<std::vector<Eigen::Vector2d>> outlines = patch_outlines(world_to_camera);
   const std::size_t w = camera_.width_px, h = camera_.height_px;
   std::vector<std::size_t> candidates;
+  std::size_t sky = 0;
   for (std::size_t tile = 0; tile < tile_bounds_.size(); ++tile) {
     candidates.clear();
     for (std::size_t p = 0; p < outlines.size(); ++p) {
@@ -119,9 +120,11 @@ void ImageRenderer::trace(const Eigen::Isometry3d& world_to_camera) {
         patch_[i] = hit;
         tex_x_[i] = tx;
         tex_y_[i] = ty;
+        sky += hit == kSky ? 1 : 0;
       }
     }
   }
+  sky_share_ = static_cast<double>(sky) / static_cast<double>(std::max<std::size_t>(w * h, 1));
 }
 
 std::vector<std::vector<Eigen::Vector2d>> ImageRenderer::patch_outlines(const Eigen::Isometry3d& world_to_camera) const {
@@ -260,6 +263,17 @@ void ImageRenderer::render(std::span<const Eigen::Isometry3d> poses, std::span<s
     if (noisy) value += noise(random);
     image[i] = static_cast<std::uint8_t>(std::clamp(value, 0.0F, 255.0F) + 0.5F);  // rounded (non-negative)
   }
+}
+
+bool nearly_blank(std::span<const std::uint8_t> image, double sky_share) {
+  if (sky_share > 0.5 || image.empty()) return true;
+  double sum = 0, sum2 = 0;
+  for (const std::uint8_t level : image) {
+    sum += level;
+    sum2 += static_cast<double>(level) * level;
+  }
+  const double n = static_cast<double>(image.size()), mean = sum / n;
+  return std::sqrt(std::max(sum2 / n - mean * mean, 0.0)) < 4;
 }
 
 }  // namespace vimu::host::camera

@@ -37,6 +37,8 @@ class ImageRenderer {
   std::uint32_t height() const { return camera_.height_px; }
   // world_to_camera: T_CW at each instant of the exposure (one pose: no blur). Row-major pixels.
   void render(std::span<const Eigen::Isometry3d> world_to_camera, std::span<std::uint8_t> image, std::mt19937_64& random);
+  // The share of the last render's pixels (its last pose) that saw no surface, 0 .. 1.
+  double sky_share() const { return sky_share_; }
 
  private:
   static constexpr std::size_t kTilePx = 16;
@@ -55,6 +57,11 @@ class ImageRenderer {
   std::vector<std::int8_t> patch_;    // per pixel: patch hit, -1 sky, -2 a back face
   std::vector<float> tex_x_, tex_y_;  // per pixel: texture coordinates in cells
   std::vector<float> accumulated_;
+  double sky_share_ = 0;
 };
+
+// An image a visual front end cannot use: over half of it sees no surface, or its grey levels'
+// standard deviation is under 4 (one flat level, up to noise).
+bool nearly_blank(std::span<const std::uint8_t> image, double sky_share);
 
 }  // namespace vimu::host::camera
