@@ -16,7 +16,8 @@
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
+
+#include "vio/vio_files.hpp"
 
 extern char** environ;
 
@@ -270,29 +271,16 @@ VioValue combine(const std::vector<VioValue>& values, const std::string& what) {
 
 std::string vio_comment(const VioValue& v) { return (v.identified ? "identified: " : "") + v.note; }
 
-// The four values of a VIO config with their comments, as yaml-cpp writes them (under
-// `parent` when given, as OpenVINS's imu0).
-std::string vio_yaml(const VioNoise& n, const std::string& key_density_accel, const std::string& key_walk_accel,
-                     const std::string& key_density_gyro, const std::string& key_walk_gyro, bool with_topic,
-                     const std::string& parent = "") {
-  YAML::Emitter out;
-  out.SetDoublePrecision(6);
-  if (!parent.empty()) out << YAML::BeginMap << YAML::Key << parent << YAML::Value;
-  out << YAML::BeginMap;
-  auto entry = [&](const std::string& key, const VioValue& v, const char* unit) {
-    out << YAML::Key << key << YAML::Value << v.value << YAML::Comment(std::string(unit) + "; " + vio_comment(v));
-  };
-  entry(key_density_accel, n.accel_noise_density, "m/s^2/sqrt(Hz)");
-  entry(key_walk_accel, n.accel_random_walk, "m/s^3/sqrt(Hz)");
-  entry(key_density_gyro, n.gyro_noise_density, "rad/s/sqrt(Hz)");
-  entry(key_walk_gyro, n.gyro_random_walk, "rad/s^2/sqrt(Hz)");
-  if (with_topic) {
-    out << YAML::Key << "rostopic" << YAML::Value << "/imu0";
-    out << YAML::Key << "update_rate" << YAML::Value << n.rate_hz;
-  }
-  out << YAML::EndMap;
-  if (!parent.empty()) out << YAML::EndMap;
-  return std::string(out.c_str()) + "\n";
+// The VIO files' noise: each value with its comment.
+vio::ImuNoise vio_files_noise(const VioNoise& n, const std::string& rule) {
+  vio::ImuNoise out;
+  out.gyro_noise_density = {n.gyro_noise_density.value, vio_comment(n.gyro_noise_density)};
+  out.gyro_random_walk = {n.gyro_random_walk.value, vio_comment(n.gyro_random_walk)};
+  out.accel_noise_density = {n.accel_noise_density.value, vio_comment(n.accel_noise_density)};
+  out.accel_random_walk = {n.accel_random_walk.value, vio_comment(n.accel_random_walk)};
+  out.rate_hz = n.rate_hz;
+  out.comment = rule;
+  return out;
 }
 
 std::string self_directory() {
@@ -461,22 +449,15 @@ void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& repor
   if (!files.kalibr.empty() || !files.vins.empty() || !files.openvins.empty()) {
     const VioNoise n = vio_noise(reports, info.rate_hz);
     const std::string rule = fmt::format(
-        "# From vimu allan: continuous-time densities, the largest axis of each sensor. noise_density: the white noise\n"
-        "# with the model's fast terms (the record's rounding, Gauss-Markov processes under 1 s, sinusoids and\n"
-        "# oscillations from 1 Hz); random_walk: the random walk that covers its slow terms (random walk, flicker,\n"
-        "# ramp, Gauss-Markov processes from 1 s, sinusoids and oscillations under 1 Hz) over 1-{:g} s. A value marked\n"
-        "# as a bound is not identified.\n", n.horizon_s);
-    if (!files.kalibr.empty()) {
-      write_file(files.kalibr, "# Kalibr IMU noise model (imu.yaml)\n" + rule +
-                                   vio_yaml(n, "accelerometer_noise_density", "accelerometer_random_walk",
-                                            "gyroscope_noise_density", "gyroscope_random_walk", true));
-    }
-    if (!files.vins.empty()) write_file(files.vins, "%YAML:1.0\n# VINS-Mono / VINS-Fusion IMU noise\n" + rule + vio_yaml(n, "acc_n", "acc_w", "gyr_n", "gyr_w", false));
-    if (!files.openvins.empty()) {
-      write_file(files.openvins, "%YAML:1.0\n# OpenVINS kalibr_imu_chain.yaml noise entries\n" + rule +
-                                     vio_yaml(n, "accelerometer_noise_density", "accelerometer_random_walk",
-                                              "gyroscope_noise_density", "gyroscope_random_walk", true, "imu0"));
-    }
+        "From vimu allan: continuous-time densities, the largest axis of each sensor. noise_density: the white noise\n"
+        "with the model's fast terms (the record's rounding, Gauss-Markov processes under 1 s, sinusoids and\n"
+        "oscillations from 1 Hz); random_walk: the random walk that covers its slow terms (random walk, flicker,\n"
+        "ramp, Gauss-Markov processes from 1 s, sinusoids and oscillations under 1 Hz) over 1-{:g} s. A value marked\n"
+        "as a bound is not identified.", n.horizon_s);
+    const vio::ImuNoise noise = vio_files_noise(n, rule);
+    if (!files.kalibr.empty()) write_file(files.kalibr, vio::kalibr_imu_yaml(noise));
+    if (!files.vins.empty()) write_file(files.vins, vio::vins_imu_yaml(noise));
+    if (!files.openvins.empty()) write_file(files.openvins, vio::openvins_imu_chain_yaml(noise));
   }
   if (!files.plot.empty()) {
     const std::string json_path = files.plot + ".json";

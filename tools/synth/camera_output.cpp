@@ -86,7 +86,6 @@ CameraOutput::CameraOutput(const std::string& root, const CameraRig& rig, const 
       image_random_.emplace_back(options_.seed * 0x9E3779B97F4A7C15ULL + i + 1);
     }
   }
-  if (rig_.intrinsics) write_whole_file((fs::path(root) / "camchain.yaml").string(), camchain_yaml(rig_));
   if (options_.features) {
     fs::create_directories(fs::path(root) / "keyframe", error);
     if (error) throw std::runtime_error("cannot create " + (fs::path(root) / "keyframe").string() + ": " + error.message());

@@ -6,7 +6,7 @@
 //   mav0/camN/observations.csv  with features: #timestamp [ns],landmark_id,u [px],v [px]
 //   mav0/camN/data.csv, data/<ns>.png  with images: EuRoC's list (#timestamp [ns],filename) and
 //                               8-bit grey PNGs rendered from the world's textured patches
-// and for the dataset: camchain.yaml (Kalibr), landmarks.csv, patches.csv (the planes), and in the course simulator's
+// and for the dataset: landmarks.csv, patches.csv (the planes), and in the course simulator's
 // layout all_points.txt and keyframe/all_points_K.txt ("x y z 1 x_n y_n") and
 // keyframe/all_lines_K.txt ("x1_n y1_n x2_n y2_n") for cam0.
 // Frame times: the trigger at IMU time t fires every camera; camN stamps it t - time_offset.

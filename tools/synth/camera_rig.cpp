@@ -106,25 +106,6 @@ CameraRig read_camchain(const std::string& file) {
   return rig;
 }
 
-void emit_matrix(YAML::Emitter& out, const Eigen::Matrix4d& m) {
-  out << YAML::BeginSeq;
-  for (int r = 0; r < 4; ++r) {
-    out << YAML::Flow << YAML::BeginSeq;
-    for (int c = 0; c < 4; ++c) out << yaml_number(m(r, c));
-    out << YAML::EndSeq;
-  }
-  out << YAML::EndSeq;
-}
-
-const char* kalibr_distortion(camera::Distortion d) {
-  switch (d) {
-    case camera::Distortion::RadialTangential: return "radtan";
-    case camera::Distortion::Equidistant: return "equidistant";
-    case camera::Distortion::None: break;
-  }
-  return "none";
-}
-
 }  // namespace
 
 CameraRig load_camera_rig(const std::string& name, const Eigen::Isometry3d& pose_only_extrinsic) {
@@ -137,34 +118,6 @@ CameraRig load_camera_rig(const std::string& name, const Eigen::Isometry3d& pose
   const std::span<const camera::CameraModel> builtin = camera::find_camera_profile(name);
   if (!builtin.empty()) return {{builtin.begin(), builtin.end()}, true, name};
   return read_camchain(name);
-}
-
-std::string camchain_yaml(const CameraRig& rig) {
-  YAML::Emitter out;
-  out << YAML::BeginMap;
-  for (std::size_t i = 0; i < rig.cameras.size(); ++i) {
-    const camera::CameraModel& m = rig.cameras[i];
-    out << YAML::Key << m.name << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "T_cam_imu" << YAML::Value;
-    emit_matrix(out, m.body_to_camera.inverse().matrix());
-    if (i > 0) {
-      out << YAML::Key << "T_cn_cnm1" << YAML::Value;
-      emit_matrix(out, (m.body_to_camera.inverse() * rig.cameras[i - 1].body_to_camera).matrix());
-    }
-    out << YAML::Key << "camera_model" << YAML::Value << "pinhole";
-    out << YAML::Key << "distortion_coeffs" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (const double k : m.coefficients) out << yaml_number(k);
-    out << YAML::EndSeq;
-    out << YAML::Key << "distortion_model" << YAML::Value << kalibr_distortion(m.distortion);
-    out << YAML::Key << "intrinsics" << YAML::Value << YAML::Flow << YAML::BeginSeq << yaml_number(m.fx_px) << yaml_number(m.fy_px) << yaml_number(m.cx_px) << yaml_number(m.cy_px)
-        << YAML::EndSeq;
-    out << YAML::Key << "resolution" << YAML::Value << YAML::Flow << YAML::BeginSeq << m.width_px << m.height_px << YAML::EndSeq;
-    out << YAML::Key << "rostopic" << YAML::Value << "/" + m.name + "/image_raw";
-    out << YAML::Key << "timeshift_cam_imu" << YAML::Value << yaml_number(m.time_offset_s);
-    out << YAML::EndMap;
-  }
-  out << YAML::EndMap;
-  return std::string(out.c_str()) + "\n";
 }
 
 }  // namespace vimu::tools

@@ -1,7 +1,7 @@
 #pragma once
 // The cameras of a synthesized dataset: a built-in profile (course, euroc) or a Kalibr
 // camchain YAML (camera_model pinhole; radtan, equidistant or none; intrinsics, resolution,
-// T_cam_imu, timeshift_cam_imu), and the camchain YAML written beside a dataset.
+// T_cam_imu, timeshift_cam_imu). The files written beside a dataset are vio/vio_files.hpp's.
 #include <string>
 #include <vector>
 
@@ -19,7 +19,5 @@ struct CameraRig {
 
 // --camera NAME|FILE; without it, one pose-only camera at `pose_only_extrinsic` (T_BC).
 CameraRig load_camera_rig(const std::string& camera, const Eigen::Isometry3d& pose_only_extrinsic);
-// The rig as Kalibr writes it (camchain-imucam: T_cam_imu, and T_cn_cnm1 for every camera after the first).
-std::string camchain_yaml(const CameraRig& rig);
 
 }  // namespace vimu::tools

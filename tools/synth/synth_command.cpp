@@ -31,6 +31,7 @@
 #include "synth_cameras.hpp"
 #include "synth_motion.hpp"
 #include "synth_settings.hpp"
+#include "../vio/vio_files.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
 #include "vimu/firmware/motion/course_trajectory.hpp"
 #include "vimu/host/logging/ros2_bag.hpp"
@@ -126,6 +127,11 @@ void write_dataset(const SynthSettings& settings, const SynthMotion& motion, fir
   const std::string comment = motion.comment + fmt::format(", profile {}, seed {}{}", run.profile_name, settings.seed,
                                                            settings.noise_off ? ", noise off" : "");
   EurocDatasetWriter writer(settings.output, run.rate_hz, noise_truth(run.config, settings), comment, run.world_gravity_m_s2);
+  vio::ImuNoise noise = vio::profile_noise(run.config, settings.noise_off);
+  noise.comment = comment;
+  const std::span<const host::camera::CameraModel> rig =
+      run.rig.intrinsics ? std::span<const host::camera::CameraModel>(run.rig.cameras) : std::span<const host::camera::CameraModel>();
+  vio::write_vio_files(settings.output, rig, noise, settings.camera_rate_hz, run.world_gravity_m_s2);
   std::optional<host::logging::Ros2Bag> bag;
   std::uint16_t imu_topic = 0, truth_topic = 0;
   if (!settings.mcap.empty()) {
