@@ -15,6 +15,7 @@
 
 #include <fmt/core.h>
 
+#include "../io/bag_output.hpp"
 #include "options/cli.hpp"
 #include "../allan_report.hpp"
 #include "../commands.hpp"
@@ -41,7 +42,7 @@ struct HostSettings {
   std::uint16_t bus_base = protocol::kDefaultBusBaseId;
   std::string profile;  // scales before INFO arrives
   std::string log_dir;
-  std::string mcap;
+  BagOptions bag;
   double sync_s = 1.0;
   std::string status;   // JSON lines: file or "-"
   double refit_s = 10.0;
@@ -107,7 +108,7 @@ host::daemon::PipelineSettings pipeline_settings(const HostSettings& s, const st
     p.reference = std::make_shared<host::motion::GrowingReference>(s.reference, options);
   }
   p.detect_still = s.motion == "auto";
-  if (!s.mcap.empty()) p.bag = std::make_shared<host::logging::Ros2Bag>(s.mcap);
+  p.bag = open_bag(s.bag);
   return p;
 }
 
@@ -249,6 +250,7 @@ int run_host(const HostSettings& settings) {
   signal(SIGPIPE, SIG_IGN);
   receive_loop(settings, *source, daemon);
   daemon.finish(drivers::monotonic_ns(), drivers::realtime_ns(), link_status(*source));
+  if (const auto& bag = daemon.settings().pipeline.bag) finish_bag(settings.bag, *bag);
   if (json_lines) json_lines->close();
   write_node_reports(settings, log_dir, daemon);
   fmt::print(stderr, "vimu host: {} frames; logs in {}/\n", daemon.frames(), log_dir);
@@ -262,7 +264,8 @@ void add_host_options(cli::App& command, HostSettings& s) {
   add_bus_base_option(command, s.bus_base);
   add_profile_option(command, s.profile, "scales to use until a node's INFO frame arrives");
   command.add_option("--log-dir", s.log_dir, "where the logs go (default: a new vimu-host-DATE-TIME folder here)");
-  command.add_option("--mcap", s.mcap, "also record a ROS 2 bag (MCAP): /imuN (sensor_msgs/Imu), /imuN/pose (integrated PoseStamped)");
+  add_bag_options(command, s.bag,
+                  "/imuN (sensor_msgs/Imu at the aligned host time; covariance unknown: -1), /imuN/pose (integrated PoseStamped)");
   add_number_option(command, "--sync", s.sync_s, "seconds between fsyncs of the logs (at most this much is lost on a crash)",
                     {0.0, 60.0})
       ->capture_default_str();

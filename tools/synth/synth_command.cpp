@@ -30,6 +30,7 @@
 #include "imu_comparison.hpp"
 #include "synth_cameras.hpp"
 #include "synth_motion.hpp"
+#include "synth_bag.hpp"
 #include "synth_settings.hpp"
 #include "../vio/vio_files.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
@@ -117,11 +118,11 @@ void print_dataset_summary(const SynthSettings& settings, const DatasetRun& run,
   fmt::print("wrote {}/mav0: {} IMU samples at {} Hz ({:.3f} s, profile {}{}), ground truth, {} camera frames at {} Hz ({}){}\n",
              settings.output, run.count, run.rate_hz, static_cast<double>(imu.true_time_ns(run.count - 1)) * 1e-9,
              run.profile_name, settings.noise_off ? ", noise off" : "", frames, settings.camera_rate_hz, camera,
-             settings.mcap.empty() ? "" : fmt::format("; {}: {} messages", settings.mcap, report["mcap_messages"].get<std::uint64_t>()));
+             settings.bag.wanted() ? fmt::format("; {}: {} messages", bag_path(settings.bag), report["mcap_messages"].get<std::uint64_t>()) : "");
 }
 
 // The IMU, the ground truth and the cameras (triggered as the IMU time passes them), into
-// the EuRoC folders and with --mcap a ROS 2 bag, in time order.
+// the EuRoC folders and with --mcap or --rosbag2 a ROS 2 bag, in time order.
 void write_dataset(const SynthSettings& settings, const SynthMotion& motion, firmware::ImuEmulator& imu, const DatasetRun& run,
                    nlohmann::ordered_json& report) {
   const std::string comment = motion.comment + fmt::format(", profile {}, seed {}{}", run.profile_name, settings.seed,
@@ -132,15 +133,9 @@ void write_dataset(const SynthSettings& settings, const SynthMotion& motion, fir
   const std::span<const host::camera::CameraModel> rig =
       run.rig.intrinsics ? std::span<const host::camera::CameraModel>(run.rig.cameras) : std::span<const host::camera::CameraModel>();
   vio::write_vio_files(settings.output, rig, noise, settings.camera_rate_hz, run.world_gravity_m_s2);
-  std::optional<host::logging::Ros2Bag> bag;
-  std::uint16_t imu_topic = 0, truth_topic = 0;
-  if (!settings.mcap.empty()) {
-    bag.emplace(settings.mcap);
-    imu_topic = bag->imu_topic("/imu0", "imu0");
-    truth_topic = bag->pose_topic("/ground_truth/pose", "world");
-  }
+  SynthBag bag(settings.bag, noise, rig, motion.start_ns);
   CameraSession cameras;
-  start_cameras(cameras, settings, motion, run, imu, comment, bag ? &*bag : nullptr);
+  start_cameras(cameras, settings, motion, run, imu, comment, bag.bag());
   ProgressBar progress("vimu synth");
   firmware::StepOutput out;
   std::uint64_t saturated = 0;
@@ -154,10 +149,7 @@ void write_dataset(const SynthSettings& settings, const SynthMotion& motion, fir
     const std::int64_t stamp_ns = motion.start_ns + static_cast<std::int64_t>(out.sample.sensor_time_ns);
     writer.imu(stamp_ns, si.gyro_rad_s, si.accel_m_s2);
     writer.ground_truth({t, m.position_m, m.orientation, m.velocity_m_s, from_q32(out.gyro_bias.total), from_q32(out.accel_bias.total)});
-    if (bag) {
-      bag->imu(imu_topic, stamp_ns, si.gyro_rad_s, si.accel_m_s2);
-      bag->pose(truth_topic, t, m.position_m, m.orientation);
-    }
+    bag.sample(stamp_ns, si.gyro_rad_s, si.accel_m_s2, t, m.position_m, m.orientation);
     advance_cameras(cameras, motion, t);
     if ((k & 255U) == 0) progress.update(static_cast<double>(k) / static_cast<double>(run.count));
   }
@@ -165,10 +157,7 @@ void write_dataset(const SynthSettings& settings, const SynthMotion& motion, fir
   progress.finish();
   writer.close();
   finish_cameras(cameras, settings, run.rig, report);
-  if (bag) {
-    bag->close();
-    report["mcap_messages"] = bag->messages();
-  }
+  bag.finish(report);
   print_dataset_summary(settings, run, imu, report);
   if (saturated > 0) fmt::print(stderr, "vimu synth: warning: {} samples saturated (the profile's range is too small)\n", saturated);
   report["samples"] = run.count;
@@ -233,7 +222,7 @@ int run_synth(const SynthSettings& settings) {
   if (camera_content && !(settings.camera_rate_hz > 0)) throw std::runtime_error("--features and --images need a --camera-rate above 0");
   if (!camera_content && settings.scene != "auto") throw std::runtime_error("--scene needs --features or --images");
   if (!settings.features && settings.pixel_noise_px > 0) throw std::runtime_error("--pixel-noise needs --features");
-  if (!settings.mcap.empty() && settings.output.empty()) throw std::runtime_error("--mcap needs --output (the bag holds the dataset)");
+  if (settings.bag.wanted() && settings.output.empty()) throw std::runtime_error("--mcap and --rosbag2 need --output (the bag holds the dataset)");
   if (!settings.images && (settings.exposure_s > 0 || settings.image_noise_levels > 0)) {
     throw std::runtime_error("--exposure and --image-noise need --images");
   }
@@ -326,9 +315,9 @@ Command add_synth_command(cli::App& app) {
   add_number_option(*command, "--image-noise", settings->image_noise_levels, "with --images: Gaussian noise sigma in grey levels",
                     {0.0, 64.0})
       ->capture_default_str();
-  command->add_option("--mcap", settings->mcap,
-                      "with --output: also a ROS 2 bag (MCAP): /imu0 (sensor_msgs/Imu), /ground_truth/pose (PoseStamped), "
-                      "/camN/image_raw (Image, with --images)");
+  add_bag_options(*command, settings->bag,
+                  "with --output: /imu0 (sensor_msgs/Imu, the profile's noise as covariances), /ground_truth/pose (PoseStamped), "
+                  "/tf_static (the cameras on the IMU), /camN/image_raw (Image, with --images)");
   command->add_option("--link", settings->link, "also stream the samples over this link (as vimu emulate --link)");
   command->add_flag("--realtime,!--fast", settings->realtime, "--link: real time (default) or as fast as the link takes");
   command->add_option("--compare-imu", settings->compare_imu,

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "../io/bag_output.hpp"
 #include "camera_rig.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
 #include "vimu/firmware/profiles.hpp"
@@ -33,7 +34,7 @@ struct SynthSettings {
   bool images = false;
   double exposure_s = 0;
   double image_noise_levels = 0;
-  std::string mcap;  // also a ROS 2 bag (MCAP)
+  BagOptions bag;  // also a ROS 2 bag
   std::string link;
   bool realtime = true;
   std::string compare_imu;

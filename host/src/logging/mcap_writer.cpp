@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
 
 #include "vimu/protocol/crc.hpp"
 
@@ -74,7 +75,9 @@ std::uint32_t crc32_update(std::uint32_t crc, std::span<const std::uint8_t> byte
 
 std::uint32_t crc32(std::span<const std::uint8_t> bytes) { return ~crc32_update(0xFFFFFFFFU, bytes); }
 
-McapWriter::McapWriter(const std::string& path, std::size_t chunk_bytes) : path_(path), chunk_bytes_(chunk_bytes) {
+McapWriter::McapWriter(const std::string& path, ChunkCompression compression, std::size_t chunk_bytes)
+    : path_(path), compression_(std::move(compression)), chunk_bytes_(chunk_bytes) {
+  if (!compression_.name.empty() && !compression_.compress) throw std::invalid_argument("McapWriter: compression without a compressor");
   file_ = std::fopen(path.c_str(), "wb");
   if (file_ == nullptr) throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
   emit(kMagic);
@@ -118,7 +121,7 @@ std::uint16_t McapWriter::add_schema(std::string_view name, std::string_view enc
 std::uint16_t McapWriter::add_channel(std::uint16_t schema_id, std::string_view topic, std::string_view message_encoding,
                                       const std::map<std::string, std::string>& metadata) {
   flush_chunk();
-  const auto id = static_cast<std::uint16_t>(channel_records_.size());
+  const auto id = static_cast<std::uint16_t>(channel_records_.size() + 1);  // 0 means "no channel" to readers
   std::vector<std::uint8_t> map;
   for (const auto& [key, value] : metadata) Fields{map}.string(key).string(value);
   std::vector<std::uint8_t> content;
@@ -131,7 +134,7 @@ std::uint16_t McapWriter::add_channel(std::uint16_t schema_id, std::string_view 
 void McapWriter::write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
                        std::span<const std::uint8_t> data) {
   if (closed_) throw std::logic_error("McapWriter::write after close");
-  if (channel_id >= channel_records_.size()) throw std::logic_error("McapWriter::write: unknown channel");
+  if (channel_id == 0 || channel_id > channel_records_.size()) throw std::logic_error("McapWriter::write: unknown channel");
   if (chunk_.empty()) chunk_start_time_ = chunk_end_time_ = log_time_ns;
   chunk_start_time_ = std::min(chunk_start_time_, log_time_ns);
   chunk_end_time_ = std::max(chunk_end_time_, log_time_ns);
@@ -153,19 +156,23 @@ void McapWriter::flush_chunk() {
   index.end_time = chunk_end_time_;
   index.offset = offset_;
   index.records_size = chunk_.size();
+  std::vector<std::uint8_t> compressed;
+  if (!compression_.name.empty()) compressed = compression_.compress(chunk_);
+  const std::vector<std::uint8_t>& records = compression_.name.empty() ? chunk_ : compressed;
+  index.compressed_size = records.size();
   std::vector<std::uint8_t> head;
   Fields{head}
       .integer(kChunk)
-      .integer(static_cast<std::uint64_t>(8 + 8 + 8 + 4 + 4 + 8 + chunk_.size()))
+      .integer(static_cast<std::uint64_t>(8 + 8 + 8 + 4 + 4 + compression_.name.size() + 8 + records.size()))
       .integer(chunk_start_time_)
       .integer(chunk_end_time_)
       .integer(static_cast<std::uint64_t>(chunk_.size()))
-      .integer(crc32(chunk_))
-      .string("")  // no compression
-      .integer(static_cast<std::uint64_t>(chunk_.size()));
+      .integer(crc32(chunk_))  // of the uncompressed records
+      .string(compression_.name)
+      .integer(static_cast<std::uint64_t>(records.size()));
   emit(head);
-  emit(chunk_);
-  index.length = head.size() + chunk_.size();
+  emit(records);
+  index.length = head.size() + records.size();
   const std::uint64_t indexes_start = offset_;
   for (const auto& [channel, entries] : chunk_index_) {
     std::vector<std::uint8_t> content;
@@ -231,8 +238,8 @@ void McapWriter::close() {
         .integer(static_cast<std::uint32_t>(offsets.size()))
         .bytes(offsets)
         .integer(c.index_length)
-        .string("")
-        .integer(c.records_size)
+        .string(compression_.name)
+        .integer(c.compressed_size)
         .integer(c.records_size);
     chunk_indexes.push_back(content);
   }

@@ -112,6 +112,19 @@ const MessageType& pose_stamped_type() {
   return type;
 }
 
+const MessageType& tf_message_type() {
+  static const std::string definition = with_dependencies(
+      "geometry_msgs/TransformStamped[] transforms\n",
+      {{"geometry_msgs/TransformStamped", "std_msgs/Header header\nstring child_frame_id\nTransform transform\n"},
+       {"std_msgs/Header", kHeader},
+       {"builtin_interfaces/Time", kTime},
+       {"geometry_msgs/Transform", "Vector3 translation\nQuaternion rotation\n"},
+       {"geometry_msgs/Vector3", kVector3},
+       {"geometry_msgs/Quaternion", kQuaternion}});
+  static const MessageType type{"tf2_msgs/msg/TFMessage", definition};
+  return type;
+}
+
 std::vector<std::uint8_t> encode_imu(const Header& header, const Eigen::Vector3d& gyro_rad_s, const Eigen::Vector3d& accel_m_s2,
                                      const std::array<double, 9>& gyro_covariance, const std::array<double, 9>& accel_covariance) {
   std::array<double, 9> no_orientation{};
@@ -133,6 +146,13 @@ std::vector<std::uint8_t> encode_pose_stamped(const Header& header, const Eigen:
                                               const Eigen::Quaterniond& orientation) {
   CdrWriter w;
   w.header(header).vector3(position_m).quaternion(orientation);
+  return w.take();
+}
+
+std::vector<std::uint8_t> encode_tf_message(std::span<const TransformStamped> transforms) {
+  CdrWriter w;
+  w.put(static_cast<std::uint32_t>(transforms.size()));
+  for (const TransformStamped& t : transforms) w.header(t.header).string(t.child_frame_id).vector3(t.translation_m).quaternion(t.rotation);
   return w.take();
 }
 
