@@ -129,12 +129,14 @@ int run_demo(const DemoSettings& settings) {
              "  host/imu0.csv          the samples as received (EuRoC imu0 CSV: ns, rad/s, m/s^2)\n"
              "  host/frames.log        every raw frame (candump -L; replay with canplayer or vimu host --link candump:FILE)\n"
              "  host/trajectory0.tum   the strapdown-integrated trajectory (TUM), started from the true initial state\n"
+             "  host/truth0.tum        the truth at trajectory0.tum's host-clock stamps; score the run with\n"
+             "                         evo_ape tum {0}/host/truth0.tum {0}/host/trajectory0.tum\n"
              "  host/imu0.yaml         Kalibr imu.yaml from the online noise estimate (of the residual against the truth:\n"
              "                         the course never stands still)\n"
              "  host/allan0.png        Allan deviation with intervals and the fitted model\n"
              "  host/trajectory0.png   integrated trajectory against the truth (the course gyro is noisy: it drifts)\n"
              "  host/status.jsonl      the once-a-second status stream\n"
-             "  truth.csv              the noise-free truth (EuRoC state CSV); emulator.json the emulator's counts\n",
+             "  truth.csv              the noise-free truth on the sensor clock (EuRoC state CSV); emulator.json the emulator's counts\n",
              out);
   return kExitOk;
 }

@@ -123,6 +123,31 @@ def main():
                               "--initial-pose", "0,0,0,2,0,0,0"], capture_output=True, text=True)
         check(bad.returncode == 1 and "not of unit length" in bad.stderr, f"a bad --initial-pose: {bad.stderr.strip()}")
 
+        # The truth on the host's clock: with --reference, truth0.tum holds the reference at each
+        # sample's sensor time stamped with the sample's host time, the stamps of trajectory0.tum
+        # (evo associates them with no offset). Sample k of the log is the truth file's row k.
+        subprocess.run([vimu, "emulate", "--fast", "--count", "3000", "--seed", "7", "--motion", "course", "--truth",
+                        path("truth.csv"), "--link", "candump:" + path("course.log")], capture_output=True)
+        host = run_host(vimu, "candump:" + path("course.log"), path("truth"),
+                        ["--initial-state", path("truth.csv"), "--reference", path("truth.csv")])
+        truth_rows = [r for r in csv_rows(path("truth.csv"))]
+        imu_stamps = [int(r[0]) for r in csv_rows(path("truth/imu0.csv"))]
+        def tum_rows(name):  # stamp in ns, parsed exactly from the text (a double would round it)
+            rows = (line.split() for line in open(path(name)) if not line.startswith("#"))
+            return {int(t[0].split(".")[0]) * 1_000_000_000 + int(t[0].split(".")[1].ljust(9, "0")): t for t in rows}
+        at_host, trajectory = tum_rows("truth/truth0.tum"), tum_rows("truth/trajectory0.tum")
+        # (imu0.csv's stamps are rounded to the microsecond; the TUM files keep the nanosecond.)
+        in_order = sorted(at_host)
+        same_samples = len(in_order) <= len(imu_stamps) and all(abs(t - imu_stamps[k]) < 1000 for k, t in enumerate(in_order))
+        worst = max((max(abs(float(at_host[t][1 + i]) - float(truth_rows[k][1 + i])) for i in range(3)) for k, t in enumerate(in_order)),
+                    default=1)
+        common = sorted(set(at_host) & set(trajectory))
+        drift = max(max(abs(float(at_host[t][1 + i]) - float(trajectory[t][1 + i])) for i in range(3)) for t in common[:200])
+        check(host.returncode == 0 and len(at_host) >= 3000 - 60 and same_samples and worst < 1e-4 and
+              len(common) >= 3000 - 61 and drift < 0.05,
+              f"truth0.tum: {len(at_host)} truth poses at the samples' host stamps (equal to truth.csv within {worst:.2g} m); "
+              f"{len(common)} stamps shared with trajectory0.tum, within {drift:.3f} m of it over the first second")
+
         # 2. Injected faults: the host's counters equal the injected counts.
         # (fault, kind, what the host counts, injected samples (True) or events, real time)
         for fault, kind, counter, by_samples, realtime in [

@@ -1,5 +1,6 @@
 #include "vimu/host/daemon/node_pipeline.hpp"
 
+#include "vimu/host/motion/reference_imu.hpp"
 #include "vimu/host/text/number_format.hpp"
 #include "vimu/host/trajectory/euroc_format.hpp"
 
@@ -33,6 +34,10 @@ NodePipeline::NodePipeline(std::uint8_t node, const PipelineSettings& settings, 
   }
   header += "; gravity " + text::general(gravity_.m_s2, 9) + " m/s^2, " + gravity_.source + ")\n";
   trajectory_->append(header);
+  if (!settings_.reference) return;
+  truth_ = std::make_unique<logging::DurableLog>(settings_.log_dir + "/truth" + index + ".tum", settings_.sync_interval_ns);
+  truth_->append("# timestamp tx ty tz qx qy qz qw (the reference at each sample's sensor time, stamped with the sample's aligned "
+                 "host time: trajectory" + index + ".tum's time base)\n");
 }
 
 void NodePipeline::start_integration(const ImuSample& s) {
@@ -66,6 +71,10 @@ void NodePipeline::add(const ImuSample& s) {
   if (settings_.bag) settings_.bag->imu(bag_imu_, s.host_time_ns, s.gyro_rad_s, s.accel_m_s2);
   noise_.add({s.gyro_rad_s.x(), s.gyro_rad_s.y(), s.gyro_rad_s.z(), s.accel_m_s2.x(), s.accel_m_s2.y(), s.accel_m_s2.z()},
              s.sensor_time_ns, s.epoch);
+  if (truth_ && settings_.reference->covers(s.sensor_time_ns)) {
+    const spline::PoseStamp pose = settings_.reference->pose(s.sensor_time_ns);
+    truth_->append(trajectory::tum_line(s.host_time_ns, pose.position_m, pose.orientation));
+  }
   if (!integrator_) {
     start_integration(s);
     return;
@@ -76,13 +85,15 @@ void NodePipeline::add(const ImuSample& s) {
 }
 
 void NodePipeline::sync(std::int64_t now_ns, bool force) {
-  if (imu_csv_) imu_csv_->sync(now_ns, force);
-  if (trajectory_) trajectory_->sync(now_ns, force);
+  for (auto* log : {&imu_csv_, &trajectory_, &truth_}) {
+    if (*log) (*log)->sync(now_ns, force);
+  }
 }
 
 void NodePipeline::close() {
-  if (imu_csv_) imu_csv_->close();
-  if (trajectory_) trajectory_->close();
+  for (auto* log : {&imu_csv_, &trajectory_, &truth_}) {
+    if (*log) (*log)->close();
+  }
 }
 
 }  // namespace vimu::host::daemon

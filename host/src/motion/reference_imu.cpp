@@ -144,4 +144,9 @@ void ReferenceImu::at(std::int64_t time_ns, double out[6]) const {
   }
 }
 
+spline::PoseStamp ReferenceImu::pose(std::int64_t time_ns) const {
+  const spline::SplineState state = spline_.evaluate(time_ns);
+  return {time_ns, state.position_m, state.orientation};
+}
+
 }  // namespace vimu::host::motion

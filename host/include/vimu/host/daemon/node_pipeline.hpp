@@ -1,8 +1,9 @@
 #pragma once
 // One node's work after the receiver: durable logs (EuRoC imu CSV, the integrated
-// trajectory in TUM format), plausibility counters, receive latency, strapdown integration
-// (from a static alignment or a given initial state, with the node's gravity) and the online
-// noise estimate. Made by HostDaemon when the node's first sample arrives.
+// trajectory in TUM format and, with a reference, the truth at each sample: both stamped with
+// the aligned host time, one time base for evo), plausibility counters, receive latency,
+// strapdown integration (from a static alignment or a given initial state, with the node's
+// gravity) and the online noise estimate. Made by HostDaemon when the node's first sample arrives.
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -65,6 +66,7 @@ class NodePipeline {
   const integration::NavState* state() const { return integrator_ ? &integrator_->state() : nullptr; }
   std::string imu_log_path() const { return imu_csv_ ? imu_csv_->path() : std::string(); }
   std::string trajectory_log_path() const { return trajectory_ ? trajectory_->path() : std::string(); }
+  std::string truth_log_path() const { return truth_ ? truth_->path() : std::string(); }
 
  private:
   void start_integration(const ImuSample& sample);
@@ -72,7 +74,7 @@ class NodePipeline {
   std::uint8_t node_;
   const PipelineSettings& settings_;
   Gravity gravity_;
-  std::unique_ptr<logging::DurableLog> imu_csv_, trajectory_;
+  std::unique_ptr<logging::DurableLog> imu_csv_, trajectory_, truth_;
   std::uint16_t bag_imu_ = 0, bag_pose_ = 0;
   std::uint64_t samples_ = 0;
   SignalChecks checks_;

@@ -33,6 +33,8 @@ class ReferenceImu {
   bool covers(std::int64_t time_ns) const { return time_ns >= start_ns_ && time_ns <= end_ns_; }
   // gyro x y z (rad/s), specific force x y z (m/s^2) at a covered time.
   void at(std::int64_t time_ns, double out[6]) const;
+  // The pose (position, orientation body to world) at a covered time.
+  spline::PoseStamp pose(std::int64_t time_ns) const;
   double gravity_m_s2() const { return gravity_m_s2_; }
 
  private:
@@ -54,6 +56,7 @@ class GrowingReference {
   // refitting when it is needed. Throws trajectory::DatasetError naming the file.
   bool covers(std::int64_t time_ns);
   void at(std::int64_t time_ns, double out[6]) const { imu_->at(time_ns, out); }
+  spline::PoseStamp pose(std::int64_t time_ns) const { return imu_->pose(time_ns); }
   double gravity_m_s2() const { return gravity_m_s2_; }
 
  private:
