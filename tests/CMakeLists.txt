@@ -110,11 +110,21 @@ if(VIMU_BUILD_TESTS)
     add_test(NAME integration.synth
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_synth.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
     set_tests_properties(integration.synth PROPERTIES LABELS integration TIMEOUT 900)
-    # Issue 17: the camera side of synth against OpenCV and brute-force visibility.
+    # The camera side of synth against OpenCV and brute-force visibility.
     add_test(NAME integration.camera
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_camera.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.camera PROPERTIES LABELS integration TIMEOUT 600 PROCESSORS 2)
-    # Issue 17: ROS 2 bags read back by @mcap/core and the foxglove ros2 CDR reader (npm, run by nodejs).
+    # The calibration files synth writes, read as Kalibr, Basalt and OpenVINS read them.
+    add_test(NAME integration.vio_files
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_vio_files.py $<TARGET_FILE:vimu>)
+    set_tests_properties(integration.vio_files PROPERTIES LABELS integration TIMEOUT 600)
+    # Images a front end tracks on every frame (OpenCV corners and KLT against the true flow),
+    # from both rigs on the course and the real trajectories of ../shared/data.
+    add_test(NAME integration.camera_tracking
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_tracking.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
+    set_tests_properties(integration.camera_tracking PROPERTIES LABELS integration TIMEOUT 1500 PROCESSORS 2)
+    # ROS 2 bags read back by @mcap/core (wasm zstd/lz4), the foxglove ros2 CDR reader (npm, run by
+    # nodejs) and a Python walk of the records; rosbag2 directories against their metadata.yaml.
     add_test(NAME integration.mcap
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_mcap.py $<TARGET_FILE:vimu> ${CMAKE_BINARY_DIR}/npm)
     set_tests_properties(integration.mcap PROPERTIES LABELS integration TIMEOUT 900)

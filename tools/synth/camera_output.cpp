@@ -43,6 +43,34 @@ std::int64_t time_offset_ns(const camera::CameraModel& m) { return static_cast<s
 
 std::string image_name(std::int64_t stamp_ns) { return fmt::format("{}.png", stamp_ns); }
 
+// The world the cameras see: landmarks.csv and patches.csv; with the features also the course
+// simulator's all_points.txt and its keyframe/ folder.
+void write_world(const std::string& root, const camera::LandmarkWorld& world, bool course_layout) {
+  std::error_code error;
+  CheckedFile landmarks((fs::path(root) / "landmarks.csv").string());
+  landmarks.write("#landmark_id,x [m],y [m],z [m],patch\n");
+  std::string points;
+  for (const camera::Landmark& l : world.landmarks) {
+    const Eigen::Vector3d& p = l.position_m;
+    landmarks.write(fmt::format("{},{:.17g},{:.17g},{:.17g},{}\n", l.id, p.x(), p.y(), p.z(), l.patch));
+    points += fmt::format("{:.17g} {:.17g} {:.17g} 1\n", p.x(), p.y(), p.z());
+  }
+  landmarks.close();
+  CheckedFile patches((fs::path(root) / "patches.csv").string());
+  patches.write(fmt::format("#texture_cell_m {}\n", world.texture_cell_m));
+  patches.write("#patch,origin x,y,z [m],edge_a x,y,z [m],edge_b x,y,z [m] (a rectangle, front along edge_a x edge_b)\n");
+  for (std::size_t i = 0; i < world.patches.size(); ++i) {
+    const camera::PlanarPatch& q = world.patches[i];
+    patches.write(fmt::format("{},{},{},{},{},{},{},{},{},{}\n", i, q.origin_m.x(), q.origin_m.y(), q.origin_m.z(), q.edge_a_m.x(),
+                              q.edge_a_m.y(), q.edge_a_m.z(), q.edge_b_m.x(), q.edge_b_m.y(), q.edge_b_m.z()));
+  }
+  patches.close();
+  if (!course_layout) return;
+  write_whole_file((fs::path(root) / "all_points.txt").string(), points);
+  fs::create_directories(fs::path(root) / "keyframe", error);
+  if (error) throw std::runtime_error("cannot create " + (fs::path(root) / "keyframe").string() + ": " + error.message());
+}
+
 std::string tum_time(std::int64_t ns) {
   return fmt::format("{}{}.{:09d}", ns < 0 ? "-" : "", std::llabs(ns) / 1000000000, std::llabs(ns) % 1000000000);
 }
@@ -86,29 +114,7 @@ CameraOutput::CameraOutput(const std::string& root, const CameraRig& rig, const 
       image_random_.emplace_back(options_.seed * 0x9E3779B97F4A7C15ULL + i + 1);
     }
   }
-  if (options_.features) {
-    fs::create_directories(fs::path(root) / "keyframe", error);
-    if (error) throw std::runtime_error("cannot create " + (fs::path(root) / "keyframe").string() + ": " + error.message());
-    CheckedFile landmarks((fs::path(root) / "landmarks.csv").string());
-    CheckedFile points((fs::path(root) / "all_points.txt").string());
-    landmarks.write("#landmark_id,x [m],y [m],z [m],patch\n");
-    for (const camera::Landmark& l : world_->landmarks) {
-      const Eigen::Vector3d& p = l.position_m;
-      landmarks.write(fmt::format("{},{:.17g},{:.17g},{:.17g},{}\n", l.id, p.x(), p.y(), p.z(), l.patch));
-      points.write(fmt::format("{:.17g} {:.17g} {:.17g} 1\n", p.x(), p.y(), p.z()));
-    }
-    landmarks.close();
-    points.close();
-    CheckedFile patches((fs::path(root) / "patches.csv").string());
-    patches.write(fmt::format("#texture_cell_m {}\n", world_->texture_cell_m));
-    patches.write("#patch,origin x,y,z [m],edge_a x,y,z [m],edge_b x,y,z [m] (a rectangle, front along edge_a x edge_b)\n");
-    for (std::size_t i = 0; i < world_->patches.size(); ++i) {
-      const camera::PlanarPatch& q = world_->patches[i];
-      patches.write(fmt::format("{},{},{},{},{},{},{},{},{},{}\n", i, q.origin_m.x(), q.origin_m.y(), q.origin_m.z(), q.edge_a_m.x(),
-                                q.edge_a_m.y(), q.edge_a_m.z(), q.edge_b_m.x(), q.edge_b_m.y(), q.edge_b_m.z()));
-    }
-    patches.close();
-  }
+  if (options_.features || options_.images) write_world(root, *world_, options_.features);
 }
 
 void CameraOutput::frame(std::int64_t trigger_ns, const BodyPose& body_pose) {

@@ -169,7 +169,14 @@ ImuNoise profile_noise(const firmware::ImuConfig& config, bool noise_off) {
       n.accel_noise_density_axes[axis] = from_q32(config.accel.axes[axis].white_noise_density);
       n.accel_random_walk_axes[axis] = from_q32(config.accel.axes[axis].bias_random_walk_density);
     }
-    auto largest = [](const std::array<double, 3>& a) { return std::max({a[0], a[1], a[2]}); };
+    // One value per sensor: the largest axis. An axis whose model has none of a term (a twin's
+    // axis fitted without a random walk) takes that value too where estimators take axes: a zero
+    // would tell them the bias is constant, and leave their bias states without noise.
+    auto largest = [](std::array<double, 3>& a) {
+      const double top = std::max({a[0], a[1], a[2]});
+      for (double& v : a) v = v > 0 ? v : top;
+      return top;
+    };
     n.gyro_noise_density = {largest(n.gyro_noise_density_axes), "the profile's white noise N (largest axis)"};
     n.accel_noise_density = {largest(n.accel_noise_density_axes), "the profile's white noise N (largest axis)"};
     n.gyro_random_walk = {largest(n.gyro_random_walk_axes), "the profile's bias random walk K" + other_bias_terms(config.gyro, "rad/s")};
@@ -218,7 +225,9 @@ std::string openvins_imu_chain_yaml(const ImuNoise& n) {
   out << YAML::Key << "rostopic" << YAML::Value << n.topic;
   out << YAML::Key << "time_offset" << YAML::Value << float_text(0);
   out << YAML::Key << "update_rate" << YAML::Value << float_text(n.rate_hz);
-  out << YAML::Key << "model" << YAML::Value << "kalibr" << YAML::Comment("no intrinsic errors modelled: Tw, Ta identity, Tg zero");
+  // Quoted: OpenCV's FileStorage reads a plain scalar followed by a comment as empty.
+  out << YAML::Key << "model" << YAML::Value << YAML::DoubleQuoted << "kalibr"
+      << YAML::Comment("no intrinsic errors modelled: Tw, Ta identity, Tg zero");
   for (const char* key : {"Tw", "R_IMUtoGYRO", "Ta", "R_IMUtoACC"}) {
     out << YAML::Key << key << YAML::Value;
     emit_matrix_rows(out, Eigen::Matrix3d::Identity());
@@ -347,7 +356,7 @@ relative_config_imu: "kalibr_imu_chain.yaml"
 relative_config_imucam: "kalibr_imucam_chain.yaml"
 )",
                      fmt::arg("use_stereo", cameras.size() >= 2 ? "true" : "false"), fmt::arg("cameras", cameras.size()),
-                     fmt::arg("gravity", float_text(gravity_m_s2)), fmt::arg("track_hz", float_text(camera_rate_hz + 1)));
+                     fmt::arg("gravity", float_text(gravity_m_s2, 9)), fmt::arg("track_hz", float_text(camera_rate_hz + 1)));
 }
 
 std::string basalt_calibration_json(std::span<const camera::CameraModel> cameras, const ImuNoise& n) {

@@ -33,7 +33,8 @@ struct ImuNoise {
 };
 
 // The true noise of data a device profile's configuration makes (synth, calibrate): N and K per
-// axis, the bias terms a random walk does not hold named in the notes. noise_off: the data's only
+// axis (an axis without one: the sensor's largest), the bias terms a random walk does not hold
+// named in the notes. noise_off: the data's only
 // noise is the 32-bit output's rounding (full scale / 2^31 / sqrt(12 rate)), written as the
 // density (a VIO needs a positive one), with no random walk but a floor at a millionth of it.
 ImuNoise profile_noise(const firmware::ImuConfig& config, bool noise_off);
