@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Camera figures (measured, not asserted): rendering speed on one core (bench_camera, 640 x 480)
-# and the time to write a 60 s EuRoC-like dataset: IMU 200 Hz, ground truth, 20 Hz stereo
-# 752 x 480 radial-tangential images (EuRoC's intrinsics, 11 cm baseline, looking at the walls
-# around the course), PNGs and with --mcap also the ROS 2 bag.
+# Camera figures (measured, not asserted): rendering speed on one core (bench_camera, 752 x 480)
+# and the time to write a 60 s stereo dataset on the course: IMU 200 Hz, ground truth, 20 Hz
+# 752 x 480 radial-tangential images, PNGs, and with --mcap also the ROS 2 bag (zstd) -- for the
+# EuRoC rig itself (--camera euroc: it looks up, at the room's ceiling) and for an EuRoC-like
+# pair looking sideways across the room (its far side 40-60 m off: texels under a pixel, the
+# renderer's slowest case).
 # Usage: tools/bench-camera.sh [SECONDS=60]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,11 +30,17 @@ cam1:
   resolution: [752, 480]
   T_cam_imu: [[0, -1, 0, -0.07], [0, 0, 1, -0.03], [-1, 0, 0, 0.05], [0, 0, 0, 1]]
 YAML
-for mcap in "" "--mcap $work/ds.mcap"; do
-  rm -rf "$work/ds"
-  start=$(date +%s.%N)
-  # shellcheck disable=SC2086
-  build/release/tools/vimu synth --course --duration "$seconds" --camera "$work/camchain.yaml" --images --output "$work/ds" $mcap >/dev/null
-  end=$(date +%s.%N)
-  echo "a ${seconds} s stereo dataset${mcap:+ and its MCAP bag}: $(echo "$end - $start" | bc) s ($(find "$work/ds" -name '*.png' | wc -l) PNGs, $(du -sh "$work" | cut -f1))"
+for rig in euroc "$work/camchain.yaml"; do
+  for mcap in "" "--mcap $work/ds.mcap"; do
+    rm -rf "$work/ds" "$work/ds.mcap"
+    start=$(date +%s.%N)
+    # shellcheck disable=SC2086
+    build/release/tools/vimu synth --course --duration "$seconds" --camera "$rig" --images --output "$work/ds" $mcap >/dev/null
+    end=$(date +%s.%N)
+    pngs=$(du -sh "$work/ds/mav0/cam0/data" "$work/ds/mav0/cam1/data" -c | tail -n1 | cut -f1)
+    bag=""
+    [ -n "$mcap" ] && bag=", bag $(du -sh "$work/ds.mcap" | cut -f1)"
+    echo "$( [ "$rig" = euroc ] && echo "EuRoC rig" || echo "sideways pair"): a ${seconds} s stereo dataset${mcap:+ and its MCAP bag}:" \
+         "$(echo "$end - $start" | bc) s ($(find "$work/ds" -name '*.png' | wc -l) PNGs, $pngs$bag)"
+  done
 done

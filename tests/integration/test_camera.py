@@ -327,7 +327,7 @@ def main():
             return os.path.join(work, name)
 
         # The course with its own camera and house, 30 Hz like the course simulator.
-        r = run([vimu, "synth", "--course", "--duration", "20", "--noise-off", "--camera", "course", "--features",
+        r = run([vimu, "synth", "--course", "--duration", "20", "--still-start", "0", "--noise-off", "--camera", "course", "--features",
                  "--camera-rate", "30", "--output", path("house")])
         check(r.returncode == 0, f"synth --camera course --features: {r.stderr.strip()[-200:]}")
         if r.returncode == 0:
@@ -347,7 +347,7 @@ def main():
                           "resolution": [752, 480], "T_cam_imu": second, "timeshift_cam_imu": 0.005}}
         with open(path("camchain.yaml"), "w") as f:
             yaml.safe_dump(chain, f)
-        r = run([vimu, "synth", "--course", "--duration", "10", "--noise-off", "--camera", path("camchain.yaml"), "--features",
+        r = run([vimu, "synth", "--course", "--duration", "10", "--still-start", "0", "--noise-off", "--camera", path("camchain.yaml"), "--features",
                  "--scene", "room", "--output", path("walls")])
         check(r.returncode == 0, f"synth --camera camchain.yaml --scene room: {r.stderr.strip()[-200:]}")
         if r.returncode == 0:
@@ -369,14 +369,16 @@ def main():
                   "the camchain written beside the dataset reads back as given")
 
         # Rendered images: the course camera, and the EuRoC-like stereo pair with its distortion.
-        r = run([vimu, "synth", "--course", "--duration", "10", "--noise-off", "--camera", "course", "--images", "--features",
+        # (Without the start at rest, on by default with a camera: these check the geometry of a
+        # moving camera, frame to frame.)
+        r = run([vimu, "synth", "--course", "--duration", "10", "--still-start", "0", "--noise-off", "--camera", "course", "--images", "--features",
                  "--output", path("images")])
         check(r.returncode == 0, f"synth --camera course --images: {r.stderr.strip()[-200:]}")
         if r.returncode == 0:
             camera = yaml.safe_load(open(path("images/camchain.yaml")))["cam0"]
             images, stamps = check_images(path("images"), "cam0", camera, "course images")
             check_corners(path("images"), "cam0", camera, images, stamps, "course images")
-        r = run([vimu, "synth", "--course", "--duration", "5", "--noise-off", "--camera", path("camchain.yaml"), "--images",
+        r = run([vimu, "synth", "--course", "--duration", "5", "--still-start", "0", "--noise-off", "--camera", path("camchain.yaml"), "--images",
                  "--features", "--output", path("distorted")])
         check(r.returncode == 0, f"synth --camera camchain.yaml --images: {r.stderr.strip()[-200:]}")
         if r.returncode == 0:
@@ -386,11 +388,11 @@ def main():
 
         # Image noise and motion blur against the clean images of the same frames.
         # (the same 1 s course: the walls are sized from the trajectory, so a longer run has other walls)
-        r0 = run([vimu, "synth", "--course", "--duration", "1", "--noise-off", "--camera", "course", "--images",
+        r0 = run([vimu, "synth", "--course", "--duration", "1", "--still-start", "0", "--noise-off", "--camera", "course", "--images",
                   "--output", path("sharp")])
-        r1 = run([vimu, "synth", "--course", "--duration", "1", "--noise-off", "--camera", "course", "--images",
+        r1 = run([vimu, "synth", "--course", "--duration", "1", "--still-start", "0", "--noise-off", "--camera", "course", "--images",
                   "--image-noise", "4", "--output", path("grain")])
-        r2 = run([vimu, "synth", "--course", "--duration", "1", "--noise-off", "--camera", "course", "--images",
+        r2 = run([vimu, "synth", "--course", "--duration", "1", "--still-start", "0", "--noise-off", "--camera", "course", "--images",
                   "--exposure", "0.08", "--output", path("blur")])
         if r0.returncode == 0 and r1.returncode == 0 and r2.returncode == 0:
             def image(root, stamp):
@@ -408,7 +410,7 @@ def main():
             check(False, f"synth --image-noise / --exposure: {r1.stderr.strip()[-160:]} {r2.stderr.strip()[-160:]}")
 
         # Noise: same visible sets, pixel differences with the stated sigma.
-        r = run([vimu, "synth", "--course", "--duration", "10", "--noise-off", "--camera", "course", "--features",
+        r = run([vimu, "synth", "--course", "--duration", "10", "--still-start", "0", "--noise-off", "--camera", "course", "--features",
                  "--pixel-noise", "0.5", "--output", path("noisy")])
         if r.returncode == 0 and os.path.exists(path("house")):
             a = read_observations(path("house/mav0/cam0/observations.csv"))
