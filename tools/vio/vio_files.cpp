@@ -127,6 +127,85 @@ nlohmann::ordered_json basalt_intrinsics(const camera::CameraModel& m) {
   return {{"camera_type", "pinhole"}, {"intrinsics", k}};
 }
 
+// OpenVINS's estimator settings: the keys of its own EuRoC configuration; calibration fixed (the
+// files are exact), a static initialisation over the dataset's start at rest.
+constexpr std::string_view kOpenVinsEstimatorConfig = R"(%YAML:1.0
+# OpenVINS estimator_config.yaml for this dataset (vimu synth): the rig and IMU noise are in the
+# two chain files named at the end; the calibration is exact, so nothing is calibrated online.
+verbosity: "INFO"
+use_fej: true
+use_imuavg: true
+use_rk4int: true
+use_stereo: {use_stereo}
+max_cameras: {cameras}
+calib_cam_extrinsics: false
+calib_cam_intrinsics: false
+calib_cam_timeoffset: false
+max_clones: 11
+max_slam: 50
+max_slam_in_update: 25
+max_msckf_in_update: 40
+dt_slam_delay: 1
+gravity_mag: {gravity}
+feat_rep_msckf: "GLOBAL_3D"
+feat_rep_slam: "ANCHORED_MSCKF_INVERSE_DEPTH"
+feat_rep_aruco: "ANCHORED_MSCKF_INVERSE_DEPTH"
+try_zupt: false
+zupt_chi2_multipler: 0
+zupt_max_velocity: 0.1
+zupt_noise_multiplier: 10
+zupt_max_disparity: 0.5
+zupt_only_at_beginning: false
+init_window_time: 1.5 # seconds of the start at rest it looks at
+init_imu_thresh: 1.0
+init_max_disparity: 10.0
+init_max_features: 75
+init_dyn_use: false
+init_dyn_min_movement: 0
+init_dyn_mle_opt_calib: false
+init_dyn_mle_max_iter: 50
+init_dyn_mle_max_time: 0.05
+init_dyn_mle_max_threads: 2
+init_dyn_num_pose: 6
+init_dyn_min_deg: 10.0
+init_dyn_inflation_ori: 10
+init_dyn_inflation_vel: 100
+init_dyn_inflation_bg: 10
+init_dyn_inflation_ba: 100
+init_dyn_min_rec_cond: 1e-12
+init_dyn_bias_g: [0.0, 0.0, 0.0]
+init_dyn_bias_a: [0.0, 0.0, 0.0]
+record_timing_information: false
+record_timing_filepath: "/tmp/traj_timing.txt"
+save_total_state: false
+filepath_est: "/tmp/ov_estimate.txt"
+filepath_std: "/tmp/ov_estimate_std.txt"
+filepath_gt: "/tmp/ov_groundtruth.txt"
+use_klt: true
+num_pts: 200
+fast_threshold: 20
+grid_x: 5
+grid_y: 5
+min_px_dist: 10
+knn_ratio: 0.70
+track_frequency: {track_hz}
+downsample_cameras: false
+num_opencv_threads: 2
+histogram_method: "HISTOGRAM"
+use_aruco: false
+num_aruco: 1024
+downsize_aruco: true
+up_msckf_sigma_px: 1
+up_msckf_chi2_multipler: 1
+up_slam_sigma_px: 1
+up_slam_chi2_multipler: 1
+up_aruco_sigma_px: 1
+up_aruco_chi2_multipler: 1
+use_mask: false
+relative_config_imu: "kalibr_imu_chain.yaml"
+relative_config_imucam: "kalibr_imucam_chain.yaml"
+)";
+
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kStandardGravity_m_s2 = 9.80665;
 
@@ -277,86 +356,9 @@ std::string openvins_imucam_chain_yaml(std::span<const camera::CameraModel> came
 }
 
 std::string openvins_estimator_config_yaml(std::span<const camera::CameraModel> cameras, double camera_rate_hz, double gravity_m_s2) {
-  // The keys of OpenVINS's own EuRoC configuration; calibration fixed (the files are exact), a
-  // static initialisation over the dataset's start at rest.
-  return fmt::format(R"(%YAML:1.0
-# OpenVINS estimator_config.yaml for this dataset (vimu synth): the rig and IMU noise are in the
-# two chain files named at the end; the calibration is exact, so nothing is calibrated online.
-verbosity: "INFO"
-use_fej: true
-use_imuavg: true
-use_rk4int: true
-use_stereo: {use_stereo}
-max_cameras: {cameras}
-calib_cam_extrinsics: false
-calib_cam_intrinsics: false
-calib_cam_timeoffset: false
-max_clones: 11
-max_slam: 50
-max_slam_in_update: 25
-max_msckf_in_update: 40
-dt_slam_delay: 1
-gravity_mag: {gravity}
-feat_rep_msckf: "GLOBAL_3D"
-feat_rep_slam: "ANCHORED_MSCKF_INVERSE_DEPTH"
-feat_rep_aruco: "ANCHORED_MSCKF_INVERSE_DEPTH"
-try_zupt: false
-zupt_chi2_multipler: 0
-zupt_max_velocity: 0.1
-zupt_noise_multiplier: 10
-zupt_max_disparity: 0.5
-zupt_only_at_beginning: false
-init_window_time: 1.5 # seconds of the start at rest it looks at
-init_imu_thresh: 1.0
-init_max_disparity: 10.0
-init_max_features: 75
-init_dyn_use: false
-init_dyn_min_movement: 0
-init_dyn_mle_opt_calib: false
-init_dyn_mle_max_iter: 50
-init_dyn_mle_max_time: 0.05
-init_dyn_mle_max_threads: 2
-init_dyn_num_pose: 6
-init_dyn_min_deg: 10.0
-init_dyn_inflation_ori: 10
-init_dyn_inflation_vel: 100
-init_dyn_inflation_bg: 10
-init_dyn_inflation_ba: 100
-init_dyn_min_rec_cond: 1e-12
-init_dyn_bias_g: [0.0, 0.0, 0.0]
-init_dyn_bias_a: [0.0, 0.0, 0.0]
-record_timing_information: false
-record_timing_filepath: "/tmp/traj_timing.txt"
-save_total_state: false
-filepath_est: "/tmp/ov_estimate.txt"
-filepath_std: "/tmp/ov_estimate_std.txt"
-filepath_gt: "/tmp/ov_groundtruth.txt"
-use_klt: true
-num_pts: 200
-fast_threshold: 20
-grid_x: 5
-grid_y: 5
-min_px_dist: 10
-knn_ratio: 0.70
-track_frequency: {track_hz}
-downsample_cameras: false
-num_opencv_threads: 2
-histogram_method: "HISTOGRAM"
-use_aruco: false
-num_aruco: 1024
-downsize_aruco: true
-up_msckf_sigma_px: 1
-up_msckf_chi2_multipler: 1
-up_slam_sigma_px: 1
-up_slam_chi2_multipler: 1
-up_aruco_sigma_px: 1
-up_aruco_chi2_multipler: 1
-use_mask: false
-relative_config_imu: "kalibr_imu_chain.yaml"
-relative_config_imucam: "kalibr_imucam_chain.yaml"
-)",
-                     fmt::arg("use_stereo", cameras.size() >= 2 ? "true" : "false"), fmt::arg("cameras", cameras.size()),
-                     fmt::arg("gravity", float_text(gravity_m_s2, 9)), fmt::arg("track_hz", float_text(camera_rate_hz + 1)));
+  return fmt::format(fmt::runtime(kOpenVinsEstimatorConfig), fmt::arg("use_stereo", cameras.size() >= 2 ? "true" : "false"),
+                     fmt::arg("cameras", cameras.size()), fmt::arg("gravity", float_text(gravity_m_s2, 9)),
+                     fmt::arg("track_hz", float_text(camera_rate_hz + 1)));
 }
 
 std::string basalt_calibration_json(std::span<const camera::CameraModel> cameras, const ImuNoise& n) {
