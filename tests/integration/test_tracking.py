@@ -28,33 +28,8 @@ import cv2
 import numpy as np
 import yaml
 
-failures = []
-
-
-def check(ok, what):
-    print(("ok   " if ok else "FAIL ") + what)
-    if not ok:
-        failures.append(what)
-
-
-def quat_to_matrix(x, y, z, w):
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
-def read_poses(path):
-    poses = {}
-    for line in open(path):
-        if line.startswith("#") or not line.strip():
-            continue
-        f = line.split()
-        seconds, fraction = f[0].split(".")
-        t = np.eye(4)
-        t[:3, :3] = quat_to_matrix(*map(float, f[4:8]))
-        t[:3, 3] = list(map(float, f[1:4]))
-        poses[int(seconds) * 1_000_000_000 + int(fraction.ljust(9, "0"))] = t
-    return poses
+from test_camera import read_poses  # TUM camera poses, stamps parsed exactly
+from vimu_check import check, finish
 
 
 def camera_matrices(camera):
@@ -171,11 +146,7 @@ def main():
                 if r.returncode != 0:
                     continue
                 check_dataset(root, f"{label}, {rig} rig", pool)
-    if failures:
-        print(f"{len(failures)} failed")
-        return 1
-    print("all passed")
-    return 0
+    return finish()
 
 
 if __name__ == "__main__":

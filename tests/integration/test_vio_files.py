@@ -22,13 +22,8 @@ import cv2
 import numpy as np
 import yaml
 
-failures = []
-
-
-def check(ok, what):
-    print(("ok   " if ok else "FAIL ") + what)
-    if not ok:
-        failures.append(what)
+from test_camera import quat_to_matrix
+from vimu_check import check, finish
 
 
 def kalibr_camchain_faults(chain):
@@ -78,12 +73,6 @@ def kalibr_imu_faults(imu):
     return faults
 
 
-def quaternion_matrix(x, y, z, w):
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
 def check_basalt(root, chain, imu, label):
     basalt = json.load(open(os.path.join(root, "basalt_calibration.json")))["value0"]
     ok = len(basalt["T_imu_cam"]) == len(basalt["intrinsics"]) == len(basalt["resolution"]) == len(chain)
@@ -91,7 +80,7 @@ def check_basalt(root, chain, imu, label):
     for i, (name, c) in enumerate(sorted(chain.items())):
         t_bc = np.linalg.inv(np.array(c["T_cam_imu"]))
         pose = basalt["T_imu_cam"][i]
-        ok = ok and np.allclose(quaternion_matrix(pose["qx"], pose["qy"], pose["qz"], pose["qw"]), t_bc[:3, :3], atol=1e-12)
+        ok = ok and np.allclose(quat_to_matrix(pose["qx"], pose["qy"], pose["qz"], pose["qw"]), t_bc[:3, :3], atol=1e-12)
         ok = ok and np.allclose([pose["px"], pose["py"], pose["pz"]], t_bc[:3, 3], atol=1e-15)
         intr = basalt["intrinsics"][i]
         k = intr["intrinsics"]
@@ -214,11 +203,7 @@ def main():
         check(kalibr_camchain_faults(old) == ["cam0: Field 'cam_overlaps' missing"] and
               "cam0: invalid timeshift cam-imu" in kalibr_camchain_faults(dict(old, cam0=dict(old["cam0"], cam_overlaps=[]))),
               "the Kalibr rules refuse a camchain without cam_overlaps or with an int timeshift_cam_imu")
-    if failures:
-        print(f"{len(failures)} failed")
-        return 1
-    print("all passed")
-    return 0
+    return finish()
 
 
 if __name__ == "__main__":

@@ -181,6 +181,42 @@ TEST(Room, SurroundsTheTrajectoryInEveryDirection) {
   }
 }
 
+// From anywhere inside the room, looking any way, every pixel sees a surface: none is sky (a
+// patch that the per-tile culling dropped wrongly would leave sky), for a pinhole and a fisheye.
+TEST(Renderer, InsideTheRoomNoPixelIsSky) {
+  const auto world = host::camera::room_world(Eigen::AlignedBox3d(Eigen::Vector3d(-5, -4, 0), Eigen::Vector3d(5, 4, 2)), {});
+  for (const auto distortion : {host::camera::Distortion::None, host::camera::Distortion::Equidistant}) {
+    host::camera::CameraModel m;
+    m.width_px = 320;
+    m.height_px = 240;
+    m.fx_px = m.fy_px = distortion == host::camera::Distortion::None ? 200 : 150;  // the fisheye: up to 76 deg off axis
+    m.cx_px = 159.5;
+    m.cy_px = 119.5;
+    m.distortion = distortion;
+    ASSERT_EQ(host::camera::finish_model(m), "");
+    host::camera::ImageRenderer renderer(m, world, {});
+    std::vector<std::uint8_t> image(320 * 240);
+    std::mt19937_64 random(8);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int k = 0; k < 60; ++k) {
+      Eigen::Isometry3d world_camera = Eigen::Isometry3d::Identity();
+      world_camera.linear() = Eigen::Quaterniond(unit(random) - 0.5, unit(random) - 0.5, unit(random) - 0.5, unit(random) - 0.5).normalized().toRotationMatrix();
+      world_camera.translation() = Eigen::Vector3d(-5 + 10 * unit(random), -4 + 8 * unit(random), 2 * unit(random));
+      const Eigen::Isometry3d pose = world_camera.inverse();
+      renderer.render({&pose, 1}, image, random);
+      ASSERT_EQ(renderer.sky_share(), 0.0) << "pose " << k;
+    }
+  }
+}
+
+// A room kilometres long gets cells large enough for its textures (at most 4096 cells across).
+TEST(Room, AKilometresLongRoomHasItsTextures) {
+  const auto world = host::camera::room_world(Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(12000, 1, 1)), {});
+  EXPECT_NEAR(world.texture_cell_m, 12006.0 / 4000, 1e-9);
+  ASSERT_EQ(world.textures.size(), 6U);
+  EXPECT_LE(world.textures[0].width(), SurfaceTexture::kMaxTexelsPerSide);
+}
+
 // A wall straight ahead, square to the camera, at 40, 10 and 3.7 px per cell (2.5, 0.63 and
 // 0.23 px per texel: a pixel in one texel, in a few, in many): every pixel is the exact mean of
 // the texture over its footprint, the square of 10 m / f around its ray.

@@ -149,6 +149,8 @@ LandmarkWorld room_world(const Eigen::AlignedBox3d& extent, const RoomOptions& o
   };
   const double diagonal = std::hypot(size.x(), size.y());
   world.texture_cell_m = o.texture_cell_m > 0 ? o.texture_cell_m : std::clamp(diagonal / 60, 0.2, 2.0);
+  // A texture holds at most 4096 cells across (texture.hpp): a room kilometres wide gets larger cells.
+  world.texture_cell_m = std::max(world.texture_cell_m, size.maxCoeff() / 4000);
   const Eigen::Vector3d centre = low + 0.5 * size;
   world.lighting.ambient = 0.4;
   for (const double height : {0.3, 0.7}) {

@@ -96,7 +96,7 @@ void ImageRenderer::trace(const Eigen::Isometry3d& world_to_camera) {
     for (std::size_t p = 0; p < outlines.size(); ++p) {
       if (overlaps(outlines[p], tile_bounds_[tile])) candidates.push_back(p);
     }
-  const std::size_t u0 = (tile % tiles_across_) * kTilePx, v0 = (tile / tiles_across_) * kTilePx;
+    const std::size_t u0 = (tile % tiles_across_) * kTilePx, v0 = (tile / tiles_across_) * kTilePx;
     for (std::size_t v = v0; v < std::min(v0 + kTilePx, h); ++v) {
       for (std::size_t u = u0; u < std::min(u0 + kTilePx, w); ++u) {
         const std::size_t i = v * w + u;

@@ -76,8 +76,9 @@ LandmarkWorld house_world();
 // seed, and two lights at the room's centre (at 30 % and 70 % of its height) with an ambient part,
 // so brightness varies across and between surfaces. The landmarks are cell corners of the
 // mosaic where all four cells differ strongly (a corner a front end finds), each taken with the
-// probability that gives points_per_m2 (fewer where the cells are larger than 0.5 m), from the seed. The cell is texture_cell_m, or with 0 the
-// room's horizontal diagonal / 60 (within 0.2 .. 2 m).
+// probability that gives points_per_m2 (all strong corners where they are fewer), from the seed.
+// The cell is texture_cell_m, or with 0 the room's horizontal diagonal / 60 (within 0.2 .. 2 m,
+// and at least 1/4000 of its longest side: a texture holds 4096 cells across).
 struct RoomOptions {
   double wall_clearance_m = 3.0;
   double floor_clearance_m = 1.5;
