@@ -114,6 +114,10 @@ if(VIMU_BUILD_TESTS)
     add_test(NAME integration.camera
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_camera.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.camera PROPERTIES LABELS integration TIMEOUT 600 PROCESSORS 2)
+    # The noise values of the VIO files are the fit's: calibrate over 20 seeds, the three writers, a real record.
+    add_test(NAME integration.vio_noise
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_vio_noise.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
+    set_tests_properties(integration.vio_noise PROPERTIES LABELS integration TIMEOUT 900 PROCESSORS 2)
     # The calibration files synth writes, read as Kalibr, Basalt and OpenVINS read them.
     add_test(NAME integration.vio_files
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_vio_files.py $<TARGET_FILE:vimu>)

@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "options/cli.hpp"
+#include "options/vio_options.hpp"
 #include "allan_input.hpp"
 #include "allan_report.hpp"
 #include "parallel_for.hpp"
@@ -38,6 +39,7 @@ struct Settings {
   std::uint64_t overlap = 64;
   std::string terms = "all";
   ReportFiles files;
+  VioChoice vio;
   std::string profile_out;
   std::string motion = "auto";
   std::string reference;
@@ -268,7 +270,9 @@ int run_allan(Settings& settings) {
   });
   // With --json - the JSON owns stdout; the table goes to stderr.
   std::FILE* table = settings.files.json == "-" ? stderr : stdout;
-  write_reports(info, reports, settings.files, table, {estimates.still_runs, estimates.still_run_count});
+  ReportFiles files = settings.files;
+  files.vio = settings.vio.options();
+  write_reports(info, reports, files, table, {estimates.still_runs, estimates.still_run_count});
   if (!settings.profile_out.empty()) {
     write_twin_profile(settings.profile_out, settings.input, info, reports, table);
   }
@@ -281,7 +285,8 @@ void add_allan_output_options(cli::App& command, Settings& settings) {
   command.add_option("--json", settings.files.json, "write all results as JSON to this file (- for stdout)");
   command.add_option("--kalibr", settings.files.kalibr, "write a Kalibr imu.yaml");
   command.add_option("--vins", settings.files.vins, "write a VINS-Mono/VINS-Fusion snippet (acc_n, acc_w, gyr_n, gyr_w)");
-  command.add_option("--openvins", settings.files.openvins, "write an OpenVINS kalibr_imu_chain snippet");
+  command.add_option("--openvins", settings.files.openvins, "write an OpenVINS kalibr_imu_chain.yaml");
+  add_vio_options(command, settings.vio);
   command.add_option("--plot", settings.files.plot,
                       "draw the Allan deviation with intervals, the fit and its residuals to this PNG");
   command.add_option("--profile-out", settings.profile_out,

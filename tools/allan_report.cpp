@@ -201,33 +201,30 @@ double noise_density_squared(const host::allan::Term& term, double tau0) {
   }
 }
 
-// One axis: its density and its random walk for a VIO config.
-std::pair<VioValue, VioValue> axis_values(const ChannelReport& r, double tau0, double horizon_s) {
-  VioValue density, walk;
-  double fast = 0;
-  bool fast_identified = true;
+// The slow terms a single random walk does not hold (all but K), as text.
+std::string other_bias_terms(const ChannelReport& r, const std::string& unit) {
+  std::string text;
   for (const auto& e : r.model.terms) {
-    const double share = is_bias(e.term) ? 0 : noise_density_squared(e.term, tau0);
-    if (!(share > 0)) continue;  // white itself, slow terms, quantization (it only shapes the first taus)
-    fast += share;
-    fast_identified = fast_identified && e.interval[0].identified;
+    if (!is_bias(e.term) || e.term.kind == TermKind::RandomWalk) continue;
+    const host::allan::ParameterEstimate& p = e.interval[0];
+    const std::string u = e.term.kind == TermKind::RateRamp ? unit + "/s" : unit;
+    const std::string value = p.identified ? fmt::format("{:.4g} {}", p.estimate, u) : fmt::format("< {:.3g} {} (not identified)", p.high, u);
+    switch (e.term.kind) {
+      case TermKind::BiasInstability: text += "; bias instability B " + value; break;
+      case TermKind::RateRamp: text += "; rate ramp R " + value; break;
+      case TermKind::GaussMarkov: text += fmt::format("; Gauss-Markov sigma {}, tau {:.3g} s", value, e.term.value[1]); break;
+      case TermKind::Sinusoid: text += fmt::format("; sinusoid {} at {:.3g} Hz", value, e.term.value[1]); break;
+      case TermKind::Oscillation: text += fmt::format("; oscillation {} at {:.3g} Hz", value, e.term.value[1]); break;
+      default: text += fmt::format("; {} {}", host::allan::term_info(e.term.kind).name, value); break;
+    }
   }
-  const std::string fast_note =
-      fast > 0 ? ", plus the fast terms (rounding, Gauss-Markov under 1 s, sinusoids and oscillations from 1 Hz)" : "";
-  const host::allan::ParameterEstimate* white = nullptr;
-  for (const auto& e : r.model.terms) {
-    if (e.term.kind == TermKind::White) white = &e.interval[0];
-  }
-  if (r.motion.white_source == NoiseSource::Differences) {
-    const auto& d = r.motion.differences.white;
-    density = {d.estimate, true, "white noise from the 2nd/3rd differences (the sensor moved; the full fit had too little still data)"};
-  } else if (white != nullptr && white->identified) {
-    density = {std::sqrt(white->estimate * white->estimate + fast), fast_identified, "white noise" + fast_note};
-  } else if (white != nullptr && white->high > 0) {
-    density = {std::sqrt(white->high * white->high + fast), false, "95 % upper bound: white noise not identified" + fast_note};
-  }
+  return text;
+}
+
+// The random walk that covers the model's slow terms over 1 s .. horizon, and whether every one
+// of them is identified.
+std::pair<double, bool> covering_walk(const ChannelReport& r, double tau0, double horizon_s) {
   double largest = 0;
-  bool all_identified = true;
   for (const auto& t : r.fit.taus) {
     if (t.tau_s < 1 || t.tau_s > horizon_s) continue;
     double bias = 0;
@@ -236,36 +233,104 @@ std::pair<VioValue, VioValue> axis_values(const ChannelReport& r, double tau0, d
     }
     largest = std::max(largest, 3 * bias / t.tau_s);
   }
+  bool identified = true;
   for (const auto& e : r.model.terms) {
-    if (is_bias(e.term)) all_identified = all_identified && e.interval[0].identified;
+    if (is_bias(e.term)) identified = identified && e.interval[0].identified;
   }
-  if (largest > 0 && all_identified) {
-    walk = {std::sqrt(largest), true, fmt::format("covers the model's bias terms over 1-{:g} s", horizon_s)};
-  } else {
-    // Nothing identified to cover: the random walk's 95 % upper bound (there always is one).
-    const host::allan::ParameterEstimate& k = r.fit.parameters[kRandomWalk];
-    const double bound = std::max(std::sqrt(largest), k.high);
-    if (bound > 0) walk = {bound, false, "95 % upper bound: bias terms not identified (a longer record would identify them)"};
+  return {std::sqrt(largest), identified};
+}
+
+// The fitted K: the reported model's; where the model has no K, a bound on K alone: the
+// largest K whose AVAR (K^2 tau / 3) stays under the measured AVAR's 95 % upper limit at every
+// tau (the tightest tau said as `where`).
+host::allan::ParameterEstimate fitted_walk(const ChannelReport& r, double* where_tau_s = nullptr) {
+  for (const auto& e : r.model.terms) {
+    if (e.term.kind == TermKind::RandomWalk) return e.interval[0];
   }
-  return {density, walk};
+  host::allan::ParameterEstimate bound;
+  bound.high = std::numeric_limits<double>::infinity();
+  for (const auto& t : r.fit.taus) {
+    if (t.edf < 2 || !(t.avar_high > 0)) continue;
+    const double k = std::sqrt(3 * t.avar_high / t.tau_s);
+    if (k < bound.high) {
+      bound.high = k;
+      if (where_tau_s != nullptr) *where_tau_s = t.tau_s;
+    }
+  }
+  return bound;
+}
+
+VioValue walk_value(const ChannelReport& r, double tau0, const VioOptions& options) {
+  const auto [cover, cover_identified] = covering_walk(r, tau0, options.horizon_s);
+  const std::string unit = r.channel.is_gyro ? "rad/s" : "m/s^2";
+  if (options.covering_walk) {
+    if (cover > 0 && cover_identified) return {cover, true, fmt::format("covers the model's bias terms over 1-{:g} s", options.horizon_s)};
+    const double bound = std::max(cover, r.fit.parameters[kRandomWalk].high);
+    if (bound > 0) return {bound, false, "95 % upper bound: bias terms not identified (a longer record would identify them)"};
+    return {};
+  }
+  double where_tau_s = 0;
+  const host::allan::ParameterEstimate k = fitted_walk(r, &where_tau_s);
+  std::string beside = other_bias_terms(r, unit);
+  if (!beside.empty() && cover > 0) {
+    beside += fmt::format("; a random walk covering them all over 1-{:g} s: {:.3g} (--vio-walk covering)", options.horizon_s, cover);
+  }
+  if (k.identified) return {k.estimate, true, fmt::format("fitted K [{:.4g}, {:.4g}]{}", k.low, k.high, beside)};
+  if (where_tau_s > 0 && std::isfinite(k.high)) {
+    return {k.high, false,
+            fmt::format("95 % upper bound: K is not in the model (K^2 tau / 3 under the measured AVAR's upper limit, tightest at "
+                        "tau {:.3g} s){}", where_tau_s, beside)};
+  }
+  if (k.high > 0 && std::isfinite(k.high)) return {k.high, false, "95 % upper bound: K not identified" + beside};
+  return {};
+}
+
+VioValue density_value(const ChannelReport& r, double tau0, const VioOptions& options) {
+  double fast = 0;
+  bool fast_identified = true;
+  for (const auto& e : r.model.terms) {
+    const double share = is_bias(e.term) ? 0 : noise_density_squared(e.term, tau0);
+    if (!(share > 0)) continue;  // white itself, slow terms, quantization (it only shapes the first taus)
+    fast += share;
+    fast_identified = fast_identified && e.interval[0].identified;
+  }
+  if (r.motion.white_source == NoiseSource::Differences) {
+    const auto& d = r.motion.differences.white;
+    return {d.estimate, true, "white noise from the 2nd/3rd differences (the sensor moved; the full fit had too little still data)"};
+  }
+  const host::allan::ParameterEstimate* white = model_white(r);
+  if (white == nullptr || !(white->identified || white->high > 0)) return {};
+  const double n = white->identified ? white->estimate : white->high;
+  const std::string what = white->identified ? fmt::format("white noise N [{:.4g}, {:.4g}]", white->low, white->high)
+                                             : "95 % upper bound: white noise not identified";
+  if (!(fast > 0)) return {n, white->identified, what};
+  const double with_fast = std::sqrt(n * n + fast);
+  if (options.density_with_fast_terms) {
+    return {with_fast, white->identified && fast_identified,
+            what + " with the fast terms (rounding, Gauss-Markov under 1 s, sinusoids and oscillations from 1 Hz)"};
+  }
+  return {n, white->identified,
+          what + fmt::format("; with the fast terms (rounding, Gauss-Markov under 1 s, sinusoids from 1 Hz) {:.3g} (--vio-noise with-fast)",
+                             with_fast)};
 }
 
 // The largest axis; a bound if any axis's value is one.
 VioValue combine(const std::vector<VioValue>& values, const std::string& what) {
-  VioValue out;
-  out.identified = true;
-  bool any = false;
+  // The largest identified axis: an identified number is given as such, not buried under
+  // another axis's bound (that bound is said beside it); only bounds: the largest of them.
+  const VioValue* top = nullptr;
+  const VioValue* top_bound = nullptr;
   for (const VioValue& v : values) {
     if (!(v.value > 0)) continue;
-    any = true;
-    if (v.value > out.value) {
-      out.value = v.value;
-      out.note = v.note;
-    }
-    out.identified = out.identified && v.identified;
+    const VioValue*& slot = v.identified ? top : top_bound;
+    if (slot == nullptr || v.value > slot->value) slot = &v;
   }
-  if (!any) throw std::runtime_error("no value for " + what + ": no analysed axis identifies or bounds it");
-  if (!out.identified && out.note.rfind("95 %", 0) != 0) out.note = "95 % upper bound on some axis; largest: " + out.note;
+  if (top == nullptr && top_bound == nullptr) throw std::runtime_error("no value for " + what + ": no analysed axis identifies or bounds it");
+  if (top == nullptr) return *top_bound;
+  VioValue out = *top;
+  if (top_bound != nullptr && top_bound->value > top->value) {
+    out.note += fmt::format("; another axis bounds it only, < {:.3g}", top_bound->value);
+  }
   return out;
 }
 
@@ -314,16 +379,16 @@ NoiseSource choose_white_source(const ChannelReport& r) {
                                            r.motion.still_s, r.motion.moving_s, r.motion.differences.white.identified);
 }
 
-VioNoise vio_noise(const std::vector<ChannelReport>& reports, double rate_hz, double horizon_s) {
+VioNoise vio_noise(const std::vector<ChannelReport>& reports, double rate_hz, const VioOptions& options) {
   VioNoise n;
   n.rate_hz = rate_hz;
-  n.horizon_s = horizon_s;
+  n.options = options;
   std::vector<VioValue> gyro_density, gyro_walk, accel_density, accel_walk;
   for (const ChannelReport& r : reports) {
     if (!si_unit(r.channel.unit) || !r.channel.not_analysed.empty()) continue;
-    const auto [density, walk] = axis_values(r, 1.0 / rate_hz, horizon_s);
-    (r.channel.is_gyro ? gyro_density : accel_density).push_back(density);
-    (r.channel.is_gyro ? gyro_walk : accel_walk).push_back(walk);
+    n.axes.push_back({r.channel.name, density_value(r, 1.0 / rate_hz, options), walk_value(r, 1.0 / rate_hz, options)});
+    (r.channel.is_gyro ? gyro_density : accel_density).push_back(n.axes.back().noise_density);
+    (r.channel.is_gyro ? gyro_walk : accel_walk).push_back(n.axes.back().random_walk);
   }
   n.gyro_noise_density = combine(gyro_density, "the gyroscope noise density");
   n.gyro_random_walk = combine(gyro_walk, "the gyroscope random walk");
@@ -350,7 +415,7 @@ host::allan::FitOptions fit_options_from_terms(const std::string& terms) {
   return options;
 }
 
-std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const StillRuns& runs) {
+std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const StillRuns& runs, const VioOptions& vio) {
   json channels = json::array();
   for (const ChannelReport& r : reports) channels.push_back(channel_json(info, r));
   json out = {{"rate_hz", info.rate_hz}, {"samples", info.samples}, {"segments", info.segments}, {"channels", channels}};
@@ -358,12 +423,16 @@ std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>
   for (const auto& [first, last] : runs.listed) listed.push_back({first, last});
   out["still_runs"] = {{"count", runs.count}, {"listed", listed}, {"unit", "ns, first and last sample"}};
   try {
-    const VioNoise n = vio_noise(reports, info.rate_hz);
+    const VioNoise n = vio_noise(reports, info.rate_hz, vio);
     auto value = [](const VioValue& v) { return json{{"value", v.value}, {"identified", v.identified}, {"note", v.note}}; };
-    out["vio"] = {{"horizon_s", n.horizon_s}, {"gyroscope_noise_density", value(n.gyro_noise_density)},
+    json axes = json::object();
+    for (const VioAxis& a : n.axes) axes[a.channel] = {{"noise_density", value(a.noise_density)}, {"random_walk", value(a.random_walk)}};
+    out["vio"] = {{"random_walk_rule", vio.covering_walk ? "covering" : "fitted"},
+                  {"noise_density_rule", vio.density_with_fast_terms ? "with-fast" : "white"},
+                  {"horizon_s", vio.horizon_s}, {"gyroscope_noise_density", value(n.gyro_noise_density)},
                   {"gyroscope_random_walk", value(n.gyro_random_walk)},
                   {"accelerometer_noise_density", value(n.accel_noise_density)},
-                  {"accelerometer_random_walk", value(n.accel_random_walk)}};
+                  {"accelerometer_random_walk", value(n.accel_random_walk)}, {"axes", axes}};
   } catch (const std::runtime_error& error) {
     out["vio"] = {{"error", error.what()}};  // e.g. a record of one axis, or of other units
   }
@@ -444,16 +513,18 @@ void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& repor
       write_file(files.csv_dir + "/allan_" + r.channel.name + ".csv", csv);
     }
   }
-  const std::string json_text = json_report(info, reports, runs);
+  const std::string json_text = json_report(info, reports, runs, files.vio);
   if (!files.json.empty()) write_file(files.json, json_text);
   if (!files.kalibr.empty() || !files.vins.empty() || !files.openvins.empty()) {
-    const VioNoise n = vio_noise(reports, info.rate_hz);
-    const std::string rule = fmt::format(
-        "From vimu allan: continuous-time densities, the largest axis of each sensor. noise_density: the white noise\n"
-        "with the model's fast terms (the record's rounding, Gauss-Markov processes under 1 s, sinusoids and\n"
-        "oscillations from 1 Hz); random_walk: the random walk that covers its slow terms (random walk, flicker,\n"
-        "ramp, Gauss-Markov processes from 1 s, sinusoids and oscillations under 1 Hz) over 1-{:g} s. A value marked\n"
-        "as a bound is not identified.", n.horizon_s);
+    const VioNoise n = vio_noise(reports, info.rate_hz, files.vio);
+    const std::string rule =
+        fmt::format("From vimu allan: continuous-time densities, the largest axis of each sensor.\nnoise_density: {}.\n"
+                    "random_walk: {}.\nA value marked as a bound is not identified.",
+                    files.vio.density_with_fast_terms ? "the white noise N with the model's fast terms (--vio-noise with-fast)"
+                                                      : "the white noise N of the reported model (its fast terms beside it)",
+                    files.vio.covering_walk ? fmt::format("the random walk that covers every slow term over 1-{:g} s (--vio-walk "
+                                                          "covering)", files.vio.horizon_s)
+                                            : "the model's bias random walk K (its other bias terms beside it)");
     const vio::ImuNoise noise = vio_files_noise(n, rule);
     if (!files.kalibr.empty()) write_file(files.kalibr, vio::kalibr_imu_yaml(noise));
     if (!files.vins.empty()) write_file(files.vins, vio::vins_imu_yaml(noise));

@@ -55,8 +55,19 @@ struct StillRuns {
   std::uint64_t count = 0;
 };
 
+// What the VIO files' two values per sensor are (--vio-walk, --vio-noise).
+struct VioOptions {
+  // fitted: the model's K (a bound on K where it is not identified), the other bias terms named
+  // beside it; covering: the random walk that covers every slow term over 1 s .. horizon.
+  bool covering_walk = false;
+  // false: the white noise N, the fast terms named beside it; true: N with the fast terms.
+  bool density_with_fast_terms = false;
+  double horizon_s = 100;
+};
+
 struct ReportFiles {
   std::string csv_dir, json, kalibr, vins, openvins, plot;
+  VioOptions vio;
 };
 
 // A VIO config's value: identified, or a 95 % upper bound (said so), with how it was formed.
@@ -65,19 +76,29 @@ struct VioValue {
   bool identified = false;
   std::string note;
 };
+struct VioAxis {
+  std::string channel;
+  VioValue noise_density, random_walk;
+};
 struct VioNoise {
   VioValue gyro_noise_density, gyro_random_walk, accel_noise_density, accel_random_walk;
+  std::vector<VioAxis> axes;  // each analysed axis's values, of which the sensors' are the largest
   double rate_hz = 0;
-  double horizon_s = 100;
+  VioOptions options;
 };
-// Per axis, the model's terms split by time scale. Noise density^2 = N^2 plus the fast terms:
-// the record's rounding (lsb^2 tau0 / 12), Gauss-Markov processes with T < 1 s (the larger of
-// sigma^2 tau0 and 2 sigma^2 T), sinusoids from 1 Hz (A^2 tau0 / 2). Random walk^2 = the
-// largest 3 AVAR_slow(tau) / tau over 1 s <= tau <= horizon, AVAR_slow the slow terms (random
-// walk, flicker, ramp, Gauss-Markov from 1 s, sinusoids under 1 Hz): the random walk a VIO
-// filter must assume so that its bias model covers the sensor over that horizon. Per sensor:
-// the largest axis. Throws naming the sensor when no axis was analysed.
-VioNoise vio_noise(const std::vector<ChannelReport>& reports, double rate_hz, double horizon_s = 100);
+// Per axis, the reported model's terms split by time scale: fast (the record's rounding,
+// Gauss-Markov processes with T < 1 s, sinusoids and oscillations from 1 Hz) and slow (random
+// walk, bias instability, flicker, ramp, Gauss-Markov from 1 s, sinusoids and oscillations
+// under 1 Hz). Noise density: N (identified, or its 95 % upper bound), with
+// density_with_fast_terms sqrt(N^2 + the fast terms' share: rounding lsb^2 tau0 / 12,
+// Gauss-Markov the larger of sigma^2 tau0 and 2 sigma^2 T, sinusoids A^2 tau0 / 2). Random walk:
+// the fitted K (its interval in the note; its 95 % upper bound where K is not identified, or not
+// in the model), the other slow terms named in the note with the covering value; with
+// covering_walk the largest 3 AVAR_slow(tau) / tau over 1 s <= tau <= horizon (what a VIO filter
+// with one random walk must assume for its bias model to cover the sensor over that horizon, at
+// the cost of trusting the IMU less everywhere). Per sensor: the largest axis. Throws naming the
+// sensor when no axis was analysed.
+VioNoise vio_noise(const std::vector<ChannelReport>& reports, double rate_hz, const VioOptions& options = {});
 
 // The fit's terms from a --terms value: "all", or letters of Q N B K R (commas allowed).
 // Throws std::invalid_argument naming an unknown letter.
@@ -87,7 +108,8 @@ host::allan::FitOptions fit_options_from_terms(const std::string& terms);
 void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out);
 void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
                  const StillRuns& runs = {});
-std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const StillRuns& runs = {});
+std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const StillRuns& runs = {},
+                        const VioOptions& vio = {});
 // Runs one of vimu's plotting scripts with Debian's python3 (posix_spawn, an argument
 // vector: no shell); found beside the installed program (../share/vimu) or in the source
 // tree; throws if it is missing or fails.

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "options/cli.hpp"
+#include "options/vio_options.hpp"
 #include "allan_report.hpp"
 #include "commands.hpp"
 #include "fixed_point_convert.hpp"
@@ -38,6 +39,7 @@ struct CalibrateSettings {
   std::string terms = "all";
   std::string out_dir;
   std::string json;
+  VioChoice vio;
 };
 
 firmware::ImuConfig make_config(const CalibrateSettings& settings, const ChosenProfile& chosen) {
@@ -187,6 +189,7 @@ int run_calibrate(const CalibrateSettings& settings) {
     print_textbook_check(config, reports);
   }
   ReportFiles files;
+  files.vio = settings.vio.options();
   if (!settings.out_dir.empty()) {
     std::filesystem::create_directories(settings.out_dir);
     files.kalibr = settings.out_dir + "/imu.yaml";
@@ -196,7 +199,7 @@ int run_calibrate(const CalibrateSettings& settings) {
   }
   write_files(info, reports, files);  // the table above replaces write_reports' own
   if (!settings.json.empty()) {
-    nlohmann::json report = nlohmann::json::parse(json_report(info, reports));
+    nlohmann::json report = nlohmann::json::parse(json_report(info, reports, {}, files.vio));
     if (chosen.file) report["profile_check"] = check;
     std::ofstream file(settings.json);
     file << report.dump(1) << "\n";
@@ -229,6 +232,7 @@ Command add_calibrate_command(cli::App& app) {
       ->capture_default_str();
   command->add_option("--out-dir", settings->out_dir, "write imu.yaml, allan.json, per-axis CSV and allan.png here");
   command->add_option("--json", settings->json, "write the results as JSON (with --profile-file: and the profile check)");
+  add_vio_options(*command, settings->vio);
   return {command, [settings]() { return run_calibrate(*settings); }};
 }
 

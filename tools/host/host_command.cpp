@@ -17,6 +17,7 @@
 
 #include "../io/bag_output.hpp"
 #include "options/cli.hpp"
+#include "options/vio_options.hpp"
 #include "../allan_report.hpp"
 #include "../commands.hpp"
 #include "../node_options.hpp"
@@ -37,6 +38,7 @@ std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
 
 struct HostSettings {
+  VioChoice vio;
   std::string link;
   std::string nodes = "0-15";
   std::uint16_t bus_base = protocol::kDefaultBusBaseId;
@@ -194,9 +196,11 @@ void write_noise_report(const HostSettings& settings, const std::string& log_dir
   // The JSON always; the Kalibr yaml and the plot when the data allow (a node that never stood
   // still, without a reference, has no random walk bound and no Allan deviation): said so.
   ReportFiles json_only;
+  json_only.vio = settings.vio.options();
   json_only.json = fmt::format("{}/allan{}.json", log_dir, node);
   write_files(info, reports, json_only);
   ReportFiles kalibr;
+  kalibr.vio = settings.vio.options();
   kalibr.kalibr = fmt::format("{}/imu{}.yaml", log_dir, node);
   try {
     write_files(info, reports, kalibr);
@@ -298,6 +302,7 @@ void add_host_options(cli::App& command, HostSettings& s) {
       ->check(cli::IsMember({"auto", "still"}))
       ->capture_default_str();
   command.add_flag("--plot", s.plot, "at exit, draw allanN.png and trajectoryN.png (against --initial-state's truth)");
+  add_vio_options(command, s.vio);
   add_number_option(command, "--metrics", s.metrics_port, "serve Prometheus metrics at http://127.0.0.1:PORT/metrics (0: off)",
                     {0, 65535})
       ->capture_default_str();
