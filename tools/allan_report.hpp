@@ -100,6 +100,15 @@ struct VioNoise {
 // sensor when no axis was analysed.
 VioNoise vio_noise(const std::vector<ChannelReport>& reports, double rate_hz, const VioOptions& options = {});
 
+// The VIO files the report files name (--kalibr, --vins, --openvins), from vio_noise.
+void write_vio_config_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files);
+// A report's text to `path` ("-": standard output); throws naming the file on a write error.
+void write_report_file(const std::string& path, const std::string& text);
+// The unit of a term's parameter for a channel measured in `unit` (rad/s, m/s^2 or another).
+std::string parameter_unit(host::allan::TermKind kind, std::size_t parameter, const std::string& unit);
+// The reported model's white noise term, or null (no full fit, or no white term).
+const host::allan::ParameterEstimate* model_white(const ChannelReport& report);
+
 // The fit's terms from a --terms value: "all", or letters of Q N B K R (commas allowed).
 // Throws std::invalid_argument naming an unknown letter.
 host::allan::FitOptions fit_options_from_terms(const std::string& terms);
