@@ -98,6 +98,9 @@ if(VIMU_BUILD_TESTS)
     add_test(NAME integration.allan_cli
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_allan_cli.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.allan_cli PROPERTIES LABELS integration)
+    add_test(NAME integration.allan_json
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_allan_json.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
+    set_tests_properties(integration.allan_json PROPERTIES LABELS integration TIMEOUT 300)
     add_test(NAME integration.profiles
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_profiles.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.profiles PROPERTIES LABELS integration TIMEOUT 600)

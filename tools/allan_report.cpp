@@ -34,102 +34,6 @@ using nlohmann::json;
 
 bool si_unit(const std::string& unit) { return unit == "rad/s" || unit == "m/s^2"; }
 
-json number_or_null(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
-
-// Unidentified: no estimate, the 95 % upper bound as `high`.
-json parameter_json(const host::allan::ParameterEstimate& p) {
-  return {{"estimate", p.identified ? number_or_null(p.estimate) : json(nullptr)},
-          {"low", p.identified ? number_or_null(p.low) : json(nullptr)},
-          {"high", p.high > 0 ? number_or_null(p.high) : json(nullptr)},
-          {"identified", p.identified}};
-}
-
-json model_json(const host::allan::ModelFit& m) {
-  json terms = json::array();
-  for (const host::allan::TermEstimate& e : m.terms) {
-    const host::allan::TermInfo& info = host::allan::term_info(e.term.kind);
-    json parameters = json::object();
-    for (std::size_t p = 0; p < info.parameters; ++p) parameters[info.parameter_names[p]] = parameter_json(e.interval[p]);
-    terms.push_back({{"term", info.name}, {"parameters", parameters}});
-  }
-  // Each term's share of the curve, as the Allan deviation it alone would give.
-  json contributions = json::object();
-  std::vector<int> seen(host::allan::kTermKinds, 0);
-  for (std::size_t t = 0; t < m.model.terms.size() && t < m.contributions.size(); ++t) {
-    const host::allan::TermInfo& info = host::allan::term_info(m.model.terms[t].kind);
-    const int index = ++seen[static_cast<std::size_t>(info.kind)];
-    const bool numbered = info.kind == TermKind::GaussMarkov || info.kind == TermKind::Sinusoid ||
-                          info.kind == TermKind::Oscillation;
-    json adev = json::array();
-    for (double avar : m.contributions[t]) adev.push_back(std::sqrt(avar));
-    contributions[std::string(info.name) + (numbered ? "_" + std::to_string(index) : "")] = adev;
-  }
-  json fit_adev = json::array();
-  for (double avar : m.fit_avar) fit_adev.push_back(std::sqrt(avar));
-  const auto& g = m.goodness;
-  return {{"kind", host::allan::model_kind_name(m.kind)},
-          {"structure", m.structure},
-          {"filter_samples", m.model.filter_samples},
-          {"terms", terms},
-          {"fit_adev", fit_adev},
-          {"contributions", contributions},
-          {"goodness", {{"taus", g.taus}, {"within", g.within}, {"within_fraction", g.within_fraction()},
-                        {"ratio_min", g.ratio_min}, {"ratio_max", g.ratio_max}, {"chi_squared", g.chi_squared},
-                        {"dof", g.dof}, {"model_error", g.model_error}, {"fits", g.fits},
-                        {"rule", "fits: the fitted ADEV inside the measured 95 % interval or within 5 % at >= 90 % of the "
-                                 "taus with edf >= 2, and fit / measured within [0.77, 1.3] where edf >= 10"}}}};
-}
-
-json motion_json(const MotionReport& m) {
-  return {{"mode", m.mode},
-          {"still_s", m.still_s},
-          {"moving_s", m.moving_s},
-          {"still_runs", m.still_runs},
-          {"outside_reference", m.outside_reference},
-          {"full_fit", m.full_fit},
-          {"white_source", host::motion::noise_source_label(m.white_source)},
-          {"differences", {{"white_noise", parameter_json(m.differences.white)},
-                           {"quantization", parameter_json(m.differences.quantization)},
-                           {"white_near_nyquist", m.differences.white_near_nyquist},
-                           {"terms", m.differences.terms}}}};
-}
-
-json channel_json(const SeriesInfo& info, const ChannelReport& r) {
-  json j = {{"name", r.channel.name}, {"unit", r.channel.unit}, {"quantum", r.channel.scale},
-            {"lsb", r.channel.lsb > 0 ? json(r.channel.lsb) : json(nullptr)}};
-  if (!r.channel.not_analysed.empty()) {
-    j["analysed"] = false;
-    j["reason"] = r.channel.not_analysed;
-    return j;
-  }
-  j["analysed"] = true;
-  j["motion"] = motion_json(r.motion);
-  j["white_noise_reported"] = parameter_json(reported_white(r));  // from motion.white_source
-  if (!r.motion.full_fit) return j;
-  json tau = json::array(), adev = json::array(), low = json::array(), high = json::array(), terms = json::array(),
-       edf = json::array();
-  for (const auto& t : r.fit.taus) {
-    tau.push_back(t.tau_s);
-    adev.push_back(std::sqrt(t.avar));
-    low.push_back(std::sqrt(t.avar_low));
-    high.push_back(std::sqrt(t.avar_high));
-    terms.push_back(t.terms);
-    edf.push_back(t.edf);
-  }
-  j.update(json{{"tau_s", tau}, {"adev", adev}, {"adev_low", low}, {"adev_high", high}, {"terms", terms}, {"edf", edf}});
-  json parameters = json::object();
-  for (std::size_t t = 0; t < host::allan::kNoiseTerms; ++t) parameters[host::allan::noise_term_name(t)] = parameter_json(r.fit.parameters[t]);
-  j["parameters"] = parameters;  // the textbook fit (Q N B K R)
-  j["random_walk_method"] = host::allan::random_walk_method_name(r.fit.random_walk_method);
-  j["random_walk_variance_domain"] = parameter_json(r.fit.random_walk_variance_domain);
-  const auto& white = r.fit.parameters[kWhite];
-  j["discrete_white_sigma"] = white.identified ? json(white.estimate * std::sqrt(info.rate_hz)) : json(nullptr);
-  j["line_method"] = {{"white_noise", r.line.white_noise}, {"random_walk", r.line.random_walk}};
-  j["model"] = model_json(r.model);
-  j["fit_adev"] = j["model"]["fit_adev"];  // beside adev, the chosen model's
-  return j;
-}
-
 std::string show(const host::allan::ParameterEstimate& p) {
   if (p.identified) return fmt::format("{:>12.4g} {:>26}", p.estimate, fmt::format("[{:.4g}, {:.4g}]", p.low, p.high));
   return fmt::format("{:>12} {:>26}", "-", p.high > 0 ? fmt::format("not identified, < {:.3g}", p.high) : "not identified");
@@ -218,30 +122,6 @@ host::allan::FitOptions fit_options_from_terms(const std::string& terms) {
     }
   }
   return options;
-}
-
-std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const StillRuns& runs, const VioOptions& vio) {
-  json channels = json::array();
-  for (const ChannelReport& r : reports) channels.push_back(channel_json(info, r));
-  json out = {{"rate_hz", info.rate_hz}, {"samples", info.samples}, {"segments", info.segments}, {"channels", channels}};
-  json listed = json::array();
-  for (const auto& [first, last] : runs.listed) listed.push_back({first, last});
-  out["still_runs"] = {{"count", runs.count}, {"listed", listed}, {"unit", "ns, first and last sample"}};
-  try {
-    const VioNoise n = vio_noise(reports, info.rate_hz, vio);
-    auto value = [](const VioValue& v) { return json{{"value", v.value}, {"identified", v.identified}, {"note", v.note}}; };
-    json axes = json::object();
-    for (const VioAxis& a : n.axes) axes[a.channel] = {{"noise_density", value(a.noise_density)}, {"random_walk", value(a.random_walk)}};
-    out["vio"] = {{"random_walk_rule", vio.covering_walk ? "covering" : "fitted"},
-                  {"noise_density_rule", vio.density_with_fast_terms ? "with-fast" : "white"},
-                  {"horizon_s", vio.horizon_s}, {"gyroscope_noise_density", value(n.gyro_noise_density)},
-                  {"gyroscope_random_walk", value(n.gyro_random_walk)},
-                  {"accelerometer_noise_density", value(n.accel_noise_density)},
-                  {"accelerometer_random_walk", value(n.accel_random_walk)}, {"axes", axes}};
-  } catch (const std::runtime_error& error) {
-    out["vio"] = {{"error", error.what()}};  // e.g. a record of one axis, or of other units
-  }
-  return out.dump(1) + "\n";
 }
 
 // The still/moving split and the white noise while moving, before the full fit's terms.

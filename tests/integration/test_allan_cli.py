@@ -165,7 +165,7 @@ def main():
         for channel in report["channels"]:
             est = channel["parameters"]["white_noise"]["estimate"]
             check(abs(est / expected_n - 1) < 0.05, f"{channel['name']}: N {est:.4g} within 5 % of {expected_n:.4g}")
-        check(abs(gyro_x["discrete_white_sigma"] / sigma - 1) < 0.05, "discrete sigma (N sqrt(rate)) reported beside N")
+        check(abs(gyro_x["discrete_white_sigma"]["estimate"] / sigma - 1) < 0.05, "discrete sigma (N sqrt(rate)) reported beside N")
         vio = report["vio"]
         check(vio["gyroscope_noise_density"]["identified"] and
               abs(vio["gyroscope_noise_density"]["value"] / expected_n - 1) < 0.05 and "model" in gyro_x and
