@@ -174,5 +174,50 @@ TEST(ModelFit, GoodnessSaysWhenACurveDoesNotFit) {
   EXPECT_TRUE(goodness_of_fit(taus, right).fits);
 }
 
+// A right model whose measured curve strays as a short record's does: fit / measured 1.39
+// over an octave (the measurement 0.72 times the truth) is chance at edf 11 (its 99.9 %
+// interval: measured / true in [0.38, 1.74], scipy.stats.chi2) and a misfit at edf 200.
+TEST(ModelFit, GoodnessWeighsAStrayByTheEstimatesOwnEdf) {
+  Model white;
+  white.terms = {{TermKind::White, {1e-3, 0}}};
+  auto strayed = [&](double edf_at_stray) {
+    std::vector<TauEstimate> taus = exact_taus(white, 1e7);
+    std::vector<double> curve;
+    for (std::size_t i = 0; i < taus.size(); ++i) {
+      curve.push_back(taus[i].avar);
+      if (i >= 80 && i < 88) {
+        taus[i].edf = edf_at_stray;
+        taus[i].avar *= 0.72 * 0.72;
+        taus[i].avar_low = taus[i].avar * 0.5;
+        taus[i].avar_high = taus[i].avar * 1.4;
+      }
+    }
+    return goodness_of_fit(taus, curve);
+  };
+  const GoodnessOfFit chance = strayed(11);
+  EXPECT_EQ(chance.ratio_outside, 0U);
+  EXPECT_NEAR(chance.ratio_max, 1 / 0.72, 1e-9);
+  EXPECT_TRUE(chance.fits);
+  const GoodnessOfFit misfit = strayed(200);
+  EXPECT_EQ(misfit.ratio_outside, 8U);
+  EXPECT_FALSE(misfit.fits);
+}
+
+// The share of taus inside the measured intervals: 80 % fits, less does not.
+TEST(ModelFit, GoodnessNeedsFourFifthsOfTheTausInsideTheirIntervals) {
+  Model white;
+  white.terms = {{TermKind::White, {1e-3, 0}}};
+  auto outside = [&](std::size_t count) {
+    std::vector<TauEstimate> taus = exact_taus(white, 1e9);
+    std::vector<double> curve;
+    for (std::size_t i = 0; i < taus.size(); ++i) curve.push_back(taus[i].avar * (i < count ? 1.2 : 1.0));
+    return goodness_of_fit(taus, curve);
+  };
+  const std::size_t taus = outside(0).taus;
+  ASSERT_GT(taus, 100U);
+  EXPECT_TRUE(outside(taus / 5).fits) << outside(taus / 5).within << " of " << taus;
+  EXPECT_FALSE(outside(taus / 5 + 2).fits);
+}
+
 }  // namespace
 }  // namespace vimu::host::allan

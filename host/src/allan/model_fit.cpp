@@ -663,6 +663,15 @@ ModelFit finish_fit(const Problem& problem, const Solution& best, const std::vec
 
 }  // namespace
 
+// The fit / measured ADEV band a right model keeps at one tau: [0.77, 1.3] (model error),
+// or where the estimate's own 99.9 % interval is wider (edf 10 to about 60), that interval.
+std::pair<double, double> ratio_band(double edf) {
+  constexpr double kTail = 0.0005;
+  const double low = std::sqrt(edf / chi_squared_quantile(1 - kTail, edf));
+  const double high = std::sqrt(edf / chi_squared_quantile(kTail, edf));
+  return {std::min(0.77, low), std::max(1.3, high)};
+}
+
 GoodnessOfFit goodness_of_fit(const std::vector<TauEstimate>& taus, const std::vector<double>& fit_avar) {
   GoodnessOfFit g;
   g.ratio_min = kInfinity;
@@ -675,12 +684,16 @@ GoodnessOfFit goodness_of_fit(const std::vector<TauEstimate>& taus, const std::v
     if (t.edf >= 10) {  // where the estimate itself is good to better than about +-45 %
       g.ratio_min = std::min(g.ratio_min, ratio);
       g.ratio_max = std::max(g.ratio_max, ratio);
+      const auto [low, high] = ratio_band(t.edf);
+      if (ratio < low || ratio > high) ++g.ratio_outside;
     }
     const bool in_band = fit_avar[i] >= t.avar_low && fit_avar[i] <= t.avar_high;
     if (in_band || std::fabs(ratio - 1) <= 0.05) ++g.within;
   }
   if (!(g.ratio_max > 0)) g.ratio_min = g.ratio_max = 0;
-  g.fits = g.taus > 0 && g.within_fraction() >= 0.9 && g.ratio_min >= 0.77 && g.ratio_max <= 1.3;
+  // 80 %: neighbouring taus err together, so a right model's share inside the 95 % intervals
+  // falls under 90 % on about one white-noise record in twenty-five.
+  g.fits = g.taus > 0 && g.within_fraction() >= 0.8 && g.ratio_outside == 0;
   return g;
 }
 

@@ -33,10 +33,11 @@ struct GoodnessOfFit {
   std::size_t taus = 0;            // taus judged (edf >= 2)
   std::size_t within = 0;          // of those: fit inside the measured 95 % interval, or within 5 %
   double ratio_min = 0, ratio_max = 0;  // fit ADEV / measured ADEV where edf >= 10
+  std::size_t ratio_outside = 0;   // of those: the ratio outside [0.77, 1.3] and the 99.9 % interval
   double chi_squared = 0;          // log AVAR residuals over their own variances, one tau per octave
   std::size_t dof = 0;
   double model_error = 0;          // relative AVAR error beyond the statistics that makes chi2 = dof
-  bool fits = false;               // within >= 90 % and the ratio inside [0.77, 1.3] (edf >= 10)
+  bool fits = false;               // within >= 80 % and no ratio outside its band
   double within_fraction() const { return taus == 0 ? 0.0 : static_cast<double>(within) / static_cast<double>(taus); }
 };
 
