@@ -16,6 +16,7 @@
 #include "options/cli.hpp"
 #include "options/vio_options.hpp"
 #include "allan_input.hpp"
+#include "allan_pipeline.hpp"
 #include "allan_report.hpp"
 #include "parallel_for.hpp"
 #include "progress_bar.hpp"
@@ -59,146 +60,6 @@ std::vector<int> parse_columns(const std::string& text) {
   return columns;
 }
 
-// Every channel's merged estimates (still runs, or the residual against a reference), kept
-// block means and the white noise while moving, from one streaming pass.
-struct Estimates {
-  SeriesInfo info;
-  std::vector<std::vector<host::allan::LevelEstimate>> merged;
-  std::vector<std::vector<host::allan::BlockSeries>> blocks;  // SI
-  std::vector<MotionReport> motion;
-  std::vector<std::pair<std::int64_t, std::int64_t>> still_runs;  // first and last sample time (ns), at most 1000
-  std::uint64_t still_run_count = 0;
-};
-
-// The pipeline behind the reader: (residual against the reference,) still detector, segmented
-// Allan estimators. Made at the first sample, when the rate and the channels' scales are known.
-class Pipeline {
- public:
-  Pipeline(const Settings& settings, const host::motion::ReferenceImu* reference)
-      : settings_(settings), reference_(reference) {}
-
-  void add(const SeriesInfo& info, std::int64_t time_ns, const std::int64_t* values) {
-    if (!detector_) start(info);
-    if (reference_ != nullptr) {
-      if (!reference_->covers(time_ns)) {
-        ++outside_;
-        if (!outside_now_) detector_->gap();
-        outside_now_ = true;
-        return;
-      }
-      outside_now_ = false;
-      double ideal[6];
-      reference_->at(time_ns, ideal);
-      for (std::size_t c = 0; c < info.channels.size(); ++c) {
-        const Channel& ch = info.channels[c];
-        residual_[c] = values[c] - std::llround((ideal[c] - ch.offset) / ch.scale);
-      }
-      push(time_ns, residual_.data());
-      return;
-    }
-    push(time_ns, values);
-  }
-  void gap() {
-    if (detector_) detector_->gap();
-    new_piece_ = true;
-  }
-  Estimates finish(SeriesInfo info) {
-    Estimates out;
-    out.info = std::move(info);
-    if (reference_ != nullptr && pushed_ == 0) {
-      throw InputError(fmt::format("--reference: its time range [{:.9f}, {:.9f}] s covers none of the record's {} samples "
-                                   "(the same clock is needed: the record's timestamps)",
-                                   static_cast<double>(reference_->start_ns()) * 1e-9,
-                                   static_cast<double>(reference_->end_ns()) * 1e-9, out.info.samples));
-    }
-    if (!detector_) return out;
-    detector_->finish();
-    out.still_runs = std::move(runs_);
-    out.still_run_count = run_count_;
-    const double rate = out.info.rate_hz;
-    for (std::size_t c = 0; c < out.info.channels.size(); ++c) {
-      out.merged.push_back(allan_->levels(c));
-      out.blocks.push_back(allan_->blocks(c, out.info.channels[c].scale));
-      MotionReport m;
-      m.mode = reference_ != nullptr ? "reference" : settings_.motion == "auto" ? "detect" : "still";
-      m.still_s = static_cast<double>(detector_->still_samples()) / rate;
-      m.moving_s = static_cast<double>(detector_->moving_samples()) / rate;
-      m.still_runs = detector_->still_runs();
-      m.outside_reference = outside_;
-      m.full_fit = detector_->still_samples() >= 3 && !out.merged.back().empty();
-      m.differences = detector_->difference_noise(c).estimate(1.0 / rate, out.info.channels[c].scale);
-      out.motion.push_back(m);
-    }
-    return out;
-  }
-
- private:
-  void start(const SeriesInfo& info) {
-    const std::size_t channels = info.channels.size();
-    std::vector<double> rounding(channels, 0.0);
-    for (std::size_t c = 0; c < channels; ++c) {
-      const Channel& ch = info.channels[c];
-      if (ch.lsb > 0 && ch.scale > 0) rounding[c] = (ch.lsb / ch.scale) * (ch.lsb / ch.scale) / 12;
-    }
-    allan_.emplace(channels, host::allan::EstimatorOptions{settings_.levels_per_octave, settings_.overlap});
-    host::motion::StillOptions still;
-    still.detect = settings_.motion == "auto" && reference_ == nullptr;
-    period_ns_ = 1e9 / info.rate_hz;
-    detector_.emplace(
-        channels, info.rate_hz, rounding, still,
-        [this](const std::int64_t* v, std::uint64_t index) {
-          allan_->push(v);
-          note_still(index);
-        },
-        [this] {
-          allan_->end_segment();
-          close_run();
-        });
-    residual_.assign(channels, 0);
-  }
-
-  void push(std::int64_t time_ns, const std::int64_t* values) {
-    if (new_piece_) pieces_.push_back({pushed_, time_ns});
-    new_piece_ = false;
-    ++pushed_;
-    detector_->push(values);
-  }
-  // The record time of the detector's index-th sample (its piece's start plus whole periods).
-  std::int64_t time_of(std::uint64_t index) const {
-    auto piece = std::upper_bound(pieces_.begin(), pieces_.end(), index, [](std::uint64_t i, const auto& p) { return i < p.first; });
-    --piece;
-    return piece->second + std::llround(static_cast<double>(index - piece->first) * period_ns_);
-  }
-  void note_still(std::uint64_t index) {
-    if (!in_run_ || index != last_still_ + 1) {
-      close_run();
-      in_run_ = true;
-      run_start_ = index;
-    }
-    last_still_ = index;
-  }
-  void close_run() {
-    if (!in_run_) return;
-    in_run_ = false;
-    ++run_count_;
-    if (runs_.size() < kMaxListedRuns) runs_.push_back({time_of(run_start_), time_of(last_still_)});
-  }
-
-  static constexpr std::size_t kMaxListedRuns = 1000;
-  const Settings& settings_;
-  const host::motion::ReferenceImu* reference_;
-  double period_ns_ = 0;
-  std::vector<std::pair<std::uint64_t, std::int64_t>> pieces_;  // (first detector index, its record time)
-  bool new_piece_ = true, in_run_ = false;
-  std::uint64_t pushed_ = 0, run_start_ = 0, last_still_ = 0, run_count_ = 0;
-  std::vector<std::pair<std::int64_t, std::int64_t>> runs_;
-  std::optional<host::allan::SegmentedAllan> allan_;
-  std::optional<host::motion::StillDetector> detector_;
-  std::vector<std::int64_t> residual_;
-  std::uint64_t outside_ = 0;
-  bool outside_now_ = false;
-};
-
 Estimates estimate(const Settings& settings) {
   std::optional<host::motion::ReferenceImu> reference;
   if (!settings.reference.empty()) {
@@ -218,7 +79,7 @@ Estimates estimate(const Settings& settings) {
       throw InputError(std::string("--reference: ") + error.what());
     }
   }
-  Pipeline pipeline(settings, reference ? &*reference : nullptr);
+  Pipeline pipeline({settings.motion == "auto", settings.levels_per_octave, settings.overlap}, reference ? &*reference : nullptr);
   // The pipeline runs on a second thread, with the channels' scales and rate as the first
   // sample had them (settled by then).
   struct Feed {
@@ -254,6 +115,10 @@ int run_allan(Settings& settings) {
   Estimates estimates = estimate(settings);
   const SeriesInfo& info = estimates.info;
   for (const std::string& note : info.notes) fmt::print(stderr, "vimu allan: {}\n", note);
+  if (info.samples < kMinimumFitSamples) {
+    throw InputError(fmt::format("{}: {} samples are too few for a noise fit: at least {} (four octaves of cluster "
+                                 "sizes, each with an edf of 2 or more)", settings.input, info.samples, kMinimumFitSamples));
+  }
 
   // Each channel's fit is independent: one per core.
   std::vector<ChannelReport> reports(info.channels.size());

@@ -15,6 +15,7 @@
 #include <fmt/core.h>
 
 #include "vimu/host/text/decimal_text.hpp"
+#include "allan_timed_rows.hpp"
 #include "io/input_file.hpp"
 #include "vimu/drivers/candump_log.hpp"
 #include "vimu/host/bus_decoder.hpp"
@@ -101,99 +102,6 @@ bool read_line(host::text::LineReader& reader, std::string_view& line) {
     throw InputError(error.what());
   }
 }
-
-// Turns timestamped rows into samples: checks order, finds the rate, handles gaps.
-class TimedRows {
- public:
-  TimedRows(const std::string& path, const ReadOptions& options, SeriesInfo& info,
-            const SampleCallback& on_sample,
-            const std::function<void()>& on_segment_start)
-      : path_(path), options_(options), info_(info), on_sample_(on_sample), on_segment_start_(on_segment_start) {}
-
-  void add(std::uint64_t line, std::int64_t time_ns, const std::vector<std::int64_t>& values) {
-    if (have_last_) {
-      if (time_ns == last_time_ns_) throw InputError(where(path_, line) + "duplicate timestamp " + std::to_string(time_ns));
-      if (time_ns < last_time_ns_) {
-        throw InputError(where(path_, line) + "timestamp " + std::to_string(time_ns) + " goes back in time (previous " +
-                         std::to_string(last_time_ns_) + ")");
-      }
-    }
-    if (period_ns_ == 0) {
-      pending_.push_back({line, time_ns, values});
-      last_time_ns_ = time_ns;
-      have_last_ = true;
-      if (pending_.size() < 201) return;
-      settle_rate();
-      return;
-    }
-    check_step(line, time_ns);
-    last_time_ns_ = time_ns;
-    have_last_ = true;
-    emit(time_ns, values);
-  }
-
-  void finish() {
-    if (period_ns_ == 0 && !pending_.empty()) settle_rate();
-  }
-
- private:
-  struct Row {
-    std::uint64_t line;
-    std::int64_t time_ns;
-    std::vector<std::int64_t> values;
-  };
-
-  void settle_rate() {
-    if (options_.rate_hz > 0) {
-      period_ns_ = 1e9 / options_.rate_hz;
-    } else {
-      if (pending_.size() < 3) throw InputError(path_ + ": too few samples to find the sample rate (pass --rate)");
-      std::vector<double> steps;
-      for (std::size_t i = 1; i < pending_.size(); ++i) steps.push_back(static_cast<double>(pending_[i].time_ns - pending_[i - 1].time_ns));
-      std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
-      period_ns_ = steps[steps.size() / 2];
-    }
-    info_.rate_hz = 1e9 / period_ns_;
-    std::vector<Row> rows = std::move(pending_);
-    pending_.clear();
-    emit(rows.front().time_ns, rows.front().values);
-    for (std::size_t i = 1; i < rows.size(); ++i) {
-      last_time_ns_ = rows[i - 1].time_ns;
-      check_step(rows[i].line, rows[i].time_ns);
-      emit(rows[i].time_ns, rows[i].values);
-    }
-    last_time_ns_ = rows.back().time_ns;
-  }
-
-  void check_step(std::uint64_t line, std::int64_t time_ns) {
-    const double step = static_cast<double>(time_ns - last_time_ns_);
-    if (step <= options_.gap_factor * period_ns_) return;
-    const double missing = step / period_ns_ - 1;
-    if (options_.gaps == GapPolicy::Refuse) {
-      throw InputError(where(path_, line) + "gap of " + std::to_string(step * 1e-9) + " s (about " +
-                       std::to_string(static_cast<long long>(std::llround(missing))) +
-                       " samples missing); pass --gaps split to analyse the pieces separately");
-    }
-    ++info_.segments;
-    info_.notes.push_back(where(path_, line) + "gap of " + std::to_string(step * 1e-9) + " s: series split here");
-    on_segment_start_();
-  }
-
-  void emit(std::int64_t time_ns, const std::vector<std::int64_t>& values) {
-    ++info_.samples;
-    on_sample_(info_, time_ns, values);
-  }
-
-  std::string path_;
-  const ReadOptions& options_;
-  SeriesInfo& info_;
-  const SampleCallback& on_sample_;
-  const std::function<void()>& on_segment_start_;
-  std::vector<Row> pending_;
-  double period_ns_ = 0;
-  bool have_last_ = false;
-  std::int64_t last_time_ns_ = 0;
-};
 
 // Chooses each text channel's quantum from its first rows (held back until then), then turns
 // every row into integers relative to the channel's first value. Refuses a channel that does

@@ -24,12 +24,28 @@ struct Channel {
   double offset = 0;    // text records: the channel's first value (integers are relative to it)
 };
 
+// Samples found to be outliers (host/motion/outlier_screen): their far channels enter every
+// estimate as the median of the 7 samples around them.
+struct OutlierReport {
+  struct Listed {
+    std::int64_t time_ns = 0;  // the record's timestamp
+    std::size_t channel = 0;   // the channel furthest out
+    double sigmas = 0;
+  };
+  static constexpr std::size_t kListed = 100;
+  double threshold_sigmas = 0;
+  std::uint64_t count = 0;
+  std::vector<Listed> listed;  // the first kListed
+};
+
 struct SeriesInfo {
   std::vector<Channel> channels;
   double rate_hz = 0;
   std::uint64_t samples = 0;
   std::uint64_t segments = 1;   // > 1 when gaps split the series
   std::vector<std::string> notes;  // repairs made (reported to the user)
+  OutlierReport outliers;
+  std::int64_t first_time_ns = 0;  // the first sample's timestamp
 };
 
 enum class GapPolicy { Refuse, Split };

@@ -59,9 +59,9 @@ std::string term_key(TermKind kind, std::vector<int>& seen) {
 json goodness_json(const host::allan::GoodnessOfFit& g) {
   return {{"taus", g.taus}, {"within", g.within}, {"within_fraction", g.within_fraction()}, {"ratio_min", g.ratio_min},
           {"ratio_max", g.ratio_max}, {"chi_squared", g.chi_squared}, {"dof", g.dof}, {"model_error", g.model_error},
-          {"fits", g.fits},
-          {"rule", "fits: the fitted ADEV inside the measured 95 % interval or within 5 % at >= 90 % of the taus with edf >= 2, "
-                   "and fit / measured within [0.77, 1.3] where edf >= 10"}};
+          {"ratio_outside", g.ratio_outside}, {"fits", g.fits},
+          {"rule", "fits: the fitted ADEV inside the measured 95 % interval or within 5 % at >= 80 % of the taus with edf >= 2, "
+                   "and fit / measured within [0.77, 1.3] or the measured 99.9 % interval at every tau with edf >= 10"}};
 }
 
 json model_json(const host::allan::ModelFit& m, const std::string& unit) {
@@ -204,6 +204,14 @@ std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>
   json listed = json::array();
   for (const auto& [first, last] : runs.listed) listed.push_back({first, last});
   out["still_runs"] = {{"count", runs.count}, {"listed", listed}, {"unit", "ns, first and last sample"}};
+  json outliers = json::array();
+  for (const OutlierReport::Listed& o : info.outliers.listed) {
+    outliers.push_back({{"time_ns", o.time_ns}, {"seconds", static_cast<double>(o.time_ns - info.first_time_ns) * 1e-9},
+                        {"channel", info.channels[o.channel].name}, {"sigmas", o.sigmas}});
+  }
+  out["outliers"] = {{"count", info.outliers.count}, {"threshold_sigmas", info.outliers.threshold_sigmas}, {"listed", outliers},
+                     {"rule", "a sample further than threshold_sigmas from the median of the 7 around it (sigma: its block's "
+                              "median absolute difference / 0.954) on a channel; that channel's value replaced by the median in every estimate"}};
   try {
     out["vio"] = vio_json(info, reports, vio);
   } catch (const std::runtime_error& error) {

@@ -129,7 +129,11 @@ void print_motion(const ChannelReport& r, std::FILE* out) {
   const MotionReport& m = r.motion;
   if (m.mode == "detect") {
     fmt::print(out, "{:<10} still {:.1f} s in {} runs, moving {:.1f} s; the full fit {}\n", r.channel.name, m.still_s,
-               m.still_runs, m.moving_s, m.full_fit ? "is over the still runs only" : "did not run (no still samples)");
+               m.still_runs, m.moving_s, m.full_fit ? "is over the still runs only"
+                           : fmt::format("did not run ({} still samples; it needs {})", m.still_samples, kMinimumFitSamples));
+  } else if (m.mode == "whole") {
+    fmt::print(out, "{:<10} unit {} is not a rate or a force: no still detection (--motion auto), the record is analysed whole\n",
+               r.channel.name, r.channel.unit);
   } else if (m.mode == "reference") {
     fmt::print(out, "{:<10} residual against the reference ({:.1f} s{}); the full fit is of the residual\n", r.channel.name,
                m.still_s + m.moving_s,
@@ -143,13 +147,30 @@ void print_motion(const ChannelReport& r, std::FILE* out) {
     fmt::print(out, "{:<10}   the differences see less noise near the Nyquist frequency than white noise gives (an output "
                "filter): they cannot give N\n", r.channel.name);
   }
-  fmt::print(out, "{:<10}   white noise reported from: {}\n", r.channel.name, host::motion::noise_source_description(m.white_source));
+  const bool whole = m.mode == "whole" && m.white_source == NoiseSource::FullFit;
+  fmt::print(out, "{:<10}   white noise reported from: {}\n", r.channel.name,
+             whole ? "the full fit (the whole record)" : host::motion::noise_source_description(m.white_source));
+}
+
+void print_outliers(const SeriesInfo& info, std::FILE* out) {
+  const OutlierReport& o = info.outliers;
+  if (o.count == 0) return;
+  std::string listed;
+  for (std::size_t i = 0; i < o.listed.size() && i < 5; ++i) {
+    const OutlierReport::Listed& l = o.listed[i];
+    listed += fmt::format("{}t = {:.3f} s ({}, {:.0f} sigma)", i == 0 ? "" : ", ",
+                          static_cast<double>(l.time_ns - info.first_time_ns) * 1e-9, info.channels[l.channel].name, l.sigmas);
+  }
+  fmt::print(out, "outliers: {} samples further than {:g} sigma from the median of the 7 around them, replaced by that "
+             "median in every estimate: {}{}\n", o.count, o.threshold_sigmas, listed,
+             o.count > 5 ? " ... (the JSON lists the first 100)" : "");
 }
 
 void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out) {
   fmt::print(table_out, "{} samples at {:.6g} Hz ({:.1f} s){}\n", info.samples, info.rate_hz,
              static_cast<double>(info.samples) / info.rate_hz,
              info.segments > 1 ? fmt::format(", {} segments", info.segments) : "");
+  print_outliers(info, table_out);
   for (const ChannelReport& r : reports) {
     if (!r.channel.not_analysed.empty()) {
       fmt::print(table_out, "{:<10} not analysed: {}\n", r.channel.name, r.channel.not_analysed);
@@ -159,8 +180,9 @@ void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& repor
     if (!r.motion.full_fit) continue;
     const auto& g = r.model.goodness;
     fmt::print(table_out, "{:<10} model {} ({}): {}; {:.0f} % of {} taus inside the measured intervals or 5 %, fit / measured "
-               "{:.3f}-{:.3f}\n", r.channel.name, host::allan::model_kind_name(r.model.kind), r.model.structure,
-               g.fits ? "fits" : "DOES NOT FIT", 100 * g.within_fraction(), g.taus, g.ratio_min, g.ratio_max);
+               "{:.3f}-{:.3f}{}\n", r.channel.name, host::allan::model_kind_name(r.model.kind), r.model.structure,
+               g.fits ? "fits" : "DOES NOT FIT", 100 * g.within_fraction(), g.taus, g.ratio_min, g.ratio_max,
+               g.ratio_outside > 0 ? fmt::format(" ({} taus beyond [0.77, 1.3] and their 99.9 % interval)", g.ratio_outside) : "");
     for (const auto& e : r.model.terms) {
       const host::allan::TermInfo& term = host::allan::term_info(e.term.kind);
       for (std::size_t p = 0; p < term.parameters; ++p) {

@@ -23,9 +23,14 @@ namespace vimu::tools {
 
 using host::motion::NoiseSource;
 
+// The fewest samples a full fit takes: four octaves of cluster sizes or more, each with an edf
+// of at least 2 (at 64 samples the fit keeps no tau).
+constexpr std::uint64_t kMinimumFitSamples = 100;
+
 struct MotionReport {
-  std::string mode = "still";   // still (taken as still) | detect (still periods found) | reference
+  std::string mode = "still";   // still (taken as still) | detect (still periods found) | whole (not rates or forces) | reference
   double still_s = 0, moving_s = 0;
+  std::uint64_t still_samples = 0;
   std::uint64_t still_runs = 0;
   std::uint64_t outside_reference = 0;  // samples outside the reference's time range (skipped)
   bool full_fit = true;                // the full fit ran (there were still or residual samples)
