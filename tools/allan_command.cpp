@@ -42,6 +42,7 @@ struct Settings {
   ReportFiles files;
   VioChoice vio;
   std::string profile_out;
+  std::string full_scale;
   std::string motion = "auto";
   std::string reference;
   double gravity_m_s2 = 9.81;
@@ -109,6 +110,11 @@ Estimates estimate(const Settings& settings) {
 int run_allan(Settings& settings) {
   settings.read.gaps = settings.gaps == "split" ? GapPolicy::Split : GapPolicy::Refuse;
   if (!settings.columns.empty()) settings.read.columns = parse_columns(settings.columns);
+  TwinRanges ranges;
+  if (!settings.full_scale.empty()) {
+    if (settings.profile_out.empty()) throw InputError("--full-scale is the twin's range: it needs --profile-out");
+    ranges = parse_full_scale(settings.full_scale);
+  }
   host::allan::FitOptions fit = fit_options_from_terms(settings.terms);
   host::allan::CovarianceCache covariance_cache;  // the channels share their levels
   fit.covariance_cache = &covariance_cache;
@@ -139,7 +145,7 @@ int run_allan(Settings& settings) {
   files.vio = settings.vio.options();
   write_reports(info, reports, files, table, {estimates.still_runs, estimates.still_run_count});
   if (!settings.profile_out.empty()) {
-    write_twin_profile(settings.profile_out, settings.input, info, reports, table);
+    write_twin_profile(settings.profile_out, settings.input, info, reports, ranges, table);
   }
   return kExitOk;
 }
@@ -157,6 +163,9 @@ void add_allan_output_options(cli::App& command, Settings& settings) {
   command.add_option("--profile-out", settings.profile_out,
                       "write the fitted noise as a device profile (a digital twin) for vimu emulate/synth/calibrate "
                       "--profile-file; needs the six channels of an IMU record");
+  command.add_option("--full-scale", settings.full_scale,
+                      "--profile-out: the part's ranges DPS,G (e.g. 300,18); default: the smallest common ranges holding "
+                      "1.5 x the record's largest values (the classic CAN wire resolves full scale / 32768)");
 }
 
 }  // namespace

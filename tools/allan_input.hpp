@@ -46,6 +46,7 @@ struct SeriesInfo {
   std::vector<std::string> notes;  // repairs made (reported to the user)
   OutlierReport outliers;
   std::int64_t first_time_ns = 0;  // the first sample's timestamp
+  std::vector<double> peak_abs;    // per channel, the largest |value| in SI (from the pipeline)
 };
 
 enum class GapPolicy { Refuse, Split };

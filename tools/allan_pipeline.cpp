@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/core.h>
 
@@ -9,6 +10,10 @@ namespace vimu::tools {
 
 void Pipeline::add(const SeriesInfo& info, std::int64_t time_ns, const std::int64_t* values) {
   if (!detector_) start(info);
+  for (std::size_t c = 0; c < info.channels.size(); ++c) {
+    lowest_[c] = std::min(lowest_[c], values[c]);
+    highest_[c] = std::max(highest_[c], values[c]);
+  }
   if (reference_ != nullptr) {
     if (!reference_->covers(time_ns)) {
       ++outside_;
@@ -50,6 +55,11 @@ Estimates Pipeline::finish(SeriesInfo info) {
   detector_->finish();
   out.info.outliers = std::move(outliers_);
   out.info.first_time_ns = first_time_ns_;
+  for (std::size_t c = 0; c < out.info.channels.size(); ++c) {
+    const Channel& ch = out.info.channels[c];
+    const double low = ch.offset + static_cast<double>(lowest_[c]) * ch.scale, high = ch.offset + static_cast<double>(highest_[c]) * ch.scale;
+    out.info.peak_abs.push_back(std::max(std::fabs(low), std::fabs(high)));
+  }
   out.still_runs = std::move(runs_);
   out.still_run_count = run_count_;
   const double rate = out.info.rate_hz;
@@ -106,6 +116,8 @@ void Pipeline::start(const SeriesInfo& info) {
   outliers_.threshold_sigmas = screening.threshold_sigmas;
   screen_times_.assign(kTimeRing, 0);
   residual_.assign(channels, 0);
+  lowest_.assign(channels, std::numeric_limits<std::int64_t>::max());
+  highest_.assign(channels, std::numeric_limits<std::int64_t>::min());
 }
 
 void Pipeline::screened(const std::int64_t* values, std::uint64_t index) {

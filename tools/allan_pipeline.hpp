@@ -68,6 +68,7 @@ class Pipeline {
   std::optional<host::motion::OutlierScreen> screen_;
   std::optional<host::motion::StillDetector> detector_;
   std::vector<std::int64_t> residual_;
+  std::vector<std::int64_t> lowest_, highest_;  // raw values, for the peaks
   std::uint64_t outside_ = 0;
   bool outside_now_ = false;
 };

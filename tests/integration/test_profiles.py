@@ -196,6 +196,7 @@ def check_profile_out(vimu, work):
     check(all(0.002 < s < 0.008 for s in gm_sigmas) and len(gm_sigmas) >= 3,
           f"the gyro's Gauss-Markov term found on every axis near its 0.004 rad/s ({gm_sigmas})")
     check(all("random_walk" not in key for key in gyro["x"]), "a term the gyro does not have is not written (no random walk)")
+    check_ranges(vimu, work, log, doc)
     result = run([vimu, "calibrate", "--profile-file", out, "--duration", "3000", "--json", os.path.join(work, "cal.json")])
     check(result.returncode == 0 and "profile's ADEV" in result.stdout, "calibrate --profile-file emulates the fitted profile")
     if result.returncode == 0:
@@ -208,6 +209,27 @@ def check_profile_out(vimu, work):
     if result.returncode == 0:
         sensor = open(os.path.join(dataset, "mav0", "imu0", "sensor.yaml")).read()
         check("vimu_profile.yaml" in sensor, "the dataset's sensor.yaml points at the profile")
+
+
+def check_ranges(vimu, work, log, doc):
+    """The twin's ranges: the smallest common ones holding 1.5 x the static record's largest
+    values (gravity plus noise: 2 g; a few deg/s: 125 deg/s), not the 2000 deg/s and 16 g the
+    record was emulated with; --full-scale gives the part's; bad ranges are refused."""
+    check(doc["gyro_full_scale_dps"] == 125 and doc["accel_full_scale_g"] == 2,
+          f"the twin's ranges come from the record: {doc['gyro_full_scale_dps']} deg/s, {doc['accel_full_scale_g']} g (want 125, 2)")
+    out = os.path.join(work, "ranged.yaml")
+    result = run([vimu, "allan", log, "--profile-out", out, "--full-scale", "300,18"])
+    ranged = yaml.safe_load(open(out)) if result.returncode == 0 else {}
+    check(ranged.get("gyro_full_scale_dps") == 300 and ranged.get("accel_full_scale_g") == 18,
+          "--full-scale 300,18 gives the part's ranges")
+    result = run([vimu, "allan", log, "--profile-out", out, "--full-scale", "300,1"])
+    check(result.returncode != 0 and "accel_z reaches" in result.stderr and "beyond the given 1 g" in result.stderr,
+          f"a range the record exceeds is refused -> {result.stderr.strip()[:140]}")
+    for bad in ("300", "300,x", "0,18", "300,256", "0x12c,18", "300,18,1", "-300,18", ",18"):
+        result = run([vimu, "allan", log, "--profile-out", out, "--full-scale", bad])
+        check(result.returncode != 0 and "--full-scale" in result.stderr, f"--full-scale {bad!r} refused -> {result.stderr.strip()[:120]}")
+    result = run([vimu, "allan", log, "--full-scale", "300,18"])
+    check(result.returncode != 0 and "--profile-out" in result.stderr, f"--full-scale without --profile-out refused -> {result.stderr.strip()[:100]}")
 
 
 def check_recovery(cal):

@@ -4,8 +4,11 @@
 5 % at >= 90 % of taus in [0.05, 2000] s, fit / measured within [0.77, 1.3]), writes the fit
 as a device profile, and 20 emulations of that profile (vimu calibrate --profile-file, seeds
 1-20, the record's duration) give ADEV bands (mean +- 2 sd of log ADEV) judged against the
-record's measured ADEV; each twin's fit recovers the profile's parameters within their
-intervals.
+record's measured ADEV, and so does the twins' min-max band (>= 95 % of taus); the twins'
+spread at 0.3-1.3 s stays within 3 x the record's own 95 % half-width (a narrow band that
+outlasts the record, emulated as a band, drew a new amplitude per twin: 9-11 x); each twin's
+fit recovers the profile's parameters within their intervals; over classic CAN the twin's
+ADEV stays within 1 % of CAN FD's (its ranges from the record, not a fixed 16 g).
 
 The issue's band target is 90 % of taus per axis. Measured (2026-12-17): gyro_z 98.3 %, the
 other axes 100 %; before the narrow-band oscillation term gyro_z reached 78 % (its 20 Hz
@@ -26,6 +29,8 @@ import numpy as np
 
 failures = []
 TARGET_BAND = 0.90
+MIN_MAX_BAND = 0.95
+SPREAD_LIMIT = 3.0
 # Per parameter, 20 twins: at a true coverage of 95 %, 13 or fewer covered happens for one
 # of 84 parameters with probability 0.3 % (binomial), 15 or fewer with 19 %.
 WORST_PARAMETER = 14 / 20
@@ -73,6 +78,16 @@ def twin_bands(report, twins):
         name = c["name"]
         check(share >= TARGET_BAND, f"{name}: twin band covers the record at {100 * share:.1f} % of {m.sum()} taus "
               f"(outside at {np.round(tau[m][~inside], 3).tolist()[:8]} s)")
+        record_log = np.log(adev[m])
+        between = (record_log >= logs.min(axis=0)) & (record_log <= logs.max(axis=0))
+        check(between.mean() >= MIN_MAX_BAND, f"{name}: the record inside the twins' min-max band at {100 * between.mean():.1f} % of taus "
+              f"(outside at {np.round(tau[m][~between], 3).tolist()[:8]} s)")
+        # The twins' spread where lines sit (0.3-1.3 s) against the record's own 95 % half-width.
+        short = (tau[m] >= 0.3) & (tau[m] <= 1.3)
+        half_width = 0.5 * (np.log(np.array(c["adev_high"])[m]) - np.log(np.array(c["adev_low"])[m]))
+        spread = sd[short].max() / half_width[short].max()
+        check(spread <= SPREAD_LIMIT, f"{name}: twins' sd of log ADEV at 0.3-1.3 s {sd[short].max():.4f}, "
+              f"{spread:.2f} x the record's band half-width {half_width[short].max():.4f} (<= {SPREAD_LIMIT})")
 
 
 def twin_recovery(twins):
@@ -88,6 +103,25 @@ def twin_recovery(twins):
     worst = min(per_parameter.items(), key=lambda kv: np.mean(kv[1]))
     check(np.mean(worst[1]) >= WORST_PARAMETER,
           f"every parameter covered in >= 14 of 20 twins (worst {worst[0]}: {100 * np.mean(worst[1]):.0f} %)")
+
+
+def wire_rescaling(vimu, work, profile):
+    """The twin over classic CAN (16 bits of the profile's full scale) against CAN FD (32 bits):
+    with ranges chosen from the record the wire's rounding leaves the ADEV within 1 % at
+    0.01-30 s (at the former fixed 16 g: 1.4-2.4 % higher on every accel axis)."""
+    reports = {}
+    for link in ("candump", "candump-fd"):
+        log, out = os.path.join(work, f"{link}.log"), os.path.join(work, f"{link}.json")
+        result = run([vimu, "emulate", "--profile-file", profile, "--link", f"{link}:{log}", "--fast", "--duration", "3000", "--seed", "4"])
+        result = result if result.returncode else run([vimu, "allan", log, "--motion", "still", "--json", out])
+        check(result.returncode == 0, f"the twin emulated and analysed over {link}" + (f": {result.stderr[:200]}" if result.returncode else ""))
+        if result.returncode:
+            return
+        reports[link] = json.load(open(out))
+    for classic, fd in zip(reports["candump"]["channels"], reports["candump-fd"]["channels"]):
+        tau, ratio = np.array(fd["tau_s"]), np.array(classic["adev"]) / np.array(fd["adev"])
+        m = tau <= 30
+        check(np.abs(ratio[m] - 1).max() <= 0.01, f"{fd['name']}: classic / FD ADEV {ratio[m].min():.4f}-{ratio[m].max():.4f} at 0.01-30 s")
 
 
 def main():
@@ -106,6 +140,7 @@ def main():
             return 1
         report = json.load(open(report_path))
         check_fit(report)
+        wire_rescaling(vimu, work, profile)
         duration = report["samples"] / report["rate_hz"]
         def twin(seed):
             out = os.path.join(work, f"twin{seed}.json")

@@ -261,6 +261,7 @@ TEST(StreamTable, NewTermsMoveNoOtherDraw) {
   added.gyro.axes[1].sinusoids[0] = {q32(1e-3), q32(3)};
   added.accel.axes[2].quantization_noise = q32(1e-4);
   added.accel.axes[2].oscillations[1] = {q32(1e-3), q32(20), q32(0.2)};  // slot 13: ids of the third group
+  added.accel.axes[2].sinusoids[3] = {q32(2e-3), q32(0.5)};                  // slot 15
   ASSERT_EQ(added_imu.configure(added), ConfigError::None);
   StepOutput a, b;
   bool any_difference = false;
@@ -276,6 +277,36 @@ TEST(StreamTable, NewTermsMoveNoOtherDraw) {
                      a.sample.gyro_fs_q31[1] != b.sample.gyro_fs_q31[1] || a.sample.accel_fs_q31[2] != b.sample.accel_fs_q31[2];
   }
   EXPECT_TRUE(any_difference);
+}
+
+// Sinusoids 2 and 3 (for lines a twin keeps beside its fitted sinusoids) take slots 14 and 15:
+// sinusoid 3 of gyro y draws its phase from stream id 2 * 36 + 6 + 3 = 81, the seed's
+// generator jumped 82 times, and its first output is A sin(phase).
+TEST(StreamTable, LaterSinusoidsTakeTheSlotsAfterTheOscillations) {
+  EXPECT_EQ(sinusoid_slot(0), 9U);
+  EXPECT_EQ(sinusoid_slot(1), 10U);
+  EXPECT_EQ(sinusoid_slot(2), 14U);
+  EXPECT_EQ(sinusoid_slot(3), 15U);
+  EXPECT_EQ(stream_id(0, 1, sinusoid_slot(3)), 81U);
+  Xoshiro256 reference(5);
+  for (int j = 0; j <= 81; ++j) reference.jump();
+  const double phase = static_cast<double>(reference.next()) / 18446744073709551616.0;
+  const double amplitude = 0.004;
+  SensorErrors errors;
+  errors.axes[1].sinusoids[3] = {q32(amplitude), q32(2.5)};
+  SensorErrorModel model;
+  ASSERT_EQ(SensorErrorModel::invalid(errors, 100, kSinusoids), nullptr);
+  model.configure(errors, kSinusoids, 100, Xoshiro256(5), 0);
+  const std::array<Q32, 3> zero{};
+  const std::array<Q32, 3> first = model.apply(zero, zero, Q32{});
+  EXPECT_NEAR(si(first[1]), amplitude * std::sin(2 * M_PI * phase), 1e-6 * amplitude);
+  EXPECT_EQ(first[0].raw(), 0);
+  // Four sinusoids on every axis fit the default stream pool beside white noise.
+  for (auto& axis : errors.axes) {
+    axis.white_noise_density = q32(0.01);
+    for (std::size_t k = 0; k < kMaxSinusoids; ++k) axis.sinusoids[k] = {q32(1e-3), q32(1.0 + static_cast<double>(k))};
+  }
+  EXPECT_EQ(SensorErrorModel::invalid(errors, 100, kSinusoids | kWhiteNoise), nullptr);
 }
 
 }  // namespace

@@ -299,7 +299,9 @@ void write_profile_file(const std::string& path, const ProfileDescription& p) {
   out << YAML::Key << "description" << YAML::Value << p.description;
   out << YAML::Key << "rate_hz" << YAML::Value << p.rate_hz;
   out << YAML::Key << "gyro_full_scale_dps" << YAML::Value << p.gyro_full_scale_dps;
+  if (!p.gyro_full_scale_comment.empty()) out << YAML::Comment(p.gyro_full_scale_comment);
   out << YAML::Key << "accel_full_scale_g" << YAML::Value << p.accel_full_scale_g;
+  if (!p.accel_full_scale_comment.empty()) out << YAML::Comment(p.accel_full_scale_comment);
   out << YAML::Key << "gravity_m_s2" << YAML::Value << p.gravity_m_s2 << YAML::Comment("the emulated world's gravity");
   emit_sensor(out, "gyro", p.gyro, kGyroUnits);
   emit_sensor(out, "accel", p.accel, kAccelUnits);

@@ -49,6 +49,7 @@ struct ProfileDescription {
   std::uint32_t gyro_full_scale_dps = 2000;
   std::uint32_t accel_full_scale_g = 16;
   double gravity_m_s2 = 9.81;
+  std::string gyro_full_scale_comment, accel_full_scale_comment;  // how the ranges were chosen
   ProfileSensor gyro, accel;
   std::vector<std::string> header;  // comment lines at the top
 };

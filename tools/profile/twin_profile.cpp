@@ -1,11 +1,13 @@
 #include "profile/twin_profile.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
 
 #include <fmt/core.h>
 
+#include "parallel_for.hpp"
 #include "profile/profile_file.hpp"
 #include "profile/profile_model.hpp"
 #include "vimu/host/daemon/status.hpp"
@@ -28,10 +30,131 @@ double common_lsb(const std::vector<ChannelReport>& reports, std::size_t first, 
   return lsb;
 }
 
+constexpr double kRadiansToDegrees = 57.29577951308232;
+constexpr double kStandardGravity_m_s2 = 9.80665;
+constexpr double kHeadroom = 1.5;  // range over the record's largest value
+
+// The record's largest |value| of the sensor (channels first..first+2), in deg/s or g.
+double sensor_peak(const SeriesInfo& info, std::size_t first, double to_unit, std::size_t& channel) {
+  double peak = 0;
+  for (std::size_t c = first; c < first + 3; ++c) {
+    if (info.peak_abs[c] * to_unit >= peak) {
+      peak = info.peak_abs[c] * to_unit;
+      channel = c;
+    }
+  }
+  return peak;
+}
+
+// The given range (checked against the record) or the smallest of `ladder` holding the
+// record's peak with headroom (beyond the ladder: the next whole number, up to `most`).
+std::uint32_t choose_range(std::uint32_t given, double peak, const std::vector<std::uint32_t>& ladder, std::uint32_t most,
+                           const char* unit, const std::string& channel, std::string& comment) {
+  if (given != 0) {
+    if (peak > given) {
+      throw std::runtime_error(fmt::format("--full-scale: {} reaches {:.4g} {} in the record, beyond the given {} {}", channel,
+                                           peak, unit, given, unit));
+    }
+    comment = "the part's range (--full-scale)";
+    return given;
+  }
+  const double wanted = kHeadroom * peak;
+  std::uint32_t range = 0;
+  for (const std::uint32_t r : ladder) {
+    if (r >= wanted) {
+      range = r;
+      break;
+    }
+  }
+  if (range == 0) range = static_cast<std::uint32_t>(std::ceil(wanted));
+  if (range > most) {
+    throw std::runtime_error(fmt::format("--profile-out: {} reaches {:.4g} {}, beyond what a profile holds ({} {})", channel, peak, unit, most, unit));
+  }
+  comment = fmt::format("the smallest common range holding 1.5 x the record's largest value ({:.4g} {}, {}); "
+                        "the part's: --full-scale",
+                        peak, unit, channel);
+  return std::max<std::uint32_t>(range, 1);
+}
+
+void set_ranges(ProfileDescription& profile, const SeriesInfo& info, const TwinRanges& ranges) {
+  if (info.peak_abs.size() != 6) throw std::runtime_error("--profile-out: the record's largest values are unknown");
+  std::size_t gyro_channel = 0, accel_channel = 3;
+  const double gyro_peak = sensor_peak(info, 0, kRadiansToDegrees, gyro_channel);
+  const double accel_peak = sensor_peak(info, 3, 1 / kStandardGravity_m_s2, accel_channel);
+  profile.gyro_full_scale_dps = choose_range(ranges.gyro_dps, gyro_peak, {125, 250, 500, 1000, 2000, 4000}, 65535, "deg/s",
+                                             kChannelNames[gyro_channel], profile.gyro_full_scale_comment);
+  profile.accel_full_scale_g = choose_range(ranges.accel_g, accel_peak, {2, 4, 8, 16, 32}, 255, "g",
+                                            kChannelNames[accel_channel], profile.accel_full_scale_comment);
+}
+
+std::uint32_t whole_range(const std::string& text, const std::string& whole, std::uint32_t most, const char* what) {
+  std::uint32_t value = 0;
+  const char* end = text.data() + text.size();
+  const auto [stop, error] = std::from_chars(text.data(), end, value);
+  if (text.empty() || error != std::errc{} || stop != end || value < 1 || value > most) {
+    throw std::runtime_error(fmt::format("--full-scale '{}': the {} range '{}' is not a whole number in 1..{}", whole, what, text, most));
+  }
+  return value;
+}
+
+// A narrow band whose correlation time outlasts the record is, over the record, one line of
+// fixed amplitude: as a process a twin would draw a new (Rayleigh) amplitude each time, a
+// scatter the record does not have. Such terms become sinusoids of the same power
+// (A = sigma sqrt(2), the phase drawn), and the model is refitted so that the amplitudes'
+// intervals are their own. Returns what was changed, or "".
+std::string lines_as_sinusoids(host::allan::ModelFit& fit, const std::vector<host::allan::TauEstimate>& taus, double tau0_s,
+                               const host::allan::ModelFitOptions& options, double record_s) {
+  using host::allan::TermKind;
+  host::allan::Model model = fit.model;
+  std::string changed;
+  for (host::allan::Term& term : model.terms) {
+    if (term.kind != TermKind::Oscillation || term.value[2] < record_s) continue;
+    changed += fmt::format("{}the {:.4g} Hz band (correlation time {:.3g} s, beyond the record's {:.4g} s)", changed.empty() ? "" : ", ",
+                           term.value[1], term.value[2], record_s);
+    term = {TermKind::Sinusoid, {term.value[0] * std::sqrt(2.0), term.value[1], 0}};
+  }
+  if (changed.empty()) return "";
+  host::allan::ModelFit refit = host::allan::fit_structure(taus, tau0_s, model, options);
+  if (!refit.valid) throw std::runtime_error("--profile-out: the refit with lines as sinusoids failed");
+  fit = std::move(refit);
+  return fmt::format("{}: refitted as a sinusoid (amplitude sigma sqrt(2), phase drawn): {:.0f} % of taus inside, "
+                     "fit / measured {:.3f}-{:.3f}",
+                     changed, 100 * fit.goodness.within_fraction(), fit.goodness.ratio_min, fit.goodness.ratio_max);
+}
+
+struct TwinFit {
+  host::allan::ModelFit fit;
+  std::string lines;  // narrow bands written as sinusoids
+};
+
+// One channel's fit with the terms the firmware emulates.
+TwinFit twin_fit(const ChannelReport& report, const SeriesInfo& info) {
+  host::allan::ModelFitOptions options;
+  options.finite_state_only = true;
+  options.rounding_lsb = report.channel.lsb;
+  options.max_gauss_markov = 4;
+  // The sinusoid slots beyond the fit's are for narrow bands that turn out to be lines.
+  static_assert(firmware::kMaxSinusoids >= 2 + firmware::kMaxOscillations);
+  options.max_sinusoids = 2;
+  options.max_oscillations = static_cast<unsigned>(firmware::kMaxOscillations);
+  options.model_error_floor = 0.003;  // a twin must follow the short taus to their own precision
+  TwinFit out;
+  out.fit = host::allan::fit_model(report.fit.taus, 1.0 / info.rate_hz, options);
+  if (!out.fit.valid) throw std::runtime_error("--profile-out: " + report.channel.name + ": too few taus to fit a model");
+  out.lines = lines_as_sinusoids(out.fit, report.fit.taus, 1.0 / info.rate_hz, options, static_cast<double>(info.samples) / info.rate_hz);
+  return out;
+}
+
 }  // namespace
 
+TwinRanges parse_full_scale(const std::string& text) {
+  const std::size_t comma = text.find(',');
+  if (comma == std::string::npos) throw std::runtime_error(fmt::format("--full-scale '{}': expected DPS,G (e.g. 300,18)", text));
+  return {whole_range(text.substr(0, comma), text, 65535, "gyro (deg/s)"), whole_range(text.substr(comma + 1), text, 255, "accel (g)")};
+}
+
 void write_twin_profile(const std::string& path, const std::string& source, const SeriesInfo& info,
-                        const std::vector<ChannelReport>& reports, std::FILE* table_out) {
+                        const std::vector<ChannelReport>& reports, const TwinRanges& ranges, std::FILE* table_out) {
   if (reports.size() != 6) throw std::runtime_error("--profile-out needs the six channels of an IMU record (EuRoC or candump)");
   for (std::size_t c = 0; c < 6; ++c) {
     if (reports[c].channel.name != kChannelNames[c]) throw std::runtime_error("--profile-out needs the six channels of an IMU record");
@@ -47,22 +170,20 @@ void write_twin_profile(const std::string& path, const std::string& source, cons
   profile.name = "twin of " + std::filesystem::path(source).filename().string();
   profile.description = fmt::format("noise fitted by vimu allan from {} ({} samples at {:.6g} Hz)", source, info.samples, info.rate_hz);
   profile.rate_hz = static_cast<std::uint32_t>(rate);
+  set_ranges(profile, info, ranges);
   profile.header = {
       "A vimu device profile: the noise of a real record, fitted (vimu allan --profile-out), for",
-      "vimu emulate / synth / calibrate --profile-file. Ranges and gravity are not in a noise record:",
-      "edit them to the device's. Each value has its unit and 95 % interval beside it; a term an axis",
-      "does not list is not in its fitted model (emulated as off). Per channel, the fit with the terms",
-      "the firmware emulates:"};
+      "vimu emulate / synth / calibrate --profile-file. The ranges are the part's (--full-scale) or the",
+      "smallest holding the record; gravity is not in a noise record: edit it to the world's. Each",
+      "value has its unit and 95 % interval beside it; a narrow band that outlasts the record is a",
+      "sinusoid (a line of drawn phase); a term an axis does not list is not in its fitted model",
+      "(emulated as off). Per channel, the fit with the terms the firmware emulates:"};
+  // The six fits are independent: one per core.
+  std::vector<TwinFit> fits(6);
+  parallel_for(6, [&](std::size_t c) { fits[c] = twin_fit(reports[c], info); });
   for (std::size_t c = 0; c < 6; ++c) {
-    host::allan::ModelFitOptions options;
-    options.finite_state_only = true;
-    options.rounding_lsb = reports[c].channel.lsb;
-    options.max_gauss_markov = 4;
-    options.max_sinusoids = static_cast<unsigned>(firmware::kMaxSinusoids);
-    options.max_oscillations = static_cast<unsigned>(firmware::kMaxOscillations);
-    options.model_error_floor = 0.003;  // a twin must follow the short taus to their own precision
-    const host::allan::ModelFit fit = host::allan::fit_model(reports[c].fit.taus, 1.0 / info.rate_hz, options);
-    if (!fit.valid) throw std::runtime_error("--profile-out: " + reports[c].channel.name + ": too few taus to fit a model");
+    const host::allan::ModelFit& fit = fits[c].fit;
+    const std::string& lines = fits[c].lines;
     ProfileSensor& sensor = c < 3 ? profile.gyro : profile.accel;
     sensor.axes[c % 3] = profile_axis(fit);
     const auto& g = fit.goodness;
@@ -70,6 +191,7 @@ void write_twin_profile(const std::string& path, const std::string& source, cons
                                             kChannelNames[c], g.fits ? "fits" : "DOES NOT FIT", fit.structure,
                                             100 * g.within_fraction(), g.taus, g.ratio_min, g.ratio_max);
     profile.header.push_back(verdict);
+    if (!lines.empty()) profile.header.push_back("    " + lines);
     if (table_out != nullptr) fmt::print(table_out, "profile{}\n", verdict.substr(1));
   }
   profile.gyro.output_lsb = common_lsb(reports, 0, profile.gyro.output_lsb_comment);

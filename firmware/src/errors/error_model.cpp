@@ -65,7 +65,6 @@ bool negative(Q32 value) { return value.raw() < 0; }
 bool SensorErrorModel::draws_from(const AxisErrors& axis, std::uint32_t enabled_terms, std::size_t slot) {
   auto on = [&](std::uint32_t term) { return (enabled_terms & term) != 0; };
   const std::size_t markov = static_cast<std::size_t>(NoiseSlot::GaussMarkov0);
-  const std::size_t sine = static_cast<std::size_t>(NoiseSlot::Sinusoid0);
   const std::size_t oscillation = static_cast<std::size_t>(NoiseSlot::Oscillation0);
   if (slot == static_cast<std::size_t>(NoiseSlot::White)) return on(kWhiteNoise);
   if (slot == static_cast<std::size_t>(NoiseSlot::RandomWalk)) return on(kBiasRandomWalk);
@@ -75,7 +74,9 @@ bool SensorErrorModel::draws_from(const AxisErrors& axis, std::uint32_t enabled_
     const GaussMarkovTerm& term = axis.bias_instability[slot - markov];
     return on(kBiasInstability) && is_active(term);
   }
-  if (slot >= sine && slot < sine + kMaxSinusoids) return on(kSinusoids) && axis.sinusoids[slot - sine].amplitude.raw() != 0;
+  for (std::size_t position = 0; position < kMaxSinusoids; ++position) {
+    if (slot == sinusoid_slot(position)) return on(kSinusoids) && axis.sinusoids[position].amplitude.raw() != 0;
+  }
   if (slot >= oscillation && slot < oscillation + kMaxOscillations) {
     const OscillationTerm& term = axis.oscillations[slot - oscillation];
     return on(kOscillations) && is_active(term);
@@ -201,7 +202,7 @@ void SensorErrorModel::discretize(std::size_t axis, const AxisErrors& in, Q32 sq
     const std::size_t index = out.sinusoids++;
     out.sine_amplitude[index] = term.amplitude;
     out.sine_step[index] = static_cast<std::uint64_t>((static_cast<UInt128>(term.frequency_hz.raw()) << 32) / rate_hz_);
-    out.sine_slot[index] = static_cast<std::uint8_t>(position);
+    out.sine_position[index] = static_cast<std::uint8_t>(position);
   }
   for (std::size_t position = 0; position < kMaxOscillations; ++position) {
     const OscillationTerm& term = in.oscillations[position];
@@ -233,7 +234,7 @@ void SensorErrorModel::start_processes(std::size_t axis, const AxisErrors& in) {
   }
   if ((enabled_ & kSinusoids) != 0) {
     for (std::size_t index = 0; index < out.sinusoids; ++index) {
-      state_[axis].sine_phase[index] = stream(axis, NoiseSlot::Sinusoid0, out.sine_slot[index]).next();
+      state_[axis].sine_phase[index] = slot_stream(axis, sinusoid_slot(out.sine_position[index])).next();
     }
   }
   if ((enabled_ & kOscillations) != 0) {

@@ -36,7 +36,7 @@
 namespace vimu::firmware {
 
 inline constexpr std::size_t kMaxGaussMarkovTerms = 6;
-inline constexpr std::size_t kMaxSinusoids = 2;
+inline constexpr std::size_t kMaxSinusoids = 4;
 inline constexpr std::size_t kMaxOscillations = 2;
 inline constexpr std::uint8_t kMaxOutputFilterSamples = 4;
 
@@ -109,25 +109,32 @@ enum class NoiseSlot : std::uint8_t {
   White = 0, RandomWalk = 1, TurnOn = 2, GaussMarkov0 = 3,  // GaussMarkov0..5 = 3..8
   Sinusoid0 = 9, Quantization = 11,                         // Sinusoid0..1 = 9..10
   Oscillation0 = 12,                                        // Oscillation0..1 = 12..13 (two draws a step each)
+  Sinusoid2 = 14,                                           // Sinusoid2..3 = 14..15
 };
-inline constexpr std::size_t kSlotsPerAxis = 14;
+inline constexpr std::size_t kSlotsPerAxis = 16;
+// The slot of the sinusoid at `position` (0..kMaxSinusoids-1).
+constexpr std::size_t sinusoid_slot(std::size_t position) {
+  return position < 2 ? static_cast<std::size_t>(NoiseSlot::Sinusoid0) + position
+                      : static_cast<std::size_t>(NoiseSlot::Sinusoid2) + position - 2;
+}
 inline constexpr std::size_t kSensors = 2;  // gyro = 0, accel = 1
 constexpr std::size_t stream_id(std::size_t sensor, std::size_t axis, std::size_t slot) {
   return (slot / 6) * (kSensors * 3 * 6) + sensor * 18 + axis * 6 + slot % 6;
 }
 inline constexpr std::size_t kStreamIds = stream_id(kSensors - 1, 2, kSlotsPerAxis - 1) + 1;
-static_assert(stream_id(1, 2, 5) == 35 && stream_id(0, 0, 6) == 36 && stream_id(0, 0, 12) == 72 && kStreamIds == 104,
+static_assert(stream_id(1, 2, 5) == 35 && stream_id(0, 0, 6) == 36 && stream_id(0, 0, 12) == 72 && kStreamIds == 106,
               "stream ids are fixed");
 static_assert(static_cast<std::size_t>(NoiseSlot::GaussMarkov0) + kMaxGaussMarkovTerms == static_cast<std::size_t>(NoiseSlot::Sinusoid0));
-static_assert(static_cast<std::size_t>(NoiseSlot::Sinusoid0) + kMaxSinusoids == static_cast<std::size_t>(NoiseSlot::Quantization));
+static_assert(sinusoid_slot(1) + 1 == static_cast<std::size_t>(NoiseSlot::Quantization));
 static_assert(static_cast<std::size_t>(NoiseSlot::Quantization) + 1 == static_cast<std::size_t>(NoiseSlot::Oscillation0));
-static_assert(static_cast<std::size_t>(NoiseSlot::Oscillation0) + kMaxOscillations == kSlotsPerAxis);
+static_assert(static_cast<std::size_t>(NoiseSlot::Oscillation0) + kMaxOscillations == static_cast<std::size_t>(NoiseSlot::Sinusoid2));
+static_assert(sinusoid_slot(kMaxSinusoids - 1) + 1 == kSlotsPerAxis);
 
 // Streams are stored only for the slots a configuration draws from, in a pool of this many per
 // sensor. The default holds every slot; a board with little RAM lowers it (the Cortex-M image:
 // boards/mps2_an386), and a configuration that needs more streams is refused by invalid().
 #ifndef VIMU_FIRMWARE_STREAM_POOL
-#define VIMU_FIRMWARE_STREAM_POOL 42
+#define VIMU_FIRMWARE_STREAM_POOL 48
 #endif
 inline constexpr std::size_t kStreamPool = VIMU_FIRMWARE_STREAM_POOL;
 // Gauss-Markov terms an axis can have active at once (of the kMaxGaussMarkovTerms slots): the
@@ -180,7 +187,7 @@ class SensorErrorModel {
     std::uint8_t markov_terms = 0;
     std::array<Q32, kMaxSinusoids> sine_amplitude{};
     std::array<std::uint64_t, kMaxSinusoids> sine_step{};     // phase per sample, 2^64 = one turn
-    std::array<std::uint8_t, kMaxSinusoids> sine_slot{};
+    std::array<std::uint8_t, kMaxSinusoids> sine_position{};
     std::uint8_t sinusoids = 0;
     std::array<Q62, kMaxOscillations> oscillation_cos{};    // phi cos(2 pi f dt)
     std::array<Q62, kMaxOscillations> oscillation_sin{};    // phi sin(2 pi f dt)
@@ -200,8 +207,9 @@ class SensorErrorModel {
     Q32 quantization_previous{};
   };
   Xoshiro256& stream(std::size_t axis, NoiseSlot slot, std::size_t offset = 0) {
-    return streams_[pool_index_[axis][static_cast<std::size_t>(slot) + offset]];
+    return slot_stream(axis, static_cast<std::size_t>(slot) + offset);
   }
+  Xoshiro256& slot_stream(std::size_t axis, std::size_t slot) { return streams_[pool_index_[axis][slot]]; }
   // configure() in steps, not inlined into it (see there why).
   VIMU_OWN_FRAME void assign_streams(const SensorErrors& errors, const Xoshiro256& seeded, std::size_t sensor);
   VIMU_OWN_FRAME void configure_matrices(const SensorErrors& errors);
