@@ -64,15 +64,58 @@ void clamp(const Problem& problem, const Layout& layout, Eigen::VectorXd& theta)
   }
 }
 
-Eigen::VectorXd residuals(const Problem& problem, const Layout& layout, const Eigen::VectorXd& theta) {
-  const Model model = to_model(layout, theta, problem.rounding_lsb);
-  Eigen::VectorXd r(static_cast<Eigen::Index>(problem.used.size()));
+// Each term's AVAR at each used tau, one row per term in the model's order (rounding last),
+// so that summing a column in row order is Model::avar bit for bit. Cost: terms x taus
+// term_avar calls.
+Eigen::MatrixXd term_table(const Problem& problem, const Model& model) {
+  Eigen::MatrixXd table(static_cast<Eigen::Index>(model.terms.size()), static_cast<Eigen::Index>(problem.used.size()));
   for (std::size_t i = 0; i < problem.used.size(); ++i) {
-    const TauEstimate& t = (*problem.taus)[problem.used[i]];
-    const double avar = std::max(model.avar(t.cluster_size, problem.tau0), 1e-300);
-    r(static_cast<Eigen::Index>(i)) = (std::log(avar) - problem.log_measured[i]) * problem.weight[i];
+    const std::uint64_t m = (*problem.taus)[problem.used[i]].cluster_size;
+    for (std::size_t t = 0; t < model.terms.size(); ++t) {
+      table(static_cast<Eigen::Index>(t), static_cast<Eigen::Index>(i)) = term_avar(model.terms[t], m, problem.tau0, model.filter_samples);
+    }
+  }
+  return table;
+}
+
+// The weighted log residuals of a term table; with `row`, term `replaced`'s row swapped for it.
+Eigen::VectorXd table_residuals(const Problem& problem, const Eigen::MatrixXd& table, Eigen::Index replaced = -1,
+                                const Eigen::VectorXd* row = nullptr) {
+  Eigen::VectorXd r(table.cols());
+  for (Eigen::Index i = 0; i < table.cols(); ++i) {
+    double total = 0;
+    for (Eigen::Index t = 0; t < table.rows(); ++t) total += t == replaced ? (*row)(i) : table(t, i);
+    const auto u = static_cast<std::size_t>(i);
+    r(i) = (std::log(std::max(total, 1e-300)) - problem.log_measured[u]) * problem.weight[u];
   }
   return r;
+}
+
+Eigen::VectorXd residuals(const Problem& problem, const Layout& layout, const Eigen::VectorXd& theta) {
+  return table_residuals(problem, term_table(problem, to_model(layout, theta, problem.rounding_lsb)));
+}
+
+// The forward-difference Jacobian of the residuals in theta's columns from `first_free` on:
+// each column recomputes only the term its parameter belongs to (the same values and sums
+// as recomputing the whole model, at 1 / terms of the cost).
+Eigen::MatrixXd residual_jacobian(const Problem& problem, const Layout& layout, const Eigen::VectorXd& theta, const Model& model,
+                                  const Eigen::MatrixXd& table, const Eigen::VectorXd& r, Eigen::Index first_free) {
+  constexpr double kStep = 1e-6;
+  Eigen::MatrixXd jacobian(r.size(), theta.size() - first_free);
+  Eigen::Index k = 0;
+  for (std::size_t t = 0; t < layout.kinds.size(); ++t) {
+    for (std::size_t p = 0; p < term_info(layout.kinds[t]).parameters; ++p, ++k) {
+      if (k < first_free) continue;
+      Term shifted = model.terms[t];
+      shifted.value[p] = std::exp(theta(k) + kStep);
+      Eigen::VectorXd row(table.cols());
+      for (Eigen::Index i = 0; i < table.cols(); ++i) {
+        row(i) = term_avar(shifted, (*problem.taus)[problem.used[static_cast<std::size_t>(i)]].cluster_size, problem.tau0, model.filter_samples);
+      }
+      jacobian.col(k - first_free) = (table_residuals(problem, table, static_cast<Eigen::Index>(t), &row) - r) / kStep;
+    }
+  }
+  return jacobian;
 }
 
 struct Solution {
@@ -85,17 +128,14 @@ struct Solution {
 // Parameters from `first_free` on move; the others stay (a cheap screening of a new term).
 Solution levenberg_marquardt(const Problem& problem, const Layout& layout, Eigen::VectorXd theta, Eigen::Index first_free = 0) {
   clamp(problem, layout, theta);
-  Eigen::VectorXd r = residuals(problem, layout, theta);
+  Model model = to_model(layout, theta, problem.rounding_lsb);
+  Eigen::MatrixXd table = term_table(problem, model);
+  Eigen::VectorXd r = table_residuals(problem, table);
   double cost = r.squaredNorm();
   double lambda = 1e-3;
   const Eigen::Index n = theta.size() - first_free;
   for (int iteration = 0; iteration < 100 && n > 0; ++iteration) {
-    Eigen::MatrixXd jacobian(r.size(), n);
-    for (Eigen::Index j = 0; j < n; ++j) {
-      Eigen::VectorXd shifted = theta;
-      shifted(first_free + j) += 1e-6;
-      jacobian.col(j) = (residuals(problem, layout, shifted) - r) / 1e-6;
-    }
+    const Eigen::MatrixXd jacobian = residual_jacobian(problem, layout, theta, model, table, r, first_free);
     const Eigen::MatrixXd normal = jacobian.transpose() * jacobian;
     const Eigen::VectorXd gradient = jacobian.transpose() * r;
     bool improved = false;
@@ -105,11 +145,15 @@ Solution levenberg_marquardt(const Problem& problem, const Layout& layout, Eigen
       Eigen::VectorXd candidate = theta;
       candidate.tail(n) -= damped.ldlt().solve(gradient);
       clamp(problem, layout, candidate);
-      const Eigen::VectorXd candidate_r = residuals(problem, layout, candidate);
+      Model candidate_model = to_model(layout, candidate, problem.rounding_lsb);
+      Eigen::MatrixXd candidate_table = term_table(problem, candidate_model);
+      const Eigen::VectorXd candidate_r = table_residuals(problem, candidate_table);
       const double candidate_cost = candidate_r.squaredNorm();
       if (std::isfinite(candidate_cost) && candidate_cost < cost) {
         const double gain = cost - candidate_cost;
         theta = candidate;
+        model = std::move(candidate_model);
+        table = std::move(candidate_table);
         r = candidate_r;
         cost = candidate_cost;
         lambda = std::max(lambda / 3, 1e-9);
@@ -684,8 +728,11 @@ GoodnessOfFit goodness_of_fit(const std::vector<TauEstimate>& taus, const std::v
     if (t.edf >= 10) {  // where the estimate itself is good to better than about +-45 %
       g.ratio_min = std::min(g.ratio_min, ratio);
       g.ratio_max = std::max(g.ratio_max, ratio);
-      const auto [low, high] = ratio_band(t.edf);
-      if (ratio < low || ratio > high) ++g.ratio_outside;
+      // The band holds [0.77, 1.3] whatever the edf: its quantiles only matter outside that.
+      if (ratio < 0.77 || ratio > 1.3) {
+        const auto [low, high] = ratio_band(t.edf);
+        if (ratio < low || ratio > high) ++g.ratio_outside;
+      }
     }
     const bool in_band = fit_avar[i] >= t.avar_low && fit_avar[i] <= t.avar_high;
     if (in_band || std::fabs(ratio - 1) <= 0.05) ++g.within;
