@@ -20,7 +20,6 @@
 #include "allan_report.hpp"
 #include "parallel_for.hpp"
 #include "progress_bar.hpp"
-#include "sample_handoff.hpp"
 #include "profile/twin_profile.hpp"
 #include "vimu/host/allan/block_likelihood.hpp"
 #include "vimu/host/allan/segmented_allan.hpp"
@@ -81,28 +80,11 @@ Estimates estimate(const Settings& settings) {
     }
   }
   Pipeline pipeline({settings.motion == "auto", settings.levels_per_octave, settings.overlap}, reference ? &*reference : nullptr);
-  // The pipeline runs on a second thread, with the channels' scales and rate as the first
-  // sample had them (settled by then).
-  struct Feed {
-    Pipeline& pipeline;
-    SeriesInfo info;
-    void sample(std::int64_t time_ns, const std::int64_t* values) { pipeline.add(info, time_ns, values); }
-    void segment_break() { pipeline.gap(); }
-  };
-  std::optional<Feed> feed;
-  std::optional<SampleHandoff<Feed>> handoff;
   ProgressBar progress("vimu allan");
   SeriesInfo info = read_series(
       settings.input, settings.read,
-      [&](const SeriesInfo& i, std::int64_t t, const std::vector<std::int64_t>& v) {
-        if (!handoff) {
-          feed.emplace(Feed{pipeline, i});
-          handoff.emplace(*feed, v.size());
-        }
-        handoff->sample(t, v.data());
-      },
-      [&] { handoff ? handoff->segment_break() : pipeline.gap(); }, [&](double f) { progress.update(f); });
-  if (handoff) handoff->finish();
+      [&](const SeriesInfo& i, std::int64_t t, const std::vector<std::int64_t>& v) { pipeline.add(i, t, v.data()); },
+      [&] { pipeline.gap(); }, [&](double f) { progress.update(f); });
   progress.finish();
   return pipeline.finish(std::move(info));
 }

@@ -8,8 +8,12 @@
 
 namespace vimu::tools {
 
-void Pipeline::add(const SeriesInfo& info, std::int64_t time_ns, const std::int64_t* values) {
-  if (!detector_) start(info);
+void Pipeline::add(const SeriesInfo& current, std::int64_t time_ns, const std::int64_t* values) {
+  if (!detector_) {
+    info_ = current;  // the channels' scales and rate as the first sample has them (settled by then)
+    start(info_);
+  }
+  const SeriesInfo& info = info_;
   for (std::size_t c = 0; c < info.channels.size(); ++c) {
     lowest_[c] = std::min(lowest_[c], values[c]);
     highest_[c] = std::max(highest_[c], values[c]);
@@ -36,15 +40,23 @@ void Pipeline::add(const SeriesInfo& info, std::int64_t time_ns, const std::int6
 }
 
 void Pipeline::gap() {
-  if (screen_) screen_->gap();
-  if (detector_) detector_->gap();
+  if (!screen_) return;
+  screen_->gap();
+  handoff_->segment_break();
+}
+
+void Pipeline::detector_gap() {
+  detector_->gap();
   new_piece_ = true;
 }
 
 Estimates Pipeline::finish(SeriesInfo info) {
   Estimates out;
   out.info = std::move(info);
-  if (screen_) screen_->finish();
+  if (screen_) {
+    screen_->finish();
+    handoff_->finish();  // rethrows what the second thread threw
+  }
   if (reference_ != nullptr && pushed_ == 0) {
     throw InputError(fmt::format("--reference: its time range [{:.9f}, {:.9f}] s covers none of the record's {} samples "
                                  "(the same clock is needed: the record's timestamps)",
@@ -115,13 +127,17 @@ void Pipeline::start(const SeriesInfo& info) {
       [this](const host::motion::Outlier& found) { outlier(found); });
   outliers_.threshold_sigmas = screening.threshold_sigmas;
   screen_times_.assign(kTimeRing, 0);
+  handoff_.emplace(back_, channels);
   residual_.assign(channels, 0);
   lowest_.assign(channels, std::numeric_limits<std::int64_t>::max());
   highest_.assign(channels, std::numeric_limits<std::int64_t>::min());
 }
 
 void Pipeline::screened(const std::int64_t* values, std::uint64_t index) {
-  const std::int64_t time_ns = screen_times_[index % kTimeRing];
+  handoff_->sample(screen_times_[index % kTimeRing], values);
+}
+
+void Pipeline::detect(std::int64_t time_ns, const std::int64_t* values) {
   if (new_piece_) pieces_.push_back({pushed_, time_ns});
   new_piece_ = false;
   ++pushed_;

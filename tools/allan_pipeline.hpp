@@ -2,7 +2,8 @@
 // The stages behind `vimu allan`'s reader, one sample at a time with bounded memory: the
 // residual against a reference (--reference), the outlier screen, the still detector, and the
 // segmented Allan estimators. Made at the first sample, when the rate and the channels' scales
-// are known.
+// are known. The first two run on the caller's thread, the detector and the estimators on a
+// second one (SampleHandoff), so that reading and estimating share two cores.
 #include <cstdint>
 #include <optional>
 #include <utility>
@@ -10,6 +11,7 @@
 
 #include "allan_input.hpp"
 #include "allan_report.hpp"
+#include "sample_handoff.hpp"
 #include "vimu/host/allan/segmented_allan.hpp"
 #include "vimu/host/motion/outlier_screen.hpp"
 #include "vimu/host/motion/reference_imu.hpp"
@@ -38,14 +40,25 @@ class Pipeline {
  public:
   Pipeline(PipelineOptions options, const host::motion::ReferenceImu* reference) : options_(options), reference_(reference) {}
 
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
+
   void add(const SeriesInfo& info, std::int64_t time_ns, const std::int64_t* values);
   void gap();
   // Throws InputError when a reference covers none of the record.
   Estimates finish(SeriesInfo info);
 
  private:
+  // The second thread's side: screened rows with their record times, and the gaps.
+  struct Back {
+    Pipeline& pipeline;
+    void sample(std::int64_t time_ns, const std::int64_t* values) { pipeline.detect(time_ns, values); }
+    void segment_break() { pipeline.detector_gap(); }
+  };
   void start(const SeriesInfo& info);
   void screened(const std::int64_t* values, std::uint64_t index);
+  void detect(std::int64_t time_ns, const std::int64_t* values);
+  void detector_gap();
   void outlier(const host::motion::Outlier& found);
   std::int64_t time_of(std::uint64_t index) const;
   void note_still(std::uint64_t index);
@@ -54,9 +67,10 @@ class Pipeline {
   static constexpr std::size_t kMaxListedRuns = 1000;
   static constexpr std::size_t kTimeRing = 8192;  // > the screen's rows held
   PipelineOptions options_;
+  SeriesInfo info_;
   const host::motion::ReferenceImu* reference_;
   double period_ns_ = 0;
-  std::vector<std::int64_t> screen_times_;  // ring: the record time of each screened row
+  std::vector<std::int64_t> screen_times_;  // ring: the record time of each screened row (caller's thread)
   std::uint64_t screened_ = 0;
   std::vector<std::pair<std::uint64_t, std::int64_t>> pieces_;  // (first detector index, its record time)
   bool new_piece_ = true, in_run_ = false, detect_ = false;
@@ -67,6 +81,8 @@ class Pipeline {
   std::optional<host::allan::SegmentedAllan> allan_;
   std::optional<host::motion::OutlierScreen> screen_;
   std::optional<host::motion::StillDetector> detector_;
+  Back back_{*this};
+  std::optional<SampleHandoff<Back>> handoff_;
   std::vector<std::int64_t> residual_;
   std::vector<std::int64_t> lowest_, highest_;  // raw values, for the peaks
   std::uint64_t outside_ = 0;

@@ -48,6 +48,7 @@ class OutlierScreen {
   const std::int64_t* row(std::size_t i) const { return &rows_[i * channels_]; }
   void judge(std::size_t end);
   double block_sigma(std::size_t channel, std::size_t first, std::size_t end) const;
+  bool may_be_outlier(std::size_t channel, std::size_t i) const;
   std::int64_t window_median(std::size_t channel, std::size_t i) const;
 
   std::size_t channels_;
@@ -61,7 +62,7 @@ class OutlierScreen {
   std::uint64_t pushed_ = 0, outliers_ = 0;
   std::vector<std::int64_t> repaired_;  // the row passed on
   std::vector<double> sigma_;       // per channel, of the block being judged
-  mutable std::vector<double> scratch_;
+  mutable std::vector<std::int64_t> scratch_;  // |differences| of one block
 };
 
 }  // namespace vimu::host::motion
