@@ -3,7 +3,10 @@
 # axes), `vimu allan` end to end on a generated 2 h, 200 Hz EuRoC CSV (best and median of
 # --runs, peak memory), and, when python3-numpy is there, a fully overlapping ADEV in numpy
 # (the textbook estimator allantools' oadev computes; allantools is no Debian package) on the
-# same values and cluster sizes, timed in memory in the same run, with the ratio.
+# same values and cluster sizes, timed in memory in the same run, with the ratio; the model
+# search alone (Google Benchmark, one real-sensor-like channel); and `vimu allan` end to end on
+# the real static ADIS16405 record (1e6 x 6, gzip) of ../shared/data when it is there
+# (VIMU_SHARED_DATA to point elsewhere), best and median of --runs.
 # Usage: tools/bench-allan.sh [--runs N]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,7 +14,7 @@ runs=5
 if [ "${1:-}" = "--runs" ]; then runs=$2; fi
 cmake --preset release >/dev/null
 cmake --build --preset release --target bench_allan vimu >/dev/null
-build/release/tests/bench/bench_allan --benchmark_filter='SixAxesTwoHours/64' --benchmark_repetitions=3 \
+build/release/tests/bench/bench_allan --benchmark_filter='SixAxesTwoHours/64|ModelSearch' --benchmark_repetitions=3 \
   --benchmark_report_aggregates_only=true
 csv=build/bench-euroc-2h.csv
 if [ ! -f "$csv" ]; then
@@ -30,18 +33,29 @@ with open(sys.argv[1], "w") as f:
         np.savetxt(f, block, fmt=["%d"] + ["%.9f"] * 6, delimiter=",")
 PY
 fi
+# `vimu allan` on $1, --runs times: sets best, median and peak_kb.
+time_allan() {
+  local times=() out sorted
+  for _ in $(seq "$runs"); do
+    out=$( { /usr/bin/time -f "%e %M" build/release/tools/vimu allan "$1" --json "$2" >/dev/null; } 2>&1 | tail -1)
+    times+=("${out% *}")
+    peak_kb=${out#* }
+  done
+  sorted=$(printf '%s\n' "${times[@]}" | sort -n)
+  best=$(echo "$sorted" | head -1)
+  median=$(echo "$sorted" | sed -n "$(( (runs + 1) / 2 ))p")
+  echo "  best ${best} s, median ${median} s wall (runs: ${times[*]}), ${peak_kb} KB peak memory (last run)"
+}
+record="${VIMU_SHARED_DATA:-../shared/data}/adis16405_static_unit2/imu0.csv.gz"
+if [ -f "$record" ]; then
+  echo "vimu allan on the real record $record, $runs runs:"
+  time_allan "$record" build/bench-allan-unit2.json
+else
+  echo "(no $record: the real-record timing skipped)"
+fi
 echo "vimu allan on $csv ($(wc -l <"$csv") lines), $runs runs:"
 json=build/bench-allan.json
-times=()
-for _ in $(seq "$runs"); do
-  out=$( { /usr/bin/time -f "%e %M" build/release/tools/vimu allan "$csv" --json "$json" >/dev/null; } 2>&1 | tail -1)
-  times+=("${out% *}")
-  peak_kb=${out#* }
-done
-sorted=$(printf '%s\n' "${times[@]}" | sort -n)
-best=$(echo "$sorted" | head -1)
-median=$(echo "$sorted" | sed -n "$(( (runs + 1) / 2 ))p")
-echo "  best ${best} s, median ${median} s wall (runs: ${times[*]}), ${peak_kb} KB peak memory (last run)"
+time_allan "$csv" "$json"
 
 if /usr/bin/python3 -c "import numpy" 2>/dev/null; then
   /usr/bin/python3 - "$csv" "$json" "$best" <<'PY'
