@@ -44,7 +44,8 @@ OutlierScreen::OutlierScreen(std::size_t channels, const std::vector<double>& fl
       pass_(std::move(pass)),
       found_(std::move(found)),
       repaired_(channels, 0),
-      sigma_(channels, 0.0) {
+      sigma_(channels, 0.0),
+      calm_(channels, false) {
   floor_.resize(channels_, 1.0);
   rows_.reserve((options_.block_samples + 3 * kHalfWindow) * channels_);
 }
@@ -123,19 +124,37 @@ bool OutlierScreen::may_be_outlier(std::size_t channel, std::size_t i) const {
   return below >= kHalfWindow + 1 || above >= kHalfWindow + 1;
 }
 
+// Whether no full-window row of [judged_, end) can be flagged on this channel: every row's
+// distance to its neighbours and to the one before those, the three that may_be_outlier
+// tests, is bounded by |d_j| + |d_j-1| (d: first differences), and the largest such sum is
+// inside the threshold. One pass over the block instead of three tests a row.
+bool OutlierScreen::calm(std::size_t channel, std::size_t end) const {
+  const std::size_t count = rows_.size() / channels_;
+  const std::size_t first = std::max(judged_, kHalfWindow), last = std::min(end, count - kHalfWindow);
+  const double limit = 0.999 * options_.threshold_sigmas * sigma_[channel];
+  const std::int64_t* values = row(0) + channel;
+  std::int64_t largest = 0;
+  for (std::size_t j = first; j <= last && first < last; ++j) {
+    const std::int64_t now = values[j * channels_], before = values[(j - 1) * channels_], earlier = values[(j - 2) * channels_];
+    largest = std::max(largest, std::abs(now - before) + std::abs(before - earlier));
+  }
+  return !(static_cast<double>(largest) > limit);
+}
+
 void OutlierScreen::judge(std::size_t end) {
   const std::size_t count = rows_.size() / channels_;
   for (std::size_t c = 0; c < channels_; ++c) sigma_[c] = block_sigma(c, judged_, std::min(count, end + kHalfWindow));
   const bool judgeable = count >= 2 * kHalfWindow + 1;
+  for (std::size_t c = 0; c < channels_; ++c) calm_[c] = judgeable && sigma_[c] > 0 && calm(c, end);
   for (std::size_t i = judged_; i < end; ++i) {
     Outlier worst{first_index_ + i, 0, 0.0, 0};
-    std::copy(row(i), row(i) + channels_, repaired_.begin());
+    const bool full_window = i >= kHalfWindow && i + kHalfWindow < count;
     for (std::size_t c = 0; judgeable && c < channels_; ++c) {
-      if (!(sigma_[c] > 0)) continue;
-      if (!may_be_outlier(c, i)) continue;
+      if (!(sigma_[c] > 0) || (full_window && calm_[c]) || !may_be_outlier(c, i)) continue;
       const std::int64_t median = window_median(c, i);
       const double sigmas = std::fabs(static_cast<double>(row(i)[c] - median)) / sigma_[c];
       if (sigmas <= options_.threshold_sigmas) continue;
+      if (worst.channels == 0) std::copy(row(i), row(i) + channels_, repaired_.begin());
       repaired_[c] = median;
       ++worst.channels;
       if (sigmas > worst.sigmas) {
@@ -147,7 +166,7 @@ void OutlierScreen::judge(std::size_t end) {
       ++outliers_;
       found_(worst);
     }
-    pass_(repaired_.data(), first_index_ + i);
+    pass_(worst.channels > 0 ? repaired_.data() : row(i), first_index_ + i);
   }
   judged_ = end;
 }

@@ -49,6 +49,7 @@ class OutlierScreen {
   void judge(std::size_t end);
   double block_sigma(std::size_t channel, std::size_t first, std::size_t end) const;
   bool may_be_outlier(std::size_t channel, std::size_t i) const;
+  bool calm(std::size_t channel, std::size_t end) const;
   std::int64_t window_median(std::size_t channel, std::size_t i) const;
 
   std::size_t channels_;
@@ -62,6 +63,7 @@ class OutlierScreen {
   std::uint64_t pushed_ = 0, outliers_ = 0;
   std::vector<std::int64_t> repaired_;  // the row passed on
   std::vector<double> sigma_;       // per channel, of the block being judged
+  std::vector<bool> calm_;          // per channel: no full-window row of the block can be flagged
   mutable std::vector<std::int64_t> scratch_;  // |differences| of one block
 };
 
