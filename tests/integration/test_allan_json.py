@@ -20,17 +20,13 @@ import jsonschema
 import numpy as np
 from scipy.signal import lfilter
 
+from vimu_check import check, finish
+
 RATE_HZ = 100.0
 SIGMA = (0.01, 0.01, 0.01, 0.02, 0.02, 0.02)  # per-sample white sigma of each channel
 MARKOV = (True, False, True, False, True, False)  # channels given a Gauss-Markov drift
 MARKOV_TIME_S = 20.0
-failures = []
 
-
-def check(condition, what):
-    print(("ok   " if condition else "FAIL ") + what)
-    if not condition:
-        failures.append(what)
 
 
 def write_record(path, samples, seed):
@@ -191,10 +187,7 @@ def main():
                 check_document(validator, document, "ADIS16405 unit 2")
                 check(any("rejected_textbook_fit" in c for c in document["channels"]),
                       "ADIS16405 unit 2: a textbook fit set aside is named so")
-    if failures:
-        print("%d check(s) failed" % len(failures))
-        sys.exit(1)
-    print("all checks passed")
+    sys.exit(finish())
 
 
 if __name__ == "__main__":

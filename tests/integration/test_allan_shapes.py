@@ -16,16 +16,12 @@ import tempfile
 
 import numpy as np
 
-failures = []
+from vimu_check import check, finish
+
 HEADER = ("#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
           "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n")
 T0_NS = 1_400_000_000_000_000_000
 
-
-def check(condition, what):
-    print(("ok   " if condition else "FAIL ") + what)
-    if not condition:
-        failures.append(what)
 
 
 def run(args):
@@ -170,10 +166,7 @@ def main():
         check_rates(vimu, tmp)
         check_too_short(vimu, tmp)
         check_white_monte_carlo(vimu, tmp)
-    if failures:
-        print("%d check(s) failed" % len(failures))
-        sys.exit(1)
-    print("all checks passed")
+    sys.exit(finish())
 
 
 if __name__ == "__main__":
