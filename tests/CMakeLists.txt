@@ -102,6 +102,9 @@ if(VIMU_BUILD_TESTS)
     add_test(NAME integration.allan_json
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_allan_json.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
     set_tests_properties(integration.allan_json PROPERTIES LABELS integration TIMEOUT 300)
+    add_test(NAME integration.number_words
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_number_words.py $<TARGET_FILE:vimu>)
+    set_tests_properties(integration.number_words PROPERTIES LABELS integration TIMEOUT 300)
     add_test(NAME integration.allan_shapes
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_allan_shapes.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.allan_shapes PROPERTIES LABELS integration TIMEOUT 300)

@@ -1,8 +1,11 @@
 #pragma once
 // Options shared by the subcommands that speak to a bus: node selection and id base.
+#include <charconv>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+
+#include <fmt/format.h>
 
 #include "options/cli.hpp"
 
@@ -10,38 +13,43 @@
 
 namespace vimu::tools {
 
+// "0x100" or "256": a multiple of 16 that keeps all 16 nodes' blocks in the 11-bit space.
 inline cli::Option* add_bus_base_option(cli::App& command, std::uint16_t& bus_base) {
-  return command
-      .add_option("--bus-base", bus_base,
-                  "first CAN id of node 0's block of 16 ids (multiple of 16, at most 0x6F0)")
+  static const std::string kRule = fmt::format("a multiple of 16 from 0 to {:#x}", protocol::kMaxBusBaseId);
+  return command.add_option("--bus-base", bus_base, "first CAN id of node 0's block of 16 ids (" + kRule + "; decimal or 0x hex)")
       ->capture_default_str()
-      ->check([](const std::string& text) {
-        try {
-          const unsigned long value = std::stoul(text, nullptr, 0);
-          if (value > 0xFFFF || !protocol::is_valid_bus_base(static_cast<std::uint16_t>(value))) {
-            return std::string("bus base must be a multiple of 16 no larger than 0x6F0");
-          }
-        } catch (const std::exception&) {
-          return std::string("bus base must be a number");
-        }
+      ->transform([](std::string& text) {
+        std::uint16_t value = 0;
+        const std::string problem = number_problem(text, NumberRange<std::uint16_t>{0, 0xFFFF}, value, true);
+        if (!problem.empty()) return problem;
+        if (!protocol::is_valid_bus_base(value)) return fmt::format("{} is not {}", text, kRule);
+        text = std::to_string(value);
         return std::string();
       });
 }
 
-// "0-15", "3", "0,2,5-7" -> bit mask.
+// One node number of a list: decimal digits only, 0..15.
+inline unsigned parse_node_number(const std::string& text, const std::string& list) {
+  unsigned value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || error != std::errc() || end != text.data() + text.size() || value >= protocol::kMaxNodes) {
+    throw std::invalid_argument("bad node list '" + list + "': '" + text + "' is not a node 0..15 (use numbers, ranges a-b, commas)");
+  }
+  return value;
+}
+
+// "0-15", "3", "0,2,5-7" -> bit mask; anything else (0x5, 3abc, 1.5, 5-3, empty parts) refused.
 inline std::uint16_t parse_node_list(const std::string& text) {
   std::uint32_t mask = 0;
   std::size_t start = 0;
-  while (start <= text.size()) {
+  for (;;) {
     const std::size_t comma = text.find(',', start);
     const std::string part = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     const std::size_t dash = part.find('-');
-    std::size_t used = 0;
-    const unsigned long first = std::stoul(part.substr(0, dash), &used);
-    unsigned long last = first;
-    if (dash != std::string::npos) last = std::stoul(part.substr(dash + 1));
-    if (first > last || last >= protocol::kMaxNodes) throw std::invalid_argument("nodes are 0..15");
-    for (unsigned long node = first; node <= last; ++node) mask |= 1U << node;
+    const unsigned first = parse_node_number(part.substr(0, dash), text);
+    const unsigned last = dash == std::string::npos ? first : parse_node_number(part.substr(dash + 1), text);
+    if (first > last) throw std::invalid_argument("bad node list '" + text + "': the range '" + part + "' runs backwards");
+    for (unsigned node = first; node <= last; ++node) mask |= 1U << node;
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
@@ -54,8 +62,8 @@ inline cli::Option* add_nodes_option(cli::App& command, std::string& nodes, cons
       ->check([](const std::string& text) {
         try {
           parse_node_list(text);
-        } catch (const std::exception&) {
-          return "bad node list '" + text + "': use numbers 0..15, ranges a-b, commas";
+        } catch (const std::exception& error) {
+          return std::string(error.what());
         }
         return std::string();
       });

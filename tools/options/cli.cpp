@@ -16,6 +16,10 @@ Option* Option::check(TextCheck check) {
   option_->check(std::move(check));
   return this;
 }
+Option* Option::transform(TextTransform transform) {
+  option_->transform(CLI::Validator(std::move(transform), ""));
+  return this;
+}
 Option* Option::check(PathCheck check) {
   if (check == PathCheck::ExistingFile) {
     option_->check(CLI::ExistingFile);
@@ -77,12 +81,22 @@ bool App::parsed() const { return app_->parsed(); }
 std::string App::get_name() const { return app_->get_name(); }
 
 namespace {
+// Checks the text and rewrites it as the plain decimal of the value it was read as, so that
+// CLI11's own conversion, which reads a leading 0 as octal, sees what number_problem saw.
 template <class T>
 CLI::Validator number_validator(NumberRange<T> range) {
   return CLI::Validator(
       [range](std::string& text) {
         T value{};
-        return number_problem(text, range, value);
+        std::string problem = number_problem(text, range, value);
+        if (problem.empty()) {
+          if constexpr (sizeof(T) == 1) {
+            text = fmt::format("{}", static_cast<int>(value));
+          } else {
+            text = fmt::format("{}", value);
+          }
+        }
+        return problem;
       },
       fmt::format("in [{}, {}]", range.min, range.max));
 }
@@ -90,12 +104,12 @@ CLI::Validator number_validator(NumberRange<T> range) {
 
 template <class T>
 Option* add_number_option(App& command, const std::string& flags, T& value, const std::string& help, NumberRange<T> range) {
-  return command.store()->keep(command.get()->add_option(flags, value, help)->check(number_validator(range)));
+  return command.store()->keep(command.get()->add_option(flags, value, help)->transform(number_validator(range)));
 }
 template <class T>
 Option* add_number_option(App& command, const std::string& flags, std::vector<T>& values, const std::string& help,
                           NumberRange<T> range) {
-  return command.store()->keep(command.get()->add_option(flags, values, help)->check(number_validator(range)));
+  return command.store()->keep(command.get()->add_option(flags, values, help)->transform(number_validator(range)));
 }
 
 // The number types the commands use; a new one is one line here.

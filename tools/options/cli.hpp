@@ -22,8 +22,10 @@ class Option;
 
 namespace vimu::tools::cli {
 
-// A check returns the problem with a value, or an empty string.
+// A check returns the problem with a value, or an empty string; a transform may also rewrite
+// the text before it is converted.
 using TextCheck = std::function<std::string(const std::string&)>;
+using TextTransform = std::function<std::string(std::string&)>;
 enum class PathCheck : std::uint8_t { ExistingFile, ExistingDirectory };
 inline constexpr PathCheck ExistingFile = PathCheck::ExistingFile;
 inline constexpr PathCheck ExistingDirectory = PathCheck::ExistingDirectory;
@@ -36,6 +38,7 @@ class Option {
  public:
   explicit Option(CLI::Option* option) : option_(option) {}
   Option* check(TextCheck check);
+  Option* transform(TextTransform transform);
   Option* check(PathCheck check);
   Option* check(const IsMember& allowed);
   Option* required();

@@ -25,8 +25,10 @@ struct NumberRange {
 };
 
 // Why `text` is not a number of type T within `range` (empty when it is). `value` gets it.
+// Decimal always (a leading 0 is not octal); hexadecimal with 0x only where `hex` says the
+// option documents it.
 template <class T>
-std::string number_problem(std::string_view text, NumberRange<T> range, T& value) {
+std::string number_problem(std::string_view text, NumberRange<T> range, T& value, bool hex = false) {
   static_assert(std::is_arithmetic_v<T> && !std::is_same_v<T, bool>);
   while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
   while (!text.empty() && (text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
@@ -39,7 +41,7 @@ std::string number_problem(std::string_view text, NumberRange<T> range, T& value
     result = std::from_chars(first, last, value);
   } else {
     int base = 10;
-    if (text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X')) {
+    if (hex && text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X')) {
       base = 16;
       first += 2;
     }
@@ -50,7 +52,7 @@ std::string number_problem(std::string_view text, NumberRange<T> range, T& value
     return fmt::format("'{}' is too large (at most {} is allowed)", text, range.max);
   }
   if (result.ec != std::errc() || result.ptr != last) {
-    return fmt::format("'{}' is not {}", text, std::is_floating_point_v<T> ? "a number" : "a whole number");
+    return fmt::format("'{}' is not {}", text, std::is_floating_point_v<T> ? "a number" : hex ? "a whole number (decimal, or hex with 0x)" : "a whole number (decimal digits)");
   }
   if constexpr (std::is_floating_point_v<T>) {
     if (std::isnan(value)) return fmt::format("'{}' is not a number (a finite number is needed)", text);

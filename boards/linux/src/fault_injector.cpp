@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <charconv>
+#include <limits>
+#include <string>
 #include <stdexcept>
 
 #include "vimu/protocol/classic.hpp"
@@ -16,6 +18,10 @@ template <typename T>
 T parse_number(std::string_view text, std::string_view key, std::string_view fault) {
   T value{};
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error == std::errc::result_out_of_range) {
+    throw std::invalid_argument("fault '" + std::string(fault) + "': " + std::string(key) + "=" + std::string(text) +
+                                " is too large (at most " + std::to_string(std::numeric_limits<T>::max()) + ")");
+  }
   if (error != std::errc() || end != text.data() + text.size()) {
     throw std::invalid_argument("fault '" + std::string(fault) + "': " + std::string(key) + "=" + std::string(text) +
                                 " is not a number");
