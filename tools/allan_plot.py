@@ -47,7 +47,12 @@ def draw(ax, residual_ax, channel):
 
 
 def main():
-    results = json.load(open(sys.argv[1]))
+    try:
+        with open(sys.argv[1]) as f:
+            results = json.load(f)
+        results["channels"]
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        sys.exit(f"allan_plot.py: {sys.argv[1]} is not the JSON of vimu allan --json ({error})")
     # A channel of a moving record without still data has no Allan deviation (motion is not noise).
     channels = [c for c in results["channels"] if c.get("analysed", True) and "tau_s" in c]
     if not channels:
@@ -65,7 +70,10 @@ def main():
         axes[row][column].axis("off")
         axes[row + 1][column].axis("off")
     fig.tight_layout()
-    fig.savefig(sys.argv[2], dpi=110)
+    try:  # PNG whatever the name: matplotlib would otherwise append ".png" to a name without one
+        fig.savefig(sys.argv[2], dpi=110, format="png")
+    except OSError as error:
+        sys.exit(f"allan_plot.py: cannot write {sys.argv[2]}: {error.strerror or error}")
 
 
 if __name__ == "__main__":

@@ -115,7 +115,7 @@ bool read_candump(std::istream& in, const std::string& name, host::BusDecoder& d
       const bool data = drivers::candump::count_line(error, parsed, lines);
       if (error != drivers::candump::ParseError::None && error != drivers::candump::ParseError::Empty) {
         fmt::print(stderr, "vimu decode: {}{}: '{}'\n", reader.where(), drivers::candump::describe(error),
-                   std::string(line.substr(0, 120)));
+                   drivers::candump::printable_excerpt(line));
         return false;
       }
       if (data) decoder.push(parsed.frame, parsed.timestamp_ns);
@@ -173,6 +173,20 @@ void add_link_report(nlohmann::ordered_json& report, const std::string& name, co
   }
 }
 
+// Nothing of the selected nodes in the input: said, with what was there instead, and exit 1.
+int say_nothing_decoded(const std::string& name, const DecodeSettings& settings, const host::BusDecoder& decoder,
+                        const drivers::candump::LineCounts& lines, const std::optional<protocol::serial::DecoderCounters>& serial) {
+  if (serial && serial->cobs.packets == 0) {
+    fmt::print(stderr, "{}: no serial packets (COBS, zero-delimited) in the input\n", name);
+  } else if (!serial && lines.data_frames + lines.fd_frames == 0) {
+    fmt::print(stderr, "{}: no CAN frames in the input\n", name);
+  } else {
+    fmt::print(stderr, "{}: no frames of the selected nodes (--nodes {}, --bus-base {:#x}); {} frames with other ids\n", name,
+               settings.nodes, settings.bus_base, decoder.foreign_frames());
+  }
+  return kExitFailure;
+}
+
 int run_decode(const DecodeSettings& settings) {
   host::BusDecoder::Options options;
   options.bus_base = settings.bus_base;
@@ -216,7 +230,7 @@ int run_decode(const DecodeSettings& settings) {
     summary.close();  // a full disk shows at the flush
     if (!summary) throw std::runtime_error("cannot write " + settings.summary_json);
   }
-  return kExitOk;
+  return report["nodes"].empty() ? say_nothing_decoded(name, settings, decoder, lines, serial_counters) : kExitOk;
 }
 
 }  // namespace

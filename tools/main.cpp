@@ -1,5 +1,7 @@
 // vimu: the virtual IMU's command-line program.
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <new>
 #include <string>
@@ -42,7 +44,13 @@ int main(int argc, char** argv) {
   for (const auto& command : commands) {
     if (command.subcommand->parsed()) {
       try {
-        return command.run();
+        const int status = command.run();
+        // Output lost on a full disk or a closed pipe is a failure, not a success.
+        if (std::fflush(stdout) != 0 || std::ferror(stdout) != 0) {
+          fmt::print(stderr, "vimu {}: cannot write the standard output: {}\n", command.subcommand->get_name(), std::strerror(errno));
+          return vimu::tools::kExitFailure;
+        }
+        return status;
       } catch (const std::bad_alloc&) {
         fmt::print(stderr, "vimu {}: out of memory (the input or the settings need more than this machine has)\n",
                    command.subcommand->get_name());

@@ -35,7 +35,10 @@ def main():
     height.set_title("height")
     height.legend()
     figure.tight_layout()
-    figure.savefig(sys.argv[2], dpi=110)
+    try:  # PNG whatever the name: matplotlib would otherwise append ".png" to a name without one
+        figure.savefig(sys.argv[2], dpi=110, format="png")
+    except OSError as error:
+        sys.exit(f"trajectory_plot.py: cannot write {sys.argv[2]}: {error.strerror or error}")
 
 
 if __name__ == "__main__":

@@ -136,6 +136,21 @@ const char* describe(ParseError error) {
   return "unknown error";
 }
 
+std::string printable_excerpt(std::string_view line, std::size_t most) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (std::size_t i = 0; i < line.size() && i < most; ++i) {
+    const auto byte = static_cast<unsigned char>(line[i]);
+    if (byte >= 0x20 && byte < 0x7F && byte != '\\') {
+      out += static_cast<char>(byte);
+    } else {
+      out += byte == '\\' ? std::string("\\\\") : std::string{'\\', 'x', kHex[byte >> 4], kHex[byte & 0xF]};
+    }
+  }
+  if (line.size() > most) out += "...";
+  return out;
+}
+
 ParseError parse_line(std::string_view line, LogLine& out) {
   out = LogLine{};
   if (line.size() > kMaxLineBytes) return ParseError::LineTooLong;

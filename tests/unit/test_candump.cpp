@@ -78,6 +78,22 @@ TEST(Candump, Errors) {
   }
 }
 
+// A message quoting a line of a binary file shows its bytes escaped, never raw, and cut.
+TEST(Candump, PrintableExcerptEscapesEveryNonPrintingByte) {
+  using drivers::candump::printable_excerpt;
+  EXPECT_EQ(printable_excerpt("(1.0) vcan0 123#00"), "(1.0) vcan0 123#00");
+  EXPECT_EQ(printable_excerpt(std::string("a\x00" "b\x1b[2J\x7f\xff\\", 10)), "a\\x00b\\x1b[2J\\x7f\\xff\\\\");
+  const std::string all = [] {
+    std::string bytes;
+    for (int b = 0; b < 256; ++b) bytes += static_cast<char>(b);
+    return bytes;
+  }();
+  const std::string shown = printable_excerpt(all, 256);
+  for (const char c : shown) EXPECT_TRUE(c >= 0x20 && c < 0x7F) << static_cast<int>(c);
+  EXPECT_EQ(shown.size(), 95U + 161U * 4U + 1U);  // 94 printable + '\\' as two, 161 as \xNN
+  EXPECT_EQ(printable_excerpt(std::string(100, 'x'), 80), std::string(80, 'x') + "...");
+}
+
 TEST(Candump, FormatThenParseIsIdentity) {
   protocol::CanFrame frame;
   frame.id = 0x1A2;

@@ -69,7 +69,10 @@ class FeedReader final : public boards::linux_board::TruthFeed {
   // False at the end of the file.
   bool next(firmware::TruthSample& out) override {
     host::trajectory::ImuRow row;
-    if (!reader_.next(row)) return false;
+    if (!reader_.next(row)) {
+      if (!have_last_) throw std::runtime_error(file_.path() + ": no samples in the motion feed (an EuRoC imu0 CSV with rows is needed)");
+      return false;
+    }
     if (have_last_) {
       const double step = static_cast<double>(row.time_ns - last_ns_);
       if (std::fabs(step - period_ns_) > 0.01 * period_ns_) {

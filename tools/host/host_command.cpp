@@ -258,7 +258,13 @@ int run_host(const HostSettings& settings) {
   if (json_lines) json_lines->close();
   write_node_reports(settings, log_dir, daemon);
   fmt::print(stderr, "vimu host: {} frames; logs in {}/\n", daemon.frames(), log_dir);
-  return kExitOk;
+  bool any_node = false;
+  for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) any_node = any_node || daemon.pipeline(node) != nullptr;
+  if (any_node) return kExitOk;
+  fmt::print(stderr, "vimu host: no samples of the selected nodes (--nodes {}, --bus-base {:#x}) in {} frames\n", settings.nodes,
+             settings.bus_base, daemon.frames());
+  // A recording replayed that holds none of them is an input error; a live bus may just be quiet.
+  return spec.kind == drivers::LinkKind::Candump || spec.kind == drivers::LinkKind::CandumpFd ? kExitFailure : kExitOk;
 }
 
 void add_host_options(cli::App& command, HostSettings& s) {

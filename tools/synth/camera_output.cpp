@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <future>
 #include <stdexcept>
@@ -202,12 +203,19 @@ CameraTrigger::CameraTrigger(const CameraRig& rig, std::int64_t start_ns, std::i
     : first_ns_(start_ns), end_ns_(end_ns), rate_hz_(rate_hz), sample_time_ns_(std::move(sample_time_ns)) {
   for (const camera::CameraModel& m : rig.cameras) first_ns_ = std::max(first_ns_, start_ns + time_offset_ns(m));
   const double ratio = imu_rate_hz / rate_hz;
-  if (sample_time_ns_ && std::fabs(ratio - std::round(ratio)) < 1e-9 && ratio >= 1) divider_ = static_cast<std::uint64_t>(std::llround(ratio));
+  // Locked only while a divider's samples are countable (a rate of 1e-300 Hz is one frame, not
+  // a divider of 2e302 that overflows).
+  if (sample_time_ns_ && ratio >= 1 && ratio <= 1e9 && std::fabs(ratio - std::round(ratio)) < 1e-9) {
+    divider_ = static_cast<std::uint64_t>(std::llround(ratio));
+  }
 }
 
 std::int64_t CameraTrigger::next() const {
   if (divider_ > 0) return sample_time_ns_(index_ * divider_);
-  // Not locked to the samples: every 1 / rate from the first instant no camera stamps too early.
+  // Not locked to the samples: every 1 / rate from the first instant no camera stamps too early;
+  // past the end (or beyond int64) the trigger is done.
+  const double t_ns = static_cast<double>(first_ns_) + static_cast<double>(index_) * 1e9 / rate_hz_;
+  if (!(t_ns <= static_cast<double>(end_ns_))) return std::numeric_limits<std::int64_t>::max();
   return first_ns_ + static_cast<std::int64_t>(std::llround(static_cast<double>(index_) * 1e9 / rate_hz_));
 }
 

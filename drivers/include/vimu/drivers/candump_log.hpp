@@ -67,6 +67,9 @@ struct LineCounts {
 bool count_line(ParseError error, const LogLine& line, LineCounts& counts);
 
 const char* describe(ParseError error);
+// A line as it may be shown in a message: bytes outside printable ASCII as \xNN (a binary
+// file's bytes never reach the terminal raw), at most `most` bytes of it, "..." after a cut.
+std::string printable_excerpt(std::string_view line, std::size_t most = 80);
 
 ParseError parse_line(std::string_view line, LogLine& out);
 
