@@ -108,6 +108,9 @@ if(VIMU_BUILD_TESTS)
     add_test(NAME integration.no_silence
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_no_silence.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.no_silence PROPERTIES LABELS integration TIMEOUT 300)
+    add_test(NAME integration.files_safe
+      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_files_safe.py $<TARGET_FILE:vimu>)
+    set_tests_properties(integration.files_safe PROPERTIES LABELS integration TIMEOUT 300)
     add_test(NAME integration.allan_shapes
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_allan_shapes.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.allan_shapes PROPERTIES LABELS integration TIMEOUT 300)

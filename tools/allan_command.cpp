@@ -17,6 +17,7 @@
 #include "options/vio_options.hpp"
 #include "allan_input.hpp"
 #include "allan_pipeline.hpp"
+#include "io/path_guard.hpp"
 #include "allan_report.hpp"
 #include "parallel_for.hpp"
 #include "progress_bar.hpp"
@@ -90,6 +91,10 @@ Estimates estimate(const Settings& settings) {
 }
 
 int run_allan(Settings& settings) {
+  const ReportFiles& f = settings.files;
+  refuse_outputs_over_inputs({{"the input", settings.input}, {"--reference", settings.reference}},
+                             {{"--json", f.json}, {"--kalibr", f.kalibr}, {"--vins", f.vins}, {"--openvins", f.openvins},
+                              {"--plot", f.plot}, {"--profile-out", settings.profile_out}});
   settings.read.gaps = settings.gaps == "split" ? GapPolicy::Split : GapPolicy::Refuse;
   if (!settings.columns.empty()) settings.read.columns = parse_columns(settings.columns);
   TwinRanges ranges;

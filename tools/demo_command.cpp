@@ -113,7 +113,8 @@ int run_demo(const DemoSettings& settings) {
   while (!pty.empty() && (pty.back() == '\n' || pty.back() == '\r')) pty.pop_back();
   fmt::print(stderr, "vimu demo: emulator (course profile and trajectory, 200 Hz, {} s) on {}; host receiving:\n\n",
              settings.duration_s, pty);
-  const pid_t host = spawn({vimu, "host", "--link", "serial:" + pty, "--exit-on-hangup", "--log-dir", out + "/host",
+  // The demo owns its folder: a rerun replaces the last run's session.
+  const pid_t host = spawn({vimu, "host", "--link", "serial:" + pty, "--exit-on-hangup", "--force", "--log-dir", out + "/host",
                             "--status", out + "/host/status.jsonl", "--initial-state", out + "/truth.csv", "--reference",
                             out + "/truth.csv", "--plot",
                             "--refit", "5"},

@@ -1,5 +1,6 @@
 // vimu: the virtual IMU's command-line program.
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -11,6 +12,9 @@
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
+  // Past a file-size limit (ulimit -f) a write fails with EFBIG and is reported like a full
+  // disk, naming the file, instead of the process dying silently by SIGXFSZ.
+  std::signal(SIGXFSZ, SIG_IGN);
   vimu::tools::cli::Program program{"vimu: a virtual IMU for visual-inertial odometry work (emulator, protocol, host tools)",
                                     "vimu", std::string(VIMU_VERSION)};
   vimu::tools::cli::App& app = program.app();

@@ -23,6 +23,7 @@
 #include "../node_options.hpp"
 #include "../profile_option.hpp"
 #include "host_sinks.hpp"
+#include "session_folder.hpp"
 #include "initial_state.hpp"
 #include "vimu/host/motion/reference_imu.hpp"
 #include "vimu/drivers/candump_log.hpp"
@@ -64,6 +65,7 @@ struct HostSettings {
   double spike_factor = 12;
   bool exit_on_hangup = false;
   bool quiet = false;
+  bool force = false;  // replace an earlier session in --log-dir
 };
 
 std::string default_log_dir() {
@@ -234,8 +236,13 @@ void write_node_reports(const HostSettings& settings, const std::string& log_dir
 
 int run_host(const HostSettings& settings) {
   const std::string log_dir = settings.log_dir.empty() ? default_log_dir() : settings.log_dir;
-  std::filesystem::create_directories(log_dir);
   const drivers::LinkSpec spec = drivers::parse_link(settings.link);
+  const bool replay = spec.kind == drivers::LinkKind::Candump || spec.kind == drivers::LinkKind::CandumpFd;
+  const std::vector<NamedPath> inputs = {{"the recording", replay ? spec.target : ""},
+                                         {"--initial-state", settings.initial_state},
+                                         {"--reference", settings.reference}};
+  refuse_outputs_over_inputs(inputs, {{"--status", settings.status}, {"--mcap", settings.bag.mcap}});
+  prepare_session_folder(log_dir, inputs, settings.force);
   std::unique_ptr<drivers::FrameSource> source = drivers::open_frame_source(spec, {settings.exit_on_hangup});
   host::daemon::HostDaemon daemon(daemon_settings(settings, log_dir, source->interface_name()));
   std::optional<JsonLinesSink> json_lines;
@@ -326,6 +333,7 @@ void add_host_options(cli::App& command, HostSettings& s) {
       ->capture_default_str();
   command.add_flag("--exit-on-hangup", s.exit_on_hangup, "serial/pty: stop when the other side hangs up (default: reconnect)");
   command.add_flag("-q,--quiet", s.quiet, "no live view on a TTY");
+  command.add_flag("--force", s.force, "replace an earlier session's files in --log-dir (refused otherwise: runs never mix)");
 }
 
 }  // namespace

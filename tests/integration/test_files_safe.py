@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""The user's files are safe: an output that is one of the command's inputs (the same file by
+device and inode, however spelt: ./, a symbolic link, a log folder's own file) is refused with
+the input untouched; a host log folder holding an earlier session is refused, and --force
+replaces that session whole (no file of it left beside the new one); past a file-size limit
+(ulimit -f) every command says which file and exits 1 instead of dying by SIGXFSZ. The
+witnesses are the files' bytes before and after and the exit codes.
+
+Usage: test_files_safe.py VIMU"""
+import hashlib
+import os
+import resource
+import shutil
+import subprocess
+import sys
+import tempfile
+
+from vimu_check import check, finish
+
+WORK = tempfile.mkdtemp(prefix="vimu-files-safe-")
+
+
+def run(args, limit_kib=None):
+    def limit():
+        if limit_kib is not None:
+            resource.setrlimit(resource.RLIMIT_FSIZE, (limit_kib * 1024, limit_kib * 1024))
+    return subprocess.run(args, capture_output=True, text=True, cwd=WORK, preexec_fn=limit)
+
+
+def digest(path):
+    return hashlib.sha256(open(path, "rb").read()).hexdigest() if os.path.exists(path) else None
+
+
+def outputs_over_inputs(vimu, log):
+    os.symlink(log, os.path.join(WORK, "link.log"))
+    cases = [
+        ("decode --summary-json = input", [vimu, "decode", log, "-q", "--summary-json", log], log),
+        ("decode --summary-json = ./input", [vimu, "decode", log, "-q", "--summary-json", "./" + os.path.basename(log)], log),
+        ("decode --summary-json = a link to the input", [vimu, "decode", log, "-q", "--summary-json", "link.log"], log),
+        ("allan --json = input", [vimu, "allan", log, "--json", log], log),
+        ("allan --plot = input", [vimu, "allan", log, "--plot", log], log),
+    ]
+    feed = os.path.join(WORK, "feed.csv")
+    with open(feed, "w") as f:
+        f.write("#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],"
+                "a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n")
+        for k in range(400):
+            f.write(f"{k * 5000000},0,0,0,0,0,9.81\n")
+    cases += [("emulate --truth = the motion feed", [vimu, "emulate", "--fast", "--motion", "feed:" + feed, "--truth", feed,
+                                                     "--link", "candump:" + os.path.join(WORK, "e.log")], feed),
+              ("emulate candump log = the motion feed", [vimu, "emulate", "--fast", "--motion", "feed:" + feed, "--link", "candump:" + feed], feed)]
+    for name, args, protected in cases:
+        before = digest(protected)
+        result = run(args)
+        check(result.returncode == 1 and "would destroy the input" in result.stderr and digest(protected) == before,
+              f"{name}: refused, the input untouched -> {result.stderr.strip()[-100:]}")
+
+
+def host_sessions(vimu, log, node3_log):
+    folder = os.path.join(WORK, "hh")
+    os.makedirs(folder)
+    recording = os.path.join(folder, "frames.log")
+    shutil.copy(log, recording)
+    before = digest(recording)
+    result = run([vimu, "host", "--link", "candump:" + recording, "--log-dir", folder])
+    check(result.returncode == 1 and "session file frames.log" in result.stderr and digest(recording) == before,
+          f"host replaying hh/frames.log into hh: refused, the recording intact -> {result.stderr.strip()[-90:]}")
+    result = run([vimu, "host", "--link", "candump:" + recording, "--log-dir", folder, "--force"])
+    check(result.returncode == 1 and digest(recording) == before, "... and so with --force")
+    session = os.path.join(WORK, "session")
+    first = run([vimu, "host", "--link", "candump:" + log, "--log-dir", session])
+    files = sorted(os.listdir(session))
+    digests = {name: digest(os.path.join(session, name)) for name in files}
+    second = run([vimu, "host", "--link", "candump:" + node3_log, "--log-dir", session])
+    check(first.returncode == 0 and second.returncode == 1 and "holds an earlier session" in second.stderr
+          and {name: digest(os.path.join(session, name)) for name in sorted(os.listdir(session))} == digests,
+          f"a second host run into the same --log-dir: refused, the first session untouched -> {second.stderr.strip()[-90:]}")
+    third = run([vimu, "host", "--link", "candump:" + node3_log, "--log-dir", session, "--force"])
+    now = sorted(os.listdir(session))
+    check(third.returncode == 0 and "imu3.csv" in now and "imu0.csv" not in now,
+          f"--force replaces the session whole (now {now})")
+
+
+def size_limit(vimu, log):
+    for name, args in (("emulate", ["emulate", "--fast", "--count", "100000", "--link", "candump:e.log"]),
+                       ("pattern", ["pattern", "-n", "100000", "-o", "p.log"]),
+                       ("decode", ["decode", log, "--format", "csv"]),
+                       ("synth", ["synth", "--course", "--duration", "20", "--output", "ds"]),
+                       ("host", ["host", "--link", "candump:" + log, "--log-dir", "limited"]),
+                       ("calibrate", ["calibrate", "--duration", "600", "--out-dir", "cal"])):
+        out = os.path.join(WORK, f"{name}.stdout")
+        with open(out, "w") as stdout:
+            result = subprocess.run([vimu] + args, stdout=stdout, stderr=subprocess.PIPE, text=True, cwd=WORK,
+                                    preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (100 * 1024, 100 * 1024)))
+        named = "cannot write" in result.stderr.lower() or "write failed" in result.stderr
+        check(result.returncode == 1 and named,
+              f"{name} past ulimit -f 100: exit {result.returncode} with the file named -> {result.stderr.strip()[-90:]}")
+
+
+def main():
+    vimu = os.path.abspath(sys.argv[1])
+    try:
+        log, node3_log = os.path.join(WORK, "static.log"), os.path.join(WORK, "node3.log")
+        run([vimu, "emulate", "--fast", "--count", "4000", "--link", "candump:" + log])
+        run([vimu, "emulate", "--fast", "--count", "4000", "--node", "3", "--link", "candump:" + node3_log])
+        outputs_over_inputs(vimu, log)
+        host_sessions(vimu, log, node3_log)
+        size_limit(vimu, log)
+    finally:
+        shutil.rmtree(WORK, ignore_errors=True)
+    return finish()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
