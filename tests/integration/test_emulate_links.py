@@ -286,8 +286,12 @@ def main():
             for line in f:
                 if "104##" in line:
                     times.append(float(line[1:line.index(")")]))
-        gaps = sum(1 for a, b in zip(times, times[1:]) if b - a > 0.025)
-        check(n == 3 and gaps == n, f"delay: {n} injected, {gaps} arrival gaps over 25 ms")
+        # A busy scheduler can only add gaps: each injected sample's own gap must be there (>= 35 ms
+        # of the 40), wherever else the machine was late.
+        at = (100, 300, 450)
+        own = [times[k] - times[k - 1] for k in at] if len(times) == 600 else []
+        check(n == 3 and len(own) == 3 and min(own) >= 0.035,
+              f"delay: {n} injected, the gaps before samples {at}: {[round(g * 1000, 1) for g in own]} ms (>= 35)")
 
         # Faults no receiver can see are reported as such (issue 16): what decode counts equals
         # events - unobservable, and the unobservable ones are exactly the listed cases.
