@@ -68,6 +68,17 @@ def nothing_to_decode(vimu):
     check(result.returncode == 1 and "no CAN frames" in text(result), f"decode of an empty log says so -> {text(result).strip()[:90]}")
     result = run([vimu, "decode", log, "-q"])
     check(result.returncode == 0, "decode of a log with its nodes still exits 0")
+    # A host that joins late: its summary counts the samples before the first INFO, as decode does.
+    late = os.path.join(WORK, "late.log")
+    run([vimu, "emulate", "--fast", "--count", "3000", "--link", "candump:" + os.path.join(WORK, "full.log")])
+    lines = open(os.path.join(WORK, "full.log")).read().splitlines()
+    with open(late, "w") as f:
+        f.write("\n".join(l for i, l in enumerate(lines) if not (i < 3000 and l.split()[2].startswith("103#"))) + "\n")
+    said = re.search(r"node 0: (\d+) samples arrived before any INFO", text(run([vimu, "decode", late, "-q"])))
+    result = run([vimu, "host", "--link", "candump:" + late, "--log-dir", os.path.join(WORK, "late")])
+    told = re.search(r"node 0: (\d+) more samples arrived before its first INFO frame", text(result))
+    check(said is not None and told is not None and said.group(1) == told.group(1) and int(said.group(1)) > 0,
+          f"host's summary counts the samples before INFO as decode does ({said and said.group(1)} / {told and told.group(1)})")
 
 
 def failed_writes(vimu):

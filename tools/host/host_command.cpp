@@ -159,6 +159,14 @@ void receive_loop(const HostSettings& settings, drivers::FrameSource& source, ho
   }
 }
 
+// Samples that came before the node's first INFO frame: counted by the decoder, not decoded.
+void print_samples_without_scale(std::uint8_t node, const host::daemon::HostDaemon& daemon) {
+  const std::uint64_t early = daemon.receiver().decoder().samples_without_scale(node);
+  if (early == 0) return;
+  fmt::print(stderr, "vimu host: node {}: {} more samples arrived before its first INFO frame and were not decoded (--profile gives "
+             "scales at once)\n", node, early);
+}
+
 void print_node_summary(std::uint8_t node, const host::daemon::HostDaemon& daemon) {
   const host::clock::ClockEstimate clock = daemon.receiver().clock_estimate(node);
   const auto& c = daemon.receiver().decoder().classic_counters(node);
@@ -168,6 +176,7 @@ void print_node_summary(std::uint8_t node, const host::daemon::HostDaemon& daemo
              c.restarts + f.restarts,
              clock.valid ? fmt::format("{:+.2f} +- {:.2f} ppm", clock.drift_ppm, clock.drift_half_width_ppm)
                          : std::string("not known within the bound"));
+  print_samples_without_scale(node, daemon);
 }
 
 // The Kalibr imu.yaml and allan JSON (and plots) of one node's last noise fit.
@@ -266,7 +275,10 @@ int run_host(const HostSettings& settings) {
   write_node_reports(settings, log_dir, daemon);
   fmt::print(stderr, "vimu host: {} frames; logs in {}/\n", daemon.frames(), log_dir);
   bool any_node = false;
-  for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) any_node = any_node || daemon.pipeline(node) != nullptr;
+  for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) {
+    any_node = any_node || daemon.pipeline(node) != nullptr;
+    if (daemon.pipeline(node) == nullptr) print_samples_without_scale(node, daemon);
+  }
   if (any_node) return kExitOk;
   fmt::print(stderr, "vimu host: no samples of the selected nodes (--nodes {}, --bus-base {:#x}) in {} frames\n", settings.nodes,
              settings.bus_base, daemon.frames());
