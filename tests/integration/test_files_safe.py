@@ -81,11 +81,35 @@ def host_sessions(vimu, log, node3_log):
           f"--force replaces the session whole (now {now})")
 
 
+def dataset_folders(vimu):
+    ds = os.path.join(WORK, "ds")
+    first = run([vimu, "synth", "--course", "--duration", "1", "--camera-rate", "0", "--output", ds])
+    stray = os.path.join(ds, "mav0", "stray.txt")
+    open(stray, "w").close()
+    truth = os.path.join(ds, "mav0", "state_groundtruth_estimate0", "data.csv")
+    before = digest(truth)
+    second = run([vimu, "synth", "--course", "--duration", "2", "--camera-rate", "0", "--output", ds])
+    check(first.returncode == 0 and second.returncode == 1 and "is not empty" in second.stderr and digest(truth) == before,
+          f"synth into a folder with an earlier dataset: refused, the dataset untouched -> {second.stderr.strip()[-90:]}")
+    forced = run([vimu, "synth", "--course", "--duration", "2", "--camera-rate", "0", "--output", ds, "--force"])
+    check(forced.returncode == 0 and not os.path.exists(stray) and digest(truth) != before,
+          "synth --force replaces the dataset whole (no file of the earlier one left)")
+    result = run([vimu, "synth", truth, "--output", ds, "--force"])
+    check(result.returncode == 1 and "is inside --output" in result.stderr and os.path.exists(truth),
+          f"synth --force with its trajectory inside --output: refused -> {result.stderr.strip()[-80:]}")
+    other = os.path.join(WORK, "notes")
+    os.makedirs(other)
+    open(os.path.join(other, "mine.txt"), "w").close()
+    result = run([vimu, "synth", "--course", "--duration", "1", "--camera-rate", "0", "--output", other, "--force"])
+    check(result.returncode == 1 and os.path.exists(os.path.join(other, "mine.txt")),
+          f"synth --force into a folder that holds no dataset: refused, untouched -> {result.stderr.strip()[-80:]}")
+
+
 def size_limit(vimu, log):
     for name, args in (("emulate", ["emulate", "--fast", "--count", "100000", "--link", "candump:e.log"]),
                        ("pattern", ["pattern", "-n", "100000", "-o", "p.log"]),
                        ("decode", ["decode", log, "--format", "csv"]),
-                       ("synth", ["synth", "--course", "--duration", "20", "--output", "ds"]),
+                       ("synth", ["synth", "--course", "--duration", "20", "--output", "ds_limited"]),
                        ("host", ["host", "--link", "candump:" + log, "--log-dir", "limited"]),
                        ("calibrate", ["calibrate", "--duration", "600", "--out-dir", "cal"])):
         out = os.path.join(WORK, f"{name}.stdout")
@@ -105,6 +129,7 @@ def main():
         run([vimu, "emulate", "--fast", "--count", "4000", "--node", "3", "--link", "candump:" + node3_log])
         outputs_over_inputs(vimu, log)
         host_sessions(vimu, log, node3_log)
+        dataset_folders(vimu)
         size_limit(vimu, log)
     finally:
         shutil.rmtree(WORK, ignore_errors=True)

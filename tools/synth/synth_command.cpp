@@ -25,6 +25,7 @@
 #include "../fixed_point_convert.hpp"
 #include "../profile_option.hpp"
 #include "profile/profile_choice.hpp"
+#include "io/output_folder.hpp"
 #include "../progress_bar.hpp"
 #include "euroc_dataset.hpp"
 #include "imu_comparison.hpp"
@@ -226,6 +227,12 @@ int run_synth(const SynthSettings& settings) {
   if (!settings.images && (settings.exposure_s > 0 || settings.image_noise_levels > 0)) {
     throw std::runtime_error("--exposure and --image-noise need --images");
   }
+  if (!settings.output.empty()) {
+    prepare_output_folder("--output", settings.output, "mav0",
+                          {{"the trajectory", settings.trajectory}, {"--camera", settings.camera},
+                           {"--compare-imu", settings.compare_imu}, {"--profile-file", settings.profile_file}},
+                          settings.force);
+  }
   const CameraRig rig = load_camera_rig(settings.camera, parse_extrinsic(settings.camera_extrinsic));
   nlohmann::ordered_json report = nlohmann::ordered_json::object();
   SynthMotion motion = settings.course ? course_motion(settings, report) : trajectory_motion(settings, gravity, report);
@@ -290,7 +297,8 @@ Command add_synth_command(cli::App& app) {
   command->add_flag("--noise-off", settings->noise_off, "no error terms at all (32-bit output, saturation kept)");
   add_number_option(*command, "--gravity", settings->gravity_m_s2, "gravity magnitude in m/s^2, world z up (--course has its own 9.81)",
                     {0.0, kMaxGravity_m_s2})->capture_default_str();
-  command->add_option("--output", settings->output, "write a EuRoC dataset (mav0/...) into this folder");
+  command->add_option("--output", settings->output, "write a EuRoC dataset (mav0/...) into this folder (new or empty)");
+  command->add_flag("--force", settings->force, "replace the dataset an earlier run wrote in --output (refused otherwise: runs never mix)");
   add_number_option(*command, "--camera-rate", settings->camera_rate_hz, "camera frames per second in mav0/camN (0: none)", {0.0, 1000.0})
       ->capture_default_str();
   command->add_option("--camera", settings->camera,

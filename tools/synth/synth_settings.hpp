@@ -25,6 +25,7 @@ struct SynthSettings {
   bool noise_off = false;
   double gravity_m_s2 = 9.81;
   std::string output;
+  bool force = false;  // replace an earlier dataset in --output
   double camera_rate_hz = 20;
   std::string camera_extrinsic;
   std::string camera;             // course | euroc | camchain YAML; empty: poses only
