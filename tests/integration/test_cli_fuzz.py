@@ -1,16 +1,19 @@
 #!/usr/bin/env python3
-"""Every subcommand x every numeric option x hostile values (issue 16).
+"""Every subcommand x every numeric option x hostile values.
 
 The numeric options are found from each subcommand's --help (CLI11 prints FLOAT, INT or
 UINT after the option), so a new option is fuzzed without editing this file. For each:
 - nan, inf, -inf, 1e300, a 20-digit integer, an empty string and garbage must be refused:
   a non-zero exit, a message naming the option, no signal, done within 10 s;
-- -1 and 0 may be valid: no signal and no hang (the run is bounded by the base arguments).
+- -1 and 0 may be valid: no signal and no hang (the run is bounded by the base arguments);
+- other notations (leading zeros, 0x, +5, spaces, exponents, 0b, 1_000, Unicode digits, ...) and
+  three seeded random numbers per option: exit 0, 1 or 2 within 20 s, never a signal.
 `vimu emulate --config` gets the same values through YAML and must refuse them alike.
 
 Usage: test_cli_fuzz.py VIMU_BINARY
 """
 import os
+import random
 import re
 import subprocess
 import sys
@@ -21,6 +24,10 @@ from process_group import run_in_group
 failures = []
 ALWAYS_BAD = ["nan", "inf", "-inf", "1e300", "99999999999999999999", "", "garbage"]
 MAYBE_GOOD = ["-1", "0"]
+# Every notation a user or a script might type: each must give exit 0, 1 or 2 within 20 s, never a
+# signal or a hang (leading zeros are decimal; hex only where documented).
+NOTATIONS = ["010", "007", "0x10", "+5", " 5", "5 ", "1e3", "1E-3", "0b101", "5.", ".5", "-0", "1e-400", "1_000",
+             "\u0663", "0x", "1,5", "12abc", "5e", "--5", "0.000", "4.9e-324"]
 
 
 def check(condition, what):
@@ -77,7 +84,7 @@ def main():
         base = {
             "demo": ["--duration", "3", "--out", path("demo")],
             "emulate": ["--link", "candump:/dev/null", "--fast", "--count", "50"],
-            "host": ["--link", "candump:" + path("pattern.log"), "--quiet", "--log-dir", path("host")],
+            "host": ["--link", "candump:" + path("pattern.log"), "--quiet", "--log-dir", path("host"), "--force"],
             "decode": [path("pattern.log")],
             "pattern": ["-n", "10", "-o", "/dev/null"],
             "dbc": ["-o", "/dev/null"],
@@ -106,6 +113,22 @@ def main():
                     tried += 1
                     valid_ran += code == 0
                     check(code != "timeout" and code >= 0, f"{subcommand} {option} {value}: exit {code} (signal or hang)")
+        # Notations, and a few random numbers in random notations per option (seeded).
+        rng = random.Random(32)
+        noted = 0
+        for subcommand in names:
+            if subcommand == "demo":  # a valid duration runs the demo in real time
+                continue
+            for option in numeric_options(vimu, subcommand):
+                args = without(base.get(subcommand, []), option)
+                randoms = [rng.choice(["0" * rng.randint(1, 3) + str(rng.randint(0, 999)), f"{rng.uniform(-1e3, 1e3):.3e}",
+                                       f"{rng.uniform(0, 50):.{rng.randint(0, 9)}f}", str(rng.randint(-10**4, 10**4))])
+                           for _ in range(3)]
+                for value in NOTATIONS + randoms:
+                    code, err = run([vimu, subcommand] + args + [option, value], 20)
+                    noted += 1
+                    check(code in (0, 1, 2), f"{subcommand} {option} {value!r}: exit {code} (0, 1 or 2 expected; {err.strip()[:100]!r})")
+        print(f"{noted} command lines in other notations tried")
         check(tried > 300, f"{tried} runs (every subcommand's numeric options)")
         # The base arguments make real runs: many of the -1/0 values are valid and must run to the end.
         check(valid_ran >= 20, f"{valid_ran} runs with a valid -1 or 0 ended with exit 0")
