@@ -242,10 +242,11 @@ def late_join_and_host_restart(vimu, work):
 
 
 def gravity(vimu, work):
-    truth = os.path.join(work, "course", "mav0", "state_groundtruth_estimate0", "data.csv")
     for encoding, link in (("classic", "candump:"), ("fd", "candump-fd:")):
         log = os.path.join(work, f"course-{encoding}.log")
-        result = run([vimu, "synth", "--course", "--duration", "60", "--noise-off", "--output", os.path.join(work, "course"),
+        dataset = os.path.join(work, f"course-{encoding}")
+        truth = os.path.join(dataset, "mav0", "state_groundtruth_estimate0", "data.csv")
+        result = run([vimu, "synth", "--course", "--duration", "60", "--noise-off", "--output", dataset,
                       "--link", link + log, "--fast"])
         assert result.returncode == 0, result.stderr
         final_truth = [float(x) for x in open(truth).read().splitlines()[-1].split(",")[1:4]]

@@ -5,6 +5,7 @@ plot) fails the command, a plot's file is the name given, and a message quoting 
 input shows its bytes escaped. The witnesses are exit codes, files and the bytes of stderr.
 
 Usage: test_no_silence.py VIMU"""
+import json
 import os
 import re
 import subprocess
@@ -79,6 +80,12 @@ def nothing_to_decode(vimu):
     told = re.search(r"node 0: (\d+) more samples arrived before its first INFO frame", text(result))
     check(said is not None and told is not None and said.group(1) == told.group(1) and int(said.group(1)) > 0,
           f"host's summary counts the samples before INFO as decode does ({said and said.group(1)} / {told and told.group(1)})")
+    # A replay as fast as the file reads: the status's rate is the sensor's (200 Hz), its pace apart.
+    status = os.path.join(WORK, "replay.jsonl")
+    run([vimu, "host", "--link", "candump:" + os.path.join(WORK, "full.log"), "--log-dir", os.path.join(WORK, "replay"), "--status", status])
+    last = json.loads(open(status).read().splitlines()[-1]) if os.path.exists(status) else {}
+    check(abs(last.get("rate_hz", 0) - 200) < 2 and last.get("arrival_rate_hz", 0) > 1000,
+          f"a fast replay's status: rate_hz {last.get('rate_hz')} (the sensor's 200), arrival_rate_hz {last.get('arrival_rate_hz')}")
 
 
 def failed_writes(vimu):

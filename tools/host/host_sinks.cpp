@@ -48,7 +48,8 @@ std::string node_status_json(const host::daemon::HostStatus& status, const NodeS
   json j = {{"time_ns", status.time_ns}, {"node", n.node}};
   j.update(counts_json(n));
   auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  j.update(json{{"rate_hz", n.interval_s > 0 ? static_cast<double>(n.samples_last_interval) / n.interval_s : 0.0},
+  j.update(json{{"rate_hz", host::daemon::sample_rate_hz(n)},
+                {"arrival_rate_hz", host::daemon::arrival_rate_hz(n)},
                 {"epoch", n.epoch},
                 {"stream_state", n.stream_state},
                 {"samples_held", n.samples_held},

@@ -32,7 +32,11 @@ void HostDaemon::on_sample(const ImuSample& sample) {
     }
     const double rate_hz = info != nullptr && info->output_rate_hz > 0 ? info->output_rate_hz : 200.0;
     pipeline = std::make_unique<NodePipeline>(sample.node, settings_.pipeline, gravity, quanta, rate_hz);
+    sensor_at_last_status_[sample.node] = sample.sensor_time_ns - static_cast<std::int64_t>(1e9 / rate_hz);
+    epoch_at_last_status_[sample.node] = sample.epoch;
   }
+  last_sensor_ns_[sample.node] = sample.sensor_time_ns;
+  last_epoch_[sample.node] = sample.epoch;
   pipeline->add(sample);
 }
 
@@ -93,6 +97,9 @@ NodeStatus HostDaemon::node_status(std::uint8_t node, double interval_s) const {
   n.samples = p.samples();
   n.samples_last_interval = p.samples() - samples_at_last_status_[node];
   n.interval_s = interval_s;
+  if (last_epoch_[node] == epoch_at_last_status_[node] && last_sensor_ns_[node] > sensor_at_last_status_[node]) {
+    n.sensor_interval_s = static_cast<double>(last_sensor_ns_[node] - sensor_at_last_status_[node]) * 1e-9;
+  }
   n.lost = c.samples_lost + f.samples_lost;
   n.incomplete = c.samples_incomplete + f.samples_incomplete;
   n.startup_partial = c.startup_partial + f.startup_partial;
@@ -159,7 +166,11 @@ void HostDaemon::publish(std::int64_t realtime_ns, const LinkStatus& link, bool 
   s.final = final;
   alarm_set_.evaluate(s);
   for (StatusSink* sink : sinks_) sink->publish(s);
-  for (const NodeStatus& n : s.nodes) samples_at_last_status_[n.node] = n.samples;
+  for (const NodeStatus& n : s.nodes) {
+    samples_at_last_status_[n.node] = n.samples;
+    sensor_at_last_status_[n.node] = last_sensor_ns_[n.node];
+    epoch_at_last_status_[n.node] = last_epoch_[n.node];
+  }
   last_status_ns_ = realtime_ns;
 }
 

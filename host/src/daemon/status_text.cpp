@@ -231,7 +231,7 @@ std::vector<std::string> live_view_lines(const HostStatus& status) {
   std::vector<std::string> lines;
   for (const NodeStatus& n : status.nodes) {
     std::string line = "node " + std::to_string(n.node) + " [" + n.stream_state + "]: " + std::to_string(n.samples) + " samples, ";
-    append_general(line, n.interval_s > 0 ? static_cast<double>(n.samples_last_interval) / n.interval_s : 0.0, 4);
+    append_general(line, sample_rate_hz(n), 4);
     line += " Hz, lost " + std::to_string(n.lost) + ", incomplete " + std::to_string(n.incomplete) + ", CRC failures " +
             std::to_string(n.corrupted) + ", misrouted " + std::to_string(n.misrouted) + ", implausible " +
             std::to_string(n.implausible) + ", duplicate " + std::to_string(n.duplicate) + ", reordered " +

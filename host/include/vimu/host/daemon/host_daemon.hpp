@@ -73,6 +73,8 @@ class HostDaemon {
   DaemonSettings settings_;
   std::array<std::unique_ptr<NodePipeline>, protocol::kMaxNodes> pipelines_{};
   std::array<std::uint64_t, protocol::kMaxNodes> samples_at_last_status_{};
+  std::array<std::int64_t, protocol::kMaxNodes> last_sensor_ns_{}, sensor_at_last_status_{};  // per node
+  std::array<std::uint32_t, protocol::kMaxNodes> last_epoch_{}, epoch_at_last_status_{};
   std::unique_ptr<logging::DurableLog> frames_log_;
   std::int64_t last_bag_flush_ns_ = 0;
   Receiver receiver_;

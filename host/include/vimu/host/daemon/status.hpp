@@ -38,7 +38,8 @@ struct NodeStatus {
   std::uint8_t node = 0;
   std::uint64_t samples = 0;
   std::uint64_t samples_last_interval = 0;  // the rate over the last status interval
-  double interval_s = 0;
+  double interval_s = 0;                     // host clock
+  double sensor_interval_s = 0;              // the sensor time those samples advanced (0: unknown, a restart)
   std::uint64_t lost = 0, incomplete = 0, startup_partial = 0;
   std::uint64_t corrupted = 0, misrouted = 0, bad_length = 0, bad_layout = 0, duplicate = 0, stale = 0, reordered = 0,
                 implausible = 0;
@@ -87,6 +88,17 @@ struct AlarmEvent {
   double value = 0;
   double threshold = 0;
 };
+
+// The node's sample rate over the last status interval on its own clock (a replay at any pace
+// shows the sensor's rate), or on the host clock where the sensor time gives none.
+inline double sample_rate_hz(const NodeStatus& n) {
+  if (n.sensor_interval_s > 0) return static_cast<double>(n.samples_last_interval) / n.sensor_interval_s;
+  return n.interval_s > 0 ? static_cast<double>(n.samples_last_interval) / n.interval_s : 0.0;
+}
+// Samples per second as they arrived (host clock): the replay's pace, or a live link's.
+inline double arrival_rate_hz(const NodeStatus& n) {
+  return n.interval_s > 0 ? static_cast<double>(n.samples_last_interval) / n.interval_s : 0.0;
+}
 
 struct HostStatus {
   std::int64_t time_ns = 0;  // CLOCK_REALTIME
