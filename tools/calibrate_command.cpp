@@ -16,6 +16,7 @@
 #include "options/vio_options.hpp"
 #include "allan_report.hpp"
 #include "commands.hpp"
+#include "io/path_guard.hpp"
 #include "fixed_point_convert.hpp"
 #include "profile/profile_choice.hpp"
 #include "profile/profile_model.hpp"
@@ -170,6 +171,11 @@ nlohmann::json print_profile_check(const ProfileDescription& profile, const std:
 }
 
 int run_calibrate(const CalibrateSettings& settings) {
+  const std::string dir = settings.out_dir.empty() ? std::string() : settings.out_dir + "/";
+  refuse_outputs_over_inputs({{"--profile-file", settings.profile_file}},
+                             {{"--json", settings.json}, {"--out-dir's imu.yaml", dir.empty() ? "" : dir + "imu.yaml"},
+                              {"--out-dir's allan.json", dir.empty() ? "" : dir + "allan.json"},
+                              {"--out-dir's allan.png", dir.empty() ? "" : dir + "allan.png"}});
   const ChosenProfile chosen = choose_profile(settings.profile, settings.profile_file);
   const firmware::ImuConfig config = make_config(settings, chosen);
   firmware::ImuEmulator imu;

@@ -49,6 +49,18 @@ def outputs_over_inputs(vimu, log):
     cases += [("emulate --truth = the motion feed", [vimu, "emulate", "--fast", "--motion", "feed:" + feed, "--truth", feed,
                                                      "--link", "candump:" + os.path.join(WORK, "e.log")], feed),
               ("emulate candump log = the motion feed", [vimu, "emulate", "--fast", "--motion", "feed:" + feed, "--link", "candump:" + feed], feed)]
+    ds, out = os.path.join(WORK, "int_ds"), os.path.join(WORK, "int_out")
+    run([vimu, "synth", "--course", "--duration", "2", "--camera-rate", "0", "--output", ds])
+    run([vimu, "integrate", ds, "--output", out])
+    cases.append(("integrate --groundtruth = its own groundtruth.tum output",
+                  [vimu, "integrate", "--imu", os.path.join(ds, "mav0", "imu0", "data.csv"), "--groundtruth",
+                   os.path.join(out, "groundtruth.tum"), "--output", out], os.path.join(out, "groundtruth.tum")))
+    profile = os.path.join(WORK, "profile.yaml")
+    with open(profile, "w") as f:
+        f.write("vimu_profile: 1\nname: p\nrate_hz: 100\ngyro:\n  output_lsb: 0\n  all:\n    white_noise_density: 0.002\n"
+                "accel:\n  output_lsb: 0\n  all:\n    white_noise_density: 0.02\n")
+    cases.append(("calibrate --json = its --profile-file", [vimu, "calibrate", "--duration", "20", "--profile-file", profile,
+                                                            "--json", profile], profile))
     for name, args, protected in cases:
         before = digest(protected)
         result = run(args)
