@@ -43,14 +43,22 @@ class Fnv1a32 {
       add(axis.bias_per_degc);
       add(axis.white_filter_samples, 1);
       add(axis.quantization_noise);
-      for (const SinusoidTerm& term : axis.sinusoids) {
-        add(term.amplitude);
-        add(term.frequency_hz);
+      for (std::size_t k = 0; k < 2; ++k) {
+        add(axis.sinusoids[k].amplitude);
+        add(axis.sinusoids[k].frequency_hz);
       }
       for (const OscillationTerm& term : axis.oscillations) {
         add(term.sigma);
         add(term.frequency_hz);
         add(term.correlation_time_s);
+      }
+      // Sinusoids 2 and up came later: hashed only when set, so every earlier configuration
+      // keeps its hash.
+      for (std::size_t k = 2; k < kMaxSinusoids; ++k) {
+        if (axis.sinusoids[k].amplitude.raw() == 0) continue;
+        add(k, 1);
+        add(axis.sinusoids[k].amplitude);
+        add(axis.sinusoids[k].frequency_hz);
       }
     }
     add(errors.output_lsb);
