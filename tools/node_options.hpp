@@ -1,6 +1,5 @@
 #pragma once
 // Options shared by the subcommands that speak to a bus: node selection and id base.
-#include <charconv>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -28,11 +27,10 @@ inline cli::Option* add_bus_base_option(cli::App& command, std::uint16_t& bus_ba
       });
 }
 
-// One node number of a list: decimal digits only, 0..15.
+// One node number of a list (the command line's number parser: decimal, 0..15).
 inline unsigned parse_node_number(const std::string& text, const std::string& list) {
   unsigned value = 0;
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (text.empty() || error != std::errc() || end != text.data() + text.size() || value >= protocol::kMaxNodes) {
+  if (!number_problem(text, NumberRange<unsigned>{0, protocol::kMaxNodes - 1U}, value).empty()) {
     throw std::invalid_argument("bad node list '" + list + "': '" + text + "' is not a node 0..15 (use numbers, ranges a-b, commas)");
   }
   return value;

@@ -283,7 +283,7 @@ int run_host(const HostSettings& settings) {
   fmt::print(stderr, "vimu host: no samples of the selected nodes (--nodes {}, --bus-base {:#x}) in {} frames\n", settings.nodes,
              settings.bus_base, daemon.frames());
   // A recording replayed that holds none of them is an input error; a live bus may just be quiet.
-  return spec.kind == drivers::LinkKind::Candump || spec.kind == drivers::LinkKind::CandumpFd ? kExitFailure : kExitOk;
+  return replay ? kExitFailure : kExitOk;
 }
 
 void add_host_options(cli::App& command, HostSettings& s) {

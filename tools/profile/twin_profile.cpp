@@ -1,12 +1,12 @@
 #include "profile/twin_profile.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
 
 #include <fmt/core.h>
 
+#include "options/number_parse.hpp"
 #include "parallel_for.hpp"
 #include "profile/profile_file.hpp"
 #include "profile/profile_model.hpp"
@@ -87,13 +87,11 @@ void set_ranges(ProfileDescription& profile, const SeriesInfo& info, const TwinR
                                             kChannelNames[accel_channel], profile.accel_full_scale_comment);
 }
 
+// One range of --full-scale, by the command line's number parser.
 std::uint32_t whole_range(const std::string& text, const std::string& whole, std::uint32_t most, const char* what) {
   std::uint32_t value = 0;
-  const char* end = text.data() + text.size();
-  const auto [stop, error] = std::from_chars(text.data(), end, value);
-  if (text.empty() || error != std::errc{} || stop != end || value < 1 || value > most) {
-    throw std::runtime_error(fmt::format("--full-scale '{}': the {} range '{}' is not a whole number in 1..{}", whole, what, text, most));
-  }
+  const std::string problem = number_problem(text, NumberRange<std::uint32_t>{1, most}, value);
+  if (!problem.empty()) throw std::runtime_error(fmt::format("--full-scale '{}': the {} range {}", whole, what, problem));
   return value;
 }
 
