@@ -9,7 +9,8 @@
 #       `vimu emulate --link serial:` sends) on stdout, as fast as qemu runs it; e.g.
 #       tools/mcu.sh --count 20000 --seed 11 --motion course | vimu decode --serial -
 #   --link pty: one sample per SysTick period (real time); prints "pty /dev/pts/N" on stdout,
-#       waits for a reader (vimu host --link serial:/dev/pts/N) before the firmware starts.
+#       waits for a reader (vimu host --link serial:/dev/pts/N) before the firmware starts, and
+#       after the last sample until that reader has read every byte (then the pty closes).
 #   --icount: qemu counts instructions (-icount shift=0: one SysTick tick = 40 instructions);
 #       the report on stderr then gives instructions per sample.
 # stderr: the ELF's path, then the board's report line (samples, SysTick ticks, stack used).
@@ -110,6 +111,26 @@ if [ "$reader_found" = 0 ]; then
   exit 1
 fi
 echo "cont" >&"${QEMU[1]}"
+# After its report the image holds the link until a byte comes back (at most 10 s): a pty that
+# closes discards what its reader has not read, so the byte goes once the reader's queue is empty.
+while kill -0 "$qemu_pid" 2>/dev/null && ! grep -q '^vimu-mcu: samples=' "$work/report.txt" 2>/dev/null; do
+  sleep 0.05
+done
+if kill -0 "$qemu_pid" 2>/dev/null; then
+  python3 - "$pty" <<'EOF_DRAIN' || true
+import fcntl, os, struct, sys, termios, time
+fd = os.open(sys.argv[1], os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
+deadline, empty_since = time.monotonic() + 30, None
+while time.monotonic() < deadline:
+    queued = struct.unpack("i", fcntl.ioctl(fd, termios.FIONREAD, b"\0" * 4))[0]
+    now = time.monotonic()
+    empty_since = (empty_since or now) if queued == 0 else None
+    if empty_since is not None and now - empty_since >= 0.2:
+        break
+    time.sleep(0.02)
+os.write(fd, b"\n")
+EOF_DRAIN
+fi
 status=0
 wait "$qemu_pid" || status=$?
 report

@@ -2,6 +2,9 @@
 // provisioning sector, one sample per SysTick period (paced=1) or as fast as the UART takes,
 // each sample's serial bytes on UART0. Every sample is timed with SysTick; at the end UART1
 // gets one report line (samples, ticks per sample, stack used) and semihosting ends the run.
+// A paced run holds its link open after the report until a byte arrives on UART0 (at most
+// kLingerSeconds): a pty that closes discards what its reader has not read yet, so the runner
+// sends that byte once the reader has taken the whole stream.
 // Under qemu -icount shift=0 one SysTick tick is 40 instructions (../shared/notes/mcu-qemu.md).
 #include <cstddef>
 #include <cstdint>
@@ -24,6 +27,7 @@ namespace {
 using namespace vimu::boards::mps2_an386;
 
 volatile std::uint32_t g_ticks = 0;  // SysTick periods since start (paced runs), modulo 2^32
+constexpr std::uint32_t kLingerSeconds = 10;
 
 // The emulator is built at run time in zeroed RAM: as a constant-initialized global its
 // 4.8 KB image (default member values) would also be copied into flash as .data.
@@ -86,6 +90,14 @@ struct Timing {
 
 extern "C" void vimu_systick_handler() { g_ticks = g_ticks + 1U; }
 
+namespace {
+// Waits (SysTick still running at the sample rate) for one byte on `link`, at most kLingerSeconds.
+void linger(const Uart& link, std::uint16_t rate_hz) {
+  const std::uint32_t start = g_ticks;
+  while (!link.take_received() && g_ticks - start < kLingerSeconds * rate_hz) asm volatile("wfi");
+}
+}  // namespace
+
 extern "C" int vimu_board_main() {
   const Uart stream(kUart0Base), text(kUart1Base);
   stream.enable();
@@ -127,6 +139,8 @@ extern "C" int vimu_board_main() {
     timing.step_max = step_ticks > timing.step_max ? step_ticks : timing.step_max;
     timing.uart_ticks += elapsed(stepped, sent, reload);
   }
+  stream.flush();
   report(text, settings, k, timing);
+  if (settings.paced) linger(stream, rate_hz);
   return 0;
 }

@@ -1,6 +1,6 @@
 #pragma once
-// Polled transmit on a CMSDK UART: the IMU stream is short packets at the sample rate, so a
-// busy wait on "TX full" is all the driver needs (no interrupts, no buffer).
+// Polled transmit (and a polled receive) on a CMSDK UART: the IMU stream is short packets at the
+// sample rate, so a busy wait on "TX full" is all the driver needs (no interrupts, no buffer).
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
@@ -15,7 +15,19 @@ class Uart {
   explicit Uart(std::uintptr_t base) : base_(base) {}
   void enable() const {
     uart(base_).baud_divider = kUartMinimumBaudDivider;
-    uart(base_).control = kUartControlTxEnable;
+    uart(base_).control = kUartControlTxEnable | kUartControlRxEnable;
+  }
+  // Returns once the last byte written has left the UART's one-byte buffer for the link: a run
+  // that ends while "TX full" is set loses that byte.
+  void flush() const {
+    while ((uart(base_).state & kUartStateTxFull) != 0U) {
+    }
+  }
+  // True (and the byte taken) when a byte has arrived; never waits.
+  bool take_received() const {
+    if ((uart(base_).state & kUartStateRxFull) == 0U) return false;
+    static_cast<void>(uart(base_).data);
+    return true;
   }
   void write(const std::uint8_t* bytes, std::size_t size) const {
     for (std::size_t i = 0; i < size; ++i) {

@@ -10,6 +10,8 @@
   water; no float or heap symbol (the link check), and that check refuses a file using double.
 - Live: the image paced by SysTick on a pty, `vimu host --link serial:` receiving it for 30 s
   (6000 samples), nothing lost.
+- A reader that falls behind (one read per 0.3 s): every byte the image sent still reaches it
+  at the end (a pty that closes discards what its reader has not read).
 Prints the budget against the issue's goals (flash 32 KiB, RAM 8 KiB, stack 1 KiB) without
 failing on them: the goals are tracked in docs/firmware.md.
 
@@ -126,6 +128,37 @@ def live_pty(vimu, mcu, work, seconds):
           f"in {elapsed:.1f} s, {last['lost']} lost, {last['incomplete']} incomplete ({stderr.strip().splitlines()[-1]})")
 
 
+def late_reader_pty(vimu, mcu, work):
+    count = 400  # 2 s at 200 Hz, more than the pty's 4 KiB queue holds
+    image = subprocess.Popen([mcu, "--link", "pty", "--count", str(count), "--motion", "course", "--seed", "8"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = image.stdout.readline().split()
+    if len(line) != 2 or line[0] != "pty":
+        image.kill()
+        check(False, f"late reader: tools/mcu.sh --link pty named no pty ({line})")
+        return
+    reader = os.open(line[1], os.O_RDONLY | os.O_NOCTTY)
+    subprocess.run(["stty", "raw", "-echo"], stdin=reader, check=False)
+    # A slow reader (one read per 0.3 s: slower than the stream, so the image waits on the full
+    # queue) is asleep when the last byte goes in.
+    data = bytearray()
+    while True:
+        time.sleep(0.3)
+        try:
+            chunk = os.read(reader, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        data += chunk
+    os.close(reader)
+    image.wait(timeout=60)
+    reference = run([mcu, "--count", str(count), "--motion", "course", "--seed", "8"]).stdout
+    rows = decode_csv(vimu, ["--serial"], bytes(data)).count(b"\n") - 1
+    check(image.returncode == 0 and bytes(data) == reference and rows == count,
+          f"late reader on the pty: {len(data)} of {len(reference)} bytes ({rows} of {count} samples) after the stream ended")
+
+
 def main():
     vimu, sim, sim_portable, root = sys.argv[1:5]
     quick = "--quick" in sys.argv
@@ -162,6 +195,7 @@ def main():
     bad = run([mcu, "--count", "10", "--profile", "no-such"], text=True, stdout=subprocess.DEVNULL)
     check(bad.returncode == 2 and "profile=no-such" in bad.stderr, "bad settings: exit 2 naming the item: " +
           bad.stderr.strip().splitlines()[-1][:120])
+    late_reader_pty(vimu, mcu, work)
     live_pty(vimu, mcu, work, 5 if quick else 30)
     shutil.rmtree(work, ignore_errors=True)
     print(f"{len(failures)} checks failed" if failures else "all checks passed")
