@@ -23,7 +23,7 @@ void start_frame(CanFrame& frame, std::uint16_t bus_base, std::uint8_t node, Fra
   frame.id = frame_id(bus_base, node, kind);
   frame.format = FrameFormat::Classic;
   frame.length = kFrameLength;
-  frame.data[kCounterByte] = counter;
+  if (kind != FrameKind::Time) frame.data[kCounterByte] = counter;
 }
 
 void seal_frame(CanFrame& frame) { frame.data[kCrcByte] = frame_crc(frame.id, frame.data.data()); }
@@ -45,7 +45,7 @@ bool layout_is_valid(const CanFrame& frame, FrameKind kind) {
 }
 
 // Candidate true identities of a frame whose CRC fails: the same kind on the other nodes
-// and the other classic kinds of the same node (what a gateway or software mix-up yields).
+// and the other CRC-8 kinds of the same node (what a gateway or software mix-up yields).
 bool find_unique_misroute(const CanFrame& frame, std::uint16_t bus_base, const IdentifiedFrame& seen,
                           std::uint16_t& intended_id) {
   unsigned matches = 0;
@@ -58,7 +58,7 @@ bool find_unique_misroute(const CanFrame& frame, std::uint16_t bus_base, const I
   };
   for (std::uint8_t node = 0; node < kMaxNodes; ++node) try_id(frame_id(bus_base, node, seen.kind));
   for (std::uint8_t kind = 0; kind < kClassicKindCount; ++kind) {
-    try_id(frame_id(bus_base, seen.node, static_cast<FrameKind>(kind)));
+    if (static_cast<FrameKind>(kind) != FrameKind::Time) try_id(frame_id(bus_base, seen.node, static_cast<FrameKind>(kind)));
   }
   return matches == 1;
 }
@@ -74,6 +74,16 @@ std::uint8_t frame_crc(std::uint32_t id, const std::uint8_t* data) {
   return Crc8SaeJ1850::finish(Crc8SaeJ1850::update(crc, data[7]));
 }
 
+std::uint16_t sample_crc(const std::uint8_t* rate, const std::uint8_t* accel, const CanFrame& time) {
+  std::uint16_t crc = Crc16CcittFalse::update(Crc16CcittFalse::kInit, static_cast<std::uint8_t>(time.id & 0xFFU));
+  crc = Crc16CcittFalse::update(crc, static_cast<std::uint8_t>((time.id >> 8U) & 0xFFU));
+  crc = Crc16CcittFalse::update(crc, rate + 1, kFrameLength - 1U);
+  crc = Crc16CcittFalse::update(crc, accel + 1, kFrameLength - 1U);
+  return Crc16CcittFalse::update(crc, time.data.data() + kTimeByte, kFrameLength - kTimeByte);
+}
+
+std::uint16_t read_sample_crc(const CanFrame& time) { return load_le16(&time.data[kSampleCrcByte]); }
+
 void encode_sample(const SampleRecord& sample, std::uint16_t bus_base, std::uint8_t node,
                    std::span<CanFrame, kFramesPerSample> out) {
   const auto counter = static_cast<std::uint8_t>(sample.counter);
@@ -86,7 +96,9 @@ void encode_sample(const SampleRecord& sample, std::uint16_t bus_base, std::uint
   const auto status_bits = static_cast<std::uint16_t>((sample.status & kStatusAllFlags) << kTemperatureBits);
   store_le16(&out[2].data[kTemperatureStatusByte],
              static_cast<std::uint16_t>(temperature_to_wire(sample.temperature_degc_q8) | status_bits));
-  for (auto& frame : out) seal_frame(frame);
+  seal_frame(out[0]);
+  seal_frame(out[1]);
+  store_le16(&out[2].data[kSampleCrcByte], sample_crc(out[0].data.data(), out[1].data.data(), out[2]));
 }
 
 void encode_info_page(const DeviceInfo& info, std::uint8_t page, std::uint8_t info_counter, std::uint16_t bus_base,
@@ -122,6 +134,10 @@ FrameCheck check_frame(const CanFrame& frame, std::uint16_t bus_base) {
   check.kind = seen.kind;
   if (frame.format != FrameFormat::Classic || frame.length != kFrameLength) {
     check.verdict = FrameVerdict::BadLength;
+    return check;
+  }
+  if (seen.kind == FrameKind::Time) {
+    check.verdict = FrameVerdict::Accepted;  // judged with its sample's RATE and ACCEL
     return check;
   }
   check.counter = frame.data[kCounterByte];

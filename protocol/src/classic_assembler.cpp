@@ -1,6 +1,9 @@
 #include "vimu/protocol/classic_assembler.hpp"
 
+#include <algorithm>
 #include <bit>
+
+#include "vimu/protocol/byte_order.hpp"
 
 namespace vimu::protocol::classic {
 
@@ -45,8 +48,8 @@ Assembler::Group& Assembler::open_group(std::uint8_t counter) {
 
 void Assembler::fill(Group& group, const CanFrame& frame, FrameKind kind) {
   switch (kind) {
-    case FrameKind::Rate: group.gyro = read_axes(frame); break;
-    case FrameKind::Accel: group.accel = read_axes(frame); break;
+    case FrameKind::Rate: std::copy_n(frame.data.begin(), kFrameLength, group.rate_bytes.begin()); break;
+    case FrameKind::Accel: std::copy_n(frame.data.begin(), kFrameLength, group.accel_bytes.begin()); break;
     default:
       group.time_us = read_time_us(frame);
       group.temperature_q4 = read_temperature_q4(frame);
@@ -97,8 +100,7 @@ void Assembler::emit_fragment(Group& group) {
   event.present = group.present;
   event.frames = static_cast<std::uint8_t>(std::popcount(static_cast<unsigned>(group.present & kCompleteMask)));
   event.counter = group.counter;
-  event.has_time = (group.present & kind_bit(FrameKind::Time)) != 0;
-  event.time_ns = static_cast<std::uint64_t>(group.time_us) * 1000U;
+  event.has_time = false;  // a group is complete the moment its TIME is bound
   group.open = false;
   emit(event);
 }
@@ -116,8 +118,8 @@ void Assembler::emit_sample(Group& group) {
   sample.counter = group.counter;
   sample.sensor_time_ns = event.time_ns;
   for (std::size_t axis = 0; axis < 3; ++axis) {
-    sample.gyro_fs_q31[axis] = wire_to_q31(group.gyro[axis]);
-    sample.accel_fs_q31[axis] = wire_to_q31(group.accel[axis]);
+    sample.gyro_fs_q31[axis] = wire_to_q31(load_le16s(&group.rate_bytes[kAxisByte[axis]]));
+    sample.accel_fs_q31[axis] = wire_to_q31(load_le16s(&group.accel_bytes[kAxisByte[axis]]));
   }
   sample.temperature_degc_q8 =
       static_cast<std::int16_t>(static_cast<std::uint16_t>(group.temperature_q4) << kTemperatureShiftFromQ8);
@@ -126,10 +128,55 @@ void Assembler::emit_sample(Group& group) {
   emit(event);
 }
 
+// The oldest open group with RATE and ACCEL whose sample check the TIME frame carries.
+// `own_pair_waiting`: the newest open group is such a pair, so TIME (its sample's last frame)
+// had its own RATE and ACCEL to be checked against; an older pair is an earlier sample's.
+Assembler::Group* Assembler::bind_time(const CanFrame& frame, bool& own_pair_waiting) {
+  constexpr std::uint8_t kPair = kind_bit(FrameKind::Rate) | kind_bit(FrameKind::Accel);
+  const std::uint16_t carried = read_sample_crc(frame);
+  Group* bound = nullptr;
+  const Group* newest = nullptr;
+  for (auto& group : groups_) {
+    if (!group.open) continue;
+    if (newest == nullptr || group.opened > newest->opened) newest = &group;
+    if (group.present == kPair && (bound == nullptr || group.opened < bound->opened) &&
+        sample_crc(group.rate_bytes.data(), group.accel_bytes.data(), frame) == carried) {
+      bound = &group;
+    }
+  }
+  own_pair_waiting = newest != nullptr && newest->present == kPair;
+  return bound;
+}
+
+FrameVerdict Assembler::push_time(const CanFrame& frame) {
+  LastFrame& last = last_[static_cast<std::uint8_t>(FrameKind::Time)];
+  if (last.seen && std::equal(last.bytes.begin(), last.bytes.end(), frame.data.begin())) return FrameVerdict::Duplicate;
+  bool own_pair_waiting = false;
+  Group* group = bind_time(frame, own_pair_waiting);
+  if (group == nullptr) {
+    LastFrame& rate = stale_[0];
+    LastFrame& accel = stale_[1];
+    if (rate.seen && accel.seen && sample_crc(rate.bytes.data(), accel.bytes.data(), frame) == read_sample_crc(frame)) {
+      rate.seen = accel.seen = false;
+      return FrameVerdict::Stale;
+    }
+    return own_pair_waiting ? FrameVerdict::Corrupted : FrameVerdict::Unverified;
+  }
+  ++frames_in_;
+  last = {true, 0, {}};
+  std::copy_n(frame.data.begin(), kFrameLength, last.bytes.begin());
+  fill(*group, frame, FrameKind::Time);
+  age_groups(group);
+  close_opened_before(group->opened);
+  emit_sample(*group);
+  return FrameVerdict::Accepted;
+}
+
 FrameVerdict Assembler::push(const CanFrame& frame) {
   const FrameCheck check = check_frame(frame, bus_base_);
   if (check.verdict == FrameVerdict::Foreign || check.node != node_) return FrameVerdict::Foreign;
   if (check.verdict != FrameVerdict::Accepted) return check.verdict;
+  if (check.kind == FrameKind::Time) return push_time(frame);
   const FrameVerdict repeat = repeat_verdict(frame, check.kind, check.counter);
   if (repeat == FrameVerdict::Duplicate) return repeat;
   LastFrame& last = last_[static_cast<std::uint8_t>(check.kind)];
@@ -153,7 +200,12 @@ FrameVerdict Assembler::push(const CanFrame& frame) {
     // Same counter, other bytes: in an open group whose slot is taken, two frames claim one
     // place and the stream guard must judge them apart; after the group closed, the sender's
     // counter is frozen.
-    if (group == nullptr || (group->present & kind_bit(check.kind)) == 0) return FrameVerdict::Stale;
+    if (group == nullptr || (group->present & kind_bit(check.kind)) == 0) {
+      LastFrame& stale = stale_[check.kind == FrameKind::Rate ? 0 : 1];
+      stale = {true, check.counter, {}};
+      std::copy_n(frame.data.begin(), kFrameLength, stale.bytes.begin());
+      return FrameVerdict::Stale;
+    }
     emit_fragment(*group);
     group = nullptr;
   } else if (group != nullptr && (group->present & kind_bit(check.kind)) != 0) {
@@ -166,10 +218,6 @@ FrameVerdict Assembler::push(const CanFrame& frame) {
   if (group == nullptr) group = &open_group(check.counter);
   fill(*group, frame, check.kind);
   age_groups(group);
-  if (group->present == kCompleteMask) {
-    close_opened_before(group->opened);
-    emit_sample(*group);
-  }
   return FrameVerdict::Accepted;
 }
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Third-party check of the DBC: python3-canmatrix decodes vimu's classic and CAN FD frames
 through `vimu dbc --profile P` and must agree with the C++ decoder (`vimu decode --format csv`)
-on every signal of every sample, for every profile. Frames come from `vimu pattern`.
+on every signal of every sample, for every profile, and each classic TIME frame's SampleCrc
+equals the spec's CRC-16 computed here. Frames come from `vimu pattern`.
 
 Usage: test_dbc_canmatrix.py VIMU_BINARY
 """
@@ -25,6 +26,16 @@ def run(*args):
     return subprocess.run(args, check=True, capture_output=True, text=True).stdout
 
 
+def crc16_ccitt_false(data):
+    """The classic sample check, bit by bit from protocol/README.md."""
+    crc = 0xFFFF
+    for byte in data:
+        crc ^= byte << 8
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
+    return crc
+
+
 def close(a, b, tolerance=1e-12):
     return abs(a - b) <= tolerance * max(1.0, abs(a), abs(b))
 
@@ -44,7 +55,7 @@ def check_profile(vimu, profile, workdir):
     groups = {}  # counter sequence -> decoded signals of RATE/ACCEL/TIME
     info = {}
     sequence = -1
-    last_counter = None
+    raw = {}  # sequence -> [(id, bytes)] of RATE, ACCEL, TIME
     for line in log.splitlines():
         _, _, frame = line.split()
         can_id, data = frame.split("#")
@@ -55,10 +66,10 @@ def check_profile(vimu, profile, workdir):
         if message.name.endswith("_INFO"):
             info.update(decoded)
             continue
-        if decoded["Counter"] != last_counter:
+        if message.name.endswith("_RATE"):  # each sample's frames come RATE, ACCEL, TIME
             sequence += 1
-            last_counter = decoded["Counter"]
         groups.setdefault(sequence, {}).update(decoded)
+        raw.setdefault(sequence, []).append((int(can_id, 16), bytes.fromhex(data)))
 
     expected_info = {"course": (1, 2000, 8), "euroc-adis16448": (2, 1000, 18), "icm-42688-p": (3, 2000, 16),
                      "bmi088": (4, 2000, 24)}[profile]
@@ -84,7 +95,12 @@ def check_profile(vimu, profile, workdir):
                   int(g["Fault"]) << 3)
         if status != int(row["status"]) or int(g["Counter"]) != int(row["counter"]):
             raise AssertionError(f"{profile} sample {index}: status/counter differ")
-        checked += 2
+        (_, rate), (_, accel), (time_id, time) = raw[index]
+        check = crc16_ccitt_false(bytes([time_id & 0xFF, time_id >> 8]) + rate[1:] + accel[1:] + time[2:])
+        if int(g["SampleCrc"]) != check:
+            raise AssertionError(f"{profile} sample {index}: SampleCrc {int(g['SampleCrc'])} through the DBC, "
+                                 f"the spec's CRC-16 gives {check}")
+        checked += 3
     # The pattern must have exercised the flags and the extremes, or the comparison is weak.
     flags = {int(r["status"]) for r in cpp_rows}
     if not {1, 2, 4, 8} <= {f & bit for f in flags for bit in (1, 2, 4, 8)}:

@@ -243,9 +243,12 @@ def main():
         classic = decode_summary(vimu, log, work)["classic"]
         # With an 8-bit CRC a flipped frame can match another vimu id's CRC: the receiver then
         # calls it misrouted. Either way it is rejected.
+        # A corrupted RATE or ACCEL leaves its TIME frame unverified (nothing to check it against).
         rejected = classic["frames"]["corrupted"] + classic["frames"]["misrouted"]
-        check(n > 0 and rejected == n and classic["frames"]["accepted"] == log_digest(log).count - n,
-              f"corrupt (classic): {n} injected, {rejected} rejected (corrupted or misrouted)")
+        unverified = classic["frames"]["unverified"]
+        check(n > 0 and rejected == n and unverified <= n and
+              classic["frames"]["accepted"] == log_digest(log).count - n - unverified,
+              f"corrupt (classic): {n} injected, {rejected} rejected (corrupted or misrouted), {unverified} unverified")
 
         log, rep, _ = run_fault("duplicate", "duplicate:rate=0.01")
         n = injected(rep, "duplicate")["events"]

@@ -166,7 +166,9 @@ def corruption(vimu, work):
         times = [float(r[3]) for r in rows]
         steps = [b - a for a, b in zip(times, times[1:])]
         verdicts = sum(c["frames"].values())
-        rejected = verdicts - c["frames"]["accepted"]
+        # A TIME frame whose RATE or ACCEL was corrupted cannot be checked: unverified, not itself corrupted.
+        unverified = c["frames"].get("unverified", 0)
+        rejected = verdicts - c["frames"]["accepted"] - unverified
         accounted = c["samples_complete"] + c["samples_incomplete"] + c["samples_lost"]
         check(len(differ) == 0 and len(rows) > 0.9 * count, f"corruption ({encoding}): {len(rows)} samples accepted, "
               f"{len(differ)} differ from the clean run ({injected} frames corrupted)")
@@ -174,8 +176,9 @@ def corruption(vimu, work):
               f"corruption ({encoding}): sensor time strictly increasing, largest step {max(steps):.3f} s")
         info_frames = (count // 200) * (3 if encoding == "classic" else 1)  # INFO once a second
         check(verdicts == count * frames_per_sample + info_frames and accounted == count and
-              injected <= rejected <= injected + 5 and c["samples_incomplete"] + c["samples_lost"] <= injected + 5,
+              injected <= rejected <= injected + 5 and unverified <= injected and c["samples_incomplete"] + c["samples_lost"] <= injected + 5,
               f"corruption ({encoding}): every frame one verdict ({verdicts}), {rejected} rejected by reason "
+              f"(and {unverified} unverified) "
               f"{ {k: v for k, v in c['frames'].items() if v and k != 'accepted'} }, implausible {c['implausible']}; "
               f"samples {accounted} = complete + incomplete + lost")
         if encoding == "classic":  # the host on the same log: nothing beyond the run, values as decoded

@@ -1,7 +1,12 @@
-// Golden vectors both ways, and every single-bit flip of every golden frame rejected.
+// Golden vectors both ways, and every single-bit flip of every golden frame rejected: RATE,
+// ACCEL and INFO by their CRC-8, TIME (and RATE or ACCEL frames that a corruption resealed) by
+// the sample check, which also catches every error of up to 3 bits in the 22 bytes it covers.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <initializer_list>
+#include <utility>
 
 #include "golden_vectors.hpp"
 #include "vimu/protocol/classic.hpp"
@@ -154,7 +159,7 @@ std::vector<GoldenClassicFrame> all_classic_frames() {
     const std::uint32_t base = g.bus_base + 16U * g.node;
     frames.push_back({g.name + " RATE", g.bus_base, base, g.rate});
     frames.push_back({g.name + " ACCEL", g.bus_base, base + 1U, g.accel});
-    frames.push_back({g.name + " TIME", g.bus_base, base + 2U, g.time});
+    // TIME carries the sample check, not a CRC-8: its flips are tested with its sample below.
   }
   for (const auto& g : golden().infos) {
     for (std::size_t page = 0; page < g.pages.size(); ++page) {
@@ -204,6 +209,12 @@ TEST(BitFlips, EveryClassicIdBitFlipIsRejectedAndMisroutesNamed) {
         EXPECT_EQ(check.verdict, FrameVerdict::Foreign) << g.label << " id bit " << bit;
         continue;
       }
+      if (seen.kind == FrameKind::Time) {
+        // Taken for a TIME frame: it has no sample of that node to complete.
+        protocol::classic::Assembler assembler(seen.node, g.bus_base);
+        EXPECT_EQ(assembler.push(frame), FrameVerdict::Unverified) << g.label << " id bit " << bit;
+        continue;
+      }
       ASSERT_NE(check.verdict, FrameVerdict::Accepted) << g.label << " id bit " << bit;
       if (check.verdict == FrameVerdict::Misrouted) {
         EXPECT_EQ(check.intended_id, g.id) << g.label << " id bit " << bit;
@@ -213,6 +224,86 @@ TEST(BitFlips, EveryClassicIdBitFlipIsRejectedAndMisroutesNamed) {
       }
     }
   }
+}
+
+// RATE, ACCEL and TIME of a golden sample, as frames.
+std::array<CanFrame, 3> golden_sample_frames(const test::GoldenSample& g) {
+  const std::uint32_t base = g.bus_base + 16U * g.node;
+  return {test::make_frame(base, g.rate, FrameFormat::Classic), test::make_frame(base + 1U, g.accel, FrameFormat::Classic),
+          test::make_frame(base + 2U, g.time, FrameFormat::Classic)};
+}
+
+// Pushes the three frames; returns TIME's verdict and whether a sample came out.
+std::pair<FrameVerdict, bool> assemble(const test::GoldenSample& g, const std::array<CanFrame, 3>& frames) {
+  protocol::classic::Assembler assembler(g.node, g.bus_base);
+  assembler.push(frames[0]);
+  assembler.push(frames[1]);
+  const FrameVerdict time = assembler.push(frames[2]);
+  assembler.finish();
+  bool sample = false;
+  for (protocol::StreamEvent event; assembler.pop(event);) sample = sample || event.kind == protocol::StreamEventKind::Sample;
+  return {time, sample};
+}
+
+TEST(BitFlips, EveryTimeBitFlipFailsTheSampleCheck) {
+  for (const auto& g : golden().samples) {
+    ASSERT_EQ(assemble(g, golden_sample_frames(g)), std::make_pair(FrameVerdict::Accepted, true)) << g.name;
+    for (std::size_t bit = 0; bit < 64; ++bit) {
+      auto frames = golden_sample_frames(g);
+      frames[2].data[bit / 8] = static_cast<std::uint8_t>(frames[2].data[bit / 8] ^ (1U << (bit % 8)));
+      EXPECT_EQ(assemble(g, frames), std::make_pair(FrameVerdict::Corrupted, false)) << g.name << " TIME bit " << bit;
+    }
+  }
+}
+
+// A corruption of RATE or ACCEL that also fixed up its CRC-8 (what 1 in 256 random ones do).
+TEST(BitFlips, ARateOrAccelFlipThatPassesItsCrc8FailsTheSampleCheck) {
+  for (const auto& g : golden().samples) {
+    for (std::size_t frame = 0; frame < 2; ++frame) {
+      for (std::size_t bit = 8; bit < 64; ++bit) {
+        auto frames = golden_sample_frames(g);
+        CanFrame& f = frames[frame];
+        f.data[bit / 8] = static_cast<std::uint8_t>(f.data[bit / 8] ^ (1U << (bit % 8)));
+        f.data[0] = protocol::classic::frame_crc(f.id, f.data.data());
+        const auto [time, sample] = assemble(g, frames);
+        // A flip of the counter leaves RATE+ACCEL unpaired: nothing to check TIME against.
+        EXPECT_TRUE(time == FrameVerdict::Corrupted || (bit < 16 && time == FrameVerdict::Unverified))
+            << g.name << " frame " << frame << " bit " << bit << " " << protocol::frame_verdict_name(time);
+        EXPECT_FALSE(sample) << g.name << " frame " << frame << " bit " << bit;
+      }
+    }
+  }
+}
+
+// CRC-16/CCITT-FALSE has Hamming distance 4 over the 176 bits it covers: every error of 1 to
+// 3 bits in the covered RATE, ACCEL and TIME bytes changes it (checked exhaustively, 680,000
+// patterns, against the check the encoder computed).
+TEST(BitFlips, TheSampleCheckCatchesEveryErrorOfUpToThreeBits) {
+  const auto& g = golden().samples[1];
+  const auto frames = golden_sample_frames(g);
+  const std::uint16_t carried = protocol::classic::read_sample_crc(frames[2]);
+  auto bit_of = [](std::size_t i) { return i < 56 ? std::pair{std::size_t{0}, i + 8} : i < 112 ? std::pair{std::size_t{1}, i - 48}
+                                                                                            : std::pair{std::size_t{2}, i - 112 + 16}; };
+  constexpr std::size_t kBits = 56 + 56 + 48;
+  std::size_t patterns = 0, missed = 0;
+  auto check = [&](std::initializer_list<std::size_t> flips) {
+    auto f = frames;
+    for (std::size_t i : flips) {
+      const auto [frame, bit] = bit_of(i);
+      f[frame].data[bit / 8] = static_cast<std::uint8_t>(f[frame].data[bit / 8] ^ (1U << (bit % 8)));
+    }
+    ++patterns;
+    if (protocol::classic::sample_crc(f[0].data.data(), f[1].data.data(), f[2]) == carried) ++missed;
+  };
+  for (std::size_t a = 0; a < kBits; ++a) {
+    check({a});
+    for (std::size_t b = a + 1; b < kBits; ++b) {
+      check({a, b});
+      for (std::size_t c = b + 1; c < kBits; ++c) check({a, b, c});
+    }
+  }
+  EXPECT_EQ(patterns, kBits + kBits * (kBits - 1) / 2 + kBits * (kBits - 1) * (kBits - 2) / 6);
+  EXPECT_EQ(missed, 0U);
 }
 
 TEST(BitFlips, EveryFdBitFlipIsRejected) {

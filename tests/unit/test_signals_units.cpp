@@ -40,6 +40,7 @@ TEST(SignalTable, MatchesEncoderForRandomSamples) {
       const std::string name(spec.name);
       std::int64_t expected = 0;
       if (name == "Crc") expected = frame.data[0];
+      else if (name == "SampleCrc") expected = protocol::classic::sample_crc(frames[0].data.data(), frames[1].data.data(), frames[2]);
       else if (name == "Counter") expected = s.counter & 0xFF;
       else if (name == "GyroX") expected = s.gyro_fs_q31[0] >> 16;
       else if (name == "GyroY") expected = s.gyro_fs_q31[1] >> 16;
@@ -57,7 +58,7 @@ TEST(SignalTable, MatchesEncoderForRandomSamples) {
       EXPECT_EQ(value, expected) << name;
       ++checked;
     }
-    EXPECT_EQ(checked, 18U);
+    EXPECT_EQ(checked, 17U);
   }
 }
 

@@ -4,7 +4,10 @@
 // accounting rule that every frame gets exactly one verdict (checked after every test).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <functional>
+#include <map>
+#include <random>
 #include <vector>
 
 #include "vimu/host/bus_decoder.hpp"
@@ -47,6 +50,12 @@ protocol::DeviceInfo info_for(std::uint32_t config_hash = 7) {
 }
 
 void reseal_classic(CanFrame& f) { f.data[protocol::classic::kCrcByte] = protocol::classic::frame_crc(f.id, f.data.data()); }
+// A corruption that also passes the sample check (1 in 65,536 of those that pass the CRC-8).
+void reseal_sample_check(std::vector<CanFrame>& f) {
+  const std::uint16_t check = protocol::classic::sample_crc(f[0].data.data(), f[1].data.data(), f[2]);
+  f[2].data[0] = static_cast<std::uint8_t>(check & 0xFFU);
+  f[2].data[1] = static_cast<std::uint8_t>(check >> 8U);
+}
 
 struct Harness {
   explicit Harness(FrameFormat encoding) : format(encoding) {
@@ -413,8 +422,9 @@ TEST(ClassicStream, ValueJumpIsRejectedOnACorruptLinkAndAcceptedOnACleanOne) {
         h.push(broken);
       }
       if (k == 200) {
-        f[0].data[3] ^= 0x40;  // gyro x jumps by 2^14 LSB, CRC re-sealed: a chance pass
+        f[0].data[3] ^= 0x40;  // gyro x jumps by 2^14 LSB, CRC and sample check re-sealed: a chance pass
         reseal_classic(f[0]);
+        reseal_sample_check(f);
       }
       for (const auto& frame : f) {
         if (!(corrupt_link && k == 100 && frame.id == f[1].id)) h.push(frame);
@@ -475,6 +485,45 @@ TEST(FdStream, ChangedInfoRepeatedIsAdopted) {
   h.push_info(changed, 2);
   EXPECT_EQ(h.guard().info()->accel_full_scale_g, 16);
   EXPECT_EQ(h.counters().info_changes, 1U);
+}
+
+}  // namespace
+}  // namespace vimu
+
+namespace vimu {
+namespace {
+
+// A frozen counter gives two samples one counter; with frames of both lost or corrupted at
+// random, every delivered sample is still one that was sent, never RATE of one sample with
+// ACCEL and TIME of the other (the sample check binds them).
+TEST(ClassicStream, FramesOfTwoSamplesUnderOneCounterNeverMix) {
+  std::mt19937 random(5);
+  for (int run = 0; run < 20; ++run) {
+    Harness h(FrameFormat::Classic);
+    std::map<std::uint64_t, SampleRecord> sent;  // by sensor time
+    std::uint32_t frozen = 0;
+    for (std::uint32_t k = 0; k < 2000; ++k) {
+      SampleRecord s = sample_number(k);
+      if (k % 50 >= 20 && k % 50 < 23) s.counter = frozen;  // three samples under one counter
+      else frozen = k;
+      sent[s.sensor_time_ns] = s;
+      auto frames = h.frames_of(s);
+      for (auto& frame : frames) {
+        const auto roll = random() % 100;
+        if (roll < 3) continue;                                   // lost
+        if (roll < 6) frame.data[1 + random() % 7] ^= static_cast<std::uint8_t>(1U << (random() % 8));  // corrupted
+        h.push(frame);
+      }
+    }
+    h.finish();
+    std::size_t mixed = 0;
+    for (const auto& d : h.out) {
+      const auto it = sent.find(d.raw.sensor_time_ns);
+      if (it == sent.end() || d.raw.gyro_fs_q31 != it->second.gyro_fs_q31 || d.raw.accel_fs_q31 != it->second.accel_fs_q31) ++mixed;
+    }
+    EXPECT_EQ(mixed, 0U) << "run " << run << ": " << h.out.size() << " delivered";
+    EXPECT_GT(h.out.size(), 1500U) << run;
+  }
 }
 
 }  // namespace

@@ -38,7 +38,7 @@ json counts_json(const NodeStatus& n) {
   return {{"samples", n.samples}, {"lost", n.lost}, {"incomplete", n.incomplete}, {"startup_partial", n.startup_partial},
           {"corrupted", n.corrupted}, {"misrouted", n.misrouted}, {"bad_length", n.bad_length},
           {"bad_layout", n.bad_layout}, {"duplicate", n.duplicate}, {"stale", n.stale}, {"reordered", n.reordered},
-          {"implausible", n.implausible}, {"restarts", n.restarts}, {"resyncs", n.resyncs},
+          {"implausible", n.implausible}, {"unverified", n.unverified}, {"restarts", n.restarts}, {"resyncs", n.resyncs},
           {"info_changes", n.info_changes}, {"samples_without_scale", n.samples_without_scale}};
 }
 

@@ -111,6 +111,7 @@ NodeStatus HostDaemon::node_status(std::uint8_t node, double interval_s) const {
   n.stale = frames(protocol::FrameVerdict::Stale);
   n.reordered = frames(protocol::FrameVerdict::Reordered);
   n.implausible = frames(protocol::FrameVerdict::Implausible);
+  n.unverified = frames(protocol::FrameVerdict::Unverified);
   n.restarts = c.restarts + f.restarts;
   n.resyncs = c.resyncs + f.resyncs;
   n.info_changes = c.info_changes + f.info_changes;

@@ -104,7 +104,7 @@ void counters(std::string& out, const HostStatus& s) {
       const std::pair<const char*, std::uint64_t> reasons[] = {
           {"corrupted", n.corrupted}, {"misrouted", n.misrouted}, {"bad_length", n.bad_length},
           {"bad_layout", n.bad_layout}, {"duplicate", n.duplicate}, {"stale", n.stale},
-          {"reordered", n.reordered}, {"implausible", n.implausible}};
+          {"reordered", n.reordered}, {"implausible", n.implausible}, {"unverified", n.unverified}};
       for (const auto& [reason, count] : reasons) {
         f.sample(node_label(n) + ",reason=\"" + reason + "\"", static_cast<double>(count));
       }

@@ -1,8 +1,10 @@
 #pragma once
-// Classic CAN 2.0A encoding: per sample a RATE, an ACCEL and a TIME frame (8 bytes each,
-// same 8-bit sample counter), and an INFO frame in three multiplexed pages. Byte 0 of every
-// frame is CRC-8/SAE-J1850 over (id low byte, id high byte, bytes 1..7), after AUTOSAR E2E
-// profile 1, so a frame is bound to its identifier. Byte tables: protocol/README.md.
+// Classic CAN 2.0A encoding: per sample a RATE, an ACCEL and a TIME frame (8 bytes each), and
+// an INFO frame in three multiplexed pages. RATE, ACCEL and INFO start with CRC-8/SAE-J1850
+// over (id low byte, id high byte, bytes 1..7), after AUTOSAR E2E profile 1, so a frame is
+// bound to its identifier, and the 8-bit counter. TIME starts with the sample check: a
+// CRC-16/CCITT-FALSE over the TIME id and all three frames, which binds TIME to the RATE and
+// ACCEL of its own sample and adds 16 bits to the CRC-8 of each. Byte tables: protocol/README.md.
 #include <array>
 #include <cstdint>
 #include <span>
@@ -18,9 +20,11 @@ inline constexpr std::uint8_t kFrameLength = 8;
 inline constexpr std::uint8_t kFramesPerSample = 3;  // RATE, ACCEL, TIME
 inline constexpr std::uint8_t kInfoPageCount = 3;
 
-// Byte offsets shared by all classic frames.
+// Byte offsets of RATE, ACCEL and INFO.
 inline constexpr std::uint8_t kCrcByte = 0;
 inline constexpr std::uint8_t kCounterByte = 1;
+// TIME: the sample check at bytes 0..1 (u16, little-endian); TIME carries no counter.
+inline constexpr std::uint8_t kSampleCrcByte = 0;
 // RATE / ACCEL: x, y, z int16 at bytes 2, 4, 6.
 inline constexpr std::uint8_t kAxisByte[3] = {2, 4, 6};
 // TIME: microseconds at bytes 2..5; bytes 6..7 hold temperature (bits 0..11, int12, 1/16 degC)
@@ -35,6 +39,11 @@ inline constexpr std::uint8_t kInfoPageByte = 2;
 using SampleFrames = std::array<CanFrame, kFramesPerSample>;
 
 std::uint8_t frame_crc(std::uint32_t id, const std::uint8_t* data);
+// The sample check carried by TIME: CRC-16/CCITT-FALSE over the TIME id (low byte, high byte),
+// RATE bytes 1..7, ACCEL bytes 1..7 and TIME bytes 2..7 (22 bytes; about 1,100 instructions on a
+// Cortex-M4). `rate` and `accel` are the frames' data, `time` the TIME frame.
+std::uint16_t sample_crc(const std::uint8_t* rate, const std::uint8_t* accel, const CanFrame& time);
+std::uint16_t read_sample_crc(const CanFrame& time);
 
 // Encoders: fill complete frames (id, length, data, CRC). A sample's frames go into any three
 // consecutive frames (a SampleFrames, or a caller's larger list: no copy).
@@ -44,7 +53,8 @@ void encode_info_page(const DeviceInfo& info, std::uint8_t page, std::uint8_t in
                       std::uint16_t bus_base, std::uint8_t node, CanFrame& out);
 
 // Stateless checks of one frame: identity, length, CRC (with misroute search) and layout.
-// Counter checks need history and live in Reassembler.
+// Counter checks need history and live in the Assembler, as does TIME's check (it needs the
+// RATE and ACCEL of its sample): a TIME frame of the right length is Accepted here, counter 0.
 struct FrameCheck {
   FrameVerdict verdict = FrameVerdict::Foreign;
   std::uint8_t node = 0;

@@ -1,8 +1,11 @@
 #pragma once
 // Assembles one node's classic frames into stream events. Every frame is checked (CRC,
-// identity, layout); RATE, ACCEL and TIME with one counter form a sample, emitted the moment
-// it is complete. The assembler does not judge the sequence (host/stream does); it only
-// groups what arrives together:
+// identity, layout); RATE and ACCEL with one counter form a group, and the TIME frame whose
+// sample check matches an open group's RATE and ACCEL completes it: the sample is emitted the
+// moment it is complete. A TIME that matches no group is Corrupted when its own RATE and ACCEL
+// (the newest open group) were there to check it against, Stale when it matches the last stale RATE and ACCEL (a
+// frozen counter), and Unverified otherwise (its RATE or ACCEL is missing). The assembler does
+// not judge the sequence (host/stream does); it only groups what arrives together:
 // - a group is open until it completes, or until kCloseAfterFrames of the node's data frames
 //   went by without one joining it: then it is emitted as a fragment (a frame of a sample
 //   that lost the others, or a frame whose counter was corrupted);
@@ -46,8 +49,8 @@ class Assembler {
     std::uint8_t present = 0;   // kind_bit per frame kind
     std::uint8_t idle = 0;      // node data frames since one joined
     std::uint64_t opened = 0;   // sequence number of its first frame (arrival order)
-    std::array<std::int16_t, 3> gyro{};
-    std::array<std::int16_t, 3> accel{};
+    std::array<std::uint8_t, kFrameLength> rate_bytes{};   // for TIME's sample check
+    std::array<std::uint8_t, kFrameLength> accel_bytes{};
     std::uint32_t time_us = 0;
     std::int16_t temperature_q4 = 0;
     std::uint8_t status = 0;
@@ -61,6 +64,8 @@ class Assembler {
       kind_bit(FrameKind::Rate) | kind_bit(FrameKind::Accel) | kind_bit(FrameKind::Time);
 
   FrameVerdict repeat_verdict(const CanFrame& frame, FrameKind kind, std::uint8_t counter) const;
+  FrameVerdict push_time(const CanFrame& frame);
+  Group* bind_time(const CanFrame& frame, bool& own_pair_waiting);
   Group* find_open(std::uint8_t counter);
   Group& open_group(std::uint8_t counter);
   void fill(Group& group, const CanFrame& frame, FrameKind kind);
@@ -74,6 +79,7 @@ class Assembler {
   std::uint16_t bus_base_;
   std::array<Group, kOpenGroups> groups_{};
   std::array<LastFrame, kClassicKindCount> last_{};
+  std::array<LastFrame, 2> stale_{};  // the last stale RATE and ACCEL (seen: not yet matched)
   std::uint64_t frames_in_ = 0;
   std::uint64_t event_overflow_ = 0;
   FixedQueue<StreamEvent, kEventQueue> events_{};

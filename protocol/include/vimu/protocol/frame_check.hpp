@@ -17,8 +17,10 @@ enum class FrameVerdict : std::uint8_t {
   Reordered,  // older than the stream it belongs to (behind samples already delivered)
   Implausible,  // CRC good, but the contents contradict the node's stream (counter, sensor time,
                 // INFO, values): a corruption that passed the CRC by chance (host/stream)
+  Unverified,  // a classic TIME frame whose sample lost its RATE or ACCEL frame: the sample
+               // check it carries cannot be made
 };
-inline constexpr std::uint8_t kFrameVerdictCount = 10;
+inline constexpr std::uint8_t kFrameVerdictCount = 11;
 
 constexpr const char* frame_verdict_name(FrameVerdict verdict) {
   switch (verdict) {
@@ -32,6 +34,7 @@ constexpr const char* frame_verdict_name(FrameVerdict verdict) {
     case FrameVerdict::Stale: return "stale";
     case FrameVerdict::Reordered: return "reordered";
     case FrameVerdict::Implausible: return "implausible";
+    case FrameVerdict::Unverified: return "unverified";
   }
   return "?";
 }

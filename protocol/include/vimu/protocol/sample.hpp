@@ -10,7 +10,7 @@
 
 namespace vimu::protocol {
 
-inline constexpr std::uint8_t kProtocolVersion = 1;
+inline constexpr std::uint8_t kProtocolVersion = 2;
 
 // Status flags (the classic TIME frame carries exactly these four bits).
 inline constexpr std::uint8_t kStatusGyroSaturated = 0x01;

@@ -42,7 +42,7 @@ struct NodeStatus {
   double sensor_interval_s = 0;              // the sensor time those samples advanced (0: unknown, a restart)
   std::uint64_t lost = 0, incomplete = 0, startup_partial = 0;
   std::uint64_t corrupted = 0, misrouted = 0, bad_length = 0, bad_layout = 0, duplicate = 0, stale = 0, reordered = 0,
-                implausible = 0;
+                implausible = 0, unverified = 0;
   std::uint64_t restarts = 0, resyncs = 0, info_changes = 0;
   std::uint32_t epoch = 0;
   std::string stream_state;  // searching | locked | confirming
