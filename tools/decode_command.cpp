@@ -89,6 +89,10 @@ void print_counters(const char* link, std::uint8_t node, const host::stream::Str
   fmt::print(stderr, "node {} {}: {} samples, {} incomplete, {} lost{}; frames accepted {}{}{}\n", node, link,
              counters.samples_complete, counters.samples_incomplete, counters.samples_lost, events,
              counters.frames_with(protocol::FrameVerdict::Accepted), problems.empty() ? "" : ", rejected:", problems);
+  if (const protocol::DeviceInfo* info = guard.info(); info != nullptr && info->protocol_version != protocol::kProtocolVersion) {
+    fmt::print(stderr, "node {} {}: its INFO says wire protocol version {}; this vimu reads version {} (protocol/README.md)\n",
+               node, link, info->protocol_version, protocol::kProtocolVersion);
+  }
 }
 
 // The serial stream's frames into the decoder; its counters, an unterminated tail as discarded.
@@ -202,7 +206,9 @@ int run_decode(const DecodeSettings& settings) {
                "node,link,counter,sensor_time_s,gyro_x_rad_s,gyro_y_rad_s,gyro_z_rad_s,accel_x_m_s2,accel_y_m_s2,"
                "accel_z_m_s2,temperature_degc,status,epoch\n");
   }
+  std::uint64_t decoded = 0;
   host::BusDecoder decoder(options, [&](const host::DecodedSample& sample) {
+    ++decoded;
     if (!settings.quiet) print_sample(out, settings.format, sample);
   });
 
@@ -232,7 +238,12 @@ int run_decode(const DecodeSettings& settings) {
     summary.close();  // a full disk shows at the flush
     if (!summary) throw std::runtime_error("cannot write " + settings.summary_json);
   }
-  return report["nodes"].empty() ? say_nothing_decoded(name, settings, decoder, lines, serial_counters) : kExitOk;
+  if (report["nodes"].empty()) return say_nothing_decoded(name, settings, decoder, lines, serial_counters);
+  if (decoded == 0) {
+    fmt::print(stderr, "{}: frames of the selected nodes, but no sample decoded from them (the counts above say why)\n", name);
+    return kExitFailure;
+  }
+  return kExitOk;
 }
 
 }  // namespace

@@ -14,6 +14,15 @@ import tempfile
 failures = []
 
 
+def crc8_sae_j1850(data):
+    crc = 0xFF
+    for byte in data:
+        crc ^= byte
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
+    return crc ^ 0xFF
+
+
 def check(condition, what):
     print(("ok   " if condition else "FAIL ") + what)
     if not condition:
@@ -108,12 +117,38 @@ def main():
         result = run([vimu, "decode", "--profile", "course", "--format", "csv", path("noinfo.log")])
         check(len(result.stdout.decode().strip().splitlines()) == 501, "--profile decodes them")
 
-        # A bare hex frame on stdin.
-        frame_line = [l for l in lines if " 100#" in l][0].split()[2]
-        result = run([vimu, "decode", "--profile", "course", "--summary-json", path("bare.json")],
-                     stdin=(frame_line + "\n").encode())
+        # Bare hex frames on stdin: one sample's RATE, ACCEL and TIME.
+        first = [i for i, l in enumerate(lines) if " 100#" in l][0]
+        bare = "".join(l.split()[2] + "\n" for l in lines[first:first + 3])
+        result = run([vimu, "decode", "--profile", "course", "--summary-json", path("bare.json")], stdin=bare.encode())
         check(result.returncode == 0 and json.load(open(path("bare.json")))["nodes"]["0"]["classic"]["frames"][
-            "accepted"] == 1, "bare ID#DATA frame from stdin accepted")
+            "accepted"] == 3, "bare ID#DATA frames from stdin accepted")
+        # One RATE frame alone: counted, but no sample: said, exit 1.
+        result = run([vimu, "decode", "--profile", "course", "--summary-json", path("bare1.json")],
+                     stdin=(lines[first].split()[2] + "\n").encode())
+        check(result.returncode == 1 and b"no sample decoded" in result.stderr and
+              json.load(open(path("bare1.json")))["nodes"]["0"]["classic"]["frames"]["accepted"] == 1,
+              "a lone RATE frame: counted, no sample, exit 1: " + result.stderr.decode().strip().splitlines()[-1])
+        # A version-1 classic log (TIME with CRC-8 and counter, no sample check): named, exit 1.
+        v1 = []
+        for line in lines:
+            stamp, iface, frame = line.split()
+            can_id, data = frame.split("#")
+            b = bytearray.fromhex(data)
+            kind = int(can_id, 16) & 0xF
+            if kind == 0:
+                counter = b[1]
+            if kind == 2:
+                b[1] = counter
+            if kind == 3 and b[2] == 0:
+                b[3] = 1
+            if kind in (2, 3):
+                b[0] = crc8_sae_j1850(bytes([int(can_id, 16) & 0xFF, int(can_id, 16) >> 8]) + bytes(b[1:]))
+            v1.append(f"{stamp} {iface} {can_id}#{b.hex().upper()}\n")
+        open(path("v1.log"), "w").write("".join(v1))
+        result = run([vimu, "decode", "-q", path("v1.log")])
+        check(result.returncode == 1 and b"protocol version 1; this vimu reads version 2" in result.stderr,
+              "a protocol-1 log: " + result.stderr.decode().strip().splitlines()[-2][:120])
 
     print(f"{len(failures)} failed" if failures else "all checks passed")
     sys.exit(1 if failures else 0)
