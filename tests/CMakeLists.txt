@@ -25,6 +25,7 @@ if(VIMU_BUILD_TESTS)
     unit/test_host_daemon.cpp
     unit/test_line_reader.cpp
     unit/test_links.cpp
+    unit/test_serial_reconnect.cpp
     unit/test_motion.cpp
     unit/test_noise_model.cpp
     unit/test_outlier_screen.cpp

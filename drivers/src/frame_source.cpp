@@ -48,6 +48,7 @@ class SerialSource final : public FrameSource {
     if (n < 0) {
       ++counters_.hangups;
       reader_.reset();
+      decoder_.discard_pending();  // a packet torn by the hang-up must not swallow the next link's first
       if (exit_on_hangup_) return false;
       retry_at_ns_ = monotonic_ns() + backoff_ns_;
       return true;

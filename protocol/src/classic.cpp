@@ -75,11 +75,11 @@ std::uint8_t frame_crc(std::uint32_t id, const std::uint8_t* data) {
 }
 
 std::uint16_t sample_crc(const std::uint8_t* rate, const std::uint8_t* accel, const CanFrame& time) {
-  std::uint16_t crc = Crc16CcittFalse::update(Crc16CcittFalse::kInit, static_cast<std::uint8_t>(time.id & 0xFFU));
-  crc = Crc16CcittFalse::update(crc, static_cast<std::uint8_t>((time.id >> 8U) & 0xFFU));
-  crc = Crc16CcittFalse::update(crc, rate + 1, kFrameLength - 1U);
-  crc = Crc16CcittFalse::update(crc, accel + 1, kFrameLength - 1U);
-  return Crc16CcittFalse::update(crc, time.data.data() + kTimeByte, kFrameLength - kTimeByte);
+  std::uint16_t crc = Crc16M17::update(Crc16M17::kInit, static_cast<std::uint8_t>(time.id & 0xFFU));
+  crc = Crc16M17::update(crc, static_cast<std::uint8_t>((time.id >> 8U) & 0xFFU));
+  crc = Crc16M17::update(crc, rate + 1, kFrameLength - 1U);
+  crc = Crc16M17::update(crc, accel + 1, kFrameLength - 1U);
+  return Crc16M17::update(crc, time.data.data() + kTimeByte, kFrameLength - kTimeByte);
 }
 
 std::uint16_t read_sample_crc(const CanFrame& time) { return load_le16(&time.data[kSampleCrcByte]); }

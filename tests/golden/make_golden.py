@@ -28,17 +28,17 @@ def crc32c(data):
     return crc ^ 0xFFFFFFFF
 
 
-def crc16_ccitt_false(data):
+def crc16_m17(data):
     crc = 0xFFFF
     for byte in data:
         crc ^= byte << 8
         for _ in range(8):
-            crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
+            crc = ((crc << 1) ^ 0x5935) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
     return crc
 
 
 assert crc8_sae_j1850(b"123456789") == 0x4B
-assert crc16_ccitt_false(b"123456789") == 0x29B1
+assert crc16_m17(b"123456789") == 0x772B
 assert crc32c(b"123456789") == 0xE3069283
 
 
@@ -92,7 +92,7 @@ def sample_vectors(name, node, bus_base, counter, time_ns, gyro, accel, temp_q8,
     # TIME: the sample check (CRC-16 over the TIME id, RATE and ACCEL bytes 1-7, TIME bytes 2-7).
     time_id = frame_id(bus_base, node, 2)
     time_body = struct.pack("<IH", (time_ns // 1000) & 0xFFFFFFFF, word)
-    check = crc16_ccitt_false(bytes([time_id & 0xFF, time_id >> 8]) + rate[1:] + acc[1:] + time_body)
+    check = crc16_m17(bytes([time_id & 0xFF, time_id >> 8]) + rate[1:] + acc[1:] + time_body)
     time = struct.pack("<H", check) + time_body
     fd_id = frame_id(bus_base, node, 4)
     fd = fd_frame(fd_id, struct.pack("<IQ3i3ihB5x", counter, time_ns, *gyro, *accel, temp_q8, status & 0x0F))

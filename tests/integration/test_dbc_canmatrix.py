@@ -26,13 +26,13 @@ def run(*args):
     return subprocess.run(args, check=True, capture_output=True, text=True).stdout
 
 
-def crc16_ccitt_false(data):
-    """The classic sample check, bit by bit from protocol/README.md."""
+def crc16_m17(data):
+    """The classic sample check (CRC-16/M17), bit by bit from protocol/README.md."""
     crc = 0xFFFF
     for byte in data:
         crc ^= byte << 8
         for _ in range(8):
-            crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
+            crc = ((crc << 1) ^ 0x5935) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
     return crc
 
 
@@ -96,7 +96,7 @@ def check_profile(vimu, profile, workdir):
         if status != int(row["status"]) or int(g["Counter"]) != int(row["counter"]):
             raise AssertionError(f"{profile} sample {index}: status/counter differ")
         (_, rate), (_, accel), (time_id, time) = raw[index]
-        check = crc16_ccitt_false(bytes([time_id & 0xFF, time_id >> 8]) + rate[1:] + accel[1:] + time[2:])
+        check = crc16_m17(bytes([time_id & 0xFF, time_id >> 8]) + rate[1:] + accel[1:] + time[2:])
         if int(g["SampleCrc"]) != check:
             raise AssertionError(f"{profile} sample {index}: SampleCrc {int(g['SampleCrc'])} through the DBC, "
                                  f"the spec's CRC-16 gives {check}")

@@ -6,7 +6,9 @@ independent reference (the same-seed clean run, the emulator's own counts, the g
    of both runs kept, one restart, nothing reordered, host times increasing;
 2. random 8-bit corruption of 5 % of the frames over 200,000 samples (classic and FD): no
    accepted sample differs from the clean run, sensor time strictly increasing without a jump,
-   every frame with one verdict and every sample number accounted for;
+   every frame with one verdict and every sample number accounted for; classic with 20 % of
+   the samples carrying 3 flipped bits, and with 1-bit flips under a frozen counter: no accepted
+   sample differs from the clean run (no sample built from two samples' frames);
 3. a host that joins 5 s late, and a host restarted mid-stream: drift within 2 ppm after
    60 s, and no status line valid while more than 50 ppm off;
 4. the noise-free course, 60 s, integrated by the host from the true initial state;
@@ -310,12 +312,34 @@ def four_nodes(vimu, work):
           f"4 nodes, alarms: {[(e['node'], e['event']) for e in events]} (node 2 raised once, nobody cleared)")
 
 
+def mixed_corruption(vimu, work):
+    """Classic: 20 % of the samples with 3 flipped bits in one frame, and 5 % with 1 bit under a
+    frozen counter: every accepted sample equals the clean run's at its sensor time (no wrong
+    values, no sample built from the frames of two), sensor time and values compared."""
+    count = 20000
+    for name, faults in (("flips3", ["corrupt:rate=0.2,bits=3"]),
+                         ("frozen", ["corrupt:rate=0.05,bits=1", "frozen:rate=0.01,length=3"])):
+        clean, bad = os.path.join(work, f"mixed-clean-{name}.log"), os.path.join(work, f"mixed-{name}.log")
+        emulate_log(vimu, "candump:" + clean, "--count", str(count), "--seed", "9")
+        args = ["--count", str(count), "--seed", "9"]
+        for fault in faults:
+            args += ["--inject", fault]
+        emulate_log(vimu, "candump:" + bad, *args)
+        _, clean_rows, _ = decode(vimu, clean, clean + ".json")
+        _, rows, _ = decode(vimu, bad, bad + ".json")
+        reference = {r[3]: r[3:] for r in clean_rows}
+        wrong = [r for r in rows if reference.get(r[3]) != r[3:]]
+        check(len(wrong) == 0 and len(rows) > 0.7 * count,
+              f"classic, {' + '.join(faults)}: {len(rows)} samples accepted, {len(wrong)} differ from the clean run")
+
+
 def main():
     vimu = sys.argv[1]
     with tempfile.TemporaryDirectory() as work:
         restart_in_logs(vimu, work)
         restart_live(vimu, work)
         corruption(vimu, work)
+        mixed_corruption(vimu, work)
         gravity(vimu, work)
         four_nodes(vimu, work)
         late_join_and_host_restart(vimu, work)

@@ -5,7 +5,8 @@
 
 #include <algorithm>
 #include <array>
-#include <initializer_list>
+#include <iterator>
+#include <vector>
 #include <utility>
 
 #include "golden_vectors.hpp"
@@ -275,35 +276,43 @@ TEST(BitFlips, ARateOrAccelFlipThatPassesItsCrc8FailsTheSampleCheck) {
   }
 }
 
-// CRC-16/CCITT-FALSE has Hamming distance 4 over the 176 bits it covers: every error of 1 to
-// 3 bits in the covered RATE, ACCEL and TIME bytes changes it (checked exhaustively, 680,000
-// patterns, against the check the encoder computed).
-TEST(BitFlips, TheSampleCheckCatchesEveryErrorOfUpToThreeBits) {
+// The sample check has Hamming distance 5 over the 192 bits of its codeword (the 160 covered
+// data bits of RATE, ACCEL and TIME, the 16 bits of the TIME id, and the 16 check bits): no error
+// of 1 to 4 bits leaves it intact. The check is linear, so an error pattern goes unnoticed
+// exactly when the XOR of its bits' effects is zero; with each bit's effect measured, weights
+// 1-4 are excluded by: effects non-zero and distinct, pair sums distinct, none equal to an effect.
+TEST(BitFlips, TheSampleCheckCatchesEveryErrorOfUpToFourBits) {
   const auto& g = golden().samples[1];
   const auto frames = golden_sample_frames(g);
-  const std::uint16_t carried = protocol::classic::read_sample_crc(frames[2]);
-  auto bit_of = [](std::size_t i) { return i < 56 ? std::pair{std::size_t{0}, i + 8} : i < 112 ? std::pair{std::size_t{1}, i - 48}
-                                                                                            : std::pair{std::size_t{2}, i - 112 + 16}; };
-  constexpr std::size_t kBits = 56 + 56 + 48;
-  std::size_t patterns = 0, missed = 0;
-  auto check = [&](std::initializer_list<std::size_t> flips) {
-    auto f = frames;
-    for (std::size_t i : flips) {
-      const auto [frame, bit] = bit_of(i);
+  const std::uint16_t clean = protocol::classic::sample_crc(frames[0].data.data(), frames[1].data.data(), frames[2]);
+  ASSERT_EQ(clean, protocol::classic::read_sample_crc(frames[2]));
+  std::vector<std::uint32_t> effect;
+  for (std::size_t frame = 0; frame < 3; ++frame) {
+    for (std::size_t bit = frame == 2 ? 16 : 8; bit < 64; ++bit) {
+      auto f = frames;
       f[frame].data[bit / 8] = static_cast<std::uint8_t>(f[frame].data[bit / 8] ^ (1U << (bit % 8)));
-    }
-    ++patterns;
-    if (protocol::classic::sample_crc(f[0].data.data(), f[1].data.data(), f[2]) == carried) ++missed;
-  };
-  for (std::size_t a = 0; a < kBits; ++a) {
-    check({a});
-    for (std::size_t b = a + 1; b < kBits; ++b) {
-      check({a, b});
-      for (std::size_t c = b + 1; c < kBits; ++c) check({a, b, c});
+      effect.push_back(protocol::classic::sample_crc(f[0].data.data(), f[1].data.data(), f[2]) ^ clean);
     }
   }
-  EXPECT_EQ(patterns, kBits + kBits * (kBits - 1) / 2 + kBits * (kBits - 1) * (kBits - 2) / 6);
-  EXPECT_EQ(missed, 0U);
+  for (unsigned bit = 0; bit < 16; ++bit) {  // the TIME id's two bytes
+    auto f = frames;
+    f[2].id ^= 1U << bit;
+    effect.push_back(protocol::classic::sample_crc(f[0].data.data(), f[1].data.data(), f[2]) ^ clean);
+  }
+  for (unsigned bit = 0; bit < 16; ++bit) effect.push_back(1U << bit);  // a flip of the carried check itself
+  ASSERT_EQ(effect.size(), 192U);
+  std::vector<std::uint32_t> singles(effect), pairs;
+  std::sort(singles.begin(), singles.end());
+  EXPECT_NE(singles.front(), 0U) << "a 1-bit error passes";
+  EXPECT_EQ(std::adjacent_find(singles.begin(), singles.end()), singles.end()) << "a 2-bit error passes";
+  for (std::size_t a = 0; a < effect.size(); ++a) {
+    for (std::size_t b = a + 1; b < effect.size(); ++b) pairs.push_back(effect[a] ^ effect[b]);
+  }
+  std::sort(pairs.begin(), pairs.end());
+  EXPECT_EQ(std::adjacent_find(pairs.begin(), pairs.end()), pairs.end()) << "a 4-bit error passes";
+  std::vector<std::uint32_t> both;
+  std::set_intersection(singles.begin(), singles.end(), pairs.begin(), pairs.end(), std::back_inserter(both));
+  EXPECT_TRUE(both.empty()) << "a 3-bit error passes";
 }
 
 TEST(BitFlips, EveryFdBitFlipIsRejected) {

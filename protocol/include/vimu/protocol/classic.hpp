@@ -3,7 +3,7 @@
 // an INFO frame in three multiplexed pages. RATE, ACCEL and INFO start with CRC-8/SAE-J1850
 // over (id low byte, id high byte, bytes 1..7), after AUTOSAR E2E profile 1, so a frame is
 // bound to its identifier, and the 8-bit counter. TIME starts with the sample check: a
-// CRC-16/CCITT-FALSE over the TIME id and all three frames, which binds TIME to the RATE and
+// CRC-16/M17 over the TIME id and all three frames, which binds TIME to the RATE and
 // ACCEL of its own sample and adds 16 bits to the CRC-8 of each. Byte tables: protocol/README.md.
 #include <array>
 #include <cstdint>
@@ -39,7 +39,7 @@ inline constexpr std::uint8_t kInfoPageByte = 2;
 using SampleFrames = std::array<CanFrame, kFramesPerSample>;
 
 std::uint8_t frame_crc(std::uint32_t id, const std::uint8_t* data);
-// The sample check carried by TIME: CRC-16/CCITT-FALSE over the TIME id (low byte, high byte),
+// The sample check carried by TIME: CRC-16/M17 over the TIME id (low byte, high byte),
 // RATE bytes 1..7, ACCEL bytes 1..7 and TIME bytes 2..7 (22 bytes; about 1,100 instructions on a
 // Cortex-M4). `rate` and `accel` are the frames' data, `time` the TIME frame.
 std::uint16_t sample_crc(const std::uint8_t* rate, const std::uint8_t* accel, const CanFrame& time);

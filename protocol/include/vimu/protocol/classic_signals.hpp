@@ -56,7 +56,7 @@ inline constexpr SignalSpec kSignals[] = {
     {FrameKind::Accel, "AccelY", 32, 16, true, SignalScale::AccelLsb, kNotMultiplexed, "m/s^2", "Specific force along y", ""},
     {FrameKind::Accel, "AccelZ", 48, 16, true, SignalScale::AccelLsb, kNotMultiplexed, "m/s^2", "Specific force along z", ""},
     {FrameKind::Time, "SampleCrc", 0, 16, false, SignalScale::Raw, kNotMultiplexed, "",
-     "CRC-16/CCITT-FALSE over TIME id low, id high, RATE bytes 1-7, ACCEL bytes 1-7, TIME bytes 2-7", ""},
+     "CRC-16/M17 over TIME id low, id high, RATE bytes 1-7, ACCEL bytes 1-7, TIME bytes 2-7", ""},
     {FrameKind::Time, "SensorTime", 16, 32, false, SignalScale::Microseconds, kNotMultiplexed, "s", "Sensor clock, microseconds modulo 2^32", ""},
     {FrameKind::Time, "Temperature", 48, 12, true, SignalScale::TemperatureLsb, kNotMultiplexed, "degC", "Die temperature", ""},
     {FrameKind::Time, "GyroSaturated", 60, 1, false, SignalScale::Raw, kNotMultiplexed, "", "A gyro axis is at full scale", kFlagValues},

@@ -68,6 +68,13 @@ class StreamDecoder {
   }
   // Bytes held for a packet not yet delimited (counted as discarded if the stream ends).
   std::size_t pending() const { return encoded_size_; }
+  // The link broke: the packet under way can never be completed; its bytes are counted as
+  // discarded, so that the next link's first packet is decoded on its own.
+  void discard_pending() {
+    counters_.bytes_discarded += encoded_size_;
+    encoded_size_ = 0;
+    overflowed_ = false;
+  }
   const std::uint8_t* packet() const { return packet_.data(); }
   std::size_t packet_size() const { return packet_size_; }
   const StreamCounters& counters() const { return counters_; }

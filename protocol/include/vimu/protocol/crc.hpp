@@ -1,8 +1,8 @@
 #pragma once
 // The CRCs of the wire format, table-driven with tables built at compile time.
 //   CRC-8/SAE-J1850: poly 0x1D, init 0xFF, no reflection, xorout 0xFF, check 0x4B.
-//   CRC-16/CCITT-FALSE (AUTOSAR E2E profile 5's): poly 0x1021, init 0xFFFF, no reflection,
-//   xorout 0, check 0x29B1; Hamming distance 4 up to 32,751 bits.
+//   CRC-16/M17: poly 0x5935 (Koopman 0xAC9A), init 0xFFFF, no reflection, xorout 0, check
+//   0x772B; Hamming distance 5 up to 241 bits (every error of up to 4 bits is caught).
 //   CRC-32C (Castagnoli): poly 0x1EDC6F41 (reflected 0x82F63B78), init/xorout 0xFFFFFFFF,
 //   reflected in and out, check 0xE3069283.
 // Incremental form (begin/update/finish) because frame CRCs cover the CAN id and then the
@@ -50,7 +50,7 @@ constexpr std::array<std::array<std::uint8_t, 256>, 4> make_crc8_slices(const st
 }
 inline constexpr auto kCrc8SaeJ1850Slices = make_crc8_slices(kCrc8SaeJ1850Table);
 inline constexpr auto kCrc32cTable = make_crc32_reflected_table(0x82F63B78U);
-// CRC-16/CCITT-FALSE a nibble at a time (32 bytes of table): it covers 22 bytes per classic
+// CRC-16/M17 a nibble at a time (32 bytes of table): it covers 22 bytes per classic
 // sample, where a byte table's speed is not needed.
 constexpr std::array<std::uint16_t, 16> make_crc16_nibble_table(std::uint16_t poly) {
   std::array<std::uint16_t, 16> table{};
@@ -63,7 +63,7 @@ constexpr std::array<std::uint16_t, 16> make_crc16_nibble_table(std::uint16_t po
   }
   return table;
 }
-inline constexpr auto kCrc16CcittNibbleTable = make_crc16_nibble_table(0x1021);
+inline constexpr auto kCrc16M17NibbleTable = make_crc16_nibble_table(0x5935);
 
 // CRC-32C a nibble at a time from a 16-entry table (64 bytes instead of 1 KB): what a board
 // with little flash uses (VIMU_PROTOCOL_SMALL_CRC_TABLES, the Cortex-M image); same CRC.
@@ -146,10 +146,10 @@ struct Crc32c {
   }
 };
 
-struct Crc16CcittFalse {
+struct Crc16M17 {
   static constexpr std::uint16_t kInit = 0xFFFF;
   static constexpr std::uint16_t update(std::uint16_t crc, std::uint8_t byte) {
-    const auto& table = crc_detail::kCrc16CcittNibbleTable;
+    const auto& table = crc_detail::kCrc16M17NibbleTable;
     crc = static_cast<std::uint16_t>(table[((crc >> 12U) ^ (byte >> 4U)) & 0x0FU] ^ (crc << 4U));
     return static_cast<std::uint16_t>(table[((crc >> 12U) ^ byte) & 0x0FU] ^ (crc << 4U));
   }
@@ -164,7 +164,7 @@ namespace crc_detail {
 inline constexpr std::uint8_t kCheckInput[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
 static_assert(Crc8SaeJ1850::compute(kCheckInput, 9) == 0x4B, "CRC-8/SAE-J1850 check value");
 static_assert(Crc32c::compute(kCheckInput, 9) == 0xE3069283U, "CRC-32C check value");
-static_assert(Crc16CcittFalse::compute(kCheckInput, 9) == 0x29B1U, "CRC-16/CCITT-FALSE check value");
+static_assert(Crc16M17::compute(kCheckInput, 9) == 0x772BU, "CRC-16/M17 check value");
 constexpr std::uint32_t crc32c_by_nibbles(const std::uint8_t* data, std::size_t size) {
   std::uint32_t crc = Crc32c::kInit;
   for (std::size_t i = 0; i < size; ++i) crc = crc32c_byte_by_nibbles(crc, data[i]);

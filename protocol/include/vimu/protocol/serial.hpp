@@ -30,6 +30,7 @@ class Decoder {
   bool push(std::uint8_t byte, CanFrame& frame);
   DecoderCounters counters() const { return {stream_.counters(), bad_packet_length_}; }
   std::size_t pending() const { return stream_.pending(); }
+  void discard_pending() { stream_.discard_pending(); }  // at a hang-up: the torn packet is lost
 
  private:
   cobs::StreamDecoder<kMaxPacket> stream_{};
