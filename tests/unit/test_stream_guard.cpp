@@ -439,6 +439,36 @@ TEST(ClassicStream, ValueJumpIsRejectedOnACorruptLinkAndAcceptedOnACleanOne) {
   }
 }
 
+// A temperature that passed every check by chance (TIME's sample check resealed): a 32 degC
+// step in one period is held and dropped on a corrupt link; a real step (the next samples agree)
+// is kept.
+TEST(ClassicStream, TemperatureJumpIsRejectedAndARealStepKept) {
+  for (bool real_step : {false, true}) {
+    Harness h(FrameFormat::Classic);
+    for (std::uint32_t k = 0; k < 300; ++k) {
+      SampleRecord s = sample_number(k);
+      s.temperature_degc_q8 = 25 * 256;
+      if (k == 200 || (real_step && k > 200)) s.temperature_degc_q8 = 57 * 256;
+      auto f = h.frames_of(s);
+      if (k == 100) {
+        CanFrame broken = f[1];
+        broken.data[3] ^= 0x10;  // a corruption the CRC catches: the link is a corrupt one
+        h.push(broken);
+        f.erase(f.begin() + 1);
+        for (const auto& frame : f) h.push(frame);
+        continue;
+      }
+      for (const auto& frame : f) h.push(frame);
+    }
+    h.finish();
+    const bool hot_200 = std::any_of(h.out.begin(), h.out.end(), [](const auto& d) {
+      return d.raw.counter == 200U && d.raw.temperature_degc_q8 == 57 * 256;
+    });
+    EXPECT_EQ(hot_200, real_step) << real_step;
+    EXPECT_EQ(h.out.size(), real_step ? 299U : 298U) << real_step;
+  }
+}
+
 TEST(ClassicStream, LevelChangeOnACorruptLinkIsKept) {
   Harness h(FrameFormat::Classic);
   for (std::uint32_t k = 0; k < 300; ++k) {

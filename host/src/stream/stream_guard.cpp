@@ -27,6 +27,9 @@ constexpr std::int32_t kMinTemperatureQ8 = -55 * 256;
 constexpr std::int32_t kMaxTemperatureQ8 = 125 * 256;
 constexpr std::uint64_t kValueWarmupSteps = 64;
 constexpr double kValueFloorQ31 = 64.0 * 65536.0;  // 64 classic LSB: never reject a step below this
+// A die's temperature moves by at most a few degC per second: a 2 degC step between two samples
+// (one or two periods apart) is held as a suspect, like a value jump.
+constexpr std::int32_t kTemperatureStepQ8 = 2 * 256;
 constexpr std::uint64_t kPeriodLearningSteps = 32;
 
 std::uint8_t popcount3(std::uint8_t present) {
@@ -146,6 +149,10 @@ bool StreamGuard::value_check(const protocol::SampleRecord& from, const protocol
     if (step > std::max(options_.value_step_factor * mean_step_q31_[axis], kValueFloorQ31)) {
       bad_kinds = static_cast<std::uint8_t>(bad_kinds | (format_ == FrameFormat::Fd ? kFdSampleBit : axis < 3 ? kRateBit : kAccelBit));
     }
+  }
+  if (std::abs(static_cast<std::int32_t>(to.temperature_degc_q8) - static_cast<std::int32_t>(from.temperature_degc_q8)) >
+      kTemperatureStepQ8) {
+    bad_kinds = static_cast<std::uint8_t>(bad_kinds | (format_ == FrameFormat::Fd ? kFdSampleBit : kTimeBit));
   }
   return bad_kinds == 0;
 }
