@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# How many chance-CRC corruptions get past the stream guard (measured, not asserted): per
+# How many chance-CRC corruptions get past the checks (measured, not asserted): per
 # seed, 200,000 classic samples with 5 % of the frames corrupted by 8 random bit flips
 # (`vimu emulate --inject corrupt:rate=0.05,bits=8`), decoded and compared sample by sample
 # with the clean run of the same seed; prints what was rejected by reason and every accepted
