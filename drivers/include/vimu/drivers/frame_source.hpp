@@ -2,7 +2,7 @@
 // Receiving frames from a link, for `vimu host` and anything else that listens: SocketCAN
 // (kernel receive timestamps; error frames counted; an interface that goes down is reopened),
 // a serial tty or pty (COBS packets; a hang-up is survived by reopening with backoff unless
-// asked to stop), or a candump -L log (its timestamps are the receive times; error and remote
+// asked to stop, and the packet it tore is discarded), or a candump -L log (its timestamps are the receive times; error and remote
 // frames are counted; a torn last line is counted and skipped, a malformed line stops with
 // file:line).
 #include <cstdint>
