@@ -17,6 +17,7 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "io/text_file.hpp"
 #include "vio/vio_files.hpp"
 
 extern char** environ;
@@ -52,10 +53,7 @@ void write_report_file(const std::string& path, const std::string& text) {
     fmt::print("{}", text);
     return;
   }
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  out.close();
-  if (!out) throw std::runtime_error("cannot write " + path);
+  write_text_file(path, text);
 }
 
 // Unit of a term's parameter for a channel measured in `unit` (rad/s, m/s^2 or another).

@@ -12,6 +12,7 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "io/text_file.hpp"
 #include "options/cli.hpp"
 #include "options/vio_options.hpp"
 #include "allan_report.hpp"
@@ -207,10 +208,7 @@ int run_calibrate(const CalibrateSettings& settings) {
   if (!settings.json.empty()) {
     nlohmann::json report = nlohmann::json::parse(json_report(info, reports, {}, files.vio));
     if (chosen.file) report["profile_check"] = check;
-    std::ofstream file(settings.json);
-    file << report.dump(1) << "\n";
-    file.close();
-    if (!file) throw std::runtime_error("cannot write " + settings.json);
+    write_text_file(settings.json, report.dump(1) + "\n");
   }
   if (!settings.out_dir.empty()) fmt::print("wrote {0}/imu.yaml, {0}/allan.json, {0}/allan_*.csv, {0}/allan.png\n", settings.out_dir);
   return kExitOk;

@@ -5,6 +5,7 @@
 
 #include <fmt/core.h>
 
+#include "io/text_file.hpp"
 #include "commands.hpp"
 #include "dbc_writer.hpp"
 #include "node_options.hpp"
@@ -35,10 +36,7 @@ Command add_dbc_command(cli::App& app) {
               fmt::print("{}", text);
               return kExitOk;
             }
-            std::ofstream file(settings->output, std::ios::binary);
-            file << text;
-            file.close();
-            if (!file) throw std::runtime_error("cannot write " + settings->output);
+            write_text_file(settings->output, text);
             return kExitOk;
           }};
 }

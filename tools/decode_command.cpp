@@ -12,6 +12,7 @@
 #include <fmt/ostream.h>
 #include <nlohmann/json.hpp>
 
+#include "io/text_file.hpp"
 #include "commands.hpp"
 #include "io/path_guard.hpp"
 #include "node_options.hpp"
@@ -233,10 +234,7 @@ int run_decode(const DecodeSettings& settings) {
   report["foreign_frames"] = decoder.foreign_frames();
   add_link_report(report, name, lines, serial_counters);
   if (!settings.summary_json.empty()) {
-    std::ofstream summary(settings.summary_json);
-    summary << report.dump(2) << '\n';
-    summary.close();  // a full disk shows at the flush
-    if (!summary) throw std::runtime_error("cannot write " + settings.summary_json);
+    write_text_file(settings.summary_json, report.dump(2) + "\n");
   }
   if (report["nodes"].empty()) return say_nothing_decoded(name, settings, decoder, lines, serial_counters);
   if (decoded == 0) {

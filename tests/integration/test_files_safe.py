@@ -3,7 +3,9 @@
 device and inode, however spelt: ./, a symbolic link, a log folder's own file) is refused with
 the input untouched; a host log folder holding an earlier session is refused, and --force
 replaces that session whole (no file of it left beside the new one); past a file-size limit
-(ulimit -f) every command says which file and exits 1 instead of dying by SIGXFSZ. The
+(ulimit -f) every command says which file and exits 1 instead of dying by SIGXFSZ; a report,
+DBC or YAML output that cannot be written whole leaves the file it would replace as it was (no
+partial file, no temporary left), and a device such as /dev/null is written, not replaced. The
 witnesses are the files' bytes before and after and the exit codes.
 
 Usage: test_files_safe.py VIMU"""
@@ -133,6 +135,30 @@ def size_limit(vimu, log):
               f"{name} past ulimit -f 100: exit {result.returncode} with the file named -> {result.stderr.strip()[-90:]}")
 
 
+def whole_or_nothing(vimu, log):
+    big = os.path.join(WORK, "big.log")
+    run([vimu, "emulate", "--fast", "--count", "2000", "--node", "0", "--link", "candump:" + big])
+    for name, args, output in (("dbc -o", ["dbc", "-o", "kept.dbc"], "kept.dbc"),
+                               ("decode --summary-json", ["decode", "-q", big, "--summary-json", "kept.json"], "kept.json"),
+                               ("allan --json", ["allan", big, "--json", "kept-allan.json"],
+                                "kept-allan.json")):
+        path = os.path.join(WORK, output)
+        with open(path, "w") as f:
+            f.write("the user's own file\n")
+        before = digest(path)
+        limited = run([vimu] + args, limit_kib=1)
+        leftovers = [f for f in os.listdir(WORK) if ".vimu-tmp-" in f]
+        check(limited.returncode == 1 and "cannot write" in limited.stderr and digest(path) == before and not leftovers,
+              f"{name} past ulimit -f 1: exit {limited.returncode}, the file it would replace unchanged "
+              f"({digest(path) == before}), temporaries left {leftovers}: {limited.stderr.strip()[-70:]}")
+        done = run([vimu] + args)
+        check(done.returncode == 0 and digest(path) != before and os.path.getsize(path) > 1024,
+              f"{name}: replaced whole when it can be written ({os.path.getsize(path)} bytes)")
+    null = run([vimu, "dbc", "-o", "/dev/null"])
+    check(null.returncode == 0 and os.path.exists("/dev/null") and not os.path.isfile("/dev/null"),
+          "dbc -o /dev/null: written, the device left a device")
+
+
 def main():
     vimu = os.path.abspath(sys.argv[1])
     try:
@@ -143,6 +169,7 @@ def main():
         host_sessions(vimu, log, node3_log)
         dataset_folders(vimu)
         size_limit(vimu, log)
+        whole_or_nothing(vimu, log)
     finally:
         shutil.rmtree(WORK, ignore_errors=True)
     return finish()

@@ -9,6 +9,7 @@
 #include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
 
+#include "io/text_file.hpp"
 #include "fixed_point_convert.hpp"
 
 namespace vimu::tools {
@@ -306,10 +307,7 @@ void write_profile_file(const std::string& path, const ProfileDescription& p) {
   emit_sensor(out, "gyro", p.gyro, kGyroUnits);
   emit_sensor(out, "accel", p.accel, kAccelUnits);
   out << YAML::EndMap;
-  std::ofstream file(path);
-  file << out.c_str() << "\n";
-  file.close();
-  if (!file) throw std::runtime_error("cannot write " + path);
+  write_text_file(path, std::string(out.c_str()) + "\n");
 }
 
 firmware::ImuConfig config_from_profile_file(const ProfileDescription& p, const std::string& path) {
