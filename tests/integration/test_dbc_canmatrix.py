@@ -17,6 +17,8 @@ import tempfile
 logging.disable(logging.WARNING)  # canmatrix warns about formats it cannot load (ldf, xls)
 import canmatrix  # noqa: E402
 import canmatrix.formats  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "golden"))
+from make_golden import crc16_m17  # noqa: E402  (the bitwise reference CRC)
 
 PROFILES = ["course", "euroc-adis16448", "icm-42688-p", "bmi088"]
 SAMPLES = 1500
@@ -24,16 +26,6 @@ SAMPLES = 1500
 
 def run(*args):
     return subprocess.run(args, check=True, capture_output=True, text=True).stdout
-
-
-def crc16_m17(data):
-    """The classic sample check (CRC-16/M17), bit by bit from protocol/README.md."""
-    crc = 0xFFFF
-    for byte in data:
-        crc ^= byte << 8
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x5935) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
-    return crc
 
 
 def close(a, b, tolerance=1e-12):

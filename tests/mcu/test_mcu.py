@@ -105,18 +105,26 @@ def check_float_guard(root, work):
           "the ARM float guard refuses a file using double: " + (guard.stderr.strip().splitlines() or ["(no message)"])[-1][:160])
 
 
-def live_pty(vimu, mcu, work, seconds):
-    count = 200 * seconds
-    folder = os.path.join(work, "live")
-    image = subprocess.Popen([mcu, "--link", "pty", "--count", str(count), "--motion", "course", "--seed", "5"],
+def start_paced_image(mcu, count, seed, what):
+    """tools/mcu.sh --link pty: the image and its pty's path, or (None, None) with a failed check."""
+    image = subprocess.Popen([mcu, "--link", "pty", "--count", str(count), "--motion", "course", "--seed", str(seed)],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     line = image.stdout.readline().split()
     if len(line) != 2 or line[0] != "pty":
         image.kill()
-        check(False, f"live: tools/mcu.sh --link pty named no pty ({line})")
+        check(False, f"{what}: tools/mcu.sh --link pty named no pty ({line})")
+        return None, None
+    return image, line[1]
+
+
+def live_pty(vimu, mcu, work, seconds):
+    count = 200 * seconds
+    folder = os.path.join(work, "live")
+    image, pty = start_paced_image(mcu, count, 5, "live")
+    if image is None:
         return
     started = time.monotonic()
-    host = run([vimu, "host", "--link", "serial:" + line[1], "--exit-on-hangup", "--log-dir", folder, "-q",
+    host = run([vimu, "host", "--link", "serial:" + pty, "--exit-on-hangup", "--log-dir", folder, "-q",
                 "--status", os.path.join(folder, "status.jsonl")], text=True, timeout=seconds + 120)
     elapsed = time.monotonic() - started
     image.wait(timeout=30)
@@ -130,14 +138,10 @@ def live_pty(vimu, mcu, work, seconds):
 
 def late_reader_pty(vimu, mcu, work):
     count = 400  # 2 s at 200 Hz, more than the pty's 4 KiB queue holds
-    image = subprocess.Popen([mcu, "--link", "pty", "--count", str(count), "--motion", "course", "--seed", "8"],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    line = image.stdout.readline().split()
-    if len(line) != 2 or line[0] != "pty":
-        image.kill()
-        check(False, f"late reader: tools/mcu.sh --link pty named no pty ({line})")
+    image, pty = start_paced_image(mcu, count, 8, "late reader")
+    if image is None:
         return
-    reader = os.open(line[1], os.O_RDONLY | os.O_NOCTTY)
+    reader = os.open(pty, os.O_RDONLY | os.O_NOCTTY)
     subprocess.run(["stty", "raw", "-echo"], stdin=reader, check=False)
     # A slow reader (one read per 0.3 s: slower than the stream, so the image waits on the full
     # queue) is asleep when the last byte goes in.
