@@ -1,6 +1,7 @@
 // A serial link that hangs up and comes back, cut at every byte of a packet: the frames
 // received are exactly the ones sent whole, on either side of the cut (the torn packet must
-// not swallow the first packet of the next connection). A FIFO stands in for the device: its
+// not swallow the first packet of the next connection), and the receiver's sample counter
+// counts exactly the samples not received as lost. A FIFO stands in for the device: its
 // writer closing is the hang-up, and the reader reopens the same path.
 #include <gtest/gtest.h>
 
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "vimu/drivers/frame_source.hpp"
+#include "vimu/host/bus_decoder.hpp"
 #include "vimu/protocol/fd.hpp"
 #include "vimu/protocol/serial.hpp"
 
@@ -96,6 +98,15 @@ TEST(SerialSource, AHangUpAtEveryByteOfAPacketLosesOnlyTheFramesNotSentWhole) {
     }
     writer.join();
     ASSERT_EQ(received.size(), expected.size()) << "cut after byte " << cut;
+    host::BusDecoder::Options options;
+    options.fallback_info = protocol::DeviceInfo{};
+    options.fallback_info->output_rate_hz = 200;
+    host::BusDecoder decoder(options, [](const host::DecodedSample&) {});
+    for (const auto& frame : received) decoder.push(frame, 0);
+    decoder.finish();
+    const auto& counters = decoder.fd_counters(0);
+    EXPECT_EQ(counters.samples_complete, expected.size()) << "cut after byte " << cut;
+    EXPECT_EQ(counters.samples_lost + counters.samples_incomplete, kGap + 1U) << "cut after byte " << cut;
     for (std::size_t i = 0; i < expected.size(); ++i) {
       EXPECT_EQ(received[i].id, expected[i].id) << cut;
       EXPECT_EQ(received[i].data, expected[i].data) << "cut after byte " << cut << ", frame " << i;
