@@ -101,13 +101,10 @@ void print_counters(const char* link, std::uint8_t node, const host::stream::Str
 protocol::serial::DecoderCounters read_serial(std::istream& in, host::BusDecoder& decoder) {
   protocol::serial::Decoder serial;
   protocol::CanFrame frame;
-  std::vector<char> block(1U << 16);  // a byte-at-a-time istream read costs 6 s per GB
-  while (in) {
-    in.read(block.data(), static_cast<std::streamsize>(block.size()));
-    const auto got = static_cast<std::size_t>(in.gcount());
-    for (std::size_t i = 0; i < got; ++i) {
-      if (serial.push(static_cast<std::uint8_t>(block[i]), frame)) decoder.push(frame);
-    }
+  // Byte by byte: a block read (istream::read) loses the whole block when a pty hangs up in it.
+  char byte = 0;
+  while (in.get(byte)) {
+    if (serial.push(static_cast<std::uint8_t>(byte), frame)) decoder.push(frame);
   }
   protocol::serial::DecoderCounters counters = serial.counters();
   counters.cobs.bytes_discarded += serial.pending();
