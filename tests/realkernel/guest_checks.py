@@ -265,6 +265,9 @@ def main():
     sh(f"{vimu} decode -q --summary-json {summary} {SCRATCH}/four.log")
     nodes = json.load(open(summary))["nodes"] if os.path.exists(summary) else {}
     decoded = {n: sum(nodes.get(str(n), {}).get(e, {}).get("samples_complete", 0) for e in ("classic", "fd")) for n in range(4)}
+    # Samples the receiver saw missing (a gap in the counter); a loss at the very end shows in none.
+    gaps = {n: sum(nodes.get(str(n), {}).get(e, {}).get(k, 0) for e in ("classic", "fd")
+                   for k in ("samples_lost", "samples_incomplete")) for n in range(4)}
     logged = {n: len([line for line in open(f"{SCRATCH}/four/imu{n}.csv") if not line.startswith("#")])
               if os.path.exists(f"{SCRATCH}/four/imu{n}.csv") else 0 for n in range(4)}
     finals = {}
@@ -283,7 +286,7 @@ def main():
     explained = missing == 0 or (min(sent_dropped.values()) >= 0 and sum(sent_dropped.values()) + kernel_dropped >= missing)
     check(agree and explained,
           f"4 nodes on vcan0 ({four_samples} samples each): decode {decoded}, host logs {logged}, status {finals}; "
-          f"frames dropped by the emulators {sent_dropped}, by the kernel {kernel_dropped}")
+          f"frames dropped by the emulators {sent_dropped}, by the kernel {kernel_dropped}; gaps seen by decode {gaps}")
 
     # Link down and up under a running host and emulator: both survive, the gap is counted.
     # The host runs until the emulator has finished (a fixed --duration raced the emulator's
