@@ -8,6 +8,7 @@ add_library(vimu_drivers STATIC
   src/gpio/sync_signals.cpp
   src/link_spec.cpp
   src/realtime.cpp
+  src/text_file.cpp
   src/serial/serial_link.cpp
   src/socketcan/socketcan_link.cpp)
 add_library(vimu::drivers ALIAS vimu_drivers)

@@ -37,7 +37,6 @@ add_executable(vimu
   io/bag_output.cpp
   io/input_file.cpp
   io/path_guard.cpp
-  io/text_file.cpp
   io/output_folder.cpp
   host/session_folder.cpp
   io/mcap_compression.cpp
@@ -69,7 +68,7 @@ install(FILES allan_plot.py integration_plot.py trajectory_plot.py DESTINATION $
 # other file's function).
 set_target_properties(vimu PROPERTIES UNITY_BUILD_MODE GROUP)
 set(vimu_unity_groups
-  "integrate_command.cpp io/bag_output.cpp io/input_file.cpp io/mcap_compression.cpp io/output_folder.cpp io/path_guard.cpp io/text_file.cpp profile/profile_file.cpp profile/profile_model.cpp profile/twin_profile.cpp pattern_command.cpp plot_command.cpp synth/camera_output.cpp synth/camera_rig.cpp synth/euroc_dataset.cpp synth/imu_comparison.cpp synth/png_file.cpp synth/synth_bag.cpp synth/synth_cameras.cpp synth/synth_command.cpp synth/synth_motion.cpp test_pattern.cpp vio/vio_files.cpp calibrate_command.cpp"
+  "integrate_command.cpp io/bag_output.cpp io/input_file.cpp io/mcap_compression.cpp io/output_folder.cpp io/path_guard.cpp profile/profile_file.cpp profile/profile_model.cpp profile/twin_profile.cpp pattern_command.cpp plot_command.cpp synth/camera_output.cpp synth/camera_rig.cpp synth/euroc_dataset.cpp synth/imu_comparison.cpp synth/png_file.cpp synth/synth_bag.cpp synth/synth_cameras.cpp synth/synth_command.cpp synth/synth_motion.cpp test_pattern.cpp vio/vio_files.cpp calibrate_command.cpp"
   "main.cpp allan_command.cpp allan_json.cpp allan_pipeline.cpp allan_report.cpp allan_vio.cpp busload_command.cpp dbc_command.cpp dbc_writer.cpp decode_command.cpp demo_command.cpp emulate/emulate_command.cpp emulate/emulate_settings.cpp host/host_command.cpp host/host_sinks.cpp host/session_folder.cpp host/initial_state.cpp host/metrics_server.cpp")
 set(group_index 0)
 foreach(group IN LISTS vimu_unity_groups)

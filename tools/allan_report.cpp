@@ -17,8 +17,8 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "io/text_file.hpp"
 #include "vio/vio_files.hpp"
+#include "vimu/drivers/text_file.hpp"
 
 extern char** environ;
 
@@ -53,7 +53,7 @@ void write_report_file(const std::string& path, const std::string& text) {
     fmt::print("{}", text);
     return;
   }
-  write_text_file(path, text);
+  drivers::write_text_file(path, text);
 }
 
 // Unit of a term's parameter for a channel measured in `unit` (rad/s, m/s^2 or another).

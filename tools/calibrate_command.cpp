@@ -12,7 +12,6 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "io/text_file.hpp"
 #include "options/cli.hpp"
 #include "options/vio_options.hpp"
 #include "allan_report.hpp"
@@ -22,6 +21,7 @@
 #include "profile/profile_choice.hpp"
 #include "profile/profile_model.hpp"
 #include "profile_option.hpp"
+#include "vimu/drivers/text_file.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
 #include "vimu/host/allan/block_likelihood.hpp"
 #include "vimu/host/daemon/status.hpp"
@@ -208,7 +208,7 @@ int run_calibrate(const CalibrateSettings& settings) {
   if (!settings.json.empty()) {
     nlohmann::json report = nlohmann::json::parse(json_report(info, reports, {}, files.vio));
     if (chosen.file) report["profile_check"] = check;
-    write_text_file(settings.json, report.dump(1) + "\n");
+    drivers::write_text_file(settings.json, report.dump(1) + "\n");
   }
   if (!settings.out_dir.empty()) fmt::print("wrote {0}/imu.yaml, {0}/allan.json, {0}/allan_*.csv, {0}/allan.png\n", settings.out_dir);
   return kExitOk;

@@ -5,11 +5,11 @@
 
 #include <fmt/core.h>
 
-#include "io/text_file.hpp"
 #include "commands.hpp"
 #include "dbc_writer.hpp"
 #include "node_options.hpp"
 #include "profile_option.hpp"
+#include "vimu/drivers/text_file.hpp"
 
 namespace vimu::tools {
 
@@ -36,7 +36,7 @@ Command add_dbc_command(cli::App& app) {
               fmt::print("{}", text);
               return kExitOk;
             }
-            write_text_file(settings->output, text);
+            drivers::write_text_file(settings->output, text);
             return kExitOk;
           }};
 }

@@ -13,13 +13,13 @@
 #include <fmt/ostream.h>
 #include <nlohmann/json.hpp>
 
-#include "io/text_file.hpp"
 #include "commands.hpp"
 #include "io/path_guard.hpp"
 #include "node_options.hpp"
 #include "profile_option.hpp"
 #include "io/input_file.hpp"
 #include "vimu/drivers/candump_log.hpp"
+#include "vimu/drivers/text_file.hpp"
 #include "vimu/host/text/line_reader.hpp"
 #include "vimu/host/bus_decoder.hpp"
 #include "vimu/protocol/serial.hpp"
@@ -236,7 +236,7 @@ int run_decode(const DecodeSettings& settings) {
   report["foreign_frames"] = decoder.foreign_frames();
   add_link_report(report, name, lines, serial_counters);
   if (!settings.summary_json.empty()) {
-    write_text_file(settings.summary_json, report.dump(2) + "\n");
+    drivers::write_text_file(settings.summary_json, report.dump(2) + "\n");
   }
   if (report["nodes"].empty()) return say_nothing_decoded(name, settings, decoder, lines, serial_counters);
   if (decoded == 0) {

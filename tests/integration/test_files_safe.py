@@ -4,7 +4,7 @@ device and inode, however spelt: ./, a symbolic link, a log folder's own file) i
 the input untouched; a host log folder holding an earlier session is refused, and --force
 replaces that session whole (no file of it left beside the new one); past a file-size limit
 (ulimit -f) every command says which file and exits 1 instead of dying by SIGXFSZ; a report,
-DBC or YAML output that cannot be written whole leaves the file it would replace as it was (no
+DBC or YAML output (decode, dbc, allan, emulate's report) that cannot be written whole leaves the file it would replace as it was (no
 partial file, no temporary left), and a device such as /dev/null is written, not replaced. The
 witnesses are the files' bytes before and after and the exit codes.
 
@@ -141,7 +141,9 @@ def whole_or_nothing(vimu, log):
     for name, args, output in (("dbc -o", ["dbc", "-o", "kept.dbc"], "kept.dbc"),
                                ("decode --summary-json", ["decode", "-q", big, "--summary-json", "kept.json"], "kept.json"),
                                ("allan --json", ["allan", big, "--json", "kept-allan.json"],
-                                "kept-allan.json")):
+                                "kept-allan.json"),
+                               ("emulate --report-json", ["emulate", "--fast", "--count", "10", "--link", "candump:/dev/null",
+                                                          "--report-json", "kept-report.json"], "kept-report.json")):
         path = os.path.join(WORK, output)
         with open(path, "w") as f:
             f.write("the user's own file\n")

@@ -9,8 +9,8 @@
 #include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
 
-#include "io/text_file.hpp"
 #include "fixed_point_convert.hpp"
+#include "vimu/drivers/text_file.hpp"
 
 namespace vimu::tools {
 namespace {
@@ -307,7 +307,7 @@ void write_profile_file(const std::string& path, const ProfileDescription& p) {
   emit_sensor(out, "gyro", p.gyro, kGyroUnits);
   emit_sensor(out, "accel", p.accel, kAccelUnits);
   out << YAML::EndMap;
-  write_text_file(path, std::string(out.c_str()) + "\n");
+  drivers::write_text_file(path, std::string(out.c_str()) + "\n");
 }
 
 firmware::ImuConfig config_from_profile_file(const ProfileDescription& p, const std::string& path) {

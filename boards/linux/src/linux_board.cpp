@@ -20,6 +20,7 @@
 #include "vimu/drivers/candump_writer.hpp"
 #include "vimu/drivers/gpio/gpiod_lines.hpp"
 #include "vimu/drivers/gpio/sync_signals.hpp"
+#include "vimu/drivers/text_file.hpp"
 #include "vimu/drivers/realtime.hpp"
 #include "vimu/drivers/serial/serial_link.hpp"
 #include "vimu/drivers/socketcan/socketcan_link.hpp"
@@ -304,10 +305,7 @@ int run(firmware::ImuConfig config, const RunSettings& settings, TruthFeed* feed
                                          {"caught_up", caught_up},
                                          {"feed_underruns", imu.feed_underruns()},
                                          {"injected", injected}};
-    std::ofstream report(settings.report_json);
-    report << json.dump(2) << '\n';
-    report.close();  // a full disk shows at the flush
-    if (!report) throw std::runtime_error("cannot write " + settings.report_json);
+    drivers::write_text_file(settings.report_json, json.dump(2) + "\n");
   }
   return c.frames_dropped > 0 && settings.fail_on_drop ? 1 : 0;
 }

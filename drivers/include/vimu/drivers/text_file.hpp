@@ -6,10 +6,10 @@
 #include <string>
 #include <string_view>
 
-namespace vimu::tools {
+namespace vimu::drivers {
 
 // Throws std::runtime_error "cannot write PATH: REASON"; the temporary file is removed then.
 // Cost: one write of `text`, one rename.
 void write_text_file(const std::string& path, std::string_view text);
 
-}  // namespace vimu::tools
+}  // namespace vimu::drivers

@@ -1,4 +1,4 @@
-#include "io/text_file.hpp"
+#include "vimu/drivers/text_file.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -9,7 +9,7 @@
 #include <cstring>
 #include <stdexcept>
 
-namespace vimu::tools {
+namespace vimu::drivers {
 namespace {
 
 [[noreturn]] void fail(const std::string& path, int error) {
@@ -55,4 +55,4 @@ void write_text_file(const std::string& path, std::string_view text) {
   }
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::drivers
