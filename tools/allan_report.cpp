@@ -11,7 +11,6 @@
 #include <limits>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 
 #include <fmt/core.h>

@@ -6,7 +6,6 @@
 // structure.
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 
 #include <fmt/core.h>

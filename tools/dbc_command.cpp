@@ -1,6 +1,5 @@
 // vimu dbc: print the DBC for a profile (protocol/vimu.dbc is the default profile's).
 #include <cstdio>
-#include <fstream>
 #include <stdexcept>
 
 #include <fmt/core.h>

@@ -1,8 +1,6 @@
 // vimu decode: candump -L log lines, bare cansend-style frames, or a serial byte stream in;
 // verified samples in SI units out, with every frame's verdict counted.
 #include <cstdio>
-#include <fstream>
-#include <vector>
 #include <iostream>
 #include <memory>
 #include <optional>

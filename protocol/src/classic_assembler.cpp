@@ -46,6 +46,12 @@ Assembler::Group& Assembler::open_group(std::uint8_t counter) {
   return *slot;
 }
 
+// Keeps a frame's bytes (and its counter) as the last of its kind.
+void Assembler::remember(LastFrame& slot, std::uint8_t counter, const CanFrame& frame) {
+  slot = {true, counter, {}};
+  std::copy_n(frame.data.begin(), kFrameLength, slot.bytes.begin());
+}
+
 void Assembler::fill(Group& group, const CanFrame& frame, FrameKind kind) {
   switch (kind) {
     case FrameKind::Rate: std::copy_n(frame.data.begin(), kFrameLength, group.rate_bytes.begin()); break;
@@ -163,8 +169,7 @@ FrameVerdict Assembler::push_time(const CanFrame& frame) {
     return own_pair_waiting ? FrameVerdict::Corrupted : FrameVerdict::Unverified;
   }
   ++frames_in_;
-  last = {true, 0, {}};
-  std::copy_n(frame.data.begin(), kFrameLength, last.bytes.begin());
+  remember(last, 0, frame);
   fill(*group, frame, FrameKind::Time);
   age_groups(group);
   close_opened_before(group->opened);
@@ -183,8 +188,7 @@ FrameVerdict Assembler::push(const CanFrame& frame) {
   if (check.kind == FrameKind::Info) {
     // A changed INFO under a repeated counter is judged by the stream guard (a sender that
     // restarts within its first second repeats INFO counters with a new configuration).
-    last = {true, check.counter, {}};
-    for (std::size_t i = 0; i < kFrameLength; ++i) last.bytes[i] = frame.data[i];
+    remember(last, check.counter, frame);
     StreamEvent event;
     event.kind = StreamEventKind::Info;
     event.format = FrameFormat::Classic;
@@ -201,9 +205,7 @@ FrameVerdict Assembler::push(const CanFrame& frame) {
     // place and the stream guard must judge them apart; after the group closed, the sender's
     // counter is frozen.
     if (group == nullptr || (group->present & kind_bit(check.kind)) == 0) {
-      LastFrame& stale = stale_[check.kind == FrameKind::Rate ? 0 : 1];
-      stale = {true, check.counter, {}};
-      std::copy_n(frame.data.begin(), kFrameLength, stale.bytes.begin());
+      remember(stale_[check.kind == FrameKind::Rate ? 0 : 1], check.counter, frame);
       return FrameVerdict::Stale;
     }
     emit_fragment(*group);
@@ -213,8 +215,7 @@ FrameVerdict Assembler::push(const CanFrame& frame) {
     group = nullptr;
   }
   ++frames_in_;
-  last = {true, check.counter, {}};
-  for (std::size_t i = 0; i < kFrameLength; ++i) last.bytes[i] = frame.data[i];
+  remember(last, check.counter, frame);
   if (group == nullptr) group = &open_group(check.counter);
   fill(*group, frame, check.kind);
   age_groups(group);

@@ -63,6 +63,7 @@ class Assembler {
   static constexpr std::uint8_t kCompleteMask =
       kind_bit(FrameKind::Rate) | kind_bit(FrameKind::Accel) | kind_bit(FrameKind::Time);
 
+  static void remember(LastFrame& slot, std::uint8_t counter, const CanFrame& frame);
   FrameVerdict repeat_verdict(const CanFrame& frame, FrameKind kind, std::uint8_t counter) const;
   FrameVerdict push_time(const CanFrame& frame);
   Group* bind_time(const CanFrame& frame, bool& own_pair_waiting);
