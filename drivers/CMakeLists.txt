@@ -27,3 +27,11 @@ message(STATUS "vimu: libgpiod ${GPIOD_VERSION} (VIMU_LIBGPIOD_V2=${VIMU_LIBGPIO
 set_source_files_properties(src/gpio/gpiod_lines.cpp PROPERTIES COMPILE_DEFINITIONS VIMU_LIBGPIOD_V2=${VIMU_LIBGPIOD_V2})
 target_link_libraries(vimu_drivers PUBLIC vimu_protocol PRIVATE PkgConfig::GPIOD $<BUILD_INTERFACE:vimu_warnings>)
 set_target_properties(vimu_drivers PROPERTIES EXPORT_NAME drivers POSITION_INDEPENDENT_CODE ON)
+
+# vimu_drivers_http: the host's HTTP endpoint (Debian's cpp-httplib). A target of its own so
+# that vimu::drivers does not need cpp-httplib; used by the vimu program, not installed.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(Threads REQUIRED)
+add_library(vimu_drivers_http STATIC http/metrics_server.cpp)
+target_include_directories(vimu_drivers_http PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/http/include)
+target_link_libraries(vimu_drivers_http PRIVATE PkgConfig::HTTPLIB Threads::Threads $<BUILD_INTERFACE:vimu_warnings>)

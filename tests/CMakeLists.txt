@@ -24,6 +24,7 @@ if(VIMU_BUILD_TESTS)
     unit/test_golden.cpp
     unit/test_host_daemon.cpp
     unit/test_line_reader.cpp
+    unit/test_metrics_server.cpp
     unit/test_links.cpp
     unit/test_serial_reconnect.cpp
     unit/test_motion.cpp
@@ -38,7 +39,7 @@ if(VIMU_BUILD_TESTS)
   target_compile_definitions(vimu_unit_tests PRIVATE
     VIMU_EXPECTED_GPIOD_API="$<IF:$<BOOL:${VIMU_LIBGPIOD_V2}>,2.x,1.x>"
     VIMU_GOLDEN_FILE="${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_frames.txt")
-  target_link_libraries(vimu_unit_tests PRIVATE vimu_host vimu_drivers vimu_board_common vimu_firmware vimu_protocol GTest::gtest_main vimu_warnings)
+  target_link_libraries(vimu_unit_tests PRIVATE vimu_host vimu_drivers vimu_drivers_http vimu_board_common vimu_firmware vimu_protocol GTest::gtest_main vimu_warnings)
   gtest_discover_tests(vimu_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
   # The core as the Cortex-M image builds it (portable 128-bit type, small capacities), on x86.

@@ -6,7 +6,7 @@
 #include <memory>
 #include <string>
 
-#include "metrics_server.hpp"
+#include "vimu/drivers/http/metrics_server.hpp"
 #include "vimu/host/daemon/status.hpp"
 #include "vimu/host/logging/durable_log.hpp"
 
@@ -38,7 +38,7 @@ class MetricsSink final : public host::daemon::StatusSink {
   void publish(const host::daemon::HostStatus& status) override;
 
  private:
-  MetricsServer server_;
+  drivers::http::MetricsServer server_;
 };
 
 class AlarmLogSink final : public host::daemon::StatusSink {
