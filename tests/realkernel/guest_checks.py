@@ -287,6 +287,14 @@ def main():
     check(agree and explained,
           f"4 nodes on vcan0 ({four_samples} samples each): decode {decoded}, host logs {logged}, status {finals}; "
           f"frames dropped by the emulators {sent_dropped}, by the kernel {kernel_dropped}; gaps seen by decode {gaps}")
+    if missing:  # where the loss was (start, middle or end of a stream) and what the qdisc saw
+        ends = {}
+        for row in sh(f"{vimu} decode --format csv {SCRATCH}/four.log").stdout.splitlines()[1:]:
+            fields = row.split(",")
+            first_last = ends.setdefault(fields[0], [fields[2], fields[2], 0])
+            first_last[1], first_last[2] = fields[2], first_last[2] + 1
+        print(f"     counters per node (first, last, samples): {ends}", flush=True)
+        print("     " + sh("tc -s qdisc show dev vcan0").stdout.replace("\n", " "), flush=True)
 
     # Link down and up under a running host and emulator: both survive, the gap is counted.
     # The host runs until the emulator has finished (a fixed --duration raced the emulator's
