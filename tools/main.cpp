@@ -7,9 +7,30 @@
 #include <new>
 #include <string>
 
+#include <stdio_ext.h>
+#include <unistd.h>
+
+#include <system_error>
+
 #include <fmt/core.h>
 
 #include "commands.hpp"
+#include "vimu/drivers/text_file.hpp"
+
+namespace {
+
+// Output lost on a full disk, past a file-size limit or on a closed pipe is a failure, not a
+// success; a redirected file is cut back to its last whole line (what stdio still holds is
+// dropped). A command writing binary records to the standard output cuts them itself and
+// clears the error.
+int standard_output_failed(const std::string& command, int error) {
+  __fpurge(stdout);
+  vimu::drivers::cut_to_last_record(STDOUT_FILENO);
+  fmt::print(stderr, "vimu {}: cannot write the standard output: {}\n", command, std::strerror(error));
+  return vimu::tools::kExitFailure;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // Past a file-size limit (ulimit -f) a write fails with EFBIG and is reported like a full
@@ -49,15 +70,15 @@ int main(int argc, char** argv) {
     if (command.subcommand->parsed()) {
       try {
         const int status = command.run();
-        // Output lost on a full disk or a closed pipe is a failure, not a success.
-        if (std::fflush(stdout) != 0 || std::ferror(stdout) != 0) {
-          fmt::print(stderr, "vimu {}: cannot write the standard output: {}\n", command.subcommand->get_name(), std::strerror(errno));
-          return vimu::tools::kExitFailure;
-        }
+        if (std::fflush(stdout) != 0 || std::ferror(stdout) != 0) return standard_output_failed(command.subcommand->get_name(), errno);
         return status;
       } catch (const std::bad_alloc&) {
         fmt::print(stderr, "vimu {}: out of memory (the input or the settings need more than this machine has)\n",
                    command.subcommand->get_name());
+        return vimu::tools::kExitFailure;
+      } catch (const std::system_error& error) {
+        if (std::ferror(stdout) != 0) return standard_output_failed(command.subcommand->get_name(), error.code().value());
+        fmt::print(stderr, "vimu {}: {}\n", command.subcommand->get_name(), error.what());
         return vimu::tools::kExitFailure;
       } catch (const std::exception& error) {
         fmt::print(stderr, "vimu {}: {}\n", command.subcommand->get_name(), error.what());

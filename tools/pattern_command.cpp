@@ -1,6 +1,11 @@
 // vimu pattern: write a deterministic test pattern as vimu frames (candump -L log, or a
 // serial byte stream), for trying decoders and CAN tools before or without the emulator.
+#include <stdio_ext.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -15,6 +20,7 @@
 #include "profile_option.hpp"
 #include "test_pattern.hpp"
 #include "vimu/drivers/candump_log.hpp"
+#include "vimu/drivers/text_file.hpp"
 #include "vimu/protocol/classic.hpp"
 #include "vimu/protocol/fd.hpp"
 #include "vimu/protocol/serial.hpp"
@@ -85,7 +91,20 @@ int run_pattern(const PatternSettings& settings) {
     }
   }
   out->flush();
-  if (!*out) throw std::runtime_error("write failed for " + settings.output);
+  if (!*out) {
+    const int error = errno == EFBIG || errno == ENOSPC || errno == EIO ? errno : 0;
+    const char delimiter = settings.encoding == "serial" ? '\0' : '\n';  // a COBS packet ends in 0
+    if (file.is_open()) {
+      file.close();
+      drivers::cut_to_last_record(settings.output, delimiter);
+    } else {
+      __fpurge(stdout);
+      drivers::cut_to_last_record(STDOUT_FILENO, delimiter);
+      std::clearerr(stdout);  // cut here, by packet: the program's line-based cut must not follow
+    }
+    throw std::runtime_error("cannot write " + (settings.output == "-" ? std::string("the standard output") : settings.output) +
+                             ": " + (error != 0 ? std::strerror(error) : "disk full or file-size limit"));
+  }
   return kExitOk;
 }
 

@@ -1,11 +1,14 @@
 #include "vimu/drivers/candump_writer.hpp"
 
+#include <stdio_ext.h>
+
 #include <cerrno>
 #include <cstring>
 #include <ctime>
 #include <stdexcept>
 
 #include "vimu/drivers/candump_log.hpp"
+#include "vimu/drivers/text_file.hpp"
 
 namespace vimu::drivers {
 
@@ -40,6 +43,12 @@ LogWriter::~LogWriter() {
 
 void LogWriter::fail(const char* what) {
   const int error = errno;
+  // What stdio still holds is dropped, and the file cut back to its last whole line: a reader
+  // of the log never meets a torn frame.
+  if (file_ != nullptr) {
+    __fpurge(file_);
+    cut_to_last_record(::fileno(file_));
+  }
   throw std::runtime_error(std::string(what) + " " + path_ + ": " + std::strerror(error));
 }
 
@@ -59,10 +68,10 @@ bool LogWriter::flush(std::int64_t) {
 
 void LogWriter::close() {
   if (file_ == nullptr) return;
-  const bool flushed = std::fflush(file_) == 0;
+  if (std::fflush(file_) != 0) fail("cannot write");  // the destructor closes it
   const bool closed = !owns_file_ || std::fclose(file_) == 0;
   file_ = nullptr;
-  if (!flushed || !closed) fail("cannot write");
+  if (!closed) fail("cannot write");
 }
 
 }  // namespace candump

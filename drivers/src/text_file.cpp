@@ -27,7 +27,50 @@ int write_all(int fd, std::string_view text) {
   return 0;
 }
 
+// Offset just past the last `delimiter` in the first `size` bytes of `reader`, or -1 on a read error.
+off_t end_of_last_record(int reader, off_t size, char delimiter) {
+  char block[4096];
+  for (off_t end = size; end > 0;) {
+    const off_t start = end > static_cast<off_t>(sizeof block) ? end - static_cast<off_t>(sizeof block) : 0;
+    const ssize_t n = ::pread(reader, block, static_cast<std::size_t>(end - start), start);
+    if (n < 0 && errno == EINTR) continue;
+    if (n != end - start) return -1;
+    for (ssize_t i = n; i > 0; --i) {
+      if (block[i - 1] == delimiter) return start + i;
+    }
+    end = start;
+  }
+  return 0;
+}
+
 }  // namespace
+
+bool cut_to_last_record(int fd, char delimiter) {
+  struct stat file {};
+  if (::fstat(fd, &file) != 0) return false;
+  if (!S_ISREG(file.st_mode) || file.st_size == 0) return true;
+  const int reader = ::open(("/proc/self/fd/" + std::to_string(fd)).c_str(), O_RDONLY | O_CLOEXEC);
+  if (reader < 0) return false;
+  const off_t end = end_of_last_record(reader, file.st_size, delimiter);
+  const int read_error = errno;
+  ::close(reader);
+  if (end < 0) {
+    errno = read_error;
+    return false;
+  }
+  return end == file.st_size || ::ftruncate(fd, end) == 0;
+}
+
+bool cut_to_last_record(const std::string& path, char delimiter) {
+  // Non-blocking: a FIFO without a reader must not hang the error path (it fails with ENXIO).
+  const int fd = ::open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return errno == ENOENT || errno == ENXIO;
+  const bool cut = cut_to_last_record(fd, delimiter);
+  const int error = errno;
+  ::close(fd);
+  errno = error;
+  return cut;
+}
 
 void write_text_file(const std::string& path, std::string_view text) {
   if (path == "-") {

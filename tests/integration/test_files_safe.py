@@ -3,7 +3,8 @@
 device and inode, however spelt: ./, a symbolic link, a log folder's own file) is refused with
 the input untouched; a host log folder holding an earlier session is refused, and --force
 replaces that session whole (no file of it left beside the new one); past a file-size limit
-(ulimit -f) every command says which file and exits 1 instead of dying by SIGXFSZ; a report,
+(ulimit -f) every command says which file and exits 1 instead of dying by SIGXFSZ, its
+line-based files (and a COBS stream) cut back to a whole record; a report,
 DBC or YAML output (decode, dbc, allan, emulate's report) that cannot be written whole leaves the file it would replace as it was (no
 partial file, no temporary left), and a device such as /dev/null is written, not replaced. The
 witnesses are the files' bytes before and after and the exit codes.
@@ -133,6 +134,35 @@ def size_limit(vimu, log):
         named = "cannot write" in result.stderr.lower() or "write failed" in result.stderr
         check(result.returncode == 1 and named,
               f"{name} past ulimit -f 100: exit {result.returncode} with the file named -> {result.stderr.strip()[-90:]}")
+        # Every line-based file it wrote ends with a whole line (a reader never meets a torn row).
+        texts = written_text_files(WORK, out, args)
+        torn = [path for path in texts if not open(path, "rb").read().endswith(b"\n")]
+        check(texts and not torn, f"{name} past ulimit -f 100: {len(texts)} text files, cut back to a whole line (torn: {torn})")
+    with open(os.path.join(WORK, "serial.stdout"), "wb") as stdout:
+        result = subprocess.run([vimu, "pattern", "-n", "100000", "--encoding", "serial"], stdout=stdout, stderr=subprocess.PIPE,
+                                cwd=WORK, preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (100 * 1024, 100 * 1024)))
+    packets = open(os.path.join(WORK, "serial.stdout"), "rb").read()
+    check(result.returncode == 1 and 90 * 1024 < len(packets) and packets.endswith(b"\0"),
+          f"pattern --encoding serial past ulimit -f 100: {len(packets)} bytes, cut after a whole COBS packet "
+          f"(ends in 0: {packets.endswith(bytes(1))})")
+
+
+def written_text_files(work, stdout_path, args):
+    """The line-based files a size-limited run left: its standard output and each .log, .csv or
+    .tum under the output it was given."""
+    paths = [stdout_path]
+    for arg in args:
+        if os.path.isabs(arg):  # an input
+            continue
+        target = os.path.join(work, arg)
+        if arg.endswith(".log") and os.path.isfile(target) and "candump:" not in arg:
+            paths.append(target)
+        elif os.path.isdir(target) and arg not in (".",):
+            paths += [os.path.join(root, f) for root, _, files in os.walk(target) for f in files
+                      if f.endswith((".log", ".csv", ".tum"))]
+        elif arg.startswith("candump:") and os.path.isfile(os.path.join(work, arg[8:])) and not os.path.isabs(arg[8:]):
+            paths.append(os.path.join(work, arg[8:]))
+    return [path for path in paths if os.path.getsize(path) > 0]
 
 
 def whole_or_nothing(vimu, log):

@@ -285,7 +285,10 @@ int run(firmware::ImuConfig config, const RunSettings& settings, TruthFeed* feed
   }
   if (sync_log) {
     sync_log->close();
-    if (!*sync_log) throw std::runtime_error("cannot write " + gpio.sync_log);
+    if (!*sync_log) {
+      drivers::cut_to_last_record(gpio.sync_log);  // whole rows only, as every log
+      throw std::runtime_error("cannot write " + gpio.sync_log);
+    }
   }
   if (feed != nullptr && feed_end > 0) fmt::print(stderr, "vimu emulate: motion feed ended after {} samples\n", feed_end);
   if (!settings.report_json.empty()) {

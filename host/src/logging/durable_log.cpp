@@ -1,6 +1,7 @@
 #include "vimu/host/logging/durable_log.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -35,15 +36,11 @@ void DurableLog::sync(std::int64_t now_ns, bool force) {
   std::size_t done = 0;
   while (done < buffer_.size()) {
     const ssize_t written = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
-    if (written < 0) {
-      if (errno == EINTR) continue;
-      const int error = errno;
-      buffer_.erase(0, done);
-      throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(error));
-    }
-    if (written == 0) {
-      buffer_.erase(0, done);
-      throw std::runtime_error("cannot write " + path_ + ": no progress");
+    if (written < 0 && errno == EINTR) continue;
+    if (written <= 0) {
+      const int error = written < 0 ? errno : 0;
+      cut_torn_line(done);
+      throw std::runtime_error("cannot write " + path_ + ": " + (error != 0 ? std::strerror(error) : "no progress"));
     }
     done += static_cast<std::size_t>(written);
   }
@@ -54,6 +51,19 @@ void DurableLog::sync(std::int64_t now_ns, bool force) {
     throw std::runtime_error("cannot sync " + path_ + ": " + std::strerror(errno));
   }
   ++syncs_;
+}
+
+void DurableLog::cut_torn_line(std::size_t done) {
+  // The buffer holds whole lines: keep those written whole, cut the torn one off (a regular
+  // file only; a pipe or a device cannot be cut, and needs not be).
+  const std::size_t last_newline = done == 0 ? std::string::npos : buffer_.rfind('\n', done - 1);
+  const std::size_t whole = last_newline == std::string::npos ? 0 : last_newline + 1;
+  struct stat file {};
+  if (whole < done && ::fstat(fd_, &file) == 0 && S_ISREG(file.st_mode)) {
+    if (::ftruncate(fd_, static_cast<off_t>(bytes_written_ + whole)) == 0) done = whole;
+  }
+  bytes_written_ += done;
+  buffer_.erase(0, done);
 }
 
 void DurableLog::close() {

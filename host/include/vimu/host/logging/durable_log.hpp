@@ -1,8 +1,8 @@
 #pragma once
 // A log file that survives kill -9: whole records (lines) are buffered in memory and
 // written with one write() each cadence, then fsync'ed; so after a crash the file ends at a
-// record boundary (or, after a full disk, with one torn last line that vimu's readers skip)
-// and at most one cadence of data is lost. Write errors throw with the file name and the
+// record boundary and at most one cadence of data is lost. After a failed write (a full disk,
+// a file-size limit) the file is cut back to its last whole record. Write errors throw with the file name and the
 // reason (a full disk is an error, never silent loss).
 #include <cstdint>
 #include <string>
@@ -27,6 +27,8 @@ class DurableLog {
   std::uint64_t syncs() const { return syncs_; }
 
  private:
+  void cut_torn_line(std::size_t done);  // after `done` bytes of the buffer were written
+
   std::string path_;
   int fd_ = -1;
   std::int64_t interval_ns_;
