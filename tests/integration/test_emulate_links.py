@@ -106,6 +106,16 @@ def log_digest(path):
     return digest
 
 
+def log_frames(path):
+    """(id, data) of every frame of a candump log, in order."""
+    frames = []
+    with open(path) as f:
+        for line in f:
+            can_id, data = line.split()[2].split("#", 1)
+            frames.append((int(can_id, 16), bytes.fromhex(data[2:] if data.startswith("#") else data)))
+    return frames
+
+
 def emulate(vimu, args):
     return subprocess.run([vimu, "emulate"] + args, capture_output=True, text=True)
 
@@ -249,6 +259,17 @@ def main():
         check(n > 0 and rejected == n and unverified <= n and
               classic["frames"]["accepted"] == log_digest(log).count - n - unverified,
               f"corrupt (classic): {n} injected, {rejected} rejected (corrupted or misrouted), {unverified} unverified")
+
+        # frames=3: every frame of a struck classic sample carries its own `bits` flips; seen by
+        # comparing each frame with the clean run of the same seed.
+        log, rep, _ = run_fault("corrupt_all", "corrupt:every=97,frames=3,bits=2", link="candump")
+        _, clean_rep, _ = run_fault("corrupt_none", "corrupt:at=999999", link="candump")
+        n, struck = injected(rep, "corrupt")["events"], injected(rep, "corrupt")["samples"]
+        flips = [bin(int.from_bytes(a[1], "little") ^ int.from_bytes(b[1], "little")).count("1")
+                 for a, b in zip(log_frames(log), log_frames(path("corrupt_none.log"))) if a != b]
+        check(struck == 5000 // 97 and n == 3 * struck and len(flips) == n and set(flips) == {2},
+              f"corrupt frames=3 (classic): {struck} samples, {n} frames counted, {len(flips)} frames differ "
+              f"from the clean run, bits flipped per frame {sorted(set(flips))}")
 
         log, rep, _ = run_fault("duplicate", "duplicate:rate=0.01")
         n = injected(rep, "duplicate")["events"]

@@ -71,7 +71,7 @@ OptionTable<EmulateSettings> emulate_option_table() {
       .flag("realtime", "--realtime,!--fast", &S::realtime, "real time (default) or as fast as the link takes")
       .list("inject", &S::inject,
             "fault: drop|corrupt|duplicate|reorder|delay|stuck|outlier|frozen with rate=P, every=N or at=K1;K2 "
-            "(and axis=, length=, size=, ms=, bits=); repeatable")
+            "(and axis=, length=, size=, ms=, bits=, frames=); repeatable")
       .number("priority", &S::priority, {0, 99}, "SCHED_FIFO priority when permitted (0: normal scheduling)")
       .flag("mlock", "--mlock", &S::lock_memory, "lock memory (mlockall) when permitted")
       .number("bitrate", &S::bitrate, {5000U, 1000000U}, "CAN (nominal) bit rate, for the load check")

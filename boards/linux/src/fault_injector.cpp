@@ -99,6 +99,12 @@ FaultSpec parse_fault(std::string_view text) {
     } else if (key == "bits") {
       spec.bits = parse_number<unsigned>(value, key, text);
       if (spec.bits == 0 || spec.bits > 8) throw std::invalid_argument("fault '" + std::string(text) + "': bits must be 1..8");
+    } else if (key == "frames") {
+      spec.frames = parse_number<unsigned>(value, key, text);
+      if (spec.frames == 0 || spec.frames > protocol::classic::kFramesPerSample) {
+        throw std::invalid_argument("fault '" + std::string(text) + "': frames must be 1.." +
+                                    std::to_string(protocol::classic::kFramesPerSample) + " (a classic sample's frames)");
+      }
     } else {
       throw std::invalid_argument("fault '" + std::string(text) + "': unknown key '" + std::string(key) + "'");
     }
@@ -144,7 +150,8 @@ void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames
   const std::size_t sample_frames = encoding_ == firmware::Encoding::Classic ? protocol::classic::kFramesPerSample : 1;
   const std::size_t first_sample_frame = out.frame_count - sample_frames;
   bool drop = false, duplicate = false, reorder = false, changed = false, outlier = false;
-  std::size_t corrupt_bits = 0;
+  unsigned corrupt_bits = 0;
+  std::size_t corrupt_frames = 0;
   std::array<const FaultSpec*, kFaultKinds> fired{};
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     const FaultSpec& f = faults_[i];
@@ -197,9 +204,10 @@ void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames
     if (f == nullptr || (kind == FaultKind::Reorder && !held_back_.empty())) continue;
     drop = kind == FaultKind::Drop;
     corrupt_bits = kind == FaultKind::Corrupt ? f->bits : 0;
+    corrupt_frames = kind == FaultKind::Corrupt ? std::min<std::size_t>(f->frames, sample_frames) : 0;
     reorder = kind == FaultKind::Reorder;
     duplicate = kind == FaultKind::Duplicate;
-    ++counts_.events[static_cast<std::size_t>(kind)];
+    counts_.events[static_cast<std::size_t>(kind)] += kind == FaultKind::Corrupt ? corrupt_frames : 1;
     ++counts_.samples[static_cast<std::size_t>(kind)];
     break;
   }
@@ -223,17 +231,7 @@ void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames
   last_reordered_ = reorder;
   last_outlier_ = outlier && k > 0;
   if (changed) encode_sample(out);
-  if (corrupt_bits > 0) {
-    // Distinct bits of one sample frame, anywhere in its data (counter and CRC included).
-    std::uniform_int_distribution<std::size_t> which(0, sample_frames - 1);
-    protocol::CanFrame& frame = out.frames[first_sample_frame + which(random_)];
-    std::vector<std::size_t> positions(frame.length * 8U);
-    for (std::size_t i = 0; i < positions.size(); ++i) positions[i] = i;
-    std::shuffle(positions.begin(), positions.end(), random_);
-    for (std::size_t b = 0; b < corrupt_bits && b < positions.size(); ++b) {
-      frame.data[positions[b] / 8] = static_cast<std::uint8_t>(frame.data[positions[b] / 8] ^ (1U << (positions[b] % 8)));
-    }
-  }
+  if (corrupt_bits > 0) corrupt(&out.frames[first_sample_frame], sample_frames, corrupt_frames, corrupt_bits);
   last_counter_ = out.sample.counter;
   for (std::size_t axis = 0; axis < 3; ++axis) {
     last_axes_[axis] = out.sample.gyro_fs_q31[axis];
@@ -254,6 +252,26 @@ void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames
     }
   }
   for (const auto& frame : previous) now.push(frame);  // the held sample, after this tick's
+}
+
+void FaultInjector::corrupt(protocol::CanFrame* first, std::size_t count, std::size_t frames, unsigned bits) {
+  static_assert(protocol::classic::kFramesPerSample == 3);
+  std::array<std::size_t, protocol::classic::kFramesPerSample> order{0, 1, 2};
+  if (frames == 1) {
+    order[0] = std::uniform_int_distribution<std::size_t>(0, count - 1)(random_);
+  } else {
+    std::shuffle(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(count), random_);
+  }
+  for (std::size_t n = 0; n < frames; ++n) {
+    // Distinct bits anywhere in the frame's data (counter and CRC included).
+    protocol::CanFrame& frame = first[order[n]];
+    std::vector<std::size_t> positions(frame.length * 8U);
+    for (std::size_t i = 0; i < positions.size(); ++i) positions[i] = i;
+    std::shuffle(positions.begin(), positions.end(), random_);
+    for (std::size_t b = 0; b < bits && b < positions.size(); ++b) {
+      frame.data[positions[b] / 8] = static_cast<std::uint8_t>(frame.data[positions[b] / 8] ^ (1U << (positions[b] % 8)));
+    }
+  }
 }
 
 void FaultInjector::drain(TickFrames& now) {

@@ -1,7 +1,8 @@
 #pragma once
 // Fault injection for hardware-in-the-loop tests. Each fault is "KIND[:key=value,...]":
 //   drop       the tick's sample frames are not sent                 -> receiver: sample lost
-//   corrupt    bits=B bits flipped in one sample frame (data + CRC)   -> receiver: corrupted frame
+//   corrupt    bits=B bits flipped in each of frames=F (1) of the sample's frames (data + CRC)
+//                                                                     -> receiver: corrupted frames
 //   duplicate  the sample frames are sent twice                       -> receiver: duplicate frames
 //   reorder    the sample frames go out after the next tick's         -> receiver: reordered frames
 //   delay      ms=D: the tick's frames leave D ms late                -> receiver: an arrival gap
@@ -35,14 +36,15 @@ struct FaultSpec {
   std::size_t axis = 0;             // stuck, outlier: 0..2 gyro, 3..5 accel
   double size_fs = 0.25;            // outlier: added value, fraction of full scale
   std::int64_t delay_ns = 5'000'000;
-  unsigned bits = 1;                // corrupt: bits flipped (1 is always caught by the CRC)
+  unsigned bits = 1;                // corrupt: bits flipped per frame (1 is always caught by the CRC)
+  unsigned frames = 1;              // corrupt: distinct sample frames corrupted (at most the sample's)
 };
 
 // Throws std::invalid_argument naming what is wrong.
 FaultSpec parse_fault(std::string_view text);
 
 struct FaultCounts {
-  std::array<std::uint64_t, kFaultKinds> events{};   // injections started
+  std::array<std::uint64_t, kFaultKinds> events{};   // injections started (corrupt: frames corrupted)
   std::array<std::uint64_t, kFaultKinds> samples{};  // samples affected (length for stuck/frozen)
   // Of the events, those no receiver can observe: a drop before the first or after the last
   // sent sample (nothing to count the loss against), a reorder of the last sample (drained in
@@ -79,6 +81,8 @@ class FaultInjector {
  private:
   bool triggers(std::size_t index, std::uint64_t sample_index);
   void encode_sample(firmware::StepOutput& out) const;
+  // Flips `bits` distinct bits in each of `frames` distinct frames of frames[first, first + count).
+  void corrupt(protocol::CanFrame* first, std::size_t count, std::size_t frames, unsigned bits);
 
   std::vector<FaultSpec> faults_;
   std::mt19937_64 random_;
