@@ -83,6 +83,14 @@ if(VIMU_BUILD_TESTS)
             "-DLIBRARIES=$<TARGET_FILE:vimu_firmware>;$<TARGET_FILE:vimu_protocol>"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_no_heap_symbols.cmake)
   set_tests_properties(guard.no_heap_symbols PROPERTIES LABELS guard)
+  # Files under 500 lines, functions under 80 (today's exceptions may only shrink).
+  find_program(VIMU_GUARD_PYTHON NAMES python3 REQUIRED)
+  add_test(NAME guard.source_sizes
+    COMMAND ${VIMU_GUARD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_sizes.py ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_SOURCE_DIR}/guard/size_allowance.txt)
+  add_test(NAME guard.source_sizes_measure_bites
+    COMMAND ${VIMU_GUARD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_sizes.py --self-test)
+  set_tests_properties(guard.source_sizes guard.source_sizes_measure_bites PROPERTIES LABELS guard)
 
   if(VIMU_BUILD_TOOLS)
     find_program(VIMU_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
