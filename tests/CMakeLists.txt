@@ -168,15 +168,15 @@ if(VIMU_BUILD_TESTS)
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_emulate_links.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.emulate_links PROPERTIES LABELS integration TIMEOUT 900
       ENVIRONMENT "VIMU_REPORT_DIR=${CMAKE_BINARY_DIR}")
-    # Issue 16: every numeric option of every subcommand (and emulate's YAML) against hostile values.
+    # Every numeric option of every subcommand (and emulate's YAML) against hostile values.
     add_test(NAME integration.cli_fuzz
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_cli_fuzz.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.cli_fuzz PROPERTIES LABELS integration TIMEOUT 900)
-    # Issue 16: odd frames and files as inputs, hostile names on every output (parsed back).
+    # Odd frames and files as inputs, hostile names on every output (parsed back).
     add_test(NAME integration.hostile_io
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_hostile_io.py $<TARGET_FILE:vimu>)
     set_tests_properties(integration.hostile_io PROPERTIES LABELS integration TIMEOUT 900)
-    # The firmware on a Cortex-M4 under qemu against the x86 build (tools/mcu.sh; issue 15).
+    # The firmware on a Cortex-M4 under qemu against the x86 build (tools/mcu.sh).
     add_test(NAME integration.mcu
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mcu/test_mcu.py $<TARGET_FILE:vimu>
               $<TARGET_FILE:vimu_native_sim> $<TARGET_FILE:vimu_native_sim_portable> ${PROJECT_SOURCE_DIR})

@@ -160,7 +160,7 @@ void BM_PartClassicFraming(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
-// A floor under the course sample (issue 18): only the arithmetic its output is defined by, all
+// A floor under the course sample: only the arithmetic its output is defined by, all
 // of it independent (the most favourable case for the core), none of the sums, saturation tests,
 // state updates, reports or bookkeeping. Per iteration:
 // - the 18 normal draws, each from its own stream (as BM_PartEighteenDraws);

@@ -1,6 +1,6 @@
 // Google Benchmark: the still detector with its white noise from differences (host/motion),
 // per value (6 axes, 200 Hz), on a record that alternates 60 s still and 30 s of motion.
-// Run: build/release/tests/bench/bench_motion   (issue 14's goal: <= 50 ns per value)
+// Run: build/release/tests/bench/bench_motion   (goal: <= 50 ns per value)
 #include <benchmark/benchmark.h>
 
 #include <array>

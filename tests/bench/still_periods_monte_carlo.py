@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Issue 14 acceptance over seeds: a EuRoC trajectory with 600 s still periods (still, forward,
+"""Noise while moving, over seeds: a EuRoC trajectory with 600 s still periods (still, forward,
 still, backward, twice: 2400 s still of 2734 s), course profile (set 1: N 0.015 / 0.019, K 5e-5
 / 5e-4), `vimu synth` with the error model on, `vimu allan` with its defaults. Per seed and
 axis: N / truth, whether K's interval covers the truth (an unidentified K counts with [0, its

@@ -1,4 +1,4 @@
-"""Records for the noise-while-moving tests (issue 14): a real trajectory's ideal IMU plus a
+"""Records for the noise-while-moving tests: a real trajectory's ideal IMU plus a
 static record's noise, and trajectories with known still periods. Used by
 tests/integration/test_motion.py and tests/bench/still_periods_monte_carlo.py."""
 import numpy as np

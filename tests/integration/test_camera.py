@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Issue 17, the camera side of `vimu synth` against independent references:
+"""The camera side of `vimu synth` against independent references:
   - observations: every landmark projected with the written camera pose and the intrinsics by
     OpenCV (cv2.projectPoints for radial-tangential, cv2.fisheye.projectPoints for
     equidistant, plain numpy for the course pinhole) reproduces the written pixels to 1e-9 px;

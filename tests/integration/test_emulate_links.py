@@ -317,7 +317,7 @@ def main():
         check(n == 3 and len(own) == 3 and min(own) >= 0.035,
               f"delay: {n} injected, the gaps before samples {at}: {[round(g * 1000, 1) for g in own]} ms (>= 35)")
 
-        # Faults no receiver can see are reported as such (issue 16): what decode counts equals
+        # Faults no receiver can see are reported as such: what decode counts equals
         # events - unobservable, and the unobservable ones are exactly the listed cases.
         for name, fault, kind, unobservable, seen in [
                 ("drop_first", "drop:at=0;1;50", "drop", 2, lambda fd: fd["samples_lost"]),

@@ -254,7 +254,7 @@ def main():
                 text = urllib.request.urlopen(f"http://127.0.0.1:{port}/metrics", timeout=2).read().decode()
             except OSError:
                 pass
-        # Idle clients do not block the endpoint (issue 16: eight idle connections did).
+        # Idle clients do not block the endpoint.
         idle = []
         for _ in range(12):
             connection = socket.create_connection(("127.0.0.1", port), timeout=5)

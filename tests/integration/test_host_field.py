@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""`vimu decode` and `vimu host` in the field conditions of issue 12, each against an
+"""`vimu decode` and `vimu host` in field conditions, each against an
 independent reference (the same-seed clean run, the emulator's own counts, the ground truth):
 
 1. a sensor restart in a log (CAN FD and classic) and live through a pty relay: every sample

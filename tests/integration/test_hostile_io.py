@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Issue 16's measured failures, one check each, and every output written under hostile file
+"""Hostile inputs and outputs, one check each, and every output written under hostile file
 names and parsed back by independent parsers (json, PyYAML, csv).
 
 Inputs: odd candump lines (error frames as candump -e writes them, RTR), directories and

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Noise estimates of a moving IMU (issue 14), end to end.
+"""Noise estimates of a moving IMU, end to end.
 
 Moving record = a real trajectory (EuRoC V1_02 ground truth, ../shared/data) through
 `vimu synth --noise-off`, plus the noise of a static record added sample by sample: the

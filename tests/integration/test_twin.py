@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""A digital twin of a real IMU (issue 13): the static ADIS16405 record of ../shared/data
+"""A digital twin of a real IMU: the static ADIS16405 record of ../shared/data
 (2.78 h at 100 Hz). `vimu allan` fits it (the fitted ADEV within the measured 95 % band or
 5 % at >= 90 % of taus in [0.05, 2000] s, fit / measured within [0.77, 1.3]), writes the fit
 as a device profile, and 20 emulations of that profile (vimu calibrate --profile-file, seeds

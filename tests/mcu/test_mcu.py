@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The firmware on a Cortex-M4 under qemu (issue 15), against the x86 build.
+"""The firmware on a Cortex-M4 under qemu, against the x86 build.
 
 - tools/mcu.sh's UART stream decodes (vimu decode --serial) to the same samples, bit for bit
   (sensor time, every axis, temperature, status), as `vimu emulate --fast` on x86 for the same
@@ -88,7 +88,7 @@ def check_image(root, build, elf):
     worst_bytes = int(worst.group(1)) if worst else None
     check(bound.returncode == 0 and worst_bytes is not None,
           f"stack bound from the call graph: {worst_bytes} B within the {regions['STACK']} B stack {bound.stderr.strip()}")
-    print(f"     goals (issue 15): flash <= 32768 B: {flash} ({'met' if flash <= 32768 else 'NOT met'}); "
+    print(f"     goals: flash <= 32768 B: {flash} ({'met' if flash <= 32768 else 'NOT met'}); "
           f"RAM <= 8192 B: {ram} ({'met' if ram <= 8192 else 'NOT met'}); "
           f"stack <= 1024 B: {worst_bytes} ({'met' if worst_bytes is not None and worst_bytes <= 1024 else 'NOT met'})")
     return worst_bytes

@@ -115,7 +115,7 @@ TEST(Candump, FormatThenParseIsIdentity) {
   EXPECT_EQ(line.frame.format, protocol::FrameFormat::Fd);
 }
 
-// Issue 16: every line gets one verdict; error frames (candump -e) and remote frames are
+// Every line gets one verdict; error frames (candump -e) and remote frames are
 // counted, never fatal, never handed on as data.
 TEST(Candump, EveryLineOneVerdict) {
   LogLine line;

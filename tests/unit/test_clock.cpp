@@ -1,5 +1,5 @@
 // The clock aligner against a known offset and drift with one-sided jitter, and in the
-// field conditions of issue 12: a host that joins a running stream (a backlog burst), a
+// field conditions: a host that joins a running stream (a backlog burst), a
 // receive clock that steps forward or back, a sensor restart, delay spikes, heavy jitter.
 // Honesty: whenever the estimate says valid, it is within 50 ppm of the truth.
 #include <gtest/gtest.h>
@@ -52,7 +52,7 @@ TEST(ClockAligner, FindsDriftAndOffsetUnderOneSidedJitter) {
     }
     const clock::ClockEstimate e = run.aligner.estimate();
     ASSERT_TRUE(e.valid);
-    EXPECT_NEAR(e.drift_ppm, drift_ppm, 2.0);  // issue 6: within 2 ppm after 60 s
+    EXPECT_NEAR(e.drift_ppm, drift_ppm, 2.0);  // within 2 ppm after 60 s
     EXPECT_NEAR(e.drift_ppm, drift_ppm, 0.1);  // what the minimum filter actually gives
     EXPECT_LT(e.drift_half_width_ppm, 1.0);
     EXPECT_EQ(run.dishonest, 0U);

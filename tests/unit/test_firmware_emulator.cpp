@@ -153,7 +153,7 @@ TEST(ErrorTerms, QuantizationRoundsToTheSixteenBitLsb) {
 // Classic without the quantization term: the wire still rounds to 16 bits, but each sample
 // carries the previous one's rounding error, so every running sum (an integrated angle or
 // velocity) stays within half an LSB of the 32-bit values'. Plain rounding drifts: the noise-free
-// course integrated from classic frames ended 2.87 m off after 60 s (issue 12), from the
+// course integrated from classic frames ended 2.87 m off after 60 s, from the
 // carried ones 0.05 m.
 TEST(ErrorTerms, WithoutQuantizationTheClassicWireCarriesItsRoundingError) {
   ImuConfig config = noise_free(MotionKind::Course, Encoding::Classic);

@@ -48,7 +48,7 @@ TEST(Alarms, StateIsPerNode) {
   for (int round = 0; round < 6; ++round) {
     HostStatus status;
     // Node 2 is noisy for four rounds, then calm; nodes 0, 1, 3 always calm. With one state
-    // for all nodes (the bug of issue 12) the alarm would raise and clear every round.
+    // for all nodes the alarm would raise and clear every round.
     status.nodes = {node_with_gyro_n(0, 0.001), node_with_gyro_n(1, 0.002), node_with_gyro_n(2, round < 4 ? 0.05 : 0.003),
                     node_with_gyro_n(3, 0.001)};
     alarms.evaluate(status);

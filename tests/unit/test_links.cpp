@@ -119,7 +119,7 @@ TEST(Serial, SpeedTableKnowsCommonRatesOnly) {
   EXPECT_EQ(serial::speed_constant(123456), 0U);
 }
 
-// Issue 16: a reader whose set-up throws after open() (here an unsupported baud rate on a
+// A reader whose set-up throws after open() (here an unsupported baud rate on a
 // pty) must close its descriptor; the host retries in a loop and used to leak one per try.
 TEST(Serial, AFailedSetUpLeaksNoDescriptor) {
   auto open_descriptors = [] {

@@ -1,5 +1,5 @@
 // Coverage of the block likelihood's K interval where the record barely resolves K: the case
-// of the still-periods Monte Carlo (issue 14: four 600 s still runs, K crossing N near 500 s),
+// of the still-periods Monte Carlo (four 600 s still runs, K crossing N near 500 s),
 // where a fixed likelihood rise covered 98.4 % of 1,800 axis-seeds against the goal of 90-98 %.
 // The seeds are fixed; each bound is one a 95 % interval meets with probability >= 99.8 %.
 #include <gtest/gtest.h>

@@ -102,8 +102,8 @@ TEST(SignalTable, SignalsDoNotOverlapWithinAFrameOrPage) {
   }
 }
 
-// The FD table read generically from fd::encode_* frames equals the encoder input (issue 16:
-// the DBC describes FD_SAMPLE and FD_INFO from this table).
+// The FD table read generically from fd::encode_* frames equals the encoder input (the DBC
+// describes FD_SAMPLE and FD_INFO from this table).
 TEST(SignalTable, FdSignalsMatchEncoder) {
   std::mt19937_64 rng(7);
   for (int trial = 0; trial < 500; ++trial) {

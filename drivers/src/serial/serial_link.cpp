@@ -268,7 +268,7 @@ bool SerialLink::flush(std::int64_t deadline_ns) {
 
 SerialReader::SerialReader(const std::string& path, std::uint32_t baud) : path_(path) {
   // Guarded until set up: a constructor that throws runs no destructor, and the host retries
-  // opening in a loop (each failed attempt used to leak a descriptor).
+  // opening in a loop (no descriptor leaks from a failed attempt).
   FdGuard fd{::open(path.c_str(), O_RDONLY | O_NOCTTY | O_CLOEXEC)};
   if (fd.fd < 0) fail("cannot open", path);
   if (isatty(fd.fd)) {

@@ -2,7 +2,7 @@
 // without the pose, the reported biases) for every built-in profile x motion x encoding x
 // {profile's errors, every error term} x {truth pose, none}, one line per configuration.
 // tools/compare-output.sh compares two builds' lines: speed work must leave every line equal
-// (issue 18: the same frames, bit for bit).
+// (the same frames, bit for bit).
 // Usage: firmware_output_digest [STEPS]   (default 20000 samples per configuration)
 #include <cstdio>
 #include <cstdlib>
