@@ -7,6 +7,8 @@ add_library(vimu_host STATIC
   src/allan/block_means.cpp
   src/allan/chi_squared.cpp
   src/allan/model_fit.cpp
+  src/allan/model_fit_problem.cpp
+  src/allan/model_intervals.cpp
   src/allan/noise_fit.cpp
   src/allan/noise_terms.cpp
   src/allan/segmented_allan.cpp
@@ -65,7 +67,7 @@ set_target_properties(vimu_host PROPERTIES EXPORT_NAME host POSITION_INDEPENDENT
 # manifest, where CMake 3.25 writes host_0 first (as batches, it came last and set the end of
 # a 2-core build: docs/testing.md).
 set(vimu_host_unity_groups
-  "src/allan/block_likelihood.cpp src/allan/block_means.cpp src/allan/chi_squared.cpp src/allan/model_fit.cpp src/allan/noise_fit.cpp src/allan/noise_terms.cpp src/allan/segmented_allan.cpp src/allan/streaming_allan.cpp"
+  "src/allan/block_likelihood.cpp src/allan/block_means.cpp src/allan/chi_squared.cpp src/allan/model_fit.cpp src/allan/model_fit_problem.cpp src/allan/model_intervals.cpp src/allan/noise_fit.cpp src/allan/noise_terms.cpp src/allan/segmented_allan.cpp src/allan/streaming_allan.cpp"
   "src/camera/camera_model.cpp src/camera/landmarks.cpp src/camera/observations.cpp src/camera/renderer.cpp src/camera/texture.cpp src/clock/clock_aligner.cpp src/daemon/alarms.cpp src/daemon/fit_scheduler.cpp src/daemon/host_daemon.cpp"
   "src/daemon/latency_histogram.cpp src/daemon/node_pipeline.cpp src/daemon/noise_monitor.cpp src/daemon/status_text.cpp src/geometry/so3.cpp src/integration/strapdown.cpp src/logging/durable_log.cpp src/logging/mcap_writer.cpp"
   "src/logging/ros2_bag.cpp src/logging/ros2_messages.cpp src/motion/difference_noise.cpp src/motion/noise_source.cpp src/motion/outlier_screen.cpp src/motion/reference_imu.cpp src/motion/still_detector.cpp src/spline/pose_spline.cpp src/spline/spline_fit.cpp src/spline/still_start.cpp"

@@ -19,7 +19,8 @@ cmake --preset release >/dev/null
 cmake --build --preset release --target vimu >/dev/null
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-/usr/bin/python3 - build/release/tools/vimu "$work" "$samples" "$rates" "$bits" "$encodings" "$frames" <<'PY'
+cp build/release/tools/vimu "$work/vimu"  # a rebuild during the hour-long run must not swap it
+/usr/bin/python3 - "$work/vimu" "$work" "$samples" "$rates" "$bits" "$encodings" "$frames" <<'PY'
 import json, subprocess, sys
 vimu, work, samples = sys.argv[1], sys.argv[2], int(sys.argv[3])
 rates, bit_counts, encodings = sys.argv[4].split(), [int(b) for b in sys.argv[5].split()], sys.argv[6].split()
