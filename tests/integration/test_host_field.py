@@ -313,11 +313,11 @@ def four_nodes(vimu, work):
 
 
 def mixed_corruption(vimu, work):
-    """Classic: 20 % of the samples with 3 flipped bits in one frame, and 5 % with 1 bit under a
-    frozen counter: every accepted sample equals the clean run's at its sensor time (no wrong
+    """Classic: 20 % of the samples with 3 flipped bits in one frame, half of them with 5 bits in
+    each of their three frames, and 5 % with 1 bit under a frozen counter: every accepted sample equals the clean run's at its sensor time (no wrong
     values, no sample built from the frames of two), sensor time and values compared."""
     count = 20000
-    for name, faults in (("flips3", ["corrupt:rate=0.2,bits=3"]),
+    for name, faults in (("flips3", ["corrupt:rate=0.2,bits=3"]), ("all3", ["corrupt:rate=0.5,frames=3,bits=5"]),
                          ("frozen", ["corrupt:rate=0.05,bits=1", "frozen:rate=0.01,length=3"])):
         clean, bad = os.path.join(work, f"mixed-clean-{name}.log"), os.path.join(work, f"mixed-{name}.log")
         emulate_log(vimu, "candump:" + clean, "--count", str(count), "--seed", "9")
@@ -329,7 +329,7 @@ def mixed_corruption(vimu, work):
         _, rows, _ = decode(vimu, bad, bad + ".json")
         reference = {r[3]: r[3:] for r in clean_rows}
         wrong = [r for r in rows if reference.get(r[3]) != r[3:]]
-        check(len(wrong) == 0 and len(rows) > 0.7 * count,
+        check(len(wrong) == 0 and len(rows) > (0.45 if name == "all3" else 0.7) * count,
               f"classic, {' + '.join(faults)}: {len(rows)} samples accepted, {len(wrong)} differ from the clean run")
 
 
