@@ -94,88 +94,52 @@ if(VIMU_BUILD_TESTS)
 
   if(VIMU_BUILD_TOOLS)
     find_program(VIMU_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+    # integration.NAME: Debian's python3 runs SCRIPT (under tests/) with the vimu program and
+    # ARGS; label integration, plus PROPERTIES (TIMEOUT, PROCESSORS, ...).
+    function(vimu_program_test name script)
+      cmake_parse_arguments(PARSE_ARGV 2 test "" "" "ARGS;PROPERTIES")
+      add_test(NAME integration.${name}
+        COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${script} $<TARGET_FILE:vimu> ${test_ARGS})
+      set_tests_properties(integration.${name} PROPERTIES LABELS integration ${test_PROPERTIES})
+    endfunction()
     # protocol/vimu.dbc is exactly what the code generates for the default profile.
     add_test(NAME integration.dbc_file_matches_code
       COMMAND ${CMAKE_COMMAND} -DVIMU=$<TARGET_FILE:vimu> -DDBC=${PROJECT_SOURCE_DIR}/protocol/vimu.dbc
               -P ${CMAKE_CURRENT_SOURCE_DIR}/integration/check_dbc_file.cmake)
     set_tests_properties(integration.dbc_file_matches_code PROPERTIES LABELS integration)
     # A third-party decoder (python3-canmatrix) reads our frames through the DBC.
-    add_test(NAME integration.canmatrix_decodes_like_vimu
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_dbc_canmatrix.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.canmatrix_decodes_like_vimu PROPERTIES LABELS integration)
-    add_test(NAME integration.decode_cli
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_decode_cli.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.decode_cli PROPERTIES LABELS integration)
-    add_test(NAME integration.allan_cli
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_allan_cli.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.allan_cli PROPERTIES LABELS integration)
-    add_test(NAME integration.allan_json
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_allan_json.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
-    set_tests_properties(integration.allan_json PROPERTIES LABELS integration TIMEOUT 300)
-    add_test(NAME integration.number_words
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_number_words.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.number_words PROPERTIES LABELS integration TIMEOUT 300)
-    add_test(NAME integration.no_silence
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_no_silence.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.no_silence PROPERTIES LABELS integration TIMEOUT 300)
-    add_test(NAME integration.files_safe
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_files_safe.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.files_safe PROPERTIES LABELS integration TIMEOUT 300)
-    add_test(NAME integration.allan_shapes
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_allan_shapes.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.allan_shapes PROPERTIES LABELS integration TIMEOUT 300)
-    add_test(NAME integration.profiles
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_profiles.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.profiles PROPERTIES LABELS integration TIMEOUT 600)
-    add_test(NAME integration.twin
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_twin.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
-    set_tests_properties(integration.twin PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77 PROCESSORS 2)
-    add_test(NAME integration.motion
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_motion.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
-    set_tests_properties(integration.motion PROPERTIES LABELS integration TIMEOUT 900)
-    add_test(NAME integration.synth
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_synth.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
-    set_tests_properties(integration.synth PROPERTIES LABELS integration TIMEOUT 900)
+    vimu_program_test(canmatrix_decodes_like_vimu integration/test_dbc_canmatrix.py)
+    vimu_program_test(decode_cli integration/test_decode_cli.py)
+    vimu_program_test(allan_cli integration/test_allan_cli.py)
+    vimu_program_test(allan_json integration/test_allan_json.py ARGS ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 300)
+    vimu_program_test(number_words integration/test_number_words.py PROPERTIES TIMEOUT 300)
+    vimu_program_test(no_silence integration/test_no_silence.py PROPERTIES TIMEOUT 300)
+    vimu_program_test(files_safe integration/test_files_safe.py PROPERTIES TIMEOUT 300)
+    vimu_program_test(allan_shapes integration/test_allan_shapes.py PROPERTIES TIMEOUT 300)
+    vimu_program_test(profiles integration/test_profiles.py PROPERTIES TIMEOUT 600)
+    vimu_program_test(twin integration/test_twin.py ARGS ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 PROCESSORS 2)
+    vimu_program_test(motion integration/test_motion.py ARGS ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 900)
+    vimu_program_test(synth integration/test_synth.py ARGS ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 900)
     # The camera side of synth against OpenCV and brute-force visibility.
-    add_test(NAME integration.camera
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_camera.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.camera PROPERTIES LABELS integration TIMEOUT 600 PROCESSORS 2)
+    vimu_program_test(camera integration/test_camera.py PROPERTIES TIMEOUT 600 PROCESSORS 2)
     # The noise values of the VIO files are the fit's: calibrate over 20 seeds, the three writers, a real record.
-    add_test(NAME integration.vio_noise
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_vio_noise.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
-    set_tests_properties(integration.vio_noise PROPERTIES LABELS integration TIMEOUT 900 PROCESSORS 2)
+    vimu_program_test(vio_noise integration/test_vio_noise.py ARGS ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 900 PROCESSORS 2)
     # The calibration files synth writes, read as Kalibr, Basalt and OpenVINS read them.
-    add_test(NAME integration.vio_files
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_vio_files.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.vio_files PROPERTIES LABELS integration TIMEOUT 600)
+    vimu_program_test(vio_files integration/test_vio_files.py PROPERTIES TIMEOUT 600)
     # Images a front end tracks on every frame (OpenCV corners and KLT against the true flow),
     # from both rigs on the course and the real trajectories of ../shared/data.
-    add_test(NAME integration.camera_tracking
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_tracking.py $<TARGET_FILE:vimu> ${PROJECT_SOURCE_DIR})
-    set_tests_properties(integration.camera_tracking PROPERTIES LABELS integration TIMEOUT 1500 PROCESSORS 2)
+    vimu_program_test(camera_tracking integration/test_tracking.py ARGS ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 1500 PROCESSORS 2)
     # ROS 2 bags read back by @mcap/core (wasm zstd/lz4), the foxglove ros2 CDR reader (npm, run by
     # nodejs) and a Python walk of the records; rosbag2 directories against their metadata.yaml.
-    add_test(NAME integration.mcap
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_mcap.py $<TARGET_FILE:vimu> ${CMAKE_BINARY_DIR}/npm)
-    set_tests_properties(integration.mcap PROPERTIES LABELS integration TIMEOUT 900)
-    add_test(NAME integration.host
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_host.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.host PROPERTIES LABELS integration TIMEOUT 900)
-    add_test(NAME integration.host_field
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_host_field.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.host_field PROPERTIES LABELS integration TIMEOUT 900)
-    add_test(NAME integration.emulate_links
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_emulate_links.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.emulate_links PROPERTIES LABELS integration TIMEOUT 900
-      ENVIRONMENT "VIMU_REPORT_DIR=${CMAKE_BINARY_DIR}")
+    vimu_program_test(mcap integration/test_mcap.py ARGS ${CMAKE_BINARY_DIR}/npm PROPERTIES TIMEOUT 900)
+    vimu_program_test(host integration/test_host.py PROPERTIES TIMEOUT 900)
+    vimu_program_test(host_field integration/test_host_field.py PROPERTIES TIMEOUT 900)
+    vimu_program_test(emulate_links integration/test_emulate_links.py
+                      PROPERTIES TIMEOUT 900 ENVIRONMENT "VIMU_REPORT_DIR=${CMAKE_BINARY_DIR}")
     # Every numeric option of every subcommand (and emulate's YAML) against hostile values.
-    add_test(NAME integration.cli_fuzz
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_cli_fuzz.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.cli_fuzz PROPERTIES LABELS integration TIMEOUT 900)
+    vimu_program_test(cli_fuzz integration/test_cli_fuzz.py PROPERTIES TIMEOUT 900)
     # Odd frames and files as inputs, hostile names on every output (parsed back).
-    add_test(NAME integration.hostile_io
-      COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_hostile_io.py $<TARGET_FILE:vimu>)
-    set_tests_properties(integration.hostile_io PROPERTIES LABELS integration TIMEOUT 900)
+    vimu_program_test(hostile_io integration/test_hostile_io.py PROPERTIES TIMEOUT 900)
     # The firmware on a Cortex-M4 under qemu against the x86 build (tools/mcu.sh).
     add_test(NAME integration.mcu
       COMMAND ${VIMU_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mcu/test_mcu.py $<TARGET_FILE:vimu>
