@@ -91,6 +91,10 @@ if(VIMU_BUILD_TESTS)
   add_test(NAME guard.source_sizes_measure_bites
     COMMAND ${VIMU_GUARD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_sizes.py --self-test)
   set_tests_properties(guard.source_sizes guard.source_sizes_measure_bites PROPERTIES LABELS guard)
+  # Every C++ file as clang-format 14 writes it under .clang-format (skipped with another version).
+  add_test(NAME guard.clang_format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_format.sh ${PROJECT_SOURCE_DIR})
+  add_test(NAME guard.clang_format_bites COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_format.sh --self-test)
+  set_tests_properties(guard.clang_format guard.clang_format_bites PROPERTIES LABELS guard SKIP_RETURN_CODE 77)
 
   if(VIMU_BUILD_TOOLS)
     find_program(VIMU_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -93,8 +93,12 @@ Estimates estimate(const Settings& settings) {
 int run_allan(Settings& settings) {
   const ReportFiles& f = settings.files;
   refuse_outputs_over_inputs({{"the input", settings.input}, {"--reference", settings.reference}},
-                             {{"--json", f.json}, {"--kalibr", f.kalibr}, {"--vins", f.vins}, {"--openvins", f.openvins},
-                              {"--plot", f.plot}, {"--profile-out", settings.profile_out}});
+                             {{"--json", f.json},
+                              {"--kalibr", f.kalibr},
+                              {"--vins", f.vins},
+                              {"--openvins", f.openvins},
+                              {"--plot", f.plot},
+                              {"--profile-out", settings.profile_out}});
   settings.read.gaps = settings.gaps == "split" ? GapPolicy::Split : GapPolicy::Refuse;
   if (!settings.columns.empty()) settings.read.columns = parse_columns(settings.columns);
   TwinRanges ranges;
@@ -109,8 +113,10 @@ int run_allan(Settings& settings) {
   const SeriesInfo& info = estimates.info;
   for (const std::string& note : info.notes) fmt::print(stderr, "vimu allan: {}\n", note);
   if (info.samples < kMinimumFitSamples) {
-    throw InputError(fmt::format("{}: {} samples are too few for a noise fit: at least {} (four octaves of cluster "
-                                 "sizes, each with an edf of 2 or more)", settings.input, info.samples, kMinimumFitSamples));
+    throw InputError(
+        fmt::format("{}: {} samples are too few for a noise fit: at least {} (four octaves of cluster "
+                    "sizes, each with an edf of 2 or more)",
+                    settings.input, info.samples, kMinimumFitSamples));
   }
 
   // Each channel's fit is independent: one per core.
@@ -120,8 +126,7 @@ int run_allan(Settings& settings) {
     report.channel = info.channels[c];
     if (c < estimates.motion.size()) report.motion = estimates.motion[c];
     if (report.channel.not_analysed.empty() && report.motion.full_fit) {
-      report.fit = host::allan::fit_noise_model(estimates.merged[c], estimates.blocks[c], 1.0 / info.rate_hz,
-                                                info.channels[c].scale, fit);
+      report.fit = host::allan::fit_noise_model(estimates.merged[c], estimates.blocks[c], 1.0 / info.rate_hz, info.channels[c].scale, fit);
       fit_channel(report, info.rate_hz, settings.terms == "all");
     }
     report.motion.white_source = choose_white_source(report);
@@ -145,14 +150,13 @@ void add_allan_output_options(cli::App& command, Settings& settings) {
   command.add_option("--vins", settings.files.vins, "write a VINS-Mono/VINS-Fusion snippet (acc_n, acc_w, gyr_n, gyr_w)");
   command.add_option("--openvins", settings.files.openvins, "write an OpenVINS kalibr_imu_chain.yaml");
   add_vio_options(command, settings.vio);
-  command.add_option("--plot", settings.files.plot,
-                      "draw the Allan deviation with intervals, the fit and its residuals to this PNG");
+  command.add_option("--plot", settings.files.plot, "draw the Allan deviation with intervals, the fit and its residuals to this PNG");
   command.add_option("--profile-out", settings.profile_out,
-                      "write the fitted noise as a device profile (a digital twin) for vimu emulate/synth/calibrate "
-                      "--profile-file; needs the six channels of an IMU record");
+                     "write the fitted noise as a device profile (a digital twin) for vimu emulate/synth/calibrate "
+                     "--profile-file; needs the six channels of an IMU record");
   command.add_option("--full-scale", settings.full_scale,
-                      "--profile-out: the part's ranges DPS,G (e.g. 300,18); default: the smallest common ranges holding "
-                      "1.5 x the record's largest values (the classic CAN wire resolves full scale / 32768)");
+                     "--profile-out: the part's ranges DPS,G (e.g. 300,18); default: the smallest common ranges holding "
+                     "1.5 x the record's largest values (the classic CAN wire resolves full scale / 32768)");
 }
 
 }  // namespace
@@ -171,19 +175,20 @@ Command add_allan_command(cli::App& app) {
   add_number_option(*command, "--rate", settings->read.rate_hz, "sample rate in Hz (required for columns; default: from the timestamps)",
                     {0.0, 1e6});
   command->add_option("--columns", settings->columns, "columns: zero-based indices to analyse, e.g. 1,2,3");
-  command->add_option("--unit", settings->read.unit, "columns: unit of the values (rad/s, deg/s, m/s^2, g, 1)")
-      ->capture_default_str();
+  command->add_option("--unit", settings->read.unit, "columns: unit of the values (rad/s, deg/s, m/s^2, g, 1)")->capture_default_str();
   command->add_option("--gaps", settings->gaps, "refuse: stop at a gap in the timestamps; split: analyse the pieces and merge")
       ->check(cli::IsMember({"refuse", "split"}))
       ->capture_default_str();
-  command->add_option("--motion", settings->motion,
-                      "auto: find the still periods (the full fit uses them only; the white noise also comes from "
-                      "differences, valid while moving); still: the record is static, every sample enters the fit")
+  command
+      ->add_option("--motion", settings->motion,
+                   "auto: find the still periods (the full fit uses them only; the white noise also comes from "
+                   "differences, valid while moving); still: the record is static, every sample enters the fit")
       ->check(cli::IsMember({"auto", "still"}))
       ->capture_default_str();
-  command->add_option("--reference", settings->reference,
-                      "the true motion (TUM, EuRoC ground truth or vimu emulate --truth CSV): analyse measured - ideal IMU "
-                      "(spline as vimu synth), every term while moving")
+  command
+      ->add_option("--reference", settings->reference,
+                   "the true motion (TUM, EuRoC ground truth or vimu emulate --truth CSV): analyse measured - ideal IMU "
+                   "(spline as vimu synth), every term while moving")
       ->check(cli::ExistingFile);
   add_number_option(*command, "--gravity", settings->gravity_m_s2, "--reference: gravity in m/s^2, world z up (a truth file's own wins)",
                     {0.1, kMaxGravity_m_s2})
@@ -191,16 +196,18 @@ Command add_allan_command(cli::App& app) {
   add_number_option(*command, "--knot-spacing", settings->knot_spacing_s, "--reference: spline knot spacing in seconds (as vimu synth)",
                     {0.001, 10.0})
       ->capture_default_str();
-  add_number_option(*command, "--node", settings->read.node, "candump: node id", {std::uint16_t{0}, std::uint16_t{15}})->capture_default_str();
+  add_number_option(*command, "--node", settings->read.node, "candump: node id", {std::uint16_t{0}, std::uint16_t{15}})
+      ->capture_default_str();
   add_number_option(*command, "--levels-per-octave", settings->levels_per_octave, "cluster sizes per octave", {1U, 64U})
       ->capture_default_str();
   add_number_option(*command, "--overlap", settings->overlap,
                     "R: cluster size m is evaluated every max(1, m/R) samples; 0 = fully overlapping (memory grows)",
                     {std::uint64_t{0}, std::uint64_t{4096}})
       ->capture_default_str();
-  command->add_option("--terms", settings->terms,
-                      "all: the textbook terms, or the extended model where they do not fit; or letters of Q N B K R "
-                      "(only those textbook terms), e.g. NK")
+  command
+      ->add_option("--terms", settings->terms,
+                   "all: the textbook terms, or the extended model where they do not fit; or letters of Q N B K R "
+                   "(only those textbook terms), e.g. NK")
       ->capture_default_str();
   add_allan_output_options(*command, *settings);
   return {command, [settings]() {

@@ -157,8 +157,8 @@ class TextQuantizer {
       if (typical == 0) {
         // It does not change at the resolution it is written with: nothing to analyse, said so
         // (an Allan deviation of 0 would claim a perfect sensor).
-        channels_[c].not_analysed = "its values do not change over the first " + std::to_string(held_.size()) +
-                                    " samples at the resolution they are written with";
+        channels_[c].not_analysed =
+            "its values do not change over the first " + std::to_string(held_.size()) + " samples at the resolution they are written with";
         typical = 1;
       }
       choose_quantum(c, typical);
@@ -200,22 +200,24 @@ class TextQuantizer {
       std::optional<std::int64_t> units;
       if (decade_[c] != kBinary && texts[c].exact) units = decimal_in_units(texts[c], decade_[c]);
       if (decade_[c] != kBinary && !units) {
-        const std::string value = texts[c].exact ? fmt::format("{}e{}", texts[c].digits, texts[c].exponent)
-                                                 : fmt::format("{:.17g}", values[c]);
+        const std::string value =
+            texts[c].exact ? fmt::format("{}e{}", texts[c].digits, texts[c].exponent) : fmt::format("{:.17g}", values[c]);
         throw InputError(where(path_, line) + channels_[c].name + ": '" + value +
                          "' is not plain decimal text or too far from the channel's first value for its resolution");
       }
-      const double steps = units ? static_cast<double>(static_cast<Int128>(*units) - first_units_[c])
-                                 : (values[c] - first_[c]) / quanta_[c];
+      const double steps =
+          units ? static_cast<double>(static_cast<Int128>(*units) - first_units_[c]) : (values[c] - first_[c]) / quanta_[c];
       if (!(std::fabs(steps) < 4.6e18)) {
-        throw InputError(where(path_, line) + channels_[c].name + " moved more than 10^9 typical steps from its first "
+        throw InputError(where(path_, line) + channels_[c].name +
+                         " moved more than 10^9 typical steps from its first "
                          "value: too large a range for one series");
       }
       values_[c] = units ? *units - first_units_[c] : std::llround(steps);
       // The estimator's cumulative sums are int64: refuse, never wrap.
       running_sum_[c] += steps;
       if (!(std::fabs(running_sum_[c]) < 4.6e18)) {
-        throw InputError(where(path_, line) + channels_[c].name + ": the running sum of its values left the estimator's "
+        throw InputError(where(path_, line) + channels_[c].name +
+                         ": the running sum of its values left the estimator's "
                          "64-bit range (a record this long, this far from its first value); analyse it in parts");
       }
     }
@@ -363,8 +365,7 @@ void ReadTarget::read_columns(std::istream& in, std::uint64_t& line_number, Prog
   while (next_data_line(reader, fields, progress)) {
     line_number = reader.line_number();
     if (static_cast<int>(fields.size()) < needed) {
-      throw InputError(reader.where() + "expected at least " + std::to_string(needed) + " columns, found " +
-                       std::to_string(fields.size()));
+      throw InputError(reader.where() + "expected at least " + std::to_string(needed) + " columns, found " + std::to_string(fields.size()));
     }
     for (std::size_t i = 0; i < options.columns.size(); ++i) {
       const std::string_view field = fields[static_cast<std::size_t>(options.columns[i])];
@@ -460,17 +461,14 @@ void ReadTarget::read_candump(std::istream& in, std::uint64_t& line_number, Prog
   samples.set_lsb();
   const auto node = static_cast<std::uint8_t>(options.node);
   if (decoder.samples_without_scale(node) > 0) {
-    info.notes.push_back(std::to_string(decoder.samples_without_scale(node)) +
-                         " samples before the first INFO frame were skipped");
+    info.notes.push_back(std::to_string(decoder.samples_without_scale(node)) + " samples before the first INFO frame were skipped");
   }
 }
 
 }  // namespace
 
-SeriesInfo read_series(const std::string& path, const ReadOptions& options,
-                       const SampleCallback& on_sample,
-                       const std::function<void()>& on_segment_start,
-                       const std::function<void(double fraction)>& on_progress) {
+SeriesInfo read_series(const std::string& path, const ReadOptions& options, const SampleCallback& on_sample,
+                       const std::function<void()>& on_segment_start, const std::function<void(double fraction)>& on_progress) {
   std::unique_ptr<InputFile> file;
   try {
     file = std::make_unique<InputFile>(path);
@@ -500,7 +498,8 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options,
   if (file->damaged()) throw InputError(path + ": compressed data damaged or truncated (" + file->damage() + ")");
   if (info.samples < 3) throw InputError(path + ": fewer than 3 samples: nothing to analyse");
   if (std::all_of(info.channels.begin(), info.channels.end(), [](const Channel& c) { return !c.not_analysed.empty(); })) {
-    throw InputError(path + ": no channel changes: " + (info.channels.empty() ? std::string("no channels") : info.channels[0].not_analysed));
+    throw InputError(path +
+                     ": no channel changes: " + (info.channels.empty() ? std::string("no channels") : info.channels[0].not_analysed));
   }
   on_progress(1.0);
   return info;

@@ -15,13 +15,13 @@ struct InputError : std::runtime_error {
 };
 
 struct Channel {
-  std::string name;     // e.g. gyro_x
-  std::string unit;     // rad/s, m/s^2, or the user's
+  std::string name;  // e.g. gyro_x
+  std::string unit;  // rad/s, m/s^2, or the user's
   bool is_gyro = false;
-  double scale = 1.0;   // SI value = offset + integer * scale
-  double lsb = 0;       // the record's own resolution when its values sit on a grid (0: none found)
+  double scale = 1.0;        // SI value = offset + integer * scale
+  double lsb = 0;            // the record's own resolution when its values sit on a grid (0: none found)
   std::string not_analysed;  // why this channel cannot be analysed (it does not change); empty: it can
-  double offset = 0;    // text records: the channel's first value (integers are relative to it)
+  double offset = 0;         // text records: the channel's first value (integers are relative to it)
 };
 
 // Samples found to be outliers (host/motion/outlier_screen): their far channels enter every
@@ -42,7 +42,7 @@ struct SeriesInfo {
   std::vector<Channel> channels;
   double rate_hz = 0;
   std::uint64_t samples = 0;
-  std::uint64_t segments = 1;   // > 1 when gaps split the series
+  std::uint64_t segments = 1;      // > 1 when gaps split the series
   std::vector<std::string> notes;  // repairs made (reported to the user)
   OutlierReport outliers;
   std::int64_t first_time_ns = 0;  // the first sample's timestamp
@@ -52,13 +52,13 @@ struct SeriesInfo {
 enum class GapPolicy { Refuse, Split };
 
 struct ReadOptions {
-  std::string format = "auto";   // auto | euroc | candump | columns
-  double rate_hz = 0;            // required for columns; checks / overrides others
-  std::vector<int> columns;      // for columns: zero-based column indices
-  std::string unit = "rad/s";    // for columns: rad/s, deg/s, m/s^2, g, or "1" (any series)
+  std::string format = "auto";  // auto | euroc | candump | columns
+  double rate_hz = 0;           // required for columns; checks / overrides others
+  std::vector<int> columns;     // for columns: zero-based column indices
+  std::string unit = "rad/s";   // for columns: rad/s, deg/s, m/s^2, g, or "1" (any series)
   GapPolicy gaps = GapPolicy::Refuse;
-  double gap_factor = 1.5;       // a step longer than this many periods is a gap
-  std::uint16_t node = 0;        // candump: which node
+  double gap_factor = 1.5;  // a step longer than this many periods is a gap
+  std::uint16_t node = 0;   // candump: which node
 };
 
 // Calls `on_sample(info, time_ns, values)` once per sample (one integer per channel; `info`
@@ -67,7 +67,6 @@ struct ReadOptions {
 // `on_segment_start()` before each new segment after a gap.
 using SampleCallback = std::function<void(const SeriesInfo& info, std::int64_t time_ns, const std::vector<std::int64_t>& values)>;
 SeriesInfo read_series(const std::string& path, const ReadOptions& options, const SampleCallback& on_sample,
-                       const std::function<void()>& on_segment_start,
-                       const std::function<void(double fraction)>& on_progress);
+                       const std::function<void()>& on_segment_start, const std::function<void(double fraction)>& on_progress);
 
 }  // namespace vimu::tools

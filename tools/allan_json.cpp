@@ -57,11 +57,19 @@ std::string term_key(TermKind kind, std::vector<int>& seen) {
 }
 
 json goodness_json(const host::allan::GoodnessOfFit& g) {
-  return {{"taus", g.taus}, {"within", g.within}, {"within_fraction", g.within_fraction()}, {"ratio_min", g.ratio_min},
-          {"ratio_max", g.ratio_max}, {"chi_squared", g.chi_squared}, {"dof", g.dof}, {"model_error", g.model_error},
-          {"ratio_outside", g.ratio_outside}, {"fits", g.fits},
-          {"rule", "fits: the fitted ADEV inside the measured 95 % interval or within 5 % at >= 80 % of the taus with edf >= 2, "
-                   "and fit / measured within [0.77, 1.3] or the measured 99.9 % interval at every tau with edf >= 10"}};
+  return {{"taus", g.taus},
+          {"within", g.within},
+          {"within_fraction", g.within_fraction()},
+          {"ratio_min", g.ratio_min},
+          {"ratio_max", g.ratio_max},
+          {"chi_squared", g.chi_squared},
+          {"dof", g.dof},
+          {"model_error", g.model_error},
+          {"ratio_outside", g.ratio_outside},
+          {"fits", g.fits},
+          {"rule",
+           "fits: the fitted ADEV inside the measured 95 % interval or within 5 % at >= 80 % of the taus with edf >= 2, "
+           "and fit / measured within [0.77, 1.3] or the measured 99.9 % interval at every tau with edf >= 10"}};
 }
 
 json model_json(const host::allan::ModelFit& m, const std::string& unit) {
@@ -80,9 +88,15 @@ json model_json(const host::allan::ModelFit& m, const std::string& unit) {
   }
   json fit_adev = json::array();
   for (double avar : m.fit_avar) fit_adev.push_back(std::sqrt(avar));
-  return {{"kind", host::allan::model_kind_name(m.kind)}, {"structure", m.structure},   {"filter_samples", m.model.filter_samples},
-          {"status", rejected ? "rejected" : "fits"},      {"terms", terms},              {"fit_adev", fit_adev},
-          {"contributions", contributions},                 {"adev_unit", unit},           {"goodness", goodness_json(m.goodness)}};
+  return {{"kind", host::allan::model_kind_name(m.kind)},
+          {"structure", m.structure},
+          {"filter_samples", m.model.filter_samples},
+          {"status", rejected ? "rejected" : "fits"},
+          {"terms", terms},
+          {"fit_adev", fit_adev},
+          {"contributions", contributions},
+          {"adev_unit", unit},
+          {"goodness", goodness_json(m.goodness)}};
 }
 
 json motion_json(const MotionReport& m, const std::string& unit) {
@@ -93,10 +107,11 @@ json motion_json(const MotionReport& m, const std::string& unit) {
           {"outside_reference", m.outside_reference},
           {"full_fit", m.full_fit},
           {"white_source", host::motion::noise_source_label(m.white_source)},
-          {"differences", {{"white_noise", parameter_json(m.differences.white, parameter_unit(TermKind::White, 0, unit))},
-                           {"quantization", parameter_json(m.differences.quantization, parameter_unit(TermKind::Quantization, 0, unit))},
-                           {"white_near_nyquist", m.differences.white_near_nyquist},
-                           {"terms", m.differences.terms}}}};
+          {"differences",
+           {{"white_noise", parameter_json(m.differences.white, parameter_unit(TermKind::White, 0, unit))},
+            {"quantization", parameter_json(m.differences.quantization, parameter_unit(TermKind::Quantization, 0, unit))},
+            {"white_near_nyquist", m.differences.white_near_nyquist},
+            {"terms", m.differences.terms}}}};
 }
 
 // The textbook fit's Q N B K R with their extras.
@@ -105,7 +120,8 @@ json textbook_json(const ChannelReport& r, bool rejected) {
                                                     TermKind::RandomWalk, TermKind::RateRamp};
   json parameters = json::object();
   for (std::size_t t = 0; t < host::allan::kNoiseTerms; ++t) {
-    parameters[host::allan::noise_term_name(t)] = parameter_json(r.fit.parameters[t], parameter_unit(kinds[t], 0, r.channel.unit), rejected);
+    parameters[host::allan::noise_term_name(t)] =
+        parameter_json(r.fit.parameters[t], parameter_unit(kinds[t], 0, r.channel.unit), rejected);
   }
   return {{"parameters", parameters},
           {"random_walk_method", host::allan::random_walk_method_name(r.fit.random_walk_method)},
@@ -125,7 +141,9 @@ json reported_parameters(const ChannelReport& r) {
 }
 
 json channel_json(const SeriesInfo& info, const ChannelReport& r) {
-  json j = {{"name", r.channel.name}, {"unit", r.channel.unit}, {"quantum", r.channel.scale},
+  json j = {{"name", r.channel.name},
+            {"unit", r.channel.unit},
+            {"quantum", r.channel.scale},
             {"lsb", r.channel.lsb > 0 ? json(r.channel.lsb) : json(nullptr)}};
   if (!r.channel.not_analysed.empty()) {
     j["analysed"] = false;
@@ -141,8 +159,7 @@ json channel_json(const SeriesInfo& info, const ChannelReport& r) {
   for (double* v : {&sigma.estimate, &sigma.low, &sigma.high}) *v *= std::sqrt(info.rate_hz);
   j["discrete_white_sigma"] = parameter_json(sigma, r.channel.unit);  // N sqrt(rate): the per-sample sigma
   if (!r.motion.full_fit) return j;
-  json tau = json::array(), adev = json::array(), low = json::array(), high = json::array(), terms = json::array(),
-       edf = json::array();
+  json tau = json::array(), adev = json::array(), low = json::array(), high = json::array(), terms = json::array(), edf = json::array();
   for (const auto& t : r.fit.taus) {
     tau.push_back(t.tau_s);
     adev.push_back(std::sqrt(t.avar));
@@ -151,9 +168,20 @@ json channel_json(const SeriesInfo& info, const ChannelReport& r) {
     terms.push_back(t.terms);
     edf.push_back(t.edf);
   }
-  j.update(json{{"tau_s", tau}, {"adev", adev}, {"adev_low", low}, {"adev_high", high}, {"terms", terms}, {"edf", edf},
-                {"units", {{"tau_s", "s"}, {"adev", r.channel.unit}, {"adev_low", r.channel.unit}, {"adev_high", r.channel.unit},
-                           {"fit_adev", r.channel.unit}, {"terms", "differences"}, {"edf", "1"}}}});
+  j.update(json{{"tau_s", tau},
+                {"adev", adev},
+                {"adev_low", low},
+                {"adev_high", high},
+                {"terms", terms},
+                {"edf", edf},
+                {"units",
+                 {{"tau_s", "s"},
+                  {"adev", r.channel.unit},
+                  {"adev_low", r.channel.unit},
+                  {"adev_high", r.channel.unit},
+                  {"fit_adev", r.channel.unit},
+                  {"terms", "differences"},
+                  {"edf", "1"}}}});
   const bool textbook_reported = r.model.kind == host::allan::ModelKind::Textbook;
   j["parameters"] = reported_parameters(r);  // the model the report gives as the answer
   if (textbook_reported) {
@@ -163,17 +191,20 @@ json channel_json(const SeriesInfo& info, const ChannelReport& r) {
   } else {
     j["rejected_textbook_fit"] = textbook_json(r, true);
   }
-  j["line_method"] = {{"white_noise", {{"estimate", r.line.white_noise}, {"unit", white_unit}, {"status", "line_method"}}},
-                      {"random_walk", {{"estimate", r.line.random_walk},
-                                       {"unit", parameter_unit(TermKind::RandomWalk, 0, r.channel.unit)},
-                                       {"status", "line_method"}}}};
+  j["line_method"] = {
+      {"white_noise", {{"estimate", r.line.white_noise}, {"unit", white_unit}, {"status", "line_method"}}},
+      {"random_walk",
+       {{"estimate", r.line.random_walk}, {"unit", parameter_unit(TermKind::RandomWalk, 0, r.channel.unit)}, {"status", "line_method"}}}};
   j["model"] = model_json(r.model, r.channel.unit);
   j["fit_adev"] = j["model"]["fit_adev"];  // beside adev, the chosen model's
   return j;
 }
 
 json vio_value_json(const VioValue& v, const std::string& unit) {
-  return {{"value", v.value}, {"identified", v.identified}, {"status", v.identified ? "identified" : "bound"}, {"unit", unit},
+  return {{"value", v.value},
+          {"identified", v.identified},
+          {"status", v.identified ? "identified" : "bound"},
+          {"unit", unit},
           {"note", v.note}};
 }
 
@@ -206,12 +237,17 @@ std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>
   out["still_runs"] = {{"count", runs.count}, {"listed", listed}, {"unit", "ns, first and last sample"}};
   json outliers = json::array();
   for (const OutlierReport::Listed& o : info.outliers.listed) {
-    outliers.push_back({{"time_ns", o.time_ns}, {"seconds", static_cast<double>(o.time_ns - info.first_time_ns) * 1e-9},
-                        {"channel", info.channels[o.channel].name}, {"sigmas", o.sigmas}});
+    outliers.push_back({{"time_ns", o.time_ns},
+                        {"seconds", static_cast<double>(o.time_ns - info.first_time_ns) * 1e-9},
+                        {"channel", info.channels[o.channel].name},
+                        {"sigmas", o.sigmas}});
   }
-  out["outliers"] = {{"count", info.outliers.count}, {"threshold_sigmas", info.outliers.threshold_sigmas}, {"listed", outliers},
-                     {"rule", "a sample further than threshold_sigmas from the median of the 7 around it (sigma: its block's "
-                              "median absolute difference / 0.954) on a channel; that channel's value replaced by the median in every estimate"}};
+  out["outliers"] = {{"count", info.outliers.count},
+                     {"threshold_sigmas", info.outliers.threshold_sigmas},
+                     {"listed", outliers},
+                     {"rule",
+                      "a sample further than threshold_sigmas from the median of the 7 around it (sigma: its block's "
+                      "median absolute difference / 0.954) on a channel; that channel's value replaced by the median in every estimate"}};
   try {
     out["vio"] = vio_json(info, reports, vio);
   } catch (const std::runtime_error& error) {

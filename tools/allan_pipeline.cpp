@@ -58,10 +58,10 @@ Estimates Pipeline::finish(SeriesInfo info) {
     handoff_->finish();  // rethrows what the second thread threw
   }
   if (reference_ != nullptr && pushed_ == 0) {
-    throw InputError(fmt::format("--reference: its time range [{:.9f}, {:.9f}] s covers none of the record's {} samples "
-                                 "(the same clock is needed: the record's timestamps)",
-                                 static_cast<double>(reference_->start_ns()) * 1e-9,
-                                 static_cast<double>(reference_->end_ns()) * 1e-9, out.info.samples));
+    throw InputError(fmt::format(
+        "--reference: its time range [{:.9f}, {:.9f}] s covers none of the record's {} samples "
+        "(the same clock is needed: the record's timestamps)",
+        static_cast<double>(reference_->start_ns()) * 1e-9, static_cast<double>(reference_->end_ns()) * 1e-9, out.info.samples));
   }
   if (!detector_) return out;
   detector_->finish();
@@ -69,7 +69,8 @@ Estimates Pipeline::finish(SeriesInfo info) {
   out.info.first_time_ns = first_time_ns_;
   for (std::size_t c = 0; c < out.info.channels.size(); ++c) {
     const Channel& ch = out.info.channels[c];
-    const double low = ch.offset + static_cast<double>(lowest_[c]) * ch.scale, high = ch.offset + static_cast<double>(highest_[c]) * ch.scale;
+    const double low = ch.offset + static_cast<double>(lowest_[c]) * ch.scale,
+                 high = ch.offset + static_cast<double>(highest_[c]) * ch.scale;
     out.info.peak_abs.push_back(std::max(std::fabs(low), std::fabs(high)));
   }
   out.still_runs = std::move(runs_);
@@ -106,8 +107,9 @@ void Pipeline::start(const SeriesInfo& info) {
   host::motion::StillOptions still;
   // Still and moving are told apart on rates and forces only: a clock's or any other
   // record's excursions are its noise, analysed whole.
-  detect_ = options_.detect_motion && reference_ == nullptr &&
-            std::all_of(info.channels.begin(), info.channels.end(), [](const Channel& ch) { return ch.unit == "rad/s" || ch.unit == "m/s^2"; });
+  detect_ =
+      options_.detect_motion && reference_ == nullptr &&
+      std::all_of(info.channels.begin(), info.channels.end(), [](const Channel& ch) { return ch.unit == "rad/s" || ch.unit == "m/s^2"; });
   still.detect = detect_;
   period_ns_ = 1e9 / info.rate_hz;
   detector_.emplace(
@@ -133,9 +135,7 @@ void Pipeline::start(const SeriesInfo& info) {
   highest_.assign(channels, std::numeric_limits<std::int64_t>::min());
 }
 
-void Pipeline::screened(const std::int64_t* values, std::uint64_t index) {
-  handoff_->sample(screen_times_[index % kTimeRing], values);
-}
+void Pipeline::screened(const std::int64_t* values, std::uint64_t index) { handoff_->sample(screen_times_[index % kTimeRing], values); }
 
 void Pipeline::detect(std::int64_t time_ns, const std::int64_t* values) {
   if (new_piece_) pieces_.push_back({pushed_, time_ns});

@@ -60,14 +60,22 @@ std::string parameter_unit(TermKind kind, std::size_t parameter, const std::stri
   const bool gyro = unit == "rad/s";
   const bool accel = unit == "m/s^2";
   switch (kind) {
-    case TermKind::Quantization: return gyro ? "rad" : accel ? "m/s" : unit + " s";
-    case TermKind::White: return gyro ? "rad/s/sqrt(Hz)" : accel ? "m/s^2/sqrt(Hz)" : unit + "/sqrt(Hz)";
-    case TermKind::RandomWalk: return gyro ? "rad/s^2/sqrt(Hz)" : accel ? "m/s^3/sqrt(Hz)" : unit + " sqrt(Hz)";
-    case TermKind::RateRamp: return gyro ? "rad/s^2" : accel ? "m/s^3" : unit + "/s";
-    case TermKind::GaussMarkov: return parameter == 0 ? unit : "s";
-    case TermKind::Sinusoid: return parameter == 0 ? unit : "Hz";
-    case TermKind::Oscillation: return parameter == 0 ? unit : parameter == 1 ? "Hz" : "s";
-    default: return unit;
+    case TermKind::Quantization:
+      return gyro ? "rad" : accel ? "m/s" : unit + " s";
+    case TermKind::White:
+      return gyro ? "rad/s/sqrt(Hz)" : accel ? "m/s^2/sqrt(Hz)" : unit + "/sqrt(Hz)";
+    case TermKind::RandomWalk:
+      return gyro ? "rad/s^2/sqrt(Hz)" : accel ? "m/s^3/sqrt(Hz)" : unit + " sqrt(Hz)";
+    case TermKind::RateRamp:
+      return gyro ? "rad/s^2" : accel ? "m/s^3" : unit + "/s";
+    case TermKind::GaussMarkov:
+      return parameter == 0 ? unit : "s";
+    case TermKind::Sinusoid:
+      return parameter == 0 ? unit : "Hz";
+    case TermKind::Oscillation:
+      return parameter == 0 ? unit : parameter == 1 ? "Hz" : "s";
+    default:
+      return unit;
   }
 }
 
@@ -78,7 +86,6 @@ const host::allan::ParameterEstimate* model_white(const ChannelReport& r) {
   }
   return nullptr;
 }
-
 
 void fit_channel(ChannelReport& report, double rate_hz, bool extended) {
   report.line = host::allan::fixed_slope_line_method(report.fit.taus);
@@ -99,8 +106,8 @@ host::allan::ParameterEstimate reported_white(const ChannelReport& r) {
 
 NoiseSource choose_white_source(const ChannelReport& r) {
   const host::allan::ParameterEstimate* white = model_white(r);
-  return host::motion::choose_white_source(r.motion.mode == "reference", white != nullptr && white->identified,
-                                           r.motion.still_s, r.motion.moving_s, r.motion.differences.white.identified);
+  return host::motion::choose_white_source(r.motion.mode == "reference", white != nullptr && white->identified, r.motion.still_s,
+                                           r.motion.moving_s, r.motion.differences.white.identified);
 }
 
 host::allan::FitOptions fit_options_from_terms(const std::string& terms) {
@@ -109,13 +116,25 @@ host::allan::FitOptions fit_options_from_terms(const std::string& terms) {
   options.enabled = {false, false, false, false, false};
   for (char c : terms) {
     switch (c) {
-      case 'Q': options.enabled[kQuantization] = true; break;
-      case 'N': options.enabled[kWhite] = true; break;
-      case 'B': options.enabled[kBiasInstability] = true; break;
-      case 'K': options.enabled[kRandomWalk] = true; break;
-      case 'R': options.enabled[kRateRamp] = true; break;
-      case ',': break;
-      default: throw std::invalid_argument(std::string("unknown noise term '") + c + "' (use Q, N, B, K, R or all)");
+      case 'Q':
+        options.enabled[kQuantization] = true;
+        break;
+      case 'N':
+        options.enabled[kWhite] = true;
+        break;
+      case 'B':
+        options.enabled[kBiasInstability] = true;
+        break;
+      case 'K':
+        options.enabled[kRandomWalk] = true;
+        break;
+      case 'R':
+        options.enabled[kRateRamp] = true;
+        break;
+      case ',':
+        break;
+      default:
+        throw std::invalid_argument(std::string("unknown noise term '") + c + "' (use Q, N, B, K, R or all)");
     }
   }
   return options;
@@ -125,9 +144,10 @@ host::allan::FitOptions fit_options_from_terms(const std::string& terms) {
 void print_motion(const ChannelReport& r, std::FILE* out) {
   const MotionReport& m = r.motion;
   if (m.mode == "detect") {
-    fmt::print(out, "{:<10} still {:.1f} s in {} runs, moving {:.1f} s; the full fit {}\n", r.channel.name, m.still_s,
-               m.still_runs, m.moving_s, m.full_fit ? "is over the still runs only"
-                           : fmt::format("did not run ({} still samples; it needs {})", m.still_samples, kMinimumFitSamples));
+    fmt::print(out, "{:<10} still {:.1f} s in {} runs, moving {:.1f} s; the full fit {}\n", r.channel.name, m.still_s, m.still_runs,
+               m.moving_s,
+               m.full_fit ? "is over the still runs only"
+                          : fmt::format("did not run ({} still samples; it needs {})", m.still_samples, kMinimumFitSamples));
   } else if (m.mode == "whole") {
     fmt::print(out, "{:<10} unit {} is not a rate or a force: no still detection (--motion auto), the record is analysed whole\n",
                r.channel.name, r.channel.unit);
@@ -141,8 +161,10 @@ void print_motion(const ChannelReport& r, std::FILE* out) {
   fmt::print(out, "{:<10}   {:<24} {}  {}\n", r.channel.name, "quantization_moving", show(m.differences.quantization),
              parameter_unit(TermKind::Quantization, 0, r.channel.unit));
   if (!m.differences.white_near_nyquist) {
-    fmt::print(out, "{:<10}   the differences see less noise near the Nyquist frequency than white noise gives (an output "
-               "filter): they cannot give N\n", r.channel.name);
+    fmt::print(out,
+               "{:<10}   the differences see less noise near the Nyquist frequency than white noise gives (an output "
+               "filter): they cannot give N\n",
+               r.channel.name);
   }
   const bool whole = m.mode == "whole" && m.white_source == NoiseSource::FullFit;
   fmt::print(out, "{:<10}   white noise reported from: {}\n", r.channel.name,
@@ -158,15 +180,15 @@ void print_outliers(const SeriesInfo& info, std::FILE* out) {
     listed += fmt::format("{}t = {:.3f} s ({}, {:.0f} sigma)", i == 0 ? "" : ", ",
                           static_cast<double>(l.time_ns - info.first_time_ns) * 1e-9, info.channels[l.channel].name, l.sigmas);
   }
-  fmt::print(out, "outliers: {} samples further than {:g} sigma from the median of the 7 around them, replaced by that "
-             "median in every estimate: {}{}\n", o.count, o.threshold_sigmas, listed,
-             o.count > 5 ? " ... (the JSON lists the first 100)" : "");
+  fmt::print(out,
+             "outliers: {} samples further than {:g} sigma from the median of the 7 around them, replaced by that "
+             "median in every estimate: {}{}\n",
+             o.count, o.threshold_sigmas, listed, o.count > 5 ? " ... (the JSON lists the first 100)" : "");
 }
 
 void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out) {
   fmt::print(table_out, "{} samples at {:.6g} Hz ({:.1f} s){}\n", info.samples, info.rate_hz,
-             static_cast<double>(info.samples) / info.rate_hz,
-             info.segments > 1 ? fmt::format(", {} segments", info.segments) : "");
+             static_cast<double>(info.samples) / info.rate_hz, info.segments > 1 ? fmt::format(", {} segments", info.segments) : "");
   print_outliers(info, table_out);
   for (const ChannelReport& r : reports) {
     if (!r.channel.not_analysed.empty()) {
@@ -176,9 +198,11 @@ void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& repor
     print_motion(r, table_out);
     if (!r.motion.full_fit) continue;
     const auto& g = r.model.goodness;
-    fmt::print(table_out, "{:<10} model {} ({}): {}; {:.0f} % of {} taus inside the measured intervals or 5 %, fit / measured "
-               "{:.3f}-{:.3f}{}\n", r.channel.name, host::allan::model_kind_name(r.model.kind), r.model.structure,
-               g.fits ? "fits" : "DOES NOT FIT", 100 * g.within_fraction(), g.taus, g.ratio_min, g.ratio_max,
+    fmt::print(table_out,
+               "{:<10} model {} ({}): {}; {:.0f} % of {} taus inside the measured intervals or 5 %, fit / measured "
+               "{:.3f}-{:.3f}{}\n",
+               r.channel.name, host::allan::model_kind_name(r.model.kind), r.model.structure, g.fits ? "fits" : "DOES NOT FIT",
+               100 * g.within_fraction(), g.taus, g.ratio_min, g.ratio_max,
                g.ratio_outside > 0 ? fmt::format(" ({} taus beyond [0.77, 1.3] and their 99.9 % interval)", g.ratio_outside) : "");
     for (const auto& e : r.model.terms) {
       const host::allan::TermInfo& term = host::allan::term_info(e.term.kind);
@@ -202,8 +226,7 @@ void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& repor
   }
 }
 
-void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
-                 const StillRuns& runs) {
+void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files, const StillRuns& runs) {
   if (!files.csv_dir.empty()) {
     std::filesystem::create_directories(files.csv_dir);
     for (const ChannelReport& r : reports) {
@@ -233,7 +256,8 @@ void run_plot_script(const std::string& name, const std::vector<std::string>& ar
   const char* env = name == "allan_plot.py" ? std::getenv("VIMU_PLOT_SCRIPT") : nullptr;
   if (env != nullptr) script = env;
   const std::string installed = self_directory() + "/../share/vimu/" + name;
-  for (const std::string& candidate : {installed, std::string(VIMU_DATA_DIR) + "/" + name, std::string(VIMU_SOURCE_DIR) + "/tools/" + name}) {
+  for (const std::string& candidate :
+       {installed, std::string(VIMU_DATA_DIR) + "/" + name, std::string(VIMU_SOURCE_DIR) + "/tools/" + name}) {
     if (script.empty() && std::filesystem::exists(candidate)) script = candidate;
   }
   if (script.empty()) throw std::runtime_error(name + " not found" + (name == "allan_plot.py" ? " (set VIMU_PLOT_SCRIPT)" : ""));
@@ -251,8 +275,8 @@ void run_plot_script(const std::string& name, const std::vector<std::string>& ar
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw std::runtime_error("plotting failed: " + script);
 }
 
-void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
-                   std::FILE* table_out, const StillRuns& runs) {
+void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files, std::FILE* table_out,
+                   const StillRuns& runs) {
   if (table_out != nullptr) print_table(info, reports, table_out);
   write_files(info, reports, files, runs);
 }

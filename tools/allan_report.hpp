@@ -28,12 +28,12 @@ using host::motion::NoiseSource;
 constexpr std::uint64_t kMinimumFitSamples = 100;
 
 struct MotionReport {
-  std::string mode = "still";   // still (taken as still) | detect (still periods found) | whole (not rates or forces) | reference
+  std::string mode = "still";  // still (taken as still) | detect (still periods found) | whole (not rates or forces) | reference
   double still_s = 0, moving_s = 0;
   std::uint64_t still_samples = 0;
   std::uint64_t still_runs = 0;
-  std::uint64_t outside_reference = 0;  // samples outside the reference's time range (skipped)
-  bool full_fit = true;                // the full fit ran (there were still or residual samples)
+  std::uint64_t outside_reference = 0;                // samples outside the reference's time range (skipped)
+  bool full_fit = true;                               // the full fit ran (there were still or residual samples)
   host::motion::DifferenceNoiseEstimate differences;  // N and Q while moving, always
   NoiseSource white_source = NoiseSource::FullFit;
 };
@@ -118,10 +118,8 @@ const host::allan::ParameterEstimate* model_white(const ChannelReport& report);
 // Throws std::invalid_argument naming an unknown letter.
 host::allan::FitOptions fit_options_from_terms(const std::string& terms);
 
-
 void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out);
-void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
-                 const StillRuns& runs = {});
+void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files, const StillRuns& runs = {});
 std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const StillRuns& runs = {},
                         const VioOptions& vio = {});
 // Runs one of vimu's plotting scripts with Debian's python3 (posix_spawn, an argument
@@ -130,7 +128,7 @@ std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>
 void run_plot_script(const std::string& name, const std::vector<std::string>& arguments);
 
 // The table (unless table_out is null), then the files asked for.
-void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
-                   std::FILE* table_out, const StillRuns& runs = {});
+void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files, std::FILE* table_out,
+                   const StillRuns& runs = {});
 
 }  // namespace vimu::tools

@@ -97,12 +97,14 @@ void TimedRows::hold(Row row) {
   const double seconds_in = static_cast<double>(first.time_ns - first_time_ns_) * 1e-9;
   if (info_.samples <= 1 && options_.rate_hz > 0) {
     throw InputError(where(path_, first.line) + fmt::format("the timestamps step {:.6g} ms, not the period of --rate {:.6g} Hz "
-                                                            "({:.6g} ms)", odd_step_ns_ * 1e-6, 1e9 / period_ns_, period_ns_ * 1e-6));
+                                                            "({:.6g} ms)",
+                                                            odd_step_ns_ * 1e-6, 1e9 / period_ns_, period_ns_ * 1e-6));
   }
   throw InputError(where(path_, first.line) +
                    fmt::format("the sample rate changes here ({:.3f} s into the record, timestamp {}) from {:.6g} Hz to "
                                "{:.6g} Hz: one Allan deviation cannot mix two rates; analyse the parts apart (split the file "
-                               "at this line)", seconds_in, first.time_ns, 1e9 / period_ns_, 1e9 / odd_step_ns_));
+                               "at this line)",
+                               seconds_in, first.time_ns, 1e9 / period_ns_, 1e9 / odd_step_ns_));
 }
 
 // The odd step was a gap (or jitter): handled as one, and the rows after it taken anew.
@@ -120,13 +122,15 @@ void TimedRows::check_gap(const Row& row) {
   const double missing = step / period_ns_ - 1;
   if (options_.gaps == GapPolicy::Refuse) {
     throw InputError(where(path_, row.line) + fmt::format("gap of {:.6f} s (about {} samples missing); pass --gaps split to "
-                                                          "analyse the pieces separately", step * 1e-9, std::llround(missing)));
+                                                          "analyse the pieces separately",
+                                                          step * 1e-9, std::llround(missing)));
   }
   ++info_.segments;
   block_steps_ = 0;  // the step across a gap is no sample period
   block_sum_ns_ = 0;
   after_gap_ = true;
-  if (++gaps_ <= kListedGaps) info_.notes.push_back(where(path_, row.line) + fmt::format("gap of {:.6f} s: series split here", step * 1e-9));
+  if (++gaps_ <= kListedGaps)
+    info_.notes.push_back(where(path_, row.line) + fmt::format("gap of {:.6f} s: series split here", step * 1e-9));
   on_segment_start_();
 }
 
@@ -146,8 +150,9 @@ void TimedRows::check_mean_step(const Row& row) {
   if (std::fabs(mean / period_ns_ - 1) <= 0.02) return;
   throw InputError(where(path_, block_first_line_) +
                    fmt::format("the timestamps step {:.6g} ms on average over lines {}-{}, not the period {:.6g} ms ({:.6g} Hz){}: "
-                               "the sample rate changes; analyse the parts apart", mean * 1e-6, block_first_line_, row.line,
-                               period_ns_ * 1e-6, 1e9 / period_ns_, options_.rate_hz > 0 ? " of --rate" : " of the first rows"));
+                               "the sample rate changes; analyse the parts apart",
+                               mean * 1e-6, block_first_line_, row.line, period_ns_ * 1e-6, 1e9 / period_ns_,
+                               options_.rate_hz > 0 ? " of --rate" : " of the first rows"));
 }
 
 void TimedRows::emit(const Row& row) {

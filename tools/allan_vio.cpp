@@ -25,11 +25,15 @@ bool is_bias(const host::allan::Term& term) {
   switch (term.kind) {
     case TermKind::RandomWalk:
     case TermKind::BiasInstability:
-    case TermKind::RateRamp: return true;
-    case TermKind::GaussMarkov: return term.value[1] >= 1.0;
+    case TermKind::RateRamp:
+      return true;
+    case TermKind::GaussMarkov:
+      return term.value[1] >= 1.0;
     case TermKind::Sinusoid:
-    case TermKind::Oscillation: return term.value[1] < 1.0;
-    default: return false;
+    case TermKind::Oscillation:
+      return term.value[1] < 1.0;
+    default:
+      return false;
   }
 }
 
@@ -37,14 +41,18 @@ bool is_bias(const host::allan::Term& term) {
 // long times (Gauss-Markov) its low-frequency density; the larger counts.
 double noise_density_squared(const host::allan::Term& term, double tau0) {
   switch (term.kind) {
-    case TermKind::GaussMarkov: return std::max(term.value[0] * term.value[0] * tau0, 2 * term.value[0] * term.value[0] * term.value[1]);
-    case TermKind::Sinusoid: return term.value[0] * term.value[0] * tau0 / 2;
+    case TermKind::GaussMarkov:
+      return std::max(term.value[0] * term.value[0] * tau0, 2 * term.value[0] * term.value[0] * term.value[1]);
+    case TermKind::Sinusoid:
+      return term.value[0] * term.value[0] * tau0 / 2;
     case TermKind::Oscillation: {  // its variance per sample, or its density at 0 Hz
       const double s2 = term.value[0] * term.value[0], turn = 2 * 3.14159265358979323846 * term.value[1] * term.value[2];
       return std::max(s2 * tau0, 2 * s2 * term.value[2] / (1 + turn * turn));
     }
-    case TermKind::Rounding: return term.value[0] * term.value[0] * tau0 / 12;
-    default: return 0;
+    case TermKind::Rounding:
+      return term.value[0] * term.value[0] * tau0 / 12;
+    default:
+      return 0;
   }
 }
 
@@ -55,14 +63,27 @@ std::string other_bias_terms(const ChannelReport& r, const std::string& unit) {
     if (!is_bias(e.term) || e.term.kind == TermKind::RandomWalk) continue;
     const host::allan::ParameterEstimate& p = e.interval[0];
     const std::string u = parameter_unit(e.term.kind, 0, unit);
-    const std::string value = p.identified ? fmt::format("{:.4g} {}", p.estimate, u) : fmt::format("< {:.3g} {} (not identified)", p.high, u);
+    const std::string value =
+        p.identified ? fmt::format("{:.4g} {}", p.estimate, u) : fmt::format("< {:.3g} {} (not identified)", p.high, u);
     switch (e.term.kind) {
-      case TermKind::BiasInstability: text += "; bias instability B " + value; break;
-      case TermKind::RateRamp: text += "; rate ramp R " + value; break;
-      case TermKind::GaussMarkov: text += fmt::format("; Gauss-Markov sigma {}, tau {:.3g} s", value, e.term.value[1]); break;
-      case TermKind::Sinusoid: text += fmt::format("; sinusoid {} at {:.3g} Hz", value, e.term.value[1]); break;
-      case TermKind::Oscillation: text += fmt::format("; oscillation {} at {:.3g} Hz", value, e.term.value[1]); break;
-      default: text += fmt::format("; {} {}", host::allan::term_info(e.term.kind).name, value); break;
+      case TermKind::BiasInstability:
+        text += "; bias instability B " + value;
+        break;
+      case TermKind::RateRamp:
+        text += "; rate ramp R " + value;
+        break;
+      case TermKind::GaussMarkov:
+        text += fmt::format("; Gauss-Markov sigma {}, tau {:.3g} s", value, e.term.value[1]);
+        break;
+      case TermKind::Sinusoid:
+        text += fmt::format("; sinusoid {} at {:.3g} Hz", value, e.term.value[1]);
+        break;
+      case TermKind::Oscillation:
+        text += fmt::format("; oscillation {} at {:.3g} Hz", value, e.term.value[1]);
+        break;
+      default:
+        text += fmt::format("; {} {}", host::allan::term_info(e.term.kind).name, value);
+        break;
     }
   }
   return text;
@@ -126,7 +147,8 @@ VioValue walk_value(const ChannelReport& r, double tau0, const VioOptions& optio
   if (where_tau_s > 0 && std::isfinite(k.high)) {
     return {k.high, false,
             fmt::format("95 % upper bound: K is not in the model (K^2 tau / 3 under the measured AVAR's upper limit, tightest at "
-                        "tau {:.3g} s){}", where_tau_s, beside)};
+                        "tau {:.3g} s){}",
+                        where_tau_s, beside)};
   }
   if (k.high > 0 && std::isfinite(k.high)) return {k.high, false, "95 % upper bound: K not identified" + beside};
   return {};
@@ -172,7 +194,8 @@ VioValue combine(const std::vector<VioValue>& values, const std::string& what) {
     const VioValue*& slot = v.identified ? top : top_bound;
     if (slot == nullptr || v.value > slot->value) slot = &v;
   }
-  if (top == nullptr && top_bound == nullptr) throw std::runtime_error("no value for " + what + ": no analysed axis identifies or bounds it");
+  if (top == nullptr && top_bound == nullptr)
+    throw std::runtime_error("no value for " + what + ": no analysed axis identifies or bounds it");
   if (top == nullptr) return *top_bound;
   VioValue out = *top;
   if (top_bound != nullptr && top_bound->value > top->value) {
@@ -218,14 +241,14 @@ VioNoise vio_noise(const std::vector<ChannelReport>& reports, double rate_hz, co
 void write_vio_config_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files) {
   if (files.kalibr.empty() && files.vins.empty() && files.openvins.empty()) return;
   const VioNoise n = vio_noise(reports, info.rate_hz, files.vio);
-  const std::string rule =
-      fmt::format("From vimu allan: continuous-time densities, the largest axis of each sensor.\nnoise_density: {}.\n"
-                  "random_walk: {}.\nA value marked as a bound is not identified.",
-                  files.vio.density_with_fast_terms ? "the white noise N with the model's fast terms (--vio-noise with-fast)"
-                                                    : "the white noise N of the reported model (its fast terms beside it)",
-                  files.vio.covering_walk
-                      ? fmt::format("the random walk that covers every slow term over 1-{:g} s (--vio-walk covering)", files.vio.horizon_s)
-                      : "the model's bias random walk K (its other bias terms beside it)");
+  const std::string rule = fmt::format(
+      "From vimu allan: continuous-time densities, the largest axis of each sensor.\nnoise_density: {}.\n"
+      "random_walk: {}.\nA value marked as a bound is not identified.",
+      files.vio.density_with_fast_terms ? "the white noise N with the model's fast terms (--vio-noise with-fast)"
+                                        : "the white noise N of the reported model (its fast terms beside it)",
+      files.vio.covering_walk
+          ? fmt::format("the random walk that covers every slow term over 1-{:g} s (--vio-walk covering)", files.vio.horizon_s)
+          : "the model's bias random walk K (its other bias terms beside it)");
   const vio::ImuNoise noise = vio_files_noise(n, rule);
   if (!files.kalibr.empty()) write_report_file(files.kalibr, vio::kalibr_imu_yaml(noise));
   if (!files.vins.empty()) write_report_file(files.vins, vio::vins_imu_yaml(noise));

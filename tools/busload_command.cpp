@@ -9,8 +9,8 @@ namespace vimu::tools {
 
 Command add_busload_command(cli::App& app) {
   auto rates = std::make_shared<std::vector<std::uint32_t>>(std::vector<std::uint32_t>{100, 200, 400, 1000});
-  cli::App* command = app.add_subcommand(
-      "busload", "Print the bus/link load of one vimu node for classic CAN, CAN FD and serial (the README table)");
+  cli::App* command =
+      app.add_subcommand("busload", "Print the bus/link load of one vimu node for classic CAN, CAN FD and serial (the README table)");
   add_number_option(*command, "--rates", *rates, "sample rates in Hz", {1U, 100000U})->capture_default_str();
   return {command, [rates]() {
             using namespace protocol::bus_load;
@@ -29,8 +29,7 @@ Command add_busload_command(cli::App& app) {
             fmt::print("| rate Hz | 500k/2M | 500k/5M | 1M/8M |\n|---|---|---|---|\n");
             for (std::uint32_t rate : *rates) {
               fmt::print("| {} |", rate);
-              for (auto [nominal, data] : {std::pair{500000U, 2000000U}, std::pair{500000U, 5000000U},
-                                           std::pair{1000000U, 8000000U}}) {
+              for (auto [nominal, data] : {std::pair{500000U, 2000000U}, std::pair{500000U, 5000000U}, std::pair{1000000U, 8000000U}}) {
                 fmt::print(" {} / {} |", percent(fd_load_ppm(rate, nominal, data, Stuffing::None)),
                            percent(fd_load_ppm(rate, nominal, data, Stuffing::WorstCase)));
               }

@@ -48,9 +48,8 @@ firmware::ImuConfig make_config(const CalibrateSettings& settings, const ChosenP
   config.encoding = firmware::Encoding::Fd;  // 32-bit values: the wire's rounding far below the noise
   config.seed = settings.seed;
   config.motion = firmware::MotionKind::Static;
-  config.enabled_terms = firmware::kWhiteNoise | firmware::kBiasRandomWalk | firmware::kBiasInstability |
-                         firmware::kQuantization | firmware::kQuantizationNoise | firmware::kSinusoids | firmware::kOscillations |
-                         firmware::kSaturation;
+  config.enabled_terms = firmware::kWhiteNoise | firmware::kBiasRandomWalk | firmware::kBiasInstability | firmware::kQuantization |
+                         firmware::kQuantizationNoise | firmware::kSinusoids | firmware::kOscillations | firmware::kSaturation;
   auto override_value = [](double value, firmware::Q32& target) {
     if (value >= 0) target = to_q32(value);
   };
@@ -107,8 +106,8 @@ std::vector<ChannelReport> emulate_and_fit(firmware::ImuEmulator& imu, const fir
 
 // Built-in profiles: N and K, set against estimated, and the line method's.
 void print_textbook_check(const firmware::ImuConfig& config, const std::vector<ChannelReport>& reports) {
-  fmt::print("{:<8} {:<12} {:>11} {:>11} {:>26} {:>8} {:>11} {:>8}\n", "axis", "parameter", "set", "estimated",
-             "95 % interval", "covered", "line method", "line err");
+  fmt::print("{:<8} {:<12} {:>11} {:>11} {:>26} {:>8} {:>11} {:>8}\n", "axis", "parameter", "set", "estimated", "95 % interval", "covered",
+             "line method", "line err");
   for (std::size_t c = 0; c < 6; ++c) {
     const firmware::AxisErrors& set = c < 3 ? config.gyro.axes[c % 3] : config.accel.axes[c % 3];
     const double truth[2] = {from_q32(set.white_noise_density), from_q32(set.bias_random_walk_density)};
@@ -116,11 +115,11 @@ void print_textbook_check(const firmware::ImuConfig& config, const std::vector<C
     const double line[2] = {reports[c].line.white_noise, reports[c].line.random_walk};
     for (int i = 0; i < 2; ++i) {
       const auto& p = reports[c].fit.parameters[terms[i]];
-      const std::string interval = p.identified ? fmt::format("[{:.4g}, {:.4g}]", p.low, p.high)
-                                                : fmt::format("(not identified) < {:.3g}", p.high);
+      const std::string interval =
+          p.identified ? fmt::format("[{:.4g}, {:.4g}]", p.low, p.high) : fmt::format("(not identified) < {:.3g}", p.high);
       const bool covered = truth[i] >= (p.identified ? p.low : 0) && truth[i] <= p.high;
-      fmt::print("{:<8} {:<12} {:>11.4g} {:>11} {:>26} {:>8} {:>11.4g} {:>+7.1f}%\n", kChannelNames[c], i == 0 ? "N" : "K",
-                 truth[i], p.identified ? fmt::format("{:.4g}", p.estimate) : "-", interval, covered ? "yes" : "NO", line[i],
+      fmt::print("{:<8} {:<12} {:>11.4g} {:>11} {:>26} {:>8} {:>11.4g} {:>+7.1f}%\n", kChannelNames[c], i == 0 ? "N" : "K", truth[i],
+                 p.identified ? fmt::format("{:.4g}", p.estimate) : "-", interval, covered ? "yes" : "NO", line[i],
                  truth[i] > 0 ? 100 * (line[i] / truth[i] - 1) : 0.0);
     }
   }
@@ -158,13 +157,23 @@ nlohmann::json print_profile_check(const ProfileDescription& profile, const std:
                    e.identified ? fmt::format("{:.4g}", e.estimate) : "-",
                    e.identified ? fmt::format("[{:.4g}, {:.4g}]", e.low, e.high) : fmt::format("(not identified) < {:.3g}", e.high),
                    covered ? "yes" : "NO");
-        parameters.push_back({{"term", info.name}, {"parameter", info.parameter_names[p]}, {"set", set},
+        parameters.push_back({{"term", info.name},
+                              {"parameter", info.parameter_names[p]},
+                              {"set", set},
                               {"estimate", e.identified ? nlohmann::json(e.estimate) : nlohmann::json()},
-                              {"low", e.low}, {"high", e.high}, {"identified", e.identified}, {"covered", covered}});
+                              {"low", e.low},
+                              {"high", e.high},
+                              {"identified", e.identified},
+                              {"covered", covered}});
       }
     }
     check.push_back({{"channel", kChannelNames[c]},
-                     {"profile_adev", {{"within", g.within_fraction()}, {"taus", g.taus}, {"ratio_min", g.ratio_min}, {"ratio_max", g.ratio_max}, {"adev", theory_adev}}},
+                     {"profile_adev",
+                      {{"within", g.within_fraction()},
+                       {"taus", g.taus},
+                       {"ratio_min", g.ratio_min},
+                       {"ratio_max", g.ratio_max},
+                       {"adev", theory_adev}}},
                      {"parameters", parameters}});
   }
   return check;
@@ -173,7 +182,8 @@ nlohmann::json print_profile_check(const ProfileDescription& profile, const std:
 int run_calibrate(const CalibrateSettings& settings) {
   const std::string dir = settings.out_dir.empty() ? std::string() : settings.out_dir + "/";
   refuse_outputs_over_inputs({{"--profile-file", settings.profile_file}},
-                             {{"--json", settings.json}, {"--out-dir's imu.yaml", dir.empty() ? "" : dir + "imu.yaml"},
+                             {{"--json", settings.json},
+                              {"--out-dir's imu.yaml", dir.empty() ? "" : dir + "imu.yaml"},
                               {"--out-dir's allan.json", dir.empty() ? "" : dir + "allan.json"},
                               {"--out-dir's allan.png", dir.empty() ? "" : dir + "allan.png"}});
   const ChosenProfile chosen = choose_profile(settings.profile, settings.profile_file);
@@ -186,8 +196,8 @@ int run_calibrate(const CalibrateSettings& settings) {
   if (samples < 1000) throw std::runtime_error("duration too short: fewer than 1000 samples");
   SeriesInfo info;
   const std::vector<ChannelReport> reports = emulate_and_fit(imu, config, samples, settings.terms, info);
-  fmt::print("vimu calibrate: profile {}, static, {} Hz, {:.0f} s, seed {}\n\n", chosen.name, config.rate_hz,
-             settings.duration_s, settings.seed);
+  fmt::print("vimu calibrate: profile {}, static, {} Hz, {:.0f} s, seed {}\n\n", chosen.name, config.rate_hz, settings.duration_s,
+             settings.seed);
   nlohmann::json check;
   if (chosen.file) {
     check = print_profile_check(*chosen.file, reports, config.rate_hz);
@@ -217,21 +227,25 @@ int run_calibrate(const CalibrateSettings& settings) {
 
 Command add_calibrate_command(cli::App& app) {
   auto settings = std::make_shared<CalibrateSettings>();
-  cli::App* command = app.add_subcommand(
-      "calibrate",
-      "Emulate a static IMU through the firmware core, estimate its noise (streaming Allan + fit) and compare with the "
-      "values set (with --profile-file: every parameter of the profile's model)");
+  cli::App* command =
+      app.add_subcommand("calibrate",
+                         "Emulate a static IMU through the firmware core, estimate its noise (streaming Allan + fit) and compare with the "
+                         "values set (with --profile-file: every parameter of the profile's model)");
   cli::Option* profile_option = add_profile_option(*command, settings->profile, "device profile")->capture_default_str();
   add_profile_file_option(*command, settings->profile_file, profile_option);
-  add_number_option(*command, "--duration", settings->duration_s, "seconds of data to emulate", {1.0, 7.0 * 86400.0})->capture_default_str();
-  add_number_option(*command, "--seed", settings->seed, "random seed", {std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max()})->capture_default_str();
-  add_number_option(*command, "--gyro-n", settings->gyro_n, "gyro white noise density, rad/s/sqrt(Hz) (default: the profile's)", {0.0, 1.0});
+  add_number_option(*command, "--duration", settings->duration_s, "seconds of data to emulate", {1.0, 7.0 * 86400.0})
+      ->capture_default_str();
+  add_number_option(*command, "--seed", settings->seed, "random seed", {std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max()})
+      ->capture_default_str();
+  add_number_option(*command, "--gyro-n", settings->gyro_n, "gyro white noise density, rad/s/sqrt(Hz) (default: the profile's)",
+                    {0.0, 1.0});
   add_number_option(*command, "--gyro-k", settings->gyro_k, "gyro bias random walk, rad/s^2/sqrt(Hz)", {0.0, 1.0});
   add_number_option(*command, "--accel-n", settings->accel_n, "accel white noise density, m/s^2/sqrt(Hz)", {0.0, 10.0});
   add_number_option(*command, "--accel-k", settings->accel_k, "accel bias random walk, m/s^3/sqrt(Hz)", {0.0, 10.0});
-  command->add_option("--terms", settings->terms,
-                      "noise terms to fit: all (the textbook terms, or the extended model where they do not fit), or "
-                      "letters of Q N B K R")
+  command
+      ->add_option("--terms", settings->terms,
+                   "noise terms to fit: all (the textbook terms, or the extended model where they do not fit), or "
+                   "letters of Q N B K R")
       ->capture_default_str();
   command->add_option("--out-dir", settings->out_dir, "write imu.yaml, allan.json, per-axis CSV and allan.png here");
   command->add_option("--json", settings->json, "write the results as JSON (with --profile-file: and the profile check)");

@@ -40,9 +40,9 @@ void print_sample(std::FILE* out, const std::string& format, const host::Decoded
   const host::ImuSampleSi& si = sample.si;
   const char* link = sample.resolution == host::WireResolution::Classic16 ? "classic" : "fd";
   if (format == "csv") {
-    fmt::print(out, "{},{},{},{:.9f},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{}\n", sample.node, link,
-               si.counter, si.sensor_time_s, si.gyro_rad_s.x(), si.gyro_rad_s.y(), si.gyro_rad_s.z(),
-               si.accel_m_s2.x(), si.accel_m_s2.y(), si.accel_m_s2.z(), si.temperature_degc, si.status, sample.epoch);
+    fmt::print(out, "{},{},{},{:.9f},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{}\n", sample.node, link, si.counter,
+               si.sensor_time_s, si.gyro_rad_s.x(), si.gyro_rad_s.y(), si.gyro_rad_s.z(), si.accel_m_s2.x(), si.accel_m_s2.y(),
+               si.accel_m_s2.z(), si.temperature_degc, si.status, sample.epoch);
     return;
   }
   fmt::print(out,
@@ -79,19 +79,19 @@ void print_counters(const char* link, std::uint8_t node, const host::stream::Str
   std::string problems;
   for (std::uint8_t verdict = 1; verdict < protocol::kFrameVerdictCount; ++verdict) {
     if (counters.frames[verdict] != 0) {
-      problems += fmt::format(" {} {}", protocol::frame_verdict_name(static_cast<protocol::FrameVerdict>(verdict)),
-                              counters.frames[verdict]);
+      problems +=
+          fmt::format(" {} {}", protocol::frame_verdict_name(static_cast<protocol::FrameVerdict>(verdict)), counters.frames[verdict]);
     }
   }
   std::string events;
   if (counters.restarts != 0) events += fmt::format(", {} restart{}", counters.restarts, counters.restarts == 1 ? "" : "s");
   if (counters.resyncs != 0) events += fmt::format(", {} resync{}", counters.resyncs, counters.resyncs == 1 ? "" : "s");
-  fmt::print(stderr, "node {} {}: {} samples, {} incomplete, {} lost{}; frames accepted {}{}{}\n", node, link,
-             counters.samples_complete, counters.samples_incomplete, counters.samples_lost, events,
-             counters.frames_with(protocol::FrameVerdict::Accepted), problems.empty() ? "" : ", rejected:", problems);
+  fmt::print(stderr, "node {} {}: {} samples, {} incomplete, {} lost{}; frames accepted {}{}{}\n", node, link, counters.samples_complete,
+             counters.samples_incomplete, counters.samples_lost, events, counters.frames_with(protocol::FrameVerdict::Accepted),
+             problems.empty() ? "" : ", rejected:", problems);
   if (const protocol::DeviceInfo* info = guard.info(); info != nullptr && info->protocol_version != protocol::kProtocolVersion) {
-    fmt::print(stderr, "node {} {}: its INFO says wire protocol version {}; this vimu reads version {} (protocol/README.md)\n",
-               node, link, info->protocol_version, protocol::kProtocolVersion);
+    fmt::print(stderr, "node {} {}: its INFO says wire protocol version {}; this vimu reads version {} (protocol/README.md)\n", node, link,
+               info->protocol_version, protocol::kProtocolVersion);
   }
 }
 
@@ -110,8 +110,7 @@ protocol::serial::DecoderCounters read_serial(std::istream& in, host::BusDecoder
 }
 
 // A candump log's frames into the decoder; false (after naming the line) on a malformed line.
-bool read_candump(std::istream& in, const std::string& name, host::BusDecoder& decoder,
-                  drivers::candump::LineCounts& lines) {
+bool read_candump(std::istream& in, const std::string& name, host::BusDecoder& decoder, drivers::candump::LineCounts& lines) {
   host::text::LineReader reader(in, name, drivers::candump::kMaxLineBytes);
   std::string_view line;
   drivers::candump::LogLine parsed;
@@ -146,12 +145,11 @@ nlohmann::ordered_json node_reports(const host::BusDecoder& decoder) {
     if (classic.counters().total_frames() != 0) print_counters("classic", node, classic);
     if (fd.counters().total_frames() != 0) print_counters("fd", node, fd);
     if (decoder.samples_without_scale(node) != 0) {
-      fmt::print(stderr, "node {}: {} samples arrived before any INFO frame and were not decoded; pass --profile\n",
-                 node, decoder.samples_without_scale(node));
+      fmt::print(stderr, "node {}: {} samples arrived before any INFO frame and were not decoded; pass --profile\n", node,
+                 decoder.samples_without_scale(node));
     }
-    nodes[std::to_string(node)] = {{"classic", counters_json(classic)},
-                                   {"fd", counters_json(fd)},
-                                   {"samples_without_scale", decoder.samples_without_scale(node)}};
+    nodes[std::to_string(node)] = {
+        {"classic", counters_json(classic)}, {"fd", counters_json(fd)}, {"samples_without_scale", decoder.samples_without_scale(node)}};
   }
   return nodes;
 }
@@ -160,12 +158,10 @@ nlohmann::ordered_json node_reports(const host::BusDecoder& decoder) {
 void add_link_report(nlohmann::ordered_json& report, const std::string& name, const drivers::candump::LineCounts& lines,
                      const std::optional<protocol::serial::DecoderCounters>& serial) {
   report["torn_lines"] = lines.torn_lines;
-  report["lines"] = {{"data_frames", lines.data_frames},   {"fd_frames", lines.fd_frames},
-                     {"fd_error_state", lines.fd_error_state}, {"remote_frames", lines.remote_frames},
-                     {"error_frames", lines.error_frames}, {"blank", lines.blank_lines}};
+  report["lines"] = {{"data_frames", lines.data_frames},     {"fd_frames", lines.fd_frames},       {"fd_error_state", lines.fd_error_state},
+                     {"remote_frames", lines.remote_frames}, {"error_frames", lines.error_frames}, {"blank", lines.blank_lines}};
   if (lines.remote_frames + lines.error_frames != 0) {
-    fmt::print(stderr, "{}: {} remote (RTR) and {} error frames counted, not decoded\n", name, lines.remote_frames,
-               lines.error_frames);
+    fmt::print(stderr, "{}: {} remote (RTR) and {} error frames counted, not decoded\n", name, lines.remote_frames, lines.error_frames);
   }
   if (!serial) return;
   report["serial"] = {{"packets", serial->cobs.packets},
@@ -248,10 +244,10 @@ int run_decode(const DecodeSettings& settings) {
 
 Command add_decode_command(cli::App& app) {
   auto settings = std::make_shared<DecodeSettings>();
-  cli::App* command = app.add_subcommand(
-      "decode",
-      "Decode vimu frames from a candump -L log, bare ID#DATA lines, or (--serial) a COBS byte stream, and print "
-      "verified samples in SI units; per-node frame verdicts go to stderr");
+  cli::App* command =
+      app.add_subcommand("decode",
+                         "Decode vimu frames from a candump -L log, bare ID#DATA lines, or (--serial) a COBS byte stream, and print "
+                         "verified samples in SI units; per-node frame verdicts go to stderr");
   command->add_option("input", settings->input, "input file, - for stdin")->capture_default_str();
   command->add_flag("--serial", settings->serial, "input is a serial byte stream (COBS packets), not log lines");
   command->add_option("--format", settings->format, "text | csv")->check(cli::IsMember({"text", "csv"}))->capture_default_str();

@@ -111,14 +111,13 @@ int run_demo(const DemoSettings& settings) {
   std::string pty = line;
   pty = pty.substr(pty.find(' ') + 1);
   while (!pty.empty() && (pty.back() == '\n' || pty.back() == '\r')) pty.pop_back();
-  fmt::print(stderr, "vimu demo: emulator (course profile and trajectory, 200 Hz, {} s) on {}; host receiving:\n\n",
-             settings.duration_s, pty);
+  fmt::print(stderr, "vimu demo: emulator (course profile and trajectory, 200 Hz, {} s) on {}; host receiving:\n\n", settings.duration_s,
+             pty);
   // The demo owns its folder: a rerun replaces the last run's session.
-  const pid_t host = spawn({vimu, "host", "--link", "serial:" + pty, "--exit-on-hangup", "--force", "--log-dir", out + "/host",
-                            "--status", out + "/host/status.jsonl", "--initial-state", out + "/truth.csv", "--reference",
-                            out + "/truth.csv", "--plot",
-                            "--refit", "5"},
-                           nullptr, "");
+  const pid_t host = spawn(
+      {vimu, "host", "--link", "serial:" + pty, "--exit-on-hangup", "--force", "--log-dir", out + "/host", "--status",
+       out + "/host/status.jsonl", "--initial-state", out + "/truth.csv", "--reference", out + "/truth.csv", "--plot", "--refit", "5"},
+      nullptr, "");
   const int host_status = wait_for(host);
   const int emulator_status = wait_for(emulator);
   std::fclose(emulator_out);
@@ -150,7 +149,8 @@ Command add_demo_command(cli::App& app) {
       "demo", "The main job: an emulated IMU streams over a pty to vimu host (live view, logs, Kalibr yaml, plots); no root");
   add_number_option(*command, "--duration", settings->duration_s, "seconds", {3.0, 3600.0})->capture_default_str();
   command->add_option("--out", settings->out_dir, "output folder")->capture_default_str();
-  add_number_option(*command, "--seed", settings->seed, "random seed", {std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max()})->capture_default_str();
+  add_number_option(*command, "--seed", settings->seed, "random seed", {std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max()})
+      ->capture_default_str();
   return {command, [settings] { return run_demo(*settings); }};
 }
 

@@ -52,10 +52,9 @@ integration::Method parse_method(const std::string& name) {
 }
 
 std::string tum_line(std::int64_t time_ns, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
-  return fmt::format("{}.{:09d} {:.9f} {:.9f} {:.9f} {:.12f} {:.12f} {:.12f} {:.12f}\n", time_ns / 1000000000,
-                     time_ns % 1000000000, p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w());
+  return fmt::format("{}.{:09d} {:.9f} {:.9f} {:.9f} {:.12f} {:.12f} {:.12f} {:.12f}\n", time_ns / 1000000000, time_ns % 1000000000, p.x(),
+                     p.y(), p.z(), q.x(), q.y(), q.z(), q.w());
 }
-
 
 void resolve_paths(IntegrateSettings& settings) {
   namespace fs = std::filesystem;
@@ -112,9 +111,10 @@ Inputs read_inputs(const IntegrateSettings& settings) {
   const std::size_t end = std::min(imu.size(), last + 1);
   const trajectory::TimeGaps gaps = trajectory::find_time_gaps(std::span(imu).subspan(first, end - first), 2.0);
   if (gaps.longest_s > settings.max_gap_s) {
-    throw std::runtime_error(fmt::format("{}: {}; a gap over --max-gap {} s cannot be integrated across: split the record "
-                                         "there or raise --max-gap",
-                                         settings.imu, gaps.describe(), settings.max_gap_s));
+    throw std::runtime_error(
+        fmt::format("{}: {}; a gap over --max-gap {} s cannot be integrated across: split the record "
+                    "there or raise --max-gap",
+                    settings.imu, gaps.describe(), settings.max_gap_s));
   }
   if (gaps.count > 0) fmt::print(stderr, "vimu integrate: {}: {} (under --max-gap: integrated across)\n", settings.imu, gaps.describe());
   in.first = first;
@@ -205,8 +205,8 @@ void report(const IntegrateSettings& settings, const Inputs& in, std::vector<Met
   for (MethodRun& run : runs) {
     run.tum->close();
     const double rms = std::sqrt(run.sum_squared_position / static_cast<double>(samples));
-    fmt::print("{:<9} {:>16.6g} {:>14.6g} {:>14.6g} {:>17.6g} {:>15.6g}\n", integration::method_name(run.method),
-               run.final_position_error, run.max_position_error, rms, run.final_attitude_error, run.max_attitude_error);
+    fmt::print("{:<9} {:>16.6g} {:>14.6g} {:>14.6g} {:>17.6g} {:>15.6g}\n", integration::method_name(run.method), run.final_position_error,
+               run.max_position_error, rms, run.final_attitude_error, run.max_attitude_error);
     json["methods"][integration::method_name(run.method)] = {{"final_position_error_m", run.final_position_error},
                                                              {"max_position_error_m", run.max_position_error},
                                                              {"rms_position_error_m", rms},
@@ -251,12 +251,12 @@ Command add_integrate_command(cli::App& app) {
   command->add_option("--output", settings->output, "folder for the results (default: DATASET/integration)");
   command->add_option("--methods", settings->methods, "euler, midpoint, rk4")->delimiter(',')->capture_default_str();
   command->add_flag("--subtract-bias", settings->subtract_bias, "subtract the ground truth's gyro and accel biases first");
-  add_number_option(*command, "--gravity", settings->gravity_m_s2, "gravity magnitude in m/s^2 (world z up)", {0.0, kMaxGravity_m_s2})->capture_default_str();
+  add_number_option(*command, "--gravity", settings->gravity_m_s2, "gravity magnitude in m/s^2 (world z up)", {0.0, kMaxGravity_m_s2})
+      ->capture_default_str();
   add_number_option(*command, "--duration", settings->duration_s, "integrate only the first this many seconds (0: all)",
                     {0.0, kMaxDuration_s});
   add_number_option(*command, "--max-gap", settings->max_gap_s,
-                    "refuse an IMU record with a longer step between samples (seconds): it cannot be integrated across",
-                    {0.0, 3600.0})
+                    "refuse an IMU record with a longer step between samples (seconds): it cannot be integrated across", {0.0, 3600.0})
       ->capture_default_str();
   command->add_flag("--plot", settings->plot, "also draw the plots (as vimu plot integration OUTPUT)");
   return {command, [settings] { return run_integrate(*settings); }};

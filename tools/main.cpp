@@ -36,22 +36,14 @@ int main(int argc, char** argv) {
   // Past a file-size limit (ulimit -f) a write fails with EFBIG and is reported like a full
   // disk, naming the file, instead of the process dying silently by SIGXFSZ.
   std::signal(SIGXFSZ, SIG_IGN);
-  vimu::tools::cli::Program program{"vimu: a virtual IMU for visual-inertial odometry work (emulator, protocol, host tools)",
-                                    "vimu", std::string(VIMU_VERSION)};
+  vimu::tools::cli::Program program{"vimu: a virtual IMU for visual-inertial odometry work (emulator, protocol, host tools)", "vimu",
+                                    std::string(VIMU_VERSION)};
   vimu::tools::cli::App& app = program.app();
   const vimu::tools::Command commands[] = {
-      vimu::tools::add_demo_command(app),
-      vimu::tools::add_emulate_command(app),
-      vimu::tools::add_host_command(app),
-      vimu::tools::add_decode_command(app),
-      vimu::tools::add_pattern_command(app),
-      vimu::tools::add_dbc_command(app),
-      vimu::tools::add_busload_command(app),
-      vimu::tools::add_allan_command(app),
-      vimu::tools::add_calibrate_command(app),
-      vimu::tools::add_synth_command(app),
-      vimu::tools::add_integrate_command(app),
-      vimu::tools::add_plot_command(app),
+      vimu::tools::add_demo_command(app),    vimu::tools::add_emulate_command(app),   vimu::tools::add_host_command(app),
+      vimu::tools::add_decode_command(app),  vimu::tools::add_pattern_command(app),   vimu::tools::add_dbc_command(app),
+      vimu::tools::add_busload_command(app), vimu::tools::add_allan_command(app),     vimu::tools::add_calibrate_command(app),
+      vimu::tools::add_synth_command(app),   vimu::tools::add_integrate_command(app), vimu::tools::add_plot_command(app),
   };
   // CLI11 would say "A subcommand is required" for a misspelt one: name it instead.
   std::string names;

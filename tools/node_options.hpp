@@ -55,16 +55,14 @@ inline std::uint16_t parse_node_list(const std::string& text) {
 }
 
 inline cli::Option* add_nodes_option(cli::App& command, std::string& nodes, const std::string& help) {
-  return command.add_option("--nodes", nodes, help + " (e.g. 0-15, 3, 0,2,5-7)")
-      ->capture_default_str()
-      ->check([](const std::string& text) {
-        try {
-          parse_node_list(text);
-        } catch (const std::exception& error) {
-          return std::string(error.what());
-        }
-        return std::string();
-      });
+  return command.add_option("--nodes", nodes, help + " (e.g. 0-15, 3, 0,2,5-7)")->capture_default_str()->check([](const std::string& text) {
+    try {
+      parse_node_list(text);
+    } catch (const std::exception& error) {
+      return std::string(error.what());
+    }
+    return std::string();
+  });
 }
 
 }  // namespace vimu::tools

@@ -70,8 +70,7 @@ int run_pattern(const PatternSettings& settings) {
       protocol::CanFrame frame;
       if (classic) {
         for (std::uint8_t page = 0; page < protocol::classic::kInfoPageCount; ++page) {
-          protocol::classic::encode_info_page(info, page, static_cast<std::uint8_t>(info_counter++),
-                                              settings.bus_base, node, frame);
+          protocol::classic::encode_info_page(info, page, static_cast<std::uint8_t>(info_counter++), settings.bus_base, node, frame);
           emit(frame, time_ns);
         }
       } else {
@@ -102,8 +101,8 @@ int run_pattern(const PatternSettings& settings) {
       drivers::cut_to_last_record(STDOUT_FILENO, delimiter);
       std::clearerr(stdout);  // cut here, by packet: the program's line-based cut must not follow
     }
-    throw std::runtime_error("cannot write " + (settings.output == "-" ? std::string("the standard output") : settings.output) +
-                             ": " + (error != 0 ? std::strerror(error) : "disk full or file-size limit"));
+    throw std::runtime_error("cannot write " + (settings.output == "-" ? std::string("the standard output") : settings.output) + ": " +
+                             (error != 0 ? std::strerror(error) : "disk full or file-size limit"));
   }
   return kExitOk;
 }
@@ -118,7 +117,8 @@ Command add_pattern_command(cli::App& app) {
   command->add_option("--encoding", settings->encoding, "classic | fd | serial")
       ->check(cli::IsMember({"classic", "fd", "serial"}))
       ->capture_default_str();
-  add_number_option(*command, "-n,--count", settings->count, "number of samples", {std::uint64_t{0}, std::uint64_t{100000000}})->capture_default_str();
+  add_number_option(*command, "-n,--count", settings->count, "number of samples", {std::uint64_t{0}, std::uint64_t{100000000}})
+      ->capture_default_str();
   add_number_option(*command, "--node", settings->node, "node id", {std::uint16_t{0}, std::uint16_t{15}})->capture_default_str();
   add_bus_base_option(*command, settings->bus_base);
   command->add_option("--interface", settings->interface, "interface name written in the log")

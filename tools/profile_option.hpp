@@ -14,11 +14,9 @@ inline cli::Option* add_profile_option(cli::App& command, std::string& name, con
     if (!names.empty()) names += ", ";
     names += std::string(profile.name);
   }
-  return command.add_option("--profile", name, help + " (" + names + ")")
-      ->check([](const std::string& value) {
-        return firmware::find_profile(value) == nullptr ? "unknown profile '" + value + "'; see vimu dbc --help"
-                                                        : std::string();
-      });
+  return command.add_option("--profile", name, help + " (" + names + ")")->check([](const std::string& value) {
+    return firmware::find_profile(value) == nullptr ? "unknown profile '" + value + "'; see vimu dbc --help" : std::string();
+  });
 }
 
 }  // namespace vimu::tools

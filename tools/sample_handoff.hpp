@@ -21,8 +21,7 @@ class SampleHandoff {
   static constexpr std::size_t kBatchSamples = 8192;
   static constexpr std::size_t kBatchesInFlight = 3;
 
-  SampleHandoff(Consumer& consumer, std::size_t channels)
-      : consumer_(consumer), channels_(channels), worker_([this] { work(); }) {
+  SampleHandoff(Consumer& consumer, std::size_t channels) : consumer_(consumer), channels_(channels), worker_([this] { work(); }) {
     open_.values.reserve(kBatchSamples * channels_);
   }
   ~SampleHandoff() { stop(); }

@@ -27,13 +27,12 @@ protocol::SampleRecord test_pattern_sample(std::uint64_t index, std::uint32_t ra
   }
   // Extremes now and then: full-scale values with their saturation flags.
   if (index % 97 == 13) {
-    sample.gyro_fs_q31[index % 3] = index % 2 == 0 ? std::numeric_limits<std::int32_t>::max()
-                                                   : std::numeric_limits<std::int32_t>::min();
+    sample.gyro_fs_q31[index % 3] = index % 2 == 0 ? std::numeric_limits<std::int32_t>::max() : std::numeric_limits<std::int32_t>::min();
     sample.status |= protocol::kStatusGyroSaturated;
   }
   if (index % 89 == 7) {
-    sample.accel_fs_q31[(index + 1) % 3] = index % 2 == 0 ? std::numeric_limits<std::int32_t>::min()
-                                                          : std::numeric_limits<std::int32_t>::max();
+    sample.accel_fs_q31[(index + 1) % 3] =
+        index % 2 == 0 ? std::numeric_limits<std::int32_t>::min() : std::numeric_limits<std::int32_t>::max();
     sample.status |= protocol::kStatusAccelSaturated;
   }
   if (index % 50 == 25) sample.status |= protocol::kStatusSyncInSeen;

@@ -42,8 +42,8 @@ union Scratch {
 Scratch g_scratch;
 
 // False (with the reason on `text`) when the settings do not make a configuration.
-[[gnu::noinline]] bool configure(vimu::firmware::ImuEmulator& imu, const vimu::boards::BoardSettings& settings,
-                                 std::uint16_t& rate_hz, const Uart& text) {
+[[gnu::noinline]] bool configure(vimu::firmware::ImuEmulator& imu, const vimu::boards::BoardSettings& settings, std::uint16_t& rate_hz,
+                                 const Uart& text) {
   const vimu::firmware::ImuConfig& config = *new (&g_scratch.config) vimu::firmware::ImuConfig(vimu::boards::imu_config(settings));
   rate_hz = config.rate_hz;
   const bool ok = imu.configure(config) == vimu::firmware::ConfigError::None;

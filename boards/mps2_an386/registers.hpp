@@ -10,10 +10,10 @@ namespace vimu::boards::mps2_an386 {
 inline constexpr std::uintptr_t kUart0Base = 0x40004000U;
 inline constexpr std::uintptr_t kUart1Base = 0x40005000U;
 struct CmsdkUart {
-  volatile std::uint32_t data;      // 0x00: write a byte to send, read the byte received
-  volatile std::uint32_t state;     // 0x04: bit 0 TX buffer full, bit 1 RX buffer full
-  volatile std::uint32_t control;   // 0x08: bit 0 TX enable, bit 1 RX enable
-  volatile std::uint32_t interrupt; // 0x0C
+  volatile std::uint32_t data;          // 0x00: write a byte to send, read the byte received
+  volatile std::uint32_t state;         // 0x04: bit 0 TX buffer full, bit 1 RX buffer full
+  volatile std::uint32_t control;       // 0x08: bit 0 TX enable, bit 1 RX enable
+  volatile std::uint32_t interrupt;     // 0x0C
   volatile std::uint32_t baud_divider;  // 0x10: >= 16
 };
 inline constexpr std::uint32_t kUartStateTxFull = 1U << 0;

@@ -65,7 +65,10 @@ __attribute__((section(".vectors"), used)) const Handler kVectorTable[kVectors] 
     vimu_hard_fault_handler,  // MemManage
     vimu_hard_fault_handler,  // BusFault
     vimu_hard_fault_handler,  // UsageFault
-    nullptr, nullptr, nullptr, nullptr,
+    nullptr,
+    nullptr,
+    nullptr,
+    nullptr,
     vimu_default_handler,  // SVCall
     vimu_default_handler,  // DebugMonitor
     nullptr,

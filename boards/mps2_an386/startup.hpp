@@ -4,8 +4,8 @@
 #include <cstddef>
 
 extern "C" {
-int vimu_board_main();           // main.cpp (C++ forbids calling main itself)
-void vimu_systick_handler();     // main.cpp
+int vimu_board_main();        // main.cpp (C++ forbids calling main itself)
+void vimu_systick_handler();  // main.cpp
 }
 
 namespace vimu::boards::mps2_an386 {

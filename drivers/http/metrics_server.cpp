@@ -39,8 +39,7 @@ MetricsServer::MetricsServer(const std::string& address, int port) : impl_(std::
     std::lock_guard<std::mutex> lock(impl->mutex);
     response.set_content(impl->text, "text/plain; version=0.0.4");
   });
-  const bool bound = port == 0 ? (impl->port = impl->server.bind_to_any_port(address)) > 0
-                               : impl->server.bind_to_port(address, port);
+  const bool bound = port == 0 ? (impl->port = impl->server.bind_to_any_port(address)) > 0 : impl->server.bind_to_port(address, port);
   if (!bound) {
     throw std::runtime_error("cannot serve metrics on " + address + ":" + std::to_string(port) +
                              " (in use, or not an address of this machine)");

@@ -118,20 +118,34 @@ ParseError parse_frame(std::string_view token, LogLine& out) {
 
 const char* describe(ParseError error) {
   switch (error) {
-    case ParseError::None: return "ok";
-    case ParseError::Empty: return "empty line";
-    case ParseError::BadTimestamp: return "bad timestamp (expected '(seconds.fraction)')";
-    case ParseError::MissingFrame: return "no frame after the interface name";
-    case ParseError::BadId: return "bad CAN id (3 hex digits up to 7FF, or 8 up to 1FFFFFFF)";
-    case ParseError::MissingSeparator: return "no '#' between id and data";
-    case ParseError::BadFdFlags: return "bad CAN FD flags nibble after '##'";
-    case ParseError::BadData: return "bad data (hex digits in pairs expected)";
-    case ParseError::TooLong: return "too many data bytes for the frame format";
-    case ParseError::BadFdLength: return "CAN FD data length is not 0-8, 12, 16, 20, 24, 32, 48 or 64";
-    case ParseError::TrailingGarbage: return "unexpected text after the frame";
-    case ParseError::LineTooLong: return "line too long for a candump log";
-    case ParseError::NulByte: return "a NUL byte in the line (binary data in a text log)";
-    case ParseError::LongInterface: return "interface name longer than 64 bytes";
+    case ParseError::None:
+      return "ok";
+    case ParseError::Empty:
+      return "empty line";
+    case ParseError::BadTimestamp:
+      return "bad timestamp (expected '(seconds.fraction)')";
+    case ParseError::MissingFrame:
+      return "no frame after the interface name";
+    case ParseError::BadId:
+      return "bad CAN id (3 hex digits up to 7FF, or 8 up to 1FFFFFFF)";
+    case ParseError::MissingSeparator:
+      return "no '#' between id and data";
+    case ParseError::BadFdFlags:
+      return "bad CAN FD flags nibble after '##'";
+    case ParseError::BadData:
+      return "bad data (hex digits in pairs expected)";
+    case ParseError::TooLong:
+      return "too many data bytes for the frame format";
+    case ParseError::BadFdLength:
+      return "CAN FD data length is not 0-8, 12, 16, 20, 24, 32, 48 or 64";
+    case ParseError::TrailingGarbage:
+      return "unexpected text after the frame";
+    case ParseError::LineTooLong:
+      return "line too long for a candump log";
+    case ParseError::NulByte:
+      return "a NUL byte in the line (binary data in a text log)";
+    case ParseError::LongInterface:
+      return "interface name longer than 64 bytes";
   }
   return "unknown error";
 }

@@ -26,8 +26,7 @@ std::int64_t realtime_ns() {
 
 namespace candump {
 
-LogWriter::LogWriter(const std::string& path, std::string interface_name)
-    : path_(path), interface_(std::move(interface_name)) {
+LogWriter::LogWriter(const std::string& path, std::string interface_name) : path_(path), interface_(std::move(interface_name)) {
   if (path == "-") {
     file_ = stdout;
   } else {

@@ -125,8 +125,7 @@ class CandumpSource final : public FrameSource {
     if (::fstat(fd_, &info) != 0 || !(S_ISREG(info.st_mode) || S_ISFIFO(info.st_mode))) {
       ::close(fd_);
       fd_ = -1;
-      throw std::runtime_error(path + (S_ISDIR(info.st_mode) ? " is a directory" : " is a device or socket") +
-                               ", not a candump log");
+      throw std::runtime_error(path + (S_ISDIR(info.st_mode) ? " is a directory" : " is a device or socket") + ", not a candump log");
     }
   }
   ~CandumpSource() override {
@@ -160,8 +159,7 @@ class CandumpSource final : public FrameSource {
     }
     pending_.append(bytes + start, static_cast<std::size_t>(n) - start);
     if (pending_.size() > candump::kMaxLineBytes) {
-      throw std::runtime_error(path_ + ":" + std::to_string(line_number_ + 1) + ": " +
-                               candump::describe(candump::ParseError::LineTooLong));
+      throw std::runtime_error(path_ + ":" + std::to_string(line_number_ + 1) + ": " + candump::describe(candump::ParseError::LineTooLong));
     }
     return true;
   }
@@ -200,14 +198,19 @@ class CandumpSource final : public FrameSource {
 std::unique_ptr<FrameSource> open_frame_source(const LinkSpec& spec, const SourceOptions& options) {
   switch (spec.kind) {
     case LinkKind::Can:
-    case LinkKind::CanFd: return std::make_unique<CanSource>(spec.target, spec.kind == LinkKind::CanFd);
+    case LinkKind::CanFd:
+      return std::make_unique<CanSource>(spec.target, spec.kind == LinkKind::CanFd);
     case LinkKind::Candump:
-    case LinkKind::CandumpFd: return std::make_unique<CandumpSource>(spec.target);
-    case LinkKind::Serial: return std::make_unique<SerialSource>(spec.target, spec.baud, options.exit_on_hangup);
-    case LinkKind::Pty: break;
+    case LinkKind::CandumpFd:
+      return std::make_unique<CandumpSource>(spec.target);
+    case LinkKind::Serial:
+      return std::make_unique<SerialSource>(spec.target, spec.baud, options.exit_on_hangup);
+    case LinkKind::Pty:
+      break;
   }
-  throw std::runtime_error("a pty link is made by the sender (vimu emulate --link pty prints its path); "
-                           "receive with --link serial:PATH");
+  throw std::runtime_error(
+      "a pty link is made by the sender (vimu emulate --link pty prints its path); "
+      "receive with --link serial:PATH");
 }
 
 }  // namespace vimu::drivers

@@ -7,12 +7,18 @@ namespace vimu::drivers {
 
 const char* link_kind_name(LinkKind kind) {
   switch (kind) {
-    case LinkKind::Can: return "can";
-    case LinkKind::CanFd: return "canfd";
-    case LinkKind::Serial: return "serial";
-    case LinkKind::Pty: return "pty";
-    case LinkKind::Candump: return "candump";
-    case LinkKind::CandumpFd: return "candump-fd";
+    case LinkKind::Can:
+      return "can";
+    case LinkKind::CanFd:
+      return "canfd";
+    case LinkKind::Serial:
+      return "serial";
+    case LinkKind::Pty:
+      return "pty";
+    case LinkKind::Candump:
+      return "candump";
+    case LinkKind::CandumpFd:
+      return "candump-fd";
   }
   return "?";
 }

@@ -92,13 +92,20 @@ ImuConfig config_from_profile(const DeviceProfile& profile) {
 
 const char* describe(ConfigError error) {
   switch (error) {
-    case ConfigError::None: return "ok";
-    case ConfigError::ZeroRate: return "the output rate must be at least 1 Hz";
-    case ConfigError::ZeroRange: return "full-scale ranges must be non-zero";
-    case ConfigError::BadNode: return "node must be 0..15";
-    case ConfigError::BadBusBase: return "bus base must be a multiple of 16 no larger than 0x6F0";
-    case ConfigError::BadErrorModel: return "the error model cannot be emulated (ImuEmulator::error_detail() says why)";
-    case ConfigError::NotInThisBuild: return "this build leaves out what the configuration asks for (ImuEmulator::error_detail() says what)";
+    case ConfigError::None:
+      return "ok";
+    case ConfigError::ZeroRate:
+      return "the output rate must be at least 1 Hz";
+    case ConfigError::ZeroRange:
+      return "full-scale ranges must be non-zero";
+    case ConfigError::BadNode:
+      return "node must be 0..15";
+    case ConfigError::BadBusBase:
+      return "bus base must be a multiple of 16 no larger than 0x6F0";
+    case ConfigError::BadErrorModel:
+      return "the error model cannot be emulated (ImuEmulator::error_detail() says why)";
+    case ConfigError::NotInThisBuild:
+      return "this build leaves out what the configuration asks for (ImuEmulator::error_detail() says what)";
   }
   return "unknown configuration error";
 }
@@ -134,14 +141,14 @@ std::uint32_t config_hash(const ImuConfig& config) {
 ConfigError ImuEmulator::configure(const ImuConfig& config) {
   const ConfigError result = check(config);
   if (result != ConfigError::None) return result;
-  config_ = RunConfig{config.rate_hz, config.node,       config.bus_base,    config.encoding,
-                      config.enabled_terms, config.motion, config.underrun, config.temperature,
-                      config.sensor_time_offset_ns, config.truth_pose};
+  config_ = RunConfig{config.rate_hz,   config.node,          config.bus_base,
+                      config.encoding,  config.enabled_terms, config.motion,
+                      config.underrun,  config.temperature,   config.sensor_time_offset_ns,
+                      config.truth_pose};
   rate_divisor_ = UnsignedDivisor{config.rate_hz};
   const Xoshiro256 seeded(config.seed);
   gyro_errors_.configure(config.gyro, config.enabled_terms, config.rate_hz, seeded, 0);
-  accel_errors_.configure(config.accel, config.enabled_terms & ~static_cast<std::uint32_t>(kGSensitivity),
-                          config.rate_hz, seeded, 1);
+  accel_errors_.configure(config.accel, config.enabled_terms & ~static_cast<std::uint32_t>(kGSensitivity), config.rate_hz, seeded, 1);
   configure_output_stage(config);
   configure_motion(config);
   return ConfigError::None;
@@ -154,9 +161,9 @@ void ImuEmulator::configure_motion(const ImuConfig& config) {
 
 // The rest of configure(), in its own frame: not on the stack while the error models draw.
 void ImuEmulator::configure_output_stage(const ImuConfig& config) {
-  reduction_ = config.encoding != Encoding::Classic           ? Reduction::Full32
+  reduction_ = config.encoding != Encoding::Classic          ? Reduction::Full32
                : (config.enabled_terms & kQuantization) != 0 ? Reduction::Round16
-                                                              : Reduction::CarryRound16;
+                                                             : Reduction::CarryRound16;
   carried_ = {};
   gyro_inverse_full_scale_ = (Int128{1} << 95) / gyro_full_scale_rad_s(config.gyro_full_scale_dps).raw();
   accel_inverse_full_scale_ = (Int128{1} << 95) / accel_full_scale_m_s2(config.accel_full_scale_g).raw();
@@ -165,8 +172,7 @@ void ImuEmulator::configure_output_stage(const ImuConfig& config) {
   temperature_decay_ = decay_per_step(config.rate_hz, temperature.time_constant_s);
   // ppm (Q32) as a Q62 fraction: ppm * 2^30 / 10^6.
   clock_drift_fraction_ = Q62::from_raw(saturate64((Int128{config.clock_drift_ppm.raw()} << 30) / 1000000));
-  info_ = device_info(config.profile_id, config.rate_hz, config.gyro_full_scale_dps, config.accel_full_scale_g,
-                      config_hash(config));
+  info_ = device_info(config.profile_id, config.rate_hz, config.gyro_full_scale_dps, config.accel_full_scale_g, config_hash(config));
   stopped_ = false;
   sample_index_ = 0;
   feed_underruns_ = 0;
@@ -175,10 +181,14 @@ void ImuEmulator::configure_output_stage(const ImuConfig& config) {
 
 ConfigError ImuEmulator::check(const ImuConfig& config) {
   ConfigError result = ConfigError::None;
-  if (config.rate_hz == 0) result = ConfigError::ZeroRate;
-  else if (config.gyro_full_scale_dps == 0 || config.accel_full_scale_g == 0) result = ConfigError::ZeroRange;
-  else if (config.node >= protocol::kMaxNodes) result = ConfigError::BadNode;
-  else if (!protocol::is_valid_bus_base(config.bus_base)) result = ConfigError::BadBusBase;
+  if (config.rate_hz == 0)
+    result = ConfigError::ZeroRate;
+  else if (config.gyro_full_scale_dps == 0 || config.accel_full_scale_g == 0)
+    result = ConfigError::ZeroRange;
+  else if (config.node >= protocol::kMaxNodes)
+    result = ConfigError::BadNode;
+  else if (!protocol::is_valid_bus_base(config.bus_base))
+    result = ConfigError::BadBusBase;
   error_detail_ = describe(result);
   if (result == ConfigError::None && !kClassicCan && config.encoding == Encoding::Classic) {
     result = ConfigError::NotInThisBuild;
@@ -268,8 +278,7 @@ StepResult ImuEmulator::step(StepOutput& out, const TruthSample* fed) {
   temperature_deviation_ = multiply<32>(temperature_deviation_, temperature_decay_);
   const Q32 temperature_offset = out.temperature_degc - config_.temperature.reference_degc;
   const std::array<Q32, 3> gyro = gyro_errors_.apply(out.truth.gyro_rad_s, out.truth.specific_force_m_s2, temperature_offset);
-  const std::array<Q32, 3> accel =
-      accel_errors_.apply(out.truth.specific_force_m_s2, out.truth.specific_force_m_s2, temperature_offset);
+  const std::array<Q32, 3> accel = accel_errors_.apply(out.truth.specific_force_m_s2, out.truth.specific_force_m_s2, temperature_offset);
   out.gyro_bias = gyro_errors_.bias();
   out.accel_bias = accel_errors_.bias();
 
@@ -283,8 +292,7 @@ StepResult ImuEmulator::step(StepOutput& out, const TruthSample* fed) {
     sample.accel_fs_q31[axis] = to_output(accel[axis], accel_inverse_full_scale_, carried_[axis + 3], accel_saturated);
   }
   sample.status = static_cast<std::uint8_t>((gyro_saturated ? protocol::kStatusGyroSaturated : 0) |
-                                            (accel_saturated ? protocol::kStatusAccelSaturated : 0) |
-                                            (stop ? protocol::kStatusFault : 0) |
+                                            (accel_saturated ? protocol::kStatusAccelSaturated : 0) | (stop ? protocol::kStatusFault : 0) |
                                             (sync_in_pending_ ? protocol::kStatusSyncInSeen : 0));
   sync_in_pending_ = false;
   const Int128 temperature_q8 = round_shift(out.temperature_degc.raw(), 24);
@@ -320,8 +328,8 @@ void ImuEmulator::emit_frames(StepOutput& out) {
   protocol::fd::encode_sample(out.sample, base, node, out.frames[out.frame_count++]);
   if (config_.encoding == Encoding::Serial) {
     for (std::size_t i = 0; i < out.frame_count; ++i) {
-      out.serial_size += protocol::serial::encode_packet(out.frames[i], &out.serial_bytes[out.serial_size],
-                                                         out.serial_bytes.size() - out.serial_size);
+      out.serial_size +=
+          protocol::serial::encode_packet(out.frames[i], &out.serial_bytes[out.serial_size], out.serial_bytes.size() - out.serial_size);
     }
   }
 }

@@ -32,8 +32,7 @@ protocol::DeviceInfo device_info(std::uint8_t profile_id, std::uint16_t output_r
 }
 
 protocol::DeviceInfo device_info(const DeviceProfile& profile, std::uint32_t config_hash) {
-  return device_info(profile.id, profile.output_rate_hz, profile.gyro_full_scale_dps, profile.accel_full_scale_g,
-                     config_hash);
+  return device_info(profile.id, profile.output_rate_hz, profile.gyro_full_scale_dps, profile.accel_full_scale_g, config_hash);
 }
 
 }  // namespace vimu::firmware

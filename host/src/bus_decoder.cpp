@@ -14,9 +14,9 @@ BusDecoder::BusDecoder(Options options, SampleCallback on_sample) : options_(std
     classic_guards_[node] = std::make_unique<stream::StreamGuard>(
         protocol::FrameFormat::Classic, options_.guard,
         [this, node](const stream::AcceptedSample& s) { deliver(node, WireResolution::Classic16, s); });
-    fd_guards_[node] = std::make_unique<stream::StreamGuard>(
-        protocol::FrameFormat::Fd, options_.guard,
-        [this, node](const stream::AcceptedSample& s) { deliver(node, WireResolution::Fd32, s); });
+    fd_guards_[node] =
+        std::make_unique<stream::StreamGuard>(protocol::FrameFormat::Fd, options_.guard,
+                                              [this, node](const stream::AcceptedSample& s) { deliver(node, WireResolution::Fd32, s); });
   }
 }
 

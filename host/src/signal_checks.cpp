@@ -5,7 +5,7 @@
 namespace vimu::host {
 
 void SignalChecks::add(const ImuSample& sample) {
-  const std::array<double, 6> value = {sample.gyro_rad_s.x(),  sample.gyro_rad_s.y(),  sample.gyro_rad_s.z(),
+  const std::array<double, 6> value = {sample.gyro_rad_s.x(), sample.gyro_rad_s.y(), sample.gyro_rad_s.z(),
                                        sample.accel_m_s2.x(), sample.accel_m_s2.y(), sample.accel_m_s2.z()};
   const bool late = sample.receive_time_ns - sample.host_time_ns > options_.late_ns;
   if (late) {

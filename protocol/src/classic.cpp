@@ -11,8 +11,7 @@ constexpr std::int32_t kTemperatureMin = -(1 << (kTemperatureBits - 1U));
 constexpr std::uint16_t kTemperatureMask = (1U << kTemperatureBits) - 1U;
 
 std::uint16_t temperature_to_wire(std::int16_t temperature_degc_q8) {
-  std::int32_t value = (static_cast<std::int32_t>(temperature_degc_q8) + (1 << (kTemperatureShiftFromQ8 - 1U))) >>
-                       kTemperatureShiftFromQ8;
+  std::int32_t value = (static_cast<std::int32_t>(temperature_degc_q8) + (1 << (kTemperatureShiftFromQ8 - 1U))) >> kTemperatureShiftFromQ8;
   if (value > kTemperatureMax) value = kTemperatureMax;
   if (value < kTemperatureMin) value = kTemperatureMin;
   return static_cast<std::uint16_t>(static_cast<std::uint32_t>(value) & kTemperatureMask);
@@ -37,17 +36,20 @@ void encode_axes(CanFrame& frame, const std::array<std::int32_t, 3>& axes_q31) {
 bool layout_is_valid(const CanFrame& frame, FrameKind kind) {
   if (kind != FrameKind::Info) return true;  // every bit of RATE/ACCEL/TIME is a field
   switch (frame.data[kInfoPageByte]) {
-    case 0: return frame.data[7] == 0;
-    case 1: return true;
-    case 2: return frame.data[7] == 0;
-    default: return false;
+    case 0:
+      return frame.data[7] == 0;
+    case 1:
+      return true;
+    case 2:
+      return frame.data[7] == 0;
+    default:
+      return false;
   }
 }
 
 // Candidate true identities of a frame whose CRC fails: the same kind on the other nodes
 // and the other CRC-8 kinds of the same node (what a gateway or software mix-up yields).
-bool find_unique_misroute(const CanFrame& frame, std::uint16_t bus_base, const IdentifiedFrame& seen,
-                          std::uint16_t& intended_id) {
+bool find_unique_misroute(const CanFrame& frame, std::uint16_t bus_base, const IdentifiedFrame& seen, std::uint16_t& intended_id) {
   unsigned matches = 0;
   const std::uint8_t carried = frame.data[kCrcByte];
   auto try_id = [&](std::uint16_t candidate) {
@@ -84,8 +86,7 @@ std::uint16_t sample_crc(const std::uint8_t* rate, const std::uint8_t* accel, co
 
 std::uint16_t read_sample_crc(const CanFrame& time) { return load_le16(&time.data[kSampleCrcByte]); }
 
-void encode_sample(const SampleRecord& sample, std::uint16_t bus_base, std::uint8_t node,
-                   std::span<CanFrame, kFramesPerSample> out) {
+void encode_sample(const SampleRecord& sample, std::uint16_t bus_base, std::uint8_t node, std::span<CanFrame, kFramesPerSample> out) {
   const auto counter = static_cast<std::uint8_t>(sample.counter);
   start_frame(out[0], bus_base, node, FrameKind::Rate, counter);
   encode_axes(out[0], sample.gyro_fs_q31);
@@ -101,8 +102,8 @@ void encode_sample(const SampleRecord& sample, std::uint16_t bus_base, std::uint
   store_le16(&out[2].data[kSampleCrcByte], sample_crc(out[0].data.data(), out[1].data.data(), out[2]));
 }
 
-void encode_info_page(const DeviceInfo& info, std::uint8_t page, std::uint8_t info_counter, std::uint16_t bus_base,
-                      std::uint8_t node, CanFrame& out) {
+void encode_info_page(const DeviceInfo& info, std::uint8_t page, std::uint8_t info_counter, std::uint16_t bus_base, std::uint8_t node,
+                      CanFrame& out) {
   start_frame(out, bus_base, node, FrameKind::Info, info_counter);
   out.data[kInfoPageByte] = page;
   switch (page) {
@@ -142,8 +143,7 @@ FrameCheck check_frame(const CanFrame& frame, std::uint16_t bus_base) {
   }
   check.counter = frame.data[kCounterByte];
   if (frame_crc(frame.id, frame.data.data()) != frame.data[kCrcByte]) {
-    check.verdict = find_unique_misroute(frame, bus_base, seen, check.intended_id) ? FrameVerdict::Misrouted
-                                                                                    : FrameVerdict::Corrupted;
+    check.verdict = find_unique_misroute(frame, bus_base, seen, check.intended_id) ? FrameVerdict::Misrouted : FrameVerdict::Corrupted;
     return check;
   }
   check.verdict = layout_is_valid(frame, seen.kind) ? FrameVerdict::Accepted : FrameVerdict::BadLayout;
@@ -151,8 +151,7 @@ FrameCheck check_frame(const CanFrame& frame, std::uint16_t bus_base) {
 }
 
 std::array<std::int16_t, 3> read_axes(const CanFrame& frame) {
-  return {load_le16s(&frame.data[kAxisByte[0]]), load_le16s(&frame.data[kAxisByte[1]]),
-          load_le16s(&frame.data[kAxisByte[2]])};
+  return {load_le16s(&frame.data[kAxisByte[0]]), load_le16s(&frame.data[kAxisByte[1]]), load_le16s(&frame.data[kAxisByte[2]])};
 }
 
 std::uint32_t read_time_us(const CanFrame& frame) { return load_le32(&frame.data[kTimeByte]); }
@@ -184,8 +183,11 @@ std::uint8_t merge_info_page(const CanFrame& frame, DeviceInfo& info) {
       info.firmware_major = frame.data[6];
       info.firmware_minor = frame.data[7];
       break;
-    case 2: info.config_hash = load_le32(&frame.data[3]); break;
-    default: return 0;
+    case 2:
+      info.config_hash = load_le32(&frame.data[3]);
+      break;
+    default:
+      return 0;
   }
   return static_cast<std::uint8_t>(1U << page);
 }

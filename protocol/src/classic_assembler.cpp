@@ -54,8 +54,12 @@ void Assembler::remember(LastFrame& slot, std::uint8_t counter, const CanFrame& 
 
 void Assembler::fill(Group& group, const CanFrame& frame, FrameKind kind) {
   switch (kind) {
-    case FrameKind::Rate: std::copy_n(frame.data.begin(), kFrameLength, group.rate_bytes.begin()); break;
-    case FrameKind::Accel: std::copy_n(frame.data.begin(), kFrameLength, group.accel_bytes.begin()); break;
+    case FrameKind::Rate:
+      std::copy_n(frame.data.begin(), kFrameLength, group.rate_bytes.begin());
+      break;
+    case FrameKind::Accel:
+      std::copy_n(frame.data.begin(), kFrameLength, group.accel_bytes.begin());
+      break;
     default:
       group.time_us = read_time_us(frame);
       group.temperature_q4 = read_temperature_q4(frame);
@@ -71,8 +75,7 @@ void Assembler::age_groups(const Group* joined) {
   for (;;) {
     Group* oldest = nullptr;
     for (auto& group : groups_) {
-      if (group.open && &group != joined && group.idle + 1U >= kCloseAfterFrames &&
-          (oldest == nullptr || group.opened < oldest->opened)) {
+      if (group.open && &group != joined && group.idle + 1U >= kCloseAfterFrames && (oldest == nullptr || group.opened < oldest->opened)) {
         oldest = &group;
       }
     }
@@ -127,8 +130,7 @@ void Assembler::emit_sample(Group& group) {
     sample.gyro_fs_q31[axis] = wire_to_q31(load_le16s(&group.rate_bytes[kAxisByte[axis]]));
     sample.accel_fs_q31[axis] = wire_to_q31(load_le16s(&group.accel_bytes[kAxisByte[axis]]));
   }
-  sample.temperature_degc_q8 =
-      static_cast<std::int16_t>(static_cast<std::uint16_t>(group.temperature_q4) << kTemperatureShiftFromQ8);
+  sample.temperature_degc_q8 = static_cast<std::int16_t>(static_cast<std::uint16_t>(group.temperature_q4) << kTemperatureShiftFromQ8);
   sample.status = group.status;
   group.open = false;
   emit(event);

@@ -7,7 +7,7 @@ std::size_t encode(const std::uint8_t* data, std::size_t size, std::uint8_t* out
   // One pass with pointers, a branch per byte (a microcontroller encodes every sample this way).
   std::uint8_t* code_byte = out;  // where the current block's code byte goes
   std::uint8_t* write = out + 1;
-  std::uint8_t code = 1;          // 1 + bytes in the current block
+  std::uint8_t code = 1;  // 1 + bytes in the current block
   const std::uint8_t* const end = data + size;
   for (const std::uint8_t* p = data; p != end; ++p) {
     if (*p == 0) {

@@ -26,8 +26,7 @@ bool reserved_are_zero(const CanFrame& frame, std::uint8_t first) {
   return true;
 }
 
-bool find_unique_misroute(const CanFrame& frame, std::uint16_t bus_base, const IdentifiedFrame& seen,
-                          std::uint16_t& intended_id) {
+bool find_unique_misroute(const CanFrame& frame, std::uint16_t bus_base, const IdentifiedFrame& seen, std::uint16_t& intended_id) {
   unsigned matches = 0;
   const std::uint32_t carried = load_le32(&frame.data[kCrcByte]);
   for (std::uint8_t node = 0; node < kMaxNodes; ++node) {
@@ -62,8 +61,7 @@ void encode_sample(const SampleRecord& sample, std::uint16_t bus_base, std::uint
   seal_frame(out);
 }
 
-void encode_info(const DeviceInfo& info, std::uint32_t info_counter, std::uint16_t bus_base, std::uint8_t node,
-                 CanFrame& out) {
+void encode_info(const DeviceInfo& info, std::uint32_t info_counter, std::uint16_t bus_base, std::uint8_t node, CanFrame& out) {
   start_frame(out, bus_base, node, FrameKind::FdInfo, info_counter);
   store_le32(&out.data[kInfoConfigHashByte], info.config_hash);
   store_le16(&out.data[kInfoRateByte], info.output_rate_hz);
@@ -89,13 +87,11 @@ FrameCheck check_frame(const CanFrame& frame, std::uint16_t bus_base) {
   }
   check.counter = load_le32(&frame.data[kCounterByte]);
   if (frame_crc(frame.id, frame.data.data(), frame.length) != load_le32(&frame.data[kCrcByte])) {
-    check.verdict = find_unique_misroute(frame, bus_base, seen, check.intended_id) ? FrameVerdict::Misrouted
-                                                                                    : FrameVerdict::Corrupted;
+    check.verdict = find_unique_misroute(frame, bus_base, seen, check.intended_id) ? FrameVerdict::Misrouted : FrameVerdict::Corrupted;
     return check;
   }
   const bool reserved_ok = seen.kind == FrameKind::FdSample
-                               ? reserved_are_zero(frame, kSampleReservedByte) &&
-                                     (frame.data[kStatusByte] & ~kStatusAllFlags) == 0
+                               ? reserved_are_zero(frame, kSampleReservedByte) && (frame.data[kStatusByte] & ~kStatusAllFlags) == 0
                                : reserved_are_zero(frame, kInfoReservedByte);
   check.verdict = reserved_ok ? FrameVerdict::Accepted : FrameVerdict::BadLayout;
   return check;

@@ -19,8 +19,8 @@ namespace {
 struct Tally {
   int runs = 0, n_covered = 0, k_covered = 0, k_identified = 0;
   double n_error2 = 0, k_error2 = 0, k_error = 0, line_n_error2 = 0, line_k_error2 = 0, line_k_error = 0;
-  void add(double n, double n_low, double n_high, double k, double k_low, double k_high, bool identified, double line_n,
-           double line_k, double true_n, double true_k) {
+  void add(double n, double n_low, double n_high, double k, double k_low, double k_high, bool identified, double line_n, double line_k,
+           double true_n, double true_k) {
     ++runs;
     n_covered += (true_n >= n_low && true_n <= n_high) ? 1 : 0;
     k_covered += (true_k >= k_low && true_k <= k_high) ? 1 : 0;
@@ -72,22 +72,24 @@ int main(int argc, char** argv) {
       const auto line = host::allan::fixed_slope_line_method(fit.taus);
       const auto& n = fit.parameters[host::allan::kWhite];
       const auto& k = fit.parameters[host::allan::kRandomWalk];
-      tally[sensor].add(n.estimate, n.low, n.high, k.estimate, k.low, k.high, k.identified, line.white_noise,
-                        line.random_walk, true_n[sensor], true_k[sensor]);
+      tally[sensor].add(n.estimate, n.low, n.high, k.estimate, k.low, k.high, k.identified, line.white_noise, line.random_walk,
+                        true_n[sensor], true_k[sensor]);
     }
     if ((seed - first_seed + 1) % 20 == 0) std::fprintf(stderr, "%d seeds done\n", seed - first_seed + 1);
   }
   std::printf("course profile, static, 200 Hz, %.2g h, %d seeds from %d, fit terms: %s, K by %s\n", hours, seeds, first_seed,
               only_n_k ? "N, K" : "all five", options.refine_random_walk ? "block likelihood" : "variance-domain GLS");
-  std::printf("| sensor | N coverage | K coverage | K identified | N RMS err | K RMS err | K mean err | K bound | line N RMS | line K RMS | line K mean |\n");
+  std::printf(
+      "| sensor | N coverage | K coverage | K identified | N RMS err | K RMS err | K mean err | K bound | line N RMS | line K RMS | line K "
+      "mean |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   const char* names[2] = {"gyro", "accel"};
   for (int sensor = 0; sensor < 2; ++sensor) {
     const Tally& t = tally[sensor];
     const double r = t.runs;
     const double bound = host::allan::random_walk_cramer_rao_relative(true_n[sensor], true_k[sensor], 1.0 / 200, samples, true);
-    std::printf("| %s | %.1f %% | %.1f %% | %.1f %% | %.3f %% | %.1f %% | %+.1f %% | %.1f %% | %.2f %% | %.1f %% | %+.1f %% |\n", names[sensor],
-                100 * t.n_covered / r, 100 * t.k_covered / r, 100 * t.k_identified / r, 100 * std::sqrt(t.n_error2 / r),
+    std::printf("| %s | %.1f %% | %.1f %% | %.1f %% | %.3f %% | %.1f %% | %+.1f %% | %.1f %% | %.2f %% | %.1f %% | %+.1f %% |\n",
+                names[sensor], 100 * t.n_covered / r, 100 * t.k_covered / r, 100 * t.k_identified / r, 100 * std::sqrt(t.n_error2 / r),
                 100 * std::sqrt(t.k_error2 / r), 100 * t.k_error / r, 100 * bound, 100 * std::sqrt(t.line_n_error2 / r),
                 100 * std::sqrt(t.line_k_error2 / r), 100 * t.line_k_error / r);
   }

@@ -53,11 +53,11 @@ const std::vector<TauEstimate>& real_like_taus() {
   static const std::vector<TauEstimate> taus = [] {
     Model model;
     model.filter_samples = 2;
-    model.terms = {{TermKind::Quantization, {1.6e-4, 0}},          {TermKind::White, {4.3e-3, 0}},
-                   {TermKind::GaussMarkov, {5.9e-3, 134}},         {TermKind::GaussMarkov, {1.9e-3, 2.4}},
-                   {TermKind::GaussMarkov, {4.9e-3, 0.071}},       {TermKind::Sinusoid, {6.7e-3, 9.92}},
-                   {TermKind::Sinusoid, {6.8e-3, 2.2e-4}},         {TermKind::Oscillation, {5e-3, 0.562, 2.6e5}},
-                   {TermKind::Oscillation, {5.9e-3, 32.1, 0.02}},  {TermKind::Rounding, {0.0327, 0}}};
+    model.terms = {{TermKind::Quantization, {1.6e-4, 0}},         {TermKind::White, {4.3e-3, 0}},
+                   {TermKind::GaussMarkov, {5.9e-3, 134}},        {TermKind::GaussMarkov, {1.9e-3, 2.4}},
+                   {TermKind::GaussMarkov, {4.9e-3, 0.071}},      {TermKind::Sinusoid, {6.7e-3, 9.92}},
+                   {TermKind::Sinusoid, {6.8e-3, 2.2e-4}},        {TermKind::Oscillation, {5e-3, 0.562, 2.6e5}},
+                   {TermKind::Oscillation, {5.9e-3, 32.1, 0.02}}, {TermKind::Rounding, {0.0327, 0}}};
     std::mt19937_64 rng(3);
     std::vector<TauEstimate> out;
     constexpr double kSamples = 1e6;

@@ -10,8 +10,7 @@
 
 namespace {
 
-void step_loop(benchmark::State& state, vimu::firmware::MotionKind motion, vimu::firmware::Encoding encoding,
-               bool truth_pose = false) {
+void step_loop(benchmark::State& state, vimu::firmware::MotionKind motion, vimu::firmware::Encoding encoding, bool truth_pose = false) {
   vimu::firmware::ImuEmulator imu;
   vimu::firmware::ImuConfig config = vimu::bench::everything_on(motion, encoding);
   config.truth_pose = truth_pose;
@@ -101,8 +100,8 @@ void BM_PartErrorModels(benchmark::State& state) {
   const vimu::firmware::Xoshiro256 seeded(config.seed);
   vimu::firmware::SensorErrorModel gyro, accel;
   gyro.configure(config.gyro, config.enabled_terms, config.rate_hz, seeded, 0);
-  accel.configure(config.accel, config.enabled_terms & ~static_cast<std::uint32_t>(vimu::firmware::kGSensitivity),
-                  config.rate_hz, seeded, 1);
+  accel.configure(config.accel, config.enabled_terms & ~static_cast<std::uint32_t>(vimu::firmware::kGSensitivity), config.rate_hz, seeded,
+                  1);
   const std::array<vimu::firmware::Q32, 3> rate = {vimu::firmware::Q32::from_ratio(1, 10), vimu::firmware::Q32{},
                                                    vimu::firmware::Q32::from_ratio(3, 10)};
   const std::array<vimu::firmware::Q32, 3> force = {vimu::firmware::Q32{}, vimu::firmware::Q32::from_ratio(1, 2),

@@ -34,8 +34,8 @@ void BM_StillDetectorAndDifferences(benchmark::State& state) {
   const auto& r = record();
   std::uint64_t still = 0;
   for (auto _ : state) {
-    vimu::host::motion::StillDetector detector(kChannels, 200, {}, {}, [&](const std::int64_t*, std::uint64_t) { ++still; },
-                                               [] {});
+    vimu::host::motion::StillDetector detector(
+        kChannels, 200, {}, {}, [&](const std::int64_t*, std::uint64_t) { ++still; }, [] {});
     for (const auto& s : r) detector.push(s.data());
     detector.finish();
     benchmark::DoNotOptimize(detector.difference_noise(0).estimate(0.005, 1.0));

@@ -14,8 +14,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string again = vimu::drivers::candump::format_line(line.timestamp_ns, line.interface, line.frame);
   vimu::drivers::candump::LogLine reparsed;
   if (vimu::drivers::candump::parse_line(again, reparsed) != vimu::drivers::candump::ParseError::None) __builtin_trap();
-  if (reparsed.frame.id != line.frame.id || reparsed.frame.length != line.frame.length ||
-      reparsed.frame.data != line.frame.data || reparsed.frame.format != line.frame.format) {
+  if (reparsed.frame.id != line.frame.id || reparsed.frame.length != line.frame.length || reparsed.frame.data != line.frame.data ||
+      reparsed.frame.format != line.frame.format) {
     __builtin_trap();
   }
   return 0;

@@ -72,10 +72,11 @@ int main() {
 
   const double expected = 1000.0 * 3.14159265358979323846 / 180.0;
   const bool dbc_present = std::ifstream(VIMU_DBC).good();
-  std::printf("receiver: samples %d, gyro x %.6f rad/s (expected %.6f), sensor %lld ns -> host %lld ns; daemon: %zu nodes, "
-              "%llu samples; dbc %s\n",
-              samples, gyro_x, expected, static_cast<long long>(last_sensor_ns), static_cast<long long>(last_host_ns),
-              sink.nodes, static_cast<unsigned long long>(sink.samples), dbc_present ? "found" : "missing");
+  std::printf(
+      "receiver: samples %d, gyro x %.6f rad/s (expected %.6f), sensor %lld ns -> host %lld ns; daemon: %zu nodes, "
+      "%llu samples; dbc %s\n",
+      samples, gyro_x, expected, static_cast<long long>(last_sensor_ns), static_cast<long long>(last_host_ns), sink.nodes,
+      static_cast<unsigned long long>(sink.samples), dbc_present ? "found" : "missing");
   const bool times_ok = last_sensor_ns == 45'000'000 && last_host_ns == 1'700'000'000'000'000'000LL + 45'000'000 + 200'000;
   const bool daemon_ok = sink.nodes == 2 && sink.samples == 800;
   return samples == 10 && std::fabs(gyro_x - expected) < 1e-9 && times_ok && daemon_ok && dbc_present ? 0 : 1;

@@ -75,9 +75,9 @@ int main(int argc, char** argv) {
   while (receiver.receive(got, 200) == drivers::socketcan::ReceiveStatus::Frame) {
     ++received;
     last_id = got.frame.id;
-    check(got.source != drivers::socketcan::TimestampSource::None &&
-              std::llabs(got.timestamp_ns - drivers::realtime_ns()) < 5'000'000'000LL,
-          std::string("kernel receive timestamp (") + drivers::socketcan::timestamp_source_name(got.source) + ")");
+    check(
+        got.source != drivers::socketcan::TimestampSource::None && std::llabs(got.timestamp_ns - drivers::realtime_ns()) < 5'000'000'000LL,
+        std::string("kernel receive timestamp (") + drivers::socketcan::timestamp_source_name(got.source) + ")");
   }
   check(received == 1 && last_id == 0x123, "node filter passes node 2 only (" + std::to_string(received) + " frames)");
 
@@ -98,9 +98,9 @@ int main(int argc, char** argv) {
     ::close(raw);
     drivers::socketcan::Received frame;
     const bool got_one = error_receiver.receive(frame, 500) == drivers::socketcan::ReceiveStatus::Frame;
-    check(written && got_one && frame.error_frame && (frame.error_class & CAN_ERR_BUSOFF) != 0 &&
-              error_receiver.error_frames_received() == 1,
-          "an error frame (bus-off) is received as one, with its class");
+    check(
+        written && got_one && frame.error_frame && (frame.error_class & CAN_ERR_BUSOFF) != 0 && error_receiver.error_frames_received() == 1,
+        "an error frame (bus-off) is received as one, with its class");
   }
 
   // CAN FD on an interface with the classic MTU: a clear refusal.

@@ -62,6 +62,26 @@ struct GoldenFile {
   std::vector<GoldenInfo> infos;
 };
 
+// One "sample NAME key=value ..." line after its tag.
+inline GoldenSample parse_golden_sample(std::istringstream& in) {
+  GoldenSample g;
+  in >> g.name;
+  auto f = parse_fields(in);
+  g.node = static_cast<std::uint8_t>(std::stoul(f["node"]));
+  g.bus_base = static_cast<std::uint16_t>(std::stoul(f["bus_base"]));
+  g.sample.counter = static_cast<std::uint32_t>(std::stoull(f["counter"]));
+  g.sample.sensor_time_ns = std::stoull(f["time_ns"]);
+  const auto gyro = parse_list(f["gyro"]);
+  const auto accel = parse_list(f["accel"]);
+  for (std::size_t i = 0; i < 3; ++i) {
+    g.sample.gyro_fs_q31[i] = static_cast<std::int32_t>(gyro[i]);
+    g.sample.accel_fs_q31[i] = static_cast<std::int32_t>(accel[i]);
+  }
+  g.sample.temperature_degc_q8 = static_cast<std::int16_t>(std::stoi(f["temp_q8"]));
+  g.sample.status = static_cast<std::uint8_t>(std::stoul(f["status"]));
+  return g;
+}
+
 inline GoldenFile load_golden() {
   std::ifstream file(VIMU_GOLDEN_FILE);
   if (!file) throw std::runtime_error("cannot open " VIMU_GOLDEN_FILE);
@@ -74,22 +94,7 @@ inline GoldenFile load_golden() {
     std::string tag;
     in >> tag;
     if (tag == "sample") {
-      GoldenSample g;
-      in >> g.name;
-      auto f = parse_fields(in);
-      g.node = static_cast<std::uint8_t>(std::stoul(f["node"]));
-      g.bus_base = static_cast<std::uint16_t>(std::stoul(f["bus_base"]));
-      g.sample.counter = static_cast<std::uint32_t>(std::stoull(f["counter"]));
-      g.sample.sensor_time_ns = std::stoull(f["time_ns"]);
-      const auto gyro = parse_list(f["gyro"]);
-      const auto accel = parse_list(f["accel"]);
-      for (std::size_t i = 0; i < 3; ++i) {
-        g.sample.gyro_fs_q31[i] = static_cast<std::int32_t>(gyro[i]);
-        g.sample.accel_fs_q31[i] = static_cast<std::int32_t>(accel[i]);
-      }
-      g.sample.temperature_degc_q8 = static_cast<std::int16_t>(std::stoi(f["temp_q8"]));
-      g.sample.status = static_cast<std::uint8_t>(std::stoul(f["status"]));
-      golden.samples.push_back(g);
+      golden.samples.push_back(parse_golden_sample(in));
       current = Sample;
     } else if (tag == "info") {
       GoldenInfo g;
@@ -115,18 +120,28 @@ inline GoldenFile load_golden() {
       const auto bytes = parse_hex(hex);
       if (current == Sample) {
         auto& g = golden.samples.back();
-        if (tag == "rate") g.rate = bytes;
-        else if (tag == "accel") g.accel = bytes;
-        else if (tag == "time") g.time = bytes;
-        else if (tag == "fd") g.fd = bytes;
-        else if (tag == "serial") g.serial = bytes;
-        else throw std::runtime_error("unknown golden tag " + tag);
+        if (tag == "rate")
+          g.rate = bytes;
+        else if (tag == "accel")
+          g.accel = bytes;
+        else if (tag == "time")
+          g.time = bytes;
+        else if (tag == "fd")
+          g.fd = bytes;
+        else if (tag == "serial")
+          g.serial = bytes;
+        else
+          throw std::runtime_error("unknown golden tag " + tag);
       } else if (current == Info) {
         auto& g = golden.infos.back();
-        if (tag == "info_page") g.pages.push_back(bytes);
-        else if (tag == "fd") g.fd = bytes;
-        else if (tag == "serial") g.serial = bytes;
-        else throw std::runtime_error("unknown golden tag " + tag);
+        if (tag == "info_page")
+          g.pages.push_back(bytes);
+        else if (tag == "fd")
+          g.fd = bytes;
+        else if (tag == "serial")
+          g.serial = bytes;
+        else
+          throw std::runtime_error("unknown golden tag " + tag);
       }
     }
   }

@@ -162,8 +162,8 @@ TEST(StreamingAllan, EqualsThePreviousEstimatorBitForBit) {
   unsigned seed = 1;
   for (const Case& c : cases) {
     const auto y = mixed_series(300000, seed, c.amplitude, c.spikes);
-    for (const EstimatorOptions options : {EstimatorOptions{8, 64}, EstimatorOptions{8, 16}, EstimatorOptions{3, 1},
-                                           EstimatorOptions{1, 4}, EstimatorOptions{8, 4096}}) {
+    for (const EstimatorOptions options :
+         {EstimatorOptions{8, 64}, EstimatorOptions{8, 16}, EstimatorOptions{3, 1}, EstimatorOptions{1, 4}, EstimatorOptions{8, 4096}}) {
       SCOPED_TRACE("amplitude " + std::to_string(c.amplitude) + " R " + std::to_string(options.overlap));
       expect_same_as_previous(y, options, seed++);
     }

@@ -29,8 +29,8 @@ TEST(BlockMeans, KeepsExactSumsOfPowerOfTwoBlocksWithinCapacity) {
   std::uniform_int_distribution<std::int64_t> value(-1000000, 1000000);
   std::vector<std::int64_t> series(5 * kBlockCapacity + 123);
   for (auto& v : series) v = value(random);
-  for (std::size_t n : {std::size_t{0}, std::size_t{1}, kBlockCapacity - 1, kBlockCapacity, kBlockCapacity + 1,
-                        2 * kBlockCapacity + 1, series.size()}) {
+  for (std::size_t n :
+       {std::size_t{0}, std::size_t{1}, kBlockCapacity - 1, kBlockCapacity, kBlockCapacity + 1, 2 * kBlockCapacity + 1, series.size()}) {
     BlockMeans blocks;
     blocks.push(series.data(), n);
     // The block length is the smallest power of two that fits the series in the capacity.
@@ -50,8 +50,7 @@ TEST(BlockMeans, KeepsExactSumsOfPowerOfTwoBlocksWithinCapacity) {
 // edge angle error on the differences of block means (index by sample).
 double brute_covariance(const NoiseModel& model, double tau0, std::size_t length, std::size_t lag) {
   const std::size_t blocks = lag + 3, n = blocks * length;
-  auto difference_weights = [&](std::size_t j, std::vector<double>& white, std::vector<double>& walk,
-                                std::vector<double>& angle) {
+  auto difference_weights = [&](std::size_t j, std::vector<double>& white, std::vector<double>& walk, std::vector<double>& angle) {
     white.assign(n, 0), walk.assign(n, 0), angle.assign(n + 1, 0);
     const double inverse = 1.0 / static_cast<double>(length);
     for (std::size_t b : {j, j + 1}) {
@@ -72,8 +71,7 @@ double brute_covariance(const NoiseModel& model, double tau0, std::size_t length
   for (std::size_t i = 0; i < n; ++i) white += w1[i] * w2[i], walk += u1[i] * u2[i];
   for (std::size_t i = 0; i <= n; ++i) angle += a1[i] * a2[i];
   const auto& v = model.value;
-  return white * v[kWhite] * v[kWhite] / tau0 + walk * v[kRandomWalk] * v[kRandomWalk] * tau0 +
-         angle * v[kQuantization] * v[kQuantization];
+  return white * v[kWhite] * v[kWhite] / tau0 + walk * v[kRandomWalk] * v[kRandomWalk] * tau0 + angle * v[kQuantization] * v[kQuantization];
 }
 
 NoiseModel model_qnk(double q, double n, double k) {
@@ -86,8 +84,7 @@ NoiseModel model_qnk(double q, double n, double k) {
 
 TEST(BlockLikelihood, DifferenceCovarianceMatchesExplicitWeights) {
   const double tau0 = 0.005;
-  for (const NoiseModel& model : {model_qnk(0, 0.015, 5e-5), model_qnk(0, 0, 1e-3), model_qnk(1e-3, 0, 0),
-                                  model_qnk(2e-4, 0.02, 3e-4)}) {
+  for (const NoiseModel& model : {model_qnk(0, 0.015, 5e-5), model_qnk(0, 0, 1e-3), model_qnk(1e-3, 0, 0), model_qnk(2e-4, 0.02, 3e-4)}) {
     for (std::size_t length : {1UL, 2UL, 3UL, 8UL, 13UL}) {
       const DifferenceCovariance c = difference_covariance(model, tau0, length);
       const double lags[3] = {c.lag0, c.lag1, c.lag2};
@@ -173,8 +170,7 @@ TEST(BlockLikelihood, CramerRaoClosedFormEqualsDenseFisherInformation) {
   const std::uint64_t samples = 80;
   const double white = white_noise * white_noise / tau0, step = random_walk * random_walk * tau0;
   const Eigen::Index n = samples - 1;
-  Eigen::MatrixXd sigma = Eigen::MatrixXd::Zero(n, n), d_step = Eigen::MatrixXd::Identity(n, n),
-                  d_white = Eigen::MatrixXd::Zero(n, n);
+  Eigen::MatrixXd sigma = Eigen::MatrixXd::Zero(n, n), d_step = Eigen::MatrixXd::Identity(n, n), d_white = Eigen::MatrixXd::Zero(n, n);
   for (Eigen::Index i = 0; i < n; ++i) {
     sigma(i, i) = 2 * white + step;
     d_white(i, i) = 2;
@@ -234,8 +230,7 @@ TEST(BlockLikelihood, RandomWalkAbsentIsNotIdentified) {
   for (std::size_t i = 0; i < 200 * 600; ++i) {
     blocks.push(static_cast<std::int64_t>(std::llround(white_noise / std::sqrt(tau0) * normal(random) / lsb)));
   }
-  const LikelihoodEstimate k =
-      random_walk_by_likelihood({block_series(blocks, lsb)}, model_qnk(0, white_noise, 0), tau0);
+  const LikelihoodEstimate k = random_walk_by_likelihood({block_series(blocks, lsb)}, model_qnk(0, white_noise, 0), tau0);
   ASSERT_TRUE(k.applied);
   // Usually not identified (the 95 % test rejects K = 0 wrongly 5 % of the time; seed 11 does not).
   EXPECT_FALSE(k.random_walk.identified);

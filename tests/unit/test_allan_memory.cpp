@@ -24,8 +24,8 @@ TEST(AllanMemory, SixAxesUnderOneMebibyteForAHundredMillionSamples) {
   }
   const std::size_t six_axes = 6 * estimator.state_bytes();
   RecordProperty("six_axes_bytes", std::to_string(six_axes));
-  std::printf("state after %llu samples: %zu bytes per axis, %zu for six axes\n",
-              static_cast<unsigned long long>(estimator.samples()), estimator.state_bytes(), six_axes);
+  std::printf("state after %llu samples: %zu bytes per axis, %zu for six axes\n", static_cast<unsigned long long>(estimator.samples()),
+              estimator.state_bytes(), six_axes);
   EXPECT_GE(estimator.samples(), 100'000'000U);
   EXPECT_LT(six_axes, 1U << 20);
   // Growth from 10^7 to 10^8 samples is only the few new levels (log-spaced), not the data.

@@ -28,8 +28,8 @@ TEST(BoardSettings, EveryKeySetsItsField) {
 }
 
 TEST(BoardSettings, TheTextEndsAtItsSizeANulOrErasedFlash) {
-  for (const std::string& text : {std::string("seed=7"), std::string("seed=7\0seed=8", 13), std::string("seed=7\xff\xff seed=8"),
-                                 std::string("  seed=7\t\r\n")}) {
+  for (const std::string& text :
+       {std::string("seed=7"), std::string("seed=7\0seed=8", 13), std::string("seed=7\xff\xff seed=8"), std::string("  seed=7\t\r\n")}) {
     BoardSettings s;
     EXPECT_EQ(parse(text, s).error, SettingsError::None) << text;
     EXPECT_EQ(s.seed, 7U) << text;
@@ -45,16 +45,14 @@ TEST(BoardSettings, RefusalsNameTheItemAndLeaveTheSettingsUnchanged) {
     SettingsError error;
     const char* item;
   };
-  for (const Case& c : {Case{"seed=1 bogus=2", SettingsError::UnknownKey, "bogus=2"},
-                        Case{"seed=1 seed=2", SettingsError::Duplicate, "seed=2"},
-                        Case{"seed", SettingsError::NotKeyValue, "seed"}, Case{"=5", SettingsError::NotKeyValue, "=5"},
-                        Case{"motion=feed", SettingsError::BadValue, "motion=feed"},
-                        Case{"profile=no-such", SettingsError::BadValue, "profile=no-such"},
-                        Case{"paced=yes", SettingsError::BadValue, "paced=yes"},
-                        Case{"errors=some", SettingsError::BadValue, "errors=some"},
-                        Case{"node=16", SettingsError::BadValue, "node=16"}, Case{"node=-1", SettingsError::BadValue, "node=-1"},
-                        Case{"count=", SettingsError::BadValue, "count="}, Case{"count=1e3", SettingsError::BadValue, "count=1e3"},
-                        Case{"seed=+1", SettingsError::BadValue, "seed=+1"}}) {
+  for (const Case& c :
+       {Case{"seed=1 bogus=2", SettingsError::UnknownKey, "bogus=2"}, Case{"seed=1 seed=2", SettingsError::Duplicate, "seed=2"},
+        Case{"seed", SettingsError::NotKeyValue, "seed"}, Case{"=5", SettingsError::NotKeyValue, "=5"},
+        Case{"motion=feed", SettingsError::BadValue, "motion=feed"}, Case{"profile=no-such", SettingsError::BadValue, "profile=no-such"},
+        Case{"paced=yes", SettingsError::BadValue, "paced=yes"}, Case{"errors=some", SettingsError::BadValue, "errors=some"},
+        Case{"node=16", SettingsError::BadValue, "node=16"}, Case{"node=-1", SettingsError::BadValue, "node=-1"},
+        Case{"count=", SettingsError::BadValue, "count="}, Case{"count=1e3", SettingsError::BadValue, "count=1e3"},
+        Case{"seed=+1", SettingsError::BadValue, "seed=+1"}}) {
     BoardSettings s;
     s.seed = 99;
     const SettingsResult r = parse(c.text, s);
@@ -73,9 +71,23 @@ TEST(BoardSettings, RefusalsNameTheItemAndLeaveTheSettingsUnchanged) {
 // 20 characters are accepted, leading zeros included.
 TEST(BoardSettings, NumbersAreExactUpToTheirLimits) {
   const std::string max = std::to_string(UINT64_MAX);  // 18446744073709551615
-  std::vector<std::string> numbers = {"0", "00", "1", "9", "10", "15", "16", "99", "000000000000000000015", max,
-                                      "18446744073709551616", "18446744073709551619", "18446744073709551620",
-                                      "99999999999999999999", "184467440737095516150", "1844674407370955161", "18446744073709551610"};
+  std::vector<std::string> numbers = {"0",
+                                      "00",
+                                      "1",
+                                      "9",
+                                      "10",
+                                      "15",
+                                      "16",
+                                      "99",
+                                      "000000000000000000015",
+                                      max,
+                                      "18446744073709551616",
+                                      "18446744073709551619",
+                                      "18446744073709551620",
+                                      "99999999999999999999",
+                                      "184467440737095516150",
+                                      "1844674407370955161",
+                                      "18446744073709551610"};
   std::uint64_t state = 12345;
   for (int i = 0; i < 2000; ++i) {
     state = state * 6364136223846793005ULL + 1442695040888963407ULL;

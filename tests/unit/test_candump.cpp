@@ -9,13 +9,13 @@
 namespace vimu {
 namespace {
 
-using drivers::candump::LogLine;
-using drivers::candump::ParseError;
-using drivers::candump::parse_line;
-using drivers::candump::LineCounts;
 using drivers::candump::count_line;
 using drivers::candump::format_line;
 using drivers::candump::kMaxInterfaceBytes;
+using drivers::candump::LineCounts;
+using drivers::candump::LogLine;
+using drivers::candump::parse_line;
+using drivers::candump::ParseError;
 
 TEST(Candump, ParsesClassicFdRemoteAndBare) {
   LogLine line;
@@ -82,7 +82,10 @@ TEST(Candump, Errors) {
 TEST(Candump, PrintableExcerptEscapesEveryNonPrintingByte) {
   using drivers::candump::printable_excerpt;
   EXPECT_EQ(printable_excerpt("(1.0) vcan0 123#00"), "(1.0) vcan0 123#00");
-  EXPECT_EQ(printable_excerpt(std::string("a\x00" "b\x1b[2J\x7f\xff\\", 10)), "a\\x00b\\x1b[2J\\x7f\\xff\\\\");
+  EXPECT_EQ(printable_excerpt(std::string("a\x00"
+                                          "b\x1b[2J\x7f\xff\\",
+                                          10)),
+            "a\\x00b\\x1b[2J\\x7f\\xff\\\\");
   const std::string all = [] {
     std::string bytes;
     for (int b = 0; b < 256; ++b) bytes += static_cast<char>(b);

@@ -58,8 +58,8 @@ TEST(ClockAligner, FindsDriftAndOffsetUnderOneSidedJitter) {
     EXPECT_EQ(run.dishonest, 0U);
     // The host time of a sample: the true send time plus the minimum delay, within 20 us.
     const std::int64_t k = 59 * 200;
-    EXPECT_NEAR(static_cast<double>(run.aligner.host_time_ns(sensor.sensor_ns(k)) - (kOffsetNs + k * kPeriodNs + 50'000)), 0,
-                20'000) << drift_ppm;
+    EXPECT_NEAR(static_cast<double>(run.aligner.host_time_ns(sensor.sensor_ns(k)) - (kOffsetNs + k * kPeriodNs + 50'000)), 0, 20'000)
+        << drift_ppm;
   }
 }
 
@@ -112,8 +112,8 @@ TEST(ClockAligner, ReceiveClockStepsAreTakenOutAndHostTimesStayContinuous) {
     std::int64_t last_host = 0;
     std::int64_t largest_host_step = 0;
     for (std::int64_t k = 0; k < 200 * 80; ++k) {
-      const std::int64_t receive = kOffsetNs + k * kPeriodNs + 30'000 + static_cast<std::int64_t>(jitter(random)) +
-                                   (k >= 200 * 30 ? step : 0);
+      const std::int64_t receive =
+          kOffsetNs + k * kPeriodNs + 30'000 + static_cast<std::int64_t>(jitter(random)) + (k >= 200 * 30 ? step : 0);
       run.add(sensor.sensor_ns(k), receive);
       const std::int64_t host = run.aligner.host_time_ns(sensor.sensor_ns(k));
       if (k > 0) largest_host_step = std::max<std::int64_t>(largest_host_step, std::llabs(host - last_host));

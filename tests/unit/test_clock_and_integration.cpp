@@ -20,15 +20,11 @@ struct Closed {
   Eigen::Vector3d v0{1, -0.5, 0.2};
   Eigen::Quaterniond q(double t) const { return integration::quaternion_exp(axis * rate * t); }
   Eigen::Vector3d accel_world(double t) const { return {std::cos(t), std::sin(2 * t), 0.5 * std::cos(3 * t)}; }
-  Eigen::Vector3d velocity(double t) const {
-    return v0 + Eigen::Vector3d(std::sin(t), (1 - std::cos(2 * t)) / 2, std::sin(3 * t) / 6);
-  }
+  Eigen::Vector3d velocity(double t) const { return v0 + Eigen::Vector3d(std::sin(t), (1 - std::cos(2 * t)) / 2, std::sin(3 * t) / 6); }
   Eigen::Vector3d position(double t) const {
     return v0 * t + Eigen::Vector3d(1 - std::cos(t), t / 2 - std::sin(2 * t) / 4, (1 - std::cos(3 * t)) / 18);
   }
-  integration::ImuValue imu(double t) const {
-    return {axis * rate, q(t).conjugate() * (accel_world(t) - gravity)};
-  }
+  integration::ImuValue imu(double t) const { return {axis * rate, q(t).conjugate() * (accel_world(t) - gravity)}; }
 };
 
 double position_error(integration::Method method, double dt, double duration) {
@@ -101,8 +97,7 @@ TEST(Strapdown, SampledMethodsConvergeAtTheirOrders) {
 }
 
 TEST(StaticAlignment, RecoversRollPitchAndGyroBias) {
-  const Eigen::Quaterniond attitude =
-      Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX());
+  const Eigen::Quaterniond attitude = Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX());
   std::mt19937_64 random(2);
   std::normal_distribution<double> noise(0, 0.01);
   std::vector<integration::ImuValue> samples;

@@ -125,7 +125,7 @@ TEST(CobsStream, ResynchronizesAfterGarbageAndCountsIt) {
   stream.push_back(0x00);
   stream.insert(stream.end(), encoded.begin(), encoded.end());
   stream.push_back(0x00);
-  stream.push_back(0x00);  // an empty frame is ignored
+  stream.push_back(0x00);                        // an empty frame is ignored
   std::vector<std::uint8_t> oversize(40, 0x55);  // longer than the decoder takes
   stream.insert(stream.end(), oversize.begin(), oversize.end());
   stream.push_back(0x00);

@@ -24,12 +24,48 @@ void expect_same(const std::string& text) {
 }
 
 TEST(DecimalText, EqualsThePreviousParserOnEdgeCases) {
-  for (const char* text :
-       {"", "+", "-", ".", "-.", "0", "-0", "0.0", "-0.000", "00012.3400", ".5", "5.", "-.5e3", "1e", "1e+", "1e-5", "1E5",
-        "1e99999", "1e100000", "1.2.3", "1..2", "12a", " 1", "1 ", "+-1", "-+1", "++1", "inf", "nan", "0x10", "1e5.5",
-        "123456789012345678", "1234567890123456789", "12345678901234567891234", "0.000000000000000000012345",
-        "99999999999999999999", "99999999999999999949", "1234567890.1234567890123", "-0.123456789", "9.99999999999999999999e-1",
-        "00000000000000000000000001", "1.000000000000000000000000001"}) {
+  for (const char* text : {"",
+                           "+",
+                           "-",
+                           ".",
+                           "-.",
+                           "0",
+                           "-0",
+                           "0.0",
+                           "-0.000",
+                           "00012.3400",
+                           ".5",
+                           "5.",
+                           "-.5e3",
+                           "1e",
+                           "1e+",
+                           "1e-5",
+                           "1E5",
+                           "1e99999",
+                           "1e100000",
+                           "1.2.3",
+                           "1..2",
+                           "12a",
+                           " 1",
+                           "1 ",
+                           "+-1",
+                           "-+1",
+                           "++1",
+                           "inf",
+                           "nan",
+                           "0x10",
+                           "1e5.5",
+                           "123456789012345678",
+                           "1234567890123456789",
+                           "12345678901234567891234",
+                           "0.000000000000000000012345",
+                           "99999999999999999999",
+                           "99999999999999999949",
+                           "1234567890.1234567890123",
+                           "-0.123456789",
+                           "9.99999999999999999999e-1",
+                           "00000000000000000000000001",
+                           "1.000000000000000000000000001"}) {
     expect_same(text);
   }
 }
@@ -77,7 +113,7 @@ TEST(DecimalText, ExactDoubleIsWhatFromCharsReads) {
     std::from_chars(text.data(), text.data() + text.size(), reference);
     EXPECT_EQ(std::memcmp(&*exact, &reference, sizeof reference), 0) << text;
   }
-  EXPECT_GT(fast, 100000);  // the fast path is taken for most of these
+  EXPECT_GT(fast, 100000);                            // the fast path is taken for most of these
   EXPECT_FALSE(exact_double(parse_decimal("-0.0")));  // zero's sign: left to from_chars
   EXPECT_FALSE(exact_double(parse_decimal("1e23")));
   EXPECT_FALSE(exact_double(parse_decimal("12345678901234567")));  // beyond 2^53

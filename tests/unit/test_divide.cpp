@@ -32,8 +32,17 @@ std::vector<std::uint64_t> divisors_to_check() {
 }
 
 std::vector<std::uint64_t> dividends_for(std::uint64_t d, std::uint64_t& state) {
-  std::vector<std::uint64_t> x = {0, 1, d - 1, d, d + 1, 2 * d - 1, 2 * d, (std::uint64_t{1} << 62) - 1,
-                                  (std::uint64_t{1} << 63) - 1, std::uint64_t{1} << 63, ~std::uint64_t{0}};
+  std::vector<std::uint64_t> x = {0,
+                                  1,
+                                  d - 1,
+                                  d,
+                                  d + 1,
+                                  2 * d - 1,
+                                  2 * d,
+                                  (std::uint64_t{1} << 62) - 1,
+                                  (std::uint64_t{1} << 63) - 1,
+                                  std::uint64_t{1} << 63,
+                                  ~std::uint64_t{0}};
   // Just below and at multiples of d near the top of the range (where a wrong magic shows).
   const std::uint64_t top = ((std::uint64_t{1} << 63) - 1) / d * d;
   x.insert(x.end(), {top, top - 1, top - d, top - d + 1});
@@ -120,8 +129,8 @@ Native128 log_of_fraction_q62_128(std::uint64_t u) {
 
 TEST(Divide, TheLogOfAFractionIsTheOneIn128BitArithmetic) {
   std::uint64_t state = 3;
-  std::vector<std::uint64_t> inputs = {0, 1, 2, 3, ~std::uint64_t{0}, std::uint64_t{1} << 63, (std::uint64_t{1} << 63) - 1,
-                                       (std::uint64_t{1} << 63) + 1};
+  std::vector<std::uint64_t> inputs = {
+      0, 1, 2, 3, ~std::uint64_t{0}, std::uint64_t{1} << 63, (std::uint64_t{1} << 63) - 1, (std::uint64_t{1} << 63) + 1};
   for (unsigned k = 0; k < 64; ++k) inputs.insert(inputs.end(), {std::uint64_t{1} << k, (std::uint64_t{1} << k) | 1U});
   for (int i = 0; i < 20000; ++i) inputs.push_back(splitmix(state) >> (splitmix(state) % 64U));
   for (const std::uint64_t u : inputs) {
@@ -166,8 +175,15 @@ Native128 exp_negative_q62_128(Native128 x_q62) {
 
 TEST(Divide, ExpIsTheOneIn128BitArithmetic) {
   std::uint64_t state = 5;
-  std::vector<Native128> inputs = {0, 1, -1, Native128{44} << 62, (Native128{44} << 62) - 1, Native128{1} << 62,
-                                   vimu::firmware::kLn2Q62, vimu::firmware::kLn2Q62 - 1, 2 * Native128{vimu::firmware::kLn2Q62}};
+  std::vector<Native128> inputs = {0,
+                                   1,
+                                   -1,
+                                   Native128{44} << 62,
+                                   (Native128{44} << 62) - 1,
+                                   Native128{1} << 62,
+                                   vimu::firmware::kLn2Q62,
+                                   vimu::firmware::kLn2Q62 - 1,
+                                   2 * Native128{vimu::firmware::kLn2Q62}};
   for (int n = 1; n < 64; ++n) {
     const Native128 multiple = Native128{vimu::firmware::kLn2Q62} * n;
     inputs.insert(inputs.end(), {multiple - 1, multiple, multiple + 1});
@@ -189,15 +205,26 @@ namespace {
 // floor(sqrt(v)) by its definition: s^2 <= v < (s + 1)^2, on both sides of the 2^124 switch.
 TEST(Divide, TheIntegerSquareRootIsTheFloor) {
   std::uint64_t state = 6;
-  std::vector<NativeU128> inputs = {1, 2, 3, 4, 15, 16, 17, NativeU128{1} << 124, (NativeU128{1} << 126) - 1, NativeU128{1} << 126, ~NativeU128{0},
-                                    static_cast<NativeU128>(200) << 64, static_cast<NativeU128>(65535) << 64};
+  std::vector<NativeU128> inputs = {1,
+                                    2,
+                                    3,
+                                    4,
+                                    15,
+                                    16,
+                                    17,
+                                    NativeU128{1} << 124,
+                                    (NativeU128{1} << 126) - 1,
+                                    NativeU128{1} << 126,
+                                    ~NativeU128{0},
+                                    static_cast<NativeU128>(200) << 64,
+                                    static_cast<NativeU128>(65535) << 64};
   for (int i = 0; i < 20000; ++i) {
     const NativeU128 v = ((static_cast<NativeU128>(splitmix(state)) << 64) | splitmix(state)) >> (splitmix(state) % 128U);
     inputs.push_back(v == 0 ? 1 : v);
   }
   for (const NativeU128 v : inputs) {
-    const vimu::firmware::UInt128 value = (vimu::firmware::UInt128(static_cast<std::uint64_t>(v >> 64)) << 64) |
-                                          vimu::firmware::UInt128(static_cast<std::uint64_t>(v));
+    const vimu::firmware::UInt128 value =
+        (vimu::firmware::UInt128(static_cast<std::uint64_t>(v >> 64)) << 64) | vimu::firmware::UInt128(static_cast<std::uint64_t>(v));
     const NativeU128 s = vimu::firmware::isqrt(value);
     ASSERT_LE(s * s, v);
     if (s + 1 < (NativeU128{1} << 64)) {
@@ -215,7 +242,8 @@ namespace {
 TEST(Divide, TheStepOverTheTimeConstantIsTheOneIn128BitArithmetic) {
   std::uint64_t state = 8;
   std::vector<std::uint64_t> taus = {1, 2, 3, (std::uint64_t{1} << 30) - 1, std::uint64_t{1} << 30, (std::uint64_t{1} << 63) - 1};
-  for (unsigned k = 0; k < 63; ++k) taus.insert(taus.end(), {std::uint64_t{1} << k, (std::uint64_t{1} << k) + 1, (std::uint64_t{1} << k) - 1});
+  for (unsigned k = 0; k < 63; ++k)
+    taus.insert(taus.end(), {std::uint64_t{1} << k, (std::uint64_t{1} << k) + 1, (std::uint64_t{1} << k) - 1});
   for (int i = 0; i < 3000; ++i) taus.push_back((splitmix(state) >> 1U) >> (splitmix(state) % 63U));
   for (const std::uint32_t rate : {1U, 2U, 100U, 200U, 1000U, 65535U, 0xFFFFFFFFU}) {
     for (const std::uint64_t tau : taus) {

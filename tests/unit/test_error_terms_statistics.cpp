@@ -189,7 +189,8 @@ TEST(OscillationTerm, AutocovarianceIsADecayingCosine) {
   for (int k = 0; k < kSamples; ++k) {
     const std::array<Q32, 3> out = model.apply(zero, zero, Q32{});
     for (std::size_t axis = 0; axis < 2; ++axis) {
-      for (int lag = kLags - 1; lag > 0; --lag) history[axis][static_cast<std::size_t>(lag)] = history[axis][static_cast<std::size_t>(lag - 1)];
+      for (int lag = kLags - 1; lag > 0; --lag)
+        history[axis][static_cast<std::size_t>(lag)] = history[axis][static_cast<std::size_t>(lag - 1)];
       history[axis][0] = si(out[axis]);
       if (k < kLags) continue;
       for (std::size_t lag = 0; lag < kLags; ++lag) sums[axis][lag] += history[axis][0] * history[axis][lag];
@@ -201,7 +202,8 @@ TEST(OscillationTerm, AutocovarianceIsADecayingCosine) {
     EXPECT_NEAR(variance / (sigma[axis] * sigma[axis]), 1, 0.03) << "axis " << axis;
     const double phi = std::exp(-1.0 / (kRate * time[axis]));
     for (std::size_t lag = 1; lag < kLags; ++lag) {
-      const double expected = std::pow(phi, static_cast<double>(lag)) * std::cos(2 * M_PI * frequency[axis] * static_cast<double>(lag) / kRate);
+      const double expected =
+          std::pow(phi, static_cast<double>(lag)) * std::cos(2 * M_PI * frequency[axis] * static_cast<double>(lag) / kRate);
       EXPECT_NEAR(sums[axis][lag] / sums[axis][0], expected, 0.02) << "axis " << axis << " lag " << lag;
     }
   }
@@ -246,9 +248,9 @@ TEST(StreamTable, NewTermsMoveNoOtherDraw) {
   SensorErrorModel model;
   model.configure(errors, kWhiteNoise, 200, Xoshiro256(11), 1);
   const std::array<Q32, 3> zero{};
-  const Q32 expected = multiply<32>(multiply<32>(q32(0.01), Q32::from_raw(static_cast<std::int64_t>(
-                                                               isqrt(static_cast<UInt128>(200) << 64)))),
-                                    standard_normal(reference));
+  const Q32 expected =
+      multiply<32>(multiply<32>(q32(0.01), Q32::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(200) << 64)))),
+                   standard_normal(reference));
   EXPECT_EQ(model.apply(zero, zero, Q32{})[2].raw(), expected.raw());
 
   ImuConfig config = config_from_profile(*find_profile("course"));
@@ -261,7 +263,7 @@ TEST(StreamTable, NewTermsMoveNoOtherDraw) {
   added.gyro.axes[1].sinusoids[0] = {q32(1e-3), q32(3)};
   added.accel.axes[2].quantization_noise = q32(1e-4);
   added.accel.axes[2].oscillations[1] = {q32(1e-3), q32(20), q32(0.2)};  // slot 13: ids of the third group
-  added.accel.axes[2].sinusoids[3] = {q32(2e-3), q32(0.5)};                  // slot 15
+  added.accel.axes[2].sinusoids[3] = {q32(2e-3), q32(0.5)};              // slot 15
   ASSERT_EQ(added_imu.configure(added), ConfigError::None);
   StepOutput a, b;
   bool any_difference = false;

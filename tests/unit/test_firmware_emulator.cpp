@@ -31,12 +31,10 @@ CourseReference course_reference(double t) {
   CourseReference ref;
   ref.position = {15 * std::cos(k * t) + 5, 20 * std::sin(k * t) + 5, std::sin(10 * k * t) + 5};
   ref.velocity = {-15 * k * std::sin(k * t), 20 * k * std::cos(k * t), 10 * k * std::cos(10 * k * t)};
-  const Eigen::Vector3d acceleration(-15 * k * k * std::cos(k * t), -20 * k * k * std::sin(k * t),
-                                     -100 * k * k * std::sin(10 * k * t));
+  const Eigen::Vector3d acceleration(-15 * k * k * std::cos(k * t), -20 * k * k * std::sin(k * t), -100 * k * k * std::sin(10 * k * t));
   const double roll = 0.1 * std::cos(t), pitch = 0.2 * std::sin(t), yaw = k * t;
   const Eigen::Vector3d euler_rates(-0.1 * std::sin(t), 0.2 * std::cos(t), k);
-  const Eigen::Matrix3d rotation = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                                    Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+  const Eigen::Matrix3d rotation = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
                                     Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
                                        .toRotationMatrix();
   Eigen::Matrix3d rates_to_body;
@@ -109,8 +107,8 @@ TEST(CourseTrajectory, ThirtyTwoBitOutputWithinMicroFullScale) {
                                std::ldexp(static_cast<double>(o.truth.orientation_wxyz[1].raw()), -62),
                                std::ldexp(static_cast<double>(o.truth.orientation_wxyz[2].raw()), -62),
                                std::ldexp(static_cast<double>(o.truth.orientation_wxyz[3].raw()), -62));
-    worst_quaternion = std::max(worst_quaternion, std::min((q.coeffs() - ref.orientation.coeffs()).norm(),
-                                                           (q.coeffs() + ref.orientation.coeffs()).norm()));
+    worst_quaternion = std::max(worst_quaternion,
+                                std::min((q.coeffs() - ref.orientation.coeffs()).norm(), (q.coeffs() + ref.orientation.coeffs()).norm()));
   }
   EXPECT_LE(worst_gyro, 1e-6 * gyro_range);
   EXPECT_LE(worst_accel, 1e-6 * accel_range);
@@ -283,8 +281,7 @@ TEST(Streams, ChangingOneTermLeavesOtherDrawsUnchanged) {
   // The white noise draws of accel are unchanged: output differs only by the walk state.
   const double accel_range = 8 * 9.80665;
   for (std::size_t k = 0; k < base.size(); k += 50) {
-    const double difference = (changed[k].sample.accel_fs_q31[0] - without_walk[k].sample.accel_fs_q31[0]) /
-                              2147483648.0 * accel_range;
+    const double difference = (changed[k].sample.accel_fs_q31[0] - without_walk[k].sample.accel_fs_q31[0]) / 2147483648.0 * accel_range;
     EXPECT_NEAR(difference, si(changed[k].accel_bias.random_walk[0]), 1e-7);
   }
 }
@@ -319,7 +316,10 @@ TEST(Determinism, TheTruthPoseChangesNoFrame) {
     EXPECT_EQ(with_pose[k].truth.gyro_rad_s, without[k].truth.gyro_rad_s);
     EXPECT_EQ(with_pose[k].truth.specific_force_m_s2, without[k].truth.specific_force_m_s2);
   }
-  EXPECT_EQ(config_hash(config), [&] { config.truth_pose = true; return config_hash(config); }());
+  EXPECT_EQ(config_hash(config), [&] {
+    config.truth_pose = true;
+    return config_hash(config);
+  }());
 }
 
 TEST(InfoSchedule, ByCountAndDecodable) {
@@ -367,8 +367,7 @@ TEST(SerialEncoding, StepWritesDecodablePackets) {
     for (std::size_t i = 0; i < o.serial_size; ++i) {
       protocol::CanFrame frame;
       protocol::StreamEvent event;
-      if (decoder.push(o.serial_bytes[i], frame) && assembler.push(frame) == protocol::FrameVerdict::Accepted &&
-          assembler.pop(event)) {
+      if (decoder.push(o.serial_bytes[i], frame) && assembler.push(frame) == protocol::FrameVerdict::Accepted && assembler.pop(event)) {
         if (event.kind == protocol::StreamEventKind::Info) {
           ++infos;
           continue;

@@ -16,12 +16,12 @@ constexpr long double kPi = 3.14159265358979323846264338327950288L;
 long double q(std::int64_t raw, int bits) { return std::ldexp(static_cast<long double>(raw), -bits); }
 
 TEST(FixedPoint, RoundingIsHalfUpAndSaturates) {
-  EXPECT_EQ(Q32::from_ratio(1, 3).raw(), 1431655765);            // 2^32 / 3 = 1431655765.33
-  EXPECT_EQ(Q32::from_ratio(2, 3).raw(), 2863311531);            // .67 rounds up
-  EXPECT_EQ(Q32::from_ratio(-2, 3).raw(), -2863311531);          // symmetric for ratios
-  EXPECT_EQ(round_shift(3, 1), 2);                               // 1.5 -> 2
-  EXPECT_EQ(round_shift(-3, 1), -1);                             // -1.5 -> -1 (half up)
-  EXPECT_EQ(round_shift(-5, 1), -2);                             // -2.5 -> -2
+  EXPECT_EQ(Q32::from_ratio(1, 3).raw(), 1431655765);    // 2^32 / 3 = 1431655765.33
+  EXPECT_EQ(Q32::from_ratio(2, 3).raw(), 2863311531);    // .67 rounds up
+  EXPECT_EQ(Q32::from_ratio(-2, 3).raw(), -2863311531);  // symmetric for ratios
+  EXPECT_EQ(round_shift(3, 1), 2);                       // 1.5 -> 2
+  EXPECT_EQ(round_shift(-3, 1), -1);                     // -1.5 -> -1 (half up)
+  EXPECT_EQ(round_shift(-5, 1), -2);                     // -2.5 -> -2
   EXPECT_EQ((Q32::max() + Q32::from_int(1)).raw(), kInt64Max);
   EXPECT_EQ((Q32::min() - Q32::from_int(1)).raw(), kInt64Min);
   EXPECT_EQ((-Q32::min()).raw(), kInt64Max);
@@ -52,8 +52,19 @@ TEST(FixedPoint, WideProductIsTheExactSignedProduct) {
     const UInt128 magnitude = (static_cast<UInt128>(product_high) << 64) | product_low;
     return negative ? static_cast<Int128>(0 - magnitude) : static_cast<Int128>(magnitude);
   };
-  const std::int64_t edges[] = {0, 1, -1, 2, -2, kInt64Max, kInt64Min, kInt64Min + 1, std::int64_t{1} << 62,
-                                -(std::int64_t{1} << 62), 3037000499, -3037000500, 0x123456789ABCDEF};
+  const std::int64_t edges[] = {0,
+                                1,
+                                -1,
+                                2,
+                                -2,
+                                kInt64Max,
+                                kInt64Min,
+                                kInt64Min + 1,
+                                std::int64_t{1} << 62,
+                                -(std::int64_t{1} << 62),
+                                3037000499,
+                                -3037000500,
+                                0x123456789ABCDEF};
   for (std::int64_t a : edges) {
     for (std::int64_t b : edges) EXPECT_TRUE(wide_product(a, b) == reference(a, b)) << a << " * " << b;
   }
@@ -61,7 +72,7 @@ TEST(FixedPoint, WideProductIsTheExactSignedProduct) {
   for (int i = 0; i < 20000; ++i) {
     const auto a = static_cast<std::int64_t>(rng.next());
     const std::uint64_t bits = rng.next();
-    const auto non_negative = static_cast<std::int64_t>(bits >> 1);                               // known >= 0
+    const auto non_negative = static_cast<std::int64_t>(bits >> 1);                             // known >= 0
     const auto from_wide = static_cast<std::int64_t>(round_shift(Int128{a} * (i % 7 + 1), 3));  // a 128-bit value's low half
     EXPECT_TRUE(wide_product(a, non_negative) == reference(a, non_negative)) << a << " * " << non_negative;
     EXPECT_TRUE(wide_product(from_wide, a) == reference(from_wide, a)) << from_wide << " * " << a;
@@ -167,21 +178,21 @@ TEST(Ziggurat, WedgePretestAgreesWithTheExactTest) {
     for (int k = 0; k < 400; ++k) {
       const std::uint64_t span = (std::uint64_t{1} << kMantissaBits) - lowest_mantissa;
       const std::uint64_t mantissa = lowest_mantissa + rng.next() % span;
-      const auto x = static_cast<std::int64_t>(
-          multiply_shift_unsigned(mantissa, static_cast<std::uint64_t>(kTables.x_q32[layer]), kMantissaBits));
+      const auto x =
+          static_cast<std::int64_t>(multiply_shift_unsigned(mantissa, static_cast<std::uint64_t>(kTables.x_q32[layer]), kMantissaBits));
       const std::int64_t h = half_square_q32(x);
       const std::int64_t exact = exp_negative(Q32::from_raw(h)).raw();
-      const std::int64_t y = f_outer + static_cast<std::int64_t>(multiply_shift_unsigned(
-                                           static_cast<std::uint64_t>(f_inner - f_outer), rng.next() >> 2U, 62));
+      const std::int64_t y =
+          f_outer + static_cast<std::int64_t>(multiply_shift_unsigned(static_cast<std::uint64_t>(f_inner - f_outer), rng.next() >> 2U, 62));
       const WedgeDecision d = wedge_pretest(layer, h, y);
       ++uniform;
       if (d != WedgeDecision::Undecided) {
         ++decided;
         ASSERT_EQ(d == WedgeDecision::Accept, y < exact) << "layer " << layer << " h " << h << " y " << y;
       }
-      for (const std::int64_t offset : {std::int64_t{-3} << 21, std::int64_t{-1} << 21, (std::int64_t{-1} << 20) - 1, std::int64_t{-1},
-                                        std::int64_t{0}, std::int64_t{1}, std::int64_t{1} << 20, std::int64_t{1} << 21,
-                                        std::int64_t{3} << 21}) {
+      for (const std::int64_t offset :
+           {std::int64_t{-3} << 21, std::int64_t{-1} << 21, (std::int64_t{-1} << 20) - 1, std::int64_t{-1}, std::int64_t{0},
+            std::int64_t{1}, std::int64_t{1} << 20, std::int64_t{1} << 21, std::int64_t{3} << 21}) {
         const WedgeDecision near = wedge_pretest(layer, h, exact + offset);
         if (near == WedgeDecision::Undecided) continue;
         // Next to E(h) the bounds cannot decide (their margins are err, E's error is below err / 1024).
@@ -209,9 +220,10 @@ TEST(Ziggurat, WedgePretestAgreesWithTheExactTest) {
   EXPECT_GT(decided, uniform * 9 / 10) << decided << " of " << uniform;
   long double fast_accept = 0;  // the share of draws that never reach the slow path
   for (std::size_t layer = 0; layer < 256; ++layer) fast_accept += std::ldexp(static_cast<long double>(kTables.inner_ratio[layer]), -55);
-  std::printf("wedge pre-test: %ld of %ld uniform wedge points decided; %ld decided near E(h), all agreeing; "
-              "slow path in %.2f %% of draws\n",
-              decided, uniform, boundary_decided, static_cast<double>(100 - fast_accept / 256 * 100));
+  std::printf(
+      "wedge pre-test: %ld of %ld uniform wedge points decided; %ld decided near E(h), all agreeing; "
+      "slow path in %.2f %% of draws\n",
+      decided, uniform, boundary_decided, static_cast<double>(100 - fast_accept / 256 * 100));
 }
 
 TEST(Random, StreamsFromJumpsDiffer) {

@@ -32,9 +32,8 @@ const test::GoldenFile& golden() {
 // temperature to 1/16 degC in 12 bits; time to microseconds modulo 2^32; 8-bit counter.
 protocol::SampleRecord classic_reduction(const protocol::SampleRecord& in) {
   auto reduce = [](std::int32_t q31) {
-    const long long wire = std::clamp((static_cast<long long>(q31) + 32768) / 65536 -
-                                          (((static_cast<long long>(q31) + 32768) % 65536) < 0 ? 1 : 0),
-                                      -32768LL, 32767LL);
+    const long long wire = std::clamp(
+        (static_cast<long long>(q31) + 32768) / 65536 - (((static_cast<long long>(q31) + 32768) % 65536) < 0 ? 1 : 0), -32768LL, 32767LL);
     return static_cast<std::int32_t>(wire * 65536);
   };
   protocol::SampleRecord out;
@@ -119,11 +118,9 @@ TEST(GoldenInfo, BothWays) {
     std::uint8_t pages = 0;
     for (std::uint8_t page = 0; page < protocol::classic::kInfoPageCount; ++page) {
       CanFrame frame;
-      protocol::classic::encode_info_page(g.info, page, static_cast<std::uint8_t>(g.info_counter + page), g.bus_base,
-                                          g.node, frame);
+      protocol::classic::encode_info_page(g.info, page, static_cast<std::uint8_t>(g.info_counter + page), g.bus_base, g.node, frame);
       EXPECT_EQ(test::frame_bytes(frame), g.pages[page]) << g.name << " page " << int{page};
-      EXPECT_EQ(assembler.push(test::make_frame(frame.id, g.pages[page], FrameFormat::Classic)),
-                FrameVerdict::Accepted);
+      EXPECT_EQ(assembler.push(test::make_frame(frame.id, g.pages[page], FrameFormat::Classic)), FrameVerdict::Accepted);
       protocol::StreamEvent event;
       ASSERT_TRUE(assembler.pop(event));
       ASSERT_EQ(event.kind, protocol::StreamEventKind::Info);
@@ -323,8 +320,7 @@ TEST(BitFlips, EveryFdBitFlipIsRejected) {
       CanFrame frame = test::make_frame(id, g.fd, FrameFormat::Fd);
       frame.data[bit / 8] = static_cast<std::uint8_t>(frame.data[bit / 8] ^ (1U << (bit % 8)));
       const auto check = protocol::fd::check_frame(frame, g.bus_base);
-      EXPECT_TRUE(check.verdict == FrameVerdict::Corrupted || check.verdict == FrameVerdict::BadLayout)
-          << g.name << " bit " << bit;
+      EXPECT_TRUE(check.verdict == FrameVerdict::Corrupted || check.verdict == FrameVerdict::BadLayout) << g.name << " bit " << bit;
       // A flip is only ever "bad layout" if it leaves the CRC intact, which CRC-32C forbids.
       EXPECT_EQ(check.verdict, FrameVerdict::Corrupted);
     }

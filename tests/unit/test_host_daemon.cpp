@@ -134,8 +134,7 @@ TEST(StatusText, PrometheusFamiliesAreGroupedWithHelpAndType) {
   }
   EXPECT_EQ(nodes_of["vimu_samples_total"], (std::set<std::string>{"0", "1", "2", "3"}));
   EXPECT_EQ(nodes_of["vimu_clock_drift_ratio"], (std::set<std::string>{"0", "2", "3"}));  // node 1 not valid: absent
-  EXPECT_EQ(text.find("\nvimu_accel_white_noise_meters_per_second_sqrt_second{"), std::string::npos)
-      << "an unidentified term was exported";
+  EXPECT_EQ(text.find("\nvimu_accel_white_noise_meters_per_second_sqrt_second{"), std::string::npos) << "an unidentified term was exported";
   EXPECT_NE(text.find("\nvimu_gyro_white_noise_radians_per_sqrt_second{node=\"3\",axis=\"gyro_z\",source=\"still\"} 0.004\n"),
             std::string::npos);
   EXPECT_NE(text.find("\nvimu_gyro_white_noise_radians_per_sqrt_second{node=\"1\",axis=\"gyro_x\",source=\"moving\"} 0.002\n"),
@@ -144,10 +143,8 @@ TEST(StatusText, PrometheusFamiliesAreGroupedWithHelpAndType) {
   EXPECT_NE(text.find("\nvimu_moving{node=\"1\"} 1\n"), std::string::npos);
   EXPECT_NE(text.find("\nvimu_moving{node=\"0\"} 0\n"), std::string::npos);
   EXPECT_NE(text.find("\nvimu_still_seconds_total{node=\"2\"} 123.5\n"), std::string::npos);
-  EXPECT_NE(text.find("\nvimu_noise_identified{node=\"0\",axis=\"accel_x\",term=\"N\",source=\"none\"} 0\n"),
-            std::string::npos);
-  EXPECT_NE(text.find("\nvimu_noise_identified{node=\"2\",axis=\"gyro_y\",term=\"N\",source=\"still\"} 1\n"),
-            std::string::npos);
+  EXPECT_NE(text.find("\nvimu_noise_identified{node=\"0\",axis=\"accel_x\",term=\"N\",source=\"none\"} 0\n"), std::string::npos);
+  EXPECT_NE(text.find("\nvimu_noise_identified{node=\"2\",axis=\"gyro_y\",term=\"N\",source=\"still\"} 1\n"), std::string::npos);
   EXPECT_NE(text.find("vimu_alarm_active{node=\"2\",alarm=\"gyro_n>0.003\"} 1"), std::string::npos);
   EXPECT_NE(text.find("vimu_alarm_active{node=\"0\",alarm=\"gyro_n>0.003\"} 0"), std::string::npos);
 }

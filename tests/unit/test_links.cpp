@@ -32,7 +32,7 @@ TEST(TickClock, DueTimesAreExactMultiplesOfThePeriod) {
   EXPECT_EQ(clock.due_ns(0), 1000);
   EXPECT_EQ(clock.due_ns(1), 1000 + 5000000);
   EXPECT_EQ(clock.due_ns(200ULL * 86400 * 365), 1000 + 86400LL * 365 * 1000000000);  // a year: no drift
-  const realtime::TickClock odd(3, 0);  // 333,333,333.3 ns: rounding never accumulates
+  const realtime::TickClock odd(3, 0);                                               // 333,333,333.3 ns: rounding never accumulates
   EXPECT_EQ(odd.due_ns(3), 1000000000);
   EXPECT_EQ(odd.due_ns(3000000), 1000000LL * 1000000000);
 }
@@ -249,7 +249,10 @@ TEST(Serial, APtyNamedByALinkRemovesItOnCloseAndRefusesToReplaceAFile) {
   EXPECT_EQ(link_target(link), "/dev/pts/someone-else");
   ASSERT_EQ(::unlink(link.c_str()), 0);
 
-  { std::ofstream file(link); file << "user data\n"; }
+  {
+    std::ofstream file(link);
+    file << "user data\n";
+  }
   try {
     drivers::serial::SerialLink pty = drivers::serial::SerialLink::open_pty(link);
     ADD_FAILURE() << "a regular file was replaced";

@@ -54,8 +54,7 @@ TEST(MetricsServer, APortInUseIsRefusedByName) {
     MetricsServer second("127.0.0.1", first.port());
     FAIL() << "a second server bound port " << first.port();
   } catch (const std::runtime_error& error) {
-    EXPECT_NE(std::string(error.what()).find("127.0.0.1:" + std::to_string(first.port())), std::string::npos)
-        << error.what();
+    EXPECT_NE(std::string(error.what()).find("127.0.0.1:" + std::to_string(first.port())), std::string::npos) << error.what();
   }
 }
 

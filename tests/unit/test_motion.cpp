@@ -120,8 +120,7 @@ struct Record {
   std::vector<bool> moving;  // truth per sample
 };
 
-Record make_record(const std::vector<std::pair<double, double>>& motions_s, double length_s, std::uint32_t seed,
-                   double amplitude_lsb) {
+Record make_record(const std::vector<std::pair<double, double>>& motions_s, double length_s, std::uint32_t seed, double amplitude_lsb) {
   const double rate = 200;
   const auto n = static_cast<std::size_t>(length_s * rate);
   Record r;
@@ -217,7 +216,8 @@ TEST(StillDetector, ShortStillRunsBetweenMotionAreDroppedAndAStillPieceIsKeptWho
 }
 
 TEST(StillDetector, StateIsBoundedWhateverTheLength) {
-  motion::StillDetector detector(6, 200, {}, {}, [](const std::int64_t*, std::uint64_t) {}, [] {});
+  motion::StillDetector detector(
+      6, 200, {}, {}, [](const std::int64_t*, std::uint64_t) {}, [] {});
   const auto y = white_integers(600000, 1000, 12);
   std::array<std::int64_t, 6> s{};
   std::size_t after_short = 0;
@@ -339,8 +339,8 @@ namespace {
 std::string circle_line(double t) {
   const double a = 0.5 * t;
   char line[200];
-  std::snprintf(line, sizeof line, "%.6f %.9f %.9f 1 0 0 %.12f %.12f\n", t, 2 * std::cos(a), 2 * std::sin(a),
-                std::sin((a + kPi / 2) / 2), std::cos((a + kPi / 2) / 2));
+  std::snprintf(line, sizeof line, "%.6f %.9f %.9f 1 0 0 %.12f %.12f\n", t, 2 * std::cos(a), 2 * std::sin(a), std::sin((a + kPi / 2) / 2),
+                std::cos((a + kPi / 2) / 2));
   return line;
 }
 

@@ -78,8 +78,7 @@ TEST(NoiseTerms, RandomWalkAndQuantizationMatchTheirSteps) {
     EXPECT_NEAR(term_avar({TermKind::RandomWalk, {k, 0}}, m, kTau0), k * k * kTau0 * weights / (2.0 * static_cast<double>(m * m)), 1e-15);
     // Angle quantization: the angle's error e (variance Q^2 here) enters as e2 - 2 e1 + e0.
     const double q = 0.02;
-    EXPECT_NEAR(term_avar({TermKind::Quantization, {q, 0}}, m, kTau0),
-                6 * q * q / (2 * static_cast<double>(m * m) * kTau0 * kTau0), 1e-9);
+    EXPECT_NEAR(term_avar({TermKind::Quantization, {q, 0}}, m, kTau0), 6 * q * q / (2 * static_cast<double>(m * m) * kTau0 * kTau0), 1e-9);
   }
 }
 
@@ -136,7 +135,9 @@ std::vector<TauEstimate> exact_taus(const Model& model, double edf) {
 TEST(ModelFit, RecoversAKnownModelFromItsCurve) {
   Model truth;
   truth.filter_samples = 2;
-  truth.terms = {{TermKind::White, {7e-4, 0}}, {TermKind::RandomWalk, {8e-6, 0}}, {TermKind::GaussMarkov, {2.5e-4, 120}},
+  truth.terms = {{TermKind::White, {7e-4, 0}},
+                 {TermKind::RandomWalk, {8e-6, 0}},
+                 {TermKind::GaussMarkov, {2.5e-4, 120}},
                  {TermKind::Sinusoid, {6e-3, 0.56}}};
   const ModelFit fit = fit_model(exact_taus(truth, 1e6), kTau0);
   ASSERT_TRUE(fit.valid);

@@ -143,8 +143,8 @@ BandResult run_seed(std::uint64_t seed) {
       const long terms = static_cast<long>(kSamples) - 2 * m;
       long double sum = 0;
       for (long k = 0; k < terms; ++k) {
-        const long double d = theta[static_cast<std::size_t>(k + 2 * m)] - 2 * theta[static_cast<std::size_t>(k + m)] +
-                              theta[static_cast<std::size_t>(k)];
+        const long double d =
+            theta[static_cast<std::size_t>(k + 2 * m)] - 2 * theta[static_cast<std::size_t>(k + m)] + theta[static_cast<std::size_t>(k)];
         sum += d * d;
       }
       const double avar = static_cast<double>(sum / (2.0L * m * m * terms));
@@ -185,10 +185,10 @@ TEST(NoiseStatistics, TwoHoursStaticCourseProfile) {
   }
   for (std::uint64_t seed = first; seed <= last; ++seed) {
     const BandResult r = run_seed(seed);
-    std::printf("seed %llu: white sigma error %.3f %%, walk sigma error %.3f %%, Allan points %d, outside 99 %% band %d, "
-                "outside 99.9 %% band %d\n",
-                static_cast<unsigned long long>(seed), 100 * r.white_sigma_error, 100 * r.walk_sigma_error, r.points,
-                r.outside99, r.outside999);
+    std::printf(
+        "seed %llu: white sigma error %.3f %%, walk sigma error %.3f %%, Allan points %d, outside 99 %% band %d, "
+        "outside 99.9 %% band %d\n",
+        static_cast<unsigned long long>(seed), 100 * r.white_sigma_error, 100 * r.walk_sigma_error, r.points, r.outside99, r.outside999);
     EXPECT_LT(r.white_sigma_error, 0.01);
     EXPECT_LT(r.walk_sigma_error, 0.01);
     EXPECT_EQ(r.points, 6 * 19);

@@ -73,8 +73,8 @@ TEST(OutlierScreen, WhiteNoiseHasNone) {
 TEST(OutlierScreen, SpikesAndABurstAreFoundWhereTheyAreAndReplacedByTheirMedian) {
   const auto clean = series(100000, [](std::size_t, std::size_t) { return 0.0; });
   auto rows = clean;
-  const std::vector<std::pair<std::size_t, std::size_t>> spikes = {
-      {0, 0}, {1000, 1}, {4095, 2}, {4096, 2}, {50000, 0}, {50001, 0}, {50002, 0}, {99999, 1}};
+  const std::vector<std::pair<std::size_t, std::size_t>> spikes = {{0, 0},     {1000, 1},  {4095, 2},  {4096, 2},
+                                                                   {50000, 0}, {50001, 0}, {50002, 0}, {99999, 1}};
   for (const auto& [index, channel] : spikes) rows[index][channel] += (index == 1000 ? 1000 : 40) * kSigmaUnits;
   const Screened s = screen(rows);
   std::set<std::uint64_t> found;
@@ -92,7 +92,8 @@ TEST(OutlierScreen, SpikesAndABurstAreFoundWhereTheyAreAndReplacedByTheirMedian)
     // The median of the window as it came, by sorting: the spikes (up to three) sit at its
     // top, so it is a clean value.
     std::vector<std::int64_t> window;
-    for (std::size_t j = index >= 3 ? index - 3 : 0; j < std::min<std::size_t>(rows.size(), index + 4); ++j) window.push_back(rows[j][channel]);
+    for (std::size_t j = index >= 3 ? index - 3 : 0; j < std::min<std::size_t>(rows.size(), index + 4); ++j)
+      window.push_back(rows[j][channel]);
     std::sort(window.begin(), window.end());
     EXPECT_EQ(s.rows[index][channel], window[window.size() / 2]) << index;
     for (std::size_t c = 0; c < kChannels; ++c) {
@@ -106,7 +107,7 @@ TEST(OutlierScreen, SpikesAndABurstAreFoundWhereTheyAreAndReplacedByTheirMedian)
 
 TEST(OutlierScreen, MotionIsNoOutlier) {
   const auto rows = series(200000, [](std::size_t i, std::size_t c) {
-    const double t = static_cast<double>(i) / 200;  // 200 Hz
+    const double t = static_cast<double>(i) / 200;                  // 200 Hz
     if (c == 0) return 100 * kSigma * std::sin(2 * M_PI * 20 * t);  // a 20 Hz vibration
     if (c == 1) return i >= 77777 ? 50 * kSigma : 0.0;              // a step
     return 5 * kSigma * static_cast<double>(i % 20000);             // a fast ramp, then back

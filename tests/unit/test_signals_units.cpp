@@ -39,22 +39,38 @@ TEST(SignalTable, MatchesEncoderForRandomSamples) {
       const std::int64_t value = protocol::classic::extract_signal(frame.data.data(), spec);
       const std::string name(spec.name);
       std::int64_t expected = 0;
-      if (name == "Crc") expected = frame.data[0];
-      else if (name == "SampleCrc") expected = protocol::classic::sample_crc(frames[0].data.data(), frames[1].data.data(), frames[2]);
-      else if (name == "Counter") expected = s.counter & 0xFF;
-      else if (name == "GyroX") expected = s.gyro_fs_q31[0] >> 16;
-      else if (name == "GyroY") expected = s.gyro_fs_q31[1] >> 16;
-      else if (name == "GyroZ") expected = s.gyro_fs_q31[2] >> 16;
-      else if (name == "AccelX") expected = s.accel_fs_q31[0] >> 16;
-      else if (name == "AccelY") expected = s.accel_fs_q31[1] >> 16;
-      else if (name == "AccelZ") expected = s.accel_fs_q31[2] >> 16;
-      else if (name == "SensorTime") expected = static_cast<std::uint32_t>(s.sensor_time_ns / 1000);
-      else if (name == "Temperature") expected = s.temperature_degc_q8 / 16;
-      else if (name == "GyroSaturated") expected = (s.status >> 0) & 1;
-      else if (name == "AccelSaturated") expected = (s.status >> 1) & 1;
-      else if (name == "SyncInSeen") expected = (s.status >> 2) & 1;
-      else if (name == "Fault") expected = (s.status >> 3) & 1;
-      else FAIL() << "signal without a check: " << name;
+      if (name == "Crc")
+        expected = frame.data[0];
+      else if (name == "SampleCrc")
+        expected = protocol::classic::sample_crc(frames[0].data.data(), frames[1].data.data(), frames[2]);
+      else if (name == "Counter")
+        expected = s.counter & 0xFF;
+      else if (name == "GyroX")
+        expected = s.gyro_fs_q31[0] >> 16;
+      else if (name == "GyroY")
+        expected = s.gyro_fs_q31[1] >> 16;
+      else if (name == "GyroZ")
+        expected = s.gyro_fs_q31[2] >> 16;
+      else if (name == "AccelX")
+        expected = s.accel_fs_q31[0] >> 16;
+      else if (name == "AccelY")
+        expected = s.accel_fs_q31[1] >> 16;
+      else if (name == "AccelZ")
+        expected = s.accel_fs_q31[2] >> 16;
+      else if (name == "SensorTime")
+        expected = static_cast<std::uint32_t>(s.sensor_time_ns / 1000);
+      else if (name == "Temperature")
+        expected = s.temperature_degc_q8 / 16;
+      else if (name == "GyroSaturated")
+        expected = (s.status >> 0) & 1;
+      else if (name == "AccelSaturated")
+        expected = (s.status >> 1) & 1;
+      else if (name == "SyncInSeen")
+        expected = (s.status >> 2) & 1;
+      else if (name == "Fault")
+        expected = (s.status >> 3) & 1;
+      else
+        FAIL() << "signal without a check: " << name;
       EXPECT_EQ(value, expected) << name;
       ++checked;
     }
@@ -71,18 +87,30 @@ TEST(SignalTable, InfoSignalsMatchEncoder) {
       if (spec.kind != FrameKind::Info || (spec.mux_page >= 0 && spec.mux_page != page)) continue;
       const std::int64_t value = protocol::classic::extract_signal(frame.data.data(), spec);
       const std::string name(spec.name);
-      if (name == "Page") EXPECT_EQ(value, page);
-      else if (name == "Counter") EXPECT_EQ(value, 33);
-      else if (name == "Crc") EXPECT_EQ(value, frame.data[0]);
-      else if (name == "ProtocolVersion") EXPECT_EQ(value, 1);
-      else if (name == "ProfileId") EXPECT_EQ(value, 4);
-      else if (name == "OutputRate") EXPECT_EQ(value, 400);
-      else if (name == "GyroRange") EXPECT_EQ(value, 2000);
-      else if (name == "AccelRange") EXPECT_EQ(value, 24);
-      else if (name == "FirmwareMajor") EXPECT_EQ(value, 7);
-      else if (name == "FirmwareMinor") EXPECT_EQ(value, 9);
-      else if (name == "ConfigHash") EXPECT_EQ(value, 0xA1B2C3D4LL);
-      else FAIL() << "signal without a check: " << name;
+      if (name == "Page")
+        EXPECT_EQ(value, page);
+      else if (name == "Counter")
+        EXPECT_EQ(value, 33);
+      else if (name == "Crc")
+        EXPECT_EQ(value, frame.data[0]);
+      else if (name == "ProtocolVersion")
+        EXPECT_EQ(value, 1);
+      else if (name == "ProfileId")
+        EXPECT_EQ(value, 4);
+      else if (name == "OutputRate")
+        EXPECT_EQ(value, 400);
+      else if (name == "GyroRange")
+        EXPECT_EQ(value, 2000);
+      else if (name == "AccelRange")
+        EXPECT_EQ(value, 24);
+      else if (name == "FirmwareMajor")
+        EXPECT_EQ(value, 7);
+      else if (name == "FirmwareMinor")
+        EXPECT_EQ(value, 9);
+      else if (name == "ConfigHash")
+        EXPECT_EQ(value, 0xA1B2C3D4LL);
+      else
+        FAIL() << "signal without a check: " << name;
     }
   }
 }
@@ -124,26 +152,44 @@ TEST(SignalTable, FdSignalsMatchEncoder) {
       const std::int64_t value = protocol::classic::extract_signal(frame.data.data(), frame.length, spec);
       const std::string name(spec.name);
       std::int64_t expected = 0;
-      if (name == "Crc") expected = protocol::fd::frame_crc(frame.id, frame.data.data(), frame.length);
-      else if (name == "Counter") expected = s.counter;
-      else if (name == "SensorTime") expected = static_cast<std::int64_t>(s.sensor_time_ns);
-      else if (name == "GyroX") expected = s.gyro_fs_q31[0];
-      else if (name == "GyroY") expected = s.gyro_fs_q31[1];
-      else if (name == "GyroZ") expected = s.gyro_fs_q31[2];
-      else if (name == "AccelX") expected = s.accel_fs_q31[0];
-      else if (name == "AccelY") expected = s.accel_fs_q31[1];
-      else if (name == "AccelZ") expected = s.accel_fs_q31[2];
-      else if (name == "Temperature") expected = s.temperature_degc_q8;
-      else if (name == "GyroSaturated") expected = (s.status >> 0) & 1;
-      else if (name == "AccelSaturated") expected = (s.status >> 1) & 1;
-      else if (name == "SyncInSeen") expected = (s.status >> 2) & 1;
-      else if (name == "Fault") expected = (s.status >> 3) & 1;
-      else FAIL() << "signal without a check: " << name;
+      if (name == "Crc")
+        expected = protocol::fd::frame_crc(frame.id, frame.data.data(), frame.length);
+      else if (name == "Counter")
+        expected = s.counter;
+      else if (name == "SensorTime")
+        expected = static_cast<std::int64_t>(s.sensor_time_ns);
+      else if (name == "GyroX")
+        expected = s.gyro_fs_q31[0];
+      else if (name == "GyroY")
+        expected = s.gyro_fs_q31[1];
+      else if (name == "GyroZ")
+        expected = s.gyro_fs_q31[2];
+      else if (name == "AccelX")
+        expected = s.accel_fs_q31[0];
+      else if (name == "AccelY")
+        expected = s.accel_fs_q31[1];
+      else if (name == "AccelZ")
+        expected = s.accel_fs_q31[2];
+      else if (name == "Temperature")
+        expected = s.temperature_degc_q8;
+      else if (name == "GyroSaturated")
+        expected = (s.status >> 0) & 1;
+      else if (name == "AccelSaturated")
+        expected = (s.status >> 1) & 1;
+      else if (name == "SyncInSeen")
+        expected = (s.status >> 2) & 1;
+      else if (name == "Fault")
+        expected = (s.status >> 3) & 1;
+      else
+        FAIL() << "signal without a check: " << name;
       EXPECT_EQ(value, expected) << name;
       ++checked;
     }
     EXPECT_EQ(checked, 14U);
   }
+}
+
+TEST(SignalTable, FdInfoSignalsMatchEncoder) {
   const protocol::DeviceInfo info{1, 4, 400, 2000, 24, 7, 9, 0xA1B2C3D4U};
   protocol::CanFrame frame;
   protocol::fd::encode_info(info, 77, 0x100, 2, frame);
@@ -152,17 +198,28 @@ TEST(SignalTable, FdSignalsMatchEncoder) {
     if (spec.kind != FrameKind::FdInfo) continue;
     const std::int64_t value = protocol::classic::extract_signal(frame.data.data(), frame.length, spec);
     const std::string name(spec.name);
-    if (name == "Crc") EXPECT_EQ(value, protocol::fd::frame_crc(frame.id, frame.data.data(), frame.length));
-    else if (name == "Counter") EXPECT_EQ(value, 77);
-    else if (name == "ConfigHash") EXPECT_EQ(value, 0xA1B2C3D4LL);
-    else if (name == "OutputRate") EXPECT_EQ(value, 400);
-    else if (name == "GyroRange") EXPECT_EQ(value, 2000);
-    else if (name == "ProtocolVersion") EXPECT_EQ(value, 1);
-    else if (name == "ProfileId") EXPECT_EQ(value, 4);
-    else if (name == "AccelRange") EXPECT_EQ(value, 24);
-    else if (name == "FirmwareMajor") EXPECT_EQ(value, 7);
-    else if (name == "FirmwareMinor") EXPECT_EQ(value, 9);
-    else FAIL() << "signal without a check: " << name;
+    if (name == "Crc")
+      EXPECT_EQ(value, protocol::fd::frame_crc(frame.id, frame.data.data(), frame.length));
+    else if (name == "Counter")
+      EXPECT_EQ(value, 77);
+    else if (name == "ConfigHash")
+      EXPECT_EQ(value, 0xA1B2C3D4LL);
+    else if (name == "OutputRate")
+      EXPECT_EQ(value, 400);
+    else if (name == "GyroRange")
+      EXPECT_EQ(value, 2000);
+    else if (name == "ProtocolVersion")
+      EXPECT_EQ(value, 1);
+    else if (name == "ProfileId")
+      EXPECT_EQ(value, 4);
+    else if (name == "AccelRange")
+      EXPECT_EQ(value, 24);
+    else if (name == "FirmwareMajor")
+      EXPECT_EQ(value, 7);
+    else if (name == "FirmwareMinor")
+      EXPECT_EQ(value, 9);
+    else
+      FAIL() << "signal without a check: " << name;
     ++checked;
   }
   EXPECT_EQ(checked, 10U);
@@ -179,7 +236,7 @@ TEST(BusLoad, HandCountedFrames) {
   EXPECT_EQ(fd_frame_bits(16, Stuffing::None).data, 1U + 4 + 128 + 4 + 17 + 6 + 1);
   // Serial: 2 id + 48 data bytes, +1 COBS code byte, +1 delimiter = 52 bytes = 520 bits.
   EXPECT_EQ(serial_packet_bytes(48), 52U);
-  EXPECT_EQ(serial_load_ppm(200, 1000000), (200U * 520U + 280U) );
+  EXPECT_EQ(serial_load_ppm(200, 1000000), (200U * 520U + 280U));
 }
 
 TEST(Units, FullScaleMapsToRange) {

@@ -50,8 +50,7 @@ TEST(PoseSpline, CumulativeBasisIsTheTailSumOfTheOrdinaryBasis) {
   for (double u = 0; u <= 1.0; u += 0.125) {
     const double w = 1 - u;
     // The textbook uniform cubic B-spline basis.
-    const double b[4] = {w * w * w / 6, (3 * u * u * u - 6 * u * u + 4) / 6, (-3 * u * u * u + 3 * u * u + 3 * u + 1) / 6,
-                         u * u * u / 6};
+    const double b[4] = {w * w * w / 6, (3 * u * u * u - 6 * u * u + 4) / 6, (-3 * u * u * u + 3 * u * u + 3 * u + 1) / 6, u * u * u / 6};
     const spline::CumulativeBasis c = spline::cumulative_basis(u);
     EXPECT_NEAR(c.value[0], b[1] + b[2] + b[3], 1e-15);
     EXPECT_NEAR(c.value[1], b[2] + b[3], 1e-15);
@@ -72,8 +71,7 @@ TEST(PoseSpline, DerivativesMatchFiniteDifferencesOfThePose) {
     const spline::SplineState state = s.evaluate(t);
     EXPECT_LT(state.orientation.angularDistance(s.orientation(t)), 1e-14);
     EXPECT_LT((state.position_m - s.position(t)).norm(), 1e-14);
-    const Eigen::Vector3d rate =
-        quaternion_log(s.orientation(t - h).conjugate() * s.orientation(t + h)) / (2e-9 * static_cast<double>(h));
+    const Eigen::Vector3d rate = quaternion_log(s.orientation(t - h).conjugate() * s.orientation(t + h)) / (2e-9 * static_cast<double>(h));
     EXPECT_LT((rate - state.angular_velocity_rad_s).norm(), 1e-5 * (1 + rate.norm())) << t;
     const Eigen::Vector3d velocity = (s.position(t + h) - s.position(t - h)) / (2e-9 * static_cast<double>(h));
     EXPECT_LT((velocity - state.velocity_m_s).norm(), 1e-5 * (1 + velocity.norm()));
@@ -249,7 +247,8 @@ TEST(TrajectoryFile, RepairsDuplicatesAndOrderAndReportsThem) {
   // Swap two rows and repeat one.
   std::vector<std::string> lines;
   std::size_t start = 0;
-  for (std::size_t end; (end = text.find('\n', start)) != std::string::npos; start = end + 1) lines.push_back(text.substr(start, end - start + 1));
+  for (std::size_t end; (end = text.find('\n', start)) != std::string::npos; start = end + 1)
+    lines.push_back(text.substr(start, end - start + 1));
   std::swap(lines[5], lines[6]);
   lines.insert(lines.begin() + 10, lines[10]);
   std::string joined;

@@ -461,9 +461,8 @@ TEST(ClassicStream, TemperatureJumpIsRejectedAndARealStepKept) {
       for (const auto& frame : f) h.push(frame);
     }
     h.finish();
-    const bool hot_200 = std::any_of(h.out.begin(), h.out.end(), [](const auto& d) {
-      return d.raw.counter == 200U && d.raw.temperature_degc_q8 == 57 * 256;
-    });
+    const bool hot_200 = std::any_of(h.out.begin(), h.out.end(),
+                                     [](const auto& d) { return d.raw.counter == 200U && d.raw.temperature_degc_q8 == 57 * 256; });
     EXPECT_EQ(hot_200, real_step) << real_step;
     EXPECT_EQ(h.out.size(), real_step ? 299U : 298U) << real_step;
   }
@@ -534,13 +533,15 @@ TEST(ClassicStream, FramesOfTwoSamplesUnderOneCounterNeverMix) {
     std::uint32_t frozen = 0;
     for (std::uint32_t k = 0; k < 2000; ++k) {
       SampleRecord s = sample_number(k);
-      if (k % 50 >= 20 && k % 50 < 23) s.counter = frozen;  // three samples under one counter
-      else frozen = k;
+      if (k % 50 >= 20 && k % 50 < 23)
+        s.counter = frozen;  // three samples under one counter
+      else
+        frozen = k;
       sent[s.sensor_time_ns] = s;
       auto frames = h.frames_of(s);
       for (auto& frame : frames) {
         const auto roll = random() % 100;
-        if (roll < 3) continue;                                   // lost
+        if (roll < 3) continue;                                                                         // lost
         if (roll < 6) frame.data[1 + random() % 7] ^= static_cast<std::uint8_t>(1U << (random() % 8));  // corrupted
         h.push(frame);
       }

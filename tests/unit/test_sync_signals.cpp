@@ -25,7 +25,7 @@ struct FakeOutput final : OutputLine {
 struct FakeInput final : InputLine {
   std::vector<EdgeEvent> script;  // all edges, in time order
   std::size_t next = 0;
-  std::int64_t now = 0;           // edges up to this time are readable
+  std::int64_t now = 0;  // edges up to this time are readable
   std::size_t read_pending(EdgeEvent* out, std::size_t capacity) override {
     std::size_t count = 0;
     while (next < script.size() && script[next].timestamp_ns <= now && count < capacity) out[count++] = script[next++];
@@ -92,7 +92,7 @@ TEST(SyncSignals, PendingEdgesAreBoundedAndNoneIsLost) {
   sync_in.now = 1'000'000'000 + 100;
   SyncSignals signals(nullptr, {}, nullptr, {}, &sync_in, 200, 0, fake_now);
   SyncMark mark;
-  EXPECT_FALSE(signals.take_sync_flag(0, mark));  // all belong to a later sample
+  EXPECT_FALSE(signals.take_sync_flag(0, mark));        // all belong to a later sample
   EXPECT_EQ(sync_in.next, SyncSignals::kPendingEdges);  // only what fits was read
   int flags = 0;
   std::uint64_t first = 0;
@@ -101,7 +101,7 @@ TEST(SyncSignals, PendingEdgesAreBoundedAndNoneIsLost) {
       if (flags++ == 0) first = k;
     }
   }
-  EXPECT_EQ(flags, 20);     // one per sample from 200 on, the last 4 from the line's queue
+  EXPECT_EQ(flags, 20);  // one per sample from 200 on, the last 4 from the line's queue
   EXPECT_EQ(first, 200U);
 }
 

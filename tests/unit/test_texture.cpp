@@ -200,7 +200,9 @@ TEST(Renderer, InsideTheRoomNoPixelIsSky) {
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     for (int k = 0; k < 60; ++k) {
       Eigen::Isometry3d world_camera = Eigen::Isometry3d::Identity();
-      world_camera.linear() = Eigen::Quaterniond(unit(random) - 0.5, unit(random) - 0.5, unit(random) - 0.5, unit(random) - 0.5).normalized().toRotationMatrix();
+      world_camera.linear() = Eigen::Quaterniond(unit(random) - 0.5, unit(random) - 0.5, unit(random) - 0.5, unit(random) - 0.5)
+                                  .normalized()
+                                  .toRotationMatrix();
       world_camera.translation() = Eigen::Vector3d(-5 + 10 * unit(random), -4 + 8 * unit(random), 2 * unit(random));
       const Eigen::Isometry3d pose = world_camera.inverse();
       renderer.render({&pose, 1}, image, random);

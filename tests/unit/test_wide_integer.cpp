@@ -30,12 +30,23 @@ NativeUInt bits(wide::UInt128 v) { return (static_cast<NativeUInt>(v.high()) << 
 // Operands of every width, so that each division path (64-bit, 32-bit digits, shift and
 // subtract) and each carry is hit.
 std::vector<NativeInt> operands() {
-  std::vector<NativeInt> values = {0, 1, -1, 2, -2, 3, 1000000000, -1000000000,
-                                   std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::min(),
+  std::vector<NativeInt> values = {0,
+                                   1,
+                                   -1,
+                                   2,
+                                   -2,
+                                   3,
+                                   1000000000,
+                                   -1000000000,
+                                   std::numeric_limits<std::int64_t>::max(),
+                                   std::numeric_limits<std::int64_t>::min(),
                                    static_cast<NativeInt>(std::numeric_limits<std::uint64_t>::max()),
-                                   static_cast<NativeInt>(0xFFFFFFFFULL), static_cast<NativeInt>(0x100000000ULL),
-                                   static_cast<NativeInt>(~NativeUInt{0} >> 1), -static_cast<NativeInt>(~NativeUInt{0} >> 1) - 1,
-                                   static_cast<NativeInt>(NativeUInt{1} << 64), -static_cast<NativeInt>(NativeUInt{1} << 64)};
+                                   static_cast<NativeInt>(0xFFFFFFFFULL),
+                                   static_cast<NativeInt>(0x100000000ULL),
+                                   static_cast<NativeInt>(~NativeUInt{0} >> 1),
+                                   -static_cast<NativeInt>(~NativeUInt{0} >> 1) - 1,
+                                   static_cast<NativeInt>(NativeUInt{1} << 64),
+                                   -static_cast<NativeInt>(NativeUInt{1} << 64)};
   std::mt19937_64 rng(20261217);
   for (int i = 0; i < 1500; ++i) {
     const unsigned width = static_cast<unsigned>(rng() % 128U) + 1U;
@@ -112,8 +123,16 @@ std::int64_t seconds_q32_reference(std::int64_t time_ns) {
 
 TEST(WideInteger, SecondsFromNanosecondsNeedsNo128BitDivision) {
   std::mt19937_64 rng(7);
-  std::vector<std::int64_t> times = {0, 1, -1, 999999999, 1000000000, -1000000000, 5000000, -5000001,
-                                     std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::min()};
+  std::vector<std::int64_t> times = {0,
+                                     1,
+                                     -1,
+                                     999999999,
+                                     1000000000,
+                                     -1000000000,
+                                     5000000,
+                                     -5000001,
+                                     std::numeric_limits<std::int64_t>::max(),
+                                     std::numeric_limits<std::int64_t>::min()};
   for (int i = 0; i < 200000; ++i) {
     const auto width = static_cast<unsigned>(rng() % 63U) + 1U;
     const auto v = static_cast<std::int64_t>(rng() >> (64U - width));

@@ -32,8 +32,6 @@
 namespace vimu::tools {
 namespace {
 
-
-
 // Noise-free ground truth as an EuRoC state CSV (state_groundtruth_estimate0/data.csv).
 class TruthWriter final : public boards::linux_board::SampleObserver {
  public:
@@ -153,11 +151,12 @@ boards::linux_board::RunSettings run_settings(const EmulateSettings& settings, c
 int run_emulate(EmulateSettings settings) {
   const drivers::LinkSpec spec = drivers::parse_link(settings.link);
   const bool log_link = spec.kind == drivers::LinkKind::Candump || spec.kind == drivers::LinkKind::CandumpFd;
-  refuse_outputs_over_inputs(
-      {{"the motion feed", settings.motion.rfind("feed:", 0) == 0 ? settings.motion.substr(5) : ""},
-       {"--profile-file", settings.profile_file}},
-      {{"--truth", settings.truth}, {"--report-json", settings.report_json}, {"--sync-log", settings.sync_log},
-       {"the candump log", log_link ? spec.target : ""}});
+  refuse_outputs_over_inputs({{"the motion feed", settings.motion.rfind("feed:", 0) == 0 ? settings.motion.substr(5) : ""},
+                              {"--profile-file", settings.profile_file}},
+                             {{"--truth", settings.truth},
+                              {"--report-json", settings.report_json},
+                              {"--sync-log", settings.sync_log},
+                              {"the candump log", log_link ? spec.target : ""}});
   const ChosenProfile chosen = choose_profile(settings.profile, settings.profile_file);
   if (settings.rate_hz == 0) settings.rate_hz = chosen.config.rate_hz;
   if (settings.rate_hz > boards::linux_board::kMaxRateHz) {
@@ -198,9 +197,9 @@ Command add_emulate_command(cli::App& app) {
   auto cli = std::make_shared<EmulateSettings>();
   auto config_path = std::make_shared<std::string>();
   cli::App* command = app.add_subcommand(
-      "emulate",
-      "Run the emulated IMU on a link in real time (or --fast): SocketCAN, serial, a pty, or a candump -L log");
-  command->add_option("--config", *config_path, "YAML file with the same settings (keys as the long options, '-' as '_'); flags override it")
+      "emulate", "Run the emulated IMU on a link in real time (or --fast): SocketCAN, serial, a pty, or a candump -L log");
+  command
+      ->add_option("--config", *config_path, "YAML file with the same settings (keys as the long options, '-' as '_'); flags override it")
       ->check(cli::ExistingFile);
   auto table = std::make_shared<OptionTable<EmulateSettings>>(emulate_option_table());
   table->add_to(*command, *cli);

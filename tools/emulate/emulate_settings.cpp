@@ -54,11 +54,13 @@ std::vector<double> parse_line_spec(const std::string& option, const std::string
 OptionTable<EmulateSettings> emulate_option_table() {
   using S = EmulateSettings;
   OptionTable<S> table;
-  table.text("link", &S::link, "can:IFACE | canfd:IFACE | serial:DEV[@BAUD] | pty[:LINK] (LINK: a symbolic link naming the pty while it runs) | candump:FILE | candump-fd:FILE (- = stdout)")
+  table
+      .text("link", &S::link,
+            "can:IFACE | canfd:IFACE | serial:DEV[@BAUD] | pty[:LINK] (LINK: a symbolic link naming the pty while it runs) | candump:FILE "
+            "| candump-fd:FILE (- = stdout)")
       .text("profile", &S::profile, "device profile (" + profile_names() + ")", profile_problem)
       .text("profile-file", &S::profile_file,
-            "a device profile YAML (e.g. from vimu allan --profile-out): rate, ranges and the full error model",
-            existing_file_problem)
+            "a device profile YAML (e.g. from vimu allan --profile-out): rate, ranges and the full error model", existing_file_problem)
       .number("rate", &S::rate_hz, {0U, 10000U}, "sample rate in Hz (0: the profile's)")
       .number("node", &S::node, {std::uint8_t{0}, std::uint8_t{15}}, "node id")
       .number("seed", &S::seed, {std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max()},

@@ -18,7 +18,7 @@ namespace vimu::tools {
 struct EmulateSettings {
   std::string link = "candump:-";
   std::string profile{firmware::kDefaultProfileName};
-  std::string profile_file;  // a device profile YAML instead of a built-in profile
+  std::string profile_file;   // a device profile YAML instead of a built-in profile
   std::uint32_t rate_hz = 0;  // 0: the profile's
   std::uint8_t node = 0;
   std::uint64_t seed = 1;
@@ -41,7 +41,7 @@ struct EmulateSettings {
   std::string camera_trigger;  // OFFSET:DIVIDER[:WIDTH_US], default width 100 us
   std::string sync_in;         // OFFSET
   std::string sync_log;        // CSV of sync-in edges and the samples that carry them
-  double spin_us = 200;  // real time: poll the clock for the last 200 us before a tick
+  double spin_us = 200;        // real time: poll the clock for the last 200 us before a tick
   std::string report_json;
   bool fail_on_drop = false;
   // Not a command-line option: set by callers such as `vimu synth --noise-off`.

@@ -47,7 +47,7 @@ struct HostSettings {
   std::string log_dir;
   BagOptions bag;
   double sync_s = 1.0;
-  std::string status;   // JSON lines: file or "-"
+  std::string status;  // JSON lines: file or "-"
   double refit_s = 10.0;
   std::string method = "rk4";
   double align_s = 1.0;
@@ -148,8 +148,10 @@ void receive_loop(const HostSettings& settings, drivers::FrameSource& source, ho
     const std::uint16_t waiting = daemon.nodes_waiting_for_info();
     for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) {
       if (protocol::node_in_mask(waiting, node) && !protocol::node_in_mask(waiting_reported, node)) {
-        fmt::print(stderr, "vimu host: node {}: waiting for its INFO frame to know the scales (samples are counted, not "
-                           "decoded, until then; --profile gives scales at once)\n", node);
+        fmt::print(stderr,
+                   "vimu host: node {}: waiting for its INFO frame to know the scales (samples are counted, not "
+                   "decoded, until then; --profile gives scales at once)\n",
+                   node);
       }
     }
     waiting_reported = static_cast<std::uint16_t>(waiting_reported | waiting);
@@ -163,8 +165,10 @@ void receive_loop(const HostSettings& settings, drivers::FrameSource& source, ho
 void print_samples_without_scale(std::uint8_t node, const host::daemon::HostDaemon& daemon) {
   const std::uint64_t early = daemon.receiver().decoder().samples_without_scale(node);
   if (early == 0) return;
-  fmt::print(stderr, "vimu host: node {}: {} more samples arrived before its first INFO frame and were not decoded (--profile gives "
-             "scales at once)\n", node, early);
+  fmt::print(stderr,
+             "vimu host: node {}: {} more samples arrived before its first INFO frame and were not decoded (--profile gives "
+             "scales at once)\n",
+             node, early);
 }
 
 void print_node_summary(std::uint8_t node, const host::daemon::HostDaemon& daemon) {
@@ -216,8 +220,8 @@ void write_noise_report(const HostSettings& settings, const std::string& log_dir
   try {
     write_files(info, reports, kalibr);
   } catch (const std::runtime_error& error) {
-    fmt::print(stderr, "vimu host: node {}: {} not written: {} (no still data; give --reference the true motion)\n", node,
-               kalibr.kalibr, error.what());
+    fmt::print(stderr, "vimu host: node {}: {} not written: {} (no still data; give --reference the true motion)\n", node, kalibr.kalibr,
+               error.what());
   }
   if (!settings.plot) return;
   if (std::none_of(reports.begin(), reports.end(), [](const ChannelReport& r) { return !r.fit.taus.empty(); })) {
@@ -247,9 +251,8 @@ int run_host(const HostSettings& settings) {
   const std::string log_dir = settings.log_dir.empty() ? default_log_dir() : settings.log_dir;
   const drivers::LinkSpec spec = drivers::parse_link(settings.link);
   const bool replay = spec.kind == drivers::LinkKind::Candump || spec.kind == drivers::LinkKind::CandumpFd;
-  const std::vector<NamedPath> inputs = {{"the recording", replay ? spec.target : ""},
-                                         {"--initial-state", settings.initial_state},
-                                         {"--reference", settings.reference}};
+  const std::vector<NamedPath> inputs = {
+      {"the recording", replay ? spec.target : ""}, {"--initial-state", settings.initial_state}, {"--reference", settings.reference}};
   refuse_outputs_over_inputs(inputs, {{"--status", settings.status}, {"--mcap", settings.bag.mcap}});
   prepare_session_folder(log_dir, inputs, settings.force);
   std::unique_ptr<drivers::FrameSource> source = drivers::open_frame_source(spec, {settings.exit_on_hangup});
@@ -295,8 +298,7 @@ void add_host_options(cli::App& command, HostSettings& s) {
   command.add_option("--log-dir", s.log_dir, "where the logs go (default: a new vimu-host-DATE-TIME folder here)");
   add_bag_options(command, s.bag,
                   "/imuN (sensor_msgs/Imu at the aligned host time; covariance unknown: -1), /imuN/pose (integrated PoseStamped)");
-  add_number_option(command, "--sync", s.sync_s, "seconds between fsyncs of the logs (at most this much is lost on a crash)",
-                    {0.0, 60.0})
+  add_number_option(command, "--sync", s.sync_s, "seconds between fsyncs of the logs (at most this much is lost on a crash)", {0.0, 60.0})
       ->capture_default_str();
   command.add_option("--status", s.status, "JSON-lines status stream, once a second: a file, or - for stdout");
   add_number_option(command, "--refit", s.refit_s, "seconds between noise fits", {1.0, 3600.0})->capture_default_str();
@@ -305,37 +307,41 @@ void add_host_options(cli::App& command, HostSettings& s) {
   add_number_option(command, "--duration", s.duration_s, "stop after this many seconds (0: at the end of the stream or a signal)",
                     {0.0, kMaxDuration_s})
       ->capture_default_str();
-  command.add_option("--initial-state", s.initial_state,
-                     "EuRoC state CSV (e.g. vimu emulate --truth): its first row starts the integration instead of a static "
-                     "alignment (and its '# gravity_m_s2:' line, if any, the gravity)")
+  command
+      .add_option("--initial-state", s.initial_state,
+                  "EuRoC state CSV (e.g. vimu emulate --truth): its first row starts the integration instead of a static "
+                  "alignment (and its '# gravity_m_s2:' line, if any, the gravity)")
       ->check(cli::ExistingFile);
   add_number_option(command, "--initial-pose", s.initial_pose,
-                     "x,y,z,qw,qx,qy,qz[,vx,vy,vz] (world frame, m, unit quaternion body to world, m/s): start the integration "
-                     "here instead of a static alignment", {-1e9, 1e9})
+                    "x,y,z,qw,qx,qy,qz[,vx,vy,vz] (world frame, m, unit quaternion body to world, m/s): start the integration "
+                    "here instead of a static alignment",
+                    {-1e9, 1e9})
       ->delimiter(',')
       ->excludes("--initial-state");
   command.add_option("--gravity", s.gravity,
                      "world gravity in m/s^2, or 'measured' (|mean specific force| at the alignment); default: the "
                      "--initial-state file's, else the profile the node's INFO names (its emulated world), else 9.80665");
-  command.add_option("--reference", s.reference,
-                     "the true motion on the sensor clock (vimu emulate --truth CSV, EuRoC ground truth or TUM): the noise "
-                     "monitor analyses measured - ideal IMU (spline as vimu synth), every term while moving")
+  command
+      .add_option("--reference", s.reference,
+                  "the true motion on the sensor clock (vimu emulate --truth CSV, EuRoC ground truth or TUM): the noise "
+                  "monitor analyses measured - ideal IMU (spline as vimu synth), every term while moving")
       ->check(cli::ExistingFile);
-  command.add_option("--motion", s.motion,
-                     "auto: the noise fit uses still periods only (white noise also from differences while moving); "
-                     "still: the sensor is static, every sample enters the fit")
+  command
+      .add_option("--motion", s.motion,
+                  "auto: the noise fit uses still periods only (white noise also from differences while moving); "
+                  "still: the sensor is static, every sample enters the fit")
       ->check(cli::IsMember({"auto", "still"}))
       ->capture_default_str();
   command.add_flag("--plot", s.plot, "at exit, draw allanN.png and trajectoryN.png (against --initial-state's truth)");
   add_vio_options(command, s.vio);
-  add_number_option(command, "--metrics", s.metrics_port, "serve Prometheus metrics at http://127.0.0.1:PORT/metrics (0: off)",
-                    {0, 65535})
+  add_number_option(command, "--metrics", s.metrics_port, "serve Prometheus metrics at http://127.0.0.1:PORT/metrics (0: off)", {0, 65535})
       ->capture_default_str();
   command.add_option("--metrics-bind", s.metrics_bind, "address for --metrics (default loopback only)")->capture_default_str();
-  command.add_option("--alarm", s.alarms,
-                     "alarm: QUANTITY>VALUE or QUANTITY<VALUE on gyro_n, gyro_k, gyro_b, accel_n, accel_k, accel_b "
-                     "(largest axis), loss_rate, drift_ppm (absolute); per node; a status event, a log line and a metric; "
-                     "repeatable")
+  command
+      .add_option("--alarm", s.alarms,
+                  "alarm: QUANTITY>VALUE or QUANTITY<VALUE on gyro_n, gyro_k, gyro_b, accel_n, accel_k, accel_b "
+                  "(largest axis), loss_rate, drift_ppm (absolute); per node; a status event, a log line and a metric; "
+                  "repeatable")
       ->take_all();
   add_number_option(command, "--late-ms", s.late_ms, "count a sample as late when it arrives this much after the clock model",
                     {0.0, 60000.0})
@@ -352,9 +358,10 @@ void add_host_options(cli::App& command, HostSettings& s) {
 
 Command add_host_command(cli::App& app) {
   auto settings = std::make_shared<HostSettings>();
-  cli::App* command = app.add_subcommand(
-      "host", "Receive a vimu IMU from a link: verify every frame and the stream, log durably (EuRoC CSV, candump log, TUM "
-              "trajectory), integrate, and watch the noise online; one status per node");
+  cli::App* command =
+      app.add_subcommand("host",
+                         "Receive a vimu IMU from a link: verify every frame and the stream, log durably (EuRoC CSV, candump log, TUM "
+                         "trajectory), integrate, and watch the noise online; one status per node");
   add_host_options(*command, *settings);
   return {command, [settings] { return run_host(*settings); }};
 }

@@ -27,19 +27,30 @@ json noise_json(const NodeStatus& n) {
   json noise = json::object();
   if (!n.noise_fitted) return noise;
   for (std::size_t c = 0; c < host::daemon::kChannels; ++c) {
-    noise[host::daemon::kChannelNames[c]] = {{"N", term_json(n.noise[c].white)},
-                                             {"K", term_json(n.noise[c].random_walk)},
-                                             {"B", term_json(n.noise[c].bias_instability)}};
+    noise[host::daemon::kChannelNames[c]] = {
+        {"N", term_json(n.noise[c].white)}, {"K", term_json(n.noise[c].random_walk)}, {"B", term_json(n.noise[c].bias_instability)}};
   }
   return noise;
 }
 
 json counts_json(const NodeStatus& n) {
-  return {{"samples", n.samples}, {"lost", n.lost}, {"incomplete", n.incomplete}, {"startup_partial", n.startup_partial},
-          {"corrupted", n.corrupted}, {"misrouted", n.misrouted}, {"bad_length", n.bad_length},
-          {"bad_layout", n.bad_layout}, {"duplicate", n.duplicate}, {"stale", n.stale}, {"reordered", n.reordered},
-          {"implausible", n.implausible}, {"unverified", n.unverified}, {"restarts", n.restarts}, {"resyncs", n.resyncs},
-          {"info_changes", n.info_changes}, {"samples_without_scale", n.samples_without_scale}};
+  return {{"samples", n.samples},
+          {"lost", n.lost},
+          {"incomplete", n.incomplete},
+          {"startup_partial", n.startup_partial},
+          {"corrupted", n.corrupted},
+          {"misrouted", n.misrouted},
+          {"bad_length", n.bad_length},
+          {"bad_layout", n.bad_layout},
+          {"duplicate", n.duplicate},
+          {"stale", n.stale},
+          {"reordered", n.reordered},
+          {"implausible", n.implausible},
+          {"unverified", n.unverified},
+          {"restarts", n.restarts},
+          {"resyncs", n.resyncs},
+          {"info_changes", n.info_changes},
+          {"samples_without_scale", n.samples_without_scale}};
 }
 
 }  // namespace
@@ -71,12 +82,13 @@ std::string node_status_json(const host::daemon::HostStatus& status, const NodeS
                 {"integrating", n.integrating},
                 {"gravity_m_s2", n.gravity_m_s2},
                 {"gravity_source", n.gravity_source},
-                {"motion", {{"moving", n.moving},
-                            {"still_s", n.still_s},
-                            {"moving_s", n.moving_s},
-                            {"gaps", n.noise_gaps},
-                            {"reference", n.noise_reference},
-                            {"outside_reference", n.outside_reference}}},
+                {"motion",
+                 {{"moving", n.moving},
+                  {"still_s", n.still_s},
+                  {"moving_s", n.moving_s},
+                  {"gaps", n.noise_gaps},
+                  {"reference", n.noise_reference},
+                  {"outside_reference", n.outside_reference}}},
                 {"noise", noise_json(n)}});
   json alarms = json::array();
   for (const auto& a : n.alarms) alarms.push_back({{"alarm", a.rule}, {"active", a.active}, {"raised", a.raised}});
@@ -86,8 +98,8 @@ std::string node_status_json(const host::daemon::HostStatus& status, const NodeS
 }
 
 std::string alarm_event_json(const host::daemon::AlarmEvent& e) {
-  return json{{"time_ns", e.time_ns}, {"node", e.node}, {"event", e.raised ? "alarm" : "alarm_cleared"},
-              {"alarm", e.rule}, {"value", e.value}, {"threshold", e.threshold}}
+  return json{{"time_ns", e.time_ns}, {"node", e.node},   {"event", e.raised ? "alarm" : "alarm_cleared"},
+              {"alarm", e.rule},      {"value", e.value}, {"threshold", e.threshold}}
       .dump();
 }
 
@@ -133,8 +145,8 @@ void MetricsSink::publish(const host::daemon::HostStatus& status) { server_.publ
 
 void AlarmLogSink::publish(const host::daemon::HostStatus& status) {
   for (const auto& e : status.events) {
-    fmt::print(stderr, "vimu host: node {}: {} {} (value {:.6g}, threshold {:.6g})\n", e.node,
-               e.raised ? "ALARM" : "alarm cleared", e.rule, e.value, e.threshold);
+    fmt::print(stderr, "vimu host: node {}: {} {} (value {:.6g}, threshold {:.6g})\n", e.node, e.raised ? "ALARM" : "alarm cleared", e.rule,
+               e.value, e.threshold);
   }
 }
 

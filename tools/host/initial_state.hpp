@@ -25,8 +25,8 @@ InitialState read_initial_state(const std::string& path);
 host::integration::NavState initial_pose(const std::vector<double>& values);
 
 struct GravityChoice {
-  std::string option;                  // --gravity: "" (automatic), "measured", or a number
-  std::optional<double> from_file;     // --initial-state's comment
+  std::string option;               // --gravity: "" (automatic), "measured", or a number
+  std::optional<double> from_file;  // --initial-state's comment
   std::string file;
 };
 // The gravity of one node, by the rules above; throws if --gravity is not a number in (0, 100).

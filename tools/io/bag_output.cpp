@@ -49,7 +49,8 @@ std::shared_ptr<host::logging::Ros2Bag> open_bag(const BagOptions& options) {
 
 void finish_bag(const BagOptions& options, const host::logging::Ros2Bag& bag) {
   if (options.rosbag2.empty()) return;
-  write_whole_file((fs::path(options.rosbag2) / "metadata.yaml").string(), bag.rosbag2_metadata(fs::path(bag_path(options)).filename().string()));
+  write_whole_file((fs::path(options.rosbag2) / "metadata.yaml").string(),
+                   bag.rosbag2_metadata(fs::path(bag_path(options)).filename().string()));
 }
 
 }  // namespace vimu::tools

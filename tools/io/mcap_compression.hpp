@@ -12,8 +12,8 @@
 namespace vimu::tools {
 
 struct McapCompressionRow {
-  std::string_view option;  // the --mcap-compression value
-  std::string_view mcap_name;  // MCAP's compression string
+  std::string_view option;                                                       // the --mcap-compression value
+  std::string_view mcap_name;                                                    // MCAP's compression string
   std::vector<std::uint8_t> (*compress)(std::span<const std::uint8_t> records);  // null for none
 };
 std::span<const McapCompressionRow> mcap_compressions();

@@ -107,13 +107,12 @@ Option* add_number_option(App& command, const std::string& flags, T& value, cons
   return command.store()->keep(command.get()->add_option(flags, value, help)->transform(number_validator(range)));
 }
 template <class T>
-Option* add_number_option(App& command, const std::string& flags, std::vector<T>& values, const std::string& help,
-                          NumberRange<T> range) {
+Option* add_number_option(App& command, const std::string& flags, std::vector<T>& values, const std::string& help, NumberRange<T> range) {
   return command.store()->keep(command.get()->add_option(flags, values, help)->transform(number_validator(range)));
 }
 
 // The number types the commands use; a new one is one line here.
-#define VIMU_NUMBER_OPTION(T)                                                                                  \
+#define VIMU_NUMBER_OPTION(T)                                                                              \
   template Option* add_number_option<T>(App&, const std::string&, T&, const std::string&, NumberRange<T>); \
   template Option* add_number_option<T>(App&, const std::string&, std::vector<T>&, const std::string&, NumberRange<T>);
 VIMU_NUMBER_OPTION(double)

@@ -80,8 +80,7 @@ class App {
 template <class T>
 Option* add_number_option(App& command, const std::string& flags, T& value, const std::string& help, NumberRange<T> range);
 template <class T>
-Option* add_number_option(App& command, const std::string& flags, std::vector<T>& values, const std::string& help,
-                          NumberRange<T> range);
+Option* add_number_option(App& command, const std::string& flags, std::vector<T>& values, const std::string& help, NumberRange<T> range);
 
 // The program's command line: owns CLI11's root App and every wrapper.
 class Program {

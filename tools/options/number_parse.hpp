@@ -52,7 +52,10 @@ std::string number_problem(std::string_view text, NumberRange<T> range, T& value
     return fmt::format("'{}' is too large (at most {} is allowed)", text, range.max);
   }
   if (result.ec != std::errc() || result.ptr != last) {
-    return fmt::format("'{}' is not {}", text, std::is_floating_point_v<T> ? "a number" : hex ? "a whole number (decimal, or hex with 0x)" : "a whole number (decimal digits)");
+    return fmt::format("'{}' is not {}", text,
+                       std::is_floating_point_v<T> ? "a number"
+                       : hex                       ? "a whole number (decimal, or hex with 0x)"
+                                                   : "a whole number (decimal digits)");
   }
   if constexpr (std::is_floating_point_v<T>) {
     if (std::isnan(value)) return fmt::format("'{}' is not a number (a finite number is needed)", text);

@@ -23,8 +23,7 @@ class OptionTable {
 
   template <class T>
   OptionTable& number(const std::string& name, T Settings::*member, NumberRange<T> range, const std::string& help) {
-    entries_.push_back({name,
-                        [=](cli::App& app, Settings& s) { return add_number_option(app, "--" + name, s.*member, help, range); },
+    entries_.push_back({name, [=](cli::App& app, Settings& s) { return add_number_option(app, "--" + name, s.*member, help, range); },
                         [=](const YAML::Node& node, Settings& s) {
                           T value{};
                           const std::string problem = number_problem(scalar(node), range, value);
@@ -123,7 +122,7 @@ class OptionTable {
     }
   }
 
- // A YAML scalar as text, a YAML boolean; std::invalid_argument otherwise.
+  // A YAML scalar as text, a YAML boolean; std::invalid_argument otherwise.
   static std::string scalar(const YAML::Node& node) {
     if (!node.IsScalar()) throw std::invalid_argument("expected a single value");
     return node.Scalar();

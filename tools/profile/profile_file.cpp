@@ -53,10 +53,10 @@ double non_negative(const YAML::Node& node, const std::string& path, const std::
   return value;
 }
 
-std::uint32_t whole(const YAML::Node& node, const std::string& path, const std::string& key, std::uint32_t low,
-                    std::uint32_t high) {
+std::uint32_t whole(const YAML::Node& node, const std::string& path, const std::string& key, std::uint32_t low, std::uint32_t high) {
   const double value = non_negative(node, path, key);
-  if (value != std::floor(value) || value < low || value > high) fail(path, key, fmt::format("must be a whole number in {}..{}", low, high));
+  if (value != std::floor(value) || value < low || value > high)
+    fail(path, key, fmt::format("must be a whole number in {}..{}", low, high));
   return static_cast<std::uint32_t>(value);
 }
 
@@ -64,8 +64,7 @@ std::uint32_t whole(const YAML::Node& node, const std::string& path, const std::
 // at most `most` of them: e.g. gauss_markov: [{sigma: 1e-4, time_s: 100}].
 template <std::size_t Count>
 std::vector<std::array<double, Count>> term_list(const YAML::Node& node, const std::string& path, const std::string& where,
-                                                 const char* list_key, std::size_t most,
-                                                 const std::array<const char*, Count>& names) {
+                                                 const char* list_key, std::size_t most, const std::array<const char*, Count>& names) {
   std::vector<std::array<double, Count>> terms;
   const YAML::Node list = node[list_key];
   if (!list) return terms;
@@ -89,8 +88,9 @@ std::vector<std::array<double, Count>> term_list(const YAML::Node& node, const s
 }
 
 ProfileAxis load_axis(const YAML::Node& node, const std::string& path, const std::string& where) {
-  check_keys(node, {"white_noise_density", "output_filter_samples", "quantization_noise", "bias_random_walk", "gauss_markov",
-                    "sinusoids", "oscillations", "turn_on_bias_sigma", "bias_offset"},
+  check_keys(node,
+             {"white_noise_density", "output_filter_samples", "quantization_noise", "bias_random_walk", "gauss_markov", "sinusoids",
+              "oscillations", "turn_on_bias_sigma", "bias_offset"},
              path, where);
   ProfileAxis axis;
   auto number = [&](const char* key, double& target) {
@@ -112,8 +112,8 @@ ProfileAxis load_axis(const YAML::Node& node, const std::string& path, const std
     axis.bias_offset = value;
   }
   if (node["output_filter_samples"]) {
-    axis.output_filter_samples = whole(node["output_filter_samples"], path, where + ".output_filter_samples", 1,
-                                       firmware::kMaxOutputFilterSamples);
+    axis.output_filter_samples =
+        whole(node["output_filter_samples"], path, where + ".output_filter_samples", 1, firmware::kMaxOutputFilterSamples);
   }
   for (const auto& v : term_list<2>(node, path, where, "gauss_markov", firmware::kMaxGaussMarkovTerms, {"sigma", "time_s"})) {
     axis.gauss_markov.push_back({v[0], v[1]});
@@ -121,8 +121,7 @@ ProfileAxis load_axis(const YAML::Node& node, const std::string& path, const std
   for (const auto& v : term_list<2>(node, path, where, "sinusoids", firmware::kMaxSinusoids, {"amplitude", "frequency_hz"})) {
     axis.sinusoids.push_back({v[0], v[1]});
   }
-  for (const auto& v :
-       term_list<3>(node, path, where, "oscillations", firmware::kMaxOscillations, {"sigma", "frequency_hz", "time_s"})) {
+  for (const auto& v : term_list<3>(node, path, where, "oscillations", firmware::kMaxOscillations, {"sigma", "frequency_hz", "time_s"})) {
     axis.oscillations.push_back({v[0], v[1], v[2]});
   }
   return axis;
@@ -264,9 +263,10 @@ ProfileDescription load_profile_file(const std::string& path) {
     throw std::runtime_error(path + ": not valid YAML: " + error.what());
   }
   if (!root.IsMap()) throw std::runtime_error(path + ": expected a map (a vimu device profile)");
-  check_keys(root, {"vimu_profile", "name", "description", "rate_hz", "gyro_full_scale_dps", "accel_full_scale_g", "gravity_m_s2",
-                    "gyro", "accel"},
-             path, "");
+  check_keys(
+      root,
+      {"vimu_profile", "name", "description", "rate_hz", "gyro_full_scale_dps", "accel_full_scale_g", "gravity_m_s2", "gyro", "accel"},
+      path, "");
   if (!root["vimu_profile"] || root["vimu_profile"].as<std::string>("") != "1") {
     fail(path, "vimu_profile", "missing or not 1 (the format's version)");
   }
@@ -327,7 +327,8 @@ firmware::ImuConfig config_from_profile_file(const ProfileDescription& p, const 
                fmt::format("{} Hz is not below half the rate ({} Hz)", frequency_hz, p.rate_hz / 2.0));
         }
       };
-      for (std::size_t k = 0; k < axis.sinusoids.size(); ++k) below_nyquist(axis.sinusoids[k].frequency_hz, fmt::format("sinusoids[{}]", k));
+      for (std::size_t k = 0; k < axis.sinusoids.size(); ++k)
+        below_nyquist(axis.sinusoids[k].frequency_hz, fmt::format("sinusoids[{}]", k));
       for (std::size_t k = 0; k < axis.oscillations.size(); ++k) {
         below_nyquist(axis.oscillations[k].frequency_hz, fmt::format("oscillations[{}]", k));
       }

@@ -17,8 +17,8 @@ namespace vimu::tools {
 struct ProfileAxis {
   double white_noise_density = 0;  // N
   unsigned output_filter_samples = 1;
-  double quantization_noise = 0;   // Q
-  double bias_random_walk = 0;     // K
+  double quantization_noise = 0;  // Q
+  double bias_random_walk = 0;    // K
   struct GaussMarkov {
     double sigma = 0, time_s = 0;
   };

@@ -85,7 +85,8 @@ ProfileAxis profile_axis(const host::allan::ModelFit& fit) {
             fmt::format("sigma {}; frequency {}; time_s {}", describe(estimate.interval[0]), describe(estimate.interval[1]),
                         describe(estimate.interval[2]));
         break;
-      case TermKind::Rounding: break;  // the sensor's output_lsb
+      case TermKind::Rounding:
+        break;  // the sensor's output_lsb
       case TermKind::BiasInstability:
       case TermKind::RateRamp:
         throw std::runtime_error(std::string("a device profile cannot hold ") + host::allan::term_info(term.kind).name +

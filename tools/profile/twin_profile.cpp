@@ -48,12 +48,12 @@ double sensor_peak(const SeriesInfo& info, std::size_t first, double to_unit, st
 
 // The given range (checked against the record) or the smallest of `ladder` holding the
 // record's peak with headroom (beyond the ladder: the next whole number, up to `most`).
-std::uint32_t choose_range(std::uint32_t given, double peak, const std::vector<std::uint32_t>& ladder, std::uint32_t most,
-                           const char* unit, const std::string& channel, std::string& comment) {
+std::uint32_t choose_range(std::uint32_t given, double peak, const std::vector<std::uint32_t>& ladder, std::uint32_t most, const char* unit,
+                           const std::string& channel, std::string& comment) {
   if (given != 0) {
     if (peak > given) {
-      throw std::runtime_error(fmt::format("--full-scale: {} reaches {:.4g} {} in the record, beyond the given {} {}", channel,
-                                           peak, unit, given, unit));
+      throw std::runtime_error(
+          fmt::format("--full-scale: {} reaches {:.4g} {} in the record, beyond the given {} {}", channel, peak, unit, given, unit));
     }
     comment = "the part's range (--full-scale)";
     return given;
@@ -68,11 +68,13 @@ std::uint32_t choose_range(std::uint32_t given, double peak, const std::vector<s
   }
   if (range == 0) range = static_cast<std::uint32_t>(std::ceil(wanted));
   if (range > most) {
-    throw std::runtime_error(fmt::format("--profile-out: {} reaches {:.4g} {}, beyond what a profile holds ({} {})", channel, peak, unit, most, unit));
+    throw std::runtime_error(
+        fmt::format("--profile-out: {} reaches {:.4g} {}, beyond what a profile holds ({} {})", channel, peak, unit, most, unit));
   }
-  comment = fmt::format("the smallest common range holding 1.5 x the record's largest value ({:.4g} {}, {}); "
-                        "the part's: --full-scale",
-                        peak, unit, channel);
+  comment = fmt::format(
+      "the smallest common range holding 1.5 x the record's largest value ({:.4g} {}, {}); "
+      "the part's: --full-scale",
+      peak, unit, channel);
   return std::max<std::uint32_t>(range, 1);
 }
 
@@ -83,8 +85,8 @@ void set_ranges(ProfileDescription& profile, const SeriesInfo& info, const TwinR
   const double accel_peak = sensor_peak(info, 3, 1 / kStandardGravity_m_s2, accel_channel);
   profile.gyro_full_scale_dps = choose_range(ranges.gyro_dps, gyro_peak, {125, 250, 500, 1000, 2000, 4000}, 65535, "deg/s",
                                              kChannelNames[gyro_channel], profile.gyro_full_scale_comment);
-  profile.accel_full_scale_g = choose_range(ranges.accel_g, accel_peak, {2, 4, 8, 16, 32}, 255, "g",
-                                            kChannelNames[accel_channel], profile.accel_full_scale_comment);
+  profile.accel_full_scale_g =
+      choose_range(ranges.accel_g, accel_peak, {2, 4, 8, 16, 32}, 255, "g", kChannelNames[accel_channel], profile.accel_full_scale_comment);
 }
 
 // One range of --full-scale, by the command line's number parser.
@@ -115,9 +117,10 @@ std::string lines_as_sinusoids(host::allan::ModelFit& fit, const std::vector<hos
   host::allan::ModelFit refit = host::allan::fit_structure(taus, tau0_s, model, options);
   if (!refit.valid) throw std::runtime_error("--profile-out: the refit with lines as sinusoids failed");
   fit = std::move(refit);
-  return fmt::format("{}: refitted as a sinusoid (amplitude sigma sqrt(2), phase drawn): {:.0f} % of taus inside, "
-                     "fit / measured {:.3f}-{:.3f}",
-                     changed, 100 * fit.goodness.within_fraction(), fit.goodness.ratio_min, fit.goodness.ratio_max);
+  return fmt::format(
+      "{}: refitted as a sinusoid (amplitude sigma sqrt(2), phase drawn): {:.0f} % of taus inside, "
+      "fit / measured {:.3f}-{:.3f}",
+      changed, 100 * fit.goodness.within_fraction(), fit.goodness.ratio_min, fit.goodness.ratio_max);
 }
 
 struct TwinFit {
@@ -162,20 +165,20 @@ void write_twin_profile(const std::string& path, const std::string& source, cons
   }
   const double rate = std::round(info.rate_hz);
   if (std::fabs(info.rate_hz / rate - 1) > 1e-3 || rate < 1 || rate > 10000) {
-    throw std::runtime_error(fmt::format("--profile-out: the record's rate {:.6g} Hz is not a whole number of Hz in 1..10000", info.rate_hz));
+    throw std::runtime_error(
+        fmt::format("--profile-out: the record's rate {:.6g} Hz is not a whole number of Hz in 1..10000", info.rate_hz));
   }
   ProfileDescription profile;
   profile.name = "twin of " + std::filesystem::path(source).filename().string();
   profile.description = fmt::format("noise fitted by vimu allan from {} ({} samples at {:.6g} Hz)", source, info.samples, info.rate_hz);
   profile.rate_hz = static_cast<std::uint32_t>(rate);
   set_ranges(profile, info, ranges);
-  profile.header = {
-      "A vimu device profile: the noise of a real record, fitted (vimu allan --profile-out), for",
-      "vimu emulate / synth / calibrate --profile-file. The ranges are the part's (--full-scale) or the",
-      "smallest holding the record; gravity is not in a noise record: edit it to the world's. Each",
-      "value has its unit and 95 % interval beside it; a narrow band that outlasts the record is a",
-      "sinusoid (a line of drawn phase); a term an axis does not list is not in its fitted model",
-      "(emulated as off). Per channel, the fit with the terms the firmware emulates:"};
+  profile.header = {"A vimu device profile: the noise of a real record, fitted (vimu allan --profile-out), for",
+                    "vimu emulate / synth / calibrate --profile-file. The ranges are the part's (--full-scale) or the",
+                    "smallest holding the record; gravity is not in a noise record: edit it to the world's. Each",
+                    "value has its unit and 95 % interval beside it; a narrow band that outlasts the record is a",
+                    "sinusoid (a line of drawn phase); a term an axis does not list is not in its fitted model",
+                    "(emulated as off). Per channel, the fit with the terms the firmware emulates:"};
   // The six fits are independent: one per core.
   std::vector<TwinFit> fits(6);
   parallel_for(6, [&](std::size_t c) { fits[c] = twin_fit(reports[c], info); });
@@ -185,9 +188,9 @@ void write_twin_profile(const std::string& path, const std::string& source, cons
     ProfileSensor& sensor = c < 3 ? profile.gyro : profile.accel;
     sensor.axes[c % 3] = profile_axis(fit);
     const auto& g = fit.goodness;
-    const std::string verdict = fmt::format("  {}: {} ({}): {:.0f} % of {} taus inside the measured intervals or 5 %, fit / measured {:.3f}-{:.3f}",
-                                            kChannelNames[c], g.fits ? "fits" : "DOES NOT FIT", fit.structure,
-                                            100 * g.within_fraction(), g.taus, g.ratio_min, g.ratio_max);
+    const std::string verdict = fmt::format(
+        "  {}: {} ({}): {:.0f} % of {} taus inside the measured intervals or 5 %, fit / measured {:.3f}-{:.3f}", kChannelNames[c],
+        g.fits ? "fits" : "DOES NOT FIT", fit.structure, 100 * g.within_fraction(), g.taus, g.ratio_min, g.ratio_max);
     profile.header.push_back(verdict);
     if (!lines.empty()) profile.header.push_back("    " + lines);
     if (table_out != nullptr) fmt::print(table_out, "profile{}\n", verdict.substr(1));

@@ -27,8 +27,8 @@ std::string camera_sensor_yaml(const std::string& comment, double rate_hz, const
   if (intrinsics) {
     out << YAML::Key << "resolution" << YAML::Value << YAML::Flow << YAML::BeginSeq << m.width_px << m.height_px << YAML::EndSeq;
     out << YAML::Key << "camera_model" << YAML::Value << "pinhole";
-    out << YAML::Key << "intrinsics" << YAML::Value << YAML::Flow << YAML::BeginSeq << yaml_number(m.fx_px) << yaml_number(m.fy_px) << yaml_number(m.cx_px) << yaml_number(m.cy_px)
-        << YAML::EndSeq << YAML::Comment("fu, fv, cu, cv");
+    out << YAML::Key << "intrinsics" << YAML::Value << YAML::Flow << YAML::BeginSeq << yaml_number(m.fx_px) << yaml_number(m.fy_px)
+        << yaml_number(m.cx_px) << yaml_number(m.cy_px) << YAML::EndSeq << YAML::Comment("fu, fv, cu, cv");
     out << YAML::Key << "distortion_model" << YAML::Value << std::string(camera::distortion_name(m.distortion));
     out << YAML::Key << "distortion_coefficients" << YAML::Value << YAML::Flow << YAML::BeginSeq;
     for (const double k : m.coefficients) out << yaml_number(k);
@@ -141,8 +141,8 @@ void CameraOutput::frame(std::int64_t trigger_ns, const BodyPose& body_pose) {
     const Eigen::Isometry3d world_camera = world_body * m.body_to_camera;
     const Eigen::Quaterniond q(world_camera.linear());
     const Eigen::Vector3d& t = world_camera.translation();
-    poses_[i].write(fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", tum_time(stamp_ns), t.x(), t.y(),
-                                t.z(), q.x(), q.y(), q.z(), q.w()));
+    poses_[i].write(fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", tum_time(stamp_ns), t.x(), t.y(), t.z(),
+                                q.x(), q.y(), q.z(), q.w()));
     if (options_.features) write_features(i, stamp_ns, world_camera);
     if (options_.images) {
       image_lists_[i].write(fmt::format("{},{}\n", stamp_ns, image_name(stamp_ns)));
@@ -176,7 +176,8 @@ void CameraOutput::write_features(std::size_t index, std::int64_t stamp_ns, cons
   std::vector<camera::Observation> seen = camera::observe(m, *world_, camera_world, options_.rules);
   camera::add_pixel_noise(seen, options_.pixel_noise_px, random_);
   std::string rows;
-  for (const camera::Observation& o : seen) rows += fmt::format("{},{},{:.17g},{:.17g}\n", stamp_ns, o.landmark_id, o.pixel.x(), o.pixel.y());
+  for (const camera::Observation& o : seen)
+    rows += fmt::format("{},{},{:.17g},{:.17g}\n", stamp_ns, o.landmark_id, o.pixel.x(), o.pixel.y());
   observation_files_[index].write(rows);
   observations_ += seen.size();
   if (index != 0) return;

@@ -33,7 +33,7 @@ struct CameraOutputOptions {
   bool features = false;
   double pixel_noise_px = 0;
   bool images = false;
-  double exposure_s = 0;          // motion blur: the image averages the motion over this time
+  double exposure_s = 0;  // motion blur: the image averages the motion over this time
   host::camera::RenderOptions render;
   std::uint64_t seed = 1;
   host::camera::VisibilityRules rules;
@@ -77,8 +77,7 @@ class CameraTrigger {
 
 class CameraOutput {
  public:
-  CameraOutput(const std::string& root, const CameraRig& rig, const host::camera::LandmarkWorld* world,
-               const CameraOutputOptions& options);
+  CameraOutput(const std::string& root, const CameraRig& rig, const host::camera::LandmarkWorld* world, const CameraOutputOptions& options);
   using BodyPose = std::function<Eigen::Isometry3d(std::int64_t time_ns)>;  // T_WB at an IMU time
   // One trigger at IMU time trigger_ns (the middle of the exposure).
   void frame(std::int64_t trigger_ns, const BodyPose& body_pose);

@@ -49,16 +49,17 @@ std::string imu_sensor_yaml(const std::string& comment, double rate_hz, const No
       noise.gyro_instability_sigma, noise.gyro_instability_time_s, noise.gyro_turn_on_sigma, noise.accel_instability_sigma,
       noise.accel_instability_time_s, noise.accel_turn_on_sigma);
   if (!noise.profile_file.empty()) {
-    text += "# Every term of every axis (more Gauss-Markov terms, sinusoids, the output filter and LSB): vimu_profile.yaml\n"
-            "# beside this file, a copy of the profile file named in the comment.\n";
+    text +=
+        "# Every term of every axis (more Gauss-Markov terms, sinusoids, the output filter and LSB): vimu_profile.yaml\n"
+        "# beside this file, a copy of the profile file named in the comment.\n";
   }
   return text;
 }
 
 }  // namespace
 
-EurocDatasetWriter::EurocDatasetWriter(const std::string& root, double imu_rate_hz, const NoiseTruth& noise,
-                                       const std::string& comment, double world_gravity_m_s2) {
+EurocDatasetWriter::EurocDatasetWriter(const std::string& root, double imu_rate_hz, const NoiseTruth& noise, const std::string& comment,
+                                       double world_gravity_m_s2) {
   namespace fs = std::filesystem;
   const fs::path mav = fs::path(root) / "mav0";
   std::error_code error;

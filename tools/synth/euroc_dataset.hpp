@@ -30,8 +30,7 @@ struct NoiseTruth {  // the true continuous-time densities, per sensor (largest 
 inline std::string yaml_number(double value) { return fmt::format("{}", value); }
 
 // EuRoC's sensor.yaml head: sensor_type, comment, T_BS (cols, rows, data), rate_hz.
-void emit_sensor_head(YAML::Emitter& out, const char* type, const std::string& comment, const Eigen::Isometry3d& transform,
-                      double rate_hz);
+void emit_sensor_head(YAML::Emitter& out, const char* type, const std::string& comment, const Eigen::Isometry3d& transform, double rate_hz);
 
 class EurocDatasetWriter {
  public:

@@ -25,8 +25,8 @@ struct GyroComparison {
 
 // The spline's noise-free gyro against a real IMU (minus the ground-truth bias when the
 // trajectory carries it), at the real IMU's time stamps inside both.
-GyroComparison compare_gyro(const spline::PoseSpline& s, const trajectory::Trajectory& truth,
-                            const std::vector<trajectory::ImuRow>& real, double knot_spacing_s) {
+GyroComparison compare_gyro(const spline::PoseSpline& s, const trajectory::Trajectory& truth, const std::vector<trajectory::ImuRow>& real,
+                            double knot_spacing_s) {
   GyroComparison c;
   c.knot_spacing_s = knot_spacing_s;
   c.bias_subtracted = !truth.extras.empty();
@@ -79,12 +79,12 @@ nlohmann::ordered_json comparison_json(const GyroComparison& c) {
 }
 
 void print_comparison(const GyroComparison& c) {
-  fmt::print("gyro vs real IMU{} (knot spacing {:.4g} s, {} samples over {:.1f} s): RMS difference x {:.5f} y {:.5f} z {:.5f} rad/s, "
-             "after a 100 ms average {:.5f} {:.5f} {:.5f} (signal RMS {:.4f} {:.4f} {:.4f})\n",
-             c.bias_subtracted ? " minus ground-truth bias" : " (no bias in the trajectory: not subtracted)", c.knot_spacing_s,
-             c.samples, c.duration_s, c.difference_rms.x(), c.difference_rms.y(), c.difference_rms.z(),
-             c.averaged_difference_rms.x(), c.averaged_difference_rms.y(), c.averaged_difference_rms.z(), c.signal_rms.x(),
-             c.signal_rms.y(), c.signal_rms.z());
+  fmt::print(
+      "gyro vs real IMU{} (knot spacing {:.4g} s, {} samples over {:.1f} s): RMS difference x {:.5f} y {:.5f} z {:.5f} rad/s, "
+      "after a 100 ms average {:.5f} {:.5f} {:.5f} (signal RMS {:.4f} {:.4f} {:.4f})\n",
+      c.bias_subtracted ? " minus ground-truth bias" : " (no bias in the trajectory: not subtracted)", c.knot_spacing_s, c.samples,
+      c.duration_s, c.difference_rms.x(), c.difference_rms.y(), c.difference_rms.z(), c.averaged_difference_rms.x(),
+      c.averaged_difference_rms.y(), c.averaged_difference_rms.z(), c.signal_rms.x(), c.signal_rms.y(), c.signal_rms.z());
 }
 
 }  // namespace

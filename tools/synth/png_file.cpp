@@ -27,8 +27,8 @@ void on_warning(png_structp, png_const_charp) {}
 
 // libpng reports errors by longjmp: this function holds no C++ object with a destructor
 // between setjmp and the calls that may jump.
-bool encode(std::FILE* file, const std::uint8_t* pixels, std::uint32_t width, std::uint32_t height, int level,
-            png_bytep* rows, PngError& error) {
+bool encode(std::FILE* file, const std::uint8_t* pixels, std::uint32_t width, std::uint32_t height, int level, png_bytep* rows,
+            PngError& error) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, on_error, on_warning);
   if (png == nullptr) return false;
   png_infop info = png_create_info_struct(png);
@@ -43,8 +43,7 @@ bool encode(std::FILE* file, const std::uint8_t* pixels, std::uint32_t width, st
   // too) at about half the time.
   png_set_compression_strategy(png, Z_RLE);
   png_set_filter(png, 0, PNG_FILTER_SUB);
-  png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-               PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   for (std::uint32_t r = 0; r < height; ++r) rows[r] = const_cast<png_bytep>(pixels + static_cast<std::size_t>(r) * width);
   png_set_rows(png, info, rows);
   png_write_png(png, info, PNG_TRANSFORM_IDENTITY, nullptr);

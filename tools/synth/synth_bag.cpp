@@ -7,8 +7,8 @@ namespace {
 
 // A white noise density N as the variance of one sample at rate f: N^2 f.
 host::logging::Covariance sample_covariance(const std::array<double, 3>& density, double rate_hz) {
-  return host::logging::diagonal_covariance({density[0] * density[0] * rate_hz, density[1] * density[1] * rate_hz,
-                                             density[2] * density[2] * rate_hz});
+  return host::logging::diagonal_covariance(
+      {density[0] * density[0] * rate_hz, density[1] * density[1] * rate_hz, density[2] * density[2] * rate_hz});
 }
 
 }  // namespace

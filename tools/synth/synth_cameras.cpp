@@ -49,7 +49,8 @@ void start_cameras(CameraSession& session, const SynthSettings& settings, const 
   options.exposure_s = settings.exposure_s;
   options.render.noise_sigma_levels = settings.image_noise_levels;
   if (bag != nullptr && settings.images) {
-    for (const host::camera::CameraModel& m : run.rig.cameras) session.bag_topics.push_back(bag->image_topic("/" + m.name + "/image_raw", m.name));
+    for (const host::camera::CameraModel& m : run.rig.cameras)
+      session.bag_topics.push_back(bag->image_topic("/" + m.name + "/image_raw", m.name));
     options.on_image = [bag, &session, &run](std::size_t camera, std::int64_t stamp_ns, std::span<const std::uint8_t> pixels) {
       const host::camera::CameraModel& m = run.rig.cameras[camera];
       bag->image(session.bag_topics[camera], stamp_ns, m.width_px, m.height_px, pixels);

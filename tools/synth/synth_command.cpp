@@ -64,7 +64,8 @@ Eigen::Isometry3d parse_extrinsic(const std::string& text) {
   transform.translation() = Eigen::Vector3d(values[0], values[1], values[2]);
   if (values.size() == 7) {
     const Eigen::Quaterniond q(values[3], values[4], values[5], values[6]);
-    if (std::fabs(q.norm() - 1) > 1e-3) throw std::runtime_error(fmt::format("--camera-extrinsic: quaternion norm {:.6g} is not 1", q.norm()));
+    if (std::fabs(q.norm() - 1) > 1e-3)
+      throw std::runtime_error(fmt::format("--camera-extrinsic: quaternion norm {:.6g} is not 1", q.norm()));
     transform.linear() = q.normalized().toRotationMatrix();
   }
   return transform;
@@ -102,7 +103,6 @@ firmware::TruthSample to_truth(std::int64_t time_ns, const MotionState& m) {
   return t;
 }
 
-
 void print_dataset_summary(const SynthSettings& settings, const DatasetRun& run, const firmware::ImuEmulator& imu,
                            const nlohmann::ordered_json& report) {
   const std::uint64_t frames = report.contains("camera_frames") ? report["camera_frames"].get<std::uint64_t>() : 0;
@@ -116,18 +116,19 @@ void print_dataset_summary(const SynthSettings& settings, const DatasetRun& run,
       camera += fmt::format(", {} images, {} nearly blank", report["images"].get<std::uint64_t>(), blank);
     }
   }
-  fmt::print("wrote {}/mav0: {} IMU samples at {} Hz ({:.3f} s, profile {}{}), ground truth, {} camera frames at {} Hz ({}){}\n",
-             settings.output, run.count, run.rate_hz, static_cast<double>(imu.true_time_ns(run.count - 1)) * 1e-9,
-             run.profile_name, settings.noise_off ? ", noise off" : "", frames, settings.camera_rate_hz, camera,
-             settings.bag.wanted() ? fmt::format("; {}: {} messages", bag_path(settings.bag), report["mcap_messages"].get<std::uint64_t>()) : "");
+  fmt::print(
+      "wrote {}/mav0: {} IMU samples at {} Hz ({:.3f} s, profile {}{}), ground truth, {} camera frames at {} Hz ({}){}\n", settings.output,
+      run.count, run.rate_hz, static_cast<double>(imu.true_time_ns(run.count - 1)) * 1e-9, run.profile_name,
+      settings.noise_off ? ", noise off" : "", frames, settings.camera_rate_hz, camera,
+      settings.bag.wanted() ? fmt::format("; {}: {} messages", bag_path(settings.bag), report["mcap_messages"].get<std::uint64_t>()) : "");
 }
 
 // The IMU, the ground truth and the cameras (triggered as the IMU time passes them), into
 // the EuRoC folders and with --mcap or --rosbag2 a ROS 2 bag, in time order.
 void write_dataset(const SynthSettings& settings, const SynthMotion& motion, firmware::ImuEmulator& imu, const DatasetRun& run,
                    nlohmann::ordered_json& report) {
-  const std::string comment = motion.comment + fmt::format(", profile {}, seed {}{}", run.profile_name, settings.seed,
-                                                           settings.noise_off ? ", noise off" : "");
+  const std::string comment =
+      motion.comment + fmt::format(", profile {}, seed {}{}", run.profile_name, settings.seed, settings.noise_off ? ", noise off" : "");
   EurocDatasetWriter writer(settings.output, run.rate_hz, noise_truth(run.config, settings), comment, run.world_gravity_m_s2);
   vio::ImuNoise noise = vio::profile_noise(run.config, settings.noise_off);
   noise.comment = comment;
@@ -167,8 +168,8 @@ void write_dataset(const SynthSettings& settings, const SynthMotion& motion, fir
 }
 
 // Real-time replay: the ideal values go through `vimu emulate`'s loop as a truth feed.
-int stream_over_link(const SynthSettings& settings, const SynthMotion& motion, const firmware::ImuEmulator& imu,
-                     const DatasetRun& run, const firmware::ImuConfig& profile_config) {
+int stream_over_link(const SynthSettings& settings, const SynthMotion& motion, const firmware::ImuEmulator& imu, const DatasetRun& run,
+                     const firmware::ImuConfig& profile_config) {
   char feed_path[] = "/tmp/vimu-synth-feed-XXXXXX";
   const int fd = mkstemp(feed_path);
   if (fd < 0) throw std::runtime_error("cannot create a temporary feed file in /tmp");
@@ -188,7 +189,8 @@ int stream_over_link(const SynthSettings& settings, const SynthMotion& motion, c
     feed.close();
   }
   if (std::fabs(run.world_gravity_m_s2 - from_q32(profile_config.gravity_m_s2)) > 1e-9) {
-    fmt::print(stderr, "vimu synth: note: this world's gravity is {:.9g} m/s^2, the profile's {:.9g}: a vimu host that "
+    fmt::print(stderr,
+               "vimu synth: note: this world's gravity is {:.9g} m/s^2, the profile's {:.9g}: a vimu host that "
                "integrates this stream needs --gravity {:.9g} (or --initial-state with the ground truth)\n",
                run.world_gravity_m_s2, from_q32(profile_config.gravity_m_s2), run.world_gravity_m_s2);
   }
@@ -223,14 +225,17 @@ int run_synth(const SynthSettings& settings) {
   if (camera_content && !(settings.camera_rate_hz > 0)) throw std::runtime_error("--features and --images need a --camera-rate above 0");
   if (!camera_content && settings.scene != "auto") throw std::runtime_error("--scene needs --features or --images");
   if (!settings.features && settings.pixel_noise_px > 0) throw std::runtime_error("--pixel-noise needs --features");
-  if (settings.bag.wanted() && settings.output.empty()) throw std::runtime_error("--mcap and --rosbag2 need --output (the bag holds the dataset)");
+  if (settings.bag.wanted() && settings.output.empty())
+    throw std::runtime_error("--mcap and --rosbag2 need --output (the bag holds the dataset)");
   if (!settings.images && (settings.exposure_s > 0 || settings.image_noise_levels > 0)) {
     throw std::runtime_error("--exposure and --image-noise need --images");
   }
   if (!settings.output.empty()) {
     prepare_output_folder("--output", settings.output, "mav0",
-                          {{"the trajectory", settings.trajectory}, {"--camera", settings.camera},
-                           {"--compare-imu", settings.compare_imu}, {"--profile-file", settings.profile_file}},
+                          {{"the trajectory", settings.trajectory},
+                           {"--camera", settings.camera},
+                           {"--compare-imu", settings.compare_imu},
+                           {"--profile-file", settings.profile_file}},
                           settings.force);
   }
   const CameraRig rig = load_camera_rig(settings.camera, parse_extrinsic(settings.camera_extrinsic));
@@ -284,7 +289,8 @@ Command add_synth_command(cli::App& app) {
   add_number_option(*command, "--ramp", settings->ramp_s, "with --still-start: seconds of the ramp from rest to the motion's pace",
                     {0.01, 3600.0})
       ->capture_default_str();
-  add_number_option(*command, "--knot-spacing", settings->knot_spacing_s, "spline knot spacing in seconds", {0.001, 10.0})->capture_default_str();
+  add_number_option(*command, "--knot-spacing", settings->knot_spacing_s, "spline knot spacing in seconds", {0.001, 10.0})
+      ->capture_default_str();
   add_number_option(*command, "--max-gap", settings->max_gap_s, "refuse a trajectory with a longer gap between poses (seconds)",
                     {0.0, 3600.0})
       ->capture_default_str();
@@ -293,10 +299,12 @@ Command add_synth_command(cli::App& app) {
   add_profile_file_option(*command, settings->profile_file, profile_option);
   add_number_option(*command, "--rate", settings->rate_hz, "IMU rate in Hz (0: the profile's)", {0U, 10000U});
   add_number_option(*command, "--seed", settings->seed, "random seed of the error model",
-                    {std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max()})->capture_default_str();
+                    {std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max()})
+      ->capture_default_str();
   command->add_flag("--noise-off", settings->noise_off, "no error terms at all (32-bit output, saturation kept)");
   add_number_option(*command, "--gravity", settings->gravity_m_s2, "gravity magnitude in m/s^2, world z up (--course has its own 9.81)",
-                    {0.0, kMaxGravity_m_s2})->capture_default_str();
+                    {0.0, kMaxGravity_m_s2})
+      ->capture_default_str();
   command->add_option("--output", settings->output, "write a EuRoC dataset (mav0/...) into this folder (new or empty)");
   command->add_flag("--force", settings->force, "replace the dataset an earlier run wrote in --output (refused otherwise: runs never mix)");
   add_number_option(*command, "--camera-rate", settings->camera_rate_hz, "camera frames per second in mav0/camN (0: none)", {0.0, 1000.0})
@@ -308,10 +316,11 @@ Command add_synth_command(cli::App& app) {
                       "poses only: camera pose in the body frame T_BC: x,y,z[,qw,qx,qy,qz] (default identity)");
   command->add_flag("--features", settings->features,
                     "with --camera: the landmarks each camera sees, per frame (mav0/camN/observations.csv, keyframe/)");
-  command->add_option("--scene", settings->scene,
-                      "what the cameras see: room (floor, walls and ceiling around the trajectory, textured and lit), house "
-                      "(the course simulator's points and lines: features only) or auto (house with --course and no --images, "
-                      "room otherwise)")
+  command
+      ->add_option("--scene", settings->scene,
+                   "what the cameras see: room (floor, walls and ceiling around the trajectory, textured and lit), house "
+                   "(the course simulator's points and lines: features only) or auto (house with --course and no --images, "
+                   "room otherwise)")
       ->check(cli::IsMember({"auto", "house", "room"}))
       ->capture_default_str();
   add_number_option(*command, "--pixel-noise", settings->pixel_noise_px, "with --features: Gaussian pixel noise sigma (px)", {0.0, 100.0})

@@ -37,7 +37,6 @@ std::int64_t seconds_to_ns(double seconds, const char* option) {
   return static_cast<std::int64_t>(std::llround(seconds * 1e9));
 }
 
-
 SynthMotion course_motion(const SynthSettings& settings, nlohmann::ordered_json& report) {
   SynthMotion motion;
   motion.end_ns = seconds_to_ns(settings.duration_s, "--duration");
@@ -50,15 +49,18 @@ SynthMotion course_motion(const SynthSettings& settings, nlohmann::ordered_json&
 SynthMotion trajectory_motion(const SynthSettings& settings, const Eigen::Vector3d& gravity, nlohmann::ordered_json& report) {
   SynthMotion motion;
   trajectory::TrajectoryReadOptions read;
-  if (settings.format == "tum") read.format = trajectory::TrajectoryFormat::Tum;
-  else if (settings.format == "euroc") read.format = trajectory::TrajectoryFormat::Euroc;
-  else if (settings.format != "auto") throw std::runtime_error("--format must be auto, tum or euroc");
+  if (settings.format == "tum")
+    read.format = trajectory::TrajectoryFormat::Tum;
+  else if (settings.format == "euroc")
+    read.format = trajectory::TrajectoryFormat::Euroc;
+  else if (settings.format != "auto")
+    throw std::runtime_error("--format must be auto, tum or euroc");
   if (!(settings.max_gap_s > 0)) throw std::runtime_error("--max-gap must be positive");
   read.max_gap_s = settings.max_gap_s;
   motion.truth = trajectory::read_trajectory(settings.trajectory, read);
   const trajectory::TrajectoryReport& r = motion.truth->report;
-  fmt::print("trajectory {} ({}): {} poses over {:.3f} s, median period {:.4f} s\n", settings.trajectory,
-             trajectory::format_name(r.format), motion.truth->poses.size(), r.duration_s, r.median_period_s);
+  fmt::print("trajectory {} ({}): {} poses over {:.3f} s, median period {:.4f} s\n", settings.trajectory, trajectory::format_name(r.format),
+             motion.truth->poses.size(), r.duration_s, r.median_period_s);
   for (const std::string& note : r.notes) fmt::print("  {}\n", note);
   spline::FitOptions options;
   options.knot_spacing_ns = seconds_to_ns(settings.knot_spacing_s, "--knot-spacing");
@@ -68,10 +70,11 @@ SynthMotion trajectory_motion(const SynthSettings& settings, const Eigen::Vector
     motion.fit = spline::fit_pose_spline(motion.truth->poses, options);
   }
   const spline::FitResidual& f = motion.fit->residual;
-  fmt::print("spline fit (SO(3) x R^3, knot spacing {:.3f} s, {} control points): position RMS {:.3f} mm, max {:.3f} mm; "
-             "rotation RMS {:.4f} deg, max {:.4f} deg\n",
-             settings.knot_spacing_s, motion.fit->spline.control_points(), f.position_rms_m * 1e3, f.position_max_m * 1e3,
-             f.rotation_rms_rad * 180 / host::kPi, f.rotation_max_rad * 180 / host::kPi);
+  fmt::print(
+      "spline fit (SO(3) x R^3, knot spacing {:.3f} s, {} control points): position RMS {:.3f} mm, max {:.3f} mm; "
+      "rotation RMS {:.4f} deg, max {:.4f} deg\n",
+      settings.knot_spacing_s, motion.fit->spline.control_points(), f.position_rms_m * 1e3, f.position_max_m * 1e3,
+      f.rotation_rms_rad * 180 / host::kPi, f.rotation_max_rad * 180 / host::kPi);
   motion.start_ns = motion.truth->poses.front().time_ns;
   motion.end_ns = motion.truth->poses.back().time_ns;
   const spline::PoseSpline* curve = &motion.fit->spline;
@@ -90,9 +93,12 @@ SynthMotion trajectory_motion(const SynthSettings& settings, const Eigen::Vector
   report["longest_gap_s"] = r.longest_gap_s;
   report["torn_lines"] = r.torn_lines;
   report["notes"] = r.notes;
-  report["fit"] = {{"knot_spacing_s", settings.knot_spacing_s}, {"control_points", motion.fit->spline.control_points()},
-                   {"iterations", f.iterations},              {"position_rms_m", f.position_rms_m},
-                   {"position_max_m", f.position_max_m},      {"rotation_rms_rad", f.rotation_rms_rad},
+  report["fit"] = {{"knot_spacing_s", settings.knot_spacing_s},
+                   {"control_points", motion.fit->spline.control_points()},
+                   {"iterations", f.iterations},
+                   {"position_rms_m", f.position_rms_m},
+                   {"position_max_m", f.position_max_m},
+                   {"rotation_rms_rad", f.rotation_rms_rad},
                    {"rotation_max_rad", f.rotation_max_rad}};
   return motion;
 }

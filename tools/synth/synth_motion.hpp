@@ -25,7 +25,6 @@ struct MotionState {
 };
 using MotionSource = std::function<MotionState(std::int64_t time_ns)>;
 
-
 // The motion to sample: the course, or a spline through a trajectory file.
 struct SynthMotion {
   MotionSource source;
@@ -34,7 +33,6 @@ struct SynthMotion {
   std::optional<host::spline::FitResult> fit;
   std::string comment;
 };
-
 
 // Seconds (positive, at most 1e6) as nanoseconds; throws naming the option otherwise.
 std::int64_t seconds_to_ns(double seconds, const char* option);

@@ -28,7 +28,7 @@ struct SynthSettings {
   bool force = false;  // replace an earlier dataset in --output
   double camera_rate_hz = 20;
   std::string camera_extrinsic;
-  std::string camera;             // course | euroc | camchain YAML; empty: poses only
+  std::string camera;  // course | euroc | camchain YAML; empty: poses only
   bool features = false;
   std::string scene = "auto";  // house | room | auto (house with --course and no images, room otherwise)
   double pixel_noise_px = 0;

@@ -32,7 +32,8 @@ std::string comment_lines(const std::string& text) {
 // The four noise values under their keys (with their units and notes as comments).
 void emit_noise(YAML::Emitter& out, const ImuNoise& n, const std::array<const char*, 4>& keys) {
   auto entry = [&](const char* key, const NoiseValue& v, const char* unit) {
-    out << YAML::Key << key << YAML::Value << float_text(v.value, 6) << YAML::Comment(std::string(unit) + (v.note.empty() ? "" : "; " + v.note));
+    out << YAML::Key << key << YAML::Value << float_text(v.value, 6)
+        << YAML::Comment(std::string(unit) + (v.note.empty() ? "" : "; " + v.note));
   };
   entry(keys[0], n.accel_noise_density, "m/s^2/sqrt(Hz)");
   entry(keys[1], n.accel_random_walk, "m/s^3/sqrt(Hz)");
@@ -58,9 +59,12 @@ void emit_floats(YAML::Emitter& out, std::span<const double> values) {
 
 const char* kalibr_distortion(camera::Distortion d) {
   switch (d) {
-    case camera::Distortion::RadialTangential: return "radtan";
-    case camera::Distortion::Equidistant: return "equidistant";
-    case camera::Distortion::None: break;
+    case camera::Distortion::RadialTangential:
+      return "radtan";
+    case camera::Distortion::Equidistant:
+      return "equidistant";
+    case camera::Distortion::None:
+      break;
   }
   return "none";
 }
@@ -116,13 +120,21 @@ nlohmann::ordered_json basalt_intrinsics(const camera::CameraModel& m) {
   switch (m.distortion) {
     case camera::Distortion::RadialTangential:
       // OpenCV's rational model with k3..k6 = 0 is Kalibr's radtan; rpmax: the fold radius.
-      k.update({{"k1", c[0]}, {"k2", c[1]}, {"p1", c[2]}, {"p2", c[3]}, {"k3", 0.0}, {"k4", 0.0}, {"k5", 0.0}, {"k6", 0.0},
+      k.update({{"k1", c[0]},
+                {"k2", c[1]},
+                {"p1", c[2]},
+                {"p2", c[3]},
+                {"k3", 0.0},
+                {"k4", 0.0},
+                {"k5", 0.0},
+                {"k6", 0.0},
                 {"rpmax", m.max_valid_radius}});
       return {{"camera_type", "pinhole-radtan8"}, {"intrinsics", k}};
     case camera::Distortion::Equidistant:
       k.update({{"k1", c[0]}, {"k2", c[1]}, {"k3", c[2]}, {"k4", c[3]}});
       return {{"camera_type", "kb4"}, {"intrinsics", k}};
-    case camera::Distortion::None: break;
+    case camera::Distortion::None:
+      break;
   }
   return {{"camera_type", "pinhole"}, {"intrinsics", k}};
 }
@@ -223,7 +235,8 @@ std::string other_bias_terms(const firmware::SensorErrors& sensor, const char* u
     for (const auto& term : a.sinusoids) sinusoid = std::max(sinusoid, from_q32(term.amplitude));
   }
   std::string text;
-  if (instability > 0) text += fmt::format("; bias instability {:.3g} {} (Gauss-Markov, tau {:.3g} s)", instability, unit, instability_time_s);
+  if (instability > 0)
+    text += fmt::format("; bias instability {:.3g} {} (Gauss-Markov, tau {:.3g} s)", instability, unit, instability_time_s);
   if (turn_on > 0) text += fmt::format("; turn-on bias sigma {:.3g} {}", turn_on, unit);
   if (sinusoid > 0) text += fmt::format("; sinusoids up to {:.3g} {}", sinusoid, unit);
   return text;
@@ -235,7 +248,8 @@ ImuNoise profile_noise(const firmware::ImuConfig& config, bool noise_off) {
   ImuNoise n;
   n.rate_hz = config.rate_hz;
   if (noise_off) {
-    const double gyro_lsb = config.gyro_full_scale_dps * kPi / 180 * 0x1.0p-31, accel_lsb = config.accel_full_scale_g * kStandardGravity_m_s2 * 0x1.0p-31;
+    const double gyro_lsb = config.gyro_full_scale_dps * kPi / 180 * 0x1.0p-31,
+                 accel_lsb = config.accel_full_scale_g * kStandardGravity_m_s2 * 0x1.0p-31;
     const double rounding = 1 / std::sqrt(12 * n.rate_hz);
     n.gyro_noise_density = {gyro_lsb * rounding, "noise off: the 32-bit output's rounding"};
     n.accel_noise_density = {accel_lsb * rounding, "noise off: the 32-bit output's rounding"};
@@ -372,19 +386,18 @@ std::string basalt_calibration_json(std::span<const camera::CameraModel> cameras
     resolution.push_back({m.width_px, m.height_px});
   }
   const double offset_s = cameras.empty() ? 0.0 : cameras.front().time_offset_s;
-  nlohmann::ordered_json calibration = {
-      {"T_imu_cam", extrinsics},
-      {"intrinsics", intrinsics},
-      {"resolution", resolution},
-      {"calib_accel_bias", std::vector<double>(9, 0.0)},
-      {"calib_gyro_bias", std::vector<double>(12, 0.0)},
-      {"imu_update_rate", n.rate_hz},
-      {"accel_noise_std", n.accel_noise_density_axes},
-      {"gyro_noise_std", n.gyro_noise_density_axes},
-      {"accel_bias_std", n.accel_random_walk_axes},
-      {"gyro_bias_std", n.gyro_random_walk_axes},
-      {"cam_time_offset_ns", std::llround(offset_s * 1e9)},
-      {"vignette", nlohmann::ordered_json::array()}};
+  nlohmann::ordered_json calibration = {{"T_imu_cam", extrinsics},
+                                        {"intrinsics", intrinsics},
+                                        {"resolution", resolution},
+                                        {"calib_accel_bias", std::vector<double>(9, 0.0)},
+                                        {"calib_gyro_bias", std::vector<double>(12, 0.0)},
+                                        {"imu_update_rate", n.rate_hz},
+                                        {"accel_noise_std", n.accel_noise_density_axes},
+                                        {"gyro_noise_std", n.gyro_noise_density_axes},
+                                        {"accel_bias_std", n.accel_random_walk_axes},
+                                        {"gyro_bias_std", n.gyro_random_walk_axes},
+                                        {"cam_time_offset_ns", std::llround(offset_s * 1e9)},
+                                        {"vignette", nlohmann::ordered_json::array()}};
   return nlohmann::ordered_json{{"value0", calibration}}.dump(4) + "\n";
 }
 

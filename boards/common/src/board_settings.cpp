@@ -28,9 +28,12 @@ bool set_profile(std::string_view value, BoardSettings& s) {
   return true;
 }
 bool set_motion(std::string_view value, BoardSettings& s) {
-  if (value == "static") s.motion = firmware::MotionKind::Static;
-  else if (value == "course") s.motion = firmware::MotionKind::Course;
-  else return false;  // a feed needs a host: not a board setting
+  if (value == "static")
+    s.motion = firmware::MotionKind::Static;
+  else if (value == "course")
+    s.motion = firmware::MotionKind::Course;
+  else
+    return false;  // a feed needs a host: not a board setting
   return true;
 }
 bool set_seed(std::string_view value, BoardSettings& s) { return parse_unsigned(value, UINT64_MAX, s.seed); }
@@ -59,7 +62,7 @@ struct SettingKey {
 };
 // A new setting is one entry here (and its field in BoardSettings).
 constexpr SettingKey kSettingKeys[] = {
-    {"profile", set_profile}, {"motion", set_motion}, {"seed", set_seed},       {"count", set_count},
+    {"profile", set_profile}, {"motion", set_motion}, {"seed", set_seed},     {"count", set_count},
     {"node", set_node},       {"paced", set_paced},   {"errors", set_errors},
 };
 constexpr std::size_t kKeyCount = sizeof(kSettingKeys) / sizeof(kSettingKeys[0]);
@@ -69,12 +72,18 @@ static_assert(kKeyCount <= 32, "the duplicate check keeps one bit per key");
 
 const char* describe(SettingsError error) {
   switch (error) {
-    case SettingsError::None: return "ok";
-    case SettingsError::TooLong: return "the settings text is longer than 512 bytes";
-    case SettingsError::NotKeyValue: return "an item is not key=value";
-    case SettingsError::UnknownKey: return "unknown key (profile, motion, seed, count, node, paced, errors)";
-    case SettingsError::BadValue: return "bad value (profile: a built-in name; motion: static|course; errors: profile|all; numbers: decimal; node 0-15; flags 0|1)";
-    case SettingsError::Duplicate: return "a key is given twice";
+    case SettingsError::None:
+      return "ok";
+    case SettingsError::TooLong:
+      return "the settings text is longer than 512 bytes";
+    case SettingsError::NotKeyValue:
+      return "an item is not key=value";
+    case SettingsError::UnknownKey:
+      return "unknown key (profile, motion, seed, count, node, paced, errors)";
+    case SettingsError::BadValue:
+      return "bad value (profile: a built-in name; motion: static|course; errors: profile|all; numbers: decimal; node 0-15; flags 0|1)";
+    case SettingsError::Duplicate:
+      return "a key is given twice";
   }
   return "unknown settings error";
 }

@@ -23,8 +23,7 @@ T parse_number(std::string_view text, std::string_view key, std::string_view fau
                                 " is too large (at most " + std::to_string(std::numeric_limits<T>::max()) + ")");
   }
   if (error != std::errc() || end != text.data() + text.size()) {
-    throw std::invalid_argument("fault '" + std::string(fault) + "': " + std::string(key) + "=" + std::string(text) +
-                                " is not a number");
+    throw std::invalid_argument("fault '" + std::string(fault) + "': " + std::string(key) + "=" + std::string(text) + " is not a number");
   }
   return value;
 }
@@ -36,8 +35,7 @@ std::int32_t saturating_add(std::int32_t value, std::int64_t delta) {
 }  // namespace
 
 const char* fault_kind_name(FaultKind kind) {
-  static constexpr const char* kNames[kFaultKinds] = {"drop",  "corrupt", "duplicate", "reorder",
-                                                      "delay", "stuck",   "outlier",   "frozen"};
+  static constexpr const char* kNames[kFaultKinds] = {"drop", "corrupt", "duplicate", "reorder", "delay", "stuck", "outlier", "frozen"};
   return kNames[static_cast<std::size_t>(kind)];
 }
 
@@ -63,7 +61,8 @@ FaultSpec parse_fault(std::string_view text) {
     const std::string_view item = rest.substr(0, comma);
     rest = comma == std::string_view::npos ? std::string_view() : rest.substr(comma + 1);
     const std::size_t equals = item.find('=');
-    if (equals == std::string_view::npos) throw std::invalid_argument("fault '" + std::string(text) + "': '" + std::string(item) + "' is not key=value");
+    if (equals == std::string_view::npos)
+      throw std::invalid_argument("fault '" + std::string(text) + "': '" + std::string(item) + "' is not key=value");
     const std::string_view key = item.substr(0, equals), value = item.substr(equals + 1);
     if (key == "rate") {
       spec.rate = parse_number<double>(value, key, text);
@@ -87,11 +86,13 @@ FaultSpec parse_fault(std::string_view text) {
       if (spec.length == 0) throw std::invalid_argument("fault '" + std::string(text) + "': length must be at least 1");
     } else if (key == "axis") {
       const auto found = std::find(std::begin(kAxisNames), std::end(kAxisNames), value);
-      if (found == std::end(kAxisNames)) throw std::invalid_argument("fault '" + std::string(text) + "': unknown axis '" + std::string(value) + "'");
+      if (found == std::end(kAxisNames))
+        throw std::invalid_argument("fault '" + std::string(text) + "': unknown axis '" + std::string(value) + "'");
       spec.axis = static_cast<std::size_t>(found - std::begin(kAxisNames));
     } else if (key == "size") {
       spec.size_fs = parse_number<double>(value, key, text);
-      if (!(spec.size_fs > -2 && spec.size_fs < 2 && spec.size_fs != 0)) throw std::invalid_argument("fault '" + std::string(text) + "': size must be a non-zero fraction of full scale in (-2, 2)");
+      if (!(spec.size_fs > -2 && spec.size_fs < 2 && spec.size_fs != 0))
+        throw std::invalid_argument("fault '" + std::string(text) + "': size must be a non-zero fraction of full scale in (-2, 2)");
     } else if (key == "ms") {
       const double ms = parse_number<double>(value, key, text);
       if (!(ms > 0 && ms <= 10000)) throw std::invalid_argument("fault '" + std::string(text) + "': ms must be in (0, 10000]");
@@ -113,8 +114,8 @@ FaultSpec parse_fault(std::string_view text) {
   return spec;
 }
 
-FaultInjector::FaultInjector(std::vector<FaultSpec> faults, std::uint64_t seed, firmware::Encoding encoding,
-                             std::uint16_t bus_base, std::uint8_t node, bool paced)
+FaultInjector::FaultInjector(std::vector<FaultSpec> faults, std::uint64_t seed, firmware::Encoding encoding, std::uint16_t bus_base,
+                             std::uint8_t node, bool paced)
     : faults_(std::move(faults)),
       random_(seed ^ 0x6661756c74ULL),  // own stream: faults never change the sensor's noise
       encoding_(encoding),
@@ -166,8 +167,8 @@ void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames
         if (k == 0 && f.length == 1) ++counts_.unobservable[static_cast<std::size_t>(f.kind)];
         // Both hold what the previous sample carried, so every affected sample differs.
         if (f.kind == FaultKind::Stuck) {
-          held_value_[i] = k == 0 ? (f.axis < 3 ? out.sample.gyro_fs_q31[f.axis] : out.sample.accel_fs_q31[f.axis - 3])
-                                  : last_axes_[f.axis];
+          held_value_[i] =
+              k == 0 ? (f.axis < 3 ? out.sample.gyro_fs_q31[f.axis] : out.sample.accel_fs_q31[f.axis - 3]) : last_axes_[f.axis];
         } else {
           frozen_counter_ = k == 0 ? out.sample.counter : last_counter_;
         }

@@ -97,12 +97,12 @@ void check_capacity(const LinkSpec& spec, const RunSettings& settings, std::uint
     what = fmt::format("serial at {} baud", spec.baud);
   }
   if (load_ppm > 1000000) {
-    throw std::runtime_error(fmt::format("{} cannot carry {} Hz: it would need {:.1f} % of the link (worst case)", what,
-                                         rate_hz, static_cast<double>(load_ppm) / 1e4));
+    throw std::runtime_error(fmt::format("{} cannot carry {} Hz: it would need {:.1f} % of the link (worst case)", what, rate_hz,
+                                         static_cast<double>(load_ppm) / 1e4));
   }
   if (load_ppm > 700000) {
-    fmt::print(stderr, "vimu emulate: warning: {} at {} Hz uses {:.1f} % of the link (worst case)\n", what,
-               rate_hz, static_cast<double>(load_ppm) / 1e4);
+    fmt::print(stderr, "vimu emulate: warning: {} at {} Hz uses {:.1f} % of the link (worst case)\n", what, rate_hz,
+               static_cast<double>(load_ppm) / 1e4);
   }
 }
 
@@ -168,8 +168,8 @@ int run(firmware::ImuConfig config, const RunSettings& settings, TruthFeed* feed
       const std::int64_t give_up = drivers::monotonic_ns() + static_cast<std::int64_t>(settings.wait_reader_s * 1e9);
       while (!open.serial->peer_connected() && !g_stop.load()) {
         if (drivers::monotonic_ns() > give_up) {
-          throw std::runtime_error(fmt::format("no reader opened {} within {} s (--wait-reader)", open.serial->reader_path(),
-                                               settings.wait_reader_s));
+          throw std::runtime_error(
+              fmt::format("no reader opened {} within {} s (--wait-reader)", open.serial->reader_path(), settings.wait_reader_s));
         }
         usleep(5000);
       }
@@ -192,8 +192,8 @@ int run(firmware::ImuConfig config, const RunSettings& settings, TruthFeed* feed
   firmware::StepOutput out;
   TickFrames tick;
   const std::int64_t started_ns = drivers::monotonic_ns();
-  drivers::gpio::SyncSignals signals(data_ready_line.get(), data_ready_spec, camera_line.get(), camera_spec,
-                                     sync_in_line.get(), config.rate_hz, clock.due_ns(0));
+  drivers::gpio::SyncSignals signals(data_ready_line.get(), data_ready_spec, camera_line.get(), camera_spec, sync_in_line.get(),
+                                     config.rate_hz, clock.due_ns(0));
 
   auto send_tick = [&](const TickFrames& frames, std::uint64_t k) {
     if (frames.delay_ns > 0) {
@@ -201,8 +201,8 @@ int run(firmware::ImuConfig config, const RunSettings& settings, TruthFeed* feed
       clock_nanosleep(CLOCK_MONOTONIC, 0, &pause, nullptr);
     }
     // Real time: the budget is the next tick's due time; fast: wait for the link up to 5 s.
-    const std::int64_t deadline = settings.realtime ? std::max(clock.due_ns(k + 1), drivers::monotonic_ns() + 200000)
-                                                    : drivers::monotonic_ns() + 5000000000LL;
+    const std::int64_t deadline =
+        settings.realtime ? std::max(clock.due_ns(k + 1), drivers::monotonic_ns() + 200000) : drivers::monotonic_ns() + 5000000000LL;
     const std::int64_t stamp = settings.realtime ? drivers::realtime_ns() : realtime_offset + clock.due_ns(k);
     for (std::size_t i = 0; i < frames.count; ++i) open.link->send(frames.frames[i], stamp, deadline);
   };
@@ -236,9 +236,8 @@ int run(firmware::ImuConfig config, const RunSettings& settings, TruthFeed* feed
     if (observer != nullptr) observer->on_sample(out);
     if (tty && drivers::monotonic_ns() >= next_status_ns) {
       next_status_ns += 1000000000;
-      fmt::print(stderr, "\r{} samples, {} frames, {} dropped, lateness p99 {:.0f} us   ", sent_samples,
-                 open.link->counters().frames_sent, open.link->counters().frames_dropped,
-                 static_cast<double>(lateness.quantile_ns(0.99)) / 1e3);
+      fmt::print(stderr, "\r{} samples, {} frames, {} dropped, lateness p99 {:.0f} us   ", sent_samples, open.link->counters().frames_sent,
+                 open.link->counters().frames_dropped, static_cast<double>(lateness.quantile_ns(0.99)) / 1e3);
     }
   }
   injector.drain(tick);
@@ -251,11 +250,11 @@ int run(firmware::ImuConfig config, const RunSettings& settings, TruthFeed* feed
 
   const drivers::LinkCounters& c = open.link->counters();
   fmt::print(stderr, "vimu emulate: {} samples at {} Hz on {} in {:.2f} s ({}): {} frames sent, {} dropped{}\n", sent_samples,
-             config.rate_hz, open.link->describe(), wall_s, settings.realtime ? "real time" : "fast", c.frames_sent,
-             c.frames_dropped, flushed ? "" : ", output not drained at exit");
+             config.rate_hz, open.link->describe(), wall_s, settings.realtime ? "real time" : "fast", c.frames_sent, c.frames_dropped,
+             flushed ? "" : ", output not drained at exit");
   if (c.busy_retries + c.interface_down + c.reopened > 0) {
-    fmt::print(stderr, "vimu emulate: link busy {} times, down {} sends, reopened {} times\n", c.busy_retries,
-               c.interface_down, c.reopened);
+    fmt::print(stderr, "vimu emulate: link busy {} times, down {} sends, reopened {} times\n", c.busy_retries, c.interface_down,
+               c.reopened);
   }
   if (settings.realtime && lateness.count() > 0) {
     fmt::print(stderr, "vimu emulate: tick lateness p50 {:.1f} us, p99 {:.1f} us, p99.9 {:.1f} us, max {:.1f} us; {} ticks caught up\n",
@@ -265,23 +264,24 @@ int run(firmware::ImuConfig config, const RunSettings& settings, TruthFeed* feed
   nlohmann::ordered_json injected = nlohmann::ordered_json::object();
   const FaultCounts& faults_done = injector.counts();
   for (std::size_t kind = 0; kind < kFaultKinds; ++kind) {
-    injected[fault_kind_name(static_cast<FaultKind>(kind))] = {{"events", faults_done.events[kind]},
-                                                               {"samples", faults_done.samples[kind]},
-                                                               {"unobservable", faults_done.unobservable[kind]}};
+    injected[fault_kind_name(static_cast<FaultKind>(kind))] = {
+        {"events", faults_done.events[kind]}, {"samples", faults_done.samples[kind]}, {"unobservable", faults_done.unobservable[kind]}};
     if (faults_done.events[kind] == 0) continue;
-    fmt::print(stderr, "vimu emulate: injected {} {} ({} samples){}\n", faults_done.events[kind],
-               fault_kind_name(static_cast<FaultKind>(kind)), faults_done.samples[kind],
-               faults_done.unobservable[kind] == 0
-                   ? std::string()
-                   : fmt::format(", {} of them unobservable by a receiver ({})", faults_done.unobservable[kind],
-                                 kind == static_cast<std::size_t>(FaultKind::Delay) ? "not paced in real time"
-                                                                                    : "at the first or last sample"));
+    fmt::print(
+        stderr, "vimu emulate: injected {} {} ({} samples){}\n", faults_done.events[kind], fault_kind_name(static_cast<FaultKind>(kind)),
+        faults_done.samples[kind],
+        faults_done.unobservable[kind] == 0
+            ? std::string()
+            : fmt::format(", {} of them unobservable by a receiver ({})", faults_done.unobservable[kind],
+                          kind == static_cast<std::size_t>(FaultKind::Delay) ? "not paced in real time" : "at the first or last sample"));
   }
   if (any_gpio) {
     const auto& g = signals.counters();
-    fmt::print(stderr, "vimu emulate: GPIO ({} via libgpiod {}): {} data-ready pulses, {} camera triggers, {} sync-in edges "
-               "({} flagged in the nearest sample, {} in the next)\n", settings.gpio.chip, drivers::gpio::libgpiod_api(),
-               g.data_ready_pulses, g.camera_triggers, g.sync_edges, g.sync_flagged_nearest, g.sync_flagged_late);
+    fmt::print(stderr,
+               "vimu emulate: GPIO ({} via libgpiod {}): {} data-ready pulses, {} camera triggers, {} sync-in edges "
+               "({} flagged in the nearest sample, {} in the next)\n",
+               settings.gpio.chip, drivers::gpio::libgpiod_api(), g.data_ready_pulses, g.camera_triggers, g.sync_edges,
+               g.sync_flagged_nearest, g.sync_flagged_late);
   }
   if (sync_log) {
     sync_log->close();
@@ -312,6 +312,5 @@ int run(firmware::ImuConfig config, const RunSettings& settings, TruthFeed* feed
   }
   return c.frames_dropped > 0 && settings.fail_on_drop ? 1 : 0;
 }
-
 
 }  // namespace vimu::boards::linux_board

@@ -6,8 +6,8 @@
 
 namespace vimu::drivers::gpio {
 
-SyncSignals::SyncSignals(OutputLine* data_ready, PulseSpec data_ready_spec, OutputLine* camera, PulseSpec camera_spec,
-                         InputLine* sync_in, std::uint32_t rate_hz, std::int64_t start_ns, NowFunction now)
+SyncSignals::SyncSignals(OutputLine* data_ready, PulseSpec data_ready_spec, OutputLine* camera, PulseSpec camera_spec, InputLine* sync_in,
+                         std::uint32_t rate_hz, std::int64_t start_ns, NowFunction now)
     : data_ready_(data_ready),
       data_ready_spec_(data_ready_spec),
       camera_(camera),
@@ -45,8 +45,8 @@ bool SyncSignals::take_sync_flag(std::uint64_t k, SyncMark& mark) {
     if (nearest > k) continue;
     mark = {pending_[i].timestamp_ns, k, nearest < k};
     ++(nearest < k ? counters_.sync_flagged_late : counters_.sync_flagged_nearest);
-    std::copy(pending_.begin() + static_cast<std::ptrdiff_t>(i + 1),
-              pending_.begin() + static_cast<std::ptrdiff_t>(pending_count_), pending_.begin() + static_cast<std::ptrdiff_t>(i));
+    std::copy(pending_.begin() + static_cast<std::ptrdiff_t>(i + 1), pending_.begin() + static_cast<std::ptrdiff_t>(pending_count_),
+              pending_.begin() + static_cast<std::ptrdiff_t>(i));
     --pending_count_;
     return true;
   }

@@ -32,7 +32,6 @@ struct FdGuard {
   }
 };
 
-
 [[noreturn]] void fail(const std::string& what, const std::string& path) {
   throw std::runtime_error(what + " " + path + ": " + std::strerror(errno));
 }
@@ -80,21 +79,36 @@ void remove_symlink(const std::string& link, const std::string& target) {
 
 unsigned speed_constant(std::uint32_t baud) {
   switch (baud) {
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 230400: return B230400;
-    case 460800: return B460800;
-    case 500000: return B500000;
-    case 921600: return B921600;
-    case 1000000: return B1000000;
-    case 1500000: return B1500000;
-    case 2000000: return B2000000;
-    case 3000000: return B3000000;
-    case 4000000: return B4000000;
-    default: return 0;
+    case 9600:
+      return B9600;
+    case 19200:
+      return B19200;
+    case 38400:
+      return B38400;
+    case 57600:
+      return B57600;
+    case 115200:
+      return B115200;
+    case 230400:
+      return B230400;
+    case 460800:
+      return B460800;
+    case 500000:
+      return B500000;
+    case 921600:
+      return B921600;
+    case 1000000:
+      return B1000000;
+    case 1500000:
+      return B1500000;
+    case 2000000:
+      return B2000000;
+    case 3000000:
+      return B3000000;
+    case 4000000:
+      return B4000000;
+    default:
+      return 0;
   }
 }
 
@@ -102,9 +116,16 @@ SerialLink::SerialLink(int fd, std::string path, std::string slave_path, std::ui
     : fd_(fd), path_(std::move(path)), slave_path_(std::move(slave_path)), baud_(baud) {}
 
 SerialLink::SerialLink(SerialLink&& other) noexcept
-    : fd_(other.fd_), path_(std::move(other.path_)), slave_path_(std::move(other.slave_path_)),
-      link_path_(std::move(other.link_path_)), baud_(other.baud_), lost_reader_(other.lost_reader_), buffer_(other.buffer_), head_(other.head_),
-      size_(other.size_), counters_(other.counters_) {
+    : fd_(other.fd_),
+      path_(std::move(other.path_)),
+      slave_path_(std::move(other.slave_path_)),
+      link_path_(std::move(other.link_path_)),
+      baud_(other.baud_),
+      lost_reader_(other.lost_reader_),
+      buffer_(other.buffer_),
+      head_(other.head_),
+      size_(other.size_),
+      counters_(other.counters_) {
   other.fd_ = -1;
   other.link_path_.clear();
 }

@@ -29,10 +29,14 @@ std::int64_t to_ns(const timespec& t) { return static_cast<std::int64_t>(t.tv_se
 
 const char* timestamp_source_name(TimestampSource source) {
   switch (source) {
-    case TimestampSource::None: return "none";
-    case TimestampSource::Software: return "kernel software";
-    case TimestampSource::Hardware: return "hardware";
-    case TimestampSource::Legacy: return "SO_TIMESTAMP";
+    case TimestampSource::None:
+      return "none";
+    case TimestampSource::Software:
+      return "kernel software";
+    case TimestampSource::Hardware:
+      return "hardware";
+    case TimestampSource::Legacy:
+      return "SO_TIMESTAMP";
   }
   return "?";
 }
@@ -70,8 +74,8 @@ void SocketCanLink::open_socket() {
     if (::ioctl(fd, SIOCGIFMTU, &request) < 0) fail("cannot read the MTU of");
     if (request.ifr_mtu < static_cast<int>(CANFD_MTU)) {
       ::close(fd);
-      throw std::runtime_error("interface " + name + " has MTU " + std::to_string(request.ifr_mtu) +
-                               ": CAN FD needs 72 (ip link set " + name + " mtu 72)");
+      throw std::runtime_error("interface " + name + " has MTU " + std::to_string(request.ifr_mtu) + ": CAN FD needs 72 (ip link set " +
+                               name + " mtu 72)");
     }
     const int enable = 1;
     if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &enable, sizeof enable) < 0) fail("cannot enable CAN FD on");
@@ -83,8 +87,7 @@ void SocketCanLink::open_socket() {
         filters.push_back({static_cast<canid_t>(options_.bus_base + 16 * node), static_cast<canid_t>(CAN_EFF_FLAG | CAN_RTR_FLAG | 0x7F0)});
       }
     }
-    if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, filters.data(),
-                     static_cast<socklen_t>(filters.size() * sizeof(can_filter))) < 0) {
+    if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, filters.data(), static_cast<socklen_t>(filters.size() * sizeof(can_filter))) < 0) {
       fail("cannot set receive filters on");
     }
   }
@@ -99,8 +102,8 @@ void SocketCanLink::open_socket() {
   const int loopback = options_.loopback ? 1 : 0;
   ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_LOOPBACK, &loopback, sizeof loopback);
   // Kernel receive timestamps: SO_TIMESTAMPING (software and hardware), else SO_TIMESTAMP.
-  const int stamping = SOF_TIMESTAMPING_RX_SOFTWARE | SOF_TIMESTAMPING_SOFTWARE | SOF_TIMESTAMPING_RX_HARDWARE |
-                       SOF_TIMESTAMPING_RAW_HARDWARE;
+  const int stamping =
+      SOF_TIMESTAMPING_RX_SOFTWARE | SOF_TIMESTAMPING_SOFTWARE | SOF_TIMESTAMPING_RX_HARDWARE | SOF_TIMESTAMPING_RAW_HARDWARE;
   if (::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPING, &stamping, sizeof stamping) < 0) {
     const int enable = 1;
     ::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &enable, sizeof enable);

@@ -46,7 +46,7 @@ Q62 stationary_drive(Q62 decay) {
   const Int128 one_minus_decay_squared = Int128{kOneQ62} - ((Int128{decay.raw()} * decay.raw()) >> 62);
   return Q62::from_raw(static_cast<std::int64_t>(isqrt(static_cast<UInt128>(one_minus_decay_squared) << 62)));
 }
-constexpr unsigned kUnitFraction = 59;                  // Gauss-Markov unit states: Q59 (|z| < 16)
+constexpr unsigned kUnitFraction = 59;  // Gauss-Markov unit states: Q59 (|z| < 16)
 constexpr std::int64_t kUnitLimitQ59 = INT64_MAX;
 // A unit state after a step, held within +-kUnitLimitQ59 (symmetric: -INT64_MAX, not INT64_MIN).
 [[gnu::always_inline]] constexpr std::int64_t clamp_unit_q59(Int128 next) {
@@ -93,7 +93,8 @@ const char* SensorErrorModel::invalid(const SensorErrors& errors, std::uint32_t 
   for (const AxisErrors& axis : errors.axes) {
     std::size_t markov = 0;
     for (const GaussMarkovTerm& term : axis.bias_instability) markov += is_active(term) ? 1U : 0U;
-    if (markov > kActiveMarkovPerAxis) return "more Gauss-Markov terms on one axis than this build holds (VIMU_FIRMWARE_ACTIVE_MARKOV_PER_AXIS)";
+    if (markov > kActiveMarkovPerAxis)
+      return "more Gauss-Markov terms on one axis than this build holds (VIMU_FIRMWARE_ACTIVE_MARKOV_PER_AXIS)";
   }
   for (const AxisErrors& axis : errors.axes) {
     if (negative(axis.white_noise_density) || negative(axis.bias_random_walk_density) || negative(axis.turn_on_bias_sigma) ||
@@ -127,8 +128,8 @@ const char* SensorErrorModel::invalid(const SensorErrors& errors, std::uint32_t 
   return nullptr;
 }
 
-void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabled_terms, std::uint32_t rate_hz,
-                                 const Xoshiro256& seeded, std::size_t sensor) {
+void SensorErrorModel::configure(const SensorErrors& errors, std::uint32_t enabled_terms, std::uint32_t rate_hz, const Xoshiro256& seeded,
+                                 std::size_t sensor) {
   enabled_ = enabled_terms;
   rate_hz_ = rate_hz == 0 ? 1 : rate_hz;
   assign_streams(errors, seeded, sensor);
@@ -167,10 +168,9 @@ void SensorErrorModel::assign_streams(const SensorErrors& errors, const Xoshiro2
 void SensorErrorModel::configure_matrices(const SensorErrors& errors) {
   for (std::size_t row = 0; row < 3; ++row) {
     for (std::size_t column = 0; column < 3; ++column) {
-      matrix_[row][column] = row == column
-                                 ? Q62::from_raw(static_cast<std::int64_t>(
-                                       kOneQ62 + (Int128{errors.scale_factor_ppm[row]} << 62) / 1000000))
-                                 : errors.misalignment[row][column];
+      matrix_[row][column] =
+          row == column ? Q62::from_raw(static_cast<std::int64_t>(kOneQ62 + (Int128{errors.scale_factor_ppm[row]} << 62) / 1000000))
+                        : errors.misalignment[row][column];
     }
   }
   g_sensitivity_ = errors.g_sensitivity;
@@ -229,7 +229,8 @@ void SensorErrorModel::start_processes(std::size_t axis, const AxisErrors& in) {
       const std::size_t position = out.markov_slot[index];
       const std::int64_t unit = unit_draw_q59(stream(axis, NoiseSlot::GaussMarkov0, position));
       state_[axis].markov_unit_q59[index] = unit;
-      bias_.instability[axis][position] = Q32::from_raw(saturate64(round_shift(Int128{out.markov_sigma[index].raw()} * unit, kUnitFraction)));
+      bias_.instability[axis][position] =
+          Q32::from_raw(saturate64(round_shift(Int128{out.markov_sigma[index].raw()} * unit, kUnitFraction)));
     }
   }
   if ((enabled_ & kSinusoids) != 0) {

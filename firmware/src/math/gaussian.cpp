@@ -43,8 +43,7 @@ Q32 draw_slow_path(Xoshiro256& rng, std::uint64_t bits) {
     const auto layer = static_cast<std::size_t>(bits & 0xFFU);
     const bool negative = ((bits >> 8U) & 1U) != 0;
     const std::uint64_t mantissa = bits >> (64U - kMantissaBits);
-    const auto x = static_cast<std::int64_t>(
-        multiply_shift_unsigned(mantissa, static_cast<std::uint64_t>(edge_q32(layer)), kMantissaBits));
+    const auto x = static_cast<std::int64_t>(multiply_shift_unsigned(mantissa, static_cast<std::uint64_t>(edge_q32(layer)), kMantissaBits));
     if (below_inner_ratio(layer, mantissa)) return Q32::from_raw(negative ? -x : x);
     if (layer == 0) {
       // The tail beyond r (Marsaglia 1964): x = -ln(U1) / r, y = -ln(U2), accept if 2y > x^2.
@@ -52,11 +51,11 @@ Q32 draw_slow_path(Xoshiro256& rng, std::uint64_t bits) {
       // division with a quotient below 2^37, and x^2 >> 32 < 2^42.
       for (;;) {
         const auto minus_log = static_cast<std::uint64_t>(-log_of_fraction(rng.next() | 1U).raw());
-        const auto tail_x = static_cast<std::int64_t>(
-            divide_128_by_64(minus_log >> 32U, minus_log << 32U, static_cast<std::uint64_t>(kTailStartQ32)));
+        const auto tail_x =
+            static_cast<std::int64_t>(divide_128_by_64(minus_log >> 32U, minus_log << 32U, static_cast<std::uint64_t>(kTailStartQ32)));
         const std::int64_t tail_y = -log_of_fraction(rng.next() | 1U).raw();
-        const auto x_squared = static_cast<std::int64_t>(
-            multiply_shift_unsigned(static_cast<std::uint64_t>(tail_x), static_cast<std::uint64_t>(tail_x), 32));
+        const auto x_squared =
+            static_cast<std::int64_t>(multiply_shift_unsigned(static_cast<std::uint64_t>(tail_x), static_cast<std::uint64_t>(tail_x), 32));
         if (2 * tail_y > x_squared) {
           const std::int64_t value = kTailStartQ32 + tail_x;
           return Q32::from_raw(negative ? -value : value);
@@ -68,8 +67,8 @@ Q32 draw_slow_path(Xoshiro256& rng, std::uint64_t bits) {
     const std::int64_t f_inner = edge_density_q62(layer + 1);
     const std::uint64_t height_bits = rng.next() >> 2U;  // uniform in Q62 [0, 1)
     // f_inner > f_outer (nearer the centre), height < 2^62 and 0 <= x < 2^36: unsigned products.
-    const std::int64_t y = f_outer + static_cast<std::int64_t>(multiply_shift_unsigned(
-                                         static_cast<std::uint64_t>(f_inner - f_outer), height_bits, 62));
+    const std::int64_t y =
+        f_outer + static_cast<std::int64_t>(multiply_shift_unsigned(static_cast<std::uint64_t>(f_inner - f_outer), height_bits, 62));
     if (wedge_accepts(layer, half_square_q32(x), y)) return Q32::from_raw(negative ? -x : x);
     bits = rng.next();
   }

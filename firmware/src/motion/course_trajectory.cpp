@@ -43,9 +43,9 @@ VIMU_OWN_FRAME CourseAngles measure(std::int64_t time_ns, TruthSample& truth) {
   const SinCos wobble = sin_cos(angle_from_radians(angles.t));
   const SinCos& lap = angles.lap;
   // p'' = (-15 K^2 cos Kt, -20 K^2 sin Kt, -100 K^2 sin 10Kt); specific force uses p'' - g.
-  const std::array<Q32, 3> acceleration_minus_gravity = {
-      -times(15, multiply_units(kKSquared, lap.cos)), -times(20, multiply_units(kKSquared, lap.sin)),
-      -times(100, multiply_units(kKSquared, angles.fast.sin)) + kCourseGravity_m_s2};
+  const std::array<Q32, 3> acceleration_minus_gravity = {-times(15, multiply_units(kKSquared, lap.cos)),
+                                                         -times(20, multiply_units(kKSquared, lap.sin)),
+                                                         -times(100, multiply_units(kKSquared, angles.fast.sin)) + kCourseGravity_m_s2};
 
   angles.roll = multiply<32>(kRollAmplitude, wobble.cos);
   angles.pitch = multiply<32>(kPitchAmplitude, wobble.sin);
@@ -66,8 +66,7 @@ VIMU_OWN_FRAME void pose(const CourseAngles& angles, TruthSample& truth) {
   truth.velocity_m_s = {-times(15, multiply_units(kK, lap.sin)), times(20, multiply_units(kK, lap.cos)),
                         times(10, multiply_units(kK, fast.cos))};
   truth.orientation_wxyz = quaternion_from_half_angles(angle_from_radians(Q32::from_raw(angles.roll.raw() / 2)),
-                                                       angle_from_radians(Q32::from_raw(angles.pitch.raw() / 2)),
-                                                       turns<40>(angles.t));
+                                                       angle_from_radians(Q32::from_raw(angles.pitch.raw() / 2)), turns<40>(angles.t));
 }
 
 }  // namespace

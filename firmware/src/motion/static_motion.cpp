@@ -8,8 +8,7 @@ namespace {
 // At rest p'' = 0, so the specific force is R^T (0, 0, g): "up" in the body frame. Its own frame
 // (the rotation matrix) is gone before the quaternion's sines are computed.
 VIMU_OWN_FRAME std::array<Q32, 3> gravity_in_body(StaticAttitude attitude, Q32 gravity_m_s2) {
-  const EulerZyx rotation = EulerZyx::from_angles(angle_from_radians(attitude.roll_rad),
-                                                  angle_from_radians(attitude.pitch_rad),
+  const EulerZyx rotation = EulerZyx::from_angles(angle_from_radians(attitude.roll_rad), angle_from_radians(attitude.pitch_rad),
                                                   angle_from_radians(attitude.yaw_rad));
   return rotation.world_to_body({Q32{}, Q32{}, gravity_m_s2});
 }

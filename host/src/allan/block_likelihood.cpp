@@ -13,10 +13,10 @@ namespace vimu::host::allan {
 namespace {
 
 constexpr double kUnbounded = std::numeric_limits<double>::infinity();
-constexpr int kGridPoints = 97;           // log-spaced candidate K values
-constexpr double kGridDecades = 6;        // from the largest plausible K down by this much
-constexpr int kRefineSteps = 60;          // golden-section / bisection iterations
-constexpr int kPosteriorPoints = 481;     // posterior mean grid over the same decades
+constexpr int kGridPoints = 97;        // log-spaced candidate K values
+constexpr double kGridDecades = 6;     // from the largest plausible K down by this much
+constexpr int kRefineSteps = 60;       // golden-section / bisection iterations
+constexpr int kPosteriorPoints = 481;  // posterior mean grid over the same decades
 
 NoiseModel with_random_walk(NoiseModel model, double random_walk) {
   model.value[kBiasInstability] = 0;
@@ -39,8 +39,8 @@ struct Interval {
 // under-covers a K of a few sigma in the Gaussian limit (docs/allan.md).
 // cost(K): -log L; estimate: the K of the minimum (0 if at K = 0); bottom_k, top_k: the grid's ends.
 template <typename Cost>
-Interval unified_interval(const Cost& cost, double estimate, double minimum, double zero_cost, double bottom_k,
-                          double top_k, double confidence) {
+Interval unified_interval(const Cost& cost, double estimate, double minimum, double zero_cost, double bottom_k, double top_k,
+                          double confidence) {
   const UnifiedOrdering ordering(confidence);
   const double one_sided = 0.5 * ordering.critical_value(0);  // chi2(2 confidence - 1, 1) / 2
   const double rise_at_zero = zero_cost - minimum;
@@ -103,7 +103,7 @@ BlockSeries block_series(const BlockMeans& blocks, double scale) {
 
 DifferenceCovariance difference_covariance(const NoiseModel& model, double tau0_s, std::uint64_t block_length) {
   const double length = static_cast<double>(block_length);
-  const double white = model.value[kWhite] * model.value[kWhite] / tau0_s;       // per-sample variance
+  const double white = model.value[kWhite] * model.value[kWhite] / tau0_s;           // per-sample variance
   const double step = model.value[kRandomWalk] * model.value[kRandomWalk] * tau0_s;  // per-sample walk step
   const double block_s = length * tau0_s;
   const double angle = model.value[kQuantization] * model.value[kQuantization] / (block_s * block_s);
@@ -172,8 +172,8 @@ struct LikelihoodChain {
 constexpr std::size_t kChainsAtOnce = 4;  // independent chains interleaved: the CPU overlaps their latencies
 
 // The costs of `count` models (at most kChainsAtOnce), each exactly as alone.
-void chains_of_likelihood(const std::vector<BlockSeries>& segments, const NoiseModel* models, std::size_t count,
-                          double tau0_s, double* costs) {
+void chains_of_likelihood(const std::vector<BlockSeries>& segments, const NoiseModel* models, std::size_t count, double tau0_s,
+                          double* costs) {
   std::array<LikelihoodChain, kChainsAtOnce> chains{};
   for (const BlockSeries& segment : segments) {
     if (segment.means.size() < 2) continue;
@@ -208,14 +208,13 @@ std::vector<double> negative_log_likelihoods(const std::vector<BlockSeries>& seg
                                              double tau0_s) {
   std::vector<double> costs(models.size());
   for (std::size_t first = 0; first < models.size(); first += kChainsAtOnce) {
-    chains_of_likelihood(segments, models.data() + first, std::min(kChainsAtOnce, models.size() - first), tau0_s,
-                         costs.data() + first);
+    chains_of_likelihood(segments, models.data() + first, std::min(kChainsAtOnce, models.size() - first), tau0_s, costs.data() + first);
   }
   return costs;
 }
 
-LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& segments, const NoiseModel& model,
-                                             double tau0_s, double confidence) {
+LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& segments, const NoiseModel& model, double tau0_s,
+                                             double confidence) {
   LikelihoodEstimate result;
   double mean_square = 0;
   double walk_per_k2 = 0;  // lag-0 variance one unit of K^2 adds, largest over the segments
@@ -272,8 +271,8 @@ LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& seg
     if (minimum == best_cost && best_cost < std::min(f1, f2)) estimate = std::exp(top - step * best);
   }
 
-  const Interval interval = unified_interval(cost, estimate, minimum, zero_cost, std::exp(top - step * (kGridPoints - 1)),
-                                             std::exp(top), confidence);
+  const Interval interval =
+      unified_interval(cost, estimate, minimum, zero_cost, std::exp(top - step * (kGridPoints - 1)), std::exp(top), confidence);
   // The estimate: the posterior mean of K under the Jeffreys prior. The MLE is biased low
   // when only a few octaves carry K (its likelihood is skewed towards large K); the Fisher
   // information of K^2 grows as K^-3 here (white noise dominating the fast part), so the
@@ -305,8 +304,7 @@ LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& seg
   return result;
 }
 
-double random_walk_cramer_rao_relative(double white_noise, double random_walk, double tau0_s, std::uint64_t samples,
-                                       bool white_known) {
+double random_walk_cramer_rao_relative(double white_noise, double random_walk, double tau0_s, std::uint64_t samples, bool white_known) {
   if (samples < 3 || !(random_walk > 0)) return kUnbounded;
   const double white = white_noise * white_noise / tau0_s;
   const double step = random_walk * random_walk * tau0_s;
@@ -322,8 +320,7 @@ double random_walk_cramer_rao_relative(double white_noise, double random_walk, d
   }
   // Fisher information (1/2) tr(S^-1 dS S^-1 dS) in the shared eigenbasis.
   walk_walk *= 0.5L, walk_white *= 0.5L, white_white *= 0.5L;
-  const long double variance_step =
-      white_known ? 1 / walk_walk : white_white / (walk_walk * white_white - walk_white * walk_white);
+  const long double variance_step = white_known ? 1 / walk_walk : white_white / (walk_walk * white_white - walk_white * walk_white);
   // K = sqrt(step / tau0): relative sd of K is half that of the step variance.
   return 0.5 * std::sqrt(static_cast<double>(variance_step)) / step;
 }

@@ -80,8 +80,6 @@ double UnifiedOrdering::critical_value(double mu_over_sigma) const {
   return d * d;
 }
 
-double unified_critical_value(double mu_over_sigma, double confidence) {
-  return UnifiedOrdering(confidence).critical_value(mu_over_sigma);
-}
+double unified_critical_value(double mu_over_sigma, double confidence) { return UnifiedOrdering(confidence).critical_value(mu_over_sigma); }
 
 }  // namespace vimu::host::allan

@@ -28,7 +28,8 @@ void clamp(const Problem& problem, const Layout& layout, Eigen::VectorXd& theta)
       theta(k + 1) = std::clamp(theta(k + 1), std::log(problem.min_oscillation_frequency), std::log(problem.max_frequency));
     }
     if (kind == TermKind::Oscillation) theta(k + 2) = std::clamp(theta(k + 2), std::log(problem.min_time), std::log(problem.max_time));
-    for (std::size_t p = 0; p < term_info(kind).parameters; ++p) theta(k + static_cast<Eigen::Index>(p)) = std::clamp(theta(k + static_cast<Eigen::Index>(p)), -200.0, 50.0);
+    for (std::size_t p = 0; p < term_info(kind).parameters; ++p)
+      theta(k + static_cast<Eigen::Index>(p)) = std::clamp(theta(k + static_cast<Eigen::Index>(p)), -200.0, 50.0);
     k += term_info(kind).parameters;
   }
 }
@@ -79,14 +80,14 @@ Eigen::MatrixXd residual_jacobian(const Problem& problem, const Layout& layout, 
       shifted.value[p] = std::exp(theta(k) + kStep);
       Eigen::VectorXd row(table.cols());
       for (Eigen::Index i = 0; i < table.cols(); ++i) {
-        row(i) = term_avar(shifted, (*problem.taus)[problem.used[static_cast<std::size_t>(i)]].cluster_size, problem.tau0, model.filter_samples);
+        row(i) =
+            term_avar(shifted, (*problem.taus)[problem.used[static_cast<std::size_t>(i)]].cluster_size, problem.tau0, model.filter_samples);
       }
       jacobian.col(k - first_free) = (table_residuals(problem, table, static_cast<Eigen::Index>(t), &row) - r) / kStep;
     }
   }
   return jacobian;
 }
-
 
 // Parameters from `first_free` on move; the others stay (a cheap screening of a new term).
 Solution levenberg_marquardt(const Problem& problem, const Layout& layout, Eigen::VectorXd theta, Eigen::Index first_free = 0) {
@@ -227,10 +228,18 @@ bool forward_step(const Problem& problem, const ModelFitOptions& options, Soluti
     if (options.finite_state_only && (kind == TermKind::BiasInstability || kind == TermKind::RateRamp)) continue;
     std::array<double, kMaxTermParameters> start{};
     switch (kind) {
-      case TermKind::BiasInstability: start[0] = std::sqrt(largest / 0.44); break;
-      case TermKind::RateRamp: start[0] = std::sqrt(2 * last.avar * 0.1) / last.tau_s; break;
-      case TermKind::RandomWalk: start[0] = std::sqrt(3 * last.avar * 0.1 / last.tau_s); break;
-      default: start[0] = std::sqrt(largest) * problem.tau0; break;
+      case TermKind::BiasInstability:
+        start[0] = std::sqrt(largest / 0.44);
+        break;
+      case TermKind::RateRamp:
+        start[0] = std::sqrt(2 * last.avar * 0.1) / last.tau_s;
+        break;
+      case TermKind::RandomWalk:
+        start[0] = std::sqrt(3 * last.avar * 0.1 / last.tau_s);
+        break;
+      default:
+        start[0] = std::sqrt(largest) * problem.tau0;
+        break;
     }
     consider(kind, start);
   }
@@ -399,8 +408,8 @@ const char* model_kind_name(ModelKind kind) { return kind == ModelKind::Textbook
 
 Model textbook_model(const FitResult& fit) {
   Model model;
-  const TermKind kinds[kNoiseTerms] = {TermKind::Quantization, TermKind::White, TermKind::BiasInstability,
-                                       TermKind::RandomWalk, TermKind::RateRamp};
+  const TermKind kinds[kNoiseTerms] = {TermKind::Quantization, TermKind::White, TermKind::BiasInstability, TermKind::RandomWalk,
+                                       TermKind::RateRamp};
   for (std::size_t j = 0; j < kNoiseTerms; ++j) {
     if (fit.model.value[j] > 0) model.terms.push_back({kinds[j], {fit.model.value[j], 0}});
   }
@@ -413,8 +422,7 @@ ModelFit fit_model(const std::vector<TauEstimate>& taus, double tau0_s, const Mo
   return finish_fit(problem, select_model(problem, options), taus, tau0_s, options);
 }
 
-ModelFit fit_structure(const std::vector<TauEstimate>& taus, double tau0_s, const Model& structure,
-                       const ModelFitOptions& options) {
+ModelFit fit_structure(const std::vector<TauEstimate>& taus, double tau0_s, const Model& structure, const ModelFitOptions& options) {
   ModelFitOptions with_rounding = options;
   Layout layout;
   layout.filter = std::max(1U, structure.filter_samples);
@@ -437,8 +445,8 @@ ModelFit textbook_fit(const FitResult& fit, double tau0_s, double rounding_lsb) 
   ModelFit out;
   out.kind = ModelKind::Textbook;
   out.valid = !fit.taus.empty();
-  const TermKind kinds[kNoiseTerms] = {TermKind::Quantization, TermKind::White, TermKind::BiasInstability,
-                                       TermKind::RandomWalk, TermKind::RateRamp};
+  const TermKind kinds[kNoiseTerms] = {TermKind::Quantization, TermKind::White, TermKind::BiasInstability, TermKind::RandomWalk,
+                                       TermKind::RateRamp};
   for (std::size_t j = 0; j < kNoiseTerms; ++j) {
     const ParameterEstimate& p = fit.parameters[j];
     if (!(p.high > 0) && !(fit.model.value[j] > 0)) continue;  // a term the fit had switched off

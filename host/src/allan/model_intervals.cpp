@@ -52,11 +52,16 @@ double spectrum_shape(const Term& term, double nu, double tau0, unsigned filter)
       const double f = std::sin(std::numbers::pi * nu * filter) / (filter * s);
       return f * f;
     }
-    case TermKind::Rounding: return 1;
-    case TermKind::Quantization: return 4 * s * s;
-    case TermKind::RandomWalk: return 1 / (4 * s * s);
-    case TermKind::BiasInstability: return 1 / nu;
-    case TermKind::RateRamp: return 1 / (nu * nu * nu);
+    case TermKind::Rounding:
+      return 1;
+    case TermKind::Quantization:
+      return 4 * s * s;
+    case TermKind::RandomWalk:
+      return 1 / (4 * s * s);
+    case TermKind::BiasInstability:
+      return 1 / nu;
+    case TermKind::RateRamp:
+      return 1 / (nu * nu * nu);
     case TermKind::GaussMarkov: {
       const double phi = std::exp(-tau0 / term.value[1]);
       return (1 - phi * phi) / (1 - 2 * phi * std::cos(2 * std::numbers::pi * nu) + phi * phi);
@@ -66,7 +71,8 @@ double spectrum_shape(const Term& term, double nu, double tau0, unsigned filter)
       auto line = [phi](double x) { return (1 - phi * phi) / (1 - 2 * phi * std::cos(2 * std::numbers::pi * x) + phi * phi); };
       return (line(nu - f) + line(nu + f)) / 2;
     }
-    case TermKind::Sinusoid: break;
+    case TermKind::Sinusoid:
+      break;
   }
   return 0;
 }
@@ -136,7 +142,8 @@ Eigen::MatrixXd log_avar_correlation(const Problem& problem, const Model& model)
   for (std::size_t k = 0; k < grid; ++k) {
     const double nu = low * std::exp((static_cast<double>(k) + 0.5) * step), cell = nu * step;
     double spectrum = 0;
-    for (std::size_t t = 0; t < model.terms.size(); ++t) spectrum += level[t] * spectrum_shape(model.terms[t], nu, problem.tau0, model.filter_samples);
+    for (std::size_t t = 0; t < model.terms.size(); ++t)
+      spectrum += level[t] * spectrum_shape(model.terms[t], nu, problem.tau0, model.filter_samples);
     const auto kk = static_cast<Eigen::Index>(k);
     weight(kk) = spectrum * spectrum * cell;
     for (std::size_t i = 0; i < n; ++i) {
@@ -191,9 +198,8 @@ void add_realization_covariance(const Problem& problem, const Model& model, Eige
 
 // A parameter the curve does not feel (at a limit, or a term too small to matter) has no
 // interval from derivatives; its bound is where the octave taus begin to exclude it.
-double scan_bound(const Problem& problem, const Solution& solution, const std::vector<std::size_t>& octave,
-                  const Eigen::VectorXd& fitted, const std::vector<double>& variance, double f2, double confidence,
-                  Eigen::Index k) {
+double scan_bound(const Problem& problem, const Solution& solution, const std::vector<std::size_t>& octave, const Eigen::VectorXd& fitted,
+                  const std::vector<double>& variance, double f2, double confidence, Eigen::Index k) {
   const double z2 = chi_squared_quantile(confidence, 1.0);
   auto excluded = [&](double log_value) {
     Eigen::VectorXd theta = solution.theta;

@@ -17,7 +17,7 @@ namespace vimu::host::allan {
 // Named, not anonymous: CovarianceCache::Tables (external linkage) holds LagTables.
 namespace lag_tables {
 
-constexpr std::size_t kLagSamples = 256;   // lags evaluated per covariance sum (exact below this)
+constexpr std::size_t kLagSamples = 256;  // lags evaluated per covariance sum (exact below this)
 constexpr double kEigenvalueFloor = 1e-6;
 
 // A piecewise-linear function on the integers: value alpha + beta u on [begin, end).
@@ -68,10 +68,10 @@ LevelKernels level_kernels(std::uint64_t cluster_size) {
 
 // Covariance of d at two levels at lag h under the model (y units, theta in y * samples).
 struct CovarianceModel {
-  long double white_variance;   // N^2 / tau0: per-sample variance of white y
-  long double walk_step;        // K^2 tau0: variance of one random-walk step
-  long double angle_variance;   // Q^2 / tau0^2
-  long double flicker;          // (2 ln 2 / pi) B^2: its AVAR level
+  long double white_variance;  // N^2 / tau0: per-sample variance of white y
+  long double walk_step;       // K^2 tau0: variance of one random-walk step
+  long double angle_variance;  // Q^2 / tau0^2
+  long double flicker;         // (2 ln 2 / pi) B^2: its AVAR level
   long double cov(const LevelKernels& a, const LevelKernels& b, long double h) const {
     return cov(a.m, b.m, cross(a.white, b.white, h), cross(a.tent, b.tent, h), cross(a.angle, b.angle, h));
   }
@@ -91,8 +91,8 @@ struct CovarianceModel {
 
 CovarianceModel covariance_model(const NoiseModel& model, double tau0) {
   const auto& v = model.value;
-  return {v[kWhite] * v[kWhite] / tau0, v[kRandomWalk] * v[kRandomWalk] * tau0,
-          v[kQuantization] * v[kQuantization] / (tau0 * tau0), kFlickerAvarFactor * v[kBiasInstability] * v[kBiasInstability]};
+  return {v[kWhite] * v[kWhite] / tau0, v[kRandomWalk] * v[kRandomWalk] * tau0, v[kQuantization] * v[kQuantization] / (tau0 * tau0),
+          kFlickerAvarFactor * v[kBiasInstability] * v[kBiasInstability]};
 }
 
 // sum over lags h in step Z (|h| within the kernels' support) of weight(h) * c(h)^2, by
@@ -144,9 +144,7 @@ const char* random_walk_method_name(RandomWalkMethod method) {
   return method == RandomWalkMethod::BlockLikelihood ? "block likelihood" : "variance-domain GLS";
 }
 
-std::array<double, kNoiseTerms> noise_basis(double tau) {
-  return {3 / (tau * tau), 1 / tau, kFlickerAvarFactor, tau / 3, tau * tau / 2};
-}
+std::array<double, kNoiseTerms> noise_basis(double tau) { return {3 / (tau * tau), 1 / tau, kFlickerAvarFactor, tau / 3, tau * tau / 2}; }
 
 double NoiseModel::avar(double tau_s) const {
   const auto basis = noise_basis(tau_s);
@@ -208,8 +206,8 @@ LagTable own_lag_table(const LevelKernels& k, const TauEstimate& t) {
   return lag_table(k, k, step, [&](long double h) { return std::max<long double>(0, terms - std::fabs(h) / step); });
 }
 
-std::shared_ptr<const CovarianceCache::Tables> make_tables(const std::vector<TauEstimate>& taus,
-                                                           const std::vector<LevelKernels>& kernels, bool pairs) {
+std::shared_ptr<const CovarianceCache::Tables> make_tables(const std::vector<TauEstimate>& taus, const std::vector<LevelKernels>& kernels,
+                                                           bool pairs) {
   auto tables = std::make_shared<CovarianceCache::Tables>();
   tables->n = taus.size();
   for (std::size_t i = 0; i < tables->n; ++i) {
@@ -247,8 +245,8 @@ std::shared_ptr<const CovarianceCache::Tables> tables_for(CovarianceCache* cache
   return cache != nullptr ? cache->tables(taus, pairs) : make_tables(taus, kernels, pairs);
 }
 
-void attach_intervals(std::vector<TauEstimate>& taus, const std::vector<LevelKernels>& kernels,
-                      const CovarianceModel& model, double confidence, const CovarianceCache::Tables& own) {
+void attach_intervals(std::vector<TauEstimate>& taus, const std::vector<LevelKernels>& kernels, const CovarianceModel& model,
+                      double confidence, const CovarianceCache::Tables& own) {
   const double alpha = 1 - confidence;
   for (std::size_t i = 0; i < taus.size(); ++i) {
     TauEstimate& t = taus[i];
@@ -277,13 +275,13 @@ struct SubsetSolution {
   bool valid = false;
   std::array<double, kNoiseTerms> theta{};  // squared parameters
   double residual = std::numeric_limits<double>::infinity();
-  Eigen::MatrixXd covariance;               // of theta over the subset's terms
+  Eigen::MatrixXd covariance;  // of theta over the subset's terms
   std::vector<std::size_t> terms;
 };
 
 // Least squares over one subset of terms in whitened coordinates (columns rescaled).
-SubsetSolution solve_subset(const Eigen::MatrixXd& design, const Eigen::VectorXd& target,
-                            const std::vector<std::size_t>& terms, bool require_positive) {
+SubsetSolution solve_subset(const Eigen::MatrixXd& design, const Eigen::VectorXd& target, const std::vector<std::size_t>& terms,
+                            bool require_positive) {
   SubsetSolution s;
   s.terms = terms;
   const auto k = static_cast<Eigen::Index>(terms.size());
@@ -329,8 +327,8 @@ std::shared_ptr<const CovarianceCache::Tables> CovarianceCache::tables(const std
   return slot;
 }
 
-std::vector<TauEstimate> tau_estimates(const std::vector<LevelEstimate>& levels, double tau0_s, double scale,
-                                       const NoiseModel& model, double confidence, CovarianceCache* cache) {
+std::vector<TauEstimate> tau_estimates(const std::vector<LevelEstimate>& levels, double tau0_s, double scale, const NoiseModel& model,
+                                       double confidence, CovarianceCache* cache) {
   Prepared p = prepare(levels, tau0_s, scale);
   const auto own = tables_for(cache, p.taus, p.kernels, false);
   attach_intervals(p.taus, p.kernels, covariance_model(model, tau0_s), confidence, *own);
@@ -341,16 +339,16 @@ namespace {
 
 // The variance-domain fit; the per-tau intervals under its model are left to the caller (false:
 // no fit was possible, result.taus are the bare estimates).
-bool fit_variance_domain(const std::vector<LevelEstimate>& levels, double tau0_s, double scale,
-                         const FitOptions& options, FitResult& result) {
+bool fit_variance_domain(const std::vector<LevelEstimate>& levels, double tau0_s, double scale, const FitOptions& options,
+                         FitResult& result) {
   // The fit uses a few cluster sizes per octave: denser levels add little information and
   // make the covariance matrix nearly singular.
   std::vector<LevelEstimate> selected;
   for (const LevelEstimate& level : levels) {
     const double position = std::log2(static_cast<double>(level.cluster_size)) * options.fit_levels_per_octave;
     if (std::fabs(position - std::round(position)) < 0.5 / 8 || level.cluster_size == 1) {
-      if (selected.empty() || std::round(std::log2(static_cast<double>(selected.back().cluster_size)) *
-                                         options.fit_levels_per_octave) != std::round(position)) {
+      if (selected.empty() || std::round(std::log2(static_cast<double>(selected.back().cluster_size)) * options.fit_levels_per_octave) !=
+                                  std::round(position)) {
         selected.push_back(level);
       }
     }
@@ -428,8 +426,8 @@ bool fit_variance_domain(const std::vector<LevelEstimate>& levels, double tau0_s
       const SubsetSolution s = solve_subset(design, target, terms, false);
       if (s.valid) {
         theta = s.theta[j];
-        sigma = std::sqrt(std::max(0.0, s.covariance(static_cast<Eigen::Index>(terms.size() - 1),
-                                                      static_cast<Eigen::Index>(terms.size() - 1))));
+        sigma = std::sqrt(
+            std::max(0.0, s.covariance(static_cast<Eigen::Index>(terms.size() - 1), static_cast<Eigen::Index>(terms.size() - 1))));
       }
     }
     out.identified = in_best != best.terms.end() && theta - quantile * sigma > 0;
@@ -444,8 +442,7 @@ bool fit_variance_domain(const std::vector<LevelEstimate>& levels, double tau0_s
 
 }  // namespace
 
-FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_s, double scale,
-                          const FitOptions& options) {
+FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_s, double scale, const FitOptions& options) {
   FitResult result;
   if (fit_variance_domain(levels, tau0_s, scale, options, result)) {
     result.taus = tau_estimates(levels, tau0_s, scale, result.model, options.confidence, options.covariance_cache);
@@ -453,8 +450,8 @@ FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_
   return result;
 }
 
-FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, const std::vector<BlockSeries>& segments,
-                          double tau0_s, double scale, const FitOptions& options) {
+FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, const std::vector<BlockSeries>& segments, double tau0_s, double scale,
+                          const FitOptions& options) {
   FitResult result;
   if (!fit_variance_domain(levels, tau0_s, scale, options, result)) return result;
   // The intervals per tau under the final model (once: the refinement may change it).
@@ -463,8 +460,8 @@ FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, const std::v
     return r;
   };
   const auto& p = result.parameters;
-  const bool slow_terms_absent = (!options.enabled[kBiasInstability] || !p[kBiasInstability].identified) &&
-                                 (!options.enabled[kRateRamp] || !p[kRateRamp].identified);
+  const bool slow_terms_absent =
+      (!options.enabled[kBiasInstability] || !p[kBiasInstability].identified) && (!options.enabled[kRateRamp] || !p[kRateRamp].identified);
   if (!options.refine_random_walk || !options.enabled[kRandomWalk] ||
       !(result.model.value[kWhite] > 0 || result.model.value[kQuantization] > 0) ||  // no fit, or no fast noise
       (!slow_terms_absent && p[kRandomWalk].identified)) {  // B or R beside an identified K: nothing to refine or bound
@@ -492,8 +489,8 @@ LineMethodResult fixed_slope_line_method(const std::vector<TauEstimate>& taus) {
   double best_white = std::numeric_limits<double>::infinity();
   double best_walk = std::numeric_limits<double>::infinity();
   for (std::size_t i = 1; i + 1 < taus.size(); ++i) {
-    const double slope = (std::log(taus[i + 1].adev()) - std::log(taus[i - 1].adev())) /
-                         (std::log(taus[i + 1].tau_s) - std::log(taus[i - 1].tau_s));
+    const double slope =
+        (std::log(taus[i + 1].adev()) - std::log(taus[i - 1].adev())) / (std::log(taus[i + 1].tau_s) - std::log(taus[i - 1].tau_s));
     if (std::fabs(slope + 0.5) < best_white) {
       best_white = std::fabs(slope + 0.5);
       r.white_noise = taus[i].adev() * std::sqrt(taus[i].tau_s);  // line adev = N / sqrt(tau), at 1 s

@@ -8,7 +8,6 @@
 namespace vimu::host::allan {
 namespace {
 
-
 const TermInfo kTerms[kTermKinds] = {
     {TermKind::Quantization, "quantization", 1, {"value", nullptr, nullptr}, true},
     {TermKind::White, "white_noise", 1, {"value", nullptr, nullptr}, true},
@@ -23,22 +22,21 @@ const TermInfo kTerms[kTermKinds] = {
 static_assert(sizeof(kTerms) / sizeof(kTerms[0]) == kTermKinds);
 
 // 4 V(m) - V(2m) for AR(1) of unit variance, phi = exp(-x): closed form, or its series when
-// m x is small (the series in x with exact polynomial moments). The closed form cancels twice (about 1/(m x)^2 of its rounding survives), so
-// it runs in long double below m x = 1e-2: 1e-11 relative or better where the series stops (m x = 1e-4).
+// m x is small (the series in x with exact polynomial moments). The closed form cancels twice (about 1/(m x)^2 of its rounding survives),
+// so it runs in long double below m x = 1e-2: 1e-11 relative or better where the series stops (m x = 1e-4).
 double ar1_second_difference(double m, double x) {
   const double a = m * x;
   if (a < 1e-4) {
     // sum_k (-x)^k / k! * sum_ij w_i w_j |i - j|^k, the moments being polynomials in m; the
     // first omitted term is (m x)^3 of the first.
     const double m2 = m * m, m4 = m2 * m2;
-    return x * m * (4 * m2 + 2) / 3 - x * x * m4 + x * x * x * m * (21 * m4 - 5 * m2 - 1) / 45 -
-           x * x * x * x * m4 * (2 * m2 - 1) / 12;
+    return x * m * (4 * m2 + 2) / 3 - x * x * m4 + x * x * x * m * (21 * m4 - 5 * m2 - 1) / 45 - x * x * x * x * m4 * (2 * m2 - 1) / 12;
   }
   auto second_difference = [m, x](auto real) {
     using Real = decltype(real);
     const Real xl = x;
-    auto v = [xl](Real n) {  // variance of a sum of n unit-variance AR(1) samples
-      const Real d = -std::expm1(-xl);        // 1 - phi
+    auto v = [xl](Real n) {                     // variance of a sum of n unit-variance AR(1) samples
+      const Real d = -std::expm1(-xl);          // 1 - phi
       const Real big_d = -std::expm1(-n * xl);  // 1 - phi^n
       return (n * d * (2 - d) - 2 * (1 - d) * big_d) / (d * d);
     };
@@ -98,15 +96,23 @@ double term_avar(const Term& term, std::uint64_t m_samples, double tau0_s, unsig
   const double a = term.value[0], b = term.value[1];
   double avar = 0;
   switch (term.kind) {
-    case TermKind::Quantization: avar = 3 * a * a / (tau * tau); break;
+    case TermKind::Quantization:
+      avar = 3 * a * a / (tau * tau);
+      break;
     case TermKind::White: {
       const unsigned length = std::max(1U, filter_samples);
       avar = a * a / tau0 * moving_average_second_difference(m, length) / (2 * m * m);
       break;
     }
-    case TermKind::BiasInstability: avar = kFlickerAvarFactor * a * a; break;
-    case TermKind::RandomWalk: avar = a * a * tau0 * (2 * m * m + 1) / (6 * m); break;
-    case TermKind::RateRamp: avar = a * a * tau * tau / 2; break;
+    case TermKind::BiasInstability:
+      avar = kFlickerAvarFactor * a * a;
+      break;
+    case TermKind::RandomWalk:
+      avar = a * a * tau0 * (2 * m * m + 1) / (6 * m);
+      break;
+    case TermKind::RateRamp:
+      avar = a * a * tau * tau / 2;
+      break;
     case TermKind::GaussMarkov:
       if (b > 0) avar = a * a * ar1_second_difference(m, tau0 / b) / (2 * m * m);
       break;
@@ -124,7 +130,9 @@ double term_avar(const Term& term, std::uint64_t m_samples, double tau0_s, unsig
                         : a * a * turning_ar1_second_difference(m, std::exp(-tau0 / time), omega) / (2 * m * m);
       break;
     }
-    case TermKind::Rounding: avar = a * a / 12 / m; break;
+    case TermKind::Rounding:
+      avar = a * a / 12 / m;
+      break;
   }
   return static_cast<double>(avar);
 }

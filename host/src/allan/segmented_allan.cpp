@@ -39,8 +39,12 @@ void merge_levels(std::vector<LevelEstimate>& into, const std::vector<LevelEstim
 }
 
 SegmentedAllan::SegmentedAllan(std::size_t channels, EstimatorOptions options)
-    : channels_(channels), options_(options), estimators_(channels, StreamingAllan(options)), buffers_(channels),
-      merged_(channels), kept_(channels) {
+    : channels_(channels),
+      options_(options),
+      estimators_(channels, StreamingAllan(options)),
+      buffers_(channels),
+      merged_(channels),
+      kept_(channels) {
   for (auto& b : buffers_) b.reserve(kBuffer);
 }
 
@@ -84,8 +88,7 @@ std::vector<BlockSeries> SegmentedAllan::blocks(std::size_t channel, double scal
 std::size_t SegmentedAllan::state_bytes() const {
   std::size_t bytes = sizeof(*this);
   for (std::size_t c = 0; c < channels_; ++c) {
-    bytes += estimators_[c].state_bytes() + buffers_[c].capacity() * sizeof(std::int64_t) +
-             merged_[c].capacity() * sizeof(LevelEstimate);
+    bytes += estimators_[c].state_bytes() + buffers_[c].capacity() * sizeof(std::int64_t) + merged_[c].capacity() * sizeof(LevelEstimate);
     for (const auto& s : kept_[c]) bytes += s.means.capacity() * sizeof(double);
   }
   return bytes;

@@ -33,8 +33,8 @@ NarrowSum narrow_sum_of_squares(const std::int64_t* theta, std::uint64_t m, std:
   // theta[i] is theta at t = from + i; theta[i - m] and theta[i - 2m] precede it.
   std::uint64_t sum = 0, bits = 0;
   for (std::uint64_t i = 0; i < count; ++i) {
-    const std::uint64_t d = static_cast<std::uint64_t>(theta[i]) - 2 * static_cast<std::uint64_t>(theta[i - m]) +
-                            static_cast<std::uint64_t>(theta[i - 2 * m]);
+    const std::uint64_t d =
+        static_cast<std::uint64_t>(theta[i]) - 2 * static_cast<std::uint64_t>(theta[i - m]) + static_cast<std::uint64_t>(theta[i - 2 * m]);
     bits |= d + kNarrowLimit;
     const auto narrow = static_cast<std::int64_t>(static_cast<std::int32_t>(d));
     sum += static_cast<std::uint64_t>(narrow * narrow);
@@ -54,8 +54,8 @@ VIMU_VECTOR_CLONES
 SplitSum split_sum_of_squares(const std::int64_t* theta, std::uint64_t m, std::uint64_t count) {
   std::uint64_t high = 0, cross = 0, low = 0, bits = 0;
   for (std::uint64_t i = 0; i < count; ++i) {
-    const std::uint64_t d = static_cast<std::uint64_t>(theta[i]) - 2 * static_cast<std::uint64_t>(theta[i - m]) +
-                            static_cast<std::uint64_t>(theta[i - 2 * m]);
+    const std::uint64_t d =
+        static_cast<std::uint64_t>(theta[i]) - 2 * static_cast<std::uint64_t>(theta[i - m]) + static_cast<std::uint64_t>(theta[i - 2 * m]);
     const auto sign = static_cast<std::uint64_t>(static_cast<std::int64_t>(d) >> 63);
     const std::uint64_t magnitude = (d ^ sign) - sign;
     bits |= magnitude;
@@ -82,8 +82,7 @@ Unsigned128 wide_sum_of_squares(const std::int64_t* theta, std::uint64_t m, std:
 
 // The sum by the cheapest exact path, starting from the one that last sufficed (`path`: 0
 // narrow, 1 split, 2 wide) and trying the narrow one again every 64 calls.
-Unsigned128 sum_of_squares(const std::int64_t* theta, std::uint64_t m, std::uint64_t count, unsigned char& path,
-                           unsigned char& calls) {
+Unsigned128 sum_of_squares(const std::int64_t* theta, std::uint64_t m, std::uint64_t count, unsigned char& path, unsigned char& calls) {
   if (++calls % 64 == 0) path = 0;
   if (path == 0) {
     const NarrowSum narrow = narrow_sum_of_squares(theta, m, count);

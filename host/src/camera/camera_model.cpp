@@ -62,20 +62,19 @@ const std::vector<CameraModel>& euroc_cameras() {
   static const std::vector<CameraModel> cameras = [] {
     // The EuRoC MAV dataset's mav0/cam0 and cam1 sensor.yaml (T_BS, intrinsics, distortion).
     Eigen::Matrix4d t0;
-    t0 << 0.0148655429818, -0.999880929698, 0.00414029679422, -0.0216401454975, 0.999557249008, 0.0149672133247,
-        0.025715529948, -0.064676986768, -0.0257744366974, 0.00375618835797, 0.999660727178, 0.00981073058949, 0, 0, 0, 1;
+    t0 << 0.0148655429818, -0.999880929698, 0.00414029679422, -0.0216401454975, 0.999557249008, 0.0149672133247, 0.025715529948,
+        -0.064676986768, -0.0257744366974, 0.00375618835797, 0.999660727178, 0.00981073058949, 0, 0, 0, 1;
     Eigen::Matrix4d t1;
-    t1 << 0.0125552670891, -0.999755099723, 0.0182237714554, -0.0198435579556, 0.999598781151, 0.0130119051815,
-        0.0251588363115, 0.0453689425024, -0.0253898008918, 0.0179005838253, 0.999517347078, 0.00786212447038, 0, 0, 0, 1;
+    t1 << 0.0125552670891, -0.999755099723, 0.0182237714554, -0.0198435579556, 0.999598781151, 0.0130119051815, 0.0251588363115,
+        0.0453689425024, -0.0253898008918, 0.0179005838253, 0.999517347078, 0.00786212447038, 0, 0, 0, 1;
     // The published rotations are orthonormal to ~1e-9; re-orthonormalize so T_BC is rigid.
     for (Eigen::Matrix4d* t : {&t0, &t1}) {
       t->topLeftCorner<3, 3>() = Eigen::Quaterniond(Eigen::Matrix3d(t->topLeftCorner<3, 3>())).normalized().toRotationMatrix();
     }
-    return std::vector<CameraModel>{
-        make("cam0", 752, 480, {458.654, 457.296, 367.215, 248.375}, Distortion::RadialTangential,
-             {-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05}, t0),
-        make("cam1", 752, 480, {457.587, 456.134, 379.999, 255.238}, Distortion::RadialTangential,
-             {-0.28368365, 0.07451284, -0.00010473, -3.55590700e-05}, t1)};
+    return std::vector<CameraModel>{make("cam0", 752, 480, {458.654, 457.296, 367.215, 248.375}, Distortion::RadialTangential,
+                                         {-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05}, t0),
+                                    make("cam1", 752, 480, {457.587, 456.134, 379.999, 255.238}, Distortion::RadialTangential,
+                                         {-0.28368365, 0.07451284, -0.00010473, -3.55590700e-05}, t1)};
   }();
   return cameras;
 }
@@ -89,9 +88,12 @@ constexpr CameraProfile kProfiles[] = {
 
 std::string_view distortion_name(Distortion distortion) {
   switch (distortion) {
-    case Distortion::None: return "none";
-    case Distortion::RadialTangential: return "radial-tangential";
-    case Distortion::Equidistant: return "equidistant";
+    case Distortion::None:
+      return "none";
+    case Distortion::RadialTangential:
+      return "radial-tangential";
+    case Distortion::Equidistant:
+      return "equidistant";
   }
   return "none";
 }
@@ -111,8 +113,7 @@ std::string finish_model(CameraModel& m) {
   }
   if (!std::isfinite(m.time_offset_s) || std::fabs(m.time_offset_s) > 1.0) return "the time offset must be within 1 s";
   const Eigen::Matrix3d r = m.body_to_camera.linear();
-  if (!m.body_to_camera.matrix().allFinite() || (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
-      r.determinant() < 0) {
+  if (!m.body_to_camera.matrix().allFinite() || (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0) {
     return "T_BC must be a rigid transform (a rotation matrix and a translation)";
   }
   m.max_valid_radius = one_to_one_limit(m);
@@ -125,7 +126,8 @@ Eigen::Vector2d distort(const CameraModel& m, const Eigen::Vector2d& n) {
   const double x = n.x(), y = n.y();
   const double r2 = x * x + y * y;
   switch (m.distortion) {
-    case Distortion::None: return n;
+    case Distortion::None:
+      return n;
     case Distortion::RadialTangential: {
       const double radial = 1 + r2 * (k[0] + r2 * k[1]);
       return {x * radial + 2 * k[2] * x * y + k[3] * (r2 + 2 * x * x), y * radial + k[2] * (r2 + 2 * y * y) + 2 * k[3] * x * y};

@@ -11,12 +11,11 @@ namespace {
 // vio_data_simulation's house_model/house.txt: a 10 x 10 m house, walls 6.5 m, a ridge at
 // 10 m, a door and a window on the x = 0 wall (segment end points, x0 y0 z0 x1 y1 z1).
 constexpr std::array<std::array<double, 6>, 23> kHouseSegments{{
-    {0, 0, 0, 0, 0, 6.5},   {10, 0, 0, 10, 0, 6.5},  {10, 10, 0, 10, 10, 6.5}, {0, 10, 0, 0, 10, 6.5},
-    {0, 0, 0, 10, 0, 0},    {10, 0, 0, 10, 10, 0},   {10, 10, 0, 0, 10, 0},    {0, 10, 0, 0, 0, 0},
-    {0, 0, 6.5, 0, 5, 10},  {0, 5, 10, 0, 10, 6.5},  {10, 0, 6.5, 10, 5, 10},  {10, 5, 10, 10, 10, 6.5},
-    {0, 5, 10, 10, 5, 10},  {0, 0, 6.5, 10, 0, 6.5}, {0, 10, 6.5, 10, 10, 6.5}, {0, 6, 0, 0, 8, 0},
-    {0, 8, 0, 0, 8, 5},     {0, 8, 5, 0, 6, 5},      {0, 6, 5, 0, 6, 0},       {0, 2, 2.5, 0, 4, 2.5},
-    {0, 4, 2.5, 0, 4, 5},   {0, 4, 5, 0, 2, 5},      {0, 2, 5, 0, 2, 2.5},
+    {0, 0, 0, 0, 0, 6.5},    {10, 0, 0, 10, 0, 6.5},   {10, 10, 0, 10, 10, 6.5}, {0, 10, 0, 0, 10, 6.5},  {0, 0, 0, 10, 0, 0},
+    {10, 0, 0, 10, 10, 0},   {10, 10, 0, 0, 10, 0},    {0, 10, 0, 0, 0, 0},      {0, 0, 6.5, 0, 5, 10},   {0, 5, 10, 0, 10, 6.5},
+    {10, 0, 6.5, 10, 5, 10}, {10, 5, 10, 10, 10, 6.5}, {0, 5, 10, 10, 5, 10},    {0, 0, 6.5, 10, 0, 6.5}, {0, 10, 6.5, 10, 10, 6.5},
+    {0, 6, 0, 0, 8, 0},      {0, 8, 0, 0, 8, 5},       {0, 8, 5, 0, 6, 5},       {0, 6, 5, 0, 6, 0},      {0, 2, 2.5, 0, 4, 2.5},
+    {0, 4, 2.5, 0, 4, 5},    {0, 4, 5, 0, 2, 5},       {0, 2, 5, 0, 2, 2.5},
 }};
 
 std::uint32_t index_of(std::vector<Landmark>& points, const Eigen::Vector3d& p) {
@@ -90,7 +89,8 @@ void texture_patches(LandmarkWorld& world) {
       if (l.patch != static_cast<std::int32_t>(index)) continue;
       const Eigen::Vector3d d = l.position_m - p.origin_m;
       const double i = d.dot(step_a) / step_a.squaredNorm(), j = d.dot(step_b) / step_b.squaredNorm();
-      if (std::fabs(i - std::round(i)) < 1e-6 && std::fabs(j - std::round(j)) < 1e-6) detail.clear_corners.emplace_back(std::llround(i), std::llround(j));
+      if (std::fabs(i - std::round(i)) < 1e-6 && std::fabs(j - std::round(j)) < 1e-6)
+        detail.clear_corners.emplace_back(std::llround(i), std::llround(j));
     }
     world.textures.emplace_back(p.texture_seed, p.edge_a_m.norm() / world.texture_cell_m, p.edge_b_m.norm() / world.texture_cell_m, detail);
   }
@@ -121,8 +121,8 @@ void add_corner_landmarks(LandmarkWorld& world, std::size_t patch_index, double 
   for (const auto& [i, j] : strong) {
     if (!(unit(random) < probability)) continue;
     const auto id = static_cast<std::uint32_t>(world.landmarks.size());
-    world.landmarks.push_back({id, patch.origin_m + static_cast<double>(i) * step_a + static_cast<double>(j) * step_b,
-                               static_cast<std::int32_t>(patch_index)});
+    world.landmarks.push_back(
+        {id, patch.origin_m + static_cast<double>(i) * step_a + static_cast<double>(j) * step_b, static_cast<std::int32_t>(patch_index)});
   }
 }
 
@@ -134,8 +134,7 @@ LandmarkWorld room_world(const Eigen::AlignedBox3d& extent, const RoomOptions& o
   const double wall = std::max(o.wall_clearance_m, travel_m);
   const Eigen::Vector3d low = extent.min() - Eigen::Vector3d(wall, wall, std::max(o.floor_clearance_m, travel_m));
   const double top = extent.max().z() + std::max(o.ceiling_clearance_m, travel_m);
-  const Eigen::Vector3d size(extent.max().x() + wall - low.x(), extent.max().y() + wall - low.y(),
-                             std::max(o.min_height_m, top - low.z()));
+  const Eigen::Vector3d size(extent.max().x() + wall - low.x(), extent.max().y() + wall - low.y(), std::max(o.min_height_m, top - low.z()));
   const Eigen::Vector3d ex(size.x(), 0, 0), ey(0, size.y(), 0), ez(0, 0, size.z());
   // Every face's normal points into the room (edge_a x edge_b); each its own texture seed.
   const auto seed = static_cast<std::uint32_t>(o.seed * 8);

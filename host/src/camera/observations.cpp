@@ -2,8 +2,8 @@
 
 namespace vimu::host::camera {
 
-std::vector<Observation> observe(const CameraModel& camera, const LandmarkWorld& world,
-                                 const Eigen::Isometry3d& world_to_camera, const VisibilityRules& rules) {
+std::vector<Observation> observe(const CameraModel& camera, const LandmarkWorld& world, const Eigen::Isometry3d& world_to_camera,
+                                 const VisibilityRules& rules) {
   std::vector<Observation> seen;
   const Eigen::Vector3d centre_w = world_to_camera.inverse().translation();
   for (const Landmark& landmark : world.landmarks) {
@@ -11,8 +11,7 @@ std::vector<Observation> observe(const CameraModel& camera, const LandmarkWorld&
     if (!p || p->depth_m < rules.min_depth_m || p->depth_m > rules.max_depth_m) continue;
     if (rules.field_of_view && !in_image(camera, p->pixel)) continue;
     const Eigen::Vector3d to_camera = centre_w - landmark.position_m;
-    if (rules.facing && landmark.patch >= 0 &&
-        !(to_camera.dot(world.patches[static_cast<std::size_t>(landmark.patch)].normal()) > 0)) {
+    if (rules.facing && landmark.patch >= 0 && !(to_camera.dot(world.patches[static_cast<std::size_t>(landmark.patch)].normal()) > 0)) {
       continue;
     }
     if (rules.occlusion) {

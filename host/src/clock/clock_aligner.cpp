@@ -11,7 +11,9 @@ namespace {
 constexpr double kStudentT975[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
                                    2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
                                    2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
-double student_t975(std::size_t dof) { return dof == 0 ? std::numeric_limits<double>::infinity() : dof <= 30 ? kStudentT975[dof - 1] : 1.96 + 2.4 / static_cast<double>(dof); }
+double student_t975(std::size_t dof) {
+  return dof == 0 ? std::numeric_limits<double>::infinity() : dof <= 30 ? kStudentT975[dof - 1] : 1.96 + 2.4 / static_cast<double>(dof);
+}
 
 template <std::size_t N>
 double median_of(std::array<double, N>& values, std::size_t n) {

@@ -10,8 +10,7 @@ HostDaemon::HostDaemon(DaemonSettings settings)
       receiver_(settings_.receiver, [this](const ImuSample& sample) { on_sample(sample); }),
       alarm_set_(settings_.alarms) {
   if (settings_.frame_log_line && !settings_.pipeline.log_dir.empty()) {
-    frames_log_ = std::make_unique<logging::DurableLog>(settings_.pipeline.log_dir + "/frames.log",
-                                                        settings_.pipeline.sync_interval_ns);
+    frames_log_ = std::make_unique<logging::DurableLog>(settings_.pipeline.log_dir + "/frames.log", settings_.pipeline.sync_interval_ns);
   }
 }
 
@@ -146,7 +145,8 @@ NodeStatus HostDaemon::node_status(std::uint8_t node, double interval_s) const {
   n.outside_reference = motion.outside_reference;
   for (std::size_t channel = 0; channel < kChannels; ++channel) n.noise[channel] = p.noise().channel_noise(channel);
   // Noise is known after the first fit, or once the differences identify a white noise.
-  n.noise_fitted = p.noise().fitted() || std::any_of(n.noise.begin(), n.noise.end(), [](const ChannelNoise& noise) { return noise.white.identified; });
+  n.noise_fitted =
+      p.noise().fitted() || std::any_of(n.noise.begin(), n.noise.end(), [](const ChannelNoise& noise) { return noise.white.identified; });
   return n;
 }
 

@@ -21,8 +21,7 @@ NodePipeline::NodePipeline(std::uint8_t node, const PipelineSettings& settings, 
   if (settings_.log_dir.empty()) return;
   imu_csv_ = std::make_unique<logging::DurableLog>(settings_.log_dir + "/imu" + index + ".csv", settings_.sync_interval_ns);
   imu_csv_->append(trajectory::kEurocImuHeader);
-  trajectory_ =
-      std::make_unique<logging::DurableLog>(settings_.log_dir + "/trajectory" + index + ".tum", settings_.sync_interval_ns);
+  trajectory_ = std::make_unique<logging::DurableLog>(settings_.log_dir + "/trajectory" + index + ".tum", settings_.sync_interval_ns);
   std::string header = "# timestamp tx ty tz qx qy qz qw (";
   header += integration::method_name(settings_.method);
   if (settings_.initial_state) {
@@ -36,8 +35,10 @@ NodePipeline::NodePipeline(std::uint8_t node, const PipelineSettings& settings, 
   trajectory_->append(header);
   if (!settings_.reference) return;
   truth_ = std::make_unique<logging::DurableLog>(settings_.log_dir + "/truth" + index + ".tum", settings_.sync_interval_ns);
-  truth_->append("# timestamp tx ty tz qx qy qz qw (the reference at each sample's sensor time, stamped with the sample's aligned "
-                 "host time: trajectory" + index + ".tum's time base)\n");
+  truth_->append(
+      "# timestamp tx ty tz qx qy qz qw (the reference at each sample's sensor time, stamped with the sample's aligned "
+      "host time: trajectory" +
+      index + ".tum's time base)\n");
 }
 
 void NodePipeline::start_integration(const ImuSample& s) {
@@ -69,8 +70,8 @@ void NodePipeline::add(const ImuSample& s) {
   latency_.add(s.receive_time_ns - s.host_time_ns);
   if (imu_csv_) imu_csv_->append(trajectory::euroc_imu_line(s.host_time_ns, s.gyro_rad_s, s.accel_m_s2));
   if (settings_.bag) settings_.bag->imu(bag_imu_, s.host_time_ns, s.gyro_rad_s, s.accel_m_s2);
-  noise_.add({s.gyro_rad_s.x(), s.gyro_rad_s.y(), s.gyro_rad_s.z(), s.accel_m_s2.x(), s.accel_m_s2.y(), s.accel_m_s2.z()},
-             s.sensor_time_ns, s.epoch);
+  noise_.add({s.gyro_rad_s.x(), s.gyro_rad_s.y(), s.gyro_rad_s.z(), s.accel_m_s2.x(), s.accel_m_s2.y(), s.accel_m_s2.z()}, s.sensor_time_ns,
+             s.epoch);
   if (truth_ && settings_.reference->covers(s.sensor_time_ns)) {
     const spline::PoseStamp pose = settings_.reference->pose(s.sensor_time_ns);
     truth_->append(trajectory::tum_line(s.host_time_ns, pose.position_m, pose.orientation));

@@ -26,8 +26,9 @@ NoiseMonitor::NoiseMonitor(Quanta quanta, double rate_hz, std::shared_ptr<motion
       rate_hz_(rate_hz > 0 ? rate_hz : 200),
       reference_(std::move(reference)),
       allan_(kChannels),
-      detector_(kChannels, rate_hz_, {}, motion::StillOptions{detect && reference_ == nullptr},
-                [this](const std::int64_t* v, std::uint64_t) { allan_.push(v); }, [this] { allan_.end_segment(); }) {}
+      detector_(
+          kChannels, rate_hz_, {}, motion::StillOptions{detect && reference_ == nullptr},
+          [this](const std::int64_t* v, std::uint64_t) { allan_.push(v); }, [this] { allan_.end_segment(); }) {}
 
 void NoiseMonitor::add(const std::array<double, kChannels>& values, std::int64_t sensor_time_ns, std::uint32_t epoch) {
   ++samples_;

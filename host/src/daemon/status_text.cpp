@@ -59,9 +59,7 @@ class Family {
 };
 
 std::string node_label(const NodeStatus& n) { return "node=\"" + std::to_string(n.node) + "\""; }
-std::string axis_label(const NodeStatus& n, std::size_t c) {
-  return node_label(n) + ",axis=\"" + kChannelNames[c] + "\"";
-}
+std::string axis_label(const NodeStatus& n, std::size_t c) { return node_label(n) + ",axis=\"" + kChannelNames[c] + "\""; }
 
 void per_node(std::string& out, const HostStatus& s, const char* name, const char* type, const char* help,
               const std::function<double(const NodeStatus&)>& value) {
@@ -102,9 +100,9 @@ void counters(std::string& out, const HostStatus& s) {
     Family f(out, "vimu_frames_rejected_total", "counter", "Frames rejected, by reason.");
     for (const NodeStatus& n : s.nodes) {
       const std::pair<const char*, std::uint64_t> reasons[] = {
-          {"corrupted", n.corrupted}, {"misrouted", n.misrouted}, {"bad_length", n.bad_length},
-          {"bad_layout", n.bad_layout}, {"duplicate", n.duplicate}, {"stale", n.stale},
-          {"reordered", n.reordered}, {"implausible", n.implausible}, {"unverified", n.unverified}};
+          {"corrupted", n.corrupted},   {"misrouted", n.misrouted},     {"bad_length", n.bad_length},
+          {"bad_layout", n.bad_layout}, {"duplicate", n.duplicate},     {"stale", n.stale},
+          {"reordered", n.reordered},   {"implausible", n.implausible}, {"unverified", n.unverified}};
       for (const auto& [reason, count] : reasons) {
         f.sample(node_label(n) + ",reason=\"" + reason + "\"", static_cast<double>(count));
       }
@@ -166,12 +164,18 @@ void noise(std::string& out, const HostStatus& s) {
   auto white = [](const ChannelNoise& n) -> const TermStatus& { return n.white; };
   auto walk = [](const ChannelNoise& n) -> const TermStatus& { return n.random_walk; };
   auto instability = [](const ChannelNoise& n) -> const TermStatus& { return n.bias_instability; };
-  noise_family(out, s, true, "vimu_gyro_white_noise_radians_per_sqrt_second", "Gyro white noise density N (rad/s/sqrt(Hz)), identified only.", white);
-  noise_family(out, s, true, "vimu_gyro_random_walk_radians_per_second_sqrt_second", "Gyro bias random walk K (rad/s^2/sqrt(Hz)), identified only.", walk);
-  noise_family(out, s, true, "vimu_gyro_bias_instability_radians_per_second", "Gyro bias instability B (rad/s), identified only.", instability);
-  noise_family(out, s, false, "vimu_accel_white_noise_meters_per_second_sqrt_second", "Accelerometer white noise density N (m/s^2/sqrt(Hz)), identified only.", white);
-  noise_family(out, s, false, "vimu_accel_random_walk_meters_per_second_squared_sqrt_second", "Accelerometer bias random walk K (m/s^3/sqrt(Hz)), identified only.", walk);
-  noise_family(out, s, false, "vimu_accel_bias_instability_meters_per_second_squared", "Accelerometer bias instability B (m/s^2), identified only.", instability);
+  noise_family(out, s, true, "vimu_gyro_white_noise_radians_per_sqrt_second",
+               "Gyro white noise density N (rad/s/sqrt(Hz)), identified only.", white);
+  noise_family(out, s, true, "vimu_gyro_random_walk_radians_per_second_sqrt_second",
+               "Gyro bias random walk K (rad/s^2/sqrt(Hz)), identified only.", walk);
+  noise_family(out, s, true, "vimu_gyro_bias_instability_radians_per_second", "Gyro bias instability B (rad/s), identified only.",
+               instability);
+  noise_family(out, s, false, "vimu_accel_white_noise_meters_per_second_sqrt_second",
+               "Accelerometer white noise density N (m/s^2/sqrt(Hz)), identified only.", white);
+  noise_family(out, s, false, "vimu_accel_random_walk_meters_per_second_squared_sqrt_second",
+               "Accelerometer bias random walk K (m/s^3/sqrt(Hz)), identified only.", walk);
+  noise_family(out, s, false, "vimu_accel_bias_instability_meters_per_second_squared",
+               "Accelerometer bias instability B (m/s^2), identified only.", instability);
 }
 
 void alarms_and_link(std::string& out, const HostStatus& s) {
@@ -184,7 +188,8 @@ void alarms_and_link(std::string& out, const HostStatus& s) {
   {
     Family f(out, "vimu_alarm_raised_total", "counter", "Times the alarm was raised for the node.");
     for (const NodeStatus& n : s.nodes) {
-      for (const AlarmState& a : n.alarms) f.sample(node_label(n) + ",alarm=\"" + escape_label(a.rule) + "\"", static_cast<double>(a.raised));
+      for (const AlarmState& a : n.alarms)
+        f.sample(node_label(n) + ",alarm=\"" + escape_label(a.rule) + "\"", static_cast<double>(a.raised));
     }
   }
   Family(out, "vimu_frames_total", "counter", "Frames received from the link.").sample("", static_cast<double>(s.frames));
@@ -233,9 +238,9 @@ std::vector<std::string> live_view_lines(const HostStatus& status) {
     std::string line = "node " + std::to_string(n.node) + " [" + n.stream_state + "]: " + std::to_string(n.samples) + " samples, ";
     append_general(line, sample_rate_hz(n), 4);
     line += " Hz, lost " + std::to_string(n.lost) + ", incomplete " + std::to_string(n.incomplete) + ", CRC failures " +
-            std::to_string(n.corrupted) + ", misrouted " + std::to_string(n.misrouted) + ", implausible " +
-            std::to_string(n.implausible) + ", duplicate " + std::to_string(n.duplicate) + ", reordered " +
-            std::to_string(n.reordered) + ", stale " + std::to_string(n.stale) + ", restarts " + std::to_string(n.restarts);
+            std::to_string(n.corrupted) + ", misrouted " + std::to_string(n.misrouted) + ", implausible " + std::to_string(n.implausible) +
+            ", duplicate " + std::to_string(n.duplicate) + ", reordered " + std::to_string(n.reordered) + ", stale " +
+            std::to_string(n.stale) + ", restarts " + std::to_string(n.restarts);
     lines.push_back(line);
     line = "  clock ";
     if (n.clock_valid) {

@@ -32,16 +32,17 @@ Derivative derivative(const Eigen::Vector4d& q_coefficients, const Eigen::Vector
 
 const char* method_name(Method method) {
   switch (method) {
-    case Method::Euler: return "euler";
-    case Method::Midpoint: return "midpoint";
-    case Method::Rk4: return "rk4";
+    case Method::Euler:
+      return "euler";
+    case Method::Midpoint:
+      return "midpoint";
+    case Method::Rk4:
+      return "rk4";
   }
   return "?";
 }
 
-
-NavState step(Method method, const NavState& state, const ImuSignal& signal, double t, double dt,
-              const Eigen::Vector3d& gravity) {
+NavState step(Method method, const NavState& state, const ImuSignal& signal, double t, double dt, const Eigen::Vector3d& gravity) {
   NavState next = state;
   next.time_ns = state.time_ns + static_cast<std::int64_t>(std::llround(dt * 1e9));
   switch (method) {
@@ -118,8 +119,7 @@ const NavState& SampledIntegrator::add(const ImuSampleInput& sample) {
       // Piecewise linear between the two samples, time relative to the step's start.
       const ImuSignal linear = [&a, &b, dt](double t) {
         const double w = t / dt;
-        return ImuValue{(1 - w) * a.value.gyro_rad_s + w * b.value.gyro_rad_s,
-                        (1 - w) * a.value.accel_m_s2 + w * b.value.accel_m_s2};
+        return ImuValue{(1 - w) * a.value.gyro_rad_s + w * b.value.gyro_rad_s, (1 - w) * a.value.accel_m_s2 + w * b.value.accel_m_s2};
       };
       state_ = step(method_, state_, linear, 0.0, dt, gravity_);
     }

@@ -10,8 +10,7 @@
 
 namespace vimu::host::logging {
 
-DurableLog::DurableLog(const std::string& path, std::int64_t sync_interval_ns)
-    : path_(path), interval_ns_(sync_interval_ns) {
+DurableLog::DurableLog(const std::string& path, std::int64_t sync_interval_ns) : path_(path), interval_ns_(sync_interval_ns) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
   buffer_.reserve(1 << 20);

@@ -24,8 +24,17 @@ constexpr auto kTables = make_tables();
 
 constexpr std::array<std::uint8_t, 8> kMagic = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
 enum Opcode : std::uint8_t {
-  kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
-  kMessageIndex = 0x07, kChunkIndex = 0x08, kStatistics = 0x0B, kSummaryOffset = 0x0E, kDataEnd = 0x0F,
+  kHeader = 0x01,
+  kFooter = 0x02,
+  kSchema = 0x03,
+  kChannel = 0x04,
+  kMessage = 0x05,
+  kChunk = 0x06,
+  kMessageIndex = 0x07,
+  kChunkIndex = 0x08,
+  kStatistics = 0x0B,
+  kSummaryOffset = 0x0E,
+  kDataEnd = 0x0F,
 };
 
 // Little-endian record fields.
@@ -125,7 +134,13 @@ std::uint16_t McapWriter::add_channel(std::uint16_t schema_id, std::string_view 
   std::vector<std::uint8_t> map;
   for (const auto& [key, value] : metadata) Fields{map}.string(key).string(value);
   std::vector<std::uint8_t> content;
-  Fields{content}.integer(id).integer(schema_id).string(topic).string(message_encoding).integer(static_cast<std::uint32_t>(map.size())).bytes(map);
+  Fields{content}
+      .integer(id)
+      .integer(schema_id)
+      .string(topic)
+      .string(message_encoding)
+      .integer(static_cast<std::uint32_t>(map.size()))
+      .bytes(map);
   emit_record(kChannel, content);
   channel_records_.push_back(content);
   return id;

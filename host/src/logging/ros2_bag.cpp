@@ -11,10 +11,14 @@ namespace {
 enum TopicType { kImu, kImage, kPose, kTf };
 const ros2::MessageType& type_of(int type) {
   switch (type) {
-    case kImu: return ros2::imu_type();
-    case kImage: return ros2::image_type();
-    case kTf: return ros2::tf_message_type();
-    default: return ros2::pose_stamped_type();
+    case kImu:
+      return ros2::imu_type();
+    case kImage:
+      return ros2::image_type();
+    case kTf:
+      return ros2::tf_message_type();
+    default:
+      return ros2::pose_stamped_type();
   }
 }
 
@@ -74,9 +78,7 @@ std::uint16_t Ros2Bag::imu_topic(std::string_view name, std::string_view frame_i
 std::uint16_t Ros2Bag::image_topic(std::string_view name, std::string_view frame_id) {
   return topic(image_schema_, kImage, name, frame_id);
 }
-std::uint16_t Ros2Bag::pose_topic(std::string_view name, std::string_view frame_id) {
-  return topic(pose_schema_, kPose, name, frame_id);
-}
+std::uint16_t Ros2Bag::pose_topic(std::string_view name, std::string_view frame_id) { return topic(pose_schema_, kPose, name, frame_id); }
 
 // MCAP times are unsigned nanoseconds; a stamp before 1970 cannot be logged.
 std::uint64_t Ros2Bag::log_time(std::int64_t stamp_ns) const {
@@ -102,8 +104,7 @@ void Ros2Bag::image(std::uint16_t channel, std::int64_t stamp_ns, std::uint32_t 
   write(channel, log_time(stamp_ns), ros2::encode_mono8_image({stamp_ns, topics_.at(channel - 1U).frame_id}, width, height, pixels));
 }
 
-void Ros2Bag::pose(std::uint16_t channel, std::int64_t stamp_ns, const Eigen::Vector3d& position_m,
-                   const Eigen::Quaterniond& orientation) {
+void Ros2Bag::pose(std::uint16_t channel, std::int64_t stamp_ns, const Eigen::Vector3d& position_m, const Eigen::Quaterniond& orientation) {
   write(channel, log_time(stamp_ns), ros2::encode_pose_stamped({stamp_ns, topics_.at(channel - 1U).frame_id}, position_m, orientation));
 }
 
@@ -111,7 +112,8 @@ void Ros2Bag::tf_static(std::int64_t stamp_ns, std::span<const StaticTransform> 
   if (!tf_channel_) tf_channel_ = topic(tf_schema_, kTf, "/tf_static", "", true);
   std::vector<ros2::TransformStamped> list;
   for (const StaticTransform& t : transforms) {
-    list.push_back({{stamp_ns, t.parent_frame}, t.child_frame, t.parent_from_child.translation(), Eigen::Quaterniond(t.parent_from_child.linear())});
+    list.push_back(
+        {{stamp_ns, t.parent_frame}, t.child_frame, t.parent_from_child.translation(), Eigen::Quaterniond(t.parent_from_child.linear())});
   }
   write(*tf_channel_, log_time(stamp_ns), ros2::encode_tf_message(list));
 }
@@ -119,9 +121,10 @@ void Ros2Bag::tf_static(std::int64_t stamp_ns, std::span<const StaticTransform> 
 std::string Ros2Bag::rosbag2_metadata(const std::string& relative_path) const {
   const std::uint64_t duration = mcap_.messages() == 0 ? 0 : last_ns_ - first_ns_;
   const std::string start = std::to_string(mcap_.messages() == 0 ? 0 : first_ns_);
-  std::string yaml = "rosbag2_bagfile_information:\n  version: 9\n  storage_identifier: mcap\n  duration:\n    nanoseconds: " +
-                     std::to_string(duration) + "\n  starting_time:\n    nanoseconds_since_epoch: " + start +
-                     "\n  message_count: " + std::to_string(mcap_.messages()) + "\n  topics_with_message_count:\n";
+  std::string yaml =
+      "rosbag2_bagfile_information:\n  version: 9\n  storage_identifier: mcap\n  duration:\n    nanoseconds: " + std::to_string(duration) +
+      "\n  starting_time:\n    nanoseconds_since_epoch: " + start + "\n  message_count: " + std::to_string(mcap_.messages()) +
+      "\n  topics_with_message_count:\n";
   for (const Topic& t : topics_) {
     yaml += "    - topic_metadata:\n        name: " + quoted(t.name) + "\n        type: " + t.type +
             "\n        serialization_format: cdr\n        offered_qos_profiles:\n" + qos_yaml(t.latched, "          ") +
@@ -129,8 +132,8 @@ std::string Ros2Bag::rosbag2_metadata(const std::string& relative_path) const {
   }
   yaml += "  compression_format: \"\"\n  compression_mode: \"\"\n  relative_file_paths:\n    - " + quoted(relative_path) +
           "\n  files:\n    - path: " + quoted(relative_path) + "\n      starting_time:\n        nanoseconds_since_epoch: " + start +
-          "\n      duration:\n        nanoseconds: " + std::to_string(duration) + "\n      message_count: " +
-          std::to_string(mcap_.messages()) + "\n  custom_data: ~\n  ros_distro: \"\"\n";
+          "\n      duration:\n        nanoseconds: " + std::to_string(duration) +
+          "\n      message_count: " + std::to_string(mcap_.messages()) + "\n  custom_data: ~\n  ros_distro: \"\"\n";
   return yaml;
 }
 

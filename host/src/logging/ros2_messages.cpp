@@ -82,7 +82,9 @@ const MessageType& imu_type() {
       "float64[9] angular_velocity_covariance\n"
       "geometry_msgs/Vector3 linear_acceleration\n"
       "float64[9] linear_acceleration_covariance\n",
-      {{"std_msgs/Header", kHeader}, {"builtin_interfaces/Time", kTime}, {"geometry_msgs/Quaternion", kQuaternion},
+      {{"std_msgs/Header", kHeader},
+       {"builtin_interfaces/Time", kTime},
+       {"geometry_msgs/Quaternion", kQuaternion},
        {"geometry_msgs/Vector3", kVector3}});
   static const MessageType type{"sensor_msgs/msg/Imu", definition};
   return type;
@@ -106,21 +108,24 @@ const MessageType& pose_stamped_type() {
   static const std::string definition = with_dependencies(
       "std_msgs/Header header\n"
       "Pose pose\n",
-      {{"std_msgs/Header", kHeader}, {"builtin_interfaces/Time", kTime}, {"geometry_msgs/Pose", kPose},
-       {"geometry_msgs/Point", kPoint}, {"geometry_msgs/Quaternion", kQuaternion}});
+      {{"std_msgs/Header", kHeader},
+       {"builtin_interfaces/Time", kTime},
+       {"geometry_msgs/Pose", kPose},
+       {"geometry_msgs/Point", kPoint},
+       {"geometry_msgs/Quaternion", kQuaternion}});
   static const MessageType type{"geometry_msgs/msg/PoseStamped", definition};
   return type;
 }
 
 const MessageType& tf_message_type() {
-  static const std::string definition = with_dependencies(
-      "geometry_msgs/TransformStamped[] transforms\n",
-      {{"geometry_msgs/TransformStamped", "std_msgs/Header header\nstring child_frame_id\nTransform transform\n"},
-       {"std_msgs/Header", kHeader},
-       {"builtin_interfaces/Time", kTime},
-       {"geometry_msgs/Transform", "Vector3 translation\nQuaternion rotation\n"},
-       {"geometry_msgs/Vector3", kVector3},
-       {"geometry_msgs/Quaternion", kQuaternion}});
+  static const std::string definition =
+      with_dependencies("geometry_msgs/TransformStamped[] transforms\n",
+                        {{"geometry_msgs/TransformStamped", "std_msgs/Header header\nstring child_frame_id\nTransform transform\n"},
+                         {"std_msgs/Header", kHeader},
+                         {"builtin_interfaces/Time", kTime},
+                         {"geometry_msgs/Transform", "Vector3 translation\nQuaternion rotation\n"},
+                         {"geometry_msgs/Vector3", kVector3},
+                         {"geometry_msgs/Quaternion", kQuaternion}});
   static const MessageType type{"tf2_msgs/msg/TFMessage", definition};
   return type;
 }

@@ -14,9 +14,9 @@ namespace {
 struct Weights {
   double w2, w3;
 };
-constexpr Weights kWhiteAlone{0, 1.0 / 20};   // a = E3 / 20 (no Q)
-constexpr Weights kWhitePair{3.5, -1};        // a = 3.5 E2 - E3
-constexpr Weights kQuantPair{-1, 0.3};        // b = 0.3 E3 - E2
+constexpr Weights kWhiteAlone{0, 1.0 / 20};  // a = E3 / 20 (no Q)
+constexpr Weights kWhitePair{3.5, -1};       // a = 3.5 E2 - E3
+constexpr Weights kQuantPair{-1, 0.3};       // b = 0.3 E3 - E2
 
 constexpr std::array<double, 3> kD2{1, -2, 1};
 constexpr std::array<double, 4> kD3{-1, 3, -3, 1};
@@ -133,8 +133,7 @@ DifferenceNoiseEstimate DifferenceNoise::estimate(double tau0_s, double scale) c
   const double b = kQuantPair.w2 * e2 + kQuantPair.w3 * e3;
   const double a_pair = kWhitePair.w2 * e2 + kWhitePair.w3 * e3;
   // Closed forms: under "no Q" at the white level seen, and at the pair's own (a, b).
-  const double b_sd = std::sqrt(
-      std::max(variance_times_terms(kQuantPair, a_alone, 0) / n, spread({sum_b_, sum_bb_})));
+  const double b_sd = std::sqrt(std::max(variance_times_terms(kQuantPair, a_alone, 0) / n, spread({sum_b_, sum_bb_})));
   const bool has_quantization = b - 1.96 * b_sd > 0;
   out.white_near_nyquist = b + kNotWhiteSigmas * b_sd >= 0;
   // SI: N = sqrt(a tau0) scale, Q = sqrt(b) tau0 scale.

@@ -36,8 +36,7 @@ std::int64_t kth_smallest(std::vector<std::int64_t>& values, std::size_t k, std:
 
 }  // namespace
 
-OutlierScreen::OutlierScreen(std::size_t channels, const std::vector<double>& floor, OutlierOptions options, Pass pass,
-                             Found found)
+OutlierScreen::OutlierScreen(std::size_t channels, const std::vector<double>& floor, OutlierOptions options, Pass pass, Found found)
     : channels_(channels),
       floor_(floor),
       options_(options),

@@ -16,8 +16,8 @@ constexpr double kRatioInertia = 16;   // ... and starts as if from this many at
 constexpr double kLearnQuantile = 0.999;
 }  // namespace
 
-StillDetector::StillDetector(std::size_t channels, double rate_hz, const std::vector<double>& rounding_variance,
-                             StillOptions options, StillSample on_still, StillRunEnd on_run_end)
+StillDetector::StillDetector(std::size_t channels, double rate_hz, const std::vector<double>& rounding_variance, StillOptions options,
+                             StillSample on_still, StillRunEnd on_run_end)
     : channels_(channels), options_(options), on_still_(std::move(on_still)), on_run_end_(std::move(on_run_end)) {
   for (std::size_t c = 0; c < channels; ++c) noise_.emplace_back(c < rounding_variance.size() ? rounding_variance[c] : 0.0);
   if (!options_.detect) return;
@@ -34,8 +34,8 @@ StillDetector::StillDetector(std::size_t channels, double rate_hz, const std::ve
     if (s + 1 < options_.scales) longest *= 10;
   }
   lag_blocks_ = 2 * longest;
-  min_run_blocks_ = std::max<std::uint64_t>(
-      1, static_cast<std::uint64_t>(std::ceil(options_.min_still_s * rate_hz / static_cast<double>(block_))));
+  min_run_blocks_ =
+      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(options_.min_still_s * rate_hz / static_cast<double>(block_))));
   capacity_ = lag_blocks_ + min_run_blocks_ + 4;
   ring_.assign(capacity_ * block_ * channels_, 0);
   moving_.assign(capacity_, 0);
@@ -50,10 +50,9 @@ StillDetector::StillDetector(std::size_t channels, double rate_hz, const std::ve
 
 std::size_t StillDetector::state_bytes() const {
   std::size_t bytes = sizeof(*this) + ring_.capacity() * sizeof(std::int64_t) + moving_.capacity() +
-                      (thresholds_.capacity() + block_sum_.capacity()) * sizeof(double) +
-                      noise_.capacity() * sizeof(DifferenceNoise);
-  bytes += scales_.size() * (sizeof(Scale) + 3 * channels_ * sizeof(double) +
-                             kMaxPendingPairs * (sizeof(PendingPair) + channels_ * sizeof(double)));
+                      (thresholds_.capacity() + block_sum_.capacity()) * sizeof(double) + noise_.capacity() * sizeof(DifferenceNoise);
+  bytes += scales_.size() *
+           (sizeof(Scale) + 3 * channels_ * sizeof(double) + kMaxPendingPairs * (sizeof(PendingPair) + channels_ * sizeof(double)));
   return bytes;
 }
 

@@ -29,8 +29,8 @@ PoseSpline::PoseSpline(std::int64_t start_ns, std::int64_t knot_spacing_ns, std:
 
 PoseSpline::Segment PoseSpline::segment(std::int64_t time_ns) const {
   if (time_ns < start_ns_ || time_ns > end_ns()) {
-    throw std::out_of_range("time " + std::to_string(time_ns) + " ns is outside the spline [" + std::to_string(start_ns_) +
-                            ", " + std::to_string(end_ns()) + "] ns");
+    throw std::out_of_range("time " + std::to_string(time_ns) + " ns is outside the spline [" + std::to_string(start_ns_) + ", " +
+                            std::to_string(end_ns()) + "] ns");
   }
   const std::int64_t offset = time_ns - start_ns_;
   auto index = static_cast<std::size_t>(offset / knot_spacing_ns_);
@@ -42,11 +42,11 @@ PoseSpline::Segment PoseSpline::segment(std::int64_t time_ns) const {
   return {index, static_cast<double>(within) / static_cast<double>(knot_spacing_ns_)};
 }
 
-Eigen::Quaterniond segment_orientation(const Eigen::Quaterniond& r0, const Eigen::Quaterniond& r1,
-                                       const Eigen::Quaterniond& r2, const Eigen::Quaterniond& r3, double u) {
+Eigen::Quaterniond segment_orientation(const Eigen::Quaterniond& r0, const Eigen::Quaterniond& r1, const Eigen::Quaterniond& r2,
+                                       const Eigen::Quaterniond& r3, double u) {
   const Eigen::Vector3d b = cumulative_basis(u).value;
-  return r0 * quaternion_exp(b[0] * quaternion_log(r0.conjugate() * r1)) *
-         quaternion_exp(b[1] * quaternion_log(r1.conjugate() * r2)) * quaternion_exp(b[2] * quaternion_log(r2.conjugate() * r3));
+  return r0 * quaternion_exp(b[0] * quaternion_log(r0.conjugate() * r1)) * quaternion_exp(b[1] * quaternion_log(r1.conjugate() * r2)) *
+         quaternion_exp(b[2] * quaternion_log(r2.conjugate() * r3));
 }
 
 Eigen::Quaterniond PoseSpline::orientation(std::int64_t time_ns) const {

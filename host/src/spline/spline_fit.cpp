@@ -32,8 +32,7 @@ Eigen::SparseMatrix<double> from_triplets(Eigen::Index size, const Triplets& tri
   return matrix;
 }
 
-std::vector<Eigen::Vector3d> fit_positions(const std::vector<PoseStamp>& poses, const PoseSpline& layout,
-                                           double smoothing) {
+std::vector<Eigen::Vector3d> fit_positions(const std::vector<PoseStamp>& poses, const PoseSpline& layout, double smoothing) {
   const auto n = static_cast<Eigen::Index>(layout.control_points());
   // Poses in the same segment touch the same 4 control points: sum their 4x4 blocks first,
   // so that the triplet list grows with the segments, not with the poses.
@@ -82,8 +81,8 @@ Eigen::Vector3d rotation_second_difference(const Eigen::Quaterniond& before, con
   return quaternion_log(at.conjugate() * after) - quaternion_log(before.conjugate() * at);
 }
 
-double rotation_cost(const std::vector<Eigen::Quaterniond>& rotations, const std::vector<PoseStamp>& poses,
-                     const PoseSpline& layout, double smoothing) {
+double rotation_cost(const std::vector<Eigen::Quaterniond>& rotations, const std::vector<PoseStamp>& poses, const PoseSpline& layout,
+                     double smoothing) {
   double cost = 0;
   for (std::size_t i = 1; i + 1 < rotations.size(); ++i) {
     cost += smoothing * rotation_second_difference(rotations[i - 1], rotations[i], rotations[i + 1]).squaredNorm();
@@ -98,8 +97,8 @@ double rotation_cost(const std::vector<Eigen::Quaterniond>& rotations, const std
 // Gauss-Newton on right perturbations R_m <- R_m exp(delta_m). The Jacobian is by central
 // differences (step 1e-6 rad: truncation ~1e-12, far below the fit's own residuals); only
 // the convergence speed depends on it, not the minimum found.
-std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& poses, const PoseSpline& layout,
-                                              const FitOptions& options, int& iterations) {
+std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& poses, const PoseSpline& layout, const FitOptions& options,
+                                              int& iterations) {
   const std::size_t n = layout.control_points();
   std::vector<Eigen::Quaterniond> rotations(n);
   const std::int64_t dt = layout.knot_spacing_ns();
@@ -121,8 +120,7 @@ std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& pose
       const PoseSpline::Segment s = layout.segment(pose.time_ns);
       const Eigen::Vector3d residual = rotation_residual(rotations.data(), s.index, s.u, pose.orientation);
       Eigen::Matrix<double, 3, 12> jacobian;
-      std::array<Eigen::Quaterniond, 4> local{rotations[s.index], rotations[s.index + 1], rotations[s.index + 2],
-                                              rotations[s.index + 3]};
+      std::array<Eigen::Quaterniond, 4> local{rotations[s.index], rotations[s.index + 1], rotations[s.index + 2], rotations[s.index + 3]};
       for (std::size_t m = 0; m < 4; ++m) {
         const Eigen::Quaterniond saved = local[m];
         for (Eigen::Index axis = 0; axis < 3; ++axis) {
@@ -210,8 +208,8 @@ std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& pose
 PoseStamp interpolate_pose(const std::vector<PoseStamp>& poses, std::int64_t time_ns) {
   if (time_ns <= poses.front().time_ns) return poses.front();
   if (time_ns >= poses.back().time_ns) return poses.back();
-  const auto after = std::upper_bound(poses.begin(), poses.end(), time_ns,
-                                      [](std::int64_t t, const PoseStamp& p) { return t < p.time_ns; });
+  const auto after =
+      std::upper_bound(poses.begin(), poses.end(), time_ns, [](std::int64_t t, const PoseStamp& p) { return t < p.time_ns; });
   const PoseStamp& b = *after;
   const PoseStamp& a = *(after - 1);
   const double f = static_cast<double>(time_ns - a.time_ns) / static_cast<double>(b.time_ns - a.time_ns);
@@ -253,8 +251,7 @@ FitResult fit_pose_spline(const std::vector<PoseStamp>& poses, const FitOptions&
   }
   const std::int64_t span = poses.back().time_ns - poses.front().time_ns;
   if (span < options.knot_spacing_ns) {
-    throw std::invalid_argument("the poses span " + std::to_string(static_cast<double>(span) * 1e-9) +
-                                " s, less than one knot spacing (" +
+    throw std::invalid_argument("the poses span " + std::to_string(static_cast<double>(span) * 1e-9) + " s, less than one knot spacing (" +
                                 std::to_string(static_cast<double>(options.knot_spacing_ns) * 1e-9) + " s)");
   }
   // ceil(span / spacing) without forming span + spacing (stamps may lie near the int64 end).
@@ -265,9 +262,9 @@ FitResult fit_pose_spline(const std::vector<PoseStamp>& poses, const FitOptions&
   // Far more control points than poses is not a least-squares fit any more (and a typo such
   // as a knot spacing in ns instead of s would allocate without bound).
   if (segments > 4 * poses.size() + 16) {
-    throw std::invalid_argument("knot spacing " + std::to_string(static_cast<double>(options.knot_spacing_ns) * 1e-9) +
-                                " s would give " + std::to_string(segments) + " spline segments for " +
-                                std::to_string(poses.size()) + " poses; use a spacing of at least the pose period");
+    throw std::invalid_argument("knot spacing " + std::to_string(static_cast<double>(options.knot_spacing_ns) * 1e-9) + " s would give " +
+                                std::to_string(segments) + " spline segments for " + std::to_string(poses.size()) +
+                                " poses; use a spacing of at least the pose period");
   }
   const std::size_t n = segments + 3;
   // The layout (start, spacing, count) decides which control points a pose touches.

@@ -47,21 +47,30 @@ std::int64_t classic_delta_ns(std::uint64_t from_wire_ns, std::uint64_t to_wire_
 
 const char* guard_state_name(GuardState state) {
   switch (state) {
-    case GuardState::Searching: return "searching";
-    case GuardState::Locked: return "locked";
-    case GuardState::Confirming: return "confirming";
+    case GuardState::Searching:
+      return "searching";
+    case GuardState::Locked:
+      return "locked";
+    case GuardState::Confirming:
+      return "confirming";
   }
   return "?";
 }
 
 const char* implausible_reason_name(ImplausibleReason reason) {
   switch (reason) {
-    case ImplausibleReason::Sequence: return "sequence";
-    case ImplausibleReason::Time: return "time";
-    case ImplausibleReason::Values: return "values";
-    case ImplausibleReason::Flags: return "flags";
-    case ImplausibleReason::Temperature: return "temperature";
-    case ImplausibleReason::Info: return "info";
+    case ImplausibleReason::Sequence:
+      return "sequence";
+    case ImplausibleReason::Time:
+      return "time";
+    case ImplausibleReason::Values:
+      return "values";
+    case ImplausibleReason::Flags:
+      return "flags";
+    case ImplausibleReason::Temperature:
+      return "temperature";
+    case ImplausibleReason::Info:
+      return "info";
   }
   return "?";
 }
@@ -71,9 +80,7 @@ StreamGuard::StreamGuard(FrameFormat format, GuardOptions options, Output output
   options_.confirm_samples = static_cast<std::uint8_t>(std::clamp<unsigned>(options_.confirm_samples, 1U, kMaxChain));
 }
 
-std::uint64_t StreamGuard::counter_modulus() const {
-  return format_ == FrameFormat::Classic ? 256U : (std::uint64_t{1} << 32U);
-}
+std::uint64_t StreamGuard::counter_modulus() const { return format_ == FrameFormat::Classic ? 256U : (std::uint64_t{1} << 32U); }
 
 std::int64_t StreamGuard::period_ns() const {
   std::int64_t nominal = 0;
@@ -135,12 +142,10 @@ bool StreamGuard::follows(const Point& from, std::uint32_t counter, std::uint64_
 }
 
 bool StreamGuard::value_checks_active() const {
-  return (format_ == FrameFormat::Classic || options_.value_checks_on_fd) &&
-         frames_since_crc_failure_ < options_.corruption_memory_frames;
+  return (format_ == FrameFormat::Classic || options_.value_checks_on_fd) && frames_since_crc_failure_ < options_.corruption_memory_frames;
 }
 
-bool StreamGuard::value_check(const protocol::SampleRecord& from, const protocol::SampleRecord& to,
-                              std::uint8_t& bad_kinds) const {
+bool StreamGuard::value_check(const protocol::SampleRecord& from, const protocol::SampleRecord& to, std::uint8_t& bad_kinds) const {
   bad_kinds = 0;
   for (std::size_t axis = 0; axis < 6; ++axis) {
     const std::int64_t a = axis < 3 ? from.gyro_fs_q31[axis] : from.accel_fs_q31[axis - 3];
@@ -172,9 +177,15 @@ void StreamGuard::reject_frame(FrameVerdict verdict) {
 void StreamGuard::push(const StreamEvent& event, std::int64_t receive_time_ns) {
   if (frames_since_crc_failure_ != UINT64_MAX) frames_since_crc_failure_ += event.frames;
   switch (event.kind) {
-    case StreamEventKind::Info: on_info(event); break;
-    case StreamEventKind::Fragment: on_fragment(event); break;
-    case StreamEventKind::Sample: on_sample(event, receive_time_ns); break;
+    case StreamEventKind::Info:
+      on_info(event);
+      break;
+    case StreamEventKind::Fragment:
+      on_fragment(event);
+      break;
+    case StreamEventKind::Sample:
+      on_sample(event, receive_time_ns);
+      break;
   }
 }
 
@@ -281,8 +292,7 @@ void StreamGuard::reject_suspect() {
 void StreamGuard::follow_main(const Held& held, std::uint64_t steps) {
   if (have_suspect_) {
     std::uint8_t bad = 0;
-    if (steps > suspect_steps_ && !value_check(main_raw_, held.sample.raw, bad) &&
-        value_check(suspect_.sample.raw, held.sample.raw, bad)) {
+    if (steps > suspect_steps_ && !value_check(main_raw_, held.sample.raw, bad) && value_check(suspect_.sample.raw, held.sample.raw, bad)) {
       // The suspect was a real change of level: the next sample agrees with it.
       have_suspect_ = false;
       if (candidate_.size > 0) discard_candidate();
@@ -294,8 +304,7 @@ void StreamGuard::follow_main(const Held& held, std::uint64_t steps) {
     reject_suspect();  // a spike (the next sample is back), or a pair of corruptions
   }
   std::uint8_t bad = 0;
-  if (value_checks_active() && steps <= 2 && steps_seen_ >= kValueWarmupSteps &&
-      !value_check(main_raw_, held.sample.raw, bad)) {
+  if (value_checks_active() && steps <= 2 && steps_seen_ >= kValueWarmupSteps && !value_check(main_raw_, held.sample.raw, bad)) {
     have_suspect_ = true;
     suspect_ = held;
     suspect_steps_ = steps;
@@ -405,7 +414,8 @@ void StreamGuard::on_sample(const StreamEvent& event, std::int64_t receive_time_
     return;
   }
   if (candidate_.size > 0 && follows(candidate_.back().point, event.counter, event.time_ns, steps, time_ns)) {
-    if (period_ns() == 0) learned_period_ns_ = std::max<std::int64_t>(1, (time_ns - candidate_.back().point.time_ns) / static_cast<std::int64_t>(steps));
+    if (period_ns() == 0)
+      learned_period_ns_ = std::max<std::int64_t>(1, (time_ns - candidate_.back().point.time_ns) / static_cast<std::int64_t>(steps));
     held.point.time_ns = time_ns;  // relative to the chain's first sample until promoted
     held.steps = steps;
     candidate_.items[candidate_.size++] = held;

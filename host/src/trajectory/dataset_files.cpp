@@ -113,9 +113,12 @@ struct Row {
 
 const char* format_name(TrajectoryFormat format) {
   switch (format) {
-    case TrajectoryFormat::Auto: return "auto";
-    case TrajectoryFormat::Tum: return "TUM";
-    case TrajectoryFormat::Euroc: return "EuRoC";
+    case TrajectoryFormat::Auto:
+      return "auto";
+    case TrajectoryFormat::Tum:
+      return "TUM";
+    case TrajectoryFormat::Euroc:
+      return "EuRoC";
   }
   return "?";
 }
@@ -161,9 +164,8 @@ Trajectory read_trajectory(std::istream& in, const std::string& path, const Traj
     const bool euroc = report.format == TrajectoryFormat::Euroc;
     const std::vector<std::string> fields = split_fields(line, euroc);
     if (fields.size() < 8) {
-      throw DatasetError(where(path, line_number) + "expected at least 8 " + (euroc ? "comma-separated" : "space-separated") +
-                         " fields (" + (euroc ? "EuRoC: ns, p xyz, q wxyz" : "TUM: t tx ty tz qx qy qz qw") + "), got " +
-                         std::to_string(fields.size()));
+      throw DatasetError(where(path, line_number) + "expected at least 8 " + (euroc ? "comma-separated" : "space-separated") + " fields (" +
+                         (euroc ? "EuRoC: ns, p xyz, q wxyz" : "TUM: t tx ty tz qx qy qz qw") + "), got " + std::to_string(fields.size()));
     }
     Row row;
     row.line = line_number;
@@ -179,9 +181,8 @@ Trajectory read_trajectory(std::istream& in, const std::string& path, const Traj
     Eigen::Quaterniond q = euroc ? Eigen::Quaterniond(v[3], v[4], v[5], v[6]) : Eigen::Quaterniond(v[6], v[3], v[4], v[5]);
     const double norm = q.norm();
     if (std::fabs(norm - 1) > options.unit_tolerance) {
-      throw DatasetError(where(path, line_number) + "quaternion norm " + number(norm) +
-                         " is not 1 (tolerance " + number(options.unit_tolerance) + "; " +
-                         (euroc ? "EuRoC order is w x y z" : "TUM order is x y z w") + ")");
+      throw DatasetError(where(path, line_number) + "quaternion norm " + number(norm) + " is not 1 (tolerance " +
+                         number(options.unit_tolerance) + "; " + (euroc ? "EuRoC order is w x y z" : "TUM order is x y z w") + ")");
     }
     if (std::fabs(norm - 1) > 1e-6) ++report.renormalized;  // beyond the rounding of printed values
     row.pose.orientation = q.normalized();
@@ -201,8 +202,7 @@ Trajectory read_trajectory(std::istream& in, const std::string& path, const Traj
   report.torn_lines = static_cast<std::size_t>(lines.torn_lines());
   if (report.torn_lines > 0) report.notes.push_back(lines.torn_note());
   if (rows.size() < options.min_poses) {
-    throw DatasetError(path + ": " + std::to_string(rows.size()) + " poses; a spline needs at least " +
-                       std::to_string(options.min_poses));
+    throw DatasetError(path + ": " + std::to_string(rows.size()) + " poses; a spline needs at least " + std::to_string(options.min_poses));
   }
   if (report.out_of_order > 0) {
     std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.pose.time_ns < b.pose.time_ns; });
@@ -251,12 +251,11 @@ Trajectory read_trajectory(std::istream& in, const std::string& path, const Traj
   }
   if (report.gaps > 0) {
     report.notes.push_back(std::to_string(report.gaps) + " gaps (steps over " + number(options.gap_factor) +
-                           " x the median period), the longest " + number(report.longest_gap_s) +
-                           " s; the spline bridges them");
+                           " x the median period), the longest " + number(report.longest_gap_s) + " s; the spline bridges them");
   }
   if (report.longest_gap_s > options.max_gap_s) {
-    throw DatasetError(path + ": a gap of " + number(report.longest_gap_s) + " s without poses after t = " +
-                       std::to_string(report.longest_gap_start_ns) + " ns is longer than the limit " +
+    throw DatasetError(path + ": a gap of " + number(report.longest_gap_s) +
+                       " s without poses after t = " + std::to_string(report.longest_gap_start_ns) + " ns is longer than the limit " +
                        number(options.max_gap_s) + " s (--max-gap); split the trajectory or raise the limit");
   }
   if (report.renormalized > 0) {
@@ -281,8 +280,7 @@ std::vector<ImuRow> read_euroc_imu(std::istream& in, const std::string& path, st
   return rows;
 }
 
-EurocImuReader::EurocImuReader(std::istream& in, std::string name)
-    : lines_(std::make_unique<text::LineReader>(in, std::move(name))) {}
+EurocImuReader::EurocImuReader(std::istream& in, std::string name) : lines_(std::make_unique<text::LineReader>(in, std::move(name))) {}
 EurocImuReader::~EurocImuReader() = default;
 std::uint64_t EurocImuReader::line_number() const { return lines_->line_number(); }
 std::uint64_t EurocImuReader::torn_lines() const { return lines_->torn_lines(); }
@@ -334,8 +332,8 @@ bool EurocImuReader::next(ImuRow& row, bool values) {
   }
   if (have_last_ && row.time_ns == last_ns_) throw DatasetError(lines.where() + "duplicate timestamp " + std::string(stamp));
   if (have_last_ && row.time_ns < last_ns_) {
-    throw DatasetError(lines.where() + "timestamp " + std::string(stamp) + " goes back in time (previous " +
-                       std::to_string(last_ns_) + ")");
+    throw DatasetError(lines.where() + "timestamp " + std::string(stamp) + " goes back in time (previous " + std::to_string(last_ns_) +
+                       ")");
   }
   have_last_ = true;
   last_ns_ = row.time_ns;
@@ -357,8 +355,7 @@ bool EurocImuReader::next(ImuRow& row, bool values) {
       throw DatasetError(lines.where() + "column " + std::to_string(k + 2) + ": not a number: '" + std::string(fields[k + 1]) + "'");
     }
     if (!std::isfinite(v[k])) {
-      throw DatasetError(lines.where() + "column " + std::to_string(k + 2) + ": value is not finite: '" +
-                         std::string(fields[k + 1]) + "'");
+      throw DatasetError(lines.where() + "column " + std::to_string(k + 2) + ": value is not finite: '" + std::string(fields[k + 1]) + "'");
     }
   }
   row.gyro_rad_s = Eigen::Vector3d(v[0], v[1], v[2]);
@@ -367,8 +364,8 @@ bool EurocImuReader::next(ImuRow& row, bool values) {
 }
 
 std::string TimeGaps::describe() const {
-  return std::to_string(count) + (count == 1 ? " gap" : " gaps") + " over " + number(factor) + " median periods (" + number(median_period_s) +
-         " s), the longest " + number(longest_s) + " s at t = " + std::to_string(longest_start_ns) + " ns";
+  return std::to_string(count) + (count == 1 ? " gap" : " gaps") + " over " + number(factor) + " median periods (" +
+         number(median_period_s) + " s), the longest " + number(longest_s) + " s at t = " + std::to_string(longest_start_ns) + " ns";
 }
 
 TimeGaps find_time_gaps(std::span<const ImuRow> rows, double gap_factor) {
@@ -405,8 +402,8 @@ void check_inside(const Trajectory& trajectory, std::int64_t time_ns) {
 std::pair<std::size_t, double> bracket(const Trajectory& trajectory, std::int64_t time_ns) {
   check_inside(trajectory, time_ns);
   const auto& poses = trajectory.poses;
-  auto after = std::upper_bound(poses.begin(), poses.end(), time_ns,
-                                [](std::int64_t t, const spline::PoseStamp& p) { return t < p.time_ns; });
+  auto after =
+      std::upper_bound(poses.begin(), poses.end(), time_ns, [](std::int64_t t, const spline::PoseStamp& p) { return t < p.time_ns; });
   if (after == poses.end()) return {poses.size() - 1, 0.0};
   const auto k = static_cast<std::size_t>(after - poses.begin()) - 1;
   const double f = static_cast<double>(time_ns - poses[k].time_ns) / static_cast<double>(poses[k + 1].time_ns - poses[k].time_ns);

@@ -31,8 +31,9 @@ std::string euroc_state_line(const GroundTruthRow& r) {
   append_values(out, {r.position_m.x(), r.position_m.y(), r.position_m.z()}, 12, ',');
   append_values(out, {q.w(), q.x(), q.y(), q.z()}, 15, ',');
   append_values(out, {r.velocity_m_s.x(), r.velocity_m_s.y(), r.velocity_m_s.z()}, 12, ',');
-  append_values(out, {r.gyro_bias_rad_s.x(), r.gyro_bias_rad_s.y(), r.gyro_bias_rad_s.z(), r.accel_bias_m_s2.x(),
-                      r.accel_bias_m_s2.y(), r.accel_bias_m_s2.z()},
+  append_values(out,
+                {r.gyro_bias_rad_s.x(), r.gyro_bias_rad_s.y(), r.gyro_bias_rad_s.z(), r.accel_bias_m_s2.x(), r.accel_bias_m_s2.y(),
+                 r.accel_bias_m_s2.z()},
                 9, ',');
   out += '\n';
   return out;

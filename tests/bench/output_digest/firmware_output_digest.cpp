@@ -71,9 +71,8 @@ int main(int argc, char** argv) {
             if (every_term) vimu::boards::add_every_error_term(config);
             config.truth_pose = pose;
             config.seed = seed++;
-            std::printf("%.*s motion=%d encoding=%d every_term=%d pose=%d ", static_cast<int>(profile.name.size()),
-                        profile.name.data(), static_cast<int>(motion), static_cast<int>(encoding), every_term ? 1 : 0,
-                        pose ? 1 : 0);
+            std::printf("%.*s motion=%d encoding=%d every_term=%d pose=%d ", static_cast<int>(profile.name.size()), profile.name.data(),
+                        static_cast<int>(motion), static_cast<int>(encoding), every_term ? 1 : 0, pose ? 1 : 0);
             ImuEmulator imu;
             if (imu.configure(config) != ConfigError::None) {
               std::printf("refused: %s\n", imu.error_detail());

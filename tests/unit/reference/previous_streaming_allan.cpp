@@ -184,9 +184,8 @@ std::vector<LevelEstimate> PreviousStreamingAllan::estimates() const {
 }
 
 std::size_t PreviousStreamingAllan::state_bytes() const {
-  std::size_t bytes = sizeof(*this) + window_.capacity() * sizeof(std::int64_t) +
-                      levels_.capacity() * sizeof(Level) + unit_stride_levels_.capacity() * sizeof(std::size_t) +
-                      rings_.capacity() * sizeof(Ring);
+  std::size_t bytes = sizeof(*this) + window_.capacity() * sizeof(std::int64_t) + levels_.capacity() * sizeof(Level) +
+                      unit_stride_levels_.capacity() * sizeof(std::size_t) + rings_.capacity() * sizeof(Ring);
   for (const Ring& ring : rings_) {
     bytes += ring.values.capacity() * sizeof(std::int64_t) + ring.levels.capacity() * sizeof(std::size_t);
   }

@@ -53,10 +53,10 @@ class PreviousStreamingAllan {
   // Cumulative sums at indices that are multiples of 2^stride_log2, newest last.
   struct Ring {
     unsigned stride_log2;
-    std::vector<std::int64_t> values;  // circular, capacity 4R + 1
-    std::size_t newest = 0;            // slot of the newest value
-    std::uint64_t newest_index = 0;    // sample index of the newest value
-    std::vector<std::size_t> levels;   // indices into levels_ with this stride
+    std::vector<std::int64_t> values;            // circular, capacity 4R + 1
+    std::size_t newest = 0;                      // slot of the newest value
+    std::uint64_t newest_index = 0;              // sample index of the newest value
+    std::vector<std::size_t> levels;             // indices into levels_ with this stride
     std::int64_t at(std::uint64_t index) const;  // theta at a multiple of the stride within the ring
     void push(std::uint64_t index, std::int64_t theta);
   };

@@ -34,34 +34,32 @@ static_assert(1 + 10 + 1 + 6 + 2 + kMaxInterfaceBytes + 1 + 8 + 2 + 1 + 2 * 64 <
 
 enum class ParseError : std::uint8_t {
   None,
-  Empty,           // blank line or comment (callers usually skip these)
+  Empty,  // blank line or comment (callers usually skip these)
   BadTimestamp,
   MissingFrame,
   BadId,
   MissingSeparator,
   BadFdFlags,
-  BadData,         // non-hex or odd number of hex digits
-  TooLong,         // more data than the frame format allows
-  BadFdLength,     // not one of the CAN FD lengths
+  BadData,      // non-hex or odd number of hex digits
+  TooLong,      // more data than the frame format allows
+  BadFdLength,  // not one of the CAN FD lengths
   TrailingGarbage,
-  LineTooLong,     // over kMaxLineBytes
-  NulByte,         // binary data in a text log
-  LongInterface,   // interface name over kMaxInterfaceBytes
+  LineTooLong,    // over kMaxLineBytes
+  NulByte,        // binary data in a text log
+  LongInterface,  // interface name over kMaxInterfaceBytes
 };
 
 // Exactly one verdict per line of a log; what every reader of candump logs counts and reports.
 struct LineCounts {
-  std::uint64_t data_frames = 0;    // classic and FD data frames (handed on)
-  std::uint64_t fd_frames = 0;      // ... of which CAN FD
-  std::uint64_t fd_error_state = 0; // ... FD frames with the ESI flag (sender error-passive)
-  std::uint64_t remote_frames = 0;  // RTR: no data, not handed on
-  std::uint64_t error_frames = 0;   // controller error reports, not handed on
-  std::uint64_t blank_lines = 0;    // blank lines and '#' comments
-  std::uint64_t torn_lines = 0;     // a last line without newline: skipped
+  std::uint64_t data_frames = 0;     // classic and FD data frames (handed on)
+  std::uint64_t fd_frames = 0;       // ... of which CAN FD
+  std::uint64_t fd_error_state = 0;  // ... FD frames with the ESI flag (sender error-passive)
+  std::uint64_t remote_frames = 0;   // RTR: no data, not handed on
+  std::uint64_t error_frames = 0;    // controller error reports, not handed on
+  std::uint64_t blank_lines = 0;     // blank lines and '#' comments
+  std::uint64_t torn_lines = 0;      // a last line without newline: skipped
   std::uint64_t malformed_lines = 0;
-  std::uint64_t lines() const {
-    return data_frames + remote_frames + error_frames + blank_lines + torn_lines + malformed_lines;
-  }
+  std::uint64_t lines() const { return data_frames + remote_frames + error_frames + blank_lines + torn_lines + malformed_lines; }
 };
 // Counts the verdict of one line; true when the line carries a data frame to hand on.
 bool count_line(ParseError error, const LogLine& line, LineCounts& counts);

@@ -19,11 +19,11 @@ enum class SendResult : std::uint8_t {
 
 struct LinkCounters {
   std::uint64_t frames_sent = 0;
-  std::uint64_t bytes_sent = 0;             // on the wire (serial) or data bytes (CAN)
-  std::uint64_t frames_dropped = 0;         // not sent by the deadline
-  std::uint64_t busy_retries = 0;           // ENOBUFS / EAGAIN waits that later succeeded or timed out
-  std::uint64_t interface_down = 0;         // sends refused because the interface was down
-  std::uint64_t reopened = 0;               // successful reopen after the interface came back
+  std::uint64_t bytes_sent = 0;      // on the wire (serial) or data bytes (CAN)
+  std::uint64_t frames_dropped = 0;  // not sent by the deadline
+  std::uint64_t busy_retries = 0;    // ENOBUFS / EAGAIN waits that later succeeded or timed out
+  std::uint64_t interface_down = 0;  // sends refused because the interface was down
+  std::uint64_t reopened = 0;        // successful reopen after the interface came back
 };
 
 class FrameLink {

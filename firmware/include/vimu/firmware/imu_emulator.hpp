@@ -33,7 +33,7 @@ enum class UnderrunPolicy : std::uint8_t {
 struct TemperatureProfile {
   Q32 start_degc = Q32::from_int(25);
   Q32 final_degc = Q32::from_int(25);
-  Q32 time_constant_s{};               // exponential warm-up; 0 = constant at final
+  Q32 time_constant_s{};                   // exponential warm-up; 0 = constant at final
   Q32 reference_degc = Q32::from_int(25);  // bias temperature coefficients act on T - reference
 };
 
@@ -54,7 +54,7 @@ struct ImuConfig {
   Q32 gravity_m_s2 = kCourseGravity_m_s2;
   UnderrunPolicy underrun = UnderrunPolicy::HoldLast;
   TemperatureProfile temperature{};
-  Q32 clock_drift_ppm{};            // sensor clock runs fast by this much (kClockDrift)
+  Q32 clock_drift_ppm{};                   // sensor clock runs fast by this much (kClockDrift)
   std::int64_t sensor_time_offset_ns = 0;  // sensor clock at true time 0
   // Whether step() fills the truth's pose (position, velocity, orientation) on the course: what a
   // truth file needs. The wire carries none of it, so a board that writes no truth turns it off
@@ -72,7 +72,7 @@ enum class ConfigError : std::uint8_t {
   ZeroRange,
   BadNode,
   BadBusBase,
-  BadErrorModel,  // negative noise, a sinusoid above Nyquist, a filter too long: error_detail()
+  BadErrorModel,   // negative noise, a sinusoid above Nyquist, a filter too long: error_detail()
   NotInThisBuild,  // classic CAN or the truth pose in a build without it: error_detail()
 };
 const char* describe(ConfigError error);
@@ -153,12 +153,12 @@ class ImuEmulator {
   // velocity, within half an LSB of the truth instead of drifting by a rounding bias).
   enum class Reduction : std::uint8_t { Full32, Round16, CarryRound16 };
   Reduction reduction_ = Reduction::Full32;
-  std::array<Int128, 6> carried_{};      // CarryRound16: rounding error per axis (Q95 of full scale)
-  Int128 gyro_inverse_full_scale_ = 0;   // 2^95 / full scale (Q32), so value * it >> 64 is Q31
+  std::array<Int128, 6> carried_{};     // CarryRound16: rounding error per axis (Q95 of full scale)
+  Int128 gyro_inverse_full_scale_ = 0;  // 2^95 / full scale (Q32), so value * it >> 64 is Q31
   Int128 accel_inverse_full_scale_ = 0;
-  Q62 temperature_decay_{};              // per-sample factor of the warm-up
-  Q62 clock_drift_fraction_{};           // drift as a fraction (ppm * 1e-6)
-  Q32 temperature_deviation_{};          // T - final
+  Q62 temperature_decay_{};      // per-sample factor of the warm-up
+  Q62 clock_drift_fraction_{};   // drift as a fraction (ppm * 1e-6)
+  Q32 temperature_deviation_{};  // T - final
   TruthSample last_truth_{};
   bool stopped_ = false;
   bool sync_in_pending_ = false;

@@ -15,11 +15,11 @@ inline constexpr std::uint8_t kFirmwareMajor = 0;
 inline constexpr std::uint8_t kFirmwareMinor = 2;
 
 struct NoiseSpec {
-  Q32 white_noise_density{};        // N: rad/s/sqrt(Hz) (gyro) or m/s^2/sqrt(Hz) (accel)
-  Q32 bias_random_walk_density{};   // K: rad/s^2/sqrt(Hz) or m/s^3/sqrt(Hz)
-  Q32 bias_instability_sigma{};     // B as a Gauss-Markov sigma: rad/s or m/s^2 (0: none)
-  Q32 bias_instability_time_s{};    // its correlation time
-  Q32 turn_on_bias_sigma{};         // rad/s or m/s^2
+  Q32 white_noise_density{};       // N: rad/s/sqrt(Hz) (gyro) or m/s^2/sqrt(Hz) (accel)
+  Q32 bias_random_walk_density{};  // K: rad/s^2/sqrt(Hz) or m/s^3/sqrt(Hz)
+  Q32 bias_instability_sigma{};    // B as a Gauss-Markov sigma: rad/s or m/s^2 (0: none)
+  Q32 bias_instability_time_s{};   // its correlation time
+  Q32 turn_on_bias_sigma{};        // rad/s or m/s^2
 };
 
 struct DeviceProfile {
@@ -45,16 +45,36 @@ constexpr Q32 micro_g(std::int64_t micro_g_value) { return Q32::from_ratio(micro
 }  // namespace profile_units
 
 inline constexpr DeviceProfile kProfiles[] = {
-    {1, "course", "vio_data_simulation (Allan version) defaults", 200, 2000, 8,
+    {1,
+     "course",
+     "vio_data_simulation (Allan version) defaults",
+     200,
+     2000,
+     8,
      {Q32::from_ratio(15, 1000), Q32::from_ratio(5, 100000), {}, {}, {}},
      {Q32::from_ratio(19, 1000), Q32::from_ratio(5, 10000), {}, {}, {}}},
-    {2, "euroc-adis16448", "EuRoC MAV ADIS16448 (sensor.yaml)", 200, 1000, 18,
+    {2,
+     "euroc-adis16448",
+     "EuRoC MAV ADIS16448 (sensor.yaml)",
+     200,
+     1000,
+     18,
      {Q32::from_ratio(16968, 100000000), Q32::from_ratio(19393, 1000000000), {}, {}, {}},
      {Q32::from_ratio(2, 1000), Q32::from_ratio(3, 1000), {}, {}, {}}},
-    {3, "icm-42688-p", "TDK InvenSense ICM-42688-P, low-noise mode (datasheet noise; no walk given)", 200, 2000, 16,
+    {3,
+     "icm-42688-p",
+     "TDK InvenSense ICM-42688-P, low-noise mode (datasheet noise; no walk given)",
+     200,
+     2000,
+     16,
      {profile_units::degrees(28, 10000), {}, {}, {}, profile_units::degrees(5, 30)},
      {profile_units::micro_g(70), {}, {}, {}, profile_units::micro_g(6667)}},
-    {4, "bmi088", "Bosch BMI088 (datasheet noise; no walk given)", 200, 2000, 24,
+    {4,
+     "bmi088",
+     "Bosch BMI088 (datasheet noise; no walk given)",
+     200,
+     2000,
+     24,
      {profile_units::degrees(14, 1000), {}, {}, {}, profile_units::degrees(1, 3)},
      {profile_units::micro_g(175), {}, {}, {}, profile_units::micro_g(6667)}},
 };

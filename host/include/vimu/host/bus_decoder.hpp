@@ -34,8 +34,8 @@ class BusDecoder {
  public:
   struct Options {
     std::uint16_t bus_base = protocol::kDefaultBusBaseId;
-    std::uint16_t node_mask = 0xFFFF;                     // bit n: decode node n
-    std::optional<protocol::DeviceInfo> fallback_info;    // scales before/without INFO
+    std::uint16_t node_mask = 0xFFFF;                   // bit n: decode node n
+    std::optional<protocol::DeviceInfo> fallback_info;  // scales before/without INFO
     stream::GuardOptions guard;
   };
   using SampleCallback = std::function<void(const DecodedSample&)>;

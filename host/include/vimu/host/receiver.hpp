@@ -27,15 +27,15 @@ namespace vimu::host {
 struct ImuSample {
   std::uint8_t node = 0;
   WireResolution resolution = WireResolution::Classic16;
-  std::uint32_t counter = 0;           // as on the wire (classic: 8 bits)
-  std::uint32_t epoch = 0;             // sender restarts before this sample
-  std::int64_t sensor_time_ns = 0;     // the sensor clock, unwrapped (classic wraps every 2^32 us); restarts per epoch
-  std::int64_t receive_time_ns = 0;    // host clock when the sample's last frame arrived
-  std::int64_t host_time_ns = 0;       // sensor time on the host clock (offset and drift removed); increasing
+  std::uint32_t counter = 0;         // as on the wire (classic: 8 bits)
+  std::uint32_t epoch = 0;           // sender restarts before this sample
+  std::int64_t sensor_time_ns = 0;   // the sensor clock, unwrapped (classic wraps every 2^32 us); restarts per epoch
+  std::int64_t receive_time_ns = 0;  // host clock when the sample's last frame arrived
+  std::int64_t host_time_ns = 0;     // sensor time on the host clock (offset and drift removed); increasing
   Eigen::Vector3d gyro_rad_s = Eigen::Vector3d::Zero();
   Eigen::Vector3d accel_m_s2 = Eigen::Vector3d::Zero();
   double temperature_degc = 0;
-  std::uint8_t status = 0;             // protocol::kStatus* bits
+  std::uint8_t status = 0;  // protocol::kStatus* bits
 };
 
 class Receiver {

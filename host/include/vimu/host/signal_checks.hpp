@@ -26,7 +26,7 @@ struct SignalCheckCounts {
 class SignalChecks {
  public:
   struct Options {
-    double spike_factor = 12;         // times the running mean |difference|
+    double spike_factor = 12;  // times the running mean |difference|
     std::int64_t late_ns = 10'000'000;
   };
   SignalChecks() : SignalChecks(Options{}) {}

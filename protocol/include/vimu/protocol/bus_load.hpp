@@ -47,22 +47,18 @@ constexpr std::uint64_t bits_time_ns(std::uint64_t bits, std::uint64_t bit_rate)
 
 // Fraction of bus time (ppm) used by one node streaming at `rate_hz` on classic CAN.
 constexpr std::uint64_t classic_load_ppm(std::uint32_t rate_hz, std::uint32_t bit_rate, Stuffing stuffing) {
-  const std::uint64_t frames_per_second =
-      std::uint64_t{rate_hz} * classic::kFramesPerSample + kInfoPerSecond * classic::kInfoPageCount;
+  const std::uint64_t frames_per_second = std::uint64_t{rate_hz} * classic::kFramesPerSample + kInfoPerSecond * classic::kInfoPageCount;
   return frames_per_second * bits_time_ns(classic_frame_bits(classic::kFrameLength, stuffing), bit_rate) / 1000U;
 }
 
-constexpr std::uint64_t fd_frame_time_ns(std::uint32_t data_bytes, std::uint32_t nominal_rate,
-                                         std::uint32_t data_rate, Stuffing stuffing) {
+constexpr std::uint64_t fd_frame_time_ns(std::uint32_t data_bytes, std::uint32_t nominal_rate, std::uint32_t data_rate, Stuffing stuffing) {
   const FdBits bits = fd_frame_bits(data_bytes, stuffing);
   return bits_time_ns(bits.nominal, nominal_rate) + bits_time_ns(bits.data, data_rate);
 }
 
-constexpr std::uint64_t fd_load_ppm(std::uint32_t rate_hz, std::uint32_t nominal_rate, std::uint32_t data_rate,
-                                    Stuffing stuffing) {
-  const std::uint64_t ns_per_second =
-      std::uint64_t{rate_hz} * fd_frame_time_ns(fd::kSampleLength, nominal_rate, data_rate, stuffing) +
-      kInfoPerSecond * fd_frame_time_ns(fd::kInfoLength, nominal_rate, data_rate, stuffing);
+constexpr std::uint64_t fd_load_ppm(std::uint32_t rate_hz, std::uint32_t nominal_rate, std::uint32_t data_rate, Stuffing stuffing) {
+  const std::uint64_t ns_per_second = std::uint64_t{rate_hz} * fd_frame_time_ns(fd::kSampleLength, nominal_rate, data_rate, stuffing) +
+                                      kInfoPerSecond * fd_frame_time_ns(fd::kInfoLength, nominal_rate, data_rate, stuffing);
   return ns_per_second / 1000U;
 }
 
@@ -73,8 +69,7 @@ constexpr std::uint32_t serial_packet_bytes(std::uint32_t data_bytes) {
 }
 constexpr std::uint64_t serial_load_ppm(std::uint32_t rate_hz, std::uint32_t baud) {
   const std::uint64_t bits_per_second =
-      10ULL * (std::uint64_t{rate_hz} * serial_packet_bytes(fd::kSampleLength) +
-               kInfoPerSecond * serial_packet_bytes(fd::kInfoLength));
+      10ULL * (std::uint64_t{rate_hz} * serial_packet_bytes(fd::kSampleLength) + kInfoPerSecond * serial_packet_bytes(fd::kInfoLength));
   return bits_per_second * 1000000U / baud;
 }
 

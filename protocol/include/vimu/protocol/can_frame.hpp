@@ -27,8 +27,7 @@ struct CanFrame {
 
 // Valid CAN FD data lengths; classic frames use 0..8.
 constexpr bool is_valid_fd_length(std::size_t length) {
-  return length <= 8 || length == 12 || length == 16 || length == 20 || length == 24 ||
-         length == 32 || length == 48 || length == 64;
+  return length <= 8 || length == 12 || length == 16 || length == 20 || length == 24 || length == 32 || length == 48 || length == 64;
 }
 
 }  // namespace vimu::protocol

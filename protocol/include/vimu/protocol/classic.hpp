@@ -47,10 +47,9 @@ std::uint16_t read_sample_crc(const CanFrame& time);
 
 // Encoders: fill complete frames (id, length, data, CRC). A sample's frames go into any three
 // consecutive frames (a SampleFrames, or a caller's larger list: no copy).
-void encode_sample(const SampleRecord& sample, std::uint16_t bus_base, std::uint8_t node,
-                   std::span<CanFrame, kFramesPerSample> out);
-void encode_info_page(const DeviceInfo& info, std::uint8_t page, std::uint8_t info_counter,
-                      std::uint16_t bus_base, std::uint8_t node, CanFrame& out);
+void encode_sample(const SampleRecord& sample, std::uint16_t bus_base, std::uint8_t node, std::span<CanFrame, kFramesPerSample> out);
+void encode_info_page(const DeviceInfo& info, std::uint8_t page, std::uint8_t info_counter, std::uint16_t bus_base, std::uint8_t node,
+                      CanFrame& out);
 
 // Stateless checks of one frame: identity, length, CRC (with misroute search) and layout.
 // Counter checks need history and live in the Assembler, as does TIME's check (it needs the
@@ -75,6 +74,8 @@ std::uint8_t merge_info_page(const CanFrame& frame, DeviceInfo& info);
 
 // The classic wire value of a Q31 quantity (top 16 bits, rounded, saturated) and back.
 constexpr std::int16_t q31_to_wire(std::int32_t q31) { return round_shift_saturate16(q31, 16); }
-constexpr std::int32_t wire_to_q31(std::int16_t wire) { return static_cast<std::int32_t>(static_cast<std::uint32_t>(static_cast<std::int32_t>(wire)) << 16U); }
+constexpr std::int32_t wire_to_q31(std::int16_t wire) {
+  return static_cast<std::int32_t>(static_cast<std::uint32_t>(static_cast<std::int32_t>(wire)) << 16U);
+}
 
 }  // namespace vimu::protocol::classic

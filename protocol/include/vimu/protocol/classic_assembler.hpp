@@ -46,10 +46,10 @@ class Assembler {
   struct Group {
     bool open = false;
     std::uint8_t counter = 0;
-    std::uint8_t present = 0;   // kind_bit per frame kind
-    std::uint8_t idle = 0;      // node data frames since one joined
-    std::uint64_t opened = 0;   // sequence number of its first frame (arrival order)
-    std::array<std::uint8_t, kFrameLength> rate_bytes{};   // for TIME's sample check
+    std::uint8_t present = 0;                             // kind_bit per frame kind
+    std::uint8_t idle = 0;                                // node data frames since one joined
+    std::uint64_t opened = 0;                             // sequence number of its first frame (arrival order)
+    std::array<std::uint8_t, kFrameLength> rate_bytes{};  // for TIME's sample check
     std::array<std::uint8_t, kFrameLength> accel_bytes{};
     std::uint32_t time_us = 0;
     std::int16_t temperature_q4 = 0;
@@ -60,8 +60,7 @@ class Assembler {
     std::uint8_t counter = 0;
     std::array<std::uint8_t, kFrameLength> bytes{};
   };
-  static constexpr std::uint8_t kCompleteMask =
-      kind_bit(FrameKind::Rate) | kind_bit(FrameKind::Accel) | kind_bit(FrameKind::Time);
+  static constexpr std::uint8_t kCompleteMask = kind_bit(FrameKind::Rate) | kind_bit(FrameKind::Accel) | kind_bit(FrameKind::Time);
 
   static void remember(LastFrame& slot, std::uint8_t counter, const CanFrame& frame);
   FrameVerdict repeat_verdict(const CanFrame& frame, FrameKind kind, std::uint8_t counter) const;

@@ -13,15 +13,15 @@ namespace vimu::protocol::classic {
 
 // How a signal's raw value becomes a physical one (the factor depends on the profile).
 enum class SignalScale : std::uint8_t {
-  Raw,                // factor 1
-  GyroLsb,            // full scale rad/s / 2^15
-  AccelLsb,           // full scale m/s^2 / 2^15
-  TemperatureLsb,     // 1/16 degC
-  Microseconds,       // 1e-6 s
-  GyroFdLsb,          // full scale rad/s / 2^31 (CAN FD, serial)
-  AccelFdLsb,         // full scale m/s^2 / 2^31
-  TemperatureFdLsb,   // 1/256 degC
-  Nanoseconds,        // 1e-9 s
+  Raw,               // factor 1
+  GyroLsb,           // full scale rad/s / 2^15
+  AccelLsb,          // full scale m/s^2 / 2^15
+  TemperatureLsb,    // 1/16 degC
+  Microseconds,      // 1e-6 s
+  GyroFdLsb,         // full scale rad/s / 2^31 (CAN FD, serial)
+  AccelFdLsb,        // full scale m/s^2 / 2^31
+  TemperatureFdLsb,  // 1/256 degC
+  Nanoseconds,       // 1e-9 s
 };
 
 inline constexpr std::int8_t kNotMultiplexed = -1;
@@ -41,8 +41,7 @@ struct SignalSpec {
 };
 
 inline constexpr std::string_view kFlagValues = R"(0 "clear" 1 "set")";
-inline constexpr std::string_view kProfileIdValues =
-    R"(0 "custom" 1 "course" 2 "euroc-adis16448" 3 "icm-42688-p" 4 "bmi088")";
+inline constexpr std::string_view kProfileIdValues = R"(0 "custom" 1 "course" 2 "euroc-adis16448" 3 "icm-42688-p" 4 "bmi088")";
 
 inline constexpr SignalSpec kSignals[] = {
     {FrameKind::Rate, "Crc", 0, 8, false, SignalScale::Raw, kNotMultiplexed, "", "CRC-8/SAE-J1850 over id low, id high, bytes 1-7", ""},
@@ -57,11 +56,13 @@ inline constexpr SignalSpec kSignals[] = {
     {FrameKind::Accel, "AccelZ", 48, 16, true, SignalScale::AccelLsb, kNotMultiplexed, "m/s^2", "Specific force along z", ""},
     {FrameKind::Time, "SampleCrc", 0, 16, false, SignalScale::Raw, kNotMultiplexed, "",
      "CRC-16/M17 over TIME id low, id high, RATE bytes 1-7, ACCEL bytes 1-7, TIME bytes 2-7", ""},
-    {FrameKind::Time, "SensorTime", 16, 32, false, SignalScale::Microseconds, kNotMultiplexed, "s", "Sensor clock, microseconds modulo 2^32", ""},
+    {FrameKind::Time, "SensorTime", 16, 32, false, SignalScale::Microseconds, kNotMultiplexed, "s",
+     "Sensor clock, microseconds modulo 2^32", ""},
     {FrameKind::Time, "Temperature", 48, 12, true, SignalScale::TemperatureLsb, kNotMultiplexed, "degC", "Die temperature", ""},
     {FrameKind::Time, "GyroSaturated", 60, 1, false, SignalScale::Raw, kNotMultiplexed, "", "A gyro axis is at full scale", kFlagValues},
     {FrameKind::Time, "AccelSaturated", 61, 1, false, SignalScale::Raw, kNotMultiplexed, "", "An accel axis is at full scale", kFlagValues},
-    {FrameKind::Time, "SyncInSeen", 62, 1, false, SignalScale::Raw, kNotMultiplexed, "", "A sync-in edge is nearest to this sample", kFlagValues},
+    {FrameKind::Time, "SyncInSeen", 62, 1, false, SignalScale::Raw, kNotMultiplexed, "", "A sync-in edge is nearest to this sample",
+     kFlagValues},
     {FrameKind::Time, "Fault", 63, 1, false, SignalScale::Raw, kNotMultiplexed, "", "The device reports a fault", kFlagValues},
     {FrameKind::Info, "Crc", 0, 8, false, SignalScale::Raw, kNotMultiplexed, "", "CRC-8/SAE-J1850 over id low, id high, bytes 1-7", ""},
     {FrameKind::Info, "Counter", 8, 8, false, SignalScale::Raw, kNotMultiplexed, "", "INFO frame counter", ""},
@@ -85,8 +86,7 @@ constexpr std::int64_t extract_signal(const std::uint8_t* data, std::size_t leng
   for (std::size_t i = 0; i < 8 && first_byte + i < length; ++i) word |= static_cast<std::uint64_t>(data[first_byte + i]) << (8U * i);
   std::uint64_t raw = (word >> shift) & ((spec.bit_length == 64 ? 0ULL : (1ULL << spec.bit_length)) - 1ULL);
   if (spec.is_signed && (raw >> (spec.bit_length - 1U)) != 0) {
-    return spec.bit_length == 64 ? static_cast<std::int64_t>(raw)
-                                 : static_cast<std::int64_t>(raw) - (std::int64_t{1} << spec.bit_length);
+    return spec.bit_length == 64 ? static_cast<std::int64_t>(raw) : static_cast<std::int64_t>(raw) - (std::int64_t{1} << spec.bit_length);
   }
   return static_cast<std::int64_t>(raw);
 }

@@ -19,8 +19,7 @@ constexpr std::array<std::uint8_t, 256> make_crc8_table(std::uint8_t poly) {
   for (std::size_t i = 0; i < 256; ++i) {
     auto crc = static_cast<std::uint8_t>(i);
     for (int bit = 0; bit < 8; ++bit) {
-      crc = (crc & 0x80U) != 0 ? static_cast<std::uint8_t>((crc << 1U) ^ poly)
-                               : static_cast<std::uint8_t>(crc << 1U);
+      crc = (crc & 0x80U) != 0 ? static_cast<std::uint8_t>((crc << 1U) ^ poly) : static_cast<std::uint8_t>(crc << 1U);
     }
     table[i] = crc;
   }
@@ -98,10 +97,10 @@ constexpr std::array<std::array<std::uint32_t, 256>, 8> make_crc32c_slices() {
 inline constexpr auto kCrc32cSlicesTable = make_crc32c_slices();
 constexpr std::uint32_t crc32c_eight(std::uint32_t crc, const std::uint8_t* data) {
   const auto& s = kCrc32cSlicesTable;
-  crc ^= static_cast<std::uint32_t>(data[0]) | (static_cast<std::uint32_t>(data[1]) << 8U) |
-         (static_cast<std::uint32_t>(data[2]) << 16U) | (static_cast<std::uint32_t>(data[3]) << 24U);
-  return s[7][crc & 0xFFU] ^ s[6][(crc >> 8U) & 0xFFU] ^ s[5][(crc >> 16U) & 0xFFU] ^ s[4][crc >> 24U] ^ s[3][data[4]] ^
-         s[2][data[5]] ^ s[1][data[6]] ^ s[0][data[7]];
+  crc ^= static_cast<std::uint32_t>(data[0]) | (static_cast<std::uint32_t>(data[1]) << 8U) | (static_cast<std::uint32_t>(data[2]) << 16U) |
+         (static_cast<std::uint32_t>(data[3]) << 24U);
+  return s[7][crc & 0xFFU] ^ s[6][(crc >> 8U) & 0xFFU] ^ s[5][(crc >> 16U) & 0xFFU] ^ s[4][crc >> 24U] ^ s[3][data[4]] ^ s[2][data[5]] ^
+         s[1][data[6]] ^ s[0][data[7]];
 }
 }  // namespace crc_detail
 
@@ -114,18 +113,14 @@ struct Crc8SaeJ1850 {
     for (; i < size; ++i) crc = crc_detail::kCrc8SaeJ1850Table[crc ^ data[i]];
     return crc;
   }
-  static constexpr std::uint8_t update(std::uint8_t crc, std::uint8_t byte) {
-    return crc_detail::kCrc8SaeJ1850Table[crc ^ byte];
-  }
+  static constexpr std::uint8_t update(std::uint8_t crc, std::uint8_t byte) { return crc_detail::kCrc8SaeJ1850Table[crc ^ byte]; }
   // Four bytes in order, by the slices.
   static constexpr std::uint8_t update(std::uint8_t crc, std::uint8_t b0, std::uint8_t b1, std::uint8_t b2, std::uint8_t b3) {
     const auto& slice = crc_detail::kCrc8SaeJ1850Slices;
     return static_cast<std::uint8_t>(slice[3][crc ^ b0] ^ slice[2][b1] ^ slice[1][b2] ^ slice[0][b3]);
   }
   static constexpr std::uint8_t finish(std::uint8_t crc) { return static_cast<std::uint8_t>(crc ^ kXorOut); }
-  static constexpr std::uint8_t compute(const std::uint8_t* data, std::size_t size) {
-    return finish(update(kInit, data, size));
-  }
+  static constexpr std::uint8_t compute(const std::uint8_t* data, std::size_t size) { return finish(update(kInit, data, size)); }
 };
 
 struct Crc32c {
@@ -141,9 +136,7 @@ struct Crc32c {
   }
   static constexpr std::uint32_t update(std::uint32_t crc, std::uint8_t byte) { return crc_detail::crc32c_byte(crc, byte); }
   static constexpr std::uint32_t finish(std::uint32_t crc) { return crc ^ kXorOut; }
-  static constexpr std::uint32_t compute(const std::uint8_t* data, std::size_t size) {
-    return finish(update(kInit, data, size));
-  }
+  static constexpr std::uint32_t compute(const std::uint8_t* data, std::size_t size) { return finish(update(kInit, data, size)); }
 };
 
 struct Crc16M17 {

@@ -18,30 +18,29 @@ inline constexpr std::uint8_t kInfoLength = 24;
 static_assert(is_valid_fd_length(kSampleLength) && is_valid_fd_length(kInfoLength));
 
 // SAMPLE layout (byte offsets).
-inline constexpr std::uint8_t kCrcByte = 0;          // u32
-inline constexpr std::uint8_t kCounterByte = 4;      // u32
-inline constexpr std::uint8_t kTimeByte = 8;         // u64 ns
-inline constexpr std::uint8_t kGyroByte = 16;        // 3 x i32
-inline constexpr std::uint8_t kAccelByte = 28;       // 3 x i32
-inline constexpr std::uint8_t kTemperatureByte = 40; // i16, 1/256 degC
-inline constexpr std::uint8_t kStatusByte = 42;      // u8
+inline constexpr std::uint8_t kCrcByte = 0;              // u32
+inline constexpr std::uint8_t kCounterByte = 4;          // u32
+inline constexpr std::uint8_t kTimeByte = 8;             // u64 ns
+inline constexpr std::uint8_t kGyroByte = 16;            // 3 x i32
+inline constexpr std::uint8_t kAccelByte = 28;           // 3 x i32
+inline constexpr std::uint8_t kTemperatureByte = 40;     // i16, 1/256 degC
+inline constexpr std::uint8_t kStatusByte = 42;          // u8
 inline constexpr std::uint8_t kSampleReservedByte = 43;  // 43..47 zero
 // INFO layout.
-inline constexpr std::uint8_t kInfoConfigHashByte = 8;   // u32
-inline constexpr std::uint8_t kInfoRateByte = 12;        // u16
-inline constexpr std::uint8_t kInfoGyroRangeByte = 14;   // u16 deg/s
+inline constexpr std::uint8_t kInfoConfigHashByte = 8;  // u32
+inline constexpr std::uint8_t kInfoRateByte = 12;       // u16
+inline constexpr std::uint8_t kInfoGyroRangeByte = 14;  // u16 deg/s
 inline constexpr std::uint8_t kInfoProtocolByte = 16;
 inline constexpr std::uint8_t kInfoProfileByte = 17;
 inline constexpr std::uint8_t kInfoAccelRangeByte = 18;  // u8 g
 inline constexpr std::uint8_t kInfoFirmwareMajorByte = 19;
 inline constexpr std::uint8_t kInfoFirmwareMinorByte = 20;
-inline constexpr std::uint8_t kInfoReservedByte = 21;    // 21..23 zero
+inline constexpr std::uint8_t kInfoReservedByte = 21;  // 21..23 zero
 
 std::uint32_t frame_crc(std::uint32_t id, const std::uint8_t* data, std::uint8_t length);
 
 void encode_sample(const SampleRecord& sample, std::uint16_t bus_base, std::uint8_t node, CanFrame& out);
-void encode_info(const DeviceInfo& info, std::uint32_t info_counter, std::uint16_t bus_base, std::uint8_t node,
-                 CanFrame& out);
+void encode_info(const DeviceInfo& info, std::uint32_t info_counter, std::uint16_t bus_base, std::uint8_t node, CanFrame& out);
 
 struct FrameCheck {
   FrameVerdict verdict = FrameVerdict::Foreign;

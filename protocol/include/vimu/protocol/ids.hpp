@@ -25,12 +25,18 @@ inline constexpr std::uint8_t kClassicKindCount = 4;
 
 constexpr const char* frame_kind_name(FrameKind kind) {
   switch (kind) {
-    case FrameKind::Rate: return "RATE";
-    case FrameKind::Accel: return "ACCEL";
-    case FrameKind::Time: return "TIME";
-    case FrameKind::Info: return "INFO";
-    case FrameKind::FdSample: return "FD_SAMPLE";
-    case FrameKind::FdInfo: return "FD_INFO";
+    case FrameKind::Rate:
+      return "RATE";
+    case FrameKind::Accel:
+      return "ACCEL";
+    case FrameKind::Time:
+      return "TIME";
+    case FrameKind::Info:
+      return "INFO";
+    case FrameKind::FdSample:
+      return "FD_SAMPLE";
+    case FrameKind::FdInfo:
+      return "FD_INFO";
   }
   return "?";
 }
@@ -38,18 +44,14 @@ constexpr const char* frame_kind_name(FrameKind kind) {
 // The largest bus base that keeps all 16 nodes' blocks inside the 11-bit space.
 inline constexpr std::uint16_t kMaxBusBaseId = kMaxStandardId + 1 - kMaxNodes * kIdsPerNode;
 
-constexpr bool is_valid_bus_base(std::uint16_t bus_base) {
-  return bus_base <= kMaxBusBaseId && (bus_base % kIdsPerNode) == 0;
-}
+constexpr bool is_valid_bus_base(std::uint16_t bus_base) { return bus_base <= kMaxBusBaseId && (bus_base % kIdsPerNode) == 0; }
 
 constexpr std::uint16_t frame_id(std::uint16_t bus_base, std::uint8_t node, FrameKind kind) {
   return static_cast<std::uint16_t>(bus_base + kIdsPerNode * node + static_cast<std::uint16_t>(kind));
 }
 
 // Node sets are 16-bit masks, bit n for node n.
-constexpr bool node_in_mask(std::uint16_t node_mask, std::uint8_t node) {
-  return ((static_cast<unsigned>(node_mask) >> node) & 1U) != 0;
-}
+constexpr bool node_in_mask(std::uint16_t node_mask, std::uint8_t node) { return ((static_cast<unsigned>(node_mask) >> node) & 1U) != 0; }
 
 struct IdentifiedFrame {
   bool valid = false;  // false: not a vimu id on this bus

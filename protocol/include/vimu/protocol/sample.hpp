@@ -20,8 +20,8 @@ inline constexpr std::uint8_t kStatusFault = 0x08;
 inline constexpr std::uint8_t kStatusAllFlags = 0x0F;
 
 struct SampleRecord {
-  std::uint32_t counter = 0;          // sample counter; classic carries the low 8 bits
-  std::uint64_t sensor_time_ns = 0;   // sensor clock; classic carries microseconds mod 2^32
+  std::uint32_t counter = 0;                   // sample counter; classic carries the low 8 bits
+  std::uint64_t sensor_time_ns = 0;            // sensor clock; classic carries microseconds mod 2^32
   std::array<std::int32_t, 3> gyro_fs_q31{};   // x, y, z as Q31 fraction of gyro full scale
   std::array<std::int32_t, 3> accel_fs_q31{};  // x, y, z as Q31 fraction of accel full scale
   std::int16_t temperature_degc_q8 = 0;        // degC * 256; classic carries 1/16 degC

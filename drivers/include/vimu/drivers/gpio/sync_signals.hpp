@@ -23,7 +23,7 @@ struct PulseSpec {
 struct SyncCounters {
   std::uint64_t data_ready_pulses = 0;
   std::uint64_t camera_triggers = 0;
-  std::uint64_t sync_edges = 0;         // rising edges read
+  std::uint64_t sync_edges = 0;  // rising edges read
   std::uint64_t sync_flagged_nearest = 0;
   std::uint64_t sync_flagged_late = 0;  // nearest sample had already gone out: flagged the next
 };
@@ -42,8 +42,8 @@ class SyncSignals {
 
   // Any line may be null (not used). `start_ns`: due time of sample 0; now: the clock the
   // edges are stamped with (CLOCK_MONOTONIC by default).
-  SyncSignals(OutputLine* data_ready, PulseSpec data_ready_spec, OutputLine* camera, PulseSpec camera_spec,
-              InputLine* sync_in, std::uint32_t rate_hz, std::int64_t start_ns, NowFunction now = nullptr);
+  SyncSignals(OutputLine* data_ready, PulseSpec data_ready_spec, OutputLine* camera, PulseSpec camera_spec, InputLine* sync_in,
+              std::uint32_t rate_hz, std::int64_t start_ns, NowFunction now = nullptr);
 
   // Before sample k is produced: whether a sync-in edge flags it; `mark` says which edge.
   bool take_sync_flag(std::uint64_t k, SyncMark& mark);

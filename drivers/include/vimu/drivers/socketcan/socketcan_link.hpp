@@ -39,8 +39,8 @@ const char* timestamp_source_name(TimestampSource source);
 struct Received {
   protocol::CanFrame frame;
   bool error_frame = false;
-  std::uint32_t error_class = 0;   // CAN_ERR_* bits of an error frame
-  std::int64_t timestamp_ns = 0;   // CLOCK_REALTIME of reception (kernel), or 0
+  std::uint32_t error_class = 0;  // CAN_ERR_* bits of an error frame
+  std::int64_t timestamp_ns = 0;  // CLOCK_REALTIME of reception (kernel), or 0
   TimestampSource source = TimestampSource::None;
 };
 

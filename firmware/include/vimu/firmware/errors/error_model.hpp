@@ -60,8 +60,8 @@ enum ErrorTerm : std::uint32_t {
 };
 
 struct GaussMarkovTerm {
-  Q32 sigma{};                 // stationary standard deviation, rad/s or m/s^2
-  Q32 correlation_time_s{};    // tau; zero disables this term
+  Q32 sigma{};               // stationary standard deviation, rad/s or m/s^2
+  Q32 correlation_time_s{};  // tau; zero disables this term
 };
 
 struct SinusoidTerm {
@@ -70,22 +70,22 @@ struct SinusoidTerm {
 };
 
 struct OscillationTerm {
-  Q32 sigma{};                 // stationary standard deviation, rad/s or m/s^2; zero disables this term
-  Q32 frequency_hz{};          // centre frequency, below half the output rate
-  Q32 correlation_time_s{};    // tau of the envelope: bandwidth 1 / (pi tau) Hz (full width at half power)
+  Q32 sigma{};               // stationary standard deviation, rad/s or m/s^2; zero disables this term
+  Q32 frequency_hz{};        // centre frequency, below half the output rate
+  Q32 correlation_time_s{};  // tau of the envelope: bandwidth 1 / (pi tau) Hz (full width at half power)
 };
 
 struct AxisErrors {
-  Q32 white_noise_density{};         // N: rad/s/sqrt(Hz) or m/s^2/sqrt(Hz)
+  Q32 white_noise_density{};              // N: rad/s/sqrt(Hz) or m/s^2/sqrt(Hz)
   std::uint8_t white_filter_samples = 1;  // the output's moving average over 1..4 samples (shapes N)
-  Q32 quantization_noise{};          // Q: rad (gyro) or m/s (accel)
-  Q32 bias_random_walk_density{};    // K: rad/s^2/sqrt(Hz) or m/s^3/sqrt(Hz)
+  Q32 quantization_noise{};               // Q: rad (gyro) or m/s (accel)
+  Q32 bias_random_walk_density{};         // K: rad/s^2/sqrt(Hz) or m/s^3/sqrt(Hz)
   std::array<GaussMarkovTerm, kMaxGaussMarkovTerms> bias_instability{};
   std::array<SinusoidTerm, kMaxSinusoids> sinusoids{};
   std::array<OscillationTerm, kMaxOscillations> oscillations{};
-  Q32 turn_on_bias_sigma{};          // a seeded constant drawn once: rad/s or m/s^2
-  Q32 turn_on_bias_offset{};         // plus a fixed, known part
-  Q32 bias_per_degc{};               // temperature coefficient: rad/s/degC or m/s^2/degC
+  Q32 turn_on_bias_sigma{};   // a seeded constant drawn once: rad/s or m/s^2
+  Q32 turn_on_bias_offset{};  // plus a fixed, known part
+  Q32 bias_per_degc{};        // temperature coefficient: rad/s/degC or m/s^2/degC
 };
 
 struct SensorErrors {
@@ -106,10 +106,14 @@ struct SensorErrors {
 // axis * 6 + slot), as they always were; each further group of six slots takes the next 36
 // ids. A new term takes the next free slot: no other stream moves.
 enum class NoiseSlot : std::uint8_t {
-  White = 0, RandomWalk = 1, TurnOn = 2, GaussMarkov0 = 3,  // GaussMarkov0..5 = 3..8
-  Sinusoid0 = 9, Quantization = 11,                         // Sinusoid0..1 = 9..10
-  Oscillation0 = 12,                                        // Oscillation0..1 = 12..13 (two draws a step each)
-  Sinusoid2 = 14,                                           // Sinusoid2..3 = 14..15
+  White = 0,
+  RandomWalk = 1,
+  TurnOn = 2,
+  GaussMarkov0 = 3,  // GaussMarkov0..5 = 3..8
+  Sinusoid0 = 9,
+  Quantization = 11,  // Sinusoid0..1 = 9..10
+  Oscillation0 = 12,  // Oscillation0..1 = 12..13 (two draws a step each)
+  Sinusoid2 = 14,     // Sinusoid2..3 = 14..15
 };
 inline constexpr std::size_t kSlotsPerAxis = 16;
 // The slot of the sinusoid at `position` (0..kMaxSinusoids-1).
@@ -170,8 +174,7 @@ class SensorErrorModel {
 
   // Applies the errors to one truth vector. `specific_force` feeds g-sensitivity (gyro).
   // temperature_offset_degc is T - T_reference. Advances the bias processes by one step.
-  std::array<Q32, 3> apply(const std::array<Q32, 3>& truth, const std::array<Q32, 3>& specific_force,
-                           Q32 temperature_offset_degc);
+  std::array<Q32, 3> apply(const std::array<Q32, 3>& truth, const std::array<Q32, 3>& specific_force, Q32 temperature_offset_degc);
   const SensorBiasState& bias() const { return bias_; }
 
  private:
@@ -180,13 +183,13 @@ class SensorErrorModel {
     std::uint8_t filter_samples = 1;
     Q32 quantization_sigma{};
     Q32 walk_step_sigma{};
-    std::array<Q62, kActiveMarkovPerAxis> markov_decay{};     // phi
-    std::array<Q62, kActiveMarkovPerAxis> markov_drive{};     // sqrt(1 - phi^2)
+    std::array<Q62, kActiveMarkovPerAxis> markov_decay{};  // phi
+    std::array<Q62, kActiveMarkovPerAxis> markov_drive{};  // sqrt(1 - phi^2)
     std::array<Q32, kActiveMarkovPerAxis> markov_sigma{};
     std::array<std::uint8_t, kActiveMarkovPerAxis> markov_slot{};
     std::uint8_t markov_terms = 0;
     std::array<Q32, kMaxSinusoids> sine_amplitude{};
-    std::array<std::uint64_t, kMaxSinusoids> sine_step{};     // phase per sample, 2^64 = one turn
+    std::array<std::uint64_t, kMaxSinusoids> sine_step{};  // phase per sample, 2^64 = one turn
     std::array<std::uint8_t, kMaxSinusoids> sine_position{};
     std::uint8_t sinusoids = 0;
     std::array<Q62, kMaxOscillations> oscillation_cos{};    // phi cos(2 pi f dt)
@@ -226,7 +229,7 @@ class SensorErrorModel {
   std::uint32_t rate_hz_ = 1;
   std::array<AxisDiscrete, 3> axes_{};
   std::array<AxisState, 3> state_{};
-  std::array<std::array<Q62, 3>, 3> matrix_{};        // I + scale + misalignment
+  std::array<std::array<Q62, 3>, 3> matrix_{};  // I + scale + misalignment
   std::array<std::array<Q62, 3>, 3> g_sensitivity_{};
   Q32 output_lsb_{};
   UnsignedDivisor lsb_divisor_{};  // by output_lsb_ (when > 0), without a divide call

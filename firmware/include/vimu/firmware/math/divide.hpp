@@ -33,14 +33,14 @@ class UnsignedDivisor {
   // (Computed in unsigned arithmetic, so INT64_MIN / 1 is INT64_MIN as with `/`.)
   constexpr std::int64_t signed_quotient(std::int64_t x) const { return signed_quotient_inline(x); }
   constexpr std::int64_t signed_remainder(std::int64_t x) const {
-    return static_cast<std::int64_t>(static_cast<std::uint64_t>(x) -
-                                     static_cast<std::uint64_t>(signed_quotient(x)) * divisor_);
+    return static_cast<std::int64_t>(static_cast<std::uint64_t>(x) - static_cast<std::uint64_t>(signed_quotient(x)) * divisor_);
   }
 
   // The same, always inlined: for a constexpr divisor (divide_by below) the magic number and
   // the shift then fold into the code (a call and two loads less per division).
   [[gnu::always_inline]] constexpr std::uint64_t quotient_inline(std::uint64_t x) const {
-    if ((x >> 63U) != 0) [[unlikely]] return divide_words(x, divisor_);
+    if ((x >> 63U) != 0) [[unlikely]]
+      return divide_words(x, divisor_);
     if (magic_ == 0) return x >> shift_;
     return multiply_high(x, magic_) >> shift_;
   }

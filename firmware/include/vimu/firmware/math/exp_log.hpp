@@ -40,8 +40,8 @@ constexpr Int128 exp_negative_q62(Int128 x_q62) {
   const auto x_shifted = static_cast<std::uint64_t>(x_q62 >> 8);
   auto n = static_cast<std::int64_t>(multiply_high(x_shifted, static_cast<std::uint64_t>(exp_detail::kInverseLn2Q61)) >> 51U);
   // r = x - n ln 2 lies within a few ln 2 of [0, ln 2): exact modulo 2^64.
-  auto r = static_cast<std::int64_t>(static_cast<std::uint64_t>(x_q62) -
-                                     static_cast<std::uint64_t>(n) * static_cast<std::uint64_t>(kLn2Q62));
+  auto r =
+      static_cast<std::int64_t>(static_cast<std::uint64_t>(x_q62) - static_cast<std::uint64_t>(n) * static_cast<std::uint64_t>(kLn2Q62));
   while (r >= kLn2Q62) {
     r -= kLn2Q62;
     ++n;
@@ -81,8 +81,8 @@ constexpr Int128 step_over_time_constant_q62(std::uint32_t rate_hz, std::uint64_
   const unsigned above = 64U - static_cast<unsigned>(std::countl_zero(divisor.high));  // 1..31 (rate tau < 2^95)
   const std::uint64_t top = (divisor.low >> above) | (divisor.high << (64U - above));
   const unsigned power = 94U - above;  // 2^94 / 2^above
-  std::uint64_t quotient = power >= 64 ? divide_128_by_64(std::uint64_t{1} << (power - 64U), 0, top)
-                                       : divide_words(std::uint64_t{1} << power, top);
+  std::uint64_t quotient =
+      power >= 64 ? divide_128_by_64(std::uint64_t{1} << (power - 64U), 0, top) : divide_words(std::uint64_t{1} << power, top);
   // quotient * divisor > 2^94? (quotient < 2^31 and divisor.high < 2^31: the product's high word
   // is the low product's high word plus quotient * divisor.high, below 2^63)
   auto above_power = [&](std::uint64_t q) {
@@ -101,9 +101,7 @@ constexpr Q62 decay_per_step(std::uint32_t rate_hz, Q32 time_constant_s) {
 }
 
 // exp(-x) for x >= 0 (Q32 in, Q62 out).
-constexpr Q62 exp_negative(Q32 x) {
-  return Q62::from_raw(static_cast<std::int64_t>(exp_negative_q62(Int128{x.raw()} << 30)));
-}
+constexpr Q62 exp_negative(Q32 x) { return Q62::from_raw(static_cast<std::int64_t>(exp_negative_q62(Int128{x.raw()} << 30))); }
 
 // ln(u / 2^64) for 0 < u (a uniform draw as a fraction of 2^64), in Q62 (<= 0). Every
 // intermediate is non-negative and below 2^64, so 64-bit words give the 128-bit results.
@@ -129,8 +127,6 @@ constexpr Int128 log_of_fraction_q62(std::uint64_t u) {
 }
 
 // The same in Q32.
-constexpr Q32 log_of_fraction(std::uint64_t u) {
-  return Q32::from_raw(static_cast<std::int64_t>(round_shift(log_of_fraction_q62(u), 30)));
-}
+constexpr Q32 log_of_fraction(std::uint64_t u) { return Q32::from_raw(static_cast<std::int64_t>(round_shift(log_of_fraction_q62(u), 30))); }
 
 }  // namespace vimu::firmware

@@ -94,9 +94,7 @@ struct UnsignedProduct {
     return {product.high, product.low};
   }
 }
-[[gnu::always_inline]] constexpr std::uint64_t multiply_high(std::uint64_t a, std::uint64_t b) {
-  return multiply_unsigned(a, b).high;
-}
+[[gnu::always_inline]] constexpr std::uint64_t multiply_high(std::uint64_t a, std::uint64_t b) { return multiply_unsigned(a, b).high; }
 // floor(a b / 2^shift) for 0 < shift < 64 when it fits 64 bits (the caller's range).
 [[gnu::always_inline]] constexpr std::uint64_t multiply_shift_unsigned(std::uint64_t a, std::uint64_t b, unsigned shift) {
   const UnsignedProduct product = multiply_unsigned(a, b);

@@ -32,11 +32,11 @@ inline constexpr std::int64_t kLayerAreaQ62 = 22729493442588981;  // v * 2^62
 inline constexpr bool kCompactTables = !kNativeInt128;
 
 struct Tables {
-  std::array<std::int64_t, kCompactTables ? 0 : kLayers + 1> x_q32{};  // layer edges, x[0] = v / f(r), x[1] = r, x[256] = 0
-  std::array<std::uint64_t, kCompactTables ? 0 : kLayers> inner_ratio{};  // floor(x[i+1] / x[i] * 2^55): the fast-accept bound
+  std::array<std::int64_t, kCompactTables ? 0 : kLayers + 1> x_q32{};          // layer edges, x[0] = v / f(r), x[1] = r, x[256] = 0
+  std::array<std::uint64_t, kCompactTables ? 0 : kLayers> inner_ratio{};       // floor(x[i+1] / x[i] * 2^55): the fast-accept bound
   std::array<std::uint32_t, kCompactTables ? kLayers : 0> inner_ratio_high{};  // its top 32 bits (>> 23)
-  std::array<std::int64_t, kCompactTables ? 0 : kLayers + 1> density_q62{};  // f(x[i])
-  std::array<std::uint64_t, kCompactTables ? kLayers + 1 : 0> x_q62{};      // the edges as built (all < 2^64)
+  std::array<std::int64_t, kCompactTables ? 0 : kLayers + 1> density_q62{};    // f(x[i])
+  std::array<std::uint64_t, kCompactTables ? kLayers + 1 : 0> x_q62{};         // the edges as built (all < 2^64)
   // Per layer, the wedge pre-test's interval [a, b] of h = x^2 / 2 (Q32) and E(a), E(b), E the
   // firmware's exp(-h) in Q62 (wedge_pretest below).
   std::array<std::int64_t, kCompactTables ? 0 : kLayers> wedge_a_q32{}, wedge_b_q32{}, wedge_exp_a_q62{}, wedge_exp_b_q62{};
@@ -46,15 +46,12 @@ struct Tables {
 constexpr Int128 density_of_edge(Int128 x_q62) {
   const auto x = static_cast<std::uint64_t>(x_q62);
   const UnsignedProduct square = multiply_unsigned(x, x);  // x^2 >> 63 (< 2^65), from the halves
-  return exp_negative_q62((static_cast<Int128>(square.high >> 63U) << 64) |
-                          static_cast<Int128>((square.high << 1U) | (square.low >> 63U)));
+  return exp_negative_q62((static_cast<Int128>(square.high >> 63U) << 64) | static_cast<Int128>((square.high << 1U) | (square.low >> 63U)));
 }
-
 
 // h = x^2 / 2 in Q32 for x in Q32 (floor), as the wedge test forms it.
 constexpr std::int64_t half_square_q32(std::int64_t x_q32) {
-  return static_cast<std::int64_t>(
-      multiply_shift_unsigned(static_cast<std::uint64_t>(x_q32), static_cast<std::uint64_t>(x_q32), 33));
+  return static_cast<std::int64_t>(multiply_shift_unsigned(static_cast<std::uint64_t>(x_q32), static_cast<std::uint64_t>(x_q32), 33));
 }
 // The lower end of a wedge's h interval is taken this many Q32 units below the inner edge: a
 // wedge's x is at most a few units below it (the edges' Q32 rounding); wedge_pretest checks anyway.
@@ -122,7 +119,8 @@ inline bool below_inner_ratio(std::size_t layer, std::uint64_t mantissa) {
   if constexpr (kCompactTables) {
     const std::uint32_t high = kTables.inner_ratio_high[layer];
     const auto mantissa_high = static_cast<std::uint32_t>(mantissa >> (kMantissaBits - 32));
-    if (mantissa_high != high) [[likely]] return mantissa_high < high;
+    if (mantissa_high != high) [[likely]]
+      return mantissa_high < high;
     return mantissa < inner_ratio_of(layer);
   } else {
     return mantissa < kTables.inner_ratio[layer];
@@ -167,8 +165,7 @@ inline Q32 standard_normal(Xoshiro256& rng) {
   const auto layer = static_cast<std::size_t>(bits & 0xFFU);
   const std::uint64_t mantissa = bits >> (64U - kMantissaBits);
   if (below_inner_ratio(layer, mantissa)) [[likely]] {
-    const auto x = static_cast<std::int64_t>(
-        multiply_shift_unsigned(mantissa, static_cast<std::uint64_t>(edge_q32(layer)), kMantissaBits));
+    const auto x = static_cast<std::int64_t>(multiply_shift_unsigned(mantissa, static_cast<std::uint64_t>(edge_q32(layer)), kMantissaBits));
     return Q32::from_raw(((bits >> 8U) & 1U) != 0 ? -x : x);
   }
   return draw_slow_path(rng, bits);

@@ -42,8 +42,7 @@ class Xoshiro256 {
   }
   // Equivalent to 2^128 calls of next().
   constexpr void jump() {
-    constexpr std::uint64_t kJump[] = {0x180EC6D33CFD0ABAULL, 0xD5A61266F0C9392CULL, 0xA9582618E03FC9AAULL,
-                                       0x39ABDC4529B1661CULL};
+    constexpr std::uint64_t kJump[] = {0x180EC6D33CFD0ABAULL, 0xD5A61266F0C9392CULL, 0xA9582618E03FC9AAULL, 0x39ABDC4529B1661CULL};
     std::array<std::uint64_t, 4> jumped{};
     for (std::uint64_t word : kJump) {
       for (unsigned bit = 0; bit < 64; ++bit) {

@@ -18,10 +18,10 @@ struct BinaryAngle {
 };
 
 // Constants, rounded to nearest (checked against long double in the tests).
-inline constexpr std::int64_t kPiQ60 = 3622009729038561421;               // pi * 2^60
-inline constexpr std::int64_t kTwoPiQ30 = 6746518852;                     // 2 pi * 2^30
-inline constexpr std::uint64_t kInverseTwoPiQ64 = 2935890503282001226ULL; // 2^64 / (2 pi)
-inline constexpr std::int64_t kDegreeQ62 = 80489105089745809;             // pi / 180 * 2^62
+inline constexpr std::int64_t kPiQ60 = 3622009729038561421;                // pi * 2^60
+inline constexpr std::int64_t kTwoPiQ30 = 6746518852;                      // 2 pi * 2^30
+inline constexpr std::uint64_t kInverseTwoPiQ64 = 2935890503282001226ULL;  // 2^64 / (2 pi)
+inline constexpr std::int64_t kDegreeQ62 = 80489105089745809;              // pi / 180 * 2^62
 
 namespace trig_detail {
 // sin(x) for 0 <= x <= pi/2 given in Q60, by Taylor series in 128-bit Q60.

@@ -158,15 +158,23 @@ class Int128 {
   [[gnu::always_inline]] friend constexpr Int128 operator-(Int128 a) { return Int128(detail::negate(a.bits_)); }
   [[gnu::always_inline]] friend constexpr Int128 operator+(Int128 a) { return a; }
   [[gnu::always_inline]] friend constexpr Int128 operator~(Int128 a) { return Int128(detail::Pair{~a.bits_.low, ~a.bits_.high}); }
-  [[gnu::always_inline]] friend constexpr Int128 operator&(Int128 a, Int128 b) { return Int128(detail::Pair{a.bits_.low & b.bits_.low, a.bits_.high & b.bits_.high}); }
-  [[gnu::always_inline]] friend constexpr Int128 operator|(Int128 a, Int128 b) { return Int128(detail::Pair{a.bits_.low | b.bits_.low, a.bits_.high | b.bits_.high}); }
+  [[gnu::always_inline]] friend constexpr Int128 operator&(Int128 a, Int128 b) {
+    return Int128(detail::Pair{a.bits_.low & b.bits_.low, a.bits_.high & b.bits_.high});
+  }
+  [[gnu::always_inline]] friend constexpr Int128 operator|(Int128 a, Int128 b) {
+    return Int128(detail::Pair{a.bits_.low | b.bits_.low, a.bits_.high | b.bits_.high});
+  }
   template <std::integral S>
-  [[gnu::always_inline]] friend constexpr Int128 operator<<(Int128 a, S shift) { return Int128(detail::shift_left(a.bits_, static_cast<unsigned>(shift))); }
+  [[gnu::always_inline]] friend constexpr Int128 operator<<(Int128 a, S shift) {
+    return Int128(detail::shift_left(a.bits_, static_cast<unsigned>(shift)));
+  }
   template <std::integral S>
   [[gnu::always_inline]] friend constexpr Int128 operator>>(Int128 a, S shift) {
     return Int128(detail::shift_right_arithmetic(a.bits_, static_cast<unsigned>(shift)));
   }
-  [[gnu::always_inline]] friend constexpr bool operator==(Int128 a, Int128 b) { return a.bits_.low == b.bits_.low && a.bits_.high == b.bits_.high; }
+  [[gnu::always_inline]] friend constexpr bool operator==(Int128 a, Int128 b) {
+    return a.bits_.low == b.bits_.low && a.bits_.high == b.bits_.high;
+  }
   [[gnu::always_inline]] friend constexpr std::strong_ordering operator<=>(Int128 a, Int128 b) {
     const auto ha = static_cast<std::int64_t>(a.bits_.high), hb = static_cast<std::int64_t>(b.bits_.high);
     if (ha != hb) return ha <=> hb;
@@ -179,9 +187,13 @@ class Int128 {
   constexpr Int128& operator/=(Int128 b) { return *this = *this / b; }
   constexpr Int128& operator%=(Int128 b) { return *this = *this % b; }
   template <std::integral S>
-  constexpr Int128& operator<<=(S shift) { return *this = *this << shift; }
+  constexpr Int128& operator<<=(S shift) {
+    return *this = *this << shift;
+  }
   template <std::integral S>
-  constexpr Int128& operator>>=(S shift) { return *this = *this >> shift; }
+  constexpr Int128& operator>>=(S shift) {
+    return *this = *this >> shift;
+  }
   constexpr Int128& operator++() { return *this += 1; }
   constexpr Int128& operator--() { return *this -= 1; }
 
@@ -222,10 +234,16 @@ class UInt128 {
   friend constexpr UInt128 operator/(UInt128 a, UInt128 b) { return UInt128(detail::divide_unsigned(a.bits_, b.bits_).quotient); }
   friend constexpr UInt128 operator%(UInt128 a, UInt128 b) { return UInt128(detail::divide_unsigned(a.bits_, b.bits_).remainder); }
   friend constexpr UInt128 operator~(UInt128 a) { return UInt128(detail::Pair{~a.bits_.low, ~a.bits_.high}); }
-  friend constexpr UInt128 operator&(UInt128 a, UInt128 b) { return UInt128(detail::Pair{a.bits_.low & b.bits_.low, a.bits_.high & b.bits_.high}); }
-  friend constexpr UInt128 operator|(UInt128 a, UInt128 b) { return UInt128(detail::Pair{a.bits_.low | b.bits_.low, a.bits_.high | b.bits_.high}); }
+  friend constexpr UInt128 operator&(UInt128 a, UInt128 b) {
+    return UInt128(detail::Pair{a.bits_.low & b.bits_.low, a.bits_.high & b.bits_.high});
+  }
+  friend constexpr UInt128 operator|(UInt128 a, UInt128 b) {
+    return UInt128(detail::Pair{a.bits_.low | b.bits_.low, a.bits_.high | b.bits_.high});
+  }
   template <std::integral S>
-  friend constexpr UInt128 operator<<(UInt128 a, S shift) { return UInt128(detail::shift_left(a.bits_, static_cast<unsigned>(shift))); }
+  friend constexpr UInt128 operator<<(UInt128 a, S shift) {
+    return UInt128(detail::shift_left(a.bits_, static_cast<unsigned>(shift)));
+  }
   template <std::integral S>
   friend constexpr UInt128 operator>>(UInt128 a, S shift) {
     return UInt128(detail::shift_right_logical(a.bits_, static_cast<unsigned>(shift)));
@@ -241,9 +259,13 @@ class UInt128 {
   constexpr UInt128& operator*=(UInt128 b) { return *this = *this * b; }
   constexpr UInt128& operator/=(UInt128 b) { return *this = *this / b; }
   template <std::integral S>
-  constexpr UInt128& operator<<=(S shift) { return *this = *this << shift; }
+  constexpr UInt128& operator<<=(S shift) {
+    return *this = *this << shift;
+  }
   template <std::integral S>
-  constexpr UInt128& operator>>=(S shift) { return *this = *this >> shift; }
+  constexpr UInt128& operator>>=(S shift) {
+    return *this = *this >> shift;
+  }
 
  private:
   friend class Int128;

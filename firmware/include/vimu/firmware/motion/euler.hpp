@@ -22,8 +22,7 @@ class EulerZyx {
   std::array<Q32, 3> body_rates(Q32 roll_rate, Q32 pitch_rate, Q32 yaw_rate) const {
     const Q62 sr_cp = multiply_units(roll_.sin, pitch_.cos);
     const Q62 cr_cp = multiply_units(roll_.cos, pitch_.cos);
-    return {roll_rate - multiply<32>(yaw_rate, pitch_.sin),
-            multiply<32>(pitch_rate, roll_.cos) + multiply<32>(yaw_rate, sr_cp),
+    return {roll_rate - multiply<32>(yaw_rate, pitch_.sin), multiply<32>(pitch_rate, roll_.cos) + multiply<32>(yaw_rate, sr_cp),
             -multiply<32>(pitch_rate, roll_.sin) + multiply<32>(yaw_rate, cr_cp)};
   }
 
@@ -41,8 +40,8 @@ class EulerZyx {
   std::array<Q32, 3> body_to_world(const std::array<Q32, 3>& v) const {
     std::array<Q32, 3> out{};
     for (std::size_t row = 0; row < 3; ++row) {
-      const Int128 sum = Int128{r_[row][0].raw()} * v[0].raw() + Int128{r_[row][1].raw()} * v[1].raw() +
-                         Int128{r_[row][2].raw()} * v[2].raw();
+      const Int128 sum =
+          Int128{r_[row][0].raw()} * v[0].raw() + Int128{r_[row][1].raw()} * v[1].raw() + Int128{r_[row][2].raw()} * v[2].raw();
       out[row] = Q32::from_raw(saturate64(round_shift(sum, 62)));
     }
     return out;
@@ -62,8 +61,7 @@ class EulerZyx {
 };
 
 // Quaternion (w, x, y, z) of R = Rz(yaw) Ry(pitch) Rx(roll), from the half angles.
-inline std::array<Q62, 4> quaternion_from_half_angles(BinaryAngle half_roll, BinaryAngle half_pitch,
-                                                      BinaryAngle half_yaw) {
+inline std::array<Q62, 4> quaternion_from_half_angles(BinaryAngle half_roll, BinaryAngle half_pitch, BinaryAngle half_yaw) {
   const SinCos r = sin_cos(half_roll), p = sin_cos(half_pitch), y = sin_cos(half_yaw);
   auto m3 = [](Q62 a, Q62 b, Q62 c) { return multiply_units(multiply_units(a, b), c); };
   return {m3(r.cos, p.cos, y.cos) + m3(r.sin, p.sin, y.sin), m3(r.sin, p.cos, y.cos) - m3(r.cos, p.sin, y.sin),

@@ -10,13 +10,13 @@
 namespace vimu::firmware {
 
 struct TruthSample {
-  std::int64_t time_ns = 0;                    // true time of the sample
-  std::array<Q32, 3> gyro_rad_s{};             // body angular rate
-  std::array<Q32, 3> specific_force_m_s2{};    // body specific force, R^T (p'' - g)
+  std::int64_t time_ns = 0;                  // true time of the sample
+  std::array<Q32, 3> gyro_rad_s{};           // body angular rate
+  std::array<Q32, 3> specific_force_m_s2{};  // body specific force, R^T (p'' - g)
   bool has_pose = false;
-  std::array<Q32, 3> position_m{};             // world frame
-  std::array<Q32, 3> velocity_m_s{};           // world frame
-  std::array<Q62, 4> orientation_wxyz{};       // body-to-world unit quaternion
+  std::array<Q32, 3> position_m{};        // world frame
+  std::array<Q32, 3> velocity_m_s{};      // world frame
+  std::array<Q62, 4> orientation_wxyz{};  // body-to-world unit quaternion
 };
 
 // Seconds in Q32 from nanoseconds: time_ns * 2^32 / 10^9 truncated toward zero. Split at

@@ -55,13 +55,12 @@ struct LikelihoodEstimate {
   std::size_t differences = 0;
 };
 // K from the likelihood with the other terms of `model` held fixed (B and R taken as 0).
-LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& segments, const NoiseModel& model,
-                                             double tau0_s, double confidence = 0.95);
+LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& segments, const NoiseModel& model, double tau0_s,
+                                             double confidence = 0.95);
 
 // Smallest possible standard deviation of an unbiased estimate of K, relative to K, from
 // `samples` samples of white noise N plus random walk K (the first sample only sets the
 // unknown initial bias). white_known: N given; otherwise estimated jointly.
-double random_walk_cramer_rao_relative(double white_noise, double random_walk, double tau0_s, std::uint64_t samples,
-                                       bool white_known);
+double random_walk_cramer_rao_relative(double white_noise, double random_walk, double tau0_s, std::uint64_t samples, bool white_known);
 
 }  // namespace vimu::host::allan

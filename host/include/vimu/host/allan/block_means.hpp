@@ -22,7 +22,7 @@ class BlockMeans {
     for (std::size_t i = 0; i < count; ++i) push(values[i]);
   }
 
-  std::size_t blocks() const { return count_; }           // complete blocks
+  std::size_t blocks() const { return count_; }                 // complete blocks
   std::uint64_t block_length() const { return block_length_; }  // samples per block
   std::int64_t block_sum(std::size_t index) const { return sums_[index]; }
 

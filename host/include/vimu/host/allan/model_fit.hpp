@@ -25,19 +25,19 @@
 namespace vimu::host::allan {
 
 struct TermEstimate {
-  Term term;                                // the fitted values
+  Term term;                                                     // the fitted values
   std::array<ParameterEstimate, kMaxTermParameters> interval{};  // per parameter (estimate, 95 % low/high, identified)
 };
 
 struct GoodnessOfFit {
-  std::size_t taus = 0;            // taus judged (edf >= 2)
-  std::size_t within = 0;          // of those: fit inside the measured 95 % interval, or within 5 %
+  std::size_t taus = 0;                 // taus judged (edf >= 2)
+  std::size_t within = 0;               // of those: fit inside the measured 95 % interval, or within 5 %
   double ratio_min = 0, ratio_max = 0;  // fit ADEV / measured ADEV where edf >= 10
-  std::size_t ratio_outside = 0;   // of those: the ratio outside [0.77, 1.3] and the 99.9 % interval
-  double chi_squared = 0;          // log AVAR residuals over their own variances, one tau per octave
+  std::size_t ratio_outside = 0;        // of those: the ratio outside [0.77, 1.3] and the 99.9 % interval
+  double chi_squared = 0;               // log AVAR residuals over their own variances, one tau per octave
   std::size_t dof = 0;
-  double model_error = 0;          // relative AVAR error beyond the statistics that makes chi2 = dof
-  bool fits = false;               // within >= 80 % and no ratio outside its band
+  double model_error = 0;  // relative AVAR error beyond the statistics that makes chi2 = dof
+  bool fits = false;       // within >= 80 % and no ratio outside its band
   double within_fraction() const { return taus == 0 ? 0.0 : static_cast<double>(within) / static_cast<double>(taus); }
 };
 
@@ -48,8 +48,8 @@ struct ModelFitOptions {
   unsigned max_sinusoids = 2;
   unsigned max_oscillations = 2;  // narrow-band noise (a vibration mode of finite width)
   unsigned max_filter_samples = 4;
-  double aic_step = 10;     // a term must lower AIC by this much
-  double rounding_lsb = 0;  // the record's LSB (a known rounding term), 0: none
+  double aic_step = 10;            // a term must lower AIC by this much
+  double rounding_lsb = 0;         // the record's LSB (a known rounding term), 0: none
   double textbook_coverage = 0.8;  // choose_model keeps the textbook fit when it covers this share of taus
   double confidence = 0.95;
   // Only terms with a finite state-space form (no flicker floor, no rate ramp): what an
@@ -64,12 +64,12 @@ struct ModelFit {
   bool valid = false;
   ModelKind kind = ModelKind::Extended;
   Model model;
-  std::vector<TermEstimate> terms;   // the fitted terms (the rounding term, if any, last)
-  std::vector<double> fit_avar;      // at each input tau
+  std::vector<TermEstimate> terms;                 // the fitted terms (the rounding term, if any, last)
+  std::vector<double> fit_avar;                    // at each input tau
   std::vector<std::vector<double>> contributions;  // [term][tau]
   GoodnessOfFit goodness;
   double aic = 0;
-  std::string structure;             // model.describe()
+  std::string structure;  // model.describe()
 };
 
 // `taus` as from fit_noise_model (measured AVAR, EDF and intervals).
@@ -77,8 +77,7 @@ ModelFit fit_model(const std::vector<TauEstimate>& taus, double tau0_s, const Mo
 
 // The terms of `structure` (kinds, filter, rounding) fitted to `taus` from its values as the
 // start, with intervals as fit_model's: how well a known model's parameters are recovered.
-ModelFit fit_structure(const std::vector<TauEstimate>& taus, double tau0_s, const Model& structure,
-                       const ModelFitOptions& options = {});
+ModelFit fit_structure(const std::vector<TauEstimate>& taus, double tau0_s, const Model& structure, const ModelFitOptions& options = {});
 
 // The goodness of any fitted AVAR curve against the measurement.
 GoodnessOfFit goodness_of_fit(const std::vector<TauEstimate>& taus, const std::vector<double>& fit_avar);

@@ -35,8 +35,8 @@ struct TauEstimate {
   std::uint64_t stride = 1;
   std::uint64_t terms = 0;
   double tau_s = 0;
-  double avar = 0;     // overlapping, y^2
-  double edf = 0;      // equivalent degrees of freedom under the model
+  double avar = 0;                     // overlapping, y^2
+  double edf = 0;                      // equivalent degrees of freedom under the model
   double avar_low = 0, avar_high = 0;  // 95 % chi-squared interval
   double adev() const;
 };
@@ -62,14 +62,13 @@ class CovarianceCache {
 
 // Scales raw estimates (raw units^2) to y^2 and attaches EDF and intervals under `model`
 // (before a fit, pass a white-noise model: its EDF does not depend on the level of N).
-std::vector<TauEstimate> tau_estimates(const std::vector<LevelEstimate>& levels, double tau0_s, double scale,
-                                       const NoiseModel& model, double confidence = 0.95,
-                                       CovarianceCache* cache = nullptr);
+std::vector<TauEstimate> tau_estimates(const std::vector<LevelEstimate>& levels, double tau0_s, double scale, const NoiseModel& model,
+                                       double confidence = 0.95, CovarianceCache* cache = nullptr);
 
 struct ParameterEstimate {
-  double estimate = 0;      // in the units above
-  double low = 0, high = 0; // 95 % interval
-  bool identified = false;  // false: the data cannot pin it down; `high` is an upper bound
+  double estimate = 0;       // in the units above
+  double low = 0, high = 0;  // 95 % interval
+  bool identified = false;   // false: the data cannot pin it down; `high` is an upper bound
 };
 
 struct FitOptions {
@@ -102,23 +101,22 @@ struct FitResult {
   std::array<ParameterEstimate, kNoiseTerms> parameters{};
   std::vector<TauEstimate> taus;  // with EDF and intervals under the fitted model
   int iterations = 0;
-  double chi_squared = 0;         // generalized residual, about the number of taus if the model fits
+  double chi_squared = 0;  // generalized residual, about the number of taus if the model fits
   RandomWalkMethod random_walk_method = RandomWalkMethod::VarianceDomain;
   ParameterEstimate random_walk_variance_domain;  // the variance-domain K, kept for comparison
 };
 
-FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_s, double scale,
-                          const FitOptions& options = {});
+FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, double tau0_s, double scale, const FitOptions& options = {});
 // The same, then K refined by the likelihood of the block means of every segment when the
 // model allows (K enabled; B and R disabled or not identified; enough blocks).
-FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, const std::vector<BlockSeries>& segments,
-                          double tau0_s, double scale, const FitOptions& options = {});
+FitResult fit_noise_model(const std::vector<LevelEstimate>& levels, const std::vector<BlockSeries>& segments, double tau0_s, double scale,
+                          const FitOptions& options = {});
 
 // kalibr_allan / allan_variance_ros style: the line of slope -1/2 through the ADEV point
 // whose local slope is nearest -1/2, read at tau = 1 s (N); slope +1/2 read at 3 s (K).
 struct LineMethodResult {
-  double white_noise = 0;   // N
-  double random_walk = 0;   // K
+  double white_noise = 0;                  // N
+  double random_walk = 0;                  // K
   double white_tau_s = 0, walk_tau_s = 0;  // where the lines touch the curve
 };
 LineMethodResult fixed_slope_line_method(const std::vector<TauEstimate>& taus);

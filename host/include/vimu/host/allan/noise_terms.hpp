@@ -28,7 +28,15 @@
 namespace vimu::host::allan {
 
 enum class TermKind : std::uint8_t {
-  Quantization, White, BiasInstability, RandomWalk, RateRamp, GaussMarkov, Sinusoid, Oscillation, Rounding
+  Quantization,
+  White,
+  BiasInstability,
+  RandomWalk,
+  RateRamp,
+  GaussMarkov,
+  Sinusoid,
+  Oscillation,
+  Rounding
 };
 inline constexpr std::size_t kTermKinds = 9;
 inline constexpr std::size_t kMaxTermParameters = 3;
@@ -38,9 +46,9 @@ inline constexpr double kFlickerAvarFactor = 2.0 * std::numbers::ln2 / std::numb
 struct TermInfo {
   TermKind kind;
   const char* name;
-  std::uint8_t parameters;                    // 1 to kMaxTermParameters
+  std::uint8_t parameters;                                      // 1 to kMaxTermParameters
   std::array<const char*, kMaxTermParameters> parameter_names;  // as written in reports and profiles
-  bool fitted;                                 // false: known from the data (rounding)
+  bool fitted;                                                  // false: known from the data (rounding)
 };
 const TermInfo& term_info(TermKind kind);
 const TermInfo* find_term(const std::string& name);

@@ -27,12 +27,12 @@ struct EstimatorOptions {
 };
 
 struct LevelEstimate {
-  std::uint64_t cluster_size = 0;        // m (tau = m tau0)
-  std::uint64_t stride = 1;              // overlapping terms every `stride` samples
+  std::uint64_t cluster_size = 0;  // m (tau = m tau0)
+  std::uint64_t stride = 1;        // overlapping terms every `stride` samples
   std::uint64_t terms_overlapping = 0;
   std::uint64_t terms_nonoverlapping = 0;
-  double avar_overlapping = 0;           // raw units squared
-  double avar_nonoverlapping = 0;        // 0 without terms
+  double avar_overlapping = 0;     // raw units squared
+  double avar_nonoverlapping = 0;  // 0 without terms
 };
 
 class StreamingAllan {

@@ -54,7 +54,7 @@ struct LandmarkWorld {
   std::vector<Landmark> landmarks;
   std::vector<Segment> segments;
   std::vector<PlanarPatch> patches;
-  double texture_cell_m = 0;  // the patches' mosaic cell (texture.hpp); 0: nothing to render
+  double texture_cell_m = 0;             // the patches' mosaic cell (texture.hpp); 0: nothing to render
   std::vector<SurfaceTexture> textures;  // one per patch (texture_patches), what the renderer draws
   Lighting lighting;
 };

@@ -28,8 +28,8 @@ struct Observation {
 };
 
 // world_to_camera: T_CW (p_C = T_CW p_W). Observations in landmark order.
-std::vector<Observation> observe(const CameraModel& camera, const LandmarkWorld& world,
-                                 const Eigen::Isometry3d& world_to_camera, const VisibilityRules& rules);
+std::vector<Observation> observe(const CameraModel& camera, const LandmarkWorld& world, const Eigen::Isometry3d& world_to_camera,
+                                 const VisibilityRules& rules);
 
 // Adds N(0, sigma^2) to both pixel coordinates of every observation.
 void add_pixel_noise(std::vector<Observation>& observations, double sigma_px, std::mt19937_64& random);

@@ -51,11 +51,11 @@ class ImageRenderer {
   CameraModel camera_;
   const LandmarkWorld& world_;
   RenderOptions options_;
-  Eigen::Matrix3Xf rays_;             // per pixel, camera frame (z = 1); NaN where no ray
+  Eigen::Matrix3Xf rays_;  // per pixel, camera frame (z = 1); NaN where no ray
   std::size_t tiles_across_ = 0;
   std::vector<Eigen::AlignedBox2f> tile_bounds_;  // per kTilePx x kTilePx tile: its rays' box
-  std::vector<std::int8_t> patch_;    // per pixel: patch hit, -1 sky, -2 a back face
-  std::vector<float> tex_x_, tex_y_;  // per pixel: texture coordinates in cells
+  std::vector<std::int8_t> patch_;                // per pixel: patch hit, -1 sky, -2 a back face
+  std::vector<float> tex_x_, tex_y_;              // per pixel: texture coordinates in cells
   std::vector<float> accumulated_;
   double sky_share_ = 0;
 };

@@ -27,17 +27,17 @@
 namespace vimu::host::clock {
 
 struct ClockEstimate {
-  bool valid = false;              // the drift's 95 % interval is within the stated bound
-  double drift_ppm = 0;            // sensor clock rate error against the host clock (+: sensor fast)
-  double drift_half_width_ppm = 0; // 95 % interval half-width (infinite until three windows)
-  double offset_ns = 0;            // host - sensor at the reference sensor time, minimum delay
-  std::size_t windows = 0;         // minima in the ring
-  std::size_t windows_used = 0;    // of those, kept by the robust fit
-  std::uint64_t burst_samples = 0;     // samples that arrived faster than real time (backlog)
-  std::uint64_t receive_steps = 0;     // receive-clock steps detected
+  bool valid = false;                      // the drift's 95 % interval is within the stated bound
+  double drift_ppm = 0;                    // sensor clock rate error against the host clock (+: sensor fast)
+  double drift_half_width_ppm = 0;         // 95 % interval half-width (infinite until three windows)
+  double offset_ns = 0;                    // host - sensor at the reference sensor time, minimum delay
+  std::size_t windows = 0;                 // minima in the ring
+  std::size_t windows_used = 0;            // of those, kept by the robust fit
+  std::uint64_t burst_samples = 0;         // samples that arrived faster than real time (backlog)
+  std::uint64_t receive_steps = 0;         // receive-clock steps detected
   std::int64_t receive_step_total_ns = 0;  // their sum (taken out of receive times)
   std::int64_t last_step_ns = 0;
-  std::uint32_t epochs = 0;            // sensor time bases seen (1 + restarts)
+  std::uint32_t epochs = 0;  // sensor time bases seen (1 + restarts)
 };
 
 class ClockAligner {
@@ -78,7 +78,7 @@ class ClockAligner {
   bool settled_ = false;
   std::int64_t sensor_origin_ = 0, host_origin_ = 0;
   std::int64_t last_sensor_ = 0, last_host_ = 0;
-  double min_gap_ = 0;               // smallest gap of the epoch so far (the offset before a fit)
+  double min_gap_ = 0;  // smallest gap of the epoch so far (the offset before a fit)
   std::int64_t window_start_ = 0;
   Minimum current_{};
   bool current_valid_ = false;

@@ -46,8 +46,7 @@ struct PipelineSettings {
 class NodePipeline {
  public:
   // `quanta`: the node's wire LSB per channel in SI units (NoiseMonitor); `rate_hz` its output rate.
-  NodePipeline(std::uint8_t node, const PipelineSettings& settings, Gravity gravity, NoiseMonitor::Quanta quanta,
-               double rate_hz = 200);
+  NodePipeline(std::uint8_t node, const PipelineSettings& settings, Gravity gravity, NoiseMonitor::Quanta quanta, double rate_hz = 200);
   NodePipeline(const NodePipeline&) = delete;
   NodePipeline& operator=(const NodePipeline&) = delete;
 

@@ -49,8 +49,7 @@ class NoiseMonitor {
   using Quanta = std::array<double, kChannels>;  // SI units per integer step, per channel
   // `reference`: the true motion (times on the sensor clock), or null; `detect`: find the
   // still periods (false: every sample is still, a sensor known to be static).
-  NoiseMonitor(Quanta quanta, double rate_hz = 200, std::shared_ptr<motion::GrowingReference> reference = nullptr,
-               bool detect = true);
+  NoiseMonitor(Quanta quanta, double rate_hz = 200, std::shared_ptr<motion::GrowingReference> reference = nullptr, bool detect = true);
   // One sample in SI units at its sensor time, with its stream epoch (a restart changes it).
   void add(const std::array<double, kChannels>& values, std::int64_t sensor_time_ns, std::uint32_t epoch);
   std::uint64_t samples() const { return samples_; }

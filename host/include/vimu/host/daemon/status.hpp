@@ -19,7 +19,7 @@ struct TermStatus {
   double estimate = std::numeric_limits<double>::quiet_NaN();  // NaN when unidentified
   double low = std::numeric_limits<double>::quiet_NaN();
   double high = std::numeric_limits<double>::quiet_NaN();  // an upper bound even when unidentified, if any
-  const char* source = "none";  // the estimate: still (full fit) | moving (differences) | reference | none
+  const char* source = "none";                             // the estimate: still (full fit) | moving (differences) | reference | none
 };
 struct ChannelNoise {
   TermStatus white;             // N
@@ -38,11 +38,11 @@ struct NodeStatus {
   std::uint8_t node = 0;
   std::uint64_t samples = 0;
   std::uint64_t samples_last_interval = 0;  // the rate over the last status interval
-  double interval_s = 0;                     // host clock
-  double sensor_interval_s = 0;              // the sensor time those samples advanced (0: unknown, a restart)
+  double interval_s = 0;                    // host clock
+  double sensor_interval_s = 0;             // the sensor time those samples advanced (0: unknown, a restart)
   std::uint64_t lost = 0, incomplete = 0, startup_partial = 0;
-  std::uint64_t corrupted = 0, misrouted = 0, bad_length = 0, bad_layout = 0, duplicate = 0, stale = 0, reordered = 0,
-                implausible = 0, unverified = 0;
+  std::uint64_t corrupted = 0, misrouted = 0, bad_length = 0, bad_layout = 0, duplicate = 0, stale = 0, reordered = 0, implausible = 0,
+                unverified = 0;
   std::uint64_t restarts = 0, resyncs = 0, info_changes = 0;
   std::uint32_t epoch = 0;
   std::string stream_state;  // searching | locked | confirming
@@ -104,9 +104,9 @@ struct HostStatus {
   std::int64_t time_ns = 0;  // CLOCK_REALTIME
   std::uint64_t frames = 0;
   LinkStatus link;
-  std::vector<NodeStatus> nodes;  // ascending node id
+  std::vector<NodeStatus> nodes;   // ascending node id
   std::vector<AlarmEvent> events;  // raised or cleared since the last status
-  bool final = false;  // the last status, at exit
+  bool final = false;              // the last status, at exit
 };
 
 // A consumer of the status; the daemon calls every sink once per cadence.

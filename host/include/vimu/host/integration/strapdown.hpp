@@ -44,8 +44,7 @@ using ImuSignal = std::function<ImuValue(double time_s)>;
 using geometry::quaternion_exp;
 
 // One step of `dt_s` from `state` (whose time is t_s in the signal's time base).
-NavState step(Method method, const NavState& state, const ImuSignal& signal, double t_s, double dt_s,
-              const Eigen::Vector3d& gravity_m_s2);
+NavState step(Method method, const NavState& state, const ImuSignal& signal, double t_s, double dt_s, const Eigen::Vector3d& gravity_m_s2);
 
 // Sampled data, integrated sample to sample.
 struct ImuSampleInput {

@@ -62,7 +62,7 @@ class McapWriter {
   std::uint32_t data_crc_ = 0xFFFFFFFFU;
   bool in_data_section_ = true;
   std::vector<std::vector<std::uint8_t>> schema_records_, channel_records_;
-  std::vector<std::uint8_t> chunk_;  // the open chunk's records
+  std::vector<std::uint8_t> chunk_;                                                            // the open chunk's records
   std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_index_;  // channel -> (time, offset)
   std::uint64_t chunk_start_time_ = 0, chunk_end_time_ = 0;
   std::vector<ChunkIndex> chunks_;

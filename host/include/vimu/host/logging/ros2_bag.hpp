@@ -41,8 +41,7 @@ class Ros2Bag {
   // Covariances: the measurement noise per sample, or unknown_covariance().
   void imu(std::uint16_t channel, std::int64_t stamp_ns, const Eigen::Vector3d& gyro_rad_s, const Eigen::Vector3d& accel_m_s2,
            const Covariance& gyro_covariance = unknown_covariance(), const Covariance& accel_covariance = unknown_covariance());
-  void image(std::uint16_t channel, std::int64_t stamp_ns, std::uint32_t width, std::uint32_t height,
-             std::span<const std::uint8_t> pixels);
+  void image(std::uint16_t channel, std::int64_t stamp_ns, std::uint32_t width, std::uint32_t height, std::span<const std::uint8_t> pixels);
   void pose(std::uint16_t channel, std::int64_t stamp_ns, const Eigen::Vector3d& position_m, const Eigen::Quaterniond& orientation);
   // One /tf_static message (latched: transient-local QoS) with every transform, at stamp_ns.
   void tf_static(std::int64_t stamp_ns, std::span<const StaticTransform> transforms);

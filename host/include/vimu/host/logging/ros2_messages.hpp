@@ -40,8 +40,7 @@ struct TransformStamped {
 // Covariance -1 in element 0: "orientation not provided" (REP 145); the others as given
 // (zero: unknown, as most drivers write).
 std::vector<std::uint8_t> encode_imu(const Header& header, const Eigen::Vector3d& gyro_rad_s, const Eigen::Vector3d& accel_m_s2,
-                                     const std::array<double, 9>& gyro_covariance = {},
-                                     const std::array<double, 9>& accel_covariance = {});
+                                     const std::array<double, 9>& gyro_covariance = {}, const std::array<double, 9>& accel_covariance = {});
 std::vector<std::uint8_t> encode_mono8_image(const Header& header, std::uint32_t width, std::uint32_t height,
                                              std::span<const std::uint8_t> pixels);
 std::vector<std::uint8_t> encode_pose_stamped(const Header& header, const Eigen::Vector3d& position_m,

@@ -86,9 +86,9 @@ class DifferenceNoise {
   double sum_d2_ = 0, sum_d3_ = 0;
   std::uint64_t terms_ = 0;
   std::uint64_t batches_ = 0;
-  double sum_a_ = 0, sum_aa_ = 0;   // a from the 3rd difference alone, per batch
-  double sum_b_ = 0, sum_bb_ = 0;   // b from the pair, per batch
-  double sum_j_ = 0, sum_jj_ = 0;   // a from the pair, per batch
+  double sum_a_ = 0, sum_aa_ = 0;  // a from the 3rd difference alone, per batch
+  double sum_b_ = 0, sum_bb_ = 0;  // b from the pair, per batch
+  double sum_j_ = 0, sum_jj_ = 0;  // a from the pair, per batch
 };
 
 }  // namespace vimu::host::motion

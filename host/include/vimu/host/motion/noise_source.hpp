@@ -21,7 +21,6 @@ const char* noise_source_description(NoiseSource source);
 // of the residual against a reference), else the differences when they identify N, else the
 // full fit if it does, else none. (A short record's full fit may leave N unidentified in an
 // extended model whose terms share the short taus; the differences still know it.)
-NoiseSource choose_white_source(bool reference, bool fit_identifies, double still_s, double moving_s,
-                                bool differences_identify);
+NoiseSource choose_white_source(bool reference, bool fit_identifies, double still_s, double moving_s, bool differences_identify);
 
 }  // namespace vimu::host::motion

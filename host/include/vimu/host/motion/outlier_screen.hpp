@@ -4,9 +4,9 @@
 // is an outlier when it lies further than threshold_sigmas from the median of the 7 samples
 // around it (a Hampel filter) on any channel, sigma the robust noise scale of its block of
 // block_samples (the median absolute first difference / (0.6745 sqrt 2); where that is 0, a
-// record on a grid coarser than its noise, the grid step; at least the channel's floor). The median of 7 follows any motion a 7-sample window resolves, and the
-// scale, from differences, grows with the motion, so motion is no outlier; a Gaussian sample
-// passes 10 sigmas once in 1e23.
+// record on a grid coarser than its noise, the grid step; at least the channel's floor). The median of 7 follows any motion a 7-sample
+// window resolves, and the scale, from differences, grows with the motion, so motion is no outlier; a Gaussian sample passes 10 sigmas once
+// in 1e23.
 //
 // Rows pass on in order with their index, an outlier's far channels replaced by that median
 // (the series stays whole: a split would cost the longest taus). Holds block_samples + 6 rows;
@@ -61,9 +61,9 @@ class OutlierScreen {
   std::size_t judged_ = 0;          // rows_ before this are judged (kept as context)
   std::uint64_t first_index_ = 0;   // index of rows_'s first row
   std::uint64_t pushed_ = 0, outliers_ = 0;
-  std::vector<std::int64_t> repaired_;  // the row passed on
-  std::vector<double> sigma_;       // per channel, of the block being judged
-  std::vector<bool> calm_;          // per channel: no full-window row of the block can be flagged
+  std::vector<std::int64_t> repaired_;         // the row passed on
+  std::vector<double> sigma_;                  // per channel, of the block being judged
+  std::vector<bool> calm_;                     // per channel: no full-window row of the block can be flagged
   mutable std::vector<std::int64_t> scratch_;  // |differences| of one block
 };
 

@@ -17,7 +17,7 @@ namespace vimu::host::motion {
 
 struct ReferenceOptions {
   std::int64_t knot_spacing_ns = 50'000'000;  // vimu synth's default
-  double gravity_m_s2 = 9.81;                  // world z up; a truth file's own value wins
+  double gravity_m_s2 = 9.81;                 // world z up; a truth file's own value wins
   trajectory::TrajectoryReadOptions read;
 };
 
@@ -66,12 +66,12 @@ class GrowingReference {
   std::string path_;
   ReferenceOptions options_;
   std::int64_t window_ns_, margin_ns_, lead_ns_;
-  std::uint64_t offset_ = 0;  // bytes of the file consumed
-  std::string header_;        // comment lines (the format and gravity line)
+  std::uint64_t offset_ = 0;                                // bytes of the file consumed
+  std::string header_;                                      // comment lines (the format and gravity line)
   std::vector<std::pair<std::int64_t, std::string>> rows_;  // (time, line), oldest first
   std::optional<ReferenceImu> imu_;
-  std::int64_t fitted_until_ns_ = 0;  // the last usable time of the fit
-  std::int64_t fitted_first_ = 0, fitted_last_ = 0;  // the rows of the fit
+  std::int64_t fitted_until_ns_ = 0;                    // the last usable time of the fit
+  std::int64_t fitted_first_ = 0, fitted_last_ = 0;     // the rows of the fit
   static constexpr std::int64_t kPollNs = 100'000'000;  // look for new rows at most every 0.1 s of sample time
   std::int64_t last_poll_ns_ = 0;
   bool polled_ = false;

@@ -30,12 +30,12 @@
 namespace vimu::host::motion {
 
 struct StillOptions {
-  bool detect = true;           // false: every sample is still (a record known to be static)
-  double block_s = 0.1;         // the base block
-  unsigned scales = 2;          // block lengths block_s x 10^i, i < scales
-  double false_alarm = 1e-9;    // per pair of blocks, for still Gaussian noise
-  double min_still_s = 2.0;     // still runs between motion shorter than this are dropped
-  double max_noise_ratio = 9;   // learned still AVAR / white AVAR at most this
+  bool detect = true;          // false: every sample is still (a record known to be static)
+  double block_s = 0.1;        // the base block
+  unsigned scales = 2;         // block lengths block_s x 10^i, i < scales
+  double false_alarm = 1e-9;   // per pair of blocks, for still Gaussian noise
+  double min_still_s = 2.0;    // still runs between motion shorter than this are dropped
+  double max_noise_ratio = 9;  // learned still AVAR / white AVAR at most this
 };
 
 class StillDetector {
@@ -68,8 +68,8 @@ class StillDetector {
   };
   static constexpr std::size_t kMaxPendingPairs = 64;
   struct Scale {
-    std::uint64_t blocks_per = 1;     // base blocks per block of this scale
-    std::uint64_t filled = 0;         // base blocks in the current one
+    std::uint64_t blocks_per = 1;  // base blocks per block of this scale
+    std::uint64_t filled = 0;      // base blocks in the current one
     std::vector<double> sum, previous_mean, ratio;
     bool has_previous = false;
     std::uint64_t learned = 0;
@@ -89,20 +89,20 @@ class StillDetector {
   StillSample on_still_;
   StillRunEnd on_run_end_;
   std::vector<DifferenceNoise> noise_;
-  std::size_t block_ = 1;               // samples per base block
-  std::uint64_t lag_blocks_ = 0;        // a block is decided this many blocks after it completes
+  std::size_t block_ = 1;         // samples per base block
+  std::uint64_t lag_blocks_ = 0;  // a block is decided this many blocks after it completes
   std::uint64_t min_run_blocks_ = 1;
-  std::uint64_t capacity_ = 1;          // ring capacity, blocks
+  std::uint64_t capacity_ = 1;  // ring capacity, blocks
   std::vector<std::int64_t> ring_;
-  std::vector<char> moving_;            // per ring slot
-  std::vector<double> thresholds_;      // by active channel count
-  std::vector<double> learn_below_;     // pairs under this teach the ratio, by active channel count
+  std::vector<char> moving_;         // per ring slot
+  std::vector<double> thresholds_;   // by active channel count
+  std::vector<double> learn_below_;  // pairs under this teach the ratio, by active channel count
   std::vector<Scale> scales_;
   std::vector<double> block_sum_;
-  std::uint64_t completed_ = 0;         // base blocks completed in this piece
-  std::size_t filled_ = 0;              // samples in the block being filled
-  std::uint64_t decided_ = 0;           // next block to decide
-  bool flag_next_ = false;              // the block after the last completed one is moving
+  std::uint64_t completed_ = 0;  // base blocks completed in this piece
+  std::size_t filled_ = 0;       // samples in the block being filled
+  std::uint64_t decided_ = 0;    // next block to decide
+  bool flag_next_ = false;       // the block after the last completed one is moving
   // The still run in progress: confirmed (being passed on) or held (shorter than the minimum).
   bool run_confirmed_ = false;
   std::uint64_t confirmed_start_ = 0;

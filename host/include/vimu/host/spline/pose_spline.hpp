@@ -21,7 +21,7 @@ namespace vimu::host::spline {
 inline constexpr std::size_t kSplineOrder = 4;  // cubic: 4 control points per segment
 
 struct SplineState {
-  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // body to world
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();   // body to world
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();              // world
   Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();            // world
   Eigen::Vector3d acceleration_m_s2 = Eigen::Vector3d::Zero();       // world, p''
@@ -70,8 +70,8 @@ class PoseSpline {
 };
 
 // Orientation of one segment from its four control rotations (the fit differentiates this).
-Eigen::Quaterniond segment_orientation(const Eigen::Quaterniond& r0, const Eigen::Quaterniond& r1,
-                                       const Eigen::Quaterniond& r2, const Eigen::Quaterniond& r3, double u);
+Eigen::Quaterniond segment_orientation(const Eigen::Quaterniond& r0, const Eigen::Quaterniond& r1, const Eigen::Quaterniond& r2,
+                                       const Eigen::Quaterniond& r3, double u);
 
 // What an ideal IMU rigidly on the body measures: body rate and specific force
 // R^T (p'' - g), g the world gravity vector (e.g. (0, 0, -9.81) for z up).

@@ -32,20 +32,20 @@
 namespace vimu::host::stream {
 
 struct GuardOptions {
-  std::uint8_t confirm_samples = 3;           // consistent samples that make a new chain believed (<= kMaxChain)
-  std::uint32_t time_tolerance_permille = 20; // sensor-time tolerance per comparison, of the sample period
-  double rate_tolerance_ppm = 100;            // ... plus this much of the elapsed sensor time
-  double value_step_factor = 8;               // a step above this many mean steps is suspect ...
+  std::uint8_t confirm_samples = 3;                 // consistent samples that make a new chain believed (<= kMaxChain)
+  std::uint32_t time_tolerance_permille = 20;       // sensor-time tolerance per comparison, of the sample period
+  double rate_tolerance_ppm = 100;                  // ... plus this much of the elapsed sensor time
+  double value_step_factor = 8;                     // a step above this many mean steps is suspect ...
   std::uint64_t corruption_memory_frames = 100000;  // ... within this many frames after a CRC failure
-  bool value_checks_on_fd = false;            // CRC-32C passes a random corruption with probability 2^-32
-  std::uint16_t fallback_rate_hz = 0;         // sample rate before an INFO (0: learned from the samples)
+  bool value_checks_on_fd = false;                  // CRC-32C passes a random corruption with probability 2^-32
+  std::uint16_t fallback_rate_hz = 0;               // sample rate before an INFO (0: learned from the samples)
 };
 
 struct AcceptedSample {
   protocol::SampleRecord raw;       // as on the wire (classic: sensor_time_ns wraps every 2^32 us)
   std::int64_t sensor_time_ns = 0;  // unwrapped; increasing within an epoch
   std::int64_t receive_time_ns = 0;
-  std::uint32_t epoch = 0;          // restarts of the sender before this sample
+  std::uint32_t epoch = 0;  // restarts of the sender before this sample
 };
 
 enum class GuardState : std::uint8_t {
@@ -113,8 +113,7 @@ class StreamGuard {
   };
 
   // How far `counter` / `wire_time` follow `from` (false: they do not).
-  bool follows(const Point& from, std::uint32_t counter, std::uint64_t wire_time_ns, std::uint64_t& steps,
-               std::int64_t& time_ns) const;
+  bool follows(const Point& from, std::uint32_t counter, std::uint64_t wire_time_ns, std::uint64_t& steps, std::int64_t& time_ns) const;
   std::int64_t tolerance_ns(std::uint64_t steps, std::int64_t period) const;
   bool basic_checks(const protocol::StreamEvent& event);
   bool value_check(const protocol::SampleRecord& from, const protocol::SampleRecord& to, std::uint8_t& bad_kinds) const;
@@ -139,10 +138,10 @@ class StreamGuard {
   std::array<std::uint64_t, kImplausibleReasonCount> reasons_{};
 
   bool have_main_ = false;
-  Point main_{};                      // the last delivered sample
+  Point main_{};  // the last delivered sample
   protocol::SampleRecord main_raw_{};
   Point epoch_first_{};
-  std::uint64_t epoch_steps_ = 0;     // counter steps from epoch_first_ to main_
+  std::uint64_t epoch_steps_ = 0;  // counter steps from epoch_first_ to main_
   std::uint32_t epoch_ = 0;
   Chain candidate_{};
   std::int64_t learned_period_ns_ = 0;  // from the first samples when no rate is known

@@ -9,9 +9,9 @@
 namespace vimu::host::text {
 
 struct DecimalText {
-  bool exact = false;        // false: not plain decimal (then use the binary value)
-  std::int64_t digits = 0;   // the value is digits x 10^exponent; at most 18 significant digits
-  int exponent = 0;          // (further digits are rounded half away from zero)
+  bool exact = false;       // false: not plain decimal (then use the binary value)
+  std::int64_t digits = 0;  // the value is digits x 10^exponent; at most 18 significant digits
+  int exponent = 0;         // (further digits are rounded half away from zero)
 };
 
 DecimalText parse_decimal(std::string_view text);

@@ -35,9 +35,9 @@ const char* format_name(TrajectoryFormat format);
 
 struct TrajectoryReadOptions {
   TrajectoryFormat format = TrajectoryFormat::Auto;
-  double max_gap_s = 0.25;          // a longer step between poses is an error
-  double gap_factor = 2.0;          // a step over this many median periods is reported as a gap
-  double unit_tolerance = 1e-2;     // | |q| - 1 | above this is an error; below, q is normalized
+  double max_gap_s = 0.25;       // a longer step between poses is an error
+  double gap_factor = 2.0;       // a step over this many median periods is reported as a gap
+  double unit_tolerance = 1e-2;  // | |q| - 1 | above this is an error; below, q is normalized
   std::size_t min_poses = 10;
 };
 
@@ -50,19 +50,19 @@ struct StateExtras {
 
 struct TrajectoryReport {
   TrajectoryFormat format = TrajectoryFormat::Auto;
-  std::size_t rows = 0;                 // data rows read
-  std::size_t duplicates_dropped = 0;   // same stamp as a kept row (the first is kept)
+  std::size_t rows = 0;                    // data rows read
+  std::size_t duplicates_dropped = 0;      // same stamp as a kept row (the first is kept)
   std::size_t conflicting_duplicates = 0;  // ... of which with a different pose
-  std::size_t out_of_order = 0;         // rows whose stamp went backwards (sorted in)
-  std::size_t held_poses = 0;           // rows repeating the previous pose exactly (kept)
-  std::size_t gaps = 0;                 // steps over gap_factor median periods
+  std::size_t out_of_order = 0;            // rows whose stamp went backwards (sorted in)
+  std::size_t held_poses = 0;              // rows repeating the previous pose exactly (kept)
+  std::size_t gaps = 0;                    // steps over gap_factor median periods
   double longest_gap_s = 0;
   std::int64_t longest_gap_start_ns = 0;
   double median_period_s = 0;
   double duration_s = 0;
-  std::size_t torn_lines = 0;           // a last line without newline (skipped, in notes)
-  std::size_t renormalized = 0;         // quaternions off unit by more than 1e-6, normalized
-  std::vector<std::string> notes;       // one line per repair, for the user
+  std::size_t torn_lines = 0;      // a last line without newline (skipped, in notes)
+  std::size_t renormalized = 0;    // quaternions off unit by more than 1e-6, normalized
+  std::vector<std::string> notes;  // one line per repair, for the user
 };
 
 struct Trajectory {

@@ -29,15 +29,15 @@ const char* fault_kind_name(FaultKind kind);
 
 struct FaultSpec {
   FaultKind kind = FaultKind::Drop;
-  double rate = 0;                  // per sample
-  std::uint64_t every = 0;          // every N-th sample
-  std::vector<std::uint64_t> at;    // these sample indices
-  std::uint64_t length = 1;         // stuck, frozen: samples affected per event
-  std::size_t axis = 0;             // stuck, outlier: 0..2 gyro, 3..5 accel
-  double size_fs = 0.25;            // outlier: added value, fraction of full scale
+  double rate = 0;                // per sample
+  std::uint64_t every = 0;        // every N-th sample
+  std::vector<std::uint64_t> at;  // these sample indices
+  std::uint64_t length = 1;       // stuck, frozen: samples affected per event
+  std::size_t axis = 0;           // stuck, outlier: 0..2 gyro, 3..5 accel
+  double size_fs = 0.25;          // outlier: added value, fraction of full scale
   std::int64_t delay_ns = 5'000'000;
-  unsigned bits = 1;                // corrupt: bits flipped per frame (1 is always caught by the CRC)
-  unsigned frames = 1;              // corrupt: distinct sample frames corrupted (at most the sample's)
+  unsigned bits = 1;    // corrupt: bits flipped per frame (1 is always caught by the CRC)
+  unsigned frames = 1;  // corrupt: distinct sample frames corrupted (at most the sample's)
 };
 
 // Throws std::invalid_argument naming what is wrong.
@@ -68,8 +68,8 @@ struct TickFrames {
 class FaultInjector {
  public:
   // `paced`: frames leave at their real times (a delay is observable only then).
-  FaultInjector(std::vector<FaultSpec> faults, std::uint64_t seed, firmware::Encoding encoding, std::uint16_t bus_base,
-                std::uint8_t node, bool paced = true);
+  FaultInjector(std::vector<FaultSpec> faults, std::uint64_t seed, firmware::Encoding encoding, std::uint16_t bus_base, std::uint8_t node,
+                bool paced = true);
   // Sample-level faults change out.sample (and its frames); then the frames to send now.
   void apply(std::uint64_t sample_index, firmware::StepOutput& out, TickFrames& now);
   // Frames still held back (a reorder on the last tick): send them at the end. Settles the
@@ -90,17 +90,17 @@ class FaultInjector {
   std::uint16_t bus_base_;
   std::uint8_t node_;
   FaultCounts counts_;
-  std::vector<std::uint64_t> active_until_;          // stuck/frozen: first sample after the event
-  std::vector<std::int32_t> held_value_;             // stuck
+  std::vector<std::uint64_t> active_until_;  // stuck/frozen: first sample after the event
+  std::vector<std::int32_t> held_value_;     // stuck
   std::uint32_t frozen_counter_ = 0;
-  std::uint32_t last_counter_ = 0;              // what the previous sample carried
+  std::uint32_t last_counter_ = 0;  // what the previous sample carried
   std::array<std::int32_t, 6> last_axes_{};
-  std::vector<protocol::CanFrame> held_back_;         // reorder
+  std::vector<protocol::CanFrame> held_back_;  // reorder
   bool paced_ = true;
-  bool any_sent_ = false;              // a sample has gone out (drops before it are unobservable)
-  std::uint64_t trailing_drops_ = 0;   // drops since the last sent sample
-  bool last_reordered_ = false;        // the latest sample was held back
-  bool last_outlier_ = false;          // the latest sample carried an outlier
+  bool any_sent_ = false;             // a sample has gone out (drops before it are unobservable)
+  std::uint64_t trailing_drops_ = 0;  // drops since the last sent sample
+  bool last_reordered_ = false;       // the latest sample was held back
+  bool last_outlier_ = false;         // the latest sample carried an outlier
 };
 
 }  // namespace vimu::boards::linux_board

@@ -52,12 +52,12 @@ struct RunSettings {
   bool realtime = true;
   std::vector<FaultSpec> faults;
   GpioSettings gpio;
-  double spin_us = 200;       // real time: poll the clock for the last part of each period
-  int priority = 0;           // SCHED_FIFO when permitted
+  double spin_us = 200;  // real time: poll the clock for the last part of each period
+  int priority = 0;      // SCHED_FIFO when permitted
   bool lock_memory = false;
   double wait_reader_s = 30;  // pty: wait for a reader
   std::string log_interface = "vcan0";
-  std::uint32_t bitrate = 1000000;       // for the link-capacity check
+  std::uint32_t bitrate = 1000000;  // for the link-capacity check
   std::uint32_t data_bitrate = 5000000;
   std::string report_json;
   bool fail_on_drop = false;
