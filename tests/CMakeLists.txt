@@ -31,6 +31,7 @@ if(VIMU_BUILD_TESTS)
     unit/test_noise_model.cpp
     unit/test_outlier_screen.cpp
     unit/test_stream_guard.cpp
+    unit/test_stream_guard_chance.cpp
     unit/test_signals_units.cpp
     unit/test_spline.cpp
     unit/test_sync_signals.cpp
