@@ -48,7 +48,7 @@ inline protocol::DeviceInfo info_for(std::uint32_t config_hash = 7) {
   return info;
 }
 
-void reseal_classic(CanFrame& f) { f.data[protocol::classic::kCrcByte] = protocol::classic::frame_crc(f.id, f.data.data()); }
+inline void reseal_classic(CanFrame& f) { f.data[protocol::classic::kCrcByte] = protocol::classic::frame_crc(f.id, f.data.data()); }
 // A corruption that also passes the sample check (1 in 65,536 of those that pass the CRC-8).
 inline void reseal_sample_check(std::vector<CanFrame>& f) {
   const std::uint16_t check = protocol::classic::sample_crc(f[0].data.data(), f[1].data.data(), f[2]);
