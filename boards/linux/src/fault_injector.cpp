@@ -258,6 +258,8 @@ void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames
 void FaultInjector::corrupt(protocol::CanFrame* first, std::size_t count, std::size_t frames, unsigned bits) {
   static_assert(protocol::classic::kFramesPerSample == 3);
   std::array<std::size_t, protocol::classic::kFramesPerSample> order{0, 1, 2};
+  // One frame: a single draw of which, so that a seed's single-frame runs (the figures in the
+  // docs) keep their frames; more: a shuffle.
   if (frames == 1) {
     order[0] = std::uniform_int_distribution<std::size_t>(0, count - 1)(random_);
   } else {
