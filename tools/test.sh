@@ -6,8 +6,8 @@
 #
 # Independent parts run side by side: the release tests and then the real-kernel run, which
 # mostly wait on real time, beside the other builds, the ASan tests, the determinism digests
-# and the fuzzers. Work that only needs CPU runs at nice 19, so the timing-sensitive tests keep
-# the processor when they need it.
+# and the fuzzers. Everything runs at normal priority: the tests assert on counters and sensor
+# time, so a busy processor slows them but must not fail them.
 # Usage: tools/test.sh            (VIMU_FUZZ_SECONDS=N sets the time per fuzzer, default 60)
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -148,15 +148,14 @@ build_preset release
 built release || true
 for preset in asan debug fuzz; do configure_preset "$preset"; done
 
-# 2. In the foreground, the timing-sensitive parts one after the other: the release tests
+# 2. In the foreground, the parts that wait on real time, one after the other: the release tests
 #    (-j 3x the cores: most wait on real time; tests/CMakeLists.txt weights the CPU-bound ones
-#    by PROCESSORS), then the real-kernel run in qemu. Beside them, at nice 19, everything that
-#    only needs CPU: the fuzz build, then the fuzzers (two at a time, each for a bounded time)
+#    by PROCESSORS), then the real-kernel run in qemu. Beside them, everything that only needs
+#    CPU: the fuzz build, then the fuzzers (two at a time, each for a bounded time)
 #    beside the ASan build of the unit-test programs and their run, the debug program of the
 #    determinism check and the determinism digests.
 echo "== release tests and the real-kernel run; beside them the asan, debug and fuzz builds and runs ($(elapsed))"
-( renice -n 19 -p "$BASHPID" >/dev/null
-  side_step() { echo "$1 done at $(elapsed)" >>"$log_dir/side-times.log"; }
+( side_step() { echo "$1 done at $(elapsed)" >>"$log_dir/side-times.log"; }
   : >"$log_dir/side-times.log"
   # The fuzz build first: the fuzzers are bounded by wall time, so they run beside the rest.
   build_preset fuzz; side_step "fuzz build"
