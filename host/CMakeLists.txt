@@ -79,3 +79,14 @@ foreach(group IN LISTS vimu_host_unity_groups)
   set_source_files_properties(${group_files} PROPERTIES UNITY_GROUP "host_${group_index}")
   math(EXPR group_index "${group_index} + 1")
 endforeach()
+
+# vimu_host_io: record readers (EuRoC imu0, plain columns, CAN logs of vimu frames through the
+# caller's line parser), gzip input. What a VIO stack links to read a record into the Allan
+# estimator; the receiver does not need it.
+find_package(ZLIB REQUIRED)  # Debian's zlib1g-dev: gzip-compressed records read as they are
+find_package(fmt REQUIRED)
+add_library(vimu_host_io STATIC src/io/input_file.cpp src/io/record_reader.cpp src/io/timed_rows.cpp)
+add_library(vimu::host_io ALIAS vimu_host_io)
+target_link_libraries(vimu_host_io PUBLIC vimu_host PRIVATE ZLIB::ZLIB fmt::fmt $<BUILD_INTERFACE:vimu_warnings>)
+# Each file on its own: their file-local helpers share names.
+set_target_properties(vimu_host_io PROPERTIES EXPORT_NAME host_io POSITION_INDEPENDENT_CODE ON UNITY_BUILD OFF)

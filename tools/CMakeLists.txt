@@ -14,11 +14,9 @@ add_executable(vimu
   main.cpp
   options/cli.cpp
   allan_command.cpp
-  allan_input.cpp
   allan_json.cpp
   allan_pipeline.cpp
   allan_report.cpp
-  allan_timed_rows.cpp
   allan_vio.cpp
   busload_command.cpp
   calibrate_command.cpp
@@ -33,7 +31,6 @@ add_executable(vimu
   host/initial_state.cpp
   integrate_command.cpp
   io/bag_output.cpp
-  io/input_file.cpp
   io/path_guard.cpp
   io/output_folder.cpp
   host/session_folder.cpp
@@ -57,7 +54,7 @@ add_executable(vimu
 target_include_directories(vimu PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vimu PRIVATE VIMU_VERSION="${PROJECT_VERSION}"
   VIMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VIMU_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/vimu")
-target_link_libraries(vimu PRIVATE vimu_board_linux vimu_board_common vimu_firmware vimu_host vimu_drivers vimu_drivers_http vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp nlohmann_json::nlohmann_json PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB PNG::PNG Threads::Threads vimu_warnings)
+target_link_libraries(vimu PRIVATE vimu_board_linux vimu_board_common vimu_firmware vimu_host_io vimu_host vimu_drivers vimu_drivers_http vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp nlohmann_json::nlohmann_json PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB PNG::PNG Threads::Threads vimu_warnings)
 install(TARGETS vimu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES allan_plot.py integration_plot.py trajectory_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vimu)
 # A unity build (the release preset) compiles these groups of files as one translation unit each
@@ -66,7 +63,7 @@ install(FILES allan_plot.py integration_plot.py trajectory_plot.py DESTINATION $
 # other file's function).
 set_target_properties(vimu PROPERTIES UNITY_BUILD_MODE GROUP)
 set(vimu_unity_groups
-  "integrate_command.cpp io/bag_output.cpp io/input_file.cpp io/mcap_compression.cpp io/output_folder.cpp io/path_guard.cpp profile/profile_file.cpp profile/profile_model.cpp profile/twin_profile.cpp pattern_command.cpp plot_command.cpp synth/camera_output.cpp synth/camera_rig.cpp synth/euroc_dataset.cpp synth/imu_comparison.cpp synth/png_file.cpp synth/synth_bag.cpp synth/synth_cameras.cpp synth/synth_command.cpp synth/synth_motion.cpp test_pattern.cpp vio/vio_files.cpp calibrate_command.cpp"
+  "integrate_command.cpp io/bag_output.cpp io/mcap_compression.cpp io/output_folder.cpp io/path_guard.cpp profile/profile_file.cpp profile/profile_model.cpp profile/twin_profile.cpp pattern_command.cpp plot_command.cpp synth/camera_output.cpp synth/camera_rig.cpp synth/euroc_dataset.cpp synth/imu_comparison.cpp synth/png_file.cpp synth/synth_bag.cpp synth/synth_cameras.cpp synth/synth_command.cpp synth/synth_motion.cpp test_pattern.cpp vio/vio_files.cpp calibrate_command.cpp"
   "main.cpp allan_command.cpp allan_json.cpp allan_pipeline.cpp allan_report.cpp allan_vio.cpp busload_command.cpp dbc_command.cpp dbc_writer.cpp decode_command.cpp demo_command.cpp emulate/emulate_command.cpp emulate/emulate_settings.cpp host/host_command.cpp host/host_sinks.cpp host/session_folder.cpp host/initial_state.cpp")
 set(group_index 0)
 foreach(group IN LISTS vimu_unity_groups)
@@ -76,11 +73,8 @@ foreach(group IN LISTS vimu_unity_groups)
 endforeach()
 # Release builds: this program parses arguments and wires the libraries together, whose code
 # (built -O3) does the per-sample work, so it is compiled at -O1 (5 s less of a 60 s build; the
-# commands run as fast: docs/testing.md). The exceptions are allan_input.cpp and
-# allan_timed_rows.cpp, the text parser of `vimu allan` (144 MB of CSV in its end-to-end
-# benchmark), at -O3. CLI11 (header-only in Debian,
+# commands run as fast: docs/testing.md). CLI11 (header-only in Debian,
 # a third of the program's code, run once per command) is at -Og: 6.0 s to compile instead of
 # 7.7 s at -Os and 10.7 s at -O3, 250 KB of code (187 KB at -Os, 343 KB at -O3).
 target_compile_options(vimu PRIVATE "$<$<CONFIG:Release>:-O1>")
-set_source_files_properties(allan_input.cpp allan_timed_rows.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release>:-O3>")
 set_source_files_properties(options/cli.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release>:-Og>")

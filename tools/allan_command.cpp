@@ -15,7 +15,8 @@
 
 #include "options/cli.hpp"
 #include "options/vio_options.hpp"
-#include "allan_input.hpp"
+#include "vimu/drivers/candump_log.hpp"
+#include "vimu/host/io/record_reader.hpp"
 #include "allan_pipeline.hpp"
 #include "io/path_guard.hpp"
 #include "allan_report.hpp"
@@ -31,9 +32,26 @@
 namespace vimu::tools {
 namespace {
 
+// The candump line format (the drivers') for the record reader, which reads no link format.
+host::io::CanLogFormat candump_log_format() {
+  host::io::CanLogFormat format;
+  format.max_line_bytes = drivers::candump::kMaxLineBytes;
+  format.parse = [line = drivers::candump::LogLine{}](std::string_view text, host::io::CanLogLine& out) mutable -> std::string {
+    using Kind = host::io::CanLogLine::Kind;
+    const drivers::candump::ParseError error = drivers::candump::parse_line(text, line);
+    out.kind = Kind::Blank;
+    if (error == drivers::candump::ParseError::Empty) return "";
+    if (error != drivers::candump::ParseError::None) return drivers::candump::describe(error);
+    out.kind = line.error_frame ? Kind::Error : line.remote ? Kind::Remote : Kind::Data;
+    out.frame = line.frame;
+    return "";
+  };
+  return format;
+}
+
 struct Settings {
   std::string input;
-  ReadOptions read;
+  host::io::ReadOptions read;
   std::string gaps = "refuse";
   std::string columns;
   unsigned levels_per_octave = 8;
@@ -66,10 +84,10 @@ Estimates estimate(const Settings& settings) {
   if (!settings.reference.empty()) {
     // CLI11's ranges let NaN through.
     if (!(settings.gravity_m_s2 >= 0.1 && settings.gravity_m_s2 <= 100)) {
-      throw InputError("--gravity must be a number in [0.1, 100] m/s^2");
+      throw host::io::InputError("--gravity must be a number in [0.1, 100] m/s^2");
     }
     if (!(settings.knot_spacing_s >= 0.001 && settings.knot_spacing_s <= 10)) {
-      throw InputError("--knot-spacing must be a number in [0.001, 10] s");
+      throw host::io::InputError("--knot-spacing must be a number in [0.001, 10] s");
     }
     host::motion::ReferenceOptions options;
     options.gravity_m_s2 = settings.gravity_m_s2;
@@ -77,14 +95,14 @@ Estimates estimate(const Settings& settings) {
     try {
       reference.emplace(settings.reference, options);
     } catch (const std::exception& error) {
-      throw InputError(std::string("--reference: ") + error.what());
+      throw host::io::InputError(std::string("--reference: ") + error.what());
     }
   }
   Pipeline pipeline({settings.motion == "auto", settings.levels_per_octave, settings.overlap}, reference ? &*reference : nullptr);
   ProgressBar progress("vimu allan");
-  SeriesInfo info = read_series(
+  host::io::SeriesInfo info = host::io::read_series(
       settings.input, settings.read,
-      [&](const SeriesInfo& i, std::int64_t t, const std::vector<std::int64_t>& v) { pipeline.add(i, t, v.data()); },
+      [&](const host::io::SeriesInfo& i, std::int64_t t, const std::vector<std::int64_t>& v) { pipeline.add(i, t, v.data()); },
       [&] { pipeline.gap(); }, [&](double f) { progress.update(f); });
   progress.finish();
   return pipeline.finish(std::move(info));
@@ -99,21 +117,22 @@ int run_allan(Settings& settings) {
                               {"--openvins", f.openvins},
                               {"--plot", f.plot},
                               {"--profile-out", settings.profile_out}});
-  settings.read.gaps = settings.gaps == "split" ? GapPolicy::Split : GapPolicy::Refuse;
+  settings.read.gaps = settings.gaps == "split" ? host::io::GapPolicy::Split : host::io::GapPolicy::Refuse;
   if (!settings.columns.empty()) settings.read.columns = parse_columns(settings.columns);
+  settings.read.can_log = candump_log_format();
   TwinRanges ranges;
   if (!settings.full_scale.empty()) {
-    if (settings.profile_out.empty()) throw InputError("--full-scale is the twin's range: it needs --profile-out");
+    if (settings.profile_out.empty()) throw host::io::InputError("--full-scale is the twin's range: it needs --profile-out");
     ranges = parse_full_scale(settings.full_scale);
   }
   host::allan::FitOptions fit = fit_options_from_terms(settings.terms);
   host::allan::CovarianceCache covariance_cache;  // the channels share their levels
   fit.covariance_cache = &covariance_cache;
   Estimates estimates = estimate(settings);
-  const SeriesInfo& info = estimates.info;
+  const host::io::SeriesInfo& info = estimates.info;
   for (const std::string& note : info.notes) fmt::print(stderr, "vimu allan: {}\n", note);
   if (info.samples < kMinimumFitSamples) {
-    throw InputError(
+    throw host::io::InputError(
         fmt::format("{}: {} samples are too few for a noise fit: at least {} (four octaves of cluster "
                     "sizes, each with an edf of 2 or more)",
                     settings.input, info.samples, kMinimumFitSamples));
@@ -213,7 +232,7 @@ Command add_allan_command(cli::App& app) {
   return {command, [settings]() {
             try {
               return run_allan(*settings);
-            } catch (const InputError& error) {
+            } catch (const host::io::InputError& error) {
               fmt::print(stderr, "vimu allan: {}\n", error.what());
               return kExitFailure;
             }

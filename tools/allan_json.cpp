@@ -140,7 +140,7 @@ json reported_parameters(const ChannelReport& r) {
   return parameters;
 }
 
-json channel_json(const SeriesInfo& info, const ChannelReport& r) {
+json channel_json(const host::io::SeriesInfo& info, const ChannelReport& r) {
   json j = {{"name", r.channel.name},
             {"unit", r.channel.unit},
             {"quantum", r.channel.scale},
@@ -208,7 +208,7 @@ json vio_value_json(const VioValue& v, const std::string& unit) {
           {"note", v.note}};
 }
 
-json vio_json(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const VioOptions& vio) {
+json vio_json(const host::io::SeriesInfo& info, const std::vector<ChannelReport>& reports, const VioOptions& vio) {
   const VioNoise n = vio_noise(reports, info.rate_hz, vio);
   json axes = json::object();
   for (const VioAxis& a : n.axes) {
@@ -228,7 +228,8 @@ json vio_json(const SeriesInfo& info, const std::vector<ChannelReport>& reports,
 
 }  // namespace
 
-std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const StillRuns& runs, const VioOptions& vio) {
+std::string json_report(const host::io::SeriesInfo& info, const std::vector<ChannelReport>& reports, const StillRuns& runs,
+                        const VioOptions& vio) {
   json channels = json::array();
   for (const ChannelReport& r : reports) channels.push_back(channel_json(info, r));
   json out = {{"rate_hz", info.rate_hz}, {"samples", info.samples}, {"segments", info.segments}, {"channels", channels}};
@@ -236,7 +237,7 @@ std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>
   for (const auto& [first, last] : runs.listed) listed.push_back({first, last});
   out["still_runs"] = {{"count", runs.count}, {"listed", listed}, {"unit", "ns, first and last sample"}};
   json outliers = json::array();
-  for (const OutlierReport::Listed& o : info.outliers.listed) {
+  for (const host::io::OutlierReport::Listed& o : info.outliers.listed) {
     outliers.push_back({{"time_ns", o.time_ns},
                         {"seconds", static_cast<double>(o.time_ns - info.first_time_ns) * 1e-9},
                         {"channel", info.channels[o.channel].name},

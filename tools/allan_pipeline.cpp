@@ -8,12 +8,12 @@
 
 namespace vimu::tools {
 
-void Pipeline::add(const SeriesInfo& current, std::int64_t time_ns, const std::int64_t* values) {
+void Pipeline::add(const host::io::SeriesInfo& current, std::int64_t time_ns, const std::int64_t* values) {
   if (!detector_) {
     info_ = current;  // the channels' scales and rate as the first sample has them (settled by then)
     start(info_);
   }
-  const SeriesInfo& info = info_;
+  const host::io::SeriesInfo& info = info_;
   for (std::size_t c = 0; c < info.channels.size(); ++c) {
     lowest_[c] = std::min(lowest_[c], values[c]);
     highest_[c] = std::max(highest_[c], values[c]);
@@ -29,7 +29,7 @@ void Pipeline::add(const SeriesInfo& current, std::int64_t time_ns, const std::i
     double ideal[6];
     reference_->at(time_ns, ideal);
     for (std::size_t c = 0; c < info.channels.size(); ++c) {
-      const Channel& ch = info.channels[c];
+      const host::io::Channel& ch = info.channels[c];
       residual_[c] = values[c] - std::llround((ideal[c] - ch.offset) / ch.scale);
     }
     values = residual_.data();
@@ -50,7 +50,7 @@ void Pipeline::detector_gap() {
   new_piece_ = true;
 }
 
-Estimates Pipeline::finish(SeriesInfo info) {
+Estimates Pipeline::finish(host::io::SeriesInfo info) {
   Estimates out;
   out.info = std::move(info);
   if (screen_) {
@@ -58,7 +58,7 @@ Estimates Pipeline::finish(SeriesInfo info) {
     handoff_->finish();  // rethrows what the second thread threw
   }
   if (reference_ != nullptr && pushed_ == 0) {
-    throw InputError(fmt::format(
+    throw host::io::InputError(fmt::format(
         "--reference: its time range [{:.9f}, {:.9f}] s covers none of the record's {} samples "
         "(the same clock is needed: the record's timestamps)",
         static_cast<double>(reference_->start_ns()) * 1e-9, static_cast<double>(reference_->end_ns()) * 1e-9, out.info.samples));
@@ -68,7 +68,7 @@ Estimates Pipeline::finish(SeriesInfo info) {
   out.info.outliers = std::move(outliers_);
   out.info.first_time_ns = first_time_ns_;
   for (std::size_t c = 0; c < out.info.channels.size(); ++c) {
-    const Channel& ch = out.info.channels[c];
+    const host::io::Channel& ch = out.info.channels[c];
     const double low = ch.offset + static_cast<double>(lowest_[c]) * ch.scale,
                  high = ch.offset + static_cast<double>(highest_[c]) * ch.scale;
     out.info.peak_abs.push_back(std::max(std::fabs(low), std::fabs(high)));
@@ -93,11 +93,11 @@ Estimates Pipeline::finish(SeriesInfo info) {
   return out;
 }
 
-void Pipeline::start(const SeriesInfo& info) {
+void Pipeline::start(const host::io::SeriesInfo& info) {
   const std::size_t channels = info.channels.size();
   std::vector<double> rounding(channels, 0.0), floor(channels, 1.0);
   for (std::size_t c = 0; c < channels; ++c) {
-    const Channel& ch = info.channels[c];
+    const host::io::Channel& ch = info.channels[c];
     if (ch.lsb > 0 && ch.scale > 0) {
       rounding[c] = (ch.lsb / ch.scale) * (ch.lsb / ch.scale) / 12;
       floor[c] = std::max(1.0, ch.lsb / ch.scale);
@@ -107,9 +107,9 @@ void Pipeline::start(const SeriesInfo& info) {
   host::motion::StillOptions still;
   // Still and moving are told apart on rates and forces only: a clock's or any other
   // record's excursions are its noise, analysed whole.
-  detect_ =
-      options_.detect_motion && reference_ == nullptr &&
-      std::all_of(info.channels.begin(), info.channels.end(), [](const Channel& ch) { return ch.unit == "rad/s" || ch.unit == "m/s^2"; });
+  detect_ = options_.detect_motion && reference_ == nullptr &&
+            std::all_of(info.channels.begin(), info.channels.end(),
+                        [](const host::io::Channel& ch) { return ch.unit == "rad/s" || ch.unit == "m/s^2"; });
   still.detect = detect_;
   period_ns_ = 1e9 / info.rate_hz;
   detector_.emplace(
@@ -145,7 +145,7 @@ void Pipeline::detect(std::int64_t time_ns, const std::int64_t* values) {
 }
 
 void Pipeline::outlier(const host::motion::Outlier& found) {
-  if (outliers_.count++ < OutlierReport::kListed) {
+  if (outliers_.count++ < host::io::OutlierReport::kListed) {
     outliers_.listed.push_back({screen_times_[found.index % kTimeRing], found.channel, found.sigmas});
   }
 }

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "allan_input.hpp"
+#include "vimu/host/io/record_reader.hpp"
 #include "allan_report.hpp"
 #include "sample_handoff.hpp"
 #include "vimu/host/allan/segmented_allan.hpp"
@@ -28,7 +28,7 @@ struct PipelineOptions {
 // Every channel's merged estimates (still runs, or the residual against a reference), kept
 // block means and the white noise while moving, from one streaming pass.
 struct Estimates {
-  SeriesInfo info;
+  host::io::SeriesInfo info;
   std::vector<std::vector<host::allan::LevelEstimate>> merged;
   std::vector<std::vector<host::allan::BlockSeries>> blocks;  // SI
   std::vector<MotionReport> motion;
@@ -43,10 +43,10 @@ class Pipeline {
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
 
-  void add(const SeriesInfo& info, std::int64_t time_ns, const std::int64_t* values);
+  void add(const host::io::SeriesInfo& info, std::int64_t time_ns, const std::int64_t* values);
   void gap();
-  // Throws InputError when a reference covers none of the record.
-  Estimates finish(SeriesInfo info);
+  // Throws host::io::InputError when a reference covers none of the record.
+  Estimates finish(host::io::SeriesInfo info);
 
  private:
   // The second thread's side: screened rows with their record times, and the gaps.
@@ -55,7 +55,7 @@ class Pipeline {
     void sample(std::int64_t time_ns, const std::int64_t* values) { pipeline.detect(time_ns, values); }
     void segment_break() { pipeline.detector_gap(); }
   };
-  void start(const SeriesInfo& info);
+  void start(const host::io::SeriesInfo& info);
   void screened(const std::int64_t* values, std::uint64_t index);
   void detect(std::int64_t time_ns, const std::int64_t* values);
   void detector_gap();
@@ -67,7 +67,7 @@ class Pipeline {
   static constexpr std::size_t kMaxListedRuns = 1000;
   static constexpr std::size_t kTimeRing = 8192;  // > the screen's rows held
   PipelineOptions options_;
-  SeriesInfo info_;
+  host::io::SeriesInfo info_;
   const host::motion::ReferenceImu* reference_;
   double period_ns_ = 0;
   std::vector<std::int64_t> screen_times_;  // ring: the record time of each screened row (caller's thread)
@@ -77,7 +77,7 @@ class Pipeline {
   std::uint64_t pushed_ = 0, run_start_ = 0, last_still_ = 0, run_count_ = 0;
   std::int64_t first_time_ns_ = 0;
   std::vector<std::pair<std::int64_t, std::int64_t>> runs_;
-  OutlierReport outliers_;
+  host::io::OutlierReport outliers_;
   std::optional<host::allan::SegmentedAllan> allan_;
   std::optional<host::motion::OutlierScreen> screen_;
   std::optional<host::motion::StillDetector> detector_;

@@ -171,12 +171,12 @@ void print_motion(const ChannelReport& r, std::FILE* out) {
              whole ? "the full fit (the whole record)" : host::motion::noise_source_description(m.white_source));
 }
 
-void print_outliers(const SeriesInfo& info, std::FILE* out) {
-  const OutlierReport& o = info.outliers;
+void print_outliers(const host::io::SeriesInfo& info, std::FILE* out) {
+  const host::io::OutlierReport& o = info.outliers;
   if (o.count == 0) return;
   std::string listed;
   for (std::size_t i = 0; i < o.listed.size() && i < 5; ++i) {
-    const OutlierReport::Listed& l = o.listed[i];
+    const host::io::OutlierReport::Listed& l = o.listed[i];
     listed += fmt::format("{}t = {:.3f} s ({}, {:.0f} sigma)", i == 0 ? "" : ", ",
                           static_cast<double>(l.time_ns - info.first_time_ns) * 1e-9, info.channels[l.channel].name, l.sigmas);
   }
@@ -186,7 +186,7 @@ void print_outliers(const SeriesInfo& info, std::FILE* out) {
              o.count, o.threshold_sigmas, listed, o.count > 5 ? " ... (the JSON lists the first 100)" : "");
 }
 
-void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out) {
+void print_table(const host::io::SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out) {
   fmt::print(table_out, "{} samples at {:.6g} Hz ({:.1f} s){}\n", info.samples, info.rate_hz,
              static_cast<double>(info.samples) / info.rate_hz, info.segments > 1 ? fmt::format(", {} segments", info.segments) : "");
   print_outliers(info, table_out);
@@ -226,7 +226,8 @@ void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& repor
   }
 }
 
-void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files, const StillRuns& runs) {
+void write_files(const host::io::SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
+                 const StillRuns& runs) {
   if (!files.csv_dir.empty()) {
     std::filesystem::create_directories(files.csv_dir);
     for (const ChannelReport& r : reports) {
@@ -275,8 +276,8 @@ void run_plot_script(const std::string& name, const std::vector<std::string>& ar
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw std::runtime_error("plotting failed: " + script);
 }
 
-void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files, std::FILE* table_out,
-                   const StillRuns& runs) {
+void write_reports(const host::io::SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
+                   std::FILE* table_out, const StillRuns& runs) {
   if (table_out != nullptr) print_table(info, reports, table_out);
   write_files(info, reports, files, runs);
 }

@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include "allan_input.hpp"
+#include "vimu/host/io/record_reader.hpp"
 #include "vimu/host/allan/model_fit.hpp"
 #include "vimu/host/allan/noise_fit.hpp"
 #include "vimu/host/motion/difference_noise.hpp"
@@ -39,7 +39,7 @@ struct MotionReport {
 };
 
 struct ChannelReport {
-  Channel channel;
+  host::io::Channel channel;
   MotionReport motion;
   host::allan::FitResult fit;          // the textbook GLS fit (Q N B K R) and the measured taus
   host::allan::LineMethodResult line;  // kalibr_allan's fixed-slope read-off, for comparison
@@ -106,7 +106,7 @@ struct VioNoise {
 VioNoise vio_noise(const std::vector<ChannelReport>& reports, double rate_hz, const VioOptions& options = {});
 
 // The VIO files the report files name (--kalibr, --vins, --openvins), from vio_noise.
-void write_vio_config_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files);
+void write_vio_config_files(const host::io::SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files);
 // A report's text to `path` ("-": standard output); throws naming the file on a write error.
 void write_report_file(const std::string& path, const std::string& text);
 // The unit of a term's parameter for a channel measured in `unit` (rad/s, m/s^2 or another).
@@ -118,9 +118,10 @@ const host::allan::ParameterEstimate* model_white(const ChannelReport& report);
 // Throws std::invalid_argument naming an unknown letter.
 host::allan::FitOptions fit_options_from_terms(const std::string& terms);
 
-void print_table(const SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out);
-void write_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files, const StillRuns& runs = {});
-std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const StillRuns& runs = {},
+void print_table(const host::io::SeriesInfo& info, const std::vector<ChannelReport>& reports, std::FILE* table_out);
+void write_files(const host::io::SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
+                 const StillRuns& runs = {});
+std::string json_report(const host::io::SeriesInfo& info, const std::vector<ChannelReport>& reports, const StillRuns& runs = {},
                         const VioOptions& vio = {});
 // Runs one of vimu's plotting scripts with Debian's python3 (posix_spawn, an argument
 // vector: no shell); found beside the installed program (../share/vimu) or in the source
@@ -128,7 +129,7 @@ std::string json_report(const SeriesInfo& info, const std::vector<ChannelReport>
 void run_plot_script(const std::string& name, const std::vector<std::string>& arguments);
 
 // The table (unless table_out is null), then the files asked for.
-void write_reports(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files, std::FILE* table_out,
-                   const StillRuns& runs = {});
+void write_reports(const host::io::SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files,
+                   std::FILE* table_out, const StillRuns& runs = {});
 
 }  // namespace vimu::tools

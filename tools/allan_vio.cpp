@@ -238,7 +238,7 @@ VioNoise vio_noise(const std::vector<ChannelReport>& reports, double rate_hz, co
   return n;
 }
 
-void write_vio_config_files(const SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files) {
+void write_vio_config_files(const host::io::SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files) {
   if (files.kalibr.empty() && files.vins.empty() && files.openvins.empty()) return;
   const VioNoise n = vio_noise(reports, info.rate_hz, files.vio);
   const std::string rule = fmt::format(

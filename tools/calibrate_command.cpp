@@ -66,7 +66,7 @@ firmware::ImuConfig make_config(const CalibrateSettings& settings, const ChosenP
 
 // Runs the emulator for `samples` and returns one fitted report per channel.
 std::vector<ChannelReport> emulate_and_fit(firmware::ImuEmulator& imu, const firmware::ImuConfig& config, std::uint64_t samples,
-                                           const std::string& terms, SeriesInfo& info) {
+                                           const std::string& terms, host::io::SeriesInfo& info) {
   const double rate_hz = config.rate_hz;
   std::vector<host::allan::StreamingAllan> estimators(6);
   std::vector<std::vector<std::int64_t>> buffers(6);
@@ -194,7 +194,7 @@ int run_calibrate(const CalibrateSettings& settings) {
   }
   const auto samples = static_cast<std::uint64_t>(settings.duration_s * config.rate_hz);
   if (samples < 1000) throw std::runtime_error("duration too short: fewer than 1000 samples");
-  SeriesInfo info;
+  host::io::SeriesInfo info;
   const std::vector<ChannelReport> reports = emulate_and_fit(imu, config, samples, settings.terms, info);
   fmt::print("vimu calibrate: profile {}, static, {} Hz, {:.0f} s, seed {}\n\n", chosen.name, config.rate_hz, settings.duration_s,
              settings.seed);

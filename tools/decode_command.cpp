@@ -15,7 +15,7 @@
 #include "io/path_guard.hpp"
 #include "node_options.hpp"
 #include "profile_option.hpp"
-#include "io/input_file.hpp"
+#include "vimu/host/io/input_file.hpp"
 #include "vimu/drivers/candump_log.hpp"
 #include "vimu/drivers/text_file.hpp"
 #include "vimu/host/text/line_reader.hpp"
@@ -209,7 +209,7 @@ int run_decode(const DecodeSettings& settings) {
     if (!settings.quiet) print_sample(out, settings.format, sample);
   });
 
-  std::optional<InputFile> file;
+  std::optional<host::io::InputFile> file;
   std::istream* in = &std::cin;
   if (settings.input != "-") {
     file.emplace(settings.input, "decode", settings.serial);  // a serial stream may come from a tty or pty

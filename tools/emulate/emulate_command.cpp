@@ -20,7 +20,7 @@
 #include "../commands.hpp"
 #include "../euroc_format.hpp"
 #include "../fixed_point_convert.hpp"
-#include "io/input_file.hpp"
+#include "vimu/host/io/input_file.hpp"
 #include "io/path_guard.hpp"
 #include "profile/profile_choice.hpp"
 #include "vimu/host/trajectory/dataset_files.hpp"
@@ -92,7 +92,7 @@ class FeedReader final : public boards::linux_board::TruthFeed {
   std::string torn_note() const { return reader_.torn_note(); }
 
  private:
-  InputFile file_;
+  host::io::InputFile file_;
   host::trajectory::EurocImuReader reader_;
   double period_ns_;
   bool have_last_ = false;

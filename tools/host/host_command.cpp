@@ -187,7 +187,7 @@ void print_node_summary(std::uint8_t node, const host::daemon::HostDaemon& daemo
 void write_noise_report(const HostSettings& settings, const std::string& log_dir, std::uint8_t node,
                         const host::daemon::HostDaemon& daemon) {
   const host::daemon::NodePipeline& p = *daemon.pipeline(node);
-  SeriesInfo info;
+  host::io::SeriesInfo info;
   const protocol::DeviceInfo* device = daemon.receiver().decoder().info(node);
   info.rate_hz = device != nullptr ? device->output_rate_hz : 200.0;
   info.samples = p.samples();

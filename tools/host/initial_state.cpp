@@ -8,7 +8,7 @@
 #include <fmt/core.h>
 
 #include "../fixed_point_convert.hpp"
-#include "io/input_file.hpp"
+#include "vimu/host/io/input_file.hpp"
 #include "vimu/firmware/profiles.hpp"
 #include "vimu/host/text/line_reader.hpp"
 #include "vimu/host/trajectory/euroc_format.hpp"
@@ -36,7 +36,7 @@ std::vector<double> numbers(const std::string& line) {
 }  // namespace
 
 InitialState read_initial_state(const std::string& path) {
-  InputFile file(path, "initial state");
+  host::io::InputFile file(path, "initial state");
   host::text::LineReader lines(file.stream(), path);
   InitialState result;
   const std::string comment = host::trajectory::kGravityComment;

@@ -35,7 +35,7 @@ constexpr double kStandardGravity_m_s2 = 9.80665;
 constexpr double kHeadroom = 1.5;  // range over the record's largest value
 
 // The record's largest |value| of the sensor (channels first..first+2), in deg/s or g.
-double sensor_peak(const SeriesInfo& info, std::size_t first, double to_unit, std::size_t& channel) {
+double sensor_peak(const host::io::SeriesInfo& info, std::size_t first, double to_unit, std::size_t& channel) {
   double peak = 0;
   for (std::size_t c = first; c < first + 3; ++c) {
     if (info.peak_abs[c] * to_unit >= peak) {
@@ -78,7 +78,7 @@ std::uint32_t choose_range(std::uint32_t given, double peak, const std::vector<s
   return std::max<std::uint32_t>(range, 1);
 }
 
-void set_ranges(ProfileDescription& profile, const SeriesInfo& info, const TwinRanges& ranges) {
+void set_ranges(ProfileDescription& profile, const host::io::SeriesInfo& info, const TwinRanges& ranges) {
   if (info.peak_abs.size() != 6) throw std::runtime_error("--profile-out: the record's largest values are unknown");
   std::size_t gyro_channel = 0, accel_channel = 3;
   const double gyro_peak = sensor_peak(info, 0, kRadiansToDegrees, gyro_channel);
@@ -129,7 +129,7 @@ struct TwinFit {
 };
 
 // One channel's fit with the terms the firmware emulates.
-TwinFit twin_fit(const ChannelReport& report, const SeriesInfo& info) {
+TwinFit twin_fit(const ChannelReport& report, const host::io::SeriesInfo& info) {
   host::allan::ModelFitOptions options;
   options.finite_state_only = true;
   options.rounding_lsb = report.channel.lsb;
@@ -154,7 +154,7 @@ TwinRanges parse_full_scale(const std::string& text) {
   return {whole_range(text.substr(0, comma), text, 65535, "gyro (deg/s)"), whole_range(text.substr(comma + 1), text, 255, "accel (g)")};
 }
 
-void write_twin_profile(const std::string& path, const std::string& source, const SeriesInfo& info,
+void write_twin_profile(const std::string& path, const std::string& source, const host::io::SeriesInfo& info,
                         const std::vector<ChannelReport>& reports, const TwinRanges& ranges, std::FILE* table_out) {
   if (reports.size() != 6) throw std::runtime_error("--profile-out needs the six channels of an IMU record (EuRoC or candump)");
   for (std::size_t c = 0; c < 6; ++c) {

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "allan_input.hpp"
+#include "vimu/host/io/record_reader.hpp"
 #include "allan_report.hpp"
 
 namespace vimu::tools {
@@ -28,7 +28,7 @@ TwinRanges parse_full_scale(const std::string& text);
 // Throws std::runtime_error when the record is not a six-channel IMU (gyro_x..accel_z, all
 // analysed), its rate is not a whole number of Hz, it exceeds the given ranges, or the file
 // cannot be written.
-void write_twin_profile(const std::string& path, const std::string& source, const SeriesInfo& info,
+void write_twin_profile(const std::string& path, const std::string& source, const host::io::SeriesInfo& info,
                         const std::vector<ChannelReport>& reports, const TwinRanges& ranges, std::FILE* table_out);
 
 }  // namespace vimu::tools

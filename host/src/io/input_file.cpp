@@ -1,4 +1,4 @@
-#include "input_file.hpp"
+#include "vimu/host/io/input_file.hpp"
 
 #include <zlib.h>
 
@@ -13,7 +13,7 @@
 #include <fstream>
 #include <stdexcept>
 
-namespace vimu::tools {
+namespace vimu::host::io {
 
 // zlib's gzread behind a streambuf: 64 KiB at a time, errors kept for damaged().
 class InputFile::GzipBuffer : public std::streambuf {
@@ -123,4 +123,4 @@ bool InputFile::damaged() const { return gzip_ != nullptr && !gzip_->error().emp
 
 std::string InputFile::damage() const { return gzip_ != nullptr ? gzip_->error() : std::string(); }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::io

@@ -6,7 +6,7 @@
 #include <streambuf>
 #include <string>
 
-namespace vimu::tools {
+namespace vimu::host::io {
 
 // Why `path` cannot be read as a file of records (empty when it can): missing, a directory,
 // a device (a terminal such as a pty is accepted when asked) or a socket.
@@ -41,4 +41,4 @@ class InputFile {
   GzipBuffer* gzip_ = nullptr;  // buffer_ when compressed
 };
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::io

@@ -1,14 +1,18 @@
 #pragma once
-// Readers for `vimu allan`: each turns a file into channels of integers (the estimator's
-// input) with a scale to SI units, streaming with bounded memory. Bad input raises
-// InputError naming the file, line and problem.
+// Record readers (EuRoC imu0, plain columns, a CAN log of vimu frames): each turns a file,
+// gzip-compressed or not, into channels of integers (the Allan estimator's input) with a scale
+// to SI units, streaming with bounded memory. Bad input raises InputError naming the file, line
+// and problem.
 #include <cstdint>
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
-namespace vimu::tools {
+#include "vimu/protocol/can_frame.hpp"
+
+namespace vimu::host::io {
 
 struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -51,6 +55,19 @@ struct SeriesInfo {
 
 enum class GapPolicy { Refuse, Split };
 
+// One line of a CAN log as the caller's parser read it. This library reads no link format
+// itself: the candump line format belongs to the drivers, which the caller links.
+struct CanLogLine {
+  enum class Kind { Data, Blank, Remote, Error };  // Blank: empty line or comment
+  Kind kind = Kind::Blank;
+  protocol::CanFrame frame;  // for Data
+};
+struct CanLogFormat {
+  std::size_t max_line_bytes = 512;
+  // Reads `line` into `out`; returns why the line is malformed, empty when it is not.
+  std::function<std::string(std::string_view line, CanLogLine& out)> parse;
+};
+
 struct ReadOptions {
   std::string format = "auto";  // auto | euroc | candump | columns
   double rate_hz = 0;           // required for columns; checks / overrides others
@@ -59,14 +76,16 @@ struct ReadOptions {
   GapPolicy gaps = GapPolicy::Refuse;
   double gap_factor = 1.5;  // a step longer than this many periods is a gap
   std::uint16_t node = 0;   // candump: which node
+  CanLogFormat can_log;     // candump: how its lines are read (required for that format)
 };
 
 // Calls `on_sample(info, time_ns, values)` once per sample (one integer per channel; `info`
 // has the channels' scales, resolution and the rate from the first sample on; time_ns the
 // record's timestamp, the sensor time for candump, index / rate for columns) and
-// `on_segment_start()` before each new segment after a gap.
+// `on_segment_start()` before each new segment after a gap. Cost O(1) per line; memory bounded
+// by the longest line and a few hundred rows. Throws InputError.
 using SampleCallback = std::function<void(const SeriesInfo& info, std::int64_t time_ns, const std::vector<std::int64_t>& values)>;
 SeriesInfo read_series(const std::string& path, const ReadOptions& options, const SampleCallback& on_sample,
                        const std::function<void()>& on_segment_start, const std::function<void(double fraction)>& on_progress);
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::io

@@ -1,11 +1,11 @@
-#include "allan_timed_rows.hpp"
+#include "timed_rows.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include <fmt/core.h>
 
-namespace vimu::tools {
+namespace vimu::host::io {
 namespace {
 
 std::string where(const std::string& path, std::uint64_t line) { return fmt::format("{}:{}: ", path, line); }
@@ -163,4 +163,4 @@ void TimedRows::emit(const Row& row) {
   on_sample_(info_, row.time_ns, row.values);
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::io

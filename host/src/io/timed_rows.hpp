@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "allan_input.hpp"
+#include "vimu/host/io/record_reader.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::io {
 
 class TimedRows {
  public:
@@ -58,4 +58,4 @@ class TimedRows {
   double block_sum_ns_ = 0;
 };
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::io

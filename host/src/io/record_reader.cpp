@@ -1,4 +1,4 @@
-#include "allan_input.hpp"
+#include "vimu/host/io/record_reader.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -15,14 +15,13 @@
 #include <fmt/core.h>
 
 #include "vimu/host/text/decimal_text.hpp"
-#include "allan_timed_rows.hpp"
-#include "io/input_file.hpp"
-#include "vimu/drivers/candump_log.hpp"
+#include "timed_rows.hpp"
+#include "vimu/host/io/input_file.hpp"
 #include "vimu/host/bus_decoder.hpp"
 #include "vimu/host/text/line_reader.hpp"
 #include "vimu/host/trajectory/dataset_files.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::io {
 
 using host::text::decimal_in_units;
 using host::text::DecimalText;
@@ -438,23 +437,23 @@ void ReadTarget::read_candump(std::istream& in, std::uint64_t& line_number, Prog
   host::BusDecoder::Options decoder_options;
   decoder_options.node_mask = static_cast<std::uint16_t>(1U << options.node);
   host::BusDecoder decoder(decoder_options, [&](const host::DecodedSample& sample) { samples.add(sample, decoder); });
-  drivers::candump::LogLine parsed;
-  drivers::candump::LineCounts counts;
-  host::text::LineReader reader(in, path, drivers::candump::kMaxLineBytes);
+  if (!options.can_log.parse) throw InputError(path + ": no reader for CAN log lines given");
+  CanLogLine parsed;
+  std::uint64_t remote_frames = 0, error_frames = 0;
+  host::text::LineReader reader(in, path, options.can_log.max_line_bytes);
   std::string_view text;
   while (read_line(reader, text)) {
     line_number = reader.line_number();
     progress();
-    const auto error = drivers::candump::parse_line(text, parsed);
-    const bool data = drivers::candump::count_line(error, parsed, counts);
-    if (error != drivers::candump::ParseError::None && error != drivers::candump::ParseError::Empty) {
-      throw InputError(reader.where() + drivers::candump::describe(error));
-    }
-    if (data) decoder.push(parsed.frame);
+    const std::string problem = options.can_log.parse(text, parsed);
+    if (!problem.empty()) throw InputError(reader.where() + problem);
+    if (parsed.kind == CanLogLine::Kind::Data) decoder.push(parsed.frame);
+    remote_frames += parsed.kind == CanLogLine::Kind::Remote ? 1 : 0;
+    error_frames += parsed.kind == CanLogLine::Kind::Error ? 1 : 0;
   }
   if (reader.torn_lines() > 0) info.notes.push_back(reader.torn_note());
-  if (counts.remote_frames + counts.error_frames > 0) {
-    info.notes.push_back(std::to_string(counts.remote_frames) + " remote (RTR) and " + std::to_string(counts.error_frames) +
+  if (remote_frames + error_frames > 0) {
+    info.notes.push_back(std::to_string(remote_frames) + " remote (RTR) and " + std::to_string(error_frames) +
                          " error frames counted, not decoded");
   }
   decoder.finish();
@@ -505,4 +504,4 @@ SeriesInfo read_series(const std::string& path, const ReadOptions& options, cons
   return info;
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::io
