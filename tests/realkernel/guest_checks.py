@@ -47,6 +47,22 @@ def wait_for_host(status_path, timeout_s=60):
     time.sleep(0.2)
 
 
+def wait_for_samples(status_path, at_least, timeout_s=60):
+    """Until the host's status counts `at_least` samples, so that a step that needs the stream
+    running (a link taken down under it) comes after its start on a machine of any speed."""
+    deadline = time.time() + timeout_s
+    while time.time() < deadline:
+        try:
+            with open(status_path) as status:
+                lines = status.read().splitlines()
+            if lines and json.loads(lines[-1]).get("samples", 0) >= at_least:
+                return True
+        except (OSError, ValueError):  # not written yet, or a line being written
+            pass
+        time.sleep(0.05)
+    return False
+
+
 def kernel_drops(interface):
     """Frames the kernel dropped: the interface's rx/tx drop counters and the backlog drops."""
     total = 0
@@ -304,7 +320,9 @@ def main():
     wait_for_host(f"{SCRATCH}/down/status.jsonl")
     emulator = subprocess.Popen([vimu, "emulate", "--count", "1200", "--seed", "42", "--link", "can:vcan0",
                                  "--report-json", f"{SCRATCH}/down-emulator.json"], stderr=subprocess.PIPE, text=True)
-    time.sleep(2)
+    # Down once the host has the stream (a fixed sleep took it down before a slow emulator's
+    # first frame: a loss before the first sample, which no receiver can count).
+    streaming = wait_for_samples(f"{SCRATCH}/down/status.jsonl", 200)
     sh("ip link set vcan0 down")
     time.sleep(1)
     sh("ip link set vcan0 up")
@@ -316,9 +334,9 @@ def main():
     status = json.loads(open(f"{SCRATCH}/down/status.jsonl").read().splitlines()[-1])
     gap = status["lost"] + status["incomplete"]
     rows = [line for line in open(f"{SCRATCH}/down/imu0.csv") if not line.startswith("#")]
-    check(emulator.returncode == 0 and host.returncode == 0 and report["interface_down"] > 0 and report["reopened"] >= 1 and
+    check(streaming and emulator.returncode == 0 and host.returncode == 0 and report["interface_down"] > 0 and report["reopened"] >= 1 and
           status["samples"] + gap >= 1150 and gap > 0 and len(rows) == status["samples"],
-          f"vcan0 down for 1 s: emulator dropped {report['frames_dropped']} frames and reopened {report['reopened']} time(s); "
+          f"vcan0 down for 1 s{'' if streaming else ' (the host had no 200 samples before)'}: emulator dropped {report['frames_dropped']} frames and reopened {report['reopened']} time(s); "
           f"host got {status['samples']} samples, counted {gap} lost or incomplete, reconnects {status['reconnects']}")
 
     result = sh(f"{socketcan_check} vcan0 vcan1")
