@@ -49,7 +49,9 @@ def wait_for_host(status_path, timeout_s=60):
 
 def wait_for_samples(status_path, at_least, timeout_s=60):
     """Until the host's status counts `at_least` samples, so that a step that needs the stream
-    running (a link taken down under it) comes after its start on a machine of any speed."""
+    running (a link taken down under it) comes after its start on a machine of any speed: taken
+    down before a slow emulator's first frame, the loss would precede the first sample, which no
+    receiver can count."""
     deadline = time.time() + timeout_s
     while time.time() < deadline:
         try:
@@ -320,8 +322,6 @@ def main():
     wait_for_host(f"{SCRATCH}/down/status.jsonl")
     emulator = subprocess.Popen([vimu, "emulate", "--count", "1200", "--seed", "42", "--link", "can:vcan0",
                                  "--report-json", f"{SCRATCH}/down-emulator.json"], stderr=subprocess.PIPE, text=True)
-    # Down once the host has the stream (a fixed sleep took it down before a slow emulator's
-    # first frame: a loss before the first sample, which no receiver can count).
     streaming = wait_for_samples(f"{SCRATCH}/down/status.jsonl", 200)
     sh("ip link set vcan0 down")
     time.sleep(1)
