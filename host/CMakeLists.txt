@@ -81,12 +81,27 @@ foreach(group IN LISTS vimu_host_unity_groups)
 endforeach()
 
 # vimu_host_io: record readers (EuRoC imu0, plain columns, CAN logs of vimu frames through the
-# caller's line parser), gzip input. What a VIO stack links to read a record into the Allan
+# caller's line parser), gzip input, and the guards of the user's files (an output that is an
+# input, a folder that holds another run). What a VIO stack links to read a record into the Allan
 # estimator; the receiver does not need it.
 find_package(ZLIB REQUIRED)  # Debian's zlib1g-dev: gzip-compressed records read as they are
 find_package(fmt REQUIRED)
-add_library(vimu_host_io STATIC src/io/input_file.cpp src/io/record_reader.cpp src/io/timed_rows.cpp)
+add_library(vimu_host_io STATIC src/io/input_file.cpp src/io/output_folder.cpp src/io/path_guard.cpp src/io/record_reader.cpp
+  src/io/session_folder.cpp src/io/timed_rows.cpp)
 add_library(vimu::host_io ALIAS vimu_host_io)
 target_link_libraries(vimu_host_io PUBLIC vimu_host PRIVATE ZLIB::ZLIB fmt::fmt $<BUILD_INTERFACE:vimu_warnings>)
-# Each file on its own: their file-local helpers share names.
-set_target_properties(vimu_host_io PROPERTIES EXPORT_NAME host_io POSITION_INDEPENDENT_CODE ON UNITY_BUILD OFF)
+set_target_properties(vimu_host_io PROPERTIES EXPORT_NAME host_io POSITION_INDEPENDENT_CODE ON)
+
+# vimu_host_analysis: what vimu reports about a record's noise (the Allan pipeline, the fit per
+# channel, the table, the JSON, the VIO configs' values) and the VIO calibration files' texts.
+find_package(nlohmann_json 3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+add_library(vimu_host_analysis STATIC
+  src/analysis/allan_pipeline.cpp
+  src/analysis/noise_json.cpp
+  src/analysis/noise_report.cpp
+  src/analysis/vio_noise.cpp
+  src/vio/vio_files.cpp)
+add_library(vimu::host_analysis ALIAS vimu_host_analysis)
+target_link_libraries(vimu_host_analysis PUBLIC vimu_host_io vimu_host PRIVATE fmt::fmt nlohmann_json::nlohmann_json yaml-cpp Threads::Threads $<BUILD_INTERFACE:vimu_warnings>)
+set_target_properties(vimu_host_analysis PROPERTIES EXPORT_NAME host_analysis POSITION_INDEPENDENT_CODE ON)

@@ -17,8 +17,8 @@
 #include "options/vio_options.hpp"
 #include "vimu/drivers/candump_log.hpp"
 #include "vimu/host/io/record_reader.hpp"
-#include "allan_pipeline.hpp"
-#include "io/path_guard.hpp"
+#include "vimu/host/analysis/allan_pipeline.hpp"
+#include "vimu/host/io/path_guard.hpp"
 #include "allan_report.hpp"
 #include "parallel_for.hpp"
 #include "progress_bar.hpp"
@@ -79,7 +79,7 @@ std::vector<int> parse_columns(const std::string& text) {
   return columns;
 }
 
-Estimates estimate(const Settings& settings) {
+host::analysis::Estimates estimate(const Settings& settings) {
   std::optional<host::motion::ReferenceImu> reference;
   if (!settings.reference.empty()) {
     // CLI11's ranges let NaN through.
@@ -98,7 +98,8 @@ Estimates estimate(const Settings& settings) {
       throw host::io::InputError(std::string("--reference: ") + error.what());
     }
   }
-  Pipeline pipeline({settings.motion == "auto", settings.levels_per_octave, settings.overlap}, reference ? &*reference : nullptr);
+  host::analysis::Pipeline pipeline({settings.motion == "auto", settings.levels_per_octave, settings.overlap},
+                                    reference ? &*reference : nullptr);
   ProgressBar progress("vimu allan");
   host::io::SeriesInfo info = host::io::read_series(
       settings.input, settings.read,
@@ -110,13 +111,13 @@ Estimates estimate(const Settings& settings) {
 
 int run_allan(Settings& settings) {
   const ReportFiles& f = settings.files;
-  refuse_outputs_over_inputs({{"the input", settings.input}, {"--reference", settings.reference}},
-                             {{"--json", f.json},
-                              {"--kalibr", f.kalibr},
-                              {"--vins", f.vins},
-                              {"--openvins", f.openvins},
-                              {"--plot", f.plot},
-                              {"--profile-out", settings.profile_out}});
+  host::io::refuse_outputs_over_inputs({{"the input", settings.input}, {"--reference", settings.reference}},
+                                       {{"--json", f.json},
+                                        {"--kalibr", f.kalibr},
+                                        {"--vins", f.vins},
+                                        {"--openvins", f.openvins},
+                                        {"--plot", f.plot},
+                                        {"--profile-out", settings.profile_out}});
   settings.read.gaps = settings.gaps == "split" ? host::io::GapPolicy::Split : host::io::GapPolicy::Refuse;
   if (!settings.columns.empty()) settings.read.columns = parse_columns(settings.columns);
   settings.read.can_log = candump_log_format();
@@ -125,30 +126,30 @@ int run_allan(Settings& settings) {
     if (settings.profile_out.empty()) throw host::io::InputError("--full-scale is the twin's range: it needs --profile-out");
     ranges = parse_full_scale(settings.full_scale);
   }
-  host::allan::FitOptions fit = fit_options_from_terms(settings.terms);
+  host::allan::FitOptions fit = host::analysis::fit_options_from_terms(settings.terms);
   host::allan::CovarianceCache covariance_cache;  // the channels share their levels
   fit.covariance_cache = &covariance_cache;
-  Estimates estimates = estimate(settings);
+  host::analysis::Estimates estimates = estimate(settings);
   const host::io::SeriesInfo& info = estimates.info;
   for (const std::string& note : info.notes) fmt::print(stderr, "vimu allan: {}\n", note);
-  if (info.samples < kMinimumFitSamples) {
+  if (info.samples < host::analysis::kMinimumFitSamples) {
     throw host::io::InputError(
         fmt::format("{}: {} samples are too few for a noise fit: at least {} (four octaves of cluster "
                     "sizes, each with an edf of 2 or more)",
-                    settings.input, info.samples, kMinimumFitSamples));
+                    settings.input, info.samples, host::analysis::kMinimumFitSamples));
   }
 
   // Each channel's fit is independent: one per core.
-  std::vector<ChannelReport> reports(info.channels.size());
+  std::vector<host::analysis::ChannelReport> reports(info.channels.size());
   parallel_for(info.channels.size(), [&](std::size_t c) {
-    ChannelReport& report = reports[c];
+    host::analysis::ChannelReport& report = reports[c];
     report.channel = info.channels[c];
     if (c < estimates.motion.size()) report.motion = estimates.motion[c];
     if (report.channel.not_analysed.empty() && report.motion.full_fit) {
       report.fit = host::allan::fit_noise_model(estimates.merged[c], estimates.blocks[c], 1.0 / info.rate_hz, info.channels[c].scale, fit);
-      fit_channel(report, info.rate_hz, settings.terms == "all");
+      host::analysis::fit_channel(report, info.rate_hz, settings.terms == "all");
     }
-    report.motion.white_source = choose_white_source(report);
+    report.motion.white_source = host::analysis::choose_white_source(report);
   });
   // With --json - the JSON owns stdout; the table goes to stderr.
   std::FILE* table = settings.files.json == "-" ? stderr : stdout;

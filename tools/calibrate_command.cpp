@@ -15,7 +15,7 @@
 #include "options/vio_options.hpp"
 #include "allan_report.hpp"
 #include "commands.hpp"
-#include "io/path_guard.hpp"
+#include "vimu/host/io/path_guard.hpp"
 #include "fixed_point_convert.hpp"
 #include "profile/profile_choice.hpp"
 #include "profile/profile_model.hpp"
@@ -65,8 +65,8 @@ firmware::ImuConfig make_config(const CalibrateSettings& settings, const ChosenP
 }
 
 // Runs the emulator for `samples` and returns one fitted report per channel.
-std::vector<ChannelReport> emulate_and_fit(firmware::ImuEmulator& imu, const firmware::ImuConfig& config, std::uint64_t samples,
-                                           const std::string& terms, host::io::SeriesInfo& info) {
+std::vector<host::analysis::ChannelReport> emulate_and_fit(firmware::ImuEmulator& imu, const firmware::ImuConfig& config,
+                                                           std::uint64_t samples, const std::string& terms, host::io::SeriesInfo& info) {
   const double rate_hz = config.rate_hz;
   std::vector<host::allan::StreamingAllan> estimators(6);
   std::vector<std::vector<std::int64_t>> buffers(6);
@@ -88,24 +88,24 @@ std::vector<ChannelReport> emulate_and_fit(firmware::ImuEmulator& imu, const fir
   info.samples = samples;
   const double gyro_scale = host::gyro_full_scale_rad_s(imu.info()) / 2147483648.0;
   const double accel_scale = host::accel_full_scale_m_s2(imu.info()) / 2147483648.0;
-  const host::allan::FitOptions fit = fit_options_from_terms(terms);
-  std::vector<ChannelReport> reports;
+  const host::allan::FitOptions fit = host::analysis::fit_options_from_terms(terms);
+  std::vector<host::analysis::ChannelReport> reports;
   for (std::size_t c = 0; c < 6; ++c) {
-    ChannelReport report;
+    host::analysis::ChannelReport report;
     // The sensor's own LSB is known here (the profile's): the fit's rounding term.
     const double lsb = from_q32(c < 3 ? config.gyro.output_lsb : config.accel.output_lsb);
     report.channel = {kChannelNames[c], c < 3 ? "rad/s" : "m/s^2", c < 3, c < 3 ? gyro_scale : accel_scale, lsb, ""};
     info.channels.push_back(report.channel);
     const std::vector<host::allan::BlockSeries> blocks{host::allan::block_series(estimators[c].block_means(), report.channel.scale)};
     report.fit = host::allan::fit_noise_model(estimators[c].estimates(), blocks, 1.0 / rate_hz, report.channel.scale, fit);
-    fit_channel(report, rate_hz, terms == "all");
+    host::analysis::fit_channel(report, rate_hz, terms == "all");
     reports.push_back(std::move(report));
   }
   return reports;
 }
 
 // Built-in profiles: N and K, set against estimated, and the line method's.
-void print_textbook_check(const firmware::ImuConfig& config, const std::vector<ChannelReport>& reports) {
+void print_textbook_check(const firmware::ImuConfig& config, const std::vector<host::analysis::ChannelReport>& reports) {
   fmt::print("{:<8} {:<12} {:>11} {:>11} {:>26} {:>8} {:>11} {:>8}\n", "axis", "parameter", "set", "estimated", "95 % interval", "covered",
              "line method", "line err");
   for (std::size_t c = 0; c < 6; ++c) {
@@ -128,7 +128,8 @@ void print_textbook_check(const firmware::ImuConfig& config, const std::vector<C
 
 // Profile files: the profile's ADEV against the measured one, and every parameter against a
 // fit of the profile's own structure. Returns the same as JSON.
-nlohmann::json print_profile_check(const ProfileDescription& profile, const std::vector<ChannelReport>& reports, double rate_hz) {
+nlohmann::json print_profile_check(const ProfileDescription& profile, const std::vector<host::analysis::ChannelReport>& reports,
+                                   double rate_hz) {
   nlohmann::json check = nlohmann::json::array();
   fmt::print("{:<8} {:<24} {:>11} {:>11} {:>26} {:>8}\n", "axis", "parameter", "set", "estimated", "95 % interval", "covered");
   for (std::size_t c = 0; c < 6; ++c) {
@@ -181,11 +182,11 @@ nlohmann::json print_profile_check(const ProfileDescription& profile, const std:
 
 int run_calibrate(const CalibrateSettings& settings) {
   const std::string dir = settings.out_dir.empty() ? std::string() : settings.out_dir + "/";
-  refuse_outputs_over_inputs({{"--profile-file", settings.profile_file}},
-                             {{"--json", settings.json},
-                              {"--out-dir's imu.yaml", dir.empty() ? "" : dir + "imu.yaml"},
-                              {"--out-dir's allan.json", dir.empty() ? "" : dir + "allan.json"},
-                              {"--out-dir's allan.png", dir.empty() ? "" : dir + "allan.png"}});
+  host::io::refuse_outputs_over_inputs({{"--profile-file", settings.profile_file}},
+                                       {{"--json", settings.json},
+                                        {"--out-dir's imu.yaml", dir.empty() ? "" : dir + "imu.yaml"},
+                                        {"--out-dir's allan.json", dir.empty() ? "" : dir + "allan.json"},
+                                        {"--out-dir's allan.png", dir.empty() ? "" : dir + "allan.png"}});
   const ChosenProfile chosen = choose_profile(settings.profile, settings.profile_file);
   const firmware::ImuConfig config = make_config(settings, chosen);
   firmware::ImuEmulator imu;
@@ -195,7 +196,7 @@ int run_calibrate(const CalibrateSettings& settings) {
   const auto samples = static_cast<std::uint64_t>(settings.duration_s * config.rate_hz);
   if (samples < 1000) throw std::runtime_error("duration too short: fewer than 1000 samples");
   host::io::SeriesInfo info;
-  const std::vector<ChannelReport> reports = emulate_and_fit(imu, config, samples, settings.terms, info);
+  const std::vector<host::analysis::ChannelReport> reports = emulate_and_fit(imu, config, samples, settings.terms, info);
   fmt::print("vimu calibrate: profile {}, static, {} Hz, {:.0f} s, seed {}\n\n", chosen.name, config.rate_hz, settings.duration_s,
              settings.seed);
   nlohmann::json check;
@@ -215,7 +216,7 @@ int run_calibrate(const CalibrateSettings& settings) {
   }
   write_files(info, reports, files);  // the table above replaces write_reports' own
   if (!settings.json.empty()) {
-    nlohmann::json report = nlohmann::json::parse(json_report(info, reports, {}, files.vio));
+    nlohmann::json report = nlohmann::json::parse(host::analysis::json_report(info, reports, {}, files.vio));
     if (chosen.file) report["profile_check"] = check;
     drivers::write_text_file(settings.json, report.dump(1) + "\n");
   }

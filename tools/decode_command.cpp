@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "io/path_guard.hpp"
+#include "vimu/host/io/path_guard.hpp"
 #include "node_options.hpp"
 #include "profile_option.hpp"
 #include "vimu/host/io/input_file.hpp"
@@ -190,7 +190,7 @@ int say_nothing_decoded(const std::string& name, const DecodeSettings& settings,
 }
 
 int run_decode(const DecodeSettings& settings) {
-  refuse_outputs_over_inputs({{"the input", settings.input}}, {{"--summary-json", settings.summary_json}});
+  host::io::refuse_outputs_over_inputs({{"the input", settings.input}}, {{"--summary-json", settings.summary_json}});
   host::BusDecoder::Options options;
   options.bus_base = settings.bus_base;
   options.node_mask = parse_node_list(settings.nodes);

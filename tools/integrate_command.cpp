@@ -18,7 +18,7 @@
 #include "options/cli.hpp"
 #include "allan_report.hpp"
 #include "commands.hpp"
-#include "io/path_guard.hpp"
+#include "vimu/host/io/path_guard.hpp"
 #include "euroc_format.hpp"
 #include "vimu/host/geometry/so3.hpp"
 #include "vimu/host/integration/strapdown.hpp"
@@ -221,14 +221,14 @@ void report(const IntegrateSettings& settings, const Inputs& in, std::vector<Met
 
 int run_integrate(IntegrateSettings settings) {
   resolve_paths(settings);
-  std::vector<NamedPath> outputs;
+  std::vector<host::io::NamedPath> outputs;
   for (const std::string& name : {std::string("groundtruth.tum"), std::string("errors.csv"), std::string("report.json")}) {
     outputs.push_back({"--output's " + name, (std::filesystem::path(settings.output) / name).string()});
   }
   for (const std::string& method : settings.methods) {
     outputs.push_back({"--output's " + method + ".tum", (std::filesystem::path(settings.output) / (method + ".tum")).string()});
   }
-  refuse_outputs_over_inputs({{"--imu", settings.imu}, {"--groundtruth", settings.groundtruth}}, outputs);
+  host::io::refuse_outputs_over_inputs({{"--imu", settings.imu}, {"--groundtruth", settings.groundtruth}}, outputs);
   const Inputs in = read_inputs(settings);
   std::filesystem::create_directories(settings.output);
   std::vector<MethodRun> runs = start_runs(settings, in);

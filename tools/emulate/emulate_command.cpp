@@ -21,7 +21,7 @@
 #include "../euroc_format.hpp"
 #include "../fixed_point_convert.hpp"
 #include "vimu/host/io/input_file.hpp"
-#include "io/path_guard.hpp"
+#include "vimu/host/io/path_guard.hpp"
 #include "profile/profile_choice.hpp"
 #include "vimu/host/trajectory/dataset_files.hpp"
 #include "emulate_settings.hpp"
@@ -151,12 +151,12 @@ boards::linux_board::RunSettings run_settings(const EmulateSettings& settings, c
 int run_emulate(EmulateSettings settings) {
   const drivers::LinkSpec spec = drivers::parse_link(settings.link);
   const bool log_link = spec.kind == drivers::LinkKind::Candump || spec.kind == drivers::LinkKind::CandumpFd;
-  refuse_outputs_over_inputs({{"the motion feed", settings.motion.rfind("feed:", 0) == 0 ? settings.motion.substr(5) : ""},
-                              {"--profile-file", settings.profile_file}},
-                             {{"--truth", settings.truth},
-                              {"--report-json", settings.report_json},
-                              {"--sync-log", settings.sync_log},
-                              {"the candump log", log_link ? spec.target : ""}});
+  host::io::refuse_outputs_over_inputs({{"the motion feed", settings.motion.rfind("feed:", 0) == 0 ? settings.motion.substr(5) : ""},
+                                        {"--profile-file", settings.profile_file}},
+                                       {{"--truth", settings.truth},
+                                        {"--report-json", settings.report_json},
+                                        {"--sync-log", settings.sync_log},
+                                        {"the candump log", log_link ? spec.target : ""}});
   const ChosenProfile chosen = choose_profile(settings.profile, settings.profile_file);
   if (settings.rate_hz == 0) settings.rate_hz = chosen.config.rate_hz;
   if (settings.rate_hz > boards::linux_board::kMaxRateHz) {

@@ -23,7 +23,7 @@
 #include "../node_options.hpp"
 #include "../profile_option.hpp"
 #include "host_sinks.hpp"
-#include "session_folder.hpp"
+#include "vimu/host/io/session_folder.hpp"
 #include "initial_state.hpp"
 #include "vimu/host/motion/reference_imu.hpp"
 #include "vimu/drivers/candump_log.hpp"
@@ -191,9 +191,9 @@ void write_noise_report(const HostSettings& settings, const std::string& log_dir
   const protocol::DeviceInfo* device = daemon.receiver().decoder().info(node);
   info.rate_hz = device != nullptr ? device->output_rate_hz : 200.0;
   info.samples = p.samples();
-  std::vector<ChannelReport> reports;
+  std::vector<host::analysis::ChannelReport> reports;
   for (std::size_t c = 0; c < host::daemon::kChannels; ++c) {
-    ChannelReport r;
+    host::analysis::ChannelReport r;
     r.channel = {host::daemon::kChannelNames[c], c < 3 ? "rad/s" : "m/s^2", c < 3, p.noise().quantum(c), 0.0, ""};
     info.channels.push_back(r.channel);
     r.fit = p.noise().fits()[c];
@@ -204,8 +204,8 @@ void write_noise_report(const HostSettings& settings, const std::string& log_dir
     r.motion.outside_reference = motion.outside_reference;
     r.motion.differences = p.noise().differences(c);
     r.motion.full_fit = !r.fit.taus.empty();
-    if (r.motion.full_fit) fit_channel(r, info.rate_hz);
-    r.motion.white_source = choose_white_source(r);
+    if (r.motion.full_fit) host::analysis::fit_channel(r, info.rate_hz);
+    r.motion.white_source = host::analysis::choose_white_source(r);
     reports.push_back(std::move(r));
   }
   // The JSON always; the Kalibr yaml and the plot when the data allow (a node that never stood
@@ -224,7 +224,7 @@ void write_noise_report(const HostSettings& settings, const std::string& log_dir
                error.what());
   }
   if (!settings.plot) return;
-  if (std::none_of(reports.begin(), reports.end(), [](const ChannelReport& r) { return !r.fit.taus.empty(); })) {
+  if (std::none_of(reports.begin(), reports.end(), [](const host::analysis::ChannelReport& r) { return !r.fit.taus.empty(); })) {
     fmt::print(stderr, "vimu host: node {}: no Allan deviation to plot (no still data)\n", node);
     return;
   }
@@ -251,10 +251,10 @@ int run_host(const HostSettings& settings) {
   const std::string log_dir = settings.log_dir.empty() ? default_log_dir() : settings.log_dir;
   const drivers::LinkSpec spec = drivers::parse_link(settings.link);
   const bool replay = spec.kind == drivers::LinkKind::Candump || spec.kind == drivers::LinkKind::CandumpFd;
-  const std::vector<NamedPath> inputs = {
+  const std::vector<host::io::NamedPath> inputs = {
       {"the recording", replay ? spec.target : ""}, {"--initial-state", settings.initial_state}, {"--reference", settings.reference}};
-  refuse_outputs_over_inputs(inputs, {{"--status", settings.status}, {"--mcap", settings.bag.mcap}});
-  prepare_session_folder(log_dir, inputs, settings.force);
+  host::io::refuse_outputs_over_inputs(inputs, {{"--status", settings.status}, {"--mcap", settings.bag.mcap}});
+  host::io::prepare_session_folder(log_dir, inputs, settings.force);
   std::unique_ptr<drivers::FrameSource> source = drivers::open_frame_source(spec, {settings.exit_on_hangup});
   host::daemon::HostDaemon daemon(daemon_settings(settings, log_dir, source->interface_name()));
   std::optional<JsonLinesSink> json_lines;

@@ -11,8 +11,8 @@ namespace vimu::tools {
 struct VioChoice {
   std::string walk = "fitted";
   std::string noise = "white";
-  VioOptions options() const {
-    VioOptions o;
+  host::analysis::VioOptions options() const {
+    host::analysis::VioOptions o;
     o.covering_walk = walk == "covering";
     o.density_with_fast_terms = noise == "with-fast";
     return o;

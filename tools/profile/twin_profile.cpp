@@ -18,7 +18,7 @@ namespace {
 using host::daemon::kChannelNames;
 
 // The three axes' common LSB, or 0 (with a note) when they differ or one has none.
-double common_lsb(const std::vector<ChannelReport>& reports, std::size_t first, std::string& note) {
+double common_lsb(const std::vector<host::analysis::ChannelReport>& reports, std::size_t first, std::string& note) {
   const double lsb = reports[first].channel.lsb;
   for (std::size_t c = first; c < first + 3; ++c) {
     if (!(reports[c].channel.lsb > 0) || std::fabs(reports[c].channel.lsb / lsb - 1) > 1e-9) {
@@ -129,7 +129,7 @@ struct TwinFit {
 };
 
 // One channel's fit with the terms the firmware emulates.
-TwinFit twin_fit(const ChannelReport& report, const host::io::SeriesInfo& info) {
+TwinFit twin_fit(const host::analysis::ChannelReport& report, const host::io::SeriesInfo& info) {
   host::allan::ModelFitOptions options;
   options.finite_state_only = true;
   options.rounding_lsb = report.channel.lsb;
@@ -155,7 +155,7 @@ TwinRanges parse_full_scale(const std::string& text) {
 }
 
 void write_twin_profile(const std::string& path, const std::string& source, const host::io::SeriesInfo& info,
-                        const std::vector<ChannelReport>& reports, const TwinRanges& ranges, std::FILE* table_out) {
+                        const std::vector<host::analysis::ChannelReport>& reports, const TwinRanges& ranges, std::FILE* table_out) {
   if (reports.size() != 6) throw std::runtime_error("--profile-out needs the six channels of an IMU record (EuRoC or candump)");
   for (std::size_t c = 0; c < 6; ++c) {
     if (reports[c].channel.name != kChannelNames[c]) throw std::runtime_error("--profile-out needs the six channels of an IMU record");

@@ -29,6 +29,6 @@ TwinRanges parse_full_scale(const std::string& text);
 // analysed), its rate is not a whole number of Hz, it exceeds the given ranges, or the file
 // cannot be written.
 void write_twin_profile(const std::string& path, const std::string& source, const host::io::SeriesInfo& info,
-                        const std::vector<ChannelReport>& reports, const TwinRanges& ranges, std::FILE* table_out);
+                        const std::vector<host::analysis::ChannelReport>& reports, const TwinRanges& ranges, std::FILE* table_out);
 
 }  // namespace vimu::tools

@@ -1,7 +1,7 @@
 #pragma once
 // The cameras of a synthesized dataset: a built-in profile (course, euroc) or a Kalibr
 // camchain YAML (camera_model pinhole; radtan, equidistant or none; intrinsics, resolution,
-// T_cam_imu, timeshift_cam_imu). The files written beside a dataset are vio/vio_files.hpp's.
+// T_cam_imu, timeshift_cam_imu). The files written beside a dataset are host/vio/vio_files.hpp's.
 #include <string>
 #include <vector>
 

@@ -13,7 +13,7 @@ host::logging::Covariance sample_covariance(const std::array<double, 3>& density
 
 }  // namespace
 
-SynthBag::SynthBag(const BagOptions& options, const vio::ImuNoise& noise, std::span<const host::camera::CameraModel> cameras,
+SynthBag::SynthBag(const BagOptions& options, const host::vio::ImuNoise& noise, std::span<const host::camera::CameraModel> cameras,
                    std::int64_t start_ns)
     : options_(options), bag_(open_bag(options)) {
   if (!bag_) return;

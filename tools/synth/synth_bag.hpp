@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../io/bag_output.hpp"
-#include "../vio/vio_files.hpp"
+#include "vimu/host/vio/vio_files.hpp"
 #include "vimu/host/camera/camera_model.hpp"
 
 namespace vimu::tools {
@@ -18,7 +18,7 @@ namespace vimu::tools {
 class SynthBag {
  public:
   // Nothing when the options name no bag. cameras: the rig with intrinsics (empty: none).
-  SynthBag(const BagOptions& options, const vio::ImuNoise& noise, std::span<const host::camera::CameraModel> cameras,
+  SynthBag(const BagOptions& options, const host::vio::ImuNoise& noise, std::span<const host::camera::CameraModel> cameras,
            std::int64_t start_ns);
   host::logging::Ros2Bag* bag() const { return bag_.get(); }
   void sample(std::int64_t stamp_ns, const Eigen::Vector3d& gyro_rad_s, const Eigen::Vector3d& accel_m_s2, std::int64_t truth_ns,

@@ -25,7 +25,7 @@
 #include "../fixed_point_convert.hpp"
 #include "../profile_option.hpp"
 #include "profile/profile_choice.hpp"
-#include "io/output_folder.hpp"
+#include "vimu/host/io/output_folder.hpp"
 #include "../progress_bar.hpp"
 #include "euroc_dataset.hpp"
 #include "imu_comparison.hpp"
@@ -33,7 +33,7 @@
 #include "synth_motion.hpp"
 #include "synth_bag.hpp"
 #include "synth_settings.hpp"
-#include "../vio/vio_files.hpp"
+#include "../vio/vio_folder.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
 #include "vimu/firmware/motion/course_trajectory.hpp"
 #include "vimu/host/logging/ros2_bag.hpp"
@@ -130,11 +130,11 @@ void write_dataset(const SynthSettings& settings, const SynthMotion& motion, fir
   const std::string comment =
       motion.comment + fmt::format(", profile {}, seed {}{}", run.profile_name, settings.seed, settings.noise_off ? ", noise off" : "");
   EurocDatasetWriter writer(settings.output, run.rate_hz, noise_truth(run.config, settings), comment, run.world_gravity_m_s2);
-  vio::ImuNoise noise = vio::profile_noise(run.config, settings.noise_off);
+  host::vio::ImuNoise noise = profile_noise(run.config, settings.noise_off);
   noise.comment = comment;
   const std::span<const host::camera::CameraModel> rig =
       run.rig.intrinsics ? std::span<const host::camera::CameraModel>(run.rig.cameras) : std::span<const host::camera::CameraModel>();
-  vio::write_vio_files(settings.output, rig, noise, settings.camera_rate_hz, run.world_gravity_m_s2);
+  write_vio_files(settings.output, rig, noise, settings.camera_rate_hz, run.world_gravity_m_s2);
   SynthBag bag(settings.bag, noise, rig, motion.start_ns);
   CameraSession cameras;
   start_cameras(cameras, settings, motion, run, imu, comment, bag.bag());
@@ -231,12 +231,12 @@ int run_synth(const SynthSettings& settings) {
     throw std::runtime_error("--exposure and --image-noise need --images");
   }
   if (!settings.output.empty()) {
-    prepare_output_folder("--output", settings.output, "mav0",
-                          {{"the trajectory", settings.trajectory},
-                           {"--camera", settings.camera},
-                           {"--compare-imu", settings.compare_imu},
-                           {"--profile-file", settings.profile_file}},
-                          settings.force);
+    host::io::prepare_output_folder("--output", settings.output, "mav0",
+                                    {{"the trajectory", settings.trajectory},
+                                     {"--camera", settings.camera},
+                                     {"--compare-imu", settings.compare_imu},
+                                     {"--profile-file", settings.profile_file}},
+                                    settings.force);
   }
   const CameraRig rig = load_camera_rig(settings.camera, parse_extrinsic(settings.camera_extrinsic));
   nlohmann::ordered_json report = nlohmann::ordered_json::object();

@@ -1,10 +1,10 @@
-#include "host/session_folder.hpp"
+#include "vimu/host/io/session_folder.hpp"
 
 #include <filesystem>
 #include <regex>
 #include <stdexcept>
 
-namespace vimu::tools {
+namespace vimu::host::io {
 
 bool is_session_file(const std::string& name) {
   static const std::regex kSessionFile(R"((frames\.log|(imu|allan|trajectory|truth|noise)[0-9]+\.[a-z0-9]+))");
@@ -36,4 +36,4 @@ void prepare_session_folder(const std::string& log_dir, const std::vector<NamedP
   for (const fs::path& file : earlier) fs::remove(file);
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::io

@@ -1,5 +1,4 @@
-// The VIO files' noise values from a record's reported models (allan_report.hpp's vio_noise)
-// and the files (tools/vio/vio_files): Kalibr's imu.yaml, VINS's and OpenVINS's.
+// The VIO configs' noise values from a record's reported models (noise_report.hpp's vio_noise).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -9,19 +8,20 @@
 
 #include <fmt/core.h>
 
-#include "allan_report.hpp"
-#include "vio/vio_files.hpp"
+#include "vimu/host/analysis/noise_report.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::analysis {
 namespace {
 
-using host::allan::kRandomWalk;
-using host::allan::TermKind;
+bool si_unit(const std::string& unit) { return unit == "rad/s" || unit == "m/s^2"; }
+
+using allan::kRandomWalk;
+using allan::TermKind;
 
 // Which of the model's terms a VIO config counts as bias (slow) and which as noise (fast):
 // Gauss-Markov processes with T >= 1 s and sinusoids and oscillations below 1 Hz are bias,
 // faster ones noise.
-bool is_bias(const host::allan::Term& term) {
+bool is_bias(const allan::Term& term) {
   switch (term.kind) {
     case TermKind::RandomWalk:
     case TermKind::BiasInstability:
@@ -39,7 +39,7 @@ bool is_bias(const host::allan::Term& term) {
 
 // A fast term's share of the noise density (squared): per sample it adds its variance, over
 // long times (Gauss-Markov) its low-frequency density; the larger counts.
-double noise_density_squared(const host::allan::Term& term, double tau0) {
+double noise_density_squared(const allan::Term& term, double tau0) {
   switch (term.kind) {
     case TermKind::GaussMarkov:
       return std::max(term.value[0] * term.value[0] * tau0, 2 * term.value[0] * term.value[0] * term.value[1]);
@@ -61,7 +61,7 @@ std::string other_bias_terms(const ChannelReport& r, const std::string& unit) {
   std::string text;
   for (const auto& e : r.model.terms) {
     if (!is_bias(e.term) || e.term.kind == TermKind::RandomWalk) continue;
-    const host::allan::ParameterEstimate& p = e.interval[0];
+    const allan::ParameterEstimate& p = e.interval[0];
     const std::string u = parameter_unit(e.term.kind, 0, unit);
     const std::string value =
         p.identified ? fmt::format("{:.4g} {}", p.estimate, u) : fmt::format("< {:.3g} {} (not identified)", p.high, u);
@@ -82,7 +82,7 @@ std::string other_bias_terms(const ChannelReport& r, const std::string& unit) {
         text += fmt::format("; oscillation {} at {:.3g} Hz", value, e.term.value[1]);
         break;
       default:
-        text += fmt::format("; {} {}", host::allan::term_info(e.term.kind).name, value);
+        text += fmt::format("; {} {}", allan::term_info(e.term.kind).name, value);
         break;
     }
   }
@@ -97,7 +97,7 @@ std::pair<double, bool> covering_walk(const ChannelReport& r, double tau0, doubl
     if (t.tau_s < 1 || t.tau_s > horizon_s) continue;
     double bias = 0;
     for (const auto& term : r.model.model.terms) {
-      if (is_bias(term)) bias += host::allan::term_avar(term, t.cluster_size, tau0, r.model.model.filter_samples);
+      if (is_bias(term)) bias += allan::term_avar(term, t.cluster_size, tau0, r.model.model.filter_samples);
     }
     largest = std::max(largest, 3 * bias / t.tau_s);
   }
@@ -111,11 +111,11 @@ std::pair<double, bool> covering_walk(const ChannelReport& r, double tau0, doubl
 // The fitted K: the reported model's; where the model has no K, a bound on K alone: the
 // largest K whose AVAR (K^2 tau / 3) stays under the measured AVAR's 95 % upper limit at every
 // tau (the tightest tau said as `where`).
-host::allan::ParameterEstimate fitted_walk(const ChannelReport& r, double* where_tau_s = nullptr) {
+allan::ParameterEstimate fitted_walk(const ChannelReport& r, double* where_tau_s = nullptr) {
   for (const auto& e : r.model.terms) {
     if (e.term.kind == TermKind::RandomWalk) return e.interval[0];
   }
-  host::allan::ParameterEstimate bound;
+  allan::ParameterEstimate bound;
   bound.high = std::numeric_limits<double>::infinity();
   for (const auto& t : r.fit.taus) {
     if (t.edf < 2 || !(t.avar_high > 0)) continue;
@@ -138,7 +138,7 @@ VioValue walk_value(const ChannelReport& r, double tau0, const VioOptions& optio
     return {};
   }
   double where_tau_s = 0;
-  const host::allan::ParameterEstimate k = fitted_walk(r, &where_tau_s);
+  const allan::ParameterEstimate k = fitted_walk(r, &where_tau_s);
   std::string beside = other_bias_terms(r, unit);
   if (!beside.empty() && cover > 0) {
     beside += fmt::format("; a random walk covering them all over 1-{:g} s: {:.3g} (--vio-walk covering)", options.horizon_s, cover);
@@ -167,7 +167,7 @@ VioValue density_value(const ChannelReport& r, double tau0, const VioOptions& op
     const auto& d = r.motion.differences.white;
     return {d.estimate, true, "white noise from the 2nd/3rd differences (the sensor moved; the full fit had too little still data)"};
   }
-  const host::allan::ParameterEstimate* white = model_white(r);
+  const allan::ParameterEstimate* white = model_white(r);
   if (white == nullptr || !(white->identified || white->high > 0)) return {};
   const double n = white->identified ? white->estimate : white->high;
   const std::string what = white->identified ? fmt::format("white noise N [{:.4g}, {:.4g}]", white->low, white->high)
@@ -204,20 +204,6 @@ VioValue combine(const std::vector<VioValue>& values, const std::string& what) {
   return out;
 }
 
-std::string vio_comment(const VioValue& v) { return (v.identified ? "identified: " : "") + v.note; }
-
-// The VIO files' noise: each value with its comment.
-vio::ImuNoise vio_files_noise(const VioNoise& n, const std::string& rule) {
-  vio::ImuNoise out;
-  out.gyro_noise_density = {n.gyro_noise_density.value, vio_comment(n.gyro_noise_density)};
-  out.gyro_random_walk = {n.gyro_random_walk.value, vio_comment(n.gyro_random_walk)};
-  out.accel_noise_density = {n.accel_noise_density.value, vio_comment(n.accel_noise_density)};
-  out.accel_random_walk = {n.accel_random_walk.value, vio_comment(n.accel_random_walk)};
-  out.rate_hz = n.rate_hz;
-  out.comment = rule;
-  return out;
-}
-
 }  // namespace
 
 VioNoise vio_noise(const std::vector<ChannelReport>& reports, double rate_hz, const VioOptions& options) {
@@ -238,21 +224,4 @@ VioNoise vio_noise(const std::vector<ChannelReport>& reports, double rate_hz, co
   return n;
 }
 
-void write_vio_config_files(const host::io::SeriesInfo& info, const std::vector<ChannelReport>& reports, const ReportFiles& files) {
-  if (files.kalibr.empty() && files.vins.empty() && files.openvins.empty()) return;
-  const VioNoise n = vio_noise(reports, info.rate_hz, files.vio);
-  const std::string rule = fmt::format(
-      "From vimu allan: continuous-time densities, the largest axis of each sensor.\nnoise_density: {}.\n"
-      "random_walk: {}.\nA value marked as a bound is not identified.",
-      files.vio.density_with_fast_terms ? "the white noise N with the model's fast terms (--vio-noise with-fast)"
-                                        : "the white noise N of the reported model (its fast terms beside it)",
-      files.vio.covering_walk
-          ? fmt::format("the random walk that covers every slow term over 1-{:g} s (--vio-walk covering)", files.vio.horizon_s)
-          : "the model's bias random walk K (its other bias terms beside it)");
-  const vio::ImuNoise noise = vio_files_noise(n, rule);
-  if (!files.kalibr.empty()) write_report_file(files.kalibr, vio::kalibr_imu_yaml(noise));
-  if (!files.vins.empty()) write_report_file(files.vins, vio::vins_imu_yaml(noise));
-  if (!files.openvins.empty()) write_report_file(files.openvins, vio::openvins_imu_chain_yaml(noise));
-}
-
-}  // namespace vimu::tools
+}  // namespace vimu::host::analysis

@@ -1,11 +1,11 @@
-#include "io/output_folder.hpp"
+#include "vimu/host/io/output_folder.hpp"
 
 #include <algorithm>
 #include <filesystem>
 #include <stdexcept>
 #include <system_error>
 
-namespace vimu::tools {
+namespace vimu::host::io {
 namespace {
 
 // Whether `path` lies inside `folder` (both made absolute and normal; links resolved).
@@ -46,4 +46,4 @@ void prepare_output_folder(const std::string& option, const std::string& folder,
   for (const fs::directory_entry& entry : fs::directory_iterator(folder)) fs::remove_all(entry.path());
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::io

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "io/path_guard.hpp"
+#include "vimu/host/io/path_guard.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::io {
 
 // Whether a file name is one a host session writes in its folder.
 bool is_session_file(const std::string& name);
@@ -18,4 +18,4 @@ bool is_session_file(const std::string& name);
 // is false; with `replace`, that session's files are removed first (nothing else is touched).
 void prepare_session_folder(const std::string& log_dir, const std::vector<NamedPath>& inputs, bool replace);
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::io

@@ -3,15 +3,15 @@
 // imu.yaml and camchain.yaml (its config reader's types: floats for every real, cam_overlaps),
 // VINS-Mono's IMU noise, OpenVINS's kalibr_imu_chain.yaml, kalibr_imucam_chain.yaml and
 // estimator_config.yaml (OpenCV FileStorage: %YAML:1.0), and Basalt's calibration JSON (cereal:
-// T_imu_cam, intrinsics, noise). One writer for every command that hands noise or a rig to a VIO.
+// T_imu_cam, intrinsics, noise). One writer of each for every command that hands noise or a rig to a VIO; the texts are
+// returned, the caller writes them.
 #include <array>
 #include <span>
 #include <string>
 
-#include "vimu/firmware/imu_emulator.hpp"
 #include "vimu/host/camera/camera_model.hpp"
 
-namespace vimu::tools::vio {
+namespace vimu::host::vio {
 
 // A continuous-time noise value (Kalibr's units) and what it is, for the comment beside it.
 struct NoiseValue {
@@ -32,13 +32,6 @@ struct ImuNoise {
   std::string comment;  // lines written as YAML comments before the values (no '#')
 };
 
-// The true noise of data a device profile's configuration makes (synth, calibrate): N and K per
-// axis (an axis without one: the sensor's largest), the bias terms a random walk does not hold
-// named in the notes. noise_off: the data's only
-// noise is the 32-bit output's rounding (full scale / 2^31 / sqrt(12 rate)), written as the
-// density (a VIO needs a positive one), with no random walk but a floor at a millionth of it.
-ImuNoise profile_noise(const firmware::ImuConfig& config, bool noise_off);
-
 // A real as text YAML 1.1 readers (PyYAML, Kalibr) take as a float: always with a '.'
 // (460.0, 1.0e-05); the shortest text that reads back to the same double, or with
 // significant_digits > 0 that many (noise values: the Q32 configuration's last digits are noise).
@@ -49,19 +42,13 @@ std::string vins_imu_yaml(const ImuNoise& noise);
 std::string openvins_imu_chain_yaml(const ImuNoise& noise);
 // Kalibr's camchain-imucam: T_cam_imu, T_cn_cnm1 from cam1 on, cam_overlaps (the cameras whose
 // views overlap this one's at 2 to 20 m), timeshift_cam_imu; cameras named cam0, cam1, ...
-std::string kalibr_camchain_yaml(std::span<const host::camera::CameraModel> cameras);
-std::string openvins_imucam_chain_yaml(std::span<const host::camera::CameraModel> cameras);
+std::string kalibr_camchain_yaml(std::span<const camera::CameraModel> cameras);
+std::string openvins_imucam_chain_yaml(std::span<const camera::CameraModel> cameras);
 // OpenVINS's estimator settings for this rig (ideal calibration: nothing calibrated online),
 // naming the two chain files beside it.
-std::string openvins_estimator_config_yaml(std::span<const host::camera::CameraModel> cameras, double camera_rate_hz, double gravity_m_s2);
+std::string openvins_estimator_config_yaml(std::span<const camera::CameraModel> cameras, double camera_rate_hz, double gravity_m_s2);
 // Basalt's calibration (cereal JSON, "value0"): T_imu_cam, pinhole-radtan8 / kb4 / pinhole
 // intrinsics (radtan8's rpmax: the radius where the distortion folds), the noise per axis.
-std::string basalt_calibration_json(std::span<const host::camera::CameraModel> cameras, const ImuNoise& noise);
+std::string basalt_calibration_json(std::span<const camera::CameraModel> cameras, const ImuNoise& noise);
 
-// Writes into `root`: imu.yaml always; with cameras camchain.yaml, basalt_calibration.json and
-// openvins/ (estimator_config.yaml, kalibr_imu_chain.yaml, kalibr_imucam_chain.yaml). Throws
-// naming the file on a write error.
-void write_vio_files(const std::string& root, std::span<const host::camera::CameraModel> cameras, const ImuNoise& noise,
-                     double camera_rate_hz, double gravity_m_s2);
-
-}  // namespace vimu::tools::vio
+}  // namespace vimu::host::vio

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace vimu::tools {
+namespace vimu::host::io {
 
 struct NamedPath {
   std::string what;  // how the user named it: "--summary-json", "the input"
@@ -19,4 +19,4 @@ bool same_file(const std::string& a, const std::string& b);
 // first output that is one of the inputs.
 void refuse_outputs_over_inputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs);
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::io

@@ -12,7 +12,7 @@
 #include <thread>
 #include <vector>
 
-namespace vimu::tools {
+namespace vimu::host::analysis {
 
 // Consumer: void sample(std::int64_t time_ns, const std::int64_t* values); void segment_break().
 template <typename Consumer>
@@ -111,4 +111,4 @@ class SampleHandoff {
   std::thread worker_;  // last: starts after the members it uses
 };
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::analysis

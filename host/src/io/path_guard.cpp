@@ -1,10 +1,10 @@
-#include "io/path_guard.hpp"
+#include "vimu/host/io/path_guard.hpp"
 
 #include <sys/stat.h>
 
 #include <stdexcept>
 
-namespace vimu::tools {
+namespace vimu::host::io {
 
 bool same_file(const std::string& a, const std::string& b) {
   if (a.empty() || b.empty() || a == "-" || b == "-") return false;
@@ -24,4 +24,4 @@ void refuse_outputs_over_inputs(const std::vector<NamedPath>& inputs, const std:
   }
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::io

@@ -9,25 +9,25 @@
 
 #include <nlohmann/json.hpp>
 
-#include "allan_report.hpp"
+#include "vimu/host/analysis/noise_report.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::analysis {
 namespace {
 
-using host::allan::kWhite;
-using host::allan::TermKind;
+using allan::kWhite;
+using allan::TermKind;
 using nlohmann::json;
 
 json number_or_null(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
 
-const char* status_of(const host::allan::ParameterEstimate& p, bool rejected) {
+const char* status_of(const allan::ParameterEstimate& p, bool rejected) {
   if (rejected) return "rejected";
   if (p.identified) return "identified";
   return p.high > 0 && std::isfinite(p.high) ? "bound" : "not_identified";
 }
 
 // Unidentified: no estimate, the 95 % upper bound as `high`. Rejected: as the fit gave them.
-json parameter_json(const host::allan::ParameterEstimate& p, const std::string& unit, bool rejected = false) {
+json parameter_json(const allan::ParameterEstimate& p, const std::string& unit, bool rejected = false) {
   const bool shown = p.identified || rejected;
   return {{"estimate", shown ? number_or_null(p.estimate) : json(nullptr)},
           {"low", shown ? number_or_null(p.low) : json(nullptr)},
@@ -38,8 +38,8 @@ json parameter_json(const host::allan::ParameterEstimate& p, const std::string& 
 }
 
 // A term's parameters: one object per parameter (a one-parameter term: that object itself).
-json term_parameters(const host::allan::TermEstimate& e, const std::string& unit, bool rejected, bool flat) {
-  const host::allan::TermInfo& info = host::allan::term_info(e.term.kind);
+json term_parameters(const allan::TermEstimate& e, const std::string& unit, bool rejected, bool flat) {
+  const allan::TermInfo& info = allan::term_info(e.term.kind);
   if (flat && info.parameters == 1) return parameter_json(e.interval[0], parameter_unit(e.term.kind, 0, unit), rejected);
   json parameters = json::object();
   for (std::size_t p = 0; p < info.parameters; ++p) {
@@ -50,13 +50,15 @@ json term_parameters(const host::allan::TermEstimate& e, const std::string& unit
 
 // The term's key among the model's: numbered where a kind can repeat (gauss_markov_1, ...).
 std::string term_key(TermKind kind, std::vector<int>& seen) {
-  const host::allan::TermInfo& info = host::allan::term_info(kind);
+  const allan::TermInfo& info = allan::term_info(kind);
   const int index = ++seen[static_cast<std::size_t>(info.kind)];
   const bool numbered = kind == TermKind::GaussMarkov || kind == TermKind::Sinusoid || kind == TermKind::Oscillation;
-  return std::string(info.name) + (numbered ? "_" + std::to_string(index) : "");
+  std::string key(info.name);
+  if (numbered) key.append(1, '_').append(std::to_string(index));
+  return key;
 }
 
-json goodness_json(const host::allan::GoodnessOfFit& g) {
+json goodness_json(const allan::GoodnessOfFit& g) {
   return {{"taus", g.taus},
           {"within", g.within},
           {"within_fraction", g.within_fraction()},
@@ -72,15 +74,15 @@ json goodness_json(const host::allan::GoodnessOfFit& g) {
            "and fit / measured within [0.77, 1.3] or the measured 99.9 % interval at every tau with edf >= 10"}};
 }
 
-json model_json(const host::allan::ModelFit& m, const std::string& unit) {
+json model_json(const allan::ModelFit& m, const std::string& unit) {
   const bool rejected = !m.goodness.fits;
   json terms = json::array();
-  for (const host::allan::TermEstimate& e : m.terms) {
-    terms.push_back({{"term", host::allan::term_info(e.term.kind).name}, {"parameters", term_parameters(e, unit, rejected, false)}});
+  for (const allan::TermEstimate& e : m.terms) {
+    terms.push_back({{"term", allan::term_info(e.term.kind).name}, {"parameters", term_parameters(e, unit, rejected, false)}});
   }
   // Each term's share of the curve, as the Allan deviation it alone would give.
   json contributions = json::object();
-  std::vector<int> seen(host::allan::kTermKinds, 0);
+  std::vector<int> seen(allan::kTermKinds, 0);
   for (std::size_t t = 0; t < m.model.terms.size() && t < m.contributions.size(); ++t) {
     json adev = json::array();
     for (double avar : m.contributions[t]) adev.push_back(std::sqrt(avar));
@@ -88,15 +90,9 @@ json model_json(const host::allan::ModelFit& m, const std::string& unit) {
   }
   json fit_adev = json::array();
   for (double avar : m.fit_avar) fit_adev.push_back(std::sqrt(avar));
-  return {{"kind", host::allan::model_kind_name(m.kind)},
-          {"structure", m.structure},
-          {"filter_samples", m.model.filter_samples},
-          {"status", rejected ? "rejected" : "fits"},
-          {"terms", terms},
-          {"fit_adev", fit_adev},
-          {"contributions", contributions},
-          {"adev_unit", unit},
-          {"goodness", goodness_json(m.goodness)}};
+  return {{"kind", allan::model_kind_name(m.kind)},   {"structure", m.structure}, {"filter_samples", m.model.filter_samples},
+          {"status", rejected ? "rejected" : "fits"}, {"terms", terms},           {"fit_adev", fit_adev},
+          {"contributions", contributions},           {"adev_unit", unit},        {"goodness", goodness_json(m.goodness)}};
 }
 
 json motion_json(const MotionReport& m, const std::string& unit) {
@@ -106,7 +102,7 @@ json motion_json(const MotionReport& m, const std::string& unit) {
           {"still_runs", m.still_runs},
           {"outside_reference", m.outside_reference},
           {"full_fit", m.full_fit},
-          {"white_source", host::motion::noise_source_label(m.white_source)},
+          {"white_source", motion::noise_source_label(m.white_source)},
           {"differences",
            {{"white_noise", parameter_json(m.differences.white, parameter_unit(TermKind::White, 0, unit))},
             {"quantization", parameter_json(m.differences.quantization, parameter_unit(TermKind::Quantization, 0, unit))},
@@ -116,15 +112,14 @@ json motion_json(const MotionReport& m, const std::string& unit) {
 
 // The textbook fit's Q N B K R with their extras.
 json textbook_json(const ChannelReport& r, bool rejected) {
-  const TermKind kinds[host::allan::kNoiseTerms] = {TermKind::Quantization, TermKind::White, TermKind::BiasInstability,
-                                                    TermKind::RandomWalk, TermKind::RateRamp};
+  const TermKind kinds[allan::kNoiseTerms] = {TermKind::Quantization, TermKind::White, TermKind::BiasInstability, TermKind::RandomWalk,
+                                              TermKind::RateRamp};
   json parameters = json::object();
-  for (std::size_t t = 0; t < host::allan::kNoiseTerms; ++t) {
-    parameters[host::allan::noise_term_name(t)] =
-        parameter_json(r.fit.parameters[t], parameter_unit(kinds[t], 0, r.channel.unit), rejected);
+  for (std::size_t t = 0; t < allan::kNoiseTerms; ++t) {
+    parameters[allan::noise_term_name(t)] = parameter_json(r.fit.parameters[t], parameter_unit(kinds[t], 0, r.channel.unit), rejected);
   }
   return {{"parameters", parameters},
-          {"random_walk_method", host::allan::random_walk_method_name(r.fit.random_walk_method)},
+          {"random_walk_method", allan::random_walk_method_name(r.fit.random_walk_method)},
           {"random_walk_variance_domain",
            parameter_json(r.fit.random_walk_variance_domain, parameter_unit(TermKind::RandomWalk, 0, r.channel.unit), rejected)}};
 }
@@ -133,14 +128,14 @@ json textbook_json(const ChannelReport& r, bool rejected) {
 json reported_parameters(const ChannelReport& r) {
   const bool rejected = !r.model.goodness.fits;
   json parameters = json::object();
-  std::vector<int> seen(host::allan::kTermKinds, 0);
-  for (const host::allan::TermEstimate& e : r.model.terms) {
+  std::vector<int> seen(allan::kTermKinds, 0);
+  for (const allan::TermEstimate& e : r.model.terms) {
     parameters[term_key(e.term.kind, seen)] = term_parameters(e, r.channel.unit, rejected, true);
   }
   return parameters;
 }
 
-json channel_json(const host::io::SeriesInfo& info, const ChannelReport& r) {
+json channel_json(const io::SeriesInfo& info, const ChannelReport& r) {
   json j = {{"name", r.channel.name},
             {"unit", r.channel.unit},
             {"quantum", r.channel.scale},
@@ -153,9 +148,9 @@ json channel_json(const host::io::SeriesInfo& info, const ChannelReport& r) {
   j["analysed"] = true;
   j["motion"] = motion_json(r.motion, r.channel.unit);
   const std::string white_unit = parameter_unit(TermKind::White, 0, r.channel.unit);
-  const host::allan::ParameterEstimate white = reported_white(r);
+  const allan::ParameterEstimate white = reported_white(r);
   j["white_noise_reported"] = parameter_json(white, white_unit);  // from motion.white_source
-  host::allan::ParameterEstimate sigma = white;
+  allan::ParameterEstimate sigma = white;
   for (double* v : {&sigma.estimate, &sigma.low, &sigma.high}) *v *= std::sqrt(info.rate_hz);
   j["discrete_white_sigma"] = parameter_json(sigma, r.channel.unit);  // N sqrt(rate): the per-sample sigma
   if (!r.motion.full_fit) return j;
@@ -182,7 +177,7 @@ json channel_json(const host::io::SeriesInfo& info, const ChannelReport& r) {
                   {"fit_adev", r.channel.unit},
                   {"terms", "differences"},
                   {"edf", "1"}}}});
-  const bool textbook_reported = r.model.kind == host::allan::ModelKind::Textbook;
+  const bool textbook_reported = r.model.kind == allan::ModelKind::Textbook;
   j["parameters"] = reported_parameters(r);  // the model the report gives as the answer
   if (textbook_reported) {
     const json textbook = textbook_json(r, !r.model.goodness.fits);
@@ -208,7 +203,7 @@ json vio_value_json(const VioValue& v, const std::string& unit) {
           {"note", v.note}};
 }
 
-json vio_json(const host::io::SeriesInfo& info, const std::vector<ChannelReport>& reports, const VioOptions& vio) {
+json vio_json(const io::SeriesInfo& info, const std::vector<ChannelReport>& reports, const VioOptions& vio) {
   const VioNoise n = vio_noise(reports, info.rate_hz, vio);
   json axes = json::object();
   for (const VioAxis& a : n.axes) {
@@ -228,7 +223,7 @@ json vio_json(const host::io::SeriesInfo& info, const std::vector<ChannelReport>
 
 }  // namespace
 
-std::string json_report(const host::io::SeriesInfo& info, const std::vector<ChannelReport>& reports, const StillRuns& runs,
+std::string json_report(const io::SeriesInfo& info, const std::vector<ChannelReport>& reports, const StillRuns& runs,
                         const VioOptions& vio) {
   json channels = json::array();
   for (const ChannelReport& r : reports) channels.push_back(channel_json(info, r));
@@ -237,7 +232,7 @@ std::string json_report(const host::io::SeriesInfo& info, const std::vector<Chan
   for (const auto& [first, last] : runs.listed) listed.push_back({first, last});
   out["still_runs"] = {{"count", runs.count}, {"listed", listed}, {"unit", "ns, first and last sample"}};
   json outliers = json::array();
-  for (const host::io::OutlierReport::Listed& o : info.outliers.listed) {
+  for (const io::OutlierReport::Listed& o : info.outliers.listed) {
     outliers.push_back({{"time_ns", o.time_ns},
                         {"seconds", static_cast<double>(o.time_ns - info.first_time_ns) * 1e-9},
                         {"channel", info.channels[o.channel].name},
@@ -257,4 +252,4 @@ std::string json_report(const host::io::SeriesInfo& info, const std::vector<Chan
   return out.dump(1) + "\n";
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::analysis

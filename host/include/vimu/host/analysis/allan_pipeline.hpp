@@ -10,14 +10,14 @@
 #include <vector>
 
 #include "vimu/host/io/record_reader.hpp"
-#include "allan_report.hpp"
-#include "sample_handoff.hpp"
+#include "vimu/host/analysis/noise_report.hpp"
+#include "vimu/host/analysis/sample_handoff.hpp"
 #include "vimu/host/allan/segmented_allan.hpp"
 #include "vimu/host/motion/outlier_screen.hpp"
 #include "vimu/host/motion/reference_imu.hpp"
 #include "vimu/host/motion/still_detector.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::analysis {
 
 struct PipelineOptions {
   bool detect_motion = true;  // --motion auto (on rates and forces only)
@@ -28,9 +28,9 @@ struct PipelineOptions {
 // Every channel's merged estimates (still runs, or the residual against a reference), kept
 // block means and the white noise while moving, from one streaming pass.
 struct Estimates {
-  host::io::SeriesInfo info;
-  std::vector<std::vector<host::allan::LevelEstimate>> merged;
-  std::vector<std::vector<host::allan::BlockSeries>> blocks;  // SI
+  io::SeriesInfo info;
+  std::vector<std::vector<allan::LevelEstimate>> merged;
+  std::vector<std::vector<allan::BlockSeries>> blocks;  // SI
   std::vector<MotionReport> motion;
   std::vector<std::pair<std::int64_t, std::int64_t>> still_runs;  // first and last sample time (ns), at most 1000
   std::uint64_t still_run_count = 0;
@@ -38,15 +38,15 @@ struct Estimates {
 
 class Pipeline {
  public:
-  Pipeline(PipelineOptions options, const host::motion::ReferenceImu* reference) : options_(options), reference_(reference) {}
+  Pipeline(PipelineOptions options, const motion::ReferenceImu* reference) : options_(options), reference_(reference) {}
 
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
 
-  void add(const host::io::SeriesInfo& info, std::int64_t time_ns, const std::int64_t* values);
+  void add(const io::SeriesInfo& info, std::int64_t time_ns, const std::int64_t* values);
   void gap();
-  // Throws host::io::InputError when a reference covers none of the record.
-  Estimates finish(host::io::SeriesInfo info);
+  // Throws io::InputError when a reference covers none of the record.
+  Estimates finish(io::SeriesInfo info);
 
  private:
   // The second thread's side: screened rows with their record times, and the gaps.
@@ -55,11 +55,11 @@ class Pipeline {
     void sample(std::int64_t time_ns, const std::int64_t* values) { pipeline.detect(time_ns, values); }
     void segment_break() { pipeline.detector_gap(); }
   };
-  void start(const host::io::SeriesInfo& info);
+  void start(const io::SeriesInfo& info);
   void screened(const std::int64_t* values, std::uint64_t index);
   void detect(std::int64_t time_ns, const std::int64_t* values);
   void detector_gap();
-  void outlier(const host::motion::Outlier& found);
+  void outlier(const motion::Outlier& found);
   std::int64_t time_of(std::uint64_t index) const;
   void note_still(std::uint64_t index);
   void close_run();
@@ -67,8 +67,8 @@ class Pipeline {
   static constexpr std::size_t kMaxListedRuns = 1000;
   static constexpr std::size_t kTimeRing = 8192;  // > the screen's rows held
   PipelineOptions options_;
-  host::io::SeriesInfo info_;
-  const host::motion::ReferenceImu* reference_;
+  io::SeriesInfo info_;
+  const motion::ReferenceImu* reference_;
   double period_ns_ = 0;
   std::vector<std::int64_t> screen_times_;  // ring: the record time of each screened row (caller's thread)
   std::uint64_t screened_ = 0;
@@ -77,10 +77,10 @@ class Pipeline {
   std::uint64_t pushed_ = 0, run_start_ = 0, last_still_ = 0, run_count_ = 0;
   std::int64_t first_time_ns_ = 0;
   std::vector<std::pair<std::int64_t, std::int64_t>> runs_;
-  host::io::OutlierReport outliers_;
-  std::optional<host::allan::SegmentedAllan> allan_;
-  std::optional<host::motion::OutlierScreen> screen_;
-  std::optional<host::motion::StillDetector> detector_;
+  io::OutlierReport outliers_;
+  std::optional<allan::SegmentedAllan> allan_;
+  std::optional<motion::OutlierScreen> screen_;
+  std::optional<motion::StillDetector> detector_;
   Back back_{*this};
   std::optional<SampleHandoff<Back>> handoff_;
   std::vector<std::int64_t> residual_;
@@ -89,4 +89,4 @@ class Pipeline {
   bool outside_now_ = false;
 };
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::analysis

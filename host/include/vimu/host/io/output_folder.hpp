@@ -6,13 +6,13 @@
 #include <string>
 #include <vector>
 
-#include "io/path_guard.hpp"
+#include "vimu/host/io/path_guard.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::io {
 
 // Throws std::runtime_error naming the folder and what is in it. Cost: one directory listing
 // (and, when replacing, the removal).
 void prepare_output_folder(const std::string& option, const std::string& folder, const std::string& marker,
                            const std::vector<NamedPath>& inputs, bool replace);
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::io

@@ -1,4 +1,4 @@
-#include "allan_pipeline.hpp"
+#include "vimu/host/analysis/allan_pipeline.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,14 +6,14 @@
 
 #include <fmt/core.h>
 
-namespace vimu::tools {
+namespace vimu::host::analysis {
 
-void Pipeline::add(const host::io::SeriesInfo& current, std::int64_t time_ns, const std::int64_t* values) {
+void Pipeline::add(const io::SeriesInfo& current, std::int64_t time_ns, const std::int64_t* values) {
   if (!detector_) {
     info_ = current;  // the channels' scales and rate as the first sample has them (settled by then)
     start(info_);
   }
-  const host::io::SeriesInfo& info = info_;
+  const io::SeriesInfo& info = info_;
   for (std::size_t c = 0; c < info.channels.size(); ++c) {
     lowest_[c] = std::min(lowest_[c], values[c]);
     highest_[c] = std::max(highest_[c], values[c]);
@@ -29,7 +29,7 @@ void Pipeline::add(const host::io::SeriesInfo& current, std::int64_t time_ns, co
     double ideal[6];
     reference_->at(time_ns, ideal);
     for (std::size_t c = 0; c < info.channels.size(); ++c) {
-      const host::io::Channel& ch = info.channels[c];
+      const io::Channel& ch = info.channels[c];
       residual_[c] = values[c] - std::llround((ideal[c] - ch.offset) / ch.scale);
     }
     values = residual_.data();
@@ -50,7 +50,7 @@ void Pipeline::detector_gap() {
   new_piece_ = true;
 }
 
-Estimates Pipeline::finish(host::io::SeriesInfo info) {
+Estimates Pipeline::finish(io::SeriesInfo info) {
   Estimates out;
   out.info = std::move(info);
   if (screen_) {
@@ -58,7 +58,7 @@ Estimates Pipeline::finish(host::io::SeriesInfo info) {
     handoff_->finish();  // rethrows what the second thread threw
   }
   if (reference_ != nullptr && pushed_ == 0) {
-    throw host::io::InputError(fmt::format(
+    throw io::InputError(fmt::format(
         "--reference: its time range [{:.9f}, {:.9f}] s covers none of the record's {} samples "
         "(the same clock is needed: the record's timestamps)",
         static_cast<double>(reference_->start_ns()) * 1e-9, static_cast<double>(reference_->end_ns()) * 1e-9, out.info.samples));
@@ -68,7 +68,7 @@ Estimates Pipeline::finish(host::io::SeriesInfo info) {
   out.info.outliers = std::move(outliers_);
   out.info.first_time_ns = first_time_ns_;
   for (std::size_t c = 0; c < out.info.channels.size(); ++c) {
-    const host::io::Channel& ch = out.info.channels[c];
+    const io::Channel& ch = out.info.channels[c];
     const double low = ch.offset + static_cast<double>(lowest_[c]) * ch.scale,
                  high = ch.offset + static_cast<double>(highest_[c]) * ch.scale;
     out.info.peak_abs.push_back(std::max(std::fabs(low), std::fabs(high)));
@@ -93,23 +93,23 @@ Estimates Pipeline::finish(host::io::SeriesInfo info) {
   return out;
 }
 
-void Pipeline::start(const host::io::SeriesInfo& info) {
+void Pipeline::start(const io::SeriesInfo& info) {
   const std::size_t channels = info.channels.size();
   std::vector<double> rounding(channels, 0.0), floor(channels, 1.0);
   for (std::size_t c = 0; c < channels; ++c) {
-    const host::io::Channel& ch = info.channels[c];
+    const io::Channel& ch = info.channels[c];
     if (ch.lsb > 0 && ch.scale > 0) {
       rounding[c] = (ch.lsb / ch.scale) * (ch.lsb / ch.scale) / 12;
       floor[c] = std::max(1.0, ch.lsb / ch.scale);
     }
   }
-  allan_.emplace(channels, host::allan::EstimatorOptions{options_.levels_per_octave, options_.overlap});
-  host::motion::StillOptions still;
+  allan_.emplace(channels, allan::EstimatorOptions{options_.levels_per_octave, options_.overlap});
+  motion::StillOptions still;
   // Still and moving are told apart on rates and forces only: a clock's or any other
   // record's excursions are its noise, analysed whole.
   detect_ = options_.detect_motion && reference_ == nullptr &&
             std::all_of(info.channels.begin(), info.channels.end(),
-                        [](const host::io::Channel& ch) { return ch.unit == "rad/s" || ch.unit == "m/s^2"; });
+                        [](const io::Channel& ch) { return ch.unit == "rad/s" || ch.unit == "m/s^2"; });
   still.detect = detect_;
   period_ns_ = 1e9 / info.rate_hz;
   detector_.emplace(
@@ -122,11 +122,11 @@ void Pipeline::start(const host::io::SeriesInfo& info) {
         allan_->end_segment();
         close_run();
       });
-  host::motion::OutlierOptions screening;
+  motion::OutlierOptions screening;
   static_assert(kTimeRing > 4096 + 16, "the time ring must outlast the screen's rows");
   screen_.emplace(
       channels, floor, screening, [this](const std::int64_t* v, std::uint64_t index) { screened(v, index); },
-      [this](const host::motion::Outlier& found) { outlier(found); });
+      [this](const motion::Outlier& found) { outlier(found); });
   outliers_.threshold_sigmas = screening.threshold_sigmas;
   screen_times_.assign(kTimeRing, 0);
   handoff_.emplace(back_, channels);
@@ -144,8 +144,8 @@ void Pipeline::detect(std::int64_t time_ns, const std::int64_t* values) {
   detector_->push(values);
 }
 
-void Pipeline::outlier(const host::motion::Outlier& found) {
-  if (outliers_.count++ < host::io::OutlierReport::kListed) {
+void Pipeline::outlier(const motion::Outlier& found) {
+  if (outliers_.count++ < io::OutlierReport::kListed) {
     outliers_.listed.push_back({screen_times_[found.index % kTimeRing], found.channel, found.sigmas});
   }
 }
@@ -173,4 +173,4 @@ void Pipeline::close_run() {
   if (runs_.size() < kMaxListedRuns) runs_.push_back({time_of(run_start_), time_of(last_still_)});
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::analysis

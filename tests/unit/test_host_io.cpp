@@ -1,0 +1,119 @@
+// vimu::host_io alone (this program links only it): the record reader against the values
+// written into its input, the CAN log reader with the caller's parser, the file guards.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "vimu/host/io/path_guard.hpp"
+#include "vimu/host/io/record_reader.hpp"
+
+namespace {
+
+namespace io = vimu::host::io;
+namespace fs = std::filesystem;
+
+struct TempDir {
+  fs::path path = fs::temp_directory_path() / ("vimu-host-io-" + std::to_string(::getpid()));
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() { fs::remove_all(path); }
+  std::string file(const std::string& name, const std::string& text) const {
+    std::ofstream((path / name).string()) << text;
+    return (path / name).string();
+  }
+};
+
+struct Read {
+  io::SeriesInfo info;
+  std::vector<std::vector<double>> values_si;  // per sample, offset + integer * scale
+  std::vector<std::int64_t> times_ns;
+};
+
+Read read(const std::string& path, const io::ReadOptions& options) {
+  Read out;
+  out.info = io::read_series(
+      path, options,
+      [&](const io::SeriesInfo& info, std::int64_t time_ns, const std::vector<std::int64_t>& values) {
+        std::vector<double> si;
+        for (std::size_t c = 0; c < values.size(); ++c) {
+          si.push_back(info.channels[c].offset + static_cast<double>(values[c]) * info.channels[c].scale);
+        }
+        out.values_si.push_back(si);
+        out.times_ns.push_back(time_ns);
+      },
+      [] {}, [](double) {});
+  return out;
+}
+
+// The value of channel c at row i, as written into the test files.
+double written(std::size_t i, std::size_t c) { return 0.001 * static_cast<double>((i * 7 + c * 3) % 11) + (c < 3 ? 0.0 : 9.8); }
+
+TEST(HostIo, EurocRecordGivesBackTheValuesWrittenAtItsRate) {
+  TempDir dir;
+  std::string text = "#timestamp [ns],w_x,w_y,w_z,a_x,a_y,a_z\n";
+  for (std::size_t i = 0; i < 400; ++i) {
+    text += std::to_string(1000000000 + 5000000 * static_cast<long long>(i));
+    for (std::size_t c = 0; c < 6; ++c) {
+      char value[32];
+      std::snprintf(value, sizeof value, ",%.3f", written(i, c));
+      text += value;
+    }
+    text += "\n";
+  }
+  io::ReadOptions options;
+  options.format = "euroc";
+  const Read r = read(dir.file("imu0.csv", text), options);
+  ASSERT_EQ(r.info.channels.size(), 6U);
+  EXPECT_EQ(r.info.samples, 400U);
+  EXPECT_NEAR(r.info.rate_hz, 200.0, 1e-9);
+  ASSERT_EQ(r.values_si.size(), 400U);
+  for (std::size_t i = 0; i < 400; ++i) {
+    EXPECT_EQ(r.times_ns[i], 1000000000 + 5000000 * static_cast<long long>(i));
+    for (std::size_t c = 0; c < 6; ++c) EXPECT_NEAR(r.values_si[i][c], written(i, c), 1e-12) << i << " " << c;
+  }
+}
+
+TEST(HostIo, CanLogLinesGoThroughTheCallersParserWithItsVerdicts) {
+  TempDir dir;
+  const std::string path = dir.file("frames.log", "ok\n# a comment\nremote\nbad line\n");
+  io::ReadOptions options;
+  options.format = "candump";
+  std::vector<std::string> seen;
+  options.can_log.parse = [&](std::string_view line, io::CanLogLine& out) -> std::string {
+    seen.emplace_back(line);
+    out.kind = line == "remote" ? io::CanLogLine::Kind::Remote : io::CanLogLine::Kind::Blank;
+    return line == "bad line" ? "the parser's reason" : "";
+  };
+  try {
+    read(path, options);
+    FAIL() << "a malformed line was accepted";
+  } catch (const io::InputError& error) {
+    EXPECT_EQ(std::string(error.what()), path + ":4: the parser's reason");
+  }
+  EXPECT_EQ(seen, (std::vector<std::string>{"ok", "# a comment", "remote", "bad line"}));
+}
+
+TEST(HostIo, ACanLogWithoutAParserIsRefusedNotReadAsEmpty) {
+  TempDir dir;
+  io::ReadOptions options;
+  options.format = "candump";
+  EXPECT_THROW(read(dir.file("frames.log", "(1.000000) vcan0 123#00\n"), options), io::InputError);
+}
+
+TEST(HostIo, AnOutputThatIsAnInputThroughALinkIsRefused) {
+  TempDir dir;
+  const std::string input = dir.file("in.csv", "1\n");
+  fs::create_hard_link(input, dir.path / "other-name.csv");
+  const std::string other = (dir.path / "other-name.csv").string();
+  EXPECT_TRUE(io::same_file(input, other));
+  EXPECT_FALSE(io::same_file(input, dir.file("out.csv", "2\n")));
+  EXPECT_THROW(io::refuse_outputs_over_inputs({{"the input", input}}, {{"--json", other}}), std::runtime_error);
+  EXPECT_NO_THROW(io::refuse_outputs_over_inputs({{"the input", input}}, {{"--json", "-"}, {"--csv", ""}}));
+}
+
+}  // namespace

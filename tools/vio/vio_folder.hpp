@@ -1,0 +1,26 @@
+#pragma once
+// The VIO calibration files of a synthetic run (host/vio/vio_files.hpp makes their texts): the
+// noise a device profile's configuration gives its data, and the folder of files.
+#include <span>
+#include <string>
+
+#include "vimu/firmware/imu_emulator.hpp"
+#include "vimu/host/camera/camera_model.hpp"
+#include "vimu/host/vio/vio_files.hpp"
+
+namespace vimu::tools {
+
+// The true noise of data a device profile's configuration makes (synth, calibrate): N and K per
+// axis (an axis without one: the sensor's largest), the bias terms a random walk does not hold
+// named in the notes. noise_off: the data's only
+// noise is the 32-bit output's rounding (full scale / 2^31 / sqrt(12 rate)), written as the
+// density (a VIO needs a positive one), with no random walk but a floor at a millionth of it.
+host::vio::ImuNoise profile_noise(const firmware::ImuConfig& config, bool noise_off);
+
+// Writes into `root`: imu.yaml always; with cameras camchain.yaml, basalt_calibration.json and
+// openvins/ (estimator_config.yaml, kalibr_imu_chain.yaml, kalibr_imucam_chain.yaml). Throws
+// naming the file on a write error.
+void write_vio_files(const std::string& root, std::span<const host::camera::CameraModel> cameras, const host::vio::ImuNoise& noise,
+                     double camera_rate_hz, double gravity_m_s2);
+
+}  // namespace vimu::tools
