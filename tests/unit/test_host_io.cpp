@@ -12,6 +12,7 @@
 
 #include "vimu/host/io/path_guard.hpp"
 #include "vimu/host/io/record_reader.hpp"
+#include "vimu/host/io/session_folder.hpp"
 
 namespace {
 
@@ -114,6 +115,16 @@ TEST(HostIo, AnOutputThatIsAnInputThroughALinkIsRefused) {
   EXPECT_FALSE(io::same_file(input, dir.file("out.csv", "2\n")));
   EXPECT_THROW(io::refuse_outputs_over_inputs({{"the input", input}}, {{"--json", other}}), std::runtime_error);
   EXPECT_NO_THROW(io::refuse_outputs_over_inputs({{"the input", input}}, {{"--json", "-"}, {"--csv", ""}}));
+}
+
+TEST(HostIo, SessionFilesAreTheHostsOwnNamesOnly) {
+  for (const char* name : {"frames.log", "imu0.csv", "imu12.yaml", "allan0.png", "trajectory0.tum", "truth3.tum", "noise0.json"}) {
+    EXPECT_TRUE(io::is_session_file(name)) << name;
+  }
+  for (const char* name : {"imu.csv", "imu0", "imu0.", "imu0.CSV", "imu0.csv~", "frames.log.bak", "myimu0.csv", "status.jsonl", "imu0x.csv",
+                           "truth.tum", ""}) {
+    EXPECT_FALSE(io::is_session_file(name)) << name;
+  }
 }
 
 }  // namespace

@@ -1,14 +1,32 @@
 #include "vimu/host/io/session_folder.hpp"
 
 #include <filesystem>
-#include <regex>
 #include <stdexcept>
+#include <string_view>
 
 namespace vimu::host::io {
 
+namespace {
+
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+bool is_lower_or_digit(char c) { return is_digit(c) || (c >= 'a' && c <= 'z'); }
+
+}  // namespace
+
+// frames.log, or PREFIX DIGITS "." EXTENSION ([a-z0-9]+) for the per-node files.
 bool is_session_file(const std::string& name) {
-  static const std::regex kSessionFile(R"((frames\.log|(imu|allan|trajectory|truth|noise)[0-9]+\.[a-z0-9]+))");
-  return std::regex_match(name, kSessionFile);
+  if (name == "frames.log") return true;
+  for (const std::string_view prefix : {"imu", "allan", "trajectory", "truth", "noise"}) {
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    std::size_t at = prefix.size();
+    while (at < name.size() && is_digit(name[at])) ++at;
+    if (at == prefix.size() || at + 1 >= name.size() || name[at] != '.') return false;
+    for (++at; at < name.size(); ++at) {
+      if (!is_lower_or_digit(name[at])) return false;
+    }
+    return true;
+  }
+  return false;
 }
 
 void prepare_session_folder(const std::string& log_dir, const std::vector<NamedPath>& inputs, bool replace) {
