@@ -39,8 +39,6 @@ constexpr std::size_t kQuantumRows = 2000;
 constexpr int kQuantumBitsBelowStep = 26;
 constexpr int kQuantumDecadesBelowStep = 8;
 
-std::string where(const std::string& path, std::uint64_t line) { return path + ":" + std::to_string(line) + ": "; }
-
 // Fields separated by commas, blanks or tabs, as views into `line` (no allocation per line).
 void split_fields(std::string_view line, std::vector<std::string_view>& fields) {
   fields.clear();

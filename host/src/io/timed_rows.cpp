@@ -6,17 +6,12 @@
 #include <fmt/core.h>
 
 namespace vimu::host::io {
-namespace {
-
-std::string at_line(const std::string& path, std::uint64_t line) { return fmt::format("{}:{}: ", path, line); }
-
-}  // namespace
 
 void TimedRows::add(std::uint64_t line, std::int64_t time_ns, const std::vector<std::int64_t>& values) {
   if (have_last_) {
-    if (time_ns == last_time_ns_) throw InputError(at_line(path_, line) + fmt::format("duplicate timestamp {}", time_ns));
+    if (time_ns == last_time_ns_) throw InputError(where(path_, line) + fmt::format("duplicate timestamp {}", time_ns));
     if (time_ns < last_time_ns_) {
-      throw InputError(at_line(path_, line) + fmt::format("timestamp {} goes back in time (previous {})", time_ns, last_time_ns_));
+      throw InputError(where(path_, line) + fmt::format("timestamp {} goes back in time (previous {})", time_ns, last_time_ns_));
     }
   } else {
     first_time_ns_ = time_ns;
@@ -96,11 +91,11 @@ void TimedRows::hold(Row row) {
   const Row& first = held_.front();
   const double seconds_in = static_cast<double>(first.time_ns - first_time_ns_) * 1e-9;
   if (info_.samples <= 1 && options_.rate_hz > 0) {
-    throw InputError(at_line(path_, first.line) + fmt::format("the timestamps step {:.6g} ms, not the period of --rate {:.6g} Hz "
-                                                              "({:.6g} ms)",
-                                                              odd_step_ns_ * 1e-6, 1e9 / period_ns_, period_ns_ * 1e-6));
+    throw InputError(where(path_, first.line) + fmt::format("the timestamps step {:.6g} ms, not the period of --rate {:.6g} Hz "
+                                                            "({:.6g} ms)",
+                                                            odd_step_ns_ * 1e-6, 1e9 / period_ns_, period_ns_ * 1e-6));
   }
-  throw InputError(at_line(path_, first.line) +
+  throw InputError(where(path_, first.line) +
                    fmt::format("the sample rate changes here ({:.3f} s into the record, timestamp {}) from {:.6g} Hz to "
                                "{:.6g} Hz: one Allan deviation cannot mix two rates; analyse the parts apart (split the file "
                                "at this line)",
@@ -121,16 +116,16 @@ void TimedRows::check_gap(const Row& row) {
   if (step <= options_.gap_factor * period_ns_) return;
   const double missing = step / period_ns_ - 1;
   if (options_.gaps == GapPolicy::Refuse) {
-    throw InputError(at_line(path_, row.line) + fmt::format("gap of {:.6f} s (about {} samples missing); pass --gaps split to "
-                                                            "analyse the pieces separately",
-                                                            step * 1e-9, std::llround(missing)));
+    throw InputError(where(path_, row.line) + fmt::format("gap of {:.6f} s (about {} samples missing); pass --gaps split to "
+                                                          "analyse the pieces separately",
+                                                          step * 1e-9, std::llround(missing)));
   }
   ++info_.segments;
   block_steps_ = 0;  // the step across a gap is no sample period
   block_sum_ns_ = 0;
   after_gap_ = true;
   if (++gaps_ <= kListedGaps)
-    info_.notes.push_back(at_line(path_, row.line) + fmt::format("gap of {:.6f} s: series split here", step * 1e-9));
+    info_.notes.push_back(where(path_, row.line) + fmt::format("gap of {:.6f} s: series split here", step * 1e-9));
   on_segment_start_();
 }
 
@@ -148,7 +143,7 @@ void TimedRows::check_mean_step(const Row& row) {
   block_steps_ = 0;
   block_sum_ns_ = 0;
   if (std::fabs(mean / period_ns_ - 1) <= 0.02) return;
-  throw InputError(at_line(path_, block_first_line_) +
+  throw InputError(where(path_, block_first_line_) +
                    fmt::format("the timestamps step {:.6g} ms on average over lines {}-{}, not the period {:.6g} ms ({:.6g} Hz){}: "
                                "the sample rate changes; analyse the parts apart",
                                mean * 1e-6, block_first_line_, row.line, period_ns_ * 1e-6, 1e9 / period_ns_,

@@ -13,6 +13,9 @@
 
 namespace vimu::host::io {
 
+// "PATH:LINE: ", the start of every message about a line of a record.
+inline std::string where(const std::string& path, std::uint64_t line) { return path + ":" + std::to_string(line) + ": "; }
+
 class TimedRows {
  public:
   static constexpr std::size_t kRateChangeSteps = 8;  // like steps in a row that make a new rate
