@@ -105,3 +105,11 @@ add_library(vimu_host_analysis STATIC
 add_library(vimu::host_analysis ALIAS vimu_host_analysis)
 target_link_libraries(vimu_host_analysis PUBLIC vimu_host_io vimu_host PRIVATE fmt::fmt nlohmann_json::nlohmann_json yaml-cpp Threads::Threads $<BUILD_INTERFACE:vimu_warnings>)
 set_target_properties(vimu_host_analysis PROPERTIES EXPORT_NAME host_analysis POSITION_INDEPENDENT_CODE ON)
+
+# vimu_host_profile: device profiles (a custom IMU's rate, ranges and error model, in SI units)
+# as YAML files, their Allan view, and the digital twin fitted from an analysed record. What a
+# VIO stack links to read a twin.yaml; the emulator's fixed-point form of a profile is tools'.
+add_library(vimu_host_profile STATIC src/profile/profile_file.cpp src/profile/profile_model.cpp src/profile/twin_profile.cpp)
+add_library(vimu::host_profile ALIAS vimu_host_profile)
+target_link_libraries(vimu_host_profile PUBLIC vimu_host_analysis vimu_host_io vimu_host PRIVATE fmt::fmt yaml-cpp Threads::Threads $<BUILD_INTERFACE:vimu_warnings>)
+set_target_properties(vimu_host_profile PROPERTIES EXPORT_NAME host_profile POSITION_INDEPENDENT_CODE ON)

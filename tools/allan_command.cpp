@@ -20,9 +20,9 @@
 #include "vimu/host/analysis/allan_pipeline.hpp"
 #include "vimu/host/io/path_guard.hpp"
 #include "allan_report.hpp"
-#include "parallel_for.hpp"
+#include "vimu/host/analysis/parallel_for.hpp"
 #include "progress_bar.hpp"
-#include "profile/twin_profile.hpp"
+#include "profile/profile_config.hpp"
 #include "vimu/host/allan/block_likelihood.hpp"
 #include "vimu/host/allan/segmented_allan.hpp"
 #include "vimu/host/motion/reference_imu.hpp"
@@ -121,7 +121,7 @@ int run_allan(Settings& settings) {
   settings.read.gaps = settings.gaps == "split" ? host::io::GapPolicy::Split : host::io::GapPolicy::Refuse;
   if (!settings.columns.empty()) settings.read.columns = parse_columns(settings.columns);
   settings.read.can_log = candump_log_format();
-  TwinRanges ranges;
+  host::profile::TwinRanges ranges;
   if (!settings.full_scale.empty()) {
     if (settings.profile_out.empty()) throw host::io::InputError("--full-scale is the twin's range: it needs --profile-out");
     ranges = parse_full_scale(settings.full_scale);
@@ -141,7 +141,7 @@ int run_allan(Settings& settings) {
 
   // Each channel's fit is independent: one per core.
   std::vector<host::analysis::ChannelReport> reports(info.channels.size());
-  parallel_for(info.channels.size(), [&](std::size_t c) {
+  host::analysis::parallel_for(info.channels.size(), [&](std::size_t c) {
     host::analysis::ChannelReport& report = reports[c];
     report.channel = info.channels[c];
     if (c < estimates.motion.size()) report.motion = estimates.motion[c];

@@ -18,7 +18,7 @@
 #include "vimu/host/io/path_guard.hpp"
 #include "fixed_point_convert.hpp"
 #include "profile/profile_choice.hpp"
-#include "profile/profile_model.hpp"
+#include "vimu/host/profile/profile_model.hpp"
 #include "profile_option.hpp"
 #include "vimu/drivers/text_file.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
@@ -128,13 +128,13 @@ void print_textbook_check(const firmware::ImuConfig& config, const std::vector<h
 
 // Profile files: the profile's ADEV against the measured one, and every parameter against a
 // fit of the profile's own structure. Returns the same as JSON.
-nlohmann::json print_profile_check(const ProfileDescription& profile, const std::vector<host::analysis::ChannelReport>& reports,
-                                   double rate_hz) {
+nlohmann::json print_profile_check(const host::profile::ProfileDescription& profile,
+                                   const std::vector<host::analysis::ChannelReport>& reports, double rate_hz) {
   nlohmann::json check = nlohmann::json::array();
   fmt::print("{:<8} {:<24} {:>11} {:>11} {:>26} {:>8}\n", "axis", "parameter", "set", "estimated", "95 % interval", "covered");
   for (std::size_t c = 0; c < 6; ++c) {
-    const ProfileSensor& sensor = c < 3 ? profile.gyro : profile.accel;
-    const host::allan::Model model = allan_model(sensor.axes[c % 3], sensor.output_lsb);
+    const host::profile::ProfileSensor& sensor = c < 3 ? profile.gyro : profile.accel;
+    const host::allan::Model model = host::profile::allan_model(sensor.axes[c % 3], sensor.output_lsb);
     const auto& taus = reports[c].fit.taus;
     std::vector<double> theory(taus.size()), theory_adev(taus.size());
     for (std::size_t i = 0; i < taus.size(); ++i) {

@@ -7,23 +7,23 @@
 
 #include "options/cli.hpp"
 
-#include "profile/profile_file.hpp"
+#include "profile/profile_config.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
 #include "vimu/firmware/profiles.hpp"
 
 namespace vimu::tools {
 
 struct ChosenProfile {
-  firmware::ImuConfig config;              // the profile's rate, ranges, gravity and errors
-  std::string name;                        // for reports
-  std::optional<ProfileDescription> file;  // when from a file
+  firmware::ImuConfig config;                             // the profile's rate, ranges, gravity and errors
+  std::string name;                                       // for reports
+  std::optional<host::profile::ProfileDescription> file;  // when from a file
 };
 
 // Throws std::runtime_error naming the unknown profile, or the file and key at fault.
 inline ChosenProfile choose_profile(const std::string& name, const std::string& file) {
   ChosenProfile chosen;
   if (!file.empty()) {
-    chosen.file = load_profile_file(file);
+    chosen.file = host::profile::load_profile_file(file);
     chosen.config = config_from_profile_file(*chosen.file, file);
     chosen.name = chosen.file->name + " (" + file + ")";
     return chosen;

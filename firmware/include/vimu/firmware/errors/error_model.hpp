@@ -32,13 +32,14 @@
 #include "vimu/firmware/math/divide.hpp"
 #include "vimu/firmware/math/fixed_point.hpp"
 #include "vimu/firmware/math/random.hpp"
+#include "vimu/protocol/error_terms.hpp"
 
 namespace vimu::firmware {
 
-inline constexpr std::size_t kMaxGaussMarkovTerms = 6;
-inline constexpr std::size_t kMaxSinusoids = 4;
-inline constexpr std::size_t kMaxOscillations = 2;
-inline constexpr std::uint8_t kMaxOutputFilterSamples = 4;
+inline constexpr std::size_t kMaxGaussMarkovTerms = protocol::kMaxGaussMarkovTerms;
+inline constexpr std::size_t kMaxSinusoids = protocol::kMaxSinusoids;
+inline constexpr std::size_t kMaxOscillations = protocol::kMaxOscillations;
+inline constexpr std::uint8_t kMaxOutputFilterSamples = protocol::kMaxOutputFilterSamples;
 
 // Which terms are on. A term that is off draws nothing, so switching one term leaves every
 // other term's random draws unchanged.

@@ -13,17 +13,17 @@
 // them, and profile_axis() refuses a model with them (fit with finite_state_only).
 #include <string>
 
-#include "profile/profile_file.hpp"
 #include "vimu/host/allan/model_fit.hpp"
+#include "vimu/host/profile/profile_file.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::profile {
 
 // The Allan model of a profile axis (the output LSB, 0: none, as the rounding term).
-host::allan::Model allan_model(const ProfileAxis& axis, double output_lsb);
+allan::Model allan_model(const ProfileAxis& axis, double output_lsb);
 
 // A fitted model as a profile axis; each value's comment says whether the fit identified it
 // (an unidentified one is written as the fit's value, marked, with its 95 % upper bound).
 // Throws std::runtime_error naming a term a profile cannot hold.
-ProfileAxis profile_axis(const host::allan::ModelFit& fit);
+ProfileAxis profile_axis(const allan::ModelFit& fit);
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::profile

@@ -1,4 +1,4 @@
-#include "profile/twin_profile.hpp"
+#include "vimu/host/profile/twin_profile.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -6,19 +6,18 @@
 
 #include <fmt/core.h>
 
-#include "options/number_parse.hpp"
-#include "parallel_for.hpp"
-#include "profile/profile_file.hpp"
-#include "profile/profile_model.hpp"
+#include "vimu/host/analysis/parallel_for.hpp"
 #include "vimu/host/daemon/status.hpp"
+#include "vimu/host/profile/profile_model.hpp"
+#include "vimu/protocol/error_terms.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::profile {
 namespace {
 
-using host::daemon::kChannelNames;
+using daemon::kChannelNames;
 
 // The three axes' common LSB, or 0 (with a note) when they differ or one has none.
-double common_lsb(const std::vector<host::analysis::ChannelReport>& reports, std::size_t first, std::string& note) {
+double common_lsb(const std::vector<analysis::ChannelReport>& reports, std::size_t first, std::string& note) {
   const double lsb = reports[first].channel.lsb;
   for (std::size_t c = first; c < first + 3; ++c) {
     if (!(reports[c].channel.lsb > 0) || std::fabs(reports[c].channel.lsb / lsb - 1) > 1e-9) {
@@ -35,7 +34,7 @@ constexpr double kStandardGravity_m_s2 = 9.80665;
 constexpr double kHeadroom = 1.5;  // range over the record's largest value
 
 // The record's largest |value| of the sensor (channels first..first+2), in deg/s or g.
-double sensor_peak(const host::io::SeriesInfo& info, std::size_t first, double to_unit, std::size_t& channel) {
+double sensor_peak(const io::SeriesInfo& info, std::size_t first, double to_unit, std::size_t& channel) {
   double peak = 0;
   for (std::size_t c = first; c < first + 3; ++c) {
     if (info.peak_abs[c] * to_unit >= peak) {
@@ -78,7 +77,7 @@ std::uint32_t choose_range(std::uint32_t given, double peak, const std::vector<s
   return std::max<std::uint32_t>(range, 1);
 }
 
-void set_ranges(ProfileDescription& profile, const host::io::SeriesInfo& info, const TwinRanges& ranges) {
+void set_ranges(ProfileDescription& profile, const io::SeriesInfo& info, const TwinRanges& ranges) {
   if (info.peak_abs.size() != 6) throw std::runtime_error("--profile-out: the record's largest values are unknown");
   std::size_t gyro_channel = 0, accel_channel = 3;
   const double gyro_peak = sensor_peak(info, 0, kRadiansToDegrees, gyro_channel);
@@ -89,32 +88,24 @@ void set_ranges(ProfileDescription& profile, const host::io::SeriesInfo& info, c
       choose_range(ranges.accel_g, accel_peak, {2, 4, 8, 16, 32}, 255, "g", kChannelNames[accel_channel], profile.accel_full_scale_comment);
 }
 
-// One range of --full-scale, by the command line's number parser.
-std::uint32_t whole_range(const std::string& text, const std::string& whole, std::uint32_t most, const char* what) {
-  std::uint32_t value = 0;
-  const std::string problem = number_problem(text, NumberRange<std::uint32_t>{1, most}, value);
-  if (!problem.empty()) throw std::runtime_error(fmt::format("--full-scale '{}': the {} range {}", whole, what, problem));
-  return value;
-}
-
 // A narrow band whose correlation time outlasts the record is, over the record, one line of
 // fixed amplitude: as a process a twin would draw a new (Rayleigh) amplitude each time, a
 // scatter the record does not have. Such terms become sinusoids of the same power
 // (A = sigma sqrt(2), the phase drawn), and the model is refitted so that the amplitudes'
 // intervals are their own. Returns what was changed, or "".
-std::string lines_as_sinusoids(host::allan::ModelFit& fit, const std::vector<host::allan::TauEstimate>& taus, double tau0_s,
-                               const host::allan::ModelFitOptions& options, double record_s) {
-  using host::allan::TermKind;
-  host::allan::Model model = fit.model;
+std::string lines_as_sinusoids(allan::ModelFit& fit, const std::vector<allan::TauEstimate>& taus, double tau0_s,
+                               const allan::ModelFitOptions& options, double record_s) {
+  using allan::TermKind;
+  allan::Model model = fit.model;
   std::string changed;
-  for (host::allan::Term& term : model.terms) {
+  for (allan::Term& term : model.terms) {
     if (term.kind != TermKind::Oscillation || term.value[2] < record_s) continue;
     changed += fmt::format("{}the {:.4g} Hz band (correlation time {:.3g} s, beyond the record's {:.4g} s)", changed.empty() ? "" : ", ",
                            term.value[1], term.value[2], record_s);
     term = {TermKind::Sinusoid, {term.value[0] * std::sqrt(2.0), term.value[1], 0}};
   }
   if (changed.empty()) return "";
-  host::allan::ModelFit refit = host::allan::fit_structure(taus, tau0_s, model, options);
+  allan::ModelFit refit = allan::fit_structure(taus, tau0_s, model, options);
   if (!refit.valid) throw std::runtime_error("--profile-out: the refit with lines as sinusoids failed");
   fit = std::move(refit);
   return fmt::format(
@@ -124,23 +115,23 @@ std::string lines_as_sinusoids(host::allan::ModelFit& fit, const std::vector<hos
 }
 
 struct TwinFit {
-  host::allan::ModelFit fit;
+  allan::ModelFit fit;
   std::string lines;  // narrow bands written as sinusoids
 };
 
 // One channel's fit with the terms the firmware emulates.
-TwinFit twin_fit(const host::analysis::ChannelReport& report, const host::io::SeriesInfo& info) {
-  host::allan::ModelFitOptions options;
+TwinFit twin_fit(const analysis::ChannelReport& report, const io::SeriesInfo& info) {
+  allan::ModelFitOptions options;
   options.finite_state_only = true;
   options.rounding_lsb = report.channel.lsb;
   options.max_gauss_markov = 4;
   // The sinusoid slots beyond the fit's are for narrow bands that turn out to be lines.
-  static_assert(firmware::kMaxSinusoids >= 2 + firmware::kMaxOscillations);
+  static_assert(protocol::kMaxSinusoids >= 2 + protocol::kMaxOscillations);
   options.max_sinusoids = 2;
-  options.max_oscillations = static_cast<unsigned>(firmware::kMaxOscillations);
+  options.max_oscillations = static_cast<unsigned>(protocol::kMaxOscillations);
   options.model_error_floor = 0.003;  // a twin must follow the short taus to their own precision
   TwinFit out;
-  out.fit = host::allan::fit_model(report.fit.taus, 1.0 / info.rate_hz, options);
+  out.fit = allan::fit_model(report.fit.taus, 1.0 / info.rate_hz, options);
   if (!out.fit.valid) throw std::runtime_error("--profile-out: " + report.channel.name + ": too few taus to fit a model");
   out.lines = lines_as_sinusoids(out.fit, report.fit.taus, 1.0 / info.rate_hz, options, static_cast<double>(info.samples) / info.rate_hz);
   return out;
@@ -148,14 +139,8 @@ TwinFit twin_fit(const host::analysis::ChannelReport& report, const host::io::Se
 
 }  // namespace
 
-TwinRanges parse_full_scale(const std::string& text) {
-  const std::size_t comma = text.find(',');
-  if (comma == std::string::npos) throw std::runtime_error(fmt::format("--full-scale '{}': expected DPS,G (e.g. 300,18)", text));
-  return {whole_range(text.substr(0, comma), text, 65535, "gyro (deg/s)"), whole_range(text.substr(comma + 1), text, 255, "accel (g)")};
-}
-
-void write_twin_profile(const std::string& path, const std::string& source, const host::io::SeriesInfo& info,
-                        const std::vector<host::analysis::ChannelReport>& reports, const TwinRanges& ranges, std::FILE* table_out) {
+TwinProfile twin_profile(const std::string& source, const io::SeriesInfo& info, const std::vector<analysis::ChannelReport>& reports,
+                         const TwinRanges& ranges) {
   if (reports.size() != 6) throw std::runtime_error("--profile-out needs the six channels of an IMU record (EuRoC or candump)");
   for (std::size_t c = 0; c < 6; ++c) {
     if (reports[c].channel.name != kChannelNames[c]) throw std::runtime_error("--profile-out needs the six channels of an IMU record");
@@ -168,7 +153,8 @@ void write_twin_profile(const std::string& path, const std::string& source, cons
     throw std::runtime_error(
         fmt::format("--profile-out: the record's rate {:.6g} Hz is not a whole number of Hz in 1..10000", info.rate_hz));
   }
-  ProfileDescription profile;
+  TwinProfile twin;
+  ProfileDescription& profile = twin.profile;
   profile.name = "twin of " + std::filesystem::path(source).filename().string();
   profile.description = fmt::format("noise fitted by vimu allan from {} ({} samples at {:.6g} Hz)", source, info.samples, info.rate_hz);
   profile.rate_hz = static_cast<std::uint32_t>(rate);
@@ -181,9 +167,9 @@ void write_twin_profile(const std::string& path, const std::string& source, cons
                     "(emulated as off). Per channel, the fit with the terms the firmware emulates:"};
   // The six fits are independent: one per core.
   std::vector<TwinFit> fits(6);
-  parallel_for(6, [&](std::size_t c) { fits[c] = twin_fit(reports[c], info); });
+  analysis::parallel_for(6, [&](std::size_t c) { fits[c] = twin_fit(reports[c], info); });
   for (std::size_t c = 0; c < 6; ++c) {
-    const host::allan::ModelFit& fit = fits[c].fit;
+    const allan::ModelFit& fit = fits[c].fit;
     const std::string& lines = fits[c].lines;
     ProfileSensor& sensor = c < 3 ? profile.gyro : profile.accel;
     sensor.axes[c % 3] = profile_axis(fit);
@@ -193,12 +179,11 @@ void write_twin_profile(const std::string& path, const std::string& source, cons
         g.fits ? "fits" : "DOES NOT FIT", fit.structure, 100 * g.within_fraction(), g.taus, g.ratio_min, g.ratio_max);
     profile.header.push_back(verdict);
     if (!lines.empty()) profile.header.push_back("    " + lines);
-    if (table_out != nullptr) fmt::print(table_out, "profile{}\n", verdict.substr(1));
+    twin.verdicts.push_back(verdict);
   }
   profile.gyro.output_lsb = common_lsb(reports, 0, profile.gyro.output_lsb_comment);
   profile.accel.output_lsb = common_lsb(reports, 3, profile.accel.output_lsb_comment);
-  write_profile_file(path, profile);
-  if (table_out != nullptr) fmt::print(table_out, "wrote the device profile {}\n", path);
+  return twin;
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::profile

@@ -9,7 +9,7 @@
 #include <thread>
 #include <vector>
 
-namespace vimu::tools {
+namespace vimu::host::analysis {
 
 template <typename Fn>
 void parallel_for(std::size_t count, Fn&& fn) {
@@ -34,4 +34,4 @@ void parallel_for(std::size_t count, Fn&& fn) {
   if (error) std::rethrow_exception(error);
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::analysis

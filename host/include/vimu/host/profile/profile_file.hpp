@@ -2,17 +2,16 @@
 // Device profiles as YAML files (`vimu allan --profile-out`, `--profile-file` of emulate,
 // synth and calibrate): a custom device's rate, ranges and full error model per axis, in SI
 // units. Loading checks every key and value (unknown keys, negative or non-finite numbers,
-// too many terms, values the firmware's Q32.32 cannot hold to 1 %) and names the file and
-// key; writing puts each value's unit and, where given, how it was found beside it.
+// more terms than the emulator holds) and names the file and key; the text puts each value's
+// unit and, where given, how it was found beside it. Turning a profile into the emulator's
+// fixed-point configuration is the caller's (the firmware is not a host dependency).
 #include <array>
 #include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
 
-#include "vimu/firmware/imu_emulator.hpp"
-
-namespace vimu::tools {
+namespace vimu::host::profile {
 
 struct ProfileAxis {
   double white_noise_density = 0;  // N
@@ -54,12 +53,13 @@ struct ProfileDescription {
   std::vector<std::string> header;  // comment lines at the top
 };
 
-// Throws std::runtime_error "PATH: KEY: problem".
+// Reads and checks a profile file. Throws std::runtime_error "PATH: KEY: problem" (or "cannot
+// open PATH"). Cost: one read of the file.
 ProfileDescription load_profile_file(const std::string& path);
-// Throws std::runtime_error when the file cannot be written.
-void write_profile_file(const std::string& path, const ProfileDescription& profile);
-// The emulator's configuration for this profile (profile id 0: custom). Throws
-// std::runtime_error naming the value the firmware cannot represent.
-firmware::ImuConfig config_from_profile_file(const ProfileDescription& profile, const std::string& path);
+// The profile as the YAML text load_profile_file reads (ending in a newline).
+std::string profile_text(const ProfileDescription& profile);
 
-}  // namespace vimu::tools
+// The names of a sensor's axes as profile keys: x, y, z.
+inline constexpr const char* kAxisKeys[3] = {"x", "y", "z"};
+
+}  // namespace vimu::host::profile

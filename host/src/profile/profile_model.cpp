@@ -1,18 +1,18 @@
-#include "profile/profile_model.hpp"
+#include "vimu/host/profile/profile_model.hpp"
 
 #include <stdexcept>
 
 #include <fmt/core.h>
 
-namespace vimu::tools {
+namespace vimu::host::profile {
 namespace {
 
-using host::allan::Term;
-using host::allan::TermEstimate;
-using host::allan::TermKind;
+using allan::Term;
+using allan::TermEstimate;
+using allan::TermKind;
 
 // "identified [low, high]" or "not identified (95 % upper bound high): the fit's value".
-std::string describe(const host::allan::ParameterEstimate& p) {
+std::string describe(const allan::ParameterEstimate& p) {
   if (p.identified) return fmt::format("[{:.4g}, {:.4g}]", p.low, p.high);
   return fmt::format("NOT IDENTIFIED (95 % upper bound {:.4g}): the fit's value, which reproduces the measured curve", p.high);
 }
@@ -20,7 +20,7 @@ std::string describe(const host::allan::ParameterEstimate& p) {
 // A term below 1e-6 of the fitted AVAR at every tau (a fit's leftover, e.g. Q = 2e-14 m/s
 // beside N = 3e-3): left out of the profile, where it could be below the firmware's
 // resolution and changes nothing.
-bool invisible(const host::allan::ModelFit& fit, std::size_t term) {
+bool invisible(const allan::ModelFit& fit, std::size_t term) {
   if (term >= fit.contributions.size()) return false;
   for (std::size_t i = 0; i < fit.contributions[term].size() && i < fit.fit_avar.size(); ++i) {
     if (fit.contributions[term][i] > 1e-6 * fit.fit_avar[i]) return false;
@@ -30,8 +30,8 @@ bool invisible(const host::allan::ModelFit& fit, std::size_t term) {
 
 }  // namespace
 
-host::allan::Model allan_model(const ProfileAxis& axis, double output_lsb) {
-  host::allan::Model model;
+allan::Model allan_model(const ProfileAxis& axis, double output_lsb) {
+  allan::Model model;
   model.filter_samples = axis.output_filter_samples;
   if (axis.quantization_noise > 0) model.terms.push_back({TermKind::Quantization, {axis.quantization_noise, 0}});
   if (axis.white_noise_density > 0) model.terms.push_back({TermKind::White, {axis.white_noise_density, 0}});
@@ -49,7 +49,7 @@ host::allan::Model allan_model(const ProfileAxis& axis, double output_lsb) {
   return model;
 }
 
-ProfileAxis profile_axis(const host::allan::ModelFit& fit) {
+ProfileAxis profile_axis(const allan::ModelFit& fit) {
   ProfileAxis axis;
   axis.output_filter_samples = fit.model.filter_samples;
   for (std::size_t t = 0; t < fit.terms.size(); ++t) {
@@ -89,7 +89,7 @@ ProfileAxis profile_axis(const host::allan::ModelFit& fit) {
         break;  // the sensor's output_lsb
       case TermKind::BiasInstability:
       case TermKind::RateRamp:
-        throw std::runtime_error(std::string("a device profile cannot hold ") + host::allan::term_info(term.kind).name +
+        throw std::runtime_error(std::string("a device profile cannot hold ") + allan::term_info(term.kind).name +
                                  " (no finite-state form); fit without it");
     }
   }
@@ -97,4 +97,4 @@ ProfileAxis profile_axis(const host::allan::ModelFit& fit) {
   return axis;
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::profile

@@ -1,4 +1,4 @@
-#include "profile/profile_file.hpp"
+#include "vimu/host/profile/profile_file.hpp"
 
 #include <array>
 #include <cmath>
@@ -8,13 +8,10 @@
 #include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
 
-#include "fixed_point_convert.hpp"
-#include "vimu/drivers/text_file.hpp"
+#include "vimu/protocol/error_terms.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::profile {
 namespace {
-
-const char* const kAxisNames[3] = {"x", "y", "z"};
 
 struct Units {
   const char* density;
@@ -113,15 +110,15 @@ ProfileAxis load_axis(const YAML::Node& node, const std::string& path, const std
   }
   if (node["output_filter_samples"]) {
     axis.output_filter_samples =
-        whole(node["output_filter_samples"], path, where + ".output_filter_samples", 1, firmware::kMaxOutputFilterSamples);
+        whole(node["output_filter_samples"], path, where + ".output_filter_samples", 1, protocol::kMaxOutputFilterSamples);
   }
-  for (const auto& v : term_list<2>(node, path, where, "gauss_markov", firmware::kMaxGaussMarkovTerms, {"sigma", "time_s"})) {
+  for (const auto& v : term_list<2>(node, path, where, "gauss_markov", protocol::kMaxGaussMarkovTerms, {"sigma", "time_s"})) {
     axis.gauss_markov.push_back({v[0], v[1]});
   }
-  for (const auto& v : term_list<2>(node, path, where, "sinusoids", firmware::kMaxSinusoids, {"amplitude", "frequency_hz"})) {
+  for (const auto& v : term_list<2>(node, path, where, "sinusoids", protocol::kMaxSinusoids, {"amplitude", "frequency_hz"})) {
     axis.sinusoids.push_back({v[0], v[1]});
   }
-  for (const auto& v : term_list<3>(node, path, where, "oscillations", firmware::kMaxOscillations, {"sigma", "frequency_hz", "time_s"})) {
+  for (const auto& v : term_list<3>(node, path, where, "oscillations", protocol::kMaxOscillations, {"sigma", "frequency_hz", "time_s"})) {
     axis.oscillations.push_back({v[0], v[1], v[2]});
   }
   return axis;
@@ -138,55 +135,10 @@ ProfileSensor load_sensor(const YAML::Node& node, const std::string& path, const
     return sensor;
   }
   for (std::size_t i = 0; i < 3; ++i) {
-    if (!node[kAxisNames[i]]) fail(path, where + "." + kAxisNames[i], "missing (give x, y and z, or 'all')");
-    sensor.axes[i] = load_axis(node[kAxisNames[i]], path, where + "." + kAxisNames[i]);
+    if (!node[kAxisKeys[i]]) fail(path, where + "." + kAxisKeys[i], "missing (give x, y and z, or 'all')");
+    sensor.axes[i] = load_axis(node[kAxisKeys[i]], path, where + "." + kAxisKeys[i]);
   }
   return sensor;
-}
-
-// A value in Q32.32: refused when the firmware would hold it more than 1 % off (too small
-// for 2^-32 or beyond 2^31).
-firmware::Q32 representable(double value, const std::string& path, const std::string& key) {
-  if (value == 0) return {};
-  if (std::fabs(value) >= 2147483648.0) fail(path, key, fmt::format("{} is beyond the firmware's range (2^31)", value));
-  const firmware::Q32 q = to_q32(value);
-  if (std::fabs(from_q32(q) - value) > 0.01 * std::fabs(value)) {
-    fail(path, key, fmt::format("{} is below the firmware's resolution (Q32.32, 2.3e-10): it would be {}", value, from_q32(q)));
-  }
-  return q;
-}
-
-firmware::SensorErrors to_errors(const ProfileSensor& sensor, const std::string& path, const std::string& where) {
-  firmware::SensorErrors errors;
-  errors.output_lsb = representable(sensor.output_lsb, path, where + ".output_lsb");
-  for (std::size_t i = 0; i < 3; ++i) {
-    const ProfileAxis& in = sensor.axes[i];
-    firmware::AxisErrors& out = errors.axes[i];
-    const std::string key = where + "." + kAxisNames[i];
-    out.white_noise_density = representable(in.white_noise_density, path, key + ".white_noise_density");
-    out.white_filter_samples = static_cast<std::uint8_t>(in.output_filter_samples);
-    out.quantization_noise = representable(in.quantization_noise, path, key + ".quantization_noise");
-    out.bias_random_walk_density = representable(in.bias_random_walk, path, key + ".bias_random_walk");
-    for (std::size_t k = 0; k < in.gauss_markov.size(); ++k) {
-      const std::string term = fmt::format("{}.gauss_markov[{}]", key, k);
-      out.bias_instability[k] = {representable(in.gauss_markov[k].sigma, path, term + ".sigma"),
-                                 representable(in.gauss_markov[k].time_s, path, term + ".time_s")};
-    }
-    for (std::size_t k = 0; k < in.sinusoids.size(); ++k) {
-      const std::string term = fmt::format("{}.sinusoids[{}]", key, k);
-      out.sinusoids[k] = {representable(in.sinusoids[k].amplitude, path, term + ".amplitude"),
-                          representable(in.sinusoids[k].frequency_hz, path, term + ".frequency_hz")};
-    }
-    for (std::size_t k = 0; k < in.oscillations.size(); ++k) {
-      const std::string term = fmt::format("{}.oscillations[{}]", key, k);
-      out.oscillations[k] = {representable(in.oscillations[k].sigma, path, term + ".sigma"),
-                             representable(in.oscillations[k].frequency_hz, path, term + ".frequency_hz"),
-                             representable(in.oscillations[k].time_s, path, term + ".time_s")};
-    }
-    out.turn_on_bias_sigma = representable(in.turn_on_bias_sigma, path, key + ".turn_on_bias_sigma");
-    out.turn_on_bias_offset = representable(in.bias_offset, path, key + ".bias_offset");
-  }
-  return errors;
 }
 
 // One value with its unit and, where given, how it was found (comments[key]).
@@ -245,7 +197,7 @@ void emit_sensor(YAML::Emitter& out, const char* name, const ProfileSensor& sens
       << YAML::Comment(std::string(units.value) + "; outputs rounded to multiples of it (0: none)" +
                        (sensor.output_lsb_comment.empty() ? "" : "; " + sensor.output_lsb_comment));
   for (std::size_t i = 0; i < 3; ++i) {
-    out << YAML::Key << kAxisNames[i] << YAML::Value;
+    out << YAML::Key << kAxisKeys[i] << YAML::Value;
     emit_axis(out, sensor.axes[i], units);
   }
   out << YAML::EndMap;
@@ -289,7 +241,7 @@ ProfileDescription load_profile_file(const std::string& path) {
   return p;
 }
 
-void write_profile_file(const std::string& path, const ProfileDescription& p) {
+std::string profile_text(const ProfileDescription& p) {
   YAML::Emitter out;
   out.SetDoublePrecision(10);
   for (const std::string& line : p.header) out << YAML::Comment(line) << YAML::Newline;
@@ -306,40 +258,7 @@ void write_profile_file(const std::string& path, const ProfileDescription& p) {
   emit_sensor(out, "gyro", p.gyro, kGyroUnits);
   emit_sensor(out, "accel", p.accel, kAccelUnits);
   out << YAML::EndMap;
-  drivers::write_text_file(path, std::string(out.c_str()) + "\n");
+  return std::string(out.c_str()) + "\n";
 }
 
-firmware::ImuConfig config_from_profile_file(const ProfileDescription& p, const std::string& path) {
-  firmware::ImuConfig config;
-  config.profile_id = 0;
-  config.rate_hz = static_cast<std::uint16_t>(p.rate_hz);
-  config.gyro_full_scale_dps = static_cast<std::uint16_t>(p.gyro_full_scale_dps);
-  config.accel_full_scale_g = static_cast<std::uint8_t>(p.accel_full_scale_g);
-  config.gravity_m_s2 = to_q32(p.gravity_m_s2);
-  config.gyro = to_errors(p.gyro, path, "gyro");
-  config.accel = to_errors(p.accel, path, "accel");
-  for (const auto& [name, sensor] : {std::pair{"gyro", &p.gyro}, std::pair{"accel", &p.accel}}) {
-    for (std::size_t i = 0; i < 3; ++i) {
-      const ProfileAxis& axis = sensor->axes[i];
-      auto below_nyquist = [&](double frequency_hz, const std::string& key) {
-        if (frequency_hz * 2 >= p.rate_hz) {
-          fail(path, fmt::format("{}.{}.{}.frequency_hz", name, kAxisNames[i], key),
-               fmt::format("{} Hz is not below half the rate ({} Hz)", frequency_hz, p.rate_hz / 2.0));
-        }
-      };
-      for (std::size_t k = 0; k < axis.sinusoids.size(); ++k)
-        below_nyquist(axis.sinusoids[k].frequency_hz, fmt::format("sinusoids[{}]", k));
-      for (std::size_t k = 0; k < axis.oscillations.size(); ++k) {
-        below_nyquist(axis.oscillations[k].frequency_hz, fmt::format("oscillations[{}]", k));
-      }
-    }
-  }
-  for (const firmware::SensorErrors* errors : {&config.gyro, &config.accel}) {
-    if (const char* problem = firmware::SensorErrorModel::invalid(*errors, config.rate_hz); problem != nullptr) {
-      throw std::runtime_error(path + ": " + problem);
-    }
-  }
-  return config;
-}
-
-}  // namespace vimu::tools
+}  // namespace vimu::host::profile
