@@ -5,7 +5,7 @@
 #include <fmt/core.h>
 
 #include "commands.hpp"
-#include "dbc_writer.hpp"
+#include "vimu/host/io/dbc_text.hpp"
 #include "node_options.hpp"
 #include "profile_option.hpp"
 #include "vimu/drivers/text_file.hpp"
@@ -27,10 +27,11 @@ Command add_dbc_command(cli::App& app) {
   add_bus_base_option(*command, settings->bus_base);
   command->add_option("-o,--output", settings->output, "output file, - for stdout")->capture_default_str();
   return {command, [settings]() {
-            DbcOptions options;
+            host::io::DbcOptions options;
             options.bus_base = settings->bus_base;
             options.node_mask = parse_node_list(settings->nodes);
-            const std::string text = write_dbc(*firmware::find_profile(settings->profile), options);
+            const firmware::DeviceProfile& profile = *firmware::find_profile(settings->profile);
+            const std::string text = host::io::dbc_text(firmware::device_info(profile, 0), profile.name, profile.description, options);
             if (settings->output == "-") {
               fmt::print("{}", text);
               return kExitOk;
