@@ -86,7 +86,7 @@ endforeach()
 # estimator; the receiver does not need it.
 find_package(ZLIB REQUIRED)  # Debian's zlib1g-dev: gzip-compressed records read as they are
 find_package(fmt REQUIRED)
-add_library(vimu_host_io STATIC src/io/dbc_text.cpp src/io/input_file.cpp src/io/output_folder.cpp src/io/path_guard.cpp src/io/record_reader.cpp
+add_library(vimu_host_io STATIC src/io/dbc_text.cpp src/io/initial_state.cpp src/io/input_file.cpp src/io/output_folder.cpp src/io/path_guard.cpp src/io/record_reader.cpp
   src/io/session_folder.cpp src/io/timed_rows.cpp)
 add_library(vimu::host_io ALIAS vimu_host_io)
 target_link_libraries(vimu_host_io PUBLIC vimu_host PRIVATE ZLIB::ZLIB fmt::fmt $<BUILD_INTERFACE:vimu_warnings>)

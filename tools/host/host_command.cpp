@@ -24,7 +24,8 @@
 #include "../profile_option.hpp"
 #include "host_sinks.hpp"
 #include "vimu/host/io/session_folder.hpp"
-#include "initial_state.hpp"
+#include "../fixed_point_convert.hpp"
+#include "vimu/host/io/initial_state.hpp"
 #include "vimu/host/motion/reference_imu.hpp"
 #include "vimu/drivers/candump_log.hpp"
 #include "vimu/drivers/frame_link.hpp"
@@ -86,7 +87,15 @@ host::integration::Method parse_method(const std::string& text) {
 
 std::int64_t seconds_to_ns(double seconds) { return static_cast<std::int64_t>(seconds * 1e9); }
 
-host::daemon::PipelineSettings pipeline_settings(const HostSettings& s, const std::string& log_dir, GravityChoice& gravity) {
+// The gravity of a node: the profile its INFO names is the firmware's table's.
+host::daemon::Gravity gravity_for(const host::io::GravityChoice& choice, const protocol::DeviceInfo* info) {
+  const firmware::DeviceProfile* profile = info != nullptr ? firmware::find_profile(info->profile_id) : nullptr;
+  if (profile == nullptr) return host::io::choose_gravity(choice, nullptr);
+  const host::io::ProfileGravity gravity{from_q32(profile->world_gravity_m_s2), std::string(profile->name)};
+  return host::io::choose_gravity(choice, &gravity);
+}
+
+host::daemon::PipelineSettings pipeline_settings(const HostSettings& s, const std::string& log_dir, host::io::GravityChoice& gravity) {
   host::daemon::PipelineSettings p;
   p.log_dir = log_dir;
   p.sync_interval_ns = seconds_to_ns(s.sync_s);
@@ -94,13 +103,13 @@ host::daemon::PipelineSettings pipeline_settings(const HostSettings& s, const st
   p.align_ns = seconds_to_ns(s.align_s);
   p.checks = {s.spike_factor, seconds_to_ns(s.late_ms * 1e-3)};
   if (!s.initial_state.empty()) {
-    const InitialState initial = read_initial_state(s.initial_state);
+    const host::io::InitialState initial = host::io::read_initial_state(s.initial_state);
     p.initial_state = initial.state;
     p.initial_state_source = "of " + s.initial_state;
     gravity.from_file = initial.gravity_m_s2;
     gravity.file = s.initial_state;
   } else if (!s.initial_pose.empty()) {
-    p.initial_state = initial_pose(s.initial_pose);
+    p.initial_state = host::io::initial_pose(s.initial_pose);
     p.initial_state_source = "given by --initial-pose";
   }
   if (!s.reference.empty()) {
@@ -121,10 +130,10 @@ host::daemon::DaemonSettings daemon_settings(const HostSettings& s, const std::s
   d.receiver.bus.bus_base = s.bus_base;
   d.receiver.bus.node_mask = parse_node_list(s.nodes);
   if (!s.profile.empty()) d.receiver.bus.fallback_info = firmware::device_info(*firmware::find_profile(s.profile), 0);
-  GravityChoice gravity{s.gravity, std::nullopt, ""};
+  host::io::GravityChoice gravity{s.gravity, std::nullopt, ""};
   d.pipeline = pipeline_settings(s, log_dir, gravity);
-  choose_gravity(gravity, nullptr);  // a bad --gravity stops here, before any frame
-  d.gravity_for = [gravity](std::uint8_t, const protocol::DeviceInfo* info) { return choose_gravity(gravity, info); };
+  host::io::choose_gravity(gravity, nullptr);  // a bad --gravity stops here, before any frame
+  d.gravity_for = [gravity](std::uint8_t, const protocol::DeviceInfo* info) { return gravity_for(gravity, info); };
   d.refit_interval_ns = seconds_to_ns(s.refit_s);
   d.frame_log_line = [interface](const protocol::CanFrame& frame, std::int64_t t) {
     return drivers::candump::format_line(t, interface, frame);

@@ -1,4 +1,4 @@
-#include "initial_state.hpp"
+#include "vimu/host/io/initial_state.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -7,14 +7,12 @@
 
 #include <fmt/core.h>
 
-#include "../fixed_point_convert.hpp"
 #include "vimu/host/io/input_file.hpp"
-#include "vimu/firmware/profiles.hpp"
 #include "vimu/host/text/line_reader.hpp"
 #include "vimu/host/trajectory/euroc_format.hpp"
 #include "vimu/host/units.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::io {
 namespace {
 
 std::vector<double> numbers(const std::string& line) {
@@ -36,10 +34,10 @@ std::vector<double> numbers(const std::string& line) {
 }  // namespace
 
 InitialState read_initial_state(const std::string& path) {
-  host::io::InputFile file(path, "initial state");
-  host::text::LineReader lines(file.stream(), path);
+  InputFile file(path, "initial state");
+  text::LineReader lines(file.stream(), path);
   InitialState result;
-  const std::string comment = host::trajectory::kGravityComment;
+  const std::string comment = trajectory::kGravityComment;
   std::string_view view;
   while (lines.next_line(view)) {
     const std::string line(view);
@@ -66,22 +64,22 @@ InitialState read_initial_state(const std::string& path) {
   throw std::runtime_error(path + ": no state row");
 }
 
-host::integration::NavState initial_pose(const std::vector<double>& v) {
+integration::NavState initial_pose(const std::vector<double>& v) {
   if (v.size() != 7 && v.size() != 10) throw std::runtime_error("--initial-pose needs x,y,z,qw,qx,qy,qz[,vx,vy,vz]");
   for (double value : v) {
     if (!std::isfinite(value)) throw std::runtime_error("--initial-pose: every value must be a finite number");
   }
   const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
   if (std::fabs(q.norm() - 1) > 1e-3) throw std::runtime_error("--initial-pose: the quaternion is not of unit length");
-  host::integration::NavState state;
+  integration::NavState state;
   state.position_m = {v[0], v[1], v[2]};
   state.orientation = q.normalized();
   if (v.size() == 10) state.velocity_m_s = {v[7], v[8], v[9]};
   return state;
 }
 
-host::daemon::Gravity choose_gravity(const GravityChoice& choice, const protocol::DeviceInfo* info) {
-  host::daemon::Gravity g;
+daemon::Gravity choose_gravity(const GravityChoice& choice, const ProfileGravity* profile) {
+  daemon::Gravity g;
   if (choice.option == "measured") {
     g.measure_at_alignment = true;
     g.source = "measured at alignment";
@@ -102,15 +100,14 @@ host::daemon::Gravity choose_gravity(const GravityChoice& choice, const protocol
     g.source = "from " + choice.file;
     return g;
   }
-  const firmware::DeviceProfile* profile = info != nullptr ? firmware::find_profile(info->profile_id) : nullptr;
   if (profile != nullptr) {
-    g.m_s2 = from_q32(profile->world_gravity_m_s2);
-    g.source = "profile " + std::string(profile->name);
+    g.m_s2 = profile->m_s2;
+    g.source = "profile " + profile->profile_name;
     return g;
   }
-  g.m_s2 = host::kStandardGravity_m_s2;
+  g.m_s2 = kStandardGravity_m_s2;
   g.source = "standard (the node names no known profile)";
   return g;
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::io

@@ -3,33 +3,38 @@
 // --initial-state FILE (the first row of an EuRoC state CSV, e.g. `vimu emulate --truth`;
 // its "# gravity_m_s2:" comment names the world's gravity), --initial-pose from the
 // configuration, or a static alignment; --gravity G | measured, else the file's, else the
-// gravity of the profile the node's INFO names, else the standard 9.80665.
+// gravity of the profile the node's INFO names (the caller looks it up), else the standard
+// 9.80665.
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "vimu/host/daemon/node_pipeline.hpp"
 #include "vimu/host/integration/strapdown.hpp"
-#include "vimu/protocol/sample.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::io {
 
 struct InitialState {
-  host::integration::NavState state;
+  integration::NavState state;
   std::optional<double> gravity_m_s2;  // from the file's comment
 };
 
-// Throws naming the file and line.
+// Throws naming the file and line. Cost: reads up to the first state row.
 InitialState read_initial_state(const std::string& path);
 // x,y,z,qw,qx,qy,qz[,vx,vy,vz]; throws naming the problem (count, NaN, non-unit quaternion).
-host::integration::NavState initial_pose(const std::vector<double>& values);
+integration::NavState initial_pose(const std::vector<double>& values);
 
 struct GravityChoice {
   std::string option;               // --gravity: "" (automatic), "measured", or a number
   std::optional<double> from_file;  // --initial-state's comment
   std::string file;
 };
+// The world gravity of the profile a node's INFO names, when it names a known one.
+struct ProfileGravity {
+  double m_s2 = 0;
+  std::string profile_name;
+};
 // The gravity of one node, by the rules above; throws if --gravity is not a number in (0, 100).
-host::daemon::Gravity choose_gravity(const GravityChoice& choice, const protocol::DeviceInfo* info);
+daemon::Gravity choose_gravity(const GravityChoice& choice, const ProfileGravity* profile);
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::io
