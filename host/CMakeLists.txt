@@ -106,6 +106,13 @@ add_library(vimu::host_analysis ALIAS vimu_host_analysis)
 target_link_libraries(vimu_host_analysis PUBLIC vimu_host_io vimu_host PRIVATE fmt::fmt nlohmann_json::nlohmann_json yaml-cpp Threads::Threads $<BUILD_INTERFACE:vimu_warnings>)
 set_target_properties(vimu_host_analysis PROPERTIES EXPORT_NAME host_analysis POSITION_INDEPENDENT_CODE ON)
 
+# vimu_host_status: status sinks for the daemon: JSON lines (a durable file or stdout), the live
+# view on a terminal, alarm events on stderr.
+add_library(vimu_host_status STATIC src/status/status_sinks.cpp)
+add_library(vimu::host_status ALIAS vimu_host_status)
+target_link_libraries(vimu_host_status PUBLIC vimu_host PRIVATE fmt::fmt nlohmann_json::nlohmann_json $<BUILD_INTERFACE:vimu_warnings>)
+set_target_properties(vimu_host_status PROPERTIES EXPORT_NAME host_status POSITION_INDEPENDENT_CODE ON)
+
 # vimu_host_profile: device profiles (a custom IMU's rate, ranges and error model, in SI units)
 # as YAML files, their Allan view, and the digital twin fitted from an analysed record. What a
 # VIO stack links to read a twin.yaml; the emulator's fixed-point form of a profile is tools'.

@@ -22,7 +22,9 @@
 #include "../commands.hpp"
 #include "../node_options.hpp"
 #include "../profile_option.hpp"
-#include "host_sinks.hpp"
+#include "vimu/drivers/http/metrics_server.hpp"
+#include "vimu/host/daemon/status_text.hpp"
+#include "vimu/host/status/status_sinks.hpp"
 #include "vimu/host/io/session_folder.hpp"
 #include "../fixed_point_convert.hpp"
 #include "vimu/host/io/initial_state.hpp"
@@ -38,6 +40,16 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
+
+// The Prometheus endpoint (drivers/http) serving the daemon's status text.
+class MetricsSink final : public host::daemon::StatusSink {
+ public:
+  MetricsSink(const std::string& address, int port) : server_(address, port) {}
+  void publish(const host::daemon::HostStatus& status) override { server_.publish(host::daemon::prometheus_text(status)); }
+
+ private:
+  drivers::http::MetricsServer server_;
+};
 
 struct HostSettings {
   VioChoice vio;
@@ -266,16 +278,16 @@ int run_host(const HostSettings& settings) {
   host::io::prepare_session_folder(log_dir, inputs, settings.force);
   std::unique_ptr<drivers::FrameSource> source = drivers::open_frame_source(spec, {settings.exit_on_hangup});
   host::daemon::HostDaemon daemon(daemon_settings(settings, log_dir, source->interface_name()));
-  std::optional<JsonLinesSink> json_lines;
+  std::optional<host::status::JsonLinesSink> json_lines;
   if (!settings.status.empty()) daemon.add_sink(&json_lines.emplace(settings.status));
-  std::optional<LiveViewSink> view;
+  std::optional<host::status::LiveViewSink> view;
   if (isatty(STDERR_FILENO) != 0 && !settings.quiet) daemon.add_sink(&view.emplace());
   std::unique_ptr<MetricsSink> metrics;
   if (settings.metrics_port > 0) {
     metrics = std::make_unique<MetricsSink>(settings.metrics_bind, settings.metrics_port);
     daemon.add_sink(metrics.get());
   }
-  AlarmLogSink alarm_log;
+  host::status::AlarmLogSink alarm_log;
   daemon.add_sink(&alarm_log);
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);

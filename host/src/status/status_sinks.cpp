@@ -1,4 +1,4 @@
-#include "host_sinks.hpp"
+#include "vimu/host/status/status_sinks.hpp"
 
 #include <cmath>
 
@@ -7,13 +7,13 @@
 
 #include "vimu/host/daemon/status_text.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::status {
 namespace {
 
-using host::daemon::NodeStatus;
+using daemon::NodeStatus;
 using nlohmann::json;
 
-json term_json(const host::daemon::TermStatus& t) {
+json term_json(const daemon::TermStatus& t) {
   // Unidentified terms have no estimate (null), never a number standing in for one.
   auto number = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   return {{"estimate", t.identified ? number(t.estimate) : json(nullptr)},
@@ -26,8 +26,8 @@ json term_json(const host::daemon::TermStatus& t) {
 json noise_json(const NodeStatus& n) {
   json noise = json::object();
   if (!n.noise_fitted) return noise;
-  for (std::size_t c = 0; c < host::daemon::kChannels; ++c) {
-    noise[host::daemon::kChannelNames[c]] = {
+  for (std::size_t c = 0; c < daemon::kChannels; ++c) {
+    noise[daemon::kChannelNames[c]] = {
         {"N", term_json(n.noise[c].white)}, {"K", term_json(n.noise[c].random_walk)}, {"B", term_json(n.noise[c].bias_instability)}};
   }
   return noise;
@@ -55,12 +55,12 @@ json counts_json(const NodeStatus& n) {
 
 }  // namespace
 
-std::string node_status_json(const host::daemon::HostStatus& status, const NodeStatus& n) {
+std::string node_status_json(const daemon::HostStatus& status, const NodeStatus& n) {
   json j = {{"time_ns", status.time_ns}, {"node", n.node}};
   j.update(counts_json(n));
   auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  j.update(json{{"rate_hz", host::daemon::sample_rate_hz(n)},
-                {"arrival_rate_hz", host::daemon::arrival_rate_hz(n)},
+  j.update(json{{"rate_hz", daemon::sample_rate_hz(n)},
+                {"arrival_rate_hz", daemon::arrival_rate_hz(n)},
                 {"epoch", n.epoch},
                 {"stream_state", n.stream_state},
                 {"samples_held", n.samples_held},
@@ -97,7 +97,7 @@ std::string node_status_json(const host::daemon::HostStatus& status, const NodeS
   return j.dump();
 }
 
-std::string alarm_event_json(const host::daemon::AlarmEvent& e) {
+std::string alarm_event_json(const daemon::AlarmEvent& e) {
   return json{{"time_ns", e.time_ns}, {"node", e.node},   {"event", e.raised ? "alarm" : "alarm_cleared"},
               {"alarm", e.rule},      {"value", e.value}, {"threshold", e.threshold}}
       .dump();
@@ -107,11 +107,11 @@ JsonLinesSink::JsonLinesSink(const std::string& path) {
   if (path == "-") {
     stdout_ = stdout;
   } else {
-    file_ = std::make_unique<host::logging::DurableLog>(path, 0);
+    file_ = std::make_unique<logging::DurableLog>(path, 0);
   }
 }
 
-void JsonLinesSink::publish(const host::daemon::HostStatus& status) {
+void JsonLinesSink::publish(const daemon::HostStatus& status) {
   std::string text;
   for (const NodeStatus& n : status.nodes) text += node_status_json(status, n) + "\n";
   for (const auto& e : status.events) text += alarm_event_json(e) + "\n";
@@ -129,8 +129,8 @@ void JsonLinesSink::close() {
   if (file_) file_->close();
 }
 
-void LiveViewSink::publish(const host::daemon::HostStatus& status) {
-  const std::vector<std::string> lines = host::daemon::live_view_lines(status);
+void LiveViewSink::publish(const daemon::HostStatus& status) {
+  const std::vector<std::string> lines = daemon::live_view_lines(status);
   std::string out;
   if (lines_shown_ > 0) out += fmt::format("\x1b[{}A", lines_shown_);
   for (const std::string& line : lines) out += "\x1b[2K" + line + "\n";
@@ -141,13 +141,11 @@ void LiveViewSink::publish(const host::daemon::HostStatus& status) {
   fmt::print(stderr, "{}", out);
 }
 
-void MetricsSink::publish(const host::daemon::HostStatus& status) { server_.publish(host::daemon::prometheus_text(status)); }
-
-void AlarmLogSink::publish(const host::daemon::HostStatus& status) {
+void AlarmLogSink::publish(const daemon::HostStatus& status) {
   for (const auto& e : status.events) {
     fmt::print(stderr, "vimu host: node {}: {} {} (value {:.6g}, threshold {:.6g})\n", e.node, e.raised ? "ALARM" : "alarm cleared", e.rule,
                e.value, e.threshold);
   }
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::status
