@@ -168,15 +168,67 @@ FrameVerdict Assembler::push_time(const CanFrame& frame) {
       rate.seen = accel.seen = false;
       return FrameVerdict::Stale;
     }
-    return own_pair_waiting ? FrameVerdict::Corrupted : FrameVerdict::Unverified;
+    if (own_pair_waiting) return FrameVerdict::Corrupted;
+    remember(last, 0, frame);
+    hold_time(frame);
+    return FrameVerdict::Accepted;
   }
   ++frames_in_;
   remember(last, 0, frame);
   fill(*group, frame, FrameKind::Time);
   age_groups(group);
+  age_held();
   close_opened_before(group->opened);
   emit_sample(*group);
   return FrameVerdict::Accepted;
+}
+
+void Assembler::hold_time(const CanFrame& frame) {
+  HeldTime* slot = nullptr;
+  for (auto& held : held_) {
+    if (!held.held) {
+      slot = &held;
+      break;
+    }
+    if (slot == nullptr || held.arrived < slot->arrived) slot = &held;
+  }
+  if (slot->held) release(*slot);  // every slot waits: the oldest gives up
+  age_held();
+  *slot = {true, 0, frames_in_++, frame};
+}
+
+// A group that just became a RATE + ACCEL pair, checked against the held TIME frames (oldest
+// first): the one whose sample check it passes completes the sample.
+void Assembler::complete_with_held(Group& group) {
+  HeldTime* match = nullptr;
+  for (auto& held : held_) {
+    if (held.held && (match == nullptr || held.arrived < match->arrived) &&
+        sample_crc(group.rate_bytes.data(), group.accel_bytes.data(), held.frame) == read_sample_crc(held.frame)) {
+      match = &held;
+    }
+  }
+  if (match == nullptr) return;
+  match->held = false;
+  fill(group, match->frame, FrameKind::Time);
+  close_opened_before(group.opened);
+  emit_sample(group);
+}
+
+void Assembler::age_held() {
+  for (auto& held : held_) {
+    if (held.held && ++held.idle >= kCloseAfterFrames) release(held);
+  }
+}
+
+void Assembler::release(HeldTime& held) {
+  held.held = false;
+  StreamEvent event;
+  event.kind = StreamEventKind::Rejected;
+  event.format = FrameFormat::Classic;
+  event.frames = 1;
+  event.present = kind_bit(FrameKind::Time);
+  event.verdict = FrameVerdict::Unverified;
+  emit(event);
 }
 
 FrameVerdict Assembler::push(const CanFrame& frame) {
@@ -221,9 +273,21 @@ FrameVerdict Assembler::push(const CanFrame& frame) {
   if (group == nullptr) group = &open_group(check.counter);
   fill(*group, frame, check.kind);
   age_groups(group);
+  if (group->present == (kind_bit(FrameKind::Rate) | kind_bit(FrameKind::Accel))) complete_with_held(*group);
+  age_held();
   return FrameVerdict::Accepted;
 }
 
-void Assembler::finish() { close_opened_before(UINT64_MAX); }
+void Assembler::finish() {
+  for (;;) {
+    HeldTime* oldest = nullptr;
+    for (auto& held : held_) {
+      if (held.held && (oldest == nullptr || held.arrived < oldest->arrived)) oldest = &held;
+    }
+    if (oldest == nullptr) break;
+    release(*oldest);
+  }
+  close_opened_before(UINT64_MAX);
+}
 
 }  // namespace vimu::protocol::classic

@@ -196,6 +196,16 @@ TEST(BitFlips, EveryClassicPayloadBitFlipIsRejected) {
   EXPECT_EQ(flips, all_classic_frames().size() * 64);
 }
 
+// A TIME frame's final verdict: push's, or (a TIME waiting for its RATE and ACCEL) the
+// Rejected event's once the stream ends.
+FrameVerdict final_time_verdict(protocol::classic::Assembler& assembler, FrameVerdict pushed) {
+  assembler.finish();
+  for (protocol::StreamEvent event; assembler.pop(event);) {
+    if (event.kind == protocol::StreamEventKind::Rejected) return event.verdict;
+  }
+  return pushed;
+}
+
 TEST(BitFlips, EveryClassicIdBitFlipIsRejectedAndMisroutesNamed) {
   for (const auto& g : all_classic_frames()) {
     for (std::size_t bit = 0; bit < 11; ++bit) {
@@ -208,9 +218,9 @@ TEST(BitFlips, EveryClassicIdBitFlipIsRejectedAndMisroutesNamed) {
         continue;
       }
       if (seen.kind == FrameKind::Time) {
-        // Taken for a TIME frame: it has no sample of that node to complete.
+        // Taken for a TIME frame: it waits for a RATE and ACCEL that never come.
         protocol::classic::Assembler assembler(seen.node, g.bus_base);
-        EXPECT_EQ(assembler.push(frame), FrameVerdict::Unverified) << g.label << " id bit " << bit;
+        EXPECT_EQ(final_time_verdict(assembler, assembler.push(frame)), FrameVerdict::Unverified) << g.label << " id bit " << bit;
         continue;
       }
       ASSERT_NE(check.verdict, FrameVerdict::Accepted) << g.label << " id bit " << bit;
@@ -231,16 +241,32 @@ std::array<CanFrame, 3> golden_sample_frames(const test::GoldenSample& g) {
           test::make_frame(base + 2U, g.time, FrameFormat::Classic)};
 }
 
-// Pushes the three frames; returns TIME's verdict and whether a sample came out.
-std::pair<FrameVerdict, bool> assemble(const test::GoldenSample& g, const std::array<CanFrame, 3>& frames) {
+// Pushes the three frames in `order`; returns TIME's final verdict (from push, or from the
+// Rejected event of a TIME that waited in vain) and whether a sample came out.
+std::pair<FrameVerdict, bool> assemble(const test::GoldenSample& g, const std::array<CanFrame, 3>& frames,
+                                       const std::array<std::size_t, 3>& order = {0, 1, 2}) {
   protocol::classic::Assembler assembler(g.node, g.bus_base);
-  assembler.push(frames[0]);
-  assembler.push(frames[1]);
-  const FrameVerdict time = assembler.push(frames[2]);
+  FrameVerdict time = FrameVerdict::Accepted;
+  for (const std::size_t i : order) {
+    const FrameVerdict verdict = assembler.push(frames[i]);
+    if (i == 2) time = verdict;
+  }
   assembler.finish();
   bool sample = false;
-  for (protocol::StreamEvent event; assembler.pop(event);) sample = sample || event.kind == protocol::StreamEventKind::Sample;
+  for (protocol::StreamEvent event; assembler.pop(event);) {
+    sample = sample || event.kind == protocol::StreamEventKind::Sample;
+    if (event.kind == protocol::StreamEventKind::Rejected) time = event.verdict;
+  }
   return {time, sample};
+}
+
+TEST(Reorder, ASampleWhoseTimeArrivesBeforeItsRateOrAccelIsWhole) {
+  for (const auto& g : golden().samples) {
+    for (const auto& order : {std::array<std::size_t, 3>{1, 2, 0}, {0, 2, 1}, {2, 0, 1}, {2, 1, 0}, {1, 0, 2}}) {
+      EXPECT_EQ(assemble(g, golden_sample_frames(g), order), std::make_pair(FrameVerdict::Accepted, true))
+          << g.name << " order " << order[0] << order[1] << order[2];
+    }
+  }
 }
 
 TEST(BitFlips, EveryTimeBitFlipFailsTheSampleCheck) {

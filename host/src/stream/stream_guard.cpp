@@ -175,6 +175,10 @@ void StreamGuard::reject_frame(FrameVerdict verdict) {
 }
 
 void StreamGuard::push(const StreamEvent& event, std::int64_t receive_time_ns) {
+  if (event.kind == StreamEventKind::Rejected) {  // as if rejected on arrival
+    reject_frame(event.verdict);
+    return;
+  }
   if (frames_since_crc_failure_ != UINT64_MAX) frames_since_crc_failure_ += event.frames;
   switch (event.kind) {
     case StreamEventKind::Info:
@@ -185,6 +189,8 @@ void StreamGuard::push(const StreamEvent& event, std::int64_t receive_time_ns) {
       break;
     case StreamEventKind::Sample:
       on_sample(event, receive_time_ns);
+      break;
+    case StreamEventKind::Rejected:
       break;
   }
 }

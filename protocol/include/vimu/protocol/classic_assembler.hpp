@@ -4,7 +4,11 @@
 // sample check matches an open group's RATE and ACCEL completes it: the sample is emitted the
 // moment it is complete. A TIME that matches no group is Corrupted when its own RATE and ACCEL
 // (the newest open group) were there to check it against, Stale when it matches the last stale RATE and ACCEL (a
-// frozen counter), and Unverified otherwise (its RATE or ACCEL is missing). The assembler does
+// frozen counter); otherwise (its RATE or ACCEL is missing) it waits: a sender's frames can reach
+// a receiver out of order (a virtual CAN interface on a multi-core machine delivers each frame
+// from the core that sent it), and the RATE or ACCEL that arrives within kCloseAfterFrames of
+// the node's data frames and pairs with it under its sample check completes the sample. A TIME
+// that waits in vain leaves as a Rejected event, Unverified. The assembler does
 // not judge the sequence (host/stream does); it only groups what arrives together:
 // - a group is open until it completes, or until kCloseAfterFrames of the node's data frames
 //   went by without one joining it: then it is emitted as a fragment (a frame of a sample
@@ -29,16 +33,18 @@ class Assembler {
  public:
   static constexpr std::size_t kOpenGroups = 4;
   static constexpr std::uint8_t kCloseAfterFrames = 4;
-  // One push can close every open group, split one and complete one, besides an INFO event.
-  static constexpr std::size_t kEventQueue = kOpenGroups + 4;
+  static constexpr std::size_t kHeldTimes = 2;  // TIME frames waiting for their RATE or ACCEL
+  // One push can close every open group, split one and complete one, release every held
+  // TIME, besides an INFO event.
+  static constexpr std::size_t kEventQueue = kOpenGroups + kHeldTimes + 4;
 
   explicit Assembler(std::uint8_t node, std::uint16_t bus_base = kDefaultBusBaseId);
 
   // The frame-level verdict: anything but Accepted is final; Accepted frames were taken in
-  // and get their final verdict from the stream guard.
+  // and get their final verdict from the stream guard (a held TIME: from a Rejected event).
   FrameVerdict push(const CanFrame& frame);
   bool pop(StreamEvent& out) { return events_.pop(out); }
-  void finish();  // end of stream: emit the open groups as fragments
+  void finish();  // end of stream: release the held TIME frames, emit the open groups as fragments
   std::uint64_t event_overflow() const { return event_overflow_; }
   std::uint8_t node() const { return node_; }
 
@@ -54,6 +60,12 @@ class Assembler {
     std::uint32_t time_us = 0;
     std::int16_t temperature_q4 = 0;
     std::uint8_t status = 0;
+  };
+  struct HeldTime {
+    bool held = false;
+    std::uint8_t idle = 0;  // node data frames since it arrived
+    std::uint64_t arrived = 0;
+    CanFrame frame{};
   };
   struct LastFrame {
     bool seen = false;
@@ -74,12 +86,17 @@ class Assembler {
   void emit_fragment(Group& group);
   void emit_sample(Group& group);
   void emit(const StreamEvent& event);
+  void hold_time(const CanFrame& frame);
+  void complete_with_held(Group& group);
+  void age_held();
+  void release(HeldTime& held);
 
   std::uint8_t node_;
   std::uint16_t bus_base_;
   std::array<Group, kOpenGroups> groups_{};
   std::array<LastFrame, kClassicKindCount> last_{};
   std::array<LastFrame, 2> stale_{};  // the last stale RATE and ACCEL (seen: not yet matched)
+  std::array<HeldTime, kHeldTimes> held_{};
   std::uint64_t frames_in_ = 0;
   std::uint64_t event_overflow_ = 0;
   FixedQueue<StreamEvent, kEventQueue> events_{};
