@@ -225,7 +225,7 @@ void Assembler::release(HeldTime& held) {
   StreamEvent event;
   event.kind = StreamEventKind::Rejected;
   event.format = FrameFormat::Classic;
-  event.frames = 1;
+  event.frames = 0;  // as a frame rejected on arrival: none taken into the stream
   event.present = kind_bit(FrameKind::Time);
   event.verdict = FrameVerdict::Unverified;
   emit(event);

@@ -76,6 +76,17 @@ def kernel_drops(interface):
     return total
 
 
+def shortfalls(node_summary):
+    """A node's samples lost or incomplete and frames rejected, by name (non-zero ones), per encoding."""
+    found = {}
+    for encoding in ("classic", "fd"):
+        part = node_summary.get(encoding, {})
+        counts = {k: part.get(k, 0) for k in ("samples_lost", "samples_incomplete")}
+        counts.update({k: v for k, v in part.get("frames", {}).items() if k != "accepted"})
+        found.update({f"{encoding} {k}": v for k, v in counts.items() if v})
+    return found
+
+
 def digest_frames(frames):
     sha = hashlib.sha256()
     for can_id, data in frames:
@@ -283,9 +294,8 @@ def main():
     sh(f"{vimu} decode -q --summary-json {summary} {SCRATCH}/four.log")
     nodes = json.load(open(summary))["nodes"] if os.path.exists(summary) else {}
     decoded = {n: sum(nodes.get(str(n), {}).get(e, {}).get("samples_complete", 0) for e in ("classic", "fd")) for n in range(4)}
-    # Samples the receiver saw missing (a gap in the counter); a loss at the very end shows in none.
-    gaps = {n: sum(nodes.get(str(n), {}).get(e, {}).get(k, 0) for e in ("classic", "fd")
-                   for k in ("samples_lost", "samples_incomplete")) for n in range(4)}
+    # What the receiver saw missing or rejected; a loss at the very end shows in none.
+    gaps = {n: shortfalls(nodes.get(str(n), {})) for n in range(4)}
     logged = {n: len([line for line in open(f"{SCRATCH}/four/imu{n}.csv") if not line.startswith("#")])
               if os.path.exists(f"{SCRATCH}/four/imu{n}.csv") else 0 for n in range(4)}
     finals = {}

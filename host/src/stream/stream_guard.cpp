@@ -46,15 +46,9 @@ std::int64_t classic_delta_ns(std::uint64_t from_wire_ns, std::uint64_t to_wire_
 }  // namespace
 
 const char* guard_state_name(GuardState state) {
-  switch (state) {
-    case GuardState::Searching:
-      return "searching";
-    case GuardState::Locked:
-      return "locked";
-    case GuardState::Confirming:
-      return "confirming";
-  }
-  return "?";
+  constexpr const char* kNames[] = {"searching", "locked", "confirming"};  // in GuardState's order
+  const auto index = static_cast<std::size_t>(state);
+  return index < std::size(kNames) ? kNames[index] : "?";
 }
 
 const char* implausible_reason_name(ImplausibleReason reason) {
@@ -175,10 +169,6 @@ void StreamGuard::reject_frame(FrameVerdict verdict) {
 }
 
 void StreamGuard::push(const StreamEvent& event, std::int64_t receive_time_ns) {
-  if (event.kind == StreamEventKind::Rejected) {  // as if rejected on arrival
-    reject_frame(event.verdict);
-    return;
-  }
   if (frames_since_crc_failure_ != UINT64_MAX) frames_since_crc_failure_ += event.frames;
   switch (event.kind) {
     case StreamEventKind::Info:
@@ -190,7 +180,8 @@ void StreamGuard::push(const StreamEvent& event, std::int64_t receive_time_ns) {
     case StreamEventKind::Sample:
       on_sample(event, receive_time_ns);
       break;
-    case StreamEventKind::Rejected:
+    case StreamEventKind::Rejected:  // a verdict that came after the frame was taken in
+      reject_frame(event.verdict);
       break;
   }
 }
