@@ -89,7 +89,7 @@ find_package(fmt REQUIRED)
 add_library(vimu_host_io STATIC src/io/dbc_text.cpp src/io/initial_state.cpp src/io/input_file.cpp src/io/output_folder.cpp src/io/path_guard.cpp src/io/record_reader.cpp
   src/io/session_folder.cpp src/io/timed_rows.cpp)
 add_library(vimu::host_io ALIAS vimu_host_io)
-target_link_libraries(vimu_host_io PUBLIC vimu_host PRIVATE ZLIB::ZLIB fmt::fmt $<BUILD_INTERFACE:vimu_warnings>)
+target_link_libraries(vimu_host_io PUBLIC vimu_host fmt::fmt PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:vimu_warnings>)
 set_target_properties(vimu_host_io PROPERTIES EXPORT_NAME host_io POSITION_INDEPENDENT_CODE ON)
 
 # vimu_host_analysis: what vimu reports about a record's noise (the Allan pipeline, the fit per

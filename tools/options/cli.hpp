@@ -13,7 +13,16 @@
 #include <string>
 #include <vector>
 
-#include "number_parse.hpp"
+#include "vimu/host/io/number_parse.hpp"
+
+namespace vimu::tools {
+using host::io::kMaxDuration_s;
+using host::io::kMaxGravity_m_s2;
+using host::io::kMaxSamples;
+using host::io::number_problem;
+using host::io::NumberRange;
+using host::io::parse_number;
+}  // namespace vimu::tools
 
 namespace CLI {
 class App;

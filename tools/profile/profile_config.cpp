@@ -6,7 +6,7 @@
 #include <fmt/core.h>
 
 #include "fixed_point_convert.hpp"
-#include "options/number_parse.hpp"
+#include "vimu/host/io/number_parse.hpp"
 #include "vimu/drivers/text_file.hpp"
 
 namespace vimu::tools {

@@ -6,7 +6,7 @@
 #include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
 
-#include "../options/number_parse.hpp"
+#include "vimu/host/io/number_parse.hpp"
 #include "euroc_dataset.hpp"
 
 namespace vimu::tools {

@@ -10,7 +10,8 @@
 
 namespace vimu::host::logging {
 
-DurableLog::DurableLog(const std::string& path, std::int64_t sync_interval_ns) : path_(path), interval_ns_(sync_interval_ns) {
+DurableLog::DurableLog(const std::string& path, std::int64_t sync_interval_ns, bool fsync_each_sync)
+    : path_(path), interval_ns_(sync_interval_ns), fsync_(fsync_each_sync) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
   buffer_.reserve(1 << 20);
@@ -46,7 +47,7 @@ void DurableLog::sync(std::int64_t now_ns, bool force) {
   bytes_written_ += done;
   buffer_.clear();
   // /dev/full and pipes reject fsync with EINVAL/EROFS-like errors: only real failures count.
-  if (::fsync(fd_) != 0 && errno != EINVAL && errno != EROFS) {
+  if (fsync_ && ::fsync(fd_) != 0 && errno != EINVAL && errno != EROFS) {
     throw std::runtime_error("cannot sync " + path_ + ": " + std::strerror(errno));
   }
   ++syncs_;

@@ -12,8 +12,9 @@ namespace vimu::host::logging {
 
 class DurableLog {
  public:
-  // Creates (truncates) `path`; throws naming it.
-  DurableLog(const std::string& path, std::int64_t sync_interval_ns);
+  // Creates (truncates) `path`; throws naming it. Without `fsync_each_sync` a sync writes but
+  // leaves the data to the page cache (a file that needs whole records, not kill -9 safety).
+  DurableLog(const std::string& path, std::int64_t sync_interval_ns, bool fsync_each_sync = true);
   ~DurableLog();
   DurableLog(const DurableLog&) = delete;
   DurableLog& operator=(const DurableLog&) = delete;
@@ -24,6 +25,7 @@ class DurableLog {
   void close();  // final sync; throws on a write error
   const std::string& path() const { return path_; }
   std::uint64_t bytes_written() const { return bytes_written_; }
+  std::size_t bytes_buffered() const { return buffer_.size(); }
   std::uint64_t syncs() const { return syncs_; }
 
  private:
@@ -32,6 +34,7 @@ class DurableLog {
   std::string path_;
   int fd_ = -1;
   std::int64_t interval_ns_;
+  bool fsync_;
   std::int64_t last_sync_ns_ = 0;
   std::string buffer_;
   std::uint64_t bytes_written_ = 0, syncs_ = 0;

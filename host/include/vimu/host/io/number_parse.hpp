@@ -1,8 +1,8 @@
 #pragma once
 // Numbers from the command line or a settings file: finite, within a stated range, and for
 // integers exact (no sign wrap, no silent overflow). One parser for CLI and YAML, so a value
-// is accepted or refused the same way wherever it comes from. Without CLI11 (its headers cost
-// seconds per translation unit): cli.hpp binds these to options.
+// is accepted or refused the same way wherever it comes from. The command line (tools/options)
+// binds these to its options.
 #include <charconv>
 #include <cmath>
 #include <concepts>
@@ -16,7 +16,7 @@
 
 #include <fmt/format.h>
 
-namespace vimu::tools {
+namespace vimu::host::io {
 
 template <class T>
 struct NumberRange {
@@ -81,4 +81,4 @@ inline constexpr double kMaxDuration_s = 30.0 * 86400.0;
 inline constexpr std::uint64_t kMaxSamples = 30ULL * 86400ULL * 10000ULL;
 inline constexpr double kMaxGravity_m_s2 = 100.0;
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::io
