@@ -113,6 +113,17 @@ add_library(vimu::host_status ALIAS vimu_host_status)
 target_link_libraries(vimu_host_status PUBLIC vimu_host PRIVATE fmt::fmt nlohmann_json::nlohmann_json $<BUILD_INTERFACE:vimu_warnings>)
 set_target_properties(vimu_host_status PROPERTIES EXPORT_NAME host_status POSITION_INDEPENDENT_CODE ON)
 
+# vimu_host_dataset: what a synthesized VIO dataset is written as: the EuRoC folders (imu0,
+# ground truth, sensor.yaml), each camera's poses, features and rendered PNG images, the rig
+# from a built-in profile or a Kalibr camchain.
+find_package(PNG REQUIRED)  # Debian's libpng-dev: the rendered camera images
+add_library(vimu_host_dataset STATIC src/dataset/camera_output.cpp src/dataset/camera_rig.cpp src/dataset/euroc_dataset.cpp
+  src/dataset/png_file.cpp)
+add_library(vimu::host_dataset ALIAS vimu_host_dataset)
+target_link_libraries(vimu_host_dataset PUBLIC vimu_host_io vimu_host yaml-cpp PRIVATE fmt::fmt PNG::PNG ZLIB::ZLIB Threads::Threads
+  $<BUILD_INTERFACE:vimu_warnings>)
+set_target_properties(vimu_host_dataset PROPERTIES EXPORT_NAME host_dataset POSITION_INDEPENDENT_CODE ON)
+
 # vimu_host_profile: device profiles (a custom IMU's rate, ranges and error model, in SI units)
 # as YAML files, their Allan view, and the digital twin fitted from an analysed record. What a
 # VIO stack links to read a twin.yaml; the emulator's fixed-point form of a profile is tools'.

@@ -64,7 +64,7 @@ firmware::SensorErrors to_errors(const host::profile::ProfileSensor& sensor, con
 // One range of --full-scale, by the command line's number parser.
 std::uint32_t whole_range(const std::string& text, const std::string& whole, std::uint32_t most, const char* what) {
   std::uint32_t value = 0;
-  const std::string problem = number_problem(text, NumberRange<std::uint32_t>{1, most}, value);
+  const std::string problem = host::io::number_problem(text, host::io::NumberRange<std::uint32_t>{1, most}, value);
   if (!problem.empty()) throw std::runtime_error(fmt::format("--full-scale '{}': the {} range {}", whole, what, problem));
   return value;
 }

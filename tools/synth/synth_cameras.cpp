@@ -39,7 +39,7 @@ void start_cameras(CameraSession& session, const SynthSettings& settings, const 
                    const firmware::ImuEmulator& imu, const std::string& comment, host::logging::Ros2Bag* bag) {
   if (!(settings.camera_rate_hz > 0)) return;
   if (settings.features || settings.images) session.world = landmark_world(settings, motion);
-  CameraOutputOptions options;
+  host::dataset::CameraOutputOptions options;
   options.rate_hz = settings.camera_rate_hz;
   options.features = settings.features;
   options.pixel_noise_px = settings.pixel_noise_px;
@@ -68,7 +68,8 @@ void advance_cameras(CameraSession& session, const SynthMotion& motion, std::int
   });
 }
 
-void finish_cameras(CameraSession& session, const SynthSettings& settings, const CameraRig& rig, nlohmann::ordered_json& report) {
+void finish_cameras(CameraSession& session, const SynthSettings& settings, const host::dataset::CameraRig& rig,
+                    nlohmann::ordered_json& report) {
   if (!session.output) return;
   session.output->close();
   report["camera_frames"] = session.output->frames();

@@ -1,6 +1,6 @@
 #pragma once
 // The camera side of a synthesized dataset: the scene the cameras see (synth --scene), the
-// files (camera_output.hpp), the trigger at the IMU's samples and the bag's image topics.
+// files (host/dataset/camera_output.hpp), the trigger at the IMU's samples and the bag's image topics.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "camera_output.hpp"
+#include "vimu/host/dataset/camera_output.hpp"
 #include "synth_motion.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
 #include "vimu/host/logging/ros2_bag.hpp"
@@ -19,8 +19,8 @@ namespace vimu::tools {
 // Built in place (the output points at the world).
 struct CameraSession {
   std::optional<host::camera::LandmarkWorld> world;
-  std::optional<CameraOutput> output;
-  std::optional<CameraTrigger> trigger;
+  std::optional<host::dataset::CameraOutput> output;
+  std::optional<host::dataset::CameraTrigger> trigger;
   std::vector<std::uint16_t> bag_topics;
 };
 
@@ -30,6 +30,7 @@ void start_cameras(CameraSession& session, const SynthSettings& settings, const 
 // Every frame triggered up to IMU time time_ns.
 void advance_cameras(CameraSession& session, const SynthMotion& motion, std::int64_t time_ns);
 // Closes the files; the counts into the report.
-void finish_cameras(CameraSession& session, const SynthSettings& settings, const CameraRig& rig, nlohmann::ordered_json& report);
+void finish_cameras(CameraSession& session, const SynthSettings& settings, const host::dataset::CameraRig& rig,
+                    nlohmann::ordered_json& report);
 
 }  // namespace vimu::tools

@@ -27,7 +27,8 @@
 #include "profile/profile_choice.hpp"
 #include "vimu/host/io/output_folder.hpp"
 #include "../progress_bar.hpp"
-#include "euroc_dataset.hpp"
+#include "../euroc_format.hpp"
+#include "vimu/host/dataset/euroc_dataset.hpp"
 #include "imu_comparison.hpp"
 #include "synth_cameras.hpp"
 #include "synth_motion.hpp"
@@ -72,8 +73,8 @@ Eigen::Isometry3d parse_extrinsic(const std::string& text) {
 }
 
 // The largest value over the axes of each noise term, for the dataset's sensor.yaml.
-NoiseTruth noise_truth(const firmware::ImuConfig& config, const SynthSettings& settings) {
-  NoiseTruth noise;
+host::dataset::NoiseTruth noise_truth(const firmware::ImuConfig& config, const SynthSettings& settings) {
+  host::dataset::NoiseTruth noise;
   if (settings.noise_off) return noise;
   for (std::size_t axis = 0; axis < 3; ++axis) {
     const firmware::AxisErrors& g = config.gyro.axes[axis];
@@ -129,7 +130,8 @@ void write_dataset(const SynthSettings& settings, const SynthMotion& motion, fir
                    nlohmann::ordered_json& report) {
   const std::string comment =
       motion.comment + fmt::format(", profile {}, seed {}{}", run.profile_name, settings.seed, settings.noise_off ? ", noise off" : "");
-  EurocDatasetWriter writer(settings.output, run.rate_hz, noise_truth(run.config, settings), comment, run.world_gravity_m_s2);
+  host::dataset::EurocDatasetWriter writer(settings.output, run.rate_hz, noise_truth(run.config, settings), comment,
+                                           run.world_gravity_m_s2);
   host::vio::ImuNoise noise = profile_noise(run.config, settings.noise_off);
   noise.comment = comment;
   const std::span<const host::camera::CameraModel> rig =
@@ -238,7 +240,7 @@ int run_synth(const SynthSettings& settings) {
                                      {"--profile-file", settings.profile_file}},
                                     settings.force);
   }
-  const CameraRig rig = load_camera_rig(settings.camera, parse_extrinsic(settings.camera_extrinsic));
+  const host::dataset::CameraRig rig = host::dataset::load_camera_rig(settings.camera, parse_extrinsic(settings.camera_extrinsic));
   nlohmann::ordered_json report = nlohmann::ordered_json::object();
   SynthMotion motion = settings.course ? course_motion(settings, report) : trajectory_motion(settings, gravity, report);
   if (!settings.compare_imu.empty()) compare_with_real_imu(settings, motion, report);

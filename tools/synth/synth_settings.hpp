@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "../io/bag_output.hpp"
-#include "camera_rig.hpp"
+#include "vimu/host/dataset/camera_rig.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
 #include "vimu/firmware/profiles.hpp"
 
@@ -58,7 +58,7 @@ struct DatasetRun {
   std::uint32_t rate_hz;
   std::uint64_t count;
   double world_gravity_m_s2;
-  const CameraRig& rig;
+  const host::dataset::CameraRig& rig;
   std::string profile_name;
 };
 

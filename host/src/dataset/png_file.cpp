@@ -1,4 +1,4 @@
-#include "png_file.hpp"
+#include "vimu/host/dataset/png_file.hpp"
 
 #include <png.h>
 #include <zlib.h>
@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace vimu::tools {
+namespace vimu::host::dataset {
 namespace {
 
 struct PngError {
@@ -70,4 +70,4 @@ void write_gray_png(const std::string& path, std::span<const std::uint8_t> pixel
   }
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::dataset

@@ -9,10 +9,10 @@
 
 #include "vimu/host/camera/camera_model.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::dataset {
 
 struct CameraRig {
-  std::vector<host::camera::CameraModel> cameras;
+  std::vector<camera::CameraModel> cameras;
   bool intrinsics = false;  // false: camera poses only (no --camera)
   std::string source;       // the profile name or file
 };
@@ -20,4 +20,4 @@ struct CameraRig {
 // --camera NAME|FILE; without it, one pose-only camera at `pose_only_extrinsic` (T_BC).
 CameraRig load_camera_rig(const std::string& camera, const Eigen::Isometry3d& pose_only_extrinsic);
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::dataset

@@ -1,4 +1,4 @@
-#include "euroc_dataset.hpp"
+#include "vimu/host/dataset/euroc_dataset.hpp"
 
 #include <filesystem>
 #include <stdexcept>
@@ -6,7 +6,7 @@
 #include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
 
-namespace vimu::tools {
+namespace vimu::host::dataset {
 
 // By yaml-cpp, so that any comment text (a file name with quotes, colons, newlines) stays one
 // valid string.
@@ -68,12 +68,12 @@ EurocDatasetWriter::EurocDatasetWriter(const std::string& root, double imu_rate_
     if (error) throw std::runtime_error("cannot create " + (mav / folder).string() + ": " + error.message());
   }
   imu_.open((mav / "imu0" / "data.csv").string());
-  imu_.write(kEurocImuHeader);
+  imu_.write(trajectory::kEurocImuHeader);
   truth_.open((mav / "state_groundtruth_estimate0" / "data.csv").string());
-  truth_.write(kEurocStateHeader);
-  truth_.write(fmt::format("{}{:.9g}\n", host::trajectory::kGravityComment, world_gravity_m_s2));
+  truth_.write(trajectory::kEurocStateHeader);
+  truth_.write(fmt::format("{}{:.9g}\n", trajectory::kGravityComment, world_gravity_m_s2));
   const std::string described = noise.profile_file.empty() ? comment : comment + " (profile file " + noise.profile_file + ")";
-  write_whole_file((mav / "imu0" / "sensor.yaml").string(), imu_sensor_yaml(described, imu_rate_hz, noise));
+  io::write_whole_file((mav / "imu0" / "sensor.yaml").string(), imu_sensor_yaml(described, imu_rate_hz, noise));
   if (!noise.profile_file.empty()) {
     fs::copy_file(noise.profile_file, mav / "imu0" / "vimu_profile.yaml", fs::copy_options::overwrite_existing, error);
     if (error) throw std::runtime_error("cannot copy " + noise.profile_file + ": " + error.message());
@@ -81,14 +81,14 @@ EurocDatasetWriter::EurocDatasetWriter(const std::string& root, double imu_rate_
 }
 
 void EurocDatasetWriter::imu(std::int64_t time_ns, const Eigen::Vector3d& w, const Eigen::Vector3d& a) {
-  imu_.write(euroc_imu_line(time_ns, w, a));
+  imu_.write(trajectory::euroc_imu_line(time_ns, w, a));
 }
 
-void EurocDatasetWriter::ground_truth(const GroundTruthRow& row) { truth_.write(euroc_state_line(row)); }
+void EurocDatasetWriter::ground_truth(const trajectory::GroundTruthRow& row) { truth_.write(trajectory::euroc_state_line(row)); }
 
 void EurocDatasetWriter::close() {
   imu_.close();
   truth_.close();
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::dataset

@@ -12,9 +12,10 @@
 #include <fmt/format.h>
 #include <yaml-cpp/emitter.h>
 
-#include "../euroc_format.hpp"
+#include "vimu/host/io/line_file.hpp"
+#include "vimu/host/trajectory/euroc_format.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::dataset {
 
 struct NoiseTruth {  // the true continuous-time densities, per sensor (largest axis)
   double gyro_noise_density = 0, gyro_random_walk = 0, accel_noise_density = 0, accel_random_walk = 0;
@@ -38,11 +39,11 @@ class EurocDatasetWriter {
   EurocDatasetWriter(const std::string& root, double imu_rate_hz, const NoiseTruth& noise, const std::string& comment,
                      double world_gravity_m_s2);
   void imu(std::int64_t time_ns, const Eigen::Vector3d& gyro_rad_s, const Eigen::Vector3d& accel_m_s2);
-  void ground_truth(const GroundTruthRow& row);
+  void ground_truth(const trajectory::GroundTruthRow& row);
   void close();
 
  private:
-  CheckedFile imu_, truth_;
+  io::LineFile imu_, truth_;
 };
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::dataset

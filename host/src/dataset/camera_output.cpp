@@ -1,4 +1,4 @@
-#include "camera_output.hpp"
+#include "vimu/host/dataset/camera_output.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,10 +10,10 @@
 #include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
 
-#include "euroc_dataset.hpp"
-#include "png_file.hpp"
+#include "vimu/host/dataset/euroc_dataset.hpp"
+#include "vimu/host/dataset/png_file.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::dataset {
 namespace {
 
 namespace camera = host::camera;
@@ -48,7 +48,7 @@ std::string image_name(std::int64_t stamp_ns) { return fmt::format("{}.png", sta
 // simulator's all_points.txt and its keyframe/ folder.
 void write_world(const std::string& root, const camera::LandmarkWorld& world, bool course_layout) {
   std::error_code error;
-  CheckedFile landmarks((fs::path(root) / "landmarks.csv").string());
+  io::LineFile landmarks((fs::path(root) / "landmarks.csv").string());
   landmarks.write("#landmark_id,x [m],y [m],z [m],patch\n");
   std::string points;
   for (const camera::Landmark& l : world.landmarks) {
@@ -57,7 +57,7 @@ void write_world(const std::string& root, const camera::LandmarkWorld& world, bo
     points += fmt::format("{:.17g} {:.17g} {:.17g} 1\n", p.x(), p.y(), p.z());
   }
   landmarks.close();
-  CheckedFile patches((fs::path(root) / "patches.csv").string());
+  io::LineFile patches((fs::path(root) / "patches.csv").string());
   patches.write(fmt::format("#texture_cell_m {}\n", world.texture_cell_m));
   patches.write("#patch,origin x,y,z [m],edge_a x,y,z [m],edge_b x,y,z [m] (a rectangle, front along edge_a x edge_b)\n");
   for (std::size_t i = 0; i < world.patches.size(); ++i) {
@@ -67,7 +67,7 @@ void write_world(const std::string& root, const camera::LandmarkWorld& world, bo
   }
   patches.close();
   if (!course_layout) return;
-  write_whole_file((fs::path(root) / "all_points.txt").string(), points);
+  io::write_whole_file((fs::path(root) / "all_points.txt").string(), points);
   fs::create_directories(fs::path(root) / "keyframe", error);
   if (error) throw std::runtime_error("cannot create " + (fs::path(root) / "keyframe").string() + ": " + error.message());
 }
@@ -100,7 +100,7 @@ CameraOutput::CameraOutput(const std::string& root, const CameraRig& rig, const 
     if (error) throw std::runtime_error("cannot create " + folder.string() + ": " + error.message());
     poses_[i].open((folder / "data_tum.txt").string());
     poses_[i].write("# camera poses T_WC (TUM: t[s] tx ty tz qx qy qz qw), T_WC = T_WB T_BC, t = the camera's stamp\n");
-    write_whole_file((folder / "sensor.yaml").string(), camera_sensor_yaml(options_.comment, options_.rate_hz, m, rig_.intrinsics));
+    io::write_whole_file((folder / "sensor.yaml").string(), camera_sensor_yaml(options_.comment, options_.rate_hz, m, rig_.intrinsics));
     if (options_.features) {
       observation_files_[i].open((folder / "observations.csv").string());
       observation_files_[i].write("#timestamp [ns],landmark_id,u [px],v [px]\n");
@@ -187,7 +187,7 @@ void CameraOutput::write_features(std::size_t index, std::int64_t stamp_ns, cons
     const Eigen::Vector3d& p = world_->landmarks[o.landmark_id].position_m;
     points += fmt::format("{:.17g} {:.17g} {:.17g} 1 {:.17g} {:.17g}\n", p.x(), p.y(), p.z(), o.normalized.x(), o.normalized.y());
   }
-  write_whole_file((keyframe / fmt::format("all_points_{}.txt", frames_)).string(), points);
+  io::write_whole_file((keyframe / fmt::format("all_points_{}.txt", frames_)).string(), points);
   // Segments with both ends in front of the camera (the course simulator's rule for lines).
   std::string lines;
   for (const camera::Segment& s : world_->segments) {
@@ -196,7 +196,7 @@ void CameraOutput::write_features(std::size_t index, std::int64_t stamp_ns, cons
     if (!(a.z() > 0) || !(b.z() > 0)) continue;
     lines += fmt::format("{:.17g} {:.17g} {:.17g} {:.17g}\n", a.x() / a.z(), a.y() / a.z(), b.x() / b.z(), b.y() / b.z());
   }
-  write_whole_file((keyframe / fmt::format("all_lines_{}.txt", frames_)).string(), lines);
+  io::write_whole_file((keyframe / fmt::format("all_lines_{}.txt", frames_)).string(), lines);
 }
 
 CameraTrigger::CameraTrigger(const CameraRig& rig, std::int64_t start_ns, std::int64_t end_ns, double rate_hz, double imu_rate_hz,
@@ -221,12 +221,12 @@ std::int64_t CameraTrigger::next() const {
 }
 
 void CameraOutput::close() {
-  for (CheckedFile& f : poses_) f.close();
-  for (std::vector<CheckedFile>* files : {&observation_files_, &image_lists_}) {
-    for (CheckedFile& f : *files) {
+  for (io::LineFile& f : poses_) f.close();
+  for (std::vector<io::LineFile>* files : {&observation_files_, &image_lists_}) {
+    for (io::LineFile& f : *files) {
       if (f.is_open()) f.close();
     }
   }
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::dataset

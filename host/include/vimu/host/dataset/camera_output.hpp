@@ -20,13 +20,14 @@
 
 #include <Eigen/Geometry>
 
-#include "../euroc_format.hpp"
-#include "camera_rig.hpp"
+#include "vimu/host/io/line_file.hpp"
+#include "vimu/host/trajectory/euroc_format.hpp"
+#include "vimu/host/dataset/camera_rig.hpp"
 #include "vimu/host/camera/landmarks.hpp"
 #include "vimu/host/camera/observations.hpp"
 #include "vimu/host/camera/renderer.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::dataset {
 
 struct CameraOutputOptions {
   double rate_hz = 20;
@@ -34,9 +35,9 @@ struct CameraOutputOptions {
   double pixel_noise_px = 0;
   bool images = false;
   double exposure_s = 0;  // motion blur: the image averages the motion over this time
-  host::camera::RenderOptions render;
+  camera::RenderOptions render;
   std::uint64_t seed = 1;
-  host::camera::VisibilityRules rules;
+  camera::VisibilityRules rules;
   std::string comment;
   // Called with each rendered image, cameras in order (a ROS 2 bag records them).
   std::function<void(std::size_t camera, std::int64_t stamp_ns, std::span<const std::uint8_t> pixels)> on_image;
@@ -77,7 +78,7 @@ class CameraTrigger {
 
 class CameraOutput {
  public:
-  CameraOutput(const std::string& root, const CameraRig& rig, const host::camera::LandmarkWorld* world, const CameraOutputOptions& options);
+  CameraOutput(const std::string& root, const CameraRig& rig, const camera::LandmarkWorld* world, const CameraOutputOptions& options);
   using BodyPose = std::function<Eigen::Isometry3d(std::int64_t time_ns)>;  // T_WB at an IMU time
   // One trigger at IMU time trigger_ns (the middle of the exposure).
   void frame(std::int64_t trigger_ns, const BodyPose& body_pose);
@@ -85,7 +86,7 @@ class CameraOutput {
   std::uint64_t frames() const { return frames_; }
   std::uint64_t observations() const { return observations_; }
   std::uint64_t images() const { return images_; }
-  // Per camera, the images a front end cannot use (host::camera::nearly_blank).
+  // Per camera, the images a front end cannot use (camera::nearly_blank).
   const std::vector<std::uint64_t>& blank_images() const { return blank_images_; }
 
  private:
@@ -96,10 +97,10 @@ class CameraOutput {
                    const BodyPose& body_pose);
   std::string root_;
   const CameraRig& rig_;
-  const host::camera::LandmarkWorld* world_;
+  const camera::LandmarkWorld* world_;
   CameraOutputOptions options_;
-  std::vector<CheckedFile> poses_, observation_files_, image_lists_;
-  std::vector<std::unique_ptr<host::camera::ImageRenderer>> renderers_;
+  std::vector<io::LineFile> poses_, observation_files_, image_lists_;
+  std::vector<std::unique_ptr<camera::ImageRenderer>> renderers_;
   std::vector<std::vector<std::uint8_t>> images_of_;
   std::vector<std::mt19937_64> image_random_;
   std::mt19937_64 random_;
@@ -107,4 +108,4 @@ class CameraOutput {
   std::vector<std::uint64_t> blank_images_;
 };
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::dataset

@@ -1,4 +1,4 @@
-#include "camera_rig.hpp"
+#include "vimu/host/dataset/camera_rig.hpp"
 
 #include <filesystem>
 #include <stdexcept>
@@ -7,9 +7,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include "vimu/host/io/number_parse.hpp"
-#include "euroc_dataset.hpp"
+#include "vimu/host/dataset/euroc_dataset.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::dataset {
 namespace {
 
 namespace camera = host::camera;
@@ -21,7 +21,7 @@ std::vector<double> numbers(const YAML::Node& node, const std::string& where, st
   std::vector<double> values;
   for (const YAML::Node& item : node) {
     if (!item.IsScalar()) throw std::runtime_error(where + ": needs numbers, not lists");
-    values.push_back(parse_number<double>(where, item.Scalar(), {-1e9, 1e9}));
+    values.push_back(io::parse_number<double>(where, item.Scalar(), {-1e9, 1e9}));
   }
   return values;
 }
@@ -59,8 +59,8 @@ camera::CameraModel camera_from_yaml(const YAML::Node& node, const std::string& 
   if (!resolution || !resolution.IsSequence() || resolution.size() != 2) {
     throw std::runtime_error(where + ".resolution: needs [width, height]");
   }
-  m.width_px = parse_number<std::uint32_t>(where + ".resolution", resolution[0].Scalar(), {1U, 16384U});
-  m.height_px = parse_number<std::uint32_t>(where + ".resolution", resolution[1].Scalar(), {1U, 16384U});
+  m.width_px = io::parse_number<std::uint32_t>(where + ".resolution", resolution[0].Scalar(), {1U, 16384U});
+  m.height_px = io::parse_number<std::uint32_t>(where + ".resolution", resolution[1].Scalar(), {1U, 16384U});
   m.distortion = distortion_of(node["distortion_model"] ? node["distortion_model"].as<std::string>() : "none", where);
   if (m.distortion != camera::Distortion::None) {
     const std::vector<double> d = numbers(node["distortion_coeffs"], where + ".distortion_coeffs", 4);
@@ -75,7 +75,7 @@ camera::CameraModel camera_from_yaml(const YAML::Node& node, const std::string& 
   }
   m.body_to_camera = camera_from_body.inverse();
   if (node["timeshift_cam_imu"]) {
-    m.time_offset_s = parse_number<double>(where + ".timeshift_cam_imu", node["timeshift_cam_imu"].Scalar(), {-1.0, 1.0});
+    m.time_offset_s = io::parse_number<double>(where + ".timeshift_cam_imu", node["timeshift_cam_imu"].Scalar(), {-1.0, 1.0});
   }
   const std::string problem = camera::finish_model(m);
   if (!problem.empty()) throw std::runtime_error(where + ": " + problem);
@@ -120,4 +120,4 @@ CameraRig load_camera_rig(const std::string& name, const Eigen::Isometry3d& pose
   return read_camchain(name);
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::dataset
