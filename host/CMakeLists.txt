@@ -113,12 +113,22 @@ add_library(vimu::host_status ALIAS vimu_host_status)
 target_link_libraries(vimu_host_status PUBLIC vimu_host PRIVATE fmt::fmt nlohmann_json::nlohmann_json $<BUILD_INTERFACE:vimu_warnings>)
 set_target_properties(vimu_host_status PROPERTIES EXPORT_NAME host_status POSITION_INDEPENDENT_CODE ON)
 
+# vimu_host_bag: the ROS 2 bag a command writes (an MCAP file or a rosbag2 directory) and the
+# table of its chunk compressions (none; lz4: Debian's liblz4; zstd: Debian's libzstd).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+add_library(vimu_host_bag STATIC src/logging/bag_files.cpp src/logging/mcap_compression.cpp)
+add_library(vimu::host_bag ALIAS vimu_host_bag)
+target_link_libraries(vimu_host_bag PUBLIC vimu_host_io vimu_host PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 $<BUILD_INTERFACE:vimu_warnings>)
+set_target_properties(vimu_host_bag PROPERTIES EXPORT_NAME host_bag POSITION_INDEPENDENT_CODE ON)
+
 # vimu_host_dataset: what a synthesized VIO dataset is written as: the EuRoC folders (imu0,
 # ground truth, sensor.yaml), each camera's poses, features and rendered PNG images, the rig
 # from a built-in profile or a Kalibr camchain.
 find_package(PNG REQUIRED)  # Debian's libpng-dev: the rendered camera images
 add_library(vimu_host_dataset STATIC src/dataset/camera_output.cpp src/dataset/camera_rig.cpp src/dataset/euroc_dataset.cpp
-  src/dataset/png_file.cpp)
+  src/dataset/png_file.cpp src/dataset/test_pattern.cpp)
 add_library(vimu::host_dataset ALIAS vimu_host_dataset)
 target_link_libraries(vimu_host_dataset PUBLIC vimu_host_io vimu_host yaml-cpp PRIVATE fmt::fmt PNG::PNG ZLIB::ZLIB Threads::Threads
   $<BUILD_INTERFACE:vimu_warnings>)

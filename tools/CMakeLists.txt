@@ -3,12 +3,7 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # Debian's nlohmann-json3-dev: every JSON the tools write
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # Debian's libzstd-dev: MCAP chunks
-pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)    # Debian's liblz4-dev: MCAP chunks
-find_package(ZLIB REQUIRED)  # Debian's zlib1g-dev: gzip-compressed records read as they are
-find_package(PNG REQUIRED)   # Debian's libpng-dev: the rendered camera images
-find_package(Threads REQUIRED)  # synth renders the cameras of a rig in parallel
+find_package(Threads REQUIRED)  # allan and twin fits on every core (host/analysis/parallel_for.hpp)
 
 add_executable(vimu
   main.cpp
@@ -25,7 +20,6 @@ add_executable(vimu
   host/host_command.cpp
   integrate_command.cpp
   io/bag_output.cpp
-  io/mcap_compression.cpp
   profile/profile_config.cpp
   pattern_command.cpp
   plot_command.cpp
@@ -34,12 +28,11 @@ add_executable(vimu
   synth/synth_cameras.cpp
   synth/synth_command.cpp
   synth/synth_motion.cpp
-  vio/vio_folder.cpp
-  test_pattern.cpp)
+  vio/vio_folder.cpp)
 target_include_directories(vimu PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vimu PRIVATE VIMU_VERSION="${PROJECT_VERSION}"
   VIMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VIMU_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/vimu")
-target_link_libraries(vimu PRIVATE vimu_board_linux vimu_board_common vimu_firmware vimu_host_dataset vimu_host_profile vimu_host_status vimu_host_analysis vimu_host_io vimu_host vimu_drivers vimu_drivers_http vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp nlohmann_json::nlohmann_json PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB PNG::PNG Threads::Threads vimu_warnings)
+target_link_libraries(vimu PRIVATE vimu_board_linux vimu_board_common vimu_firmware vimu_host_bag vimu_host_dataset vimu_host_profile vimu_host_status vimu_host_analysis vimu_host_io vimu_host vimu_drivers vimu_drivers_http vimu_protocol CLI11::CLI11 fmt::fmt yaml-cpp nlohmann_json::nlohmann_json Threads::Threads vimu_warnings)
 install(TARGETS vimu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES allan_plot.py integration_plot.py trajectory_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vimu)
 # A unity build (the release preset) compiles these groups of files as one translation unit each
@@ -48,7 +41,7 @@ install(FILES allan_plot.py integration_plot.py trajectory_plot.py DESTINATION $
 # other file's function).
 set_target_properties(vimu PROPERTIES UNITY_BUILD_MODE GROUP)
 set(vimu_unity_groups
-  "integrate_command.cpp io/bag_output.cpp io/mcap_compression.cpp profile/profile_config.cpp pattern_command.cpp plot_command.cpp synth/imu_comparison.cpp synth/synth_bag.cpp synth/synth_cameras.cpp synth/synth_command.cpp synth/synth_motion.cpp test_pattern.cpp calibrate_command.cpp"
+  "integrate_command.cpp io/bag_output.cpp profile/profile_config.cpp pattern_command.cpp plot_command.cpp synth/imu_comparison.cpp synth/synth_bag.cpp synth/synth_cameras.cpp synth/synth_command.cpp synth/synth_motion.cpp calibrate_command.cpp"
   "main.cpp allan_command.cpp allan_report.cpp busload_command.cpp dbc_command.cpp decode_command.cpp demo_command.cpp emulate/emulate_command.cpp emulate/emulate_settings.cpp host/host_command.cpp vio/vio_folder.cpp")
 set(group_index 0)
 foreach(group IN LISTS vimu_unity_groups)

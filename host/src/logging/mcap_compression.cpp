@@ -1,4 +1,4 @@
-#include "mcap_compression.hpp"
+#include "vimu/host/logging/mcap_compression.hpp"
 
 #include <lz4frame.h>
 #include <zstd.h>
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace vimu::tools {
+namespace vimu::host::logging {
 namespace {
 
 std::vector<std::uint8_t> lz4_frame(std::span<const std::uint8_t> records) {
@@ -39,11 +39,11 @@ constexpr std::array<McapCompressionRow, 3> kRows = {{
 
 std::span<const McapCompressionRow> mcap_compressions() { return kRows; }
 
-host::logging::ChunkCompression mcap_compression(std::string_view option) {
+ChunkCompression mcap_compression(std::string_view option) {
   for (const McapCompressionRow& row : kRows) {
     if (row.option == option) return {std::string(row.mcap_name), row.compress};
   }
   throw std::invalid_argument("--mcap-compression must be none, lz4 or zstd, not '" + std::string(option) + "'");
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::logging

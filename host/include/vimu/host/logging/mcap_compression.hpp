@@ -9,7 +9,7 @@
 
 #include "vimu/host/logging/mcap_writer.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::logging {
 
 struct McapCompressionRow {
   std::string_view option;                                                       // the --mcap-compression value
@@ -18,6 +18,6 @@ struct McapCompressionRow {
 };
 std::span<const McapCompressionRow> mcap_compressions();
 // The row named `option`; throws std::invalid_argument naming the choices otherwise.
-host::logging::ChunkCompression mcap_compression(std::string_view option);
+ChunkCompression mcap_compression(std::string_view option);
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::logging
