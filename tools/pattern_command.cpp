@@ -18,7 +18,7 @@
 #include "commands.hpp"
 #include "node_options.hpp"
 #include "profile_option.hpp"
-#include "test_pattern.hpp"
+#include "vimu/host/dataset/test_pattern.hpp"
 #include "vimu/drivers/candump_log.hpp"
 #include "vimu/drivers/text_file.hpp"
 #include "vimu/protocol/classic.hpp"
@@ -63,7 +63,7 @@ int run_pattern(const PatternSettings& settings) {
   };
   const bool classic = settings.encoding == "classic";
   for (std::uint64_t index = 0; index < settings.count; ++index) {
-    const protocol::SampleRecord sample = test_pattern_sample(index, profile.output_rate_hz);
+    const protocol::SampleRecord sample = host::dataset::test_pattern_sample(index, profile.output_rate_hz);
     const auto time_ns = static_cast<std::int64_t>(sample.sensor_time_ns);
     // INFO at start and once a second, scheduled by sample count.
     if (index % profile.output_rate_hz == 0) {

@@ -80,21 +80,4 @@ ImuNoise profile_noise(const firmware::ImuConfig& config, bool noise_off) {
   return n;
 }
 
-void write_vio_files(const std::string& root, std::span<const host::camera::CameraModel> cameras, const ImuNoise& noise,
-                     double camera_rate_hz, double gravity_m_s2) {
-  namespace fs = std::filesystem;
-  write_whole_file((fs::path(root) / "imu.yaml").string(), host::vio::kalibr_imu_yaml(noise));
-  if (cameras.empty()) return;
-  write_whole_file((fs::path(root) / "camchain.yaml").string(), host::vio::kalibr_camchain_yaml(cameras));
-  write_whole_file((fs::path(root) / "basalt_calibration.json").string(), host::vio::basalt_calibration_json(cameras, noise));
-  const fs::path openvins = fs::path(root) / "openvins";
-  std::error_code error;
-  fs::create_directories(openvins, error);
-  if (error) throw std::runtime_error("cannot create " + openvins.string() + ": " + error.message());
-  write_whole_file((openvins / "estimator_config.yaml").string(),
-                   host::vio::openvins_estimator_config_yaml(cameras, camera_rate_hz, gravity_m_s2));
-  write_whole_file((openvins / "kalibr_imu_chain.yaml").string(), host::vio::openvins_imu_chain_yaml(noise));
-  write_whole_file((openvins / "kalibr_imucam_chain.yaml").string(), host::vio::openvins_imucam_chain_yaml(cameras));
-}
-
 }  // namespace vimu::tools

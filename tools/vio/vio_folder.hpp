@@ -17,10 +17,6 @@ namespace vimu::tools {
 // density (a VIO needs a positive one), with no random walk but a floor at a millionth of it.
 host::vio::ImuNoise profile_noise(const firmware::ImuConfig& config, bool noise_off);
 
-// Writes into `root`: imu.yaml always; with cameras camchain.yaml, basalt_calibration.json and
-// openvins/ (estimator_config.yaml, kalibr_imu_chain.yaml, kalibr_imucam_chain.yaml). Throws
-// naming the file on a write error.
-void write_vio_files(const std::string& root, std::span<const host::camera::CameraModel> cameras, const host::vio::ImuNoise& noise,
-                     double camera_rate_hz, double gravity_m_s2);
+using host::vio::write_vio_files;
 
 }  // namespace vimu::tools

@@ -1,9 +1,9 @@
-#include "test_pattern.hpp"
+#include "vimu/host/dataset/test_pattern.hpp"
 
 #include <cmath>
 #include <limits>
 
-namespace vimu::tools {
+namespace vimu::host::dataset {
 namespace {
 
 std::int32_t q31_of(double fraction) {
@@ -43,4 +43,4 @@ protocol::SampleRecord test_pattern_sample(std::uint64_t index, std::uint32_t ra
   return sample;
 }
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::dataset

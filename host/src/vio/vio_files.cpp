@@ -1,6 +1,7 @@
 #include "vimu/host/vio/vio_files.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <stdexcept>
 
@@ -9,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "vimu/host/camera/renderer.hpp"
+#include "vimu/host/io/line_file.hpp"
 
 namespace vimu::host::vio {
 namespace {
@@ -331,6 +333,23 @@ std::string basalt_calibration_json(std::span<const camera::CameraModel> cameras
                                         {"cam_time_offset_ns", std::llround(offset_s * 1e9)},
                                         {"vignette", nlohmann::ordered_json::array()}};
   return nlohmann::ordered_json{{"value0", calibration}}.dump(4) + "\n";
+}
+
+void write_vio_files(const std::string& root, std::span<const camera::CameraModel> cameras, const ImuNoise& noise, double camera_rate_hz,
+                     double gravity_m_s2) {
+  namespace fs = std::filesystem;
+  io::write_whole_file((fs::path(root) / "imu.yaml").string(), kalibr_imu_yaml(noise));
+  if (cameras.empty()) return;
+  io::write_whole_file((fs::path(root) / "camchain.yaml").string(), kalibr_camchain_yaml(cameras));
+  io::write_whole_file((fs::path(root) / "basalt_calibration.json").string(), basalt_calibration_json(cameras, noise));
+  const fs::path openvins = fs::path(root) / "openvins";
+  std::error_code error;
+  fs::create_directories(openvins, error);
+  if (error) throw std::runtime_error("cannot create " + openvins.string() + ": " + error.message());
+  io::write_whole_file((openvins / "estimator_config.yaml").string(),
+                       openvins_estimator_config_yaml(cameras, camera_rate_hz, gravity_m_s2));
+  io::write_whole_file((openvins / "kalibr_imu_chain.yaml").string(), openvins_imu_chain_yaml(noise));
+  io::write_whole_file((openvins / "kalibr_imucam_chain.yaml").string(), openvins_imucam_chain_yaml(cameras));
 }
 
 }  // namespace vimu::host::vio

@@ -5,8 +5,8 @@
 
 #include "vimu/protocol/sample.hpp"
 
-namespace vimu::tools {
+namespace vimu::host::dataset {
 
 protocol::SampleRecord test_pattern_sample(std::uint64_t index, std::uint32_t rate_hz);
 
-}  // namespace vimu::tools
+}  // namespace vimu::host::dataset

@@ -51,4 +51,10 @@ std::string openvins_estimator_config_yaml(std::span<const camera::CameraModel> 
 // intrinsics (radtan8's rpmax: the radius where the distortion folds), the noise per axis.
 std::string basalt_calibration_json(std::span<const camera::CameraModel> cameras, const ImuNoise& noise);
 
+// Writes into `root`: imu.yaml always; with cameras camchain.yaml, basalt_calibration.json and
+// openvins/ (estimator_config.yaml, kalibr_imu_chain.yaml, kalibr_imucam_chain.yaml). Throws
+// naming the file on a write error.
+void write_vio_files(const std::string& root, std::span<const camera::CameraModel> cameras, const ImuNoise& noise, double camera_rate_hz,
+                     double gravity_m_s2);
+
 }  // namespace vimu::host::vio
