@@ -10,7 +10,7 @@ set(VIMU_ALLOWED_vimu_host_analysis "vimu_host_io;vimu_host;fmt::fmt;nlohmann_js
 set(VIMU_ALLOWED_vimu_host_profile "vimu_host_analysis;vimu_host_io;vimu_host;fmt::fmt;yaml-cpp;Threads::Threads")
 set(VIMU_ALLOWED_vimu_host_status "vimu_host;fmt::fmt;nlohmann_json::nlohmann_json")
 set(VIMU_ALLOWED_vimu_host_dataset "vimu_host_io;vimu_host;yaml-cpp;fmt::fmt;PNG::PNG;ZLIB::ZLIB;Threads::Threads")
-set(VIMU_ALLOWED_vimu_host_bag "vimu_host_io;vimu_host;PkgConfig::ZSTD;PkgConfig::LZ4")
+set(VIMU_ALLOWED_vimu_host_bag "vimu_host_analysis;vimu_host_io;vimu_host;PkgConfig::ZSTD;PkgConfig::LZ4")
 set(VIMU_ALLOWED_vimu_board_common "vimu_firmware;vimu_protocol")
 set(VIMU_ALLOWED_vimu_board_linux "vimu_firmware;vimu_drivers;vimu_protocol;fmt::fmt;nlohmann_json::nlohmann_json")
 

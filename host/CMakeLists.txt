@@ -37,6 +37,7 @@ add_library(vimu_host STATIC
   src/motion/outlier_screen.cpp
   src/motion/reference_imu.cpp
   src/motion/still_detector.cpp
+  src/spline/gyro_comparison.cpp
   src/spline/pose_spline.cpp
   src/spline/spline_fit.cpp
   src/spline/still_start.cpp
@@ -70,7 +71,7 @@ set(vimu_host_unity_groups
   "src/allan/block_likelihood.cpp src/allan/block_means.cpp src/allan/chi_squared.cpp src/allan/model_fit.cpp src/allan/model_fit_problem.cpp src/allan/model_intervals.cpp src/allan/noise_fit.cpp src/allan/noise_terms.cpp src/allan/segmented_allan.cpp src/allan/streaming_allan.cpp"
   "src/camera/camera_model.cpp src/camera/landmarks.cpp src/camera/observations.cpp src/camera/renderer.cpp src/camera/texture.cpp src/clock/clock_aligner.cpp src/daemon/alarms.cpp src/daemon/fit_scheduler.cpp src/daemon/host_daemon.cpp"
   "src/daemon/latency_histogram.cpp src/daemon/node_pipeline.cpp src/daemon/noise_monitor.cpp src/daemon/status_text.cpp src/geometry/so3.cpp src/integration/strapdown.cpp src/logging/durable_log.cpp src/logging/mcap_writer.cpp"
-  "src/logging/ros2_bag.cpp src/logging/ros2_messages.cpp src/motion/difference_noise.cpp src/motion/noise_source.cpp src/motion/outlier_screen.cpp src/motion/reference_imu.cpp src/motion/still_detector.cpp src/spline/pose_spline.cpp src/spline/spline_fit.cpp src/spline/still_start.cpp"
+  "src/logging/ros2_bag.cpp src/logging/ros2_messages.cpp src/motion/difference_noise.cpp src/motion/noise_source.cpp src/motion/outlier_screen.cpp src/motion/reference_imu.cpp src/motion/still_detector.cpp src/spline/gyro_comparison.cpp src/spline/pose_spline.cpp src/spline/spline_fit.cpp src/spline/still_start.cpp"
   "src/stream/stream_guard.cpp src/text/decimal_text.cpp src/text/line_reader.cpp src/text/number_format.cpp src/trajectory/dataset_files.cpp src/trajectory/euroc_format.cpp src/bus_decoder.cpp src/receiver.cpp"
   "src/signal_checks.cpp src/units.cpp")
 set(group_index 0)
@@ -118,9 +119,9 @@ set_target_properties(vimu_host_status PROPERTIES EXPORT_NAME host_status POSITI
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
-add_library(vimu_host_bag STATIC src/logging/bag_files.cpp src/logging/mcap_compression.cpp)
+add_library(vimu_host_bag STATIC src/logging/bag_files.cpp src/logging/dataset_bag.cpp src/logging/mcap_compression.cpp)
 add_library(vimu::host_bag ALIAS vimu_host_bag)
-target_link_libraries(vimu_host_bag PUBLIC vimu_host_io vimu_host PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 $<BUILD_INTERFACE:vimu_warnings>)
+target_link_libraries(vimu_host_bag PUBLIC vimu_host_analysis vimu_host_io vimu_host PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 $<BUILD_INTERFACE:vimu_warnings>)
 set_target_properties(vimu_host_bag PROPERTIES EXPORT_NAME host_bag POSITION_INDEPENDENT_CODE ON)
 
 # vimu_host_dataset: what a synthesized VIO dataset is written as: the EuRoC folders (imu0,

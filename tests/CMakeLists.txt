@@ -109,6 +109,10 @@ if(VIMU_BUILD_TESTS)
   add_test(NAME guard.source_sizes_measure_bites
     COMMAND ${VIMU_GUARD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_sizes.py --self-test)
   set_tests_properties(guard.source_sizes guard.source_sizes_measure_bites PROPERTIES LABELS guard)
+  # The command-line program stays a thin shell: tools/ at most 15 % of the non-test C++ lines.
+  add_test(NAME guard.tools_share COMMAND ${VIMU_GUARD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_tools_share.py ${PROJECT_SOURCE_DIR})
+  add_test(NAME guard.tools_share_counts COMMAND ${VIMU_GUARD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_tools_share.py --self-test)
+  set_tests_properties(guard.tools_share guard.tools_share_counts PROPERTIES LABELS guard)
   # Every C++ file as clang-format 14 writes it under .clang-format (skipped with another version).
   add_test(NAME guard.clang_format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_format.sh ${PROJECT_SOURCE_DIR})
   add_test(NAME guard.clang_format_bites COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_format.sh --self-test)

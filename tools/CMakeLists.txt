@@ -24,7 +24,6 @@ add_executable(vimu
   pattern_command.cpp
   plot_command.cpp
   synth/imu_comparison.cpp
-  synth/synth_bag.cpp
   synth/synth_cameras.cpp
   synth/synth_command.cpp
   synth/synth_motion.cpp
@@ -41,7 +40,7 @@ install(FILES allan_plot.py integration_plot.py trajectory_plot.py DESTINATION $
 # other file's function).
 set_target_properties(vimu PROPERTIES UNITY_BUILD_MODE GROUP)
 set(vimu_unity_groups
-  "integrate_command.cpp io/bag_output.cpp profile/profile_config.cpp pattern_command.cpp plot_command.cpp synth/imu_comparison.cpp synth/synth_bag.cpp synth/synth_cameras.cpp synth/synth_command.cpp synth/synth_motion.cpp calibrate_command.cpp"
+  "integrate_command.cpp io/bag_output.cpp profile/profile_config.cpp pattern_command.cpp plot_command.cpp synth/imu_comparison.cpp synth/synth_cameras.cpp synth/synth_command.cpp synth/synth_motion.cpp calibrate_command.cpp"
   "main.cpp allan_command.cpp allan_report.cpp busload_command.cpp dbc_command.cpp decode_command.cpp demo_command.cpp emulate/emulate_command.cpp emulate/emulate_settings.cpp host/host_command.cpp vio/vio_folder.cpp")
 set(group_index 0)
 foreach(group IN LISTS vimu_unity_groups)

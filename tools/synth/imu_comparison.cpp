@@ -5,66 +5,15 @@
 
 #include <fmt/core.h>
 
+#include "vimu/host/spline/gyro_comparison.hpp"
+
 namespace vimu::tools {
 namespace {
 
 namespace spline = host::spline;
 namespace trajectory = host::trajectory;
-
-struct GyroComparison {
-  double knot_spacing_s = 0;
-  std::size_t samples = 0;
-  double duration_s = 0;
-  Eigen::Vector3d difference_rms = Eigen::Vector3d::Zero();  // rad/s
-  Eigen::Vector3d signal_rms = Eigen::Vector3d::Zero();      // the real gyro minus bias
-  // The difference after a centred 100 ms moving average: what remains below ~10 Hz, where
-  // the mocap sees the motion (a real airframe's vibration lies above it).
-  Eigen::Vector3d averaged_difference_rms = Eigen::Vector3d::Zero();
-  bool bias_subtracted = false;
-};
-
-// The spline's noise-free gyro against a real IMU (minus the ground-truth bias when the
-// trajectory carries it), at the real IMU's time stamps inside both.
-GyroComparison compare_gyro(const spline::PoseSpline& s, const trajectory::Trajectory& truth, const std::vector<trajectory::ImuRow>& real,
-                            double knot_spacing_s) {
-  GyroComparison c;
-  c.knot_spacing_s = knot_spacing_s;
-  c.bias_subtracted = !truth.extras.empty();
-  const std::int64_t first = std::max(s.start_ns(), truth.poses.front().time_ns);
-  const std::int64_t last = std::min(s.end_ns(), truth.poses.back().time_ns);
-  std::int64_t first_used = 0, last_used = 0;
-  std::vector<Eigen::Vector3d> differences;
-  for (const trajectory::ImuRow& row : real) {
-    if (row.time_ns < first || row.time_ns > last) continue;
-    const Eigen::Vector3d bias = trajectory::interpolate_extras(truth, row.time_ns).gyro_bias_rad_s;
-    const Eigen::Vector3d measured = row.gyro_rad_s - bias;
-    const Eigen::Vector3d synthesized = s.evaluate(row.time_ns).angular_velocity_rad_s;
-    c.difference_rms += (measured - synthesized).cwiseAbs2();
-    differences.push_back(measured - synthesized);
-    c.signal_rms += measured.cwiseAbs2();
-    if (c.samples == 0) first_used = row.time_ns;
-    last_used = row.time_ns;
-    ++c.samples;
-  }
-  if (c.samples == 0) throw std::runtime_error("--compare-imu: the IMU file has no sample inside the trajectory's time range");
-  c.difference_rms = (c.difference_rms / static_cast<double>(c.samples)).cwiseSqrt();
-  c.signal_rms = (c.signal_rms / static_cast<double>(c.samples)).cwiseSqrt();
-  c.duration_s = static_cast<double>(last_used - first_used) * 1e-9;
-  const double period_s = c.samples > 1 ? c.duration_s / static_cast<double>(c.samples - 1) : 1;
-  const auto half = static_cast<std::size_t>(std::llround(0.05 / period_s));
-  std::size_t averaged = 0;
-  Eigen::Vector3d window = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < differences.size(); ++i) {
-    window += differences[i];
-    if (i >= 2 * half + 1) window -= differences[i - 2 * half - 1];
-    if (i >= 2 * half) {
-      c.averaged_difference_rms += (window / static_cast<double>(2 * half + 1)).cwiseAbs2();
-      ++averaged;
-    }
-  }
-  if (averaged > 0) c.averaged_difference_rms = (c.averaged_difference_rms / static_cast<double>(averaged)).cwiseSqrt();
-  return c;
-}
+using spline::compare_gyro;
+using spline::GyroComparison;
 
 nlohmann::ordered_json vector_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -96,6 +45,9 @@ void compare_with_real_imu(const SynthSettings& settings, const SynthMotion& mot
   for (const std::string& note : notes) fmt::print(stderr, "vimu synth: {}\n", note);
   const trajectory::TimeGaps gaps = trajectory::find_time_gaps(real);
   if (gaps.count > 0) fmt::print(stderr, "vimu synth: {}: {} (the comparison skips no sample)\n", settings.compare_imu, gaps.describe());
+  if (!spline::overlaps(motion.fit->spline, *motion.truth, real)) {
+    throw std::runtime_error("--compare-imu: the IMU file has no sample inside the trajectory's time range");
+  }
   const GyroComparison main = compare_gyro(motion.fit->spline, *motion.truth, real, settings.knot_spacing_s);
   print_comparison(main);
   report["gyro_comparison"] = comparison_json(main);

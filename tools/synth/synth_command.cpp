@@ -32,7 +32,7 @@
 #include "imu_comparison.hpp"
 #include "synth_cameras.hpp"
 #include "synth_motion.hpp"
-#include "synth_bag.hpp"
+#include "vimu/host/logging/dataset_bag.hpp"
 #include "synth_settings.hpp"
 #include "../vio/vio_folder.hpp"
 #include "vimu/firmware/imu_emulator.hpp"
@@ -137,7 +137,7 @@ void write_dataset(const SynthSettings& settings, const SynthMotion& motion, fir
   const std::span<const host::camera::CameraModel> rig =
       run.rig.intrinsics ? std::span<const host::camera::CameraModel>(run.rig.cameras) : std::span<const host::camera::CameraModel>();
   write_vio_files(settings.output, rig, noise, settings.camera_rate_hz, run.world_gravity_m_s2);
-  SynthBag bag(settings.bag, noise, rig, motion.start_ns);
+  host::logging::DatasetBag bag(settings.bag, noise, rig, motion.start_ns);
   CameraSession cameras;
   start_cameras(cameras, settings, motion, run, imu, comment, bag.bag());
   ProgressBar progress("vimu synth");
@@ -161,7 +161,11 @@ void write_dataset(const SynthSettings& settings, const SynthMotion& motion, fir
   progress.finish();
   writer.close();
   finish_cameras(cameras, settings, run.rig, report);
-  bag.finish(report);
+  bag.finish();
+  if (bag.bag() != nullptr) {
+    report["mcap_messages"] = bag.bag()->messages();
+    report["mcap_compression"] = settings.bag.compression;
+  }
   print_dataset_summary(settings, run, imu, report);
   if (saturated > 0) fmt::print(stderr, "vimu synth: warning: {} samples saturated (the profile's range is too small)\n", saturated);
   report["samples"] = run.count;
