@@ -1,6 +1,8 @@
 // vimu::host_io alone (this program links only it): the record reader against the values
 // written into its input, the CAN log reader with the caller's parser, the file guards.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -10,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "vimu/host/io/line_file.hpp"
+#include "vimu/host/io/node_list.hpp"
 #include "vimu/host/io/path_guard.hpp"
 #include "vimu/host/io/record_reader.hpp"
 #include "vimu/host/io/session_folder.hpp"
@@ -124,6 +128,45 @@ TEST(HostIo, SessionFilesAreTheHostsOwnNamesOnly) {
   for (const char* name : {"imu.csv", "imu0", "imu0.", "imu0.CSV", "imu0.csv~", "frames.log.bak", "myimu0.csv", "status.jsonl", "imu0x.csv",
                            "truth.tum", ""}) {
     EXPECT_FALSE(io::is_session_file(name)) << name;
+  }
+}
+
+// A file-size limit (ulimit -f) stops a LineFile with the file's name, and the file ends at
+// its last whole line: a reader never meets a torn row.
+TEST(HostIo, ALineFileCutShortKeepsWholeLinesOnly) {
+  TempDir dir;
+  const std::string path = (dir.path / "rows.csv").string();
+  rlimit old{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+  const auto old_handler = ::signal(SIGXFSZ, SIG_IGN);  // EFBIG instead of the signal
+  rlimit limited = old;
+  limited.rlim_cur = 100000;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &limited), 0);
+  std::string error;
+  try {
+    io::LineFile file(path);
+    for (int row = 0; row < 100000; ++row) file.write("1403636579758555392,0.1234567,0.2345678,0.3456789\n");
+    file.close();
+  } catch (const std::runtime_error& e) {
+    error = e.what();
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old);
+  ::signal(SIGXFSZ, old_handler);
+  EXPECT_EQ(error.rfind("cannot write " + path + ": ", 0), 0U) << error;
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(text.empty());
+  EXPECT_LE(text.size(), 100000U);
+  EXPECT_EQ(text.back(), '\n');
+  EXPECT_EQ(text.size() % 50, 0U);  // whole rows of 50 bytes
+}
+
+TEST(HostIo, NodeListsAreDecimalNumbersAndRangesOnly) {
+  EXPECT_EQ(io::parse_node_list("0-15"), 0xFFFF);
+  EXPECT_EQ(io::parse_node_list("0,2,5-7"), 0b11100101);
+  EXPECT_EQ(io::parse_node_list("010"), 1U << 10);  // decimal, not octal
+  for (const char* bad : {"0x5", "3abc", "1.5", "5-3", "", "1,,2", "16"}) {
+    EXPECT_THROW(io::parse_node_list(bad), std::invalid_argument) << bad;
   }
 }
 
