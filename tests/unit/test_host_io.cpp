@@ -18,19 +18,15 @@
 #include "vimu/host/io/record_reader.hpp"
 #include "vimu/host/io/session_folder.hpp"
 
+#include "temp_dir.hpp"
+
 namespace {
 
 namespace io = vimu::host::io;
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("vimu-host-io-" + std::to_string(::getpid()));
-  TempDir() { fs::create_directories(path); }
-  ~TempDir() { fs::remove_all(path); }
-  std::string file(const std::string& name, const std::string& text) const {
-    std::ofstream((path / name).string()) << text;
-    return (path / name).string();
-  }
+struct TempDir : vimu::test::TempDir {
+  TempDir() : vimu::test::TempDir("vimu-host-io") {}
 };
 
 struct Read {

@@ -13,19 +13,15 @@
 #include "vimu/host/profile/profile_model.hpp"
 #include "vimu/protocol/error_terms.hpp"
 
+#include "temp_dir.hpp"
+
 namespace {
 
 namespace profile = vimu::host::profile;
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("vimu-host-profile-" + std::to_string(::getpid()));
-  TempDir() { fs::create_directories(path); }
-  ~TempDir() { fs::remove_all(path); }
-  std::string file(const std::string& name, const std::string& text) const {
-    std::ofstream((path / name).string()) << text;
-    return (path / name).string();
-  }
+struct TempDir : vimu::test::TempDir {
+  TempDir() : vimu::test::TempDir("vimu-host-profile") {}
 };
 
 const char* const kHandWritten = R"(vimu_profile: 1
