@@ -140,19 +140,18 @@ void Assembler::emit_sample(Group& group) {
 // `own_pair_waiting`: the newest open group is such a pair, so TIME (its sample's last frame)
 // had its own RATE and ACCEL to be checked against; an older pair is an earlier sample's.
 Assembler::Group* Assembler::bind_time(const CanFrame& frame, bool& own_pair_waiting) {
-  constexpr std::uint8_t kPair = kind_bit(FrameKind::Rate) | kind_bit(FrameKind::Accel);
   const std::uint16_t carried = read_sample_crc(frame);
   Group* bound = nullptr;
   const Group* newest = nullptr;
   for (auto& group : groups_) {
     if (!group.open) continue;
     if (newest == nullptr || group.opened > newest->opened) newest = &group;
-    if (group.present == kPair && (bound == nullptr || group.opened < bound->opened) &&
+    if (group.present == kPairMask && (bound == nullptr || group.opened < bound->opened) &&
         sample_crc(group.rate_bytes.data(), group.accel_bytes.data(), frame) == carried) {
       bound = &group;
     }
   }
-  own_pair_waiting = newest != nullptr && newest->present == kPair;
+  own_pair_waiting = newest != nullptr && newest->present == kPairMask;
   return bound;
 }
 
@@ -183,16 +182,20 @@ FrameVerdict Assembler::push_time(const CanFrame& frame) {
   return FrameVerdict::Accepted;
 }
 
-void Assembler::hold_time(const CanFrame& frame) {
-  HeldTime* slot = nullptr;
+Assembler::HeldTime* Assembler::oldest_held() {
+  HeldTime* oldest = nullptr;
   for (auto& held : held_) {
-    if (!held.held) {
-      slot = &held;
-      break;
-    }
-    if (slot == nullptr || held.arrived < slot->arrived) slot = &held;
+    if (held.held && (oldest == nullptr || held.arrived < oldest->arrived)) oldest = &held;
   }
-  if (slot->held) release(*slot);  // every slot waits: the oldest gives up
+  return oldest;
+}
+
+void Assembler::hold_time(const CanFrame& frame) {
+  HeldTime* slot = std::find_if(held_.begin(), held_.end(), [](const HeldTime& held) { return !held.held; });
+  if (slot == held_.end()) {  // every slot waits: the oldest gives up
+    slot = oldest_held();
+    release(*slot);
+  }
   age_held();
   *slot = {true, 0, frames_in_++, frame};
 }
@@ -273,20 +276,13 @@ FrameVerdict Assembler::push(const CanFrame& frame) {
   if (group == nullptr) group = &open_group(check.counter);
   fill(*group, frame, check.kind);
   age_groups(group);
-  if (group->present == (kind_bit(FrameKind::Rate) | kind_bit(FrameKind::Accel))) complete_with_held(*group);
+  if (group->present == kPairMask) complete_with_held(*group);
   age_held();
   return FrameVerdict::Accepted;
 }
 
 void Assembler::finish() {
-  for (;;) {
-    HeldTime* oldest = nullptr;
-    for (auto& held : held_) {
-      if (held.held && (oldest == nullptr || held.arrived < oldest->arrived)) oldest = &held;
-    }
-    if (oldest == nullptr) break;
-    release(*oldest);
-  }
+  for (HeldTime* held = oldest_held(); held != nullptr; held = oldest_held()) release(*held);
   close_opened_before(UINT64_MAX);
 }
 

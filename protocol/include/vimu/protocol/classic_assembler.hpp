@@ -72,7 +72,8 @@ class Assembler {
     std::uint8_t counter = 0;
     std::array<std::uint8_t, kFrameLength> bytes{};
   };
-  static constexpr std::uint8_t kCompleteMask = kind_bit(FrameKind::Rate) | kind_bit(FrameKind::Accel) | kind_bit(FrameKind::Time);
+  static constexpr std::uint8_t kPairMask = kind_bit(FrameKind::Rate) | kind_bit(FrameKind::Accel);  // waiting for its TIME
+  static constexpr std::uint8_t kCompleteMask = kPairMask | kind_bit(FrameKind::Time);
 
   static void remember(LastFrame& slot, std::uint8_t counter, const CanFrame& frame);
   FrameVerdict repeat_verdict(const CanFrame& frame, FrameKind kind, std::uint8_t counter) const;
@@ -86,6 +87,7 @@ class Assembler {
   void emit_fragment(Group& group);
   void emit_sample(Group& group);
   void emit(const StreamEvent& event);
+  HeldTime* oldest_held();
   void hold_time(const CanFrame& frame);
   void complete_with_held(Group& group);
   void age_held();
