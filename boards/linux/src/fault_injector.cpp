@@ -32,6 +32,10 @@ std::int32_t saturating_add(std::int32_t value, std::int64_t delta) {
   return static_cast<std::int32_t>(std::clamp<std::int64_t>(std::int64_t{value} + delta, INT32_MIN, INT32_MAX));
 }
 
+std::int32_t& axis_value(firmware::StepOutput& out, std::size_t axis) {
+  return axis < 3 ? out.sample.gyro_fs_q31[axis] : out.sample.accel_fs_q31[axis - 3];
+}
+
 }  // namespace
 
 const char* fault_kind_name(FaultKind kind) {
@@ -145,106 +149,101 @@ void FaultInjector::encode_sample(firmware::StepOutput& out) const {
   }
 }
 
-void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames& now) {
-  now.count = 0;
-  now.delay_ns = 0;
-  const std::size_t sample_frames = encoding_ == firmware::Encoding::Classic ? protocol::classic::kFramesPerSample : 1;
-  const std::size_t first_sample_frame = out.frame_count - sample_frames;
-  bool drop = false, duplicate = false, reorder = false, changed = false, outlier = false;
-  unsigned corrupt_bits = 0;
-  std::size_t corrupt_frames = 0;
-  std::array<const FaultSpec*, kFaultKinds> fired{};
+// Stuck and frozen hold what the previous sample carried for `length` samples, so every
+// affected sample differs; true while this one holds.
+bool FaultInjector::hold(std::size_t index, std::uint64_t k, bool fire, firmware::StepOutput& out) {
+  const FaultSpec& f = faults_[index];
+  const auto kind = static_cast<std::size_t>(f.kind);
+  if (k >= active_until_[index] && fire) {
+    active_until_[index] = k + f.length;
+    ++counts_.events[kind];
+    if (k == 0 && f.length == 1) ++counts_.unobservable[kind];
+    if (f.kind == FaultKind::Stuck) {
+      held_value_[index] = k == 0 ? axis_value(out, f.axis) : last_axes_[f.axis];
+    } else {
+      frozen_counter_ = k == 0 ? out.sample.counter : last_counter_;
+    }
+  }
+  if (k >= active_until_[index]) return false;
+  ++counts_.samples[kind];
+  if (f.kind == FaultKind::Stuck) {
+    axis_value(out, f.axis) = held_value_[index];
+  } else {
+    out.sample.counter = frozen_counter_;
+  }
+  return true;
+}
+
+// Applies the faults on values (stuck, frozen, outlier) and returns the frame faults that
+// fired in `fired`. Every fault's trigger is drawn each tick, in table order.
+FaultInjector::ValueFaults FaultInjector::apply_value_faults(std::uint64_t k, firmware::StepOutput& out, FiredFaults& fired) {
+  ValueFaults done;
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     const FaultSpec& f = faults_[i];
-    auto& counts_events = counts_.events[static_cast<std::size_t>(f.kind)];
-    auto& counts_samples = counts_.samples[static_cast<std::size_t>(f.kind)];
     const bool fire = triggers(i, k);
     if (f.kind == FaultKind::Stuck || f.kind == FaultKind::Frozen) {
-      const bool active = k < active_until_[i];
-      if (!active && fire) {
-        active_until_[i] = k + f.length;
-        ++counts_events;
-        if (k == 0 && f.length == 1) ++counts_.unobservable[static_cast<std::size_t>(f.kind)];
-        // Both hold what the previous sample carried, so every affected sample differs.
-        if (f.kind == FaultKind::Stuck) {
-          held_value_[i] =
-              k == 0 ? (f.axis < 3 ? out.sample.gyro_fs_q31[f.axis] : out.sample.accel_fs_q31[f.axis - 3]) : last_axes_[f.axis];
-        } else {
-          frozen_counter_ = k == 0 ? out.sample.counter : last_counter_;
-        }
-      }
-      if (k < active_until_[i]) {
-        ++counts_samples;
-        if (f.kind == FaultKind::Stuck) {
-          (f.axis < 3 ? out.sample.gyro_fs_q31[f.axis] : out.sample.accel_fs_q31[f.axis - 3]) = held_value_[i];
-        } else {
-          out.sample.counter = frozen_counter_;
-        }
-        changed = true;
-      }
+      if (hold(i, k, fire, out)) done.changed = true;
       continue;
     }
     if (!fire) continue;
-    if (f.kind == FaultKind::Outlier) {
-      std::int32_t& value = f.axis < 3 ? out.sample.gyro_fs_q31[f.axis] : out.sample.accel_fs_q31[f.axis - 3];
-      value = saturating_add(value, static_cast<std::int64_t>(f.size_fs * 2147483648.0));
-      changed = true;
-      ++counts_events;
-      ++counts_samples;
-      outlier = true;
-      if (k == 0) ++counts_.unobservable[static_cast<std::size_t>(FaultKind::Outlier)];
-    } else {
+    if (f.kind != FaultKind::Outlier) {
       fired[static_cast<std::size_t>(f.kind)] = &f;
+      continue;
     }
+    std::int32_t& value = axis_value(out, f.axis);
+    value = saturating_add(value, static_cast<std::int64_t>(f.size_fs * 2147483648.0));
+    done.changed = true;
+    done.outlier = true;
+    ++counts_.events[static_cast<std::size_t>(FaultKind::Outlier)];
+    ++counts_.samples[static_cast<std::size_t>(FaultKind::Outlier)];
+    if (k == 0) ++counts_.unobservable[static_cast<std::size_t>(FaultKind::Outlier)];
   }
-  // One frame-level fault per tick, by priority; the others that fired are neither applied
-  // nor counted (so the counts are exactly what a receiver can see).
+  return done;
+}
+
+// One frame-level fault per tick, by priority; the others that fired are neither applied nor
+// counted (so the counts are exactly what a receiver can see).
+FaultInjector::FrameFault FaultInjector::choose_frame_fault(const FiredFaults& fired, std::size_t sample_frames) {
+  FrameFault fault;
   const FaultKind priority[] = {FaultKind::Drop, FaultKind::Corrupt, FaultKind::Reorder, FaultKind::Duplicate};
   for (FaultKind kind : priority) {
     const FaultSpec* f = fired[static_cast<std::size_t>(kind)];
     if (f == nullptr || (kind == FaultKind::Reorder && !held_back_.empty())) continue;
-    drop = kind == FaultKind::Drop;
-    corrupt_bits = kind == FaultKind::Corrupt ? f->bits : 0;
-    corrupt_frames = kind == FaultKind::Corrupt ? std::min<std::size_t>(f->frames, sample_frames) : 0;
-    reorder = kind == FaultKind::Reorder;
-    duplicate = kind == FaultKind::Duplicate;
-    counts_.events[static_cast<std::size_t>(kind)] += kind == FaultKind::Corrupt ? corrupt_frames : 1;
+    fault.drop = kind == FaultKind::Drop;
+    fault.corrupt_bits = kind == FaultKind::Corrupt ? f->bits : 0;
+    fault.corrupt_frames = kind == FaultKind::Corrupt ? std::min<std::size_t>(f->frames, sample_frames) : 0;
+    fault.reorder = kind == FaultKind::Reorder;
+    fault.duplicate = kind == FaultKind::Duplicate;
+    counts_.events[static_cast<std::size_t>(kind)] += kind == FaultKind::Corrupt ? fault.corrupt_frames : 1;
     ++counts_.samples[static_cast<std::size_t>(kind)];
     break;
   }
-  if (const FaultSpec* f = fired[static_cast<std::size_t>(FaultKind::Delay)]; f != nullptr && !drop) {
-    now.delay_ns = f->delay_ns;
-    ++counts_.events[static_cast<std::size_t>(FaultKind::Delay)];
-    ++counts_.samples[static_cast<std::size_t>(FaultKind::Delay)];
-    if (!paced_) ++counts_.unobservable[static_cast<std::size_t>(FaultKind::Delay)];
-  }
-  // What the receiver can see depends on the samples around: settled here and in drain().
-  if (drop) {
-    if (any_sent_) {
-      ++trailing_drops_;
-    } else {
-      ++counts_.unobservable[static_cast<std::size_t>(FaultKind::Drop)];
-    }
-  } else {
+  return fault;
+}
+
+// What the receiver can see of a drop depends on the samples around: settled here and in drain().
+void FaultInjector::settle_drop(bool drop) {
+  if (!drop) {
     any_sent_ = true;
     trailing_drops_ = 0;
+  } else if (any_sent_) {
+    ++trailing_drops_;
+  } else {
+    ++counts_.unobservable[static_cast<std::size_t>(FaultKind::Drop)];
   }
-  last_reordered_ = reorder;
-  last_outlier_ = outlier && k > 0;
-  if (changed) encode_sample(out);
-  if (corrupt_bits > 0) corrupt(&out.frames[first_sample_frame], sample_frames, corrupt_frames, corrupt_bits);
-  last_counter_ = out.sample.counter;
-  for (std::size_t axis = 0; axis < 3; ++axis) {
-    last_axes_[axis] = out.sample.gyro_fs_q31[axis];
-    last_axes_[axis + 3] = out.sample.accel_fs_q31[axis];
-  }
-  for (std::size_t i = 0; i < first_sample_frame; ++i) now.push(out.frames[i]);  // INFO frames are never faulted
+}
+
+// This tick's frames: INFO (never faulted), the sample unless dropped (twice when duplicated,
+// held back when reordered), then the sample held back on the tick before.
+void FaultInjector::queue_frames(const firmware::StepOutput& out, std::size_t first_sample_frame, const FrameFault& fault,
+                                 TickFrames& now) {
+  for (std::size_t i = 0; i < first_sample_frame; ++i) now.push(out.frames[i]);
   const std::vector<protocol::CanFrame> previous = std::move(held_back_);
   held_back_.clear();
-  if (!drop) {
-    for (std::size_t copy = 0; copy < (duplicate ? 2U : 1U); ++copy) {
+  if (!fault.drop) {
+    for (std::size_t copy = 0; copy < (fault.duplicate ? 2U : 1U); ++copy) {
       for (std::size_t i = first_sample_frame; i < out.frame_count; ++i) {
-        if (reorder) {
+        if (fault.reorder) {
           held_back_.push_back(out.frames[i]);
         } else {
           now.push(out.frames[i]);
@@ -252,7 +251,31 @@ void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames
       }
     }
   }
-  for (const auto& frame : previous) now.push(frame);  // the held sample, after this tick's
+  for (const auto& frame : previous) now.push(frame);
+}
+
+void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames& now) {
+  now.count = 0;
+  now.delay_ns = 0;
+  const std::size_t sample_frames = encoding_ == firmware::Encoding::Classic ? protocol::classic::kFramesPerSample : 1;
+  const std::size_t first_sample_frame = out.frame_count - sample_frames;
+  FiredFaults fired{};
+  const ValueFaults values = apply_value_faults(k, out, fired);
+  const FrameFault fault = choose_frame_fault(fired, sample_frames);
+  if (const FaultSpec* f = fired[static_cast<std::size_t>(FaultKind::Delay)]; f != nullptr && !fault.drop) {
+    now.delay_ns = f->delay_ns;
+    ++counts_.events[static_cast<std::size_t>(FaultKind::Delay)];
+    ++counts_.samples[static_cast<std::size_t>(FaultKind::Delay)];
+    if (!paced_) ++counts_.unobservable[static_cast<std::size_t>(FaultKind::Delay)];
+  }
+  settle_drop(fault.drop);
+  last_reordered_ = fault.reorder;
+  last_outlier_ = values.outlier && k > 0;
+  if (values.changed) encode_sample(out);
+  if (fault.corrupt_bits > 0) corrupt(&out.frames[first_sample_frame], sample_frames, fault.corrupt_frames, fault.corrupt_bits);
+  last_counter_ = out.sample.counter;
+  for (std::size_t axis = 0; axis < 6; ++axis) last_axes_[axis] = axis_value(out, axis);
+  queue_frames(out, first_sample_frame, fault, now);
 }
 
 void FaultInjector::corrupt(protocol::CanFrame* first, std::size_t count, std::size_t frames, unsigned bits) {

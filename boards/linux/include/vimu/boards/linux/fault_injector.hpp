@@ -79,7 +79,23 @@ class FaultInjector {
   bool empty() const { return faults_.empty(); }
 
  private:
+  using FiredFaults = std::array<const FaultSpec*, kFaultKinds>;
+  struct ValueFaults {
+    bool changed = false;  // the sample differs from what the core made
+    bool outlier = false;
+  };
+  struct FrameFault {
+    bool drop = false, duplicate = false, reorder = false;
+    unsigned corrupt_bits = 0;
+    std::size_t corrupt_frames = 0;
+  };
+
   bool triggers(std::size_t index, std::uint64_t sample_index);
+  bool hold(std::size_t index, std::uint64_t sample_index, bool fire, firmware::StepOutput& out);
+  ValueFaults apply_value_faults(std::uint64_t sample_index, firmware::StepOutput& out, FiredFaults& fired);
+  FrameFault choose_frame_fault(const FiredFaults& fired, std::size_t sample_frames);
+  void settle_drop(bool drop);
+  void queue_frames(const firmware::StepOutput& out, std::size_t first_sample_frame, const FrameFault& fault, TickFrames& now);
   void encode_sample(firmware::StepOutput& out) const;
   // Flips `bits` distinct bits in each of `frames` distinct frames of frames[first, first + count).
   void corrupt(protocol::CanFrame* first, std::size_t count, std::size_t frames, unsigned bits);
