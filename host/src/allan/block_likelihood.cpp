@@ -213,6 +213,37 @@ std::vector<double> negative_log_likelihoods(const std::vector<BlockSeries>& seg
   return costs;
 }
 
+namespace {
+
+// The posterior mean of K under the Jeffreys prior. The MLE is biased low when only a few
+// octaves carry K (its likelihood is skewed towards large K); the Fisher information of K^2
+// grows as K^-3 here (white noise dominating the fast part), so the Jeffreys prior is
+// p(K) ~ K^-1/2. Integrated on a fine grid in log K below `top`, plus the stretch below the
+// grid where the likelihood equals its value at K = 0 (`zero_cost`). `minimum`: the smallest
+// cost seen, which scales the likelihoods; `fallback` when no weight is left.
+double jeffreys_posterior_mean(const std::vector<BlockSeries>& segments, const NoiseModel& model, double tau0_s, double top, double minimum,
+                               double zero_cost, double fallback) {
+  const double bottom = top - kGridDecades * std::log(10.0);
+  double weight = 0, weighted_k = 0;
+  std::vector<double> posterior(kPosteriorPoints);
+  for (int i = 0; i < kPosteriorPoints; ++i) posterior[static_cast<std::size_t>(i)] = bottom + (top - bottom) * i / (kPosteriorPoints - 1);
+  const std::vector<double> posterior_costs = costs_at(segments, model, tau0_s, posterior);
+  for (int i = 0; i < kPosteriorPoints; ++i) {
+    const double log_k = posterior[static_cast<std::size_t>(i)];
+    const double k = std::exp(log_k);
+    const double w = std::exp(minimum - posterior_costs[static_cast<std::size_t>(i)]) * std::sqrt(k);  // density in log K: L(K) K^-1/2 K
+    weight += w;
+    weighted_k += w * k;
+  }
+  const double spacing = (top - bottom) / (kPosteriorPoints - 1);
+  const double k_bottom = std::exp(bottom), zero_likelihood = std::exp(minimum - zero_cost);
+  weight = weight * spacing + 2 * zero_likelihood * std::sqrt(k_bottom);
+  weighted_k = weighted_k * spacing + (2.0 / 3.0) * zero_likelihood * k_bottom * std::sqrt(k_bottom);
+  return weight > 0 ? weighted_k / weight : fallback;
+}
+
+}  // namespace
+
 LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& segments, const NoiseModel& model, double tau0_s,
                                              double confidence) {
   LikelihoodEstimate result;
@@ -273,31 +304,9 @@ LikelihoodEstimate random_walk_by_likelihood(const std::vector<BlockSeries>& seg
 
   const Interval interval =
       unified_interval(cost, estimate, minimum, zero_cost, std::exp(top - step * (kGridPoints - 1)), std::exp(top), confidence);
-  // The estimate: the posterior mean of K under the Jeffreys prior. The MLE is biased low
-  // when only a few octaves carry K (its likelihood is skewed towards large K); the Fisher
-  // information of K^2 grows as K^-3 here (white noise dominating the fast part), so the
-  // Jeffreys prior is p(K) ~ K^-1/2. Integrated on a fine grid in log K, plus the stretch
-  // below the grid where the likelihood equals its value at K = 0.
-  const double bottom = top - kGridDecades * std::log(10.0);
-  double weight = 0, weighted_k = 0;
-  std::vector<double> posterior(kPosteriorPoints);
-  for (int i = 0; i < kPosteriorPoints; ++i) posterior[static_cast<std::size_t>(i)] = bottom + (top - bottom) * i / (kPosteriorPoints - 1);
-  const std::vector<double> posterior_costs = costs_at(segments, model, tau0_s, posterior);
-  for (int i = 0; i < kPosteriorPoints; ++i) {
-    const double log_k = posterior[static_cast<std::size_t>(i)];
-    const double k = std::exp(log_k);
-    const double w = std::exp(minimum - posterior_costs[static_cast<std::size_t>(i)]) * std::sqrt(k);  // density in log K: L(K) K^-1/2 K
-    weight += w;
-    weighted_k += w * k;
-  }
-  const double spacing = (top - bottom) / (kPosteriorPoints - 1);
-  const double k_bottom = std::exp(bottom), zero_likelihood = std::exp(minimum - zero_cost);
-  weight = weight * spacing + 2 * zero_likelihood * std::sqrt(k_bottom);
-  weighted_k = weighted_k * spacing + (2.0 / 3.0) * zero_likelihood * k_bottom * std::sqrt(k_bottom);
-
   result.applied = true;
   result.maximum_likelihood = estimate;
-  result.random_walk.estimate = weight > 0 ? weighted_k / weight : estimate;
+  result.random_walk.estimate = jeffreys_posterior_mean(segments, model, tau0_s, top, minimum, zero_cost, estimate);
   result.random_walk.low = interval.low;
   result.random_walk.high = interval.high;
   result.random_walk.identified = interval.identified;

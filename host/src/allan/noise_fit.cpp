@@ -12,128 +12,14 @@
 #include "vimu/host/allan/block_likelihood.hpp"
 #include "vimu/host/allan/chi_squared.hpp"
 #include "vimu/host/allan/noise_terms.hpp"
+#include "lag_tables.hpp"
 
 namespace vimu::host::allan {
-// Named, not anonymous: CovarianceCache::Tables (external linkage) holds LagTables.
-namespace lag_tables {
-
-constexpr std::size_t kLagSamples = 256;  // lags evaluated per covariance sum (exact below this)
-constexpr double kEigenvalueFloor = 1e-6;
-
-// A piecewise-linear function on the integers: value alpha + beta u on [begin, end).
-struct Piece {
-  long double begin, end, alpha, beta;
-};
-struct Kernel {
-  std::array<Piece, 3> pieces{};
-  std::size_t count = 0;
-};
-
-// The second difference d = theta[k+2m] - 2 theta[k+m] + theta[k] as a kernel on:
-// y (white input), the random walk's steps (a tent), and theta itself (quantization).
-Kernel white_kernel(long double m) { return {{{{0, m, -1, 0}, {m, 2 * m, 1, 0}}}, 2}; }
-Kernel tent_kernel(long double m) { return {{{{0, m, 0, 1}, {m, 2 * m, 2 * m, -1}}}, 2}; }
-Kernel angle_kernel(long double m) { return {{{{0, 1, 1, 0}, {m, m + 1, -2, 0}, {2 * m, 2 * m + 1, 1, 0}}}, 3}; }
-
-long double sum_of_squares_to(long double x) { return x * (x + 1) * (2 * x + 1) / 6; }  // sum_{u=1..x} u^2
-
-// sum_u a(u) b(u - h), exactly.
-long double cross(const Kernel& a, const Kernel& b, long double h) {
-  long double total = 0;
-  for (std::size_t i = 0; i < a.count; ++i) {
-    for (std::size_t j = 0; j < b.count; ++j) {
-      const Piece& p = a.pieces[i];
-      const Piece& q = b.pieces[j];
-      const long double lo = std::max(p.begin, q.begin + h);
-      const long double hi = std::min(p.end, q.end + h);
-      if (hi <= lo) continue;
-      const long double n = hi - lo;
-      const long double s1 = (lo + hi - 1) * n / 2;
-      const long double s2 = sum_of_squares_to(hi - 1) - sum_of_squares_to(lo - 1);
-      const long double alpha_q = q.alpha - q.beta * h;  // b(u - h) = alpha_q + beta_q u
-      total += p.alpha * alpha_q * n + (p.alpha * q.beta + p.beta * alpha_q) * s1 + p.beta * q.beta * s2;
-    }
-  }
-  return total;
-}
-
-struct LevelKernels {
-  long double m;
-  Kernel white, tent, angle;
-};
-LevelKernels level_kernels(std::uint64_t cluster_size) {
-  const auto m = static_cast<long double>(cluster_size);
-  return {m, white_kernel(m), tent_kernel(m), angle_kernel(m)};
-}
-
-// Covariance of d at two levels at lag h under the model (y units, theta in y * samples).
-struct CovarianceModel {
-  long double white_variance;  // N^2 / tau0: per-sample variance of white y
-  long double walk_step;       // K^2 tau0: variance of one random-walk step
-  long double angle_variance;  // Q^2 / tau0^2
-  long double flicker;         // (2 ln 2 / pi) B^2: its AVAR level
-  long double cov(const LevelKernels& a, const LevelKernels& b, long double h) const {
-    return cov(a.m, b.m, cross(a.white, b.white, h), cross(a.tent, b.tent, h), cross(a.angle, b.angle, h));
-  }
-  // The same from the kernels' cross sums at one lag (LagTable keeps them).
-  long double cov(long double ma, long double mb, long double white, long double tent_cross, long double angle) const {
-    long double c = 0;
-    if (white_variance > 0) c += white_variance * white;
-    const long double tent = (walk_step > 0 || flicker > 0) ? tent_cross : 0;
-    if (walk_step > 0) c += walk_step * tent;
-    // Flicker has no finite-order kernel: use the random-walk shape scaled to its AVAR level
-    // (conservative: fewer degrees of freedom than true flicker).
-    if (flicker > 0) c += 3 * flicker / std::sqrt(ma * mb) * tent;
-    if (angle_variance > 0) c += angle_variance * angle;
-    return c;
-  }
-};
-
-CovarianceModel covariance_model(const NoiseModel& model, double tau0) {
-  const auto& v = model.value;
-  return {v[kWhite] * v[kWhite] / tau0, v[kRandomWalk] * v[kRandomWalk] * tau0, v[kQuantization] * v[kQuantization] / (tau0 * tau0),
-          kFlickerAvarFactor * v[kBiasInstability] * v[kBiasInstability]};
-}
-
-// sum over lags h in step Z (|h| within the kernels' support) of weight(h) * c(h)^2, by
-// sampling at most kLagSamples lags (exact when the support has fewer). The table holds the
-// model-free part (each lag's weight and the kernels' cross sums), so GLS iterations and other
-// channels evaluate only the model's coefficients.
-struct LagTable {
-  struct Lag {
-    long double weight, white, tent, angle;
-  };
-  long double ma = 0, mb = 0;  // the two levels' cluster sizes
-  long double stride = 1;
-  std::vector<Lag> lags;
-
-  long double sum_squared(const CovarianceModel& model) const {
-    long double total = 0;
-    for (const Lag& lag : lags) {
-      const long double c = model.cov(ma, mb, lag.white, lag.tent, lag.angle);
-      total += lag.weight * c * c * stride;
-    }
-    return total;
-  }
-};
-
-template <typename Weight>
-LagTable lag_table(const LevelKernels& a, const LevelKernels& b, long double step, Weight weight) {
-  const long double first = -std::floor((2 * b.m + 1) / step) * step;
-  const long double last = std::floor((2 * a.m + 1) / step) * step;
-  const long double count = (last - first) / step + 1;
-  LagTable table;
-  table.ma = a.m;
-  table.mb = b.m;
-  table.stride = count > kLagSamples ? std::ceil(count / kLagSamples) : 1;
-  for (long double h = first; h <= last; h += table.stride * step) {
-    table.lags.push_back({weight(h), cross(a.white, b.white, h), cross(a.tent, b.tent, h), cross(a.angle, b.angle, h)});
-  }
-  return table;
-}
-
-}  // namespace lag_tables
 using namespace lag_tables;
+
+namespace {
+constexpr double kEigenvalueFloor = 1e-6;
+}  // namespace
 
 const char* noise_term_name(std::size_t term) {
   static const char* const kNames[] = {"quantization", "white_noise", "bias_instability", "random_walk", "rate_ramp"};
@@ -337,22 +223,63 @@ std::vector<TauEstimate> tau_estimates(const std::vector<LevelEstimate>& levels,
 
 namespace {
 
-// The variance-domain fit; the per-tau intervals under its model are left to the caller (false:
-// no fit was possible, result.taus are the bare estimates).
-bool fit_variance_domain(const std::vector<LevelEstimate>& levels, double tau0_s, double scale, const FitOptions& options,
-                         FitResult& result) {
-  // The fit uses a few cluster sizes per octave: denser levels add little information and
-  // make the covariance matrix nearly singular.
+// The fit uses a few cluster sizes per octave: denser levels add little information and make
+// the covariance matrix nearly singular.
+std::vector<LevelEstimate> fit_levels(const std::vector<LevelEstimate>& levels, double levels_per_octave) {
   std::vector<LevelEstimate> selected;
   for (const LevelEstimate& level : levels) {
-    const double position = std::log2(static_cast<double>(level.cluster_size)) * options.fit_levels_per_octave;
+    const double position = std::log2(static_cast<double>(level.cluster_size)) * levels_per_octave;
     if (std::fabs(position - std::round(position)) < 0.5 / 8 || level.cluster_size == 1) {
-      if (selected.empty() || std::round(std::log2(static_cast<double>(selected.back().cluster_size)) * options.fit_levels_per_octave) !=
-                                  std::round(position)) {
+      if (selected.empty() ||
+          std::round(std::log2(static_cast<double>(selected.back().cluster_size)) * levels_per_octave) != std::round(position)) {
         selected.push_back(level);
       }
     }
   }
+  return selected;
+}
+
+// Intervals: from the covariance of the squared parameters, mapped through sqrt; a term the
+// best subset left out gets [0, how large it could be] from a refit with it, sign unconstrained.
+void attach_parameter_intervals(const Eigen::MatrixXd& basis, const Eigen::VectorXd& observed, const Eigen::MatrixXd& whitening,
+                                const SubsetSolution& best, const std::vector<std::size_t>& enabled, double confidence, FitResult& result) {
+  const double quantile = std::sqrt(chi_squared_quantile(confidence, 1.0));  // two-sided normal
+  const double one_sided = std::sqrt(chi_squared_quantile(2 * confidence - 1, 1.0));
+  const Eigen::MatrixXd design = whitening * basis;
+  const Eigen::VectorXd target = whitening * observed;
+  for (std::size_t j : enabled) {
+    ParameterEstimate& out = result.parameters[j];
+    out.estimate = result.model.value[j];
+    const auto in_best = std::find(best.terms.begin(), best.terms.end(), j);
+    double theta = 0, sigma = 0;
+    if (best.valid && in_best != best.terms.end()) {
+      const auto index = static_cast<Eigen::Index>(in_best - best.terms.begin());
+      theta = best.theta[j];
+      sigma = std::sqrt(std::max(0.0, best.covariance(index, index)));
+    } else {
+      // Not in the fit: how large could it be? Refit with it, sign unconstrained.
+      std::vector<std::size_t> terms = best.terms;
+      terms.push_back(j);
+      const SubsetSolution s = solve_subset(design, target, terms, false);
+      if (s.valid) {
+        theta = s.theta[j];
+        sigma = std::sqrt(
+            std::max(0.0, s.covariance(static_cast<Eigen::Index>(terms.size() - 1), static_cast<Eigen::Index>(terms.size() - 1))));
+      }
+    }
+    out.identified = in_best != best.terms.end() && theta - quantile * sigma > 0;
+    out.low = out.identified ? std::sqrt(theta - quantile * sigma) : 0;
+    // Not identified: [0, high] with high the one-sided upper limit at the confidence, so that
+    // it covers as often as an identified interval (the two-sided end covered 97.5 %).
+    out.high = std::sqrt(std::max(0.0, theta + (out.identified ? quantile : one_sided) * sigma));
+  }
+}
+
+// The variance-domain fit; the per-tau intervals under its model are left to the caller (false:
+// no fit was possible, result.taus are the bare estimates).
+bool fit_variance_domain(const std::vector<LevelEstimate>& levels, double tau0_s, double scale, const FitOptions& options,
+                         FitResult& result) {
+  const std::vector<LevelEstimate> selected = fit_levels(levels, options.fit_levels_per_octave);
   Prepared p = prepare(selected, tau0_s, scale);
   const auto n = static_cast<Eigen::Index>(p.taus.size());
   std::vector<std::size_t> enabled;
@@ -405,37 +332,7 @@ bool fit_variance_domain(const std::vector<LevelEstimate>& levels, double tau0_s
     whitening = inverse_root.asDiagonal() * eigen.eigenvectors().transpose();
   }
 
-  // Intervals: from the covariance of the squared parameters, mapped through sqrt.
-  const double quantile = std::sqrt(chi_squared_quantile(options.confidence, 1.0));  // two-sided normal
-  const double one_sided = std::sqrt(chi_squared_quantile(2 * options.confidence - 1, 1.0));
-  const Eigen::MatrixXd design = whitening * basis;
-  const Eigen::VectorXd target = whitening * observed;
-  for (std::size_t j : enabled) {
-    ParameterEstimate& out = result.parameters[j];
-    out.estimate = result.model.value[j];
-    const auto in_best = std::find(best.terms.begin(), best.terms.end(), j);
-    double theta = 0, sigma = 0;
-    if (best.valid && in_best != best.terms.end()) {
-      const auto index = static_cast<Eigen::Index>(in_best - best.terms.begin());
-      theta = best.theta[j];
-      sigma = std::sqrt(std::max(0.0, best.covariance(index, index)));
-    } else {
-      // Not in the fit: how large could it be? Refit with it, sign unconstrained.
-      std::vector<std::size_t> terms = best.terms;
-      terms.push_back(j);
-      const SubsetSolution s = solve_subset(design, target, terms, false);
-      if (s.valid) {
-        theta = s.theta[j];
-        sigma = std::sqrt(
-            std::max(0.0, s.covariance(static_cast<Eigen::Index>(terms.size() - 1), static_cast<Eigen::Index>(terms.size() - 1))));
-      }
-    }
-    out.identified = in_best != best.terms.end() && theta - quantile * sigma > 0;
-    out.low = out.identified ? std::sqrt(theta - quantile * sigma) : 0;
-    // Not identified: [0, high] with high the one-sided upper limit at the confidence, so that
-    // it covers as often as an identified interval (the two-sided end covered 97.5 %).
-    out.high = std::sqrt(std::max(0.0, theta + (out.identified ? quantile : one_sided) * sigma));
-  }
+  attach_parameter_intervals(basis, observed, whitening, best, enabled, options.confidence, result);
   result.random_walk_variance_domain = result.parameters[kRandomWalk];
   return true;
 }
