@@ -97,6 +97,72 @@ double rotation_cost(const std::vector<Eigen::Quaterniond>& rotations, const std
 // Gauss-Newton on right perturbations R_m <- R_m exp(delta_m). The Jacobian is by central
 // differences (step 1e-6 rad: truncation ~1e-12, far below the fit's own residuals); only
 // the convergence speed depends on it, not the minimum found.
+constexpr double kRotationStep = 1e-6;  // rad, for the central differences
+
+// The pose residuals' Gauss-Newton terms: per-segment 12x12 sums (as for the positions), the
+// Jacobians by central differences on the rotation manifold.
+void add_pose_terms(const std::vector<Eigen::Quaterniond>& rotations, const std::vector<PoseStamp>& poses, const PoseSpline& layout,
+                    Triplets& triplets, Eigen::VectorXd& gradient) {
+  std::vector<Eigen::Matrix<double, 12, 12>> blocks(layout.segments(), Eigen::Matrix<double, 12, 12>::Zero());
+  for (const PoseStamp& pose : poses) {
+    const PoseSpline::Segment s = layout.segment(pose.time_ns);
+    const Eigen::Vector3d residual = rotation_residual(rotations.data(), s.index, s.u, pose.orientation);
+    Eigen::Matrix<double, 3, 12> jacobian;
+    std::array<Eigen::Quaterniond, 4> local{rotations[s.index], rotations[s.index + 1], rotations[s.index + 2], rotations[s.index + 3]};
+    for (std::size_t m = 0; m < 4; ++m) {
+      const Eigen::Quaterniond saved = local[m];
+      for (Eigen::Index axis = 0; axis < 3; ++axis) {
+        const Eigen::Vector3d step = Eigen::Vector3d::Unit(axis) * kRotationStep;
+        local[m] = saved * quaternion_exp(step);
+        const Eigen::Vector3d plus = rotation_residual(local.data(), 0, s.u, pose.orientation);
+        local[m] = saved * quaternion_exp(-step);
+        const Eigen::Vector3d minus = rotation_residual(local.data(), 0, s.u, pose.orientation);
+        jacobian.col(static_cast<Eigen::Index>(3 * m) + axis) = (plus - minus) / (2 * kRotationStep);
+      }
+      local[m] = saved;
+    }
+    blocks[s.index].noalias() += jacobian.transpose() * jacobian;
+    gradient.segment<12>(static_cast<Eigen::Index>(3 * s.index)).noalias() += jacobian.transpose() * residual;
+  }
+  for (std::size_t segment = 0; segment < blocks.size(); ++segment) {
+    const auto base = static_cast<Eigen::Index>(3 * segment);
+    for (Eigen::Index r = 0; r < 12; ++r) {
+      for (Eigen::Index c = 0; c < 12; ++c) triplets.emplace_back(base + r, base + c, blocks[segment](r, c));
+    }
+  }
+}
+
+// The smoothing terms (second differences of neighbouring control points), with their
+// Jacobians by the same central differences.
+void add_smoothing_terms(const std::vector<Eigen::Quaterniond>& rotations, double smoothing, Triplets& triplets,
+                         Eigen::VectorXd& gradient) {
+  const std::size_t n = rotations.size();
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    std::array<Eigen::Quaterniond, 3> local{rotations[i - 1], rotations[i], rotations[i + 1]};
+    const Eigen::Vector3d residual = std::sqrt(smoothing) * rotation_second_difference(local[0], local[1], local[2]);
+    Eigen::Matrix<double, 3, 9> jacobian;
+    for (std::size_t m = 0; m < 3; ++m) {
+      const Eigen::Quaterniond saved = local[m];
+      for (Eigen::Index axis = 0; axis < 3; ++axis) {
+        const Eigen::Vector3d step = Eigen::Vector3d::Unit(axis) * kRotationStep;
+        local[m] = saved * quaternion_exp(step);
+        const Eigen::Vector3d plus = rotation_second_difference(local[0], local[1], local[2]);
+        local[m] = saved * quaternion_exp(-step);
+        const Eigen::Vector3d minus = rotation_second_difference(local[0], local[1], local[2]);
+        jacobian.col(static_cast<Eigen::Index>(3 * m) + axis) = std::sqrt(smoothing) * (plus - minus) / (2 * kRotationStep);
+      }
+      local[m] = saved;
+    }
+    const Eigen::Matrix<double, 9, 9> block = jacobian.transpose() * jacobian;
+    const Eigen::Matrix<double, 9, 1> g = jacobian.transpose() * residual;
+    const auto base = static_cast<Eigen::Index>(3 * (i - 1));
+    for (Eigen::Index r = 0; r < 9; ++r) {
+      gradient[base + r] += g[r];
+      for (Eigen::Index c = 0; c < 9; ++c) triplets.emplace_back(base + r, base + c, block(r, c));
+    }
+  }
+}
+
 std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& poses, const PoseSpline& layout, const FitOptions& options,
                                               int& iterations) {
   const std::size_t n = layout.control_points();
@@ -106,69 +172,17 @@ std::vector<Eigen::Quaterniond> fit_rotations(const std::vector<PoseStamp>& pose
   for (std::size_t m = 0; m < n; ++m) {
     rotations[m] = interpolate_pose(poses, layout.start_ns() + (static_cast<std::int64_t>(m) - 1) * dt).orientation;
   }
-  constexpr double kStep = 1e-6;
   double damping = options.rotation_damping;
   const double smoothing = options.rotation_smoothing;
   double cost = rotation_cost(rotations, poses, layout, smoothing);
   const auto size = static_cast<Eigen::Index>(3 * n);
   iterations = 0;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
-    // Per-segment 12x12 sums, as for the positions.
-    std::vector<Eigen::Matrix<double, 12, 12>> blocks(layout.segments(), Eigen::Matrix<double, 12, 12>::Zero());
     Eigen::VectorXd gradient = Eigen::VectorXd::Zero(size);
-    for (const PoseStamp& pose : poses) {
-      const PoseSpline::Segment s = layout.segment(pose.time_ns);
-      const Eigen::Vector3d residual = rotation_residual(rotations.data(), s.index, s.u, pose.orientation);
-      Eigen::Matrix<double, 3, 12> jacobian;
-      std::array<Eigen::Quaterniond, 4> local{rotations[s.index], rotations[s.index + 1], rotations[s.index + 2], rotations[s.index + 3]};
-      for (std::size_t m = 0; m < 4; ++m) {
-        const Eigen::Quaterniond saved = local[m];
-        for (Eigen::Index axis = 0; axis < 3; ++axis) {
-          const Eigen::Vector3d step = Eigen::Vector3d::Unit(axis) * kStep;
-          local[m] = saved * quaternion_exp(step);
-          const Eigen::Vector3d plus = rotation_residual(local.data(), 0, s.u, pose.orientation);
-          local[m] = saved * quaternion_exp(-step);
-          const Eigen::Vector3d minus = rotation_residual(local.data(), 0, s.u, pose.orientation);
-          jacobian.col(static_cast<Eigen::Index>(3 * m) + axis) = (plus - minus) / (2 * kStep);
-        }
-        local[m] = saved;
-      }
-      blocks[s.index].noalias() += jacobian.transpose() * jacobian;
-      gradient.segment<12>(static_cast<Eigen::Index>(3 * s.index)).noalias() += jacobian.transpose() * residual;
-    }
     Triplets triplets;
-    triplets.reserve(blocks.size() * 144 + (n - 2) * 81);
-    for (std::size_t segment = 0; segment < blocks.size(); ++segment) {
-      const auto base = static_cast<Eigen::Index>(3 * segment);
-      for (Eigen::Index r = 0; r < 12; ++r) {
-        for (Eigen::Index c = 0; c < 12; ++c) triplets.emplace_back(base + r, base + c, blocks[segment](r, c));
-      }
-    }
-    // The smoothing terms, with their Jacobians by the same central differences.
-    for (std::size_t i = 1; i + 1 < n; ++i) {
-      std::array<Eigen::Quaterniond, 3> local{rotations[i - 1], rotations[i], rotations[i + 1]};
-      const Eigen::Vector3d residual = std::sqrt(smoothing) * rotation_second_difference(local[0], local[1], local[2]);
-      Eigen::Matrix<double, 3, 9> jacobian;
-      for (std::size_t m = 0; m < 3; ++m) {
-        const Eigen::Quaterniond saved = local[m];
-        for (Eigen::Index axis = 0; axis < 3; ++axis) {
-          const Eigen::Vector3d step = Eigen::Vector3d::Unit(axis) * kStep;
-          local[m] = saved * quaternion_exp(step);
-          const Eigen::Vector3d plus = rotation_second_difference(local[0], local[1], local[2]);
-          local[m] = saved * quaternion_exp(-step);
-          const Eigen::Vector3d minus = rotation_second_difference(local[0], local[1], local[2]);
-          jacobian.col(static_cast<Eigen::Index>(3 * m) + axis) = std::sqrt(smoothing) * (plus - minus) / (2 * kStep);
-        }
-        local[m] = saved;
-      }
-      const Eigen::Matrix<double, 9, 9> block = jacobian.transpose() * jacobian;
-      const Eigen::Matrix<double, 9, 1> g = jacobian.transpose() * residual;
-      const auto base = static_cast<Eigen::Index>(3 * (i - 1));
-      for (Eigen::Index r = 0; r < 9; ++r) {
-        gradient[base + r] += g[r];
-        for (Eigen::Index c = 0; c < 9; ++c) triplets.emplace_back(base + r, base + c, block(r, c));
-      }
-    }
+    triplets.reserve(layout.segments() * 144 + (n - 2) * 81);
+    add_pose_terms(rotations, poses, layout, triplets, gradient);
+    add_smoothing_terms(rotations, smoothing, triplets, gradient);
     const Eigen::SparseMatrix<double> normal = from_triplets(size, triplets);
     // Levenberg-Marquardt: a rejected step raises the damping, an accepted one lowers it.
     bool accepted = false;

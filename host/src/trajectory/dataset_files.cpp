@@ -142,6 +142,103 @@ Trajectory read_trajectory(const std::string& path, const TrajectoryReadOptions&
   return read_trajectory(in, path, options);
 }
 
+namespace {
+
+// One pose row: stamp, position, unit quaternion (renormalized within the tolerance) and, on
+// a full EuRoC ground-truth row, velocity and biases (`have_extras` false when a row lacks them).
+Row parse_trajectory_row(const std::vector<std::string>& fields, const std::string& path, std::size_t line_number, bool euroc,
+                         const TrajectoryReadOptions& options, TrajectoryReport& report, bool& have_extras) {
+  Row row;
+  row.line = line_number;
+  const bool stamp_ok = euroc ? parse_int64(fields[0], row.pose.time_ns) : seconds_to_ns(fields[0], row.pose.time_ns);
+  if (!stamp_ok) {
+    throw DatasetError(where(path, line_number) + "time stamp '" + fields[0] + "' is not " +
+                       (euroc ? "an integer number of nanoseconds" : "a decimal number of seconds"));
+  }
+  check_stamp(path, line_number, fields[0], row.pose.time_ns);
+  double v[7];
+  for (std::size_t k = 0; k < 7; ++k) v[k] = parse_number(path, line_number, fields[k + 1], k + 1);
+  row.pose.position_m = Eigen::Vector3d(v[0], v[1], v[2]);
+  Eigen::Quaterniond q = euroc ? Eigen::Quaterniond(v[3], v[4], v[5], v[6]) : Eigen::Quaterniond(v[6], v[3], v[4], v[5]);
+  const double norm = q.norm();
+  if (std::fabs(norm - 1) > options.unit_tolerance) {
+    throw DatasetError(where(path, line_number) + "quaternion norm " + number(norm) + " is not 1 (tolerance " +
+                       number(options.unit_tolerance) + "; " + (euroc ? "EuRoC order is w x y z" : "TUM order is x y z w") + ")");
+  }
+  if (std::fabs(norm - 1) > 1e-6) ++report.renormalized;  // beyond the rounding of printed values
+  row.pose.orientation = q.normalized();
+  if (euroc && fields.size() >= 17) {
+    double e[9];
+    for (std::size_t k = 0; k < 9; ++k) e[k] = parse_number(path, line_number, fields[k + 8], k + 8);
+    row.extras.velocity_m_s = Eigen::Vector3d(e[0], e[1], e[2]);
+    row.extras.gyro_bias_rad_s = Eigen::Vector3d(e[3], e[4], e[5]);
+    row.extras.accel_bias_m_s2 = Eigen::Vector3d(e[6], e[7], e[8]);
+  } else {
+    have_extras = false;
+  }
+  return row;
+}
+
+// Sorted rows to poses: a repeated stamp keeps its first row, an exactly repeated pose is kept
+// and counted.
+void keep_distinct_poses(const std::vector<Row>& rows, bool have_extras, Trajectory& trajectory) {
+  TrajectoryReport& report = trajectory.report;
+  for (const Row& row : rows) {
+    if (!trajectory.poses.empty()) {
+      const spline::PoseStamp& last = trajectory.poses.back();
+      const bool same_pose = row.pose.position_m == last.position_m && row.pose.orientation.coeffs() == last.orientation.coeffs();
+      if (row.pose.time_ns == last.time_ns) {
+        ++report.duplicates_dropped;
+        if (!same_pose) ++report.conflicting_duplicates;
+        continue;
+      }
+      if (same_pose) ++report.held_poses;
+    }
+    trajectory.poses.push_back(row.pose);
+    if (have_extras) trajectory.extras.push_back(row.extras);
+  }
+  if (report.duplicates_dropped > 0) {
+    report.notes.push_back(std::to_string(report.duplicates_dropped) + " rows repeated a time stamp (" +
+                           std::to_string(report.conflicting_duplicates) + " with a different pose); the first was kept");
+  }
+  if (report.held_poses > 0) {
+    report.notes.push_back(std::to_string(report.held_poses) +
+                           " rows repeat the previous pose exactly (a held mocap sample, or a body at rest); kept");
+  }
+}
+
+// The poses' spacing: median period, gaps over gap_factor x the median, and the longest, which
+// must stay within max_gap_s.
+void measure_spacing(Trajectory& trajectory, const std::string& path, const TrajectoryReadOptions& options) {
+  TrajectoryReport& report = trajectory.report;
+  std::vector<std::int64_t> steps(trajectory.poses.size() - 1);
+  for (std::size_t k = 1; k < trajectory.poses.size(); ++k) steps[k - 1] = trajectory.poses[k].time_ns - trajectory.poses[k - 1].time_ns;
+  std::vector<std::int64_t> sorted = steps;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  const std::int64_t median = sorted[sorted.size() / 2];
+  report.median_period_s = static_cast<double>(median) * 1e-9;
+  report.duration_s = static_cast<double>(trajectory.poses.back().time_ns - trajectory.poses.front().time_ns) * 1e-9;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const double step_s = static_cast<double>(steps[k]) * 1e-9;
+    if (static_cast<double>(steps[k]) > options.gap_factor * static_cast<double>(median)) ++report.gaps;
+    if (step_s > report.longest_gap_s) {
+      report.longest_gap_s = step_s;
+      report.longest_gap_start_ns = trajectory.poses[k].time_ns;
+    }
+  }
+  if (report.gaps > 0) {
+    report.notes.push_back(std::to_string(report.gaps) + " gaps (steps over " + number(options.gap_factor) +
+                           " x the median period), the longest " + number(report.longest_gap_s) + " s; the spline bridges them");
+  }
+  if (report.longest_gap_s > options.max_gap_s) {
+    throw DatasetError(path + ": a gap of " + number(report.longest_gap_s) +
+                       " s without poses after t = " + std::to_string(report.longest_gap_start_ns) + " ns is longer than the limit " +
+                       number(options.max_gap_s) + " s (--max-gap); split the trajectory or raise the limit");
+  }
+}
+
+}  // namespace
+
 Trajectory read_trajectory(std::istream& in, const std::string& path, const TrajectoryReadOptions& options) {
   Trajectory trajectory;
   TrajectoryReport& report = trajectory.report;
@@ -167,34 +264,7 @@ Trajectory read_trajectory(std::istream& in, const std::string& path, const Traj
       throw DatasetError(where(path, line_number) + "expected at least 8 " + (euroc ? "comma-separated" : "space-separated") + " fields (" +
                          (euroc ? "EuRoC: ns, p xyz, q wxyz" : "TUM: t tx ty tz qx qy qz qw") + "), got " + std::to_string(fields.size()));
     }
-    Row row;
-    row.line = line_number;
-    const bool stamp_ok = euroc ? parse_int64(fields[0], row.pose.time_ns) : seconds_to_ns(fields[0], row.pose.time_ns);
-    if (!stamp_ok) {
-      throw DatasetError(where(path, line_number) + "time stamp '" + fields[0] + "' is not " +
-                         (euroc ? "an integer number of nanoseconds" : "a decimal number of seconds"));
-    }
-    check_stamp(path, line_number, fields[0], row.pose.time_ns);
-    double v[7];
-    for (std::size_t k = 0; k < 7; ++k) v[k] = parse_number(path, line_number, fields[k + 1], k + 1);
-    row.pose.position_m = Eigen::Vector3d(v[0], v[1], v[2]);
-    Eigen::Quaterniond q = euroc ? Eigen::Quaterniond(v[3], v[4], v[5], v[6]) : Eigen::Quaterniond(v[6], v[3], v[4], v[5]);
-    const double norm = q.norm();
-    if (std::fabs(norm - 1) > options.unit_tolerance) {
-      throw DatasetError(where(path, line_number) + "quaternion norm " + number(norm) + " is not 1 (tolerance " +
-                         number(options.unit_tolerance) + "; " + (euroc ? "EuRoC order is w x y z" : "TUM order is x y z w") + ")");
-    }
-    if (std::fabs(norm - 1) > 1e-6) ++report.renormalized;  // beyond the rounding of printed values
-    row.pose.orientation = q.normalized();
-    if (euroc && fields.size() >= 17) {
-      double e[9];
-      for (std::size_t k = 0; k < 9; ++k) e[k] = parse_number(path, line_number, fields[k + 8], k + 8);
-      row.extras.velocity_m_s = Eigen::Vector3d(e[0], e[1], e[2]);
-      row.extras.gyro_bias_rad_s = Eigen::Vector3d(e[3], e[4], e[5]);
-      row.extras.accel_bias_m_s2 = Eigen::Vector3d(e[6], e[7], e[8]);
-    } else {
-      have_extras = false;
-    }
+    const Row row = parse_trajectory_row(fields, path, line_number, euroc, options, report, have_extras);
     if (!rows.empty() && row.pose.time_ns < rows.back().pose.time_ns) ++report.out_of_order;
     rows.push_back(row);
   }
@@ -208,56 +278,12 @@ Trajectory read_trajectory(std::istream& in, const std::string& path, const Traj
     std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.pose.time_ns < b.pose.time_ns; });
     report.notes.push_back(std::to_string(report.out_of_order) + " rows had a time stamp earlier than the row before; sorted by time");
   }
-  for (const Row& row : rows) {
-    if (!trajectory.poses.empty()) {
-      const spline::PoseStamp& last = trajectory.poses.back();
-      const bool same_pose = row.pose.position_m == last.position_m && row.pose.orientation.coeffs() == last.orientation.coeffs();
-      if (row.pose.time_ns == last.time_ns) {
-        ++report.duplicates_dropped;
-        if (!same_pose) ++report.conflicting_duplicates;
-        continue;
-      }
-      if (same_pose) ++report.held_poses;
-    }
-    trajectory.poses.push_back(row.pose);
-    if (have_extras) trajectory.extras.push_back(row.extras);
-  }
-  if (report.duplicates_dropped > 0) {
-    report.notes.push_back(std::to_string(report.duplicates_dropped) + " rows repeated a time stamp (" +
-                           std::to_string(report.conflicting_duplicates) + " with a different pose); the first was kept");
-  }
-  if (report.held_poses > 0) {
-    report.notes.push_back(std::to_string(report.held_poses) +
-                           " rows repeat the previous pose exactly (a held mocap sample, or a body at rest); kept");
-  }
+  keep_distinct_poses(rows, have_extras, trajectory);
   if (trajectory.poses.size() < options.min_poses) {
     throw DatasetError(path + ": " + std::to_string(trajectory.poses.size()) + " distinct poses; a spline needs at least " +
                        std::to_string(options.min_poses));
   }
-  std::vector<std::int64_t> steps(trajectory.poses.size() - 1);
-  for (std::size_t k = 1; k < trajectory.poses.size(); ++k) steps[k - 1] = trajectory.poses[k].time_ns - trajectory.poses[k - 1].time_ns;
-  std::vector<std::int64_t> sorted = steps;
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
-  const std::int64_t median = sorted[sorted.size() / 2];
-  report.median_period_s = static_cast<double>(median) * 1e-9;
-  report.duration_s = static_cast<double>(trajectory.poses.back().time_ns - trajectory.poses.front().time_ns) * 1e-9;
-  for (std::size_t k = 0; k < steps.size(); ++k) {
-    const double step_s = static_cast<double>(steps[k]) * 1e-9;
-    if (static_cast<double>(steps[k]) > options.gap_factor * static_cast<double>(median)) ++report.gaps;
-    if (step_s > report.longest_gap_s) {
-      report.longest_gap_s = step_s;
-      report.longest_gap_start_ns = trajectory.poses[k].time_ns;
-    }
-  }
-  if (report.gaps > 0) {
-    report.notes.push_back(std::to_string(report.gaps) + " gaps (steps over " + number(options.gap_factor) +
-                           " x the median period), the longest " + number(report.longest_gap_s) + " s; the spline bridges them");
-  }
-  if (report.longest_gap_s > options.max_gap_s) {
-    throw DatasetError(path + ": a gap of " + number(report.longest_gap_s) +
-                       " s without poses after t = " + std::to_string(report.longest_gap_start_ns) + " ns is longer than the limit " +
-                       number(options.max_gap_s) + " s (--max-gap); split the trajectory or raise the limit");
-  }
+  measure_spacing(trajectory, path, options);
   if (report.renormalized > 0) {
     report.notes.push_back(std::to_string(report.renormalized) + " quaternions were normalized (norm off 1 by less than " +
                            number(options.unit_tolerance) + ")");
