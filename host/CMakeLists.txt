@@ -42,6 +42,7 @@ add_library(vimu_host STATIC
   src/spline/spline_fit.cpp
   src/spline/still_start.cpp
   src/stream/stream_guard.cpp
+  src/stream/stream_guard_info.cpp
   src/text/decimal_text.cpp
   src/text/line_reader.cpp
   src/text/number_format.cpp
@@ -72,7 +73,7 @@ set(vimu_host_unity_groups
   "src/camera/camera_model.cpp src/camera/landmarks.cpp src/camera/observations.cpp src/camera/renderer.cpp src/camera/texture.cpp src/clock/clock_aligner.cpp src/daemon/alarms.cpp src/daemon/fit_scheduler.cpp src/daemon/host_daemon.cpp"
   "src/daemon/latency_histogram.cpp src/daemon/node_pipeline.cpp src/daemon/noise_monitor.cpp src/daemon/status_text.cpp src/geometry/so3.cpp src/integration/strapdown.cpp src/logging/durable_log.cpp src/logging/mcap_writer.cpp"
   "src/logging/ros2_bag.cpp src/logging/ros2_messages.cpp src/motion/difference_noise.cpp src/motion/noise_source.cpp src/motion/outlier_screen.cpp src/motion/reference_imu.cpp src/motion/still_detector.cpp src/spline/gyro_comparison.cpp src/spline/pose_spline.cpp src/spline/spline_fit.cpp src/spline/still_start.cpp"
-  "src/stream/stream_guard.cpp src/text/decimal_text.cpp src/text/line_reader.cpp src/text/number_format.cpp src/trajectory/dataset_files.cpp src/trajectory/euroc_format.cpp src/bus_decoder.cpp src/receiver.cpp"
+  "src/stream/stream_guard.cpp src/stream/stream_guard_info.cpp src/text/decimal_text.cpp src/text/line_reader.cpp src/text/number_format.cpp src/trajectory/dataset_files.cpp src/trajectory/euroc_format.cpp src/bus_decoder.cpp src/receiver.cpp"
   "src/signal_checks.cpp src/units.cpp")
 set(group_index 0)
 foreach(group IN LISTS vimu_host_unity_groups)
