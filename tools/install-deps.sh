@@ -5,7 +5,7 @@
 set -euo pipefail
 
 packages=(
-  cmake ninja-build g++ clang clang-format pkg-config binutils
+  cmake ninja-build g++ clang clang-format clang-tidy pkg-config binutils
   libeigen3-dev libcli11-dev libyaml-cpp-dev libfmt-dev nlohmann-json3-dev libgpiod-dev libcpp-httplib-dev zlib1g-dev libpng-dev libzstd-dev liblz4-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   can-utils python3 python3-numpy python3-matplotlib python3-can python3-canmatrix python3-yaml python3-jsonschema python3-opencv python3-zstandard python3-lz4 prometheus nodejs npm stress-ng

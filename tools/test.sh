@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: unit, guard, statistics and integration tests (release build), the
 # unit tests again under ASan + UBSan, firmware determinism across compilers and
-# optimization levels, every libFuzzer target for a bounded time, and the SocketCAN tests
+# optimization levels, clang-tidy, every libFuzzer target for a bounded time, and the SocketCAN tests
 # under Debian's kernel in qemu (this machine's kernel has no CAN).
 #
 # Independent parts run side by side: the release tests and then the real-kernel run, which
@@ -165,6 +165,7 @@ echo "== release tests and the real-kernel run; beside them the asan, debug and 
   build_ok asan && ctest_preset asan -j "$jobs"; side_step "asan tests"
   build_preset debug count_firmware_steps; side_step "debug build"
   determinism; side_step "determinism"
+  tools/tidy.sh "$root/build/tidy" >"$log_dir/tidy.log" 2>&1; echo $? >"$log_dir/tidy.status"; side_step "clang-tidy"
   [ -n "$fuzzers" ] && wait "$fuzzers"; side_step "fuzzers" ) &
 side=$!
 if built release; then
@@ -183,6 +184,9 @@ sed 's/^/  beside: /' "$log_dir/side-times.log"
 for preset in asan debug fuzz; do built "$preset" || true; done
 if build_ok asan; then echo "== asan unit tests"; tally_ctest asan; fi
 tally_determinism
+echo "== clang-tidy (.clang-tidy: function size, const member functions)"
+tail -n 3 "$log_dir/tidy.log"
+if [ "$(cat "$log_dir/tidy.status" 2>/dev/null)" = 0 ]; then passed=$((passed + 1)); else fail "clang-tidy"; fi
 if build_ok fuzz; then tally_fuzzers; fi
 if [ -x "$root/build/release/tools/vimu" ]; then
   echo "== real-kernel CAN (qemu)"

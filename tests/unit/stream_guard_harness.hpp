@@ -104,7 +104,7 @@ struct Harness {
     protocol::fd::encode_info(info, counter, kBase, 0, frame);
     push(frame);
   }
-  void finish() { decoder->finish(); }
+  void finish() { decoder->finish(); }  // NOLINT(readability-make-member-function-const): changes the decoder it owns
   const protocol::ReceiverCounters& counters() const {
     return format == FrameFormat::Classic ? decoder->classic_counters(0) : decoder->fd_counters(0);
   }

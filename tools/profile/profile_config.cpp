@@ -83,9 +83,10 @@ firmware::ImuConfig config_from_profile_file(const host::profile::ProfileDescrip
   for (const auto& [name, sensor] : {std::pair{"gyro", &p.gyro}, std::pair{"accel", &p.accel}}) {
     for (std::size_t i = 0; i < 3; ++i) {
       const host::profile::ProfileAxis& axis = sensor->axes[i];
-      auto below_nyquist = [&](double frequency_hz, const std::string& key) {
+      // A structured binding is captured through a copy (clang before 16 cannot capture one).
+      auto below_nyquist = [&, sensor_name = name](double frequency_hz, const std::string& key) {
         if (frequency_hz * 2 >= p.rate_hz) {
-          fail(path, fmt::format("{}.{}.{}.frequency_hz", name, host::profile::kAxisKeys[i], key),
+          fail(path, fmt::format("{}.{}.{}.frequency_hz", sensor_name, host::profile::kAxisKeys[i], key),
                fmt::format("{} Hz is not below half the rate ({} Hz)", frequency_hz, p.rate_hz / 2.0));
         }
       };
