@@ -1,8 +1,8 @@
 # Install: the vimu program, the public headers, the DBC, and a CMake package so that a
-# VIO stack can find_package(vimu) and link vimu::host (or any lower layer).
+# VIO stack can find_package(vimu) and link vimu::host_receiver, vimu::host (or any other layer).
 include(CMakePackageConfigHelpers)
 
-install(TARGETS vimu_protocol vimu_firmware vimu_drivers vimu_host vimu_host_io vimu_host_analysis vimu_host_profile vimu_host_status vimu_host_dataset vimu_host_bag
+install(TARGETS vimu_protocol vimu_firmware vimu_drivers vimu_host_receiver vimu_host vimu_host_io vimu_host_analysis vimu_host_profile vimu_host_status vimu_host_dataset vimu_host_bag
   EXPORT vimuTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

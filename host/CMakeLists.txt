@@ -1,7 +1,29 @@
-# vimu_host: the receiving side as a library. Depends on vimu_protocol and Eigen only (no links:
-# those are drivers/, wired up by tools/).
+# The receiving side as libraries. They depend on vimu_protocol and Eigen (no links: those are
+# drivers/, wired up by tools/).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)  # the fit scheduler's worker (std::async)
+
+# vimu_host_receiver: what a VIO stack links to take frames from a link: the receiver, the bus
+# decoder and stream guard (every frame's verdict, restarts, resyncs), the clock aligner, SI
+# units and the signal checks. No estimator, renderer or log writer.
+add_library(vimu_host_receiver STATIC
+  src/bus_decoder.cpp
+  src/clock/clock_aligner.cpp
+  src/receiver.cpp
+  src/signal_checks.cpp
+  src/stream/stream_guard.cpp
+  src/stream/stream_guard_info.cpp
+  src/units.cpp)
+add_library(vimu::host_receiver ALIAS vimu_host_receiver)
+target_include_directories(vimu_host_receiver PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(vimu_host_receiver PUBLIC vimu_protocol Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:vimu_warnings>)
+set_target_properties(vimu_host_receiver PROPERTIES EXPORT_NAME host_receiver POSITION_INDEPENDENT_CODE ON)
+
+# vimu_host: the rest of the receiving side on top of the receiver: the daemon (node pipelines,
+# alarms, fit scheduling), Allan estimators and fits, noise sources, splines, camera model and
+# renderer, strapdown integration, durable logs and the MCAP writer, text parsing.
 add_library(vimu_host STATIC
   src/allan/block_likelihood.cpp
   src/allan/block_means.cpp
@@ -18,7 +40,6 @@ add_library(vimu_host STATIC
   src/camera/observations.cpp
   src/camera/renderer.cpp
   src/camera/texture.cpp
-  src/clock/clock_aligner.cpp
   src/daemon/alarms.cpp
   src/daemon/fit_scheduler.cpp
   src/daemon/host_daemon.cpp
@@ -41,22 +62,16 @@ add_library(vimu_host STATIC
   src/spline/pose_spline.cpp
   src/spline/spline_fit.cpp
   src/spline/still_start.cpp
-  src/stream/stream_guard.cpp
-  src/stream/stream_guard_info.cpp
   src/text/decimal_text.cpp
   src/text/line_reader.cpp
   src/text/number_format.cpp
   src/trajectory/dataset_files.cpp
-  src/trajectory/euroc_format.cpp
-  src/bus_decoder.cpp
-  src/receiver.cpp
-  src/signal_checks.cpp
-  src/units.cpp)
+  src/trajectory/euroc_format.cpp)
 add_library(vimu::host ALIAS vimu_host)
 target_include_directories(vimu_host PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(vimu_host PUBLIC vimu_protocol Eigen3::Eigen PRIVATE Threads::Threads $<BUILD_INTERFACE:vimu_warnings>)
+target_link_libraries(vimu_host PUBLIC vimu_host_receiver vimu_protocol Eigen3::Eigen PRIVATE Threads::Threads $<BUILD_INTERFACE:vimu_warnings>)
 # Eigen is most of every translation unit's parse: parsed once, precompiled (VIMU_PCH=OFF: not).
 if(VIMU_PCH)
   target_precompile_headers(vimu_host PRIVATE <Eigen/Dense> <algorithm> <cmath> <string> <vector>)
@@ -70,11 +85,10 @@ set_target_properties(vimu_host PROPERTIES EXPORT_NAME host POSITION_INDEPENDENT
 # a 2-core build: docs/testing.md).
 set(vimu_host_unity_groups
   "src/allan/block_likelihood.cpp src/allan/block_means.cpp src/allan/chi_squared.cpp src/allan/model_fit.cpp src/allan/model_fit_problem.cpp src/allan/model_intervals.cpp src/allan/noise_fit.cpp src/allan/noise_terms.cpp src/allan/segmented_allan.cpp src/allan/streaming_allan.cpp"
-  "src/camera/camera_model.cpp src/camera/landmarks.cpp src/camera/observations.cpp src/camera/renderer.cpp src/camera/texture.cpp src/clock/clock_aligner.cpp src/daemon/alarms.cpp src/daemon/fit_scheduler.cpp src/daemon/host_daemon.cpp"
+  "src/camera/camera_model.cpp src/camera/landmarks.cpp src/camera/observations.cpp src/camera/renderer.cpp src/camera/texture.cpp src/daemon/alarms.cpp src/daemon/fit_scheduler.cpp src/daemon/host_daemon.cpp"
   "src/daemon/latency_histogram.cpp src/daemon/node_pipeline.cpp src/daemon/noise_monitor.cpp src/daemon/status_text.cpp src/geometry/so3.cpp src/integration/strapdown.cpp src/logging/durable_log.cpp src/logging/mcap_writer.cpp"
   "src/logging/ros2_bag.cpp src/logging/ros2_messages.cpp src/motion/difference_noise.cpp src/motion/noise_source.cpp src/motion/outlier_screen.cpp src/motion/reference_imu.cpp src/motion/still_detector.cpp src/spline/gyro_comparison.cpp src/spline/pose_spline.cpp src/spline/spline_fit.cpp src/spline/still_start.cpp"
-  "src/stream/stream_guard.cpp src/stream/stream_guard_info.cpp src/text/decimal_text.cpp src/text/line_reader.cpp src/text/number_format.cpp src/trajectory/dataset_files.cpp src/trajectory/euroc_format.cpp src/bus_decoder.cpp src/receiver.cpp"
-  "src/signal_checks.cpp src/units.cpp")
+  "src/text/decimal_text.cpp src/text/line_reader.cpp src/text/number_format.cpp src/trajectory/dataset_files.cpp src/trajectory/euroc_format.cpp")
 set(group_index 0)
 foreach(group IN LISTS vimu_host_unity_groups)
   separate_arguments(group_files UNIX_COMMAND "${group}")

@@ -172,7 +172,8 @@ if(VIMU_BUILD_TESTS)
               $<TARGET_FILE:vimu_native_sim> $<TARGET_FILE:vimu_native_sim_portable> ${PROJECT_SOURCE_DIR})
     set_tests_properties(integration.mcu PROPERTIES LABELS "integration;mcu" TIMEOUT 900 SKIP_RETURN_CODE 77
       RUN_SERIAL TRUE)
-    # cmake --install, then a separate project does find_package(vimu) and links vimu::host.
+    # cmake --install, then a separate project does find_package(vimu) and links vimu::host_receiver
+    # (one program) and vimu::host (another).
     add_test(NAME integration.install_and_find_package
       COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer
               -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check -DGENERATOR=${CMAKE_GENERATOR}

@@ -24,6 +24,11 @@ if(NOT status EQUAL 0)
   message(FATAL_ERROR "consumer program failed: ${output}")
 endif()
 message(STATUS "consumer says: ${output}")
+execute_process(COMMAND ${WORK_DIR}/build/vimu_daemon_consumer RESULT_VARIABLE status OUTPUT_VARIABLE output)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "daemon consumer program failed: ${output}")
+endif()
+message(STATUS "daemon consumer says: ${output}")
 
 # The installed vimu runs the installed plot scripts (found beside its binary, not at the
 # configure-time prefix or in the source tree): a marker line put into the installed copy
