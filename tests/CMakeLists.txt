@@ -2,45 +2,12 @@
 # integration (programs and third-party tools end to end).
 if(VIMU_BUILD_TESTS)
   find_package(GTest REQUIRED)
+  find_package(Eigen3 3.4 REQUIRED NO_MODULE)  # a reference in some tests
   include(GoogleTest)
 
-  add_executable(vimu_unit_tests
-    unit/test_allan_estimator.cpp
-    unit/reference/previous_streaming_allan.cpp
-    unit/test_allan_fit.cpp
-    unit/test_allan_likelihood.cpp
-    unit/test_board_settings.cpp
-    unit/test_camera.cpp
-    unit/test_candump.cpp
-    unit/test_clock.cpp
-    unit/test_clock_and_integration.cpp
-    unit/test_crc_cobs.cpp
-    unit/test_decimal_text.cpp
-    unit/test_divide.cpp
-    unit/reference/previous_decimal_text.cpp
-    unit/test_firmware_emulator.cpp
-    unit/test_firmware_math.cpp
-    unit/test_wide_integer.cpp
-    unit/test_golden.cpp
-    unit/test_host_daemon.cpp
-    unit/test_line_reader.cpp
-    unit/test_metrics_server.cpp
-    unit/test_links.cpp
-    unit/test_serial_reconnect.cpp
-    unit/test_motion.cpp
-    unit/test_noise_model.cpp
-    unit/test_outlier_screen.cpp
-    unit/test_stream_guard.cpp
-    unit/test_stream_guard_chance.cpp
-    unit/test_signals_units.cpp
-    unit/test_spline.cpp
-    unit/test_sync_signals.cpp
-    unit/test_still_start.cpp
-    unit/test_texture.cpp)
-  target_compile_definitions(vimu_unit_tests PRIVATE
-    VIMU_EXPECTED_GPIOD_API="$<IF:$<BOOL:${VIMU_LIBGPIOD_V2}>,2.x,1.x>"
-    VIMU_GOLDEN_FILE="${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_frames.txt")
-  target_link_libraries(vimu_unit_tests PRIVATE vimu_host vimu_drivers vimu_drivers_http vimu_board_common vimu_firmware vimu_protocol GTest::gtest_main vimu_warnings)
+  # Tests that cross layers: a driver's frames through the host's decoder.
+  add_executable(vimu_unit_tests unit/test_serial_reconnect.cpp)
+  target_link_libraries(vimu_unit_tests PRIVATE vimu_host_receiver vimu_drivers GTest::gtest_main vimu_warnings)
   gtest_discover_tests(vimu_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
   # The core as the Cortex-M image builds it (portable 128-bit type, small capacities), on x86.
@@ -51,15 +18,46 @@ if(VIMU_BUILD_TESTS)
   endif()
   # A library's own tests, in a program that links that library only (checked here): a test
   # there cannot reach past the layers the library may use.
-  add_executable(vimu_host_io_tests unit/test_host_io.cpp)
-  target_link_libraries(vimu_host_io_tests PRIVATE vimu_host_io GTest::gtest_main vimu_warnings)
-  gtest_discover_tests(vimu_host_io_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
-  add_executable(vimu_host_profile_tests unit/test_host_profile.cpp)
-  target_link_libraries(vimu_host_profile_tests PRIVATE vimu_host_profile GTest::gtest_main vimu_warnings)
-  gtest_discover_tests(vimu_host_profile_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
-  foreach(layer_test vimu_host_io_tests vimu_host_profile_tests)
+  set(vimu_layer_tests "")
+  function(vimu_layer_test program library)
+    add_executable(${program} ${ARGN})
+    target_link_libraries(${program} PRIVATE ${library} GTest::gtest_main vimu_warnings)
+    gtest_discover_tests(${program} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+    set(vimu_layer_tests ${vimu_layer_tests} ${program} PARENT_SCOPE)
+  endfunction()
+  vimu_layer_test(vimu_protocol_tests vimu_protocol unit/test_crc_cobs.cpp unit/test_golden.cpp)
+  target_compile_definitions(vimu_protocol_tests PRIVATE VIMU_GOLDEN_FILE="${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_frames.txt")
+  vimu_layer_test(vimu_firmware_tests vimu_firmware unit/test_divide.cpp unit/test_firmware_emulator.cpp unit/test_firmware_math.cpp
+    unit/test_wide_integer.cpp)
+  target_link_libraries(vimu_firmware_tests PRIVATE Eigen3::Eigen)  # the course's double-precision reference
+  vimu_layer_test(vimu_drivers_tests vimu_drivers unit/test_candump.cpp unit/test_links.cpp unit/test_sync_signals.cpp)
+  target_compile_definitions(vimu_drivers_tests PRIVATE VIMU_EXPECTED_GPIOD_API="$<IF:$<BOOL:${VIMU_LIBGPIOD_V2}>,2.x,1.x>")
+  vimu_layer_test(vimu_drivers_http_tests vimu_drivers_http unit/test_metrics_server.cpp)
+  vimu_layer_test(vimu_board_common_tests vimu_board_common unit/test_board_settings.cpp)
+  vimu_layer_test(vimu_host_receiver_tests vimu_host_receiver unit/test_clock.cpp unit/test_signals_units.cpp unit/test_stream_guard.cpp
+    unit/test_stream_guard_chance.cpp)
+  vimu_layer_test(vimu_host_tests vimu_host
+    unit/test_allan_estimator.cpp
+    unit/reference/previous_streaming_allan.cpp
+    unit/test_allan_fit.cpp
+    unit/test_allan_likelihood.cpp
+    unit/test_camera.cpp
+    unit/test_clock_and_integration.cpp
+    unit/test_decimal_text.cpp
+    unit/reference/previous_decimal_text.cpp
+    unit/test_host_daemon.cpp
+    unit/test_line_reader.cpp
+    unit/test_motion.cpp
+    unit/test_noise_model.cpp
+    unit/test_outlier_screen.cpp
+    unit/test_spline.cpp
+    unit/test_still_start.cpp
+    unit/test_texture.cpp)
+  vimu_layer_test(vimu_host_io_tests vimu_host_io unit/test_host_io.cpp)
+  vimu_layer_test(vimu_host_profile_tests vimu_host_profile unit/test_host_profile.cpp)
+  foreach(layer_test IN LISTS vimu_layer_tests)
     get_target_property(_links ${layer_test} LINK_LIBRARIES)
-    list(FILTER _links EXCLUDE REGEX "^(GTest::gtest_main|vimu_warnings)$")
+    list(FILTER _links EXCLUDE REGEX "^(GTest::gtest_main|vimu_warnings|Eigen3::Eigen)$")  # Eigen: a reference only
     list(LENGTH _links _count)
     if(NOT _count EQUAL 1)
       message(FATAL_ERROR "${layer_test} links ${_links}: a layer's test program links its layer only")
@@ -68,7 +66,7 @@ if(VIMU_BUILD_TESTS)
 
   # Every program of the tests labelled unit: what the ASan preset builds and runs.
   add_custom_target(unit_test_programs)
-  add_dependencies(unit_test_programs vimu_unit_tests vimu_host_io_tests vimu_host_profile_tests)
+  add_dependencies(unit_test_programs vimu_unit_tests ${vimu_layer_tests})
   if(TARGET vimu_portable_tests)
     add_dependencies(unit_test_programs vimu_portable_tests)
   endif()
