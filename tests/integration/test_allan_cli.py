@@ -13,14 +13,7 @@ import sys
 import tempfile
 
 import numpy as np
-
-failures = []
-
-
-def check(condition, what):
-    print(("ok   " if condition else "FAIL ") + what)
-    if not condition:
-        failures.append(what)
+from vimu_check import check, finish
 
 
 def run(args):
@@ -296,8 +289,7 @@ def main():
         check_any_scale(vimu, path)
         check_unidentified_writers(vimu, path)
 
-    print(f"{len(failures)} failed" if failures else "all checks passed")
-    sys.exit(1 if failures else 0)
+    sys.exit(finish())
 
 
 if __name__ == "__main__":

@@ -28,7 +28,6 @@ MARKOV = (True, False, True, False, True, False)  # channels given a Gauss-Marko
 MARKOV_TIME_S = 20.0
 
 
-
 def write_record(path, samples, seed):
     rng = np.random.default_rng(seed)
     phi = math.exp(-1 / (RATE_HZ * MARKOV_TIME_S))

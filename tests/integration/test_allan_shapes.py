@@ -23,7 +23,6 @@ HEADER = ("#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad
 T0_NS = 1_400_000_000_000_000_000
 
 
-
 def run(args):
     return subprocess.run(args, capture_output=True, text=True)
 

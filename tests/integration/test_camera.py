@@ -25,14 +25,7 @@ import warnings
 import cv2
 import numpy as np
 import yaml
-
-failures = []
-
-
-def check(ok, what):
-    print(("ok   " if ok else "FAIL ") + what)
-    if not ok:
-        failures.append(what)
+from vimu_check import check, finish
 
 
 def quat_to_matrix(x, y, z, w):
@@ -445,11 +438,7 @@ def main():
             r = run([vimu, "synth", "--course", "--duration", "1", "--output", path("bad")] + args)
             check(r.returncode > 0 and expect in r.stderr, f"synth {' '.join(args)}: {r.stderr.strip()[-160:]!r}")
 
-    if failures:
-        print(f"{len(failures)} failed")
-        return 1
-    print("all passed")
-    return 0
+    return finish()
 
 
 if __name__ == "__main__":

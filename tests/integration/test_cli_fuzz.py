@@ -20,20 +20,15 @@ import sys
 import tempfile
 
 from process_group import run_in_group
+from vimu_check import check, finish
+import vimu_check
 
-failures = []
 ALWAYS_BAD = ["nan", "inf", "-inf", "1e300", "99999999999999999999", "", "garbage"]
 MAYBE_GOOD = ["-1", "0"]
 # Every notation a user or a script might type: each must give exit 0, 1 or 2 within 20 s, never a
 # signal or a hang (leading zeros are decimal; hex only where documented).
 NOTATIONS = ["010", "007", "0x10", "+5", " 5", "5 ", "1e3", "1E-3", "0b101", "5.", ".5", "-0", "1e-400", "1_000",
              "\u0663", "0x", "1,5", "12abc", "5e", "--5", "0.000", "4.9e-324"]
-
-
-def check(condition, what):
-    if not condition:
-        print("FAIL " + what)
-        failures.append(what)
 
 
 def run(args, timeout):
@@ -71,6 +66,7 @@ def without(args, option):
 
 
 def main():
+    vimu_check.print_passes = False  # thousands of cases: only failures are printed
     vimu = sys.argv[1]
     with tempfile.TemporaryDirectory() as work:
         def path(name):
@@ -165,11 +161,7 @@ def main():
         decoded = subprocess.run([vimu, "decode", path("named.log")], capture_output=True, text=True)
         check(code == 0 and decoded.returncode == 0, f"a 15-character interface name: decode {decoded.stderr[:120]!r}")
 
-    if failures:
-        print(f"{len(failures)} failed")
-        return 1
-    print("all passed")
-    return 0
+    return finish()
 
 
 if __name__ == "__main__":

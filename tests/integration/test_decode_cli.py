@@ -13,14 +13,7 @@ import tempfile
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "golden"))
 from make_golden import crc8_sae_j1850  # noqa: E402  (the bitwise reference CRC)
-
-failures = []
-
-
-def check(condition, what):
-    print(("ok   " if condition else "FAIL ") + what)
-    if not condition:
-        failures.append(what)
+from vimu_check import check, finish
 
 
 def run(args, stdin=None):
@@ -144,8 +137,7 @@ def main():
         check(result.returncode == 1 and b"protocol version 1; this vimu reads version 2" in result.stderr,
               "a protocol-1 log: " + result.stderr.decode().strip().splitlines()[-2][:120])
 
-    print(f"{len(failures)} failed" if failures else "all checks passed")
-    sys.exit(1 if failures else 0)
+    sys.exit(finish())
 
 
 if __name__ == "__main__":

@@ -15,14 +15,7 @@ import tempfile
 import termios
 import time
 import tty
-
-failures = []
-
-
-def check(condition, what):
-    print(("ok   " if condition else "FAIL ") + what, flush=True)
-    if not condition:
-        failures.append(what)
+from vimu_check import check, finish
 
 
 def cobs_decode(packet):
@@ -397,8 +390,7 @@ def main():
         check(result.returncode == 0 and log_digest(path("yaml.log")).sha.digest() == log_digest(path("flags.log")).sha.digest(),
               "a YAML config gives the same frames as the same flags")
 
-    print(f"{len(failures)} failed" if failures else "all checks passed")
-    sys.exit(1 if failures else 0)
+    sys.exit(finish())
 
 
 if __name__ == "__main__":

@@ -16,14 +16,7 @@ import subprocess
 import sys
 import tempfile
 import time
-
-failures = []
-
-
-def check(condition, what):
-    print(("ok   " if condition else "FAIL ") + what, flush=True)
-    if not condition:
-        failures.append(what)
+from vimu_check import check, finish
 
 
 pty_links = {"dir": None, "made": 0}  # main() sets the directory; each emulator a new name in it
@@ -301,8 +294,7 @@ def main():
         check(status.get("clock_valid") and abs(status.get("drift_ppm", 0) - 100) < (6 if quick else 2),
               f"clock drift +100 ppm: estimated {status.get('drift_ppm')} ppm after {seconds} s")
 
-    print(f"{len(failures)} failed" if failures else "all checks passed")
-    sys.exit(1 if failures else 0)
+    sys.exit(finish())
 
 
 if __name__ == "__main__":

@@ -30,14 +30,7 @@ import threading
 import time
 import tty
 import urllib.request
-
-failures = []
-
-
-def check(condition, what):
-    print(("ok   " if condition else "FAIL ") + what, flush=True)
-    if not condition:
-        failures.append(what)
+from vimu_check import check, finish
 
 
 def run(args, **kwargs):
@@ -343,8 +336,7 @@ def main():
         gravity(vimu, work)
         four_nodes(vimu, work)
         late_join_and_host_restart(vimu, work)
-    print(f"{len(failures)} failed" if failures else "all passed")
-    return 1 if failures else 0
+    return finish()
 
 
 if __name__ == "__main__":

@@ -23,14 +23,7 @@ import time
 import yaml
 
 from process_group import run_in_group
-
-failures = []
-
-
-def check(condition, what):
-    print(("ok   " if condition else "FAIL ") + what)
-    if not condition:
-        failures.append(what)
+from vimu_check import check, finish
 
 
 def run(args, timeout=60, stdin=None):
@@ -331,11 +324,7 @@ def main():
         gaps(vimu, path, imu)
         hostile_names(vimu, path)
         killed_demo(vimu, path)
-    if failures:
-        print(f"{len(failures)} failed")
-        return 1
-    print("all passed")
-    return 0
+    return finish()
 
 
 if __name__ == "__main__":

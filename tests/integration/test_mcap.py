@@ -29,13 +29,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "mcap"))
 import mcap_file  # noqa: E402
 import yaml  # noqa: E402
-failures = []
-
-
-def check(ok, what):
-    print(("ok   " if ok else "FAIL ") + what)
-    if not ok:
-        failures.append(what)
+from vimu_check import check, finish
 
 
 def install_readers(npm_dir):
@@ -302,11 +296,7 @@ def main():
         check_rosbag2(vimu, npm_dir, work)
         check_host(vimu, npm_dir, work)
         check_full_disk(vimu, work)
-    if failures:
-        print(f"{len(failures)} failed")
-        return 1
-    print("all passed")
-    return 0
+    return finish()
 
 
 if __name__ == "__main__":

@@ -29,15 +29,9 @@ warnings.filterwarnings("ignore", message="Input line 1 contained no data")
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import motion_records  # noqa: E402
+from vimu_check import check, finish
 
-failures = []
 COURSE_N = {"gyro_x": 0.015, "gyro_y": 0.015, "gyro_z": 0.015, "accel_x": 0.019, "accel_y": 0.019, "accel_z": 0.019}
-
-
-def check(condition, what):
-    print(("ok   " if condition else "FAIL ") + what, flush=True)
-    if not condition:
-        failures.append(what)
 
 
 def run(args, **kw):
@@ -263,12 +257,9 @@ def main():
               "a reference that covers no sample is a clear error: " + bad.stderr.strip()[-200:])
         demo(vimu, work)
         growing_reference(vimu, work)
-    if failures:
-        print(f"{len(failures)} checks failed")
-        return 1
     if not ran:
         print("the ../shared/data parts were skipped (absent); the demo and error checks ran")
-    return 0
+    return finish()
 
 
 if __name__ == "__main__":

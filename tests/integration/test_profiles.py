@@ -15,16 +15,10 @@ import tempfile
 
 import numpy as np
 import yaml
+from vimu_check import check, finish
 
-failures = []
 RATE = 100.0
 TAU0 = 1.0 / RATE
-
-
-def check(condition, what):
-    print(("ok   " if condition else "FAIL ") + what)
-    if not condition:
-        failures.append(what)
 
 
 def run(args):
@@ -251,8 +245,7 @@ def main():
         check_emulated_adev(vimu, work, profile)
         check_bad_profiles(vimu, work, profile)
         check_profile_out(vimu, work)
-    print(f"{len(failures)} failure(s)")
-    return 1 if failures else 0
+    return finish()
 
 
 if __name__ == "__main__":

@@ -23,14 +23,7 @@ import sys
 import tempfile
 
 import numpy as np
-
-failures = []
-
-
-def check(condition, what):
-    print(("ok   " if condition else "FAIL ") + what, flush=True)
-    if not condition:
-        failures.append(what)
+from vimu_check import check, finish
 
 
 def run(args):
@@ -328,7 +321,4 @@ def main():
 
 if __name__ == "__main__":
     main()
-    if failures:
-        print(f"{len(failures)} checks failed")
-        sys.exit(1)
-    print("all checks passed")
+    sys.exit(finish())

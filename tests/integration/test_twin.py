@@ -26,8 +26,8 @@ import sys
 import tempfile
 
 import numpy as np
+from vimu_check import check, finish
 
-failures = []
 TARGET_BAND = 0.90
 MIN_MAX_BAND = 0.95
 SPREAD_LIMIT = 3.0
@@ -35,12 +35,6 @@ SPREAD_LIMIT = 3.0
 # of 84 parameters with probability 0.3 % (binomial), 15 or fewer with 19 %.
 WORST_PARAMETER = 14 / 20
 SEEDS = 20
-
-
-def check(condition, what):
-    print(("ok   " if condition else "FAIL ") + what)
-    if not condition:
-        failures.append(what)
 
 
 def run(args):
@@ -158,8 +152,7 @@ def main():
         check(all(t["samples"] == report["samples"] for t in twins), "each twin is as long as the record")
         twin_bands(report, twins)
         twin_recovery(twins)
-    print(f"{len(failures)} failure(s)")
-    return 1 if failures else 0
+    return finish()
 
 
 if __name__ == "__main__":

@@ -26,13 +26,8 @@ import sys
 import tempfile
 import time
 
-failures = []
-
-
-def check(condition, what):
-    print(("ok   " if condition else "FAIL ") + what, flush=True)
-    if not condition:
-        failures.append(what)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "integration"))
+from vimu_check import check, finish  # noqa: E402
 
 
 def run(command, **kwargs):
@@ -202,8 +197,7 @@ def main():
     late_reader_pty(vimu, mcu, work)
     live_pty(vimu, mcu, work, 5 if quick else 30)
     shutil.rmtree(work, ignore_errors=True)
-    print(f"{len(failures)} checks failed" if failures else "all checks passed")
-    return 1 if failures else 0
+    return finish()
 
 
 if __name__ == "__main__":
