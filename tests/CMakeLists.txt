@@ -111,6 +111,10 @@ if(VIMU_BUILD_TESTS)
   add_test(NAME guard.tools_share COMMAND ${VIMU_GUARD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_tools_share.py ${PROJECT_SOURCE_DIR})
   add_test(NAME guard.tools_share_counts COMMAND ${VIMU_GUARD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_tools_share.py --self-test)
   set_tests_properties(guard.tools_share guard.tools_share_counts PROPERTIES LABELS guard)
+  # Error-term names only in the protocol's term table (and the check can fail).
+  add_test(NAME guard.term_names COMMAND ${VIMU_GUARD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_term_names.py ${PROJECT_SOURCE_DIR})
+  add_test(NAME guard.term_names_bite COMMAND ${VIMU_GUARD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_term_names.py --self-test)
+  set_tests_properties(guard.term_names guard.term_names_bite PROPERTIES LABELS guard)
   # Every C++ file as clang-format 14 writes it under .clang-format (skipped with another version).
   add_test(NAME guard.clang_format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_format.sh ${PROJECT_SOURCE_DIR})
   add_test(NAME guard.clang_format_bites COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/guard/check_format.sh --self-test)

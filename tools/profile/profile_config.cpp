@@ -6,6 +6,7 @@
 #include <fmt/core.h>
 
 #include "fixed_point_convert.hpp"
+#include "vimu/protocol/error_terms.hpp"
 #include "vimu/host/io/number_parse.hpp"
 #include "vimu/drivers/text_file.hpp"
 
@@ -91,9 +92,9 @@ firmware::ImuConfig config_from_profile_file(const host::profile::ProfileDescrip
         }
       };
       for (std::size_t k = 0; k < axis.sinusoids.size(); ++k)
-        below_nyquist(axis.sinusoids[k].frequency_hz, fmt::format("sinusoids[{}]", k));
+        below_nyquist(axis.sinusoids[k].frequency_hz, fmt::format("{}[{}]", protocol::profile_key(protocol::AxisTerm::Sinusoids), k));
       for (std::size_t k = 0; k < axis.oscillations.size(); ++k) {
-        below_nyquist(axis.oscillations[k].frequency_hz, fmt::format("oscillations[{}]", k));
+        below_nyquist(axis.oscillations[k].frequency_hz, fmt::format("{}[{}]", protocol::profile_key(protocol::AxisTerm::Oscillations), k));
       }
     }
   }

@@ -5,8 +5,12 @@
 #include <numbers>
 #include <complex>
 
+#include "vimu/protocol/error_terms.hpp"
+
 namespace vimu::host::allan {
 namespace {
+
+using protocol::AxisTerm;
 
 const TermInfo kTerms[kTermKinds] = {
     {TermKind::Quantization, "quantization", 1, {"value", nullptr, nullptr}, true},
@@ -14,9 +18,10 @@ const TermInfo kTerms[kTermKinds] = {
     {TermKind::BiasInstability, "bias_instability", 1, {"value", nullptr, nullptr}, true},
     {TermKind::RandomWalk, "random_walk", 1, {"value", nullptr, nullptr}, true},
     {TermKind::RateRamp, "rate_ramp", 1, {"value", nullptr, nullptr}, true},
-    {TermKind::GaussMarkov, "gauss_markov", 2, {"sigma", "time_s", nullptr}, true},
-    {TermKind::Sinusoid, "sinusoid", 2, {"amplitude", "frequency_hz", nullptr}, true},
-    {TermKind::Oscillation, "oscillation", 3, {"sigma", "frequency_hz", "time_s"}, true},
+    // The device-profile terms' fields, as the profile table has them.
+    {TermKind::GaussMarkov, protocol::profile_key(AxisTerm::GaussMarkov), 2, protocol::axis_term(AxisTerm::GaussMarkov).field_names, true},
+    {TermKind::Sinusoid, "sinusoid", 2, protocol::axis_term(AxisTerm::Sinusoids).field_names, true},
+    {TermKind::Oscillation, "oscillation", 3, protocol::axis_term(AxisTerm::Oscillations).field_names, true},
     {TermKind::Rounding, "rounding", 1, {"lsb", nullptr, nullptr}, false},
 };
 static_assert(sizeof(kTerms) / sizeof(kTerms[0]) == kTermKinds);

@@ -57,22 +57,33 @@ std::uint32_t whole(const YAML::Node& node, const std::string& path, const std::
   return static_cast<std::uint32_t>(value);
 }
 
-// A list of terms, each a map of exactly `names` (non-negative numbers; a time_s positive),
-// at most `most` of them: e.g. gauss_markov: [{sigma: 1e-4, time_s: 100}].
+using protocol::AxisTerm;
+using protocol::profile_key;
+
+std::set<std::string> axis_keys() {
+  std::set<std::string> keys;
+  for (const auto& row : protocol::kAxisTermTable) keys.insert(row.profile_key);
+  return keys;
+}
+
+// A list term of the table, each entry a map of exactly its fields (non-negative numbers; a
+// time_s positive), at most the firmware's count: e.g. gauss_markov: [{sigma: 1e-4, time_s: 100}].
 template <std::size_t Count>
-std::vector<std::array<double, Count>> term_list(const YAML::Node& node, const std::string& path, const std::string& where,
-                                                 const char* list_key, std::size_t most, const std::array<const char*, Count>& names) {
+std::vector<std::array<double, Count>> term_list(const YAML::Node& node, const std::string& path, const std::string& where, AxisTerm term) {
+  const protocol::AxisTermRow& row = protocol::axis_term(term);
+  static_assert(Count <= protocol::kMaxTermFields);
   std::vector<std::array<double, Count>> terms;
-  const YAML::Node list = node[list_key];
+  const YAML::Node list = node[row.profile_key];
   if (!list) return terms;
+  const auto names = row.field_names;
   std::string expected;
-  for (const char* name : names) expected += (expected.empty() ? "" : ", ") + std::string(name);
-  const std::string key = where + "." + list_key;
+  for (std::size_t k = 0; k < Count; ++k) expected += (expected.empty() ? "" : ", ") + std::string(names[k]);
+  const std::string key = where + "." + row.profile_key;
   if (!list.IsSequence()) fail(path, key, "expected a list of {" + expected + "}");
-  if (list.size() > most) fail(path, key, fmt::format("{} terms; the firmware has {} per axis", list.size(), most));
+  if (list.size() > row.most) fail(path, key, fmt::format("{} terms; the firmware has {} per axis", list.size(), row.most));
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string item = fmt::format("{}[{}]", key, i);
-    check_keys(list[i], std::set<std::string>(names.begin(), names.end()), path, item);
+    check_keys(list[i], std::set<std::string>(names.begin(), names.begin() + Count), path, item);
     std::array<double, Count> values{};
     for (std::size_t k = 0; k < Count; ++k) {
       if (!list[i][names[k]]) fail(path, item, "needs " + expected);
@@ -84,43 +95,35 @@ std::vector<std::array<double, Count>> term_list(const YAML::Node& node, const s
   return terms;
 }
 
+double signed_number(const YAML::Node& node, const std::string& path, const std::string& key) {
+  double value = 0;
+  try {
+    value = node.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(path, key, "not a number");
+  }
+  if (!std::isfinite(value)) fail(path, key, "not a finite number");
+  return value;
+}
+
 ProfileAxis load_axis(const YAML::Node& node, const std::string& path, const std::string& where) {
-  check_keys(node,
-             {"white_noise_density", "output_filter_samples", "quantization_noise", "bias_random_walk", "gauss_markov", "sinusoids",
-              "oscillations", "turn_on_bias_sigma", "bias_offset"},
-             path, where);
+  check_keys(node, axis_keys(), path, where);
   ProfileAxis axis;
-  auto number = [&](const char* key, double& target) {
+  auto number = [&](AxisTerm term, double& target) {
+    const char* key = profile_key(term);
     if (node[key]) target = non_negative(node[key], path, where + "." + key);
   };
-  number("white_noise_density", axis.white_noise_density);
-  number("quantization_noise", axis.quantization_noise);
-  number("bias_random_walk", axis.bias_random_walk);
-  number("turn_on_bias_sigma", axis.turn_on_bias_sigma);
-  if (node["bias_offset"]) {
-    const std::string key = where + ".bias_offset";
-    double value = 0;
-    try {
-      value = node["bias_offset"].as<double>();
-    } catch (const YAML::Exception&) {
-      fail(path, key, "not a number");
-    }
-    if (!std::isfinite(value)) fail(path, key, "not a finite number");
-    axis.bias_offset = value;
+  number(AxisTerm::WhiteNoise, axis.white_noise_density);
+  number(AxisTerm::QuantizationNoise, axis.quantization_noise);
+  number(AxisTerm::BiasRandomWalk, axis.bias_random_walk);
+  number(AxisTerm::TurnOnBiasSigma, axis.turn_on_bias_sigma);
+  if (const char* key = profile_key(AxisTerm::BiasOffset); node[key]) axis.bias_offset = signed_number(node[key], path, where + "." + key);
+  if (const char* key = profile_key(AxisTerm::OutputFilter); node[key]) {
+    axis.output_filter_samples = whole(node[key], path, where + "." + key, 1, protocol::kMaxOutputFilterSamples);
   }
-  if (node["output_filter_samples"]) {
-    axis.output_filter_samples =
-        whole(node["output_filter_samples"], path, where + ".output_filter_samples", 1, protocol::kMaxOutputFilterSamples);
-  }
-  for (const auto& v : term_list<2>(node, path, where, "gauss_markov", protocol::kMaxGaussMarkovTerms, {"sigma", "time_s"})) {
-    axis.gauss_markov.push_back({v[0], v[1]});
-  }
-  for (const auto& v : term_list<2>(node, path, where, "sinusoids", protocol::kMaxSinusoids, {"amplitude", "frequency_hz"})) {
-    axis.sinusoids.push_back({v[0], v[1]});
-  }
-  for (const auto& v : term_list<3>(node, path, where, "oscillations", protocol::kMaxOscillations, {"sigma", "frequency_hz", "time_s"})) {
-    axis.oscillations.push_back({v[0], v[1], v[2]});
-  }
+  for (const auto& v : term_list<2>(node, path, where, AxisTerm::GaussMarkov)) axis.gauss_markov.push_back({v[0], v[1]});
+  for (const auto& v : term_list<2>(node, path, where, AxisTerm::Sinusoids)) axis.sinusoids.push_back({v[0], v[1]});
+  for (const auto& v : term_list<3>(node, path, where, AxisTerm::Oscillations)) axis.oscillations.push_back({v[0], v[1], v[2]});
   return axis;
 }
 
@@ -149,20 +152,46 @@ void emit_value(YAML::Emitter& out, const std::string& key, double value, const 
   out << YAML::Comment(unit + (comment != comments.end() ? "; " + comment->second : std::string()));
 }
 
-// A list of terms as term_list reads it, one flow map per line with its units and, where
-// given, comments["key[i]"]; nothing when empty.
+const char* unit_text(const Units& units, protocol::TermUnit unit) {
+  switch (unit) {
+    case protocol::TermUnit::Density:
+      return units.density;
+    case protocol::TermUnit::Angle:
+      return units.angle;
+    case protocol::TermUnit::Walk:
+      return units.walk;
+    case protocol::TermUnit::Value:
+      return units.value;
+    case protocol::TermUnit::Samples:
+      return "samples";
+  }
+  return "";
+}
+
+void emit_value(YAML::Emitter& out, AxisTerm term, double value, const Units& units, const std::map<std::string, std::string>& comments) {
+  emit_value(out, profile_key(term), value, unit_text(units, protocol::axis_term(term).unit), comments);
+}
+
+// A list term as term_list reads it, one flow map per line with its fields' units (s for a
+// time_s, Hz for a frequency_hz) and, where given, comments["key[i]"]; nothing when empty.
 template <std::size_t Count>
-void emit_term_list(YAML::Emitter& out, const char* key, const std::array<const char*, Count>& names,
-                    const std::vector<std::array<double, Count>>& rows, const std::string& units,
+void emit_term_list(YAML::Emitter& out, AxisTerm term, const std::vector<std::array<double, Count>>& rows, const Units& units,
                     const std::map<std::string, std::string>& comments) {
   if (rows.empty()) return;
-  out << YAML::Key << key << YAML::Value << YAML::BeginSeq;
+  const protocol::AxisTermRow& row = protocol::axis_term(term);
+  std::string field_units;
+  for (std::size_t k = 0; k < Count; ++k) {
+    const std::string name = row.field_names[k];
+    const bool time = name.ends_with("_s"), frequency = name.ends_with("_hz");
+    field_units += (k == 0 ? "" : ", ") + std::string(time ? "s" : frequency ? "Hz" : unit_text(units, row.unit));
+  }
+  out << YAML::Key << row.profile_key << YAML::Value << YAML::BeginSeq;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     out << YAML::Flow << YAML::BeginMap;
-    for (std::size_t k = 0; k < Count; ++k) out << YAML::Key << names[k] << YAML::Value << rows[i][k];
+    for (std::size_t k = 0; k < Count; ++k) out << YAML::Key << row.field_names[k] << YAML::Value << rows[i][k];
     out << YAML::EndMap;
-    const auto comment = comments.find(fmt::format("{}[{}]", key, i));
-    out << YAML::Comment(units + "; " + (comment == comments.end() ? std::string() : comment->second));
+    const auto comment = comments.find(fmt::format("{}[{}]", row.profile_key, i));
+    out << YAML::Comment(field_units + "; " + (comment == comments.end() ? std::string() : comment->second));
   }
   out << YAML::EndSeq;
 }
@@ -170,24 +199,23 @@ void emit_term_list(YAML::Emitter& out, const char* key, const std::array<const 
 // Terms an axis does not have are left out (the loader reads them as off).
 void emit_axis(YAML::Emitter& out, const ProfileAxis& axis, const Units& units) {
   out << YAML::BeginMap;
-  emit_value(out, "white_noise_density", axis.white_noise_density, units.density, axis.comments);
+  emit_value(out, AxisTerm::WhiteNoise, axis.white_noise_density, units, axis.comments);
   if (axis.output_filter_samples > 1) {
-    out << YAML::Key << "output_filter_samples" << YAML::Value << axis.output_filter_samples
+    out << YAML::Key << profile_key(AxisTerm::OutputFilter) << YAML::Value << axis.output_filter_samples
         << YAML::Comment("the white noise through the output's moving average over this many samples");
   }
-  if (axis.quantization_noise > 0) emit_value(out, "quantization_noise", axis.quantization_noise, units.angle, axis.comments);
-  if (axis.bias_random_walk > 0) emit_value(out, "bias_random_walk", axis.bias_random_walk, units.walk, axis.comments);
+  if (axis.quantization_noise > 0) emit_value(out, AxisTerm::QuantizationNoise, axis.quantization_noise, units, axis.comments);
+  if (axis.bias_random_walk > 0) emit_value(out, AxisTerm::BiasRandomWalk, axis.bias_random_walk, units, axis.comments);
   std::vector<std::array<double, 2>> gauss_markov, sinusoids;
   std::vector<std::array<double, 3>> oscillations;
   for (const auto& t : axis.gauss_markov) gauss_markov.push_back({t.sigma, t.time_s});
   for (const auto& t : axis.sinusoids) sinusoids.push_back({t.amplitude, t.frequency_hz});
   for (const auto& t : axis.oscillations) oscillations.push_back({t.sigma, t.frequency_hz, t.time_s});
-  emit_term_list<2>(out, "gauss_markov", {"sigma", "time_s"}, gauss_markov, std::string(units.value) + ", s", axis.comments);
-  emit_term_list<2>(out, "sinusoids", {"amplitude", "frequency_hz"}, sinusoids, std::string(units.value) + ", Hz", axis.comments);
-  emit_term_list<3>(out, "oscillations", {"sigma", "frequency_hz", "time_s"}, oscillations, std::string(units.value) + ", Hz, s",
-                    axis.comments);
-  if (axis.turn_on_bias_sigma > 0) emit_value(out, "turn_on_bias_sigma", axis.turn_on_bias_sigma, units.value, axis.comments);
-  if (axis.bias_offset != 0) emit_value(out, "bias_offset", axis.bias_offset, units.value, axis.comments);
+  emit_term_list<2>(out, AxisTerm::GaussMarkov, gauss_markov, units, axis.comments);
+  emit_term_list<2>(out, AxisTerm::Sinusoids, sinusoids, units, axis.comments);
+  emit_term_list<3>(out, AxisTerm::Oscillations, oscillations, units, axis.comments);
+  if (axis.turn_on_bias_sigma > 0) emit_value(out, AxisTerm::TurnOnBiasSigma, axis.turn_on_bias_sigma, units, axis.comments);
+  if (axis.bias_offset != 0) emit_value(out, AxisTerm::BiasOffset, axis.bias_offset, units, axis.comments);
   out << YAML::EndMap;
 }
 

@@ -4,7 +4,12 @@
 
 #include <fmt/core.h>
 
+#include "vimu/protocol/error_terms.hpp"
+
 namespace vimu::host::profile {
+
+using protocol::AxisTerm;
+using protocol::profile_key;
 namespace {
 
 using allan::Term;
@@ -59,29 +64,29 @@ ProfileAxis profile_axis(const allan::ModelFit& fit) {
     switch (term.kind) {
       case TermKind::Quantization:
         axis.quantization_noise = term.value[0];
-        axis.comments["quantization_noise"] = describe(estimate.interval[0]);
+        axis.comments[profile_key(AxisTerm::QuantizationNoise)] = describe(estimate.interval[0]);
         break;
       case TermKind::White:
         axis.white_noise_density = term.value[0];
-        axis.comments["white_noise_density"] = describe(estimate.interval[0]);
+        axis.comments[profile_key(AxisTerm::WhiteNoise)] = describe(estimate.interval[0]);
         break;
       case TermKind::RandomWalk:
         axis.bias_random_walk = term.value[0];
-        axis.comments["bias_random_walk"] = describe(estimate.interval[0]);
+        axis.comments[profile_key(AxisTerm::BiasRandomWalk)] = describe(estimate.interval[0]);
         break;
       case TermKind::GaussMarkov:
         axis.gauss_markov.push_back({term.value[0], term.value[1]});
-        axis.comments[fmt::format("gauss_markov[{}]", axis.gauss_markov.size() - 1)] =
+        axis.comments[fmt::format("{}[{}]", profile_key(AxisTerm::GaussMarkov), axis.gauss_markov.size() - 1)] =
             fmt::format("sigma {}; time_s {}", describe(estimate.interval[0]), describe(estimate.interval[1]));
         break;
       case TermKind::Sinusoid:
         axis.sinusoids.push_back({term.value[0], term.value[1]});
-        axis.comments[fmt::format("sinusoids[{}]", axis.sinusoids.size() - 1)] =
+        axis.comments[fmt::format("{}[{}]", profile_key(AxisTerm::Sinusoids), axis.sinusoids.size() - 1)] =
             fmt::format("amplitude {}; frequency {}", describe(estimate.interval[0]), describe(estimate.interval[1]));
         break;
       case TermKind::Oscillation:
         axis.oscillations.push_back({term.value[0], term.value[1], term.value[2]});
-        axis.comments[fmt::format("oscillations[{}]", axis.oscillations.size() - 1)] =
+        axis.comments[fmt::format("{}[{}]", profile_key(AxisTerm::Oscillations), axis.oscillations.size() - 1)] =
             fmt::format("sigma {}; frequency {}; time_s {}", describe(estimate.interval[0]), describe(estimate.interval[1]),
                         describe(estimate.interval[2]));
         break;
@@ -93,7 +98,8 @@ ProfileAxis profile_axis(const allan::ModelFit& fit) {
                                  " (no finite-state form); fit without it");
     }
   }
-  if (axis.comments.count("white_noise_density") == 0) axis.comments["white_noise_density"] = "not in the fitted model";
+  if (axis.comments.count(profile_key(AxisTerm::WhiteNoise)) == 0)
+    axis.comments[profile_key(AxisTerm::WhiteNoise)] = "not in the fitted model";
   return axis;
 }
 

@@ -43,22 +43,28 @@ inline constexpr std::uint8_t kMaxOutputFilterSamples = protocol::kMaxOutputFilt
 
 // Which terms are on. A term that is off draws nothing, so switching one term leaves every
 // other term's random draws unchanged.
+// The per-axis terms' bits are the term table's (protocol/error_terms.hpp); the sensor-wide
+// ones are the firmware's own.
 enum ErrorTerm : std::uint32_t {
-  kWhiteNoise = 1U << 0,
-  kBiasRandomWalk = 1U << 1,
-  kBiasInstability = 1U << 2,
-  kTurnOnBias = 1U << 3,
+  kWhiteNoise = protocol::switch_mask(protocol::AxisTerm::WhiteNoise),
+  kBiasRandomWalk = protocol::switch_mask(protocol::AxisTerm::BiasRandomWalk),
+  kBiasInstability = protocol::switch_mask(protocol::AxisTerm::GaussMarkov),
+  kTurnOnBias = protocol::switch_mask(protocol::AxisTerm::TurnOnBiasSigma),
   kScaleMisalignment = 1U << 4,
   kGSensitivity = 1U << 5,
   kTemperatureBias = 1U << 6,
   kQuantization = 1U << 7,
   kSaturation = 1U << 8,
   kClockDrift = 1U << 9,
-  kSinusoids = 1U << 10,
-  kQuantizationNoise = 1U << 11,  // the Q term (white noise of the integrated output)
-  kOscillations = 1U << 12,       // narrow-band noise (OscillationTerm)
+  kSinusoids = protocol::switch_mask(protocol::AxisTerm::Sinusoids),
+  kQuantizationNoise = protocol::switch_mask(protocol::AxisTerm::QuantizationNoise),  // the Q term (white noise of the integrated output)
+  kOscillations = protocol::switch_mask(protocol::AxisTerm::Oscillations),            // narrow-band noise (OscillationTerm)
   kAllErrorTerms = (1U << 13) - 1U,
 };
+// The bits are part of the configuration's meaning (INFO's config hash, saved configurations).
+static_assert(kWhiteNoise == 1U << 0 && kBiasRandomWalk == 1U << 1 && kBiasInstability == 1U << 2 && kTurnOnBias == 1U << 3 &&
+                  kSinusoids == 1U << 10 && kQuantizationNoise == 1U << 11 && kOscillations == 1U << 12,
+              "error-term bits are fixed");
 
 struct GaussMarkovTerm {
   Q32 sigma{};               // stationary standard deviation, rad/s or m/s^2
