@@ -157,3 +157,16 @@ add_library(vimu_host_profile STATIC src/profile/profile_file.cpp src/profile/pr
 add_library(vimu::host_profile ALIAS vimu_host_profile)
 target_link_libraries(vimu_host_profile PUBLIC vimu_host_analysis vimu_host_io vimu_host PRIVATE fmt::fmt yaml-cpp Threads::Threads $<BUILD_INTERFACE:vimu_warnings>)
 set_target_properties(vimu_host_profile PROPERTIES EXPORT_NAME host_profile POSITION_INDEPENDENT_CODE ON)
+
+# The libraries that write reports, status, profiles, datasets and bags run once per command or
+# per output line, not per sample of a fit: -O1 as the program (their cost in a cold build of
+# vimu is about a fifth; docs/testing.md). The per-sample code (vimu_host, vimu_host_io) is -O3.
+foreach(library vimu_host_analysis vimu_host_status vimu_host_profile vimu_host_dataset vimu_host_bag)
+  target_compile_options(${library} PRIVATE "$<$<CONFIG:Release>:-O1>")
+endforeach()
+# The host's precompiled header (Eigen, the standard headers) serves every host library.
+if(VIMU_PCH)
+  foreach(library vimu_host_io vimu_host_analysis vimu_host_status vimu_host_profile vimu_host_dataset vimu_host_bag)
+    target_precompile_headers(${library} REUSE_FROM vimu_host)
+  endforeach()
+endif()
