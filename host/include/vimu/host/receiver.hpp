@@ -47,17 +47,31 @@ class Receiver {
   };
   using Callback = std::function<void(const ImuSample&)>;
 
+  /// A receiver for every node of one bus. `on_sample` is called from push() and finish(), on
+  /// the caller's thread, once per verified sample; it may not call back into the receiver.
+  /// Memory: fixed per node (decoder state, clock window) plus at most
+  /// `options.max_held_samples` held samples per node. Throws only std::bad_alloc.
   Receiver(Options options, Callback on_sample);
   Receiver(const Receiver&) = delete;
   Receiver& operator=(const Receiver&) = delete;
 
-  // One frame and the host time it arrived (CLOCK_REALTIME ns; a kernel timestamp if known).
+  /// One frame and the host time it arrived: CLOCK_REALTIME in ns, a kernel timestamp where the
+  /// link has one. Returns the frame's verdict (a rejected frame is counted in decoder(), never
+  /// fatal). Calls on_sample for every sample the frame completes or releases (zero or more).
+  /// Cost: O(1) per frame, amortised; a clock update per completed sample.
   protocol::FrameVerdict push(const protocol::CanFrame& frame, std::int64_t receive_time_ns);
-  void finish();  // end of stream: everything held comes out
+  /// End of stream: every partial sample is counted (incomplete or unverified) and every held
+  /// sample comes out. Push no frame after it.
+  void finish();
 
+  /// Per node and encoding: every frame's verdict, lost and incomplete samples, restarts.
   const BusDecoder& decoder() const { return decoder_; }
+  /// The node's sensor-to-host clock: offset, drift in ppm with its 95 % interval, whether it
+  /// is valid yet. `node` below protocol::kMaxNodes.
   clock::ClockEstimate clock_estimate(std::uint8_t node) const;
+  /// Samples given to on_sample so far, all nodes.
   std::uint64_t samples_delivered() const { return delivered_; }
+  /// Samples of `node` (below protocol::kMaxNodes) waiting for its clock to settle.
   std::size_t samples_held(std::uint8_t node) const { return nodes_[node].held.size(); }
 
  private:

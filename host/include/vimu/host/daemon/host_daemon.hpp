@@ -43,24 +43,41 @@ struct DaemonSettings {
 
 class HostDaemon {
  public:
+  /// The whole `vimu host` pipeline for one bus, in-process. With settings.pipeline.log_dir
+  /// (an existing folder the caller has checked is free) it writes frames.log there at once,
+  /// and each node's logs when its first sample arrives. Throws std::runtime_error naming the
+  /// file when a log cannot be created.
   explicit HostDaemon(DaemonSettings settings);
   HostDaemon(const HostDaemon&) = delete;
   HostDaemon& operator=(const HostDaemon&) = delete;
   ~HostDaemon();
 
+  /// A sink given every status (tick(), finish()); not owned, must outlive the daemon.
   void add_sink(StatusSink* sink) { sinks_.push_back(sink); }
+  /// One frame and its receive time (CLOCK_REALTIME ns), as Receiver::push. Each sample it
+  /// completes goes through its node's pipeline (integration, noise monitor) and its log lines
+  /// into memory, written by tick() and finish(). Cost: O(1) per frame and sample; memory per
+  /// node bounded by the noise monitor's estimators and one sync interval of log lines.
   void push(const protocol::CanFrame& frame, std::int64_t receive_time_ns);
-  // Runs what is due: log syncs, fits (started and collected), a status for the sinks.
+  /// Runs what is due at these times: log syncs, noise fits (started on a worker thread at
+  /// most every refit_interval_ns, collected when done), a status for the sinks every
+  /// status_interval_ns with the alarms evaluated. Call it often (e.g. every 10-100 ms).
+  /// Throws std::runtime_error naming the file when a log write fails (a full disk, a file-size
+  /// limit); the file then ends at its last whole line.
   void tick(std::int64_t monotonic_ns, std::int64_t realtime_ns, const LinkStatus& link);
-  // End of stream: held samples out, a last synchronous fit, the final status, logs closed.
+  /// End of stream: held samples out, a last fit (synchronous), the final status, logs closed
+  /// and synced. Push no frame after it. Throws as tick() does.
   void finish(std::int64_t monotonic_ns, std::int64_t realtime_ns, const LinkStatus& link);
 
-  HostStatus status(std::int64_t realtime_ns, const LinkStatus& link) const;  // alarms not evaluated
+  /// Every node's status at `realtime_ns` (alarms not evaluated). Cost: O(nodes).
+  HostStatus status(std::int64_t realtime_ns, const LinkStatus& link) const;
   const Receiver& receiver() const { return receiver_; }
+  /// The node's pipeline; nullptr until its first sample. `node` below protocol::kMaxNodes.
   const NodePipeline* pipeline(std::uint8_t node) const { return pipelines_[node].get(); }
+  /// Frames pushed so far, every node and verdict.
   std::uint64_t frames() const { return frames_; }
   const DaemonSettings& settings() const { return settings_; }
-  // Nodes whose INFO has not come yet although samples did (reported once by the caller).
+  /// Nodes (bit n: node n) whose samples came without their INFO yet (the caller reports it once).
   std::uint16_t nodes_waiting_for_info() const;
 
  private:
