@@ -111,13 +111,12 @@ host::analysis::Estimates estimate(const Settings& settings) {
 
 int run_allan(Settings& settings) {
   const ReportFiles& f = settings.files;
-  host::io::refuse_outputs_over_inputs({{"the input", settings.input}, {"--reference", settings.reference}},
-                                       {{"--json", f.json},
-                                        {"--kalibr", f.kalibr},
-                                        {"--vins", f.vins},
-                                        {"--openvins", f.openvins},
-                                        {"--plot", f.plot},
-                                        {"--profile-out", settings.profile_out}});
+  std::vector<host::io::NamedPath> outputs{{"--json", f.json}};
+  for (std::size_t i = 0; i < host::vio::kImuNoiseWriters.size(); ++i)
+    outputs.push_back({host::vio::kImuNoiseWriters[i].option, f.noise_files[i]});
+  outputs.push_back({"--plot", f.plot});
+  outputs.push_back({"--profile-out", settings.profile_out});
+  host::io::refuse_outputs_over_inputs({{"the input", settings.input}, {"--reference", settings.reference}}, outputs);
   settings.read.gaps = settings.gaps == "split" ? host::io::GapPolicy::Split : host::io::GapPolicy::Refuse;
   if (!settings.columns.empty()) settings.read.columns = parse_columns(settings.columns);
   settings.read.can_log = candump_log_format();
@@ -166,9 +165,9 @@ int run_allan(Settings& settings) {
 void add_allan_output_options(cli::App& command, Settings& settings) {
   command.add_option("--csv", settings.files.csv_dir, "write allan_<channel>.csv (tau, adev, ci_low, ci_high, terms, edf) here");
   command.add_option("--json", settings.files.json, "write all results as JSON to this file (- for stdout)");
-  command.add_option("--kalibr", settings.files.kalibr, "write a Kalibr imu.yaml");
-  command.add_option("--vins", settings.files.vins, "write a VINS-Mono/VINS-Fusion snippet (acc_n, acc_w, gyr_n, gyr_w)");
-  command.add_option("--openvins", settings.files.openvins, "write an OpenVINS kalibr_imu_chain.yaml");
+  for (std::size_t i = 0; i < host::vio::kImuNoiseWriters.size(); ++i) {
+    command.add_option(host::vio::kImuNoiseWriters[i].option, settings.files.noise_files[i], host::vio::kImuNoiseWriters[i].description);
+  }
   add_vio_options(command, settings.vio);
   command.add_option("--plot", settings.files.plot, "draw the Allan deviation with intervals, the fit and its residuals to this PNG");
   command.add_option("--profile-out", settings.profile_out,

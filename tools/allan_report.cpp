@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -55,7 +56,7 @@ void write_report_file(const std::string& path, const std::string& text) {
 
 void write_vio_config_files(const host::io::SeriesInfo& info, const std::vector<host::analysis::ChannelReport>& reports,
                             const ReportFiles& files) {
-  if (files.kalibr.empty() && files.vins.empty() && files.openvins.empty()) return;
+  if (std::all_of(files.noise_files.begin(), files.noise_files.end(), [](const std::string& path) { return path.empty(); })) return;
   const host::analysis::VioNoise n = host::analysis::vio_noise(reports, info.rate_hz, files.vio);
   const std::string rule = fmt::format(
       "From vimu allan: continuous-time densities, the largest axis of each sensor.\nnoise_density: {}.\n"
@@ -66,9 +67,9 @@ void write_vio_config_files(const host::io::SeriesInfo& info, const std::vector<
           ? fmt::format("the random walk that covers every slow term over 1-{:g} s (--vio-walk covering)", files.vio.horizon_s)
           : "the model's bias random walk K (its other bias terms beside it)");
   const host::vio::ImuNoise noise = vio_files_noise(n, rule);
-  if (!files.kalibr.empty()) write_report_file(files.kalibr, host::vio::kalibr_imu_yaml(noise));
-  if (!files.vins.empty()) write_report_file(files.vins, host::vio::vins_imu_yaml(noise));
-  if (!files.openvins.empty()) write_report_file(files.openvins, host::vio::openvins_imu_chain_yaml(noise));
+  for (std::size_t i = 0; i < host::vio::kImuNoiseWriters.size(); ++i) {
+    if (!files.noise_files[i].empty()) write_report_file(files.noise_files[i], host::vio::kImuNoiseWriters[i].text(noise));
+  }
 }
 
 void write_files(const host::io::SeriesInfo& info, const std::vector<host::analysis::ChannelReport>& reports, const ReportFiles& files,

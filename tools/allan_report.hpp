@@ -2,20 +2,23 @@
 // The files `vimu allan`, `vimu calibrate` and `vimu host` write about noise: per-channel CSV,
 // the JSON, the VIO configs (Kalibr imu.yaml, VINS, OpenVINS) and the plot (tools/allan_plot.py,
 // run with posix_spawn). What they hold comes from host/analysis/noise_report.hpp.
+#include <array>
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "vimu/host/analysis/noise_report.hpp"
+#include "vimu/host/vio/vio_files.hpp"
 
 namespace vimu::tools {
 
 struct ReportFiles {
-  std::string csv_dir, json, kalibr, vins, openvins, plot;
+  std::string csv_dir, json, plot;
+  std::array<std::string, host::vio::kImuNoiseWriters.size()> noise_files;  // by host::vio::ImuNoiseFile; empty: not written
   host::analysis::VioOptions vio;
 };
 
-// The VIO files the report files name (--kalibr, --vins, --openvins), from vio_noise.
+// The VIO noise files the report files name (host::vio::kImuNoiseWriters), from vio_noise.
 void write_vio_config_files(const host::io::SeriesInfo& info, const std::vector<host::analysis::ChannelReport>& reports,
                             const ReportFiles& files);
 // A report's text to `path` ("-": standard output); throws naming the file on a write error.

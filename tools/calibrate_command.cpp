@@ -209,7 +209,7 @@ int run_calibrate(const CalibrateSettings& settings) {
   files.vio = settings.vio.options();
   if (!settings.out_dir.empty()) {
     std::filesystem::create_directories(settings.out_dir);
-    files.kalibr = settings.out_dir + "/imu.yaml";
+    files.noise_files[host::vio::index(host::vio::ImuNoiseFile::Kalibr)] = settings.out_dir + "/imu.yaml";
     files.json = settings.out_dir + "/allan.json";
     files.csv_dir = settings.out_dir;
     files.plot = settings.out_dir + "/allan.png";

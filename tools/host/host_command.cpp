@@ -237,11 +237,12 @@ void write_noise_report(const HostSettings& settings, const std::string& log_dir
   write_files(info, reports, json_only);
   ReportFiles kalibr;
   kalibr.vio = settings.vio.options();
-  kalibr.kalibr = fmt::format("{}/imu{}.yaml", log_dir, node);
+  std::string& kalibr_path = kalibr.noise_files[host::vio::index(host::vio::ImuNoiseFile::Kalibr)];
+  kalibr_path = fmt::format("{}/imu{}.yaml", log_dir, node);
   try {
     write_files(info, reports, kalibr);
   } catch (const std::runtime_error& error) {
-    fmt::print(stderr, "vimu host: node {}: {} not written: {} (no still data; give --reference the true motion)\n", node, kalibr.kalibr,
+    fmt::print(stderr, "vimu host: node {}: {} not written: {} (no still data; give --reference the true motion)\n", node, kalibr_path,
                error.what());
   }
   if (!settings.plot) return;

@@ -6,6 +6,8 @@
 // T_imu_cam, intrinsics, noise). One writer of each for every command that hands noise or a rig to a VIO; the texts are
 // returned, the caller writes them.
 #include <array>
+#include <cstddef>
+#include <cstdint>
 #include <span>
 #include <string>
 
@@ -40,6 +42,22 @@ std::string float_text(double value, int significant_digits = 0);
 std::string kalibr_imu_yaml(const ImuNoise& noise);
 std::string vins_imu_yaml(const ImuNoise& noise);
 std::string openvins_imu_chain_yaml(const ImuNoise& noise);
+
+// The IMU noise files a command writes on request, as one table: the option that names one,
+// what it is (for --help), and its text. A new estimator's noise file is a row here and its
+// writer above.
+struct ImuNoiseWriter {
+  const char* option;
+  const char* description;
+  std::string (*text)(const ImuNoise& noise);
+};
+enum class ImuNoiseFile : std::uint8_t { Kalibr, Vins, OpenVins };
+inline constexpr std::array<ImuNoiseWriter, 3> kImuNoiseWriters{{
+    {"--kalibr", "write a Kalibr imu.yaml", &kalibr_imu_yaml},
+    {"--vins", "write a VINS-Mono/VINS-Fusion snippet (acc_n, acc_w, gyr_n, gyr_w)", &vins_imu_yaml},
+    {"--openvins", "write an OpenVINS kalibr_imu_chain.yaml", &openvins_imu_chain_yaml},
+}};
+constexpr std::size_t index(ImuNoiseFile file) { return static_cast<std::size_t>(file); }
 // Kalibr's camchain-imucam: T_cam_imu, T_cn_cnm1 from cam1 on, cam_overlaps (the cameras whose
 // views overlap this one's at 2 to 20 m), timeshift_cam_imu; cameras named cam0, cam1, ...
 std::string kalibr_camchain_yaml(std::span<const camera::CameraModel> cameras);
