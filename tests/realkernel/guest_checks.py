@@ -34,8 +34,25 @@ def check(condition, what):
         failed += 1
 
 
-def sh(command):
-    return subprocess.run(command, shell=True, capture_output=True, text=True)
+def on_one_cpu(index=0):
+    """A child's start-up hook keeping it on one CPU. vcan delivers a sent frame through the
+    sending CPU's backlog, so a sender that migrates between CPUs while the guest is starved can
+    have two frames delivered in reverse order, which no CAN bus does; a sender that stays on one
+    CPU sees its frames in the order it sent them."""
+    cpus = sorted(os.sched_getaffinity(0))
+    return lambda: os.sched_setaffinity(0, {cpus[index % len(cpus)]})
+
+
+def sh(command, pinned=False):
+    return subprocess.run(command, shell=True, capture_output=True, text=True, preexec_fn=on_one_cpu() if pinned else None)
+
+
+def order_note(received, expected):
+    """For a mismatch: whether the frames are the expected ones in another order, and how many
+    stand elsewhere."""
+    if len(received) != len(expected) or sorted(received) != sorted(expected):
+        return "other frames"
+    return f"the same frames, {sum(1 for a, b in zip(received, expected) if a != b)} at another position"
 
 
 def wait_for_host(status_path, timeout_s=60):
@@ -167,6 +184,57 @@ class PythonCan:
         self.bus.shutdown()
 
 
+def frame_run(vimu, name, link, reference_link, samples, seed, realtime, with_python):
+    """One emulator run on vcan0 against the same seed's log: every frame received, in order."""
+    mode = "real time" if realtime else "fast"
+    tag = f"{name}-{'rt' if realtime else 'fast'}-{samples}"
+    sh(f"{vimu} emulate --fast --count {samples} --seed {seed} --link {reference_link}:{SCRATCH}/ref-{tag}.log")
+    reference = digest_frames(log_frames(f"{SCRATCH}/ref-{tag}.log"))
+    dump = Candump(f"{SCRATCH}/candump-{tag}.log")
+    listener = PythonCan(fd=name == "fd") if with_python else None
+    run = sh(f"{vimu} emulate {'' if realtime else '--fast'} --count {samples} --seed {seed} --link {link}:vcan0 "
+             f"--report-json {SCRATCH}/report-{tag}.json", pinned=True)
+    dump.stop()
+    if listener:
+        listener.stop()
+    report = json.load(open(f"{SCRATCH}/report-{tag}.json")) if os.path.exists(f"{SCRATCH}/report-{tag}.json") else {}
+    check(run.returncode == 0 and report.get("frames_dropped") == 0,
+          f"{name} {mode}: emulate sent {report.get('frames_sent')} frames, dropped {report.get('frames_dropped')} "
+          f"{run.stderr.strip()[:200]}")
+    received_frames = log_frames(f"{SCRATCH}/candump-{tag}.log")
+    received = digest_frames(received_frames)
+    if realtime or received == reference:
+        check(received == reference, f"{name} {mode}: candump received {received[1]} frames, equal to the log "
+                                     f"({reference[1]}): {received[0] == reference[0]}"
+                                     + ("" if received == reference else
+                                        f" ({order_note(received_frames, log_frames(f'{SCRATCH}/ref-{tag}.log'))})"))
+    else:
+        # A fast burst under software emulation can overrun candump's socket (python-can's
+        # copy must still be exact): then every frame is either received, in order, or
+        # counted by the kernel as dropped at that socket; none is lost unaccounted. (On
+        # 2026-12-18 candump lacked 1,420 of 50,250 FD frames with no drop counted: it had
+        # been stopped 0.5 s after the burst with frames still queued; stop() now waits.)
+        expected = log_frames(f"{SCRATCH}/ref-{tag}.log")
+        position = 0
+        for frame in received_frames:
+            while position < len(expected) and expected[position] != frame:
+                position += 1
+            position += 1
+        in_order = position <= len(expected)
+        dropped = dump.dropped()
+        check(in_order and received[1] + dropped == reference[1],
+              f"{name} {mode}: candump received {received[1]} frames in order and the kernel counted {dropped} "
+              f"dropped at its socket: {received[1] + dropped} of {reference[1]}")
+    if listener:
+        python = digest_frames(listener.frames)
+        check(python == reference, f"{name} {mode}: python-can received {python[1]} frames, equal: {python[0] == reference[0]}"
+              + ("" if python == reference else f" ({order_note(listener.frames, log_frames(f'{SCRATCH}/ref-{tag}.log'))})"))
+    if realtime:
+        late = report.get("lateness", {})
+        print(f"     {name} real-time lateness under qemu: p50 {late.get('p50_us')} us, p99 {late.get('p99_us')} us, "
+              f"max {late.get('max_us')} us", flush=True)
+
+
 def main():
     vimu, socketcan_check, quick = sys.argv[1], sys.argv[2], sys.argv[3] == "1"
     realtime_samples = 1000 if quick else 12000   # 5 s / 60 s at 200 Hz
@@ -185,51 +253,8 @@ def main():
     # No 10^6-sample burst here: under software emulation the emulator sends it without a
     # drop (1,005,000 FD frames in 14.6 s, measured) but candump keeps only about 77 % of it
     # even with a 256 MiB receive buffer; the 10^6 burst is checked on the pty instead.
-    for name, link, reference_link, samples, seed, realtime, with_python in runs:
-        mode = "real time" if realtime else "fast"
-        tag = f"{name}-{'rt' if realtime else 'fast'}-{samples}"
-        sh(f"{vimu} emulate --fast --count {samples} --seed {seed} --link {reference_link}:{SCRATCH}/ref-{tag}.log")
-        reference = digest_frames(log_frames(f"{SCRATCH}/ref-{tag}.log"))
-        dump = Candump(f"{SCRATCH}/candump-{tag}.log")
-        listener = PythonCan(fd=name == "fd") if with_python else None
-        run = sh(f"{vimu} emulate {'' if realtime else '--fast'} --count {samples} --seed {seed} --link {link}:vcan0 "
-                 f"--report-json {SCRATCH}/report-{tag}.json")
-        dump.stop()
-        if listener:
-            listener.stop()
-        report = json.load(open(f"{SCRATCH}/report-{tag}.json")) if os.path.exists(f"{SCRATCH}/report-{tag}.json") else {}
-        check(run.returncode == 0 and report.get("frames_dropped") == 0,
-              f"{name} {mode}: emulate sent {report.get('frames_sent')} frames, dropped {report.get('frames_dropped')} "
-              f"{run.stderr.strip()[:200]}")
-        received_frames = log_frames(f"{SCRATCH}/candump-{tag}.log")
-        received = digest_frames(received_frames)
-        if realtime or received == reference:
-            check(received == reference, f"{name} {mode}: candump received {received[1]} frames, equal to the log "
-                                         f"({reference[1]}): {received[0] == reference[0]}")
-        else:
-            # A fast burst under software emulation can overrun candump's socket (python-can's
-            # copy must still be exact): then every frame is either received, in order, or
-            # counted by the kernel as dropped at that socket; none is lost unaccounted. (On
-            # 2026-12-18 candump lacked 1,420 of 50,250 FD frames with no drop counted: it had
-            # been stopped 0.5 s after the burst with frames still queued; stop() now waits.)
-            expected = log_frames(f"{SCRATCH}/ref-{tag}.log")
-            position = 0
-            for frame in received_frames:
-                while position < len(expected) and expected[position] != frame:
-                    position += 1
-                position += 1
-            in_order = position <= len(expected)
-            dropped = dump.dropped()
-            check(in_order and received[1] + dropped == reference[1],
-                  f"{name} {mode}: candump received {received[1]} frames in order and the kernel counted {dropped} "
-                  f"dropped at its socket: {received[1] + dropped} of {reference[1]}")
-        if listener:
-            python = digest_frames(listener.frames)
-            check(python == reference, f"{name} {mode}: python-can received {python[1]} frames, equal: {python[0] == reference[0]}")
-        if realtime:
-            late = report.get("lateness", {})
-            print(f"     {name} real-time lateness under qemu: p50 {late.get('p50_us')} us, p99 {late.get('p99_us')} us, "
-                  f"max {late.get('max_us')} us", flush=True)
+    for run in runs:
+        frame_run(vimu, *run)
 
     # canplayer: the recorded classic log replayed onto vcan0 decodes to the same samples.
     dump = Candump(f"{SCRATCH}/replayed.log")
@@ -246,7 +271,8 @@ def main():
                                               ("corrupt", "canfd", "corrupt:every=50", "corrupt", ("fd", "corrupted")),
                                               ("duplicate", "canfd", "duplicate:every=40", "duplicate", ("fd", "duplicate"))]:
         dump = Candump(f"{SCRATCH}/fault-{name}.log")
-        sh(f"{vimu} emulate --fast --count 4000 --seed 31 --link {link}:vcan0 --inject {fault} --report-json {SCRATCH}/fault-{name}.json")
+        sh(f"{vimu} emulate --fast --count 4000 --seed 31 --link {link}:vcan0 --inject {fault} --report-json {SCRATCH}/fault-{name}.json",
+           pinned=True)
         dump.stop()
         injected = json.load(open(f"{SCRATCH}/fault-{name}.json"))["injected"][kind]["events"]
         sh(f"{vimu} decode -q --summary-json {SCRATCH}/fault-{name}-summary.json {SCRATCH}/fault-{name}.log")
@@ -260,7 +286,7 @@ def main():
     host = subprocess.Popen([vimu, "host", "--link", "can:vcan0", "--log-dir", f"{SCRATCH}/host", "-q",
                              "--status", f"{SCRATCH}/host/status.jsonl"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     wait_for_host(f"{SCRATCH}/host/status.jsonl")
-    sh(f"{vimu} emulate --count 1000 --seed 41 --link can:vcan0")
+    sh(f"{vimu} emulate --count 1000 --seed 41 --link can:vcan0", pinned=True)
     time.sleep(1)
     host.send_signal(signal.SIGTERM)
     host.wait(timeout=240)
@@ -282,7 +308,8 @@ def main():
     kernel_before = kernel_drops("vcan0")
     emulators = [subprocess.Popen([vimu, "emulate", "--count", str(four_samples), "--node", str(node), "--seed", str(50 + node),
                                    "--link", f"{'can' if node % 2 == 0 else 'canfd'}:vcan0",
-                                   "--report-json", f"{SCRATCH}/four-emulate-{node}.json"], stderr=subprocess.PIPE, text=True)
+                                   "--report-json", f"{SCRATCH}/four-emulate-{node}.json"], stderr=subprocess.PIPE, text=True,
+                                  preexec_fn=on_one_cpu(node))
                  for node in range(4)]
     for emulator in emulators:
         emulator.wait(timeout=120)
@@ -331,7 +358,8 @@ def main():
                              "--status", f"{SCRATCH}/down/status.jsonl"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     wait_for_host(f"{SCRATCH}/down/status.jsonl")
     emulator = subprocess.Popen([vimu, "emulate", "--count", "1200", "--seed", "42", "--link", "can:vcan0",
-                                 "--report-json", f"{SCRATCH}/down-emulator.json"], stderr=subprocess.PIPE, text=True)
+                                 "--report-json", f"{SCRATCH}/down-emulator.json"], stderr=subprocess.PIPE, text=True,
+                                preexec_fn=on_one_cpu())
     streaming = wait_for_samples(f"{SCRATCH}/down/status.jsonl", 200)
     sh("ip link set vcan0 down")
     time.sleep(1)
