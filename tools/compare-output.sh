@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Whether a change of the firmware core changed its output: runs two builds (e.g. a worktree of
+# Whether a change changed vimu's output: runs two builds (e.g. a worktree of
 # the previous commit and this one) on the same settings and compares the bytes. Every
 # built-in profile, static and course motion, classic and CAN FD framing, the truth file, a
 # fed motion (vimu synth's course), the boards' serial stream with every error term on
-# (native_sim), and the core's digest over every configuration, native and portable
-# (tests/bench/output_digest: frames, serial bytes, truth, biases).
+# (native_sim), the core's digest over every configuration, native and portable
+# (tests/bench/output_digest: frames, serial bytes, truth, biases), and the host side: faults
+# injected, decoded, replayed by vimu host, analysed by vimu allan, a synthesized dataset and bag.
 # Usage: tools/compare-output.sh OLD_BUILD_DIR NEW_BUILD_DIR [SAMPLES]   (build dirs of the release preset)
 # e.g.:  git worktree add /tmp/vimu-old HEAD~1 && (cd /tmp/vimu-old && cmake --preset release &&
 #        cmake --build build/release --target vimu vimu_native_sim firmware_output_digest firmware_output_digest_portable) &&
@@ -52,6 +53,38 @@ for side in old new; do
   cut -d' ' -f2- "$work/$side.log" >"$work/$side.frames"
 done
 compare "fed motion" frames
+# The host side on the same input: every fault kind injected (classic), that log decoded,
+# replayed by vimu host (its logs), analysed by vimu allan (JSON and twin profile), and a short
+# synthesized dataset with camera features and an MCAP bag.
+faults=(--inject corrupt:rate=0.05,bits=2 --inject frozen:rate=0.01,length=3 --inject drop:rate=0.01
+  --inject duplicate:rate=0.01 --inject reorder:rate=0.01 --inject stuck:rate=0.001,length=5 --inject outlier:rate=0.001)
+for side in old new; do
+  build=$old; [ "$side" = new ] && build=$new
+  "$build/tools/vimu" emulate --fast --count "$samples" --seed 3 --profile icm-42688-p --link "candump:$work/$side.log" \
+    "${faults[@]}" 2>/dev/null
+  cut -d' ' -f2- "$work/$side.log" >"$work/$side.frames"
+done
+compare "every fault kind injected" frames
+cp "$work/new.log" "$work/faulted.log"
+for side in old new; do
+  build=$old; [ "$side" = new ] && build=$new
+  "$build/tools/vimu" decode "$work/faulted.log" --format csv >"$work/$side.decoded" 2>/dev/null || true
+  rm -rf "$work/$side.hostlogs"
+  "$build/tools/vimu" host --link "candump:$work/faulted.log" --log-dir "$work/$side.hostlogs" >/dev/null 2>&1 || true
+  cat "$work/$side.hostlogs"/imu0.csv "$work/$side.hostlogs"/trajectory0.tum "$work/$side.hostlogs"/allan0.json >"$work/$side.hosted" 2>/dev/null || true
+  "$build/tools/vimu" allan "$work/faulted.log" --gaps split --json "$work/$side.allan" --profile-out "$work/$side.twin" \
+    >/dev/null 2>&1 || true
+  rm -rf "$work/$side.synth"
+  "$build/tools/vimu" synth --course --duration 5 --camera course --features --mcap "$work/$side.mcap" \
+    --output "$work/$side.synth" >/dev/null 2>&1 || true
+  (cd "$work/$side.synth" && find . -type f | sort | xargs cat) >"$work/$side.dataset"
+done
+compare "decode of the faulted log" decoded
+compare "vimu host's logs of the faulted log" hosted
+compare "vimu allan --json of the faulted log" allan
+compare "vimu allan --profile-out of the faulted log" twin
+compare "vimu synth dataset with camera features" dataset
+compare "vimu synth MCAP bag" mcap
 # Every profile x motion x encoding x error set x truth pose at the core's interface, native and on
 # the portable 128-bit arithmetic with the MCU's options (tests/bench/output_digest), where both
 # builds have the digest (it came after 2026-12-23's 8fa84ee).
