@@ -151,12 +151,14 @@ for preset in asan debug fuzz; do configure_preset "$preset"; done
 # 2. In the foreground, the parts that wait on real time, one after the other: the release tests
 #    (-j 3x the cores: most wait on real time; tests/CMakeLists.txt weights the CPU-bound ones
 #    by PROCESSORS), then the real-kernel run in qemu. Beside them, everything that only needs
-#    CPU: the fuzz build, then the fuzzers (two at a time, each for a bounded time)
+#    CPU: clang-tidy throughout; the fuzz build, then the fuzzers (two at a time, each for a bounded time)
 #    beside the ASan build of the unit-test programs and their run, the debug program of the
 #    determinism check and the determinism digests.
 echo "== release tests and the real-kernel run; beside them the asan, debug and fuzz builds and runs ($(elapsed))"
 ( side_step() { echo "$1 done at $(elapsed)" >>"$log_dir/side-times.log"; }
   : >"$log_dir/side-times.log"
+  # clang-tidy only parses (no build), about 5 CPU-minutes: from the start, beside everything.
+  ( tools/tidy.sh "$root/build/tidy" >"$log_dir/tidy.log" 2>&1; echo $? >"$log_dir/tidy.status" ) & tidy=$!
   # The fuzz build first: the fuzzers are bounded by wall time, so they run beside the rest.
   build_preset fuzz; side_step "fuzz build"
   fuzzers=""
@@ -165,7 +167,7 @@ echo "== release tests and the real-kernel run; beside them the asan, debug and 
   build_ok asan && ctest_preset asan -j "$jobs"; side_step "asan tests"
   build_preset debug count_firmware_steps; side_step "debug build"
   determinism; side_step "determinism"
-  tools/tidy.sh "$root/build/tidy" >"$log_dir/tidy.log" 2>&1; echo $? >"$log_dir/tidy.status"; side_step "clang-tidy"
+  wait "$tidy"; side_step "clang-tidy"
   [ -n "$fuzzers" ] && wait "$fuzzers"; side_step "fuzzers" ) &
 side=$!
 if built release; then
