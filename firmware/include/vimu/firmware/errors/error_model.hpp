@@ -6,28 +6,17 @@
 // matrix), gyro g-sensitivity, and the sensor's own output resolution. The wire's rounding
 // and saturation belong to the output stage (imu_emulator.hpp).
 //
-// Continuous to discrete, at sample period dt = 1 / rate:
-//   white noise of density N:   per-sample sigma = N * sqrt(rate), averaged over the last L
-//                               draws when the output filter has L > 1 samples
-//   quantization noise Q:       (e[k] - e[k-1]) / dt, e white of sigma Q (IEEE 952's Q term)
-//   bias random walk of K:      per-step sigma   = K * sqrt(dt) = K / sqrt(rate)
-//   Gauss-Markov (sigma, tau):  z[k+1] = phi z[k] + sqrt(1 - phi^2) w[k], phi = exp(-dt / tau),
-//                               bias = sigma z: z is kept in Q59 (unit variance), so the decay
-//                               is exact at any sigma and tau (a Q32 state lost it whenever
-//                               |state| (1 - phi) fell below half an LSB)
-//   sinusoid (A, f):            A sin(2 pi f t + phase), the phase drawn from the seed
-//   oscillation (sigma, f, tau): narrow-band noise (a vibration mode of finite bandwidth):
-//                               z[k+1] = phi e^(i 2 pi f dt) z[k] + sqrt(1 - phi^2) (w1 + i w2),
-//                               output sigma Re z, so its autocovariance is
-//                               sigma^2 phi^|k| cos(2 pi f k dt): a Gauss-Markov process
-//                               turning at f (unit states in Q59, as above)
-// so the discrete process has exactly the stationary sigma and correlation time asked for.
+// Each per-axis term is discretized at sample period dt = 1 / rate so that the discrete process
+// has exactly the stationary sigma and correlation time asked for; its formula is at the top of
+// its file (firmware/src/errors/terms/). The sensor-wide terms (matrices, output resolution)
+// are the model's own (error_model.cpp).
 //
 // Random streams: every (sensor, axis, term slot) has its own stream, numbered once and for
 // all (stream_id below), so adding a term, or a slot to the table, leaves every other
 // term's draws bit-identical.
 #include <array>
 #include <cstdint>
+#include <tuple>
 
 #include "vimu/firmware/math/divide.hpp"
 #include "vimu/firmware/math/fixed_point.hpp"
@@ -167,6 +156,74 @@ struct SensorBiasState {
   std::array<Q32, 3> total{};
 };
 
+// The per-axis terms. Each term's code (why a configuration is invalid, its per-sample factors,
+// its start and its step) is one file, firmware/src/errors/terms/<term>.hpp, only the error
+// model's source includes (the draws' tables are too heavy for every includer of this header);
+// what it keeps for one axis is its struct here, named after it. AxisTermData lists them in the
+// order a sample applies them: the bias terms (summed into the reported bias), then the others.
+namespace terms {
+struct TurnOnBias;
+struct BiasRandomWalk;
+struct GaussMarkov;
+struct TemperatureBias;
+struct Sinusoids;
+struct Oscillations;
+struct WhiteNoise;
+struct QuantizationNoise;
+}  // namespace terms
+
+struct TurnOnBiasAxis {  // its value is in SensorBiasState
+  using Term = terms::TurnOnBias;
+};
+struct BiasRandomWalkAxis {
+  using Term = terms::BiasRandomWalk;
+  Q32 step_sigma{};
+};
+struct GaussMarkovAxis {
+  using Term = terms::GaussMarkov;
+  std::array<Q62, kActiveMarkovPerAxis> decay{};  // phi
+  std::array<Q62, kActiveMarkovPerAxis> drive{};  // sqrt(1 - phi^2)
+  std::array<Q32, kActiveMarkovPerAxis> sigma{};
+  std::array<std::uint8_t, kActiveMarkovPerAxis> position{};  // in AxisErrors::bias_instability
+  std::uint8_t count = 0;
+  std::array<std::int64_t, kActiveMarkovPerAxis> unit_q59{};  // the unit-variance states
+};
+struct TemperatureBiasAxis {
+  using Term = terms::TemperatureBias;
+  Q32 bias_per_degc{};
+};
+struct SinusoidsAxis {
+  using Term = terms::Sinusoids;
+  std::array<Q32, kMaxSinusoids> amplitude{};
+  std::array<std::uint64_t, kMaxSinusoids> step{};  // phase per sample, 2^64 = one turn
+  std::array<std::uint8_t, kMaxSinusoids> position{};
+  std::uint8_t count = 0;
+  std::array<std::uint64_t, kMaxSinusoids> phase{};
+};
+struct OscillationsAxis {
+  using Term = terms::Oscillations;
+  std::array<Q62, kMaxOscillations> cos{};    // phi cos(2 pi f dt)
+  std::array<Q62, kMaxOscillations> sin{};    // phi sin(2 pi f dt)
+  std::array<Q62, kMaxOscillations> drive{};  // sqrt(1 - phi^2)
+  std::array<Q32, kMaxOscillations> sigma{};
+  std::array<std::uint8_t, kMaxOscillations> position{};
+  std::uint8_t count = 0;
+  std::array<std::array<std::int64_t, 2>, kMaxOscillations> unit_q59{};  // re, im
+};
+struct WhiteNoiseAxis {
+  using Term = terms::WhiteNoise;
+  Q32 sigma{};
+  std::uint8_t filter_samples = 1;
+  std::array<Q32, kMaxOutputFilterSamples> history{};  // the last draws, newest first
+};
+struct QuantizationNoiseAxis {
+  using Term = terms::QuantizationNoise;
+  Q32 sigma{};
+  Q32 previous{};  // the last draw
+};
+using AxisTermData = std::tuple<TurnOnBiasAxis, BiasRandomWalkAxis, GaussMarkovAxis, TemperatureBiasAxis, SinusoidsAxis, OscillationsAxis,
+                                WhiteNoiseAxis, QuantizationNoiseAxis>;
+
 class SensorErrorModel {
  public:
   SensorErrorModel() = default;
@@ -185,41 +242,6 @@ class SensorErrorModel {
   const SensorBiasState& bias() const { return bias_; }
 
  private:
-  struct AxisDiscrete {
-    Q32 white_sigma{};
-    std::uint8_t filter_samples = 1;
-    Q32 quantization_sigma{};
-    Q32 walk_step_sigma{};
-    std::array<Q62, kActiveMarkovPerAxis> markov_decay{};  // phi
-    std::array<Q62, kActiveMarkovPerAxis> markov_drive{};  // sqrt(1 - phi^2)
-    std::array<Q32, kActiveMarkovPerAxis> markov_sigma{};
-    std::array<std::uint8_t, kActiveMarkovPerAxis> markov_slot{};
-    std::uint8_t markov_terms = 0;
-    std::array<Q32, kMaxSinusoids> sine_amplitude{};
-    std::array<std::uint64_t, kMaxSinusoids> sine_step{};  // phase per sample, 2^64 = one turn
-    std::array<std::uint8_t, kMaxSinusoids> sine_position{};
-    std::uint8_t sinusoids = 0;
-    std::array<Q62, kMaxOscillations> oscillation_cos{};    // phi cos(2 pi f dt)
-    std::array<Q62, kMaxOscillations> oscillation_sin{};    // phi sin(2 pi f dt)
-    std::array<Q62, kMaxOscillations> oscillation_drive{};  // sqrt(1 - phi^2)
-    std::array<Q32, kMaxOscillations> oscillation_sigma{};
-    std::array<std::uint8_t, kMaxOscillations> oscillation_slot{};
-    std::uint8_t oscillations = 0;
-    Q32 bias_per_degc{};
-  };
-  // State beyond the reported bias: unit-variance Gauss-Markov states (Q59), sine phases,
-  // the last white draws (output filter) and the last quantization error.
-  struct AxisState {
-    std::array<std::int64_t, kActiveMarkovPerAxis> markov_unit_q59{};
-    std::array<std::uint64_t, kMaxSinusoids> sine_phase{};
-    std::array<std::array<std::int64_t, 2>, kMaxOscillations> oscillation_unit_q59{};  // re, im
-    std::array<Q32, kMaxOutputFilterSamples> white_history{};
-    Q32 quantization_previous{};
-  };
-  Xoshiro256& stream(std::size_t axis, NoiseSlot slot, std::size_t offset = 0) {
-    return slot_stream(axis, static_cast<std::size_t>(slot) + offset);
-  }
-  Xoshiro256& slot_stream(std::size_t axis, std::size_t slot) { return streams_[pool_index_[axis][slot]]; }
   // configure() in steps, not inlined into it (see there why).
   VIMU_OWN_FRAME void assign_streams(const SensorErrors& errors, const Xoshiro256& seeded, std::size_t sensor);
   VIMU_OWN_FRAME void configure_matrices(const SensorErrors& errors);
@@ -227,15 +249,9 @@ class SensorErrorModel {
   VIMU_OWN_FRAME void start_processes(std::size_t axis, const AxisErrors& in);
   VIMU_OWN_FRAME std::array<Q32, 3> apply_matrices(const std::array<Q32, 3>& truth, const std::array<Q32, 3>& specific_force) const;
   VIMU_OWN_FRAME Q32 apply_axis(std::size_t axis, Q32 value, Q32 temperature_offset_degc);
-  VIMU_OWN_FRAME Q32 markov_step(std::size_t axis, std::size_t term, Q32 drive_draw);
-  VIMU_OWN_FRAME Q32 sinusoid_sample(std::size_t axis);
-  VIMU_OWN_FRAME Q32 oscillation_step(std::size_t axis, std::size_t term, Q32 drive_re, Q32 drive_im);
-  VIMU_INLINE_ON_PC Q32 white_sample(std::size_t axis);
-  VIMU_INLINE_ON_PC Q32 oscillation_sample(std::size_t axis);
   std::uint32_t enabled_ = 0;
   std::uint32_t rate_hz_ = 1;
-  std::array<AxisDiscrete, 3> axes_{};
-  std::array<AxisState, 3> state_{};
+  std::array<AxisTermData, 3> axes_{};
   std::array<std::array<Q62, 3>, 3> matrix_{};  // I + scale + misalignment
   std::array<std::array<Q62, 3>, 3> g_sensitivity_{};
   Q32 output_lsb_{};
