@@ -85,6 +85,42 @@ compare "vimu allan --json of the faulted log" allan
 compare "vimu allan --profile-out of the faulted log" twin
 compare "vimu synth dataset with camera features" dataset
 compare "vimu synth MCAP bag" mcap
+# A device profile with every key, and the twin above, emulated: the profile reader and its
+# conversion to the firmware's configuration (INFO frames carry the configuration's hash).
+cat >"$work/every_key.yaml" <<'PROFILE'
+vimu_profile: 1
+name: every key
+rate_hz: 200
+gyro_full_scale_dps: 500
+accel_full_scale_g: 8
+gyro:
+  output_lsb: 0.0001
+  all:
+    white_noise_density: 0.0007
+    output_filter_samples: 2
+    quantization_noise: 2.5e-5
+    bias_random_walk: 6.7e-6
+    gauss_markov: [{sigma: 0.00024, time_s: 113}, {sigma: 0.0001, time_s: 7}]
+    sinusoids: [{amplitude: 0.0066, frequency_hz: 19.6}, {amplitude: 0.001, frequency_hz: 3}, {amplitude: 0.002, frequency_hz: 41}]
+    oscillations: [{sigma: 0.0052, frequency_hz: 19.9, time_s: 0.18}]
+    turn_on_bias_sigma: 0.001
+    bias_offset: -0.002
+accel:
+  output_lsb: 0
+  x: {white_noise_density: 0.002, bias_random_walk: 4e-5, bias_offset: 0.03}
+  y: {white_noise_density: 0.0021, quantization_noise: 1e-4, turn_on_bias_sigma: 0.01}
+  z: {white_noise_density: 0.0022, gauss_markov: [{sigma: 0.001, time_s: 50}]}
+PROFILE
+cp "$work/new.twin" "$work/twin.yaml" 2>/dev/null || true
+for profile in every_key twin; do
+  for side in old new; do
+    build=$old; [ "$side" = new ] && build=$new
+    "$build/tools/vimu" emulate --fast --count "$samples" --seed 5 --profile-file "$work/$profile.yaml" \
+      --link "candump:$work/$side.log" >/dev/null 2>&1 || true
+    cut -d' ' -f2- "$work/$side.log" >"$work/$side.frames" 2>/dev/null || true
+  done
+  compare "vimu emulate --profile-file ($profile)" frames
+done
 # Every profile x motion x encoding x error set x truth pose at the core's interface, native and on
 # the portable 128-bit arithmetic with the MCU's options (tests/bench/output_digest), where both
 # builds have the digest (it came after 2026-12-23's 8fa84ee).

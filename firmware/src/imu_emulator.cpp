@@ -60,6 +60,12 @@ class Fnv1a32 {
         add(axis.sinusoids[k].amplitude);
         add(axis.sinusoids[k].frequency_hz);
       }
+      for (const AxisScalarField& scalar : kAxisScalarFields) {
+        if (scalar.hashed_when_set && (axis.*scalar.field).raw() != 0) {
+          add(static_cast<std::uint8_t>(scalar.term), 1);
+          add(axis.*scalar.field);
+        }
+      }
     }
     add(errors.output_lsb);
     for (std::int32_t ppm : errors.scale_factor_ppm) add(static_cast<std::uint32_t>(ppm), 4);
@@ -110,6 +116,24 @@ const char* describe(ConfigError error) {
   return "unknown configuration error";
 }
 
+namespace {
+
+// The switches of the terms added after the hash was fixed (AxisScalarField::hashed_when_set)
+// whose value is set on some axis.
+std::uint32_t later_switches_in_use(const ImuConfig& config) {
+  std::uint32_t switches = 0;
+  for (const AxisScalarField& scalar : kAxisScalarFields) {
+    for (const SensorErrors* errors : {&config.gyro, &config.accel}) {
+      for (const AxisErrors& axis : errors->axes) {
+        if (scalar.hashed_when_set && (axis.*scalar.field).raw() != 0) switches |= protocol::switch_mask(scalar.term);
+      }
+    }
+  }
+  return switches;
+}
+
+}  // namespace
+
 std::uint32_t config_hash(const ImuConfig& config) {
   Fnv1a32 hash;
   hash.add(config.profile_id, 1);
@@ -120,7 +144,7 @@ std::uint32_t config_hash(const ImuConfig& config) {
   hash.add(config.bus_base, 2);
   hash.add(static_cast<std::uint8_t>(config.encoding), 1);
   hash.add(config.seed, 8);
-  hash.add(config.enabled_terms, 4);
+  hash.add(config.enabled_terms & kSwitchesAlwaysHashed, 4);
   hash.add(config.gyro);
   hash.add(config.accel);
   hash.add(static_cast<std::uint8_t>(config.motion), 1);
@@ -135,6 +159,7 @@ std::uint32_t config_hash(const ImuConfig& config) {
   hash.add(config.temperature.reference_degc);
   hash.add(config.clock_drift_ppm);
   hash.add(static_cast<std::uint64_t>(config.sensor_time_offset_ns), 8);
+  if (const std::uint32_t later = later_switches_in_use(config); later != 0) hash.add(config.enabled_terms & later, 4);
   return hash.value();
 }
 

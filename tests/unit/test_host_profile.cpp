@@ -62,16 +62,16 @@ TEST(HostProfile, AHandWrittenFileReadsAsWritten) {
   EXPECT_DOUBLE_EQ(p.gravity_m_s2, 9.80665);
   EXPECT_DOUBLE_EQ(p.gyro.output_lsb, 1.0e-4);
   for (const profile::ProfileAxis& axis : p.gyro.axes) {  // "all": the same on every axis
-    EXPECT_DOUBLE_EQ(axis.white_noise_density, 2.5e-4);
-    EXPECT_DOUBLE_EQ(axis.bias_random_walk, 3.0e-6);
+    EXPECT_DOUBLE_EQ(axis.value(vimu::protocol::AxisTerm::WhiteNoise), 2.5e-4);
+    EXPECT_DOUBLE_EQ(axis.value(vimu::protocol::AxisTerm::BiasRandomWalk), 3.0e-6);
     ASSERT_EQ(axis.gauss_markov.size(), 1U);
     EXPECT_DOUBLE_EQ(axis.gauss_markov[0].time_s, 120);
     ASSERT_EQ(axis.sinusoids.size(), 1U);
     EXPECT_DOUBLE_EQ(axis.sinusoids[0].frequency_hz, 37.5);
   }
   EXPECT_EQ(p.accel.axes[0].output_filter_samples, 2U);
-  EXPECT_DOUBLE_EQ(p.accel.axes[0].bias_offset, -0.02);
-  EXPECT_DOUBLE_EQ(p.accel.axes[1].white_noise_density, 1.1e-3);
+  EXPECT_DOUBLE_EQ(p.accel.axes[0].value(vimu::protocol::AxisTerm::BiasOffset), -0.02);
+  EXPECT_DOUBLE_EQ(p.accel.axes[1].value(vimu::protocol::AxisTerm::WhiteNoise), 1.1e-3);
   ASSERT_EQ(p.accel.axes[2].oscillations.size(), 1U);
   EXPECT_DOUBLE_EQ(p.accel.axes[2].oscillations[0].frequency_hz, 80);
 }
@@ -83,12 +83,14 @@ TEST(HostProfile, ItsTextReadsBackTheSameValues) {
   EXPECT_EQ(q.rate_hz, p.rate_hz);
   EXPECT_DOUBLE_EQ(q.gyro.output_lsb, p.gyro.output_lsb);
   for (std::size_t i = 0; i < 3; ++i) {
-    EXPECT_DOUBLE_EQ(q.gyro.axes[i].white_noise_density, p.gyro.axes[i].white_noise_density);
-    EXPECT_DOUBLE_EQ(q.accel.axes[i].white_noise_density, p.accel.axes[i].white_noise_density);
+    EXPECT_DOUBLE_EQ(q.gyro.axes[i].value(vimu::protocol::AxisTerm::WhiteNoise),
+                     p.gyro.axes[i].value(vimu::protocol::AxisTerm::WhiteNoise));
+    EXPECT_DOUBLE_EQ(q.accel.axes[i].value(vimu::protocol::AxisTerm::WhiteNoise),
+                     p.accel.axes[i].value(vimu::protocol::AxisTerm::WhiteNoise));
     EXPECT_EQ(q.accel.axes[i].oscillations.size(), p.accel.axes[i].oscillations.size());
     EXPECT_EQ(q.gyro.axes[i].sinusoids.size(), 1U);
   }
-  EXPECT_DOUBLE_EQ(q.accel.axes[0].bias_offset, -0.02);
+  EXPECT_DOUBLE_EQ(q.accel.axes[0].value(vimu::protocol::AxisTerm::BiasOffset), -0.02);
 }
 
 TEST(HostProfile, EachRefusalNamesTheFileAndKey) {

@@ -36,10 +36,10 @@ firmware::SensorErrors to_errors(const host::profile::ProfileSensor& sensor, con
     const host::profile::ProfileAxis& in = sensor.axes[i];
     firmware::AxisErrors& out = errors.axes[i];
     const std::string key = where + "." + host::profile::kAxisKeys[i];
-    out.white_noise_density = representable(in.white_noise_density, path, key + ".white_noise_density");
+    for (const firmware::AxisScalarField& scalar : firmware::kAxisScalarFields) {
+      out.*scalar.field = representable(in.value(scalar.term), path, key + "." + protocol::profile_key(scalar.term));
+    }
     out.white_filter_samples = static_cast<std::uint8_t>(in.output_filter_samples);
-    out.quantization_noise = representable(in.quantization_noise, path, key + ".quantization_noise");
-    out.bias_random_walk_density = representable(in.bias_random_walk, path, key + ".bias_random_walk");
     for (std::size_t k = 0; k < in.gauss_markov.size(); ++k) {
       const std::string term = fmt::format("{}.gauss_markov[{}]", key, k);
       out.bias_instability[k] = {representable(in.gauss_markov[k].sigma, path, term + ".sigma"),
@@ -56,8 +56,6 @@ firmware::SensorErrors to_errors(const host::profile::ProfileSensor& sensor, con
                              representable(in.oscillations[k].frequency_hz, path, term + ".frequency_hz"),
                              representable(in.oscillations[k].time_s, path, term + ".time_s")};
     }
-    out.turn_on_bias_sigma = representable(in.turn_on_bias_sigma, path, key + ".turn_on_bias_sigma");
-    out.turn_on_bias_offset = representable(in.bias_offset, path, key + ".bias_offset");
   }
   return errors;
 }

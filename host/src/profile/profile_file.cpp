@@ -13,14 +13,12 @@
 namespace vimu::host::profile {
 namespace {
 
+// The units are the gyro's or the accelerometer's (protocol::unit_text).
 struct Units {
-  const char* density;
-  const char* angle;  // Q
-  const char* walk;
-  const char* value;
+  bool gyro;
 };
-constexpr Units kGyroUnits{"rad/s/sqrt(Hz)", "rad", "rad/s^2/sqrt(Hz)", "rad/s"};
-constexpr Units kAccelUnits{"m/s^2/sqrt(Hz)", "m/s", "m/s^3/sqrt(Hz)", "m/s^2"};
+constexpr Units kGyroUnits{true};
+constexpr Units kAccelUnits{false};
 
 [[noreturn]] void fail(const std::string& path, const std::string& key, const std::string& problem) {
   throw std::runtime_error(path + ": " + key + ": " + problem);
@@ -109,15 +107,12 @@ double signed_number(const YAML::Node& node, const std::string& path, const std:
 ProfileAxis load_axis(const YAML::Node& node, const std::string& path, const std::string& where) {
   check_keys(node, axis_keys(), path, where);
   ProfileAxis axis;
-  auto number = [&](AxisTerm term, double& target) {
-    const char* key = profile_key(term);
-    if (node[key]) target = non_negative(node[key], path, where + "." + key);
-  };
-  number(AxisTerm::WhiteNoise, axis.white_noise_density);
-  number(AxisTerm::QuantizationNoise, axis.quantization_noise);
-  number(AxisTerm::BiasRandomWalk, axis.bias_random_walk);
-  number(AxisTerm::TurnOnBiasSigma, axis.turn_on_bias_sigma);
-  if (const char* key = profile_key(AxisTerm::BiasOffset); node[key]) axis.bias_offset = signed_number(node[key], path, where + "." + key);
+  for (const protocol::AxisTermRow& row : protocol::kAxisTermTable) {
+    const YAML::Node value = node[row.profile_key];
+    if (!single_value(row) || !value) continue;
+    const std::string key = where + "." + row.profile_key;
+    axis.value(row.term) = row.signed_value ? signed_number(value, path, key) : non_negative(value, path, key);
+  }
   if (const char* key = profile_key(AxisTerm::OutputFilter); node[key]) {
     axis.output_filter_samples = whole(node[key], path, where + "." + key, 1, protocol::kMaxOutputFilterSamples);
   }
@@ -152,21 +147,7 @@ void emit_value(YAML::Emitter& out, const std::string& key, double value, const 
   out << YAML::Comment(unit + (comment != comments.end() ? "; " + comment->second : std::string()));
 }
 
-const char* unit_text(const Units& units, protocol::TermUnit unit) {
-  switch (unit) {
-    case protocol::TermUnit::Density:
-      return units.density;
-    case protocol::TermUnit::Angle:
-      return units.angle;
-    case protocol::TermUnit::Walk:
-      return units.walk;
-    case protocol::TermUnit::Value:
-      return units.value;
-    case protocol::TermUnit::Samples:
-      return "samples";
-  }
-  return "";
-}
+const char* unit_text(const Units& units, protocol::TermUnit unit) { return protocol::unit_text(unit, units.gyro); }
 
 void emit_value(YAML::Emitter& out, AxisTerm term, double value, const Units& units, const std::map<std::string, std::string>& comments) {
   emit_value(out, profile_key(term), value, unit_text(units, protocol::axis_term(term).unit), comments);
@@ -196,33 +177,37 @@ void emit_term_list(YAML::Emitter& out, AxisTerm term, const std::vector<std::ar
   out << YAML::EndSeq;
 }
 
-// Terms an axis does not have are left out (the loader reads them as off).
+// Terms an axis does not have are left out (the loader reads them as off), N always: a profile
+// without white noise says so. In the table's order.
 void emit_axis(YAML::Emitter& out, const ProfileAxis& axis, const Units& units) {
   out << YAML::BeginMap;
-  emit_value(out, AxisTerm::WhiteNoise, axis.white_noise_density, units, axis.comments);
-  if (axis.output_filter_samples > 1) {
-    out << YAML::Key << profile_key(AxisTerm::OutputFilter) << YAML::Value << axis.output_filter_samples
-        << YAML::Comment("the white noise through the output's moving average over this many samples");
-  }
-  if (axis.quantization_noise > 0) emit_value(out, AxisTerm::QuantizationNoise, axis.quantization_noise, units, axis.comments);
-  if (axis.bias_random_walk > 0) emit_value(out, AxisTerm::BiasRandomWalk, axis.bias_random_walk, units, axis.comments);
   std::vector<std::array<double, 2>> gauss_markov, sinusoids;
   std::vector<std::array<double, 3>> oscillations;
   for (const auto& t : axis.gauss_markov) gauss_markov.push_back({t.sigma, t.time_s});
   for (const auto& t : axis.sinusoids) sinusoids.push_back({t.amplitude, t.frequency_hz});
   for (const auto& t : axis.oscillations) oscillations.push_back({t.sigma, t.frequency_hz, t.time_s});
-  emit_term_list<2>(out, AxisTerm::GaussMarkov, gauss_markov, units, axis.comments);
-  emit_term_list<2>(out, AxisTerm::Sinusoids, sinusoids, units, axis.comments);
-  emit_term_list<3>(out, AxisTerm::Oscillations, oscillations, units, axis.comments);
-  if (axis.turn_on_bias_sigma > 0) emit_value(out, AxisTerm::TurnOnBiasSigma, axis.turn_on_bias_sigma, units, axis.comments);
-  if (axis.bias_offset != 0) emit_value(out, AxisTerm::BiasOffset, axis.bias_offset, units, axis.comments);
+  for (const protocol::AxisTermRow& row : protocol::kAxisTermTable) {
+    if (single_value(row)) {
+      const double value = axis.value(row.term);
+      if (value != 0 || row.term == AxisTerm::WhiteNoise) emit_value(out, row.term, value, units, axis.comments);
+    } else if (row.term == AxisTerm::OutputFilter && axis.output_filter_samples > 1) {
+      out << YAML::Key << row.profile_key << YAML::Value << axis.output_filter_samples
+          << YAML::Comment("the white noise through the output's moving average over this many samples");
+    } else if (row.term == AxisTerm::GaussMarkov) {
+      emit_term_list<2>(out, row.term, gauss_markov, units, axis.comments);
+    } else if (row.term == AxisTerm::Sinusoids) {
+      emit_term_list<2>(out, row.term, sinusoids, units, axis.comments);
+    } else if (row.term == AxisTerm::Oscillations) {
+      emit_term_list<3>(out, row.term, oscillations, units, axis.comments);
+    }
+  }
   out << YAML::EndMap;
 }
 
 void emit_sensor(YAML::Emitter& out, const char* name, const ProfileSensor& sensor, const Units& units) {
   out << YAML::Key << name << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "output_lsb" << YAML::Value << sensor.output_lsb
-      << YAML::Comment(std::string(units.value) + "; outputs rounded to multiples of it (0: none)" +
+      << YAML::Comment(std::string(unit_text(units, protocol::TermUnit::Value)) + "; outputs rounded to multiples of it (0: none)" +
                        (sensor.output_lsb_comment.empty() ? "" : "; " + sensor.output_lsb_comment));
   for (std::size_t i = 0; i < 3; ++i) {
     out << YAML::Key << kAxisKeys[i] << YAML::Value;

@@ -1,6 +1,7 @@
 #include "vimu/host/profile/profile_model.hpp"
 
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/core.h>
 
@@ -38,9 +39,11 @@ bool invisible(const allan::ModelFit& fit, std::size_t term) {
 allan::Model allan_model(const ProfileAxis& axis, double output_lsb) {
   allan::Model model;
   model.filter_samples = axis.output_filter_samples;
-  if (axis.quantization_noise > 0) model.terms.push_back({TermKind::Quantization, {axis.quantization_noise, 0}});
-  if (axis.white_noise_density > 0) model.terms.push_back({TermKind::White, {axis.white_noise_density, 0}});
-  if (axis.bias_random_walk > 0) model.terms.push_back({TermKind::RandomWalk, {axis.bias_random_walk, 0}});
+  for (const auto& [term, kind] :
+       {std::pair{AxisTerm::QuantizationNoise, TermKind::Quantization}, std::pair{AxisTerm::WhiteNoise, TermKind::White},
+        std::pair{AxisTerm::BiasRandomWalk, TermKind::RandomWalk}}) {
+    if (axis.value(term) > 0) model.terms.push_back({kind, {axis.value(term), 0}});
+  }
   for (const auto& term : axis.gauss_markov) {
     if (term.sigma > 0) model.terms.push_back({TermKind::GaussMarkov, {term.sigma, term.time_s}});
   }
@@ -63,15 +66,15 @@ ProfileAxis profile_axis(const allan::ModelFit& fit) {
     if (invisible(fit, t)) continue;
     switch (term.kind) {
       case TermKind::Quantization:
-        axis.quantization_noise = term.value[0];
+        axis.value(AxisTerm::QuantizationNoise) = term.value[0];
         axis.comments[profile_key(AxisTerm::QuantizationNoise)] = describe(estimate.interval[0]);
         break;
       case TermKind::White:
-        axis.white_noise_density = term.value[0];
+        axis.value(AxisTerm::WhiteNoise) = term.value[0];
         axis.comments[profile_key(AxisTerm::WhiteNoise)] = describe(estimate.interval[0]);
         break;
       case TermKind::RandomWalk:
-        axis.bias_random_walk = term.value[0];
+        axis.value(AxisTerm::BiasRandomWalk) = term.value[0];
         axis.comments[profile_key(AxisTerm::BiasRandomWalk)] = describe(estimate.interval[0]);
         break;
       case TermKind::GaussMarkov:

@@ -1,9 +1,11 @@
 #pragma once
 // The error terms of one axis of the emulated IMU, as one table: each row is a term's key in a
 // device profile, the firmware's switch that turns it on, its IEEE Std 952 letter, the unit of
-// its values, how many an axis holds, and the fields of a list entry. The emulator (firmware) sizes its tables by the counts; every
-// receiver-side reader and writer of a device profile (host) takes its keys, units and limits from here: they live here because protocol is
-// the one layer both depend on. A new term is a row here (and its own code in the firmware's error model and the profile's fields).
+// its values, how many an axis holds, the fields of a list entry and whether a single value may
+// be negative. The emulator (firmware) sizes its tables by the counts; every reader and writer
+// of a device profile (host, tools) takes its keys, units and limits from here: they live here
+// because protocol is the one layer both depend on. A new term is a row here, its code in the
+// firmware (firmware/src/errors/terms/) and its field in the firmware's AxisErrors.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -31,6 +33,16 @@ enum class TermUnit : std::uint8_t {
   Value,    // rad/s, m/s^2
   Samples,  // a whole number of samples
 };
+inline constexpr std::size_t kTermUnits = 5;
+// Each unit's text for the gyro and the accelerometer, by TermUnit.
+inline constexpr std::array<std::array<const char*, 2>, kTermUnits> kTermUnitText{{
+    {"rad/s/sqrt(Hz)", "m/s^2/sqrt(Hz)"},
+    {"rad", "m/s"},
+    {"rad/s^2/sqrt(Hz)", "m/s^3/sqrt(Hz)"},
+    {"rad/s", "m/s^2"},
+    {"samples", "samples"},
+}};
+constexpr const char* unit_text(TermUnit unit, bool gyro) { return kTermUnitText[static_cast<std::size_t>(unit)][gyro ? 0 : 1]; }
 
 inline constexpr std::size_t kMaxTermFields = 3;
 struct AxisTermRow {
@@ -42,6 +54,7 @@ struct AxisTermRow {
   std::uint8_t most;        // a single value: 1; a list: the firmware's entries per axis
   std::uint8_t fields;      // a list entry's fields (0: a single value)
   std::array<const char*, kMaxTermFields> field_names;
+  bool signed_value = false;  // a single value that may be negative (the others may not)
 };
 
 inline constexpr std::array<AxisTermRow, kAxisTerms> kAxisTermTable{{
@@ -53,12 +66,14 @@ inline constexpr std::array<AxisTermRow, kAxisTerms> kAxisTermTable{{
     {AxisTerm::Sinusoids, "sinusoids", 10, 0, TermUnit::Value, 4, 2, {"amplitude", "frequency_hz", nullptr}},
     {AxisTerm::Oscillations, "oscillations", 12, 0, TermUnit::Value, 2, 3, {"sigma", "frequency_hz", "time_s"}},
     {AxisTerm::TurnOnBiasSigma, "turn_on_bias_sigma", 3, 0, TermUnit::Value, 1, 0, {}},
-    {AxisTerm::BiasOffset, "bias_offset", 3, 0, TermUnit::Value, 1, 0, {}},
+    {AxisTerm::BiasOffset, "bias_offset", 3, 0, TermUnit::Value, 1, 0, {}, true},
 }};
 
 constexpr const AxisTermRow& axis_term(AxisTerm term) { return kAxisTermTable[static_cast<std::size_t>(term)]; }
 constexpr const char* profile_key(AxisTerm term) { return axis_term(term).profile_key; }
 constexpr std::uint32_t switch_mask(AxisTerm term) { return 1U << axis_term(term).switch_bit; }
+// A row that is one number (not a list, not the output filter's whole number of samples).
+constexpr bool single_value(const AxisTermRow& row) { return row.fields == 0 && row.unit != TermUnit::Samples; }
 constexpr bool table_in_order() {
   for (std::size_t i = 0; i < kAxisTerms; ++i) {
     if (static_cast<std::size_t>(kAxisTermTable[i].term) != i) return false;

@@ -84,6 +84,25 @@ struct AxisErrors {
   Q32 bias_per_degc{};        // temperature coefficient: rad/s/degC or m/s^2/degC
 };
 
+// Where each single-valued term of the term table (protocol::single_value) is in AxisErrors: a
+// device profile's values are converted through it. `hashed_when_set`: a term added after the
+// configuration hash was fixed enters it only when its value is not zero (and with it its
+// switch), so every earlier configuration keeps its hash (imu_emulator.cpp).
+struct AxisScalarField {
+  protocol::AxisTerm term;
+  Q32 AxisErrors::*field;
+  bool hashed_when_set;
+};
+inline constexpr std::array<AxisScalarField, 5> kAxisScalarFields{{
+    {protocol::AxisTerm::WhiteNoise, &AxisErrors::white_noise_density, false},
+    {protocol::AxisTerm::QuantizationNoise, &AxisErrors::quantization_noise, false},
+    {protocol::AxisTerm::BiasRandomWalk, &AxisErrors::bias_random_walk_density, false},
+    {protocol::AxisTerm::TurnOnBiasSigma, &AxisErrors::turn_on_bias_sigma, false},
+    {protocol::AxisTerm::BiasOffset, &AxisErrors::turn_on_bias_offset, false},
+}};
+// The switches every configuration hash includes (the later ones: with their term's value).
+inline constexpr std::uint32_t kSwitchesAlwaysHashed = (1U << 13) - 1U;
+
 struct SensorErrors {
   std::array<AxisErrors, 3> axes{};
   // Measured = M * truth, M = I + diag(scale_factor_ppm) * 1e-6 + misalignment (off-diagonal,

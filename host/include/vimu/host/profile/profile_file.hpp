@@ -11,13 +11,17 @@
 #include <string>
 #include <vector>
 
+#include "vimu/protocol/error_terms.hpp"
+
 namespace vimu::host::profile {
 
 struct ProfileAxis {
-  double white_noise_density = 0;  // N
+  // The single-valued terms (protocol::single_value rows: N, Q, K, the turn-on bias's sigma and
+  // offset, ...), by term; 0 is off.
+  std::array<double, protocol::kAxisTerms> values{};
+  double& value(protocol::AxisTerm term) { return values[static_cast<std::size_t>(term)]; }
+  double value(protocol::AxisTerm term) const { return values[static_cast<std::size_t>(term)]; }
   unsigned output_filter_samples = 1;
-  double quantization_noise = 0;  // Q
-  double bias_random_walk = 0;    // K
   struct GaussMarkov {
     double sigma = 0, time_s = 0;
   };
@@ -30,8 +34,6 @@ struct ProfileAxis {
     double sigma = 0, frequency_hz = 0, time_s = 0;
   };
   std::vector<Oscillation> oscillations;
-  double turn_on_bias_sigma = 0;
-  double bias_offset = 0;
   std::map<std::string, std::string> comments;  // key -> comment written beside it
 };
 
