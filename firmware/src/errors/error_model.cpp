@@ -162,7 +162,7 @@ std::array<Q32, 3> SensorErrorModel::apply_matrices(const std::array<Q32, 3>& tr
 // then the others, and the sensor's rounding, added to its value.
 Q32 SensorErrorModel::apply_axis(std::size_t axis, Q32 value, Q32 temperature_offset_degc) {
   AxisTermData& terms_of_axis = axes_[axis];
-  const terms::TermContext context{streams_.data(), pool_index_[axis].data(), bias_, axis, rate_hz_, temperature_offset_degc};
+  const terms::TermContext context{streams_.data(), pool_index_[axis].data(), bias_, axis, rate_hz_, temperature_offset_degc, value};
   auto step_part = [&](auto bias_part, Q32& sum) {  // bias_part: std::true_type or std::false_type
     for_each_term([&](auto data) {
       using Term = typename decltype(data)::type::Term;

@@ -33,7 +33,8 @@ struct TermRate {
 };
 
 // What start and step see beside the term's own data: this axis's random streams (by slot),
-// the reported bias, and the sample's inputs.
+// the reported bias, and the sample's inputs (temperature, and the sensed value for a term that
+// depends on the signal).
 struct TermContext {
   Xoshiro256* pool;                  // the sensor's stream pool
   const std::uint8_t* pool_index;    // slot -> pool (used slots only)
@@ -41,6 +42,7 @@ struct TermContext {
   std::size_t axis;                  // 0..2
   std::uint32_t rate_hz;             // the output rate
   Q32 temperature_offset_degc = {};  // T - T_reference (step only)
+  Q32 sensed = {};                   // the axis's input after the sensor's matrices (step only)
 
   Xoshiro256& stream(std::size_t slot) const { return pool[pool_index[slot]]; }
   Xoshiro256& stream(NoiseSlot slot, std::size_t offset = 0) const { return stream(static_cast<std::size_t>(slot) + offset); }
