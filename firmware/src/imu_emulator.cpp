@@ -118,14 +118,21 @@ const char* describe(ConfigError error) {
 
 namespace {
 
+// The switch of each kAxisScalarFields row, at compile time (the image holds no term table).
+constexpr auto kScalarFieldSwitches = [] {
+  std::array<std::uint32_t, kAxisScalarFields.size()> switches{};
+  for (std::size_t i = 0; i < switches.size(); ++i) switches[i] = protocol::switch_mask(kAxisScalarFields[i].term);
+  return switches;
+}();
+
 // The switches of the terms added after the hash was fixed (AxisScalarField::hashed_when_set)
 // whose value is set on some axis.
 std::uint32_t later_switches_in_use(const ImuConfig& config) {
   std::uint32_t switches = 0;
-  for (const AxisScalarField& scalar : kAxisScalarFields) {
+  for (std::size_t i = 0; i < kAxisScalarFields.size(); ++i) {
     for (const SensorErrors* errors : {&config.gyro, &config.accel}) {
       for (const AxisErrors& axis : errors->axes) {
-        if (scalar.hashed_when_set && (axis.*scalar.field).raw() != 0) switches |= protocol::switch_mask(scalar.term);
+        if (kAxisScalarFields[i].hashed_when_set && (axis.*kAxisScalarFields[i].field).raw() != 0) switches |= kScalarFieldSwitches[i];
       }
     }
   }
