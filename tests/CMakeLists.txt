@@ -27,7 +27,7 @@ if(VIMU_BUILD_TESTS)
   endfunction()
   vimu_layer_test(vimu_protocol_tests vimu_protocol unit/test_crc_cobs.cpp unit/test_golden.cpp)
   target_compile_definitions(vimu_protocol_tests PRIVATE VIMU_GOLDEN_FILE="${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_frames.txt")
-  vimu_layer_test(vimu_firmware_tests vimu_firmware unit/test_divide.cpp unit/test_firmware_emulator.cpp unit/test_firmware_math.cpp
+  vimu_layer_test(vimu_firmware_tests vimu_firmware unit/test_divide.cpp unit/test_firmware_emulator.cpp unit/test_firmware_math.cpp unit/test_firmware_nonlinearity.cpp
     unit/test_wide_integer.cpp)
   target_link_libraries(vimu_firmware_tests PRIVATE Eigen3::Eigen)  # the course's double-precision reference
   vimu_layer_test(vimu_drivers_tests vimu_drivers unit/test_candump.cpp unit/test_links.cpp unit/test_sync_signals.cpp)

@@ -236,6 +236,26 @@ def check_recovery(cal):
           f"unidentified parameters have no estimate and a 0 lower bound ({len(unidentified)})")
 
 
+def check_nonlinearity(vimu, work):
+    """A profile's second-order nonlinearity through emulate: level and still, the accel z output
+    is g + k2 g^2 (closed form), the other axes 0."""
+    path = os.path.join(work, "nonlinear.yaml")
+    k2, g = -3.0e-4, 9.81
+    with open(path, "w") as f:
+        f.write(f"vimu_profile: 1\nrate_hz: 100\ngravity_m_s2: {g}\ngyro:\n  all: {{white_noise_density: 0}}\n"
+                f"accel:\n  x: {{white_noise_density: 0}}\n  y: {{white_noise_density: 0}}\n"
+                f"  z: {{white_noise_density: 0, second_order_nonlinearity: {k2}}}\n")
+    log = os.path.join(work, "nonlinear.log")
+    result = run([vimu, "emulate", "--fast", "--count", "50", "--profile-file", path, "--link", "candump-fd:" + log])
+    check(result.returncode == 0, "emulate takes a profile's second_order_nonlinearity" + (f" ({result.stderr.strip()[:200]})" if result.returncode else ""))
+    decoded = run([vimu, "decode", log, "--format", "csv"])
+    rows = [line.split(",") for line in decoded.stdout.splitlines()[1:]]
+    accel_z = [float(r[9]) for r in rows]
+    expected = g + k2 * g * g
+    check(len(accel_z) == 50 and all(abs(z - expected) < 1e-6 for z in accel_z) and all(float(r[7]) == 0 for r in rows),
+          f"accel z = g + k2 g^2 = {expected:.6f} m/s^2 (k2 {k2} 1/(m/s^2)): {accel_z[0] if accel_z else None}")
+
+
 def main():
     vimu = sys.argv[1]
     with tempfile.TemporaryDirectory() as work:
@@ -245,6 +265,7 @@ def main():
         check_emulated_adev(vimu, work, profile)
         check_bad_profiles(vimu, work, profile)
         check_profile_out(vimu, work)
+        check_nonlinearity(vimu, work)
     return finish()
 
 

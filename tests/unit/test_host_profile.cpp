@@ -123,4 +123,22 @@ TEST(HostProfile, TheAllanViewHoldsTheListedTerms) {
   EXPECT_EQ(profile::allan_model(p.accel.axes[0], 0).filter_samples, 2U);
 }
 
+TEST(HostProfile, TheSecondOrderNonlinearityReadsAndWritesWithItsUnit) {
+  TempDir dir;
+  const std::string text = std::string(kHandWritten)
+                               .replace(std::string(kHandWritten).find("  y: {white_noise_density: 1.1e-3}"), 34,
+                                        "  y: {white_noise_density: 1.1e-3, second_order_nonlinearity: -3.0e-4}");
+  const profile::ProfileDescription p = profile::load_profile_file(dir.file("part.yaml", text));
+  EXPECT_DOUBLE_EQ(p.accel.axes[1].value(vimu::protocol::AxisTerm::SecondOrderNonlinearity), -3.0e-4);  // either sign
+  EXPECT_DOUBLE_EQ(p.accel.axes[0].value(vimu::protocol::AxisTerm::SecondOrderNonlinearity), 0);
+  const std::string written = profile::profile_text(p);
+  const std::size_t at = written.find("second_order_nonlinearity: -0.0003");
+  ASSERT_NE(at, std::string::npos) << written;
+  EXPECT_EQ(written.substr(at, written.find('\n', at) - at), "second_order_nonlinearity: -0.0003  # 1/(m/s^2)");
+  EXPECT_EQ(written.find("second_order_nonlinearity", at + 1), std::string::npos);  // only where it is set
+  const profile::ProfileDescription q = profile::load_profile_file(dir.file("again.yaml", written));
+  EXPECT_DOUBLE_EQ(q.accel.axes[1].value(vimu::protocol::AxisTerm::SecondOrderNonlinearity), -3.0e-4);
+  EXPECT_EQ(profile::allan_model(q.accel.axes[1], 0).terms.size(), 1U);  // not a noise term: white noise only
+}
+
 }  // namespace

@@ -8,6 +8,7 @@
 #include "terms/gauss_markov.hpp"
 #include "terms/oscillations.hpp"
 #include "terms/quantization_noise.hpp"
+#include "terms/second_order_nonlinearity.hpp"
 #include "terms/sinusoids.hpp"
 #include "terms/temperature_bias.hpp"
 #include "terms/turn_on_bias.hpp"

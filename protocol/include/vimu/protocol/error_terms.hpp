@@ -13,27 +13,29 @@
 namespace vimu::protocol {
 
 enum class AxisTerm : std::uint8_t {
-  WhiteNoise,         // N
-  OutputFilter,       // the white noise through the output's moving average
-  QuantizationNoise,  // Q
-  BiasRandomWalk,     // K
-  GaussMarkov,        // correlated bias processes
-  Sinusoids,          // periodic disturbances
-  Oscillations,       // narrow-band noise
-  TurnOnBiasSigma,    // a seeded constant per run
-  BiasOffset,         // a fixed, known bias
+  WhiteNoise,               // N
+  OutputFilter,             // the white noise through the output's moving average
+  QuantizationNoise,        // Q
+  BiasRandomWalk,           // K
+  GaussMarkov,              // correlated bias processes
+  Sinusoids,                // periodic disturbances
+  Oscillations,             // narrow-band noise
+  TurnOnBiasSigma,          // a seeded constant per run
+  BiasOffset,               // a fixed, known bias
+  SecondOrderNonlinearity,  // k2 x^2 of the sensed value
 };
-inline constexpr std::size_t kAxisTerms = 9;
+inline constexpr std::size_t kAxisTerms = 10;
 
 // What a term's numbers are, per sensor (gyro, accel): the profile writes the unit beside them.
 enum class TermUnit : std::uint8_t {
-  Density,  // rad/s/sqrt(Hz), m/s^2/sqrt(Hz)
-  Angle,    // rad, m/s (the integrated output)
-  Walk,     // rad/s^2/sqrt(Hz), m/s^3/sqrt(Hz)
-  Value,    // rad/s, m/s^2
-  Samples,  // a whole number of samples
+  Density,   // rad/s/sqrt(Hz), m/s^2/sqrt(Hz)
+  Angle,     // rad, m/s (the integrated output)
+  Walk,      // rad/s^2/sqrt(Hz), m/s^3/sqrt(Hz)
+  Value,     // rad/s, m/s^2
+  Samples,   // a whole number of samples
+  PerValue,  // 1/(rad/s), 1/(m/s^2)
 };
-inline constexpr std::size_t kTermUnits = 5;
+inline constexpr std::size_t kTermUnits = 6;
 // Each unit's text for the gyro and the accelerometer, by TermUnit.
 inline constexpr std::array<std::array<const char*, 2>, kTermUnits> kTermUnitText{{
     {"rad/s/sqrt(Hz)", "m/s^2/sqrt(Hz)"},
@@ -41,6 +43,7 @@ inline constexpr std::array<std::array<const char*, 2>, kTermUnits> kTermUnitTex
     {"rad/s^2/sqrt(Hz)", "m/s^3/sqrt(Hz)"},
     {"rad/s", "m/s^2"},
     {"samples", "samples"},
+    {"1/(rad/s)", "1/(m/s^2)"},
 }};
 constexpr const char* unit_text(TermUnit unit, bool gyro) { return kTermUnitText[static_cast<std::size_t>(unit)][gyro ? 0 : 1]; }
 
@@ -67,6 +70,7 @@ inline constexpr std::array<AxisTermRow, kAxisTerms> kAxisTermTable{{
     {AxisTerm::Oscillations, "oscillations", 12, 0, TermUnit::Value, 2, 3, {"sigma", "frequency_hz", "time_s"}},
     {AxisTerm::TurnOnBiasSigma, "turn_on_bias_sigma", 3, 0, TermUnit::Value, 1, 0, {}},
     {AxisTerm::BiasOffset, "bias_offset", 3, 0, TermUnit::Value, 1, 0, {}, true},
+    {AxisTerm::SecondOrderNonlinearity, "second_order_nonlinearity", 13, 0, TermUnit::PerValue, 1, 0, {}, true},
 }};
 
 constexpr const AxisTermRow& axis_term(AxisTerm term) { return kAxisTermTable[static_cast<std::size_t>(term)]; }

@@ -46,9 +46,10 @@ enum ErrorTerm : std::uint32_t {
   kSaturation = 1U << 8,
   kClockDrift = 1U << 9,
   kSinusoids = protocol::switch_mask(protocol::AxisTerm::Sinusoids),
-  kQuantizationNoise = protocol::switch_mask(protocol::AxisTerm::QuantizationNoise),  // the Q term (white noise of the integrated output)
-  kOscillations = protocol::switch_mask(protocol::AxisTerm::Oscillations),            // narrow-band noise (OscillationTerm)
-  kAllErrorTerms = (1U << 13) - 1U,
+  kQuantizationNoise = protocol::switch_mask(protocol::AxisTerm::QuantizationNoise),   // the Q term (white noise of the integrated output)
+  kOscillations = protocol::switch_mask(protocol::AxisTerm::Oscillations),             // narrow-band noise (OscillationTerm)
+  kNonlinearity = protocol::switch_mask(protocol::AxisTerm::SecondOrderNonlinearity),  // k2 x^2
+  kAllErrorTerms = (1U << 14) - 1U,
 };
 // The bits are part of the configuration's meaning (INFO's config hash, saved configurations).
 static_assert(kWhiteNoise == 1U << 0 && kBiasRandomWalk == 1U << 1 && kBiasInstability == 1U << 2 && kTurnOnBias == 1U << 3 &&
@@ -79,9 +80,10 @@ struct AxisErrors {
   std::array<GaussMarkovTerm, kMaxGaussMarkovTerms> bias_instability{};
   std::array<SinusoidTerm, kMaxSinusoids> sinusoids{};
   std::array<OscillationTerm, kMaxOscillations> oscillations{};
-  Q32 turn_on_bias_sigma{};   // a seeded constant drawn once: rad/s or m/s^2
-  Q32 turn_on_bias_offset{};  // plus a fixed, known part
-  Q32 bias_per_degc{};        // temperature coefficient: rad/s/degC or m/s^2/degC
+  Q32 turn_on_bias_sigma{};         // a seeded constant drawn once: rad/s or m/s^2
+  Q32 turn_on_bias_offset{};        // plus a fixed, known part
+  Q32 bias_per_degc{};              // temperature coefficient: rad/s/degC or m/s^2/degC
+  Q32 second_order_nonlinearity{};  // k2: 1/(rad/s) or 1/(m/s^2); adds k2 x^2 of the sensed x
 };
 
 // Where each single-valued term of the term table (protocol::single_value) is in AxisErrors: a
@@ -93,12 +95,13 @@ struct AxisScalarField {
   Q32 AxisErrors::*field;
   bool hashed_when_set;
 };
-inline constexpr std::array<AxisScalarField, 5> kAxisScalarFields{{
+inline constexpr std::array<AxisScalarField, 6> kAxisScalarFields{{
     {protocol::AxisTerm::WhiteNoise, &AxisErrors::white_noise_density, false},
     {protocol::AxisTerm::QuantizationNoise, &AxisErrors::quantization_noise, false},
     {protocol::AxisTerm::BiasRandomWalk, &AxisErrors::bias_random_walk_density, false},
     {protocol::AxisTerm::TurnOnBiasSigma, &AxisErrors::turn_on_bias_sigma, false},
     {protocol::AxisTerm::BiasOffset, &AxisErrors::turn_on_bias_offset, false},
+    {protocol::AxisTerm::SecondOrderNonlinearity, &AxisErrors::second_order_nonlinearity, true},
 }};
 // The switches every configuration hash includes (the later ones: with their term's value).
 inline constexpr std::uint32_t kSwitchesAlwaysHashed = (1U << 13) - 1U;
@@ -189,6 +192,7 @@ struct Sinusoids;
 struct Oscillations;
 struct WhiteNoise;
 struct QuantizationNoise;
+struct SecondOrderNonlinearity;
 }  // namespace terms
 
 struct TurnOnBiasAxis {  // its value is in SensorBiasState
@@ -240,8 +244,12 @@ struct QuantizationNoiseAxis {
   Q32 sigma{};
   Q32 previous{};  // the last draw
 };
+struct SecondOrderNonlinearityAxis {
+  using Term = terms::SecondOrderNonlinearity;
+  Q32 k2{};
+};
 using AxisTermData = std::tuple<TurnOnBiasAxis, BiasRandomWalkAxis, GaussMarkovAxis, TemperatureBiasAxis, SinusoidsAxis, OscillationsAxis,
-                                WhiteNoiseAxis, QuantizationNoiseAxis>;
+                                WhiteNoiseAxis, QuantizationNoiseAxis, SecondOrderNonlinearityAxis>;
 
 class SensorErrorModel {
  public:
