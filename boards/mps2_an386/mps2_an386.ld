@@ -2,7 +2,7 @@
    stack; the linker refuses an image that does not fit ("region ... overflowed"). The settings
    text lives in a provisioning sector outside the image (as a part's information block would),
    where qemu's loader puts it (tools/mcu.sh). qemu's mps2-an386 has 4 MiB at each address.
-   FLASH is the issue's goal, 32 KiB: the image needs 32,616 B (docs/firmware.md). */
+   FLASH is the issue's goal, 32 KiB: the image needs 32,576 B (docs/firmware.md). */
 MEMORY
 {
   FLASH (rx)    : ORIGIN = 0x00000000, LENGTH = 32K
