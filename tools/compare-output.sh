@@ -74,6 +74,7 @@ for side in old new; do
   cat "$work/$side.hostlogs"/imu0.csv "$work/$side.hostlogs"/trajectory0.tum "$work/$side.hostlogs"/allan0.json >"$work/$side.hosted" 2>/dev/null || true
   "$build/tools/vimu" allan "$work/faulted.log" --gaps split --json "$work/$side.allan" --profile-out "$work/$side.twin" \
     >/dev/null 2>&1 || true
+  "$build/tools/vimu" allan "$work/faulted.log" --gaps split --terms QNK >"$work/$side.allan_terms" 2>&1 || true
   rm -rf "$work/$side.synth"
   "$build/tools/vimu" synth --course --duration 5 --camera course --features --mcap "$work/$side.mcap" \
     --output "$work/$side.synth" >/dev/null 2>&1 || true
@@ -83,6 +84,7 @@ compare "decode of the faulted log" decoded
 compare "vimu host's logs of the faulted log" hosted
 compare "vimu allan --json of the faulted log" allan
 compare "vimu allan --profile-out of the faulted log" twin
+compare "vimu allan --terms QNK report" allan_terms
 compare "vimu synth dataset with camera features" dataset
 compare "vimu synth MCAP bag" mcap
 # A device profile with every key, and the twin above, emulated: the profile reader and its

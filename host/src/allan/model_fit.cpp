@@ -408,10 +408,8 @@ const char* model_kind_name(ModelKind kind) { return kind == ModelKind::Textbook
 
 Model textbook_model(const FitResult& fit) {
   Model model;
-  const TermKind kinds[kNoiseTerms] = {TermKind::Quantization, TermKind::White, TermKind::BiasInstability, TermKind::RandomWalk,
-                                       TermKind::RateRamp};
   for (std::size_t j = 0; j < kNoiseTerms; ++j) {
-    if (fit.model.value[j] > 0) model.terms.push_back({kinds[j], {fit.model.value[j], 0}});
+    if (fit.model.value[j] > 0) model.terms.push_back({kTextbookTerms[j], {fit.model.value[j], 0}});
   }
   return model;
 }
@@ -445,13 +443,11 @@ ModelFit textbook_fit(const FitResult& fit, double tau0_s, double rounding_lsb) 
   ModelFit out;
   out.kind = ModelKind::Textbook;
   out.valid = !fit.taus.empty();
-  const TermKind kinds[kNoiseTerms] = {TermKind::Quantization, TermKind::White, TermKind::BiasInstability, TermKind::RandomWalk,
-                                       TermKind::RateRamp};
   for (std::size_t j = 0; j < kNoiseTerms; ++j) {
     const ParameterEstimate& p = fit.parameters[j];
     if (!(p.high > 0) && !(fit.model.value[j] > 0)) continue;  // a term the fit had switched off
     TermEstimate e;
-    e.term = {kinds[j], {fit.model.value[j], 0}};
+    e.term = {kTextbookTerms[j], {fit.model.value[j], 0}};
     e.interval[0] = p;
     out.terms.push_back(e);
     if (fit.model.value[j] > 0) out.model.terms.push_back(e.term);

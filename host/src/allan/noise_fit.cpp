@@ -21,10 +21,7 @@ namespace {
 constexpr double kEigenvalueFloor = 1e-6;
 }  // namespace
 
-const char* noise_term_name(std::size_t term) {
-  static const char* const kNames[] = {"quantization", "white_noise", "bias_instability", "random_walk", "rate_ramp"};
-  return term < kNoiseTerms ? kNames[term] : "?";
-}
+const char* noise_term_name(std::size_t term) { return term < kNoiseTerms ? term_info(kTextbookTerms[term]).name : "?"; }
 
 const char* random_walk_method_name(RandomWalkMethod method) {
   return method == RandomWalkMethod::BlockLikelihood ? "block likelihood" : "variance-domain GLS";

@@ -13,16 +13,22 @@ namespace {
 using protocol::AxisTerm;
 
 const TermInfo kTerms[kTermKinds] = {
-    {TermKind::Quantization, "quantization", 1, {"value", nullptr, nullptr}, true},
-    {TermKind::White, "white_noise", 1, {"value", nullptr, nullptr}, true},
-    {TermKind::BiasInstability, "bias_instability", 1, {"value", nullptr, nullptr}, true},
-    {TermKind::RandomWalk, "random_walk", 1, {"value", nullptr, nullptr}, true},
-    {TermKind::RateRamp, "rate_ramp", 1, {"value", nullptr, nullptr}, true},
+    {TermKind::Quantization,
+     "quantization",
+     protocol::axis_term(AxisTerm::QuantizationNoise).allan_letter,
+     1,
+     {"value", nullptr, nullptr},
+     true},
+    {TermKind::White, "white_noise", protocol::axis_term(AxisTerm::WhiteNoise).allan_letter, 1, {"value", nullptr, nullptr}, true},
+    {TermKind::BiasInstability, "bias_instability", 'B', 1, {"value", nullptr, nullptr}, true},
+    {TermKind::RandomWalk, "random_walk", protocol::axis_term(AxisTerm::BiasRandomWalk).allan_letter, 1, {"value", nullptr, nullptr}, true},
+    {TermKind::RateRamp, "rate_ramp", 'R', 1, {"value", nullptr, nullptr}, true},
     // The device-profile terms' fields, as the profile table has them.
-    {TermKind::GaussMarkov, protocol::profile_key(AxisTerm::GaussMarkov), 2, protocol::axis_term(AxisTerm::GaussMarkov).field_names, true},
-    {TermKind::Sinusoid, "sinusoid", 2, protocol::axis_term(AxisTerm::Sinusoids).field_names, true},
-    {TermKind::Oscillation, "oscillation", 3, protocol::axis_term(AxisTerm::Oscillations).field_names, true},
-    {TermKind::Rounding, "rounding", 1, {"lsb", nullptr, nullptr}, false},
+    {TermKind::GaussMarkov, protocol::profile_key(AxisTerm::GaussMarkov), 0, 2, protocol::axis_term(AxisTerm::GaussMarkov).field_names,
+     true},
+    {TermKind::Sinusoid, "sinusoid", 0, 2, protocol::axis_term(AxisTerm::Sinusoids).field_names, true},
+    {TermKind::Oscillation, "oscillation", 0, 3, protocol::axis_term(AxisTerm::Oscillations).field_names, true},
+    {TermKind::Rounding, "rounding", 0, 1, {"lsb", nullptr, nullptr}, false},
 };
 static_assert(sizeof(kTerms) / sizeof(kTerms[0]) == kTermKinds);
 

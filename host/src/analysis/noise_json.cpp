@@ -112,11 +112,10 @@ json motion_json(const MotionReport& m, const std::string& unit) {
 
 // The textbook fit's Q N B K R with their extras.
 json textbook_json(const ChannelReport& r, bool rejected) {
-  const TermKind kinds[allan::kNoiseTerms] = {TermKind::Quantization, TermKind::White, TermKind::BiasInstability, TermKind::RandomWalk,
-                                              TermKind::RateRamp};
   json parameters = json::object();
   for (std::size_t t = 0; t < allan::kNoiseTerms; ++t) {
-    parameters[allan::noise_term_name(t)] = parameter_json(r.fit.parameters[t], parameter_unit(kinds[t], 0, r.channel.unit), rejected);
+    parameters[allan::noise_term_name(t)] =
+        parameter_json(r.fit.parameters[t], parameter_unit(allan::kTextbookTerms[t], 0, r.channel.unit), rejected);
   }
   return {{"parameters", parameters},
           {"random_walk_method", allan::random_walk_method_name(r.fit.random_walk_method)},

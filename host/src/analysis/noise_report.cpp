@@ -85,28 +85,17 @@ allan::FitOptions fit_options_from_terms(const std::string& terms) {
   allan::FitOptions options;
   if (terms == "all") return options;
   options.enabled = {false, false, false, false, false};
+  std::string letters;
+  for (allan::TermKind kind : allan::kTextbookTerms) letters += std::string(letters.empty() ? "" : ", ") + allan::term_info(kind).letter;
   for (char c : terms) {
-    switch (c) {
-      case 'Q':
-        options.enabled[kQuantization] = true;
-        break;
-      case 'N':
-        options.enabled[kWhite] = true;
-        break;
-      case 'B':
-        options.enabled[kBiasInstability] = true;
-        break;
-      case 'K':
-        options.enabled[kRandomWalk] = true;
-        break;
-      case 'R':
-        options.enabled[kRateRamp] = true;
-        break;
-      case ',':
-        break;
-      default:
-        throw std::invalid_argument(std::string("unknown noise term '") + c + "' (use Q, N, B, K, R or all)");
+    if (c == ',') continue;
+    bool known = false;
+    for (std::size_t j = 0; j < allan::kNoiseTerms; ++j) {
+      if (allan::term_info(allan::kTextbookTerms[j]).letter != c) continue;
+      options.enabled[j] = true;
+      known = true;
     }
+    if (!known) throw std::invalid_argument(std::string("unknown noise term '") + c + "' (use " + letters + " or all)");
   }
   return options;
 }

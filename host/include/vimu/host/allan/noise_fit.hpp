@@ -14,12 +14,17 @@
 #include <string>
 #include <vector>
 
+#include "vimu/host/allan/noise_terms.hpp"
 #include "vimu/host/allan/streaming_allan.hpp"
 
 namespace vimu::host::allan {
 
+// The textbook fit's terms, by index: which TermKind each is (its name, IEEE letter and units
+// are the term table's, noise_terms.hpp).
 enum NoiseTermIndex : std::size_t { kQuantization = 0, kWhite = 1, kBiasInstability = 2, kRandomWalk = 3, kRateRamp = 4 };
 inline constexpr std::size_t kNoiseTerms = 5;
+inline constexpr std::array<TermKind, kNoiseTerms> kTextbookTerms{TermKind::Quantization, TermKind::White, TermKind::BiasInstability,
+                                                                  TermKind::RandomWalk, TermKind::RateRamp};
 const char* noise_term_name(std::size_t term);
 
 // AVAR(tau) = 3 Q^2 / tau^2 + N^2 / tau + (2 ln 2 / pi) B^2 + K^2 tau / 3 + R^2 tau^2 / 2.

@@ -46,6 +46,7 @@ inline constexpr double kFlickerAvarFactor = 2.0 * std::numbers::ln2 / std::numb
 struct TermInfo {
   TermKind kind;
   const char* name;
+  char letter;                                                  // IEEE Std 952's letter (Q N B K R), 0 for none
   std::uint8_t parameters;                                      // 1 to kMaxTermParameters
   std::array<const char*, kMaxTermParameters> parameter_names;  // as written in reports and profiles
   bool fitted;                                                  // false: known from the data (rounding)
