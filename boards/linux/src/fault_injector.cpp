@@ -32,9 +32,7 @@ std::int32_t saturating_add(std::int32_t value, std::int64_t delta) {
   return static_cast<std::int32_t>(std::clamp<std::int64_t>(std::int64_t{value} + delta, INT32_MIN, INT32_MAX));
 }
 
-std::int32_t& axis_value(firmware::StepOutput& out, std::size_t axis) {
-  return axis < 3 ? out.sample.gyro_fs_q31[axis] : out.sample.accel_fs_q31[axis - 3];
-}
+std::int32_t& axis_value(firmware::StepOutput& out, std::size_t axis) { return protocol::axis_value(out.sample, axis); }
 
 }  // namespace
 

@@ -142,8 +142,8 @@ bool StreamGuard::value_checks_active() const {
 bool StreamGuard::value_check(const protocol::SampleRecord& from, const protocol::SampleRecord& to, std::uint8_t& bad_kinds) const {
   bad_kinds = 0;
   for (std::size_t axis = 0; axis < 6; ++axis) {
-    const std::int64_t a = axis < 3 ? from.gyro_fs_q31[axis] : from.accel_fs_q31[axis - 3];
-    const std::int64_t b = axis < 3 ? to.gyro_fs_q31[axis] : to.accel_fs_q31[axis - 3];
+    const std::int64_t a = protocol::axis_value(from, axis);
+    const std::int64_t b = protocol::axis_value(to, axis);
     const double step = static_cast<double>(std::llabs(b - a));
     if (step > std::max(options_.value_step_factor * mean_step_q31_[axis], kValueFloorQ31)) {
       bad_kinds = static_cast<std::uint8_t>(bad_kinds | (format_ == FrameFormat::Fd ? kFdSampleBit : axis < 3 ? kRateBit : kAccelBit));
@@ -253,8 +253,8 @@ void StreamGuard::deliver(const Held& held, std::uint64_t steps) {
     // Typical step per axis (for the value checks): a running mean that a spike barely moves.
     const double weight = steps_seen_ < 1000 ? 1.0 / static_cast<double>(steps_seen_ + 1) : 1e-3;
     for (std::size_t axis = 0; axis < 6; ++axis) {
-      const std::int64_t a = axis < 3 ? main_raw_.gyro_fs_q31[axis] : main_raw_.accel_fs_q31[axis - 3];
-      const std::int64_t b = axis < 3 ? held.sample.raw.gyro_fs_q31[axis] : held.sample.raw.accel_fs_q31[axis - 3];
+      const std::int64_t a = protocol::axis_value(main_raw_, axis);
+      const std::int64_t b = protocol::axis_value(held.sample.raw, axis);
       const double step = static_cast<double>(std::llabs(b - a));
       double& mean = mean_step_q31_[axis];
       mean += weight * (std::min(step, steps_seen_ < kValueWarmupSteps ? step : 4 * mean) - mean);

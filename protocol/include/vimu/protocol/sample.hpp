@@ -6,6 +6,7 @@
 // so a classic value decodes to a Q31 number whose low 16 bits are zero. One record type
 // means one SI conversion for all links.
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 namespace vimu::protocol {
@@ -29,6 +30,14 @@ struct SampleRecord {
 
   friend constexpr bool operator==(const SampleRecord&, const SampleRecord&) = default;
 };
+
+// One of a sample's six values by index: 0-2 the gyro's x y z, 3-5 the accelerometer's.
+constexpr std::int32_t& axis_value(SampleRecord& sample, std::size_t axis) {
+  return axis < 3 ? sample.gyro_fs_q31[axis] : sample.accel_fs_q31[axis - 3];
+}
+constexpr std::int32_t axis_value(const SampleRecord& sample, std::size_t axis) {
+  return axis < 3 ? sample.gyro_fs_q31[axis] : sample.accel_fs_q31[axis - 3];
+}
 
 // What a receiver needs to decode without out-of-band configuration.
 struct DeviceInfo {
