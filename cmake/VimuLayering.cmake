@@ -15,8 +15,12 @@ set(VIMU_ALLOWED_vimu_host_bag "vimu_host_analysis;vimu_host_io;vimu_host;PkgCon
 set(VIMU_ALLOWED_vimu_board_common "vimu_firmware;vimu_protocol")
 set(VIMU_ALLOWED_vimu_board_linux "vimu_firmware;vimu_drivers;vimu_protocol;fmt::fmt;nlohmann_json::nlohmann_json")
 
+# Every library of the layers (tests/ checks each has a test program of its own).
+set(VIMU_LAYERS vimu_protocol vimu_firmware vimu_drivers vimu_drivers_http vimu_host_receiver vimu_host vimu_host_io vimu_host_analysis
+    vimu_host_profile vimu_host_status vimu_host_dataset vimu_host_bag vimu_board_common vimu_board_linux)
+
 function(vimu_check_layering)
-  foreach(layer vimu_protocol vimu_firmware vimu_drivers vimu_drivers_http vimu_host_receiver vimu_host vimu_host_io vimu_host_analysis vimu_host_profile vimu_host_status vimu_host_dataset vimu_host_bag vimu_board_common vimu_board_linux)
+  foreach(layer IN LISTS VIMU_LAYERS)
     get_target_property(_libs ${layer} LINK_LIBRARIES)
     get_target_property(_ilibs ${layer} INTERFACE_LINK_LIBRARIES)
     foreach(lib IN LISTS _libs _ilibs)
