@@ -164,9 +164,13 @@ set_target_properties(vimu_host_profile PROPERTIES EXPORT_NAME host_profile POSI
 foreach(library vimu_host_analysis vimu_host_status vimu_host_profile vimu_host_dataset vimu_host_bag)
   target_compile_options(${library} PRIVATE "$<$<CONFIG:Release>:-O1>")
 endforeach()
-# The host's precompiled header (Eigen, the standard headers) serves every host library.
+# The host's precompiled header (Eigen, the standard headers) serves vimu_host_io; the output
+# libraries share one that adds what each of them parses (JSON, YAML, fmt).
 if(VIMU_PCH)
-  foreach(library vimu_host_io vimu_host_analysis vimu_host_status vimu_host_profile vimu_host_dataset vimu_host_bag)
-    target_precompile_headers(${library} REUSE_FROM vimu_host)
+  target_precompile_headers(vimu_host_io REUSE_FROM vimu_host)
+  target_precompile_headers(vimu_host_analysis PRIVATE <Eigen/Dense> <algorithm> <cmath> <string> <vector> <nlohmann/json.hpp>
+                            <yaml-cpp/yaml.h> <fmt/format.h>)
+  foreach(library vimu_host_status vimu_host_profile vimu_host_dataset vimu_host_bag)
+    target_precompile_headers(${library} REUSE_FROM vimu_host_analysis)
   endforeach()
 endif()
