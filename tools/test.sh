@@ -160,7 +160,7 @@ echo "== release tests and the real-kernel run; beside them the asan, debug and 
   # clang-tidy only parses (no build), about 5 CPU-minutes: from the start, beside everything.
   ( tools/tidy.sh "$root/build/tidy" >"$log_dir/tidy.log" 2>&1; echo $? >"$log_dir/tidy.status" ) & tidy=$!
   # The fuzz build first: the fuzzers are bounded by wall time, so they run beside the rest.
-  build_preset fuzz; side_step "fuzz build"
+  build_preset fuzz "${fuzz_targets[@]}" count_firmware_steps; side_step "fuzz build"  # what the fuzzers and determinism run
   fuzzers=""
   if build_ok fuzz && [ -x "$root/build/fuzz/tests/fuzz/fuzz_candump_line" ]; then run_fuzzers & fuzzers=$!; fi
   build_preset asan unit_test_programs count_firmware_steps; side_step "asan build"
