@@ -68,7 +68,8 @@ compare "every fault kind injected" frames
 cp "$work/new.log" "$work/faulted.log"
 for side in old new; do
   build=$old; [ "$side" = new ] && build=$new
-  "$build/tools/vimu" decode "$work/faulted.log" --format csv >"$work/$side.decoded" 2>/dev/null || true
+  "$build/tools/vimu" decode "$work/faulted.log" --format csv --summary-json "$work/$side.summary" >"$work/$side.decoded" \
+    2>"$work/$side.verdicts" || true
   rm -rf "$work/$side.hostlogs"
   "$build/tools/vimu" host --link "candump:$work/faulted.log" --log-dir "$work/$side.hostlogs" >/dev/null 2>&1 || true
   cat "$work/$side.hostlogs"/imu0.csv "$work/$side.hostlogs"/trajectory0.tum "$work/$side.hostlogs"/allan0.json >"$work/$side.hosted" 2>/dev/null || true
@@ -81,6 +82,8 @@ for side in old new; do
   (cd "$work/$side.synth" && find . -type f | sort | xargs cat) >"$work/$side.dataset"
 done
 compare "decode of the faulted log" decoded
+compare "decode's per-node verdicts (stderr)" verdicts
+compare "decode --summary-json" summary
 compare "vimu host's logs of the faulted log" hosted
 compare "vimu allan --json of the faulted log" allan
 compare "vimu allan --profile-out of the faulted log" twin

@@ -20,6 +20,7 @@
 #include "vimu/drivers/text_file.hpp"
 #include "vimu/host/text/line_reader.hpp"
 #include "vimu/host/bus_decoder.hpp"
+#include "vimu/protocol/frame_formats.hpp"
 #include "vimu/protocol/serial.hpp"
 
 namespace vimu::tools {
@@ -38,7 +39,9 @@ struct DecodeSettings {
 
 void print_sample(std::FILE* out, const std::string& format, const host::DecodedSample& sample) {
   const host::ImuSampleSi& si = sample.si;
-  const char* link = sample.resolution == host::WireResolution::Classic16 ? "classic" : "fd";
+  const char* link = protocol::frame_format(sample.resolution == host::WireResolution::Classic16 ? protocol::FrameFormat::Classic
+                                                                                                 : protocol::FrameFormat::Fd)
+                         .name;
   if (format == "csv") {
     fmt::print(out, "{},{},{},{:.9f},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{}\n", sample.node, link, si.counter,
                si.sensor_time_s, si.gyro_rad_s.x(), si.gyro_rad_s.y(), si.gyro_rad_s.z(), si.accel_m_s2.x(), si.accel_m_s2.y(),
@@ -140,16 +143,18 @@ nlohmann::ordered_json node_reports(const host::BusDecoder& decoder) {
   nlohmann::ordered_json nodes = nlohmann::ordered_json::object();
   for (std::uint8_t node = 0; node < protocol::kMaxNodes; ++node) {
     if (!protocol::node_in_mask(decoder.active_nodes(), node)) continue;
-    const auto& classic = decoder.guard(node, protocol::FrameFormat::Classic);
-    const auto& fd = decoder.guard(node, protocol::FrameFormat::Fd);
-    if (classic.counters().total_frames() != 0) print_counters("classic", node, classic);
-    if (fd.counters().total_frames() != 0) print_counters("fd", node, fd);
+    nlohmann::ordered_json report = nlohmann::ordered_json::object();
+    for (const protocol::FrameFormatRow& row : protocol::kFrameFormats) {
+      const auto& guard = decoder.guard(node, row.format);
+      if (guard.counters().total_frames() != 0) print_counters(row.name, node, guard);
+      report[row.name] = counters_json(guard);
+    }
     if (decoder.samples_without_scale(node) != 0) {
       fmt::print(stderr, "node {}: {} samples arrived before any INFO frame and were not decoded; pass --profile\n", node,
                  decoder.samples_without_scale(node));
     }
-    nodes[std::to_string(node)] = {
-        {"classic", counters_json(classic)}, {"fd", counters_json(fd)}, {"samples_without_scale", decoder.samples_without_scale(node)}};
+    report["samples_without_scale"] = decoder.samples_without_scale(node);
+    nodes[std::to_string(node)] = report;
   }
   return nodes;
 }

@@ -6,6 +6,7 @@
 #include <string>
 #include <stdexcept>
 
+#include "vimu/protocol/frame_formats.hpp"
 #include "vimu/protocol/classic.hpp"
 #include "vimu/protocol/fd.hpp"
 
@@ -255,7 +256,7 @@ void FaultInjector::queue_frames(const firmware::StepOutput& out, std::size_t fi
 void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames& now) {
   now.count = 0;
   now.delay_ns = 0;
-  const std::size_t sample_frames = encoding_ == firmware::Encoding::Classic ? protocol::classic::kFramesPerSample : 1;
+  const std::size_t sample_frames = protocol::frame_format(firmware::frame_format_of(encoding_)).frames_per_sample;
   const std::size_t first_sample_frame = out.frame_count - sample_frames;
   FiredFaults fired{};
   const ValueFaults values = apply_value_faults(k, out, fired);

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <utility>
 
+#include "vimu/protocol/frame_formats.hpp"
 #include "vimu/protocol/classic.hpp"
 #include "vimu/protocol/fd.hpp"
 
@@ -74,7 +75,7 @@ StreamGuard::StreamGuard(FrameFormat format, GuardOptions options, Output output
   options_.confirm_samples = static_cast<std::uint8_t>(std::clamp<unsigned>(options_.confirm_samples, 1U, kMaxChain));
 }
 
-std::uint64_t StreamGuard::counter_modulus() const { return format_ == FrameFormat::Classic ? 256U : (std::uint64_t{1} << 32U); }
+std::uint64_t StreamGuard::counter_modulus() const { return protocol::counter_modulus(format_); }
 
 std::int64_t StreamGuard::period_ns() const {
   std::int64_t nominal = 0;
@@ -266,8 +267,7 @@ void StreamGuard::deliver(const Held& held, std::uint64_t steps) {
   epoch_steps_ += steps;
   have_main_ = true;
   ++counters_.samples_complete;
-  counters_.frames[static_cast<std::size_t>(FrameVerdict::Accepted)] +=
-      format_ == FrameFormat::Classic ? protocol::classic::kFramesPerSample : 1U;
+  counters_.frames[static_cast<std::size_t>(FrameVerdict::Accepted)] += protocol::frame_format(format_).frames_per_sample;
   if (output_) output_(held.sample);
 }
 
@@ -315,7 +315,7 @@ void StreamGuard::follow_main(const Held& held, std::uint64_t steps) {
 void StreamGuard::discard_candidate() {
   for (std::size_t i = 0; i < candidate_.size; ++i) {
     const Held& held = candidate_.items[i];
-    const std::uint64_t frames = format_ == FrameFormat::Classic ? protocol::classic::kFramesPerSample : 1U;
+    const std::uint64_t frames = protocol::frame_format(format_).frames_per_sample;
     bool behind = false;
     if (have_main_) {
       behind = format_ == FrameFormat::Fd ? held.point.wire_time_ns < main_.wire_time_ns

@@ -2,6 +2,7 @@
 // page is believed (twice the same, or with a restart) or dropped.
 #include "vimu/host/stream/stream_guard.hpp"
 
+#include "vimu/protocol/frame_formats.hpp"
 #include "vimu/protocol/classic.hpp"
 #include "vimu/protocol/fd.hpp"
 
@@ -35,7 +36,7 @@ void StreamGuard::on_info(const StreamEvent& event) {
     }
     return protocol::fd::read_info(event.frame);
   };
-  const std::uint8_t all_pages = classic ? static_cast<std::uint8_t>((1U << protocol::classic::kInfoPageCount) - 1U) : 1U;
+  const auto all_pages = static_cast<std::uint8_t>((1U << protocol::frame_format(format_).info_frames) - 1U);
   std::size_t accepted = static_cast<std::size_t>(FrameVerdict::Accepted);
   if (!info_.adopted_valid) {
     info_.building = merged_into(info_.building);

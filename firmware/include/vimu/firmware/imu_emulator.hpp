@@ -23,6 +23,10 @@
 namespace vimu::firmware {
 
 enum class Encoding : std::uint8_t { Classic, Fd, Serial };
+// The CAN frames an encoding sends (serial: the FD frames, in COBS packets).
+constexpr protocol::FrameFormat frame_format_of(Encoding encoding) {
+  return encoding == Encoding::Classic ? protocol::FrameFormat::Classic : protocol::FrameFormat::Fd;
+}
 enum class MotionKind : std::uint8_t { Static, Course, Feed };
 // What the IMU does when a truth feed has no sample for it.
 enum class UnderrunPolicy : std::uint8_t {

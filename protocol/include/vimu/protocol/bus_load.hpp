@@ -7,6 +7,7 @@
 #include "vimu/protocol/classic.hpp"
 #include "vimu/protocol/cobs.hpp"
 #include "vimu/protocol/fd.hpp"
+#include "vimu/protocol/frame_formats.hpp"
 #include "vimu/protocol/serial.hpp"
 
 namespace vimu::protocol::bus_load {
@@ -47,8 +48,9 @@ constexpr std::uint64_t bits_time_ns(std::uint64_t bits, std::uint64_t bit_rate)
 
 // Fraction of bus time (ppm) used by one node streaming at `rate_hz` on classic CAN.
 constexpr std::uint64_t classic_load_ppm(std::uint32_t rate_hz, std::uint32_t bit_rate, Stuffing stuffing) {
-  const std::uint64_t frames_per_second = std::uint64_t{rate_hz} * classic::kFramesPerSample + kInfoPerSecond * classic::kInfoPageCount;
-  return frames_per_second * bits_time_ns(classic_frame_bits(classic::kFrameLength, stuffing), bit_rate) / 1000U;
+  constexpr FrameFormatRow kClassic = frame_format(FrameFormat::Classic);
+  const std::uint64_t frames_per_second = std::uint64_t{rate_hz} * kClassic.frames_per_sample + kInfoPerSecond * kClassic.info_frames;
+  return frames_per_second * bits_time_ns(classic_frame_bits(kClassic.sample_frame_bytes, stuffing), bit_rate) / 1000U;
 }
 
 constexpr std::uint64_t fd_frame_time_ns(std::uint32_t data_bytes, std::uint32_t nominal_rate, std::uint32_t data_rate, Stuffing stuffing) {
@@ -57,8 +59,9 @@ constexpr std::uint64_t fd_frame_time_ns(std::uint32_t data_bytes, std::uint32_t
 }
 
 constexpr std::uint64_t fd_load_ppm(std::uint32_t rate_hz, std::uint32_t nominal_rate, std::uint32_t data_rate, Stuffing stuffing) {
-  const std::uint64_t ns_per_second = std::uint64_t{rate_hz} * fd_frame_time_ns(fd::kSampleLength, nominal_rate, data_rate, stuffing) +
-                                      kInfoPerSecond * fd_frame_time_ns(fd::kInfoLength, nominal_rate, data_rate, stuffing);
+  const std::uint64_t ns_per_second =
+      std::uint64_t{rate_hz} * fd_frame_time_ns(frame_format(FrameFormat::Fd).sample_frame_bytes, nominal_rate, data_rate, stuffing) +
+      kInfoPerSecond * fd_frame_time_ns(fd::kInfoLength, nominal_rate, data_rate, stuffing);
   return ns_per_second / 1000U;
 }
 
