@@ -33,8 +33,6 @@ std::int32_t saturating_add(std::int32_t value, std::int64_t delta) {
   return static_cast<std::int32_t>(std::clamp<std::int64_t>(std::int64_t{value} + delta, INT32_MIN, INT32_MAX));
 }
 
-std::int32_t& axis_value(firmware::StepOutput& out, std::size_t axis) { return protocol::axis_value(out.sample, axis); }
-
 }  // namespace
 
 const char* fault_kind_name(FaultKind kind) {
@@ -158,7 +156,7 @@ bool FaultInjector::hold(std::size_t index, std::uint64_t k, bool fire, firmware
     ++counts_.events[kind];
     if (k == 0 && f.length == 1) ++counts_.unobservable[kind];
     if (f.kind == FaultKind::Stuck) {
-      held_value_[index] = k == 0 ? axis_value(out, f.axis) : last_axes_[f.axis];
+      held_value_[index] = k == 0 ? protocol::axis_value(out.sample, f.axis) : last_axes_[f.axis];
     } else {
       frozen_counter_ = k == 0 ? out.sample.counter : last_counter_;
     }
@@ -166,7 +164,7 @@ bool FaultInjector::hold(std::size_t index, std::uint64_t k, bool fire, firmware
   if (k >= active_until_[index]) return false;
   ++counts_.samples[kind];
   if (f.kind == FaultKind::Stuck) {
-    axis_value(out, f.axis) = held_value_[index];
+    protocol::axis_value(out.sample, f.axis) = held_value_[index];
   } else {
     out.sample.counter = frozen_counter_;
   }
@@ -189,7 +187,7 @@ FaultInjector::ValueFaults FaultInjector::apply_value_faults(std::uint64_t k, fi
       fired[static_cast<std::size_t>(f.kind)] = &f;
       continue;
     }
-    std::int32_t& value = axis_value(out, f.axis);
+    std::int32_t& value = protocol::axis_value(out.sample, f.axis);
     value = saturating_add(value, static_cast<std::int64_t>(f.size_fs * 2147483648.0));
     done.changed = true;
     done.outlier = true;
@@ -273,7 +271,7 @@ void FaultInjector::apply(std::uint64_t k, firmware::StepOutput& out, TickFrames
   if (values.changed) encode_sample(out);
   if (fault.corrupt_bits > 0) corrupt(&out.frames[first_sample_frame], sample_frames, fault.corrupt_frames, fault.corrupt_bits);
   last_counter_ = out.sample.counter;
-  for (std::size_t axis = 0; axis < 6; ++axis) last_axes_[axis] = axis_value(out, axis);
+  for (std::size_t axis = 0; axis < 6; ++axis) last_axes_[axis] = protocol::axis_value(out.sample, axis);
   queue_frames(out, first_sample_frame, fault, now);
 }
 

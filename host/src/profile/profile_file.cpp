@@ -13,13 +13,6 @@
 namespace vimu::host::profile {
 namespace {
 
-// The units are the gyro's or the accelerometer's (protocol::unit_text).
-struct Units {
-  bool gyro;
-};
-constexpr Units kGyroUnits{true};
-constexpr Units kAccelUnits{false};
-
 [[noreturn]] void fail(const std::string& path, const std::string& key, const std::string& problem) {
   throw std::runtime_error(path + ": " + key + ": " + problem);
 }
@@ -147,16 +140,14 @@ void emit_value(YAML::Emitter& out, const std::string& key, double value, const 
   out << YAML::Comment(unit + (comment != comments.end() ? "; " + comment->second : std::string()));
 }
 
-const char* unit_text(const Units& units, protocol::TermUnit unit) { return protocol::unit_text(unit, units.gyro); }
-
-void emit_value(YAML::Emitter& out, AxisTerm term, double value, const Units& units, const std::map<std::string, std::string>& comments) {
-  emit_value(out, profile_key(term), value, unit_text(units, protocol::axis_term(term).unit), comments);
+void emit_value(YAML::Emitter& out, AxisTerm term, double value, bool gyro, const std::map<std::string, std::string>& comments) {
+  emit_value(out, profile_key(term), value, protocol::unit_text(protocol::axis_term(term).unit, gyro), comments);
 }
 
 // A list term as term_list reads it, one flow map per line with its fields' units (s for a
 // time_s, Hz for a frequency_hz) and, where given, comments["key[i]"]; nothing when empty.
 template <std::size_t Count>
-void emit_term_list(YAML::Emitter& out, AxisTerm term, const std::vector<std::array<double, Count>>& rows, const Units& units,
+void emit_term_list(YAML::Emitter& out, AxisTerm term, const std::vector<std::array<double, Count>>& rows, bool gyro,
                     const std::map<std::string, std::string>& comments) {
   if (rows.empty()) return;
   const protocol::AxisTermRow& row = protocol::axis_term(term);
@@ -164,7 +155,7 @@ void emit_term_list(YAML::Emitter& out, AxisTerm term, const std::vector<std::ar
   for (std::size_t k = 0; k < Count; ++k) {
     const std::string name = row.field_names[k];
     const bool time = name.ends_with("_s"), frequency = name.ends_with("_hz");
-    field_units += (k == 0 ? "" : ", ") + std::string(time ? "s" : frequency ? "Hz" : unit_text(units, row.unit));
+    field_units += (k == 0 ? "" : ", ") + std::string(time ? "s" : frequency ? "Hz" : protocol::unit_text(row.unit, gyro));
   }
   out << YAML::Key << row.profile_key << YAML::Value << YAML::BeginSeq;
   for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -179,7 +170,7 @@ void emit_term_list(YAML::Emitter& out, AxisTerm term, const std::vector<std::ar
 
 // Terms an axis does not have are left out (the loader reads them as off), N always: a profile
 // without white noise says so. In the table's order.
-void emit_axis(YAML::Emitter& out, const ProfileAxis& axis, const Units& units) {
+void emit_axis(YAML::Emitter& out, const ProfileAxis& axis, bool gyro) {
   out << YAML::BeginMap;
   std::vector<std::array<double, 2>> gauss_markov, sinusoids;
   std::vector<std::array<double, 3>> oscillations;
@@ -189,29 +180,30 @@ void emit_axis(YAML::Emitter& out, const ProfileAxis& axis, const Units& units) 
   for (const protocol::AxisTermRow& row : protocol::kAxisTermTable) {
     if (single_value(row)) {
       const double value = axis.value(row.term);
-      if (value != 0 || row.term == AxisTerm::WhiteNoise) emit_value(out, row.term, value, units, axis.comments);
+      if (value != 0 || row.term == AxisTerm::WhiteNoise) emit_value(out, row.term, value, gyro, axis.comments);
     } else if (row.term == AxisTerm::OutputFilter && axis.output_filter_samples > 1) {
       out << YAML::Key << row.profile_key << YAML::Value << axis.output_filter_samples
           << YAML::Comment("the white noise through the output's moving average over this many samples");
     } else if (row.term == AxisTerm::GaussMarkov) {
-      emit_term_list<2>(out, row.term, gauss_markov, units, axis.comments);
+      emit_term_list<2>(out, row.term, gauss_markov, gyro, axis.comments);
     } else if (row.term == AxisTerm::Sinusoids) {
-      emit_term_list<2>(out, row.term, sinusoids, units, axis.comments);
+      emit_term_list<2>(out, row.term, sinusoids, gyro, axis.comments);
     } else if (row.term == AxisTerm::Oscillations) {
-      emit_term_list<3>(out, row.term, oscillations, units, axis.comments);
+      emit_term_list<3>(out, row.term, oscillations, gyro, axis.comments);
     }
   }
   out << YAML::EndMap;
 }
 
-void emit_sensor(YAML::Emitter& out, const char* name, const ProfileSensor& sensor, const Units& units) {
+void emit_sensor(YAML::Emitter& out, const char* name, const ProfileSensor& sensor, bool gyro) {
   out << YAML::Key << name << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "output_lsb" << YAML::Value << sensor.output_lsb
-      << YAML::Comment(std::string(unit_text(units, protocol::TermUnit::Value)) + "; outputs rounded to multiples of it (0: none)" +
+      << YAML::Comment(std::string(protocol::unit_text(protocol::TermUnit::Value, gyro)) +
+                       "; outputs rounded to multiples of it (0: none)" +
                        (sensor.output_lsb_comment.empty() ? "" : "; " + sensor.output_lsb_comment));
   for (std::size_t i = 0; i < 3; ++i) {
     out << YAML::Key << kAxisKeys[i] << YAML::Value;
-    emit_axis(out, sensor.axes[i], units);
+    emit_axis(out, sensor.axes[i], gyro);
   }
   out << YAML::EndMap;
 }
@@ -268,8 +260,8 @@ std::string profile_text(const ProfileDescription& p) {
   out << YAML::Key << "accel_full_scale_g" << YAML::Value << p.accel_full_scale_g;
   if (!p.accel_full_scale_comment.empty()) out << YAML::Comment(p.accel_full_scale_comment);
   out << YAML::Key << "gravity_m_s2" << YAML::Value << p.gravity_m_s2 << YAML::Comment("the emulated world's gravity");
-  emit_sensor(out, "gyro", p.gyro, kGyroUnits);
-  emit_sensor(out, "accel", p.accel, kAccelUnits);
+  emit_sensor(out, "gyro", p.gyro, true);
+  emit_sensor(out, "accel", p.accel, false);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }
